@@ -1,0 +1,92 @@
+cmake_minimum_required(VERSION 3.22)
+project(cotrans VERSION 0.1.0 DESCRIPTION "Decentralized cooperative object transportation with NMPC"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+option(COTRANS_BUILD_TESTS "Build the test suite" ON)
+option(COTRANS_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(COTRANS_BUILD_APPS "Build the cotrans command-line tool" ON)
+option(COTRANS_WITH_MUJOCO "Build the MuJoCo bridge (cross-checks, plant)" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# warnings for our own targets only (not exported)
+add_library(cotrans_warnings INTERFACE)
+target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual)
+
+# ---- core library: model (robot, object, grasp, coupled dynamics, plant dynamics) ----
+add_library(cotrans
+  src/model/robot.cpp
+  src/model/object.cpp
+  src/model/grasp.cpp
+  src/model/coupled.cpp
+  src/model/team.cpp
+  src/model/constraints.cpp
+  src/model/mjcf.cpp
+  src/model/paper_example.cpp)
+add_library(cotrans::cotrans ALIAS cotrans)
+target_include_directories(cotrans PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(cotrans PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:cotrans_warnings>)
+target_compile_features(cotrans PUBLIC cxx_std_20)
+set_target_properties(cotrans PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---- MuJoCo bridge ----
+if(COTRANS_WITH_MUJOCO)
+  find_package(mujoco REQUIRED)
+  add_library(cotrans_mujoco src/sim/mujoco_model.cpp)
+  add_library(cotrans::cotrans_mujoco ALIAS cotrans_mujoco)
+  target_include_directories(cotrans_mujoco PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(cotrans_mujoco PUBLIC cotrans mujoco::mujoco
+                        PRIVATE $<BUILD_INTERFACE:cotrans_warnings>)
+  set_target_properties(cotrans_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+
+if(COTRANS_BUILD_APPS)
+  add_subdirectory(apps/cotrans)
+endif()
+
+if(COTRANS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(COTRANS_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# ---- install and package config: find_package(cotrans) ----
+set(_targets cotrans)
+if(COTRANS_WITH_MUJOCO)
+  list(APPEND _targets cotrans_mujoco)
+endif()
+install(TARGETS ${_targets} EXPORT cotransTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT cotransTargets NAMESPACE cotrans:: FILE cotransTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cotrans)
+set(COTRANS_WITH_MUJOCO_CONFIG ${COTRANS_WITH_MUJOCO})
+configure_package_config_file(cmake/cotransConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/cotransConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cotrans)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cotransConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cotransConfig.cmake ${PROJECT_BINARY_DIR}/cotransConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cotrans)

@@ -1,0 +1,52 @@
+// cotrans command-line tool.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "cotrans/model/mjcf.hpp"
+#include "cotrans/model/paper_example.hpp"
+#include "model_check.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"cotrans: decentralized cooperative object transportation with NMPC"};
+  app.require_subcommand(0, 1);
+
+  cotrans::app::ModelCheckOptions mc;
+  CLI::App* check_model =
+      app.add_subcommand("check-model",
+                         "Check the multibody model of the paper's example (kinematics, IK, "
+                         "dynamics against MuJoCo, energy of the closed-chain plant)");
+  check_model->add_option("--mujoco-states", mc.mujoco_states, "random states per robot")
+      ->check(CLI::Range(1, 100000));
+  check_model->add_option("--energy-seconds", mc.energy_seconds, "length of the energy run")
+      ->check(CLI::Range(0.01, 1000.0));
+
+  int agent = 1;
+  CLI::App* mjcf =
+      app.add_subcommand("mjcf", "Print the MuJoCo MJCF of one agent of the paper's example");
+  mjcf->add_option("--agent", agent, "agent index (1-3)")->check(CLI::Range(1, 3));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;  // usage errors exit 2
+  }
+
+  try {
+    if (*mjcf) {
+      const cotrans::PaperExample ex = cotrans::makePaperExample();
+      std::cout << cotrans::robotToMjcf(ex.team.robots[static_cast<std::size_t>(agent - 1)]);
+      return 0;
+    }
+    // no subcommand: the main job. The controllers (issue 3) are not built yet, so the main job
+    // is the model check of the paper's example.
+    if (app.get_subcommands().empty())
+      std::cout << "cotrans: controllers are not implemented yet; running the model checks of "
+                   "the paper's example (cotrans check-model)\n\n";
+    return cotrans::app::runModelCheck(mc);
+  } catch (const std::exception& e) {
+    std::cerr << "cotrans: error: " << e.what() << "\n";
+    return 2;
+  }
+}

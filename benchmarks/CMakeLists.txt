@@ -1,0 +1,3 @@
+find_package(benchmark REQUIRED)
+add_executable(cotrans_bench_model bench_model.cpp)
+target_link_libraries(cotrans_bench_model PRIVATE cotrans benchmark::benchmark_main cotrans_warnings)

@@ -1,0 +1,92 @@
+// Each agent's own model of the coupled object-agent dynamics, paper eqs. (coupled dynamics 2)
+// and (main_system):
+//   M~_i qdd + C~_i qd + g~_i = J_Oi^T u_i,
+//   M~_i  = c_i M_O J_iO J_i + J_Oi^T M_i J_i
+//   C~_i qd = J_Oi^T (M_i Jdot_i qd + C_i v_i) + c_i M_O (J_iO Jdot_i qd + Jdot_iO v_i)
+//             + c_i C_O v_O
+//   g~_i  = c_i g_O + J_Oi^T g_i
+//   xdot_i = f~_i(x_i, u_i) = [qd; M^_i (J_Oi^T u_i - C~_i qd - g~_i)],
+//   M^_i  = M~_i^T (M~_i M~_i^T)^-1  (right pseudo-inverse).
+// Errata handled here (docs/paper-map.md): the paper's C~_i carries c_i C_O(x_O, v_O) without the
+// factor J_iO J_i that maps qd to v_O, and writes M^_i = M~_i (M~_i M~_i^T)^-1, whose dimensions
+// only work with the transpose.
+#pragma once
+
+#include "cotrans/model/grasp.hpp"
+
+namespace cotrans {
+
+/// Agent i's controller model: its robot, the object, its grasp and its load share c_i.
+struct CoupledAgentModel {
+  RobotModel robot;
+  ObjectModel object;
+  Grasp grasp;
+  double c = 1.0;  ///< load-sharing coefficient c_i, 0 < c_i < 1, sum over agents = 1
+  int nq() const { return robot.nq(); }
+  int m() const { return robot.m(); }
+  int nx() const { return 2 * robot.nq(); }
+};
+
+template <class S>
+struct CoupledAgentDataTpl {
+  explicit CoupledAgentDataTpl(const CoupledAgentModel& model) : robot(model.robot) {}
+  RobotDataTpl<S> robot;
+  GraspKinematicsTpl<S> grasp;
+  MatTT<S> M_O;
+  VecT<S> CvO;  ///< C_O v_O
+  VecT<S> g_O;
+  MatTJ<S> Mt;    ///< M~_i
+  VecT<S> Ctqd;   ///< C~_i qd
+  VecT<S> gt;     ///< g~_i
+  MatJT<S> Mhat;  ///< M^_i
+  VecX<S> xdot;   ///< f~_i(x_i, u_i)
+};
+using CoupledAgentData = CoupledAgentDataTpl<double>;
+
+/// M~_i, C~_i qd, g~_i at (q, qd) together with every robot and grasp term they use.
+template <class S, class VecQ, class VecQd>
+void computeCoupledTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, const VecQ& q,
+                         const VecQd& qd) {
+  computeAgentTerms(model.robot, d.robot, q, qd);
+  computeGraspKinematics(model.robot, model.object, model.grasp, d.robot, qd, d.grasp);
+  const RobotDataTpl<S>& r = d.robot;
+  const GraspKinematicsTpl<S>& k = d.grasp;
+  const S c = S(model.c);
+  d.M_O = objectInertia<S>(model.object, k.R_O);
+  d.CvO = objectBias<S>(model.object, k.R_O, k.v_O);
+  d.g_O = objectGravity<S>(model.object);
+  const MatTT<S> JOiT = k.J_Oi.transpose();
+  d.Mt = c * d.M_O * k.J_iO * r.J + JOiT * r.M * r.J;
+  d.Ctqd = JOiT * (r.M * r.Jdot_qdot + r.Cv) + c * d.M_O * (k.J_iO * r.Jdot_qdot + k.Jdot_iO_v) +
+           c * d.CvO;
+  d.gt = c * d.g_O + JOiT * r.g;
+}
+
+/// f~_i(x_i, u_i) of eq. (main_system) into d.xdot; x = [q; qd] (dim 2 n_i), u dim m.
+template <class S, class VecXi, class VecU>
+void coupledDynamics(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, const VecXi& x,
+                     const VecU& u) {
+  const int n = model.nq();
+  computeCoupledTerms(model, d, x.head(n), x.tail(n));
+  const MatTT<S> MMt = d.Mt * d.Mt.transpose();
+  const Eigen::LLT<MatTT<S>> llt(MMt);
+  d.Mhat = llt.solve(d.Mt).transpose();
+  const VecT<S> rhs = d.grasp.J_Oi.transpose() * u.template cast<S>() - d.Ctqd - d.gt;
+  d.xdot.resize(2 * n);
+  d.xdot.head(n) = x.tail(n).template cast<S>();
+  d.xdot.tail(n) = d.Mhat * rhs;
+}
+
+/// Value and exact Jacobians of f~_i: A = d f~/d x (2n x 2n), Bu = d f~/d u (2n x m), by
+/// forward-mode AD on the same code. `ad` is a preallocated workspace.
+void coupledDynamicsDerivatives(const CoupledAgentModel& model, CoupledAgentDataTpl<AD>& ad,
+                                const VecX<double>& x, const VecT<double>& u, VecX<double>& f,
+                                MatD& A, MatD& Bu);
+
+/// Object pose x_Oi and velocity v_Oi from agent i's state, with their Jacobians w.r.t. x_i
+/// (the quantities a follower's grasp-consistency equalities constrain).
+void objectStateDerivatives(const CoupledAgentModel& model, CoupledAgentDataTpl<AD>& ad,
+                            const VecX<double>& x, VecT<double>& x_O, VecT<double>& v_O, MatD& dx_O,
+                            MatD& dv_O);
+
+}  // namespace cotrans

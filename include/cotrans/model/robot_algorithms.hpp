@@ -1,0 +1,251 @@
+// Kinematics and rigid-body dynamics of one agent's chain, templated on the scalar type so the
+// same code gives values (double) and exact derivatives (AD). Functions take
+// (const RobotModel&, RobotDataTpl<S>&) and write only into the data; nothing allocates.
+//
+// Paper, Section 3.1.1: forward kinematics p_E, eta_E; J_i of eq. (diff_kinematics_2); the
+// joint-space dynamics B_i, N_i, g_i of eq. (manipulator joint space dynamics); the task-space
+// terms M_i, C_i, g_i of eq. (manipulator task space dynamics); tau_i = J_i^T u_i, eq. (tau and u).
+#pragma once
+
+#include <array>
+
+#include <Eigen/Cholesky>
+
+#include "cotrans/common/math.hpp"
+#include "cotrans/model/robot.hpp"
+
+namespace cotrans {
+
+/// Every buffer an evaluation of one RobotModel writes. World-frame quantities.
+template <class S>
+struct RobotDataTpl {
+  explicit RobotDataTpl(const RobotModel& model) { resize(model.nq(), model.m()); }
+  void resize(int nj, int nt) {
+    J6.setZero(6, nj);
+    J.setZero(nt, nj);
+    B.setZero(nj, nj);
+    h.setZero(nj);
+    g_q.setZero(nj);
+    tau.setZero(nj);
+    M.setZero(nt, nt);
+    Cv.setZero(nt);
+    g.setZero(nt);
+    Jdot_qdot.setZero(nt);
+    Binv_JT.setZero(nj, nt);
+  }
+  // forward kinematics: link frames, joint axes, centres of mass
+  std::array<Mat3<S>, kMaxJoints> R_link;  ///< R_WLk
+  std::array<Vec3<S>, kMaxJoints> p_link;  ///< p_WLk (link frame origin, on the joint axis)
+  std::array<Vec3<S>, kMaxJoints> axis;    ///< joint axis in world
+  std::array<Vec3<S>, kMaxJoints> p_com;   ///< p_WCk
+  Mat3<S> R_E;                             ///< end-effector orientation R_WE
+  Vec3<S> p_E;                             ///< end-effector position p_WE
+  // recursive Newton-Euler temporaries
+  std::array<Vec3<S>, kMaxJoints> w, wd, a, f, n;
+  // outputs
+  Mat6J<S> J6;         ///< spatial Jacobian [v_E; omega] = J6 qdot (world frame, at p_E)
+  MatTJ<S> J;          ///< task-space Jacobian J_i (selected rows of J6)
+  Vec6<S> Jdot_qdot6;  ///< d/dt(J6) qdot (classical acceleration of E at qddot = 0)
+  VecT<S> Jdot_qdot;
+  MatJJ<S> B;        ///< joint-space inertia B_i
+  VecJ<S> h;         ///< N_i qdot + g_q (bias forces)
+  VecJ<S> g_q;       ///< joint-space gravity g_{q_i}
+  VecJ<S> tau;       ///< inverse dynamics output
+  MatTT<S> M;        ///< task-space inertia M_i
+  VecT<S> Cv;        ///< C_i v_i
+  VecT<S> g;         ///< task-space gravity g_i
+  MatJT<S> Binv_JT;  ///< B^-1 J^T
+};
+using RobotData = RobotDataTpl<double>;
+
+/// Link frames, joint axes, centres of mass and the end-effector pose at q.
+template <class S, class VecQ>
+void forwardKinematics(const RobotModel& model, RobotDataTpl<S>& d, const VecQ& q) {
+  Mat3<S> R_parent = Mat3<S>::Identity();
+  Vec3<S> p_parent = Vec3<S>::Zero();
+  for (int k = 0; k < model.nq(); ++k) {
+    const Joint& jt = model.joints[static_cast<std::size_t>(k)];
+    const Link& ln = model.links[static_cast<std::size_t>(k)];
+    const Mat3<S> R_joint = R_parent * jt.origin.R.template cast<S>();
+    const Vec3<S> p_joint = p_parent + R_parent * jt.origin.p.template cast<S>();
+    d.axis[k] = R_joint * jt.axis.template cast<S>();
+    if (jt.type == JointType::kRevolute) {
+      d.R_link[k] = R_joint * axisAngle<S>(jt.axis, S(q(k)));
+      d.p_link[k] = p_joint;
+    } else {
+      d.R_link[k] = R_joint;
+      d.p_link[k] = p_joint + d.axis[k] * S(q(k));
+    }
+    d.p_com[k] = d.p_link[k] + d.R_link[k] * ln.com.template cast<S>();
+    R_parent = d.R_link[k];
+    p_parent = d.p_link[k];
+  }
+  d.R_E = R_parent * model.ee.R.template cast<S>();
+  d.p_E = p_parent + R_parent * model.ee.p.template cast<S>();
+}
+
+/// Spatial Jacobian J6 at the end-effector and its task rows J (after forwardKinematics).
+template <class S>
+void computeJacobian(const RobotModel& model, RobotDataTpl<S>& d) {
+  const int n = model.nq();
+  d.J6.setZero(6, n);
+  for (int k = 0; k < n; ++k) {
+    if (model.joints[static_cast<std::size_t>(k)].type == JointType::kRevolute) {
+      d.J6.template block<3, 1>(0, k) = d.axis[k].cross(d.p_E - d.p_link[k]);
+      d.J6.template block<3, 1>(3, k) = d.axis[k];
+    } else {
+      d.J6.template block<3, 1>(0, k) = d.axis[k];
+    }
+  }
+  d.J.resize(model.m(), n);
+  for (int r = 0; r < model.m(); ++r) d.J.row(r) = d.J6.row(model.taskRow(r));
+}
+
+/// Joint-space inertia B(q) = sum_l m_l Jv_l^T Jv_l + Jw_l^T I_l Jw_l (after forwardKinematics).
+template <class S>
+void computeMassMatrix(const RobotModel& model, RobotDataTpl<S>& d) {
+  const int n = model.nq();
+  d.B.setZero(n, n);
+  Eigen::Matrix<S, 3, Eigen::Dynamic, 0, 3, kMaxJoints> Jv(3, n), Jw(3, n);
+  for (int l = 0; l < n; ++l) {
+    const Link& ln = model.links[static_cast<std::size_t>(l)];
+    if (ln.mass == 0.0 && ln.inertia.isZero(0.0)) continue;
+    Jv.setZero(3, n);
+    Jw.setZero(3, n);
+    for (int k = 0; k <= l; ++k) {
+      if (model.joints[static_cast<std::size_t>(k)].type == JointType::kRevolute) {
+        Jv.col(k) = d.axis[k].cross(d.p_com[l] - d.p_link[k]);
+        Jw.col(k) = d.axis[k];
+      } else {
+        Jv.col(k) = d.axis[k];
+      }
+    }
+    const Mat3<S> I_W = d.R_link[l] * ln.inertia.template cast<S>() * d.R_link[l].transpose();
+    d.B.noalias() += S(ln.mass) * (Jv.transpose() * Jv);
+    d.B.noalias() += Jw.transpose() * (I_W * Jw);
+  }
+}
+
+/// Forward velocity/acceleration pass of the recursive Newton-Euler algorithm: link angular
+/// velocity w, angular acceleration wd and acceleration a of each link origin, with base
+/// acceleration a0 (use -gravity to include gravity).
+template <class S, class VecQd, class VecQdd>
+void rneaForwardPass(const RobotModel& model, RobotDataTpl<S>& d, const VecQd& qd,
+                     const VecQdd& qdd, const Vec3<S>& a0) {
+  Vec3<S> w_p = Vec3<S>::Zero(), wd_p = Vec3<S>::Zero(), a_p = a0, p_p = Vec3<S>::Zero();
+  for (int k = 0; k < model.nq(); ++k) {
+    const Vec3<S> r = d.p_link[k] - p_p;
+    const Vec3<S>& z = d.axis[k];
+    const S qdk = S(qd(k));
+    const S qddk = S(qdd(k));
+    Vec3<S> a = a_p + wd_p.cross(r) + w_p.cross(w_p.cross(r));
+    if (model.joints[static_cast<std::size_t>(k)].type == JointType::kRevolute) {
+      d.w[k] = w_p + z * qdk;
+      d.wd[k] = wd_p + z * qddk + w_p.cross(z) * qdk;
+    } else {
+      d.w[k] = w_p;
+      d.wd[k] = wd_p;
+      a += S(2) * w_p.cross(z) * qdk + z * qddk;
+    }
+    d.a[k] = a;
+    w_p = d.w[k];
+    wd_p = d.wd[k];
+    a_p = d.a[k];
+    p_p = d.p_link[k];
+  }
+}
+
+/// Inverse dynamics tau = B(q) qdd + N(q, qd) qd + gravity_scale * g_q(q) by the recursive
+/// Newton-Euler algorithm (after forwardKinematics); result in d.tau.
+template <class S, class VecQd, class VecQdd>
+void rnea(const RobotModel& model, RobotDataTpl<S>& d, const VecQd& qd, const VecQdd& qdd,
+          double gravity_scale = 1.0) {
+  const int n = model.nq();
+  rneaForwardPass(model, d, qd, qdd, Vec3<S>((-gravity_scale * model.gravity).template cast<S>()));
+  Vec3<S> f_c = Vec3<S>::Zero(), n_c = Vec3<S>::Zero(), p_c = Vec3<S>::Zero();
+  d.tau.resize(n);
+  for (int k = n - 1; k >= 0; --k) {
+    const Link& ln = model.links[static_cast<std::size_t>(k)];
+    const Vec3<S> rc = d.p_com[k] - d.p_link[k];
+    const Vec3<S> ac = d.a[k] + d.wd[k].cross(rc) + d.w[k].cross(d.w[k].cross(rc));
+    const Mat3<S> I_W = d.R_link[k] * ln.inertia.template cast<S>() * d.R_link[k].transpose();
+    const Vec3<S> F = S(ln.mass) * ac;
+    const Vec3<S> N = I_W * d.wd[k] + d.w[k].cross(I_W * d.w[k]);
+    d.f[k] = F + f_c;
+    d.n[k] = N + n_c + rc.cross(F);
+    if (k < n - 1) d.n[k] += (p_c - d.p_link[k]).cross(f_c);
+    d.tau(k) = model.joints[static_cast<std::size_t>(k)].type == JointType::kRevolute
+                   ? d.axis[k].dot(d.n[k])
+                   : d.axis[k].dot(d.f[k]);
+    f_c = d.f[k];
+    n_c = d.n[k];
+    p_c = d.p_link[k];
+  }
+}
+
+/// d/dt(J) qdot: classical acceleration of the end-effector at qddot = 0, no gravity
+/// (after forwardKinematics).
+template <class S, class VecQd>
+void computeJdotQdot(const RobotModel& model, RobotDataTpl<S>& d, const VecQd& qd) {
+  const int n = model.nq();
+  const VecJ<S> zero = VecJ<S>::Zero(n);
+  rneaForwardPass(model, d, qd, zero, Vec3<S>(Vec3<S>::Zero()));
+  const Vec3<S> r = d.p_E - d.p_link[n - 1];
+  d.Jdot_qdot6.template head<3>() =
+      d.a[n - 1] + d.wd[n - 1].cross(r) + d.w[n - 1].cross(d.w[n - 1].cross(r));
+  d.Jdot_qdot6.template tail<3>() = d.wd[n - 1];
+  d.Jdot_qdot.resize(model.m());
+  for (int r2 = 0; r2 < model.m(); ++r2) d.Jdot_qdot(r2) = d.Jdot_qdot6(model.taskRow(r2));
+}
+
+/// Everything the agent's own dynamics needs at (q, qd): kinematics, J, J' qd, B, bias h,
+/// gravity g_q, and the task-space terms M_i, C_i v_i, g_i of eq. (manipulator task space
+/// dynamics):
+///   M_i = (J B^-1 J^T)^-1,  C_i v_i = M_i (J B^-1 N qd - Jdot qd),  g_i = M_i J B^-1 g_q.
+template <class S, class VecQ, class VecQd>
+void computeAgentTerms(const RobotModel& model, RobotDataTpl<S>& d, const VecQ& q,
+                       const VecQd& qd) {
+  const int n = model.nq();
+  forwardKinematics(model, d, q);
+  computeJacobian(model, d);
+  computeMassMatrix(model, d);
+  const VecJ<S> zero = VecJ<S>::Zero(n);
+  const VecJ<S> qd_s = qd.template cast<S>();
+  rnea(model, d, zero, zero, 1.0);
+  d.g_q = d.tau;
+  rnea(model, d, qd_s, zero, 1.0);
+  d.h = d.tau;
+  computeJdotQdot(model, d, qd_s);
+  const Eigen::LLT<MatJJ<S>> llt_B(d.B);
+  d.Binv_JT = llt_B.solve(d.J.transpose());
+  const MatTT<S> Lambda_inv = d.J * d.Binv_JT;
+  const Eigen::LLT<MatTT<S>> llt_L(Lambda_inv);
+  d.M = llt_L.solve(MatTT<S>::Identity(model.m(), model.m()));
+  const VecJ<S> Nqd = d.h - d.g_q;
+  d.Cv = d.M * (d.Binv_JT.transpose() * Nqd - d.Jdot_qdot);
+  d.g = d.M * (d.Binv_JT.transpose() * d.g_q);
+}
+
+/// Kinetic energy 1/2 qd^T B qd (after computeMassMatrix).
+template <class S, class VecQd>
+S kineticEnergy(const RobotDataTpl<S>& d, const VecQd& qd) {
+  return S(0.5) * qd.dot(d.B * qd);
+}
+
+/// Potential energy -sum_l m_l gravity . p_WCl (after forwardKinematics).
+template <class S>
+S potentialEnergy(const RobotModel& model, const RobotDataTpl<S>& d) {
+  S e = S(0);
+  for (int l = 0; l < model.nq(); ++l)
+    e -= S(model.links[static_cast<std::size_t>(l)].mass) *
+         model.gravity.template cast<S>().dot(d.p_com[l]);
+  return e;
+}
+
+/// Joint-space Coriolis matrix N(q, qd) from the Christoffel symbols of B, so that
+/// dB/dt - 2N is skew-symmetric:  N_kj = sum_i 1/2 (dB_kj/dq_i + dB_ki/dq_j - dB_ij/dq_k) qd_i.
+/// `ad` is a workspace for the derivative of B (exact, forward-mode AD).
+void coriolisMatrix(const RobotModel& model, RobotDataTpl<AD>& ad, const VecJ<double>& q,
+                    const VecJ<double>& qd, MatJJ<double>& N);
+
+}  // namespace cotrans

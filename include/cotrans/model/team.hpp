@@ -1,0 +1,84 @@
+// Ground-truth closed-chain dynamics of the whole team plus the object (the plant's model).
+// Controllers never call this; the simulator integrates it.
+//
+// Unknowns qdd_i, vdot_O and the grasp wrenches lambda_i (task space) satisfy
+//   B_i qdd_i + h_i = tau_i - J_i^T lambda_i          eq. (manipulator joint space dynamics)
+//   M_O vdot_O + C_O v_O + g_O = sum_i J_Oi^T lambda_i  eqs. (object dynamics_2), (grasp matrix)
+//   J_i qdd_i + Jdot_i qd_i = J_Oi vdot_O + Jdot_Oi v_O (the rigid grasp, differentiated twice)
+// Eliminating lambda_i with M_i = (J_i B_i^-1 J_i^T)^-1 gives one m x m SPD system for vdot_O:
+//   (M_O + sum J_Oi^T M_i J_Oi) vdot_O = sum J_Oi^T M_i a_i - C_O v_O - g_O,
+//   a_i = J_i B_i^-1 (tau_i - h_i) + Jdot_i qd_i - Jdot_Oi v_O,
+//   lambda_i = M_i (a_i - J_Oi vdot_O),  qdd_i = B_i^-1 (tau_i - h_i - J_i^T lambda_i).
+// The object's pose and velocity are read through agent 1's kinematics; after each step the
+// other agents are projected back onto the grasp constraints (post-stabilization), which removes
+// integration drift without adding energy.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cotrans/model/grasp.hpp"
+
+namespace cotrans {
+
+struct TeamModel {
+  std::vector<RobotModel> robots;
+  ObjectModel object;
+  std::vector<Grasp> grasps;
+  int agents() const { return static_cast<int>(robots.size()); }
+  int m() const { return object.m(); }
+  /// Offset of agent i's [q_i; qd_i] block in the stacked state.
+  int stateOffset(int i) const;
+  int nx() const;  ///< sum of 2 n_i
+  int nu() const;  ///< sum of n_i (joint torques)
+  int inputOffset(int i) const;
+  /// Throws std::invalid_argument when sizes or task spaces disagree.
+  void validate() const;
+};
+
+struct TeamData {
+  explicit TeamData(const TeamModel& model);
+  std::vector<RobotData> robot;
+  std::vector<GraspKinematicsTpl<double>> grasp;
+  std::vector<VecT<double>> lambda;  ///< grasp wrenches lambda_i (task space)
+  std::vector<MatTT<double>> J_Oi;   ///< about the common object pose
+  VecT<double> vdot_O;
+  Eigen::Vector3d p_O;
+  Eigen::Matrix3d R_O;
+  VecT<double> v_O;
+  // integrator stages
+  Eigen::VectorXd k1, k2, k3, k4, tmp;
+};
+
+/// xdot of the stacked state x = [q_1; qd_1; ...; q_N; qd_N] under joint torques tau = [tau_i].
+void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
+                         const Eigen::VectorXd& tau, Eigen::VectorXd& xdot);
+
+/// Kinetic plus potential energy of agents and object.
+double teamEnergy(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x);
+
+/// Largest grasp inconsistency: max over agents of the norm of the twist-space pose error and
+/// of the velocity error between the object as seen by agent i and by agent 1.
+struct GraspViolation {
+  double pose = 0.0;
+  double velocity = 0.0;
+};
+GraspViolation teamGraspViolation(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x);
+
+/// Moves agents 2..N onto the object pose and velocity of agent 1 (Gauss-Newton in the
+/// B_i-weighted minimum-norm sense); agent 1 is the reference.
+void teamProject(const TeamModel& model, TeamData& d, Eigen::VectorXd& x);
+
+/// Sets every agent's qd_i to the minimum-norm (B_i-weighted) solution of J_iO J_i qd_i = v_O.
+void teamSetObjectVelocity(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
+                           const VecT<double>& v_O);
+
+/// Stacked state from per-agent joint positions (velocities zero).
+Eigen::VectorXd teamState(const TeamModel& model, const std::vector<VecJ<double>>& q);
+
+/// One classical Runge-Kutta 4 step of length dt with zero-order-hold torques, then projection.
+void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
+                 const Eigen::VectorXd& tau, double dt);
+
+}  // namespace cotrans

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs every Debian bookworm package cotrans needs to build, test and run.
+# Idempotent: packages already present are skipped; apt-get runs only when something is missing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git clang-format
+  libeigen3-dev                      # linear algebra, unsupported/Eigen/AutoDiff
+  coinor-libipopt-dev                # NLP solver (reference), pkg-config: ipopt
+  libmujoco-dev libqhull-dev         # independent physics engine for cross-checks
+  libyaml-cpp-dev                    # scenario files
+  nlohmann-json3-dev                 # summary.json
+  libcli11-dev                       # command-line parsing
+  libfmt-dev libspdlog-dev           # formatting, logging
+  libgtest-dev libgmock-dev          # unit tests
+  libbenchmark-dev                   # benchmarks
+  python3-matplotlib python3-numpy   # figures (run with /usr/bin/python3)
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

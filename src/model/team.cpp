@@ -1,0 +1,221 @@
+#include "cotrans/model/team.hpp"
+
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+namespace cotrans {
+
+int TeamModel::stateOffset(int i) const {
+  int off = 0;
+  for (int k = 0; k < i; ++k) off += 2 * robots[static_cast<std::size_t>(k)].nq();
+  return off;
+}
+int TeamModel::nx() const {
+  return stateOffset(agents());
+}
+int TeamModel::inputOffset(int i) const {
+  return stateOffset(i) / 2;
+}
+int TeamModel::nu() const {
+  return nx() / 2;
+}
+
+void TeamModel::validate() const {
+  if (robots.empty()) throw std::invalid_argument("team: at least one agent expected");
+  if (grasps.size() != robots.size())
+    throw std::invalid_argument("team: one grasp per agent expected");
+  object.validate();
+  for (const RobotModel& r : robots) {
+    r.validate();
+    if (r.task != object.task)
+      throw std::invalid_argument("team: agent '" + r.name +
+                                  "' task space differs from the object's");
+  }
+}
+
+TeamData::TeamData(const TeamModel& model) {
+  for (const RobotModel& r : model.robots) {
+    robot.emplace_back(r);
+    grasp.emplace_back();
+    lambda.emplace_back(VecT<double>::Zero(r.m()));
+    J_Oi.emplace_back(MatTT<double>::Zero(r.m(), r.m()));
+  }
+  const auto nx = static_cast<Eigen::Index>(model.nx());
+  k1.setZero(nx);
+  k2.setZero(nx);
+  k3.setZero(nx);
+  k4.setZero(nx);
+  tmp.setZero(nx);
+}
+
+namespace {
+
+// kinematics and dynamics terms of every agent, and the object through agent 1
+void computeAll(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x) {
+  for (int i = 0; i < model.agents(); ++i) {
+    const RobotModel& r = model.robots[static_cast<std::size_t>(i)];
+    const int n = r.nq();
+    const int off = model.stateOffset(i);
+    RobotData& rd = d.robot[static_cast<std::size_t>(i)];
+    computeAgentTerms(r, rd, x.segment(off, n), x.segment(off + n, n));
+    computeGraspKinematics(r, model.object, model.grasps[static_cast<std::size_t>(i)], rd,
+                           x.segment(off + n, n), d.grasp[static_cast<std::size_t>(i)]);
+  }
+  d.p_O = d.grasp[0].p_O;
+  d.R_O = d.grasp[0].R_O;
+  d.v_O = d.grasp[0].v_O;
+}
+
+}  // namespace
+
+void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
+                         const Eigen::VectorXd& tau, Eigen::VectorXd& xdot) {
+  computeAll(model, d, x);
+  const std::vector<TaskComponent>& task = model.object.task;
+  const Vec6<double> v6 = expandRows<double>(task, d.v_O);
+  const Eigen::Vector3d w = v6.tail<3>();
+  MatTT<double> Mtot = objectInertia<double>(model.object, d.R_O);
+  VecT<double> rhs =
+      -objectBias<double>(model.object, d.R_O, d.v_O) - objectGravity<double>(model.object);
+  std::vector<VecT<double>>& a = d.lambda;  // holds a_i first, lambda_i afterwards
+  std::vector<MatTT<double>>& J_Oi = d.J_Oi;
+  for (int i = 0; i < model.agents(); ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const RobotModel& r = model.robots[ui];
+    const RobotData& rd = d.robot[ui];
+    const int n = r.nq();
+    // J_Oi about the common object pose: r_i = p_O - p_Ei
+    const Eigen::Vector3d r_EO = d.p_O - rd.p_E;
+    Mat6<double> J6 = Mat6<double>::Identity();
+    J6.topRightCorner<3, 3>() = skew<double>(r_EO);
+    J_Oi[ui] = selectBlock<double>(task, J6);
+    // d/dt(J_Oi) v_O = [omega x (omega x p_{E/O}); 0]
+    Vec6<double> jd = Vec6<double>::Zero();
+    jd.head<3>() = w.cross(w.cross(Eigen::Vector3d(-r_EO)));
+    const VecJ<double> tau_h = tau.segment(model.inputOffset(i), n) - rd.h;
+    a[ui] = rd.Binv_JT.transpose() * tau_h + rd.Jdot_qdot - selectRows<double>(task, jd);
+    Mtot += J_Oi[ui].transpose() * rd.M * J_Oi[ui];
+    rhs += J_Oi[ui].transpose() * (rd.M * a[ui]);
+  }
+  d.vdot_O = Mtot.llt().solve(rhs);
+  xdot.resize(x.size());
+  for (int i = 0; i < model.agents(); ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const RobotModel& r = model.robots[ui];
+    const RobotData& rd = d.robot[ui];
+    const int n = r.nq();
+    const int off = model.stateOffset(i);
+    d.lambda[ui] = rd.M * (a[ui] - J_Oi[ui] * d.vdot_O);
+    const VecJ<double> rhs_q =
+        tau.segment(model.inputOffset(i), n) - rd.h - rd.J.transpose() * d.lambda[ui];
+    xdot.segment(off, n) = x.segment(off + n, n);
+    xdot.segment(off + n, n) = rd.B.llt().solve(rhs_q);
+  }
+}
+
+double teamEnergy(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x) {
+  computeAll(model, d, x);
+  double e = 0.0;
+  for (int i = 0; i < model.agents(); ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const int n = model.robots[ui].nq();
+    const int off = model.stateOffset(i);
+    e += kineticEnergy(d.robot[ui], VecJ<double>(x.segment(off + n, n)));
+    e += potentialEnergy(model.robots[ui], d.robot[ui]);
+  }
+  e += 0.5 * d.v_O.dot(objectInertia<double>(model.object, d.R_O) * d.v_O);
+  e -= model.object.mass * model.object.gravity.dot(d.p_O);
+  return e;
+}
+
+GraspViolation teamGraspViolation(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x) {
+  computeAll(model, d, x);
+  GraspViolation v;
+  for (int i = 1; i < model.agents(); ++i) {
+    const auto& g = d.grasp[static_cast<std::size_t>(i)];
+    v.pose = std::max(v.pose, poseError(model.object.task, g.p_O, g.R_O, d.p_O, d.R_O).norm());
+    v.velocity = std::max(v.velocity, (g.v_O - d.v_O).norm());
+  }
+  return v;
+}
+
+void teamProject(const TeamModel& model, TeamData& d, Eigen::VectorXd& x) {
+  const int off0 = model.stateOffset(0);
+  const int n0 = model.robots[0].nq();
+  RobotData& r0 = d.robot[0];
+  forwardKinematics(model.robots[0], r0, x.segment(off0, n0));
+  computeJacobian(model.robots[0], r0);
+  GraspKinematicsTpl<double> g0;
+  computeGraspKinematics(model.robots[0], model.object, model.grasps[0], r0,
+                         x.segment(off0 + n0, n0), g0);
+  for (int i = 1; i < model.agents(); ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const RobotModel& r = model.robots[ui];
+    RobotData& rd = d.robot[ui];
+    const int n = r.nq();
+    const int off = model.stateOffset(i);
+    GraspKinematicsTpl<double>& g = d.grasp[ui];
+    for (int it = 0; it < 4; ++it) {
+      forwardKinematics(r, rd, x.segment(off, n));
+      computeJacobian(r, rd);
+      computeMassMatrix(r, rd);
+      computeGraspKinematics(r, model.object, model.grasps[ui], rd, x.segment(off + n, n), g);
+      const VecT<double> e = poseError(model.object.task, g.p_O, g.R_O, g0.p_O, g0.R_O);
+      const MatTJ<double> Jt = g.J_iO * rd.J;
+      const Eigen::LLT<MatJJ<double>> llt(rd.B);
+      const MatJT<double> BinvJt = llt.solve(Jt.transpose());
+      const MatTT<double> S = Jt * BinvJt;
+      const VecT<double> ev = g0.v_O - g.v_O;
+      const Eigen::LDLT<MatTT<double>> ldlt(S);
+      x.segment(off + n, n) += BinvJt * ldlt.solve(ev);
+      if (e.norm() < 1e-13) break;
+      x.segment(off, n) += BinvJt * ldlt.solve(e);
+    }
+  }
+}
+
+void teamSetObjectVelocity(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
+                           const VecT<double>& v_O) {
+  for (int i = 0; i < model.agents(); ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const RobotModel& r = model.robots[ui];
+    RobotData& rd = d.robot[ui];
+    const int n = r.nq();
+    const int off = model.stateOffset(i);
+    forwardKinematics(r, rd, x.segment(off, n));
+    computeJacobian(r, rd);
+    computeMassMatrix(r, rd);
+    computeGraspKinematics(r, model.object, model.grasps[ui], rd, VecJ<double>::Zero(n),
+                           d.grasp[ui]);
+    const MatTJ<double> Jt = d.grasp[ui].J_iO * rd.J;
+    const MatJT<double> BinvJt = rd.B.llt().solve(Jt.transpose());
+    x.segment(off + n, n) = BinvJt * (Jt * BinvJt).ldlt().solve(v_O);
+  }
+}
+
+Eigen::VectorXd teamState(const TeamModel& model, const std::vector<VecJ<double>>& q) {
+  if (q.size() != model.robots.size()) throw std::invalid_argument("teamState: one q per agent");
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(model.nx());
+  for (int i = 0; i < model.agents(); ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (q[ui].size() != model.robots[ui].nq()) throw std::invalid_argument("teamState: size of q");
+    x.segment(model.stateOffset(i), model.robots[ui].nq()) = q[ui];
+  }
+  return x;
+}
+
+void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
+                 const Eigen::VectorXd& tau, double dt) {
+  teamForwardDynamics(model, d, x, tau, d.k1);
+  d.tmp = x + 0.5 * dt * d.k1;
+  teamForwardDynamics(model, d, d.tmp, tau, d.k2);
+  d.tmp = x + 0.5 * dt * d.k2;
+  teamForwardDynamics(model, d, d.tmp, tau, d.k3);
+  d.tmp = x + dt * d.k3;
+  teamForwardDynamics(model, d, d.tmp, tau, d.k4);
+  x += dt / 6.0 * (d.k1 + 2.0 * d.k2 + 2.0 * d.k3 + d.k4);
+  teamProject(model, d, x);
+}
+
+}  // namespace cotrans

@@ -1,0 +1,65 @@
+#include "cotrans/sim/mujoco_model.hpp"
+
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include <mujoco/mujoco.h>
+
+namespace cotrans {
+
+MujocoModel::MujocoModel(const std::string& xml) {
+  // load through a virtual file system: no temporary files
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  const char* fname = "model.xml";
+  if (mj_makeEmptyFileVFS(&vfs, fname, static_cast<int>(xml.size())) != 0) {
+    mj_deleteVFS(&vfs);
+    throw std::runtime_error("MuJoCo: cannot create a virtual file");
+  }
+  const int id = mj_findFileVFS(&vfs, fname);
+  std::memcpy(vfs.filedata[id], xml.data(), xml.size());
+  std::vector<char> err(1000, '\0');
+  m_ = mj_loadXML(fname, &vfs, err.data(), static_cast<int>(err.size()));
+  mj_deleteVFS(&vfs);
+  if (m_ == nullptr) throw std::runtime_error(std::string("MuJoCo: ") + err.data());
+  d_ = mj_makeData(m_);
+}
+
+MujocoModel::~MujocoModel() {
+  if (d_ != nullptr) mj_deleteData(d_);
+  if (m_ != nullptr) mj_deleteModel(m_);
+}
+
+MujocoModel::MujocoModel(MujocoModel&& o) noexcept
+    : m_(std::exchange(o.m_, nullptr)), d_(std::exchange(o.d_, nullptr)) {}
+
+MujocoModel& MujocoModel::operator=(MujocoModel&& o) noexcept {
+  std::swap(m_, o.m_);
+  std::swap(d_, o.d_);
+  return *this;
+}
+
+int MujocoModel::nq() const {
+  return m_->nq;
+}
+int MujocoModel::nv() const {
+  return m_->nv;
+}
+
+void MujocoModel::jointSpaceTerms(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                  Eigen::MatrixXd& M, Eigen::VectorXd& bias) {
+  if (q.size() != m_->nq || qd.size() != m_->nv)
+    throw std::invalid_argument("MujocoModel::jointSpaceTerms: wrong state size");
+  for (int k = 0; k < m_->nq; ++k) d_->qpos[k] = q(k);
+  for (int k = 0; k < m_->nv; ++k) d_->qvel[k] = qd(k);
+  mj_forward(m_, d_);
+  std::vector<mjtNum> dense(static_cast<std::size_t>(m_->nv * m_->nv));
+  mj_fullM(m_, dense.data(), d_->qM);
+  M = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      dense.data(), m_->nv, m_->nv);
+  bias = Eigen::Map<Eigen::VectorXd>(d_->qfrc_bias, m_->nv);
+}
+
+}  // namespace cotrans

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(COTRANS_TEST_SOURCES
+  model/test_robot.cpp
+  model/test_grasp.cpp
+  model/test_coupled.cpp
+  model/test_team.cpp
+  model/test_constraints.cpp)
+if(COTRANS_WITH_MUJOCO)
+  list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp)
+endif()
+
+add_executable(cotrans_tests ${COTRANS_TEST_SOURCES})
+target_link_libraries(cotrans_tests PRIVATE cotrans GTest::gtest_main cotrans_warnings)
+if(COTRANS_WITH_MUJOCO)
+  target_link_libraries(cotrans_tests PRIVATE cotrans_mujoco)
+endif()
+gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+if(COTRANS_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+# find_package(cotrans) from an installed tree, in a separate CMake project
+add_test(NAME install.find_package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 900)

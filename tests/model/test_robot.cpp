@@ -1,0 +1,218 @@
+#include "cotrans/model/robot.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "../test_util.hpp"
+#include "cotrans/model/paper_example.hpp"
+#include "cotrans/model/robot_algorithms.hpp"
+
+namespace cotrans {
+namespace {
+
+std::vector<RobotModel> allRobots() {
+  const PaperExample ex = makePaperExample();
+  std::vector<RobotModel> rs = ex.team.robots;
+  rs.push_back(makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()));
+  return rs;
+}
+
+// pose of E as [p_E; rotation vector of R_E R_E0^T] around a reference, for FD of the Jacobian
+Eigen::VectorXd eePose(const RobotModel& r, const VecJ<double>& q, const Eigen::Matrix3d& R0) {
+  RobotData d(r);
+  forwardKinematics(r, d, q);
+  Eigen::VectorXd out(6);
+  out.head<3>() = d.p_E;
+  const Eigen::AngleAxisd aa(d.R_E * R0.transpose());
+  out.tail<3>() = aa.angle() * aa.axis();
+  return out;
+}
+
+TEST(Robot, PaperExampleJacobianDeterminantIsMinusL1SinA1) {
+  const PaperExample ex = makePaperExample();
+  std::mt19937 rng(1);
+  for (const RobotModel& r : ex.team.robots) {
+    RobotData d(r);
+    for (int t = 0; t < 50; ++t) {
+      VecJ<double> q = test::randomConfiguration(r, rng);
+      q(2) = std::uniform_real_distribution<double>(-3.0, 3.0)(rng);  // beyond the limits too
+      q(3) = std::uniform_real_distribution<double>(-3.0, 3.0)(rng);
+      forwardKinematics(r, d, q);
+      computeJacobian(r, d);
+      ASSERT_EQ(d.J.rows(), 4);
+      EXPECT_NEAR(d.J.determinant(), -PlanarMobileManipulatorParams{}.l1 * std::sin(q(2)), 1e-12);
+    }
+  }
+}
+
+TEST(Robot, JacobianMatchesFiniteDifferenceOfForwardKinematics) {
+  std::mt19937 rng(2);
+  for (const RobotModel& r : allRobots()) {
+    RobotData d(r);
+    for (int t = 0; t < 10; ++t) {
+      const VecJ<double> q = test::randomConfiguration(r, rng);
+      forwardKinematics(r, d, q);
+      computeJacobian(r, d);
+      const Eigen::Matrix3d R0 = d.R_E;
+      const Eigen::MatrixXd fd = test::finiteDifference<VecJ<double>>(
+          [&](const VecJ<double>& x) { return eePose(r, x, R0); }, q);
+      EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(d.J6), fd, 1e-6)) << r.name;
+    }
+  }
+}
+
+// eq. (diff_kinematics): J_i = [I, -S(R_B k_p) J_B, R_B dk_p/dalpha; 0, J_B, R_B J_A]
+TEST(Robot, FloatingBaseJacobianIsThePapersFormula) {
+  const RobotModel r = makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams());
+  std::mt19937 rng(3);
+  RobotData d(r);
+  for (int t = 0; t < 20; ++t) {
+    const VecJ<double> q = test::randomConfiguration(r, rng);
+    forwardKinematics(r, d, q);
+    computeJacobian(r, d);
+    const Vec3<double> eta = q.segment<3>(3);
+    const Eigen::Matrix3d R_B = rotationFromEulerXYZ<double>(eta);
+    const Eigen::Vector3d kp_W = d.p_E - q.head<3>();  // R_B k_p(alpha)
+    const Eigen::Matrix3d J_B = eulerRateJacobian<double>(eta);
+    EXPECT_TRUE(test::nearRelative(d.J6.block(0, 0, 3, 3), Eigen::Matrix3d::Identity(), 1e-12));
+    EXPECT_TRUE(test::nearRelative(d.J6.block(0, 3, 3, 3), -skew<double>(kp_W) * J_B, 1e-12));
+    EXPECT_TRUE(test::nearRelative(d.J6.block(3, 0, 3, 3), Eigen::Matrix3d::Zero(), 1e-12));
+    EXPECT_TRUE(test::nearRelative(d.J6.block(3, 3, 3, 3), J_B, 1e-12));
+    // arm columns: R_B times the arm's own Jacobian in the base frame
+    const int na = r.nq() - 6;
+    RobotModel arm_only = r;  // same chain with the base frozen at identity pose
+    VecJ<double> q0 = q;
+    q0.head<6>().setZero();
+    RobotData d0(arm_only);
+    forwardKinematics(arm_only, d0, q0);
+    computeJacobian(arm_only, d0);
+    EXPECT_TRUE(test::nearRelative(d.J6.block(0, 6, 3, na), R_B * d0.J6.block(0, 6, 3, na), 1e-12));
+    EXPECT_TRUE(test::nearRelative(d.J6.block(3, 6, 3, na), R_B * d0.J6.block(3, 6, 3, na), 1e-12));
+  }
+}
+
+TEST(Robot, MassMatrixIsSymmetricPositiveDefinite) {
+  std::mt19937 rng(4);
+  for (const RobotModel& r : allRobots()) {
+    RobotData d(r);
+    for (int t = 0; t < 50; ++t) {
+      forwardKinematics(r, d, test::randomConfiguration(r, rng));
+      computeMassMatrix(r, d);
+      const Eigen::MatrixXd B = d.B;
+      EXPECT_LT((B - B.transpose()).norm(), 1e-12 * B.norm());
+      EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(B).eigenvalues().minCoeff(), 0.0);
+    }
+  }
+}
+
+TEST(Robot, BdotMinusTwoNIsSkewSymmetric) {
+  std::mt19937 rng(5);
+  for (const RobotModel& r : allRobots()) {
+    RobotData d(r);
+    RobotDataTpl<AD> ad(r);
+    for (int t = 0; t < 20; ++t) {
+      const VecJ<double> q = test::randomConfiguration(r, rng);
+      const VecJ<double> qd = test::randomVector(r.nq(), rng);
+      MatJJ<double> N;
+      coriolisMatrix(r, ad, q, qd, N);
+      // dB/dt along qd by central differences (independent of the AD inside coriolisMatrix)
+      const double h = 1e-6;
+      forwardKinematics(r, d, VecJ<double>(q + h * qd));
+      computeMassMatrix(r, d);
+      const MatJJ<double> Bp = d.B;
+      forwardKinematics(r, d, VecJ<double>(q - h * qd));
+      computeMassMatrix(r, d);
+      const MatJJ<double> Bdot = (Bp - d.B) / (2 * h);
+      const MatJJ<double> K = Bdot - 2.0 * N;
+      EXPECT_LT((K + K.transpose()).norm(), 1e-7 * (1.0 + Bdot.norm())) << r.name;
+    }
+  }
+}
+
+TEST(Robot, RecursiveBiasEqualsChristoffelCoriolisPlusGravity) {
+  std::mt19937 rng(6);
+  for (const RobotModel& r : allRobots()) {
+    RobotData d(r);
+    RobotDataTpl<AD> ad(r);
+    for (int t = 0; t < 20; ++t) {
+      const VecJ<double> q = test::randomConfiguration(r, rng);
+      const VecJ<double> qd = test::randomVector(r.nq(), rng);
+      computeAgentTerms(r, d, q, qd);
+      MatJJ<double> N;
+      coriolisMatrix(r, ad, q, qd, N);
+      EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(d.h), Eigen::VectorXd(N * qd + d.g_q), 1e-10));
+      // inverse dynamics with acceleration: tau = B qdd + h
+      const VecJ<double> qdd = test::randomVector(r.nq(), rng);
+      forwardKinematics(r, d, q);
+      rnea(r, d, qd, qdd);
+      EXPECT_TRUE(
+          test::nearRelative(Eigen::VectorXd(d.tau), Eigen::VectorXd(d.B * qdd + d.h), 1e-10));
+    }
+  }
+}
+
+TEST(Robot, JdotQdotMatchesFiniteDifference) {
+  std::mt19937 rng(7);
+  for (const RobotModel& r : allRobots()) {
+    RobotData d(r);
+    for (int t = 0; t < 10; ++t) {
+      const VecJ<double> q = test::randomConfiguration(r, rng);
+      const VecJ<double> qd = test::randomVector(r.nq(), rng);
+      computeAgentTerms(r, d, q, qd);
+      const Eigen::VectorXd jdqd = d.Jdot_qdot6;
+      auto J6qd = [&](double s) {
+        RobotData e(r);
+        forwardKinematics(r, e, VecJ<double>(q + s * qd));
+        computeJacobian(r, e);
+        return Eigen::VectorXd(e.J6 * qd);
+      };
+      const double h = 1e-6;
+      const Eigen::VectorXd fd = (J6qd(h) - J6qd(-h)) / (2 * h);
+      EXPECT_TRUE(test::nearRelative(jdqd, fd, 1e-6)) << r.name;
+    }
+  }
+}
+
+// eq. (manipulator task space dynamics): with tau = J^T u and no grasp force the end-effector
+// obeys M_i vdot + C_i v + g_i = u_i.
+TEST(Robot, TaskSpaceDynamicsHoldUnderTauEqualsJTransposeU) {
+  std::mt19937 rng(8);
+  for (const RobotModel& r : allRobots()) {
+    RobotData d(r);
+    for (int t = 0; t < 20; ++t) {
+      const VecJ<double> q = test::randomConfiguration(r, rng);
+      const VecJ<double> qd = test::randomVector(r.nq(), rng);
+      computeAgentTerms(r, d, q, qd);
+      const VecT<double> u = test::randomVector(r.m(), rng, 5.0).head(r.m());
+      const VecJ<double> tau = d.J.transpose() * u;
+      const VecJ<double> qdd = d.B.llt().solve(tau - d.h);
+      const VecT<double> vdot = d.J * qdd + d.Jdot_qdot;
+      EXPECT_TRUE(
+          test::nearRelative(Eigen::VectorXd(d.M * vdot + d.Cv + d.g), Eigen::VectorXd(u), 1e-9))
+          << r.name;
+      const MatTT<double> M = d.M;
+      EXPECT_LT((M - M.transpose()).norm(), 1e-9 * M.norm());
+    }
+  }
+}
+
+TEST(Robot, ValidateNamesTheBadField) {
+  RobotModel r = makePlanarMobileManipulator("bad", {});
+  r.joints[2].axis = Eigen::Vector3d(1, 1, 0);
+  try {
+    r.validate();
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("joints[2] (a1).axis"), std::string::npos) << e.what();
+  }
+  RobotModel s = makePlanarMobileManipulator("bad", {});
+  s.task = {TaskComponent::kVx, TaskComponent::kVy, TaskComponent::kVz};  // omits omega_x
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+  RobotModel t = makePlanarMobileManipulator("bad", {});
+  t.links[3].mass = -1.0;
+  EXPECT_THROW(t.validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace cotrans
