@@ -1,6 +1,9 @@
 #include "cotrans/model/team.hpp"
 
+#include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/Cholesky>
 
@@ -111,6 +114,22 @@ void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::Vecto
         tau.segment(model.inputOffset(i), n) - rd.h - rd.J.transpose() * d.lambda[ui];
     xdot.segment(off, n) = x.segment(off + n, n);
     xdot.segment(off + n, n) = rd.B.llt().solve(rhs_q);
+  }
+  if (!xdot.allFinite()) {
+    // J_i lost rank (a kinematic singularity): the task-space elimination is undefined there
+    int worst = 0;
+    double worst_det = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < model.agents(); ++i) {
+      const RobotData& rd = d.robot[static_cast<std::size_t>(i)];
+      const double det = std::abs((rd.J * rd.J.transpose()).determinant());
+      if (det < worst_det) {
+        worst_det = det;
+        worst = i;
+      }
+    }
+    throw std::runtime_error("plant: no finite accelerations; agent " + std::to_string(worst + 1) +
+                             " has |det(J J^T)| = " + std::to_string(worst_det) +
+                             " (kinematic singularity)");
   }
 }
 

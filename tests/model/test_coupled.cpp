@@ -1,1 +1,181 @@
+#include "cotrans/model/coupled.hpp"
+
+#include <memory>
+
 #include <gtest/gtest.h>
+
+#include "../team_fixtures.hpp"
+#include "../test_util.hpp"
+
+namespace cotrans {
+namespace {
+
+std::vector<CoupledAgentModel> allAgents() {
+  std::vector<CoupledAgentModel> agents = makePaperExample().agents;
+  const test::AerialTeam at = test::makeAerialTeam();
+  agents.insert(agents.end(), at.agents.begin(), at.agents.end());
+  return agents;
+}
+
+VecX<double> randomState(const CoupledAgentModel& a, std::mt19937& rng) {
+  VecX<double> x(a.nx());
+  x.head(a.nq()) = test::randomConfiguration(a.robot, rng, 2.0, 0.1);
+  x.tail(a.nq()) = test::randomVector(a.nq(), rng);
+  return x;
+}
+
+// eq. (main_system): f~_i solves the agent's coupled equation M~ qdd + C~ qd + g~ = J_Oi^T u
+TEST(Coupled, AgentModelSatisfiesItsCoupledEquation) {
+  std::mt19937 rng(31);
+  for (const CoupledAgentModel& a : allAgents()) {
+    CoupledAgentData d(a);
+    for (int t = 0; t < 20; ++t) {
+      const VecX<double> x = randomState(a, rng);
+      const VecT<double> u = test::randomVector(a.m(), rng, 5.0).head(a.m());
+      coupledDynamics(a, d, x, u);
+      const VecJ<double> qdd = d.xdot.tail(a.nq());
+      EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(d.Mt * qdd + d.Ctqd + d.gt),
+                                     Eigen::VectorXd(d.grasp.J_Oi.transpose() * u), 1e-9));
+      EXPECT_LT((d.Mt * d.Mhat - MatTT<double>::Identity(a.m(), a.m())).norm(), 1e-9);
+      EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(d.xdot.head(a.nq())),
+                                     Eigen::VectorXd(x.tail(a.nq())), 0.0));
+    }
+  }
+}
+
+TEST(Coupled, DynamicsDerivativesMatchFiniteDifferences) {
+  std::mt19937 rng(32);
+  for (const CoupledAgentModel& a : allAgents()) {
+    auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(a);
+    CoupledAgentData d(a);
+    for (int t = 0; t < 10; ++t) {
+      const VecX<double> x = randomState(a, rng);
+      const VecT<double> u = test::randomVector(a.m(), rng, 5.0).head(a.m());
+      VecX<double> f;
+      MatD A, Bu;
+      coupledDynamicsDerivatives(a, *ad, x, u, f, A, Bu);
+      coupledDynamics(a, d, x, u);
+      EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(f), Eigen::VectorXd(d.xdot), 1e-12));
+      const Eigen::MatrixXd fdA = test::finiteDifference<VecX<double>>(
+          [&](const VecX<double>& y) {
+            coupledDynamics(a, d, y, u);
+            return Eigen::VectorXd(d.xdot);
+          },
+          x);
+      const Eigen::MatrixXd fdB = test::finiteDifference<VecT<double>>(
+          [&](const VecT<double>& v) {
+            coupledDynamics(a, d, x, v);
+            return Eigen::VectorXd(d.xdot);
+          },
+          u);
+      EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(A), fdA, 1e-6)) << a.robot.name;
+      EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(Bu), fdB, 1e-6)) << a.robot.name;
+    }
+  }
+}
+
+// The paper's claim (Section 4): if every agent satisfies its own f~_i with one common object
+// motion, the sum of the agents' equations is the coupled model, so the true closed-chain plant
+// produces that motion. Instantaneous check at random consistent states.
+TEST(Coupled, AgentsOwnModelsWithOneObjectMotionAreTheClosedChainDynamics) {
+  std::mt19937 rng(33);
+  struct Case {
+    TeamModel team;
+    std::vector<CoupledAgentModel> agents;
+    std::vector<VecJ<double>> q;
+  };
+  std::vector<Case> cases;
+  {
+    const PaperExample ex = makePaperExample();
+    cases.push_back({ex.team, ex.agents, ex.q_start});
+    const test::AerialTeam at = test::makeAerialTeam();
+    cases.push_back({at.team, at.agents, at.q});
+  }
+  for (const Case& c : cases) {
+    TeamData td(c.team);
+    const int m = c.team.m();
+    for (int t = 0; t < 10; ++t) {
+      Eigen::VectorXd x = teamState(c.team, c.q);
+      teamSetObjectVelocity(c.team, td, x, test::randomVector(m, rng, 0.3).head(m));
+      const VecT<double> vdot_des = test::randomVector(m, rng, 1.0).head(m);
+      Eigen::VectorXd tau(c.team.nu());
+      for (int i = 0; i < c.team.agents(); ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        const CoupledAgentModel& a = c.agents[ui];
+        const int n = a.nq();
+        const int off = c.team.stateOffset(i);
+        CoupledAgentData d(a);
+        computeCoupledTerms(a, d, x.segment(off, n), x.segment(off + n, n));
+        // a joint acceleration giving the common object acceleration: J_iO (J qdd + Jdot qd)
+        // + Jdot_iO v_i = vdot_des (minimum norm for redundant agents)
+        const MatTJ<double> Jt = d.grasp.J_iO * d.robot.J;
+        const VecT<double> rhs = vdot_des - d.grasp.J_iO * d.robot.Jdot_qdot - d.grasp.Jdot_iO_v;
+        const VecJ<double> qdd = Jt.transpose() * (Jt * Jt.transpose()).ldlt().solve(rhs);
+        // the input that makes the agent's own model M~ qdd + C~ qd + g~ = J_Oi^T u hold
+        const VecT<double> u =
+            d.grasp.J_Oi.transpose().lu().solve(VecT<double>(d.Mt * qdd + d.Ctqd + d.gt));
+        tau.segment(c.team.inputOffset(i), n) = d.robot.J.transpose() * u;  // eq. (tau and u)
+      }
+      Eigen::VectorXd xdot;
+      teamForwardDynamics(c.team, td, x, tau, xdot);
+      EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(td.vdot_O), Eigen::VectorXd(vdot_des), 1e-8))
+          << td.vdot_O.transpose() << " vs " << vdot_des.transpose();
+    }
+  }
+}
+
+// The same claim along a trajectory: agents evaluate their own models at the plant's state (at
+// every Runge-Kutta stage) for a prescribed object acceleration; the plant's object follows the
+// prescribed motion to integration accuracy.
+TEST(Coupled, ClosedChainPlantFollowsTheMotionTheAgentsModelsPrescribe) {
+  const PaperExample ex = makePaperExample();
+  const TeamModel& team = ex.team;
+  TeamData td(team);
+  std::vector<std::unique_ptr<CoupledAgentData>> ds;
+  for (const CoupledAgentModel& a : ex.agents) ds.push_back(std::make_unique<CoupledAgentData>(a));
+  const Eigen::Vector4d A(0.3, -0.2, 0.05, 0.1);
+  const double w = 2.0;
+  auto vdot_des = [&](double t) { return VecT<double>(A * std::sin(w * t)); };
+  auto tauOf = [&](double t, const Eigen::VectorXd& x) {
+    Eigen::VectorXd tau(team.nu());
+    for (int i = 0; i < 3; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      CoupledAgentData& d = *ds[ui];
+      const int off = team.stateOffset(i);
+      computeCoupledTerms(ex.agents[ui], d, x.segment(off, 4), x.segment(off + 4, 4));
+      const MatTJ<double> Jt = d.grasp.J_iO * d.robot.J;
+      const VecT<double> rhs = vdot_des(t) - d.grasp.J_iO * d.robot.Jdot_qdot - d.grasp.Jdot_iO_v;
+      const VecJ<double> qdd = Jt.lu().solve(rhs);
+      const VecT<double> u =
+          d.grasp.J_Oi.transpose().lu().solve(VecT<double>(d.Mt * qdd + d.Ctqd + d.gt));
+      tau.segment(team.inputOffset(i), 4) = d.robot.J.transpose() * u;
+    }
+    return tau;
+  };
+  Eigen::VectorXd x = teamState(team, ex.q_start);
+  Eigen::VectorXd k1, k2, k3, k4;
+  const double dt = 1e-3;
+  const int steps = 2000;
+  for (int s = 0; s < steps; ++s) {
+    const double t = s * dt;
+    teamForwardDynamics(team, td, x, tauOf(t, x), k1);
+    const Eigen::VectorXd x2 = x + 0.5 * dt * k1;
+    teamForwardDynamics(team, td, x2, tauOf(t + 0.5 * dt, x2), k2);
+    const Eigen::VectorXd x3 = x + 0.5 * dt * k2;
+    teamForwardDynamics(team, td, x3, tauOf(t + 0.5 * dt, x3), k3);
+    const Eigen::VectorXd x4 = x + dt * k3;
+    teamForwardDynamics(team, td, x4, tauOf(t + dt, x4), k4);
+    x += dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    teamProject(team, td, x);
+    ASSERT_TRUE(x.allFinite()) << "step " << s;
+  }
+  const double T = steps * dt;
+  // x_O(T) = x_O(0) + A (T - sin(wT)/w) / w   (theta = psi = 0, so J_Or = I)
+  const VecT<double> expect = ex.x_O_start + VecT<double>(A * (T - std::sin(w * T) / w) / w);
+  teamGraspViolation(team, td, x);  // evaluates the object through agent 1
+  const VecT<double> got = objectCoordinates<double>(team.object, td.p_O, td.R_O);
+  EXPECT_LT((got - expect).norm(), 1e-9) << got.transpose() << " vs " << expect.transpose();
+}
+
+}  // namespace
+}  // namespace cotrans

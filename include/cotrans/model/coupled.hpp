@@ -12,6 +12,8 @@
 // only work with the transpose.
 #pragma once
 
+#include <Eigen/QR>
+
 #include "cotrans/model/grasp.hpp"
 
 namespace cotrans {
@@ -68,9 +70,16 @@ void coupledDynamics(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, 
                      const VecU& u) {
   const int n = model.nq();
   computeCoupledTerms(model, d, x.head(n), x.tail(n));
-  const MatTT<S> MMt = d.Mt * d.Mt.transpose();
-  const Eigen::LLT<MatTT<S>> llt(MMt);
-  d.Mhat = llt.solve(d.Mt).transpose();
+  // M^ = M~^T (M~ M~^T)^-1 through a QR factorization of M~^T = Q R, M^ = Q R^-T: the same
+  // matrix without squaring the condition number of M~
+  const Eigen::HouseholderQR<MatJT<S>> qr(d.Mt.transpose());
+  const int m = model.m();
+  const MatTT<S> R = qr.matrixQR().topRows(m).template triangularView<Eigen::Upper>();
+  const MatTT<S> Rinv_T =
+      R.transpose().template triangularView<Eigen::Lower>().solve(MatTT<S>::Identity(m, m));
+  MatJT<S> padded = MatJT<S>::Zero(n, m);
+  padded.topRows(m) = Rinv_T;
+  d.Mhat = qr.householderQ() * padded;
   const VecT<S> rhs = d.grasp.J_Oi.transpose() * u.template cast<S>() - d.Ctqd - d.gt;
   d.xdot.resize(2 * n);
   d.xdot.head(n) = x.tail(n).template cast<S>();

@@ -1,0 +1,59 @@
+// Teams used by several tests: the paper's example and a two-agent aerial team in 6-D.
+#pragma once
+
+#include <numbers>
+
+#include "cotrans/model/paper_example.hpp"
+#include "cotrans/model/team.hpp"
+
+namespace cotrans::test {
+
+struct AerialTeam {
+  TeamModel team;
+  std::vector<CoupledAgentModel> agents;
+  std::vector<VecJ<double>> q;
+};
+
+/// Two aerial manipulators (6-DOF base + 3-joint arm, n = 9, m = 6) holding a box between them;
+/// the grasps are defined from the agents' end-effector poses at q, so the start is consistent.
+inline AerialTeam makeAerialTeam(bool gravity = true) {
+  AerialTeam t;
+  ObjectModel obj;
+  obj.name = "box";
+  obj.mass = 0.8;
+  obj.inertia = Eigen::Vector3d(0.02, 0.05, 0.06).asDiagonal();
+  obj.volume.semi_axes = Eigen::Vector3d(0.4, 0.2, 0.15);
+  obj.task = {TaskComponent::kVx, TaskComponent::kVy, TaskComponent::kVz,
+              TaskComponent::kWx, TaskComponent::kWy, TaskComponent::kWz};
+  obj.gravity = gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
+  t.team.object = obj;
+  const Eigen::Vector3d p_O(0.0, 0.0, 0.4);
+  const Eigen::Matrix3d R_O = rotationFromEulerXYZ<double>(Vec3<double>(0.1, -0.05, 0.2));
+  VecJ<double> qa(9), qb(9);
+  qa << -0.55, 0.05, 1.0, 0.05, 0.1, 0.1, 0.3, 0.6, 0.9;
+  qb << 0.6, -0.05, 1.05, -0.05, 0.05, std::numbers::pi - 0.1, -0.2, 0.5, 1.0;
+  t.q = {qa, qb};
+  const double c[2] = {0.6, 0.4};
+  for (int i = 0; i < 2; ++i) {
+    RobotModel r = makeFloatingBaseManipulator("aerial" + std::to_string(i + 1),
+                                               defaultAerialManipulatorParams());
+    r.gravity = obj.gravity;
+    RobotData d(r);
+    forwardKinematics(r, d, t.q[static_cast<std::size_t>(i)]);
+    Grasp g;
+    g.R_EO = d.R_E.transpose() * R_O;
+    g.p_EO = d.R_E.transpose() * (p_O - d.p_E);
+    t.team.robots.push_back(r);
+    t.team.grasps.push_back(g);
+    CoupledAgentModel a;
+    a.robot = r;
+    a.object = obj;
+    a.grasp = g;
+    a.c = c[i];
+    t.agents.push_back(a);
+  }
+  t.team.validate();
+  return t;
+}
+
+}  // namespace cotrans::test
