@@ -58,6 +58,9 @@ if(COTRANS_WITH_MUJOCO)
 endif()
 
 if(COTRANS_BUILD_APPS)
+  if(NOT COTRANS_WITH_MUJOCO)
+    message(FATAL_ERROR "COTRANS_BUILD_APPS needs COTRANS_WITH_MUJOCO (the model check uses MuJoCo)")
+  endif()
   add_subdirectory(apps/cotrans)
 endif()
 

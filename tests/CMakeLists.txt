@@ -7,7 +7,8 @@ set(COTRANS_TEST_SOURCES
   model/test_coupled.cpp
   model/test_team.cpp
   model/test_constraints.cpp
-  model/test_allocation.cpp)
+  model/test_allocation.cpp
+  model/test_object.cpp)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp)
 endif()

@@ -63,8 +63,8 @@ int runModelCheck(const ModelCheckOptions& options) {
     }
   }
 
-  fmt::print("Joint-space dynamics against MuJoCo 2.2.2 ({} random states per robot)\n",
-             options.mujoco_states);
+  fmt::print("Joint-space dynamics against MuJoCo {} ({} random states per robot)\n",
+             mujocoVersion(), options.mujoco_states);
   std::vector<RobotModel> robots = ex.team.robots;
   robots.push_back(makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()));
   std::mt19937 rng(42);
@@ -100,7 +100,7 @@ int runModelCheck(const ModelCheckOptions& options) {
     const PaperExample free = makePaperExample(false);
     TeamData td(free.team);
     Eigen::VectorXd x = teamState(free.team, free.q_start);
-    teamSetObjectVelocity(free.team, td, x, VecT<double>(Eigen::Vector4d(0.1, 0.05, 0.03, 0.05)));
+    teamSetObjectVelocity(free.team, td, x, VecT<double>(Eigen::Vector4d(0.05, 0.05, -0.01, 0.03)));
     const double e0 = teamEnergy(free.team, td, x);
     const Eigen::VectorXd tau = Eigen::VectorXd::Zero(free.team.nu());
     const int steps = static_cast<int>(options.energy_seconds / 1e-3 + 0.5);

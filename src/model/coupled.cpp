@@ -1,6 +1,26 @@
 #include "cotrans/model/coupled.hpp"
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
 namespace cotrans {
+
+void validateLoadShares(const std::vector<CoupledAgentModel>& agents) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const double c = agents[i].c;
+    if (!(c > 0.0 && c <= 1.0))
+      throw std::invalid_argument("agent '" + agents[i].robot.name +
+                                  "': c: load share in (0, 1] "
+                                  "expected, got " +
+                                  std::to_string(c));
+    sum += c;
+  }
+  if (std::abs(sum - 1.0) > 1e-9)
+    throw std::invalid_argument("load shares c_i must sum to 1, they sum to " +
+                                std::to_string(sum));
+}
 
 void coupledDynamicsDerivatives(const CoupledAgentModel& model, CoupledAgentDataTpl<AD>& ad,
                                 const VecX<double>& x, const VecT<double>& u, VecX<double>& f,

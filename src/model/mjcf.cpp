@@ -49,6 +49,11 @@ std::string robotBodyMjcf(const RobotModel& robot, const MjcfOptions& options) {
     // group joints k..k1: every link before k1 in the group is massless
     int k1 = k;
     while (!hasMass(robot.links[static_cast<std::size_t>(k1)])) ++k1;
+    for (int j = k; j < k1; ++j)
+      if (!robot.links[static_cast<std::size_t>(j)].volumes.empty())
+        throw std::invalid_argument("robot '" + robot.name + "': massless link '" +
+                                    robot.links[static_cast<std::size_t>(j)].name +
+                                    "' has volumes; MuJoCo merges it into the next body");
     const Pose body = compose(C_prev, robot.joints[static_cast<std::size_t>(k)].origin);
     const Link& link = robot.links[static_cast<std::size_t>(k1)];
     os << std::string(static_cast<std::size_t>(2 * depth + 4), ' ') << "<body name=\""

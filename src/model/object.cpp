@@ -16,7 +16,12 @@ void ObjectModel::validate() const {
   const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia).eigenvalues();
   if (!(ev.minCoeff() > 0.0)) fail("inertia", "positive definite expected");
   if (ev(0) + ev(1) < ev(2) - 1e-9) fail("inertia", "triangle inequality violated");
-  if (!(volume.semi_axes.minCoeff() > 0.0)) fail("volume.semi_axes", "positive values expected");
+  if (!(volume.semi_axes.minCoeff() > 0.0) || !volume.semi_axes.allFinite())
+    fail("volume.semi_axes", "finite positive values expected");
+  if (!volume.center.allFinite()) fail("volume.center", "finite vector expected");
+  if ((volume.R.transpose() * volume.R - Eigen::Matrix3d::Identity()).norm() > 1e-9 ||
+      std::abs(volume.R.determinant() - 1.0) > 1e-9)
+    fail("volume.R", "rotation matrix expected");
   if (task.empty() || task.size() > 6) fail("task", "1 to 6 components expected");
   if (!gravity.allFinite()) fail("gravity", "finite vector expected");
 }

@@ -70,6 +70,7 @@ PaperExample makePaperExample(bool gravity) {
     ex.agents.push_back(a);
   }
   ex.team.validate();
+  validateLoadShares(ex.agents);
   ex.obstacle.center = Eigen::Vector3d(2.5, -(1.5 + s2 / 2), 1.0);
   ex.obstacle.semi_axes = Eigen::Vector3d::Constant(std::sqrt(0.2));
   return ex;

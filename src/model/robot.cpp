@@ -93,12 +93,18 @@ void RobotModel::validate() const {
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(l.inertia).eigenvalues();
     if (ev.minCoeff() < -1e-12) fail(rn, g + ".inertia", "positive semi-definite expected");
     if (ev(0) + ev(1) < ev(2) - 1e-9) fail(rn, g + ".inertia", "triangle inequality violated");
+    if (l.mass == 0.0 && !l.inertia.isZero(0.0))
+      fail(rn, g + ".inertia", "a massless link must have zero inertia");
     for (std::size_t e = 0; e < l.volumes.size(); ++e) {
       const Ellipsoid& el = l.volumes[e];
       if (!(el.semi_axes.minCoeff() > 0.0) || !el.center.allFinite() || !isRotation(el.R))
         fail(rn, g + ".volumes[" + std::to_string(e) + "]", "positive semi-axes, a rotation");
     }
   }
+  std::size_t volume_count = 0;
+  for (const Link& l : links) volume_count += l.volumes.size();
+  if (volume_count > static_cast<std::size_t>(2 * kMaxJoints))
+    fail(rn, "links[].volumes", "at most " + std::to_string(2 * kMaxJoints) + " ellipsoids in all");
   for (int a : arm_joints)
     if (a < 0 || a >= nq()) fail(rn, "arm_joints", "joint index out of range");
   if (!(arm_speed_limit > 0.0)) fail(rn, "arm_speed_limit", "positive value expected");

@@ -1,7 +1,9 @@
 #include "cotrans/sim/mujoco_model.hpp"
 
 #include <cstring>
+#include <memory>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -9,9 +11,15 @@
 
 namespace cotrans {
 
+std::string mujocoVersion() {
+  const int v = mj_version();
+  return std::to_string(v / 100) + "." + std::to_string(v / 10 % 10) + "." + std::to_string(v % 10);
+}
+
 MujocoModel::MujocoModel(const std::string& xml) {
-  // load through a virtual file system: no temporary files
-  mjVFS vfs;
+  // load through a virtual file system: no temporary files. mjVFS is large (about 2 MB): heap.
+  auto vfs_owner = std::make_unique<mjVFS>();
+  mjVFS& vfs = *vfs_owner;
   mj_defaultVFS(&vfs);
   const char* fname = "model.xml";
   if (mj_makeEmptyFileVFS(&vfs, fname, static_cast<int>(xml.size())) != 0) {

@@ -114,7 +114,7 @@ TEST(Coupled, AgentsOwnModelsWithOneObjectMotionAreTheClosedChainDynamics) {
         // the input that makes the agent's own model M~ qdd + C~ qd + g~ = J_Oi^T u hold
         const VecT<double> u =
             d.grasp.J_Oi.transpose().lu().solve(VecT<double>(d.Mt * qdd + d.Ctqd + d.gt));
-        tau.segment(c.team.inputOffset(i), n) = d.robot.J.transpose() * u;  // eq. (tau and u)
+        tau.segment(c.team.inputOffset(i), n) = jointTorque(d.robot, u);  // eq. (tau and u)
       }
       Eigen::VectorXd xdot;
       teamForwardDynamics(c.team, td, x, tau, xdot);
@@ -148,7 +148,7 @@ TEST(Coupled, ClosedChainPlantFollowsTheMotionTheAgentsModelsPrescribe) {
       const VecJ<double> qdd = Jt.lu().solve(rhs);
       const VecT<double> u =
           d.grasp.J_Oi.transpose().lu().solve(VecT<double>(d.Mt * qdd + d.Ctqd + d.gt));
-      tau.segment(team.inputOffset(i), 4) = d.robot.J.transpose() * u;
+      tau.segment(team.inputOffset(i), 4) = jointTorque(d.robot, u);
     }
     return tau;
   };
@@ -175,6 +175,16 @@ TEST(Coupled, ClosedChainPlantFollowsTheMotionTheAgentsModelsPrescribe) {
   teamGraspViolation(team, td, x);  // evaluates the object through agent 1
   const VecT<double> got = objectCoordinates<double>(team.object, td.p_O, td.R_O);
   EXPECT_LT((got - expect).norm(), 1e-9) << got.transpose() << " vs " << expect.transpose();
+}
+
+TEST(Coupled, LoadSharesMustBePositiveAndSumToOne) {
+  std::vector<CoupledAgentModel> agents = makePaperExample().agents;
+  EXPECT_NO_THROW(validateLoadShares(agents));
+  agents[0].c = 0.4;  // sum 1.1
+  EXPECT_THROW(validateLoadShares(agents), std::invalid_argument);
+  agents[0].c = -0.1;
+  agents[1].c = 0.9;
+  EXPECT_THROW(validateLoadShares(agents), std::invalid_argument);
 }
 
 }  // namespace

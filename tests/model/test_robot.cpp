@@ -185,7 +185,7 @@ TEST(Robot, TaskSpaceDynamicsHoldUnderTauEqualsJTransposeU) {
       const VecJ<double> qd = test::randomVector(r.nq(), rng);
       computeAgentTerms(r, d, q, qd);
       const VecT<double> u = test::randomVector(r.m(), rng, 5.0).head(r.m());
-      const VecJ<double> tau = d.J.transpose() * u;
+      const VecJ<double> tau = jointTorque(d, u);
       const VecJ<double> qdd = d.B.llt().solve(tau - d.h);
       const VecT<double> vdot = d.J * qdd + d.Jdot_qdot;
       EXPECT_TRUE(

@@ -86,6 +86,10 @@ void coupledDynamics(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, 
   d.xdot.tail(n) = d.Mhat * rhs;
 }
 
+/// Throws std::invalid_argument unless every load share satisfies 0 < c_i <= 1 and they sum to 1
+/// (paper, before eq. (coupled dynamics 2)).
+void validateLoadShares(const std::vector<CoupledAgentModel>& agents);
+
 /// Value and exact Jacobians of f~_i: A = d f~/d x (2n x 2n), Bu = d f~/d u (2n x m), by
 /// forward-mode AD on the same code. `ad` is a preallocated workspace.
 void coupledDynamicsDerivatives(const CoupledAgentModel& model, CoupledAgentDataTpl<AD>& ad,

@@ -22,8 +22,8 @@ struct Grasp {
   Eigen::Matrix3d R_EO = Eigen::Matrix3d::Identity();  ///< R^E_O
 };
 
-/// Object pose, velocity and grasp Jacobians from agent i's state (after forwardKinematics,
-/// computeJacobian and computeJdotQdot on `d`).
+/// Object pose, velocity and grasp Jacobians from agent i's state (uses p_E, R_E and J of `d`:
+/// call after forwardKinematics and computeJacobian).
 template <class S>
 struct GraspKinematicsTpl {
   Vec3<S> p_O;

@@ -226,6 +226,13 @@ void computeAgentTerms(const RobotModel& model, RobotDataTpl<S>& d, const VecQ& 
   d.g = d.M * (d.Binv_JT.transpose() * d.g_q);
 }
 
+/// Joint-space input of a task-space wrench, eq. (tau and u): tau_i = J_i^T u_i (after
+/// computeJacobian). The null-space term tau_bar_i of over-actuated agents is zero here.
+template <class S, class VecU>
+VecJ<S> jointTorque(const RobotDataTpl<S>& d, const VecU& u) {
+  return d.J.transpose() * u.template cast<S>();
+}
+
 /// Kinetic energy 1/2 qd^T B qd (after computeMassMatrix).
 template <class S, class VecQd>
 S kineticEnergy(const RobotDataTpl<S>& d, const VecQd& qd) {

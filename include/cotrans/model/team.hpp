@@ -11,7 +11,8 @@
 //   lambda_i = M_i (a_i - J_Oi vdot_O),  qdd_i = B_i^-1 (tau_i - h_i - J_i^T lambda_i).
 // The object's pose and velocity are read through agent 1's kinematics; after each step the
 // other agents are projected back onto the grasp constraints (post-stabilization), which removes
-// integration drift without adding energy.
+// integration drift; the projection is not energy-preserving by construction, so the tests bound
+// the total energy drift of whole runs.
 #pragma once
 
 #include <vector>

@@ -12,6 +12,9 @@ struct mjData_;
 
 namespace cotrans {
 
+/// MuJoCo's version as "major.minor.patch" (from mj_version()).
+std::string mujocoVersion();
+
 class MujocoModel {
  public:
   /// Compiles `xml`; throws std::runtime_error with MuJoCo's message when it fails.
