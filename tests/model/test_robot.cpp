@@ -106,6 +106,21 @@ TEST(Robot, MassMatrixIsSymmetricPositiveDefinite) {
   }
 }
 
+// two independent algorithms for B: recursive Newton-Euler columns and centre-of-mass Jacobians
+TEST(Robot, RecursiveMassMatrixEqualsTheJacobianSum) {
+  std::mt19937 rng(9);
+  for (const RobotModel& r : allRobots()) {
+    RobotData d(r);
+    for (int t = 0; t < 20; ++t) {
+      forwardKinematics(r, d, test::randomConfiguration(r, rng));
+      computeMassMatrix(r, d);
+      const MatJJ<double> B = d.B;
+      computeMassMatrixFromJacobians(r, d);
+      EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(B), Eigen::MatrixXd(d.B), 1e-12)) << r.name;
+    }
+  }
+}
+
 TEST(Robot, BdotMinusTwoNIsSkewSymmetric) {
   std::mt19937 rng(5);
   for (const RobotModel& r : allRobots()) {

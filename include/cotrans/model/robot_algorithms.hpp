@@ -101,9 +101,11 @@ void computeJacobian(const RobotModel& model, RobotDataTpl<S>& d) {
   for (int r = 0; r < model.m(); ++r) d.J.row(r) = d.J6.row(model.taskRow(r));
 }
 
-/// Joint-space inertia B(q) = sum_l m_l Jv_l^T Jv_l + Jw_l^T I_l Jw_l (after forwardKinematics).
+/// Joint-space inertia from the links' centre-of-mass Jacobians,
+/// B(q) = sum_l m_l Jv_l^T Jv_l + Jw_l^T I_l Jw_l (after forwardKinematics). An independent second
+/// algorithm for B, used to cross-check computeMassMatrix.
 template <class S>
-void computeMassMatrix(const RobotModel& model, RobotDataTpl<S>& d) {
+void computeMassMatrixFromJacobians(const RobotModel& model, RobotDataTpl<S>& d) {
   const int n = model.nq();
   d.B.setZero(n, n);
   Eigen::Matrix<S, 3, Eigen::Dynamic, 0, 3, kMaxJoints> Jv(3, n), Jw(3, n);
@@ -181,6 +183,25 @@ void rnea(const RobotModel& model, RobotDataTpl<S>& d, const VecQd& qd, const Ve
     n_c = d.n[k];
     p_c = d.p_link[k];
   }
+}
+
+/// Joint-space inertia B(q) by the recursive Newton-Euler algorithm: column k is the inverse
+/// dynamics of a unit acceleration of joint k at zero velocity without gravity (after
+/// forwardKinematics). Uses d.tau as scratch.
+template <class S>
+void computeMassMatrix(const RobotModel& model, RobotDataTpl<S>& d) {
+  const int n = model.nq();
+  d.B.resize(n, n);
+  const VecJ<S> zero = VecJ<S>::Zero(n);
+  VecJ<S> unit = VecJ<S>::Zero(n);
+  for (int k = 0; k < n; ++k) {
+    unit(k) = S(1);
+    rnea(model, d, zero, unit, 0.0);
+    d.B.col(k) = d.tau;
+    unit(k) = S(0);
+  }
+  // symmetric by construction up to rounding; make it exact for the Cholesky factorizations
+  d.B = (S(0.5) * (d.B + d.B.transpose())).eval();
 }
 
 /// d/dt(J) qdot: classical acceleration of the end-effector at qddot = 0, no gravity
