@@ -20,6 +20,8 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 # warnings for our own targets only (not exported)
 add_library(cotrans_warnings INTERFACE)
@@ -35,12 +37,17 @@ add_library(cotrans
   src/model/team.cpp
   src/model/constraints.cpp
   src/model/mjcf.cpp
-  src/model/paper_example.cpp)
+  src/model/paper_example.cpp
+  src/solver/ipopt_solver.cpp
+  src/ocp/agent_ocp.cpp
+  src/agent/agent_controller.cpp
+  src/io/scenario.cpp
+  src/sim/closed_loop.cpp)
 add_library(cotrans::cotrans ALIAS cotrans)
 target_include_directories(cotrans PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cotrans PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:cotrans_warnings>)
+target_link_libraries(cotrans PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT $<BUILD_INTERFACE:cotrans_warnings>)
 target_compile_features(cotrans PUBLIC cxx_std_20)
 set_target_properties(cotrans PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

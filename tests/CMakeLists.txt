@@ -8,7 +8,9 @@ set(COTRANS_TEST_SOURCES
   model/test_team.cpp
   model/test_constraints.cpp
   model/test_allocation.cpp
-  model/test_object.cpp)
+  model/test_object.cpp
+  ocp/test_agent_ocp.cpp
+  sim/test_closed_loop.cpp)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp)
 endif()

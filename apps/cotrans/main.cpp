@@ -3,9 +3,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cotrans/io/scenario.hpp"
 #include "cotrans/model/mjcf.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "model_check.hpp"
+#include "run_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"cotrans: decentralized cooperative object transportation with NMPC"};
@@ -26,6 +28,11 @@ int main(int argc, char** argv) {
       app.add_subcommand("mjcf", "Print the MuJoCo MJCF of one agent of the paper's example");
   mjcf->add_option("--agent", agent, "agent index (1-3)")->check(CLI::Range(1, 3));
 
+  double duration = -1.0;
+  CLI::App* run = app.add_subcommand("run", "Run the paper's example in closed loop");
+  run->add_option("--duration", duration, "simulated seconds (default: the scenario's)")
+      ->check(CLI::Range(0.1, 1e5));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -34,6 +41,11 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*run) {
+      cotrans::Scenario sc = cotrans::paperScenario();
+      if (duration > 0) sc.duration = duration;
+      return cotrans::app::runScenario(sc);
+    }
     if (*mjcf) {
       const cotrans::PaperExample ex = cotrans::makePaperExample();
       std::cout << cotrans::robotToMjcf(ex.team.robots[static_cast<std::size_t>(agent - 1)]);

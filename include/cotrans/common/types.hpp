@@ -33,6 +33,9 @@ using VecJ = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
 /// Task-space vector (dim m).
 template <class S>
 using VecT = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxTask, 1>;
+/// Object error [x_O - x_des; v_O] (dim 2m).
+template <class S>
+using VecE = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 2 * kMaxTask, 1>;
 /// State vector x_i = [q_i; qdot_i] (dim 2 n_i).
 template <class S>
 using VecX = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 2 * kMaxJoints, 1>;

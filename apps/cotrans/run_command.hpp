@@ -1,0 +1,7 @@
+#pragma once
+
+#include "cotrans/io/scenario.hpp"
+
+namespace cotrans::app {
+int runScenario(const Scenario& scenario);
+}

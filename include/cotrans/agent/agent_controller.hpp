@@ -1,0 +1,46 @@
+// One agent's NMPC: its OCP, its solver, the warm start and the safe fallback.
+#pragma once
+
+#include <memory>
+
+#include "cotrans/comm/messages.hpp"
+#include "cotrans/ocp/agent_ocp.hpp"
+
+namespace cotrans {
+
+struct AgentStepResult {
+  VecT<double> u;                ///< input applied over the next interval
+  NlpSolveResult solve;          ///< the solver's report
+  bool fallback = false;         ///< the solve failed and the fallback input is applied
+  double tracking_residual = 0;  ///< follower: max |x_Oi - x_O1| + |v_Oi - v_O1| over the plan
+};
+
+/// Sampled-data receding horizon control of one agent (eq. optimal_input): at each sampling
+/// instant solve the OCP from the measured state, apply the first input, transmit the plan.
+/// Fallback when a solve fails (status not solved/acceptable, or a point that violates the
+/// constraints by more than 1e-6): apply the next input of the previous plan, shifted, while it
+/// lasts; after that hold the last input. Every fallback is counted by the caller.
+class AgentController {
+ public:
+  AgentController(int id, const CoupledAgentModel& model, const AgentOcpSettings& settings,
+                  std::unique_ptr<NlpSolver> solver);
+  int id() const { return id_; }
+  AgentOcp& ocp() { return *ocp_; }
+
+  /// Solves with the problem data already placed in ocp().input() (x0, u_prev, references,
+  /// obstacles, other agents' volumes).
+  AgentStepResult step();
+  /// The current plan as a message (object trajectory included for the leader).
+  Prediction prediction(int sample, double stamp);
+
+ private:
+  int id_;
+  std::unique_ptr<AgentOcp> ocp_;
+  std::unique_ptr<NlpSolver> solver_;
+  NlpPoint plan_;  ///< the plan being executed (solution or shifted fallback)
+  bool has_plan_ = false;
+  int plan_age_ = 0;  ///< sampling instants since the plan was computed
+  long sequence_ = 0;
+};
+
+}  // namespace cotrans

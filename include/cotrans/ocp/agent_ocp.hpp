@@ -1,0 +1,127 @@
+// One agent's finite-horizon optimal control problem, transcribed by multiple shooting into an
+// Nlp (paper, Section 4).
+//
+// Leader, eqs. (mpc_minimazation)-(mpc_terminal_set):
+//   min  sum_{k<N} h (e_k^T Q e_k + u_k^T R u_k) + e_N^T P e_N  (+ rho s, soft terminal set)
+//   e_k = [x_O1(q_k) - x_des; v_O1(q_k, qd_k)]
+//   s.t. x_0 = measured state, x_{k+1} = Phi(x_k, u_k) (RK4 on f~_1, eq. main_system),
+//        x_k in X_1 (k = 1..N): joint limits, joint speeds, ||alpha_dot|| <= bound,
+//        |det(J J^T)| >= eps, agent and object volumes clear of every obstacle, agent volumes
+//        clear of the other agents' volumes (at their current states),
+//        u_k in U_1: |u| <= u_max, |u_k - u_{k-1}| <= h du_max,
+//        terminal set V(e_N) = e_N^T P e_N <= epsilon_1 (hard, soft with exact L1 penalty, or off).
+// Follower i, eq. (mpc_followers): the same dynamics and constraints for agent i; the paper's
+// equalities x_Oi(q_k) = x_O1,k, v_Oi = v_O1,k are over-determined in discrete time (8 equations
+// per node against 4 inputs per stage for the example), so they are enforced as a weighted
+// least-squares tracking of the leader's transmitted object trajectory, whose residual is
+// reported by the caller; the other agents' volumes are the predictions of higher-priority
+// agents (per node) and the current volumes of lower-priority agents.
+// Variables w = [x_0, u_0, x_1, u_1, ..., u_{N-1}, x_N, (s)].
+#pragma once
+
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "cotrans/model/constraints.hpp"
+#include "cotrans/solver/nlp.hpp"
+
+namespace cotrans {
+
+enum class AgentRole { kLeader, kFollower };
+enum class TerminalMode { kHard, kSoft, kOff };
+
+struct AgentOcpSettings {
+  AgentRole role = AgentRole::kLeader;
+  int horizon = 5;          ///< N stages, T_p = N h
+  double dt = 0.1;          ///< h, sampling period
+  int substeps = 1;         ///< RK4 steps per stage (integrator: classical RK4, step h / substeps)
+  Eigen::VectorXd Q, R, P;  ///< diagonals: Q, P of dim 2m (error), R of dim m (input)
+  TerminalMode terminal = TerminalMode::kSoft;
+  double epsilon_terminal = 0.01;   ///< epsilon_1
+  double terminal_penalty = 100.0;  ///< rho of the soft terminal set
+  Eigen::VectorXd u_max;            ///< |u_j| bound per task component (dim m)
+  double du_max = std::numeric_limits<double>::infinity();  ///< |du/dt| bound per component
+  double det_eps = 1e-3;                                    ///< eps of |det(J J^T)| >= eps
+  double clearance = 0.0;        ///< separation functions sigma >= clearance
+  Eigen::VectorXd track_weight;  ///< follower: weights of [x_O - ref; v_O - ref] (dim 2m)
+  /// Penalize u - u_g instead of u, u_g = J_Oi^-T g~_i(q_0) the wrench that holds the agent's
+  /// share still against gravity at the measured configuration. The paper's u^T R u cannot
+  /// vanish at the goal under gravity, so its optimum trades a steady offset and drift for a
+  /// smaller holding wrench; false gives the paper's cost.
+  bool gravity_compensated_cost = true;
+  int num_obstacles = 0;
+  int num_other_volumes = 0;  ///< volumes of all other agents (fixed count)
+};
+
+/// What changes from one solve to the next.
+struct AgentOcpInput {
+  VecX<double> x0;      ///< measured [q; qd]
+  VecT<double> u_prev;  ///< input applied in the previous interval (input-rate constraint)
+  VecT<double> u_ref;   ///< reference of the input cost (set by updateInputReference)
+  VecT<double> x_des;   ///< leader: goal pose of the object
+  std::vector<VecT<double>> ref_x_O, ref_v_O;  ///< follower: leader's object trajectory, k=0..N
+  std::vector<Ellipsoid> obstacles;
+  /// others[k][j]: other agents' volumes at node k (k = 0..N)
+  std::vector<std::vector<WorldEllipsoid<double>>> others;
+};
+
+class AgentOcp final : public Nlp {
+ public:
+  AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& settings);
+  ~AgentOcp() override;
+
+  AgentOcpInput& input() { return input_; }
+  const AgentOcpSettings& settings() const { return settings_; }
+  const CoupledAgentModel& model() const { return model_; }
+
+  int numVariables() const override { return nw_; }
+  int numConstraints() const override { return ng_; }
+  void bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::VectorXd& g_lo,
+              Eigen::VectorXd& g_hi) const override;
+  void jacobianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
+  double objective(const Eigen::VectorXd& w) override;
+  void objectiveGradient(const Eigen::VectorXd& w, Eigen::VectorXd& grad) override;
+  void constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) override;
+  void jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values) override;
+  /// Gauss-Newton Hessian of the least-squares cost (constraint curvature left out): per node
+  /// 2 w J_e^T W J_e for the state, 2 h R for the input. Positive semi-definite by construction.
+  bool hessianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
+  void hessianValues(const Eigen::VectorXd& w, double objective_factor,
+                     const Eigen::VectorXd& lambda, Eigen::VectorXd& values) override;
+
+  int stateIndex(int k) const { return k * (nx_ + m_); }
+  int inputIndex(int k) const { return k * (nx_ + m_) + nx_; }
+  int slackIndex() const { return nw_ - 1; }
+  int pathConstraintsPerNode() const { return np_; }
+  /// Row of the first path constraint of node k (k = 1..N).
+  int pathRow(int k) const { return row_path_ + (k - 1) * np_; }
+
+  /// Sets input().u_ref from input().x0: u_g = J_Oi^-T g~_i(q_0), or zero for the paper's cost.
+  void updateInputReference();
+  /// Integrates one stage: x_{k+1} = Phi(x, u).
+  VecX<double> integrate(const VecX<double>& x, const VecT<double>& u);
+  /// An initial guess: the current state held with zero input (used before any warm start).
+  Eigen::VectorXd initialGuess() const;
+  /// The tracking error e(x) of the leader's cost (dim 2m, angles wrapped).
+  VecE<double> errorOf(const VecX<double>& x);
+
+ private:
+  template <class S>
+  void pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::Dynamic, 1>& out);
+  template <class S>
+  VecX<S> integrateT(const VecX<S>& x, const VecT<S>& u, CoupledAgentDataTpl<S>& d);
+  double stageCost(int k, const VecX<double>& x, const VecT<double>* u, VecX<double>* gx,
+                   VecT<double>* gu);
+
+  CoupledAgentModel model_;
+  AgentOcpSettings settings_;
+  AgentOcpInput input_;
+  int nx_ = 0, m_ = 0, N_ = 0, np_ = 0, nw_ = 0, ng_ = 0;
+  int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0, row_term_ = 0;
+  bool rate_ = false, term_ = false, slack_ = false, has_arm_ = false;
+  std::unique_ptr<CoupledAgentData> d_;
+  std::unique_ptr<CoupledAgentDataTpl<AD>> ad_;
+};
+
+}  // namespace cotrans

@@ -1,0 +1,66 @@
+// Closed loop: the agents' NMPCs at the sampling period h on the closed-chain plant, which
+// integrates with a finer RK4 step. Agents measure their own and the other agents' states from
+// the plant (Assumption 2); the object is seen through each agent's own kinematics.
+// Inputs are piecewise constant task-space wrenches u_i over each sampling interval; the joint
+// torques tau_i = J_i(q_i)^T u_i follow the plant's state at every plant step.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cotrans/io/scenario.hpp"
+
+namespace cotrans {
+
+/// One logged plant instant.
+struct TrajectorySample {
+  double t = 0.0;
+  VecT<double> x_O, v_O;  ///< object, through agent 1's kinematics
+  std::vector<VecJ<double>> q, qd;
+  std::vector<VecT<double>> u;     ///< inputs applied now
+  std::vector<VecE<double>> e;     ///< each agent's error [x_Oi - x_des; v_Oi]
+  double obstacle_separation = 0;  ///< min sigma over every body (agents and object) and obstacle
+  double agent_separation = 0;     ///< min sigma over volumes of different agents
+  double singularity_margin = 0;   ///< min_i |det(J_i J_i^T)| - eps
+  double arm_speed_margin = 0;     ///< min_i (bound - ||alpha_dot_i||)
+  double obstacle_function = 0;    ///< the paper's c(x_O) for the first obstacle
+  double grasp_inconsistency = 0;  ///< max_i |x_Oi - x_O1|
+};
+
+struct AgentRunStats {
+  std::vector<double> solve_ms;
+  std::vector<int> iterations;
+  int infeasible = 0;  ///< solves reported infeasible
+  int failures = 0;    ///< solves not usable (any reason)
+  int fallbacks = 0;   ///< samples on the fallback input
+  double max_tracking_residual = 0.0;
+};
+
+struct RunResult {
+  std::string controller = "decentralized";
+  std::string solver = "ipopt";
+  int steps = 0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  std::vector<TrajectorySample> samples;  ///< every `log_every` plant steps
+  std::vector<AgentRunStats> agents;
+  // extrema over every plant step
+  double min_obstacle_separation = 1e9, min_agent_separation = 1e9, min_singularity_margin = 1e9;
+  double min_arm_speed_margin = 1e9, max_abs_input = 0.0, max_obstacle_function = -1e9;
+  double max_grasp_inconsistency = 0.0;
+  double time_to_converge_s = -1.0;  ///< first time after which the goal is held (-1: never)
+  bool converged = false;
+  bool plant_failed = false;
+  std::string plant_error;
+};
+
+struct ClosedLoopOptions {
+  int log_every = 10;                             ///< plant steps between logged samples
+  std::function<void(double progress)> progress;  ///< called after every sampling instant
+};
+
+/// Runs the paper's decentralized leader-follower scheme (Section 4) on the scenario.
+RunResult runDecentralized(const Scenario& scenario, const ClosedLoopOptions& options = {});
+
+}  // namespace cotrans

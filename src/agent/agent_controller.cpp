@@ -1,0 +1,98 @@
+#include "cotrans/agent/agent_controller.hpp"
+
+#include <algorithm>
+
+namespace cotrans {
+
+AgentController::AgentController(int id, const CoupledAgentModel& model,
+                                 const AgentOcpSettings& settings,
+                                 std::unique_ptr<NlpSolver> solver)
+    : id_(id), ocp_(std::make_unique<AgentOcp>(model, settings)), solver_(std::move(solver)) {}
+
+namespace {
+
+// shift a plan one stage: [x_1, u_1, ..., x_N, u_{N-1}, x_N]
+Eigen::VectorXd shifted(const AgentOcp& ocp, const Eigen::VectorXd& w) {
+  const int N = ocp.settings().horizon;
+  const int nx = ocp.inputIndex(0);
+  const int stride = ocp.stateIndex(1);  // nx + m
+  Eigen::VectorXd s = w;                 // u_{N-1}, x_N and the slack stay
+  s.head((N - 1) * stride) = w.segment(stride, (N - 1) * stride);
+  s.segment(ocp.stateIndex(N - 1), nx) = w.segment(ocp.stateIndex(N), nx);
+  return s;
+}
+
+}  // namespace
+
+AgentStepResult AgentController::step() {
+  AgentOcp& ocp = *ocp_;
+  const int m = ocp.model().m();
+  ocp.updateInputReference();
+  NlpPoint start;
+  if (has_plan_) {
+    start.w = shifted(ocp, plan_.w);
+  } else {
+    start.w = ocp.initialGuess();
+  }
+  start.w.segment(ocp.stateIndex(0), ocp.inputIndex(0)) = ocp.input().x0;
+  AgentStepResult r;
+  r.solve = solver_->solve(ocp, start);
+  const bool usable = (r.solve.ok() || r.solve.status == SolveStatus::kMaxIterations) &&
+                      r.solve.constraint_violation <= 1e-6;
+  if (usable) {
+    plan_ = r.solve.point;
+    has_plan_ = true;
+    plan_age_ = 0;
+    r.u = plan_.w.segment(ocp.inputIndex(0), m);
+  } else {
+    r.fallback = true;
+    if (has_plan_ && plan_age_ + 1 < ocp.settings().horizon) {
+      plan_.w = shifted(ocp, plan_.w);
+      ++plan_age_;
+      r.u = plan_.w.segment(ocp.inputIndex(0), m);
+    } else {
+      r.u = ocp.input().u_prev;  // plan exhausted: hold the last input
+    }
+  }
+  if (ocp.settings().role == AgentRole::kFollower && has_plan_) {
+    const int n = ocp.model().nq();
+    CoupledAgentData d(ocp.model());
+    for (int k = 1; k <= ocp.settings().horizon; ++k) {
+      const VecX<double> x = plan_.w.segment(ocp.stateIndex(k), 2 * n);
+      computeCoupledTerms(ocp.model(), d, x.head(n), x.tail(n));
+      VecT<double> dx = d.grasp.x_O - ocp.input().ref_x_O[static_cast<std::size_t>(k)];
+      for (int c = 0; c < m; ++c)
+        if (static_cast<int>(ocp.model().object.task[static_cast<std::size_t>(c)]) >= 3)
+          dx(c) = wrapAngle(dx(c));
+      r.tracking_residual = std::max(
+          r.tracking_residual,
+          dx.norm() + (d.grasp.v_O - ocp.input().ref_v_O[static_cast<std::size_t>(k)]).norm());
+    }
+  }
+  return r;
+}
+
+Prediction AgentController::prediction(int sample, double stamp) {
+  AgentOcp& ocp = *ocp_;
+  const int n = ocp.model().nq();
+  Prediction p;
+  p.sender = id_;
+  p.sequence = sequence_++;
+  p.sample = sample;
+  p.stamp = stamp;
+  CoupledAgentData d(ocp.model());
+  for (int k = 0; k <= ocp.settings().horizon; ++k) {
+    const VecX<double> x =
+        has_plan_ ? VecX<double>(plan_.w.segment(ocp.stateIndex(k), 2 * n)) : ocp.input().x0;
+    p.q_hat.push_back(x.head(n));
+    p.qd_hat.push_back(x.tail(n));
+    if (ocp.settings().role == AgentRole::kLeader) {
+      computeCoupledTerms(ocp.model(), d, x.head(n), x.tail(n));
+      p.x_O.push_back(d.grasp.x_O);
+      p.v_O.push_back(d.grasp.v_O);
+    }
+  }
+  return p;
+}
+
+}  // namespace cotrans

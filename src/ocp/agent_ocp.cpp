@@ -1,0 +1,413 @@
+#include "cotrans/ocp/agent_ocp.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <type_traits>
+
+namespace cotrans {
+
+namespace {
+
+bool isAngleRow(const std::vector<TaskComponent>& task, int r) {
+  return static_cast<int>(task[static_cast<std::size_t>(r)]) >= 3;
+}
+
+int countVolumes(const RobotModel& r) {
+  int n = 0;
+  for (const Link& l : r.links) n += static_cast<int>(l.volumes.size());
+  return n;
+}
+
+}  // namespace
+
+AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& settings)
+    : model_(model), settings_(settings) {
+  nx_ = model.nx();
+  m_ = model.m();
+  N_ = settings.horizon;
+  if (N_ < 1) throw std::invalid_argument("ocp: horizon must be at least 1 stage");
+  if (!(settings.dt > 0.0)) throw std::invalid_argument("ocp: dt must be positive");
+  if (settings.substeps < 1) throw std::invalid_argument("ocp: substeps must be at least 1");
+  if (settings.R.size() != m_) throw std::invalid_argument("ocp: R must have m entries");
+  if (settings.role == AgentRole::kLeader &&
+      (settings.Q.size() != 2 * m_ || settings.P.size() != 2 * m_))
+    throw std::invalid_argument("ocp: Q and P must have 2m entries");
+  if (settings.role == AgentRole::kFollower && settings.track_weight.size() != 2 * m_)
+    throw std::invalid_argument("ocp: track_weight must have 2m entries");
+  if (settings.u_max.size() != m_) throw std::invalid_argument("ocp: u_max must have m entries");
+  const int nvol = countVolumes(model.robot);
+  has_arm_ = std::isfinite(model.robot.arm_speed_limit) && !model.robot.arm_joints.empty();
+  const bool leader = settings.role == AgentRole::kLeader;
+  np_ = nvol * settings.num_obstacles + (leader ? settings.num_obstacles : 0) +
+        nvol * settings.num_other_volumes + 1 + (has_arm_ ? 1 : 0);
+  rate_ = std::isfinite(settings.du_max);
+  term_ = leader && settings.terminal != TerminalMode::kOff;
+  slack_ = term_ && settings.terminal == TerminalMode::kSoft;
+  nw_ = (N_ + 1) * nx_ + N_ * m_ + (slack_ ? 1 : 0);
+  row_dyn_ = nx_;
+  row_rate_ = row_dyn_ + N_ * nx_;
+  row_path_ = row_rate_ + (rate_ ? N_ * m_ : 0);
+  row_term_ = row_path_ + N_ * np_;
+  ng_ = row_term_ + (term_ ? 1 : 0);
+  d_ = std::make_unique<CoupledAgentData>(model_);
+  ad_ = std::make_unique<CoupledAgentDataTpl<AD>>(model_);
+  input_.x0 = VecX<double>::Zero(nx_);
+  input_.u_prev = VecT<double>::Zero(m_);
+  input_.x_des = VecT<double>::Zero(m_);
+  input_.u_ref = VecT<double>::Zero(m_);
+}
+
+AgentOcp::~AgentOcp() = default;
+
+void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::VectorXd& g_lo,
+                      Eigen::VectorXd& g_hi) const {
+  const double inf = std::numeric_limits<double>::infinity();
+  const int n = model_.nq();
+  w_lo.setConstant(nw_, -inf);
+  w_hi.setConstant(nw_, inf);
+  for (int k = 1; k <= N_; ++k) {  // x_0 is fixed by its equality: no bounds there
+    for (int j = 0; j < n; ++j) {
+      const Joint& jt = model_.robot.joints[static_cast<std::size_t>(j)];
+      w_lo(stateIndex(k) + j) = jt.lower;
+      w_hi(stateIndex(k) + j) = jt.upper;
+      w_lo(stateIndex(k) + n + j) = -jt.velocity_limit;
+      w_hi(stateIndex(k) + n + j) = jt.velocity_limit;
+    }
+  }
+  for (int k = 0; k < N_; ++k) {
+    w_lo.segment(inputIndex(k), m_) = -settings_.u_max;
+    w_hi.segment(inputIndex(k), m_) = settings_.u_max;
+  }
+  if (slack_) w_lo(slackIndex()) = 0.0;
+  g_lo.setZero(ng_);
+  g_hi.setZero(ng_);
+  if (rate_) {
+    g_lo.segment(row_rate_, N_ * m_).setConstant(-settings_.du_max * settings_.dt);
+    g_hi.segment(row_rate_, N_ * m_).setConstant(settings_.du_max * settings_.dt);
+  }
+  for (int k = 1; k <= N_; ++k) {
+    const int r0 = pathRow(k);
+    const int nsep = np_ - 1 - (has_arm_ ? 1 : 0);
+    g_lo.segment(r0, nsep).setConstant(settings_.clearance);
+    g_hi.segment(r0, nsep).setConstant(inf);
+    g_lo(r0 + nsep) = settings_.det_eps;
+    g_hi(r0 + nsep) = inf;
+    if (has_arm_) {
+      g_lo(r0 + nsep + 1) = -inf;
+      g_hi(r0 + nsep + 1) = model_.robot.arm_speed_limit * model_.robot.arm_speed_limit;
+    }
+  }
+  if (term_) {
+    g_lo(row_term_) = -inf;
+    g_hi(row_term_) = settings_.epsilon_terminal;
+  }
+}
+
+void AgentOcp::jacobianStructure(std::vector<int>& rows, std::vector<int>& cols) const {
+  rows.clear();
+  cols.clear();
+  auto add = [&](int r, int c) {
+    rows.push_back(r);
+    cols.push_back(c);
+  };
+  for (int i = 0; i < nx_; ++i) add(i, stateIndex(0) + i);
+  for (int k = 0; k < N_; ++k) {
+    for (int i = 0; i < nx_; ++i) {
+      const int r = row_dyn_ + k * nx_ + i;
+      for (int c = 0; c < nx_ + m_; ++c) add(r, stateIndex(k) + c);
+      add(r, stateIndex(k + 1) + i);
+    }
+  }
+  if (rate_) {
+    for (int k = 0; k < N_; ++k)
+      for (int i = 0; i < m_; ++i) {
+        add(row_rate_ + k * m_ + i, inputIndex(k) + i);
+        if (k > 0) add(row_rate_ + k * m_ + i, inputIndex(k - 1) + i);
+      }
+  }
+  for (int k = 1; k <= N_; ++k)
+    for (int p = 0; p < np_; ++p)
+      for (int c = 0; c < nx_; ++c) add(pathRow(k) + p, stateIndex(k) + c);
+  if (term_) {
+    for (int c = 0; c < nx_; ++c) add(row_term_, stateIndex(N_) + c);
+    if (slack_) add(row_term_, slackIndex());
+  }
+}
+
+template <class S>
+VecX<S> AgentOcp::integrateT(const VecX<S>& x, const VecT<S>& u, CoupledAgentDataTpl<S>& d) {
+  const double h = settings_.dt / settings_.substeps;
+  VecX<S> xk = x;
+  for (int s = 0; s < settings_.substeps; ++s) {
+    coupledDynamics(model_, d, xk, u);
+    const VecX<S> k1 = d.xdot;
+    coupledDynamics(model_, d, VecX<S>(xk + S(0.5 * h) * k1), u);
+    const VecX<S> k2 = d.xdot;
+    coupledDynamics(model_, d, VecX<S>(xk + S(0.5 * h) * k2), u);
+    const VecX<S> k3 = d.xdot;
+    coupledDynamics(model_, d, VecX<S>(xk + S(h) * k3), u);
+    xk += S(h / 6.0) * (k1 + S(2) * k2 + S(2) * k3 + d.xdot);
+  }
+  return xk;
+}
+
+VecX<double> AgentOcp::integrate(const VecX<double>& x, const VecT<double>& u) {
+  return integrateT<double>(x, u, *d_);
+}
+
+template <class S>
+void AgentOcp::pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::Dynamic, 1>& out) {
+  const int n = model_.nq();
+  RobotDataTpl<S>& rd = [this]() -> RobotDataTpl<S>& {
+    if constexpr (std::is_same_v<S, double>)
+      return d_->robot;
+    else
+      return ad_->robot;
+  }();
+  forwardKinematics(model_.robot, rd, x.head(n));
+  computeJacobian(model_.robot, rd);
+  std::array<WorldEllipsoid<S>, kMaxVolumes> vols;
+  const int nvol = agentVolumes(model_.robot, rd, vols);
+  out.resize(np_);
+  int p = 0;
+  for (int v = 0; v < nvol; ++v)
+    for (const Ellipsoid& o : input_.obstacles)
+      out(p++) = ellipsoidSeparation<S>(vols[static_cast<std::size_t>(v)], toWorld<S>(o));
+  if (settings_.role == AgentRole::kLeader) {
+    const Vec3<S> p_O = rd.p_E + rd.R_E * model_.grasp.p_EO.template cast<S>();
+    const Mat3<S> R_O = rd.R_E * model_.grasp.R_EO.template cast<S>();
+    const WorldEllipsoid<S> ov = objectVolume<S>(model_.object, p_O, R_O);
+    for (const Ellipsoid& o : input_.obstacles)
+      out(p++) = ellipsoidSeparation<S>(ov, toWorld<S>(o));
+  }
+  const std::vector<WorldEllipsoid<double>>& others = input_.others[static_cast<std::size_t>(k)];
+  for (int v = 0; v < nvol; ++v)
+    for (const WorldEllipsoid<double>& e : others) {
+      WorldEllipsoid<S> es;
+      es.c = e.c.template cast<S>();
+      es.Sigma = e.Sigma.template cast<S>();
+      out(p++) = ellipsoidSeparation<S>(vols[static_cast<std::size_t>(v)], es);
+    }
+  out(p++) = manipulabilityDeterminant(rd);
+  if (p < np_) {
+    S s2 = S(0);
+    for (int a : model_.robot.arm_joints) s2 += x(n + a) * x(n + a);
+    out(p++) = s2;
+  }
+}
+
+void AgentOcp::updateInputReference() {
+  input_.u_ref = VecT<double>::Zero(m_);
+  if (!settings_.gravity_compensated_cost) return;
+  const int n = model_.nq();
+  computeCoupledTerms(model_, *d_, input_.x0.head(n), VecJ<double>::Zero(n));
+  input_.u_ref = d_->grasp.J_Oi.transpose().lu().solve(d_->gt);
+}
+
+VecE<double> AgentOcp::errorOf(const VecX<double>& x) {
+  const int n = model_.nq();
+  computeCoupledTerms(model_, *d_, x.head(n), x.tail(n));
+  VecE<double> e(2 * m_);
+  e.head(m_) = d_->grasp.x_O - input_.x_des;
+  for (int r = 0; r < m_; ++r)
+    if (isAngleRow(model_.object.task, r)) e(r) = wrapAngle(e(r));
+  e.tail(m_) = d_->grasp.v_O;
+  return e;
+}
+
+double AgentOcp::stageCost(int k, const VecX<double>& x, const VecT<double>* u, VecX<double>* gx,
+                           VecT<double>* gu) {
+  VecT<double> xo, vo;
+  MatD dx, dv;
+  objectStateDerivatives(model_, *ad_, x, xo, vo, dx, dv);
+  const bool leader = settings_.role == AgentRole::kLeader;
+  const VecT<double>& ref_x = leader ? input_.x_des : input_.ref_x_O[static_cast<std::size_t>(k)];
+  VecE<double> e(2 * m_);
+  e.head(m_) = xo - ref_x;
+  for (int r = 0; r < m_; ++r)
+    if (isAngleRow(model_.object.task, r)) e(r) = wrapAngle(e(r));
+  e.tail(m_) = leader ? vo : VecT<double>(vo - input_.ref_v_O[static_cast<std::size_t>(k)]);
+  double w_state = 1.0;
+  const Eigen::VectorXd* W = nullptr;
+  if (leader) {
+    W = k == N_ ? &settings_.P : &settings_.Q;
+    w_state = k == N_ ? 1.0 : settings_.dt;
+  } else {
+    W = &settings_.track_weight;
+    if (k == 0) w_state = 0.0;  // x_0 is fixed: no tracking term
+  }
+  double c = w_state * e.dot(W->cwiseProduct(e));
+  if (gx != nullptr) {
+    const VecE<double> We = 2.0 * w_state * W->cwiseProduct(e);
+    gx->resize(nx_);
+    *gx = dx.transpose() * We.head(m_) + dv.transpose() * We.tail(m_);
+  }
+  if (u != nullptr) {
+    const VecT<double> du = *u - input_.u_ref;
+    c += settings_.dt * du.dot(settings_.R.cwiseProduct(du));
+    if (gu != nullptr) *gu = 2.0 * settings_.dt * settings_.R.cwiseProduct(du);
+  }
+  return c;
+}
+
+double AgentOcp::objective(const Eigen::VectorXd& w) {
+  double f = 0.0;
+  for (int k = 0; k <= N_; ++k) {
+    const VecX<double> x = w.segment(stateIndex(k), nx_);
+    if (k < N_) {
+      const VecT<double> u = w.segment(inputIndex(k), m_);
+      f += stageCost(k, x, &u, nullptr, nullptr);
+    } else {
+      f += stageCost(k, x, nullptr, nullptr, nullptr);
+    }
+  }
+  if (slack_) f += settings_.terminal_penalty * w(slackIndex());
+  return f;
+}
+
+void AgentOcp::objectiveGradient(const Eigen::VectorXd& w, Eigen::VectorXd& grad) {
+  grad.setZero(nw_);
+  VecX<double> gx;
+  VecT<double> gu;
+  for (int k = 0; k <= N_; ++k) {
+    const VecX<double> x = w.segment(stateIndex(k), nx_);
+    if (k < N_) {
+      const VecT<double> u = w.segment(inputIndex(k), m_);
+      stageCost(k, x, &u, &gx, &gu);
+      grad.segment(inputIndex(k), m_) = gu;
+    } else {
+      stageCost(k, x, nullptr, &gx, nullptr);
+    }
+    grad.segment(stateIndex(k), nx_) = gx;
+  }
+  if (slack_) grad(slackIndex()) = settings_.terminal_penalty;
+}
+
+void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
+  if (static_cast<int>(input_.obstacles.size()) != settings_.num_obstacles ||
+      static_cast<int>(input_.others.size()) != N_ + 1)
+    throw std::invalid_argument("ocp: input does not match the problem's dimensions");
+  g.resize(ng_);
+  g.head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;
+  for (int k = 0; k < N_; ++k) {
+    const VecX<double> x = w.segment(stateIndex(k), nx_);
+    const VecT<double> u = w.segment(inputIndex(k), m_);
+    g.segment(row_dyn_ + k * nx_, nx_) = integrate(x, u) - w.segment(stateIndex(k + 1), nx_);
+  }
+  if (rate_) {
+    for (int k = 0; k < N_; ++k) {
+      const VecT<double> prev =
+          k == 0 ? input_.u_prev : VecT<double>(w.segment(inputIndex(k - 1), m_));
+      g.segment(row_rate_ + k * m_, m_) = w.segment(inputIndex(k), m_) - prev;
+    }
+  }
+  Eigen::VectorXd pc;
+  for (int k = 1; k <= N_; ++k) {
+    pathConstraints<double>(w.segment(stateIndex(k), nx_), k, pc);
+    g.segment(pathRow(k), np_) = pc;
+  }
+  if (term_) {
+    const VecE<double> e = errorOf(w.segment(stateIndex(N_), nx_));
+    g(row_term_) = e.dot(settings_.P.cwiseProduct(e)) - (slack_ ? w(slackIndex()) : 0.0);
+  }
+}
+
+void AgentOcp::jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values) {
+  int idx = 0;
+  values.resize(static_cast<Eigen::Index>(nx_ + N_ * nx_ * (nx_ + m_ + 1) +
+                                          (rate_ ? (2 * N_ - 1) * m_ : 0) + N_ * np_ * nx_ +
+                                          (term_ ? nx_ + (slack_ ? 1 : 0) : 0)));
+  for (int i = 0; i < nx_; ++i) values(idx++) = 1.0;
+  const int total = nx_ + m_;
+  for (int k = 0; k < N_; ++k) {
+    VecX<AD> xa(nx_);
+    VecT<AD> ua(m_);
+    seedAD(xa, VecX<double>(w.segment(stateIndex(k), nx_)), 0, total);
+    seedAD(ua, VecT<double>(w.segment(inputIndex(k), m_)), nx_, total);
+    const VecX<AD> xn = integrateT<AD>(xa, ua, *ad_);
+    for (int i = 0; i < nx_; ++i) {
+      const ADDer& der = xn(i).derivatives();
+      for (int c = 0; c < total; ++c) values(idx++) = der.size() == total ? der(c) : 0.0;
+      values(idx++) = -1.0;
+    }
+  }
+  if (rate_) {
+    for (int k = 0; k < N_; ++k)
+      for (int i = 0; i < m_; ++i) {
+        values(idx++) = 1.0;
+        if (k > 0) values(idx++) = -1.0;
+      }
+  }
+  for (int k = 1; k <= N_; ++k) {
+    VecX<AD> xa(nx_);
+    seedAD(xa, VecX<double>(w.segment(stateIndex(k), nx_)), 0, nx_);
+    Eigen::Matrix<AD, Eigen::Dynamic, 1> pc;
+    pathConstraints<AD>(xa, k, pc);
+    for (int p = 0; p < np_; ++p) {
+      const ADDer& der = pc(p).derivatives();
+      for (int c = 0; c < nx_; ++c) values(idx++) = der.size() == nx_ ? der(c) : 0.0;
+    }
+  }
+  if (term_) {
+    VecT<double> xo, vo;
+    MatD dx, dv;
+    const VecX<double> xN = w.segment(stateIndex(N_), nx_);
+    objectStateDerivatives(model_, *ad_, xN, xo, vo, dx, dv);
+    const VecE<double> e = errorOf(xN);
+    const VecE<double> Pe = 2.0 * settings_.P.cwiseProduct(e);
+    const VecX<double> grad = dx.transpose() * Pe.head(m_) + dv.transpose() * Pe.tail(m_);
+    for (int c = 0; c < nx_; ++c) values(idx++) = grad(c);
+    if (slack_) values(idx++) = -1.0;
+  }
+}
+
+bool AgentOcp::hessianStructure(std::vector<int>& rows, std::vector<int>& cols) const {
+  rows.clear();
+  cols.clear();
+  for (int k = 0; k <= N_; ++k) {
+    for (int r = 0; r < nx_; ++r)
+      for (int c = 0; c <= r; ++c) {
+        rows.push_back(stateIndex(k) + r);
+        cols.push_back(stateIndex(k) + c);
+      }
+    if (k < N_)
+      for (int r = 0; r < m_; ++r) {
+        rows.push_back(inputIndex(k) + r);
+        cols.push_back(inputIndex(k) + r);
+      }
+  }
+  return true;
+}
+
+void AgentOcp::hessianValues(const Eigen::VectorXd& w, double objective_factor,
+                             const Eigen::VectorXd& /*lambda*/, Eigen::VectorXd& values) {
+  values.resize((N_ + 1) * nx_ * (nx_ + 1) / 2 + N_ * m_);
+  int idx = 0;
+  const bool leader = settings_.role == AgentRole::kLeader;
+  for (int k = 0; k <= N_; ++k) {
+    VecT<double> xo, vo;
+    MatD dx, dv;
+    objectStateDerivatives(model_, *ad_, VecX<double>(w.segment(stateIndex(k), nx_)), xo, vo, dx,
+                           dv);
+    const Eigen::VectorXd& W =
+        leader ? (k == N_ ? settings_.P : settings_.Q) : settings_.track_weight;
+    const double ws = leader ? (k == N_ ? 1.0 : settings_.dt) : (k == 0 ? 0.0 : 1.0);
+    Eigen::MatrixXd Je(2 * m_, nx_);
+    Je.topRows(m_) = dx;
+    Je.bottomRows(m_) = dv;
+    const Eigen::MatrixXd H = 2.0 * ws * objective_factor * Je.transpose() * W.asDiagonal() * Je;
+    for (int r = 0; r < nx_; ++r)
+      for (int c = 0; c <= r; ++c) values(idx++) = H(r, c);
+    if (k < N_)
+      for (int r = 0; r < m_; ++r)
+        values(idx++) = 2.0 * settings_.dt * objective_factor * settings_.R(r);
+  }
+}
+
+Eigen::VectorXd AgentOcp::initialGuess() const {
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(nw_);
+  for (int k = 0; k <= N_; ++k) w.segment(stateIndex(k), nx_) = input_.x0;
+  return w;
+}
+
+}  // namespace cotrans

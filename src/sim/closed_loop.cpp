@@ -1,0 +1,240 @@
+#include "cotrans/sim/closed_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "cotrans/agent/agent_controller.hpp"
+#include "cotrans/solver/ipopt_solver.hpp"
+
+namespace cotrans {
+
+namespace {
+
+std::vector<WorldEllipsoid<double>> volumesAt(const RobotModel& r, RobotData& d,
+                                              const VecJ<double>& q) {
+  forwardKinematics(r, d, q);
+  std::array<WorldEllipsoid<double>, kMaxVolumes> v;
+  const int n = agentVolumes(r, d, v);
+  return {v.begin(), v.begin() + n};
+}
+
+VecT<double> objectError(const ObjectModel& obj, const VecT<double>& x_O,
+                         const VecT<double>& x_des) {
+  VecT<double> e = x_O - x_des;
+  for (int r = 0; r < obj.m(); ++r)
+    if (obj.taskRow(r) >= 3) e(r) = wrapAngle(e(r));
+  return e;
+}
+
+// every constraint margin of the plant's current state
+void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
+             const std::vector<VecT<double>>& u, double t, TrajectorySample& s) {
+  const TeamModel& team = sc.team;
+  const int N = team.agents();
+  s.t = t;
+  s.q.resize(static_cast<std::size_t>(N));
+  s.qd.resize(static_cast<std::size_t>(N));
+  s.e.resize(static_cast<std::size_t>(N));
+  s.u = u;
+  std::vector<std::vector<WorldEllipsoid<double>>> vols(static_cast<std::size_t>(N));
+  s.singularity_margin = 1e9;
+  s.arm_speed_margin = 1e9;
+  s.grasp_inconsistency = 0.0;
+  VecT<double> x_O1;
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const RobotModel& r = team.robots[ui];
+    const int n = r.nq();
+    const int off = team.stateOffset(i);
+    s.q[ui] = x.segment(off, n);
+    s.qd[ui] = x.segment(off + n, n);
+    RobotData& rd = td.robot[ui];
+    forwardKinematics(r, rd, s.q[ui]);
+    computeJacobian(r, rd);
+    computeGraspKinematics(r, team.object, team.grasps[ui], rd, s.qd[ui], td.grasp[ui]);
+    const VecT<double>& x_Oi = td.grasp[ui].x_O;
+    if (i == 0) {
+      x_O1 = x_Oi;
+      s.x_O = x_Oi;
+      s.v_O = td.grasp[ui].v_O;
+    } else {
+      s.grasp_inconsistency =
+          std::max(s.grasp_inconsistency, objectError(team.object, x_Oi, x_O1).norm());
+    }
+    VecE<double> e(2 * team.m());
+    e.head(team.m()) = objectError(team.object, x_Oi, sc.x_des);
+    e.tail(team.m()) = td.grasp[ui].v_O;
+    s.e[ui] = e;
+    s.singularity_margin =
+        std::min(s.singularity_margin,
+                 std::abs((rd.J * rd.J.transpose()).determinant()) - sc.leader.det_eps);
+    if (!r.arm_joints.empty() && std::isfinite(r.arm_speed_limit)) {
+      double s2 = 0.0;
+      for (int a : r.arm_joints) s2 += s.qd[ui](a) * s.qd[ui](a);
+      s.arm_speed_margin = std::min(s.arm_speed_margin, r.arm_speed_limit - std::sqrt(s2));
+    }
+    vols[ui] = volumesAt(r, rd, s.q[ui]);
+  }
+  s.obstacle_separation = 1e9;
+  s.agent_separation = 1e9;
+  Eigen::Vector3d p_O;
+  Eigen::Matrix3d R_O;
+  p_O = td.grasp[0].p_O;
+  R_O = td.grasp[0].R_O;
+  const WorldEllipsoid<double> ov = objectVolume<double>(team.object, p_O, R_O);
+  for (const Ellipsoid& o : sc.obstacles) {
+    const WorldEllipsoid<double> ow = toWorld<double>(o);
+    s.obstacle_separation = std::min(s.obstacle_separation, ellipsoidSeparation<double>(ov, ow));
+    for (const auto& va : vols)
+      for (const auto& v : va)
+        s.obstacle_separation = std::min(s.obstacle_separation, ellipsoidSeparation<double>(v, ow));
+  }
+  for (std::size_t a = 0; a < vols.size(); ++a)
+    for (std::size_t b = a + 1; b < vols.size(); ++b)
+      for (const auto& va : vols[a])
+        for (const auto& vb : vols[b])
+          s.agent_separation = std::min(s.agent_separation, ellipsoidSeparation<double>(va, vb));
+  s.obstacle_function = 0.0;
+  if (!sc.obstacles.empty()) {
+    const Ellipsoid& o = sc.obstacles.front();
+    const double r2 = o.semi_axes.x() * o.semi_axes.x();
+    s.obstacle_function = r2 - (p_O - o.center).squaredNorm();
+  }
+}
+
+}  // namespace
+
+RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const TeamModel& team = sc.team;
+  const int N = team.agents();
+  const int H = sc.leader.horizon;
+  std::vector<std::unique_ptr<AgentController>> ctrl;
+  for (int i = 0; i < N; ++i) {
+    const AgentOcpSettings& os = i == 0 ? sc.leader : sc.follower;
+    ctrl.push_back(std::make_unique<AgentController>(i, sc.agents[static_cast<std::size_t>(i)], os,
+                                                     std::make_unique<IpoptSolver>(sc.solver)));
+  }
+  InProcessChannel channel;
+  std::vector<RobotData> rdata;
+  for (const RobotModel& r : team.robots) rdata.emplace_back(r);
+  TeamData td(team);
+  Eigen::VectorXd x = teamState(team, sc.q0);
+  std::vector<VecT<double>> u(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
+  RunResult res;
+  res.agents.resize(static_cast<std::size_t>(N));
+  const int steps = static_cast<int>(std::lround(sc.duration / sc.dt));
+  const int sub = static_cast<int>(std::lround(sc.dt / sc.plant_dt));
+  res.steps = steps;
+  Eigen::VectorXd tau(team.nu());
+  TrajectorySample sample;
+  double t = 0.0;
+  double held_since = -1.0;
+  auto record = [&](bool log) {
+    measure(sc, td, x, u, t, sample);
+    res.min_obstacle_separation = std::min(res.min_obstacle_separation, sample.obstacle_separation);
+    res.min_agent_separation = std::min(res.min_agent_separation, sample.agent_separation);
+    res.min_singularity_margin = std::min(res.min_singularity_margin, sample.singularity_margin);
+    res.min_arm_speed_margin = std::min(res.min_arm_speed_margin, sample.arm_speed_margin);
+    res.max_obstacle_function = std::max(res.max_obstacle_function, sample.obstacle_function);
+    res.max_grasp_inconsistency = std::max(res.max_grasp_inconsistency, sample.grasp_inconsistency);
+    for (const VecT<double>& ui : u)
+      res.max_abs_input = std::max(res.max_abs_input, ui.cwiseAbs().maxCoeff());
+    const VecE<double>& e = sample.e[0];
+    double pos = 0.0, ang = 0.0;
+    for (int r = 0; r < team.m(); ++r) (team.object.taskRow(r) < 3 ? pos : ang) += e(r) * e(r);
+    const bool at_goal =
+        std::sqrt(pos) < sc.converged_position && std::sqrt(ang) < sc.converged_orientation;
+    if (at_goal && held_since < 0.0) held_since = t;
+    if (!at_goal) held_since = -1.0;
+    if (log) res.samples.push_back(sample);
+  };
+  record(true);
+  for (int j = 0; j < steps && !res.plant_failed; ++j) {
+    t = j * sc.dt;
+    std::vector<VecJ<double>> q(static_cast<std::size_t>(N));
+    for (int i = 0; i < N; ++i)
+      q[static_cast<std::size_t>(i)] =
+          x.segment(team.stateOffset(i), team.robots[static_cast<std::size_t>(i)].nq());
+    std::vector<std::vector<WorldEllipsoid<double>>> current(static_cast<std::size_t>(N));
+    for (int i = 0; i < N; ++i)
+      current[static_cast<std::size_t>(i)] =
+          volumesAt(team.robots[static_cast<std::size_t>(i)], rdata[static_cast<std::size_t>(i)],
+                    q[static_cast<std::size_t>(i)]);
+    Prediction leader_plan;
+    for (int i = 0; i < N; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      AgentController& c = *ctrl[ui];
+      AgentOcpInput& in = c.ocp().input();
+      const int n = team.robots[ui].nq();
+      in.x0 = x.segment(team.stateOffset(i), 2 * n);
+      in.u_prev = u[ui];
+      in.x_des = sc.x_des;
+      in.obstacles = sc.obstacles;
+      in.others.assign(static_cast<std::size_t>(H + 1), {});
+      for (int k = 0; k <= H; ++k) {
+        for (int l = 0; l < N; ++l) {
+          if (l == i) continue;
+          const auto ul = static_cast<std::size_t>(l);
+          if (l < i) {  // higher priority: its transmitted prediction at node k
+            const std::optional<Prediction> p = channel.latest(l);
+            const auto vk = volumesAt(team.robots[ul], rdata[ul],
+                                      p ? p->q_hat[static_cast<std::size_t>(k)] : q[ul]);
+            in.others[static_cast<std::size_t>(k)].insert(
+                in.others[static_cast<std::size_t>(k)].end(), vk.begin(), vk.end());
+          } else {  // lower priority: its current state
+            in.others[static_cast<std::size_t>(k)].insert(
+                in.others[static_cast<std::size_t>(k)].end(), current[ul].begin(),
+                current[ul].end());
+          }
+        }
+      }
+      if (i > 0) {
+        in.ref_x_O = leader_plan.x_O;
+        in.ref_v_O = leader_plan.v_O;
+      }
+      const AgentStepResult r = c.step();
+      AgentRunStats& st = res.agents[ui];
+      st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
+      st.iterations.push_back(r.solve.iterations);
+      if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
+      if (r.fallback) {
+        ++st.failures;
+        ++st.fallbacks;
+      }
+      st.max_tracking_residual = std::max(st.max_tracking_residual, r.tracking_residual);
+      u[ui] = r.u;
+      const Prediction p = c.prediction(j, t);
+      if (i == 0) leader_plan = p;
+      channel.publish(p);
+    }
+    for (int s = 0; s < sub; ++s) {
+      for (int i = 0; i < N; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        const int n = team.robots[ui].nq();
+        RobotData& rd = rdata[ui];
+        forwardKinematics(team.robots[ui], rd, x.segment(team.stateOffset(i), n));
+        computeJacobian(team.robots[ui], rd);
+        tau.segment(team.inputOffset(i), n) = jointTorque(rd, u[ui]);
+      }
+      try {
+        teamStepRK4(team, td, x, tau, sc.plant_dt);
+      } catch (const std::exception& e) {
+        res.plant_failed = true;
+        res.plant_error = e.what();
+        break;
+      }
+      t = j * sc.dt + (s + 1) * sc.plant_dt;
+      record((s + 1) % options.log_every == 0);
+    }
+    if (options.progress) options.progress(static_cast<double>(j + 1) / steps);
+  }
+  res.sim_time_s = t;
+  res.converged = held_since >= 0.0 && !res.plant_failed;
+  res.time_to_converge_s = res.converged ? held_since : -1.0;
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace cotrans

@@ -1,0 +1,100 @@
+#include "cotrans/ocp/agent_ocp.hpp"
+
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+
+#include "../test_util.hpp"
+#include "cotrans/io/scenario.hpp"
+#include "cotrans/solver/ipopt_solver.hpp"
+
+namespace cotrans {
+namespace {
+
+// fills an OCP's input from the paper scenario's start: other agents at their start volumes
+void fillInput(const Scenario& sc, AgentOcp& ocp, int agent) {
+  AgentOcpInput& in = ocp.input();
+  const int n = sc.agents[static_cast<std::size_t>(agent)].nq();
+  in.x0 = VecX<double>::Zero(2 * n);
+  in.x0.head(n) = sc.q0[static_cast<std::size_t>(agent)];
+  in.u_prev = VecT<double>::Zero(sc.team.m());
+  in.x_des = sc.x_des;
+  in.obstacles = sc.obstacles;
+  in.others.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), {});
+  for (int l = 0; l < sc.team.agents(); ++l) {
+    if (l == agent) continue;
+    RobotData d(sc.team.robots[static_cast<std::size_t>(l)]);
+    forwardKinematics(sc.team.robots[static_cast<std::size_t>(l)], d,
+                      sc.q0[static_cast<std::size_t>(l)]);
+    std::array<WorldEllipsoid<double>, kMaxVolumes> v;
+    const int nv = agentVolumes(sc.team.robots[static_cast<std::size_t>(l)], d, v);
+    for (auto& k : in.others) k.insert(k.end(), v.begin(), v.begin() + nv);
+  }
+  CoupledAgentData cd(sc.agents[0]);
+  computeCoupledTerms(sc.agents[0], cd, sc.q0[0], VecJ<double>::Zero(4));
+  in.ref_x_O.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), cd.grasp.x_O);
+  in.ref_v_O.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), VecT<double>::Zero(4));
+  ocp.updateInputReference();
+}
+
+Eigen::VectorXd perturbedGuess(AgentOcp& ocp, std::mt19937& rng) {
+  Eigen::VectorXd w = ocp.initialGuess();
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  for (Eigen::Index i = 0; i < w.size(); ++i) w(i) += u(rng);
+  for (int k = 0; k < ocp.settings().horizon; ++k)
+    for (int c = 0; c < ocp.model().m(); ++c) w(ocp.inputIndex(k) + c) += 20 * u(rng);
+  if (ocp.numVariables() > ocp.stateIndex(ocp.settings().horizon) + ocp.model().nx())
+    w(ocp.slackIndex()) = 0.3;
+  return w;
+}
+
+TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
+  const Scenario sc = paperScenario();
+  std::mt19937 rng(71);
+  for (int agent : {0, 1}) {
+    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], agent == 0 ? sc.leader : sc.follower);
+    fillInput(sc, ocp, agent);
+    const Eigen::VectorXd w = perturbedGuess(ocp, rng);
+    Eigen::VectorXd grad;
+    ocp.objectiveGradient(w, grad);
+    const Eigen::MatrixXd fd_grad = test::finiteDifference<Eigen::VectorXd>(
+        [&](const Eigen::VectorXd& y) { return Eigen::VectorXd::Constant(1, ocp.objective(y)); },
+        w);
+    EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(grad.transpose()), fd_grad, 1e-6));
+    std::vector<int> rows, cols;
+    ocp.jacobianStructure(rows, cols);
+    Eigen::VectorXd vals;
+    ocp.jacobianValues(w, vals);
+    ASSERT_EQ(static_cast<std::size_t>(vals.size()), rows.size());
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(ocp.numConstraints(), ocp.numVariables());
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      J(rows[k], cols[k]) += vals(static_cast<Eigen::Index>(k));
+    const Eigen::MatrixXd fd = test::finiteDifference<Eigen::VectorXd>(
+        [&](const Eigen::VectorXd& y) {
+          Eigen::VectorXd g;
+          ocp.constraints(y, g);
+          return g;
+        },
+        w);
+    EXPECT_TRUE(test::nearRelative(J, fd, 1e-6)) << "agent " << agent;
+  }
+}
+
+TEST(AgentOcp, LeaderSolvesFromThePaperStart) {
+  const Scenario sc = paperScenario();
+  AgentOcp ocp(sc.agents[0], sc.leader);
+  fillInput(sc, ocp, 0);
+  NlpSolverSettings s = sc.solver;
+  s.print_level = std::getenv("COTRANS_IPOPT_PRINT") ? 5 : 0;
+  IpoptSolver solver(s);
+  NlpPoint start;
+  start.w = ocp.initialGuess();
+  const NlpSolveResult r = solver.solve(ocp, start);
+  EXPECT_TRUE(r.ok()) << toString(r.status) << " after " << r.iterations << " iterations";
+  EXPECT_LT(r.constraint_violation, 1e-6);
+  std::printf("leader solve: %s, %d iterations, %.1f ms\n", toString(r.status), r.iterations,
+              1e3 * r.solve_time_s);
+}
+
+}  // namespace
+}  // namespace cotrans
