@@ -24,6 +24,7 @@ Scenario paperScenario() {
   o.u_max = Eigen::VectorXd::Constant(m, 8.5);  // |u_ij| <= 8.5 (paper)
   o.du_max = 40.0;                              // chosen: |du/dt| <= 40 per component
   o.det_eps = 0.01;                             // chosen: |det(J J^T)| >= 0.01
+  o.clearance = 0.1;                // chosen: sigma >= 0.1 absorbs intersample and tracking errors
   o.terminal = TerminalMode::kOff;  // terminal cost only; kHard is the paper's terminal set
   o.epsilon_terminal = 0.01;
   o.terminal_penalty = 100.0;
@@ -34,6 +35,7 @@ Scenario paperScenario() {
   o.num_other_volumes = 2 * others;  // the two other agents, same robot type
   s.leader = o;
   s.leader.role = AgentRole::kLeader;
+  s.leader.num_attached_volumes = 2 * others;  // followers' bodies carried with the object
   s.follower = o;
   s.follower.role = AgentRole::kFollower;
   s.solver.max_iterations = 200;

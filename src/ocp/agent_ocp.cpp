@@ -39,6 +39,7 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   has_arm_ = std::isfinite(model.robot.arm_speed_limit) && !model.robot.arm_joints.empty();
   const bool leader = settings.role == AgentRole::kLeader;
   np_ = nvol * settings.num_obstacles + (leader ? settings.num_obstacles : 0) +
+        (leader ? settings.num_attached_volumes * settings.num_obstacles : 0) +
         nvol * settings.num_other_volumes + 1 + (has_arm_ ? 1 : 0);
   rate_ = std::isfinite(settings.du_max);
   term_ = leader && settings.terminal != TerminalMode::kOff;
@@ -179,6 +180,13 @@ void AgentOcp::pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::
     const WorldEllipsoid<S> ov = objectVolume<S>(model_.object, p_O, R_O);
     for (const Ellipsoid& o : input_.obstacles)
       out(p++) = ellipsoidSeparation<S>(ov, toWorld<S>(o));
+    for (const WorldEllipsoid<double>& a : input_.attached) {
+      WorldEllipsoid<S> aw;
+      aw.c = p_O + R_O * a.c.template cast<S>();
+      aw.Sigma = R_O * a.Sigma.template cast<S>() * R_O.transpose();
+      for (const Ellipsoid& o : input_.obstacles)
+        out(p++) = ellipsoidSeparation<S>(aw, toWorld<S>(o));
+    }
   }
   const std::vector<WorldEllipsoid<double>>& others = input_.others[static_cast<std::size_t>(k)];
   for (int v = 0; v < nvol; ++v)
@@ -285,7 +293,9 @@ void AgentOcp::objectiveGradient(const Eigen::VectorXd& w, Eigen::VectorXd& grad
 
 void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
   if (static_cast<int>(input_.obstacles.size()) != settings_.num_obstacles ||
-      static_cast<int>(input_.others.size()) != N_ + 1)
+      static_cast<int>(input_.others.size()) != N_ + 1 ||
+      (settings_.role == AgentRole::kLeader &&
+       static_cast<int>(input_.attached.size()) != settings_.num_attached_volumes))
     throw std::invalid_argument("ocp: input does not match the problem's dimensions");
   g.resize(ng_);
   g.head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;

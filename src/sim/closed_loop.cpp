@@ -190,6 +190,21 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
           }
         }
       }
+      if (i == 0 && sc.leader.num_attached_volumes > 0) {
+        // followers' current volumes in the object frame of the leader's kinematics
+        RobotData& r0 = rdata[0];
+        forwardKinematics(team.robots[0], r0, q[0]);
+        const Eigen::Vector3d p_O = r0.p_E + r0.R_E * team.grasps[0].p_EO;
+        const Eigen::Matrix3d R_O = r0.R_E * team.grasps[0].R_EO;
+        in.attached.clear();
+        for (int l = 1; l < N; ++l)
+          for (const WorldEllipsoid<double>& v : current[static_cast<std::size_t>(l)]) {
+            WorldEllipsoid<double> a;
+            a.c = R_O.transpose() * (v.c - p_O);
+            a.Sigma = R_O.transpose() * v.Sigma * R_O;
+            in.attached.push_back(a);
+          }
+      }
       if (i > 0) {
         in.ref_x_O = leader_plan.x_O;
         in.ref_v_O = leader_plan.v_O;

@@ -30,6 +30,18 @@ void fillInput(const Scenario& sc, AgentOcp& ocp, int agent) {
     const int nv = agentVolumes(sc.team.robots[static_cast<std::size_t>(l)], d, v);
     for (auto& k : in.others) k.insert(k.end(), v.begin(), v.begin() + nv);
   }
+  in.attached.clear();
+  if (ocp.settings().role == AgentRole::kLeader) {
+    // the other agents' start volumes relative to the object's start pose (R_O = R_x(pi/2))
+    const Eigen::Vector3d p_O(0.0, sc.x_des(1), sc.x_des(2));
+    const Eigen::Matrix3d R_O = axisAngle<double>(Eigen::Vector3d::UnitX(), sc.x_des(3));
+    for (const auto& v : in.others[0]) {
+      WorldEllipsoid<double> a;
+      a.c = R_O.transpose() * (v.c - p_O);
+      a.Sigma = R_O.transpose() * v.Sigma * R_O;
+      in.attached.push_back(a);
+    }
+  }
   CoupledAgentData cd(sc.agents[0]);
   computeCoupledTerms(sc.agents[0], cd, sc.q0[0], VecJ<double>::Zero(4));
   in.ref_x_O.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), cd.grasp.x_O);

@@ -52,6 +52,9 @@ struct AgentOcpSettings {
   bool gravity_compensated_cost = true;
   int num_obstacles = 0;
   int num_other_volumes = 0;  ///< volumes of all other agents (fixed count)
+  /// Leader: followers' volumes carried rigidly with the object over the horizon and kept clear
+  /// of the obstacles (see AgentOcpInput::attached). 0 gives the paper's X_1.
+  int num_attached_volumes = 0;
 };
 
 /// What changes from one solve to the next.
@@ -64,6 +67,12 @@ struct AgentOcpInput {
   std::vector<Ellipsoid> obstacles;
   /// others[k][j]: other agents' volumes at node k (k = 0..N)
   std::vector<std::vector<WorldEllipsoid<double>>> others;
+  /// Leader: the followers' volumes at t_j in the object frame (centre and shape relative to
+  /// the object pose at t_j). The paper's X_1 ignores the followers' bodies, so its leader can
+  /// plan an object path that drives a follower into an obstacle (Assumption 3 then fails);
+  /// carrying them with the object keeps the whole team clear, to first order in the followers'
+  /// reconfiguration over one horizon.
+  std::vector<WorldEllipsoid<double>> attached;
 };
 
 class AgentOcp final : public Nlp {
