@@ -36,6 +36,8 @@ Scenario paperScenario() {
   s.leader = o;
   s.leader.role = AgentRole::kLeader;
   s.leader.num_attached_volumes = 2 * others;  // followers' bodies carried with the object
+  s.leader.follower_arm_speed_limits = {ex.team.robots[1].arm_speed_limit,
+                                        ex.team.robots[2].arm_speed_limit};
   s.follower = o;
   s.follower.role = AgentRole::kFollower;
   s.solver.max_iterations = 200;

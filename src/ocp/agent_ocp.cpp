@@ -40,7 +40,10 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   const bool leader = settings.role == AgentRole::kLeader;
   np_ = nvol * settings.num_obstacles + (leader ? settings.num_obstacles : 0) +
         (leader ? settings.num_attached_volumes * settings.num_obstacles : 0) +
-        nvol * settings.num_other_volumes + 1 + (has_arm_ ? 1 : 0);
+        nvol * settings.num_other_volumes;
+  n_sep_ = np_;
+  n_rate_ = leader ? static_cast<int>(settings.follower_arm_speed_limits.size()) : 0;
+  np_ += n_rate_ + 1 + (has_arm_ ? 1 : 0);
   rate_ = std::isfinite(settings.du_max);
   term_ = leader && settings.terminal != TerminalMode::kOff;
   slack_ = term_ && settings.terminal == TerminalMode::kSoft;
@@ -86,16 +89,22 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
     g_lo.segment(row_rate_, N_ * m_).setConstant(-settings_.du_max * settings_.dt);
     g_hi.segment(row_rate_, N_ * m_).setConstant(settings_.du_max * settings_.dt);
   }
+  // path rows of each node: [separations | followers' arm rates | det(J J^T) | own arm speed]
   for (int k = 1; k <= N_; ++k) {
     const int r0 = pathRow(k);
-    const int nsep = np_ - 1 - (has_arm_ ? 1 : 0);
-    g_lo.segment(r0, nsep).setConstant(settings_.clearance);
-    g_hi.segment(r0, nsep).setConstant(inf);
-    g_lo(r0 + nsep) = settings_.det_eps;
-    g_hi(r0 + nsep) = inf;
+    g_lo.segment(r0, n_sep_).setConstant(settings_.clearance);
+    g_hi.segment(r0, n_sep_).setConstant(inf);
+    for (int f = 0; f < n_rate_; ++f) {
+      const double lim = settings_.follower_arm_speed_limits[static_cast<std::size_t>(f)];
+      g_lo(r0 + n_sep_ + f) = -inf;
+      g_hi(r0 + n_sep_ + f) = lim * lim;
+    }
+    const int r_det = r0 + n_sep_ + n_rate_;
+    g_lo(r_det) = settings_.det_eps;
+    g_hi(r_det) = inf;
     if (has_arm_) {
-      g_lo(r0 + nsep + 1) = -inf;
-      g_hi(r0 + nsep + 1) = model_.robot.arm_speed_limit * model_.robot.arm_speed_limit;
+      g_lo(r_det + 1) = -inf;
+      g_hi(r_det + 1) = model_.robot.arm_speed_limit * model_.robot.arm_speed_limit;
     }
   }
   if (term_) {
@@ -196,6 +205,15 @@ void AgentOcp::pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::
       es.Sigma = e.Sigma.template cast<S>();
       out(p++) = ellipsoidSeparation<S>(vols[static_cast<std::size_t>(v)], es);
     }
+  if (n_rate_ > 0) {
+    // followers' arm rates implied by the planned object velocity (rigid-team approximation)
+    GraspKinematicsTpl<S> gk;
+    computeGraspKinematics(model_.robot, model_.object, model_.grasp, rd, x.tail(n), gk);
+    for (const Eigen::MatrixXd& A : input_.follower_rate_maps) {
+      const Eigen::Matrix<S, Eigen::Dynamic, 1> rate = A.template cast<S>() * gk.v_O;
+      out(p++) = rate.squaredNorm();
+    }
+  }
   out(p++) = manipulabilityDeterminant(rd);
   if (p < np_) {
     S s2 = S(0);
@@ -295,7 +313,8 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
   if (static_cast<int>(input_.obstacles.size()) != settings_.num_obstacles ||
       static_cast<int>(input_.others.size()) != N_ + 1 ||
       (settings_.role == AgentRole::kLeader &&
-       static_cast<int>(input_.attached.size()) != settings_.num_attached_volumes))
+       (static_cast<int>(input_.attached.size()) != settings_.num_attached_volumes ||
+        static_cast<int>(input_.follower_rate_maps.size()) != n_rate_)))
     throw std::invalid_argument("ocp: input does not match the problem's dimensions");
   g.resize(ng_);
   g.head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;

@@ -190,6 +190,25 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
           }
         }
       }
+      if (i == 0 && !sc.leader.follower_arm_speed_limits.empty()) {
+        in.follower_rate_maps.clear();
+        for (int l = 1; l < N; ++l) {
+          const auto ul = static_cast<std::size_t>(l);
+          const RobotModel& rl = team.robots[ul];
+          RobotData& dl = rdata[ul];
+          forwardKinematics(rl, dl, q[ul]);
+          computeJacobian(rl, dl);
+          GraspKinematicsTpl<double> gk;
+          computeGraspKinematics(rl, team.object, team.grasps[ul], dl, VecJ<double>::Zero(rl.nq()),
+                                 gk);
+          const Eigen::MatrixXd Jt = gk.J_iO * dl.J;
+          const Eigen::MatrixXd pinv = Jt.transpose() * (Jt * Jt.transpose()).inverse();
+          Eigen::MatrixXd A(static_cast<Eigen::Index>(rl.arm_joints.size()), team.m());
+          for (std::size_t a = 0; a < rl.arm_joints.size(); ++a)
+            A.row(static_cast<Eigen::Index>(a)) = pinv.row(rl.arm_joints[a]);
+          in.follower_rate_maps.push_back(A);
+        }
+      }
       if (i == 0 && sc.leader.num_attached_volumes > 0) {
         // followers' current volumes in the object frame of the leader's kinematics
         RobotData& r0 = rdata[0];
@@ -219,6 +238,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         ++st.fallbacks;
       }
       st.max_tracking_residual = std::max(st.max_tracking_residual, r.tracking_residual);
+      st.tracking_residual.push_back(r.tracking_residual);
       u[ui] = r.u;
       const Prediction p = c.prediction(j, t);
       if (i == 0) leader_plan = p;

@@ -42,6 +42,11 @@ void fillInput(const Scenario& sc, AgentOcp& ocp, int agent) {
       in.attached.push_back(a);
     }
   }
+  in.follower_rate_maps.clear();
+  if (ocp.settings().role == AgentRole::kLeader)
+    for (std::size_t f = 0; f < ocp.settings().follower_arm_speed_limits.size(); ++f)
+      in.follower_rate_maps.push_back(
+          Eigen::MatrixXd::Constant(2, 4, 0.3 + 0.1 * static_cast<double>(f)));
   CoupledAgentData cd(sc.agents[0]);
   computeCoupledTerms(sc.agents[0], cd, sc.q0[0], VecJ<double>::Zero(4));
   in.ref_x_O.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), cd.grasp.x_O);

@@ -55,6 +55,10 @@ struct AgentOcpSettings {
   /// Leader: followers' volumes carried rigidly with the object over the horizon and kept clear
   /// of the obstacles (see AgentOcpInput::attached). 0 gives the paper's X_1.
   int num_attached_volumes = 0;
+  /// Leader: the followers' arm-speed bounds ||alpha_dot_l|| <= bound_l, imposed on the arm rates
+  /// the planned object velocity implies for them (AgentOcpInput::follower_rate_maps). Empty
+  /// gives the paper's X_1, in which a follower may be unable to keep up.
+  std::vector<double> follower_arm_speed_limits;
 };
 
 /// What changes from one solve to the next.
@@ -73,6 +77,9 @@ struct AgentOcpInput {
   /// carrying them with the object keeps the whole team clear, to first order in the followers'
   /// reconfiguration over one horizon.
   std::vector<WorldEllipsoid<double>> attached;
+  /// Leader: for each follower l, the map A_l from the object velocity v_O to its arm rates
+  /// alpha_dot_l at t_j (rows of the minimum-norm inverse of J_lO J_l).
+  std::vector<Eigen::MatrixXd> follower_rate_maps;
 };
 
 class AgentOcp final : public Nlp {
@@ -129,6 +136,7 @@ class AgentOcp final : public Nlp {
   int nx_ = 0, m_ = 0, N_ = 0, np_ = 0, nw_ = 0, ng_ = 0;
   int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0, row_term_ = 0;
   bool rate_ = false, term_ = false, slack_ = false, has_arm_ = false;
+  int n_sep_ = 0, n_rate_ = 0;
   std::unique_ptr<CoupledAgentData> d_;
   std::unique_ptr<CoupledAgentDataTpl<AD>> ad_;
 };

@@ -31,9 +31,10 @@ struct TrajectorySample {
 struct AgentRunStats {
   std::vector<double> solve_ms;
   std::vector<int> iterations;
-  int infeasible = 0;  ///< solves reported infeasible
-  int failures = 0;    ///< solves not usable (any reason)
-  int fallbacks = 0;   ///< samples on the fallback input
+  std::vector<double> tracking_residual;  ///< follower: per sampling instant
+  int infeasible = 0;                     ///< solves reported infeasible
+  int failures = 0;                       ///< solves not usable (any reason)
+  int fallbacks = 0;                      ///< samples on the fallback input
   double max_tracking_residual = 0.0;
 };
 
