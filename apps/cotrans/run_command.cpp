@@ -39,9 +39,10 @@ int runScenario(const Scenario& sc) {
              last.x_O(2), last.x_O(3), last.e[0].head(4).norm());
   fmt::print(
       "converged {} at {:.1f} s; min obstacle sigma {:.4f}; min agent sigma {:.4f}; min "
-      "singularity margin {:.4f}; max |u| {:.3f}; max c(x_O) {:.4f}; grasp {:.2e}\n",
+      "singularity margin {:.4f}; min arm-speed margin {:.4f}; max |u| {:.3f}; max c(x_O) {:.4f}; "
+      "grasp {:.2e}\n",
       r.converged, r.time_to_converge_s, r.min_obstacle_separation, r.min_agent_separation,
-      r.min_singularity_margin, r.max_abs_input, r.max_obstacle_function,
+      r.min_singularity_margin, r.min_arm_speed_margin, r.max_abs_input, r.max_obstacle_function,
       r.max_grasp_inconsistency);
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const AgentRunStats& a = r.agents[i];

@@ -55,6 +55,12 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   ng_ = row_term_ + (term_ ? 1 : 0);
   d_ = std::make_unique<CoupledAgentData>(model_);
   ad_ = std::make_unique<CoupledAgentDataTpl<AD>>(model_);
+  if (leader) {
+    Q_ = settings.Q.asDiagonal();
+    P_ = settings.P.asDiagonal();
+  } else {
+    T_ = settings.track_weight.asDiagonal();
+  }
   input_.x0 = VecX<double>::Zero(nx_);
   input_.u_prev = VecT<double>::Zero(m_);
   input_.x_des = VecT<double>::Zero(m_);
@@ -222,6 +228,79 @@ void AgentOcp::pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::
   }
 }
 
+const Eigen::MatrixXd& AgentOcp::nodeWeight(int k, double& scale) const {
+  if (settings_.role == AgentRole::kLeader) {
+    scale = k == N_ ? 1.0 : settings_.dt;
+    return k == N_ ? P_ : Q_;
+  }
+  scale = k == 0 ? 0.0 : 1.0;  // x_0 is fixed: no tracking term
+  return T_;
+}
+
+void AgentOcp::setTerminalWeight(const Eigen::MatrixXd& P) {
+  if (P.rows() != 2 * m_ || P.cols() != 2 * m_ || !P.allFinite())
+    throw std::invalid_argument("ocp: terminal weight must be a finite 2m x 2m matrix");
+  P_ = 0.5 * (P + P.transpose());
+}
+
+Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
+                                  const VecT<double>& u_goal, int max_iterations) {
+  const CoupledAgentModel& model = ocp.model();
+  const int nx = model.nx();
+  const int m = model.m();
+  if (nx != 2 * m)
+    throw std::invalid_argument("lqrTerminalWeight: needs n_i = m (e and x of equal dimension)");
+  Eigen::MatrixXd A, B;
+  ocp.stageJacobians(x_goal, u_goal, A, B);
+  // e = E(x) near the goal: T = de/dx
+  auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(model);
+  VecT<double> xo, vo;
+  MatD dx, dv;
+  objectStateDerivatives(model, *ad, x_goal, xo, vo, dx, dv);
+  Eigen::MatrixXd T(2 * m, nx);
+  T.topRows(m) = dx;
+  T.bottomRows(m) = dv;
+  const Eigen::MatrixXd Ti = T.inverse();
+  const Eigen::MatrixXd Ae = T * A * Ti;
+  const Eigen::MatrixXd Be = T * B;
+  const AgentOcpSettings& s = ocp.settings();
+  const Eigen::MatrixXd Qd = s.dt * Eigen::MatrixXd(s.Q.asDiagonal());
+  const Eigen::MatrixXd Rd = s.dt * Eigen::MatrixXd(s.R.asDiagonal());
+  Eigen::MatrixXd P = Qd;
+  for (int it = 0; it < max_iterations; ++it) {
+    const Eigen::MatrixXd BtP = Be.transpose() * P;
+    const Eigen::MatrixXd K = (Rd + BtP * Be).ldlt().solve(BtP * Ae);
+    Eigen::MatrixXd Pn = Qd + Ae.transpose() * P * Ae - Ae.transpose() * P * Be * K;
+    Pn = 0.5 * (Pn + Pn.transpose());
+    const double change = (Pn - P).norm() / (1.0 + P.norm());
+    P = Pn;
+    if (change < 1e-12) break;
+  }
+  return P;
+}
+
+void AgentOcp::stageJacobians(const VecX<double>& x, const VecT<double>& u, Eigen::MatrixXd& A,
+                              Eigen::MatrixXd& B) {
+  const int total = nx_ + m_;
+  VecX<AD> xa(nx_);
+  VecT<AD> ua(m_);
+  seedAD(xa, x, 0, total);
+  seedAD(ua, u, nx_, total);
+  const VecX<AD> xn = integrateT<AD>(xa, ua, *ad_);
+  A.resize(nx_, nx_);
+  B.resize(nx_, m_);
+  for (int i = 0; i < nx_; ++i) {
+    const ADDer& der = xn(i).derivatives();
+    for (int c = 0; c < total; ++c) {
+      const double v = der.size() == total ? der(c) : 0.0;
+      if (c < nx_)
+        A(i, c) = v;
+      else
+        B(i, c - nx_) = v;
+    }
+  }
+}
+
 void AgentOcp::updateInputReference() {
   input_.u_ref = VecT<double>::Zero(m_);
   if (!settings_.gravity_compensated_cost) return;
@@ -254,17 +333,11 @@ double AgentOcp::stageCost(int k, const VecX<double>& x, const VecT<double>* u, 
     if (isAngleRow(model_.object.task, r)) e(r) = wrapAngle(e(r));
   e.tail(m_) = leader ? vo : VecT<double>(vo - input_.ref_v_O[static_cast<std::size_t>(k)]);
   double w_state = 1.0;
-  const Eigen::VectorXd* W = nullptr;
-  if (leader) {
-    W = k == N_ ? &settings_.P : &settings_.Q;
-    w_state = k == N_ ? 1.0 : settings_.dt;
-  } else {
-    W = &settings_.track_weight;
-    if (k == 0) w_state = 0.0;  // x_0 is fixed: no tracking term
-  }
-  double c = w_state * e.dot(W->cwiseProduct(e));
+  const Eigen::MatrixXd& W = nodeWeight(k, w_state);
+  const VecE<double> We_half = W * e;
+  double c = w_state * e.dot(We_half);
   if (gx != nullptr) {
-    const VecE<double> We = 2.0 * w_state * W->cwiseProduct(e);
+    const VecE<double> We = 2.0 * w_state * We_half;
     gx->resize(nx_);
     *gx = dx.transpose() * We.head(m_) + dv.transpose() * We.tail(m_);
   }
@@ -337,7 +410,7 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
   }
   if (term_) {
     const VecE<double> e = errorOf(w.segment(stateIndex(N_), nx_));
-    g(row_term_) = e.dot(settings_.P.cwiseProduct(e)) - (slack_ ? w(slackIndex()) : 0.0);
+    g(row_term_) = e.dot(P_ * e) - (slack_ ? w(slackIndex()) : 0.0);
   }
 }
 
@@ -383,7 +456,7 @@ void AgentOcp::jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values)
     const VecX<double> xN = w.segment(stateIndex(N_), nx_);
     objectStateDerivatives(model_, *ad_, xN, xo, vo, dx, dv);
     const VecE<double> e = errorOf(xN);
-    const VecE<double> Pe = 2.0 * settings_.P.cwiseProduct(e);
+    const VecE<double> Pe = 2.0 * P_ * e;
     const VecX<double> grad = dx.transpose() * Pe.head(m_) + dv.transpose() * Pe.tail(m_);
     for (int c = 0; c < nx_; ++c) values(idx++) = grad(c);
     if (slack_) values(idx++) = -1.0;
@@ -412,19 +485,17 @@ void AgentOcp::hessianValues(const Eigen::VectorXd& w, double objective_factor,
                              const Eigen::VectorXd& /*lambda*/, Eigen::VectorXd& values) {
   values.resize((N_ + 1) * nx_ * (nx_ + 1) / 2 + N_ * m_);
   int idx = 0;
-  const bool leader = settings_.role == AgentRole::kLeader;
   for (int k = 0; k <= N_; ++k) {
     VecT<double> xo, vo;
     MatD dx, dv;
     objectStateDerivatives(model_, *ad_, VecX<double>(w.segment(stateIndex(k), nx_)), xo, vo, dx,
                            dv);
-    const Eigen::VectorXd& W =
-        leader ? (k == N_ ? settings_.P : settings_.Q) : settings_.track_weight;
-    const double ws = leader ? (k == N_ ? 1.0 : settings_.dt) : (k == 0 ? 0.0 : 1.0);
+    double ws = 1.0;
+    const Eigen::MatrixXd& W = nodeWeight(k, ws);
     Eigen::MatrixXd Je(2 * m_, nx_);
     Je.topRows(m_) = dx;
     Je.bottomRows(m_) = dv;
-    const Eigen::MatrixXd H = 2.0 * ws * objective_factor * Je.transpose() * W.asDiagonal() * Je;
+    const Eigen::MatrixXd H = 2.0 * ws * objective_factor * Je.transpose() * W * Je;
     for (int r = 0; r < nx_; ++r)
       for (int c = 0; c <= r; ++c) values(idx++) = H(r, c);
     if (k < N_)

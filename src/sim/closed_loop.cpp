@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "cotrans/agent/agent_controller.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
@@ -115,6 +116,24 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
     const AgentOcpSettings& os = i == 0 ? sc.leader : sc.follower;
     ctrl.push_back(std::make_unique<AgentController>(i, sc.agents[static_cast<std::size_t>(i)], os,
                                                      std::make_unique<IpoptSolver>(sc.solver)));
+  }
+  if (sc.leader.lqr_terminal_weight) {
+    // the leader's equilibrium at the goal: inverse kinematics of x_des, at rest, holding its
+    // share against gravity
+    const CoupledAgentModel& a = sc.agents[0];
+    RobotData d(a.robot);
+    forwardKinematics(a.robot, d, sc.q0[0]);
+    Eigen::Vector3d p_ref = d.p_E + d.R_E * a.grasp.p_EO, p_goal;
+    Eigen::Matrix3d R_ref = d.R_E * a.grasp.R_EO, R_goal;
+    poseFromObjectCoordinates(a.object, sc.x_des, p_ref, R_ref, p_goal, R_goal);
+    const IkResult ik = inverseKinematics(a.robot, a.object, a.grasp, p_goal, R_goal, sc.q0[0], d);
+    if (!ik.converged) throw std::runtime_error("leader: no inverse kinematics for the goal pose");
+    VecX<double> xg = VecX<double>::Zero(a.nx());
+    xg.head(a.nq()) = ik.q;
+    AgentOcp& ocp = ctrl[0]->ocp();
+    ocp.input().x0 = xg;
+    ocp.updateInputReference();
+    ocp.setTerminalWeight(lqrTerminalWeight(ocp, xg, ocp.input().u_ref));
   }
   InProcessChannel channel;
   std::vector<RobotData> rdata;

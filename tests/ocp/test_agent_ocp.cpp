@@ -6,6 +6,7 @@
 
 #include "../test_util.hpp"
 #include "cotrans/io/scenario.hpp"
+#include "cotrans/model/paper_example.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 
 namespace cotrans {
@@ -111,6 +112,52 @@ TEST(AgentOcp, LeaderSolvesFromThePaperStart) {
   EXPECT_LT(r.constraint_violation, 1e-6);
   std::printf("leader solve: %s, %d iterations, %.1f ms\n", toString(r.status), r.iterations,
               1e3 * r.solve_time_s);
+}
+
+}  // namespace
+}  // namespace cotrans
+
+namespace cotrans {
+namespace {
+
+// the quasi-infinite-horizon terminal weight solves the discrete Riccati equation of the
+// linearized leader at its goal equilibrium
+TEST(AgentOcp, LqrTerminalWeightSolvesTheRiccatiEquation) {
+  const Scenario sc = paperScenario();
+  AgentOcp ocp(sc.agents[0], sc.leader);
+  VecX<double> xg = VecX<double>::Zero(8);
+  xg.head(4) = makePaperExample().q_goal[0];
+  ocp.input().x0 = xg;
+  ocp.input().x_des = sc.x_des;
+  ocp.updateInputReference();
+  const VecT<double> ug = ocp.input().u_ref;
+  // the goal is an equilibrium of the leader's own model under u_g
+  EXPECT_LT((ocp.integrate(xg, ug) - xg).norm(), 1e-10);
+  const Eigen::MatrixXd P = lqrTerminalWeight(ocp, xg, ug);
+  EXPECT_LT((P - P.transpose()).norm(), 1e-12);
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(P).eigenvalues().minCoeff(), 0.0);
+  // residual of the Riccati equation in error coordinates, recomputed here
+  Eigen::MatrixXd A, B;
+  ocp.stageJacobians(xg, ug, A, B);
+  auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(sc.agents[0]);
+  VecT<double> xo, vo;
+  MatD dx, dv;
+  objectStateDerivatives(sc.agents[0], *ad, xg, xo, vo, dx, dv);
+  Eigen::MatrixXd T(8, 8);
+  T.topRows(4) = dx;
+  T.bottomRows(4) = dv;
+  const Eigen::MatrixXd Ae = T * A * T.inverse(), Be = T * B;
+  const Eigen::MatrixXd Qd = 0.1 * Eigen::MatrixXd(sc.leader.Q.asDiagonal());
+  const Eigen::MatrixXd Rd = 0.1 * Eigen::MatrixXd(sc.leader.R.asDiagonal());
+  const Eigen::MatrixXd res =
+      Qd + Ae.transpose() * P * Ae -
+      Ae.transpose() * P * Be * (Rd + Be.transpose() * P * Be).inverse() * Be.transpose() * P * Ae -
+      P;
+  EXPECT_LT(res.norm(), 1e-8 * P.norm());
+  // the closed loop of the linearization is stable
+  const Eigen::MatrixXd K = (Rd + Be.transpose() * P * Be).inverse() * Be.transpose() * P * Ae;
+  const Eigen::VectorXcd ev = (Ae - Be * K).eigenvalues();
+  EXPECT_LT(ev.cwiseAbs().maxCoeff(), 1.0);
 }
 
 }  // namespace

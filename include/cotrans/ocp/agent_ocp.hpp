@@ -50,6 +50,10 @@ struct AgentOcpSettings {
   /// vanish at the goal under gravity, so its optimum trades a steady offset and drift for a
   /// smaller holding wrench; false gives the paper's cost.
   bool gravity_compensated_cost = true;
+  /// Leader: replace P by the LQR cost-to-go at the goal (lqrTerminalWeight); false keeps the
+  /// paper's P. With the paper's P = 0.5 I and T_p = 0.5 s the closed loop creeps: the error is
+  /// still 0.07 after 60 s (docs/controllers.md).
+  bool lqr_terminal_weight = true;
   int num_obstacles = 0;
   int num_other_volumes = 0;  ///< volumes of all other agents (fixed count)
   /// Leader: followers' volumes carried rigidly with the object over the horizon and kept clear
@@ -113,6 +117,12 @@ class AgentOcp final : public Nlp {
   /// Row of the first path constraint of node k (k = 1..N).
   int pathRow(int k) const { return row_path_ + (k - 1) * np_; }
 
+  /// Replaces the terminal weight P (2m x 2m, symmetric; default diag(settings.P)).
+  void setTerminalWeight(const Eigen::MatrixXd& P);
+  const Eigen::MatrixXd& terminalWeight() const { return P_; }
+  /// A = dPhi/dx, B = dPhi/du of one stage at (x, u), exact (AD through the RK4 steps).
+  void stageJacobians(const VecX<double>& x, const VecT<double>& u, Eigen::MatrixXd& A,
+                      Eigen::MatrixXd& B);
   /// Sets input().u_ref from input().x0: u_g = J_Oi^-T g~_i(q_0), or zero for the paper's cost.
   void updateInputReference();
   /// Integrates one stage: x_{k+1} = Phi(x, u).
@@ -130,8 +140,11 @@ class AgentOcp final : public Nlp {
   double stageCost(int k, const VecX<double>& x, const VecT<double>* u, VecX<double>* gx,
                    VecT<double>* gu);
 
+  const Eigen::MatrixXd& nodeWeight(int k, double& scale) const;
+
   CoupledAgentModel model_;
   AgentOcpSettings settings_;
+  Eigen::MatrixXd Q_, P_, T_;  ///< leader running/terminal weights, follower tracking weight
   AgentOcpInput input_;
   int nx_ = 0, m_ = 0, N_ = 0, np_ = 0, nw_ = 0, ng_ = 0;
   int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0, row_term_ = 0;
@@ -140,5 +153,13 @@ class AgentOcp final : public Nlp {
   std::unique_ptr<CoupledAgentData> d_;
   std::unique_ptr<CoupledAgentDataTpl<AD>> ad_;
 };
+
+/// Terminal weight of the quasi-infinite-horizon NMPC (Chen and Allgoewer, 1998): the solution
+/// P of the discrete algebraic Riccati equation of the leader's stage map linearized at the goal
+/// equilibrium (x_goal, u_goal), written in the error coordinates e of the cost, with the stage
+/// weights h Q and h R. Then e^T P e is the cost-to-go of the linearized system near the goal
+/// and the short horizon stops acting myopically. Needs n_i = m (x and e of equal dimension).
+Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
+                                  const VecT<double>& u_goal, int max_iterations = 10000);
 
 }  // namespace cotrans
