@@ -7,7 +7,10 @@ namespace cotrans {
 AgentController::AgentController(int id, const CoupledAgentModel& model,
                                  const AgentOcpSettings& settings,
                                  std::unique_ptr<NlpSolver> solver)
-    : id_(id), ocp_(std::make_unique<AgentOcp>(model, settings)), solver_(std::move(solver)) {}
+    : id_(id),
+      ocp_(std::make_unique<AgentOcp>(model, settings)),
+      solver_(std::move(solver)),
+      data_(std::make_unique<CoupledAgentData>(model)) {}
 
 namespace {
 
@@ -56,7 +59,7 @@ AgentStepResult AgentController::step() {
   }
   if (ocp.settings().role == AgentRole::kFollower && has_plan_) {
     const int n = ocp.model().nq();
-    CoupledAgentData d(ocp.model());
+    CoupledAgentData& d = *data_;
     for (int k = 1; k <= ocp.settings().horizon; ++k) {
       const VecX<double> x = plan_.w.segment(ocp.stateIndex(k), 2 * n);
       computeCoupledTerms(ocp.model(), d, x.head(n), x.tail(n));
@@ -80,7 +83,7 @@ Prediction AgentController::prediction(int sample, double stamp) {
   p.sequence = sequence_++;
   p.sample = sample;
   p.stamp = stamp;
-  CoupledAgentData d(ocp.model());
+  CoupledAgentData& d = *data_;
   for (int k = 0; k <= ocp.settings().horizon; ++k) {
     const VecX<double> x =
         has_plan_ ? VecX<double>(plan_.w.segment(ocp.stateIndex(k), 2 * n)) : ocp.input().x0;

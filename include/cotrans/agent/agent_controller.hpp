@@ -37,6 +37,7 @@ class AgentController {
   int id_;
   std::unique_ptr<AgentOcp> ocp_;
   std::unique_ptr<NlpSolver> solver_;
+  std::unique_ptr<CoupledAgentData> data_;  ///< for residuals and messages, allocated once
   NlpPoint plan_;  ///< the plan being executed (solution or shifted fallback)
   bool has_plan_ = false;
   int plan_age_ = 0;  ///< sampling instants since the plan was computed
