@@ -291,4 +291,16 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   return res;
 }
 
+RunResult runCentralized(const Scenario& /*scenario*/, const ClosedLoopOptions& /*options*/) {
+  throw std::runtime_error("the centralized controller is not built yet (issue 3, in progress)");
+}
+
+RunResult runClosedLoop(const Scenario& scenario, ControllerKind kind,
+                        const ClosedLoopOptions& options) {
+  return kind == ControllerKind::kCentralized ? runCentralized(scenario, options)
+                                              : runDecentralized(scenario, options);
+}
+
+std::vector<std::string> availableSolvers() { return {"ipopt"}; }
+
 }  // namespace cotrans

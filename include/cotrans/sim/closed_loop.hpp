@@ -50,6 +50,8 @@ struct RunResult {
   double min_obstacle_separation = 1e9, min_agent_separation = 1e9, min_singularity_margin = 1e9;
   double min_arm_speed_margin = 1e9, max_abs_input = 0.0, max_obstacle_function = -1e9;
   double max_grasp_inconsistency = 0.0;
+  /// signed distances in metres (exact, ellipsoid to ellipsoid; negative: penetration depth)
+  double min_obstacle_clearance_m = 1e9, min_inter_agent_clearance_m = 1e9;
   double time_to_converge_s = -1.0;  ///< first time after which the goal is held (-1: never)
   bool converged = false;
   bool plant_failed = false;
@@ -61,7 +63,16 @@ struct ClosedLoopOptions {
   std::function<void(double progress)> progress;  ///< called after every sampling instant
 };
 
+enum class ControllerKind { kDecentralized, kCentralized };
+
 /// Runs the paper's decentralized leader-follower scheme (Section 4) on the scenario.
 RunResult runDecentralized(const Scenario& scenario, const ClosedLoopOptions& options = {});
+/// Runs the centralized NMPC baseline: one FHOCP over every agent's states and inputs.
+RunResult runCentralized(const Scenario& scenario, const ClosedLoopOptions& options = {});
+/// Dispatches on the controller kind.
+RunResult runClosedLoop(const Scenario& scenario, ControllerKind kind,
+                        const ClosedLoopOptions& options = {});
+/// Names of the NLP solvers `run --solver` accepts ("ipopt"; issue 4 adds more).
+std::vector<std::string> availableSolvers();
 
 }  // namespace cotrans
