@@ -40,6 +40,7 @@ add_library(cotrans
   src/model/paper_example.cpp
   src/solver/ipopt_solver.cpp
   src/ocp/agent_ocp.cpp
+  src/ocp/centralized_ocp.cpp
   src/agent/agent_controller.cpp
   src/io/scenario.cpp
   src/sim/closed_loop.cpp)

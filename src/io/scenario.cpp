@@ -24,6 +24,7 @@ Scenario paperScenario() {
   o.u_max = Eigen::VectorXd::Constant(m, 8.5);  // |u_ij| <= 8.5 (paper)
   o.du_max = 40.0;                              // chosen: |du/dt| <= 40 per component
   o.det_eps = 0.01;                             // chosen: |det(J J^T)| >= 0.01
+  o.speed_margin = 0.02;            // chosen: speeds within 98% of their bounds at the nodes
   o.clearance = 0.1;                // chosen: sigma >= 0.1 absorbs intersample and tracking errors
   o.terminal = TerminalMode::kOff;  // terminal cost only; kHard is the paper's terminal set
   o.epsilon_terminal = 0.01;

@@ -37,13 +37,7 @@ void TeamModel::validate() const {
   }
 }
 
-TeamData::TeamData(const TeamModel& model) {
-  for (const RobotModel& r : model.robots) {
-    robot.emplace_back(r);
-    grasp.emplace_back();
-    lambda.emplace_back(VecT<double>::Zero(r.m()));
-    J_Oi.emplace_back(MatTT<double>::Zero(r.m(), r.m()));
-  }
+TeamData::TeamData(const TeamModel& model) : TeamDynamicsDataTpl<double>(model) {
   const auto nx = static_cast<Eigen::Index>(model.nx());
   k1.setZero(nx);
   k2.setZero(nx);
@@ -74,47 +68,7 @@ void computeAll(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x) {
 
 void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
                          const Eigen::VectorXd& tau, Eigen::VectorXd& xdot) {
-  computeAll(model, d, x);
-  const std::vector<TaskComponent>& task = model.object.task;
-  const Vec6<double> v6 = expandRows<double>(task, d.v_O);
-  const Eigen::Vector3d w = v6.tail<3>();
-  MatTT<double> Mtot = objectInertia<double>(model.object, d.R_O);
-  VecT<double> rhs =
-      -objectBias<double>(model.object, d.R_O, d.v_O) - objectGravity<double>(model.object);
-  std::vector<VecT<double>>& a = d.lambda;  // holds a_i first, lambda_i afterwards
-  std::vector<MatTT<double>>& J_Oi = d.J_Oi;
-  for (int i = 0; i < model.agents(); ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    const RobotModel& r = model.robots[ui];
-    const RobotData& rd = d.robot[ui];
-    const int n = r.nq();
-    // J_Oi about the common object pose: r_i = p_O - p_Ei
-    const Eigen::Vector3d r_EO = d.p_O - rd.p_E;
-    Mat6<double> J6 = Mat6<double>::Identity();
-    J6.topRightCorner<3, 3>() = skew<double>(r_EO);
-    J_Oi[ui] = selectBlock<double>(task, J6);
-    // d/dt(J_Oi) v_O = [omega x (omega x p_{E/O}); 0]
-    Vec6<double> jd = Vec6<double>::Zero();
-    jd.head<3>() = w.cross(w.cross(Eigen::Vector3d(-r_EO)));
-    const VecJ<double> tau_h = tau.segment(model.inputOffset(i), n) - rd.h;
-    a[ui] = rd.Binv_JT.transpose() * tau_h + rd.Jdot_qdot - selectRows<double>(task, jd);
-    Mtot += J_Oi[ui].transpose() * rd.M * J_Oi[ui];
-    rhs += J_Oi[ui].transpose() * (rd.M * a[ui]);
-  }
-  d.vdot_O = Mtot.llt().solve(rhs);
-  xdot.resize(x.size());
-  for (int i = 0; i < model.agents(); ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    const RobotModel& r = model.robots[ui];
-    const RobotData& rd = d.robot[ui];
-    const int n = r.nq();
-    const int off = model.stateOffset(i);
-    d.lambda[ui] = rd.M * (a[ui] - J_Oi[ui] * d.vdot_O);
-    const VecJ<double> rhs_q =
-        tau.segment(model.inputOffset(i), n) - rd.h - rd.J.transpose() * d.lambda[ui];
-    xdot.segment(off, n) = x.segment(off + n, n);
-    xdot.segment(off + n, n) = rd.B.llt().solve(rhs_q);
-  }
+  teamAccelerations(model, d, x, tau, TeamInput::kJointTorques, xdot);
   if (!xdot.allFinite()) {
     // J_i lost rank (a kinematic singularity): the task-space elimination is undefined there
     int worst = 0;

@@ -35,6 +35,8 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   if (settings.role == AgentRole::kFollower && settings.track_weight.size() != 2 * m_)
     throw std::invalid_argument("ocp: track_weight must have 2m entries");
   if (settings.u_max.size() != m_) throw std::invalid_argument("ocp: u_max must have m entries");
+  if (!(settings.speed_margin >= 0.0 && settings.speed_margin < 1.0))
+    throw std::invalid_argument("ocp: speed_margin must be in [0, 1)");
   const int nvol = countVolumes(model.robot);
   has_arm_ = std::isfinite(model.robot.arm_speed_limit) && !model.robot.arm_joints.empty();
   const bool leader = settings.role == AgentRole::kLeader;
@@ -73,6 +75,7 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
                       Eigen::VectorXd& g_hi) const {
   const double inf = std::numeric_limits<double>::infinity();
   const int n = model_.nq();
+  const double shrink = 1.0 - settings_.speed_margin;
   w_lo.setConstant(nw_, -inf);
   w_hi.setConstant(nw_, inf);
   for (int k = 1; k <= N_; ++k) {  // x_0 is fixed by its equality: no bounds there
@@ -80,8 +83,8 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
       const Joint& jt = model_.robot.joints[static_cast<std::size_t>(j)];
       w_lo(stateIndex(k) + j) = jt.lower;
       w_hi(stateIndex(k) + j) = jt.upper;
-      w_lo(stateIndex(k) + n + j) = -jt.velocity_limit;
-      w_hi(stateIndex(k) + n + j) = jt.velocity_limit;
+      w_lo(stateIndex(k) + n + j) = -shrink * jt.velocity_limit;
+      w_hi(stateIndex(k) + n + j) = shrink * jt.velocity_limit;
     }
   }
   for (int k = 0; k < N_; ++k) {
@@ -101,7 +104,8 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
     g_lo.segment(r0, n_sep_).setConstant(settings_.clearance);
     g_hi.segment(r0, n_sep_).setConstant(inf);
     for (int f = 0; f < n_rate_; ++f) {
-      const double lim = settings_.follower_arm_speed_limits[static_cast<std::size_t>(f)];
+      const double lim =
+          shrink * settings_.follower_arm_speed_limits[static_cast<std::size_t>(f)];
       g_lo(r0 + n_sep_ + f) = -inf;
       g_hi(r0 + n_sep_ + f) = lim * lim;
     }
@@ -110,7 +114,8 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
     g_hi(r_det) = inf;
     if (has_arm_) {
       g_lo(r_det + 1) = -inf;
-      g_hi(r_det + 1) = model_.robot.arm_speed_limit * model_.robot.arm_speed_limit;
+      const double lim = shrink * model_.robot.arm_speed_limit;
+      g_hi(r_det + 1) = lim * lim;
     }
   }
   if (term_) {

@@ -19,37 +19,14 @@
 
 #include <Eigen/Core>
 
-#include "cotrans/model/grasp.hpp"
+#include "cotrans/model/team_dynamics.hpp"
 
 namespace cotrans {
 
-struct TeamModel {
-  std::vector<RobotModel> robots;
-  ObjectModel object;
-  std::vector<Grasp> grasps;
-  int agents() const { return static_cast<int>(robots.size()); }
-  int m() const { return object.m(); }
-  /// Offset of agent i's [q_i; qd_i] block in the stacked state.
-  int stateOffset(int i) const;
-  int nx() const;  ///< sum of 2 n_i
-  int nu() const;  ///< sum of n_i (joint torques)
-  int inputOffset(int i) const;
-  /// Throws std::invalid_argument when sizes or task spaces disagree.
-  void validate() const;
-};
-
-struct TeamData {
+/// Workspace of the plant: the dynamics terms plus the integrator stages.
+struct TeamData : TeamDynamicsDataTpl<double> {
   explicit TeamData(const TeamModel& model);
-  std::vector<RobotData> robot;
-  std::vector<GraspKinematicsTpl<double>> grasp;
-  std::vector<VecT<double>> lambda;  ///< grasp wrenches lambda_i (task space)
-  std::vector<MatTT<double>> J_Oi;   ///< about the common object pose
-  VecT<double> vdot_O;
-  Eigen::Vector3d p_O;
-  Eigen::Matrix3d R_O;
-  VecT<double> v_O;
-  // integrator stages
-  Eigen::VectorXd k1, k2, k3, k4, tmp;
+  Eigen::VectorXd k1, k2, k3, k4, tmp;  ///< integrator stages
 };
 
 /// xdot of the stacked state x = [q_1; qd_1; ...; q_N; qd_N] under joint torques tau = [tau_i].

@@ -44,6 +44,10 @@ struct AgentOcpSettings {
   double du_max = std::numeric_limits<double>::infinity();  ///< |du/dt| bound per component
   double det_eps = 1e-3;                                    ///< eps of |det(J J^T)| >= eps
   double clearance = 0.0;        ///< separation functions sigma >= clearance
+  /// Relative tightening of every speed bound inside the OCP (joint speeds, arm speed, the
+  /// followers' implied arm rates): bound (1 - speed_margin). The bounds hold at the nodes of
+  /// the controller's model only; the margin absorbs the intersample overshoot on the plant.
+  double speed_margin = 0.0;
   Eigen::VectorXd track_weight;  ///< follower: weights of [x_O - ref; v_O - ref] (dim 2m)
   /// Penalize u - u_g instead of u, u_g = J_Oi^-T g~_i(q_0) the wrench that holds the agent's
   /// share still against gravity at the measured configuration. The paper's u^T R u cannot

@@ -1,0 +1,103 @@
+// The closed-chain forward dynamics of the team (see team.hpp for the equations), templated on
+// the scalar so that the centralized NMPC can differentiate it exactly (forward-mode AD). The
+// plant (teamForwardDynamics) is the double instance.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "cotrans/model/team_model.hpp"
+
+namespace cotrans {
+
+template <class S>
+struct TeamDynamicsDataTpl {
+  TeamDynamicsDataTpl() = default;
+  explicit TeamDynamicsDataTpl(const TeamModel& model) {
+    for (const RobotModel& r : model.robots) {
+      robot.emplace_back(r);
+      grasp.emplace_back();
+      lambda.emplace_back(VecT<S>::Zero(r.m()));
+      J_Oi.emplace_back(MatTT<S>::Zero(r.m(), r.m()));
+    }
+  }
+  std::vector<RobotDataTpl<S>> robot;
+  std::vector<GraspKinematicsTpl<S>> grasp;
+  std::vector<VecT<S>> lambda;  ///< grasp wrenches lambda_i (task space)
+  std::vector<MatTT<S>> J_Oi;   ///< about the common object pose
+  VecT<S> vdot_O;
+  Vec3<S> p_O;
+  Mat3<S> R_O;
+  VecT<S> v_O;
+};
+
+/// How the input vector of teamAccelerations is read.
+enum class TeamInput {
+  kJointTorques,  ///< tau = [tau_1; ...; tau_N] (dim sum n_i)
+  kTaskWrenches   ///< u = [u_1; ...; u_N] (dim N m), tau_i = J_i(q_i)^T u_i, eq. (tau and u)
+};
+
+/// xdot of x = [q_1; qd_1; ...; q_N; qd_N]. No check for finiteness (see teamForwardDynamics).
+template <class S, class VecXs, class VecIn, class VecOut>
+void teamAccelerations(const TeamModel& model, TeamDynamicsDataTpl<S>& d, const VecXs& x,
+                       const VecIn& input, TeamInput kind, VecOut& xdot) {
+  const int N = model.agents();
+  const int m = model.m();
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const RobotModel& r = model.robots[ui];
+    const int n = r.nq();
+    const int off = model.stateOffset(i);
+    const VecJ<S> q = x.segment(off, n);
+    const VecJ<S> qd = x.segment(off + n, n);
+    computeAgentTerms(r, d.robot[ui], q, qd);
+    computeGraspKinematics(r, model.object, model.grasps[ui], d.robot[ui], qd, d.grasp[ui]);
+  }
+  d.p_O = d.grasp[0].p_O;
+  d.R_O = d.grasp[0].R_O;
+  d.v_O = d.grasp[0].v_O;
+  const std::vector<TaskComponent>& task = model.object.task;
+  const Vec6<S> v6 = expandRows<S>(task, d.v_O);
+  const Vec3<S> w = v6.template tail<3>();
+  MatTT<S> Mtot = objectInertia<S>(model.object, d.R_O);
+  VecT<S> rhs = -objectBias<S>(model.object, d.R_O, d.v_O) - objectGravity<S>(model.object);
+  std::vector<VecT<S>>& a = d.lambda;  // holds a_i first, lambda_i afterwards
+  auto tauOf = [&](int i) -> VecJ<S> {
+    const auto ui = static_cast<std::size_t>(i);
+    const int n = model.robots[ui].nq();
+    if (kind == TeamInput::kJointTorques) return input.segment(model.inputOffset(i), n);
+    return d.robot[ui].J.transpose() * VecT<S>(input.segment(i * m, m));
+  };
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const RobotDataTpl<S>& rd = d.robot[ui];
+    // J_Oi about the common object pose: r_i = p_O - p_Ei
+    const Vec3<S> r_EO = d.p_O - rd.p_E;
+    Mat6<S> J6 = Mat6<S>::Identity();
+    J6.template topRightCorner<3, 3>() = skew<S>(r_EO);
+    d.J_Oi[ui] = selectBlock<S>(task, J6);
+    // d/dt(J_Oi) v_O = [omega x (omega x p_{E/O}); 0]
+    Vec6<S> jd = Vec6<S>::Zero();
+    jd.template head<3>() = w.cross(w.cross(Vec3<S>(-r_EO)));
+    const VecJ<S> tau_h = tauOf(i) - rd.h;
+    a[ui] = rd.Binv_JT.transpose() * tau_h + rd.Jdot_qdot - selectRows<S>(task, jd);
+    Mtot += d.J_Oi[ui].transpose() * rd.M * d.J_Oi[ui];
+    rhs += d.J_Oi[ui].transpose() * (rd.M * a[ui]);
+  }
+  d.vdot_O = Mtot.llt().solve(rhs);
+  xdot.resize(x.size());
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const RobotDataTpl<S>& rd = d.robot[ui];
+    const int n = model.robots[ui].nq();
+    const int off = model.stateOffset(i);
+    d.lambda[ui] = rd.M * (a[ui] - d.J_Oi[ui] * d.vdot_O);
+    const VecJ<S> rhs_q = tauOf(i) - rd.h - rd.J.transpose() * d.lambda[ui];
+    xdot.segment(off, n) = x.segment(off + n, n);
+    xdot.segment(off + n, n) = rd.B.llt().solve(rhs_q);
+  }
+}
+
+}  // namespace cotrans

@@ -1,0 +1,108 @@
+// The centralized NMPC baseline (the authors' earlier work, cited by the paper as
+// alex_chris_med_2017): one FHOCP over every agent's states and inputs with the true coupled
+// (closed-chain) dynamics of agents and object, and every constraint of every agent.
+//
+//   min  sum_{k<N} h (e_k^T Q e_k + sum_i (u_ik - u_gi)^T R (u_ik - u_gi)) + e_N^T P e_N
+//   e_k = [x_O(q_k) - x_des; v_O(q_k, qd_k)]      (the object through agent 1's kinematics)
+//   s.t. X_0 = measured team state, X_{k+1} = Phi(X_k, U_k): RK4 on the closed-chain dynamics
+//        (team.hpp; tau_i = J_i(q_i)^T u_i at every RK4 stage, as the plant applies it),
+//        X_k (k = 1..N): joint limits and speeds (bounds), every agent volume and the object
+//        clear of every obstacle, every pair of agents' volumes clear of each other,
+//        |det(J_i J_i^T)| >= eps and ||alpha_dot_i||^2 <= bound_i^2 for every agent,
+//        U_k: |u_ik| <= u_max, |u_ik - u_i,k-1| <= h du_max.
+// The state X = [q_1; qd_1; ...; q_N; qd_N] grows with N: that is the computational burden the
+// decentralized scheme removes. The grasp constraints need no rows: X_0 is measured on the
+// constraint manifold and the closed-chain dynamics keep every shooting node on it up to the
+// integrator's error.
+// Variables w = [X_0, U_0, X_1, U_1, ..., U_{N-1}, X_N].
+// Unlike the agents' OCPs this one allocates (its sizes grow with the team); it is a baseline.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "cotrans/model/constraints.hpp"
+#include "cotrans/model/coupled.hpp"
+#include "cotrans/model/team.hpp"
+#include "cotrans/ocp/agent_ocp.hpp"
+
+namespace cotrans {
+
+struct CentralizedOcpInput {
+  Eigen::VectorXd X0;      ///< measured team state
+  Eigen::VectorXd U_prev;  ///< inputs applied in the previous interval [u_1; ...; u_N]
+  Eigen::VectorXd U_ref;   ///< reference of the input cost (set by updateInputReference)
+  VecT<double> x_des;      ///< goal pose of the object
+  std::vector<Ellipsoid> obstacles;
+};
+
+class CentralizedOcp final : public Nlp {
+ public:
+  /// `agents[i]` gives agent i's load share for the gravity-compensating input reference; the
+  /// settings are read as for a leader (Q, R, P, u_max, du_max, det_eps, clearance, horizon,
+  /// dt, substeps, speed_margin, num_obstacles, gravity_compensated_cost). The terminal set is
+  /// not imposed (terminal cost only).
+  CentralizedOcp(const TeamModel& team, const std::vector<CoupledAgentModel>& agents,
+                 const AgentOcpSettings& settings);
+  ~CentralizedOcp() override;
+
+  CentralizedOcpInput& input() { return input_; }
+  const AgentOcpSettings& settings() const { return settings_; }
+  const TeamModel& team() const { return team_; }
+
+  int numVariables() const override { return nw_; }
+  int numConstraints() const override { return ng_; }
+  void bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::VectorXd& g_lo,
+              Eigen::VectorXd& g_hi) const override;
+  void jacobianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
+  double objective(const Eigen::VectorXd& w) override;
+  void objectiveGradient(const Eigen::VectorXd& w, Eigen::VectorXd& grad) override;
+  void constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) override;
+  void jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values) override;
+  /// Gauss-Newton Hessian of the cost (constraint curvature left out).
+  bool hessianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
+  void hessianValues(const Eigen::VectorXd& w, double objective_factor,
+                     const Eigen::VectorXd& lambda, Eigen::VectorXd& values) override;
+
+  int nX() const { return nX_; }
+  int nU() const { return nU_; }
+  int stateIndex(int k) const { return k * (nX_ + nU_); }
+  int inputIndex(int k) const { return k * (nX_ + nU_) + nX_; }
+  int pathConstraintsPerNode() const { return np_; }
+  int pathRow(int k) const { return row_path_ + (k - 1) * np_; }
+
+  void setTerminalWeight(const Eigen::MatrixXd& P);
+  const Eigen::MatrixXd& terminalWeight() const { return P_; }
+  /// Sets input().U_ref from input().X0 (each agent's u_gi = J_Oi^-T g~_i(q_i), or zero).
+  void updateInputReference();
+  /// One stage: X_{k+1} = Phi(X, U).
+  Eigen::VectorXd integrate(const Eigen::VectorXd& X, const Eigen::VectorXd& U);
+  /// Exact A = dPhi/dX, B = dPhi/dU (forward-mode AD in chunks of at most kMaxDer directions).
+  void stageJacobians(const Eigen::VectorXd& X, const Eigen::VectorXd& U, Eigen::MatrixXd& A,
+                      Eigen::MatrixXd& B);
+  Eigen::VectorXd initialGuess() const;
+  /// e(X) of the cost (dim 2m, angles wrapped).
+  VecE<double> errorOf(const Eigen::VectorXd& X);
+
+ private:
+  struct Impl;
+  TeamModel team_;
+  std::vector<CoupledAgentModel> agents_;
+  AgentOcpSettings settings_;
+  CentralizedOcpInput input_;
+  Eigen::MatrixXd Q_, P_;
+  int N_ = 0, na_ = 0, m_ = 0, nX_ = 0, nU_ = 0, np_ = 0, nw_ = 0, ng_ = 0;
+  int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0;
+  bool rate_ = false;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Terminal weight of the centralized problem: the LQR cost-to-go of the team's stage map
+/// linearized at the goal equilibrium, reduced to the object's error coordinates e (dim 2m)
+/// through the tangent of the grasp manifold (each agent's minimum-norm joint motion that
+/// moves the object by de), with the stage weights h Q and h R (every agent's inputs).
+Eigen::MatrixXd centralizedLqrTerminalWeight(CentralizedOcp& ocp, const Eigen::VectorXd& X_goal,
+                                             const Eigen::VectorXd& U_goal,
+                                             int max_iterations = 10000);
+
+}  // namespace cotrans
