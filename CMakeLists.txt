@@ -42,6 +42,8 @@ add_library(cotrans
   src/ocp/agent_ocp.cpp
   src/ocp/centralized_ocp.cpp
   src/agent/agent_controller.cpp
+  src/agent/fallback.cpp
+  src/agent/centralized_controller.cpp
   src/io/scenario.cpp
   src/sim/closed_loop.cpp)
 add_library(cotrans::cotrans ALIAS cotrans)

@@ -11,6 +11,7 @@ set(COTRANS_TEST_SOURCES
   model/test_object.cpp
   ocp/test_agent_ocp.cpp
   ocp/test_centralized_ocp.cpp
+  agent/test_controllers.cpp
   sim/test_closed_loop.cpp)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp)

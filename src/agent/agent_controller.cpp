@@ -14,15 +14,8 @@ AgentController::AgentController(int id, const CoupledAgentModel& model,
 
 namespace {
 
-// shift a plan one stage: [x_1, u_1, ..., x_N, u_{N-1}, x_N]
 Eigen::VectorXd shifted(const AgentOcp& ocp, const Eigen::VectorXd& w) {
-  const int N = ocp.settings().horizon;
-  const int nx = ocp.inputIndex(0);
-  const int stride = ocp.stateIndex(1);  // nx + m
-  Eigen::VectorXd s = w;                 // u_{N-1}, x_N and the slack stay
-  s.head((N - 1) * stride) = w.segment(stride, (N - 1) * stride);
-  s.segment(ocp.stateIndex(N - 1), nx) = w.segment(ocp.stateIndex(N), nx);
-  return s;
+  return shiftPlan(w, ocp.settings().horizon, ocp.model().nx(), ocp.model().m());
 }
 
 }  // namespace
@@ -53,8 +46,18 @@ AgentStepResult AgentController::step() {
       plan_.w = shifted(ocp, plan_.w);
       ++plan_age_;
       r.u = plan_.w.segment(ocp.inputIndex(0), m);
+      r.fallback_kind = FallbackKind::kShiftedPlan;
     } else {
-      r.u = ocp.input().u_prev;  // plan exhausted: hold the last input
+      // no plan left: brake about the gravity load, within the bounds
+      const int n = ocp.model().nq();
+      const VecX<double>& x0 = ocp.input().x0;
+      computeCoupledTerms(ocp.model(), *data_, x0.head(n), x0.tail(n));
+      const AgentOcpSettings& st = ocp.settings();
+      const VecT<double> u_g = data_->grasp.J_Oi.transpose().lu().solve(data_->gt);
+      r.u = brakingInput(u_g, data_->grasp.v_O, ocp.input().u_prev, st.u_max, st.du_max * st.dt,
+                         st.brake_gain);
+      r.fallback_kind = FallbackKind::kBrake;
+      has_plan_ = false;  // the next solve starts from the measured state
     }
   }
   if (ocp.settings().role == AgentRole::kFollower && has_plan_) {
@@ -71,6 +74,7 @@ AgentStepResult AgentController::step() {
           r.tracking_residual,
           dx.norm() + (d.grasp.v_O - ocp.input().ref_v_O[static_cast<std::size_t>(k)]).norm());
     }
+    r.leader_plan_infeasible = usable && r.tracking_residual > ocp.settings().track_tolerance;
   }
   return r;
 }

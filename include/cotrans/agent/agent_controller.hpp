@@ -3,23 +3,29 @@
 
 #include <memory>
 
+#include "cotrans/agent/fallback.hpp"
 #include "cotrans/comm/messages.hpp"
 #include "cotrans/ocp/agent_ocp.hpp"
 
 namespace cotrans {
 
 struct AgentStepResult {
-  VecT<double> u;                ///< input applied over the next interval
-  NlpSolveResult solve;          ///< the solver's report
-  bool fallback = false;         ///< the solve failed and the fallback input is applied
+  VecT<double> u;         ///< input applied over the next interval
+  NlpSolveResult solve;   ///< the solver's report
+  bool fallback = false;  ///< the solve failed and the fallback input is applied
+  FallbackKind fallback_kind = FallbackKind::kNone;
   double tracking_residual = 0;  ///< follower: max |x_Oi - x_O1| + |v_Oi - v_O1| over the plan
+  /// Follower: its solution keeps every own constraint but misses the leader's object
+  /// trajectory by more than track_tolerance: the leader's plan is infeasible for it. It then
+  /// applies that constrained least-squares plan (the closest it can safely get) and reports it.
+  bool leader_plan_infeasible = false;
 };
 
 /// Sampled-data receding horizon control of one agent (eq. optimal_input): at each sampling
 /// instant solve the OCP from the measured state, apply the first input, transmit the plan.
-/// Fallback when a solve fails (status not solved/acceptable, or a point that violates the
-/// constraints by more than 1e-6): apply the next input of the previous plan, shifted, while it
-/// lasts; after that hold the last input. Every fallback is counted by the caller.
+/// Fallback when a solve fails (status not solved/acceptable/max-iterations, or a point that
+/// violates the constraints by more than 1e-6): the previous plan shifted while it lasts, then
+/// braking within the bounds (agent/fallback.hpp). Every fallback is counted by the caller.
 class AgentController {
  public:
   AgentController(int id, const CoupledAgentModel& model, const AgentOcpSettings& settings,

@@ -48,6 +48,11 @@ struct AgentOcpSettings {
   /// followers' implied arm rates): bound (1 - speed_margin). The bounds hold at the nodes of
   /// the controller's model only; the margin absorbs the intersample overshoot on the plant.
   double speed_margin = 0.0;
+  /// Fallback braking gain (N s/m, N m s/rad): u = u_g - brake_gain v_O (agent/fallback.hpp).
+  double brake_gain = 5.0;
+  /// Follower: the leader's plan counts as infeasible for this follower when the tracking
+  /// residual max_k |x_Oi,k - x_O1,k| + |v_Oi,k - v_O1,k| of its solution exceeds this.
+  double track_tolerance = 0.05;
   Eigen::VectorXd track_weight;  ///< follower: weights of [x_O - ref; v_O - ref] (dim 2m)
   /// Penalize u - u_g instead of u, u_g = J_Oi^-T g~_i(q_0) the wrench that holds the agent's
   /// share still against gravity at the measured configuration. The paper's u^T R u cannot

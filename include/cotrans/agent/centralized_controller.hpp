@@ -1,0 +1,40 @@
+// The centralized NMPC baseline as a controller: one solve per sampling instant for the whole
+// team, the same warm start and fallback as the agents' controllers (agent/fallback.hpp).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "cotrans/agent/fallback.hpp"
+#include "cotrans/ocp/centralized_ocp.hpp"
+
+namespace cotrans {
+
+struct CentralizedStepResult {
+  Eigen::VectorXd U;  ///< [u_1; ...; u_N] over the next interval
+  NlpSolveResult solve;
+  bool fallback = false;
+  FallbackKind fallback_kind = FallbackKind::kNone;
+};
+
+class CentralizedController {
+ public:
+  CentralizedController(const TeamModel& team, const std::vector<CoupledAgentModel>& agents,
+                        const AgentOcpSettings& settings, std::unique_ptr<NlpSolver> solver);
+  CentralizedOcp& ocp() { return *ocp_; }
+  /// Solves with ocp().input() filled (X0, U_prev, x_des, obstacles).
+  CentralizedStepResult step();
+  /// Agent i's planned joint positions at node k (for logs and tests).
+  VecJ<double> plannedConfiguration(int agent, int k) const;
+
+ private:
+  std::unique_ptr<CentralizedOcp> ocp_;
+  std::unique_ptr<NlpSolver> solver_;
+  std::vector<CoupledAgentModel> agents_;
+  std::vector<CoupledAgentData> data_;
+  NlpPoint plan_;
+  bool has_plan_ = false;
+  int plan_age_ = 0;
+};
+
+}  // namespace cotrans

@@ -1,0 +1,33 @@
+// What an NMPC applies when its solve fails: the documented safe fallback shared by the agents'
+// controllers and the centralized baseline.
+//
+//  1. The previous plan, shifted one stage per failed sample, while it lasts: it satisfied
+//     every constraint of the controller's model when it was computed (recursive feasibility).
+//  2. After that, braking: a damping wrench about the gravity-compensating input,
+//       u = u_g - brake_gain v_O,
+//     clipped to |u| <= u_max and to the input-rate bound around the previous input. Damping
+//     about the gravity load takes energy out of the team (the object slows down and the
+//     team comes to rest) instead of holding an input that was planned for a state that no
+//     longer exists.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "cotrans/common/types.hpp"
+
+namespace cotrans {
+
+enum class FallbackKind { kNone, kShiftedPlan, kBrake };
+const char* toString(FallbackKind k);
+
+/// Shifts a multiple-shooting plan w = [x_0, u_0, ..., u_{N-1}, x_N, (extra)] by one stage:
+/// [x_1, u_1, ..., x_N, u_{N-1}, x_N]; trailing extra variables are kept.
+Eigen::VectorXd shiftPlan(const Eigen::VectorXd& w, int horizon, int nx, int nu);
+
+/// The braking input of one agent (see above): u_g the gravity-compensating wrench, v_O the
+/// object velocity this agent measures, u_prev the previous input, rate_step = h du_max.
+VecT<double> brakingInput(const VecT<double>& u_g, const VecT<double>& v_O,
+                          const VecT<double>& u_prev, const Eigen::VectorXd& u_max,
+                          double rate_step, double brake_gain);
+
+}  // namespace cotrans

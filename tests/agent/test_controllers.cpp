@@ -1,0 +1,168 @@
+// Agent controllers: the safe fallback when solves fail, a follower given a leader plan it
+// cannot follow, and the centralized controller's fallback.
+#include <cmath>
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "cotrans/agent/agent_controller.hpp"
+#include "cotrans/agent/centralized_controller.hpp"
+#include "cotrans/io/scenario.hpp"
+#include "cotrans/solver/ipopt_solver.hpp"
+
+namespace cotrans {
+namespace {
+
+// a solver that always fails (as Ipopt does on a numerical error), counting its calls
+class FailingSolver final : public NlpSolver {
+ public:
+  explicit FailingSolver(int* calls) : calls_(calls) {}
+  std::string name() const override { return "failing"; }
+  NlpSolveResult solve(Nlp& /*nlp*/, const NlpPoint& start) override {
+    ++*calls_;
+    NlpSolveResult r;
+    r.status = SolveStatus::kError;
+    r.point = start;
+    r.constraint_violation = 1.0;
+    return r;
+  }
+
+ private:
+  int* calls_;
+};
+
+// solves with the wrapped solver for the first `good` calls, then fails
+class FailAfter final : public NlpSolver {
+ public:
+  FailAfter(std::unique_ptr<NlpSolver> inner, int good) : inner_(std::move(inner)), good_(good) {}
+  std::string name() const override { return "fail-after"; }
+  NlpSolveResult solve(Nlp& nlp, const NlpPoint& start) override {
+    if (good_-- > 0) return inner_->solve(nlp, start);
+    NlpSolveResult r;
+    r.status = SolveStatus::kInfeasible;
+    r.point = start;
+    r.constraint_violation = 1.0;
+    return r;
+  }
+
+ private:
+  std::unique_ptr<NlpSolver> inner_;
+  int good_;
+};
+
+TEST(Fallback, BrakingInputOpposesTheVelocityWithinTheBounds) {
+  const Eigen::VectorXd u_max = Eigen::VectorXd::Constant(4, 8.5);
+  VecT<double> u_g(4), v(4), u_prev(4);
+  u_g << 0.0, 0.0, 4.0, 0.0;
+  v << 0.5, -0.2, 0.0, 0.1;
+  u_prev = u_g;
+  const VecT<double> u = brakingInput(u_g, v, u_prev, u_max, 4.0, 5.0);
+  EXPECT_NEAR(u(0), -2.5, 1e-12);
+  EXPECT_NEAR(u(1), 1.0, 1e-12);
+  EXPECT_NEAR(u(2), 4.0, 1e-12);
+  EXPECT_LT(u.dot(v), u_g.dot(v));  // removes power
+  // saturation and the rate bound
+  v << 10.0, 0.0, 0.0, 0.0;
+  const VecT<double> us = brakingInput(u_g, v, u_prev, u_max, 1.0, 5.0);
+  EXPECT_NEAR(us(0), -1.0, 1e-12);  // rate-limited from 0
+  const VecT<double> ub = brakingInput(u_g, v, u_g, u_max, 1e9, 5.0);
+  EXPECT_NEAR(ub(0), -8.5, 1e-12);  // saturated
+}
+
+TEST(Fallback, ShiftPlanMovesEveryStageForward) {
+  // N = 2, nx = 2, nu = 1: w = [x0 x0 u0 x1 x1 u1 x2 x2]
+  Eigen::VectorXd w(8);
+  w << 1, 2, 3, 4, 5, 6, 7, 8;
+  const Eigen::VectorXd s = shiftPlan(w, 2, 2, 1);
+  Eigen::VectorXd expect(8);
+  expect << 4, 5, 6, 7, 8, 6, 7, 8;
+  EXPECT_EQ(s, expect);
+}
+
+// Every solve of every agent fails while the team moves: the agents first follow their last
+// plans, then brake; the team comes to rest with every input inside its bounds.
+TEST(Fallback, TeamWhoseSolvesAllFailBrakesToRestWithinTheBounds) {
+  const Scenario sc = paperScenario();
+  const TeamModel& team = sc.team;
+  const int N = team.agents();
+  std::vector<std::unique_ptr<AgentController>> ctrl;
+  std::vector<int> calls(static_cast<std::size_t>(N), 0);
+  for (int i = 0; i < N; ++i)
+    ctrl.push_back(std::make_unique<AgentController>(
+        i, sc.agents[static_cast<std::size_t>(i)], i == 0 ? sc.leader : sc.follower,
+        std::make_unique<FailingSolver>(&calls[static_cast<std::size_t>(i)])));
+  TeamData td(team);
+  Eigen::VectorXd x = teamState(team, sc.q0);
+  VecT<double> v0(4);
+  v0 << 0.3, 0.0, 0.0, 0.0;  // the object moves at 0.3 m/s along x
+  teamSetObjectVelocity(team, td, x, v0);
+  std::vector<VecT<double>> u(static_cast<std::size_t>(N), VecT<double>::Zero(4));
+  // the previous inputs: those that hold the team still against gravity
+  for (int i = 0; i < N; ++i) {
+    AgentOcp& ocp = ctrl[static_cast<std::size_t>(i)]->ocp();
+    ocp.input().x0 = x.segment(team.stateOffset(i), 8);
+    ocp.updateInputReference();
+    u[static_cast<std::size_t>(i)] = ocp.input().u_ref;
+  }
+  Eigen::VectorXd tau(team.nu());
+  const double rate_step = sc.leader.du_max * sc.dt;
+  for (int j = 0; j < 30; ++j) {
+    for (int i = 0; i < N; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      AgentOcp& ocp = ctrl[ui]->ocp();
+      ocp.input().x0 = x.segment(team.stateOffset(i), 8);
+      ocp.input().u_prev = u[ui];
+      const AgentStepResult r = ctrl[ui]->step();
+      ASSERT_TRUE(r.fallback);
+      EXPECT_EQ(r.fallback_kind, FallbackKind::kBrake);
+      EXPECT_LE(r.u.cwiseAbs().maxCoeff(), 8.5 + 1e-12);
+      EXPECT_LE((r.u - u[ui]).cwiseAbs().maxCoeff(), rate_step + 1e-12);
+      u[ui] = r.u;
+    }
+    for (int s = 0; s < 100; ++s) {
+      for (int i = 0; i < N; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        RobotData& rd = td.robot[ui];
+        forwardKinematics(team.robots[ui], rd, x.segment(team.stateOffset(i), 4));
+        computeJacobian(team.robots[ui], rd);
+        tau.segment(team.inputOffset(i), 4) = jointTorque(rd, u[ui]);
+      }
+      ASSERT_NO_THROW(teamStepRK4(team, td, x, tau, 1e-3));
+    }
+  }
+  for (int i = 0; i < N; ++i) EXPECT_EQ(calls[static_cast<std::size_t>(i)], 30);
+  // at rest: the object's and every joint's speed
+  GraspKinematicsTpl<double> g;
+  RobotData& r0 = td.robot[0];
+  forwardKinematics(team.robots[0], r0, x.segment(0, 4));
+  computeJacobian(team.robots[0], r0);
+  computeGraspKinematics(team.robots[0], team.object, team.grasps[0], r0, x.segment(4, 4), g);
+  EXPECT_LT(g.v_O.norm(), 0.01) << g.v_O.transpose();
+  for (int i = 0; i < N; ++i)
+    EXPECT_LT(x.segment(team.stateOffset(i) + 4, 4).norm(), 0.02) << "agent " << i + 1;
+}
+
+// The centralized controller falls back in the same way.
+TEST(Fallback, CentralizedControllerBrakesWhenItsSolveFails) {
+  const Scenario sc = paperScenario();
+  int calls = 0;
+  CentralizedController c(sc.team, sc.agents, sc.leader, std::make_unique<FailingSolver>(&calls));
+  TeamData td(sc.team);
+  Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  VecT<double> v0(4);
+  v0 << 0.0, 0.2, 0.0, 0.0;
+  teamSetObjectVelocity(sc.team, td, x, v0);
+  c.ocp().input().X0 = x;
+  c.ocp().input().U_prev = Eigen::VectorXd::Zero(12);
+  const CentralizedStepResult r = c.step();
+  EXPECT_EQ(calls, 1);
+  ASSERT_TRUE(r.fallback);
+  EXPECT_EQ(r.fallback_kind, FallbackKind::kBrake);
+  ASSERT_EQ(r.U.size(), 12);
+  EXPECT_LE(r.U.cwiseAbs().maxCoeff(), 8.5);
+  // rate-limited from zero towards u_g - k v_O: the y components oppose the motion
+  for (int i = 0; i < 3; ++i) EXPECT_LT(r.U(4 * i + 1), 0.0);
+}
+
+}  // namespace
+}  // namespace cotrans
