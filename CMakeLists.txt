@@ -36,6 +36,7 @@ add_library(cotrans
   src/model/coupled.cpp
   src/model/team.cpp
   src/model/constraints.cpp
+  src/model/distance.cpp
   src/model/mjcf.cpp
   src/model/paper_example.cpp
   src/solver/ipopt_solver.cpp

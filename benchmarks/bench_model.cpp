@@ -1,10 +1,15 @@
 // Cost of one evaluation of the model terms the controllers and the plant call, for the paper's
 // example agent (n = 4, m = 4) and the aerial manipulator (n = 9, m = 6).
+#include <array>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "cotrans/model/constraints.hpp"
 #include "cotrans/model/coupled.hpp"
+#include "cotrans/model/distance.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/model/team.hpp"
 
@@ -75,6 +80,38 @@ void BM_TeamStepRK4(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_TeamStepRK4);
+
+// signed distance of the clearance pairs of the paper's start: every agent volume and the object
+// against the obstacle, and every pair of volumes of different agents (time per pair);
+// Arg(1): one overlapping pair (the multi-start path)
+void BM_EllipsoidDistance(benchmark::State& st) {
+  const PaperExample ex = makePaperExample();
+  std::vector<std::pair<WorldEllipsoid<double>, WorldEllipsoid<double>>> pairs;
+  const WorldEllipsoid<double> obstacle = toWorld<double>(ex.obstacle);
+  std::vector<std::vector<WorldEllipsoid<double>>> vols;
+  for (std::size_t i = 0; i < ex.team.robots.size(); ++i) {
+    RobotData d(ex.team.robots[i]);
+    forwardKinematics(ex.team.robots[i], d, ex.q_start[i]);
+    std::array<WorldEllipsoid<double>, kMaxVolumes> v;
+    const int n = agentVolumes(ex.team.robots[i], d, v);
+    vols.emplace_back(v.begin(), v.begin() + n);
+    for (int k = 0; k < n; ++k) pairs.emplace_back(v[static_cast<std::size_t>(k)], obstacle);
+  }
+  for (std::size_t a = 0; a < vols.size(); ++a)
+    for (std::size_t b = a + 1; b < vols.size(); ++b)
+      for (const auto& va : vols[a])
+        for (const auto& vb : vols[b]) pairs.emplace_back(va, vb);
+  if (st.range(0) == 1) {
+    WorldEllipsoid<double> c = obstacle;
+    c.c += Eigen::Vector3d(0.2, 0.1, 0.0);
+    pairs.assign(1, {obstacle, c});
+  }
+  for (auto _ : st)
+    for (const auto& [a, b] : pairs) benchmark::DoNotOptimize(ellipsoidSignedDistance(a, b));
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pairs.size()));
+  st.counters["pairs"] = static_cast<double>(pairs.size());
+}
+BENCHMARK(BM_EllipsoidDistance)->Arg(0)->Arg(1);
 
 }  // namespace
 }  // namespace cotrans

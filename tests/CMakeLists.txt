@@ -7,6 +7,7 @@ set(COTRANS_TEST_SOURCES
   model/test_coupled.cpp
   model/test_team.cpp
   model/test_constraints.cpp
+  model/test_distance.cpp
   model/test_allocation.cpp
   model/test_object.cpp
   ocp/test_agent_ocp.cpp

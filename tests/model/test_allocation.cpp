@@ -10,6 +10,7 @@
 #include "../team_fixtures.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/model/coupled.hpp"
+#include "cotrans/model/distance.hpp"
 
 // GCC sees std::allocator's inlined call to (our replaced) operator new next to our free() and
 // warns about a mismatch that does not exist: both sides are malloc/free here.
@@ -82,6 +83,22 @@ TEST(Allocation, PlantStepDoesNotAllocate) {
   CountAllocations guard;
   for (int s = 0; s < 10; ++s) teamStepRK4(ex.team, d, x, tau, 1e-3);
   EXPECT_EQ(guard.count(), 0);
+}
+
+// the clearance measured at every plant step: disjoint, touching and overlapping pairs
+TEST(Allocation, EllipsoidDistanceDoesNotAllocate) {
+  WorldEllipsoid<double> a, b, c;
+  a.c = Eigen::Vector3d::Zero();
+  a.Sigma = Eigen::Vector3d(1.0, 0.0025, 0.5).asDiagonal();
+  b.c = Eigen::Vector3d(0.3, 2.0, 0.1);
+  b.Sigma = Eigen::Matrix3d::Identity() * 0.2;
+  c.c = Eigen::Vector3d(0.2, 0.05, 0.0);
+  c.Sigma = b.Sigma;
+  CountAllocations guard;
+  const double d1 = ellipsoidSignedDistance(a, b), d2 = ellipsoidSignedDistance(a, c);
+  EXPECT_EQ(guard.count(), 0);
+  EXPECT_GT(d1, 0.0);
+  EXPECT_LT(d2, 0.0);
 }
 
 }  // namespace
