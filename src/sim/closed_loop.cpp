@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "cotrans/agent/agent_controller.hpp"
+#include "cotrans/model/distance.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 
 namespace cotrans {
@@ -84,18 +85,25 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   p_O = td.grasp[0].p_O;
   R_O = td.grasp[0].R_O;
   const WorldEllipsoid<double> ov = objectVolume<double>(team.object, p_O, R_O);
+  s.obstacle_clearance_m = 1e9;
+  s.agent_clearance_m = 1e9;
   for (const Ellipsoid& o : sc.obstacles) {
     const WorldEllipsoid<double> ow = toWorld<double>(o);
     s.obstacle_separation = std::min(s.obstacle_separation, ellipsoidSeparation<double>(ov, ow));
+    s.obstacle_clearance_m = std::min(s.obstacle_clearance_m, ellipsoidSignedDistance(ov, ow));
     for (const auto& va : vols)
-      for (const auto& v : va)
+      for (const auto& v : va) {
         s.obstacle_separation = std::min(s.obstacle_separation, ellipsoidSeparation<double>(v, ow));
+        s.obstacle_clearance_m = std::min(s.obstacle_clearance_m, ellipsoidSignedDistance(v, ow));
+      }
   }
   for (std::size_t a = 0; a < vols.size(); ++a)
     for (std::size_t b = a + 1; b < vols.size(); ++b)
       for (const auto& va : vols[a])
-        for (const auto& vb : vols[b])
+        for (const auto& vb : vols[b]) {
           s.agent_separation = std::min(s.agent_separation, ellipsoidSeparation<double>(va, vb));
+          s.agent_clearance_m = std::min(s.agent_clearance_m, ellipsoidSignedDistance(va, vb));
+        }
   s.obstacle_function = 0.0;
   if (!sc.obstacles.empty()) {
     const Ellipsoid& o = sc.obstacles.front();
@@ -158,6 +166,10 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
     res.min_arm_speed_margin = std::min(res.min_arm_speed_margin, sample.arm_speed_margin);
     res.max_obstacle_function = std::max(res.max_obstacle_function, sample.obstacle_function);
     res.max_grasp_inconsistency = std::max(res.max_grasp_inconsistency, sample.grasp_inconsistency);
+    res.min_obstacle_clearance_m =
+        std::min(res.min_obstacle_clearance_m, sample.obstacle_clearance_m);
+    res.min_inter_agent_clearance_m =
+        std::min(res.min_inter_agent_clearance_m, sample.agent_clearance_m);
     for (const VecT<double>& ui : u)
       res.max_abs_input = std::max(res.max_abs_input, ui.cwiseAbs().maxCoeff());
     const VecE<double>& e = sample.e[0];

@@ -26,6 +26,10 @@ struct TrajectorySample {
   double arm_speed_margin = 0;     ///< min_i (bound - ||alpha_dot_i||)
   double obstacle_function = 0;    ///< the paper's c(x_O) for the first obstacle
   double grasp_inconsistency = 0;  ///< max_i |x_Oi - x_O1|
+  /// signed distances in m (ellipsoidDistance; negative: penetration depth), same pairs as
+  /// obstacle_separation and agent_separation; 1e9 when there is no pair
+  double obstacle_clearance_m = 1e9;
+  double agent_clearance_m = 1e9;
 };
 
 struct AgentRunStats {
