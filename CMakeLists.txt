@@ -22,6 +22,8 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# header-only, used privately by the result writers (not needed by consumers)
+find_package(nlohmann_json 3 REQUIRED)
 
 # warnings for our own targets only (not exported)
 add_library(cotrans_warnings INTERFACE)
@@ -43,12 +45,14 @@ add_library(cotrans
   src/ocp/agent_ocp.cpp
   src/agent/agent_controller.cpp
   src/io/scenario.cpp
+  src/io/results.cpp
   src/sim/closed_loop.cpp)
 add_library(cotrans::cotrans ALIAS cotrans)
 target_include_directories(cotrans PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cotrans PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT $<BUILD_INTERFACE:cotrans_warnings>)
+target_link_libraries(cotrans PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT $<BUILD_INTERFACE:cotrans_warnings>
+                      $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_features(cotrans PUBLIC cxx_std_20)
 set_target_properties(cotrans PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

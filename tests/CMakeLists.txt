@@ -11,13 +11,15 @@ set(COTRANS_TEST_SOURCES
   model/test_allocation.cpp
   model/test_object.cpp
   ocp/test_agent_ocp.cpp
-  sim/test_closed_loop.cpp)
+  sim/test_closed_loop.cpp
+  io/test_results.cpp)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp)
 endif()
 
 add_executable(cotrans_tests ${COTRANS_TEST_SOURCES})
-target_link_libraries(cotrans_tests PRIVATE cotrans GTest::gtest_main cotrans_warnings)
+target_link_libraries(cotrans_tests PRIVATE cotrans GTest::gtest_main cotrans_warnings
+                      nlohmann_json::nlohmann_json)
 if(COTRANS_WITH_MUJOCO)
   target_link_libraries(cotrans_tests PRIVATE cotrans_mujoco)
 endif()

@@ -1,0 +1,229 @@
+#include "cotrans/io/results.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "cotrans/model/robot_algorithms.hpp"
+
+namespace cotrans {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// names of the task components: pose coordinates (x-y-z Euler angles phi, theta, psi), velocity
+// and input (wrench) components
+const char* poseName(TaskComponent c) {
+  static const char* const k[] = {"x", "y", "z", "phi", "theta", "psi"};
+  return k[static_cast<int>(c)];
+}
+const char* velocityName(TaskComponent c) {
+  static const char* const k[] = {"vx", "vy", "vz", "wx", "wy", "wz"};
+  return k[static_cast<int>(c)];
+}
+const char* wrenchName(TaskComponent c) {
+  static const char* const k[] = {"fx", "fy", "fz", "mx", "my", "mz"};
+  return k[static_cast<int>(c)];
+}
+
+// sentinel extrema of RunResult (no pair seen) become null
+Json orNull(double v) {
+  if (!std::isfinite(v) || std::abs(v) >= 1e9) return nullptr;
+  return v;
+}
+
+Json vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  Json a = Json::array();
+  for (Eigen::Index k = 0; k < v.size(); ++k) a.push_back(orNull(v(k)));
+  return a;
+}
+
+int maxOf(const std::vector<int>& v) {
+  return v.empty() ? 0 : *std::max_element(v.begin(), v.end());
+}
+
+std::ofstream openOut(const std::filesystem::path& path) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write '" + path.string() + "'");
+  f << std::setprecision(12);
+  return f;
+}
+
+// the base: the link moved by the joint before the first arm joint (the last base joint)
+int baseLink(const RobotModel& r) {
+  if (r.arm_joints.empty()) return 0;
+  return std::max(0, *std::min_element(r.arm_joints.begin(), r.arm_joints.end()) - 1);
+}
+
+}  // namespace
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double last = static_cast<double>(v.size() - 1);
+  return v[static_cast<std::size_t>(std::clamp(p * last, 0.0, last))];
+}
+
+void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
+  const ObjectModel& obj = sc.team.object;
+  const int m = sc.team.m();
+  Json j;
+  j["scenario"] = sc.name;
+  j["controller"] = r.controller;
+  j["solver"] = r.solver;
+  j["steps"] = r.steps;
+  j["sampling_period_s"] = sc.dt;
+  j["plant_dt_s"] = sc.plant_dt;
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = r.wall_time_s;
+  j["plant_failed"] = r.plant_failed;
+  j["plant_error"] = r.plant_failed ? Json(r.plant_error) : Json(nullptr);
+
+  Json comps = Json::array();
+  for (int k = 0; k < m; ++k) comps.push_back(poseName(obj.task[static_cast<std::size_t>(k)]));
+  j["task_components"] = comps;
+
+  Json agents = Json::array();
+  int infeasible = 0, fallbacks = 0, failures = 0;
+  for (std::size_t i = 0; i < r.agents.size(); ++i) {
+    const AgentRunStats& a = r.agents[i];
+    std::vector<double> its(a.iterations.begin(), a.iterations.end());
+    Json aj;
+    aj["agent"] = i + 1;
+    aj["role"] = i == 0 ? "leader" : "follower";
+    aj["solves"] = a.solve_ms.size();
+    aj["solve_time_ms"] = {{"p50", percentile(a.solve_ms, 0.5)},
+                           {"p99", percentile(a.solve_ms, 0.99)},
+                           {"max", percentile(a.solve_ms, 1.0)}};
+    aj["iterations"] = {{"p50", percentile(its, 0.5)}, {"max", maxOf(a.iterations)}};
+    aj["failures"] = a.failures;
+    aj["infeasible"] = a.infeasible;
+    aj["fallbacks"] = a.fallbacks;
+    aj["max_tracking_residual"] = a.max_tracking_residual;
+    agents.push_back(aj);
+    infeasible += a.infeasible;
+    fallbacks += a.fallbacks;
+    failures += a.failures;
+  }
+  j["agents"] = agents;
+
+  if (!r.samples.empty()) {
+    const TrajectorySample& first = r.samples.front();
+    const TrajectorySample& last = r.samples.back();
+    double pos = 0.0, ang = 0.0, lin = 0.0, rot = 0.0;
+    for (int k = 0; k < m; ++k) {
+      const bool linear = obj.taskRow(k) < 3;
+      const double e = last.e[0](k), v = last.e[0](m + k);
+      (linear ? pos : ang) += e * e;
+      (linear ? lin : rot) += v * v;
+    }
+    j["final_error"] = {{"position_m", std::sqrt(pos)},
+                        {"orientation_rad", std::sqrt(ang)},
+                        {"velocity", std::sqrt(lin + rot)},
+                        {"linear_velocity_m_s", std::sqrt(lin)},
+                        {"angular_velocity_rad_s", std::sqrt(rot)}};
+    j["x_O_start"] = vec(first.x_O);
+    j["x_O_final"] = vec(last.x_O);
+  } else {
+    j["final_error"] = nullptr;
+    j["x_O_start"] = nullptr;
+    j["x_O_final"] = nullptr;
+  }
+  j["x_O_goal"] = vec(sc.x_des);
+  j["converged"] = r.converged;
+  j["time_to_converge_s"] = r.converged ? Json(r.time_to_converge_s) : Json(nullptr);
+  j["converged_position_m"] = sc.converged_position;
+  j["converged_orientation_rad"] = sc.converged_orientation;
+
+  j["min_obstacle_clearance_m"] = orNull(r.min_obstacle_clearance_m);
+  j["min_inter_agent_clearance_m"] = orNull(r.min_inter_agent_clearance_m);
+  j["min_obstacle_separation"] = orNull(r.min_obstacle_separation);
+  j["min_agent_separation"] = orNull(r.min_agent_separation);
+  j["separation_bound"] = sc.leader.clearance;
+  j["max_abs_input"] = r.max_abs_input;
+  j["input_bound"] = vec(sc.leader.u_max);
+  j["min_singularity_margin"] = orNull(r.min_singularity_margin);
+  j["min_arm_speed_margin"] = orNull(r.min_arm_speed_margin);
+  j["max_obstacle_function"] = orNull(r.max_obstacle_function);
+  j["max_grasp_inconsistency"] = r.max_grasp_inconsistency;
+  j["infeasible_solves"] = infeasible;
+  j["fallbacks"] = fallbacks;
+  j["failures"] = failures;
+
+  Json obs = Json::array();
+  for (const Ellipsoid& o : sc.obstacles) {
+    Json R = Json::array();
+    for (int row = 0; row < 3; ++row) R.push_back(vec(o.R.row(row).transpose()));
+    obs.push_back({{"center", vec(o.center)}, {"semi_axes", vec(o.semi_axes)}, {"R", R}});
+  }
+  j["obstacles"] = obs;
+  j["object_volume_semi_axes"] = vec(obj.volume.semi_axes);
+
+  std::ofstream f = openOut(path);
+  f << j.dump(2) << "\n";
+  if (!f) throw std::runtime_error("error writing '" + path.string() + "'");
+}
+
+std::vector<std::string> trajectoryCsvColumns(const Scenario& sc) {
+  const ObjectModel& obj = sc.team.object;
+  std::vector<std::string> c{"t"};
+  for (TaskComponent k : obj.task) c.push_back(std::string("x_O_") + poseName(k));
+  for (TaskComponent k : obj.task) c.push_back(std::string("v_O_") + velocityName(k));
+  for (int i = 0; i < sc.team.agents(); ++i) {
+    const std::string a = std::to_string(i + 1);
+    const int n = sc.team.robots[static_cast<std::size_t>(i)].nq();
+    for (int k = 0; k < n; ++k) c.push_back("q" + a + "_" + std::to_string(k + 1));
+    for (int k = 0; k < n; ++k) c.push_back("qd" + a + "_" + std::to_string(k + 1));
+    for (TaskComponent k : obj.task) c.push_back("u" + a + "_" + wrenchName(k));
+    for (TaskComponent k : obj.task) c.push_back("e" + a + "_" + poseName(k));
+    for (TaskComponent k : obj.task) c.push_back("e" + a + "_" + velocityName(k));
+    for (const char* x : {"x", "y", "z"}) c.push_back("pE" + a + "_" + x);
+    for (const char* x : {"x", "y", "z"}) c.push_back("pB" + a + "_" + x);
+  }
+  for (const char* k :
+       {"obstacle_separation", "agent_separation", "singularity_margin", "arm_speed_margin",
+        "obstacle_function", "grasp_inconsistency", "obstacle_clearance_m", "agent_clearance_m"})
+    c.push_back(k);
+  return c;
+}
+
+void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
+  const std::vector<std::string> cols = trajectoryCsvColumns(sc);
+  std::ofstream f = openOut(path);
+  for (std::size_t k = 0; k < cols.size(); ++k) f << (k ? "," : "") << cols[k];
+  f << "\n";
+  const int N = sc.team.agents();
+  std::vector<RobotData> rd;
+  for (const RobotModel& rm : sc.team.robots) rd.emplace_back(rm);
+  // no-pair sentinels are written as they are: the column stays numeric
+  auto put = [&f](double v) { f << ',' << v; };
+  for (const TrajectorySample& s : r.samples) {
+    f << s.t;
+    for (Eigen::Index k = 0; k < s.x_O.size(); ++k) put(s.x_O(k));
+    for (Eigen::Index k = 0; k < s.v_O.size(); ++k) put(s.v_O(k));
+    for (int i = 0; i < N; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const RobotModel& rm = sc.team.robots[ui];
+      for (Eigen::Index k = 0; k < s.q[ui].size(); ++k) put(s.q[ui](k));
+      for (Eigen::Index k = 0; k < s.qd[ui].size(); ++k) put(s.qd[ui](k));
+      for (Eigen::Index k = 0; k < s.u[ui].size(); ++k) put(s.u[ui](k));
+      for (Eigen::Index k = 0; k < s.e[ui].size(); ++k) put(s.e[ui](k));
+      forwardKinematics(rm, rd[ui], s.q[ui]);
+      for (int k = 0; k < 3; ++k) put(rd[ui].p_E(k));
+      for (int k = 0; k < 3; ++k) put(rd[ui].p_link[static_cast<std::size_t>(baseLink(rm))](k));
+    }
+    for (double v :
+         {s.obstacle_separation, s.agent_separation, s.singularity_margin, s.arm_speed_margin,
+          s.obstacle_function, s.grasp_inconsistency, s.obstacle_clearance_m, s.agent_clearance_m})
+      put(v);
+    f << "\n";
+  }
+  if (!f) throw std::runtime_error("error writing '" + path.string() + "'");
+}
+
+}  // namespace cotrans

@@ -1,0 +1,157 @@
+#include "cotrans/io/results.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace cotrans {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> splitCsvLine(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  return out;
+}
+
+// one short closed loop shared by the tests of this file
+class Results : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    sc_ = new Scenario(paperScenario());
+    sc_->duration = 0.3;
+    result_ = new RunResult(runDecentralized(*sc_));
+    dir_ = new fs::path(fs::temp_directory_path() / "cotrans_test_results");
+    fs::create_directories(*dir_);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete sc_;
+    delete result_;
+    delete dir_;
+  }
+  static Scenario* sc_;
+  static RunResult* result_;
+  static fs::path* dir_;
+};
+Scenario* Results::sc_ = nullptr;
+RunResult* Results::result_ = nullptr;
+fs::path* Results::dir_ = nullptr;
+
+TEST_F(Results, SummaryJsonHasEveryDocumentedField) {
+  const fs::path p = *dir_ / "summary.json";
+  writeSummaryJson(*sc_, *result_, p);
+  std::ifstream f(p);
+  const nlohmann::json j = nlohmann::json::parse(f);
+  for (const char* k : {"scenario",
+                        "controller",
+                        "solver",
+                        "steps",
+                        "sim_time_s",
+                        "wall_time_s",
+                        "agents",
+                        "final_error",
+                        "converged",
+                        "time_to_converge_s",
+                        "min_obstacle_clearance_m",
+                        "min_inter_agent_clearance_m",
+                        "max_abs_input",
+                        "input_bound",
+                        "min_singularity_margin",
+                        "infeasible_solves",
+                        "fallbacks",
+                        "max_grasp_inconsistency",
+                        "max_obstacle_function",
+                        "min_obstacle_separation",
+                        "min_agent_separation",
+                        "min_arm_speed_margin",
+                        "obstacles",
+                        "task_components",
+                        "x_O_start",
+                        "x_O_goal"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["scenario"], "paper");
+  EXPECT_EQ(j["steps"], 3);
+  EXPECT_NEAR(j["sim_time_s"].get<double>(), 0.3, 1e-9);
+  ASSERT_EQ(j["agents"].size(), 3u);
+  for (const auto& a : j["agents"]) {
+    for (const char* k : {"p50", "p99", "max"}) EXPECT_TRUE(a["solve_time_ms"].contains(k)) << k;
+    EXPECT_TRUE(a["iterations"].contains("p50"));
+    EXPECT_TRUE(a["iterations"].contains("max"));
+    for (const char* k : {"failures", "infeasible", "fallbacks", "max_tracking_residual"})
+      EXPECT_TRUE(a.contains(k)) << k;
+    EXPECT_LE(a["solve_time_ms"]["p50"].get<double>(), a["solve_time_ms"]["max"].get<double>());
+  }
+  for (const char* k : {"position_m", "orientation_rad", "velocity"})
+    EXPECT_TRUE(j["final_error"][k].is_number()) << k;
+  // 0.3 s cannot reach the goal: "never converged" is null, not a number
+  EXPECT_FALSE(j["converged"].get<bool>());
+  EXPECT_TRUE(j["time_to_converge_s"].is_null());
+  // the paper's obstacle, and real clearances (not the 1e9 sentinel)
+  ASSERT_EQ(j["obstacles"].size(), 1u);
+  EXPECT_NEAR(j["obstacles"][0]["semi_axes"][0].get<double>(), std::sqrt(0.2), 1e-12);
+  EXPECT_EQ(j["obstacles"][0]["R"].size(), 3u);
+  const double clear = j["min_obstacle_clearance_m"].get<double>();
+  EXPECT_GT(clear, 0.0);
+  EXPECT_LT(clear, 10.0);
+  EXPECT_DOUBLE_EQ(clear, result_->min_obstacle_clearance_m);
+  EXPECT_GT(j["min_inter_agent_clearance_m"].get<double>(), 0.0);
+  EXPECT_EQ(j["input_bound"].size(), 4u);
+}
+
+TEST_F(Results, TrajectoryCsvHasOneRowPerSampleAndTheDocumentedColumns) {
+  const fs::path p = *dir_ / "trajectory.csv";
+  writeTrajectoryCsv(*sc_, *result_, p);
+  std::ifstream f(p);
+  std::string line;
+  ASSERT_TRUE(std::getline(f, line));
+  const std::vector<std::string> header = splitCsvLine(line);
+  EXPECT_EQ(header, trajectoryCsvColumns(*sc_));
+  // t, x_O (4), v_O (4), per agent q (4), qd (4), u (4), e (8), pE (3), pB (3), 8 margins
+  EXPECT_EQ(header.size(), 1u + 4 + 4 + 3 * (4 + 4 + 4 + 8 + 3 + 3) + 8);
+  EXPECT_EQ(header.front(), "t");
+  EXPECT_EQ(header[1], "x_O_x");
+  EXPECT_EQ(header.back(), "agent_clearance_m");
+  std::size_t rows = 0;
+  double last_t = -1.0;
+  while (std::getline(f, line)) {
+    const std::vector<std::string> cells = splitCsvLine(line);
+    ASSERT_EQ(cells.size(), header.size()) << "row " << rows;
+    const double t = std::stod(cells[0]);
+    EXPECT_GT(t, last_t);
+    last_t = t;
+    for (const std::string& c : cells) EXPECT_NO_THROW((void)std::stod(c)) << c;
+    ++rows;
+  }
+  EXPECT_EQ(rows, result_->samples.size());
+  EXPECT_EQ(rows, 31u);  // t = 0 and every 10th plant step of 300
+}
+
+TEST_F(Results, ClearanceSamplesAreSignedDistancesConsistentWithSigma) {
+  for (const TrajectorySample& s : result_->samples) {
+    EXPECT_EQ(s.obstacle_clearance_m > 0.0, s.obstacle_separation > 0.0);
+    EXPECT_EQ(s.agent_clearance_m > 0.0, s.agent_separation > 0.0);
+    EXPECT_GE(s.obstacle_clearance_m, result_->min_obstacle_clearance_m);
+  }
+  // the object starts 2.5 m before the sphere of radius sqrt(0.2): the clearance is metres, not
+  // a scaled sigma
+  EXPECT_GT(result_->samples.front().obstacle_clearance_m, 0.3);
+  EXPECT_LT(result_->samples.front().obstacle_clearance_m, 2.5);
+}
+
+TEST(Percentile, NearestRankOfSortedValues) {
+  EXPECT_EQ(percentile({}, 0.5), 0.0);
+  EXPECT_EQ(percentile({3.0, 1.0, 2.0}, 0.5), 2.0);
+  EXPECT_EQ(percentile({3.0, 1.0, 2.0}, 1.0), 3.0);
+  EXPECT_EQ(percentile({3.0, 1.0, 2.0}, 0.0), 1.0);
+}
+
+}  // namespace
+}  // namespace cotrans
