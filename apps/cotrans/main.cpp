@@ -6,6 +6,7 @@
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/model/mjcf.hpp"
 #include "cotrans/model/paper_example.hpp"
+#include "cotrans/sim/closed_loop.hpp"
 #include "model_check.hpp"
 #include "run_command.hpp"
 
@@ -29,9 +30,18 @@ int main(int argc, char** argv) {
   mjcf->add_option("--agent", agent, "agent index (1-3)")->check(CLI::Range(1, 3));
 
   double duration = -1.0;
+  cotrans::app::RunOptions ro;
   CLI::App* run = app.add_subcommand("run", "Run the paper's example in closed loop");
   run->add_option("--duration", duration, "simulated seconds (default: the scenario's)")
       ->check(CLI::Range(0.1, 1e5));
+  run->add_option("--controller", ro.controller, "decentralized (the paper's) or centralized")
+      ->check(CLI::IsMember({"decentralized", "centralized"}));
+  run->add_option("--solver", ro.solver, "NLP solver")
+      ->check(CLI::IsMember(cotrans::availableSolvers()));
+  run->add_option("--out", ro.out_dir,
+                  "output directory (default: out/<scenario>-<controller>): summary.json, "
+                  "trajectory.csv, figures");
+  run->add_flag("--no-plots", ro.no_plots, "do not make the figures");
 
   try {
     app.parse(argc, argv);
@@ -44,7 +54,7 @@ int main(int argc, char** argv) {
     if (*run) {
       cotrans::Scenario sc = cotrans::paperScenario();
       if (duration > 0) sc.duration = duration;
-      return cotrans::app::runScenario(sc);
+      return cotrans::app::runScenario(sc, ro);
     }
     if (*mjcf) {
       const cotrans::PaperExample ex = cotrans::makePaperExample();

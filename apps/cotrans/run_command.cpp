@@ -1,26 +1,97 @@
 #include "run_command.hpp"
 
+#include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
+#include <array>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+#include <vector>
 
 #include <fmt/core.h>
 
+#include "cotrans/io/results.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "plot_run_script.hpp"
 
 namespace cotrans::app {
 
 namespace {
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto k = static_cast<std::size_t>(
-      std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
-  return v[k];
+
+namespace fs = std::filesystem;
+
+constexpr const char* kPython = "/usr/bin/python3";
+constexpr int kNoMatplotlib = 3;  // exit code of plot_run.py when matplotlib cannot be imported
+
+std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
 }
+
+// writes plot_run.py into dir and runs it; returns the figures it reports (one path a line on
+// its stdout). Missing python or matplotlib is reported on stderr, not an error.
+std::vector<std::string> makeFigures(const fs::path& dir, std::vector<std::string>& written) {
+  const fs::path script = dir / "plot_run.py";
+  {
+    std::ofstream f(script);
+    f << kPlotRunScript;
+    if (!f) throw std::runtime_error("cannot write '" + script.string() + "'");
+  }
+  written.push_back(script.string());
+  std::vector<std::string> figures;
+  if (!fs::exists(kPython)) {
+    std::cerr << "cotrans: " << kPython << " not found; figures skipped (run " << script.string()
+              << " with a Python that has matplotlib)\n";
+    return figures;
+  }
+  const std::string cmd =
+      std::string(kPython) + " " + shellQuote(script.string()) + " " + shellQuote(dir.string());
+  std::fflush(stdout);
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) {
+    std::cerr << "cotrans: could not start " << kPython << "; figures skipped\n";
+    return figures;
+  }
+  std::array<char, 4096> buf{};
+  std::string out;
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) out += buf.data();
+  const int status = pclose(p);
+  std::size_t start = 0;
+  while (start < out.size()) {
+    const std::size_t end = std::min(out.find('\n', start), out.size());
+    if (end > start) figures.push_back(out.substr(start, end - start));
+    start = end + 1;
+  }
+  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (rc == kNoMatplotlib)
+    std::cerr << "cotrans: matplotlib is not available to " << kPython
+              << " (apt-get install python3-matplotlib); figures skipped\n";
+  else if (rc != 0)
+    std::cerr << "cotrans: plot_run.py failed (exit " << rc << "); figures may be missing\n";
+  return figures;
+}
+
 }  // namespace
 
-int runScenario(const Scenario& sc) {
+int runScenario(const Scenario& sc, const RunOptions& ro) {
+  const std::vector<std::string> solvers = availableSolvers();
+  if (std::find(solvers.begin(), solvers.end(), ro.solver) == solvers.end())
+    throw std::invalid_argument("unknown solver '" + ro.solver + "'");
+  ControllerKind kind;
+  if (ro.controller == "decentralized")
+    kind = ControllerKind::kDecentralized;
+  else if (ro.controller == "centralized")
+    kind = ControllerKind::kCentralized;
+  else
+    throw std::invalid_argument("unknown controller '" + ro.controller + "'");
+  const fs::path dir =
+      ro.out_dir.empty() ? fs::path("out") / (sc.name + "-" + ro.controller) : fs::path(ro.out_dir);
+  fs::create_directories(dir);  // before the run: a bad path fails now, not after it
+
   ClosedLoopOptions opt;
   const bool tty = isatty(fileno(stderr)) != 0;
   opt.progress = [tty](double p) {
@@ -31,7 +102,7 @@ int runScenario(const Scenario& sc) {
                  std::string(static_cast<std::size_t>(w - f), ' ').c_str(), 100 * p);
     if (p >= 1.0) std::fprintf(stderr, "\n");
   };
-  const RunResult r = runDecentralized(sc, opt);
+  const RunResult r = runClosedLoop(sc, kind, opt);
   const TrajectorySample& last = r.samples.back();
   fmt::print("scenario {}  controller {}  solver {}  steps {}  sim {:.1f} s  wall {:.2f} s\n",
              sc.name, r.controller, r.solver, r.steps, r.sim_time_s, r.wall_time_s);
@@ -44,6 +115,8 @@ int runScenario(const Scenario& sc) {
       r.converged, r.time_to_converge_s, r.min_obstacle_separation, r.min_agent_separation,
       r.min_singularity_margin, r.min_arm_speed_margin, r.max_abs_input, r.max_obstacle_function,
       r.max_grasp_inconsistency);
+  fmt::print("min obstacle clearance {:.4f} m; min inter-agent clearance {:.4f} m\n",
+             r.min_obstacle_clearance_m, r.min_inter_agent_clearance_m);
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const AgentRunStats& a = r.agents[i];
     fmt::print(
@@ -53,6 +126,19 @@ int runScenario(const Scenario& sc) {
         percentile(a.solve_ms, 1.0), a.failures, a.infeasible, a.max_tracking_residual);
   }
   if (r.plant_failed) fmt::print("plant failed: {}\n", r.plant_error);
+
+  std::vector<std::string> written;
+  writeSummaryJson(sc, r, dir / "summary.json");
+  written.push_back((dir / "summary.json").string());
+  writeTrajectoryCsv(sc, r, dir / "trajectory.csv");
+  written.push_back((dir / "trajectory.csv").string());
+  if (!ro.no_plots) {
+    const std::vector<std::string> figures = makeFigures(dir, written);
+    written.insert(written.end(), figures.begin(), figures.end());
+  }
+  fmt::print("output directory {}\n", dir.string());
+  for (const std::string& f : written) fmt::print("  wrote {}\n", f);
+  std::fflush(stdout);
   return r.converged ? 0 : 1;
 }
 

@@ -1,7 +1,21 @@
 #pragma once
 
+#include <string>
+
 #include "cotrans/io/scenario.hpp"
 
 namespace cotrans::app {
-int runScenario(const Scenario& scenario);
-}
+
+/// Options of `cotrans run` besides the scenario.
+struct RunOptions {
+  std::string controller = "decentralized";  ///< decentralized | centralized
+  std::string solver = "ipopt";              ///< one of availableSolvers()
+  std::string out_dir;                       ///< empty: out/<scenario>-<controller>
+  bool no_plots = false;                     ///< skip the figures
+};
+
+/// Runs the scenario in closed loop, prints the summary and writes summary.json, trajectory.csv
+/// and the figures into the output directory. Returns 0 if the run converged, 1 otherwise.
+int runScenario(const Scenario& scenario, const RunOptions& options = {});
+
+}  // namespace cotrans::app
