@@ -95,7 +95,7 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
     std::vector<double> its(a.iterations.begin(), a.iterations.end());
     Json aj;
     aj["agent"] = i + 1;
-    aj["role"] = i == 0 ? "leader" : "follower";
+    aj["role"] = !a.role.empty() ? a.role : (i == 0 ? "leader" : "follower");
     aj["solves"] = a.solve_ms.size();
     aj["solve_time_ms"] = {{"p50", percentile(a.solve_ms, 0.5)},
                            {"p99", percentile(a.solve_ms, 0.99)},
@@ -104,6 +104,8 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
     aj["failures"] = a.failures;
     aj["infeasible"] = a.infeasible;
     aj["fallbacks"] = a.fallbacks;
+    aj["brakes"] = a.brakes;
+    aj["infeasible_leader_plans"] = a.infeasible_leader_plans;
     aj["max_tracking_residual"] = a.max_tracking_residual;
     agents.push_back(aj);
     infeasible += a.infeasible;

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
+#include <string>
 
 #include "cotrans/agent/agent_controller.hpp"
+#include "cotrans/agent/centralized_controller.hpp"
 #include "cotrans/model/distance.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 
@@ -114,43 +117,42 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
 
 }  // namespace
 
-RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options) {
+namespace {
+
+// The goal configuration of agent i: inverse kinematics of x_des seeded at its start.
+VecJ<double> goalConfiguration(const Scenario& sc, int i) {
+  const CoupledAgentModel& a = sc.agents[static_cast<std::size_t>(i)];
+  RobotData d(a.robot);
+  forwardKinematics(a.robot, d, sc.q0[static_cast<std::size_t>(i)]);
+  Eigen::Vector3d p_ref = d.p_E + d.R_E * a.grasp.p_EO, p_goal;
+  Eigen::Matrix3d R_ref = d.R_E * a.grasp.R_EO, R_goal;
+  poseFromObjectCoordinates(a.object, sc.x_des, p_ref, R_ref, p_goal, R_goal);
+  const IkResult ik = inverseKinematics(a.robot, a.object, a.grasp, p_goal, R_goal,
+                                        sc.q0[static_cast<std::size_t>(i)], d);
+  if (!ik.converged)
+    throw std::runtime_error("agent " + std::to_string(i + 1) +
+                             ": no inverse kinematics for the goal pose");
+  return ik.q;
+}
+
+/// Computes the inputs u_i of every agent at sampling instant j from the plant state x.
+using SampleController = std::function<void(int j, double t, const Eigen::VectorXd& x,
+                                            std::vector<VecT<double>>& u, RunResult& res)>;
+
+// The plant and the measurements shared by every controller: at each sampling instant the
+// controller sets the inputs from the measured state, then the plant integrates the
+// closed-chain dynamics at its finer step with tau_i = J_i(q_i)^T u_i recomputed every step,
+// and every constraint margin is recorded at every plant step.
+RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
+                   const SampleController& controller, RunResult res) {
   const auto wall0 = std::chrono::steady_clock::now();
   const TeamModel& team = sc.team;
   const int N = team.agents();
-  const int H = sc.leader.horizon;
-  std::vector<std::unique_ptr<AgentController>> ctrl;
-  for (int i = 0; i < N; ++i) {
-    const AgentOcpSettings& os = i == 0 ? sc.leader : sc.follower;
-    ctrl.push_back(std::make_unique<AgentController>(i, sc.agents[static_cast<std::size_t>(i)], os,
-                                                     std::make_unique<IpoptSolver>(sc.solver)));
-  }
-  if (sc.leader.lqr_terminal_weight) {
-    // the leader's equilibrium at the goal: inverse kinematics of x_des, at rest, holding its
-    // share against gravity
-    const CoupledAgentModel& a = sc.agents[0];
-    RobotData d(a.robot);
-    forwardKinematics(a.robot, d, sc.q0[0]);
-    Eigen::Vector3d p_ref = d.p_E + d.R_E * a.grasp.p_EO, p_goal;
-    Eigen::Matrix3d R_ref = d.R_E * a.grasp.R_EO, R_goal;
-    poseFromObjectCoordinates(a.object, sc.x_des, p_ref, R_ref, p_goal, R_goal);
-    const IkResult ik = inverseKinematics(a.robot, a.object, a.grasp, p_goal, R_goal, sc.q0[0], d);
-    if (!ik.converged) throw std::runtime_error("leader: no inverse kinematics for the goal pose");
-    VecX<double> xg = VecX<double>::Zero(a.nx());
-    xg.head(a.nq()) = ik.q;
-    AgentOcp& ocp = ctrl[0]->ocp();
-    ocp.input().x0 = xg;
-    ocp.updateInputReference();
-    ocp.setTerminalWeight(lqrTerminalWeight(ocp, xg, ocp.input().u_ref));
-  }
-  InProcessChannel channel;
   std::vector<RobotData> rdata;
   for (const RobotModel& r : team.robots) rdata.emplace_back(r);
   TeamData td(team);
   Eigen::VectorXd x = teamState(team, sc.q0);
   std::vector<VecT<double>> u(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
-  RunResult res;
-  res.agents.resize(static_cast<std::size_t>(N));
   const int steps = static_cast<int>(std::lround(sc.duration / sc.dt));
   const int sub = static_cast<int>(std::lround(sc.dt / sc.plant_dt));
   res.steps = steps;
@@ -184,6 +186,67 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   record(true);
   for (int j = 0; j < steps && !res.plant_failed; ++j) {
     t = j * sc.dt;
+    controller(j, t, x, u, res);
+    for (int s = 0; s < sub; ++s) {
+      for (int i = 0; i < N; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        const int n = team.robots[ui].nq();
+        RobotData& rd = rdata[ui];
+        forwardKinematics(team.robots[ui], rd, x.segment(team.stateOffset(i), n));
+        computeJacobian(team.robots[ui], rd);
+        tau.segment(team.inputOffset(i), n) = jointTorque(rd, u[ui]);
+      }
+      try {
+        teamStepRK4(team, td, x, tau, sc.plant_dt);
+      } catch (const std::exception& e) {
+        res.plant_failed = true;
+        res.plant_error = e.what();
+        break;
+      }
+      t = j * sc.dt + (s + 1) * sc.plant_dt;
+      record((s + 1) % options.log_every == 0);
+    }
+    if (options.progress) options.progress(static_cast<double>(j + 1) / steps);
+  }
+  res.sim_time_s = t;
+  res.converged = held_since >= 0.0 && !res.plant_failed;
+  res.time_to_converge_s = res.converged ? held_since : -1.0;
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace
+
+RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options) {
+  const TeamModel& team = sc.team;
+  const int N = team.agents();
+  const int H = sc.leader.horizon;
+  std::vector<std::unique_ptr<AgentController>> ctrl;
+  for (int i = 0; i < N; ++i) {
+    const AgentOcpSettings& os = i == 0 ? sc.leader : sc.follower;
+    ctrl.push_back(std::make_unique<AgentController>(i, sc.agents[static_cast<std::size_t>(i)], os,
+                                                     std::make_unique<IpoptSolver>(sc.solver)));
+  }
+  if (sc.leader.lqr_terminal_weight) {
+    // the leader's equilibrium at the goal: at rest, holding its share against gravity
+    const CoupledAgentModel& a = sc.agents[0];
+    VecX<double> xg = VecX<double>::Zero(a.nx());
+    xg.head(a.nq()) = goalConfiguration(sc, 0);
+    AgentOcp& ocp = ctrl[0]->ocp();
+    ocp.input().x0 = xg;
+    ocp.updateInputReference();
+    ocp.setTerminalWeight(lqrTerminalWeight(ocp, xg, ocp.input().u_ref));
+  }
+  InProcessChannel channel;
+  std::vector<RobotData> rdata;
+  for (const RobotModel& r : team.robots) rdata.emplace_back(r);
+  RunResult init;
+  init.controller = "decentralized";
+  init.agents.resize(static_cast<std::size_t>(N));
+  for (int i = 0; i < N; ++i)
+    init.agents[static_cast<std::size_t>(i)].role = i == 0 ? "leader" : "follower";
+  auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
+                        RunResult& res) {
     std::vector<VecJ<double>> q(static_cast<std::size_t>(N));
     for (int i = 0; i < N; ++i)
       q[static_cast<std::size_t>(i)] =
@@ -267,7 +330,9 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       if (r.fallback) {
         ++st.failures;
         ++st.fallbacks;
+        if (r.fallback_kind == FallbackKind::kBrake) ++st.brakes;
       }
+      if (r.leader_plan_infeasible) ++st.infeasible_leader_plans;
       st.max_tracking_residual = std::max(st.max_tracking_residual, r.tracking_residual);
       st.tracking_residual.push_back(r.tracking_residual);
       u[ui] = r.u;
@@ -275,36 +340,49 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       if (i == 0) leader_plan = p;
       channel.publish(p);
     }
-    for (int s = 0; s < sub; ++s) {
-      for (int i = 0; i < N; ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        const int n = team.robots[ui].nq();
-        RobotData& rd = rdata[ui];
-        forwardKinematics(team.robots[ui], rd, x.segment(team.stateOffset(i), n));
-        computeJacobian(team.robots[ui], rd);
-        tau.segment(team.inputOffset(i), n) = jointTorque(rd, u[ui]);
-      }
-      try {
-        teamStepRK4(team, td, x, tau, sc.plant_dt);
-      } catch (const std::exception& e) {
-        res.plant_failed = true;
-        res.plant_error = e.what();
-        break;
-      }
-      t = j * sc.dt + (s + 1) * sc.plant_dt;
-      record((s + 1) % options.log_every == 0);
-    }
-    if (options.progress) options.progress(static_cast<double>(j + 1) / steps);
-  }
-  res.sim_time_s = t;
-  res.converged = held_since >= 0.0 && !res.plant_failed;
-  res.time_to_converge_s = res.converged ? held_since : -1.0;
-  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return res;
+  };
+  return simulate(sc, options, controller, std::move(init));
 }
 
-RunResult runCentralized(const Scenario& /*scenario*/, const ClosedLoopOptions& /*options*/) {
-  throw std::runtime_error("the centralized controller is not built yet (issue 3, in progress)");
+RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
+  const TeamModel& team = sc.team;
+  const int N = team.agents();
+  const int m = team.m();
+  CentralizedController ctrl(team, sc.agents, sc.leader, std::make_unique<IpoptSolver>(sc.solver));
+  CentralizedOcp& ocp = ctrl.ocp();
+  if (sc.leader.lqr_terminal_weight) {
+    std::vector<VecJ<double>> qg;
+    for (int i = 0; i < N; ++i) qg.push_back(goalConfiguration(sc, i));
+    const Eigen::VectorXd Xg = teamState(team, qg);
+    ocp.input().X0 = Xg;
+    ocp.updateInputReference();
+    ocp.setTerminalWeight(centralizedLqrTerminalWeight(ocp, Xg, ocp.input().U_ref));
+  }
+  RunResult init;
+  init.controller = "centralized";
+  init.agents.resize(1);
+  init.agents[0].role = "team";
+  auto controller = [&](int /*j*/, double /*t*/, const Eigen::VectorXd& x,
+                        std::vector<VecT<double>>& u, RunResult& res) {
+    CentralizedOcpInput& in = ocp.input();
+    in.X0 = x;
+    in.U_prev.resize(N * m);
+    for (int i = 0; i < N; ++i) in.U_prev.segment(i * m, m) = u[static_cast<std::size_t>(i)];
+    in.x_des = sc.x_des;
+    in.obstacles = sc.obstacles;
+    const CentralizedStepResult r = ctrl.step();
+    AgentRunStats& st = res.agents[0];
+    st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
+    st.iterations.push_back(r.solve.iterations);
+    if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
+    if (r.fallback) {
+      ++st.failures;
+      ++st.fallbacks;
+      if (r.fallback_kind == FallbackKind::kBrake) ++st.brakes;
+    }
+    for (int i = 0; i < N; ++i) u[static_cast<std::size_t>(i)] = r.U.segment(i * m, m);
+  };
+  return simulate(sc, options, controller, std::move(init));
 }
 
 RunResult runClosedLoop(const Scenario& scenario, ControllerKind kind,
@@ -313,6 +391,8 @@ RunResult runClosedLoop(const Scenario& scenario, ControllerKind kind,
                                               : runDecentralized(scenario, options);
 }
 
-std::vector<std::string> availableSolvers() { return {"ipopt"}; }
+std::vector<std::string> availableSolvers() {
+  return {"ipopt"};
+}
 
 }  // namespace cotrans
