@@ -21,6 +21,7 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
+find_package(yaml-cpp REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 # warnings for our own targets only (not exported)
@@ -42,12 +43,20 @@ add_library(cotrans
   src/ocp/agent_ocp.cpp
   src/agent/agent_controller.cpp
   src/io/scenario.cpp
+  src/io/scenario_yaml.cpp
   src/sim/closed_loop.cpp)
 add_library(cotrans::cotrans ALIAS cotrans)
 target_include_directories(cotrans PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cotrans PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT $<BUILD_INTERFACE:cotrans_warnings>)
+target_link_libraries(cotrans PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT yaml-cpp $<BUILD_INTERFACE:cotrans_warnings>)
+# the shipped scenarios/paper.yaml is the built-in paper scenario: embed it as a string literal
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper.yaml COTRANS_PAPER_YAML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper.yaml)
+configure_file(cmake/paper_scenario_yaml.hpp.in
+               ${PROJECT_BINARY_DIR}/generated/paper_scenario_yaml.hpp @ONLY)
+target_include_directories(cotrans PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
 target_compile_features(cotrans PUBLIC cxx_std_20)
 set_target_properties(cotrans PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -90,6 +99,7 @@ install(TARGETS ${_targets} EXPORT cotransTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cotrans/scenarios)
 install(EXPORT cotransTargets NAMESPACE cotrans:: FILE cotransTargets.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cotrans)
 set(COTRANS_WITH_MUJOCO_CONFIG ${COTRANS_WITH_MUJOCO})

@@ -1,50 +1,406 @@
 #include "cotrans/io/scenario.hpp"
 
-#include "cotrans/model/paper_example.hpp"
+#include <array>
+#include <cmath>
+#include <sstream>
+
+#include "cotrans/io/scenario_yaml.hpp"
+#include "cotrans/model/constraints.hpp"
+#include "paper_scenario_yaml.hpp"
 
 namespace cotrans {
 
-Scenario paperScenario() {
-  const PaperExample ex = makePaperExample();
+namespace {
+
+class Checker {
+ public:
+  explicit Checker(std::string source) : source_(std::move(source)) {}
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw ScenarioError(source_ + ": " + path + ": " + what);
+  }
+  void positive(const std::string& path, double v) const {
+    if (!(std::isfinite(v) && v > 0.0)) fail(path, "finite positive value expected, got " + str(v));
+  }
+  void positiveOrInf(const std::string& path, double v) const {
+    if (!(v > 0.0)) fail(path, "positive value (or .inf) expected, got " + str(v));
+  }
+  void positiveDiagonal(const std::string& path, const Eigen::VectorXd& v, Eigen::Index n,
+                        const std::string& what) const {
+    if (v.size() != n)
+      fail(path, std::to_string(n) + " diagonal entries expected (or one scalar), got " +
+                     std::to_string(v.size()));
+    for (Eigen::Index k = 0; k < v.size(); ++k)
+      if (!(std::isfinite(v(k)) && v(k) > 0.0))
+        fail(path + "[" + std::to_string(k) + "]", "finite positive value expected (" + what +
+                                                       " must be positive definite), got " +
+                                                       str(v(k)));
+  }
+  static std::string str(double v) {
+    std::ostringstream os;
+    os.precision(6);
+    os << v;
+    return os.str();
+  }
+  static std::string str(const Eigen::VectorXd& v) {
+    std::ostringstream os;
+    os.precision(6);
+    os << "[";
+    for (Eigen::Index k = 0; k < v.size(); ++k) os << (k ? ", " : "") << v(k);
+    os << "]";
+    return os.str();
+  }
+
+ private:
+  std::string source_;
+};
+
+std::string agentPath(std::size_t i) {
+  return "agents[" + std::to_string(i) + "]";
+}
+
+int countVolumes(const RobotModel& r) {
+  int n = 0;
+  for (const Link& l : r.links) n += static_cast<int>(l.volumes.size());
+  return n;
+}
+
+// the link each volume (in agentVolumes order) belongs to
+std::vector<std::string> volumeLinks(const RobotModel& r) {
+  std::vector<std::string> names;
+  for (const Link& l : r.links)
+    for (std::size_t k = 0; k < l.volumes.size(); ++k) names.push_back(l.name);
+  return names;
+}
+
+VecT<double> taskError(const ObjectModel& obj, const VecT<double>& a, const VecT<double>& b) {
+  VecT<double> e = a - b;
+  for (int r = 0; r < obj.m(); ++r)
+    if (obj.taskRow(r) >= 3) e(r) = wrapAngle(e(r));
+  return e;
+}
+
+void shrink(double& lower, double& upper, double eps) {
+  if (std::isfinite(lower)) lower += eps;
+  if (std::isfinite(upper)) upper -= eps;
+}
+
+RobotModel buildRobot(const AgentSpec& a, double joint_eps) {
+  if (a.type == RobotType::kPlanarMobileManipulator) {
+    PlanarMobileManipulatorParams p = a.planar;
+    shrink(p.a1_lower, p.a1_upper, joint_eps);
+    shrink(p.a2_lower, p.a2_upper, joint_eps);
+    return makePlanarMobileManipulator(a.name, p);
+  }
+  FloatingBaseManipulatorParams p = a.floating;
+  for (ArmJointSpec& j : p.arm) shrink(j.lower, j.upper, joint_eps);
+  return makeFloatingBaseManipulator(a.name, p);
+}
+
+void objectPose(const ObjectModel& obj, const VecT<double>& x_O, Eigen::Vector3d& p_O,
+                Eigen::Matrix3d& R_O) {
+  poseFromObjectCoordinates(obj, x_O, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), p_O,
+                            R_O);
+}
+
+}  // namespace
+
+const AgentOcpSettings& Scenario::settingsOf(int i) const {
+  if (static_cast<std::size_t>(i) < agent_settings.size())
+    return agent_settings[static_cast<std::size_t>(i)];
+  return i == 0 ? leader : follower;
+}
+
+Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
+  const Checker ck(source);
   Scenario s;
-  s.name = "paper";
-  s.team = ex.team;
-  s.agents = ex.agents;
-  s.q0 = ex.q_start;
-  s.x_des = ex.x_O_goal;
-  s.obstacles = {ex.obstacle};
-  const int m = 4;
-  AgentOcpSettings o;
-  o.horizon = 5;
-  o.dt = s.dt;
-  o.substeps = 1;
-  o.Q = Eigen::VectorXd::Constant(2 * m, 0.5);  // Q = P = 0.5 I_8, R = 0.5 I_4 (paper)
-  o.P = Eigen::VectorXd::Constant(2 * m, 0.5);
-  o.R = Eigen::VectorXd::Constant(m, 0.5);
-  o.u_max = Eigen::VectorXd::Constant(m, 8.5);  // |u_ij| <= 8.5 (paper)
-  o.du_max = 40.0;                              // chosen: |du/dt| <= 40 per component
-  o.det_eps = 0.01;                             // chosen: |det(J J^T)| >= 0.01
-  o.clearance = 0.1;                // chosen: sigma >= 0.1 absorbs intersample and tracking errors
-  o.terminal = TerminalMode::kOff;  // terminal cost only; kHard is the paper's terminal set
-  o.epsilon_terminal = 0.01;
-  o.terminal_penalty = 100.0;
-  o.track_weight = Eigen::VectorXd::Constant(2 * m, 1e3);
-  o.num_obstacles = static_cast<int>(s.obstacles.size());
-  int others = 0;
-  for (const Link& l : ex.team.robots[0].links) others += static_cast<int>(l.volumes.size());
-  o.num_other_volumes = 2 * others;  // the two other agents, same robot type
-  s.leader = o;
-  s.leader.role = AgentRole::kLeader;
-  s.leader.num_attached_volumes = 2 * others;  // followers' bodies carried with the object
-  s.leader.follower_arm_speed_limits = {ex.team.robots[1].arm_speed_limit,
-                                        ex.team.robots[2].arm_speed_limit};
-  s.follower = o;
-  s.follower.role = AgentRole::kFollower;
-  s.solver.max_iterations = 200;
-  s.solver.tolerance = 1e-6;
-  s.solver.max_cpu_time_s = 2.0;
-  s.solver.warm_start = false;
+  s.name = spec.name;
+  s.source = source;
+  s.spec = spec;
+  if (spec.name.empty()) ck.fail("name", "non-empty string expected");
+
+  // timing
+  ck.positive("dt", spec.dt);
+  ck.positive("plant_dt", spec.plant_dt);
+  ck.positive("duration", spec.duration);
+  if (spec.horizon < 1)
+    ck.fail("horizon", "at least 1 stage expected, got " + std::to_string(spec.horizon));
+  const double ratio = spec.dt / spec.plant_dt;
+  if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
+    ck.fail("plant_dt",
+            "dt = " + Checker::str(spec.dt) +
+                " must be a whole multiple of plant_dt = " + Checker::str(spec.plant_dt));
+  if (spec.duration < spec.dt) ck.fail("duration", "at least one sampling period (dt) expected");
+  if (!spec.gravity.allFinite()) ck.fail("gravity", "finite vector expected");
+  if (spec.controller.substeps < 1) ck.fail("controller.substeps", "at least 1 expected");
+  if (!(spec.controller.terminal_penalty >= 0.0) ||
+      !std::isfinite(spec.controller.terminal_penalty))
+    ck.fail("controller.terminal_penalty", "finite non-negative value expected");
+
+  // object
+  const ObjectSpec& os = spec.object;
+  ObjectModel obj;
+  obj.name = os.name;
+  obj.mass = os.mass;
+  obj.inertia = os.inertia;
+  obj.volume = os.volume;
+  obj.task = os.task;
+  obj.gravity = spec.gravity;
+  try {
+    obj.validate();
+  } catch (const std::invalid_argument& e) {
+    ck.fail("object", e.what());
+  }
+  const int m = obj.m();
+  if (os.start.size() != m)
+    ck.fail("object.start", std::to_string(m) + " task coordinates expected, got " +
+                                std::to_string(os.start.size()));
+  if (os.goal.size() != m)
+    ck.fail("object.goal", std::to_string(m) + " task coordinates expected, got " +
+                               std::to_string(os.goal.size()));
+
+  // weights and epsilons
+  ck.positiveDiagonal("weights.Q", spec.Q, 2 * m, "Q");
+  ck.positiveDiagonal("weights.R", spec.R, m, "R");
+  ck.positiveDiagonal("weights.P", spec.P, 2 * m, "P");
+  ck.positiveDiagonal("weights.track", spec.track_weight, 2 * m, "the tracking weight");
+  ck.positive("epsilons.terminal", spec.epsilon_terminal);
+  ck.positive("epsilons.det", spec.det_eps);
+  if (!(spec.joint_eps >= 0.0) || !std::isfinite(spec.joint_eps))
+    ck.fail("epsilons.joint", "finite non-negative value expected");
+  if (!(spec.clearance >= 0.0) || !std::isfinite(spec.clearance))
+    ck.fail("epsilons.clearance", "finite non-negative value expected");
+  ck.positive("convergence.position", spec.converged_position);
+  ck.positive("convergence.orientation", spec.converged_orientation);
+  if (spec.solver.max_iterations < 1) ck.fail("solver.max_iterations", "at least 1 expected");
+  ck.positive("solver.tolerance", spec.solver.tolerance);
+  ck.positive("solver.constraint_tolerance", spec.solver.constraint_tolerance);
+  ck.positive("solver.max_cpu_time_s", spec.solver.max_cpu_time_s);
+
+  // agents
+  const int N = static_cast<int>(spec.agents.size());
+  if (N < kMinAgents || N > kMaxAgents)
+    ck.fail("agents", "between " + std::to_string(kMinAgents) + " and " +
+                          std::to_string(kMaxAgents) + " agents expected, got " +
+                          std::to_string(N));
+  s.team.object = obj;
+  double share_sum = 0.0;
+  for (std::size_t i = 0; i < spec.agents.size(); ++i) {
+    const AgentSpec& a = spec.agents[i];
+    const std::string ap = agentPath(i);
+    if (a.name.empty()) ck.fail(ap + ".name", "non-empty string expected");
+    for (std::size_t j = 0; j < i; ++j)
+      if (spec.agents[j].name == a.name)
+        ck.fail(ap + ".name", "'" + a.name + "' is also the name of " + agentPath(j));
+    RobotModel r;
+    try {
+      r = buildRobot(a, spec.joint_eps);
+    } catch (const std::invalid_argument& e) {
+      ck.fail(ap + ".robot", e.what());
+    }
+    r.gravity = spec.gravity;
+    if (r.task != obj.task)
+      ck.fail(ap + ".robot.type", "the robot's task space differs from object.task");
+    if (a.u_max.size() != m)
+      ck.fail(ap + ".limits.u_max", std::to_string(m) + " entries expected (or one scalar), got " +
+                                        std::to_string(a.u_max.size()));
+    for (Eigen::Index k = 0; k < a.u_max.size(); ++k)
+      ck.positive(ap + ".limits.u_max[" + std::to_string(k) + "]", a.u_max(k));
+    ck.positiveOrInf(ap + ".limits.du_max", a.du_max);
+    if (!(a.load_share > 0.0 && a.load_share <= 1.0))
+      ck.fail(ap + ".load_share", "value in (0, 1] expected, got " + Checker::str(a.load_share));
+    share_sum += a.load_share;
+
+    // start configuration and grasp
+    RobotData d(r);
+    Eigen::Vector3d p_O;
+    Eigen::Matrix3d R_O;
+    objectPose(obj, os.start, p_O, R_O);
+    Grasp g;
+    VecJ<double> q;
+    if (a.q) {
+      q = *a.q;
+      if (q.size() != r.nq())
+        ck.fail(ap + ".q", std::to_string(r.nq()) + " joint positions expected, got " +
+                               std::to_string(q.size()));
+      for (int k = 0; k < r.nq(); ++k) {
+        const Joint& jt = r.joints[static_cast<std::size_t>(k)];
+        if (!(q(k) >= jt.lower && q(k) <= jt.upper))
+          ck.fail(ap + ".q[" + std::to_string(k) + "]",
+                  "joint " + jt.name + " = " + Checker::str(q(k)) + " is outside its limits [" +
+                      Checker::str(jt.lower) + ", " + Checker::str(jt.upper) + "]");
+      }
+    }
+    if (a.grasp) {
+      g = *a.grasp;
+      if (!g.p_EO.allFinite()) ck.fail(ap + ".grasp.p_EO", "finite vector expected");
+    } else {
+      if (!a.q) ck.fail(ap, "give q, grasp or both (the grasp is derived from q)");
+      forwardKinematics(r, d, q);
+      g.R_EO = d.R_E.transpose() * R_O;
+      g.p_EO = d.R_E.transpose() * (p_O - d.p_E);
+    }
+    if (!a.q) {
+      const IkResult ik = inverseKinematics(r, obj, g, p_O, R_O, jointRangeMidpoint(r), d);
+      if (!ik.converged || !ik.within_limits)
+        ck.fail(ap + ".q", "inverse kinematics of object.start failed (residual " +
+                               Checker::str(ik.residual) + ", within joint limits: " +
+                               (ik.within_limits ? "yes" : "no") + "); give q explicitly");
+      q = ik.q;
+    }
+    s.team.robots.push_back(r);
+    s.team.grasps.push_back(g);
+    CoupledAgentModel cm;
+    cm.robot = r;
+    cm.object = obj;
+    cm.grasp = g;
+    cm.c = a.load_share;
+    s.agents.push_back(cm);
+    s.q0.push_back(q);
+  }
+  if (std::abs(share_sum - 1.0) > 1e-9)
+    ck.fail("agents[*].load_share",
+            "load shares must sum to 1, they sum to " + Checker::str(share_sum));
+  try {
+    s.team.validate();
+    validateLoadShares(s.agents);
+  } catch (const std::invalid_argument& e) {
+    ck.fail("agents", e.what());
+  }
+
+  // the start: grasps agree, reachable goal, no singularity, no collision
+  std::vector<std::vector<WorldEllipsoid<double>>> vols(spec.agents.size());
+  std::vector<VecT<double>> x_Oi(spec.agents.size());
+  for (std::size_t i = 0; i < spec.agents.size(); ++i) {
+    const std::string ap = agentPath(i);
+    const CoupledAgentModel& a = s.agents[i];
+    RobotData d(a.robot);
+    forwardKinematics(a.robot, d, s.q0[i]);
+    computeJacobian(a.robot, d);
+    GraspKinematicsTpl<double> gk;
+    computeGraspKinematics(a.robot, obj, a.grasp, d, VecJ<double>::Zero(a.nq()), gk);
+    x_Oi[i] = gk.x_O;
+    const double dev = taskError(obj, gk.x_O, os.start).norm();
+    if (!(dev <= kGraspTolerance)) {
+      std::string what = "the object pose from this agent's kinematics at its start q is " +
+                         Checker::str(gk.x_O) + ", object.start is " + Checker::str(os.start);
+      if (i > 0) what += ", agents[0] sees " + Checker::str(x_Oi[0]);
+      ck.fail(ap + ".grasp", what + " (discrepancy " + Checker::str(dev) + " > " +
+                                 Checker::str(kGraspTolerance) + ")");
+    }
+    const double det = std::abs(manipulabilityDeterminant(d));
+    if (!(det > spec.det_eps))
+      ck.fail(ap + ".q",
+              "the start configuration is singular: |det(J J^T)| = " + Checker::str(det) +
+                  " <= epsilons.det = " + Checker::str(spec.det_eps));
+    Eigen::Vector3d p_goal;
+    Eigen::Matrix3d R_goal;
+    objectPose(obj, os.goal, p_goal, R_goal);
+    const IkResult ik = inverseKinematics(a.robot, obj, a.grasp, p_goal, R_goal, s.q0[i], d);
+    if (!ik.converged || !ik.within_limits)
+      ck.fail("object.goal", ap + " (" + a.robot.name +
+                                 ") cannot reach the goal inside its joint limits (residual " +
+                                 Checker::str(ik.residual) + ")");
+    forwardKinematics(a.robot, d, s.q0[i]);
+    std::array<WorldEllipsoid<double>, kMaxVolumes> v;
+    const int nv = agentVolumes(a.robot, d, v);
+    vols[i].assign(v.begin(), v.begin() + nv);
+  }
+  Eigen::Vector3d p_O;
+  Eigen::Matrix3d R_O;
+  objectPose(obj, os.start, p_O, R_O);
+  const WorldEllipsoid<double> ov = objectVolume<double>(obj, p_O, R_O);
+  for (std::size_t j = 0; j < spec.obstacles.size(); ++j) {
+    const std::string op = "obstacles[" + std::to_string(j) + "]";
+    const Ellipsoid& o = spec.obstacles[j];
+    if (!o.center.allFinite()) ck.fail(op + ".center", "finite vector expected");
+    for (int k = 0; k < 3; ++k)
+      ck.positive(op + ".semi_axes[" + std::to_string(k) + "]", o.semi_axes(k));
+    const WorldEllipsoid<double> ow = toWorld<double>(o);
+    const double so = ellipsoidSeparation<double>(ov, ow);
+    if (!(so > 0.0))
+      ck.fail(op, "the object (" + obj.name + ") starts inside this obstacle (separation " +
+                      Checker::str(so) + ")");
+    for (std::size_t i = 0; i < vols.size(); ++i) {
+      const std::vector<std::string> links = volumeLinks(s.team.robots[i]);
+      for (std::size_t k = 0; k < vols[i].size(); ++k) {
+        const double sv = ellipsoidSeparation<double>(vols[i][k], ow);
+        if (!(sv > 0.0))
+          ck.fail(op, agentPath(i) + " (" + s.team.robots[i].name + ") starts inside this " +
+                          "obstacle: volume of link '" + links[k] + "' (separation " +
+                          Checker::str(sv) + ")");
+      }
+    }
+  }
+  for (std::size_t a = 0; a < vols.size(); ++a)
+    for (std::size_t b = a + 1; b < vols.size(); ++b) {
+      const std::vector<std::string> la = volumeLinks(s.team.robots[a]);
+      const std::vector<std::string> lb = volumeLinks(s.team.robots[b]);
+      for (std::size_t ka = 0; ka < vols[a].size(); ++ka)
+        for (std::size_t kb = 0; kb < vols[b].size(); ++kb) {
+          const double sv = ellipsoidSeparation<double>(vols[a][ka], vols[b][kb]);
+          if (!(sv > 0.0))
+            ck.fail(agentPath(b), "overlaps " + agentPath(a) + " at the start: link '" + lb[kb] +
+                                      "' against link '" + la[ka] + "' (separation " +
+                                      Checker::str(sv) + ")");
+        }
+    }
+
+  s.x_des = os.goal;
+  s.obstacles = spec.obstacles;
+  s.dt = spec.dt;
+  s.duration = spec.duration;
+  s.plant_dt = spec.plant_dt;
+  s.solver = spec.solver;
+  s.converged_position = spec.converged_position;
+  s.converged_orientation = spec.converged_orientation;
+
+  // per-agent OCP settings with the counts derived from the team
+  int total_volumes = 0;
+  for (const RobotModel& r : s.team.robots) total_volumes += countVolumes(r);
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const AgentSpec& a = spec.agents[ui];
+    AgentOcpSettings o;
+    o.role = i == 0 ? AgentRole::kLeader : AgentRole::kFollower;
+    o.horizon = spec.horizon;
+    o.dt = spec.dt;
+    o.substeps = spec.controller.substeps;
+    o.Q = spec.Q;
+    o.R = spec.R;
+    o.P = spec.P;
+    o.terminal = spec.controller.terminal;
+    o.epsilon_terminal = spec.epsilon_terminal;
+    o.terminal_penalty = spec.controller.terminal_penalty;
+    o.u_max = a.u_max;
+    o.du_max = a.du_max;
+    o.det_eps = spec.det_eps;
+    o.clearance = spec.clearance;
+    o.track_weight = spec.track_weight;
+    o.gravity_compensated_cost = spec.controller.gravity_compensated_cost;
+    o.lqr_terminal_weight = spec.controller.lqr_terminal_weight;
+    o.num_obstacles = static_cast<int>(spec.obstacles.size());
+    o.num_other_volumes = total_volumes - countVolumes(s.team.robots[ui]);
+    if (i == 0) {
+      if (spec.controller.carry_follower_volumes)
+        o.num_attached_volumes = total_volumes - countVolumes(s.team.robots[0]);
+      if (spec.controller.bound_follower_arm_speeds)
+        for (int l = 1; l < N; ++l)
+          o.follower_arm_speed_limits.push_back(
+              s.team.robots[static_cast<std::size_t>(l)].arm_speed_limit);
+    }
+    s.agent_settings.push_back(o);
+  }
+  s.leader = s.agent_settings[0];
+  s.follower = s.agent_settings[1];
   return s;
+}
+
+const char* paperScenarioYaml() {
+  return kPaperScenarioYaml;
+}
+
+Scenario paperScenario() {
+  return loadScenarioString(kPaperScenarioYaml, "scenarios/paper.yaml (built in)");
 }
 
 }  // namespace cotrans

@@ -113,7 +113,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   const int H = sc.leader.horizon;
   std::vector<std::unique_ptr<AgentController>> ctrl;
   for (int i = 0; i < N; ++i) {
-    const AgentOcpSettings& os = i == 0 ? sc.leader : sc.follower;
+    const AgentOcpSettings& os = sc.settingsOf(i);
     ctrl.push_back(std::make_unique<AgentController>(i, sc.agents[static_cast<std::size_t>(i)], os,
                                                      std::make_unique<IpoptSolver>(sc.solver)));
   }

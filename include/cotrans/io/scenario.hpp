@@ -1,8 +1,16 @@
 // A complete scenario: the team (plant), each agent's controller model and OCP settings, start,
-// goal, obstacles, timing and solver options. Built in code (paperScenario) or, later, loaded
-// from YAML.
+// goal, obstacles, timing and solver options.
+//
+// A scenario has two layers. ScenarioSpec is the plain description, the values of a scenario
+// file (docs/scenario-format.md), with every default filled in. buildScenario derives from it
+// the models and settings the simulation uses (robots, grasps, start configurations by inverse
+// kinematics, per-agent OCP settings with their constraint counts) and checks that the result
+// describes a valid transport task. paperScenario() is the shipped scenarios/paper.yaml, built
+// into the library.
 #pragma once
 
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -11,8 +19,84 @@
 
 namespace cotrans {
 
+/// Invalid scenario description. The message names the source (file), the field path (e.g.
+/// `agents[2].load_share`) and what was expected.
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class RobotType { kPlanarMobileManipulator, kFloatingBaseManipulator };
+
+/// The transported object as described in a scenario file.
+struct ObjectSpec {
+  std::string name = "object";
+  double mass = 0.0;
+  /// Box dimensions (object frame); they give the inertia when `inertia` is not given.
+  std::optional<Eigen::Vector3d> size;
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM, object axes
+  Ellipsoid volume;                                   ///< bounding ellipsoid C_O, object frame
+  std::vector<TaskComponent> task;                    ///< task rows (same for every agent)
+  VecT<double> start, goal;                           ///< x_O at the start and the goal
+};
+
+/// One agent as described in a scenario file.
+struct AgentSpec {
+  std::string name;
+  RobotType type = RobotType::kPlanarMobileManipulator;
+  PlanarMobileManipulatorParams planar;    ///< used when type is planar
+  FloatingBaseManipulatorParams floating;  ///< used when type is floating base
+  std::optional<Grasp> grasp;              ///< none: derived from q and object.start
+  double load_share = 0.0;                 ///< c_i
+  Eigen::VectorXd u_max;                   ///< |u_j| bound per task row (dim m)
+  double du_max = std::numeric_limits<double>::infinity();  ///< |du_j/dt| bound
+  std::optional<VecJ<double>> q;  ///< start configuration; none: inverse kinematics
+};
+
+/// Controller options shared by every agent (AgentOcpSettings fields not derived elsewhere).
+struct ControllerSpec {
+  int substeps = 1;
+  TerminalMode terminal = TerminalMode::kSoft;
+  double terminal_penalty = 100.0;
+  bool gravity_compensated_cost = true;
+  bool lqr_terminal_weight = true;
+  bool carry_follower_volumes = true;     ///< leader: num_attached_volumes = followers' volumes
+  bool bound_follower_arm_speeds = true;  ///< leader: follower_arm_speed_limits
+};
+
+/// The plain description of a scenario: the values of a scenario file.
+struct ScenarioSpec {
+  std::string name;
+  double dt = 0.1;  ///< sampling period h
+  int horizon = 5;  ///< N stages (T_p = N h)
+  double duration = 60.0;
+  double plant_dt = 1e-3;
+  Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);
+  ObjectSpec object;
+  std::vector<AgentSpec> agents;
+  std::vector<Ellipsoid> obstacles;
+  Eigen::VectorXd Q, R, P;       ///< diagonals (dim 2m, m, 2m)
+  Eigen::VectorXd track_weight;  ///< followers' tracking weight diagonal (dim 2m)
+  double epsilon_terminal = 0.01;
+  double det_eps = 1e-3;
+  double joint_eps = 0.0;  ///< finite arm joint limits shrink by this much on each side
+  double clearance = 0.0;
+  ControllerSpec controller;
+  NlpSolverSettings solver;
+  double converged_position = 1e-2;     ///< m
+  double converged_orientation = 1e-2;  ///< rad
+};
+
+/// The scenario limits on the team size.
+inline constexpr int kMinAgents = 2;
+inline constexpr int kMaxAgents = 8;
+/// Tolerance on the disagreement of the agents' object poses at the start.
+inline constexpr double kGraspTolerance = 1e-6;
+
 struct Scenario {
   std::string name = "paper";
+  std::string source;                     ///< where it was loaded from (file name)
+  ScenarioSpec spec;                      ///< the description it was built from
   TeamModel team;                         ///< the plant's ground truth
   std::vector<CoupledAgentModel> agents;  ///< agent i's own model (robot, object, grasp, c_i)
   std::vector<VecJ<double>> q0;           ///< start configurations
@@ -22,13 +106,26 @@ struct Scenario {
   double duration = 60.0;     ///< simulated time
   double plant_dt = 1e-3;     ///< plant RK4 step
   AgentOcpSettings leader;    ///< leader OCP (agent 0)
-  AgentOcpSettings follower;  ///< follower OCPs (agents 1..N-1)
+  AgentOcpSettings follower;  ///< follower OCP of agent 1 (kept for compatibility)
+  /// OCP settings of every agent (agent 0 the leader); the constraint counts (other agents'
+  /// volumes) differ between agents when the robots differ.
+  std::vector<AgentOcpSettings> agent_settings;
   NlpSolverSettings solver;
   double converged_position = 1e-2;     ///< m
   double converged_orientation = 1e-2;  ///< rad
+
+  /// OCP settings of agent i: agent_settings[i] when present, else leader or follower.
+  const AgentOcpSettings& settingsOf(int i) const;
 };
 
-/// The paper's Section 5 example with our documented choices (docs/model.md).
+/// Derives the models and settings from a description and validates them; throws ScenarioError
+/// naming `source` and the field.
+Scenario buildScenario(const ScenarioSpec& spec, const std::string& source);
+
+/// The paper's Section 5 example with our documented choices (docs/model.md): the shipped
+/// scenarios/paper.yaml, embedded at build time.
 Scenario paperScenario();
+/// The text of the embedded scenarios/paper.yaml.
+const char* paperScenarioYaml();
 
 }  // namespace cotrans

@@ -1,0 +1,28 @@
+// Scenario files: YAML text <-> ScenarioSpec -> Scenario. The format is documented field by field
+// in docs/scenario-format.md. Numbers may be written as arithmetic expressions of decimal
+// literals, `pi` and `sqrt(...)` (e.g. `-(1.5 + sqrt(2)/2)`, `pi/4`), so that the paper's exact
+// values can be written exactly; `.inf` is accepted where a bound may be infinite.
+#pragma once
+
+#include <string>
+
+#include "cotrans/io/scenario.hpp"
+
+namespace cotrans {
+
+/// Reads and builds a scenario file. Throws ScenarioError naming the file, the field path and
+/// what was expected (also when the file cannot be read).
+Scenario loadScenarioFile(const std::string& path);
+
+/// Same for YAML text; `source_name` stands for the file name in error messages.
+Scenario loadScenarioString(const std::string& yaml, const std::string& source_name);
+
+/// Only the parsing step: the description, with every default filled in, not yet validated.
+ScenarioSpec parseScenarioSpec(const std::string& yaml, const std::string& source_name);
+
+/// The effective scenario as YAML: every field written, defaults filled in, the derived grasps
+/// and start configurations written out, numbers in shortest round-trip form. Loading the text
+/// again gives the same scenario.
+std::string scenarioToYaml(const Scenario& scenario);
+
+}  // namespace cotrans

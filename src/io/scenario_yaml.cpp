@@ -1,0 +1,747 @@
+#include "cotrans/io/scenario_yaml.hpp"
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace cotrans {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---- numbers: decimal literals, pi, sqrt(), + - * /, parentheses, .inf ----
+
+class Expression {
+ public:
+  explicit Expression(const std::string& text) : s_(text) {}
+  // false when the text is not an expression
+  bool evaluate(double& out) {
+    try {
+      out = sum();
+      skip();
+      return pos_ == s_.size();
+    } catch (const Bad&) {
+      return false;
+    }
+  }
+
+ private:
+  struct Bad {};
+  void skip() {
+    while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_])) != 0) ++pos_;
+  }
+  bool eat(char c) {
+    skip();
+    if (pos_ < s_.size() && s_[pos_] == c) {
+      ++pos_;
+      return true;
+    }
+    return false;
+  }
+  double sum() {
+    double v = product();
+    for (;;) {
+      if (eat('+'))
+        v += product();
+      else if (eat('-'))
+        v -= product();
+      else
+        return v;
+    }
+  }
+  double product() {
+    double v = unary();
+    for (;;) {
+      if (eat('*'))
+        v *= unary();
+      else if (eat('/'))
+        v /= unary();
+      else
+        return v;
+    }
+  }
+  double unary() {
+    if (eat('-')) return -unary();
+    if (eat('+')) return unary();
+    return primary();
+  }
+  double primary() {
+    skip();
+    if (eat('(')) {
+      const double v = sum();
+      if (!eat(')')) throw Bad{};
+      return v;
+    }
+    if (pos_ >= s_.size()) throw Bad{};
+    const char c = s_[pos_];
+    if (std::isdigit(static_cast<unsigned char>(c)) != 0 ||
+        (c == '.' && pos_ + 1 < s_.size() &&
+         std::isdigit(static_cast<unsigned char>(s_[pos_ + 1])) != 0)) {
+      double v = 0.0;
+      const auto r = std::from_chars(s_.data() + pos_, s_.data() + s_.size(), v);
+      if (r.ec != std::errc()) throw Bad{};
+      pos_ = static_cast<std::size_t>(r.ptr - s_.data());
+      return v;
+    }
+    std::size_t end = pos_;
+    if (s_[end] == '.') ++end;  // YAML's .inf and .nan
+    while (end < s_.size() && std::isalpha(static_cast<unsigned char>(s_[end])) != 0) ++end;
+    std::string word = s_.substr(pos_, end - pos_);
+    for (char& ch : word) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    pos_ = end;
+    if (word == "pi") return 3.14159265358979323846;
+    if (word == "inf" || word == ".inf") return kInf;
+    if (word == "nan" || word == ".nan") return std::numeric_limits<double>::quiet_NaN();
+    if (word == "sqrt") {
+      if (!eat('(')) throw Bad{};
+      const double v = sum();
+      if (!eat(')')) throw Bad{};
+      return std::sqrt(v);
+    }
+    throw Bad{};
+  }
+  const std::string& s_;
+  std::size_t pos_ = 0;
+};
+
+// ---- reading nodes with the file, line and field path in every error ----
+
+std::string kindOf(const YAML::Node& n) {
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a map";
+  if (n.IsNull()) return "nothing";
+  return "'" + n.Scalar() + "'";
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& path,
+                         const std::string& what) const {
+    std::string where = source_;
+    const YAML::Mark mk = n.Mark();
+    if (mk.line >= 0) where += ":" + std::to_string(mk.line + 1);
+    throw ScenarioError(where + ": " + (path.empty() ? "(top level)" : path) + ": " + what);
+  }
+
+  double number(const YAML::Node& n, const std::string& path, bool allow_inf = false) const {
+    if (!n.IsScalar()) fail(n, path, "number expected, got " + kindOf(n));
+    double v = 0.0;
+    Expression e(n.Scalar());
+    if (!e.evaluate(v)) fail(n, path, "number expected, got '" + n.Scalar() + "'");
+    if (std::isnan(v)) fail(n, path, "finite number expected, got NaN");
+    if (std::isinf(v) && !allow_inf) fail(n, path, "finite number expected, got infinity");
+    return v;
+  }
+  double positive(const YAML::Node& n, const std::string& path, bool allow_inf = false) const {
+    const double v = number(n, path, allow_inf);
+    if (!(v > 0.0)) fail(n, path, "positive number expected, got '" + n.Scalar() + "'");
+    return v;
+  }
+  int integer(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v != std::round(v) || std::abs(v) > 1e9)
+      fail(n, path, "integer expected, got '" + n.Scalar() + "'");
+    return static_cast<int>(v);
+  }
+  bool boolean(const YAML::Node& n, const std::string& path) const {
+    bool b = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b))
+      fail(n, path, "true or false expected, got " + kindOf(n));
+    return b;
+  }
+  std::string text(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "string expected, got " + kindOf(n));
+    return n.Scalar();
+  }
+  Eigen::VectorXd list(const YAML::Node& n, const std::string& path, int size = -1,
+                       bool allow_inf = false) const {
+    if (!n.IsSequence()) fail(n, path, "list of numbers expected, got " + kindOf(n));
+    if (size >= 0 && static_cast<int>(n.size()) != size)
+      fail(n, path, std::to_string(size) + " numbers expected, got " + std::to_string(n.size()));
+    Eigen::VectorXd v(static_cast<Eigen::Index>(n.size()));
+    for (std::size_t k = 0; k < n.size(); ++k)
+      v(static_cast<Eigen::Index>(k)) =
+          number(n[k], path + "[" + std::to_string(k) + "]", allow_inf);
+    return v;
+  }
+  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& path) const {
+    return list(n, path, 3);
+  }
+  /// One scalar (every entry) or a list of `size` numbers.
+  Eigen::VectorXd scalarOrList(const YAML::Node& n, const std::string& path, int size) const {
+    if (n.IsScalar()) return Eigen::VectorXd::Constant(size, number(n, path));
+    if (!n.IsSequence()) fail(n, path, "number or list of numbers expected, got " + kindOf(n));
+    if (static_cast<int>(n.size()) != size)
+      fail(n, path,
+           std::to_string(size) + " numbers (or one scalar) expected, got " +
+               std::to_string(n.size()));
+    return list(n, path, size);
+  }
+  Eigen::Matrix3d matrix3(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsSequence() || n.size() != 3) fail(n, path, "3 x 3 matrix (3 lists of 3) expected");
+    Eigen::Matrix3d M;
+    for (std::size_t r = 0; r < 3; ++r)
+      M.row(static_cast<Eigen::Index>(r)) =
+          list(n[r], path + "[" + std::to_string(r) + "]", 3).transpose();
+    return M;
+  }
+  Eigen::Vector2d limits(const YAML::Node& n, const std::string& path) const {
+    const Eigen::VectorXd v = list(n, path, 2, true);
+    if (!(v(0) < v(1))) fail(n, path, "[lower, upper] with lower < upper expected");
+    return v;
+  }
+
+ private:
+  std::string source_;
+};
+
+/// The fields of one map: every key asked for is known; finish() rejects the others.
+class Fields {
+ public:
+  Fields(const Reader& rd, const YAML::Node& n, std::string path)
+      : rd_(rd), n_(n), path_(std::move(path)) {
+    if (!n.IsMap()) rd.fail(n, path_, "map of fields expected, got " + kindOf(n));
+  }
+  std::string path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  /// The value of `key`, or an undefined node when it is absent (or null).
+  YAML::Node get(const std::string& key) {
+    known_.insert(key);
+    const YAML::Node c = n_[key];
+    if (!c || c.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
+    return c;
+  }
+  bool has(const std::string& key) { return get(key).IsDefined(); }
+  YAML::Node need(const std::string& key) {
+    const YAML::Node c = get(key);
+    if (!c.IsDefined()) rd_.fail(n_, path(key), "missing required field");
+    return c;
+  }
+  const YAML::Node& node() const { return n_; }
+  void finish() const {
+    std::set<std::string> seen;
+    for (auto it = n_.begin(); it != n_.end(); ++it) {
+      const std::string key = it->first.IsScalar() ? it->first.Scalar() : "?";
+      if (!seen.insert(key).second) rd_.fail(it->first, path(key), "duplicate field");
+      if (known_.count(key) == 0) {
+        std::string list;
+        for (const std::string& k : known_) list += (list.empty() ? "" : ", ") + k;
+        rd_.fail(it->first, path(key), "unknown field (known fields here: " + list + ")");
+      }
+    }
+  }
+
+ private:
+  const Reader& rd_;
+  const YAML::Node n_;
+  std::string path_;
+  std::set<std::string> known_;
+};
+
+Eigen::Matrix3d readRotation(const Reader& rd, const YAML::Node& n, const std::string& path) {
+  Eigen::Matrix3d R;
+  if (n.IsSequence()) {
+    R = rd.matrix3(n, path);
+    if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-9 || R.determinant() < 0.0)
+      rd.fail(n, path, "rotation matrix expected (orthonormal, determinant +1)");
+    return R;
+  }
+  Fields f(rd, n, path);
+  const bool aa = f.has("axis") || f.has("angle");
+  const bool eu = f.has("euler_xyz");
+  if (aa == eu) rd.fail(n, path, "give either {axis, angle} or {euler_xyz}, or a 3 x 3 matrix");
+  if (aa) {
+    const Eigen::Vector3d axis = rd.vec3(f.need("axis"), f.path("axis"));
+    if (!(axis.norm() > 1e-12)) rd.fail(f.get("axis"), f.path("axis"), "non-zero axis expected");
+    R = axisAngle<double>(axis.normalized(), rd.number(f.need("angle"), f.path("angle")));
+  } else {
+    R = rotationFromEulerXYZ<double>(rd.vec3(f.need("euler_xyz"), f.path("euler_xyz")));
+  }
+  f.finish();
+  return R;
+}
+
+Ellipsoid readEllipsoid(const Reader& rd, const YAML::Node& n, const std::string& path,
+                        bool allow_radius) {
+  Fields f(rd, n, path);
+  Ellipsoid e;
+  if (f.has("center")) e.center = rd.vec3(f.get("center"), f.path("center"));
+  const bool r = allow_radius && f.has("radius");
+  if (r == f.has("semi_axes"))
+    rd.fail(n, path,
+            allow_radius ? "give exactly one of semi_axes and radius" : "missing semi_axes");
+  if (r)
+    e.semi_axes.setConstant(rd.positive(f.get("radius"), f.path("radius")));
+  else {
+    e.semi_axes = rd.vec3(f.get("semi_axes"), f.path("semi_axes"));
+    for (int k = 0; k < 3; ++k)
+      if (!(e.semi_axes(k) > 0.0))
+        rd.fail(f.get("semi_axes"), f.path("semi_axes") + "[" + std::to_string(k) + "]",
+                "positive semi-axis expected");
+  }
+  if (f.has("rotation")) e.R = readRotation(rd, f.get("rotation"), f.path("rotation"));
+  f.finish();
+  return e;
+}
+
+std::vector<TaskComponent> readTask(const Reader& rd, const YAML::Node& n,
+                                    const std::string& path) {
+  static const char* names[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
+  if (!n.IsSequence() || n.size() == 0)
+    rd.fail(n, path, "non-empty list of task rows (vx, vy, vz, wx, wy, wz) expected");
+  std::vector<TaskComponent> t;
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const std::string p = path + "[" + std::to_string(k) + "]";
+    const std::string s = rd.text(n[k], p);
+    int idx = -1;
+    for (int j = 0; j < 6; ++j)
+      if (s == names[j]) idx = j;
+    if (idx < 0) rd.fail(n[k], p, "one of vx, vy, vz, wx, wy, wz expected, got '" + s + "'");
+    for (TaskComponent c : t)
+      if (static_cast<int>(c) == idx) rd.fail(n[k], p, "task row '" + s + "' listed twice");
+    t.push_back(static_cast<TaskComponent>(idx));
+  }
+  return t;
+}
+
+Eigen::Matrix3d readInertia(const Reader& rd, const YAML::Node& n, const std::string& path) {
+  if (n.IsSequence() && n.size() == 3 && n[0].IsScalar()) {
+    return rd.list(n, path, 3).asDiagonal();
+  }
+  return rd.matrix3(n, path);
+}
+
+void readPlanar(const Reader& rd, Fields& f, PlanarMobileManipulatorParams& p) {
+  auto num = [&](const char* key, double& v) {
+    if (f.has(key)) v = rd.positive(f.get(key), f.path(key));
+  };
+  num("h", p.h);
+  num("l1", p.l1);
+  num("l2", p.l2);
+  num("base_mass", p.base_mass);
+  num("link_mass", p.link_mass);
+  num("link_radius", p.link_radius);
+  num("link_volume_radius", p.link_volume_radius);
+  if (f.has("base_size")) p.base_size = rd.vec3(f.get("base_size"), f.path("base_size"));
+  if (f.has("base_volume")) p.base_volume = rd.vec3(f.get("base_volume"), f.path("base_volume"));
+  if (f.has("a1_limits")) {
+    const Eigen::Vector2d l = rd.limits(f.get("a1_limits"), f.path("a1_limits"));
+    p.a1_lower = l(0);
+    p.a1_upper = l(1);
+  }
+  if (f.has("a2_limits")) {
+    const Eigen::Vector2d l = rd.limits(f.get("a2_limits"), f.path("a2_limits"));
+    p.a2_lower = l(0);
+    p.a2_upper = l(1);
+  }
+  if (f.has("base_speed_limit"))
+    p.base_speed_limit = rd.positive(f.get("base_speed_limit"), f.path("base_speed_limit"), true);
+  if (f.has("arm_speed_limit"))
+    p.arm_speed_limit = rd.positive(f.get("arm_speed_limit"), f.path("arm_speed_limit"), true);
+}
+
+void readFloating(const Reader& rd, Fields& f, FloatingBaseManipulatorParams& p) {
+  if (f.has("base_mass")) p.base_mass = rd.positive(f.get("base_mass"), f.path("base_mass"));
+  if (f.has("base_inertia"))
+    p.base_inertia = readInertia(rd, f.get("base_inertia"), f.path("base_inertia"));
+  if (f.has("base_volume")) p.base_volume = rd.vec3(f.get("base_volume"), f.path("base_volume"));
+  if (f.has("link_radius"))
+    p.link_radius = rd.positive(f.get("link_radius"), f.path("link_radius"));
+  if (f.has("theta_limit"))
+    p.theta_limit = rd.positive(f.get("theta_limit"), f.path("theta_limit"));
+  if (f.has("arm_speed_limit"))
+    p.arm_speed_limit = rd.positive(f.get("arm_speed_limit"), f.path("arm_speed_limit"), true);
+  if (!f.has("arm")) return;
+  const YAML::Node arm = f.get("arm");
+  const std::string ap = f.path("arm");
+  if (arm.IsScalar()) {
+    if (arm.Scalar() != "default_aerial")
+      rd.fail(arm, ap, "list of joints or 'default_aerial' expected, got '" + arm.Scalar() + "'");
+    p.arm = defaultAerialManipulatorParams().arm;
+    return;
+  }
+  if (!arm.IsSequence()) rd.fail(arm, ap, "list of joints expected, got " + kindOf(arm));
+  p.arm.clear();
+  for (std::size_t k = 0; k < arm.size(); ++k) {
+    Fields j(rd, arm[k], ap + "[" + std::to_string(k) + "]");
+    ArmJointSpec s;
+    if (j.has("axis")) s.axis = rd.vec3(j.get("axis"), j.path("axis"));
+    if (j.has("origin")) {
+      Fields o(rd, j.get("origin"), j.path("origin"));
+      if (o.has("p")) s.origin.p = rd.vec3(o.get("p"), o.path("p"));
+      if (o.has("R")) s.origin.R = readRotation(rd, o.get("R"), o.path("R"));
+      o.finish();
+    }
+    if (j.has("length")) s.length = rd.positive(j.get("length"), j.path("length"));
+    if (j.has("mass")) s.mass = rd.positive(j.get("mass"), j.path("mass"));
+    if (j.has("limits")) {
+      const Eigen::Vector2d l = rd.limits(j.get("limits"), j.path("limits"));
+      s.lower = l(0);
+      s.upper = l(1);
+    }
+    j.finish();
+    p.arm.push_back(s);
+  }
+}
+
+AgentSpec readAgent(const Reader& rd, const YAML::Node& n, const std::string& path, int index,
+                    int m) {
+  Fields f(rd, n, path);
+  AgentSpec a;
+  a.name =
+      f.has("name") ? rd.text(f.get("name"), f.path("name")) : "agent" + std::to_string(index + 1);
+  {
+    Fields r(rd, f.need("robot"), f.path("robot"));
+    const std::string type = rd.text(r.need("type"), r.path("type"));
+    if (type == "planar_mobile_manipulator") {
+      a.type = RobotType::kPlanarMobileManipulator;
+      readPlanar(rd, r, a.planar);
+    } else if (type == "floating_base_manipulator") {
+      a.type = RobotType::kFloatingBaseManipulator;
+      readFloating(rd, r, a.floating);
+    } else {
+      rd.fail(
+          r.get("type"), r.path("type"),
+          "planar_mobile_manipulator or floating_base_manipulator expected, got '" + type + "'");
+    }
+    r.finish();
+  }
+  if (f.has("grasp")) {
+    Fields g(rd, f.get("grasp"), f.path("grasp"));
+    Grasp gr;
+    gr.p_EO = rd.vec3(g.need("p_EO"), g.path("p_EO"));
+    if (g.has("R_EO")) gr.R_EO = readRotation(rd, g.get("R_EO"), g.path("R_EO"));
+    g.finish();
+    a.grasp = gr;
+  }
+  a.load_share = rd.number(f.need("load_share"), f.path("load_share"));
+  {
+    Fields l(rd, f.need("limits"), f.path("limits"));
+    a.u_max = rd.scalarOrList(l.need("u_max"), l.path("u_max"), m);
+    if (l.has("du_max")) a.du_max = rd.number(l.get("du_max"), l.path("du_max"), true);
+    l.finish();
+  }
+  if (f.has("q")) a.q = VecJ<double>(rd.list(f.get("q"), f.path("q")));
+  f.finish();
+  return a;
+}
+
+ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
+  Fields f(rd, root, "");
+  ScenarioSpec s;
+  s.name = rd.text(f.need("name"), "name");
+  s.dt = rd.positive(f.need("dt"), "dt");
+  s.horizon = rd.integer(f.need("horizon"), "horizon");
+  s.duration = rd.positive(f.need("duration"), "duration");
+  if (f.has("plant_dt")) s.plant_dt = rd.positive(f.get("plant_dt"), "plant_dt");
+  if (f.has("gravity")) s.gravity = rd.vec3(f.get("gravity"), "gravity");
+
+  {
+    Fields o(rd, f.need("object"), "object");
+    ObjectSpec& ob = s.object;
+    if (o.has("name")) ob.name = rd.text(o.get("name"), o.path("name"));
+    ob.mass = rd.positive(o.need("mass"), o.path("mass"));
+    if (o.has("size")) {
+      ob.size = rd.vec3(o.get("size"), o.path("size"));
+      for (int k = 0; k < 3; ++k)
+        if (!((*ob.size)(k) > 0.0))
+          rd.fail(o.get("size"), o.path("size"), "positive dimensions expected");
+    }
+    if (o.has("inertia")) {
+      ob.inertia = readInertia(rd, o.get("inertia"), o.path("inertia"));
+    } else if (ob.size) {
+      // solid box about its centre
+      const Eigen::Vector3d sq = ob.size->cwiseProduct(*ob.size);
+      ob.inertia =
+          (ob.mass / 12.0 * Eigen::Vector3d(sq.y() + sq.z(), sq.x() + sq.z(), sq.x() + sq.y()))
+              .asDiagonal();
+    } else {
+      rd.fail(o.node(), o.path("inertia"), "missing required field (give inertia or size)");
+    }
+    ob.volume = readEllipsoid(rd, o.need("volume"), o.path("volume"), false);
+    ob.task = readTask(rd, o.need("task"), o.path("task"));
+    const int m = static_cast<int>(ob.task.size());
+    ob.start = rd.list(o.need("start"), o.path("start"), m);
+    ob.goal = rd.list(o.need("goal"), o.path("goal"), m);
+    o.finish();
+  }
+  const int m = static_cast<int>(s.object.task.size());
+
+  {
+    const YAML::Node ag = f.need("agents");
+    if (!ag.IsSequence()) rd.fail(ag, "agents", "list of agents expected, got " + kindOf(ag));
+    for (std::size_t i = 0; i < ag.size(); ++i)
+      s.agents.push_back(
+          readAgent(rd, ag[i], "agents[" + std::to_string(i) + "]", static_cast<int>(i), m));
+  }
+  if (f.has("obstacles")) {
+    const YAML::Node ob = f.get("obstacles");
+    if (!ob.IsSequence()) rd.fail(ob, "obstacles", "list of obstacles expected, got " + kindOf(ob));
+    for (std::size_t j = 0; j < ob.size(); ++j)
+      s.obstacles.push_back(readEllipsoid(rd, ob[j], "obstacles[" + std::to_string(j) + "]", true));
+  }
+  {
+    Fields w(rd, f.need("weights"), "weights");
+    s.Q = rd.scalarOrList(w.need("Q"), w.path("Q"), 2 * m);
+    s.R = rd.scalarOrList(w.need("R"), w.path("R"), m);
+    s.P = rd.scalarOrList(w.need("P"), w.path("P"), 2 * m);
+    s.track_weight = rd.scalarOrList(w.need("track"), w.path("track"), 2 * m);
+    w.finish();
+  }
+  if (f.has("epsilons")) {
+    Fields e(rd, f.get("epsilons"), "epsilons");
+    if (e.has("terminal")) s.epsilon_terminal = rd.number(e.get("terminal"), e.path("terminal"));
+    if (e.has("det")) s.det_eps = rd.number(e.get("det"), e.path("det"));
+    if (e.has("joint")) s.joint_eps = rd.number(e.get("joint"), e.path("joint"));
+    if (e.has("clearance")) s.clearance = rd.number(e.get("clearance"), e.path("clearance"));
+    e.finish();
+  }
+  if (f.has("controller")) {
+    Fields c(rd, f.get("controller"), "controller");
+    ControllerSpec& cs = s.controller;
+    if (c.has("terminal")) {
+      const std::string t = rd.text(c.get("terminal"), c.path("terminal"));
+      if (t == "hard")
+        cs.terminal = TerminalMode::kHard;
+      else if (t == "soft")
+        cs.terminal = TerminalMode::kSoft;
+      else if (t == "off")
+        cs.terminal = TerminalMode::kOff;
+      else
+        rd.fail(c.get("terminal"), c.path("terminal"),
+                "hard, soft or off expected, got '" + t + "'");
+    }
+    if (c.has("terminal_penalty"))
+      cs.terminal_penalty = rd.number(c.get("terminal_penalty"), c.path("terminal_penalty"));
+    if (c.has("substeps")) cs.substeps = rd.integer(c.get("substeps"), c.path("substeps"));
+    auto flag = [&](const char* key, bool& v) {
+      if (c.has(key)) v = rd.boolean(c.get(key), c.path(key));
+    };
+    flag("gravity_compensated_cost", cs.gravity_compensated_cost);
+    flag("lqr_terminal_weight", cs.lqr_terminal_weight);
+    flag("carry_follower_volumes", cs.carry_follower_volumes);
+    flag("bound_follower_arm_speeds", cs.bound_follower_arm_speeds);
+    c.finish();
+  }
+  if (f.has("solver")) {
+    Fields c(rd, f.get("solver"), "solver");
+    NlpSolverSettings& ss = s.solver;
+    if (c.has("max_iterations"))
+      ss.max_iterations = rd.integer(c.get("max_iterations"), c.path("max_iterations"));
+    if (c.has("tolerance")) ss.tolerance = rd.number(c.get("tolerance"), c.path("tolerance"));
+    if (c.has("constraint_tolerance"))
+      ss.constraint_tolerance =
+          rd.number(c.get("constraint_tolerance"), c.path("constraint_tolerance"));
+    if (c.has("max_cpu_time_s"))
+      ss.max_cpu_time_s = rd.number(c.get("max_cpu_time_s"), c.path("max_cpu_time_s"));
+    if (c.has("warm_start")) ss.warm_start = rd.boolean(c.get("warm_start"), c.path("warm_start"));
+    if (c.has("print_level"))
+      ss.print_level = rd.integer(c.get("print_level"), c.path("print_level"));
+    c.finish();
+  }
+  if (f.has("convergence")) {
+    Fields c(rd, f.get("convergence"), "convergence");
+    if (c.has("position")) s.converged_position = rd.number(c.get("position"), c.path("position"));
+    if (c.has("orientation"))
+      s.converged_orientation = rd.number(c.get("orientation"), c.path("orientation"));
+    c.finish();
+  }
+  f.finish();
+  return s;
+}
+
+// ---- writing ----
+
+std::string num(double v) {
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  if (std::isnan(v)) return ".nan";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+std::string list(const Eigen::VectorXd& v) {
+  std::string s = "[";
+  for (Eigen::Index k = 0; k < v.size(); ++k) s += (k ? ", " : "") + num(v(k));
+  return s + "]";
+}
+std::string matrix(const Eigen::Matrix3d& M) {
+  std::string s = "[";
+  for (int r = 0; r < 3; ++r) s += (r ? ", " : "") + list(M.row(r).transpose());
+  return s + "]";
+}
+std::string quoted(const std::string& t) {
+  std::string s = "\"";
+  for (char c : t) {
+    if (c == '"' || c == '\\') s += '\\';
+    s += c;
+  }
+  return s + "\"";
+}
+std::string boolean(bool b) {
+  return b ? "true" : "false";
+}
+std::string limits(double lo, double hi) {
+  Eigen::VectorXd v(2);
+  v << lo, hi;
+  return list(v);
+}
+
+void writeEllipsoid(std::ostringstream& os, const Ellipsoid& e, const std::string& indent,
+                    const std::string& first) {
+  os << first << "center: " << list(e.center) << "\n";
+  os << indent << "semi_axes: " << list(e.semi_axes) << "\n";
+  os << indent << "rotation: " << matrix(e.R) << "\n";
+}
+
+}  // namespace
+
+ScenarioSpec parseScenarioSpec(const std::string& yaml, const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source_name + ":" + std::to_string(e.mark.line + 1) +
+                        ": YAML syntax error: " + e.msg);
+  }
+  const Reader rd(source_name);
+  try {
+    return readSpec(rd, root);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source_name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+Scenario loadScenarioString(const std::string& yaml, const std::string& source_name) {
+  return buildScenario(parseScenarioSpec(yaml, source_name), source_name);
+}
+
+Scenario loadScenarioFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw ScenarioError(path + ": cannot read the scenario file");
+  return loadScenarioString(ss.str(), path);
+}
+
+std::string scenarioToYaml(const Scenario& sc) {
+  const ScenarioSpec& s = sc.spec;
+  static const char* task_names[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
+  std::ostringstream os;
+  os << "# effective scenario: every field written, defaults filled in\n";
+  os << "name: " << quoted(s.name) << "\n";
+  os << "dt: " << num(s.dt) << "\n";
+  os << "horizon: " << s.horizon << "\n";
+  os << "duration: " << num(s.duration) << "\n";
+  os << "plant_dt: " << num(s.plant_dt) << "\n";
+  os << "gravity: " << list(s.gravity) << "\n";
+  const ObjectSpec& o = s.object;
+  os << "object:\n";
+  os << "  name: " << quoted(o.name) << "\n";
+  os << "  mass: " << num(o.mass) << "\n";
+  if (o.size) os << "  size: " << list(*o.size) << "\n";
+  os << "  inertia: " << matrix(o.inertia) << "\n";
+  os << "  volume:\n";
+  writeEllipsoid(os, o.volume, "    ", "    ");
+  os << "  task: [";
+  for (std::size_t k = 0; k < o.task.size(); ++k)
+    os << (k ? ", " : "") << task_names[static_cast<int>(o.task[k])];
+  os << "]\n";
+  os << "  start: " << list(o.start) << "\n";
+  os << "  goal: " << list(o.goal) << "\n";
+  os << "agents:\n";
+  for (std::size_t i = 0; i < s.agents.size(); ++i) {
+    const AgentSpec& a = s.agents[i];
+    os << "  - name: " << quoted(a.name) << "\n";
+    os << "    robot:\n";
+    if (a.type == RobotType::kPlanarMobileManipulator) {
+      const PlanarMobileManipulatorParams& p = a.planar;
+      os << "      type: planar_mobile_manipulator\n";
+      os << "      h: " << num(p.h) << "\n";
+      os << "      l1: " << num(p.l1) << "\n";
+      os << "      l2: " << num(p.l2) << "\n";
+      os << "      base_mass: " << num(p.base_mass) << "\n";
+      os << "      link_mass: " << num(p.link_mass) << "\n";
+      os << "      link_radius: " << num(p.link_radius) << "\n";
+      os << "      base_size: " << list(p.base_size) << "\n";
+      os << "      base_volume: " << list(p.base_volume) << "\n";
+      os << "      link_volume_radius: " << num(p.link_volume_radius) << "\n";
+      os << "      a1_limits: " << limits(p.a1_lower, p.a1_upper) << "\n";
+      os << "      a2_limits: " << limits(p.a2_lower, p.a2_upper) << "\n";
+      os << "      base_speed_limit: " << num(p.base_speed_limit) << "\n";
+      os << "      arm_speed_limit: " << num(p.arm_speed_limit) << "\n";
+    } else {
+      const FloatingBaseManipulatorParams& p = a.floating;
+      os << "      type: floating_base_manipulator\n";
+      os << "      base_mass: " << num(p.base_mass) << "\n";
+      os << "      base_inertia: " << matrix(p.base_inertia) << "\n";
+      os << "      base_volume: " << list(p.base_volume) << "\n";
+      os << "      link_radius: " << num(p.link_radius) << "\n";
+      os << "      theta_limit: " << num(p.theta_limit) << "\n";
+      os << "      arm_speed_limit: " << num(p.arm_speed_limit) << "\n";
+      os << "      arm:" << (p.arm.empty() ? " []" : "") << "\n";
+      for (const ArmJointSpec& j : p.arm) {
+        os << "        - axis: " << list(j.axis) << "\n";
+        os << "          origin: {p: " << list(j.origin.p) << ", R: " << matrix(j.origin.R)
+           << "}\n";
+        os << "          length: " << num(j.length) << "\n";
+        os << "          mass: " << num(j.mass) << "\n";
+        os << "          limits: " << limits(j.lower, j.upper) << "\n";
+      }
+    }
+    const Grasp& g = sc.team.grasps[i];  // the effective (possibly derived) grasp
+    os << "    grasp:\n";
+    os << "      p_EO: " << list(g.p_EO) << "\n";
+    os << "      R_EO: " << matrix(g.R_EO) << "\n";
+    os << "    load_share: " << num(a.load_share) << "\n";
+    os << "    limits:\n";
+    os << "      u_max: " << list(a.u_max) << "\n";
+    os << "      du_max: " << num(a.du_max) << "\n";
+    os << "    q: " << list(sc.q0[i]) << "\n";
+  }
+  os << "obstacles:" << (s.obstacles.empty() ? " []" : "") << "\n";
+  for (const Ellipsoid& e : s.obstacles) writeEllipsoid(os, e, "    ", "  - ");
+  os << "weights:\n";
+  os << "  Q: " << list(s.Q) << "\n";
+  os << "  R: " << list(s.R) << "\n";
+  os << "  P: " << list(s.P) << "\n";
+  os << "  track: " << list(s.track_weight) << "\n";
+  os << "epsilons:\n";
+  os << "  terminal: " << num(s.epsilon_terminal) << "\n";
+  os << "  det: " << num(s.det_eps) << "\n";
+  os << "  joint: " << num(s.joint_eps) << "\n";
+  os << "  clearance: " << num(s.clearance) << "\n";
+  const ControllerSpec& c = s.controller;
+  os << "controller:\n";
+  os << "  terminal: "
+     << (c.terminal == TerminalMode::kHard ? "hard"
+                                           : (c.terminal == TerminalMode::kSoft ? "soft" : "off"))
+     << "\n";
+  os << "  terminal_penalty: " << num(c.terminal_penalty) << "\n";
+  os << "  substeps: " << c.substeps << "\n";
+  os << "  gravity_compensated_cost: " << boolean(c.gravity_compensated_cost) << "\n";
+  os << "  lqr_terminal_weight: " << boolean(c.lqr_terminal_weight) << "\n";
+  os << "  carry_follower_volumes: " << boolean(c.carry_follower_volumes) << "\n";
+  os << "  bound_follower_arm_speeds: " << boolean(c.bound_follower_arm_speeds) << "\n";
+  const NlpSolverSettings& v = s.solver;
+  os << "solver:\n";
+  os << "  max_iterations: " << v.max_iterations << "\n";
+  os << "  tolerance: " << num(v.tolerance) << "\n";
+  os << "  constraint_tolerance: " << num(v.constraint_tolerance) << "\n";
+  os << "  max_cpu_time_s: " << num(v.max_cpu_time_s) << "\n";
+  os << "  warm_start: " << boolean(v.warm_start) << "\n";
+  os << "  print_level: " << v.print_level << "\n";
+  os << "convergence:\n";
+  os << "  position: " << num(s.converged_position) << "\n";
+  os << "  orientation: " << num(s.converged_orientation) << "\n";
+  return os.str();
+}
+
+}  // namespace cotrans
