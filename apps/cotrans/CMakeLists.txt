@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
-add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp)
+add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp check_command.cpp)
 set_target_properties(cotrans_cli PROPERTIES OUTPUT_NAME cotrans)
 target_link_libraries(cotrans_cli PRIVATE cotrans cotrans_mujoco CLI11::CLI11 fmt::fmt cotrans_warnings)
 install(TARGETS cotrans_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

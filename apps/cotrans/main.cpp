@@ -3,7 +3,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "check_command.hpp"
 #include "cotrans/io/scenario.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/mjcf.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "model_check.hpp"
@@ -28,8 +30,15 @@ int main(int argc, char** argv) {
       app.add_subcommand("mjcf", "Print the MuJoCo MJCF of one agent of the paper's example");
   mjcf->add_option("--agent", agent, "agent index (1-3)")->check(CLI::Range(1, 3));
 
+  std::string check_file;
+  CLI::App* check =
+      app.add_subcommand("check", "Validate a scenario file and print what it derives");
+  check->add_option("SCENARIO", check_file, "scenario YAML file")->required();
+
   double duration = -1.0;
-  CLI::App* run = app.add_subcommand("run", "Run the paper's example in closed loop");
+  std::string run_file;
+  CLI::App* run = app.add_subcommand("run", "Run a scenario (default: the paper's) in closed loop");
+  run->add_option("SCENARIO", run_file, "scenario YAML file (default: the built-in paper.yaml)");
   run->add_option("--duration", duration, "simulated seconds (default: the scenario's)")
       ->check(CLI::Range(0.1, 1e5));
 
@@ -42,10 +51,12 @@ int main(int argc, char** argv) {
 
   try {
     if (*run) {
-      cotrans::Scenario sc = cotrans::paperScenario();
+      cotrans::Scenario sc =
+          run_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(run_file);
       if (duration > 0) sc.duration = duration;
       return cotrans::app::runScenario(sc);
     }
+    if (*check) return cotrans::app::runCheck(check_file);
     if (*mjcf) {
       const cotrans::PaperExample ex = cotrans::makePaperExample();
       std::cout << cotrans::robotToMjcf(ex.team.robots[static_cast<std::size_t>(agent - 1)]);
