@@ -76,6 +76,16 @@ int runCheck(const std::string& path) {
     const double det = std::abs(manipulabilityDeterminant(d));
     fmt::print("  |det(J J^T)| = {:.4f}, margin {:.4f} over epsilons.det = {}\n", det,
                det - os.det_eps, os.det_eps);
+    Eigen::Vector3d p_goal;
+    Eigen::Matrix3d R_goal;
+    poseFromObjectCoordinates(obj, sc.x_des, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(),
+                              p_goal, R_goal);
+    RobotData dg(a.robot);
+    const IkResult ik = inverseKinematics(a.robot, obj, a.grasp, p_goal, R_goal, sc.q0[ui], dg);
+    forwardKinematics(a.robot, dg, ik.q);
+    computeJacobian(a.robot, dg);
+    fmt::print("  goal q (inverse kinematics) = {}, |det(J J^T)| there = {:.4f}\n", vec(ik.q),
+               std::abs(manipulabilityDeterminant(dg)));
     for (std::size_t j = 0; j < sc.obstacles.size(); ++j) {
       double smin = std::numeric_limits<double>::infinity();
       const WorldEllipsoid<double> ow = toWorld<double>(sc.obstacles[j]);

@@ -203,40 +203,39 @@ class Reader {
   std::string source_;
 };
 
-/// The fields of one map: every key asked for is known; finish() rejects the others.
+/// The fields of one map. The keys it may hold are declared up front, so a misspelt or unknown
+/// key is reported as such (before any "missing field" error it would cause).
 class Fields {
  public:
-  Fields(const Reader& rd, const YAML::Node& n, std::string path)
-      : rd_(rd), n_(n), path_(std::move(path)) {
+  Fields(const Reader& rd, const YAML::Node& n, std::string at, std::vector<std::string> keys)
+      : rd_(rd), n_(n), path_(std::move(at)), known_(keys.begin(), keys.end()) {
     if (!n.IsMap()) rd.fail(n, path_, "map of fields expected, got " + kindOf(n));
-  }
-  std::string path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  /// The value of `key`, or an undefined node when it is absent (or null).
-  YAML::Node get(const std::string& key) {
-    known_.insert(key);
-    const YAML::Node c = n_[key];
-    if (!c || c.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
-    return c;
-  }
-  bool has(const std::string& key) { return get(key).IsDefined(); }
-  YAML::Node need(const std::string& key) {
-    const YAML::Node c = get(key);
-    if (!c.IsDefined()) rd_.fail(n_, path(key), "missing required field");
-    return c;
-  }
-  const YAML::Node& node() const { return n_; }
-  void finish() const {
     std::set<std::string> seen;
     for (auto it = n_.begin(); it != n_.end(); ++it) {
       const std::string key = it->first.IsScalar() ? it->first.Scalar() : "?";
       if (!seen.insert(key).second) rd_.fail(it->first, path(key), "duplicate field");
       if (known_.count(key) == 0) {
         std::string list;
-        for (const std::string& k : known_) list += (list.empty() ? "" : ", ") + k;
+        for (const std::string& k : keys) list += (list.empty() ? "" : ", ") + k;
         rd_.fail(it->first, path(key), "unknown field (known fields here: " + list + ")");
       }
     }
   }
+  std::string path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  /// The value of `key`, or an undefined node when it is absent (or null).
+  YAML::Node get(const std::string& key) const {
+    if (known_.count(key) == 0) throw std::logic_error("scenario reader: undeclared key " + key);
+    const YAML::Node c = n_[key];
+    if (!c || c.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
+    return c;
+  }
+  bool has(const std::string& key) const { return get(key).IsDefined(); }
+  YAML::Node need(const std::string& key) const {
+    const YAML::Node c = get(key);
+    if (!c.IsDefined()) rd_.fail(n_, path(key), "missing required field");
+    return c;
+  }
+  const YAML::Node& node() const { return n_; }
 
  private:
   const Reader& rd_;
@@ -253,7 +252,7 @@ Eigen::Matrix3d readRotation(const Reader& rd, const YAML::Node& n, const std::s
       rd.fail(n, path, "rotation matrix expected (orthonormal, determinant +1)");
     return R;
   }
-  Fields f(rd, n, path);
+  Fields f(rd, n, path, {"axis", "angle", "euler_xyz"});
   const bool aa = f.has("axis") || f.has("angle");
   const bool eu = f.has("euler_xyz");
   if (aa == eu) rd.fail(n, path, "give either {axis, angle} or {euler_xyz}, or a 3 x 3 matrix");
@@ -264,13 +263,14 @@ Eigen::Matrix3d readRotation(const Reader& rd, const YAML::Node& n, const std::s
   } else {
     R = rotationFromEulerXYZ<double>(rd.vec3(f.need("euler_xyz"), f.path("euler_xyz")));
   }
-  f.finish();
   return R;
 }
 
 Ellipsoid readEllipsoid(const Reader& rd, const YAML::Node& n, const std::string& path,
                         bool allow_radius) {
-  Fields f(rd, n, path);
+  Fields f(rd, n, path,
+           allow_radius ? std::vector<std::string>{"center", "semi_axes", "radius", "rotation"}
+                        : std::vector<std::string>{"center", "semi_axes", "rotation"});
   Ellipsoid e;
   if (f.has("center")) e.center = rd.vec3(f.get("center"), f.path("center"));
   const bool r = allow_radius && f.has("radius");
@@ -287,7 +287,6 @@ Ellipsoid readEllipsoid(const Reader& rd, const YAML::Node& n, const std::string
                 "positive semi-axis expected");
   }
   if (f.has("rotation")) e.R = readRotation(rd, f.get("rotation"), f.path("rotation"));
-  f.finish();
   return e;
 }
 
@@ -318,7 +317,7 @@ Eigen::Matrix3d readInertia(const Reader& rd, const YAML::Node& n, const std::st
   return rd.matrix3(n, path);
 }
 
-void readPlanar(const Reader& rd, Fields& f, PlanarMobileManipulatorParams& p) {
+void readPlanar(const Reader& rd, const Fields& f, PlanarMobileManipulatorParams& p) {
   auto num = [&](const char* key, double& v) {
     if (f.has(key)) v = rd.positive(f.get(key), f.path(key));
   };
@@ -347,7 +346,7 @@ void readPlanar(const Reader& rd, Fields& f, PlanarMobileManipulatorParams& p) {
     p.arm_speed_limit = rd.positive(f.get("arm_speed_limit"), f.path("arm_speed_limit"), true);
 }
 
-void readFloating(const Reader& rd, Fields& f, FloatingBaseManipulatorParams& p) {
+void readFloating(const Reader& rd, const Fields& f, FloatingBaseManipulatorParams& p) {
   if (f.has("base_mass")) p.base_mass = rd.positive(f.get("base_mass"), f.path("base_mass"));
   if (f.has("base_inertia"))
     p.base_inertia = readInertia(rd, f.get("base_inertia"), f.path("base_inertia"));
@@ -370,14 +369,14 @@ void readFloating(const Reader& rd, Fields& f, FloatingBaseManipulatorParams& p)
   if (!arm.IsSequence()) rd.fail(arm, ap, "list of joints expected, got " + kindOf(arm));
   p.arm.clear();
   for (std::size_t k = 0; k < arm.size(); ++k) {
-    Fields j(rd, arm[k], ap + "[" + std::to_string(k) + "]");
+    Fields j(rd, arm[k], ap + "[" + std::to_string(k) + "]",
+             {"axis", "origin", "length", "mass", "limits"});
     ArmJointSpec s;
     if (j.has("axis")) s.axis = rd.vec3(j.get("axis"), j.path("axis"));
     if (j.has("origin")) {
-      Fields o(rd, j.get("origin"), j.path("origin"));
+      Fields o(rd, j.get("origin"), j.path("origin"), {"p", "R"});
       if (o.has("p")) s.origin.p = rd.vec3(o.get("p"), o.path("p"));
       if (o.has("R")) s.origin.R = readRotation(rd, o.get("R"), o.path("R"));
-      o.finish();
     }
     if (j.has("length")) s.length = rd.positive(j.get("length"), j.path("length"));
     if (j.has("mass")) s.mass = rd.positive(j.get("mass"), j.path("mass"));
@@ -386,55 +385,71 @@ void readFloating(const Reader& rd, Fields& f, FloatingBaseManipulatorParams& p)
       s.lower = l(0);
       s.upper = l(1);
     }
-    j.finish();
     p.arm.push_back(s);
   }
 }
 
 AgentSpec readAgent(const Reader& rd, const YAML::Node& n, const std::string& path, int index,
                     int m) {
-  Fields f(rd, n, path);
+  Fields f(rd, n, path, {"name", "robot", "grasp", "load_share", "limits", "q"});
   AgentSpec a;
   a.name =
       f.has("name") ? rd.text(f.get("name"), f.path("name")) : "agent" + std::to_string(index + 1);
   {
-    Fields r(rd, f.need("robot"), f.path("robot"));
-    const std::string type = rd.text(r.need("type"), r.path("type"));
-    if (type == "planar_mobile_manipulator") {
+    const YAML::Node rn = f.need("robot");
+    const std::string rp = f.path("robot");
+    if (!rn.IsMap()) rd.fail(rn, rp, "map of fields expected, got " + kindOf(rn));
+    const YAML::Node tn = rn["type"];
+    if (!tn || tn.IsNull()) rd.fail(rn, rp + ".type", "missing required field");
+    const std::string type = rd.text(tn, rp + ".type");
+    const bool planar = type == "planar_mobile_manipulator";
+    if (!planar && type != "floating_base_manipulator")
+      rd.fail(
+          tn, rp + ".type",
+          "planar_mobile_manipulator or floating_base_manipulator expected, got '" + type + "'");
+    const Fields r(
+        rd, rn, rp,
+        planar ? std::vector<std::string>{"type", "h", "l1", "l2", "base_mass", "link_mass",
+                                          "link_radius", "link_volume_radius", "base_size",
+                                          "base_volume", "a1_limits", "a2_limits",
+                                          "base_speed_limit", "arm_speed_limit"}
+               : std::vector<std::string>{"type", "base_mass", "base_inertia", "base_volume",
+                                          "link_radius", "theta_limit", "arm_speed_limit", "arm"});
+    if (planar) {
       a.type = RobotType::kPlanarMobileManipulator;
       readPlanar(rd, r, a.planar);
-    } else if (type == "floating_base_manipulator") {
+    } else {
       a.type = RobotType::kFloatingBaseManipulator;
       readFloating(rd, r, a.floating);
-    } else {
-      rd.fail(
-          r.get("type"), r.path("type"),
-          "planar_mobile_manipulator or floating_base_manipulator expected, got '" + type + "'");
     }
-    r.finish();
   }
   if (f.has("grasp")) {
-    Fields g(rd, f.get("grasp"), f.path("grasp"));
+    Fields g(rd, f.get("grasp"), f.path("grasp"), {"p_EO", "R_EO"});
     Grasp gr;
     gr.p_EO = rd.vec3(g.need("p_EO"), g.path("p_EO"));
     if (g.has("R_EO")) gr.R_EO = readRotation(rd, g.get("R_EO"), g.path("R_EO"));
-    g.finish();
     a.grasp = gr;
   }
   a.load_share = rd.number(f.need("load_share"), f.path("load_share"));
   {
-    Fields l(rd, f.need("limits"), f.path("limits"));
+    Fields l(rd, f.need("limits"), f.path("limits"), {"u_max", "du_max"});
     a.u_max = rd.scalarOrList(l.need("u_max"), l.path("u_max"), m);
     if (l.has("du_max")) a.du_max = rd.number(l.get("du_max"), l.path("du_max"), true);
-    l.finish();
   }
-  if (f.has("q")) a.q = VecJ<double>(rd.list(f.get("q"), f.path("q")));
-  f.finish();
+  if (f.has("q")) {
+    const Eigen::VectorXd q = rd.list(f.get("q"), f.path("q"));
+    if (q.size() > kMaxJoints)
+      rd.fail(f.get("q"), f.path("q"),
+              "at most " + std::to_string(kMaxJoints) + " joints expected");
+    a.q = VecJ<double>(q);
+  }
   return a;
 }
 
 ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
-  Fields f(rd, root, "");
+  Fields f(rd, root, "",
+           {"name", "dt", "horizon", "duration", "plant_dt", "gravity", "object", "agents",
+            "obstacles", "weights", "epsilons", "controller", "solver", "convergence"});
   ScenarioSpec s;
   s.name = rd.text(f.need("name"), "name");
   s.dt = rd.positive(f.need("dt"), "dt");
@@ -444,7 +459,8 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   if (f.has("gravity")) s.gravity = rd.vec3(f.get("gravity"), "gravity");
 
   {
-    Fields o(rd, f.need("object"), "object");
+    Fields o(rd, f.need("object"), "object",
+             {"name", "mass", "size", "inertia", "volume", "task", "start", "goal"});
     ObjectSpec& ob = s.object;
     if (o.has("name")) ob.name = rd.text(o.get("name"), o.path("name"));
     ob.mass = rd.positive(o.need("mass"), o.path("mass"));
@@ -470,7 +486,6 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     const int m = static_cast<int>(ob.task.size());
     ob.start = rd.list(o.need("start"), o.path("start"), m);
     ob.goal = rd.list(o.need("goal"), o.path("goal"), m);
-    o.finish();
   }
   const int m = static_cast<int>(s.object.task.size());
 
@@ -488,23 +503,23 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
       s.obstacles.push_back(readEllipsoid(rd, ob[j], "obstacles[" + std::to_string(j) + "]", true));
   }
   {
-    Fields w(rd, f.need("weights"), "weights");
+    Fields w(rd, f.need("weights"), "weights", {"Q", "R", "P", "track"});
     s.Q = rd.scalarOrList(w.need("Q"), w.path("Q"), 2 * m);
     s.R = rd.scalarOrList(w.need("R"), w.path("R"), m);
     s.P = rd.scalarOrList(w.need("P"), w.path("P"), 2 * m);
     s.track_weight = rd.scalarOrList(w.need("track"), w.path("track"), 2 * m);
-    w.finish();
   }
   if (f.has("epsilons")) {
-    Fields e(rd, f.get("epsilons"), "epsilons");
+    Fields e(rd, f.get("epsilons"), "epsilons", {"terminal", "det", "joint", "clearance"});
     if (e.has("terminal")) s.epsilon_terminal = rd.number(e.get("terminal"), e.path("terminal"));
     if (e.has("det")) s.det_eps = rd.number(e.get("det"), e.path("det"));
     if (e.has("joint")) s.joint_eps = rd.number(e.get("joint"), e.path("joint"));
     if (e.has("clearance")) s.clearance = rd.number(e.get("clearance"), e.path("clearance"));
-    e.finish();
   }
   if (f.has("controller")) {
-    Fields c(rd, f.get("controller"), "controller");
+    Fields c(rd, f.get("controller"), "controller",
+             {"terminal", "terminal_penalty", "substeps", "gravity_compensated_cost",
+              "lqr_terminal_weight", "carry_follower_volumes", "bound_follower_arm_speeds"});
     ControllerSpec& cs = s.controller;
     if (c.has("terminal")) {
       const std::string t = rd.text(c.get("terminal"), c.path("terminal"));
@@ -528,10 +543,11 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     flag("lqr_terminal_weight", cs.lqr_terminal_weight);
     flag("carry_follower_volumes", cs.carry_follower_volumes);
     flag("bound_follower_arm_speeds", cs.bound_follower_arm_speeds);
-    c.finish();
   }
   if (f.has("solver")) {
-    Fields c(rd, f.get("solver"), "solver");
+    Fields c(rd, f.get("solver"), "solver",
+             {"max_iterations", "tolerance", "constraint_tolerance", "max_cpu_time_s", "warm_start",
+              "print_level"});
     NlpSolverSettings& ss = s.solver;
     if (c.has("max_iterations"))
       ss.max_iterations = rd.integer(c.get("max_iterations"), c.path("max_iterations"));
@@ -544,16 +560,13 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     if (c.has("warm_start")) ss.warm_start = rd.boolean(c.get("warm_start"), c.path("warm_start"));
     if (c.has("print_level"))
       ss.print_level = rd.integer(c.get("print_level"), c.path("print_level"));
-    c.finish();
   }
   if (f.has("convergence")) {
-    Fields c(rd, f.get("convergence"), "convergence");
+    Fields c(rd, f.get("convergence"), "convergence", {"position", "orientation"});
     if (c.has("position")) s.converged_position = rd.number(c.get("position"), c.path("position"));
     if (c.has("orientation"))
       s.converged_orientation = rd.number(c.get("orientation"), c.path("orientation"));
-    c.finish();
   }
-  f.finish();
   return s;
 }
 
