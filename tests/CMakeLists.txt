@@ -10,13 +10,15 @@ set(COTRANS_TEST_SOURCES
   model/test_allocation.cpp
   model/test_object.cpp
   ocp/test_agent_ocp.cpp
+  io/test_scenario_yaml.cpp
   sim/test_closed_loop.cpp)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp)
 endif()
 
 add_executable(cotrans_tests ${COTRANS_TEST_SOURCES})
-target_link_libraries(cotrans_tests PRIVATE cotrans GTest::gtest_main cotrans_warnings)
+target_link_libraries(cotrans_tests PRIVATE cotrans GTest::gtest_main yaml-cpp cotrans_warnings)
+target_compile_definitions(cotrans_tests PRIVATE COTRANS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(COTRANS_WITH_MUJOCO)
   target_link_libraries(cotrans_tests PRIVATE cotrans_mujoco)
 endif()

@@ -9,3 +9,17 @@ add_test(NAME apps.cotrans_bad_value_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> check-model --mujoco-states -3; test $? -eq 2")
 add_test(NAME apps.cotrans_mjcf COMMAND cotrans_cli mjcf --agent 2)
 set_tests_properties(apps.cotrans_mjcf PROPERTIES PASS_REGULAR_EXPRESSION "<mujoco model=\"agent2\">")
+foreach(_scenario paper four_agents two_obstacles)
+  add_test(NAME apps.cotrans_check_${_scenario}
+    COMMAND cotrans_cli check ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml)
+  set_tests_properties(apps.cotrans_check_${_scenario} PROPERTIES
+    PASS_REGULAR_EXPRESSION "scenario '${_scenario}' .*: valid")
+endforeach()
+# a bad file exits 2 and names the file and the field (PASS_REGULAR_EXPRESSION would ignore
+# the exit code, so the shell checks both)
+add_test(NAME apps.cotrans_check_bad_file_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> check ${CMAKE_CURRENT_SOURCE_DIR}/../data/bad_grasp.yaml 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'bad_grasp.yaml:[0-9]*: agents\\[1\\].grasp.p_EO: 3 numbers expected'")
+add_test(NAME apps.cotrans_check_missing_file_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> check /no/such/scenario.yaml 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q '/no/such/scenario.yaml'")
+add_test(NAME apps.cotrans_run_bad_file_exits_2
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run ${CMAKE_CURRENT_SOURCE_DIR}/../data/bad_grasp.yaml; test $? -eq 2")

@@ -1,0 +1,494 @@
+#include "cotrans/io/scenario_yaml.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "cotrans/model/paper_example.hpp"
+
+namespace cotrans {
+namespace {
+
+const std::string kDir = COTRANS_SOURCE_DIR "/scenarios/";
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// the paper scenario as it was built in code before scenario files existed
+Scenario codedPaperScenario() {
+  const PaperExample ex = makePaperExample();
+  Scenario s;
+  s.name = "paper";
+  s.team = ex.team;
+  s.agents = ex.agents;
+  s.q0 = ex.q_start;
+  s.x_des = ex.x_O_goal;
+  s.obstacles = {ex.obstacle};
+  const int m = 4;
+  AgentOcpSettings o;
+  o.horizon = 5;
+  o.dt = s.dt;
+  o.substeps = 1;
+  o.Q = Eigen::VectorXd::Constant(2 * m, 0.5);
+  o.P = Eigen::VectorXd::Constant(2 * m, 0.5);
+  o.R = Eigen::VectorXd::Constant(m, 0.5);
+  o.u_max = Eigen::VectorXd::Constant(m, 8.5);
+  o.du_max = 40.0;
+  o.det_eps = 0.01;
+  o.clearance = 0.1;
+  o.terminal = TerminalMode::kOff;
+  o.epsilon_terminal = 0.01;
+  o.terminal_penalty = 100.0;
+  o.track_weight = Eigen::VectorXd::Constant(2 * m, 1e3);
+  o.num_obstacles = static_cast<int>(s.obstacles.size());
+  int others = 0;
+  for (const Link& l : ex.team.robots[0].links) others += static_cast<int>(l.volumes.size());
+  o.num_other_volumes = 2 * others;
+  s.leader = o;
+  s.leader.role = AgentRole::kLeader;
+  s.leader.num_attached_volumes = 2 * others;
+  s.leader.follower_arm_speed_limits = {ex.team.robots[1].arm_speed_limit,
+                                        ex.team.robots[2].arm_speed_limit};
+  s.follower = o;
+  s.follower.role = AgentRole::kFollower;
+  s.solver.max_iterations = 200;
+  s.solver.tolerance = 1e-6;
+  s.solver.max_cpu_time_s = 2.0;
+  s.solver.warm_start = false;
+  return s;
+}
+
+// exact equality of every number: the file must reproduce the coded values bit for bit
+void expectSameEllipsoid(const Ellipsoid& a, const Ellipsoid& b, const std::string& what) {
+  EXPECT_EQ(a.center, b.center) << what;
+  EXPECT_EQ(a.semi_axes, b.semi_axes) << what;
+  EXPECT_EQ(a.R, b.R) << what;
+}
+
+void expectSameRobot(const RobotModel& a, const RobotModel& b) {
+  EXPECT_EQ(a.name, b.name);
+  ASSERT_EQ(a.joints.size(), b.joints.size()) << a.name;
+  for (std::size_t k = 0; k < a.joints.size(); ++k) {
+    const Joint &ja = a.joints[k], &jb = b.joints[k];
+    const std::string w = a.name + " joint " + ja.name;
+    EXPECT_EQ(ja.name, jb.name) << w;
+    EXPECT_EQ(ja.type, jb.type) << w;
+    EXPECT_EQ(ja.axis, jb.axis) << w;
+    EXPECT_EQ(ja.origin.p, jb.origin.p) << w;
+    EXPECT_EQ(ja.origin.R, jb.origin.R) << w;
+    EXPECT_EQ(ja.lower, jb.lower) << w;
+    EXPECT_EQ(ja.upper, jb.upper) << w;
+    EXPECT_EQ(ja.velocity_limit, jb.velocity_limit) << w;
+  }
+  ASSERT_EQ(a.links.size(), b.links.size()) << a.name;
+  for (std::size_t k = 0; k < a.links.size(); ++k) {
+    const Link &la = a.links[k], &lb = b.links[k];
+    const std::string w = a.name + " link " + la.name;
+    EXPECT_EQ(la.name, lb.name) << w;
+    EXPECT_EQ(la.mass, lb.mass) << w;
+    EXPECT_EQ(la.com, lb.com) << w;
+    EXPECT_EQ(la.inertia, lb.inertia) << w;
+    ASSERT_EQ(la.volumes.size(), lb.volumes.size()) << w;
+    for (std::size_t v = 0; v < la.volumes.size(); ++v)
+      expectSameEllipsoid(la.volumes[v], lb.volumes[v], w);
+  }
+  EXPECT_EQ(a.ee.p, b.ee.p);
+  EXPECT_EQ(a.ee.R, b.ee.R);
+  EXPECT_EQ(a.task, b.task);
+  EXPECT_EQ(a.gravity, b.gravity);
+  EXPECT_EQ(a.arm_joints, b.arm_joints);
+  EXPECT_EQ(a.arm_speed_limit, b.arm_speed_limit);
+}
+
+void expectSameObject(const ObjectModel& a, const ObjectModel& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.mass, b.mass);
+  EXPECT_EQ(a.inertia, b.inertia);
+  expectSameEllipsoid(a.volume, b.volume, "object volume");
+  EXPECT_EQ(a.task, b.task);
+  EXPECT_EQ(a.gravity, b.gravity);
+}
+
+void expectSameSettings(const AgentOcpSettings& a, const AgentOcpSettings& b,
+                        const std::string& w) {
+  EXPECT_EQ(a.role, b.role) << w;
+  EXPECT_EQ(a.horizon, b.horizon) << w;
+  EXPECT_EQ(a.dt, b.dt) << w;
+  EXPECT_EQ(a.substeps, b.substeps) << w;
+  EXPECT_EQ(a.Q, b.Q) << w;
+  EXPECT_EQ(a.R, b.R) << w;
+  EXPECT_EQ(a.P, b.P) << w;
+  EXPECT_EQ(a.terminal, b.terminal) << w;
+  EXPECT_EQ(a.epsilon_terminal, b.epsilon_terminal) << w;
+  EXPECT_EQ(a.terminal_penalty, b.terminal_penalty) << w;
+  EXPECT_EQ(a.u_max, b.u_max) << w;
+  EXPECT_EQ(a.du_max, b.du_max) << w;
+  EXPECT_EQ(a.det_eps, b.det_eps) << w;
+  EXPECT_EQ(a.clearance, b.clearance) << w;
+  EXPECT_EQ(a.track_weight, b.track_weight) << w;
+  EXPECT_EQ(a.gravity_compensated_cost, b.gravity_compensated_cost) << w;
+  EXPECT_EQ(a.lqr_terminal_weight, b.lqr_terminal_weight) << w;
+  EXPECT_EQ(a.num_obstacles, b.num_obstacles) << w;
+  EXPECT_EQ(a.num_other_volumes, b.num_other_volumes) << w;
+  EXPECT_EQ(a.num_attached_volumes, b.num_attached_volumes) << w;
+  EXPECT_EQ(a.follower_arm_speed_limits, b.follower_arm_speed_limits) << w;
+}
+
+void expectSameScenario(const Scenario& a, const Scenario& b) {
+  EXPECT_EQ(a.name, b.name);
+  ASSERT_EQ(a.team.agents(), b.team.agents());
+  for (int i = 0; i < a.team.agents(); ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    expectSameRobot(a.team.robots[ui], b.team.robots[ui]);
+    expectSameRobot(a.agents[ui].robot, b.agents[ui].robot);
+    EXPECT_EQ(a.team.grasps[ui].p_EO, b.team.grasps[ui].p_EO) << i;
+    EXPECT_EQ(a.team.grasps[ui].R_EO, b.team.grasps[ui].R_EO) << i;
+    EXPECT_EQ(a.agents[ui].grasp.p_EO, b.agents[ui].grasp.p_EO) << i;
+    EXPECT_EQ(a.agents[ui].grasp.R_EO, b.agents[ui].grasp.R_EO) << i;
+    EXPECT_EQ(a.agents[ui].c, b.agents[ui].c) << i;
+    expectSameObject(a.agents[ui].object, b.agents[ui].object);
+    EXPECT_EQ(a.q0[ui], b.q0[ui]) << i;
+    expectSameSettings(a.settingsOf(i), b.settingsOf(i), "agent " + std::to_string(i));
+  }
+  expectSameObject(a.team.object, b.team.object);
+  EXPECT_EQ(a.x_des, b.x_des);
+  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+  for (std::size_t j = 0; j < a.obstacles.size(); ++j)
+    expectSameEllipsoid(a.obstacles[j], b.obstacles[j], "obstacle");
+  EXPECT_EQ(a.dt, b.dt);
+  EXPECT_EQ(a.duration, b.duration);
+  EXPECT_EQ(a.plant_dt, b.plant_dt);
+  expectSameSettings(a.leader, b.leader, "leader");
+  expectSameSettings(a.follower, b.follower, "follower");
+  EXPECT_EQ(a.solver.max_iterations, b.solver.max_iterations);
+  EXPECT_EQ(a.solver.tolerance, b.solver.tolerance);
+  EXPECT_EQ(a.solver.constraint_tolerance, b.solver.constraint_tolerance);
+  EXPECT_EQ(a.solver.max_cpu_time_s, b.solver.max_cpu_time_s);
+  EXPECT_EQ(a.solver.warm_start, b.solver.warm_start);
+  EXPECT_EQ(a.solver.print_level, b.solver.print_level);
+  EXPECT_EQ(a.converged_position, b.converged_position);
+  EXPECT_EQ(a.converged_orientation, b.converged_orientation);
+}
+
+TEST(ScenarioYaml, PaperFileReproducesTheCodedPaperExample) {
+  const Scenario coded = codedPaperScenario();
+  expectSameScenario(loadScenarioFile(kDir + "paper.yaml"), coded);
+  expectSameScenario(paperScenario(), coded);
+}
+
+TEST(ScenarioYaml, BuiltInPaperScenarioIsTheShippedFile) {
+  EXPECT_EQ(std::string(paperScenarioYaml()), readFile(kDir + "paper.yaml"));
+}
+
+TEST(ScenarioYaml, EffectiveYamlRoundTripsEveryShippedScenario) {
+  for (const char* f : {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml"}) {
+    SCOPED_TRACE(f);
+    const Scenario a = loadScenarioFile(kDir + f);
+    const std::string y = scenarioToYaml(a);
+    const Scenario b = loadScenarioString(y, "effective.yaml");
+    expectSameScenario(a, b);
+    EXPECT_EQ(scenarioToYaml(b), y);
+  }
+}
+
+// ---- bad input: each class names the file and the field ----
+
+YAML::Node paperNode() {
+  return YAML::Load(readFile(kDir + "paper.yaml"));
+}
+
+std::string emit(const YAML::Node& n) {
+  YAML::Emitter e;
+  e << n;
+  return e.c_str();
+}
+
+// the error of loading `n` as "bad.yaml"; empty when it loads
+std::string errorOf(const YAML::Node& n) {
+  try {
+    loadScenarioString(emit(n), "bad.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void expectError(const YAML::Node& n, const std::string& field, const std::string& what = "") {
+  const std::string msg = errorOf(n);
+  ASSERT_FALSE(msg.empty()) << "loaded without error; expected one at " << field;
+  EXPECT_NE(msg.find("bad.yaml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(field + ":"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(what), std::string::npos) << msg;
+}
+
+TEST(ScenarioYaml, UnmodifiedPaperNodeLoads) {
+  EXPECT_EQ(errorOf(paperNode()), "");
+}
+
+TEST(ScenarioYaml, MissingRequiredFieldIsNamed) {
+  YAML::Node n = paperNode();
+  n.remove("dt");
+  expectError(n, "dt", "missing required field");
+  n = paperNode();
+  n["agents"][1].remove("load_share");
+  expectError(n, "agents[1].load_share", "missing required field");
+  n = paperNode();
+  n["weights"].remove("R");
+  expectError(n, "weights.R", "missing");
+}
+
+TEST(ScenarioYaml, UnknownFieldIsRejectedNotIgnored) {
+  YAML::Node n = paperNode();
+  n["agents"][2]["lod_share"] = 0.2;
+  expectError(n, "agents[2].lod_share", "unknown field");
+  n = paperNode();
+  n["agents"][0]["robot"]["l3"] = 1.0;
+  expectError(n, "agents[0].robot.l3", "unknown field");
+  n = paperNode();
+  n["solver"]["tolerence"] = 1e-6;
+  expectError(n, "solver.tolerence", "unknown field");
+  // a misspelt required field is reported as the typo, not as the missing field
+  n = paperNode();
+  n["agents"][1]["lod_share"] = n["agents"][1]["load_share"];
+  n["agents"][1].remove("load_share");
+  expectError(n, "agents[1].lod_share", "unknown field");
+}
+
+TEST(ScenarioYaml, WrongTypeIsNamed) {
+  YAML::Node n = paperNode();
+  n["horizon"] = "five";
+  expectError(n, "horizon", "number expected");
+  n = paperNode();
+  n["horizon"] = 2.5;
+  expectError(n, "horizon", "integer expected");
+  n = paperNode();
+  n["agents"][0]["q"] = "up";
+  expectError(n, "agents[0].q", "list of numbers expected");
+  n = paperNode();
+  n["agents"][1]["robot"]["type"] = "hexapod";
+  expectError(n, "agents[1].robot.type", "planar_mobile_manipulator or floating_base_manipulator");
+  n = paperNode();
+  n["controller"]["terminal"] = "maybe";
+  expectError(n, "controller.terminal", "hard, soft or off");
+  n = paperNode();
+  n["obstacles"][0]["center"] = YAML::Load("[1, 2]");
+  expectError(n, "obstacles[0].center", "3 numbers expected");
+}
+
+TEST(ScenarioYaml, NonFiniteNumbersAreRejected) {
+  YAML::Node n = paperNode();
+  n["object"]["mass"] = ".nan";
+  expectError(n, "object.mass", "NaN");
+  n = paperNode();
+  n["agents"][1]["q"][2] = ".inf";
+  expectError(n, "agents[1].q[2]", "infinity");
+  n = paperNode();
+  n["weights"]["Q"] = "nan";
+  expectError(n, "weights.Q", "NaN");
+}
+
+TEST(ScenarioYaml, WeightsMustBePositiveDefinite) {
+  YAML::Node n = paperNode();
+  n["weights"]["R"] = YAML::Load("[0.5, 0.5, 0, 0.5]");
+  expectError(n, "weights.R[2]", "positive definite");
+  n = paperNode();
+  n["weights"]["Q"] = -1;
+  expectError(n, "weights.Q[0]", "positive definite");
+  n = paperNode();
+  n["weights"]["P"] = YAML::Load("[1, 1, 1]");
+  expectError(n, "weights.P", "8 numbers");
+}
+
+TEST(ScenarioYaml, LoadSharesMustBePositiveAndSumToOne) {
+  YAML::Node n = paperNode();
+  n["agents"][2]["load_share"] = 0.3;
+  expectError(n, "agents[*].load_share", "sum to 1.1");
+  n = paperNode();
+  n["agents"][1]["load_share"] = -0.5;
+  expectError(n, "agents[1].load_share", "(0, 1]");
+}
+
+TEST(ScenarioYaml, DisagreeingGraspIsReportedWithTheDiscrepancy) {
+  YAML::Node n = paperNode();
+  n["agents"][1]["grasp"]["p_EO"] = YAML::Load("[0.1, 0, 0.5]");
+  expectError(n, "agents[1].grasp", "discrepancy 0.1");
+  n = paperNode();
+  n["agents"][2]["q"][3] = "-pi/4 + 0.01";
+  expectError(n, "agents[2].grasp", "discrepancy");
+}
+
+TEST(ScenarioYaml, StartInsideAnObstacleIsRejected) {
+  YAML::Node n = paperNode();
+  n["obstacles"][0]["center"] = YAML::Load("[0, -2.2, 0.9]");  // on the plate
+  expectError(n, "obstacles[0]", "object (plate) starts inside");
+  n = paperNode();
+  n["obstacles"][0]["center"] = YAML::Load("[0.5, 0, 0.1]");  // on agent 1's base
+  expectError(n, "obstacles[0]", "agents[0] (agent1) starts inside");
+}
+
+TEST(ScenarioYaml, OverlappingAgentsAreRejected) {
+  YAML::Node n = paperNode();
+  n["agents"][2] = YAML::Clone(n["agents"][1]);  // agent 3 in agent 2's place, same grasp
+  n["agents"][2]["name"] = "agent3";
+  n["agents"][1]["load_share"] = 0.35;
+  n["agents"][2]["load_share"] = 0.35;
+  expectError(n, "agents[2]", "overlaps agents[1]");
+}
+
+TEST(ScenarioYaml, AgentCountOutsideTwoToEightIsRejected) {
+  YAML::Node n = paperNode();
+  YAML::Node one;
+  one.push_back(n["agents"][0]);
+  n["agents"] = one;
+  expectError(n, "agents", "between 2 and 8 agents expected, got 1");
+  n = paperNode();
+  YAML::Node nine;
+  for (int i = 0; i < 9; ++i) {
+    YAML::Node a = YAML::Clone(paperNode()["agents"][static_cast<std::size_t>(i % 3)]);
+    a["name"] = std::to_string(i) + "th";
+    nine.push_back(a);
+  }
+  n["agents"] = nine;
+  expectError(n, "agents", "got 9");
+}
+
+TEST(ScenarioYaml, TimingIsChecked) {
+  YAML::Node n = paperNode();
+  n["horizon"] = 0;
+  expectError(n, "horizon", "at least 1");
+  n = paperNode();
+  n["plant_dt"] = 0.003;
+  expectError(n, "plant_dt", "whole multiple");
+  n = paperNode();
+  n["dt"] = 0;
+  expectError(n, "dt", "positive");
+}
+
+TEST(ScenarioYaml, FailedInverseKinematicsIsReported) {
+  YAML::Node n = paperNode();
+  n["agents"][0].remove("q");
+  n["object"]["start"][2] = 5.0;  // far above every arm's reach
+  expectError(n, "agents[0].q", "inverse kinematics");
+}
+
+TEST(ScenarioYaml, MissingFileAndSyntaxErrorsNameTheFile) {
+  try {
+    loadScenarioFile("/no/such/dir/scenario.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("/no/such/dir/scenario.yaml"), std::string::npos);
+  }
+  try {
+    loadScenarioString("name: [unclosed\n", "broken.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.yaml:"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ScenarioYaml, NumbersAcceptExpressions) {
+  YAML::Node n = paperNode();
+  n["agents"][0]["q"] = YAML::Load("[0.5, 0, pi/4, 2*pi/8]");
+  const Scenario s = loadScenarioString(emit(n), "expr.yaml");
+  EXPECT_EQ(s.q0[0](3), std::numbers::pi / 4);
+  EXPECT_EQ(s.obstacles[0].semi_axes(0), std::sqrt(0.2));
+}
+
+// ---- derivations ----
+
+TEST(ScenarioYaml, StartConfigurationsComeFromInverseKinematicsWhenLeftOut) {
+  YAML::Node n = paperNode();
+  for (std::size_t i = 0; i < 3; ++i) n["agents"][i].remove("q");
+  const Scenario s = loadScenarioString(emit(n), "ik.yaml");
+  const Scenario ref = paperScenario();
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_FALSE(s.spec.agents[i].q.has_value());
+    EXPECT_LT((s.q0[i] - ref.q0[i]).norm(), 1e-9) << i;
+  }
+}
+
+TEST(ScenarioYaml, GraspIsDerivedFromTheStartConfigurationWhenLeftOut) {
+  YAML::Node n = paperNode();
+  n["agents"][2].remove("grasp");
+  const Scenario s = loadScenarioString(emit(n), "grasp.yaml");
+  const Scenario ref = paperScenario();
+  EXPECT_LT((s.team.grasps[2].p_EO - ref.team.grasps[2].p_EO).norm(), 1e-12);
+  EXPECT_LT((s.team.grasps[2].R_EO - ref.team.grasps[2].R_EO).norm(), 1e-12);
+  n["agents"][2].remove("q");
+  expectError(n, "agents[2]", "give q, grasp or both");
+}
+
+double graspViolation(const Scenario& s) {
+  TeamData td(s.team);
+  return teamGraspViolation(s.team, td, teamState(s.team, s.q0)).pose;
+}
+
+TEST(ScenarioYaml, ShippedExtraScenariosHaveConsistentGrasps) {
+  const Scenario four = loadScenarioFile(kDir + "four_agents.yaml");
+  EXPECT_EQ(four.team.agents(), 4);
+  EXPECT_EQ(four.obstacles.size(), 1u);
+  EXPECT_LT(graspViolation(four), 1e-9);
+  EXPECT_EQ(four.leader.num_other_volumes, 9);
+  EXPECT_EQ(four.leader.num_attached_volumes, 9);
+  EXPECT_EQ(four.leader.follower_arm_speed_limits.size(), 3u);
+  for (int i = 1; i < 4; ++i) EXPECT_EQ(four.settingsOf(i).role, AgentRole::kFollower);
+  const Scenario two = loadScenarioFile(kDir + "two_obstacles.yaml");
+  EXPECT_EQ(two.team.agents(), 3);
+  EXPECT_EQ(two.obstacles.size(), 2u);
+  EXPECT_LT(graspViolation(two), 1e-9);
+  EXPECT_EQ(two.leader.num_obstacles, 2);
+}
+
+// two aerial manipulators with different arms: the constraint counts differ per agent
+TEST(ScenarioYaml, ConstraintCountsFollowMixedRobots) {
+  const std::string yaml = R"(
+name: mixed
+dt: 0.1
+horizon: 3
+duration: 5
+object:
+  mass: 0.4
+  size: [0.8, 0.3, 0.05]
+  volume: {semi_axes: [0.5, 0.25, 0.1]}
+  task: [vx, vy, vz, wx, wy, wz]
+  start: [0, 0, 1, 0, 0, 0]
+  goal: [1, 0, 1, 0, 0, 0]
+agents:
+  - robot: {type: floating_base_manipulator, arm: default_aerial}
+    load_share: 0.5
+    limits: {u_max: 20}
+    q: [-1.2, 0, 1.6, 0, 0, 0, 0, 0.3, 0.3]
+  - robot:
+      type: floating_base_manipulator
+      arm:
+        - {axis: [0, 1, 0], origin: {p: [0, 0, -0.15], R: {axis: [1, 0, 0], angle: pi}}, length: 0.4}
+        - {axis: [0, 1, 0], origin: {p: [0, 0, 0.4]}, length: 0.3}
+    load_share: 0.5
+    limits: {u_max: 20}
+    q: [1.2, 0, 1.7, 0, 0, 0, 0.4, 0.4]
+weights: {Q: 1, R: 0.1, P: 1, track: 100}
+)";
+  const Scenario s = loadScenarioString(yaml, "mixed.yaml");
+  EXPECT_EQ(s.team.robots[0].nq(), 9);
+  EXPECT_EQ(s.team.robots[1].nq(), 8);
+  EXPECT_EQ(s.settingsOf(0).num_other_volumes, 3);  // base + 2 arm links
+  EXPECT_EQ(s.settingsOf(1).num_other_volumes, 4);  // base + 3 arm links
+  EXPECT_EQ(s.settingsOf(0).num_attached_volumes, 3);
+  EXPECT_EQ(s.settingsOf(0).follower_arm_speed_limits.size(), 1u);
+  EXPECT_EQ(s.settingsOf(1).num_attached_volumes, 0);
+  EXPECT_LT(graspViolation(s), 1e-9);
+  // round trip of a scenario with derived grasps and defaults
+  const Scenario b = loadScenarioString(scenarioToYaml(s), "effective.yaml");
+  expectSameScenario(s, b);
+}
+
+}  // namespace
+}  // namespace cotrans
