@@ -379,6 +379,19 @@ TEST(ScenarioYaml, FailedInverseKinematicsIsReported) {
   expectError(n, "agents[0].q", "inverse kinematics");
 }
 
+TEST(ScenarioYaml, SingularStartIsRejected) {
+  YAML::Node n = paperNode();
+  n["agents"][0].remove("grasp");                           // consistent by construction
+  n["agents"][0]["q"] = YAML::Load("[0.5, 0, 0.05, 0.7]");  // |det(J J^T)| = sin^2(0.05)
+  expectError(n, "agents[0].q", "singular");
+}
+
+TEST(ScenarioYaml, UnreachableGoalIsRejected) {
+  YAML::Node n = paperNode();
+  n["object"]["goal"][2] = 5.0;
+  expectError(n, "object.goal", "cannot reach the goal");
+}
+
 TEST(ScenarioYaml, MissingFileAndSyntaxErrorsNameTheFile) {
   try {
     loadScenarioFile("/no/such/dir/scenario.yaml");
