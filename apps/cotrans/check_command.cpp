@@ -42,8 +42,8 @@ int runCheck(const std::string& path) {
   const int N = team.agents();
   fmt::print("scenario '{}' ({}): valid\n", sc.name, path);
   fmt::print(
-      "  {} agents, task dim m = {}, h = {} s, N = {} stages (T_p = {} s), duration {} s, plant "
-      "step {} s, {} obstacle(s)\n",
+      "  {} agents, task dim m = {}, h = {:g} s, N = {} stages (T_p = {:g} s), duration {:g} s, "
+      "plant step {:g} s, {} obstacle(s)\n",
       N, team.m(), sc.dt, sc.leader.horizon, sc.leader.horizon * sc.dt, sc.duration, sc.plant_dt,
       sc.obstacles.size());
   fmt::print("  object '{}': mass {} kg, start x_O = {}, goal x_O = {}\n", obj.name, obj.mass,
