@@ -13,6 +13,7 @@ set(COTRANS_TEST_SOURCES
   ocp/test_agent_ocp.cpp
   ocp/test_centralized_ocp.cpp
   agent/test_controllers.cpp
+  io/test_scenario_yaml.cpp
   sim/test_closed_loop.cpp
   io/test_results.cpp)
 if(COTRANS_WITH_MUJOCO)
@@ -20,8 +21,9 @@ if(COTRANS_WITH_MUJOCO)
 endif()
 
 add_executable(cotrans_tests ${COTRANS_TEST_SOURCES})
-target_link_libraries(cotrans_tests PRIVATE cotrans GTest::gtest_main cotrans_warnings
+target_link_libraries(cotrans_tests PRIVATE cotrans GTest::gtest_main yaml-cpp cotrans_warnings
                       nlohmann_json::nlohmann_json)
+target_compile_definitions(cotrans_tests PRIVATE COTRANS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(COTRANS_WITH_MUJOCO)
   target_link_libraries(cotrans_tests PRIVATE cotrans_mujoco)
 endif()

@@ -11,7 +11,7 @@ add_custom_command(OUTPUT ${_plot_header}
   DEPENDS ${_plot_script} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   COMMENT "Embedding tools/plot_run.py")
 
-add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp ${_plot_header})
+add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp check_command.cpp ${_plot_header})
 set_target_properties(cotrans_cli PROPERTIES OUTPUT_NAME cotrans)
 target_include_directories(cotrans_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(cotrans_cli PRIVATE cotrans cotrans_mujoco CLI11::CLI11 fmt::fmt cotrans_warnings)

@@ -37,7 +37,7 @@ struct AgentOcpSettings {
   double dt = 0.1;          ///< h, sampling period
   int substeps = 1;         ///< RK4 steps per stage (integrator: classical RK4, step h / substeps)
   Eigen::VectorXd Q, R, P;  ///< diagonals: Q, P of dim 2m (error), R of dim m (input)
-  TerminalMode terminal = TerminalMode::kSoft;
+  TerminalMode terminal = TerminalMode::kOff;
   double epsilon_terminal = 0.01;   ///< epsilon_1
   double terminal_penalty = 100.0;  ///< rho of the soft terminal set
   Eigen::VectorXd u_max;            ///< |u_j| bound per task component (dim m)
