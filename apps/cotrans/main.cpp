@@ -72,12 +72,9 @@ int main(int argc, char** argv) {
       std::cout << cotrans::robotToMjcf(ex.team.robots[static_cast<std::size_t>(agent - 1)]);
       return 0;
     }
-    // no subcommand: the main job. The controllers (issue 3) are not built yet, so the main job
-    // is the model check of the paper's example.
-    if (app.get_subcommands().empty())
-      std::cout << "cotrans: controllers are not implemented yet; running the model checks of "
-                   "the paper's example (cotrans check-model)\n\n";
-    return cotrans::app::runModelCheck(mc);
+    if (*check_model) return cotrans::app::runModelCheck(mc);
+    // no subcommand: the main job, `cotrans run` on the built-in paper scenario
+    return cotrans::app::runScenario(cotrans::paperScenario(), ro);
   } catch (const std::exception& e) {
     std::cerr << "cotrans: error: " << e.what() << "\n";
     return 2;

@@ -5,10 +5,12 @@ namespace cotrans {
 CentralizedController::CentralizedController(const TeamModel& team,
                                              const std::vector<CoupledAgentModel>& agents,
                                              const AgentOcpSettings& settings,
-                                             std::unique_ptr<NlpSolver> solver)
-    : ocp_(std::make_unique<CentralizedOcp>(team, agents, settings)),
+                                             std::unique_ptr<NlpSolver> solver,
+                                             const std::vector<AgentOcpSettings>& per_agent)
+    : ocp_(std::make_unique<CentralizedOcp>(team, agents, settings, per_agent)),
       solver_(std::move(solver)),
-      agents_(agents) {
+      agents_(agents),
+      per_agent_(per_agent) {
   for (const CoupledAgentModel& a : agents_) data_.emplace_back(a);
 }
 
@@ -40,10 +42,10 @@ CentralizedStepResult CentralizedController::step() {
   }
   const TeamModel& team = ocp.team();
   const int m = team.m();
-  const AgentOcpSettings& st = ocp.settings();
   r.U.resize(ocp.nU());
   for (int i = 0; i < team.agents(); ++i) {
     const auto ui = static_cast<std::size_t>(i);
+    const AgentOcpSettings& st = per_agent_.empty() ? ocp.settings() : per_agent_[ui];
     const int n = team.robots[ui].nq();
     const Eigen::VectorXd& X0 = ocp.input().X0;
     CoupledAgentData& d = data_[ui];

@@ -68,7 +68,8 @@ struct CentralizedOcp::Impl {
 };
 
 CentralizedOcp::CentralizedOcp(const TeamModel& team, const std::vector<CoupledAgentModel>& agents,
-                               const AgentOcpSettings& settings)
+                               const AgentOcpSettings& settings,
+                               const std::vector<AgentOcpSettings>& per_agent)
     : team_(team), agents_(agents), settings_(settings) {
   team_.validate();
   na_ = team_.agents();
@@ -104,7 +105,19 @@ CentralizedOcp::CentralizedOcp(const TeamModel& team, const std::vector<CoupledA
              countVolumes(team_.robots[static_cast<std::size_t>(b)]);
     }
   np_ = row;
-  rate_ = std::isfinite(settings.du_max);
+  if (!per_agent.empty() && static_cast<int>(per_agent.size()) != na_)
+    throw std::invalid_argument("centralized ocp: per-agent settings must cover every agent");
+  u_max_.resize(nU_);
+  rate_step_.resize(nU_);
+  rate_ = false;
+  for (int i = 0; i < na_; ++i) {
+    const AgentOcpSettings& si = per_agent.empty() ? settings : per_agent[static_cast<std::size_t>(i)];
+    if (si.u_max.size() != m_)
+      throw std::invalid_argument("centralized ocp: u_max of every agent needs m entries");
+    u_max_.segment(i * m_, m_) = si.u_max;
+    rate_step_.segment(i * m_, m_).setConstant(si.du_max * settings.dt);
+    rate_ = rate_ || std::isfinite(si.du_max);
+  }
   nw_ = (N_ + 1) * nX_ + N_ * nU_;
   row_dyn_ = nX_;
   row_rate_ = row_dyn_ + N_ * nX_;
@@ -138,17 +151,17 @@ void CentralizedOcp::bounds(VecD& w_lo, VecD& w_hi, VecD& g_lo, VecD& g_hi) cons
         w_hi(off + n + j) = shrink * jt.velocity_limit;
       }
     }
-  for (int k = 0; k < N_; ++k)
-    for (int i = 0; i < na_; ++i) {
-      w_lo.segment(inputIndex(k) + i * m_, m_) = -settings_.u_max;
-      w_hi.segment(inputIndex(k) + i * m_, m_) = settings_.u_max;
-    }
+  for (int k = 0; k < N_; ++k) {
+    w_lo.segment(inputIndex(k), nU_) = -u_max_;
+    w_hi.segment(inputIndex(k), nU_) = u_max_;
+  }
   g_lo.setZero(ng_);
   g_hi.setZero(ng_);
-  if (rate_) {
-    g_lo.segment(row_rate_, N_ * nU_).setConstant(-settings_.du_max * settings_.dt);
-    g_hi.segment(row_rate_, N_ * nU_).setConstant(settings_.du_max * settings_.dt);
-  }
+  if (rate_)
+    for (int k = 0; k < N_; ++k) {
+      g_lo.segment(row_rate_ + k * nU_, nU_) = -rate_step_;
+      g_hi.segment(row_rate_ + k * nU_, nU_) = rate_step_;
+    }
   const int nobs = settings_.num_obstacles;
   for (int k = 1; k <= N_; ++k) {
     const int r0 = pathRow(k);
@@ -550,8 +563,8 @@ Eigen::MatrixXd centralizedLqrTerminalWeight(CentralizedOcp& ocp, const VecD& X_
     const Eigen::MatrixXd Jq = dx.leftCols(n);    // dx_O/dq_i
     const Eigen::MatrixXd Jqd = dv.rightCols(n);  // dv_O/dqd_i (dv_O/dq_i = 0 at rest)
     if (i == 0) {
-      T.topRows(m) = dx;
-      T.bottomRows(m) = dv;
+      T.block(0, off, m, 2 * n) = dx;
+      T.block(m, off, m, 2 * n) = dv;
     }
     S.block(off, 0, n, m) = Jq.completeOrthogonalDecomposition().pseudoInverse();
     S.block(off + n, m, n, m) = Jqd.completeOrthogonalDecomposition().pseudoInverse();

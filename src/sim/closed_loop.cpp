@@ -348,7 +348,8 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
   const TeamModel& team = sc.team;
   const int N = team.agents();
   const int m = team.m();
-  CentralizedController ctrl(team, sc.agents, sc.leader, std::make_unique<IpoptSolver>(sc.solver));
+  CentralizedController ctrl(team, sc.agents, sc.leader, std::make_unique<IpoptSolver>(sc.solver),
+                             sc.agent_settings);
   CentralizedOcp& ocp = ctrl.ocp();
   if (sc.leader.lqr_terminal_weight) {
     std::vector<VecJ<double>> qg;

@@ -1,5 +1,6 @@
 // Agent controllers: the safe fallback when solves fail, a follower given a leader plan it
 // cannot follow, and the centralized controller's fallback.
+#include <array>
 #include <cmath>
 #include <memory>
 
@@ -162,6 +163,110 @@ TEST(Fallback, CentralizedControllerBrakesWhenItsSolveFails) {
   EXPECT_LE(r.U.cwiseAbs().maxCoeff(), 8.5);
   // rate-limited from zero towards u_g - k v_O: the y components oppose the motion
   for (int i = 0; i < 3; ++i) EXPECT_LT(r.U(4 * i + 1), 0.0);
+}
+
+// follower 2's input at the paper's start: the other agents at their start volumes, the
+// leader's plan holding the object still
+void fillFollowerAtStart(const Scenario& sc, AgentOcpInput& in) {
+  const AgentOcpSettings& st = sc.settingsOf(1);
+  in.x0 = VecX<double>::Zero(8);
+  in.x0.head(4) = sc.q0[1];
+  in.u_prev = VecT<double>::Zero(4);
+  in.x_des = sc.x_des;
+  in.obstacles = sc.obstacles;
+  in.others.assign(static_cast<std::size_t>(st.horizon + 1), {});
+  for (int l : {0, 2}) {
+    RobotData d(sc.team.robots[static_cast<std::size_t>(l)]);
+    forwardKinematics(sc.team.robots[static_cast<std::size_t>(l)], d,
+                      sc.q0[static_cast<std::size_t>(l)]);
+    std::array<WorldEllipsoid<double>, kMaxVolumes> v;
+    const int nv = agentVolumes(sc.team.robots[static_cast<std::size_t>(l)], d, v);
+    for (auto& k : in.others) k.insert(k.end(), v.begin(), v.begin() + nv);
+  }
+  CoupledAgentData cd(sc.agents[0]);
+  computeCoupledTerms(sc.agents[0], cd, sc.q0[0], VecJ<double>::Zero(4));
+  in.ref_x_O.assign(static_cast<std::size_t>(st.horizon + 1), cd.grasp.x_O);
+  in.ref_v_O.assign(static_cast<std::size_t>(st.horizon + 1), VecT<double>::Zero(4));
+}
+
+// After a good solve, failed solves use the shifted plan while it lasts, then brake.
+TEST(Fallback, ShiftedPlanWhileItLastsThenBrake) {
+  const Scenario sc = paperScenario();
+  const AgentOcpSettings& st = sc.settingsOf(1);
+  AgentController c(1, sc.agents[1], st,
+                    std::make_unique<FailAfter>(std::make_unique<IpoptSolver>(sc.solver), 1));
+  fillFollowerAtStart(sc, c.ocp().input());
+  const AgentStepResult first = c.step();
+  ASSERT_FALSE(first.fallback) << toString(first.solve.status);
+  for (int k = 1; k < st.horizon; ++k) {
+    const AgentStepResult r = c.step();
+    EXPECT_TRUE(r.fallback);
+    EXPECT_EQ(r.fallback_kind, FallbackKind::kShiftedPlan) << "sample " << k;
+  }
+  const AgentStepResult last = c.step();
+  EXPECT_TRUE(last.fallback);
+  EXPECT_EQ(last.fallback_kind, FallbackKind::kBrake);
+  EXPECT_LE(last.u.cwiseAbs().maxCoeff(), 8.5);
+}
+
+// A follower given a leader plan it cannot follow (the object 2 m away within T_p = 0.5 s):
+// its solve keeps every one of its own constraints, it reports the plan as infeasible, and the
+// input it applies is that constrained best effort, inside the bounds.
+TEST(FollowerController, ReportsALeaderPlanItCannotFollowAndStaysInsideItsConstraints) {
+  const Scenario sc = paperScenario();
+  const int i = 1;
+  const AgentOcpSettings& st = sc.settingsOf(i);
+  NlpSolverSettings ss = sc.solver;
+  ss.max_cpu_time_s = 20.0;
+  AgentController c(i, sc.agents[1], st, std::make_unique<IpoptSolver>(ss));
+  AgentOcpInput& in = c.ocp().input();
+  fillFollowerAtStart(sc, in);
+  // the leader's plan: the object along x at 4 m/s, far beyond what the follower can do
+  CoupledAgentData cd(sc.agents[0]);
+  computeCoupledTerms(sc.agents[0], cd, sc.q0[0], VecJ<double>::Zero(4));
+  in.ref_x_O.clear();
+  in.ref_v_O.clear();
+  for (int k = 0; k <= st.horizon; ++k) {
+    VecT<double> xo = cd.grasp.x_O, vo = VecT<double>::Zero(4);
+    xo(0) += 4.0 * st.dt * k;
+    vo(0) = 4.0;
+    in.ref_x_O.push_back(xo);
+    in.ref_v_O.push_back(vo);
+  }
+  const AgentStepResult r = c.step();
+  EXPECT_FALSE(r.fallback) << toString(r.solve.status);
+  EXPECT_LT(r.solve.constraint_violation, 1e-6);
+  EXPECT_TRUE(r.leader_plan_infeasible);
+  EXPECT_GT(r.tracking_residual, st.track_tolerance);
+  // inside the bounds up to the solver's constraint tolerance (1e-6)
+  EXPECT_LE(r.u.cwiseAbs().maxCoeff(), 8.5 + 1e-6);
+  EXPECT_LE(r.u.cwiseAbs().maxCoeff(), st.du_max * st.dt + 1e-6);  // rate from u_prev = 0
+  // its transmitted plan respects its joint-speed and arm-speed bounds at every node
+  const Prediction p = c.prediction(0, 0.0);
+  const RobotModel& rob = sc.team.robots[1];
+  for (std::size_t k = 1; k < p.qd_hat.size(); ++k) {
+    double s2 = 0.0;
+    for (int a : rob.arm_joints) s2 += p.qd_hat[k](a) * p.qd_hat[k](a);
+    EXPECT_LE(std::sqrt(s2), rob.arm_speed_limit + 1e-6) << "node " << k;
+    for (int j = 0; j < 4; ++j)
+      EXPECT_LE(std::abs(p.qd_hat[k](j)),
+                rob.joints[static_cast<std::size_t>(j)].velocity_limit + 1e-6);
+  }
+  // the same follower given a plan it can follow does not flag it
+  for (int k = 0; k <= st.horizon; ++k) {
+    in.ref_x_O[static_cast<std::size_t>(k)] = cd.grasp.x_O;
+    in.ref_v_O[static_cast<std::size_t>(k)] = VecT<double>::Zero(4);
+  }
+  in.u_prev = r.u;
+  in.x0 = c.ocp().integrate(in.x0, r.u);
+  in.x0.tail(4).setZero();
+  in.x0.head(4) = sc.q0[1];
+  AgentController fresh(i, sc.agents[1], st, std::make_unique<IpoptSolver>(ss));
+  fresh.ocp().input() = in;
+  fresh.ocp().input().u_prev = VecT<double>::Zero(4);
+  const AgentStepResult ok = fresh.step();
+  EXPECT_FALSE(ok.fallback);
+  EXPECT_FALSE(ok.leader_plan_infeasible) << ok.tracking_residual;
 }
 
 }  // namespace

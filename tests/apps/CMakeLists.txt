@@ -1,6 +1,48 @@
-add_test(NAME apps.cotrans_default_runs_main_job COMMAND cotrans_cli)
-set_tests_properties(apps.cotrans_default_runs_main_job PROPERTIES TIMEOUT 600
-  PASS_REGULAR_EXPRESSION "All model checks passed")
+# The main job: `cotrans` with no argument runs the paper scenario (decentralized) into
+# out/paper-decentralized of its working directory; the acceptance criteria of issue 3 and the
+# golden regression of its summary are checked on what it wrote.
+set(_main_dir ${CMAKE_CURRENT_BINARY_DIR}/main_job)
+add_test(NAME apps.cotrans_default_runs_main_job
+  COMMAND sh -c "rm -rf '${_main_dir}' && mkdir -p '${_main_dir}' && cd '${_main_dir}' && $<TARGET_FILE:cotrans_cli>")
+set_tests_properties(apps.cotrans_default_runs_main_job PROPERTIES TIMEOUT 1200
+  FIXTURES_SETUP cotrans_main_job)
+add_test(NAME apps.paper_decentralized_acceptance
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_main_dir}/out/paper-decentralized/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+add_test(NAME apps.paper_decentralized_golden
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_main_dir}/out/paper-decentralized/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/paper_decentralized.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+set_tests_properties(apps.paper_decentralized_acceptance apps.paper_decentralized_golden
+  PROPERTIES FIXTURES_REQUIRED cotrans_main_job)
+
+# the centralized baseline on the paper scenario, and the other shipped scenarios
+# (decentralized), each checked against the acceptance criteria
+set(_cen_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_centralized)
+add_test(NAME apps.cotrans_run_paper_centralized
+  COMMAND cotrans_cli run --controller centralized --no-plots --out ${_cen_dir})
+set_tests_properties(apps.cotrans_run_paper_centralized PROPERTIES TIMEOUT 3000
+  FIXTURES_SETUP cotrans_paper_centralized)
+add_test(NAME apps.paper_centralized_acceptance
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_cen_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+set_tests_properties(apps.paper_centralized_acceptance PROPERTIES
+  FIXTURES_REQUIRED cotrans_paper_centralized)
+foreach(_scenario four_agents two_obstacles)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/scenario_${_scenario})
+  add_test(NAME apps.cotrans_run_${_scenario}
+    COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml --no-plots --out ${_dir})
+  set_tests_properties(apps.cotrans_run_${_scenario} PROPERTIES TIMEOUT 1800
+    FIXTURES_SETUP cotrans_run_${_scenario})
+  add_test(NAME apps.${_scenario}_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.${_scenario}_acceptance PROPERTIES
+    FIXTURES_REQUIRED cotrans_run_${_scenario})
+endforeach()
 add_test(NAME apps.cotrans_check_model
   COMMAND cotrans_cli check-model --mujoco-states 10 --energy-seconds 1)
 add_test(NAME apps.cotrans_bad_option_exits_2

@@ -72,29 +72,32 @@ TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
   for (int agent : {0, 1}) {
     AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], agent == 0 ? sc.leader : sc.follower);
     fillInput(sc, ocp, agent);
-    const Eigen::VectorXd w = perturbedGuess(ocp, rng);
-    Eigen::VectorXd grad;
-    ocp.objectiveGradient(w, grad);
-    const Eigen::MatrixXd fd_grad = test::finiteDifference<Eigen::VectorXd>(
-        [&](const Eigen::VectorXd& y) { return Eigen::VectorXd::Constant(1, ocp.objective(y)); },
-        w);
-    EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(grad.transpose()), fd_grad, 1e-6));
-    std::vector<int> rows, cols;
-    ocp.jacobianStructure(rows, cols);
-    Eigen::VectorXd vals;
-    ocp.jacobianValues(w, vals);
-    ASSERT_EQ(static_cast<std::size_t>(vals.size()), rows.size());
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(ocp.numConstraints(), ocp.numVariables());
-    for (std::size_t k = 0; k < rows.size(); ++k)
-      J(rows[k], cols[k]) += vals(static_cast<Eigen::Index>(k));
-    const Eigen::MatrixXd fd = test::finiteDifference<Eigen::VectorXd>(
-        [&](const Eigen::VectorXd& y) {
-          Eigen::VectorXd g;
-          ocp.constraints(y, g);
-          return g;
-        },
-        w);
-    EXPECT_TRUE(test::nearRelative(J, fd, 1e-6)) << "agent " << agent;
+    for (int point = 0; point < 2; ++point) {
+      // at rest (the initial guess) and at a perturbed point
+      const Eigen::VectorXd w = point == 0 ? ocp.initialGuess() : perturbedGuess(ocp, rng);
+      Eigen::VectorXd grad;
+      ocp.objectiveGradient(w, grad);
+      const Eigen::MatrixXd fd_grad = test::finiteDifference<Eigen::VectorXd>(
+          [&](const Eigen::VectorXd& y) { return Eigen::VectorXd::Constant(1, ocp.objective(y)); },
+          w);
+      EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(grad.transpose()), fd_grad, 1e-6));
+      std::vector<int> rows, cols;
+      ocp.jacobianStructure(rows, cols);
+      Eigen::VectorXd vals;
+      ocp.jacobianValues(w, vals);
+      ASSERT_EQ(static_cast<std::size_t>(vals.size()), rows.size());
+      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(ocp.numConstraints(), ocp.numVariables());
+      for (std::size_t k = 0; k < rows.size(); ++k)
+        J(rows[k], cols[k]) += vals(static_cast<Eigen::Index>(k));
+      const Eigen::MatrixXd fd = test::finiteDifference<Eigen::VectorXd>(
+          [&](const Eigen::VectorXd& y) {
+            Eigen::VectorXd g;
+            ocp.constraints(y, g);
+            return g;
+          },
+          w);
+      EXPECT_TRUE(test::nearRelative(J, fd, 1e-6)) << "agent " << agent << " point " << point;
+    }
   }
 }
 

@@ -46,24 +46,31 @@ TEST(CentralizedOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifference
   CentralizedOcp& ocp = *owner;
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> uni(-0.05, 0.05);
-  Eigen::VectorXd w = ocp.initialGuess();
-  for (Eigen::Index i = 0; i < w.size(); ++i) w(i) += uni(rng);
-  for (int k = 0; k < 2; ++k)
-    for (int c = 0; c < ocp.nU(); ++c) w(ocp.inputIndex(k) + c) += 20 * uni(rng);
-  Eigen::VectorXd grad;
-  ocp.objectiveGradient(w, grad);
-  const Eigen::MatrixXd fd_grad = test::finiteDifference<Eigen::VectorXd>(
-      [&](const Eigen::VectorXd& y) { return Eigen::VectorXd::Constant(1, ocp.objective(y)); }, w);
-  EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(grad.transpose()), fd_grad, 1e-6));
-  const Eigen::MatrixXd J = denseJacobian(ocp, w);
-  const Eigen::MatrixXd fd = test::finiteDifference<Eigen::VectorXd>(
-      [&](const Eigen::VectorXd& y) {
-        Eigen::VectorXd g;
-        ocp.constraints(y, g);
-        return g;
-      },
-      w);
-  EXPECT_TRUE(test::nearRelative(J, fd, 1e-6));
+  // at rest (the initial guess: constants and seeded values mix in the AD terms, which once
+  // exposed a wrong derivative of Eigen's LLT on AutoDiff) and at a perturbed point
+  for (int point = 0; point < 2; ++point) {
+    Eigen::VectorXd w = ocp.initialGuess();
+    if (point == 1) {
+      for (Eigen::Index i = 0; i < w.size(); ++i) w(i) += uni(rng);
+      for (int k = 0; k < 2; ++k)
+        for (int c = 0; c < ocp.nU(); ++c) w(ocp.inputIndex(k) + c) += 20 * uni(rng);
+    }
+    Eigen::VectorXd grad;
+    ocp.objectiveGradient(w, grad);
+    const Eigen::MatrixXd fd_grad = test::finiteDifference<Eigen::VectorXd>(
+        [&](const Eigen::VectorXd& y) { return Eigen::VectorXd::Constant(1, ocp.objective(y)); },
+        w);
+    EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(grad.transpose()), fd_grad, 1e-6)) << point;
+    const Eigen::MatrixXd J = denseJacobian(ocp, w);
+    const Eigen::MatrixXd fd = test::finiteDifference<Eigen::VectorXd>(
+        [&](const Eigen::VectorXd& y) {
+          Eigen::VectorXd g;
+          ocp.constraints(y, g);
+          return g;
+        },
+        w);
+    EXPECT_TRUE(test::nearRelative(J, fd, 1e-6)) << point;
+  }
   // the chunked AD (36 directions in chunks of at most 30) is exercised
   EXPECT_GT(ocp.nX() + ocp.nU(), kMaxDer);
 }
@@ -129,9 +136,34 @@ TEST(CentralizedOcp, LqrTerminalWeightIsACostToGoOfTheTeam) {
   const Eigen::MatrixXd P = centralizedLqrTerminalWeight(ocp, Xg, Ug);
   EXPECT_LT((P - P.transpose()).norm(), 1e-10 * P.norm());
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(P).eigenvalues().minCoeff(), 0.0);
-  // P >= h Q (the first stage cost) and it is larger than the paper's 0.5 I
+  // P >= h Q (the first stage cost)
   const Eigen::MatrixXd diff = P - 0.1 * Eigen::MatrixXd(sc.leader.Q.asDiagonal());
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(diff).eigenvalues().minCoeff(), -1e-9);
+  // Independent check on the x direction, which decouples in the paper's example (every agent
+  // translates its base along x): the team is a double integrator of effective mass m_x,
+  // measured here from the response to a force, driven by three inputs. Its scalar discrete
+  // Riccati equation, iterated here, must give the x block of P.
+  Eigen::VectorXd dU = Eigen::VectorXd::Zero(12);
+  dU(0) = 1.0;
+  const double acc = 2.0 * ocp.errorOf(ocp.integrate(Xg, Ug + dU))(0) / (0.1 * 0.1);
+  const double mx = 1.0 / acc;
+  EXPECT_GT(mx, 5.0);  // agents and object together
+  const double h = 0.1;
+  Eigen::Matrix2d A2;
+  A2 << 1, h, 0, 1;
+  Eigen::MatrixXd B2(2, 3);
+  for (int c = 0; c < 3; ++c) B2.col(c) << 0.5 * h * h / mx, h / mx;
+  const Eigen::Matrix2d Q2 = h * 0.5 * Eigen::Matrix2d::Identity();
+  const Eigen::Matrix3d R2 = h * 0.5 * Eigen::Matrix3d::Identity();
+  Eigen::Matrix2d P2 = Q2;
+  for (int it = 0; it < 100000; ++it) {
+    const Eigen::MatrixXd K =
+        (R2 + B2.transpose() * P2 * B2).ldlt().solve(B2.transpose() * P2 * A2);
+    P2 = Q2 + A2.transpose() * P2 * A2 - A2.transpose() * P2 * B2 * K;
+  }
+  EXPECT_NEAR(P(0, 0), P2(0, 0), 2e-3 * P2(0, 0));
+  EXPECT_NEAR(P(0, 4), P2(0, 1), 2e-3 * P2(0, 1));
+  EXPECT_NEAR(P(4, 4), P2(1, 1), 2e-3 * P2(1, 1));
 }
 
 TEST(CentralizedOcp, SolvesFromThePaperStart) {

@@ -20,7 +20,8 @@ struct CentralizedStepResult {
 class CentralizedController {
  public:
   CentralizedController(const TeamModel& team, const std::vector<CoupledAgentModel>& agents,
-                        const AgentOcpSettings& settings, std::unique_ptr<NlpSolver> solver);
+                        const AgentOcpSettings& settings, std::unique_ptr<NlpSolver> solver,
+                        const std::vector<AgentOcpSettings>& per_agent = {});
   CentralizedOcp& ocp() { return *ocp_; }
   /// Solves with ocp().input() filled (X0, U_prev, x_des, obstacles).
   CentralizedStepResult step();
@@ -32,6 +33,7 @@ class CentralizedController {
   std::unique_ptr<NlpSolver> solver_;
   std::vector<CoupledAgentModel> agents_;
   std::vector<CoupledAgentData> data_;
+  std::vector<AgentOcpSettings> per_agent_;
   NlpPoint plan_;
   bool has_plan_ = false;
   int plan_age_ = 0;

@@ -3,7 +3,9 @@
 // plant (teamForwardDynamics) is the double instance.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -32,6 +34,51 @@ struct TeamDynamicsDataTpl {
   Mat3<S> R_O;
   VecT<S> v_O;
 };
+
+/// x = A^-1 b for a symmetric positive definite A. For AD scalars the derivative is propagated
+/// explicitly, dx = A^-1 (db - dA x), with one Cholesky factorization of the values: Eigen's
+/// LLT on AutoDiffScalar entries whose derivative vectors have different sizes (constants next
+/// to seeded entries, as in M_O + sum J^T M J) returned wrong derivatives.
+template <class MatA, class VecB>
+auto spdSolve(const MatA& A, const VecB& b) {
+  using S = typename MatA::Scalar;
+  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, MatA::MaxRowsAtCompileTime, 1>;
+  if constexpr (std::is_same_v<S, double>) {
+    return Vec(A.llt().solve(b));
+  } else {
+    const Eigen::Index n = A.rows();
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MatA::MaxRowsAtCompileTime,
+                  MatA::MaxRowsAtCompileTime>
+        Av(n, n);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MatA::MaxRowsAtCompileTime, 1> bv(n);
+    Eigen::Index nd = 0;
+    for (Eigen::Index r = 0; r < n; ++r) {
+      bv(r) = b(r).value();
+      nd = std::max(nd, b(r).derivatives().size());
+      for (Eigen::Index c = 0; c < n; ++c) {
+        Av(r, c) = A(r, c).value();
+        nd = std::max(nd, A(r, c).derivatives().size());
+      }
+    }
+    const Eigen::LLT<decltype(Av)> llt(Av);
+    const auto xv = llt.solve(bv).eval();
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MatA::MaxRowsAtCompileTime, kMaxDer>
+        rhs = Eigen::MatrixXd::Zero(n, nd);
+    for (Eigen::Index r = 0; r < n; ++r) {
+      if (b(r).derivatives().size() == nd) rhs.row(r) += b(r).derivatives().transpose();
+      for (Eigen::Index c = 0; c < n; ++c)
+        if (A(r, c).derivatives().size() == nd)
+          rhs.row(r) -= xv(c) * A(r, c).derivatives().transpose();
+    }
+    const auto dx = llt.solve(rhs).eval();
+    Vec x(n);
+    for (Eigen::Index r = 0; r < n; ++r) {
+      x(r).value() = xv(r);
+      x(r).derivatives() = dx.row(r).transpose();
+    }
+    return x;
+  }
+}
 
 /// How the input vector of teamAccelerations is read.
 enum class TeamInput {
@@ -86,7 +133,7 @@ void teamAccelerations(const TeamModel& model, TeamDynamicsDataTpl<S>& d, const 
     Mtot += d.J_Oi[ui].transpose() * rd.M * d.J_Oi[ui];
     rhs += d.J_Oi[ui].transpose() * (rd.M * a[ui]);
   }
-  d.vdot_O = Mtot.llt().solve(rhs);
+  d.vdot_O = spdSolve(Mtot, rhs);
   xdot.resize(x.size());
   for (int i = 0; i < N; ++i) {
     const auto ui = static_cast<std::size_t>(i);
@@ -96,7 +143,7 @@ void teamAccelerations(const TeamModel& model, TeamDynamicsDataTpl<S>& d, const 
     d.lambda[ui] = rd.M * (a[ui] - d.J_Oi[ui] * d.vdot_O);
     const VecJ<S> rhs_q = tauOf(i) - rd.h - rd.J.transpose() * d.lambda[ui];
     xdot.segment(off, n) = x.segment(off + n, n);
-    xdot.segment(off + n, n) = rd.B.llt().solve(rhs_q);
+    xdot.segment(off + n, n) = spdSolve(rd.B, rhs_q);
   }
 }
 

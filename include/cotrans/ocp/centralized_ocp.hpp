@@ -42,8 +42,11 @@ class CentralizedOcp final : public Nlp {
   /// settings are read as for a leader (Q, R, P, u_max, du_max, det_eps, clearance, horizon,
   /// dt, substeps, speed_margin, num_obstacles, gravity_compensated_cost). The terminal set is
   /// not imposed (terminal cost only).
+  /// `per_agent` (optional, one per agent) overrides the input bounds u_max and du_max of
+  /// each agent (agents may have different limits).
   CentralizedOcp(const TeamModel& team, const std::vector<CoupledAgentModel>& agents,
-                 const AgentOcpSettings& settings);
+                 const AgentOcpSettings& settings,
+                 const std::vector<AgentOcpSettings>& per_agent = {});
   ~CentralizedOcp() override;
 
   CentralizedOcpInput& input() { return input_; }
@@ -91,6 +94,7 @@ class CentralizedOcp final : public Nlp {
   AgentOcpSettings settings_;
   CentralizedOcpInput input_;
   Eigen::MatrixXd Q_, P_;
+  Eigen::VectorXd u_max_, rate_step_;  ///< per input component: |u| bound and h du_max
   int N_ = 0, na_ = 0, m_ = 0, nX_ = 0, nU_ = 0, np_ = 0, nw_ = 0, ng_ = 0;
   int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0;
   bool rate_ = false;
