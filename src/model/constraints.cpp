@@ -2,15 +2,11 @@
 
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 namespace cotrans {
 
 namespace {
-
-double separationObjective(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
-                           const Eigen::Matrix3d& Sb, double lam) {
-  const Eigen::Matrix3d Sl = lam * Sa + (1.0 - lam) * Sb;
-  return lam * (1.0 - lam) * d.dot(Sl.llt().solve(d));
-}
 
 ValueGradient fromAD(const AD& s, int n) {
   ValueGradient vg;
@@ -23,25 +19,30 @@ ValueGradient fromAD(const AD& s, int n) {
 
 double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
                                  const Eigen::Matrix3d& Sb) {
-  // golden-section search: F is concave on (0, 1)
-  constexpr double kInvPhi = 0.6180339887498949;
+  // Simultaneous diagonalization: Sb = L L^T, L^-1 Sa L^-T = U diag(mu) U^T, z = U^T L^-1 d.
+  // Then lambda Sa + (1 - lambda) Sb = L U diag(1 + lambda (mu_k - 1)) U^T L^T and
+  //   F(lambda) = lambda (1 - lambda) sum_k z_k^2 / (1 + a_k lambda),  a_k = mu_k - 1,
+  //   F'(lambda) = sum_k z_k^2 (1 - 2 lambda - a_k lambda^2) / (1 + a_k lambda)^2,
+  // F is concave on (0, 1) with F'(0) = |z|^2 > 0 > F'(1) = -sum z_k^2 / mu_k: bisection on F'
+  // finds the maximizer (three terms per step instead of a 3 x 3 solve).
+  const Eigen::LLT<Eigen::Matrix3d> llt(Sb);
+  const Eigen::Matrix3d L = llt.matrixL();
+  const Eigen::Matrix3d Li = L.inverse();
+  const Eigen::Matrix3d C = Li * Sa * Li.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (C + C.transpose()));
+  const Eigen::Vector3d z = es.eigenvectors().transpose() * (Li * d);
+  const Eigen::Vector3d z2 = z.cwiseProduct(z);
+  const Eigen::Vector3d a = es.eigenvalues().array() - 1.0;
+  if (z2.sum() == 0.0) return 0.5;  // concentric: F = 0 everywhere
   double lo = 0.0, hi = 1.0;
-  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
-  double f1 = separationObjective(d, Sa, Sb, x1), f2 = separationObjective(d, Sa, Sb, x2);
-  for (int it = 0; it < 64 && hi - lo > 1e-14; ++it) {
-    if (f1 < f2) {
-      lo = x1;
-      x1 = x2;
-      f1 = f2;
-      x2 = lo + kInvPhi * (hi - lo);
-      f2 = separationObjective(d, Sa, Sb, x2);
-    } else {
-      hi = x2;
-      x2 = x1;
-      f2 = f1;
-      x1 = hi - kInvPhi * (hi - lo);
-      f1 = separationObjective(d, Sa, Sb, x1);
+  for (int it = 0; it < 60 && hi - lo > 1e-15; ++it) {
+    const double lam = 0.5 * (lo + hi);
+    double dF = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double den = 1.0 + a(k) * lam;
+      dF += z2(k) * (1.0 - 2.0 * lam - a(k) * lam * lam) / (den * den);
     }
+    (dF > 0.0 ? lo : hi) = lam;
   }
   return 0.5 * (lo + hi);
 }
