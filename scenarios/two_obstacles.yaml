@@ -93,6 +93,7 @@ controller:
   lqr_terminal_weight: true
   carry_follower_volumes: true
   bound_follower_arm_speeds: true
+  bound_follower_joints: true
 
 solver:
   max_iterations: 200

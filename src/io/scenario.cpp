@@ -392,6 +392,17 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
     if (i == 0) {
       if (spec.controller.carry_follower_volumes)
         o.num_attached_volumes = total_volumes - countVolumes(s.team.robots[0]);
+      if (spec.controller.bound_follower_joints)
+        for (int l = 1; l < N; ++l) {
+          const RobotModel& rl = s.team.robots[static_cast<std::size_t>(l)];
+          Eigen::VectorXd lo(rl.nq()), hi(rl.nq());
+          for (int j = 0; j < rl.nq(); ++j) {
+            lo(j) = rl.joints[static_cast<std::size_t>(j)].lower;
+            hi(j) = rl.joints[static_cast<std::size_t>(j)].upper;
+          }
+          o.follower_q_lower.push_back(lo);
+          o.follower_q_upper.push_back(hi);
+        }
       if (spec.controller.bound_follower_arm_speeds)
         for (int l = 1; l < N; ++l)
           o.follower_arm_speed_limits.push_back(

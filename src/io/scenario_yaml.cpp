@@ -520,7 +520,8 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     Fields c(rd, f.get("controller"), "controller",
              {"terminal", "terminal_penalty", "substeps", "speed_margin", "brake_gain",
               "track_tolerance", "gravity_compensated_cost",
-              "lqr_terminal_weight", "carry_follower_volumes", "bound_follower_arm_speeds"});
+              "lqr_terminal_weight", "carry_follower_volumes", "bound_follower_arm_speeds",
+              "bound_follower_joints"});
     ControllerSpec& cs = s.controller;
     if (c.has("terminal")) {
       const std::string t = rd.text(c.get("terminal"), c.path("terminal"));
@@ -549,6 +550,7 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     flag("lqr_terminal_weight", cs.lqr_terminal_weight);
     flag("carry_follower_volumes", cs.carry_follower_volumes);
     flag("bound_follower_arm_speeds", cs.bound_follower_arm_speeds);
+    flag("bound_follower_joints", cs.bound_follower_joints);
   }
   if (f.has("solver")) {
     Fields c(rd, f.get("solver"), "solver",
@@ -752,6 +754,7 @@ std::string scenarioToYaml(const Scenario& sc) {
   os << "  lqr_terminal_weight: " << boolean(c.lqr_terminal_weight) << "\n";
   os << "  carry_follower_volumes: " << boolean(c.carry_follower_volumes) << "\n";
   os << "  bound_follower_arm_speeds: " << boolean(c.bound_follower_arm_speeds) << "\n";
+  os << "  bound_follower_joints: " << boolean(c.bound_follower_joints) << "\n";
   const NlpSolverSettings& v = s.solver;
   os << "solver:\n";
   os << "  max_iterations: " << v.max_iterations << "\n";

@@ -45,7 +45,19 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
         nvol * settings.num_other_volumes;
   n_sep_ = np_;
   n_rate_ = leader ? static_cast<int>(settings.follower_arm_speed_limits.size()) : 0;
-  np_ += n_rate_ + 1 + (has_arm_ ? 1 : 0);
+  if (settings.follower_q_lower.size() != settings.follower_q_upper.size())
+    throw std::invalid_argument("ocp: follower joint limits need lower and upper vectors");
+  n_qlim_ = 0;
+  if (leader)
+    for (std::size_t f = 0; f < settings.follower_q_lower.size(); ++f) {
+      if (settings.follower_q_lower[f].size() != settings.follower_q_upper[f].size())
+        throw std::invalid_argument("ocp: follower joint limits of different sizes");
+      for (Eigen::Index j = 0; j < settings.follower_q_lower[f].size(); ++j)
+        if (std::isfinite(settings.follower_q_lower[f](j)) ||
+            std::isfinite(settings.follower_q_upper[f](j)))
+          ++n_qlim_;
+    }
+  np_ += n_rate_ + n_qlim_ + 1 + (has_arm_ ? 1 : 0);
   rate_ = std::isfinite(settings.du_max);
   term_ = leader && settings.terminal != TerminalMode::kOff;
   slack_ = term_ && settings.terminal == TerminalMode::kSoft;
@@ -67,6 +79,7 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   input_.u_prev = VecT<double>::Zero(m_);
   input_.x_des = VecT<double>::Zero(m_);
   input_.u_ref = VecT<double>::Zero(m_);
+  input_.x_O0 = VecT<double>::Zero(m_);
 }
 
 AgentOcp::~AgentOcp() = default;
@@ -109,7 +122,17 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
       g_lo(r0 + n_sep_ + f) = -inf;
       g_hi(r0 + n_sep_ + f) = lim * lim;
     }
-    const int r_det = r0 + n_sep_ + n_rate_;
+    int rq = r0 + n_sep_ + n_rate_;
+    if (n_qlim_ > 0)
+      for (std::size_t f = 0; f < settings_.follower_q_lower.size(); ++f)
+        for (Eigen::Index j = 0; j < settings_.follower_q_lower[f].size(); ++j) {
+          const double lo = settings_.follower_q_lower[f](j), hi = settings_.follower_q_upper[f](j);
+          if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
+          g_lo(rq) = lo;
+          g_hi(rq) = hi;
+          ++rq;
+        }
+    const int r_det = r0 + n_sep_ + n_rate_ + n_qlim_;
     g_lo(r_det) = settings_.det_eps;
     g_hi(r_det) = inf;
     if (has_arm_) {
@@ -216,13 +239,32 @@ void AgentOcp::pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::
       es.Sigma = e.Sigma.template cast<S>();
       out(p++) = ellipsoidSeparation<S>(vols[static_cast<std::size_t>(v)], es);
     }
-  if (n_rate_ > 0) {
-    // followers' arm rates implied by the planned object velocity (rigid-team approximation)
+  if (n_rate_ > 0 || n_qlim_ > 0) {
     GraspKinematicsTpl<S> gk;
     computeGraspKinematics(model_.robot, model_.object, model_.grasp, rd, x.tail(n), gk);
+    // followers' arm rates implied by the planned object velocity (rigid-team approximation)
     for (const Eigen::MatrixXd& A : input_.follower_rate_maps) {
       const Eigen::Matrix<S, Eigen::Dynamic, 1> rate = A.template cast<S>() * gk.v_O;
       out(p++) = rate.squaredNorm();
+    }
+    // followers' joint positions implied by the planned object pose (first order)
+    if (n_qlim_ > 0) {
+      VecT<S> dxo = gk.x_O - input_.x_O0.template cast<S>();
+      for (int r = 0; r < m_; ++r)
+        if (isAngleRow(model_.object.task, r)) {
+          // wrap the angle difference by its value (a constant shift keeps the derivative)
+          const double shift = wrapAngle(value(dxo(r))) - value(dxo(r));
+          dxo(r) += S(shift);
+        }
+      for (std::size_t f = 0; f < settings_.follower_q_lower.size(); ++f) {
+        const Eigen::Matrix<S, Eigen::Dynamic, 1> q_imp =
+            input_.follower_q[f].template cast<S>() +
+            input_.follower_pose_maps[f].template cast<S>() * dxo;
+        for (Eigen::Index j = 0; j < settings_.follower_q_lower[f].size(); ++j)
+          if (std::isfinite(settings_.follower_q_lower[f](j)) ||
+              std::isfinite(settings_.follower_q_upper[f](j)))
+            out(p++) = q_imp(j);
+      }
     }
   }
   out(p++) = manipulabilityDeterminant(rd);
@@ -392,7 +434,10 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
       static_cast<int>(input_.others.size()) != N_ + 1 ||
       (settings_.role == AgentRole::kLeader &&
        (static_cast<int>(input_.attached.size()) != settings_.num_attached_volumes ||
-        static_cast<int>(input_.follower_rate_maps.size()) != n_rate_)))
+        static_cast<int>(input_.follower_rate_maps.size()) != n_rate_ ||
+        (n_qlim_ > 0 &&
+         (input_.follower_pose_maps.size() != settings_.follower_q_lower.size() ||
+          input_.follower_q.size() != settings_.follower_q_lower.size())))))
     throw std::invalid_argument("ocp: input does not match the problem's dimensions");
   g.resize(ng_);
   g.head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;

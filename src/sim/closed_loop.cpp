@@ -240,6 +240,9 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   InProcessChannel channel;
   std::vector<RobotData> rdata;
   for (const RobotModel& r : team.robots) rdata.emplace_back(r);
+  std::vector<std::unique_ptr<CoupledAgentDataTpl<AD>>> pose_ad;
+  for (const CoupledAgentModel& a : sc.agents)
+    pose_ad.push_back(std::make_unique<CoupledAgentDataTpl<AD>>(a));
   RunResult init;
   init.controller = "decentralized";
   init.agents.resize(static_cast<std::size_t>(N));
@@ -302,6 +305,27 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
             A.row(static_cast<Eigen::Index>(a)) = pinv.row(rl.arm_joints[a]);
           in.follower_rate_maps.push_back(A);
         }
+      }
+      if (i == 0 && !sc.leader.follower_q_lower.empty()) {
+        // followers' joint positions implied by the object pose, first order about t_j
+        in.follower_q.clear();
+        in.follower_pose_maps.clear();
+        for (int l = 1; l < N; ++l) {
+          const auto ul = static_cast<std::size_t>(l);
+          const int nl = team.robots[ul].nq();
+          VecT<double> xo, vo;
+          MatD dx, dv;
+          objectStateDerivatives(sc.agents[ul], *pose_ad[ul],
+                                 VecX<double>(x.segment(team.stateOffset(l), 2 * nl)), xo, vo, dx,
+                                 dv);
+          const Eigen::MatrixXd Jq = dx.leftCols(nl);
+          in.follower_q.push_back(q[ul]);
+          in.follower_pose_maps.push_back(Jq.completeOrthogonalDecomposition().pseudoInverse());
+        }
+        RobotData& r0 = rdata[0];
+        forwardKinematics(team.robots[0], r0, q[0]);
+        in.x_O0 = objectCoordinates<double>(team.object, Vec3<double>(r0.p_E + r0.R_E * team.grasps[0].p_EO),
+                                            Mat3<double>(r0.R_E * team.grasps[0].R_EO));
       }
       if (i == 0 && sc.leader.num_attached_volumes > 0) {
         // followers' current volumes in the object frame of the leader's kinematics

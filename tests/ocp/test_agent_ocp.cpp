@@ -48,8 +48,18 @@ void fillInput(const Scenario& sc, AgentOcp& ocp, int agent) {
     for (std::size_t f = 0; f < ocp.settings().follower_arm_speed_limits.size(); ++f)
       in.follower_rate_maps.push_back(
           Eigen::MatrixXd::Constant(2, 4, 0.3 + 0.1 * static_cast<double>(f)));
+  in.follower_q.clear();
+  in.follower_pose_maps.clear();
+  if (ocp.settings().role == AgentRole::kLeader)
+    for (std::size_t f = 0; f < ocp.settings().follower_q_lower.size(); ++f) {
+      in.follower_q.push_back(sc.q0[f + 1]);
+      in.follower_pose_maps.push_back(
+          Eigen::MatrixXd::Constant(4, 4, 0.2 - 0.1 * static_cast<double>(f)));
+    }
   CoupledAgentData cd(sc.agents[0]);
   computeCoupledTerms(sc.agents[0], cd, sc.q0[0], VecJ<double>::Zero(4));
+  in.x_O0 = cd.grasp.x_O;
+  in.x_O0(0) -= 0.1;
   in.ref_x_O.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), cd.grasp.x_O);
   in.ref_v_O.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), VecT<double>::Zero(4));
   ocp.updateInputReference();

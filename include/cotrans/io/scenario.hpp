@@ -65,6 +65,7 @@ struct ControllerSpec {
   bool lqr_terminal_weight = true;
   bool carry_follower_volumes = true;     ///< leader: num_attached_volumes = followers' volumes
   bool bound_follower_arm_speeds = true;  ///< leader: follower_arm_speed_limits
+  bool bound_follower_joints = true;      ///< leader: follower_q_lower/upper
 };
 
 /// The plain description of a scenario: the values of a scenario file.

@@ -72,6 +72,11 @@ struct AgentOcpSettings {
   /// the planned object velocity implies for them (AgentOcpInput::follower_rate_maps). Empty
   /// gives the paper's X_1, in which a follower may be unable to keep up.
   std::vector<double> follower_arm_speed_limits;
+  /// Leader: the followers' finite joint limits [lower, upper] (one pair of vectors of dim n_l
+  /// per follower; infinite entries give no row), imposed on the joint positions the planned
+  /// object pose implies for them (AgentOcpInput::follower_pose_maps). Empty gives the paper's
+  /// X_1, in which a follower may be driven into its joint limits and stop tracking.
+  std::vector<Eigen::VectorXd> follower_q_lower, follower_q_upper;
 };
 
 /// What changes from one solve to the next.
@@ -93,6 +98,12 @@ struct AgentOcpInput {
   /// Leader: for each follower l, the map A_l from the object velocity v_O to its arm rates
   /// alpha_dot_l at t_j (rows of the minimum-norm inverse of J_lO J_l).
   std::vector<Eigen::MatrixXd> follower_rate_maps;
+  /// Leader: for each follower l, its joint positions q_l at t_j and the map B_l from the object
+  /// pose change to its joint change (minimum-norm inverse of dx_Ol/dq_l at t_j): the implied
+  /// q_l(k) = q_l + B_l (x_O(k) - x_O0), first order, with x_O0 the object pose at t_j.
+  std::vector<VecJ<double>> follower_q;
+  std::vector<Eigen::MatrixXd> follower_pose_maps;
+  VecT<double> x_O0;
 };
 
 class AgentOcp final : public Nlp {
@@ -158,7 +169,7 @@ class AgentOcp final : public Nlp {
   int nx_ = 0, m_ = 0, N_ = 0, np_ = 0, nw_ = 0, ng_ = 0;
   int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0, row_term_ = 0;
   bool rate_ = false, term_ = false, slack_ = false, has_arm_ = false;
-  int n_sep_ = 0, n_rate_ = 0;
+  int n_sep_ = 0, n_rate_ = 0, n_qlim_ = 0;
   std::unique_ptr<CoupledAgentData> d_;
   std::unique_ptr<CoupledAgentDataTpl<AD>> ad_;
 };
