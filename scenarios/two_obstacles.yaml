@@ -99,7 +99,7 @@ solver:
   max_iterations: 200
   tolerance: 1.0e-6
   max_cpu_time_s: 2
-  warm_start: false
+  warm_start: true   # primal-dual warm start from the shifted previous solution
 
 convergence:
   position: 0.01     # m

@@ -52,6 +52,18 @@ int main(int argc, char** argv) {
                   "trajectory.csv, figures");
   run->add_flag("--no-plots", ro.no_plots, "do not make the figures");
 
+  std::string bench_file, bench_out;
+  double bench_duration = -1.0;
+  CLI::App* bench = app.add_subcommand(
+      "bench",
+      "Run the decentralized and the centralized controller on one scenario and compare "
+      "their wall times");
+  bench->add_option("SCENARIO", bench_file,
+                    "scenario YAML file (default: the built-in paper.yaml)");
+  bench->add_option("--duration", bench_duration, "simulated seconds (default: the scenario's)")
+      ->check(CLI::Range(0.1, 1e5));
+  bench->add_option("--out", bench_out, "output directory (default: out/<scenario>-bench)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -67,6 +79,12 @@ int main(int argc, char** argv) {
       return cotrans::app::runScenario(sc, ro);
     }
     if (*check) return cotrans::app::runCheck(check_file);
+    if (*bench) {
+      cotrans::Scenario sc =
+          bench_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(bench_file);
+      if (bench_duration > 0) sc.duration = bench_duration;
+      return cotrans::app::runBench(sc, bench_out);
+    }
     if (*mjcf) {
       const cotrans::PaperExample ex = cotrans::makePaperExample();
       std::cout << cotrans::robotToMjcf(ex.team.robots[static_cast<std::size_t>(agent - 1)]);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <fmt/core.h>
+#include <nlohmann/json.hpp>
 
 #include "cotrans/io/results.hpp"
 #include "cotrans/sim/closed_loop.hpp"
@@ -106,8 +107,11 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   const TrajectorySample& last = r.samples.back();
   fmt::print("scenario {}  controller {}  solver {}  steps {}  sim {:.1f} s  wall {:.2f} s\n",
              sc.name, r.controller, r.solver, r.steps, r.sim_time_s, r.wall_time_s);
-  fmt::print("final x_O = [{:.4f} {:.4f} {:.4f} {:.4f}]  |e| = {:.3e}\n", last.x_O(0), last.x_O(1),
-             last.x_O(2), last.x_O(3), last.e[0].head(4).norm());
+  std::string xo;
+  for (Eigen::Index c = 0; c < last.x_O.size(); ++c)
+    xo += fmt::format("{}{:.4f}", c == 0 ? "" : " ", last.x_O(c));
+  fmt::print("final x_O = [{}]  |x_O - x_des| = {:.3e}\n", xo,
+             last.e[0].head(last.x_O.size()).norm());
   fmt::print(
       "converged {} at {:.1f} s; min obstacle sigma {:.4f}; min agent sigma {:.4f}; min "
       "singularity margin {:.4f}; min arm-speed margin {:.4f}; max |u| {:.3f}; max c(x_O) {:.4f}; "
@@ -120,10 +124,13 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const AgentRunStats& a = r.agents[i];
     fmt::print(
-        "agent {}: solve ms p50 {:.1f} p99 {:.1f} max {:.1f}; failures {} infeasible {} "
-        "tracking residual {:.2e}\n",
-        i + 1, percentile(a.solve_ms, 0.5), percentile(a.solve_ms, 0.99),
-        percentile(a.solve_ms, 1.0), a.failures, a.infeasible, a.max_tracking_residual);
+        "{} {} ({}): solve ms p50 {:.1f} p99 {:.1f} max {:.1f}; failures {} infeasible {} "
+        "fallbacks {} (brakes {}); tracking residual {:.2e}, leader plans it could not follow "
+        "{}\n",
+        r.controller == "centralized" ? "controller" : "agent", i + 1, a.role,
+        percentile(a.solve_ms, 0.5), percentile(a.solve_ms, 0.99), percentile(a.solve_ms, 1.0),
+        a.failures, a.infeasible, a.fallbacks, a.brakes, a.max_tracking_residual,
+        a.infeasible_leader_plans);
   }
   if (r.plant_failed) fmt::print("plant failed: {}\n", r.plant_error);
 
@@ -140,6 +147,72 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   for (const std::string& f : written) fmt::print("  wrote {}\n", f);
   std::fflush(stdout);
   return r.converged ? 0 : 1;
+}
+
+namespace {
+
+// per sampling instant: the decentralized agents solve one after another (priority order), so
+// the compute time of an instant is the sum of their solve times; the centralized one solve
+std::vector<double> perSampleCompute(const RunResult& r) {
+  std::vector<double> c;
+  for (const AgentRunStats& a : r.agents) {
+    if (c.size() < a.solve_ms.size()) c.resize(a.solve_ms.size(), 0.0);
+    for (std::size_t k = 0; k < a.solve_ms.size(); ++k) c[k] += a.solve_ms[k];
+  }
+  return c;
+}
+
+}  // namespace
+
+int runBench(const Scenario& sc, const std::string& out_dir) {
+  const fs::path dir = out_dir.empty() ? fs::path("out") / (sc.name + "-bench") : fs::path(out_dir);
+  fs::create_directories(dir);
+  nlohmann::json j;
+  j["scenario"] = sc.name;
+  j["sim_time_s"] = sc.duration;
+  j["note"] =
+      "both controllers run one after the other in this process on the same scenario, plant "
+      "and solver settings; compute per sample = sum of the agents' solve times (decentralized, "
+      "the agents solve in priority order) or the one solve (centralized)";
+  double wall[2] = {0, 0}, med[2] = {0, 0};
+  bool all_ok = true;
+  for (int c = 0; c < 2; ++c) {
+    const ControllerKind kind =
+        c == 0 ? ControllerKind::kDecentralized : ControllerKind::kCentralized;
+    const RunResult r = runClosedLoop(sc, kind, {});
+    const std::vector<double> per = perSampleCompute(r);
+    wall[c] = r.wall_time_s;
+    med[c] = percentile(per, 0.5);
+    nlohmann::json e;
+    e["wall_time_s"] = r.wall_time_s;
+    e["compute_per_sample_ms"] = {
+        {"p50", med[c]}, {"p99", percentile(per, 0.99)}, {"max", percentile(per, 1.0)}};
+    nlohmann::json agents = nlohmann::json::array();
+    for (const AgentRunStats& a : r.agents)
+      agents.push_back({{"role", a.role}, {"solve_time_ms_p50", percentile(a.solve_ms, 0.5)}});
+    e["solvers"] = agents;
+    e["converged"] = r.converged;
+    e["time_to_converge_s"] = r.converged ? nlohmann::json(r.time_to_converge_s) : nlohmann::json();
+    e["fallbacks"] = [&] {
+      int f = 0;
+      for (const AgentRunStats& a : r.agents) f += a.fallbacks;
+      return f;
+    }();
+    j[r.controller] = e;
+    all_ok = all_ok && r.converged;
+    fmt::print(
+        "{:<14} wall {:8.2f} s  compute per sample p50 {:7.1f} ms  converged {} at {:.1f} s\n",
+        r.controller, r.wall_time_s, med[c], r.converged, r.time_to_converge_s);
+  }
+  j["wall_time_ratio_centralized_over_decentralized"] = wall[1] / wall[0];
+  j["compute_p50_ratio_centralized_over_decentralized"] = med[1] / med[0];
+  fmt::print(
+      "ratio centralized / decentralized: wall {:.2f}, compute per sample (p50) {:.2f} "
+      "(the paper: 45547 s / 13450 s = 3.39)\n",
+      wall[1] / wall[0], med[1] / med[0]);
+  std::ofstream(dir / "bench.json") << j.dump(2) << "\n";
+  fmt::print("wrote {}\n", (dir / "bench.json").string());
+  return all_ok ? 0 : 1;
 }
 
 }  // namespace cotrans::app

@@ -18,4 +18,9 @@ struct RunOptions {
 /// and the figures into the output directory. Returns 0 if the run converged, 1 otherwise.
 int runScenario(const Scenario& scenario, const RunOptions& options = {});
 
+/// `cotrans bench`: the decentralized and the centralized controller on the same scenario, one
+/// after the other; prints and writes (DIR/bench.json) their wall times, compute per sample and
+/// the ratios. Returns 0 if both converged.
+int runBench(const Scenario& scenario, const std::string& out_dir);
+
 }  // namespace cotrans::app

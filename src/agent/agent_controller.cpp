@@ -39,7 +39,9 @@ AgentStepResult AgentController::step() {
     plan_ = r.solve.point;
     has_plan_ = true;
     plan_age_ = 0;
+    // the solver honours bounds to its tolerance (1e-8 relative): project onto the box
     r.u = plan_.w.segment(ocp.inputIndex(0), m);
+    r.u = r.u.cwiseMax(-ocp.settings().u_max).cwiseMin(ocp.settings().u_max);
   } else {
     r.fallback = true;
     if (has_plan_ && plan_age_ + 1 < ocp.settings().horizon) {

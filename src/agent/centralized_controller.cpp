@@ -30,6 +30,13 @@ CentralizedStepResult CentralizedController::step() {
     has_plan_ = true;
     plan_age_ = 0;
     r.U = plan_.w.segment(ocp.inputIndex(0), ocp.nU());
+    // the solver honours bounds to its tolerance: project onto the box
+    for (int i = 0; i < ocp.team().agents(); ++i) {
+      const Eigen::VectorXd& u_max =
+          per_agent_.empty() ? ocp.settings().u_max : per_agent_[static_cast<std::size_t>(i)].u_max;
+      const int m = ocp.team().m();
+      r.U.segment(i * m, m) = r.U.segment(i * m, m).cwiseMax(-u_max).cwiseMin(u_max);
+    }
     return r;
   }
   r.fallback = true;

@@ -117,8 +117,7 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
     g_lo.segment(r0, n_sep_).setConstant(settings_.clearance);
     g_hi.segment(r0, n_sep_).setConstant(inf);
     for (int f = 0; f < n_rate_; ++f) {
-      const double lim =
-          shrink * settings_.follower_arm_speed_limits[static_cast<std::size_t>(f)];
+      const double lim = shrink * settings_.follower_arm_speed_limits[static_cast<std::size_t>(f)];
       g_lo(r0 + n_sep_ + f) = -inf;
       g_hi(r0 + n_sep_ + f) = lim * lim;
     }
@@ -435,9 +434,8 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
       (settings_.role == AgentRole::kLeader &&
        (static_cast<int>(input_.attached.size()) != settings_.num_attached_volumes ||
         static_cast<int>(input_.follower_rate_maps.size()) != n_rate_ ||
-        (n_qlim_ > 0 &&
-         (input_.follower_pose_maps.size() != settings_.follower_q_lower.size() ||
-          input_.follower_q.size() != settings_.follower_q_lower.size())))))
+        (n_qlim_ > 0 && (input_.follower_pose_maps.size() != settings_.follower_q_lower.size() ||
+                         input_.follower_q.size() != settings_.follower_q_lower.size())))))
     throw std::invalid_argument("ocp: input does not match the problem's dimensions");
   g.resize(ng_);
   g.head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;

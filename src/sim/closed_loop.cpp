@@ -324,7 +324,8 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         }
         RobotData& r0 = rdata[0];
         forwardKinematics(team.robots[0], r0, q[0]);
-        in.x_O0 = objectCoordinates<double>(team.object, Vec3<double>(r0.p_E + r0.R_E * team.grasps[0].p_EO),
+        in.x_O0 = objectCoordinates<double>(team.object,
+                                            Vec3<double>(r0.p_E + r0.R_E * team.grasps[0].p_EO),
                                             Mat3<double>(r0.R_E * team.grasps[0].R_EO));
       }
       if (i == 0 && sc.leader.num_attached_volumes > 0) {

@@ -67,7 +67,7 @@ add_test(NAME apps.cotrans_run_bad_solver_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --solver nosuch 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q ipopt")
 add_test(NAME apps.cotrans_run_bad_controller_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --controller nosuch; test $? -eq 2")
-foreach(_scenario paper four_agents two_obstacles)
+foreach(_scenario paper four_agents two_obstacles paper_faithful)
   add_test(NAME apps.cotrans_check_${_scenario}
     COMMAND cotrans_cli check ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml)
   set_tests_properties(apps.cotrans_check_${_scenario} PROPERTIES

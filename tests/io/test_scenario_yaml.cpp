@@ -44,6 +44,9 @@ Scenario codedPaperScenario() {
   o.du_max = 40.0;
   o.det_eps = 0.01;
   o.clearance = 0.1;
+  o.speed_margin = 0.02;
+  o.brake_gain = 5.0;
+  o.track_tolerance = 0.05;
   o.terminal = TerminalMode::kOff;
   o.epsilon_terminal = 0.01;
   o.terminal_penalty = 100.0;
@@ -57,12 +60,22 @@ Scenario codedPaperScenario() {
   s.leader.num_attached_volumes = 2 * others;
   s.leader.follower_arm_speed_limits = {ex.team.robots[1].arm_speed_limit,
                                         ex.team.robots[2].arm_speed_limit};
+  for (int l = 1; l < 3; ++l) {
+    const RobotModel& rl = ex.team.robots[static_cast<std::size_t>(l)];
+    Eigen::VectorXd lo(rl.nq()), hi(rl.nq());
+    for (int j = 0; j < rl.nq(); ++j) {
+      lo(j) = rl.joints[static_cast<std::size_t>(j)].lower;
+      hi(j) = rl.joints[static_cast<std::size_t>(j)].upper;
+    }
+    s.leader.follower_q_lower.push_back(lo);
+    s.leader.follower_q_upper.push_back(hi);
+  }
   s.follower = o;
   s.follower.role = AgentRole::kFollower;
   s.solver.max_iterations = 200;
   s.solver.tolerance = 1e-6;
   s.solver.max_cpu_time_s = 2.0;
-  s.solver.warm_start = false;
+  s.solver.warm_start = true;
   return s;
 }
 
@@ -140,6 +153,14 @@ void expectSameSettings(const AgentOcpSettings& a, const AgentOcpSettings& b,
   EXPECT_EQ(a.num_other_volumes, b.num_other_volumes) << w;
   EXPECT_EQ(a.num_attached_volumes, b.num_attached_volumes) << w;
   EXPECT_EQ(a.follower_arm_speed_limits, b.follower_arm_speed_limits) << w;
+  EXPECT_EQ(a.speed_margin, b.speed_margin) << w;
+  EXPECT_EQ(a.brake_gain, b.brake_gain) << w;
+  EXPECT_EQ(a.track_tolerance, b.track_tolerance) << w;
+  ASSERT_EQ(a.follower_q_lower.size(), b.follower_q_lower.size()) << w;
+  for (std::size_t f = 0; f < a.follower_q_lower.size(); ++f) {
+    EXPECT_EQ(a.follower_q_lower[f], b.follower_q_lower[f]) << w;
+    EXPECT_EQ(a.follower_q_upper[f], b.follower_q_upper[f]) << w;
+  }
 }
 
 void expectSameScenario(const Scenario& a, const Scenario& b) {
