@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cotrans/io/results.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "plot_run_script.hpp"
 
@@ -139,6 +140,10 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   written.push_back((dir / "summary.json").string());
   writeTrajectoryCsv(sc, r, dir / "trajectory.csv");
   written.push_back((dir / "trajectory.csv").string());
+  if (!sc.spec.name.empty()) {  // the effective scenario: every default filled in
+    std::ofstream(dir / "scenario.yaml") << scenarioToYaml(sc);
+    written.push_back((dir / "scenario.yaml").string());
+  }
   if (!ro.no_plots) {
     const std::vector<std::string> figures = makeFigures(dir, written);
     written.insert(written.end(), figures.begin(), figures.end());
