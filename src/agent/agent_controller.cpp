@@ -33,8 +33,7 @@ AgentStepResult AgentController::step() {
   start.w.segment(ocp.stateIndex(0), ocp.inputIndex(0)) = ocp.input().x0;
   AgentStepResult r;
   r.solve = solver_->solve(ocp, start);
-  const bool usable = (r.solve.ok() || r.solve.status == SolveStatus::kMaxIterations) &&
-                      r.solve.constraint_violation <= 1e-6;
+  const bool usable = usableSolve(r.solve);
   if (usable) {
     plan_ = r.solve.point;
     has_plan_ = true;

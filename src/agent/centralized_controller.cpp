@@ -23,8 +23,7 @@ CentralizedStepResult CentralizedController::step() {
   start.w.segment(ocp.stateIndex(0), ocp.nX()) = ocp.input().X0;
   CentralizedStepResult r;
   r.solve = solver_->solve(ocp, start);
-  const bool usable = (r.solve.ok() || r.solve.status == SolveStatus::kMaxIterations) &&
-                      r.solve.constraint_violation <= 1e-6;
+  const bool usable = usableSolve(r.solve);
   if (usable) {
     plan_ = r.solve.point;
     has_plan_ = true;

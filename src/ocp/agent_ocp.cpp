@@ -289,6 +289,22 @@ void AgentOcp::setTerminalWeight(const Eigen::MatrixXd& P) {
   P_ = 0.5 * (P + P.transpose());
 }
 
+Eigen::MatrixXd discreteRiccati(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                                int max_iterations) {
+  Eigen::MatrixXd P = Q;
+  for (int it = 0; it < max_iterations; ++it) {
+    const Eigen::MatrixXd BtP = B.transpose() * P;
+    const Eigen::MatrixXd K = (R + BtP * B).ldlt().solve(BtP * A);
+    Eigen::MatrixXd Pn = Q + A.transpose() * P * A - A.transpose() * P * B * K;
+    Pn = 0.5 * (Pn + Pn.transpose());
+    const double change = (Pn - P).norm() / (1.0 + P.norm());
+    P = Pn;
+    if (change < 1e-12) break;
+  }
+  return P;
+}
+
 Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
                                   const VecT<double>& u_goal, int max_iterations) {
   const CoupledAgentModel& model = ocp.model();
@@ -312,17 +328,7 @@ Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
   const AgentOcpSettings& s = ocp.settings();
   const Eigen::MatrixXd Qd = s.dt * Eigen::MatrixXd(s.Q.asDiagonal());
   const Eigen::MatrixXd Rd = s.dt * Eigen::MatrixXd(s.R.asDiagonal());
-  Eigen::MatrixXd P = Qd;
-  for (int it = 0; it < max_iterations; ++it) {
-    const Eigen::MatrixXd BtP = Be.transpose() * P;
-    const Eigen::MatrixXd K = (Rd + BtP * Be).ldlt().solve(BtP * Ae);
-    Eigen::MatrixXd Pn = Qd + Ae.transpose() * P * Ae - Ae.transpose() * P * Be * K;
-    Pn = 0.5 * (Pn + Pn.transpose());
-    const double change = (Pn - P).norm() / (1.0 + P.norm());
-    P = Pn;
-    if (change < 1e-12) break;
-  }
-  return P;
+  return discreteRiccati(Ae, Be, Qd, Rd, max_iterations);
 }
 
 void AgentOcp::stageJacobians(const VecX<double>& x, const VecT<double>& u, Eigen::MatrixXd& A,

@@ -111,7 +111,8 @@ CentralizedOcp::CentralizedOcp(const TeamModel& team, const std::vector<CoupledA
   rate_step_.resize(nU_);
   rate_ = false;
   for (int i = 0; i < na_; ++i) {
-    const AgentOcpSettings& si = per_agent.empty() ? settings : per_agent[static_cast<std::size_t>(i)];
+    const AgentOcpSettings& si =
+        per_agent.empty() ? settings : per_agent[static_cast<std::size_t>(i)];
     if (si.u_max.size() != m_)
       throw std::invalid_argument("centralized ocp: u_max of every agent needs m entries");
     u_max_.segment(i * m_, m_) = si.u_max;
@@ -576,17 +577,7 @@ Eigen::MatrixXd centralizedLqrTerminalWeight(CentralizedOcp& ocp, const VecD& X_
   Eigen::VectorXd r(ocp.nU());
   for (int i = 0; i < ocp.nU(); ++i) r(i) = s.R(i % m);
   const Eigen::MatrixXd Rd = s.dt * Eigen::MatrixXd(r.asDiagonal());
-  Eigen::MatrixXd P = Qd;
-  for (int it = 0; it < max_iterations; ++it) {
-    const Eigen::MatrixXd BtP = Be.transpose() * P;
-    const Eigen::MatrixXd K = (Rd + BtP * Be).ldlt().solve(BtP * Ae);
-    Eigen::MatrixXd Pn = Qd + Ae.transpose() * P * Ae - Ae.transpose() * P * Be * K;
-    Pn = 0.5 * (Pn + Pn.transpose());
-    const double change = (Pn - P).norm() / (1.0 + P.norm());
-    P = Pn;
-    if (change < 1e-12) break;
-  }
-  return P;
+  return discreteRiccati(Ae, Be, Qd, Rd, max_iterations);
 }
 
 }  // namespace cotrans

@@ -14,10 +14,17 @@
 #include <Eigen/Core>
 
 #include "cotrans/common/types.hpp"
+#include "cotrans/solver/nlp.hpp"
 
 namespace cotrans {
 
 enum class FallbackKind { kNone, kShiftedPlan, kBrake };
+
+/// A solve's point is applied when the solver reports solved, acceptable or the iteration limit
+/// and the point violates no constraint or bound by more than 1e-6.
+inline bool usableSolve(const NlpSolveResult& r) {
+  return (r.ok() || r.status == SolveStatus::kMaxIterations) && r.constraint_violation <= 1e-6;
+}
 const char* toString(FallbackKind k);
 
 /// Shifts a multiple-shooting plan w = [x_0, u_0, ..., u_{N-1}, x_N, (extra)] by one stage:

@@ -43,7 +43,7 @@ struct AgentOcpSettings {
   Eigen::VectorXd u_max;            ///< |u_j| bound per task component (dim m)
   double du_max = std::numeric_limits<double>::infinity();  ///< |du/dt| bound per component
   double det_eps = 1e-3;                                    ///< eps of |det(J J^T)| >= eps
-  double clearance = 0.0;        ///< separation functions sigma >= clearance
+  double clearance = 0.0;  ///< separation functions sigma >= clearance
   /// Relative tightening of every speed bound inside the OCP (joint speeds, arm speed, the
   /// followers' implied arm rates): bound (1 - speed_margin). The bounds hold at the nodes of
   /// the controller's model only; the margin absorbs the intersample overshoot on the plant.
@@ -173,6 +173,12 @@ class AgentOcp final : public Nlp {
   std::unique_ptr<CoupledAgentData> d_;
   std::unique_ptr<CoupledAgentDataTpl<AD>> ad_;
 };
+
+/// P solving the discrete algebraic Riccati equation P = Q + A^T P A - A^T P B (R + B^T P B)^-1
+/// B^T P A, by fixed-point iteration from P = Q (relative change below 1e-12 or max_iterations).
+Eigen::MatrixXd discreteRiccati(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                                int max_iterations = 10000);
 
 /// Terminal weight of the quasi-infinite-horizon NMPC (Chen and Allgoewer, 1998): the solution
 /// P of the discrete algebraic Riccati equation of the leader's stage map linearized at the goal
