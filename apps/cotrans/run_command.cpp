@@ -140,6 +140,8 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   written.push_back((dir / "summary.json").string());
   writeTrajectoryCsv(sc, r, dir / "trajectory.csv");
   written.push_back((dir / "trajectory.csv").string());
+  writeSolvesCsv(sc, r, dir / "solves.csv");
+  written.push_back((dir / "solves.csv").string());
   if (!sc.spec.name.empty()) {  // the effective scenario: every default filled in
     std::ofstream(dir / "scenario.yaml") << scenarioToYaml(sc);
     written.push_back((dir / "scenario.yaml").string());

@@ -194,6 +194,23 @@ std::vector<std::string> trajectoryCsvColumns(const Scenario& sc) {
   return c;
 }
 
+void writeSolvesCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
+  std::ofstream f = openOut(path);
+  f << "t,solver,role,solve_ms,iterations,status,fallback,tracking_residual\n";
+  for (std::size_t i = 0; i < r.agents.size(); ++i) {
+    const AgentRunStats& a = r.agents[i];
+    for (std::size_t k = 0; k < a.solve_ms.size(); ++k) {
+      f << static_cast<double>(k) * sc.dt << ',' << i + 1 << ','
+        << (a.role.empty() ? std::string("agent") : a.role) << ',' << a.solve_ms[k] << ','
+        << (k < a.iterations.size() ? a.iterations[k] : 0) << ','
+        << (k < a.status.size() ? a.status[k] : std::string()) << ','
+        << (k < a.fallback.size() ? a.fallback[k] : std::string()) << ','
+        << (k < a.tracking_residual.size() ? a.tracking_residual[k] : 0.0) << "\n";
+    }
+  }
+  if (!f) throw std::runtime_error("error writing '" + path.string() + "'");
+}
+
 void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
   const std::vector<std::string> cols = trajectoryCsvColumns(sc);
   std::ofstream f = openOut(path);

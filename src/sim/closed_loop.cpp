@@ -358,6 +358,8 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         if (r.fallback_kind == FallbackKind::kBrake) ++st.brakes;
       }
       if (r.leader_plan_infeasible) ++st.infeasible_leader_plans;
+      st.status.emplace_back(toString(r.solve.status));
+      st.fallback.emplace_back(toString(r.fallback_kind));
       st.max_tracking_residual = std::max(st.max_tracking_residual, r.tracking_residual);
       st.tracking_residual.push_back(r.tracking_residual);
       u[ui] = r.u;
@@ -400,6 +402,9 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
     AgentRunStats& st = res.agents[0];
     st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
     st.iterations.push_back(r.solve.iterations);
+    st.status.emplace_back(toString(r.solve.status));
+    st.fallback.emplace_back(toString(r.fallback_kind));
+    st.tracking_residual.push_back(0.0);
     if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
     if (r.fallback) {
       ++st.failures;

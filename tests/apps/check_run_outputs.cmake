@@ -1,6 +1,6 @@
 # cmake -DDIR=<dir> -P check_run_outputs.cmake: every output of `cotrans run` (paper scenario,
 # 3 agents) exists in DIR and is not empty.
-set(files summary.json trajectory.csv scenario.yaml plot_run.py object_states.png obstacle_function.png
+set(files summary.json trajectory.csv solves.csv scenario.yaml plot_run.py object_states.png obstacle_function.png
     path_top.png path_side.png clearance.png margins.png)
 foreach(i 1 2 3)
   list(APPEND files errors_agent${i}.png inputs_agent${i}.png)

@@ -134,6 +134,25 @@ TEST_F(Results, TrajectoryCsvHasOneRowPerSampleAndTheDocumentedColumns) {
   EXPECT_EQ(rows, 31u);  // t = 0 and every 10th plant step of 300
 }
 
+TEST_F(Results, SolvesCsvHasOneRowPerInstantAndAgentWithStatus) {
+  const fs::path p = *dir_ / "solves.csv";
+  writeSolvesCsv(*sc_, *result_, p);
+  std::ifstream f(p);
+  std::string line;
+  ASSERT_TRUE(std::getline(f, line));
+  EXPECT_EQ(line, "t,solver,role,solve_ms,iterations,status,fallback,tracking_residual");
+  int rows = 0;
+  while (std::getline(f, line)) {
+    const std::vector<std::string> c = splitCsvLine(line);
+    ASSERT_EQ(c.size(), 8u) << line;
+    EXPECT_TRUE(c[5] == "solved" || c[5] == "acceptable" || c[5] == "max_iterations") << line;
+    EXPECT_EQ(c[6], "none") << line;
+    EXPECT_EQ(c[2], c[1] == "1" ? "leader" : "follower") << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 3 * result_->steps);
+}
+
 TEST_F(Results, ClearanceSamplesAreSignedDistancesConsistentWithSigma) {
   for (const TrajectorySample& s : result_->samples) {
     EXPECT_EQ(s.obstacle_clearance_m > 0.0, s.obstacle_separation > 0.0);

@@ -22,6 +22,11 @@ void writeSummaryJson(const Scenario& scenario, const RunResult& result,
 /// index column; numpy.genfromtxt(names=True) and pandas.read_csv read it). Besides the
 /// sample's fields it writes each agent's end-effector and base positions (forward kinematics of
 /// the logged q). Throws std::runtime_error if the file cannot be written.
+/// One row per sampling instant and solver (agent, or the centralized controller): t, solver
+/// index (1 = leader), role, solve_ms, iterations, status, fallback, tracking_residual.
+void writeSolvesCsv(const Scenario& scenario, const RunResult& result,
+                    const std::filesystem::path& path);
+
 void writeTrajectoryCsv(const Scenario& scenario, const RunResult& result,
                         const std::filesystem::path& path);
 

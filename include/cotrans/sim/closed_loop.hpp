@@ -37,11 +37,13 @@ struct AgentRunStats {
   std::vector<double> solve_ms;
   std::vector<int> iterations;
   std::vector<double> tracking_residual;  ///< follower: per sampling instant
-  int infeasible = 0;                     ///< solves reported infeasible
-  int failures = 0;                       ///< solves not usable (any reason)
-  int fallbacks = 0;                      ///< samples on the fallback input
-  int brakes = 0;                         ///< fallbacks that braked (no plan left)
-  int infeasible_leader_plans = 0;        ///< follower: leader plans it could not follow
+  std::vector<std::string> status;        ///< solver status per sampling instant
+  std::vector<std::string> fallback;  ///< fallback applied per instant: none, shifted-plan, brake
+  int infeasible = 0;                 ///< solves reported infeasible
+  int failures = 0;                   ///< solves not usable (any reason)
+  int fallbacks = 0;                  ///< samples on the fallback input
+  int brakes = 0;                     ///< fallbacks that braked (no plan left)
+  int infeasible_leader_plans = 0;    ///< follower: leader plans it could not follow
   double max_tracking_residual = 0.0;
 };
 
