@@ -75,14 +75,14 @@ int main(int argc, char** argv) {
     if (*run) {
       cotrans::Scenario sc =
           run_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(run_file);
-      if (duration > 0) sc.duration = duration;
+      if (duration > 0) sc.duration = sc.spec.duration = duration;
       return cotrans::app::runScenario(sc, ro);
     }
     if (*check) return cotrans::app::runCheck(check_file);
     if (*bench) {
       cotrans::Scenario sc =
           bench_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(bench_file);
-      if (bench_duration > 0) sc.duration = bench_duration;
+      if (bench_duration > 0) sc.duration = sc.spec.duration = bench_duration;
       return cotrans::app::runBench(sc, bench_out);
     }
     if (*mjcf) {

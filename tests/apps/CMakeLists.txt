@@ -62,6 +62,10 @@ set_tests_properties(apps.cotrans_run_writes_outputs PROPERTIES TIMEOUT 300
 add_test(NAME apps.cotrans_run_outputs_exist
   COMMAND ${CMAKE_COMMAND} -DDIR=${_run_dir} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_run_outputs.cmake)
 set_tests_properties(apps.cotrans_run_outputs_exist PROPERTIES FIXTURES_REQUIRED cotrans_run_outputs)
+# the effective scenario the run wrote is a valid scenario file that reruns
+add_test(NAME apps.cotrans_effective_scenario_reruns
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> check '${_run_dir}/scenario.yaml' && $<TARGET_FILE:cotrans_cli> run '${_run_dir}/scenario.yaml' --duration 0.3 --no-plots --out '${_run_dir}/rerun'; rc=$?; test $rc -eq 0 -o $rc -eq 1")
+set_tests_properties(apps.cotrans_effective_scenario_reruns PROPERTIES FIXTURES_REQUIRED cotrans_run_outputs)
 # exit 2, and the message lists the valid names
 add_test(NAME apps.cotrans_run_bad_solver_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --solver nosuch 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q ipopt")
