@@ -519,9 +519,8 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   if (f.has("controller")) {
     Fields c(rd, f.get("controller"), "controller",
              {"terminal", "terminal_penalty", "substeps", "speed_margin", "brake_gain",
-              "track_tolerance", "gravity_compensated_cost",
-              "lqr_terminal_weight", "carry_follower_volumes", "bound_follower_arm_speeds",
-              "bound_follower_joints"});
+              "track_tolerance", "gravity_compensated_cost", "lqr_terminal_weight",
+              "carry_follower_volumes", "bound_follower_arm_speeds", "bound_follower_joints"});
     ControllerSpec& cs = s.controller;
     if (c.has("terminal")) {
       const std::string t = rd.text(c.get("terminal"), c.path("terminal"));

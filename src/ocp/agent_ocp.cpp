@@ -243,8 +243,14 @@ void AgentOcp::pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::
     computeGraspKinematics(model_.robot, model_.object, model_.grasp, rd, x.tail(n), gk);
     // followers' arm rates implied by the planned object velocity (rigid-team approximation)
     for (const Eigen::MatrixXd& A : input_.follower_rate_maps) {
-      const Eigen::Matrix<S, Eigen::Dynamic, 1> rate = A.template cast<S>() * gk.v_O;
-      out(p++) = rate.squaredNorm();
+      // row by row: no temporary (heap) matrices inside a solver iteration
+      S r2 = S(0);
+      for (Eigen::Index a = 0; a < A.rows(); ++a) {
+        S rate = S(0);
+        for (Eigen::Index c = 0; c < A.cols(); ++c) rate += A(a, c) * gk.v_O(c);
+        r2 += rate * rate;
+      }
+      out(p++) = r2;
     }
     // followers' joint positions implied by the planned object pose (first order)
     if (n_qlim_ > 0) {
@@ -256,13 +262,15 @@ void AgentOcp::pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::
           dxo(r) += S(shift);
         }
       for (std::size_t f = 0; f < settings_.follower_q_lower.size(); ++f) {
-        const Eigen::Matrix<S, Eigen::Dynamic, 1> q_imp =
-            input_.follower_q[f].template cast<S>() +
-            input_.follower_pose_maps[f].template cast<S>() * dxo;
-        for (Eigen::Index j = 0; j < settings_.follower_q_lower[f].size(); ++j)
-          if (std::isfinite(settings_.follower_q_lower[f](j)) ||
-              std::isfinite(settings_.follower_q_upper[f](j)))
-            out(p++) = q_imp(j);
+        const Eigen::MatrixXd& B = input_.follower_pose_maps[f];
+        for (Eigen::Index j = 0; j < settings_.follower_q_lower[f].size(); ++j) {
+          if (!std::isfinite(settings_.follower_q_lower[f](j)) &&
+              !std::isfinite(settings_.follower_q_upper[f](j)))
+            continue;
+          S q_imp = S(input_.follower_q[f](j));
+          for (Eigen::Index c = 0; c < B.cols(); ++c) q_imp += B(j, c) * dxo(c);
+          out(p++) = q_imp;
+        }
       }
     }
   }
