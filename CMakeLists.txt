@@ -43,6 +43,8 @@ add_library(cotrans
   src/model/mjcf.cpp
   src/model/paper_example.cpp
   src/solver/ipopt_solver.cpp
+  src/solver/ocp_qp.cpp
+  src/solver/sqp_solver.cpp
   src/ocp/agent_ocp.cpp
   src/ocp/centralized_ocp.cpp
   src/agent/agent_controller.cpp

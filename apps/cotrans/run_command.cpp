@@ -95,6 +95,7 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   fs::create_directories(dir);  // before the run: a bad path fails now, not after it
 
   ClosedLoopOptions opt;
+  opt.solver = ro.solver;
   const bool tty = isatty(fileno(stderr)) != 0;
   opt.progress = [tty](double p) {
     if (!tty) return;

@@ -11,6 +11,7 @@
 #include "cotrans/agent/centralized_controller.hpp"
 #include "cotrans/model/distance.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
+#include "cotrans/solver/sqp_solver.hpp"
 
 namespace cotrans {
 
@@ -224,8 +225,9 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   std::vector<std::unique_ptr<AgentController>> ctrl;
   for (int i = 0; i < N; ++i) {
     const AgentOcpSettings& os = sc.settingsOf(i);
-    ctrl.push_back(std::make_unique<AgentController>(i, sc.agents[static_cast<std::size_t>(i)], os,
-                                                     std::make_unique<IpoptSolver>(sc.solver)));
+    ctrl.push_back(std::make_unique<AgentController>(
+        i, sc.agents[static_cast<std::size_t>(i)], os,
+        options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver)));
   }
   if (sc.leader.lqr_terminal_weight) {
     // the leader's equilibrium at the goal: at rest, holding its share against gravity
@@ -245,6 +247,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
     pose_ad.push_back(std::make_unique<CoupledAgentDataTpl<AD>>(a));
   RunResult init;
   init.controller = "decentralized";
+  init.solver = options.solver;
   init.agents.resize(static_cast<std::size_t>(N));
   for (int i = 0; i < N; ++i)
     init.agents[static_cast<std::size_t>(i)].role = i == 0 ? "leader" : "follower";
@@ -375,8 +378,10 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
   const TeamModel& team = sc.team;
   const int N = team.agents();
   const int m = team.m();
-  CentralizedController ctrl(team, sc.agents, sc.leader, std::make_unique<IpoptSolver>(sc.solver),
-                             sc.agent_settings);
+  CentralizedController ctrl(
+      team, sc.agents, sc.leader,
+      options.make_solver ? options.make_solver(0) : makeSolver(options.solver, sc.solver),
+      sc.agent_settings);
   CentralizedOcp& ocp = ctrl.ocp();
   if (sc.leader.lqr_terminal_weight) {
     std::vector<VecJ<double>> qg;
@@ -388,6 +393,7 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
   }
   RunResult init;
   init.controller = "centralized";
+  init.solver = options.solver;
   init.agents.resize(1);
   init.agents[0].role = "team";
   auto controller = [&](int /*j*/, double /*t*/, const Eigen::VectorXd& x,
@@ -423,7 +429,18 @@ RunResult runClosedLoop(const Scenario& scenario, ControllerKind kind,
 }
 
 std::vector<std::string> availableSolvers() {
-  return {"ipopt"};
+  return {"ipopt", "sqp", "sqp-rti"};
+}
+
+std::unique_ptr<NlpSolver> makeSolver(const std::string& name, const NlpSolverSettings& s) {
+  if (name == "ipopt") return std::make_unique<IpoptSolver>(s);
+  if (name == "sqp" || name == "sqp-rti") {
+    SqpSettings q;
+    q.mode = name == "sqp" ? SqpMode::kFull : SqpMode::kRealTime;
+    q.max_iterations = s.max_iterations;
+    return std::make_unique<SqpSolver>(q);
+  }
+  throw std::invalid_argument("unknown solver '" + name + "'");
 }
 
 }  // namespace cotrans

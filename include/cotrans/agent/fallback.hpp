@@ -23,7 +23,8 @@ enum class FallbackKind { kNone, kShiftedPlan, kBrake };
 /// A solve's point is applied when the solver reports solved, acceptable or the iteration limit
 /// and the point violates no constraint or bound by more than 1e-6.
 inline bool usableSolve(const NlpSolveResult& r) {
-  return (r.ok() || r.status == SolveStatus::kMaxIterations) && r.constraint_violation <= 1e-6;
+  return (r.ok() || r.status == SolveStatus::kMaxIterations) &&
+         r.constraint_violation <= r.violation_tolerance;
 }
 const char* toString(FallbackKind k);
 

@@ -129,6 +129,9 @@ class AgentOcp final : public Nlp {
   bool hessianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
   void hessianValues(const Eigen::VectorXd& w, double objective_factor,
                      const Eigen::VectorXd& lambda, Eigen::VectorXd& values) override;
+  /// Stages x_k, u_k (the slack of the soft terminal set as u_N), row 0 the initial state, the
+  /// dynamics rows of each stage; rate rows couple u_{k-1}, u_k.
+  bool ocpLayout(OcpLayout& layout) const override;
 
   int stateIndex(int k) const { return k * (nx_ + m_); }
   int inputIndex(int k) const { return k * (nx_ + m_) + nx_; }

@@ -66,6 +66,8 @@ class CentralizedOcp final : public Nlp {
   bool hessianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
   void hessianValues(const Eigen::VectorXd& w, double objective_factor,
                      const Eigen::VectorXd& lambda, Eigen::VectorXd& values) override;
+  /// Stages X_k, U_k; row 0 the initial state; rate rows couple U_{k-1}, U_k.
+  bool ocpLayout(OcpLayout& layout) const override;
 
   int nX() const { return nX_; }
   int nU() const { return nU_; }

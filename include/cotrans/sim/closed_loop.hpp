@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cotrans/io/scenario.hpp"
+#include "cotrans/solver/nlp.hpp"
 
 namespace cotrans {
 
@@ -70,6 +71,9 @@ struct RunResult {
 struct ClosedLoopOptions {
   int log_every = 10;                             ///< plant steps between logged samples
   std::function<void(double progress)> progress;  ///< called after every sampling instant
+  std::string solver = "ipopt";                   ///< one of availableSolvers()
+  /// Overrides `solver`: makes the solver of agent i (0 for the centralized controller).
+  std::function<std::unique_ptr<NlpSolver>(int agent)> make_solver;
 };
 
 enum class ControllerKind { kDecentralized, kCentralized };
@@ -81,7 +85,11 @@ RunResult runCentralized(const Scenario& scenario, const ClosedLoopOptions& opti
 /// Dispatches on the controller kind.
 RunResult runClosedLoop(const Scenario& scenario, ControllerKind kind,
                         const ClosedLoopOptions& options = {});
-/// Names of the NLP solvers `run --solver` accepts ("ipopt"; issue 4 adds more).
+/// Names of the NLP solvers `run --solver` accepts: "ipopt" (the reference), "sqp" (SQP with
+/// the Riccati interior point QP, to convergence) and "sqp-rti" (one real-time iteration per
+/// sampling instant).
 std::vector<std::string> availableSolvers();
+/// The solver of that name with the scenario's settings (max_iterations, tolerances).
+std::unique_ptr<NlpSolver> makeSolver(const std::string& name, const NlpSolverSettings& settings);
 
 }  // namespace cotrans

@@ -10,6 +10,19 @@
 
 namespace cotrans {
 
+/// The stage-wise structure of a multiple-shooting optimal control problem inside an Nlp, for
+/// structure-exploiting solvers (solver/sqp_solver.hpp). Stage k = 0..N owns the contiguous
+/// variables x_k (x_start[k], x_size[k]) and u_k (u_start[k], u_size[k]); u_N may hold extra
+/// variables (slacks of a soft terminal set). Rows init_row .. init_row + x_size[0] - 1 read
+/// g = x_0 - x_0,measured; rows dyn_row[k] .. + x_size[k+1] - 1 read g = Phi_k(x_k, u_k) -
+/// x_{k+1}. Every other row may depend on the variables of one stage k and on u_{k-1}.
+struct OcpLayout {
+  int N = 0;
+  std::vector<int> x_start, x_size, u_start, u_size;  ///< k = 0..N
+  int init_row = 0;
+  std::vector<int> dyn_row;  ///< k = 0..N-1
+};
+
 class Nlp {
  public:
   virtual ~Nlp() = default;
@@ -32,6 +45,8 @@ class Nlp {
   }
   virtual void hessianValues(const Eigen::VectorXd& /*w*/, double /*objective_factor*/,
                              const Eigen::VectorXd& /*lambda*/, Eigen::VectorXd& /*values*/) {}
+  /// The optimal-control structure of the NLP; false if it has none.
+  virtual bool ocpLayout(OcpLayout& /*layout*/) const { return false; }
 };
 
 struct NlpSolverSettings {
@@ -57,6 +72,13 @@ struct NlpSolveResult {
   double objective = 0.0;
   double constraint_violation = 0.0;  ///< max bound/constraint violation at the result
   double solve_time_s = 0.0;
+  /// Real-time iterations: the part computed before the measured state is needed (linearizing
+  /// at the shifted guess) and after it (the QP); both are inside solve_time_s.
+  double preparation_time_s = 0.0, feedback_time_s = 0.0;
+  int qp_iterations = 0;  ///< structure-exploiting solvers: interior point iterations in all
+  /// The largest constraint violation a usable result may have: the solver's tolerance for a
+  /// converged solve, a looser one for a real-time iteration, which does not converge per sample.
+  double violation_tolerance = 1e-6;
   NlpPoint point;
   bool ok() const { return status == SolveStatus::kSolved || status == SolveStatus::kAcceptable; }
 };

@@ -1,0 +1,83 @@
+// Sequential quadratic programming for multiple-shooting optimal control problems, with the
+// structure-exploiting interior point QP solver of solver/ocp_qp.hpp.
+//
+// Each iteration linearizes the Nlp at w (exact constraint Jacobians, the Nlp's Hessian: Gauss-
+// Newton for cotrans's OCPs, regularized to keep the QP strictly convex) and solves for the step
+// in the stage-wise form the Nlp declares through Nlp::ocpLayout:
+//   min 1/2 dw^T H dw + grad f^T dw  s.t.  g_lo <= g(w) + J dw <= g_hi, w_lo <= w + dw <= w_hi.
+// Rows that couple u_{k-1} with stage k (input-rate limits) are handled by carrying u_{k-1} as
+// part of the QP state of stage k. Inequality rows may be softened with an exact L1 penalty
+// through slack variables (SqpSettings::soft_penalty): then the QP is feasible whatever the
+// linearization, and its solution is the hard one whenever the multipliers stay below it.
+//
+// Two modes:
+//  - kFull: iterate to convergence (step and constraint tolerances), globalized by a backtracking
+//    line search on the L1 merit function f + nu |c|_1 (+ rho |soft violation|_1).
+//  - kRealTime: one full step per call (the real-time iteration of Diehl, Bock and Schloeder,
+//    2005), split into `prepare` (linearize at the shifted guess: every derivative evaluation,
+//    before the measured state is needed) and `feedback` (the QP from the measured state).
+// Allocation: every work array is sized at the first solve of an Nlp of given dimensions; later
+// solves do not touch the heap inside the solver (the Nlp's own evaluations are its business).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "cotrans/solver/nlp.hpp"
+#include "cotrans/solver/ocp_qp.hpp"
+
+namespace cotrans {
+
+enum class SqpMode { kFull, kRealTime };
+
+struct SqpSettings {
+  SqpMode mode = SqpMode::kFull;
+  int max_iterations = 50;       ///< full SQP
+  double tol_step = 1e-9;        ///< converged when |dw|_inf <= tol_step (1 + |w|_inf) ...
+  double tol_constraint = 1e-8;  ///< ... and every constraint and bound holds to this
+  /// Added to the diagonal of every stage Hessian block (Levenberg-Marquardt): keeps the QP
+  /// strictly convex on the directions the Gauss-Newton Hessian does not see.
+  double regularization = 1e-8;
+  /// Clip the eigenvalues of every stage Hessian block at `regularization` (for an indefinite,
+  /// e.g. exact, Hessian); otherwise the block is only shifted by it.
+  bool project_hessian = false;
+  /// L1 penalty of softened inequality rows (0: every row hard). Bounds and equalities stay hard.
+  double soft_penalty = 0.0;
+  double armijo = 1e-4;                   ///< sufficient decrease of the merit function
+  double backtracking = 0.5;              ///< step reduction per trial
+  double min_step = 1e-6;                 ///< smallest line search step
+  double merit_penalty_margin = 1.1;      ///< nu >= margin * |multipliers|_inf
+  double rti_violation_tolerance = 1e-2;  ///< violation a real-time iterate may keep (usable)
+  OcpQpSettings qp;
+};
+
+class SqpSolver final : public NlpSolver {
+ public:
+  explicit SqpSolver(const SqpSettings& settings = {});
+  ~SqpSolver() override;
+  std::string name() const override { return settings_.mode == SqpMode::kFull ? "sqp" : "sqp-rti"; }
+  SqpSettings& settings() { return settings_; }
+
+  /// Full mode: SQP to convergence from `start`. Real-time mode: prepare(start) then feedback()
+  /// with the measured state the Nlp holds (its initial-state rows at the start point).
+  NlpSolveResult solve(Nlp& nlp, const NlpPoint& start) override;
+  /// The same into `out`, whose vectors are reused: no heap allocation once `out` has been
+  /// filled by an earlier solve of the same Nlp.
+  void solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& out);
+
+  /// Real-time iteration, preparation phase: linearize `nlp` at `guess` (w; duals optional).
+  void prepare(Nlp& nlp, const NlpPoint& guess);
+  /// Real-time iteration, feedback phase: the QP step for the initial state x0 (dim x_size[0])
+  /// from the last preparation; the result point is guess + step.
+  NlpSolveResult feedback(Nlp& nlp, const Eigen::VectorXd& x0);
+  void feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& out);
+  /// The last QP (for tests and diagnostics).
+  const OcpQp& lastQp() const;
+
+ private:
+  struct Impl;
+  SqpSettings settings_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cotrans

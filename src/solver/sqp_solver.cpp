@@ -1,0 +1,580 @@
+#include "cotrans/solver/sqp_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+namespace cotrans {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+enum class JacTarget : unsigned char { kInit, kDynA, kDynB, kDynNext, kGenC, kGenD };
+
+struct JacEntry {
+  JacTarget target;
+  int k, i, j;  // stage, row within its block, column within its block
+};
+
+struct HessEntry {
+  int k, i, j;  // stage, positions in [x~_k; u_k]
+};
+
+}  // namespace
+
+struct SqpSolver::Impl {
+  // problem structure (set up once per Nlp of given dimensions)
+  Nlp* nlp = nullptr;
+  int nw = 0, ng = 0;
+  OcpLayout lay;
+  std::vector<int> jrows, jcols, hrows, hcols;
+  bool has_hessian = false;
+  std::vector<int> var_stage, var_kind, var_off;  // kind 0: x, 1: u
+  std::vector<int> row_kind, row_stage, row_off;  // kind 0: init, 1: dyn, 2: general
+  std::vector<bool> aug;                          // stage k carries u_{k-1} in its QP state
+  std::vector<JacEntry> jac;
+  std::vector<HessEntry> hess;
+  OcpQpDims dims;
+  OcpQp qp;
+  OcpQpIpm ipm;
+  OcpQpSolution sol;
+  std::vector<Eigen::MatrixXd> Hb;
+  std::vector<Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>> eig;
+  std::vector<Eigen::VectorXd> eval_clip;
+  // evaluations and iterates
+  Eigen::VectorXd w_lo, w_hi, g_lo, g_hi;
+  Eigen::VectorXd w, grad, g, jv, hv, lam, z_lo, z_hi, dw, lam_qp, w_t, g_t, x0_meas;
+  double f = 0.0;
+  bool prepared = false;
+
+  void setup(Nlp& p, const SqpSettings& settings);
+  void linearize(Nlp& p, const SqpSettings& settings);
+  void stepFromQp();
+  double violation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv, bool soft_rows,
+                   double soft_penalty, double* hard_l1, double* soft_l1) const;
+  bool isSoft(int row, const SqpSettings& s) const {
+    return s.soft_penalty > 0.0 && row_kind[static_cast<std::size_t>(row)] == 2 &&
+           g_lo(row) < g_hi(row);
+  }
+};
+
+void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
+  nlp = &p;
+  nw = p.numVariables();
+  ng = p.numConstraints();
+  if (!p.ocpLayout(lay))
+    throw std::invalid_argument("sqp: the NLP declares no optimal-control layout (ocpLayout)");
+  const int N = lay.N;
+  const auto n1 = static_cast<std::size_t>(N + 1);
+  if (N < 1 || lay.x_start.size() != n1 || lay.x_size.size() != n1 || lay.u_start.size() != n1 ||
+      lay.u_size.size() != n1 || lay.dyn_row.size() != static_cast<std::size_t>(N))
+    throw std::invalid_argument("sqp: malformed OcpLayout");
+  var_stage.assign(static_cast<std::size_t>(nw), -1);
+  var_kind.assign(static_cast<std::size_t>(nw), 0);
+  var_off.assign(static_cast<std::size_t>(nw), 0);
+  auto claim = [&](int start, int size, int k, int kind) {
+    for (int j = 0; j < size; ++j) {
+      const int v = start + j;
+      if (v < 0 || v >= nw || var_stage[static_cast<std::size_t>(v)] >= 0)
+        throw std::invalid_argument("sqp: OcpLayout variable blocks overlap or leave the NLP");
+      var_stage[static_cast<std::size_t>(v)] = k;
+      var_kind[static_cast<std::size_t>(v)] = kind;
+      var_off[static_cast<std::size_t>(v)] = j;
+    }
+  };
+  for (int k = 0; k <= N; ++k) {
+    claim(lay.x_start[static_cast<std::size_t>(k)], lay.x_size[static_cast<std::size_t>(k)], k, 0);
+    claim(lay.u_start[static_cast<std::size_t>(k)], lay.u_size[static_cast<std::size_t>(k)], k, 1);
+  }
+  for (int v = 0; v < nw; ++v)
+    if (var_stage[static_cast<std::size_t>(v)] < 0)
+      throw std::invalid_argument("sqp: variable " + std::to_string(v) + " is in no stage");
+  // rows
+  row_kind.assign(static_cast<std::size_t>(ng), 2);
+  row_stage.assign(static_cast<std::size_t>(ng), -1);
+  row_off.assign(static_cast<std::size_t>(ng), 0);
+  auto claimRows = [&](int start, int size, int kind, int k) {
+    for (int i = 0; i < size; ++i) {
+      const int r = start + i;
+      if (r < 0 || r >= ng || row_stage[static_cast<std::size_t>(r)] >= 0)
+        throw std::invalid_argument("sqp: OcpLayout rows overlap or leave the NLP");
+      row_kind[static_cast<std::size_t>(r)] = kind;
+      row_stage[static_cast<std::size_t>(r)] = k;
+      row_off[static_cast<std::size_t>(r)] = i;
+    }
+  };
+  claimRows(lay.init_row, lay.x_size[0], 0, 0);
+  for (int k = 0; k < N; ++k)
+    claimRows(lay.dyn_row[static_cast<std::size_t>(k)], lay.x_size[static_cast<std::size_t>(k + 1)],
+              1, k);
+  p.jacobianStructure(jrows, jcols);
+  // general rows: the stage of the latest variable they touch
+  std::vector<int> gstage(static_cast<std::size_t>(ng), 0);
+  for (std::size_t e = 0; e < jrows.size(); ++e) {
+    const auto r = static_cast<std::size_t>(jrows[e]);
+    if (row_kind[r] == 2)
+      gstage[r] = std::max(gstage[r], var_stage[static_cast<std::size_t>(jcols[e])]);
+  }
+  aug.assign(n1, false);
+  for (std::size_t e = 0; e < jrows.size(); ++e) {
+    const auto r = static_cast<std::size_t>(jrows[e]);
+    const auto c = static_cast<std::size_t>(jcols[e]);
+    if (row_kind[r] != 2) continue;
+    const int s = gstage[r];
+    if (var_stage[c] == s) continue;
+    if (var_stage[c] == s - 1 && var_kind[c] == 1)
+      aug[static_cast<std::size_t>(s)] = true;
+    else
+      throw std::invalid_argument("sqp: row " + std::to_string(r) +
+                                  " couples stages beyond u_{k-1} and stage k");
+  }
+  dims.resize(N);
+  for (int k = 0; k <= N; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    dims.nx[kk] = lay.x_size[kk] + (aug[kk] ? lay.u_size[kk - 1] : 0);
+    dims.nu[kk] = lay.u_size[kk];
+  }
+  for (int r = 0; r < ng; ++r)
+    if (row_kind[static_cast<std::size_t>(r)] == 2) {
+      const auto s = static_cast<std::size_t>(gstage[static_cast<std::size_t>(r)]);
+      row_stage[static_cast<std::size_t>(r)] = static_cast<int>(s);
+      row_off[static_cast<std::size_t>(r)] = dims.ng[s]++;
+    }
+  // Jacobian scatter
+  jac.clear();
+  jac.reserve(jrows.size());
+  for (std::size_t e = 0; e < jrows.size(); ++e) {
+    const auto r = static_cast<std::size_t>(jrows[e]);
+    const auto c = static_cast<std::size_t>(jcols[e]);
+    const int rk = row_stage[r], ro = row_off[r];
+    const int vk = var_stage[c], vo = var_off[c], kind = var_kind[c];
+    JacEntry je{JacTarget::kInit, rk, ro, vo};
+    auto bad = [&]() {
+      throw std::invalid_argument("sqp: Jacobian entry (" + std::to_string(r) + ", " +
+                                  std::to_string(c) + ") does not fit the OcpLayout");
+    };
+    if (row_kind[r] == 0) {
+      if (vk != 0 || kind != 0 || vo != ro) bad();
+      je.target = JacTarget::kInit;
+    } else if (row_kind[r] == 1) {
+      if (vk == rk && kind == 0)
+        je.target = JacTarget::kDynA;
+      else if (vk == rk && kind == 1)
+        je.target = JacTarget::kDynB;
+      else if (vk == rk + 1 && kind == 0 && vo == ro)
+        je.target = JacTarget::kDynNext;
+      else
+        bad();
+    } else {
+      if (vk == rk) {
+        je.target = kind == 0 ? JacTarget::kGenC : JacTarget::kGenD;
+      } else {  // u_{k-1}, carried in the QP state of stage k after x_k
+        je.target = JacTarget::kGenC;
+        je.j = lay.x_size[static_cast<std::size_t>(rk)] + vo;
+      }
+    }
+    jac.push_back(je);
+  }
+  // Hessian scatter
+  has_hessian = p.hessianStructure(hrows, hcols);
+  if (!has_hessian)
+    throw std::invalid_argument("sqp: the NLP provides no Hessian (Gauss-Newton or exact)");
+  hess.clear();
+  for (std::size_t e = 0; e < hrows.size(); ++e) {
+    const auto a = static_cast<std::size_t>(hrows[e]);
+    const auto b = static_cast<std::size_t>(hcols[e]);
+    if (var_stage[a] != var_stage[b])
+      throw std::invalid_argument("sqp: Hessian couples stages (" + std::to_string(a) + ", " +
+                                  std::to_string(b) + ")");
+    const auto k = static_cast<std::size_t>(var_stage[a]);
+    auto pos = [&](std::size_t v) {
+      return var_kind[v] == 0 ? var_off[v] : dims.nx[k] + var_off[v];
+    };
+    hess.push_back({static_cast<int>(k), pos(a), pos(b)});
+  }
+  qp = OcpQp(dims);
+  ipm.setup(dims, settings.qp);
+  sol = OcpQpSolution(dims);
+  Hb.resize(n1);
+  eig.clear();
+  eval_clip.resize(n1);
+  for (std::size_t k = 0; k < n1; ++k) {
+    const int n = dims.nx[k] + dims.nu[k];
+    Hb[k].setZero(n, n);
+    eig.emplace_back(n);
+    eval_clip[k].setZero(n);
+  }
+  for (Eigen::VectorXd* v : {&w, &grad, &dw, &z_lo, &z_hi, &w_t}) v->setZero(nw);
+  for (Eigen::VectorXd* v : {&g, &lam, &lam_qp, &g_t}) v->setZero(ng);
+  x0_meas.setZero(lay.x_size[0]);
+  jv.setZero(static_cast<Eigen::Index>(jrows.size()));
+  hv.setZero(static_cast<Eigen::Index>(hrows.size()));
+  p.bounds(w_lo, w_hi, g_lo, g_hi);
+  prepared = false;
+}
+
+// Evaluates f, grad f, g, J, H at w and fills the QP (qp.x0 = -(x_0 - x0_measured)).
+void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
+  const int N = lay.N;
+  p.bounds(w_lo, w_hi, g_lo, g_hi);
+  f = p.objective(w);
+  p.objectiveGradient(w, grad);
+  p.constraints(w, g);
+  p.jacobianValues(w, jv);
+  p.hessianValues(w, 1.0, lam, hv);
+  if (jv.size() != static_cast<Eigen::Index>(jac.size()) ||
+      hv.size() != static_cast<Eigen::Index>(hess.size()) || g.size() != ng || grad.size() != nw)
+    throw std::runtime_error("sqp: the NLP's evaluations changed size");
+  for (int k = 0; k <= N; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    if (k < N) {
+      qp.A[kk].setZero();
+      qp.B[kk].setZero();
+    }
+    qp.C[kk].setZero();
+    qp.D[kk].setZero();
+    Hb[kk].setZero();
+  }
+  for (std::size_t e = 0; e < jac.size(); ++e) {
+    const JacEntry& je = jac[e];
+    const double v = jv(static_cast<Eigen::Index>(e));
+    const auto k = static_cast<std::size_t>(je.k);
+    switch (je.target) {
+      case JacTarget::kInit:
+        if (v != 1.0) throw std::runtime_error("sqp: initial-state rows must read x_0 - x0");
+        break;
+      case JacTarget::kDynNext:
+        if (v != -1.0) throw std::runtime_error("sqp: dynamics rows must read Phi - x_{k+1}");
+        break;
+      case JacTarget::kDynA:
+        qp.A[k](je.i, je.j) = v;
+        break;
+      case JacTarget::kDynB:
+        qp.B[k](je.i, je.j) = v;
+        break;
+      case JacTarget::kGenC:
+        qp.C[k](je.i, je.j) = v;
+        break;
+      case JacTarget::kGenD:
+        qp.D[k](je.i, je.j) = v;
+        break;
+    }
+  }
+  // carried inputs: u_k moves into the state of stage k + 1
+  for (int k = 0; k < N; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    if (!aug[kk + 1]) continue;
+    const int off = lay.x_size[kk + 1];
+    for (int j = 0; j < lay.u_size[kk]; ++j) qp.B[kk](off + j, j) = 1.0;
+  }
+  // Hessian blocks, regularized (or projected) to strict convexity
+  for (std::size_t e = 0; e < hess.size(); ++e) {
+    const HessEntry& he = hess[e];
+    const double v = hv(static_cast<Eigen::Index>(e));
+    Eigen::MatrixXd& H = Hb[static_cast<std::size_t>(he.k)];
+    H(he.i, he.j) += v;
+    if (he.i != he.j) H(he.j, he.i) += v;
+  }
+  for (int k = 0; k <= N; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    Eigen::MatrixXd& H = Hb[kk];
+    const int nx = dims.nx[kk], nu = dims.nu[kk];
+    if (settings.project_hessian && H.rows() > 0) {
+      eig[kk].compute(H);
+      eval_clip[kk] = eig[kk].eigenvalues().cwiseMax(settings.regularization);
+      H.noalias() =
+          eig[kk].eigenvectors() * eval_clip[kk].asDiagonal() * eig[kk].eigenvectors().transpose();
+    } else {
+      H.diagonal().array() += settings.regularization;
+    }
+    qp.Q[kk] = H.topLeftCorner(nx, nx);
+    qp.S[kk] = H.bottomLeftCorner(nu, nx);
+    qp.R[kk] = H.bottomRightCorner(nu, nu);
+    qp.q[kk].setZero();
+    qp.r[kk].setZero();
+    qp.lbx[kk].setConstant(-std::numeric_limits<double>::infinity());
+    qp.ubx[kk].setConstant(std::numeric_limits<double>::infinity());
+    if (k < N) qp.b[kk].setZero();
+  }
+  for (int v = 0; v < nw; ++v) {
+    const auto vv = static_cast<std::size_t>(v);
+    const auto k = static_cast<std::size_t>(var_stage[vv]);
+    const int o = var_off[vv];
+    if (var_kind[vv] == 0) {
+      qp.q[k](o) = grad(v);
+      if (k > 0) {
+        qp.lbx[k](o) = w_lo(v) - w(v);
+        qp.ubx[k](o) = w_hi(v) - w(v);
+      }
+    } else {
+      qp.r[k](o) = grad(v);
+      qp.lbu[k](o) = w_lo(v) - w(v);
+      qp.ubu[k](o) = w_hi(v) - w(v);
+    }
+  }
+  for (int r = 0; r < ng; ++r) {
+    const auto rr = static_cast<std::size_t>(r);
+    const auto k = static_cast<std::size_t>(row_stage[rr]);
+    const int o = row_off[rr];
+    switch (row_kind[rr]) {
+      case 0:
+        qp.x0(o) = -g(r);
+        break;
+      case 1:
+        qp.b[k](o) = g(r);
+        break;
+      default:
+        qp.lg[k](o) = g_lo(r) - g(r);
+        qp.ug[k](o) = g_hi(r) - g(r);
+        qp.soft[k](o) = isSoft(r, settings) ? settings.soft_penalty : 0.0;
+        break;
+    }
+  }
+}
+
+// dw and the multipliers of the NLP from the QP solution.
+void SqpSolver::Impl::stepFromQp() {
+  for (int v = 0; v < nw; ++v) {
+    const auto vv = static_cast<std::size_t>(v);
+    const auto k = static_cast<std::size_t>(var_stage[vv]);
+    const int o = var_off[vv];
+    if (var_kind[vv] == 0) {
+      dw(v) = k == 0 ? qp.x0(o) : sol.x[k](o);
+      z_lo(v) = k == 0 ? 0.0 : sol.lam_lbx[k](o);
+      z_hi(v) = k == 0 ? 0.0 : sol.lam_ubx[k](o);
+    } else {
+      dw(v) = sol.u[k](o);
+      z_lo(v) = sol.lam_lbu[k](o);
+      z_hi(v) = sol.lam_ubu[k](o);
+    }
+  }
+  // initial-state rows: the multiplier that closes the stationarity of x_0
+  const int nx0 = dims.nx[0];
+  for (int i = 0; i < nx0; ++i) {
+    double s = qp.q[0](i);
+    s += qp.Q[0].row(i).dot(sol.x[0]);
+    s += qp.S[0].col(i).dot(sol.u[0]);
+    if (lay.N > 0) s += qp.A[0].col(i).dot(sol.pi[1]);
+    for (int r = 0; r < dims.ng[0]; ++r) s += qp.C[0](r, i) * (sol.lam_ug[0](r) - sol.lam_lg[0](r));
+    lam_qp(lay.init_row + i) = -s;
+  }
+  for (int r = 0; r < ng; ++r) {
+    const auto rr = static_cast<std::size_t>(r);
+    const auto k = static_cast<std::size_t>(row_stage[rr]);
+    const int o = row_off[rr];
+    if (row_kind[rr] == 1)
+      lam_qp(r) = sol.pi[k + 1](o);
+    else if (row_kind[rr] == 2)
+      lam_qp(r) = sol.lam_ug[k](o) - sol.lam_lg[k](o);
+  }
+}
+
+// Largest violation of bounds and rows (softened rows excluded when soft_rows is false), with
+// the L1 sums of the hard and the softened violations.
+double SqpSolver::Impl::violation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv,
+                                  bool soft_rows, double soft_penalty, double* hard_l1,
+                                  double* soft_l1) const {
+  double mx = 0.0, h1 = 0.0, s1 = 0.0;
+  for (int v = 0; v < nw; ++v) {
+    const double d = std::max({0.0, w_lo(v) - wv(v), wv(v) - w_hi(v)});
+    mx = std::max(mx, d);
+    h1 += d;
+  }
+  for (int r = 0; r < ng; ++r) {
+    const double d = std::max({0.0, g_lo(r) - gv(r), gv(r) - g_hi(r)});
+    const bool soft =
+        soft_penalty > 0.0 && row_kind[static_cast<std::size_t>(r)] == 2 && g_lo(r) < g_hi(r);
+    if (soft)
+      s1 += d;
+    else
+      h1 += d;
+    if (!soft || soft_rows) mx = std::max(mx, d);
+  }
+  if (hard_l1 != nullptr) *hard_l1 = h1;
+  if (soft_l1 != nullptr) *soft_l1 = s1;
+  return mx;
+}
+
+SqpSolver::SqpSolver(const SqpSettings& settings)
+    : settings_(settings), impl_(std::make_unique<Impl>()) {}
+SqpSolver::~SqpSolver() = default;
+
+const OcpQp& SqpSolver::lastQp() const {
+  return impl_->qp;
+}
+
+namespace {
+
+SolveStatus fromQp(OcpQpStatus s) {
+  switch (s) {
+    case OcpQpStatus::kSolved:
+      return SolveStatus::kSolved;
+    case OcpQpStatus::kMaxIterations:
+      return SolveStatus::kMaxIterations;
+    case OcpQpStatus::kInfeasible:
+      return SolveStatus::kInfeasible;
+    default:
+      return SolveStatus::kError;
+  }
+}
+
+}  // namespace
+
+void SqpSolver::prepare(Nlp& nlp, const NlpPoint& guess) {
+  Impl& m = *impl_;
+  if (m.nlp != &nlp || m.nw != nlp.numVariables() || m.ng != nlp.numConstraints())
+    m.setup(nlp, settings_);
+  if (guess.w.size() != m.nw) throw std::invalid_argument("sqp: start point of wrong size");
+  m.w = guess.w;
+  if (guess.lambda_g.size() == m.ng)
+    m.lam = guess.lambda_g;
+  else
+    m.lam.setZero();
+  m.linearize(nlp, settings_);
+  m.prepared = true;
+}
+
+NlpSolveResult SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0) {
+  NlpSolveResult res;
+  feedback(nlp, x0, res);
+  return res;
+}
+
+NlpSolveResult SqpSolver::solve(Nlp& nlp, const NlpPoint& start) {
+  NlpSolveResult res;
+  solve(nlp, start, res);
+  return res;
+}
+
+void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& res) {
+  Impl& m = *impl_;
+  if (!m.prepared || m.nlp != &nlp) throw std::logic_error("sqp: feedback without prepare");
+  const auto t0 = Clock::now();
+  const int nx0 = m.dims.nx[0];
+  if (x0.size() != nx0) throw std::invalid_argument("sqp: measured state of wrong size");
+  for (int i = 0; i < nx0; ++i) m.qp.x0(i) = x0(i) - m.w(m.lay.x_start[0] + i);
+  const OcpQpResult qr = m.ipm.solve(m.qp, m.sol);
+  res.preparation_time_s = 0.0;
+  res.solve_time_s = 0.0;
+  res.qp_iterations = qr.iterations;
+  res.iterations = 1;
+  res.status = fromQp(qr.status);
+  if (qr.status == OcpQpStatus::kSolved || qr.status == OcpQpStatus::kMaxIterations) {
+    m.stepFromQp();
+    m.w += m.dw;
+    m.lam = m.lam_qp;
+  }
+  const auto t1 = Clock::now();
+  res.feedback_time_s = seconds(t0, t1);
+  // report the new point (an evaluation outside the feedback latency)
+  res.objective = nlp.objective(m.w);
+  nlp.constraints(m.w, m.g_t);
+  res.constraint_violation = m.violation(m.w, m.g_t, true, 0.0, nullptr, nullptr);
+  res.violation_tolerance = settings_.rti_violation_tolerance;
+  res.point.w = m.w;
+  res.point.lambda_g = m.lam;
+  res.point.z_lo = m.z_lo;
+  res.point.z_hi = m.z_hi;
+  m.prepared = false;
+}
+
+void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
+  Impl& m = *impl_;
+  const auto t0 = Clock::now();
+  if (settings_.mode == SqpMode::kRealTime) {
+    prepare(nlp, start);
+    const auto t1 = Clock::now();
+    // the measured state the NLP holds: x_0 - (x_0 - x0) from its initial-state rows
+    m.x0_meas = m.w.segment(m.lay.x_start[0], m.dims.nx[0]) + m.qp.x0;
+    feedback(nlp, m.x0_meas, res);
+    res.preparation_time_s = seconds(t0, t1);
+    res.solve_time_s = seconds(t0, Clock::now());
+    return;
+  }
+  if (m.nlp != &nlp || m.nw != nlp.numVariables() || m.ng != nlp.numConstraints())
+    m.setup(nlp, settings_);
+  if (start.w.size() != m.nw) throw std::invalid_argument("sqp: start point of wrong size");
+  m.w = start.w;
+  if (start.lambda_g.size() == m.ng)
+    m.lam = start.lambda_g;
+  else
+    m.lam.setZero();
+  res.status = SolveStatus::kMaxIterations;
+  res.iterations = 0;
+  res.qp_iterations = 0;
+  res.preparation_time_s = res.feedback_time_s = 0.0;
+  double nu = 0.0;
+  bool have_g = false;
+  for (int it = 0; it < settings_.max_iterations; ++it) {
+    m.linearize(nlp, settings_);
+    have_g = true;
+    const OcpQpResult qr = m.ipm.solve(m.qp, m.sol);
+    res.qp_iterations += qr.iterations;
+    res.iterations = it + 1;
+    if (qr.status != OcpQpStatus::kSolved && qr.status != OcpQpStatus::kMaxIterations) {
+      res.status = fromQp(qr.status);
+      break;
+    }
+    m.stepFromQp();
+    double h1 = 0.0, s1 = 0.0;
+    const double viol = m.violation(m.w, m.g, false, settings_.soft_penalty, &h1, &s1);
+    const double wn = m.w.cwiseAbs().maxCoeff();
+    const double dn = m.dw.cwiseAbs().maxCoeff();
+    if (dn <= settings_.tol_step * (1.0 + wn) && viol <= settings_.tol_constraint) {
+      m.w += m.dw;
+      m.lam = m.lam_qp;
+      res.status = SolveStatus::kSolved;
+      have_g = false;
+      break;
+    }
+    // merit penalty: above every multiplier of a hard row or bound
+    double lmax = 0.0;
+    for (int r = 0; r < m.ng; ++r)
+      if (!m.isSoft(r, settings_)) lmax = std::max(lmax, std::abs(m.lam_qp(r)));
+    lmax = std::max({lmax, m.z_lo.cwiseAbs().maxCoeff(), m.z_hi.cwiseAbs().maxCoeff()});
+    nu = std::max(nu, settings_.merit_penalty_margin * lmax);
+    const double rho = settings_.soft_penalty;
+    double s_qp = 0.0;
+    for (int k = 0; k <= m.lay.N; ++k)
+      s_qp += m.sol.s_lg[static_cast<std::size_t>(k)].sum() +
+              m.sol.s_ug[static_cast<std::size_t>(k)].sum();
+    const double phi0 = m.f + nu * h1 + rho * s1;
+    double slope = m.grad.dot(m.dw) - nu * h1 + rho * (s_qp - s1);
+    if (!(slope < 0.0)) slope = 0.0;
+    double alpha = 1.0;
+    for (;;) {
+      m.w_t = m.w + alpha * m.dw;
+      const double ft = nlp.objective(m.w_t);
+      nlp.constraints(m.w_t, m.g_t);
+      double ht = 0.0, st = 0.0;
+      m.violation(m.w_t, m.g_t, false, rho, &ht, &st);
+      const double phi = ft + nu * ht + rho * st;
+      if (std::isfinite(phi) && phi <= phi0 + settings_.armijo * alpha * slope) break;
+      if (alpha * settings_.backtracking < settings_.min_step) break;  // take the short step
+      alpha *= settings_.backtracking;
+    }
+    m.w = m.w_t;
+    m.lam += alpha * (m.lam_qp - m.lam);
+    have_g = false;
+  }
+  res.objective = nlp.objective(m.w);
+  if (!have_g) nlp.constraints(m.w, m.g_t);
+  res.constraint_violation = m.violation(m.w, have_g ? m.g : m.g_t, true, 0.0, nullptr, nullptr);
+  res.violation_tolerance = 1e-6;
+  res.point.w = m.w;
+  res.point.lambda_g = m.lam;
+  res.point.z_lo = m.z_lo;
+  res.point.z_hi = m.z_hi;
+  res.solve_time_s = seconds(t0, Clock::now());
+}
+
+}  // namespace cotrans
