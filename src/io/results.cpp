@@ -101,6 +101,10 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
                            {"p99", percentile(a.solve_ms, 0.99)},
                            {"max", percentile(a.solve_ms, 1.0)}};
     aj["iterations"] = {{"p50", percentile(its, 0.5)}, {"max", maxOf(a.iterations)}};
+    aj["preparation_time_ms"] = {{"p50", percentile(a.preparation_ms, 0.5)},
+                                 {"p99", percentile(a.preparation_ms, 0.99)}};
+    aj["feedback_time_ms"] = {{"p50", percentile(a.feedback_ms, 0.5)},
+                              {"p99", percentile(a.feedback_ms, 0.99)}};
     aj["failures"] = a.failures;
     aj["infeasible"] = a.infeasible;
     aj["fallbacks"] = a.fallbacks;
@@ -139,6 +143,9 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["x_O_goal"] = vec(sc.x_des);
   j["converged"] = r.converged;
   j["time_to_converge_s"] = r.converged ? Json(r.time_to_converge_s) : Json(nullptr);
+  j["closed_loop_cost"] = {{"tracking", r.closed_loop_tracking_cost},
+                           {"input", r.closed_loop_input_cost},
+                           {"total", r.closed_loop_tracking_cost + r.closed_loop_input_cost}};
   j["converged_position_m"] = sc.converged_position;
   j["converged_orientation_rad"] = sc.converged_orientation;
 

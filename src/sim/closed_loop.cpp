@@ -188,6 +188,15 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   for (int j = 0; j < steps && !res.plant_failed; ++j) {
     t = j * sc.dt;
     controller(j, t, x, u, res);
+    // closed-loop cost: the paper's stage cost along the run, at the sampling instants
+    {
+      const VecE<double>& e = sample.e[0];  // the state at t_j, recorded last
+      res.closed_loop_tracking_cost += sc.dt * e.dot(sc.leader.Q.cwiseProduct(e));
+      for (int i = 0; i < N; ++i) {
+        const VecT<double>& ui = u[static_cast<std::size_t>(i)];
+        res.closed_loop_input_cost += sc.dt * ui.dot(sc.settingsOf(i).R.cwiseProduct(ui));
+      }
+    }
     for (int s = 0; s < sub; ++s) {
       for (int i = 0; i < N; ++i) {
         const auto ui = static_cast<std::size_t>(i);
@@ -353,6 +362,8 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       const AgentStepResult r = c.step();
       AgentRunStats& st = res.agents[ui];
       st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
+    st.preparation_ms.push_back(1e3 * r.solve.preparation_time_s);
+    st.feedback_ms.push_back(1e3 * r.solve.feedback_time_s);
       st.iterations.push_back(r.solve.iterations);
       if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
       if (r.fallback) {
@@ -407,6 +418,8 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
     const CentralizedStepResult r = ctrl.step();
     AgentRunStats& st = res.agents[0];
     st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
+    st.preparation_ms.push_back(1e3 * r.solve.preparation_time_s);
+    st.feedback_ms.push_back(1e3 * r.solve.feedback_time_s);
     st.iterations.push_back(r.solve.iterations);
     st.status.emplace_back(toString(r.solve.status));
     st.fallback.emplace_back(toString(r.fallback_kind));
@@ -437,7 +450,7 @@ std::unique_ptr<NlpSolver> makeSolver(const std::string& name, const NlpSolverSe
   if (name == "sqp" || name == "sqp-rti") {
     SqpSettings q;
     q.mode = name == "sqp" ? SqpMode::kFull : SqpMode::kRealTime;
-    q.max_iterations = s.max_iterations;
+    q.max_iterations = std::min(s.max_iterations, 50);
     return std::make_unique<SqpSolver>(q);
   }
   throw std::invalid_argument("unknown solver '" + name + "'");

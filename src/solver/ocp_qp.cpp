@@ -136,6 +136,14 @@ struct OcpQpIpm::Stage {
   // directions
   Eigen::VectorXd dx, du, dpi, dt, dlam, ds, dnu, adv, gdir;
   Eigen::VectorXd dt_aff, dlam_aff, ds_aff, dnu_aff;
+  // the last iterate, restored if a step turns out non-finite
+  Eigen::VectorXd bx, bu, bpi, bt, blam, bs, bnu;
+  void backup() {
+    bx = x, bu = u, bpi = pi, bt = t, blam = lam, bs = s, bnu = nu_s;
+  }
+  void restore() {
+    x = bx, u = bu, pi = bpi, t = bt, lam = blam, s = bs, nu_s = bnu;
+  }
 };
 
 OcpQpIpm::OcpQpIpm() = default;
@@ -182,6 +190,8 @@ void OcpQpIpm::setup(const OcpQpDims& dims, const OcpQpSettings& settings) {
     s.p.setZero(s.nx), s.kk.setZero(s.nu), s.Pb.setZero(s.nx1), s.rb.setZero(s.nu);
     s.qb.setZero(s.nx), s.tmp_nx1.setZero(s.nx1), s.tmp_nu.setZero(s.nu);
     s.dx.setZero(s.nx), s.du.setZero(s.nu), s.dpi.setZero(s.nx);
+    s.bx.setZero(s.nx), s.bu.setZero(s.nu), s.bpi.setZero(s.nx);
+    for (Eigen::VectorXd* v : {&s.bt, &s.blam, &s.bs, &s.bnu}) v->setZero(nI);
   }
 }
 
@@ -594,6 +604,14 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
   const OcpQpSettings& cfg = settings_;
   // data scales for the relative stopping tests
   double scale_stat = 1.0, scale_eq = infNorm(qp.x0) + 1.0, scale_in = 1.0;
+  double mat_c = 1.0, mat_a = 1.0;  // largest entries of [C D] and [A B]: multiplier scales
+  for (int k = 0; k <= N; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    if (qp.C[kk].size() > 0) mat_c = std::max(mat_c, qp.C[kk].cwiseAbs().maxCoeff());
+    if (qp.D[kk].size() > 0) mat_c = std::max(mat_c, qp.D[kk].cwiseAbs().maxCoeff());
+    if (k < N && qp.A[kk].size() > 0) mat_a = std::max(mat_a, qp.A[kk].cwiseAbs().maxCoeff());
+    if (k < N && qp.B[kk].size() > 0) mat_a = std::max(mat_a, qp.B[kk].cwiseAbs().maxCoeff());
+  }
   // initial point: x by the dynamics with u = 0, multipliers and slacks at init_slack
   int n_comp = 0;
   for (int k = 0; k <= N; ++k) {
@@ -640,6 +658,8 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
         scale_stat = std::max(scale_stat, 1.0 + s.rho(i));
       }
       s.beta(i) = lower ? bound : -bound;
+      s.t(i) = 0.0;  // r_p below is then the constraint value at the initial point
+      s.s(i) = 0.0;
       scale_in = std::max(scale_in, 1.0 + std::abs(bound));
     }
     // general rows at stage 0 act on x = x0 (a constant: dx_0 = 0) and on u_0
@@ -653,7 +673,7 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       const double c = s.r_p(i) + s.t(i);  // constraint value at the initial point (s = 0)
       if (s.is_soft(i)) {
         s.s(i) = std::max(cfg.init_slack, -c + cfg.init_slack);
-        s.nu_s(i) = cfg.init_slack;
+        s.nu_s(i) = std::max(s.rho(i) - cfg.init_slack, cfg.init_slack);  // rho - lam - nu = 0
         s.t(i) = std::max(c + s.s(i), cfg.init_slack);
       } else {
         s.t(i) = std::max(c, cfg.init_slack);
@@ -661,13 +681,15 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       s.lam(i) = cfg.init_slack;
     }
   res.status = OcpQpStatus::kMaxIterations;
+  bool restored = false;
   for (int it = 0;; ++it) {
     computeResiduals(qp);
-    double rs = 0.0, re = 0.0, ri = 0.0, comp = 0.0, vmax = 0.0, lmax = 0.0;
+    double rs = 0.0, re = 0.0, ri = 0.0, comp = 0.0, vmax = 0.0, lmax = 0.0, pmax = 0.0;
     for (const Stage& s : st_) {
       rs = std::max({rs, infNorm(s.r_u), infNorm(s.r_x)});
       re = std::max(re, infNorm(s.r_dyn));
       vmax = std::max({vmax, infNorm(s.x), infNorm(s.u)});
+      pmax = std::max(pmax, infNorm(s.pi));
       for (int i = 0; i < 2 * s.M; ++i) {
         if (!s.active(i)) continue;
         ri = std::max(ri, std::abs(s.r_p(i)));
@@ -680,18 +702,34 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       }
     }
     const double mu = n_comp > 0 ? comp / n_comp : 0.0;
+    if (!std::isfinite(rs + re + ri + mu)) {
+      if (it == 0 || restored) {
+        res.status = OcpQpStatus::kNumericalError;
+        break;
+      }
+      // the last step overflowed (multipliers or slacks hitting 0 or infinity at the end of
+      // the path): back to the last iterate, which is accepted if it is nearly optimal
+      for (Stage& s : st_) s.restore();
+      restored = true;
+      --it;
+      continue;
+    }
     res.iterations = it;
     res.res_stationarity = rs;
     res.res_equality = re;
     res.res_inequality = ri;
     res.mu = mu;
-    if (!std::isfinite(rs + re + ri + mu)) {
-      res.status = OcpQpStatus::kNumericalError;
+    // stationarity relative to the size of its terms
+    const double stat_scale = std::max({scale_stat, lmax * mat_c, pmax * mat_a});
+    const double loose = restored ? 1e4 : 1.0;
+    if (rs <= loose * cfg.tol_stationarity * stat_scale &&
+        re <= loose * cfg.tol_equality * scale_eq && ri <= loose * cfg.tol_inequality * scale_in &&
+        mu <= loose * cfg.tol_complementarity * stat_scale) {
+      res.status = OcpQpStatus::kSolved;
       break;
     }
-    if (rs <= cfg.tol_stationarity * scale_stat && re <= cfg.tol_equality * scale_eq &&
-        ri <= cfg.tol_inequality * scale_in && mu <= cfg.tol_complementarity * scale_stat) {
-      res.status = OcpQpStatus::kSolved;
+    if (restored) {
+      res.status = OcpQpStatus::kNumericalError;
       break;
     }
     if (it > 0 && vmax > cfg.divergence) {
@@ -756,6 +794,7 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
     const double alpha = n_comp > 0 ? std::min(1.0, cfg.fraction_to_boundary * maxStep()) : 1.0;
     for (std::size_t k = 0; k < st_.size(); ++k) {
       Stage& s = st_[k];
+      s.backup();
       if (k > 0) {
         s.x += alpha * s.dx;
         s.pi += alpha * s.dpi;

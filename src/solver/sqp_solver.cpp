@@ -55,6 +55,7 @@ struct SqpSolver::Impl {
   Eigen::VectorXd w, grad, g, jv, hv, lam, z_lo, z_hi, dw, lam_qp, w_t, g_t, x0_meas;
   double f = 0.0;
   bool prepared = false;
+  bool rti_ready = false;  ///< real-time mode: the last result was usable, iterate from it
 
   void setup(Nlp& p, const SqpSettings& settings);
   void linearize(Nlp& p, const SqpSettings& settings);
@@ -490,7 +491,7 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
 void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
   Impl& m = *impl_;
   const auto t0 = Clock::now();
-  if (settings_.mode == SqpMode::kRealTime) {
+  if (settings_.mode == SqpMode::kRealTime && m.rti_ready && m.nlp == &nlp) {
     prepare(nlp, start);
     const auto t1 = Clock::now();
     // the measured state the NLP holds: x_0 - (x_0 - x0) from its initial-state rows
@@ -498,8 +499,22 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
     feedback(nlp, m.x0_meas, res);
     res.preparation_time_s = seconds(t0, t1);
     res.solve_time_s = seconds(t0, Clock::now());
+    m.rti_ready = res.status == SolveStatus::kSolved &&
+                  res.constraint_violation <= settings_.rti_violation_tolerance;
+    if (m.rti_ready || !settings_.rti_rescue) return;
+    // the real-time iterate is not usable: converge from the same start within this call
+    const double t_rti = res.solve_time_s;
+    solveFull(nlp, start, res);
+    res.iterations += 1;
+    res.solve_time_s += t_rti;
     return;
   }
+  solveFull(nlp, start, res);
+}
+
+void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
+  Impl& m = *impl_;
+  const auto t0 = Clock::now();
   if (m.nlp != &nlp || m.nw != nlp.numVariables() || m.ng != nlp.numConstraints())
     m.setup(nlp, settings_);
   if (start.w.size() != m.nw) throw std::invalid_argument("sqp: start point of wrong size");
@@ -570,6 +585,8 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
   if (!have_g) nlp.constraints(m.w, m.g_t);
   res.constraint_violation = m.violation(m.w, have_g ? m.g : m.g_t, true, 0.0, nullptr, nullptr);
   res.violation_tolerance = 1e-6;
+  // real-time mode: the first solve, and the first after an unusable one, converge fully
+  m.rti_ready = res.ok() && res.constraint_violation <= res.violation_tolerance;
   res.point.w = m.w;
   res.point.lambda_g = m.lam;
   res.point.z_lo = m.z_lo;

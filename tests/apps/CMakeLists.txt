@@ -85,3 +85,39 @@ add_test(NAME apps.cotrans_check_missing_file_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> check /no/such/scenario.yaml 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q '/no/such/scenario.yaml'")
 add_test(NAME apps.cotrans_run_bad_file_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run ${CMAKE_CURRENT_SOURCE_DIR}/../data/bad_grasp.yaml; test $? -eq 2")
+
+# The structure-exploiting solvers (issue 4): the paper scenario with full SQP and with
+# real-time iterations meets every acceptance criterion, and its closed-loop cost is within 2%
+# of Ipopt's run (the main job above).
+foreach(_solver sqp sqp-rti)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_${_solver})
+  add_test(NAME apps.cotrans_run_paper_${_solver}
+    COMMAND cotrans_cli run --solver ${_solver} --no-plots --out ${_dir})
+  set_tests_properties(apps.cotrans_run_paper_${_solver} PROPERTIES TIMEOUT 1800
+    FIXTURES_SETUP cotrans_paper_${_solver})
+  add_test(NAME apps.paper_${_solver}_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.paper_${_solver}_cost_within_2_percent_of_ipopt
+    COMMAND ${CMAKE_COMMAND} -DREFERENCE=${_main_dir}/out/paper-decentralized/summary.json
+            -DCANDIDATE=${_dir}/summary.json
+            "-DPATHS=closed_loop_cost.total;closed_loop_cost.tracking;closed_loop_cost.input"
+            -DREL_TOL=0.02 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
+  set_tests_properties(apps.paper_${_solver}_acceptance PROPERTIES
+    FIXTURES_REQUIRED cotrans_paper_${_solver})
+  set_tests_properties(apps.paper_${_solver}_cost_within_2_percent_of_ipopt PROPERTIES
+    FIXTURES_REQUIRED "cotrans_paper_${_solver};cotrans_main_job")
+endforeach()
+# the centralized baseline with real-time iterations
+set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_centralized_sqp-rti)
+add_test(NAME apps.cotrans_run_paper_centralized_sqp-rti
+  COMMAND cotrans_cli run --controller centralized --solver sqp-rti --no-plots --out ${_dir})
+set_tests_properties(apps.cotrans_run_paper_centralized_sqp-rti PROPERTIES TIMEOUT 1800
+  FIXTURES_SETUP cotrans_paper_centralized_rti)
+add_test(NAME apps.paper_centralized_sqp-rti_acceptance
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+set_tests_properties(apps.paper_centralized_sqp-rti_acceptance PROPERTIES
+  FIXTURES_REQUIRED cotrans_paper_centralized_rti)

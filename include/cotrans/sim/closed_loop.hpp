@@ -36,6 +36,8 @@ struct TrajectorySample {
 struct AgentRunStats {
   std::string role;  ///< "leader", "follower", or "team" (the centralized controller)
   std::vector<double> solve_ms;
+  /// real-time iterations: the preparation and feedback parts of solve_ms (0 for other solvers)
+  std::vector<double> preparation_ms, feedback_ms;
   std::vector<int> iterations;
   std::vector<double> tracking_residual;  ///< follower: per sampling instant
   std::vector<std::string> status;        ///< solver status per sampling instant
@@ -63,6 +65,10 @@ struct RunResult {
   /// signed distances in metres (exact, ellipsoid to ellipsoid; negative: penetration depth)
   double min_obstacle_clearance_m = 1e9, min_inter_agent_clearance_m = 1e9;
   double time_to_converge_s = -1.0;  ///< first time after which the goal is held (-1: never)
+  /// The paper's stage cost summed along the closed loop at the sampling instants t_j:
+  /// sum_j h e_1(t_j)^T Q e_1(t_j) (measured object error, the leader's Q) and
+  /// sum_j h sum_i u_i,j^T R_i u_i,j (applied inputs): what solvers are compared on.
+  double closed_loop_tracking_cost = 0.0, closed_loop_input_cost = 0.0;
   bool converged = false;
   bool plant_failed = false;
   std::string plant_error;

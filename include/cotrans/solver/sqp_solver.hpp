@@ -48,6 +48,9 @@ struct SqpSettings {
   double min_step = 1e-6;                 ///< smallest line search step
   double merit_penalty_margin = 1.1;      ///< nu >= margin * |multipliers|_inf
   double rti_violation_tolerance = 1e-2;  ///< violation a real-time iterate may keep (usable)
+  /// Real-time mode: when an iterate is not usable, converge with the full SQP from the same
+  /// start within the same call (that sample then costs a full solve) instead of reporting it.
+  bool rti_rescue = true;
   OcpQpSettings qp;
 };
 
@@ -59,7 +62,10 @@ class SqpSolver final : public NlpSolver {
   SqpSettings& settings() { return settings_; }
 
   /// Full mode: SQP to convergence from `start`. Real-time mode: prepare(start) then feedback()
-  /// with the measured state the Nlp holds (its initial-state rows at the start point).
+  /// with the measured state the Nlp holds (its initial-state rows at the start point); the
+  /// first solve, and the first after a result that was not usable (QP failure or a violation
+  /// above rti_violation_tolerance), runs the full SQP instead, as an RTI scheme must start from
+  /// a converged solution.
   NlpSolveResult solve(Nlp& nlp, const NlpPoint& start) override;
   /// The same into `out`, whose vectors are reused: no heap allocation once `out` has been
   /// filled by an earlier solve of the same Nlp.
@@ -75,6 +81,7 @@ class SqpSolver final : public NlpSolver {
   const OcpQp& lastQp() const;
 
  private:
+  void solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& out);
   struct Impl;
   SqpSettings settings_;
   std::unique_ptr<Impl> impl_;
