@@ -12,6 +12,8 @@ set(COTRANS_TEST_SOURCES
   model/test_object.cpp
   ocp/test_agent_ocp.cpp
   ocp/test_centralized_ocp.cpp
+  solver/test_ocp_qp.cpp
+  solver/test_sqp_solver.cpp
   agent/test_controllers.cpp
   io/test_scenario_yaml.cpp
   sim/test_closed_loop.cpp

@@ -362,8 +362,8 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       const AgentStepResult r = c.step();
       AgentRunStats& st = res.agents[ui];
       st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
-    st.preparation_ms.push_back(1e3 * r.solve.preparation_time_s);
-    st.feedback_ms.push_back(1e3 * r.solve.feedback_time_s);
+      st.preparation_ms.push_back(1e3 * r.solve.preparation_time_s);
+      st.feedback_ms.push_back(1e3 * r.solve.feedback_time_s);
       st.iterations.push_back(r.solve.iterations);
       if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
       if (r.fallback) {

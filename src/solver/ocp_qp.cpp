@@ -89,6 +89,8 @@ const char* toString(OcpQpStatus s) {
   switch (s) {
     case OcpQpStatus::kSolved:
       return "solved";
+    case OcpQpStatus::kAcceptable:
+      return "acceptable";
     case OcpQpStatus::kMaxIterations:
       return "max_iterations";
     case OcpQpStatus::kInfeasible:
@@ -124,6 +126,10 @@ struct OcpQpIpm::Stage {
   Eigen::VectorXd x, u, pi;  // pi: multiplier of the dynamics that define x (k >= 1)
   Eigen::VectorXd t, lam, s, nu_s;
   Eigen::Array<bool, Eigen::Dynamic, 1> active, is_soft;
+  // hard equality (lower = upper bound): the lower slot carries it with a free multiplier y in
+  // lam, no slack, and a primal-dual regularized Newton row a^T dv - delta dy = -r (the upper
+  // slot is inactive)
+  Eigen::Array<bool, Eigen::Dynamic, 1> is_eq;
   Eigen::VectorXd beta, rho;  // beta_i; rho_i of soft inequalities
   // residuals
   Eigen::VectorXd r_u, r_x, r_dyn, r_p, r_s, rc, rc2, gval;
@@ -138,12 +144,8 @@ struct OcpQpIpm::Stage {
   Eigen::VectorXd dt_aff, dlam_aff, ds_aff, dnu_aff;
   // the last iterate, restored if a step turns out non-finite
   Eigen::VectorXd bx, bu, bpi, bt, blam, bs, bnu;
-  void backup() {
-    bx = x, bu = u, bpi = pi, bt = t, blam = lam, bs = s, bnu = nu_s;
-  }
-  void restore() {
-    x = bx, u = bu, pi = bpi, t = bt, lam = blam, s = bs, nu_s = bnu;
-  }
+  void backup() { bx = x, bu = u, bpi = pi, bt = t, blam = lam, bs = s, bnu = nu_s; }
+  void restore() { x = bx, u = bu, pi = bpi, t = bt, lam = blam, s = bs, nu_s = bnu; }
 };
 
 OcpQpIpm::OcpQpIpm() = default;
@@ -179,6 +181,7 @@ void OcpQpIpm::setup(const OcpQpDims& dims, const OcpQpSettings& settings) {
       v->setZero(nI);
     s.active.setConstant(nI, false);
     s.is_soft.setConstant(nI, false);
+    s.is_eq.setConstant(nI, false);
     s.r_u.setZero(s.nu), s.r_x.setZero(s.nx), s.r_dyn.setZero(s.nx1);
     s.gval.setZero(s.ng), s.gdir.setZero(s.ng), s.Wg.setZero(s.ng);
     s.Rt.setZero(s.nu, s.nu), s.St.setZero(s.nu, s.nx), s.Qt.setZero(s.nx, s.nx);
@@ -271,7 +274,7 @@ void OcpQpIpm::computeResiduals(const OcpQp& qp) {
       const double sgn = i < M ? 1.0 : -1.0;
       const double av =
           j < s.nu ? s.u(j) : (j < s.nu + s.nx ? s.x(j - s.nu) : s.gval(j - s.nu - s.nx));
-      s.r_p(i) = sgn * av - s.beta(i) + (s.is_soft(i) ? s.s(i) : 0.0) - s.t(i);
+      s.r_p(i) = sgn * av - s.beta(i) + (s.is_soft(i) ? s.s(i) : 0.0) - (s.is_eq(i) ? 0.0 : s.t(i));
       const double sl = sgn * s.lam(i);
       if (j < s.nu)
         s.r_u(j) -= sl;
@@ -361,6 +364,16 @@ void OcpQpIpm::solveDirection(const OcpQp& qp, bool /*corrector*/, double /*sigm
         s.geff(i) = 0.0;
         continue;
       }
+      if (s.is_eq(i)) {
+        s.geff(i) = s.r_p(i) / settings_.equality_regularization;
+        const int je = i % M;
+        const double ge = s.geff(i);
+        if (je < s.nu)
+          s.rt(je) += ge;
+        else if (je < s.nu + s.nx)
+          s.qt(je - s.nu) += ge;
+        continue;
+      }
       const double W1 = s.lam(i) / s.t(i);
       const double rt = (s.rc(i) + s.lam(i) * s.r_p(i)) / s.t(i);
       if (s.is_soft(i)) {
@@ -428,6 +441,11 @@ void OcpQpIpm::solveDirection(const OcpQp& qp, bool /*corrector*/, double /*sigm
       const double ad =
           sgn * (j < s.nu ? s.du(j) : (j < s.nu + s.nx ? s.dx(j - s.nu) : s.gdir(j - s.nu - s.nx)));
       s.adv(i) = ad;
+      if (s.is_eq(i)) {
+        s.dlam(i) = -(ad + s.r_p(i)) / settings_.equality_regularization;
+        s.dt(i) = s.ds(i) = s.dnu(i) = 0.0;
+        continue;
+      }
       const double W1 = s.lam(i) / s.t(i);
       const double rt = (s.rc(i) + s.lam(i) * s.r_p(i)) / s.t(i);
       if (s.is_soft(i)) {
@@ -453,7 +471,7 @@ double OcpQpIpm::maxStep() const {
   };
   for (const Stage& s : st_)
     for (int i = 0; i < 2 * s.M; ++i) {
-      if (!s.active(i)) continue;
+      if (!s.active(i) || s.is_eq(i)) continue;
       limit(s.t(i), s.dt(i));
       limit(s.lam(i), s.dlam(i));
       if (s.is_soft(i)) {
@@ -522,7 +540,9 @@ bool OcpQpIpm::unboundedDirection(const OcpQp& qp) const {
       }
     }
     for (int i = 0; i < 2 * s.M; ++i)
-      if (s.active(i) && !s.is_soft(i) && s.adv(i) * c < -tol) return false;
+      if (s.active(i) && !s.is_soft(i) &&
+          (s.adv(i) * c < -tol || (s.is_eq(i) && std::abs(s.adv(i) * c) > tol)))
+        return false;
   }
   return slope < -tol;
 }
@@ -603,7 +623,7 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
     throw std::invalid_argument("ocp qp: QP or solution of other dimensions than the solver's");
   const OcpQpSettings& cfg = settings_;
   // data scales for the relative stopping tests
-  double scale_stat = 1.0, scale_eq = infNorm(qp.x0) + 1.0, scale_in = 1.0;
+  double scale_stat = 1.0, scale_eq = infNorm(qp.x0) + 1.0, scale_in = 1.0, scale_rho = 1.0;
   double mat_c = 1.0, mat_a = 1.0;  // largest entries of [C D] and [A B]: multiplier scales
   for (int k = 0; k <= N; ++k) {
     const auto kk = static_cast<std::size_t>(k);
@@ -646,16 +666,34 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       if (std::isnan(bound)) throw std::invalid_argument("ocp qp: NaN bound");
       s.active(i) = std::isfinite(bound);
       s.is_soft(i) = s.active(i) && soft;
+      // a hard two-sided constraint with equal sides is an equality, carried by the lower slot
+      s.is_eq(i) = false;
+      if (s.active(i) && !soft) {
+        double other;
+        if (j < s.nu)
+          other = lower ? qp.ubu[kk](j) : qp.lbu[kk](j);
+        else if (j < s.nu + s.nx)
+          other = lower ? qp.ubx[kk](j - s.nu) : qp.lbx[kk](j - s.nu);
+        else
+          other = lower ? qp.ug[kk](j - s.nu - s.nx) : qp.lg[kk](j - s.nu - s.nx);
+        if (other == bound) {
+          if (lower) {
+            s.is_eq(i) = true;
+          } else {
+            s.active(i) = false;  // the lower slot has it
+          }
+        }
+      }
       if (!s.active(i)) {
         s.t(i) = 1.0, s.lam(i) = 0.0, s.s(i) = 1.0, s.nu_s(i) = 0.0, s.W(i) = 0.0, s.r_p(i) = 0.0;
         s.r_s(i) = 0.0, s.dt(i) = s.dlam(i) = s.ds(i) = s.dnu(i) = s.adv(i) = 0.0;
         continue;
       }
-      ++n_comp;
+      if (!s.is_eq(i)) ++n_comp;
       if (s.is_soft(i)) {
         ++n_comp;
         s.rho(i) = qp.soft[kk](j - s.nu - s.nx);
-        scale_stat = std::max(scale_stat, 1.0 + s.rho(i));
+        scale_rho = std::max(scale_rho, 1.0 + s.rho(i));
       }
       s.beta(i) = lower ? bound : -bound;
       s.t(i) = 0.0;  // r_p below is then the constraint value at the initial point
@@ -671,6 +709,11 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
     for (int i = 0; i < 2 * s.M; ++i) {
       if (!s.active(i)) continue;
       const double c = s.r_p(i) + s.t(i);  // constraint value at the initial point (s = 0)
+      if (s.is_eq(i)) {
+        s.t(i) = 1.0;  // unused
+        s.lam(i) = 0.0;
+        continue;
+      }
       if (s.is_soft(i)) {
         s.s(i) = std::max(cfg.init_slack, -c + cfg.init_slack);
         s.nu_s(i) = std::max(s.rho(i) - cfg.init_slack, cfg.init_slack);  // rho - lam - nu = 0
@@ -685,6 +728,7 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
   for (int it = 0;; ++it) {
     computeResiduals(qp);
     double rs = 0.0, re = 0.0, ri = 0.0, comp = 0.0, vmax = 0.0, lmax = 0.0, pmax = 0.0;
+    double lnet = 0.0;  // largest net multiplier (lower minus upper side of a row or bound)
     for (const Stage& s : st_) {
       rs = std::max({rs, infNorm(s.r_u), infNorm(s.r_x)});
       re = std::max(re, infNorm(s.r_dyn));
@@ -693,8 +737,16 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       for (int i = 0; i < 2 * s.M; ++i) {
         if (!s.active(i)) continue;
         ri = std::max(ri, std::abs(s.r_p(i)));
+        lmax = std::max(lmax, std::abs(s.lam(i)));
+        if (s.is_eq(i)) {
+          lnet = std::max(lnet, std::abs(s.lam(i)));
+          continue;
+        }
         comp += s.lam(i) * s.t(i);
-        lmax = std::max(lmax, s.lam(i));
+        if (i < s.M)
+          lnet = std::max(lnet, std::abs(s.lam(i) - (s.active(s.M + i) ? s.lam(s.M + i) : 0.0)));
+        else if (!s.active(i - s.M))
+          lnet = std::max(lnet, s.lam(i));
         if (s.is_soft(i)) {
           rs = std::max(rs, std::abs(s.r_s(i)));
           comp += s.nu_s(i) * s.s(i);
@@ -719,25 +771,30 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
     res.res_equality = re;
     res.res_inequality = ri;
     res.mu = mu;
-    // stationarity relative to the size of its terms
-    const double stat_scale = std::max({scale_stat, lmax * mat_c, pmax * mat_a});
+    // stationarity relative to the size of its terms (net multipliers: the two sides of an
+    // equality row may both grow while their difference, the true multiplier, stays put)
+    const double stat_scale = std::max({scale_stat, scale_rho, lnet * mat_c, pmax * mat_a});
+    res.scale_stationarity = stat_scale;
+    res.scale_equality = scale_eq;
+    res.scale_inequality = scale_in;
+    res.scale_complementarity = scale_stat;
     const double loose = restored ? 1e4 : 1.0;
     if (rs <= loose * cfg.tol_stationarity * stat_scale &&
         re <= loose * cfg.tol_equality * scale_eq && ri <= loose * cfg.tol_inequality * scale_in &&
-        mu <= loose * cfg.tol_complementarity * stat_scale) {
-      res.status = OcpQpStatus::kSolved;
+        mu <= loose * cfg.tol_complementarity * scale_stat) {
+      res.status = restored ? OcpQpStatus::kAcceptable : OcpQpStatus::kSolved;
       break;
     }
     if (restored) {
       res.status = OcpQpStatus::kNumericalError;
       break;
     }
-    if (it > 0 && vmax > cfg.divergence) {
-      res.status = unboundedDirection(qp) ? OcpQpStatus::kUnbounded : OcpQpStatus::kNumericalError;
+    if (lmax > 1e-5 * cfg.divergence * scale_stat && infeasibilityCertificate(qp)) {
+      res.status = OcpQpStatus::kInfeasible;
       break;
     }
-    if (lmax > cfg.divergence * scale_stat && infeasibilityCertificate(qp)) {
-      res.status = OcpQpStatus::kInfeasible;
+    if (it > 0 && vmax > cfg.divergence) {
+      res.status = unboundedDirection(qp) ? OcpQpStatus::kUnbounded : OcpQpStatus::kNumericalError;
       break;
     }
     if (it >= cfg.max_iterations) {
@@ -748,6 +805,10 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
     for (Stage& s : st_)
       for (int i = 0; i < 2 * s.M; ++i) {
         if (!s.active(i)) continue;
+        if (s.is_eq(i)) {
+          s.W(i) = 1.0 / cfg.equality_regularization;
+          continue;
+        }
         const double W1 = s.lam(i) / s.t(i);
         if (s.is_soft(i)) {
           const double W2 = s.nu_s(i) / s.s(i);
@@ -763,7 +824,7 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
     // predictor (affine scaling)
     for (Stage& s : st_)
       for (int i = 0; i < 2 * s.M; ++i) {
-        if (!s.active(i)) continue;
+        if (!s.active(i) || s.is_eq(i)) continue;
         s.rc(i) = s.lam(i) * s.t(i);
         s.rc2(i) = s.is_soft(i) ? s.nu_s(i) * s.s(i) : 0.0;
       }
@@ -774,7 +835,7 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       double comp_aff = 0.0;
       for (Stage& s : st_)
         for (int i = 0; i < 2 * s.M; ++i) {
-          if (!s.active(i)) continue;
+          if (!s.active(i) || s.is_eq(i)) continue;
           comp_aff += (s.lam(i) + a_aff * s.dlam(i)) * (s.t(i) + a_aff * s.dt(i));
           if (s.is_soft(i)) comp_aff += (s.nu_s(i) + a_aff * s.dnu(i)) * (s.s(i) + a_aff * s.ds(i));
           s.dt_aff(i) = s.dt(i), s.dlam_aff(i) = s.dlam(i);
@@ -782,14 +843,19 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
         }
       const double mu_aff = comp_aff / n_comp;
       sigma = std::clamp(std::pow(mu_aff / std::max(mu, 1e-300), 3.0), 0.0, 1.0);
+      // safeguard: while stationarity or feasibility lag far behind complementarity, stay
+      // central (a variable pinned at its bound with mu ~ 0 would stall the method)
+      const double lag = std::max(rs / stat_scale, ri / scale_in);
+      double target = sigma * mu;
+      if (lag > 1e3 * mu / scale_stat) target = std::max(0.5 * mu, 1e-2 * lag * scale_stat);
       // corrector: centring plus the second-order term of the complementarity
       for (Stage& s : st_)
         for (int i = 0; i < 2 * s.M; ++i) {
-          if (!s.active(i)) continue;
-          s.rc(i) = s.lam(i) * s.t(i) + s.dlam_aff(i) * s.dt_aff(i) - sigma * mu;
-          if (s.is_soft(i)) s.rc2(i) = s.nu_s(i) * s.s(i) + s.dnu_aff(i) * s.ds_aff(i) - sigma * mu;
+          if (!s.active(i) || s.is_eq(i)) continue;
+          s.rc(i) = s.lam(i) * s.t(i) + s.dlam_aff(i) * s.dt_aff(i) - target;
+          if (s.is_soft(i)) s.rc2(i) = s.nu_s(i) * s.s(i) + s.dnu_aff(i) * s.ds_aff(i) - target;
         }
-      solveDirection(qp, true, sigma * mu);
+      solveDirection(qp, true, target);
     }
     const double alpha = n_comp > 0 ? std::min(1.0, cfg.fraction_to_boundary * maxStep()) : 1.0;
     for (std::size_t k = 0; k < st_.size(); ++k) {
@@ -802,8 +868,9 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       s.u += alpha * s.du;
       for (int i = 0; i < 2 * s.M; ++i) {
         if (!s.active(i)) continue;
-        s.t(i) += alpha * s.dt(i);
         s.lam(i) += alpha * s.dlam(i);
+        if (s.is_eq(i)) continue;
+        s.t(i) += alpha * s.dt(i);
         if (s.is_soft(i)) {
           s.s(i) += alpha * s.ds(i);
           s.nu_s(i) += alpha * s.dnu(i);
@@ -819,7 +886,12 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
     sol.x[kk] = s.x;
     sol.u[kk] = s.u;
     sol.pi[kk] = s.pi;
-    auto lamOf = [&](int i) { return s.active(i) ? s.lam(i) : 0.0; };
+    // an equality's free multiplier y (lower slot) is reported as lam_lo - lam_up = y
+    auto lamOf = [&](int i) {
+      if (i < M && s.is_eq(i)) return std::max(s.lam(i), 0.0);
+      if (i >= M && s.is_eq(i - M)) return std::max(-s.lam(i - M), 0.0);
+      return s.active(i) ? s.lam(i) : 0.0;
+    };
     auto slackOf = [&](int i) { return s.is_soft(i) ? s.s(i) : 0.0; };
     for (int j = 0; j < s.nu; ++j) {
       sol.lam_lbu[kk](j) = lamOf(j);

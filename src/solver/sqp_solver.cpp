@@ -50,6 +50,7 @@ struct SqpSolver::Impl {
   std::vector<Eigen::MatrixXd> Hb;
   std::vector<Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>> eig;
   std::vector<Eigen::VectorXd> eval_clip;
+  std::vector<Eigen::MatrixXd> VD;  // eigenvectors times clipped eigenvalues
   // evaluations and iterates
   Eigen::VectorXd w_lo, w_hi, g_lo, g_hi;
   Eigen::VectorXd w, grad, g, jv, hv, lam, z_lo, z_hi, dw, lam_qp, w_t, g_t, x0_meas;
@@ -208,11 +209,13 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
   Hb.resize(n1);
   eig.clear();
   eval_clip.resize(n1);
+  VD.resize(n1);
   for (std::size_t k = 0; k < n1; ++k) {
     const int n = dims.nx[k] + dims.nu[k];
     Hb[k].setZero(n, n);
     eig.emplace_back(n);
     eval_clip[k].setZero(n);
+    VD[k].setZero(n, n);
   }
   for (Eigen::VectorXd* v : {&w, &grad, &dw, &z_lo, &z_hi, &w_t}) v->setZero(nw);
   for (Eigen::VectorXd* v : {&g, &lam, &lam_qp, &g_t}) v->setZero(ng);
@@ -292,8 +295,8 @@ void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
     if (settings.project_hessian && H.rows() > 0) {
       eig[kk].compute(H);
       eval_clip[kk] = eig[kk].eigenvalues().cwiseMax(settings.regularization);
-      H.noalias() =
-          eig[kk].eigenvectors() * eval_clip[kk].asDiagonal() * eig[kk].eigenvectors().transpose();
+      VD[kk].noalias() = eig[kk].eigenvectors() * eval_clip[kk].asDiagonal();
+      H.noalias() = VD[kk] * eig[kk].eigenvectors().transpose();
     } else {
       H.diagonal().array() += settings.regularization;
     }
@@ -419,6 +422,8 @@ SolveStatus fromQp(OcpQpStatus s) {
   switch (s) {
     case OcpQpStatus::kSolved:
       return SolveStatus::kSolved;
+    case OcpQpStatus::kAcceptable:
+      return SolveStatus::kAcceptable;
     case OcpQpStatus::kMaxIterations:
       return SolveStatus::kMaxIterations;
     case OcpQpStatus::kInfeasible:
@@ -469,7 +474,7 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   res.qp_iterations = qr.iterations;
   res.iterations = 1;
   res.status = fromQp(qr.status);
-  if (qr.status == OcpQpStatus::kSolved || qr.status == OcpQpStatus::kMaxIterations) {
+  if (qr.ok() || qr.status == OcpQpStatus::kMaxIterations) {
     m.stepFromQp();
     m.w += m.dw;
     m.lam = m.lam_qp;
@@ -499,8 +504,7 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
     feedback(nlp, m.x0_meas, res);
     res.preparation_time_s = seconds(t0, t1);
     res.solve_time_s = seconds(t0, Clock::now());
-    m.rti_ready = res.status == SolveStatus::kSolved &&
-                  res.constraint_violation <= settings_.rti_violation_tolerance;
+    m.rti_ready = res.ok() && res.constraint_violation <= settings_.rti_violation_tolerance;
     if (m.rti_ready || !settings_.rti_rescue) return;
     // the real-time iterate is not usable: converge from the same start within this call
     const double t_rti = res.solve_time_s;
@@ -535,7 +539,7 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) 
     const OcpQpResult qr = m.ipm.solve(m.qp, m.sol);
     res.qp_iterations += qr.iterations;
     res.iterations = it + 1;
-    if (qr.status != OcpQpStatus::kSolved && qr.status != OcpQpStatus::kMaxIterations) {
+    if (!qr.ok() && qr.status != OcpQpStatus::kMaxIterations) {
       res.status = fromQp(qr.status);
       break;
     }

@@ -65,12 +65,17 @@ struct OcpQpSolution {
 
 struct OcpQpSettings {
   int max_iterations = 60;
-  double tol_stationarity = 1e-10;     ///< infinity norm of the Lagrangian gradient
+  // relative tolerances: see OcpQpResult::scale_*
+  double tol_stationarity = 1e-12;     ///< infinity norm of the Lagrangian gradient
   double tol_equality = 1e-10;         ///< dynamics residual
   double tol_inequality = 1e-10;       ///< inequality residual
-  double tol_complementarity = 1e-11;  ///< mean complementarity mu
+  double tol_complementarity = 1e-12;  ///< mean complementarity mu
   double regularization = 1e-12;       ///< added to the reduced input Hessians of the Riccati sweep
   double fraction_to_boundary = 0.995;
+  /// Hard equalities (lower = upper bound) keep a free multiplier y and enter the Newton system
+  /// as -a^T dv - delta dy = r (primal-dual regularization delta): the residual is recomputed
+  /// exactly every iteration, so delta changes the steps, not the solution.
+  double equality_regularization = 1e-9;
   /// An iterate whose primal variables exceed this (infinity norm) while the objective falls is
   /// tested for a direction of unbounded descent; multipliers that exceed it, for a certificate
   /// of infeasibility.
@@ -78,7 +83,17 @@ struct OcpQpSettings {
   double init_slack = 1.0;  ///< initial slacks and multipliers of the inequalities
 };
 
-enum class OcpQpStatus { kSolved, kMaxIterations, kInfeasible, kUnbounded, kNumericalError };
+/// kSolved: every residual within its tolerance times its scale (OcpQpResult::scale_*).
+/// kAcceptable: the step after the last iterate overflowed (end of the central path in double
+/// precision); that iterate meets 1e4 times the tolerances and is returned.
+enum class OcpQpStatus {
+  kSolved,
+  kAcceptable,
+  kMaxIterations,
+  kInfeasible,
+  kUnbounded,
+  kNumericalError
+};
 const char* toString(OcpQpStatus s);
 
 struct OcpQpResult {
@@ -86,8 +101,15 @@ struct OcpQpResult {
   int iterations = 0;
   double objective = 0.0;
   double res_stationarity = 0.0, res_equality = 0.0, res_inequality = 0.0, mu = 0.0;
+  /// The tolerances are relative: kSolved means res_stationarity <= tol_stationarity *
+  /// scale_stationarity, and so on. scale_stationarity = max(1 + |q|, 1 + |r|, 1 + rho,
+  /// |net multiplier| |[C D]|, |pi| |[A B]|) (infinity norms; a net multiplier is lower minus
+  /// upper side of a row or bound), scale_equality = 1 + max(|x0|, |b|), scale_inequality = 1 +
+  /// max |finite bound|, scale_complementarity = max(1 + |q|, 1 + |r|).
+  double scale_stationarity = 1.0, scale_equality = 1.0, scale_inequality = 1.0,
+         scale_complementarity = 1.0;
   double solve_time_s = 0.0;
-  bool ok() const { return status == OcpQpStatus::kSolved; }
+  bool ok() const { return status == OcpQpStatus::kSolved || status == OcpQpStatus::kAcceptable; }
 };
 
 /// Riccati-based primal-dual interior point solver. Construct (or `setup`) once for given

@@ -39,7 +39,8 @@ struct SqpSettings {
   /// strictly convex on the directions the Gauss-Newton Hessian does not see.
   double regularization = 1e-8;
   /// Clip the eigenvalues of every stage Hessian block at `regularization` (for an indefinite,
-  /// e.g. exact, Hessian); otherwise the block is only shifted by it.
+  /// e.g. exact, Hessian); otherwise the block is only shifted by it. Eigen's eigensolver
+  /// allocates: with this setting a solve is not allocation-free.
   bool project_hessian = false;
   /// L1 penalty of softened inequality rows (0: every row hard). Bounds and equalities stay hard.
   double soft_penalty = 0.0;
