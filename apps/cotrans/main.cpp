@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
                   "trajectory.csv, figures");
   run->add_flag("--no-plots", ro.no_plots, "do not make the figures");
 
-  std::string bench_file, bench_out;
+  std::string bench_file, bench_out, bench_solver = "ipopt";
   double bench_duration = -1.0;
   CLI::App* bench = app.add_subcommand(
       "bench",
@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
   bench->add_option("--duration", bench_duration, "simulated seconds (default: the scenario's)")
       ->check(CLI::Range(0.1, 1e5));
   bench->add_option("--out", bench_out, "output directory (default: out/<scenario>-bench)");
+  bench->add_option("--solver", bench_solver, "NLP solver of both controllers")
+      ->check(CLI::IsMember(cotrans::availableSolvers()));
 
   try {
     app.parse(argc, argv);
@@ -83,7 +85,7 @@ int main(int argc, char** argv) {
       cotrans::Scenario sc =
           bench_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(bench_file);
       if (bench_duration > 0) sc.duration = sc.spec.duration = bench_duration;
-      return cotrans::app::runBench(sc, bench_out);
+      return cotrans::app::runBench(sc, bench_out, bench_solver);
     }
     if (*mjcf) {
       const cotrans::PaperExample ex = cotrans::makePaperExample();

@@ -172,12 +172,13 @@ std::vector<double> perSampleCompute(const RunResult& r) {
 
 }  // namespace
 
-int runBench(const Scenario& sc, const std::string& out_dir) {
+int runBench(const Scenario& sc, const std::string& out_dir, const std::string& solver) {
   const fs::path dir = out_dir.empty() ? fs::path("out") / (sc.name + "-bench") : fs::path(out_dir);
   fs::create_directories(dir);
   nlohmann::json j;
   j["scenario"] = sc.name;
   j["sim_time_s"] = sc.duration;
+  j["solver"] = solver;
   j["note"] =
       "both controllers run one after the other in this process on the same scenario, plant "
       "and solver settings; compute per sample = sum of the agents' solve times (decentralized, "
@@ -187,7 +188,9 @@ int runBench(const Scenario& sc, const std::string& out_dir) {
   for (int c = 0; c < 2; ++c) {
     const ControllerKind kind =
         c == 0 ? ControllerKind::kDecentralized : ControllerKind::kCentralized;
-    const RunResult r = runClosedLoop(sc, kind, {});
+    ClosedLoopOptions opt;
+    opt.solver = solver;
+    const RunResult r = runClosedLoop(sc, kind, opt);
     const std::vector<double> per = perSampleCompute(r);
     wall[c] = r.wall_time_s;
     med[c] = percentile(per, 0.5);

@@ -21,6 +21,7 @@ int runScenario(const Scenario& scenario, const RunOptions& options = {});
 /// `cotrans bench`: the decentralized and the centralized controller on the same scenario, one
 /// after the other; prints and writes (DIR/bench.json) their wall times, compute per sample and
 /// the ratios. Returns 0 if both converged.
-int runBench(const Scenario& scenario, const std::string& out_dir);
+int runBench(const Scenario& scenario, const std::string& out_dir,
+             const std::string& solver = "ipopt");
 
 }  // namespace cotrans::app

@@ -818,7 +818,13 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
         }
       }
     if (!factorize(qp)) {
-      res.status = OcpQpStatus::kNumericalError;
+      // barrier weights overflow the factorization at the very end of the path: the iterate is
+      // kept if it is nearly optimal (as after an overflowing step)
+      const bool near = rs <= 1e4 * cfg.tol_stationarity * stat_scale &&
+                        re <= 1e4 * cfg.tol_equality * scale_eq &&
+                        ri <= 1e4 * cfg.tol_inequality * scale_in &&
+                        mu <= 1e4 * cfg.tol_complementarity * scale_stat;
+      res.status = near ? OcpQpStatus::kAcceptable : OcpQpStatus::kNumericalError;
       break;
     }
     // predictor (affine scaling)

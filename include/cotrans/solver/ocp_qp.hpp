@@ -84,8 +84,8 @@ struct OcpQpSettings {
 };
 
 /// kSolved: every residual within its tolerance times its scale (OcpQpResult::scale_*).
-/// kAcceptable: the step after the last iterate overflowed (end of the central path in double
-/// precision); that iterate meets 1e4 times the tolerances and is returned.
+/// kAcceptable: the next step or factorization overflowed (end of the central path in double
+/// precision); the last iterate meets 1e4 times the tolerances and is returned.
 enum class OcpQpStatus {
   kSolved,
   kAcceptable,

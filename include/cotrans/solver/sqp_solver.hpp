@@ -52,7 +52,14 @@ struct SqpSettings {
   /// Real-time mode: when an iterate is not usable, converge with the full SQP from the same
   /// start within the same call (that sample then costs a full solve) instead of reporting it.
   bool rti_rescue = true;
-  OcpQpSettings qp;
+  /// The QPs: an SQP step needs less accuracy than a stand-alone QP (its own step tolerance is
+  /// 1e-9), so the interior point stops at relative residuals 1e-10 (complementarity 1e-11).
+  OcpQpSettings qp = [] {
+    OcpQpSettings q;
+    q.tol_stationarity = 1e-10;
+    q.tol_complementarity = 1e-11;
+    return q;
+  }();
 };
 
 class SqpSolver final : public NlpSolver {
