@@ -1,3 +1,8 @@
 find_package(benchmark REQUIRED)
 add_executable(cotrans_bench_model bench_model.cpp)
 target_link_libraries(cotrans_bench_model PRIVATE cotrans benchmark::benchmark_main cotrans_warnings)
+
+add_executable(cotrans_bench_solvers bench_solvers.cpp)
+target_link_libraries(cotrans_bench_solvers PRIVATE cotrans benchmark::benchmark_main cotrans_warnings)
+target_compile_definitions(cotrans_bench_solvers PRIVATE
+                           COTRANS_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
