@@ -121,3 +121,18 @@ add_test(NAME apps.paper_centralized_sqp-rti_acceptance
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
 set_tests_properties(apps.paper_centralized_sqp-rti_acceptance PROPERTIES
   FIXTURES_REQUIRED cotrans_paper_centralized_rti)
+# the other shipped scenarios with real-time iterations
+foreach(_scenario four_agents two_obstacles)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/scenario_${_scenario}_sqp-rti)
+  add_test(NAME apps.cotrans_run_${_scenario}_sqp-rti
+    COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml --solver sqp-rti
+            --no-plots --out ${_dir})
+  set_tests_properties(apps.cotrans_run_${_scenario}_sqp-rti PROPERTIES TIMEOUT 1800
+    FIXTURES_SETUP cotrans_run_${_scenario}_rti)
+  add_test(NAME apps.${_scenario}_sqp-rti_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.${_scenario}_sqp-rti_acceptance PROPERTIES
+    FIXTURES_REQUIRED cotrans_run_${_scenario}_rti)
+endforeach()
