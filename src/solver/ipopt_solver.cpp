@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
@@ -215,6 +216,12 @@ NlpSolveResult IpoptSolver::solve(Nlp& nlp, const NlpPoint& start) {
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.iterations =
       Ipopt::IsValid(impl_->app->Statistics()) ? impl_->app->Statistics()->IterationCount() : 0;
+  r.stationarity = std::numeric_limits<double>::quiet_NaN();  // no statistics: unknown
+  if (Ipopt::IsValid(impl_->app->Statistics())) {
+    Ipopt::Number dual_inf = 0, constr_viol = 0, compl_ = 0, kkt = 0;
+    impl_->app->Statistics()->Infeasibilities(dual_inf, constr_viol, compl_, kkt);
+    r.stationarity = dual_inf;
+  }
   switch (rs) {
     case Ipopt::Solve_Succeeded:
       r.status = SolveStatus::kSolved;

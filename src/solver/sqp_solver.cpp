@@ -61,6 +61,7 @@ struct SqpSolver::Impl {
   void setup(Nlp& p, const SqpSettings& settings);
   void linearize(Nlp& p, const SqpSettings& settings);
   void stepFromQp();
+  double stationarity();
   double violation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv, bool soft_rows,
                    double soft_penalty, double* hard_l1, double* soft_l1) const;
   bool isSoft(int row, const SqpSettings& s) const {
@@ -382,6 +383,15 @@ void SqpSolver::Impl::stepFromQp() {
   }
 }
 
+// |grad f + J^T lambda_qp - z_lo + z_hi|_inf at the last linearization (grad, jv), with the
+// multipliers of the last QP: the KKT stationarity of the NLP there.
+double SqpSolver::Impl::stationarity() {
+  w_t = grad - z_lo + z_hi;  // w_t is free here: a work vector of size nw
+  for (std::size_t e = 0; e < jrows.size(); ++e)
+    w_t(jcols[e]) += jv(static_cast<Eigen::Index>(e)) * lam_qp(jrows[e]);
+  return w_t.cwiseAbs().maxCoeff();
+}
+
 // Largest violation of bounds and rows (softened rows excluded when soft_rows is false), with
 // the L1 sums of the hard and the softened violations.
 double SqpSolver::Impl::violation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv,
@@ -474,8 +484,10 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   res.qp_iterations = qr.iterations;
   res.iterations = 1;
   res.status = fromQp(qr.status);
+  res.stationarity = std::numeric_limits<double>::quiet_NaN();
   if (qr.ok() || qr.status == OcpQpStatus::kMaxIterations) {
     m.stepFromQp();
+    res.stationarity = m.stationarity();
     m.w += m.dw;
     m.lam = m.lam_qp;
   }
@@ -531,6 +543,7 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) 
   res.iterations = 0;
   res.qp_iterations = 0;
   res.preparation_time_s = res.feedback_time_s = 0.0;
+  res.stationarity = std::numeric_limits<double>::quiet_NaN();
   double nu = 0.0;
   bool have_g = false;
   for (int it = 0; it < settings_.max_iterations; ++it) {
@@ -544,6 +557,7 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) 
       break;
     }
     m.stepFromQp();
+    res.stationarity = m.stationarity();
     double h1 = 0.0, s1 = 0.0;
     const double viol = m.violation(m.w, m.g, false, settings_.soft_penalty, &h1, &s1);
     const double wn = m.w.cwiseAbs().maxCoeff();

@@ -245,6 +245,9 @@ TEST(SqpSolver, MatchesIpoptOnAPointMassOcpWithEveryKindOfRow) {
       ASSERT_TRUE(a.ok()) << toString(a.status);
       ASSERT_EQ(b.status, SolveStatus::kSolved) << "N " << N << " soft " << soft;
       EXPECT_LT(b.constraint_violation, 1e-8);
+      // both report the KKT stationarity of their multipliers
+      EXPECT_LT(b.stationarity, 1e-6 * (1.0 + b.point.lambda_g.cwiseAbs().maxCoeff()));
+      EXPECT_LT(a.stationarity, 1e-6 * (1.0 + a.point.lambda_g.cwiseAbs().maxCoeff()));
       EXPECT_LT(relDiff(a.objective, b.objective), 1e-6) << a.objective << " " << b.objective;
       // Ipopt relaxes every bound by 1e-8 (bound_relax_factor) and the N = 12 instance is
       // weakly degenerate at the rate limits: its primal point moves 4e-6 for that 1e-8; the

@@ -21,7 +21,9 @@ namespace cotrans {
 enum class FallbackKind { kNone, kShiftedPlan, kBrake };
 
 /// A solve's point is applied when the solver reports solved, acceptable or the iteration limit
-/// and the point violates no constraint or bound by more than 1e-6.
+/// and the point violates no constraint or bound by more than the solver's violation_tolerance
+/// (1e-6 for Ipopt and the full SQP; SqpSettings::rti_violation_tolerance for a real-time
+/// iterate, which does not converge per sample).
 inline bool usableSolve(const NlpSolveResult& r) {
   return (r.ok() || r.status == SolveStatus::kMaxIterations) &&
          r.constraint_violation <= r.violation_tolerance;

@@ -76,6 +76,10 @@ struct NlpSolveResult {
   /// at the shifted guess) and after it (the QP); both are inside solve_time_s.
   double preparation_time_s = 0.0, feedback_time_s = 0.0;
   int qp_iterations = 0;  ///< structure-exploiting solvers: interior point iterations in all
+  /// Dual infeasibility |grad f + J^T lambda_g - z_lo + z_hi|_inf of the reported multipliers:
+  /// Ipopt's unscaled dual infeasibility at its last iterate; the SQP's at its last
+  /// linearization point with the multipliers of the last QP.
+  double stationarity = 0.0;
   /// The largest constraint violation a usable result may have: the solver's tolerance for a
   /// converged solve, a looser one for a real-time iteration, which does not converge per sample.
   double violation_tolerance = 1e-6;
