@@ -567,19 +567,7 @@ void AgentOcp::hessianValues(const Eigen::VectorXd& w, double objective_factor,
 }
 
 bool AgentOcp::ocpLayout(OcpLayout& l) const {
-  l.N = N_;
-  l.x_start.resize(static_cast<std::size_t>(N_ + 1));
-  l.x_size.assign(static_cast<std::size_t>(N_ + 1), nx_);
-  l.u_start.resize(static_cast<std::size_t>(N_ + 1));
-  l.u_size.assign(static_cast<std::size_t>(N_ + 1), m_);
-  for (int k = 0; k <= N_; ++k) {
-    l.x_start[static_cast<std::size_t>(k)] = stateIndex(k);
-    l.u_start[static_cast<std::size_t>(k)] = k < N_ ? inputIndex(k) : slackIndex();
-  }
-  l.u_size.back() = slack_ ? 1 : 0;
-  l.init_row = 0;
-  l.dyn_row.resize(static_cast<std::size_t>(N_));
-  for (int k = 0; k < N_; ++k) l.dyn_row[static_cast<std::size_t>(k)] = row_dyn_ + k * nx_;
+  l = interleavedLayout(N_, nx_, m_, slack_ ? 1 : 0, row_dyn_);
   return true;
 }
 

@@ -533,19 +533,7 @@ void CentralizedOcp::setTerminalWeight(const Eigen::MatrixXd& P) {
 }
 
 bool CentralizedOcp::ocpLayout(OcpLayout& l) const {
-  l.N = N_;
-  l.x_start.resize(static_cast<std::size_t>(N_ + 1));
-  l.x_size.assign(static_cast<std::size_t>(N_ + 1), nX_);
-  l.u_start.resize(static_cast<std::size_t>(N_ + 1));
-  l.u_size.assign(static_cast<std::size_t>(N_ + 1), nU_);
-  for (int k = 0; k <= N_; ++k) {
-    l.x_start[static_cast<std::size_t>(k)] = stateIndex(k);
-    l.u_start[static_cast<std::size_t>(k)] = k < N_ ? inputIndex(k) : nw_;
-  }
-  l.u_size.back() = 0;
-  l.init_row = 0;
-  l.dyn_row.resize(static_cast<std::size_t>(N_));
-  for (int k = 0; k < N_; ++k) l.dyn_row[static_cast<std::size_t>(k)] = row_dyn_ + k * nX_;
+  l = interleavedLayout(N_, nX_, nU_, 0, row_dyn_);
   return true;
 }
 

@@ -242,6 +242,15 @@ void cholSolveInPlace(const Eigen::MatrixXd& L, Mat& X) {
 
 }  // namespace
 
+// Slot j (of M = nu + nx + ng) of a stage's stacked [u; x; C x + D u]: an input, a state or a
+// general row value.
+double OcpQpIpm::slotValue(const Stage& s, int j, const Eigen::VectorXd& u,
+                           const Eigen::VectorXd& x, const Eigen::VectorXd& g) {
+  if (j < s.nu) return u(j);
+  if (j < s.nu + s.nx) return x(j - s.nu);
+  return g(j - s.nu - s.nx);
+}
+
 // Residuals of the current iterate (stationarity, dynamics, inequalities) and the values
 // a_i^T v of every inequality.
 void OcpQpIpm::computeResiduals(const OcpQp& qp) {
@@ -272,8 +281,7 @@ void OcpQpIpm::computeResiduals(const OcpQp& qp) {
       if (!s.active(i)) continue;
       const int j = i % M;
       const double sgn = i < M ? 1.0 : -1.0;
-      const double av =
-          j < s.nu ? s.u(j) : (j < s.nu + s.nx ? s.x(j - s.nu) : s.gval(j - s.nu - s.nx));
+      const double av = slotValue(s, j, s.u, s.x, s.gval);
       s.r_p(i) = sgn * av - s.beta(i) + (s.is_soft(i) ? s.s(i) : 0.0) - (s.is_eq(i) ? 0.0 : s.t(i));
       const double sl = sgn * s.lam(i);
       if (j < s.nu)
@@ -438,8 +446,7 @@ void OcpQpIpm::solveDirection(const OcpQp& qp, bool /*corrector*/, double /*sigm
       if (!s.active(i)) continue;
       const int j = i % M;
       const double sgn = i < M ? 1.0 : -1.0;
-      const double ad =
-          sgn * (j < s.nu ? s.du(j) : (j < s.nu + s.nx ? s.dx(j - s.nu) : s.gdir(j - s.nu - s.nx)));
+      const double ad = sgn * slotValue(s, j, s.du, s.dx, s.gdir);
       s.adv(i) = ad;
       if (s.is_eq(i)) {
         s.dlam(i) = -(ad + s.r_p(i)) / settings_.equality_regularization;

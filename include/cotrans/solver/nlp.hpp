@@ -23,6 +23,23 @@ struct OcpLayout {
   std::vector<int> dyn_row;  ///< k = 0..N-1
 };
 
+/// The layout of w = [x_0, u_0, x_1, u_1, ..., u_{N-1}, x_N, (extra)] with nx states and nu
+/// inputs per stage, `extra` trailing variables as u_N, row 0.. the initial state and the
+/// dynamics rows of stage k at dyn_row0 + k nx (the layout of cotrans's OCPs).
+inline OcpLayout interleavedLayout(int N, int nx, int nu, int extra, int dyn_row0) {
+  OcpLayout l;
+  l.N = N;
+  for (int k = 0; k <= N; ++k) {
+    l.x_start.push_back(k * (nx + nu));
+    l.x_size.push_back(nx);
+    l.u_start.push_back(k * (nx + nu) + nx);  // u_N: the extra variables after x_N
+    l.u_size.push_back(k < N ? nu : extra);
+  }
+  l.init_row = 0;
+  for (int k = 0; k < N; ++k) l.dyn_row.push_back(dyn_row0 + k * nx);
+  return l;
+}
+
 class Nlp {
  public:
   virtual ~Nlp() = default;

@@ -130,6 +130,8 @@ class OcpQpIpm {
 
  private:
   struct Stage;
+  static double slotValue(const Stage& s, int j, const Eigen::VectorXd& u, const Eigen::VectorXd& x,
+                          const Eigen::VectorXd& g);
   void computeResiduals(const OcpQp& qp);
   bool factorize(const OcpQp& qp);
   void solveDirection(const OcpQp& qp, bool corrector, double sigma_mu);
