@@ -53,6 +53,7 @@ add_library(cotrans
   src/io/scenario.cpp
   src/io/results.cpp
   src/io/scenario_yaml.cpp
+  src/sim/plant.cpp
   src/sim/closed_loop.cpp)
 add_library(cotrans::cotrans ALIAS cotrans)
 target_include_directories(cotrans PUBLIC

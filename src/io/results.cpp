@@ -76,6 +76,7 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["scenario"] = sc.name;
   j["controller"] = r.controller;
   j["solver"] = r.solver;
+  j["plant"] = r.plant;
   j["steps"] = r.steps;
   j["sampling_period_s"] = sc.dt;
   j["plant_dt_s"] = sc.plant_dt;

@@ -10,6 +10,7 @@
 #include "cotrans/agent/agent_controller.hpp"
 #include "cotrans/agent/centralized_controller.hpp"
 #include "cotrans/model/distance.hpp"
+#include "cotrans/sim/plant.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
 
@@ -149,15 +150,16 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   const auto wall0 = std::chrono::steady_clock::now();
   const TeamModel& team = sc.team;
   const int N = team.agents();
-  std::vector<RobotData> rdata;
-  for (const RobotModel& r : team.robots) rdata.emplace_back(r);
-  TeamData td(team);
-  Eigen::VectorXd x = teamState(team, sc.q0);
+  TeamData td(team);  // the measurements' workspace
+  std::unique_ptr<Plant> plant =
+      options.make_plant ? options.make_plant(sc) : std::make_unique<Rk4TeamPlant>(team);
+  plant->reset(teamState(team, sc.q0));
+  res.plant = plant->name();
+  Eigen::VectorXd x = plant->state();
   std::vector<VecT<double>> u(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
   const int steps = static_cast<int>(std::lround(sc.duration / sc.dt));
   const int sub = static_cast<int>(std::lround(sc.dt / sc.plant_dt));
   res.steps = steps;
-  Eigen::VectorXd tau(team.nu());
   TrajectorySample sample;
   double t = 0.0;
   double held_since = -1.0;
@@ -198,16 +200,9 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
       }
     }
     for (int s = 0; s < sub; ++s) {
-      for (int i = 0; i < N; ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        const int n = team.robots[ui].nq();
-        RobotData& rd = rdata[ui];
-        forwardKinematics(team.robots[ui], rd, x.segment(team.stateOffset(i), n));
-        computeJacobian(team.robots[ui], rd);
-        tau.segment(team.inputOffset(i), n) = jointTorque(rd, u[ui]);
-      }
       try {
-        teamStepRK4(team, td, x, tau, sc.plant_dt);
+        plant->step(u, sc.plant_dt);
+        x = plant->state();
       } catch (const std::exception& e) {
         res.plant_failed = true;
         res.plant_error = e.what();

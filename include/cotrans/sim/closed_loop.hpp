@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cotrans/io/scenario.hpp"
+#include "cotrans/sim/plant.hpp"
 #include "cotrans/solver/nlp.hpp"
 
 namespace cotrans {
@@ -53,6 +54,7 @@ struct AgentRunStats {
 struct RunResult {
   std::string controller = "decentralized";
   std::string solver = "ipopt";
+  std::string plant = "rk4";  ///< Plant::name() of the plant the run was on
   int steps = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
@@ -80,6 +82,8 @@ struct ClosedLoopOptions {
   std::string solver = "ipopt";                   ///< one of availableSolvers()
   /// Overrides `solver`: makes the solver of agent i (0 for the centralized controller).
   std::function<std::unique_ptr<NlpSolver>(int agent)> make_solver;
+  /// The plant to run on (default: Rk4TeamPlant, our closed-chain model).
+  std::function<std::unique_ptr<Plant>(const Scenario&)> make_plant;
 };
 
 enum class ControllerKind { kDecentralized, kCentralized };

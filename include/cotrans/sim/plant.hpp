@@ -1,0 +1,51 @@
+// The plant a closed loop runs on: what the controllers act on and are measured from. It is kept
+// apart from the controllers' models (style: plant separate from the controller's model), so a
+// second, independent engine can take its place.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cotrans/common/types.hpp"
+#include "cotrans/model/team.hpp"
+
+namespace cotrans {
+
+/// A simulated team. The state layout is the team's: x = [q_1; qd_1; ...; q_N; qd_N]
+/// (TeamModel::stateOffset). Inputs are the agents' task-space wrenches u_i, held constant over
+/// a step; each plant maps them to joint torques tau_i = J_i(q_i)^T u_i as its state evolves.
+class Plant {
+ public:
+  virtual ~Plant() = default;
+  /// A short name: "rk4" (our closed-chain model), "mujoco", ...
+  virtual std::string name() const = 0;
+  /// Puts the plant at rest-or-moving state x0 (the team layout).
+  virtual void reset(const Eigen::VectorXd& x0) = 0;
+  /// Advances the plant by dt with the wrenches u (one per agent). Throws std::runtime_error when
+  /// the plant cannot go on (a singular configuration, a diverging integration).
+  virtual void step(const std::vector<VecT<double>>& u, double dt) = 0;
+  /// The plant's true state now, in the team layout; what constraints are checked on.
+  virtual const Eigen::VectorXd& state() const = 0;
+};
+
+/// Our own plant: the closed-chain team dynamics (model/team.hpp) integrated with one classical
+/// RK4 step per call and projected back onto the grasp constraints.
+class Rk4TeamPlant final : public Plant {
+ public:
+  explicit Rk4TeamPlant(const TeamModel& team);
+  std::string name() const override { return "rk4"; }
+  void reset(const Eigen::VectorXd& x0) override;
+  void step(const std::vector<VecT<double>>& u, double dt) override;
+  const Eigen::VectorXd& state() const override { return x_; }
+
+ private:
+  const TeamModel& team_;
+  std::vector<RobotData> rdata_;
+  TeamData td_;
+  Eigen::VectorXd x_, tau_;
+};
+
+}  // namespace cotrans
