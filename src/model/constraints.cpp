@@ -19,32 +19,38 @@ ValueGradient fromAD(const AD& s, int n) {
 
 double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
                                  const Eigen::Matrix3d& Sb) {
-  // Simultaneous diagonalization: Sb = L L^T, L^-1 Sa L^-T = U diag(mu) U^T, z = U^T L^-1 d.
-  // Then lambda Sa + (1 - lambda) Sb = L U diag(1 + lambda (mu_k - 1)) U^T L^T and
-  //   F(lambda) = lambda (1 - lambda) sum_k z_k^2 / (1 + a_k lambda),  a_k = mu_k - 1,
-  //   F'(lambda) = sum_k z_k^2 (1 - 2 lambda - a_k lambda^2) / (1 + a_k lambda)^2,
-  // F is concave on (0, 1) with F'(0) = |z|^2 > 0 > F'(1) = -sum z_k^2 / mu_k: bisection on F'
-  // finds the maximizer (three terms per step instead of a 3 x 3 solve).
-  const Eigen::LLT<Eigen::Matrix3d> llt(Sb);
-  const Eigen::Matrix3d L = llt.matrixL();
-  const Eigen::Matrix3d Li = L.inverse();
-  const Eigen::Matrix3d C = Li * Sa * Li.transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (C + C.transpose()));
-  const Eigen::Vector3d z = es.eigenvectors().transpose() * (Li * d);
-  const Eigen::Vector3d z2 = z.cwiseProduct(z);
-  const Eigen::Vector3d a = es.eigenvalues().array() - 1.0;
-  if (z2.sum() == 0.0) return 0.5;  // concentric: F = 0 everywhere
-  double lo = 0.0, hi = 1.0;
-  for (int it = 0; it < 60 && hi - lo > 1e-15; ++it) {
-    const double lam = 0.5 * (lo + hi);
-    double dF = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double den = 1.0 + a(k) * lam;
-      dF += z2(k) * (1.0 - 2.0 * lam - a(k) * lam * lam) / (den * den);
-    }
+  // F(lambda) = lambda (1 - lambda) phi(lambda), phi = d^T S^-1 d, S = lambda Sa + (1-lambda) Sb.
+  // With D = Sa - Sb, y = S^-1 d, w = S^-1 D y:
+  //   phi' = -y^T D y,  phi'' = 2 (D y)^T w,
+  //   F' = (1 - 2 lambda) phi + lambda (1 - lambda) phi',
+  //   F'' = -2 phi + 2 (1 - 2 lambda) phi' + lambda (1 - lambda) phi''.
+  // Simultaneously diagonalized, F'' = -2 sum_k z_k^2 mu_k / (1 + (mu_k - 1) lambda)^3 < 0: F is
+  // strictly concave on (0, 1) with F'(0) = |L^-1 d|^2 > 0 > F'(1) = -d^T Sa^-1 d, so the
+  // maximizer is the root of F'. Newton's method on F', kept inside the bracket [lo, hi] that
+  // F'(lo) > 0 > F'(hi) maintains (a bisection step whenever Newton leaves it), converges
+  // quadratically in a few 3 x 3 solves (tested against a 60-step bisection).
+  if (d.squaredNorm() == 0.0) return 0.5;  // concentric: F = 0 everywhere
+  const Eigen::Matrix3d D = Sa - Sb;
+  double lo = 0.0, hi = 1.0, lam = 0.5;
+  for (int it = 0; it < 100; ++it) {
+    const Eigen::Matrix3d S = lam * Sa + (1.0 - lam) * Sb;
+    const Eigen::LLT<Eigen::Matrix3d> llt(S);
+    const Eigen::Vector3d y = llt.solve(d);
+    const Eigen::Vector3d Dy = D * y;
+    const Eigen::Vector3d w = llt.solve(Dy);
+    const double phi = d.dot(y), dphi = -y.dot(Dy), ddphi = 2.0 * Dy.dot(w);
+    const double l1 = lam * (1.0 - lam);
+    const double dF = (1.0 - 2.0 * lam) * phi + l1 * dphi;
+    const double ddF = -2.0 * phi + 2.0 * (1.0 - 2.0 * lam) * dphi + l1 * ddphi;
     (dF > 0.0 ? lo : hi) = lam;
+    if (dF == 0.0) return lam;
+    double next = ddF < 0.0 ? lam - dF / ddF : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    const double step = std::abs(next - lam);
+    lam = next;
+    if (step <= 1e-15 || hi - lo <= 1e-15) break;
   }
-  return 0.5 * (lo + hi);
+  return lam;
 }
 
 ValueGradient agentObstacleSeparation(const RobotModel& robot, RobotDataTpl<AD>& ad,

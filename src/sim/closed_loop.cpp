@@ -34,9 +34,32 @@ VecT<double> objectError(const ObjectModel& obj, const VecT<double>& x_O,
   return e;
 }
 
-// every constraint margin of the plant's current state
+// Below these values a pair's separation or clearance must be computed exactly; above them
+// only a certified lower bound is needed (the run's minima so far, when the sample is not
+// logged: a pair whose lower bound is above the run's minimum cannot change it).
+struct ExactBelow {
+  double obstacle_separation = 1e300, agent_separation = 1e300;
+  double obstacle_clearance = 1e300, agent_clearance = 1e300;
+};
+
+// Lower bound of sigma = sqrt(F*) - 1: F* = max_lambda F(lambda) >= F(1/2).
+double separationLowerBound(const WorldEllipsoid<double>& a, const WorldEllipsoid<double>& b) {
+  const Eigen::Vector3d d = b.c - a.c;
+  const Eigen::Matrix3d S = a.Sigma + b.Sigma;
+  return std::sqrt(0.5 * d.dot(S.llt().solve(d))) - 1.0;
+}
+
+// Lower bound of the signed distance: the bounding spheres' (radius sqrt(tr Sigma) >= the
+// largest semi-axis), since translating the pair apart by r_a + r_b - |d| separates it.
+double clearanceLowerBound(const WorldEllipsoid<double>& a, const WorldEllipsoid<double>& b) {
+  return (b.c - a.c).norm() - std::sqrt(a.Sigma.trace()) - std::sqrt(b.Sigma.trace());
+}
+
+// every constraint margin of the plant's current state; pairs whose certified lower bounds are
+// at or above `exact` are left at those bounds
 void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
-             const std::vector<VecT<double>>& u, double t, TrajectorySample& s) {
+             const std::vector<VecT<double>>& u, double t, TrajectorySample& s,
+             const ExactBelow& exact = {}) {
   const TeamModel& team = sc.team;
   const int N = team.agents();
   s.t = t;
@@ -92,23 +115,32 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   const WorldEllipsoid<double> ov = objectVolume<double>(team.object, p_O, R_O);
   s.obstacle_clearance_m = 1e9;
   s.agent_clearance_m = 1e9;
+  // the minimum of a pair's value over the sample: exact when its lower bound is below both
+  // the threshold and the sample's minimum so far, else the bound (which cannot be the minimum)
+  auto pair = [](const WorldEllipsoid<double>& a, const WorldEllipsoid<double>& b, double& sep,
+                 double& clear, double sep_exact, double clear_exact) {
+    const double sep_lb = separationLowerBound(a, b);
+    sep = std::min(sep,
+                   sep_lb < std::min(sep, sep_exact) ? ellipsoidSeparation<double>(a, b) : sep_lb);
+    const double clear_lb = clearanceLowerBound(a, b);
+    clear = std::min(
+        clear, clear_lb < std::min(clear, clear_exact) ? ellipsoidSignedDistance(a, b) : clear_lb);
+  };
   for (const Ellipsoid& o : sc.obstacles) {
     const WorldEllipsoid<double> ow = toWorld<double>(o);
-    s.obstacle_separation = std::min(s.obstacle_separation, ellipsoidSeparation<double>(ov, ow));
-    s.obstacle_clearance_m = std::min(s.obstacle_clearance_m, ellipsoidSignedDistance(ov, ow));
+    pair(ov, ow, s.obstacle_separation, s.obstacle_clearance_m, exact.obstacle_separation,
+         exact.obstacle_clearance);
     for (const auto& va : vols)
-      for (const auto& v : va) {
-        s.obstacle_separation = std::min(s.obstacle_separation, ellipsoidSeparation<double>(v, ow));
-        s.obstacle_clearance_m = std::min(s.obstacle_clearance_m, ellipsoidSignedDistance(v, ow));
-      }
+      for (const auto& v : va)
+        pair(v, ow, s.obstacle_separation, s.obstacle_clearance_m, exact.obstacle_separation,
+             exact.obstacle_clearance);
   }
   for (std::size_t a = 0; a < vols.size(); ++a)
     for (std::size_t b = a + 1; b < vols.size(); ++b)
       for (const auto& va : vols[a])
-        for (const auto& vb : vols[b]) {
-          s.agent_separation = std::min(s.agent_separation, ellipsoidSeparation<double>(va, vb));
-          s.agent_clearance_m = std::min(s.agent_clearance_m, ellipsoidSignedDistance(va, vb));
-        }
+        for (const auto& vb : vols[b])
+          pair(va, vb, s.agent_separation, s.agent_clearance_m, exact.agent_separation,
+               exact.agent_clearance);
   s.obstacle_function = 0.0;
   if (!sc.obstacles.empty()) {
     const Ellipsoid& o = sc.obstacles.front();
@@ -164,7 +196,14 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   double t = 0.0;
   double held_since = -1.0;
   auto record = [&](bool log) {
-    measure(sc, td, x, u, t, sample);
+    ExactBelow exact;  // logged samples are exact; the others only where the run's minima can move
+    if (!log) {
+      exact.obstacle_separation = res.min_obstacle_separation;
+      exact.agent_separation = res.min_agent_separation;
+      exact.obstacle_clearance = res.min_obstacle_clearance_m;
+      exact.agent_clearance = res.min_inter_agent_clearance_m;
+    }
+    measure(sc, td, x, u, t, sample, exact);
     res.min_obstacle_separation = std::min(res.min_obstacle_separation, sample.obstacle_separation);
     res.min_agent_separation = std::min(res.min_agent_separation, sample.agent_separation);
     res.min_singularity_margin = std::min(res.min_singularity_margin, sample.singularity_margin);

@@ -82,6 +82,48 @@ TEST(Constraints, EllipsoidSeparationMatchesAnIndependentTouchingScale) {
   EXPECT_GT(overlapping, 20);
 }
 
+// lambda* is the maximizer of the concave F(lambda) = lambda (1 - lambda) d^T S(lambda)^-1 d:
+// checked against a golden-section search that uses only values of F, on well and badly
+// conditioned pairs (spheres, needles, discs; apart and overlapping).
+TEST(Constraints, SeparationLambdaMaximizesF) {
+  auto F = [](const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa, const Eigen::Matrix3d& Sb,
+              double l) {
+    const Eigen::Matrix3d S = l * Sa + (1.0 - l) * Sb;
+    return l * (1.0 - l) * d.dot(S.ldlt().solve(d));
+  };
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int t = 0; t < 300; ++t) {
+    WorldEllipsoid<double> A = randomEllipsoid(rng, 0.8), B = randomEllipsoid(rng, 0.8);
+    if (t % 3 == 1) {  // a needle against a disc, axes 1e-2 to 1
+      const Eigen::Matrix3d R =
+          rotationFromEulerXYZ<double>(Vec3<double>(3 * u(rng), u(rng), 3 * u(rng)));
+      A.Sigma = R * Eigen::Vector3d(1.0, 1e-4, 1e-4).asDiagonal() * R.transpose();
+      B.Sigma = Eigen::Vector3d(1.0, 1.0, 1e-4).asDiagonal();
+    } else if (t % 3 == 2) {  // spheres: S(lambda) is a multiple of the identity
+      A.Sigma = Eigen::Matrix3d::Identity() * (0.1 + 0.05 * u(rng));
+      B.Sigma = Eigen::Matrix3d::Identity() * (0.3 + 0.1 * u(rng));
+    }
+    const Eigen::Vector3d d = B.c - A.c;
+    const double lam = ellipsoidSeparationLambda(d, A.Sigma, B.Sigma);
+    double lo = 0.0, hi = 1.0;
+    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+    for (int it = 0; it < 200; ++it) {
+      const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
+      if (F(d, A.Sigma, B.Sigma, a) < F(d, A.Sigma, B.Sigma, b))
+        lo = a;
+      else
+        hi = b;
+    }
+    const double ref = 0.5 * (lo + hi);
+    ASSERT_GT(lam, 0.0);
+    ASSERT_LT(lam, 1.0);
+    EXPECT_NEAR(lam, ref, 1e-6) << "pair " << t;
+    const double Fl = F(d, A.Sigma, B.Sigma, lam), Fr = F(d, A.Sigma, B.Sigma, ref);
+    EXPECT_GE(Fl, Fr - 1e-13 * std::max(1.0, Fr)) << "pair " << t;
+  }
+}
+
 TEST(Constraints, PaperManipulabilityDeterminantIsSinSquaredA1) {
   const PaperExample ex = makePaperExample();
   std::mt19937 rng(42);
