@@ -41,6 +41,7 @@ add_library(cotrans
   src/model/constraints.cpp
   src/model/distance.cpp
   src/model/mjcf.cpp
+  src/model/mismatch.cpp
   src/model/paper_example.cpp
   src/solver/ipopt_solver.cpp
   src/solver/ocp_qp.cpp
@@ -74,7 +75,7 @@ set_target_properties(cotrans PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # ---- MuJoCo bridge ----
 if(COTRANS_WITH_MUJOCO)
   find_package(mujoco REQUIRED)
-  add_library(cotrans_mujoco src/sim/mujoco_model.cpp)
+  add_library(cotrans_mujoco src/sim/mujoco_model.cpp src/sim/mujoco_plant.cpp)
   add_library(cotrans::cotrans_mujoco ALIAS cotrans_mujoco)
   target_include_directories(cotrans_mujoco PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
