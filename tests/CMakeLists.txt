@@ -10,6 +10,7 @@ set(COTRANS_TEST_SOURCES
   model/test_distance.cpp
   model/test_allocation.cpp
   model/test_object.cpp
+  model/test_mismatch.cpp
   ocp/test_agent_ocp.cpp
   ocp/test_centralized_ocp.cpp
   solver/test_ocp_qp.cpp
@@ -19,7 +20,7 @@ set(COTRANS_TEST_SOURCES
   sim/test_closed_loop.cpp
   io/test_results.cpp)
 if(COTRANS_WITH_MUJOCO)
-  list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp)
+  list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp sim/test_mujoco_plant.cpp)
 endif()
 
 add_executable(cotrans_tests ${COTRANS_TEST_SOURCES})

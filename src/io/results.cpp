@@ -174,6 +174,24 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["obstacles"] = obs;
   j["object_volume_semi_axes"] = vec(obj.volume.semi_axes);
 
+  // the plant: its settings, and how far its soft grasps are from rigid (null: rigid grasps)
+  j["weld_violation"] = r.has_welds ? Json{{"max_position_m", r.max_weld_position_m},
+                                           {"max_angle_rad", r.max_weld_angle_rad}}
+                                    : Json(nullptr);
+  const PlantSpec& ps = sc.spec.plant;
+  j["plant_settings"] = {{"type", ps.type},
+                         {"timestep_s", sc.plant_dt},
+                         {"weld_solref", vec(ps.weld_solref)},
+                         {"weld_solimp", vec(ps.weld_solimp)},
+                         {"joint_damping", ps.joint_damping},
+                         {"joint_friction", ps.joint_friction},
+                         {"mismatch",
+                          {{"mass_scale", ps.mismatch.mass_scale},
+                           {"inertia_scale", ps.mismatch.inertia_scale},
+                           {"range", ps.mismatch.range}}},
+                         {"noise", {{"q", ps.noise_q}, {"qd", ps.noise_qd}}},
+                         {"seed", ps.seed}};
+
   std::ofstream f = openOut(path);
   f << j.dump(2) << "\n";
   if (!f) throw std::runtime_error("error writing '" + path.string() + "'");
@@ -197,7 +215,8 @@ std::vector<std::string> trajectoryCsvColumns(const Scenario& sc) {
   }
   for (const char* k :
        {"obstacle_separation", "agent_separation", "singularity_margin", "arm_speed_margin",
-        "obstacle_function", "grasp_inconsistency", "obstacle_clearance_m", "agent_clearance_m"})
+        "obstacle_function", "grasp_inconsistency", "obstacle_clearance_m", "agent_clearance_m",
+        "weld_position_m", "weld_angle_rad"})
     c.push_back(k);
   return c;
 }
@@ -246,7 +265,8 @@ void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::files
     }
     for (double v :
          {s.obstacle_separation, s.agent_separation, s.singularity_margin, s.arm_speed_margin,
-          s.obstacle_function, s.grasp_inconsistency, s.obstacle_clearance_m, s.agent_clearance_m})
+          s.obstacle_function, s.grasp_inconsistency, s.obstacle_clearance_m, s.agent_clearance_m,
+          s.weld_position_m, s.weld_angle_rad})
       put(v);
     f << "\n";
   }

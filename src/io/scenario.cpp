@@ -171,6 +171,8 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
     ck.fail("controller.speed_margin", "a value in [0, 1) expected");
   if (!(spec.controller.brake_gain >= 0.0) || !std::isfinite(spec.controller.brake_gain))
     ck.fail("controller.brake_gain", "finite non-negative value expected");
+  if (!(spec.controller.disturbance_gain >= 0.0 && spec.controller.disturbance_gain <= 1.0))
+    ck.fail("controller.disturbance_gain", "value in [0, 1] expected");
   if (!(spec.controller.track_tolerance > 0.0))
     ck.fail("controller.track_tolerance", "positive value expected");
   if (!(spec.clearance >= 0.0) || !std::isfinite(spec.clearance))

@@ -449,7 +449,7 @@ AgentSpec readAgent(const Reader& rd, const YAML::Node& n, const std::string& pa
 ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   Fields f(rd, root, "",
            {"name", "dt", "horizon", "duration", "plant_dt", "gravity", "object", "agents",
-            "obstacles", "weights", "epsilons", "controller", "solver", "convergence"});
+            "obstacles", "weights", "epsilons", "controller", "solver", "convergence", "plant"});
   ScenarioSpec s;
   s.name = rd.text(f.need("name"), "name");
   s.dt = rd.positive(f.need("dt"), "dt");
@@ -517,10 +517,11 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     if (e.has("clearance")) s.clearance = rd.number(e.get("clearance"), e.path("clearance"));
   }
   if (f.has("controller")) {
-    Fields c(rd, f.get("controller"), "controller",
-             {"terminal", "terminal_penalty", "substeps", "speed_margin", "brake_gain",
-              "track_tolerance", "gravity_compensated_cost", "lqr_terminal_weight",
-              "carry_follower_volumes", "bound_follower_arm_speeds", "bound_follower_joints"});
+    Fields c(
+        rd, f.get("controller"), "controller",
+        {"terminal", "terminal_penalty", "substeps", "speed_margin", "brake_gain",
+         "disturbance_gain", "track_tolerance", "gravity_compensated_cost", "lqr_terminal_weight",
+         "carry_follower_volumes", "bound_follower_arm_speeds", "bound_follower_joints"});
     ControllerSpec& cs = s.controller;
     if (c.has("terminal")) {
       const std::string t = rd.text(c.get("terminal"), c.path("terminal"));
@@ -540,6 +541,8 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     if (c.has("speed_margin"))
       cs.speed_margin = rd.number(c.get("speed_margin"), c.path("speed_margin"));
     if (c.has("brake_gain")) cs.brake_gain = rd.number(c.get("brake_gain"), c.path("brake_gain"));
+    if (c.has("disturbance_gain"))
+      cs.disturbance_gain = rd.number(c.get("disturbance_gain"), c.path("disturbance_gain"));
     if (c.has("track_tolerance"))
       cs.track_tolerance = rd.number(c.get("track_tolerance"), c.path("track_tolerance"));
     auto flag = [&](const char* key, bool& v) {
@@ -573,6 +576,70 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     if (c.has("position")) s.converged_position = rd.number(c.get("position"), c.path("position"));
     if (c.has("orientation"))
       s.converged_orientation = rd.number(c.get("orientation"), c.path("orientation"));
+  }
+  if (f.has("plant")) {
+    Fields c(rd, f.get("plant"), "plant",
+             {"type", "weld", "joint_damping", "joint_friction", "mismatch", "noise", "seed"});
+    PlantSpec& ps = s.plant;
+    if (c.has("type")) {
+      ps.type = rd.text(c.get("type"), c.path("type"));
+      if (ps.type != "rk4" && ps.type != "mujoco")
+        rd.fail(c.get("type"), c.path("type"), "rk4 or mujoco expected, got '" + ps.type + "'");
+    }
+    auto nonneg = [&](const YAML::Node& n, const std::string& path) {
+      const double v = rd.number(n, path);
+      if (v < 0.0) rd.fail(n, path, "non-negative number expected, got '" + n.Scalar() + "'");
+      return v;
+    };
+    if (c.has("weld")) {
+      Fields w(rd, c.get("weld"), c.path("weld"), {"solref", "solimp"});
+      if (w.has("solref")) {
+        ps.weld_solref = rd.list(w.get("solref"), w.path("solref"), 2);
+        if (!(ps.weld_solref(0) > 0.0 && ps.weld_solref(1) > 0.0))
+          rd.fail(w.get("solref"), w.path("solref"),
+                  "[time constant, damping ratio], both positive, expected");
+      }
+      if (w.has("solimp")) {
+        ps.weld_solimp = rd.list(w.get("solimp"), w.path("solimp"), 3);
+        const Eigen::Vector3d& v = ps.weld_solimp;
+        if (!(v(0) > 0.0 && v(0) < 1.0 && v(1) > 0.0 && v(1) < 1.0 && v(2) > 0.0))
+          rd.fail(w.get("solimp"), w.path("solimp"),
+                  "[d0, dwidth, width] with d0, dwidth in (0, 1) and width > 0 expected");
+      }
+    }
+    if (c.has("joint_damping"))
+      ps.joint_damping = nonneg(c.get("joint_damping"), c.path("joint_damping"));
+    if (c.has("joint_friction")) {
+      ps.joint_friction = nonneg(c.get("joint_friction"), c.path("joint_friction"));
+      if (ps.joint_friction > 0.0 && ps.type != "mujoco")
+        rd.fail(c.get("joint_friction"), c.path("joint_friction"),
+                "joint friction needs type mujoco (the rk4 plant has none)");
+    }
+    if (c.has("mismatch")) {
+      Fields mm(rd, c.get("mismatch"), c.path("mismatch"),
+                {"mass_scale", "inertia_scale", "range"});
+      if (mm.has("mass_scale"))
+        ps.mismatch.mass_scale = rd.positive(mm.get("mass_scale"), mm.path("mass_scale"));
+      if (mm.has("inertia_scale"))
+        ps.mismatch.inertia_scale = rd.positive(mm.get("inertia_scale"), mm.path("inertia_scale"));
+      if (mm.has("range")) {
+        ps.mismatch.range = nonneg(mm.get("range"), mm.path("range"));
+        if (!(ps.mismatch.range < 1.0))
+          rd.fail(mm.get("range"), mm.path("range"),
+                  "value in [0, 1) expected, got '" + mm.get("range").Scalar() + "'");
+      }
+    }
+    if (c.has("noise")) {
+      Fields nz(rd, c.get("noise"), c.path("noise"), {"q", "qd"});
+      if (nz.has("q")) ps.noise_q = nonneg(nz.get("q"), nz.path("q"));
+      if (nz.has("qd")) ps.noise_qd = nonneg(nz.get("qd"), nz.path("qd"));
+    }
+    if (c.has("seed")) {
+      const int seed = rd.integer(c.get("seed"), c.path("seed"));
+      if (seed < 0) rd.fail(c.get("seed"), c.path("seed"), "non-negative integer expected");
+      ps.seed = static_cast<std::uint32_t>(seed);
+    }
+    ps.mismatch.seed = ps.seed;
   }
   return s;
 }
@@ -748,6 +815,7 @@ std::string scenarioToYaml(const Scenario& sc) {
   os << "  substeps: " << c.substeps << "\n";
   os << "  speed_margin: " << num(c.speed_margin) << "\n";
   os << "  brake_gain: " << num(c.brake_gain) << "\n";
+  os << "  disturbance_gain: " << num(c.disturbance_gain) << "\n";
   os << "  track_tolerance: " << num(c.track_tolerance) << "\n";
   os << "  gravity_compensated_cost: " << boolean(c.gravity_compensated_cost) << "\n";
   os << "  lqr_terminal_weight: " << boolean(c.lqr_terminal_weight) << "\n";
@@ -765,6 +833,22 @@ std::string scenarioToYaml(const Scenario& sc) {
   os << "convergence:\n";
   os << "  position: " << num(s.converged_position) << "\n";
   os << "  orientation: " << num(s.converged_orientation) << "\n";
+  const PlantSpec& p = s.plant;
+  os << "plant:\n";
+  os << "  type: " << p.type << "\n";
+  os << "  weld:\n";
+  os << "    solref: " << list(p.weld_solref) << "\n";
+  os << "    solimp: " << list(p.weld_solimp) << "\n";
+  os << "  joint_damping: " << num(p.joint_damping) << "\n";
+  os << "  joint_friction: " << num(p.joint_friction) << "\n";
+  os << "  mismatch:\n";
+  os << "    mass_scale: " << num(p.mismatch.mass_scale) << "\n";
+  os << "    inertia_scale: " << num(p.mismatch.inertia_scale) << "\n";
+  os << "    range: " << num(p.mismatch.range) << "\n";
+  os << "  noise:\n";
+  os << "    q: " << num(p.noise_q) << "\n";
+  os << "    qd: " << num(p.noise_qd) << "\n";
+  os << "  seed: " << p.seed << "\n";
   return os.str();
 }
 

@@ -4,12 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
+#include <random>
 #include <stdexcept>
 #include <string>
 
 #include "cotrans/agent/agent_controller.hpp"
 #include "cotrans/agent/centralized_controller.hpp"
 #include "cotrans/model/distance.hpp"
+#include "cotrans/model/mismatch.hpp"
 #include "cotrans/sim/plant.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
@@ -151,11 +154,15 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   const TeamModel& team = sc.team;
   const int N = team.agents();
   TeamData td(team);  // the measurements' workspace
-  std::unique_ptr<Plant> plant =
-      options.make_plant ? options.make_plant(sc) : std::make_unique<Rk4TeamPlant>(team);
+  std::unique_ptr<Plant> plant = options.make_plant ? options.make_plant(sc) : makeRk4Plant(sc);
   plant->reset(teamState(team, sc.q0));
   res.plant = plant->name();
   Eigen::VectorXd x = plant->state();
+  // what the controllers measure: the state with zero-mean Gaussian noise on q and qd
+  const PlantSpec& ps = sc.spec.plant;
+  std::mt19937 noise_rng(ps.seed + 0x9e3779b9u);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  Eigen::VectorXd x_meas = x;
   std::vector<VecT<double>> u(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
   const int steps = static_cast<int>(std::lround(sc.duration / sc.dt));
   const int sub = static_cast<int>(std::lround(sc.dt / sc.plant_dt));
@@ -165,6 +172,13 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   double held_since = -1.0;
   auto record = [&](bool log) {
     measure(sc, td, x, u, t, sample);
+    if (const std::optional<WeldViolation> w = plant->weldViolation()) {
+      res.has_welds = true;
+      sample.weld_position_m = w->position_m;
+      sample.weld_angle_rad = w->angle_rad;
+      res.max_weld_position_m = std::max(res.max_weld_position_m, w->position_m);
+      res.max_weld_angle_rad = std::max(res.max_weld_angle_rad, w->angle_rad);
+    }
     res.min_obstacle_separation = std::min(res.min_obstacle_separation, sample.obstacle_separation);
     res.min_agent_separation = std::min(res.min_agent_separation, sample.agent_separation);
     res.min_singularity_margin = std::min(res.min_singularity_margin, sample.singularity_margin);
@@ -189,7 +203,17 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   record(true);
   for (int j = 0; j < steps && !res.plant_failed; ++j) {
     t = j * sc.dt;
-    controller(j, t, x, u, res);
+    x_meas = x;
+    if (ps.noise_q > 0.0 || ps.noise_qd > 0.0)
+      for (int i = 0; i < N; ++i) {
+        const int n = team.robots[static_cast<std::size_t>(i)].nq();
+        const int off = team.stateOffset(i);
+        for (int k = 0; k < n; ++k) {
+          x_meas(off + k) += ps.noise_q * gauss(noise_rng);
+          x_meas(off + n + k) += ps.noise_qd * gauss(noise_rng);
+        }
+      }
+    controller(j, t, x_meas, u, res);
     // closed-loop cost: the paper's stage cost along the run, at the sampling instants
     {
       const VecE<double>& e = sample.e[0];  // the state at t_j, recorded last
@@ -221,6 +245,16 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
 }
 
 }  // namespace
+
+std::unique_ptr<Plant> makeRk4Plant(const Scenario& sc) {
+  const PlantSpec& p = sc.spec.plant;
+  if (p.type == "mujoco")
+    throw std::invalid_argument(
+        "plant.type mujoco: the MuJoCo plant lives in cotrans_mujoco (makeScenarioPlant)");
+  if (p.joint_friction > 0.0)
+    throw std::invalid_argument("plant.joint_friction: the rk4 plant has no joint friction");
+  return std::make_unique<Rk4TeamPlant>(mismatchedTeam(sc.team, p.mismatch), p.joint_damping);
+}
 
 RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options) {
   const TeamModel& team = sc.team;
@@ -255,6 +289,13 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   init.agents.resize(static_cast<std::size_t>(N));
   for (int i = 0; i < N; ++i)
     init.agents[static_cast<std::size_t>(i)].role = i == 0 ? "leader" : "follower";
+  // offset-free control: each agent's estimate of a constant input disturbance w_i, the state it
+  // last measured and the model input that was in effect since (u applied + w)
+  const double dgain = sc.spec.controller.disturbance_gain;
+  std::vector<VecT<double>> w_hat(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
+  std::vector<VecT<double>> u_model(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
+  std::vector<VecX<double>> x_last(static_cast<std::size_t>(N));
+  Eigen::MatrixXd A_stage, B_stage;
   auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
                         RunResult& res) {
     std::vector<VecJ<double>> q(static_cast<std::size_t>(N));
@@ -274,6 +315,22 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       const int n = team.robots[ui].nq();
       in.x0 = x.segment(team.stateOffset(i), 2 * n);
       in.u_prev = u[ui];
+      if (dgain > 0.0) {
+        if (j > 0) {
+          // one-step prediction error of the agent's own model, least squares in w
+          const VecX<double> x_pred = c.ocp().integrate(x_last[ui], u_model[ui]);
+          c.ocp().stageJacobians(x_last[ui], u_model[ui], A_stage, B_stage);
+          const Eigen::VectorXd dx = Eigen::VectorXd(in.x0 - x_pred);
+          const Eigen::MatrixXd BtB = B_stage.transpose() * B_stage;
+          const Eigen::VectorXd dw =
+              (BtB + 1e-12 * BtB.trace() * Eigen::MatrixXd::Identity(BtB.rows(), BtB.cols()))
+                  .ldlt()
+                  .solve(B_stage.transpose() * dx);
+          w_hat[ui] += dgain * dw;
+        }
+        x_last[ui] = in.x0;
+        in.u_prev = u_model[ui];  // the OCP plans model inputs
+      }
       in.x_des = sc.x_des;
       in.obstacles = sc.obstacles;
       in.others.assign(static_cast<std::size_t>(H + 1), {});
@@ -372,6 +429,11 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       st.max_tracking_residual = std::max(st.max_tracking_residual, r.tracking_residual);
       st.tracking_residual.push_back(r.tracking_residual);
       u[ui] = r.u;
+      if (dgain > 0.0) {
+        const VecT<double>& u_max = sc.settingsOf(i).u_max;
+        u[ui] = (r.u - w_hat[ui]).cwiseMax(-u_max).cwiseMin(u_max);
+        u_model[ui] = u[ui] + w_hat[ui];
+      }
       const Prediction p = c.prediction(j, t);
       if (i == 0) leader_plan = p;
       channel.publish(p);

@@ -524,5 +524,62 @@ weights: {Q: 1, R: 0.1, P: 1, track: 100}
   expectSameScenario(s, b);
 }
 
+// ---- the plant section ----
+
+TEST(ScenarioYaml, PlantSectionIsReadAndRoundTrips) {
+  YAML::Node n = paperNode();
+  EXPECT_EQ(loadScenarioString(emit(n), "p.yaml").spec.plant.type, "rk4");  // the default
+  n["plant"]["type"] = "mujoco";
+  n["plant"]["weld"]["solref"] = YAML::Load("[0.004, 0.9]");
+  n["plant"]["weld"]["solimp"] = YAML::Load("[0.95, 0.999, 0.002]");
+  n["plant"]["joint_damping"] = 0.05;
+  n["plant"]["joint_friction"] = 0.01;
+  n["plant"]["mismatch"]["mass_scale"] = 1.2;
+  n["plant"]["mismatch"]["inertia_scale"] = 0.8;
+  n["plant"]["mismatch"]["range"] = 0.1;
+  n["plant"]["noise"]["q"] = 1e-4;
+  n["plant"]["noise"]["qd"] = 2e-4;
+  n["plant"]["seed"] = 7;
+  const Scenario a = loadScenarioString(emit(n), "p.yaml");
+  const PlantSpec& p = a.spec.plant;
+  EXPECT_EQ(p.type, "mujoco");
+  EXPECT_EQ(p.weld_solref, Eigen::Vector2d(0.004, 0.9));
+  EXPECT_EQ(p.weld_solimp, Eigen::Vector3d(0.95, 0.999, 0.002));
+  EXPECT_EQ(p.joint_damping, 0.05);
+  EXPECT_EQ(p.joint_friction, 0.01);
+  EXPECT_EQ(p.mismatch.mass_scale, 1.2);
+  EXPECT_EQ(p.mismatch.inertia_scale, 0.8);
+  EXPECT_EQ(p.mismatch.range, 0.1);
+  EXPECT_EQ(p.noise_q, 1e-4);
+  EXPECT_EQ(p.noise_qd, 2e-4);
+  EXPECT_EQ(p.seed, 7u);
+  EXPECT_EQ(p.mismatch.seed, 7u);
+  const std::string y = scenarioToYaml(a);
+  const Scenario b = loadScenarioString(y, "effective.yaml");
+  EXPECT_EQ(scenarioToYaml(b), y);
+  EXPECT_EQ(b.spec.plant.mismatch.inertia_scale, 0.8);
+  EXPECT_EQ(b.spec.plant.seed, 7u);
+}
+
+TEST(ScenarioYaml, BadPlantSectionIsNamed) {
+  auto with = [](const char* key, const char* yaml) {
+    YAML::Node n = paperNode();
+    n["plant"][key] = YAML::Load(yaml);
+    return n;
+  };
+  expectError(with("type", "bullet"), "plant.type", "rk4 or mujoco expected, got 'bullet'");
+  expectError(with("weld", "{solref: [0.002]}"), "plant.weld.solref", "2 numbers expected");
+  expectError(with("weld", "{solref: [-0.002, 1]}"), "plant.weld.solref", "both positive");
+  expectError(with("weld", "{solimp: [0.9, 1.5, 0.001]}"), "plant.weld.solimp", "(0, 1)");
+  expectError(with("joint_damping", "-1"), "plant.joint_damping", "non-negative");
+  expectError(with("joint_friction", "0.1"), "plant.joint_friction", "needs type mujoco");
+  expectError(with("mismatch", "{mass_scale: 0}"), "plant.mismatch.mass_scale", "positive");
+  expectError(with("mismatch", "{range: 1.5}"), "plant.mismatch.range", "[0, 1)");
+  expectError(with("mismatch", "{mass: 1.2}"), "plant.mismatch.mass", "unknown field");
+  expectError(with("noise", "{q: -1}"), "plant.noise.q", "non-negative");
+  expectError(with("seed", "1.5"), "plant.seed", "integer expected");
+  expectError(with("timestep", "0.001"), "plant.timestep", "unknown field");
+}
+
 }  // namespace
 }  // namespace cotrans

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cotrans/model/mismatch.hpp"
 #include "cotrans/model/team.hpp"
 #include "cotrans/ocp/agent_ocp.hpp"
 
@@ -58,14 +59,33 @@ struct ControllerSpec {
   int substeps = 1;
   TerminalMode terminal = TerminalMode::kOff;  ///< soft made every leader solve fail (docs)
   double terminal_penalty = 100.0;
-  double speed_margin = 0.0;      ///< relative tightening of speed bounds in the OCPs
-  double brake_gain = 5.0;        ///< fallback braking gain
+  double speed_margin = 0.0;  ///< relative tightening of speed bounds in the OCPs
+  double brake_gain = 5.0;    ///< fallback braking gain
+  /// Offset-free control (not in the paper): gain in [0, 1] of each agent's estimate of a
+  /// constant input disturbance w_i (the plant acts like its model driven by u_i + w_i); the
+  /// agent applies u_i - w_i. 0: off (the paper's scheme). sim/closed_loop.hpp.
+  double disturbance_gain = 0.0;
   double track_tolerance = 0.05;  ///< follower: residual above which a leader plan is infeasible
   bool gravity_compensated_cost = true;
   bool lqr_terminal_weight = true;
   bool carry_follower_volumes = true;     ///< leader: num_attached_volumes = followers' volumes
   bool bound_follower_arm_speeds = true;  ///< leader: follower_arm_speed_limits
   bool bound_follower_joints = true;      ///< leader: follower_q_lower/upper
+};
+
+/// The plant a scenario runs on (docs/plants.md). The controllers never see these values: they
+/// keep the scenario's models and get only the (noisy) measured state.
+struct PlantSpec {
+  std::string type = "rk4";  ///< "rk4" (our closed-chain model) or "mujoco"
+  /// MuJoCo weld equalities (the grasps): solref (time constant s, damping ratio), solimp
+  Eigen::Vector2d weld_solref = Eigen::Vector2d(0.002, 1.0);
+  Eigen::Vector3d weld_solimp = Eigen::Vector3d(0.9999, 0.9999, 0.001);
+  double joint_damping = 0.0;   ///< viscous, every joint (N m s/rad, N s/m); both plants
+  double joint_friction = 0.0;  ///< dry friction, every joint (N m, N); MuJoCo only
+  ModelMismatch mismatch;       ///< plant masses and inertias; mismatch.seed is `seed`
+  double noise_q = 0.0;         ///< std of the measurement noise on q (m, rad)
+  double noise_qd = 0.0;        ///< std of the measurement noise on qd (m/s, rad/s)
+  std::uint32_t seed = 1;       ///< mismatch draws and measurement noise
 };
 
 /// The plain description of a scenario: the values of a scenario file.
@@ -89,6 +109,7 @@ struct ScenarioSpec {
   NlpSolverSettings solver;
   double converged_position = 1e-2;     ///< m
   double converged_orientation = 1e-2;  ///< rad
+  PlantSpec plant;
 };
 
 /// The scenario limits on the team size.

@@ -32,6 +32,8 @@ struct TrajectorySample {
   /// obstacle_separation and agent_separation; 1e9 when there is no pair
   double obstacle_clearance_m = 1e9;
   double agent_clearance_m = 1e9;
+  /// the plant's weld violation (Plant::weldViolation; 0 for rigid grasps)
+  double weld_position_m = 0.0, weld_angle_rad = 0.0;
 };
 
 struct AgentRunStats {
@@ -64,6 +66,9 @@ struct RunResult {
   double min_obstacle_separation = 1e9, min_agent_separation = 1e9, min_singularity_margin = 1e9;
   double min_arm_speed_margin = 1e9, max_abs_input = 0.0, max_obstacle_function = -1e9;
   double max_grasp_inconsistency = 0.0;
+  /// the plant's weld violation over every plant step (has_welds: the plant has soft grasps)
+  bool has_welds = false;
+  double max_weld_position_m = 0.0, max_weld_angle_rad = 0.0;
   /// signed distances in metres (exact, ellipsoid to ellipsoid; negative: penetration depth)
   double min_obstacle_clearance_m = 1e9, min_inter_agent_clearance_m = 1e9;
   double time_to_converge_s = -1.0;  ///< first time after which the goal is held (-1: never)
@@ -82,9 +87,15 @@ struct ClosedLoopOptions {
   std::string solver = "ipopt";                   ///< one of availableSolvers()
   /// Overrides `solver`: makes the solver of agent i (0 for the centralized controller).
   std::function<std::unique_ptr<NlpSolver>(int agent)> make_solver;
-  /// The plant to run on (default: Rk4TeamPlant, our closed-chain model).
+  /// The plant to run on (default: makeRk4Plant). The controllers see its state with the
+  /// scenario's measurement noise (plant.noise, seeded by plant.seed) at each sampling instant.
   std::function<std::unique_ptr<Plant>(const Scenario&)> make_plant;
 };
+
+/// Our closed-chain plant for the scenario: Rk4TeamPlant on the team with the scenario's
+/// mismatch and joint damping. Throws std::invalid_argument when the plant section asks for
+/// what it cannot model (joint friction, or type mujoco: see sim/mujoco_plant.hpp).
+std::unique_ptr<Plant> makeRk4Plant(const Scenario& scenario);
 
 enum class ControllerKind { kDecentralized, kCentralized };
 

@@ -33,6 +33,8 @@ class MujocoModel {
 
   mjModel_* model() { return m_; }
   mjData_* data() { return d_; }
+  const mjModel_* model() const { return m_; }
+  const mjData_* data() const { return d_; }
 
  private:
   mjModel_* m_ = nullptr;

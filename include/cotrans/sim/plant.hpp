@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,14 @@
 #include "cotrans/model/team.hpp"
 
 namespace cotrans {
+
+/// How far a plant with soft grasps (MuJoCo's weld equalities) is from rigid ones, at its current
+/// state: the largest over agents of the distance between the object's pose and the pose agent i's
+/// grasp prescribes (position in m, rotation angle in rad).
+struct WeldViolation {
+  double position_m = 0.0;
+  double angle_rad = 0.0;
+};
 
 /// A simulated team. The state layout is the team's: x = [q_1; qd_1; ...; q_N; qd_N]
 /// (TeamModel::stateOffset). Inputs are the agents' task-space wrenches u_i, held constant over
@@ -29,20 +38,25 @@ class Plant {
   virtual void step(const std::vector<VecT<double>>& u, double dt) = 0;
   /// The plant's true state now, in the team layout; what constraints are checked on.
   virtual const Eigen::VectorXd& state() const = 0;
+  /// The weld violation at the current state; none for a plant whose grasps are rigid.
+  virtual std::optional<WeldViolation> weldViolation() const { return std::nullopt; }
 };
 
 /// Our own plant: the closed-chain team dynamics (model/team.hpp) integrated with one classical
-/// RK4 step per call and projected back onto the grasp constraints.
+/// RK4 step per call and projected back onto the grasp constraints. It keeps its own copy of the
+/// team (which may differ from the controllers' models, model/mismatch.hpp). Viscous joint
+/// damping tau_i -= joint_damping qd_i is held over the step with the torques.
 class Rk4TeamPlant final : public Plant {
  public:
-  explicit Rk4TeamPlant(const TeamModel& team);
+  explicit Rk4TeamPlant(TeamModel team, double joint_damping = 0.0);
   std::string name() const override { return "rk4"; }
   void reset(const Eigen::VectorXd& x0) override;
   void step(const std::vector<VecT<double>>& u, double dt) override;
   const Eigen::VectorXd& state() const override { return x_; }
 
  private:
-  const TeamModel& team_;
+  TeamModel team_;
+  double joint_damping_ = 0.0;
   std::vector<RobotData> rdata_;
   TeamData td_;
   Eigen::VectorXd x_, tau_;

@@ -1,0 +1,162 @@
+#include "cotrans/sim/mujoco_plant.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <gtest/gtest.h>
+
+#include "../team_fixtures.hpp"
+#include "../test_util.hpp"
+#include "cotrans/model/mjcf.hpp"
+#include "cotrans/model/team.hpp"
+
+namespace cotrans {
+namespace {
+
+struct Case {
+  std::string name;
+  TeamModel team;
+  std::vector<VecJ<double>> q;
+};
+
+std::vector<Case> cases(bool gravity = true) {
+  const PaperExample ex = makePaperExample(gravity);
+  test::AerialTeam aerial = test::makeAerialTeam(gravity);
+  return {{"paper", ex.team, ex.q_start}, {"aerial", aerial.team, aerial.q}};
+}
+
+// a state on the grasp constraints near q: q perturbed, agents 2..N projected onto agent 1's
+// object pose, velocities the minimum-norm ones of a random object twist
+Eigen::VectorXd consistentState(const TeamModel& team, const std::vector<VecJ<double>>& q,
+                                std::mt19937& rng, double dq, double dv) {
+  std::vector<VecJ<double>> qp = q;
+  for (VecJ<double>& qi : qp) qi += test::randomVector(static_cast<int>(qi.size()), rng, dq);
+  Eigen::VectorXd x = teamState(team, qp);
+  TeamData td(team);
+  teamProject(team, td, x);
+  teamSetObjectVelocity(team, td, x, test::randomVector(team.m(), rng, dv));
+  return x;
+}
+
+TEST(TeamMjcf, CompilesWithOneMotorPerJointAWeldPerGraspAndTheObstacles) {
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    Ellipsoid obstacle;
+    obstacle.center = Eigen::Vector3d(2.5, -2.2, 1.0);
+    MujocoModel mj(teamToMjcf(c.team, {obstacle}));
+    const mjModel* m = mj.model();
+    EXPECT_EQ(m->nq, c.team.nu() + 7);
+    EXPECT_EQ(m->nv, c.team.nu() + 6);
+    EXPECT_EQ(m->nu, c.team.nu());
+    EXPECT_EQ(m->neq, c.team.agents());
+    for (int e = 0; e < m->neq; ++e) EXPECT_EQ(m->eq_type[e], mjEQ_WELD);
+    EXPECT_GE(mj_name2id(m, mjOBJ_GEOM, "obstacle1"), 0);
+    const int obj = mj_name2id(m, mjOBJ_BODY, kMjcfObjectName);
+    ASSERT_GE(obj, 0);
+    EXPECT_DOUBLE_EQ(m->body_mass[obj], c.team.object.mass);
+  }
+}
+
+// the weld's relpose is the grasp: at a state on the grasp constraints MuJoCo's own weld
+// residuals (efc_pos of the equality rows) and our measured violation vanish
+TEST(MujocoPlant, WeldsHoldAtStatesOnTheGraspConstraints) {
+  std::mt19937 rng(71);
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    MujocoPlant plant(c.team, {}, TeamMjcfOptions{});
+    for (int s = 0; s < 10; ++s) {
+      const Eigen::VectorXd x =
+          s == 0 ? teamState(c.team, c.q) : consistentState(c.team, c.q, rng, 0.1, 0.3);
+      plant.reset(x);
+      EXPECT_LT((plant.state() - x).norm(), 1e-14);
+      ASSERT_TRUE(plant.weldViolation().has_value());
+      EXPECT_LT(plant.weldViolation()->position_m, 1e-9);
+      EXPECT_LT(plant.weldViolation()->angle_rad, 1e-9);
+      const mjData* d = plant.mujoco().data();
+      int rows = 0;
+      for (int r = 0; r < d->nefc; ++r)
+        if (d->efc_type[r] == mjCNSTR_EQUALITY) {
+          ++rows;
+          EXPECT_LT(std::abs(d->efc_pos[r]), 1e-9);
+          EXPECT_LT(std::abs(d->efc_vel[r]), 1e-9);  // the object moves with every grasp
+        }
+      EXPECT_EQ(rows, 6 * c.team.agents());
+    }
+  }
+}
+
+// The same generator's team against our closed-chain dynamics: at rest on the grasp
+// constraints, under random joint torques, MuJoCo's accelerations are teamForwardDynamics'. (In
+// motion they differ by design: MuJoCo's weld rows impose J qacc = a_ref and leave out the
+// Jdot qd term of the rigid grasp, which its Baumgarte terms correct over the next steps.)
+TEST(MujocoPlant, AccelerationsAtRestMatchOurClosedChainDynamics) {
+  std::mt19937 rng(72);
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    MujocoPlant plant(c.team, {}, TeamMjcfOptions{});  // impedance 0.9999, MuJoCo's most rigid
+    TeamData td(c.team);
+    const mjModel* m = plant.mujoco().model();
+    mjData* d = plant.mujoco().data();
+    double worst = 0.0;
+    for (int s = 0; s < 10; ++s) {
+      const Eigen::VectorXd x = consistentState(c.team, c.q, rng, 0.1, 0.0);
+      const Eigen::VectorXd tau = test::randomVector(c.team.nu(), rng, 3.0);
+      plant.reset(x);
+      for (int k = 0; k < c.team.nu(); ++k) d->ctrl[k] = tau(k);  // motors in team order
+      mj_forward(m, d);
+      Eigen::VectorXd xdot;
+      teamForwardDynamics(c.team, td, x, tau, xdot);
+      for (int i = 0; i < c.team.agents(); ++i) {
+        const int n = c.team.robots[static_cast<std::size_t>(i)].nq();
+        const Eigen::VectorXd qdd = xdot.segment(c.team.stateOffset(i) + n, n);
+        const Eigen::Map<const Eigen::VectorXd> qacc(d->qacc + c.team.inputOffset(i), n);
+        const double err = (qacc - qdd).cwiseAbs().maxCoeff() / (1.0 + qdd.cwiseAbs().maxCoeff());
+        worst = std::max(worst, err);
+      }
+    }
+    EXPECT_LT(worst, 2e-3);  // MuJoCo's constraint regularization at impedance 0.9999
+    RecordProperty(c.name + "_worst_relative_qacc_error", std::to_string(worst));
+  }
+}
+
+// the whole plant against ours: both integrate the same team from the same moving state with the
+// same constant wrenches, without gravity, for half a second
+TEST(MujocoPlant, FollowsOurPlantOverHalfASecondOfFreeMotion) {
+  std::mt19937 rng(73);
+  for (const Case& c : cases(false)) {
+    SCOPED_TRACE(c.name);
+    const Eigen::VectorXd x0 = consistentState(c.team, c.q, rng, 0.05, 0.2);
+    MujocoPlant mj(c.team, {}, TeamMjcfOptions{});
+    Rk4TeamPlant rk(c.team);
+    mj.reset(x0);
+    rk.reset(x0);
+    std::vector<VecT<double>> u;
+    for (int i = 0; i < c.team.agents(); ++i) u.push_back(test::randomVector(c.team.m(), rng, 0.3));
+    double max_weld = 0.0;
+    for (int s = 0; s < 500; ++s) {
+      mj.step(u, 1e-3);
+      rk.step(u, 1e-3);
+      max_weld = std::max(max_weld, mj.weldViolation()->position_m);
+    }
+    const double dx = (mj.state() - rk.state()).cwiseAbs().maxCoeff();
+    const double moved = (rk.state() - x0).cwiseAbs().maxCoeff();
+    EXPECT_GT(moved, 0.02);       // the team did move
+    EXPECT_LT(dx, 0.02 * moved);  // first-order Euler against RK4, soft against rigid grasps
+    EXPECT_LT(max_weld, 1e-4);
+    RecordProperty(c.name + "_state_difference", std::to_string(dx));
+  }
+}
+
+TEST(MujocoPlant, StepRejectsADtOtherThanItsTimestep) {
+  const Case c = cases().front();
+  TeamMjcfOptions o;
+  o.timestep = 2e-3;
+  MujocoPlant plant(c.team, {}, o);
+  plant.reset(teamState(c.team, c.q));
+  std::vector<VecT<double>> u(3, VecT<double>::Zero(4));
+  EXPECT_THROW(plant.step(u, 1e-3), std::invalid_argument);
+  EXPECT_NO_THROW(plant.step(u, 2e-3));
+  EXPECT_DOUBLE_EQ(plant.timestep(), 2e-3);
+}
+
+}  // namespace
+}  // namespace cotrans
