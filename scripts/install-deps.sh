@@ -15,6 +15,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev          # unit tests
   libbenchmark-dev                   # benchmarks
   python3-matplotlib python3-numpy   # figures (run with /usr/bin/python3)
+  ffmpeg                             # videos of runs (cotrans render, run --video)
 )
 
 missing=()

@@ -51,6 +51,17 @@ int main(int argc, char** argv) {
                   "output directory (default: out/<scenario>-<controller>): summary.json, "
                   "trajectory.csv, figures");
   run->add_flag("--no-plots", ro.no_plots, "do not make the figures");
+  std::string plant;
+  run->add_option("--plant", plant,
+                  "plant: rk4 (our closed-chain model) or mujoco (default: the scenario's)")
+      ->check(CLI::IsMember({"rk4", "mujoco"}));
+  run->add_flag("--video", ro.video, "render key frames and a video of the run at the end");
+
+  std::string render_dir;
+  CLI::App* render = app.add_subcommand(
+      "render", "Render key frames (PNG) and a video (MP4, GIF) of a finished run directory");
+  render->add_option("DIR", render_dir, "run directory (scenario.yaml, trajectory.csv)")
+      ->required();
 
   std::string bench_file, bench_out, bench_solver = "ipopt";
   double bench_duration = -1.0;
@@ -78,9 +89,11 @@ int main(int argc, char** argv) {
       cotrans::Scenario sc =
           run_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(run_file);
       if (duration > 0) sc.duration = sc.spec.duration = duration;
+      if (!plant.empty()) sc.spec.plant.type = plant;
       return cotrans::app::runScenario(sc, ro);
     }
     if (*check) return cotrans::app::runCheck(check_file);
+    if (*render) return cotrans::app::renderRun(render_dir);
     if (*bench) {
       cotrans::Scenario sc =
           bench_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(bench_file);

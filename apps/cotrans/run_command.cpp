@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -16,8 +17,11 @@
 
 #include "cotrans/io/results.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
+#include "cotrans/model/constraints.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "cotrans/sim/mujoco_plant.hpp"
 #include "plot_run_script.hpp"
+#include "render_run_script.hpp"
 
 namespace cotrans::app {
 
@@ -96,6 +100,7 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
 
   ClosedLoopOptions opt;
   opt.solver = ro.solver;
+  opt.make_plant = makeScenarioPlant;
   const bool tty = isatty(fileno(stderr)) != 0;
   opt.progress = [tty](double p) {
     if (!tty) return;
@@ -107,8 +112,9 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   };
   const RunResult r = runClosedLoop(sc, kind, opt);
   const TrajectorySample& last = r.samples.back();
-  fmt::print("scenario {}  controller {}  solver {}  steps {}  sim {:.1f} s  wall {:.2f} s\n",
-             sc.name, r.controller, r.solver, r.steps, r.sim_time_s, r.wall_time_s);
+  fmt::print(
+      "scenario {}  controller {}  solver {}  plant {}  steps {}  sim {:.1f} s  wall {:.2f} s\n",
+      sc.name, r.controller, r.solver, r.plant, r.steps, r.sim_time_s, r.wall_time_s);
   std::string xo;
   for (Eigen::Index c = 0; c < last.x_O.size(); ++c)
     xo += fmt::format("{}{:.4f}", c == 0 ? "" : " ", last.x_O(c));
@@ -123,6 +129,9 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
       r.max_grasp_inconsistency);
   fmt::print("min obstacle clearance {:.4f} m; min inter-agent clearance {:.4f} m\n",
              r.min_obstacle_clearance_m, r.min_inter_agent_clearance_m);
+  if (r.has_welds)
+    fmt::print("max weld violation {:.3e} m, {:.3e} rad\n", r.max_weld_position_m,
+               r.max_weld_angle_rad);
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const AgentRunStats& a = r.agents[i];
     fmt::print(
@@ -154,7 +163,111 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   fmt::print("output directory {}\n", dir.string());
   for (const std::string& f : written) fmt::print("  wrote {}\n", f);
   std::fflush(stdout);
+  if (ro.video && renderRun(dir.string()) != 0)
+    std::cerr << "cotrans: the video of the run could not be made\n";
   return r.converged ? 0 : 1;
+}
+
+namespace {
+
+// column index of every name in a CSV header line
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t end = line.find(',', start);
+    out.push_back(line.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+int renderRun(const std::string& dir_name) {
+  const fs::path dir(dir_name);
+  const Scenario sc = loadScenarioFile((dir / "scenario.yaml").string());
+  std::ifstream in(dir / "trajectory.csv");
+  if (!in) throw std::runtime_error("cannot read '" + (dir / "trajectory.csv").string() + "'");
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> head = splitCsv(line);
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    if (it == head.end())
+      throw std::runtime_error((dir / "trajectory.csv").string() + ": no column '" + name + "'");
+    return static_cast<std::size_t>(it - head.begin());
+  };
+  const TeamModel& team = sc.team;
+  const int N = team.agents();
+  std::vector<std::vector<std::size_t>> qcol(static_cast<std::size_t>(N));
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < team.robots[static_cast<std::size_t>(i)].nq(); ++k)
+      qcol[static_cast<std::size_t>(i)].push_back(
+          column(fmt::format("q{}_{}", i + 1, k + 1)));  // fmt: GCC 12 -Wrestrict false positive
+  // world ellipsoids of every body at every frame (one frame per 0.2 s of simulated time), for
+  // render_run.py to project: kind 0 agent volume, 1 object volume, 2 obstacle
+  const fs::path frames = dir / "render_frames.csv";
+  std::ofstream out(frames);
+  out << "frame,t,kind,agent,cx,cy,cz,s00,s01,s02,s11,s12,s22\n";
+  auto put = [&](int f, double t, int kind, int agent, const Eigen::Vector3d& c,
+                 const Eigen::Matrix3d& S) {
+    out << f << ',' << t << ',' << kind << ',' << agent;
+    for (int k = 0; k < 3; ++k) out << ',' << c(k);
+    out << ',' << S(0, 0) << ',' << S(0, 1) << ',' << S(0, 2) << ',' << S(1, 1) << ',' << S(1, 2)
+        << ',' << S(2, 2) << '\n';
+  };
+  std::vector<RobotData> rd;
+  for (const RobotModel& r : team.robots) rd.emplace_back(r);
+  const double frame_dt = 0.2;
+  int frame = 0;
+  double next_t = 0.0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> v = splitCsv(line);
+    const double t = std::stod(v[0]);
+    if (t + 1e-9 < next_t) continue;
+    next_t = t + frame_dt;
+    for (int i = 0; i < N; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const RobotModel& r = team.robots[ui];
+      VecJ<double> q(r.nq());
+      for (int k = 0; k < r.nq(); ++k) q(k) = std::stod(v[qcol[ui][static_cast<std::size_t>(k)]]);
+      forwardKinematics(r, rd[ui], q);
+      std::array<WorldEllipsoid<double>, kMaxVolumes> vols;
+      const int nv = agentVolumes(r, rd[ui], vols);
+      for (int k = 0; k < nv; ++k)
+        put(frame, t, 0, i + 1, vols[static_cast<std::size_t>(k)].c,
+            vols[static_cast<std::size_t>(k)].Sigma);
+      if (i == 0) {
+        const Eigen::Vector3d p_O = rd[0].p_E + rd[0].R_E * team.grasps[0].p_EO;
+        const Eigen::Matrix3d R_O = rd[0].R_E * team.grasps[0].R_EO;
+        const WorldEllipsoid<double> ov = objectVolume<double>(team.object, p_O, R_O);
+        put(frame, t, 1, 0, ov.c, ov.Sigma);
+      }
+    }
+    for (const Ellipsoid& o : sc.obstacles) put(frame, t, 2, 0, o.center, o.shape());
+    ++frame;
+  }
+  out.close();
+  if (!out) throw std::runtime_error("error writing '" + frames.string() + "'");
+  const fs::path script = dir / "render_run.py";
+  {
+    std::ofstream f(script);
+    f << kRenderRunScript;
+    if (!f) throw std::runtime_error("cannot write '" + script.string() + "'");
+  }
+  if (!fs::exists(kPython)) {
+    std::cerr << "cotrans: " << kPython << " not found; no frames rendered\n";
+    return 1;
+  }
+  const std::string cmd =
+      std::string(kPython) + " " + shellQuote(script.string()) + " " + shellQuote(dir.string());
+  std::fflush(stdout);
+  const int status = std::system(cmd.c_str());
+  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (rc != 0) std::cerr << "cotrans: render_run.py failed (exit " << rc << ")\n";
+  return rc == 0 ? 0 : 1;
 }
 
 namespace {
@@ -190,6 +303,7 @@ int runBench(const Scenario& sc, const std::string& out_dir, const std::string& 
         c == 0 ? ControllerKind::kDecentralized : ControllerKind::kCentralized;
     ClosedLoopOptions opt;
     opt.solver = solver;
+    opt.make_plant = makeScenarioPlant;
     const RunResult r = runClosedLoop(sc, kind, opt);
     const std::vector<double> per = perSampleCompute(r);
     wall[c] = r.wall_time_s;

@@ -12,11 +12,17 @@ struct RunOptions {
   std::string solver = "ipopt";              ///< one of availableSolvers()
   std::string out_dir;                       ///< empty: out/<scenario>-<controller>
   bool no_plots = false;                     ///< skip the figures
+  bool video = false;                        ///< render the run (cotrans render) at the end
 };
 
 /// Runs the scenario in closed loop, prints the summary and writes summary.json, trajectory.csv
 /// and the figures into the output directory. Returns 0 if the run converged, 1 otherwise.
 int runScenario(const Scenario& scenario, const RunOptions& options = {});
+
+/// `cotrans render DIR`: key frames (PNG) and a video (MP4 and GIF, through ffmpeg) of a
+/// finished run directory, drawn from its scenario.yaml and trajectory.csv (docs/plants.md).
+/// Returns 0 when the frames and the videos were written.
+int renderRun(const std::string& dir);
 
 /// `cotrans bench`: the decentralized and the centralized controller on the same scenario, one
 /// after the other; prints and writes (DIR/bench.json) their wall times, compute per sample and

@@ -136,3 +136,53 @@ foreach(_scenario four_agents two_obstacles)
   set_tests_properties(apps.${_scenario}_sqp-rti_acceptance PROPERTIES
     FIXTURES_REQUIRED cotrans_run_${_scenario}_rti)
 endforeach()
+
+# MuJoCo as the plant (issue 5). The paper scenario on MuJoCo (real-time iterations) meets every
+# acceptance bound at every MuJoCo step and keeps the welds within 1 mm. With the plant's masses
+# and inertias 20% off the controllers' model (heavier, lighter, and a seeded +-20% draw per
+# body) the object still reaches the goal within 5 cm with every constraint held. The mismatch
+# scenarios are the shipped paper.yaml with a plant section appended.
+set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco)
+add_test(NAME apps.cotrans_run_paper_mujoco
+  COMMAND cotrans_cli run --plant mujoco --solver sqp-rti --no-plots --out ${_dir})
+set_tests_properties(apps.cotrans_run_paper_mujoco PROPERTIES TIMEOUT 1800
+  FIXTURES_SETUP cotrans_paper_mujoco)
+foreach(_expect acceptance mujoco_welds)
+  add_test(NAME apps.paper_mujoco_${_expect}
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/${_expect}.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.paper_mujoco_${_expect} PROPERTIES
+    FIXTURES_REQUIRED cotrans_paper_mujoco)
+endforeach()
+# offset-free control on and speed bounds 8% tighter (docs/plants.md: without them the +-20%
+# plants end 0.8 to 9 m off)
+file(READ ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml _paper_yaml)
+string(REPLACE "\ncontroller:\n" "\ncontroller:\n  disturbance_gain: 0.5\n" _paper_yaml "${_paper_yaml}")
+string(REGEX REPLACE "\n  speed_margin: [^\n]*" "\n  speed_margin: 0.08" _paper_yaml "${_paper_yaml}")
+set(_mismatch_heavy "  mismatch: {mass_scale: 1.2, inertia_scale: 1.2}\n")
+set(_mismatch_light "  mismatch: {mass_scale: 0.8, inertia_scale: 0.8}\n")
+set(_mismatch_seeded "  mismatch: {range: 0.2}\n  seed: 5\n")
+foreach(_case heavy light seeded)
+  set(_yaml ${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco_${_case}.yaml)
+  file(WRITE ${_yaml} "${_paper_yaml}\nplant:\n  type: mujoco\n${_mismatch_${_case}}")
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco_${_case})
+  # exit 1 (not converged to 1e-2) is allowed: the bound under mismatch is 5e-2, checked next
+  add_test(NAME apps.cotrans_run_paper_mujoco_${_case}
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run '${_yaml}' --solver sqp-rti --no-plots --out '${_dir}'; rc=$?; test $rc -eq 0 -o $rc -eq 1")
+  set_tests_properties(apps.cotrans_run_paper_mujoco_${_case} PROPERTIES TIMEOUT 1800
+    FIXTURES_SETUP cotrans_paper_mujoco_${_case})
+  add_test(NAME apps.paper_mujoco_${_case}_mismatch_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance_mismatch.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.paper_mujoco_${_case}_mismatch_acceptance PROPERTIES
+    FIXTURES_REQUIRED cotrans_paper_mujoco_${_case})
+endforeach()
+# cotrans render: key frames and the videos of a finished run
+add_test(NAME apps.cotrans_render_writes_frames_and_video
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> render '${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco' && test -s '${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco/render/keyframe_0.png' && test -s '${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco/render/keyframe_4.png' && test -s '${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco/render/run.mp4' && test -s '${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco/render/run.gif'")
+set_tests_properties(apps.cotrans_render_writes_frames_and_video PROPERTIES TIMEOUT 900
+  FIXTURES_REQUIRED cotrans_paper_mujoco)
+add_test(NAME apps.cotrans_run_bad_plant_exits_2
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --plant bullet; test $? -eq 2")
