@@ -114,11 +114,12 @@ TEST_F(Results, TrajectoryCsvHasOneRowPerSampleAndTheDocumentedColumns) {
   ASSERT_TRUE(std::getline(f, line));
   const std::vector<std::string> header = splitCsvLine(line);
   EXPECT_EQ(header, trajectoryCsvColumns(*sc_));
-  // t, x_O (4), v_O (4), per agent q (4), qd (4), u (4), e (8), pE (3), pB (3), 8 margins
-  EXPECT_EQ(header.size(), 1u + 4 + 4 + 3 * (4 + 4 + 4 + 8 + 3 + 3) + 8);
+  // t, x_O (4), v_O (4), per agent q (4), qd (4), u (4), e (8), pE (3), pB (3), 8 margins,
+  // the weld violation (2)
+  EXPECT_EQ(header.size(), 1u + 4 + 4 + 3 * (4 + 4 + 4 + 8 + 3 + 3) + 8 + 2);
   EXPECT_EQ(header.front(), "t");
   EXPECT_EQ(header[1], "x_O_x");
-  EXPECT_EQ(header.back(), "agent_clearance_m");
+  EXPECT_EQ(header.back(), "weld_angle_rad");
   std::size_t rows = 0;
   double last_t = -1.0;
   while (std::getline(f, line)) {
