@@ -28,5 +28,55 @@ TEST(ClosedLoop, PaperScenarioFirstSecondIsWellFormed) {
   EXPECT_LT(last.e[0].head(4).norm(), r.samples.front().e[0].head(4).norm());
 }
 
+// the controllers see the state with seeded noise: the same seed gives the same run, another
+// seed another one, and no noise none of either
+TEST(ClosedLoop, MeasurementNoiseIsReproduciblePerSeed) {
+  auto run = [](double noise, std::uint32_t seed) {
+    Scenario sc = paperScenario();
+    sc.duration = 0.3;
+    sc.spec.plant.noise_q = noise;
+    sc.spec.plant.noise_qd = noise;
+    sc.spec.plant.seed = seed;
+    ClosedLoopOptions o;
+    o.solver = "sqp-rti";
+    const RunResult r = runDecentralized(sc, o);
+    EXPECT_FALSE(r.plant_failed) << r.plant_error;
+    return r.samples.back().q;
+  };
+  const auto a = run(1e-3, 3), b = run(1e-3, 3), c = run(1e-3, 4), clean = run(0.0, 3);
+  double same = 0.0, other = 0.0, none = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    same = std::max(same, (a[i] - b[i]).cwiseAbs().maxCoeff());
+    other = std::max(other, (a[i] - c[i]).cwiseAbs().maxCoeff());
+    none = std::max(none, (a[i] - clean[i]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_EQ(same, 0.0);
+  EXPECT_GT(other, 1e-6);
+  EXPECT_GT(none, 1e-6);
+}
+
+// offset-free control on a plant 20% heavier than the model (our rk4 plant): after 3 s the
+// object sags less than without it
+TEST(ClosedLoop, DisturbanceEstimateReducesTheOffsetOfAHeavierPlant) {
+  auto sag = [](double gain) {
+    Scenario sc = paperScenario();
+    sc.duration = 3.0;
+    sc.x_des = sc.spec.object.start;  // hold the start pose
+    sc.spec.plant.mismatch.mass_scale = 1.2;
+    sc.spec.plant.mismatch.inertia_scale = 1.2;
+    sc.spec.controller.disturbance_gain = gain;
+    ClosedLoopOptions o;
+    o.solver = "sqp-rti";
+    const RunResult r = runDecentralized(sc, o);
+    EXPECT_FALSE(r.plant_failed) << r.plant_error;
+    return r.samples.back().e[0].head(3).norm();
+  };
+  const double off = sag(0.0), on = sag(0.5);
+  EXPECT_GT(off, 0.02);  // the paper's scheme has no integral action
+  EXPECT_LT(on, 0.3 * off);
+  RecordProperty("sag_without_m", std::to_string(off));
+  RecordProperty("sag_with_m", std::to_string(on));
+}
+
 }  // namespace
 }  // namespace cotrans
