@@ -186,3 +186,8 @@ set_tests_properties(apps.cotrans_render_writes_frames_and_video PROPERTIES TIME
   FIXTURES_REQUIRED cotrans_paper_mujoco)
 add_test(NAME apps.cotrans_run_bad_plant_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --plant bullet; test $? -eq 2")
+# run --video on a short MuJoCo run renders at the end (exit 1: a 0.5 s run does not converge)
+set(_dir ${CMAKE_CURRENT_BINARY_DIR}/run_video)
+add_test(NAME apps.cotrans_run_video_renders_at_the_end
+  COMMAND sh -c "rm -rf '${_dir}'; $<TARGET_FILE:cotrans_cli> run --duration 0.5 --plant mujoco --solver sqp-rti --no-plots --video --out '${_dir}'; rc=$?; test $rc -eq 0 -o $rc -eq 1 && test -s '${_dir}/render/keyframe_0.png' && test -s '${_dir}/render/run.mp4' && grep -q '\"plant\": \"mujoco\"' '${_dir}/summary.json'")
+set_tests_properties(apps.cotrans_run_video_renders_at_the_end PROPERTIES TIMEOUT 600)

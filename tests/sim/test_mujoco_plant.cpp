@@ -58,6 +58,20 @@ TEST(TeamMjcf, CompilesWithOneMotorPerJointAWeldPerGraspAndTheObstacles) {
   }
 }
 
+TEST(TeamMjcf, JointDampingAndFrictionReachEveryAgentJointAndNotTheObject) {
+  const Case c = cases().front();
+  TeamMjcfOptions o;
+  o.joint_damping = 0.3;
+  o.joint_frictionloss = 0.05;
+  MujocoModel mj(teamToMjcf(c.team, {}, o));
+  const mjModel* m = mj.model();
+  for (int k = 0; k < m->nv; ++k) {
+    const bool agent = k < c.team.nu();
+    EXPECT_DOUBLE_EQ(m->dof_damping[k], agent ? 0.3 : 0.0) << k;
+    EXPECT_DOUBLE_EQ(m->dof_frictionloss[k], agent ? 0.05 : 0.0) << k;
+  }
+}
+
 // the weld's relpose is the grasp: at a state on the grasp constraints MuJoCo's own weld
 // residuals (efc_pos of the equality rows) and our measured violation vanish
 TEST(MujocoPlant, WeldsHoldAtStatesOnTheGraspConstraints) {
