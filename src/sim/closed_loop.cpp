@@ -443,6 +443,10 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
 }
 
 RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
+  if (sc.spec.controller.disturbance_gain > 0.0)
+    throw std::invalid_argument(
+        "controller.disturbance_gain: offset-free control is built for the decentralized "
+        "controller only");
   const TeamModel& team = sc.team;
   const int N = team.agents();
   const int m = team.m();
