@@ -191,3 +191,6 @@ set(_dir ${CMAKE_CURRENT_BINARY_DIR}/run_video)
 add_test(NAME apps.cotrans_run_video_renders_at_the_end
   COMMAND sh -c "rm -rf '${_dir}'; $<TARGET_FILE:cotrans_cli> run --duration 0.5 --plant mujoco --solver sqp-rti --no-plots --video --out '${_dir}'; rc=$?; test $rc -eq 0 -o $rc -eq 1 && test -s '${_dir}/render/keyframe_0.png' && test -s '${_dir}/render/run.mp4' && grep -q '\"plant\": \"mujoco\"' '${_dir}/summary.json'")
 set_tests_properties(apps.cotrans_run_video_renders_at_the_end PROPERTIES TIMEOUT 600)
+# offset-free control is built for the decentralized controller: the centralized one exits 2
+add_test(NAME apps.cotrans_run_centralized_rejects_disturbance_gain
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run '${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco_heavy.yaml' --controller centralized --duration 0.3 --no-plots --out '${CMAKE_CURRENT_BINARY_DIR}/centralized_rejects' 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'controller.disturbance_gain'")
