@@ -163,7 +163,9 @@ string(REGEX REPLACE "\n  speed_margin: [^\n]*" "\n  speed_margin: 0.08" _paper_
 set(_mismatch_heavy "  mismatch: {mass_scale: 1.2, inertia_scale: 1.2}\n")
 set(_mismatch_light "  mismatch: {mass_scale: 0.8, inertia_scale: 0.8}\n")
 set(_mismatch_seeded "  mismatch: {range: 0.2}\n  seed: 5\n")
-foreach(_case heavy light seeded)
+# everything at once: the seeded draw, joint damping and dry friction, measurement noise
+set(_mismatch_disturbed "  mismatch: {range: 0.2}\n  seed: 5\n  joint_damping: 0.05\n  joint_friction: 0.02\n  noise: {q: 1.0e-4, qd: 1.0e-3}\n")
+foreach(_case heavy light seeded disturbed)
   set(_yaml ${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco_${_case}.yaml)
   file(WRITE ${_yaml} "${_paper_yaml}\nplant:\n  type: mujoco\n${_mismatch_${_case}}")
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco_${_case})
