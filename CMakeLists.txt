@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.22)
 project(cotrans VERSION 0.1.0 DESCRIPTION "Decentralized cooperative object transportation with NMPC"
-        LANGUAGES CXX)
+        LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -15,6 +15,7 @@ option(COTRANS_BUILD_TESTS "Build the test suite" ON)
 option(COTRANS_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(COTRANS_BUILD_APPS "Build the cotrans command-line tool" ON)
 option(COTRANS_WITH_MUJOCO "Build the MuJoCo bridge (cross-checks, plant)" ON)
+option(COTRANS_WITH_DDS "Build the DDS transport (Cyclone DDS): agents as processes" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -54,6 +55,7 @@ add_library(cotrans
   src/io/results.cpp
   src/io/scenario_yaml.cpp
   src/sim/plant.cpp
+  src/sim/decentralized_agent.cpp
   src/sim/closed_loop.cpp)
 add_library(cotrans::cotrans ALIAS cotrans)
 target_include_directories(cotrans PUBLIC
@@ -84,7 +86,25 @@ if(COTRANS_WITH_MUJOCO)
   set_target_properties(cotrans_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
 
+# ---- DDS transport: the messages of idl/cotrans.idl over Cyclone DDS ----
+if(COTRANS_WITH_DDS)
+  find_package(CycloneDDS REQUIRED)
+  idlc_generate(TARGET cotrans_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/cotrans.idl
+                DEFAULT_EXTENSIBILITY final)
+  add_library(cotrans_dds src/comm/dds.cpp src/sim/dds_team.cpp)
+  add_library(cotrans::cotrans_dds ALIAS cotrans_dds)
+  target_include_directories(cotrans_dds PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(cotrans_dds PUBLIC cotrans PRIVATE CycloneDDS::ddsc
+                        $<BUILD_INTERFACE:cotrans_idl> $<BUILD_INTERFACE:cotrans_warnings>)
+  set_target_properties(cotrans_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+
 if(COTRANS_BUILD_APPS)
+  if(NOT COTRANS_WITH_DDS)
+    message(FATAL_ERROR "COTRANS_BUILD_APPS needs COTRANS_WITH_DDS (cotrans agent, plant)")
+  endif()
   if(NOT COTRANS_WITH_MUJOCO)
     message(FATAL_ERROR "COTRANS_BUILD_APPS needs COTRANS_WITH_MUJOCO (the model check uses MuJoCo)")
   endif()
@@ -105,6 +125,9 @@ set(_targets cotrans)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND _targets cotrans_mujoco)
 endif()
+if(COTRANS_WITH_DDS)
+  list(APPEND _targets cotrans_dds)
+endif()
 install(TARGETS ${_targets} EXPORT cotransTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -114,6 +137,7 @@ install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cotrans/scenar
 install(EXPORT cotransTargets NAMESPACE cotrans:: FILE cotransTargets.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cotrans)
 set(COTRANS_WITH_MUJOCO_CONFIG ${COTRANS_WITH_MUJOCO})
+set(COTRANS_WITH_DDS_CONFIG ${COTRANS_WITH_DDS})
 configure_package_config_file(cmake/cotransConfig.cmake.in
   ${PROJECT_BINARY_DIR}/cotransConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cotrans)

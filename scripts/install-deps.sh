@@ -15,6 +15,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev          # unit tests
   libbenchmark-dev                   # benchmarks
   python3-matplotlib python3-numpy   # figures (run with /usr/bin/python3)
+  cyclonedds-dev cyclonedds-tools    # DDS transport (libddsc, idlc), issue 6
+  iproute2                           # ip netns for the two-host transport test
 )
 
 missing=()

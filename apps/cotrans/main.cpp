@@ -9,6 +9,7 @@
 #include "cotrans/model/mjcf.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "dds_commands.hpp"
 #include "model_check.hpp"
 #include "run_command.hpp"
 
@@ -51,6 +52,52 @@ int main(int argc, char** argv) {
                   "output directory (default: out/<scenario>-<controller>): summary.json, "
                   "trajectory.csv, figures");
   run->add_flag("--no-plots", ro.no_plots, "do not make the figures");
+  std::string transport = "in-process";
+  run->add_option("--transport", transport,
+                  "in-process (one process) or dds (the plant and every agent as processes)")
+      ->check(CLI::IsMember({"in-process", "dds"}));
+  cotrans::DdsTeamOptions dds;
+  cotrans::app::TeamLaunch launch;
+  cotrans::app::addDdsOptions(run, dds);
+  run->add_option("--kill-agent", launch.kill.agent,
+                  "dds: kill this agent (1-based) with SIGKILL during the run");
+  run->add_option("--kill-after", launch.kill.kill_after_s,
+                  "dds: wall seconds after the start at which --kill-agent is killed")
+      ->check(CLI::Range(0.0, 1e5));
+  run->add_option("--restart-after", launch.kill.restart_after_s,
+                  "dds: restart the killed agent this many wall seconds later (default: never)");
+  run->add_option("--run-timeout", launch.run_timeout_s,
+                  "dds: wall-clock bound of the whole team [s] (default 60 + 20 x duration)");
+
+  // the processes of the DDS team (started by `run --transport dds`, or by hand on other hosts)
+  int agent_id = 0;
+  std::string agent_file;
+  double agent_duration = -1.0;
+  cotrans::DdsTeamOptions agent_dds;
+  CLI::App* agent_cmd = app.add_subcommand("agent", "Run one agent's NMPC as a process on DDS");
+  agent_cmd->add_option("--id", agent_id, "agent index (1 = the leader)")
+      ->required()
+      ->check(CLI::Range(1, cotrans::kMaxAgents));
+  agent_cmd->add_option("SCENARIO", agent_file, "scenario YAML file (default: the built-in)");
+  agent_cmd->add_option("--duration", agent_duration, "simulated seconds")
+      ->check(CLI::Range(0.1, 1e5));
+  agent_cmd->add_option("--solver", agent_dds.solver, "NLP solver")
+      ->check(CLI::IsMember(cotrans::availableSolvers()));
+  cotrans::app::addDdsOptions(agent_cmd, agent_dds);
+  std::string plant_file;
+  double plant_duration = -1.0;
+  cotrans::DdsTeamOptions plant_dds;
+  cotrans::app::RunOptions plant_ro;
+  CLI::App* plant_cmd = app.add_subcommand(
+      "plant", "Run the plant as a process on DDS: publishes the measured states, writes the run");
+  plant_cmd->add_option("SCENARIO", plant_file, "scenario YAML file (default: the built-in)");
+  plant_cmd->add_option("--duration", plant_duration, "simulated seconds")
+      ->check(CLI::Range(0.1, 1e5));
+  plant_cmd->add_option("--solver", plant_dds.solver, "the agents' NLP solver (recorded)")
+      ->check(CLI::IsMember(cotrans::availableSolvers()));
+  plant_cmd->add_option("--out", plant_ro.out_dir, "output directory");
+  plant_cmd->add_flag("--no-plots", plant_ro.no_plots, "do not make the figures");
+  cotrans::app::addDdsOptions(plant_cmd, plant_dds);
 
   std::string bench_file, bench_out, bench_solver = "ipopt";
   double bench_duration = -1.0;
@@ -74,11 +121,35 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run) {
+    auto load = [](const std::string& file, double d) {
       cotrans::Scenario sc =
-          run_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(run_file);
-      if (duration > 0) sc.duration = sc.spec.duration = duration;
+          file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(file);
+      if (d > 0) sc.duration = sc.spec.duration = d;
+      return sc;
+    };
+    if (*run) {
+      const cotrans::Scenario sc = load(run_file, duration);
+      if (transport == "dds") {
+        if (ro.controller != "decentralized")
+          throw std::invalid_argument("--transport dds runs the decentralized controller only");
+        dds.solver = ro.solver;
+        launch.scenario_file = run_file;
+        launch.duration = duration;
+        return cotrans::app::runTeamProcesses(sc, launch, ro, dds);
+      }
       return cotrans::app::runScenario(sc, ro);
+    }
+    if (*agent_cmd) {
+      const cotrans::Scenario sc = load(agent_file, agent_duration);
+      if (agent_id > sc.team.agents())
+        throw std::invalid_argument("--id: 1.." + std::to_string(sc.team.agents()) +
+                                    " expected, got " + std::to_string(agent_id));
+      return cotrans::app::runAgentCommand(sc, agent_id - 1, agent_dds);
+    }
+    if (*plant_cmd) {
+      const cotrans::Scenario sc = load(plant_file, plant_duration);
+      plant_ro.solver = plant_dds.solver;
+      return cotrans::app::runPlantCommand(sc, plant_dds, plant_ro);
     }
     if (*check) return cotrans::app::runCheck(check_file);
     if (*bench) {

@@ -79,33 +79,8 @@ std::vector<std::string> makeFigures(const fs::path& dir, std::vector<std::strin
 
 }  // namespace
 
-int runScenario(const Scenario& sc, const RunOptions& ro) {
-  const std::vector<std::string> solvers = availableSolvers();
-  if (std::find(solvers.begin(), solvers.end(), ro.solver) == solvers.end())
-    throw std::invalid_argument("unknown solver '" + ro.solver + "'");
-  ControllerKind kind;
-  if (ro.controller == "decentralized")
-    kind = ControllerKind::kDecentralized;
-  else if (ro.controller == "centralized")
-    kind = ControllerKind::kCentralized;
-  else
-    throw std::invalid_argument("unknown controller '" + ro.controller + "'");
-  const fs::path dir =
-      ro.out_dir.empty() ? fs::path("out") / (sc.name + "-" + ro.controller) : fs::path(ro.out_dir);
-  fs::create_directories(dir);  // before the run: a bad path fails now, not after it
-
-  ClosedLoopOptions opt;
-  opt.solver = ro.solver;
-  const bool tty = isatty(fileno(stderr)) != 0;
-  opt.progress = [tty](double p) {
-    if (!tty) return;
-    const int w = 40;
-    const int f = static_cast<int>(p * w);
-    std::fprintf(stderr, "\r[%s%s] %3.0f%%", std::string(static_cast<std::size_t>(f), '#').c_str(),
-                 std::string(static_cast<std::size_t>(w - f), ' ').c_str(), 100 * p);
-    if (p >= 1.0) std::fprintf(stderr, "\n");
-  };
-  const RunResult r = runClosedLoop(sc, kind, opt);
+void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
+               const std::filesystem::path& dir) {
   const TrajectorySample& last = r.samples.back();
   fmt::print("scenario {}  controller {}  solver {}  steps {}  sim {:.1f} s  wall {:.2f} s\n",
              sc.name, r.controller, r.solver, r.steps, r.sim_time_s, r.wall_time_s);
@@ -135,6 +110,19 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
         a.infeasible_leader_plans);
   }
   if (r.plant_failed) fmt::print("plant failed: {}\n", r.plant_error);
+  if (r.transport.transport != "in-process") {
+    const TransportStats& t = r.transport;
+    fmt::print(
+        "transport {} ({}, domain {}): predictions sent {}, dropped {}, delayed {}, duplicated "
+        "{}, reordered {}; ignored {} duplicates, {} out of order; read shifted {}, missing {}; "
+        "agent holds {}, team held at {} instants, plant brakes {}; liveliness lost {}, "
+        "deadlines missed {}\n",
+        t.transport, t.mode, t.domain, t.predictions_sent, t.dropped, t.delayed, t.duplicated,
+        t.reordered, t.duplicates_ignored, t.out_of_order_ignored, t.stale_predictions,
+        t.missing_predictions, t.agent_holds, t.team_hold_samples, t.plant_brakes,
+        t.liveliness_lost, t.deadlines_missed);
+    for (int a : t.lost_agents) fmt::print("agent {} sent no input at the last instant\n", a);
+  }
 
   std::vector<std::string> written;
   writeSummaryJson(sc, r, dir / "summary.json");
@@ -154,6 +142,40 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   fmt::print("output directory {}\n", dir.string());
   for (const std::string& f : written) fmt::print("  wrote {}\n", f);
   std::fflush(stdout);
+}
+
+std::filesystem::path outputDir(const Scenario& sc, const RunOptions& ro) {
+  return ro.out_dir.empty() ? fs::path("out") / (sc.name + "-" + ro.controller)
+                            : fs::path(ro.out_dir);
+}
+
+int runScenario(const Scenario& sc, const RunOptions& ro) {
+  const std::vector<std::string> solvers = availableSolvers();
+  if (std::find(solvers.begin(), solvers.end(), ro.solver) == solvers.end())
+    throw std::invalid_argument("unknown solver '" + ro.solver + "'");
+  ControllerKind kind;
+  if (ro.controller == "decentralized")
+    kind = ControllerKind::kDecentralized;
+  else if (ro.controller == "centralized")
+    kind = ControllerKind::kCentralized;
+  else
+    throw std::invalid_argument("unknown controller '" + ro.controller + "'");
+  const fs::path dir = outputDir(sc, ro);
+  fs::create_directories(dir);  // before the run: a bad path fails now, not after it
+
+  ClosedLoopOptions opt;
+  opt.solver = ro.solver;
+  const bool tty = isatty(fileno(stderr)) != 0;
+  opt.progress = [tty](double p) {
+    if (!tty) return;
+    const int w = 40;
+    const int f = static_cast<int>(p * w);
+    std::fprintf(stderr, "\r[%s%s] %3.0f%%", std::string(static_cast<std::size_t>(f), '#').c_str(),
+                 std::string(static_cast<std::size_t>(w - f), ' ').c_str(), 100 * p);
+    if (p >= 1.0) std::fprintf(stderr, "\n");
+  };
+  const RunResult r = runClosedLoop(sc, kind, opt);
+  reportRun(sc, r, ro, dir);
   return r.converged ? 0 : 1;
 }
 

@@ -1,8 +1,10 @@
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 #include "cotrans/io/scenario.hpp"
+#include "cotrans/sim/closed_loop.hpp"
 
 namespace cotrans::app {
 
@@ -17,6 +19,13 @@ struct RunOptions {
 /// Runs the scenario in closed loop, prints the summary and writes summary.json, trajectory.csv
 /// and the figures into the output directory. Returns 0 if the run converged, 1 otherwise.
 int runScenario(const Scenario& scenario, const RunOptions& options = {});
+
+/// Prints the run's summary and writes summary.json, trajectory.csv, solves.csv, the effective
+/// scenario and (unless ro.no_plots) the figures into dir.
+void reportRun(const Scenario& scenario, const RunResult& result, const RunOptions& ro,
+               const std::filesystem::path& dir);
+/// The output directory of a run: ro.out_dir, or out/<scenario>-<controller>.
+std::filesystem::path outputDir(const Scenario& scenario, const RunOptions& ro);
 
 /// `cotrans bench`: the decentralized and the centralized controller on the same scenario, one
 /// after the other; prints and writes (DIR/bench.json) their wall times, compute per sample and

@@ -20,6 +20,27 @@ Eigen::VectorXd shifted(const AgentOcp& ocp, const Eigen::VectorXd& w) {
 
 }  // namespace
 
+VecT<double> AgentController::brakeInput() {
+  // no plan left: brake about the gravity load, within the bounds
+  AgentOcp& ocp = *ocp_;
+  const int n = ocp.model().nq();
+  const VecX<double>& x0 = ocp.input().x0;
+  computeCoupledTerms(ocp.model(), *data_, x0.head(n), x0.tail(n));
+  const AgentOcpSettings& st = ocp.settings();
+  const VecT<double> u_g = data_->grasp.J_Oi.transpose().lu().solve(data_->gt);
+  has_plan_ = false;  // the next solve starts from the measured state
+  return cotrans::brakingInput(u_g, data_->grasp.v_O, ocp.input().u_prev, st.u_max,
+                               st.du_max * st.dt, st.brake_gain);
+}
+
+AgentStepResult AgentController::brake() {
+  AgentStepResult r;
+  r.fallback = true;
+  r.fallback_kind = FallbackKind::kBrake;
+  r.u = brakeInput();
+  return r;
+}
+
 AgentStepResult AgentController::step() {
   AgentOcp& ocp = *ocp_;
   const int m = ocp.model().m();
@@ -49,16 +70,8 @@ AgentStepResult AgentController::step() {
       r.u = plan_.w.segment(ocp.inputIndex(0), m);
       r.fallback_kind = FallbackKind::kShiftedPlan;
     } else {
-      // no plan left: brake about the gravity load, within the bounds
-      const int n = ocp.model().nq();
-      const VecX<double>& x0 = ocp.input().x0;
-      computeCoupledTerms(ocp.model(), *data_, x0.head(n), x0.tail(n));
-      const AgentOcpSettings& st = ocp.settings();
-      const VecT<double> u_g = data_->grasp.J_Oi.transpose().lu().solve(data_->gt);
-      r.u = brakingInput(u_g, data_->grasp.v_O, ocp.input().u_prev, st.u_max, st.du_max * st.dt,
-                         st.brake_gain);
+      r.u = brakeInput();
       r.fallback_kind = FallbackKind::kBrake;
-      has_plan_ = false;  // the next solve starts from the measured state
     }
   }
   if (ocp.settings().role == AgentRole::kFollower && has_plan_) {

@@ -161,6 +161,34 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["min_arm_speed_margin"] = orNull(r.min_arm_speed_margin);
   j["max_obstacle_function"] = orNull(r.max_obstacle_function);
   j["max_grasp_inconsistency"] = r.max_grasp_inconsistency;
+  {
+    const TransportStats& t = r.transport;
+    Json lost = Json::array();
+    for (int a : t.lost_agents) lost.push_back(a);
+    j["transport"] = {
+        {"transport", t.transport},
+        {"mode", t.mode.empty() ? Json(nullptr) : Json(t.mode)},
+        {"domain", t.domain >= 0 ? Json(t.domain) : Json(nullptr)},
+        {"faults",
+         {{"predictions_sent", t.predictions_sent},
+          {"dropped", t.dropped},
+          {"delayed", t.delayed},
+          {"duplicated", t.duplicated},
+          {"reordered", t.reordered},
+          {"agent_kills", t.agent_kills},
+          {"agent_restarts", t.agent_restarts}}},
+        {"received",
+         {{"duplicates_ignored", t.duplicates_ignored},
+          {"out_of_order_ignored", t.out_of_order_ignored},
+          {"stale_predictions", t.stale_predictions},
+          {"missing_predictions", t.missing_predictions}}},
+        {"fallbacks",
+         {{"agent_holds", t.agent_holds},
+          {"team_hold_samples", t.team_hold_samples},
+          {"plant_brakes", t.plant_brakes}}},
+        {"qos", {{"liveliness_lost", t.liveliness_lost}, {"deadlines_missed", t.deadlines_missed}}},
+        {"lost_agents", lost}};
+  }
   j["infeasible_solves"] = infeasible;
   j["fallbacks"] = fallbacks;
   j["failures"] = failures;

@@ -4,12 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "cotrans/agent/agent_controller.hpp"
 #include "cotrans/agent/centralized_controller.hpp"
 #include "cotrans/model/distance.hpp"
+#include "cotrans/sim/decentralized_agent.hpp"
 #include "cotrans/sim/plant.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
@@ -121,26 +123,6 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
 
 namespace {
 
-// The goal configuration of agent i: inverse kinematics of x_des seeded at its start.
-VecJ<double> goalConfiguration(const Scenario& sc, int i) {
-  const CoupledAgentModel& a = sc.agents[static_cast<std::size_t>(i)];
-  RobotData d(a.robot);
-  forwardKinematics(a.robot, d, sc.q0[static_cast<std::size_t>(i)]);
-  Eigen::Vector3d p_ref = d.p_E + d.R_E * a.grasp.p_EO, p_goal;
-  Eigen::Matrix3d R_ref = d.R_E * a.grasp.R_EO, R_goal;
-  poseFromObjectCoordinates(a.object, sc.x_des, p_ref, R_ref, p_goal, R_goal);
-  const IkResult ik = inverseKinematics(a.robot, a.object, a.grasp, p_goal, R_goal,
-                                        sc.q0[static_cast<std::size_t>(i)], d);
-  if (!ik.converged)
-    throw std::runtime_error("agent " + std::to_string(i + 1) +
-                             ": no inverse kinematics for the goal pose");
-  return ik.q;
-}
-
-/// Computes the inputs u_i of every agent at sampling instant j from the plant state x.
-using SampleController = std::function<void(int j, double t, const Eigen::VectorXd& x,
-                                            std::vector<VecT<double>>& u, RunResult& res)>;
-
 // The plant and the measurements shared by every controller: at each sampling instant the
 // controller sets the inputs from the measured state, then the plant integrates the
 // closed-chain dynamics at its finer step with tau_i = J_i(q_i)^T u_i recomputed every step,
@@ -223,160 +205,45 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
 }  // namespace
 
 RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options) {
-  const TeamModel& team = sc.team;
-  const int N = team.agents();
-  const int H = sc.leader.horizon;
-  std::vector<std::unique_ptr<AgentController>> ctrl;
-  for (int i = 0; i < N; ++i) {
-    const AgentOcpSettings& os = sc.settingsOf(i);
-    ctrl.push_back(std::make_unique<AgentController>(
-        i, sc.agents[static_cast<std::size_t>(i)], os,
+  const int N = sc.team.agents();
+  std::vector<std::unique_ptr<DecentralizedAgent>> agents;
+  for (int i = 0; i < N; ++i)
+    agents.push_back(std::make_unique<DecentralizedAgent>(
+        sc, i,
         options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver)));
-  }
-  if (sc.leader.lqr_terminal_weight) {
-    // the leader's equilibrium at the goal: at rest, holding its share against gravity
-    const CoupledAgentModel& a = sc.agents[0];
-    VecX<double> xg = VecX<double>::Zero(a.nx());
-    xg.head(a.nq()) = goalConfiguration(sc, 0);
-    AgentOcp& ocp = ctrl[0]->ocp();
-    ocp.input().x0 = xg;
-    ocp.updateInputReference();
-    ocp.setTerminalWeight(lqrTerminalWeight(ocp, xg, ocp.input().u_ref));
-  }
   InProcessChannel channel;
-  std::vector<RobotData> rdata;
-  for (const RobotModel& r : team.robots) rdata.emplace_back(r);
-  std::vector<std::unique_ptr<CoupledAgentDataTpl<AD>>> pose_ad;
-  for (const CoupledAgentModel& a : sc.agents)
-    pose_ad.push_back(std::make_unique<CoupledAgentDataTpl<AD>>(a));
   RunResult init;
   init.controller = "decentralized";
   init.solver = options.solver;
   init.agents.resize(static_cast<std::size_t>(N));
   for (int i = 0; i < N; ++i)
     init.agents[static_cast<std::size_t>(i)].role = i == 0 ? "leader" : "follower";
+  // the in-process channel delivers every prediction at once (Assumption 2)
+  std::vector<std::optional<Prediction>> latest(static_cast<std::size_t>(N));
+  const DecentralizedAgent::PredictionOf prediction_of = [&](int l) -> const Prediction* {
+    std::optional<Prediction>& p = latest[static_cast<std::size_t>(l)];
+    p = channel.latest(l);
+    return p ? &*p : nullptr;
+  };
   auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
                         RunResult& res) {
-    std::vector<VecJ<double>> q(static_cast<std::size_t>(N));
-    for (int i = 0; i < N; ++i)
-      q[static_cast<std::size_t>(i)] =
-          x.segment(team.stateOffset(i), team.robots[static_cast<std::size_t>(i)].nq());
-    std::vector<std::vector<WorldEllipsoid<double>>> current(static_cast<std::size_t>(N));
-    for (int i = 0; i < N; ++i)
-      current[static_cast<std::size_t>(i)] =
-          volumesAt(team.robots[static_cast<std::size_t>(i)], rdata[static_cast<std::size_t>(i)],
-                    q[static_cast<std::size_t>(i)]);
     Prediction leader_plan;
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
-      AgentController& c = *ctrl[ui];
-      AgentOcpInput& in = c.ocp().input();
-      const int n = team.robots[ui].nq();
-      in.x0 = x.segment(team.stateOffset(i), 2 * n);
-      in.u_prev = u[ui];
-      in.x_des = sc.x_des;
-      in.obstacles = sc.obstacles;
-      in.others.assign(static_cast<std::size_t>(H + 1), {});
-      for (int k = 0; k <= H; ++k) {
-        for (int l = 0; l < N; ++l) {
-          if (l == i) continue;
-          const auto ul = static_cast<std::size_t>(l);
-          if (l < i) {  // higher priority: its transmitted prediction at node k
-            const std::optional<Prediction> p = channel.latest(l);
-            const auto vk = volumesAt(team.robots[ul], rdata[ul],
-                                      p ? p->q_hat[static_cast<std::size_t>(k)] : q[ul]);
-            in.others[static_cast<std::size_t>(k)].insert(
-                in.others[static_cast<std::size_t>(k)].end(), vk.begin(), vk.end());
-          } else {  // lower priority: its current state
-            in.others[static_cast<std::size_t>(k)].insert(
-                in.others[static_cast<std::size_t>(k)].end(), current[ul].begin(),
-                current[ul].end());
-          }
-        }
-      }
-      if (i == 0 && !sc.leader.follower_arm_speed_limits.empty()) {
-        in.follower_rate_maps.clear();
-        for (int l = 1; l < N; ++l) {
-          const auto ul = static_cast<std::size_t>(l);
-          const RobotModel& rl = team.robots[ul];
-          RobotData& dl = rdata[ul];
-          forwardKinematics(rl, dl, q[ul]);
-          computeJacobian(rl, dl);
-          GraspKinematicsTpl<double> gk;
-          computeGraspKinematics(rl, team.object, team.grasps[ul], dl, VecJ<double>::Zero(rl.nq()),
-                                 gk);
-          const Eigen::MatrixXd Jt = gk.J_iO * dl.J;
-          const Eigen::MatrixXd pinv = Jt.transpose() * (Jt * Jt.transpose()).inverse();
-          Eigen::MatrixXd A(static_cast<Eigen::Index>(rl.arm_joints.size()), team.m());
-          for (std::size_t a = 0; a < rl.arm_joints.size(); ++a)
-            A.row(static_cast<Eigen::Index>(a)) = pinv.row(rl.arm_joints[a]);
-          in.follower_rate_maps.push_back(A);
-        }
-      }
-      if (i == 0 && !sc.leader.follower_q_lower.empty()) {
-        // followers' joint positions implied by the object pose, first order about t_j
-        in.follower_q.clear();
-        in.follower_pose_maps.clear();
-        for (int l = 1; l < N; ++l) {
-          const auto ul = static_cast<std::size_t>(l);
-          const int nl = team.robots[ul].nq();
-          VecT<double> xo, vo;
-          MatD dx, dv;
-          objectStateDerivatives(sc.agents[ul], *pose_ad[ul],
-                                 VecX<double>(x.segment(team.stateOffset(l), 2 * nl)), xo, vo, dx,
-                                 dv);
-          const Eigen::MatrixXd Jq = dx.leftCols(nl);
-          in.follower_q.push_back(q[ul]);
-          in.follower_pose_maps.push_back(Jq.completeOrthogonalDecomposition().pseudoInverse());
-        }
-        RobotData& r0 = rdata[0];
-        forwardKinematics(team.robots[0], r0, q[0]);
-        in.x_O0 = objectCoordinates<double>(team.object,
-                                            Vec3<double>(r0.p_E + r0.R_E * team.grasps[0].p_EO),
-                                            Mat3<double>(r0.R_E * team.grasps[0].R_EO));
-      }
-      if (i == 0 && sc.leader.num_attached_volumes > 0) {
-        // followers' current volumes in the object frame of the leader's kinematics
-        RobotData& r0 = rdata[0];
-        forwardKinematics(team.robots[0], r0, q[0]);
-        const Eigen::Vector3d p_O = r0.p_E + r0.R_E * team.grasps[0].p_EO;
-        const Eigen::Matrix3d R_O = r0.R_E * team.grasps[0].R_EO;
-        in.attached.clear();
-        for (int l = 1; l < N; ++l)
-          for (const WorldEllipsoid<double>& v : current[static_cast<std::size_t>(l)]) {
-            WorldEllipsoid<double> a;
-            a.c = R_O.transpose() * (v.c - p_O);
-            a.Sigma = R_O.transpose() * v.Sigma * R_O;
-            in.attached.push_back(a);
-          }
-      }
-      if (i > 0) {
-        in.ref_x_O = leader_plan.x_O;
-        in.ref_v_O = leader_plan.v_O;
-      }
-      const AgentStepResult r = c.step();
-      AgentRunStats& st = res.agents[ui];
-      st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
-      st.preparation_ms.push_back(1e3 * r.solve.preparation_time_s);
-      st.feedback_ms.push_back(1e3 * r.solve.feedback_time_s);
-      st.iterations.push_back(r.solve.iterations);
-      if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
-      if (r.fallback) {
-        ++st.failures;
-        ++st.fallbacks;
-        if (r.fallback_kind == FallbackKind::kBrake) ++st.brakes;
-      }
-      if (r.leader_plan_infeasible) ++st.infeasible_leader_plans;
-      st.status.emplace_back(toString(r.solve.status));
-      st.fallback.emplace_back(toString(r.fallback_kind));
-      st.max_tracking_residual = std::max(st.max_tracking_residual, r.tracking_residual);
-      st.tracking_residual.push_back(r.tracking_residual);
-      u[ui] = r.u;
-      const Prediction p = c.prediction(j, t);
+      DecentralizedAgent& a = *agents[ui];
+      const AgentStepResult r = a.step(j, t, x, prediction_of, &leader_plan);
+      recordStep(r, res.agents[ui]);
+      u[ui] = a.u();
+      const Prediction p = a.prediction(j, t);
       if (i == 0) leader_plan = p;
       channel.publish(p);
     }
   };
+  return simulate(sc, options, controller, std::move(init));
+}
+
+RunResult simulateClosedLoop(const Scenario& sc, const ClosedLoopOptions& options,
+                             const SampleController& controller, RunResult init) {
   return simulate(sc, options, controller, std::move(init));
 }
 

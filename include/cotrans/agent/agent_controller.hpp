@@ -36,10 +36,16 @@ class AgentController {
   /// Solves with the problem data already placed in ocp().input() (x0, u_prev, references,
   /// obstacles, other agents' volumes).
   AgentStepResult step();
+  /// Brakes without solving (the fallback's second stage), from the data in ocp().input()
+  /// (x0, u_prev): what the agent applies while the team holds. The next step() starts from
+  /// the measured state.
+  AgentStepResult brake();
   /// The current plan as a message (object trajectory included for the leader).
   Prediction prediction(int sample, double stamp);
 
  private:
+  VecT<double> brakeInput();
+
   int id_;
   std::unique_ptr<AgentOcp> ocp_;
   std::unique_ptr<NlpSolver> solver_;

@@ -5,7 +5,10 @@
 
 #include <map>
 #include <optional>
+#include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "cotrans/common/types.hpp"
 
@@ -18,6 +21,37 @@ struct Prediction {
   double stamp = 0.0;                       ///< t_j in seconds
   std::vector<VecJ<double>> q_hat, qd_hat;  ///< nodes k = 0..N
   std::vector<VecT<double>> x_O, v_O;       ///< leader only: x_O1(q^_k), v_O1(q^_k, q^dot_k)
+};
+
+/// The plant's measured team state at sampling instant j (Assumption 2: every agent measures
+/// every agent's state). Sent by the plant process to the agent processes.
+struct MeasuredState {
+  int sample = 0;      ///< sampling instant j
+  double stamp = 0.0;  ///< t_j in seconds
+  Eigen::VectorXd x;   ///< the team state [q_1; qd_1; ...; q_N; qd_N] (TeamModel layout)
+  Eigen::VectorXd u;   ///< the inputs applied over [t_j-1, t_j): [u_1; ...; u_N]
+  bool done = false;   ///< the run is over: the agents exit
+};
+
+/// An agent's input for instant j and its solver's report, sent to the plant process.
+struct AgentStatus {
+  int sender = 0;  ///< agent index (0 = leader)
+  int sample = 0;  ///< the instant j the input is for
+  double stamp = 0.0;
+  VecT<double> u;  ///< the task-space wrench applied over [t_j, t_j + h), dim m
+  double solve_ms = 0, preparation_ms = 0, feedback_ms = 0;
+  int iterations = 0;
+  std::string solver_status;  ///< toString(SolveStatus)
+  std::string fallback;       ///< toString(FallbackKind)
+  double tracking_residual = 0.0;
+  bool infeasible = false;
+  bool leader_plan_infeasible = false;
+  bool holding = false;         ///< the agent holds the team (a peer is missing or stale)
+  int stale_predictions = 0;    ///< higher-priority predictions read shifted at j
+  int missing_predictions = 0;  ///< higher-priority predictions too old or absent at j
+  /// fault injector and receiver events since the previous status (docs/transport.md)
+  int sent = 0, dropped = 0, delayed = 0, duplicated = 0, reordered = 0;
+  int duplicates_ignored = 0, out_of_order_ignored = 0;
 };
 
 /// Where agents publish and read predictions. Implementations: in-process (here), DDS (later).

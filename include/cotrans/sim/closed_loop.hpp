@@ -51,6 +51,27 @@ struct AgentRunStats {
   double max_tracking_residual = 0.0;
 };
 
+/// What the transport did over a run: its faults, what the agents fell back to and what the
+/// DDS QoS reported (docs/transport.md). All zero for the in-process channel.
+struct TransportStats {
+  std::string transport = "in-process";  ///< "in-process" or "dds"
+  std::string mode;                      ///< dds: "lockstep" (deterministic) or "real-time"
+  int domain = -1;                       ///< dds: the DDS domain id
+  // injected faults (on the predictions), summed over the agents
+  long predictions_sent = 0, dropped = 0, delayed = 0, duplicated = 0, reordered = 0;
+  // what the receivers saw and did
+  long duplicates_ignored = 0, out_of_order_ignored = 0;
+  long stale_predictions = 0;    ///< higher-priority predictions read shifted (older than j)
+  long missing_predictions = 0;  ///< too old or absent: the reader held the team
+  long agent_holds = 0;          ///< agent-instants spent braking because the team held
+  long team_hold_samples = 0;    ///< sampling instants at which at least one agent held
+  long plant_brakes = 0;      ///< agent-instants the plant braked a robot whose agent sent no input
+  long liveliness_lost = 0;   ///< LIVELINESS_CHANGED events (a writer not alive), plant side
+  long deadlines_missed = 0;  ///< REQUESTED_DEADLINE_MISSED events, plant side
+  long agent_kills = 0, agent_restarts = 0;  ///< injected by `cotrans run --kill-agent`
+  std::vector<int> lost_agents;              ///< agents (1-based) missing when the run stopped
+};
+
 struct RunResult {
   std::string controller = "decentralized";
   std::string solver = "ipopt";
@@ -74,6 +95,7 @@ struct RunResult {
   bool converged = false;
   bool plant_failed = false;
   std::string plant_error;
+  TransportStats transport;
 };
 
 struct ClosedLoopOptions {
@@ -95,6 +117,15 @@ RunResult runCentralized(const Scenario& scenario, const ClosedLoopOptions& opti
 /// Dispatches on the controller kind.
 RunResult runClosedLoop(const Scenario& scenario, ControllerKind kind,
                         const ClosedLoopOptions& options = {});
+/// Computes the inputs u_i of every agent at sampling instant j from the plant state x.
+using SampleController = std::function<void(int j, double t, const Eigen::VectorXd& x,
+                                            std::vector<VecT<double>>& u, RunResult& res)>;
+/// The plant loop every controller runs on (the in-process ones and the DDS plant process): at
+/// each sampling instant `controller` sets the inputs from the measured state, then the plant
+/// integrates at its finer step and every constraint margin is recorded at every plant step.
+/// `init` carries the controller's fields (name, solver, agents' roles).
+RunResult simulateClosedLoop(const Scenario& scenario, const ClosedLoopOptions& options,
+                             const SampleController& controller, RunResult init);
 /// Names of the NLP solvers `run --solver` accepts: "ipopt" (the reference), "sqp" (SQP with
 /// the Riccati interior point QP, to convergence) and "sqp-rti" (one real-time iteration per
 /// sampling instant).

@@ -1,0 +1,317 @@
+#include "dds_commands.hpp"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+#include <thread>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "cotrans/sim/closed_loop.hpp"
+
+namespace cotrans::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void onStopSignal(int) {
+  ddsStopRequested() = true;
+}
+
+std::string number(double v) {
+  return fmt::format("{}", v);
+}
+
+// the options a child gets: everything that shapes the run, as on the command line
+std::vector<std::string> childArgs(const DdsTeamOptions& o) {
+  std::vector<std::string> a = {"--domain",    std::to_string(o.dds.domain),
+                                "--interface", o.dds.interface,
+                                "--solver",    o.solver};
+  for (const std::string& p : o.dds.peers) a.insert(a.end(), {"--peer", p});
+  if (o.lockstep) a.push_back("--lockstep");
+  a.insert(a.end(), {"--agent-deadline",
+                     number(o.agent_deadline_s),
+                     "--max-prediction-age",
+                     std::to_string(o.max_prediction_age),
+                     "--timeout",
+                     number(o.timeout_s),
+                     "--input-timeout",
+                     number(o.input_timeout_s),
+                     "--lease",
+                     number(o.lease_s),
+                     "--deadline",
+                     number(o.deadline_s),
+                     "--seed",
+                     std::to_string(o.faults.seed),
+                     "--drop",
+                     number(o.faults.drop),
+                     "--delay-ms",
+                     number(1e3 * o.faults.delay_s),
+                     "--duplicate",
+                     number(o.faults.duplicate),
+                     "--reorder",
+                     number(o.faults.reorder)});
+  return a;
+}
+
+// fork and exec this binary with args, in process group pgid (0: a new group led by the child)
+pid_t spawn(const std::vector<std::string>& args, pid_t pgid) {
+  std::vector<char*> argv;
+  static const std::string self = "/proc/self/exe";
+  argv.push_back(const_cast<char*>("cotrans"));
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    setpgid(0, pgid);
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    execv(self.c_str(), argv.data());
+    _exit(127);
+  }
+  setpgid(pid, pgid == 0 ? pid : pgid);  // also here: no race with the child's own call
+  return pid;
+}
+
+struct Child {
+  std::string name;
+  std::vector<std::string> args;
+  pid_t pid = -1;
+  bool running = false;
+  int status = 0;
+};
+
+// reaps children that exited; true when `c` is still running
+bool poll(Child& c) {
+  if (!c.running) return false;
+  int st = 0;
+  const pid_t r = waitpid(c.pid, &st, WNOHANG);
+  if (r == c.pid) {
+    c.running = false;
+    c.status = st;
+  }
+  return c.running;
+}
+
+int exitCode(int status) {
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+// SIGTERM to the group, then SIGKILL after grace_s; every child is reaped
+void stopAll(std::vector<Child>& children, pid_t pgid, double grace_s) {
+  if (pgid > 0) kill(-pgid, SIGTERM);
+  const auto t0 = Clock::now();
+  for (;;) {
+    bool any = false;
+    for (Child& c : children) any = poll(c) || any;
+    if (!any) return;
+    if (secondsSince(t0) > grace_s) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (pgid > 0) kill(-pgid, SIGKILL);
+  for (Child& c : children)
+    if (c.running) {
+      int st = 0;
+      waitpid(c.pid, &st, 0);  // after SIGKILL this returns at once
+      c.running = false;
+      c.status = st;
+    }
+}
+
+}  // namespace
+
+void addDdsOptions(CLI::App* app, DdsTeamOptions& o) {
+  app->add_option("--domain", o.dds.domain, "DDS domain id (each concurrent team its own)")
+      ->check(CLI::Range(0, 232));
+  app->add_option("--interface", o.dds.interface,
+                  "network interface (name or address) DDS uses (default lo)");
+  app->add_option("--peer", o.dds.peers, "unicast discovery peer address (repeatable)");
+  app->add_flag("--lockstep", o.lockstep,
+                "deterministic: agents wait for the predictions of the same instant");
+  app->add_option("--agent-deadline", o.agent_deadline_s,
+                  "real-time: seconds agent i waits per priority level for predictions")
+      ->check(CLI::Range(1e-4, 60.0));
+  app->add_option("--max-prediction-age", o.max_prediction_age,
+                  "oldest prediction (instants) read shifted; older: the team holds")
+      ->check(CLI::Range(0, 1000));
+  app->add_option("--timeout", o.timeout_s, "longest wait for any one message [s]")
+      ->check(CLI::Range(0.01, 1e5));
+  app->add_option("--input-timeout", o.input_timeout_s,
+                  "real-time: longest the plant waits for a live agent's input [s]")
+      ->check(CLI::Range(0.001, 1e5));
+  app->add_option("--lease", o.lease_s, "LIVELINESS lease of every writer [s]")
+      ->check(CLI::Range(0.01, 1e3));
+  app->add_option("--deadline", o.deadline_s, "DEADLINE period of every reader [s]")
+      ->check(CLI::Range(0.001, 1e3));
+  app->add_option("--seed", o.faults.seed, "seed of the fault injection");
+  app->add_option("--drop", o.faults.drop, "probability a prediction is dropped")
+      ->check(CLI::Range(0.0, 1.0));
+  app->add_option_function<double>(
+         "--delay-ms", [&o](double ms) { o.faults.delay_s = 1e-3 * ms; },
+         "delay of every prediction [ms]")
+      ->check(CLI::Range(0.0, 1e5));
+  app->add_option("--duplicate", o.faults.duplicate, "probability a prediction is sent twice")
+      ->check(CLI::Range(0.0, 1.0));
+  app->add_option("--reorder", o.faults.reorder,
+                  "probability a prediction is held back behind the next one")
+      ->check(CLI::Range(0.0, 1.0));
+}
+
+void installStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& o) {
+  installStopHandlers();
+  return runDdsAgent(sc, id, o);
+}
+
+int runPlantCommand(const Scenario& sc, const DdsTeamOptions& o, const RunOptions& ro) {
+  installStopHandlers();
+  const fs::path dir = outputDir(sc, ro);
+  fs::create_directories(dir);
+  ClosedLoopOptions loop;
+  loop.solver = o.solver;
+  const RunResult r = runDdsPlant(sc, o, loop);
+  reportRun(sc, r, ro, dir);
+  if (!r.transport.lost_agents.empty()) return 3;
+  return r.converged ? 0 : 1;
+}
+
+int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOptions& ro,
+                     const DdsTeamOptions& o) {
+  o.validate();
+  const int N = sc.team.agents();
+  if (launch.kill.agent < 0 || launch.kill.agent > N)
+    throw std::invalid_argument("--kill-agent: 1.." + std::to_string(N) + " expected");
+  const fs::path dir = outputDir(sc, ro);
+  fs::create_directories(dir);
+  std::vector<std::string> common;
+  if (!launch.scenario_file.empty()) common.push_back(launch.scenario_file);
+  if (launch.duration > 0) common.insert(common.end(), {"--duration", number(launch.duration)});
+  const std::vector<std::string> dds = childArgs(o);
+  common.insert(common.end(), dds.begin(), dds.end());
+  std::vector<Child> children;
+  Child plant{"plant", {"plant"}};
+  plant.args.insert(plant.args.end(), common.begin(), common.end());
+  plant.args.insert(plant.args.end(), {"--out", dir.string()});
+  if (ro.no_plots) plant.args.push_back("--no-plots");
+  children.push_back(plant);
+  for (int i = 1; i <= N; ++i) {
+    Child a{"agent " + std::to_string(i), {"agent", "--id", std::to_string(i)}};
+    a.args.insert(a.args.end(), common.begin(), common.end());
+    children.push_back(a);
+  }
+  installStopHandlers();
+  pid_t pgid = 0;
+  for (Child& c : children) {
+    c.pid = spawn(c.args, pgid);
+    c.running = true;
+    if (pgid == 0) pgid = c.pid;
+  }
+  const double bound = launch.run_timeout_s > 0 ? launch.run_timeout_s : 60.0 + 20.0 * sc.duration;
+  const auto t0 = Clock::now();
+  int kills = 0, restarts = 0;
+  bool killed = false, timed_out = false;
+  Clock::time_point killed_at{};
+  bool awaiting_restart = false;
+  int rc = 0;
+  for (;;) {
+    for (Child& c : children) poll(c);
+    Child& pl = children.front();
+    if (!pl.running) break;
+    if (ddsStopRequested()) {
+      stopAll(children, pgid, 5.0);
+      std::cerr << "cotrans: stopped by a signal; the team is shut down\n";
+      return 130;
+    }
+    if (secondsSince(t0) > bound) {
+      timed_out = true;
+      break;
+    }
+    if (launch.kill.agent > 0) {
+      Child& victim = children[static_cast<std::size_t>(launch.kill.agent)];
+      if (!killed && secondsSince(t0) >= launch.kill.kill_after_s && victim.running) {
+        kill(victim.pid, SIGKILL);
+        waitpid(victim.pid, &victim.status, 0);
+        victim.running = false;
+        killed = true;
+        killed_at = Clock::now();
+        awaiting_restart = true;
+        ++kills;
+        std::cerr << "cotrans: killed agent " << launch.kill.agent << " (SIGKILL) at "
+                  << secondsSince(t0) << " s\n";
+      }
+      if (awaiting_restart && launch.kill.restart_after_s >= 0 &&
+          secondsSince(killed_at) >= launch.kill.restart_after_s) {
+        victim.pid = spawn(victim.args, pgid);
+        victim.running = true;
+        awaiting_restart = false;
+        ++restarts;
+        std::cerr << "cotrans: restarted agent " << launch.kill.agent << " at " << secondsSince(t0)
+                  << " s\n";
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (timed_out) {
+    stopAll(children, pgid, 5.0);
+    std::cerr << "cotrans: the team did not finish within " << bound << " s; stopped\n";
+    return 1;
+  }
+  rc = exitCode(children.front().status);
+  // the agents leave once the plant said the run is over
+  const auto end0 = Clock::now();
+  for (;;) {
+    bool any = false;
+    for (Child& c : children) any = poll(c) || any;
+    if (!any || secondsSince(end0) > 10.0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  stopAll(children, pgid, 2.0);
+  bool agent_failed = false;
+  for (std::size_t k = 1; k < children.size(); ++k) {
+    const int a = exitCode(children[k].status);
+    const bool victim = static_cast<int>(k) == launch.kill.agent && killed && restarts == 0;
+    if (a != 0 && !victim) {
+      std::cerr << "cotrans: " << children[k].name << " exited with " << a << "\n";
+      agent_failed = true;
+    }
+  }
+  // the injected process faults, recorded next to the transport's own counts
+  const fs::path summary = dir / "summary.json";
+  if (kills > 0 && fs::exists(summary)) {
+    nlohmann::json j;
+    std::ifstream(summary) >> j;
+    j["transport"]["faults"]["agent_kills"] = kills;
+    j["transport"]["faults"]["agent_restarts"] = restarts;
+    std::ofstream(summary) << j.dump(2) << "\n";
+  }
+  if (rc == 0 && agent_failed) return 1;
+  return rc;
+}
+
+}  // namespace cotrans::app

@@ -1,0 +1,106 @@
+// The DDS transport (Cyclone DDS, library cotrans_dds): a thin C++ layer over Cyclone's C API
+// for the three message types of idl/cotrans.idl (Prediction, MeasuredState, AgentStatus). The
+// wire follows ROS 2's conventions (topics rt/..., types cotrans::msg::dds_::*_, XCDR1 little-
+// endian CDR, final); docs/transport.md documents the topics, the QoS and the wire layout. It
+// carries the paper's transmitted predictions (Section 4) where Assumption 2 does not hold.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "cotrans/comm/messages.hpp"
+
+namespace cotrans {
+
+/// The QoS of one topic (docs/transport.md, "QoS").
+struct DdsQos {
+  bool reliable = true;         ///< RELIABLE (else BEST_EFFORT)
+  bool transient_local = true;  ///< TRANSIENT_LOCAL: a late joiner gets the last `depth` samples
+  int depth = 32;               ///< KEEP_LAST history depth (writer and reader)
+  double deadline_s = 0.0;      ///< DEADLINE period (0: none): a silent writer is reported
+  double lease_s = 0.5;         ///< LIVELINESS AUTOMATIC lease: a dead writer is reported
+};
+
+/// The Cyclone DDS configuration of a participant (XML, applied to its domain).
+struct DdsConfig {
+  int domain = 0;                                  ///< DDS domain id (each test its own)
+  std::string interface = "lo";                    ///< network interface (an address or a name)
+  std::vector<std::string> peers = {"127.0.0.1"};  ///< unicast discovery peers
+  bool multicast = false;                          ///< multicast discovery (off: peers only)
+};
+
+/// The XML Cyclone reads for `c` (shared memory off, the given interface, unicast peers).
+std::string ddsConfigXml(const DdsConfig& c);
+
+/// A domain participant; owns the domain it creates with its configuration.
+class DdsParticipant {
+ public:
+  explicit DdsParticipant(const DdsConfig& config);
+  ~DdsParticipant();
+  DdsParticipant(const DdsParticipant&) = delete;
+  DdsParticipant& operator=(const DdsParticipant&) = delete;
+  std::int32_t handle() const { return participant_; }
+  int domain() const { return domain_; }
+
+ private:
+  std::int32_t domain_entity_ = 0, participant_ = 0;
+  int domain_ = 0;
+};
+
+/// A typed writer of T (Prediction, MeasuredState or AgentStatus) on topic `name` ("rt/..."
+/// is prefixed as in ROS 2).
+template <class T>
+class DdsWriter {
+ public:
+  DdsWriter(DdsParticipant& p, const std::string& name, const DdsQos& qos);
+  ~DdsWriter();
+  DdsWriter(const DdsWriter&) = delete;
+  DdsWriter& operator=(const DdsWriter&) = delete;
+  void write(const T& msg);
+  /// Readers currently matched (discovery).
+  int matchedReaders() const;
+  /// The topic's name on the wire ("rt/cotrans/prediction") and its type's name
+  /// ("cotrans::msg::dds_::Prediction_").
+  std::string topicName() const;
+  std::string typeName() const;
+
+ private:
+  std::int32_t topic_ = 0, writer_ = 0;
+};
+
+/// A typed reader of T. Liveliness and deadline events are kept per writer (by the sender
+/// field of the samples it delivered).
+template <class T>
+class DdsReader {
+ public:
+  DdsReader(DdsParticipant& p, const std::string& name, const DdsQos& qos);
+  ~DdsReader();
+  DdsReader(const DdsReader&) = delete;
+  DdsReader& operator=(const DdsReader&) = delete;
+  /// Every sample that arrived since the last take, oldest first.
+  std::vector<T> take();
+  /// The same as bytes: the serialized samples as Cyclone holds them (a 4-byte encapsulation
+  /// header, then the CDR payload), oldest first.
+  std::vector<std::vector<std::uint8_t>> takeSerialized();
+  /// Waits until data arrives or timeout_s passes; true if data is there.
+  bool waitForData(double timeout_s);
+  /// Writers currently matched (discovery).
+  int matchedWriters() const;
+  /// Senders (AgentStatus::sender, Prediction::sender) whose writer lost its liveliness and has
+  /// not regained it (LIVELINESS_CHANGED, lease DdsQos::lease_s).
+  std::set<int> notAliveSenders() const;
+  /// Total LIVELINESS_CHANGED events that reported a writer not alive.
+  long livelinessLost() const;
+  /// Total REQUESTED_DEADLINE_MISSED events (DdsQos::deadline_s).
+  long deadlinesMissed() const;
+
+ private:
+  struct Events;
+  std::int32_t topic_ = 0, reader_ = 0, waitset_ = 0, readcond_ = 0;
+  std::unique_ptr<Events> events_;
+};
+
+}  // namespace cotrans

@@ -1,0 +1,116 @@
+// The network faults a transport can be run under (docs/transport.md, "Fault model"): delay,
+// drop probability, duplicated and reordered messages, applied by the sender to every message it
+// hands to the transport, from a seeded generator (each sender its own stream), so a run with
+// the same seed injects the same faults. Departs on purpose from the paper's Assumption 2
+// (perfect, instantaneous communication).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace cotrans {
+
+struct FaultModel {
+  std::uint32_t seed = 1;  ///< the generator's seed (sender i draws from seed + 7919 i)
+  double drop = 0.0;       ///< probability a message is never sent
+  double delay_s = 0.0;    ///< every message leaves this much later [s]
+  double duplicate = 0.0;  ///< probability a message is sent twice
+  double reorder = 0.0;    ///< probability a message is held back and sent after the next one
+  bool any() const { return drop > 0 || delay_s > 0 || duplicate > 0 || reorder > 0; }
+  /// Throws std::invalid_argument naming the field when a probability is outside [0, 1] or the
+  /// delay is negative.
+  void validate() const {
+    auto prob = [](double p, const char* name) {
+      if (!(p >= 0.0 && p <= 1.0))
+        throw std::invalid_argument(std::string("faults: ") + name +
+                                    ": probability in [0, 1] "
+                                    "expected, got " +
+                                    std::to_string(p));
+    };
+    prob(drop, "drop");
+    prob(duplicate, "duplicate");
+    prob(reorder, "reorder");
+    if (!(delay_s >= 0.0))
+      throw std::invalid_argument("faults: delay: non-negative seconds expected, got " +
+                                  std::to_string(delay_s));
+  }
+};
+
+/// Counts of what a FaultyOutbox did.
+struct FaultCounts {
+  int sent = 0, dropped = 0, delayed = 0, duplicated = 0, reordered = 0;
+};
+
+/// A sender's queue that applies a FaultModel: send() decides a message's fate, flush() hands
+/// the messages that are due to the transport, oldest due first.
+template <class T>
+class FaultyOutbox {
+ public:
+  /// A held-back (reordered) message leaves at the latest this long after it was due [s].
+  static constexpr double kMaxHoldBack = 0.5;
+
+  FaultyOutbox(const FaultModel& f, int sender)
+      : f_(f), rng_(f.seed + 7919u * static_cast<std::uint32_t>(sender)) {}
+
+  void send(const T& msg, double now) {
+    ++counts_.sent;
+    const double due = now + f_.delay_s;
+    // draw every number each time, so one fault's setting does not shift the others' draws
+    const bool drop = uniform_(rng_) < f_.drop;
+    const bool dup = uniform_(rng_) < f_.duplicate;
+    const bool hold = uniform_(rng_) < f_.reorder;
+    if (drop) {
+      ++counts_.dropped;
+      return;
+    }
+    if (f_.delay_s > 0) ++counts_.delayed;
+    const std::optional<std::pair<double, T>> held = std::exchange(held_, std::nullopt);
+    if (hold && !held) {
+      ++counts_.reordered;
+      held_ = std::make_pair(due, msg);
+    } else {
+      enqueue(due, msg);
+    }
+    if (dup) {
+      ++counts_.duplicated;
+      enqueue(due, msg);
+    }
+    if (held) enqueue(due, held->second);  // behind the newer one
+  }
+
+  template <class Write>
+  void flush(double now, Write&& write) {
+    if (held_ && now >= held_->first + kMaxHoldBack) {
+      enqueue(held_->first, held_->second);
+      held_.reset();
+    }
+    while (!queue_.empty() && queue_.front().first <= now) {
+      write(queue_.front().second);
+      queue_.pop_front();
+    }
+  }
+  /// The counts so far; `takeCounts` returns them and starts again from zero.
+  const FaultCounts& counts() const { return counts_; }
+  FaultCounts takeCounts() { return std::exchange(counts_, FaultCounts{}); }
+
+ private:
+  void enqueue(double due, const T& msg) {
+    auto it = queue_.end();
+    while (it != queue_.begin() && std::prev(it)->first > due) --it;
+    queue_.insert(it, std::make_pair(due, msg));
+  }
+
+  FaultModel f_;
+  std::mt19937 rng_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  std::deque<std::pair<double, T>> queue_;
+  std::optional<std::pair<double, T>> held_;
+  FaultCounts counts_;
+};
+
+}  // namespace cotrans

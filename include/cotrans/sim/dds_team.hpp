@@ -1,0 +1,57 @@
+// The decentralized team as processes on DDS (library cotrans_dds; docs/transport.md): the
+// plant process integrates the team and publishes the measured state at every sampling instant;
+// each agent process runs its DecentralizedAgent (the same code as the in-process loop) on the
+// messages it has, in priority order, and sends its input back. Where the paper assumes
+// perfect communication (Assumption 2), the agents detect stale or missing predictions and dead
+// or silent peers through the DDS QoS and fall back safely (the shifted last prediction while
+// fresh enough, else the team holds by braking within the input bounds).
+#pragma once
+
+#include <atomic>
+#include <string>
+
+#include "cotrans/comm/dds.hpp"
+#include "cotrans/comm/faults.hpp"
+#include "cotrans/io/scenario.hpp"
+#include "cotrans/sim/closed_loop.hpp"
+
+namespace cotrans {
+
+struct DdsTeamOptions {
+  DdsConfig dds;  ///< domain, interface, discovery peers
+  std::string solver = "ipopt";
+  /// Deterministic mode: every agent waits for the higher-priority predictions of the same
+  /// sampling instant (lock-step on the sample index); the run reproduces the in-process run.
+  bool lockstep = false;
+  /// Real-time mode: agent i waits at most i * agent_deadline_s after the measured state for the
+  /// higher-priority predictions of the instant, then acts on the messages it has.
+  double agent_deadline_s = 0.05;
+  /// A higher-priority prediction at most this many instants old is read shifted; older or
+  /// absent, the team holds.
+  int max_prediction_age = 3;
+  /// The longest any process waits for one message (startup, a lock-step prediction, the
+  /// measured state): nothing blocks forever.
+  double timeout_s = 30.0;
+  /// Real-time mode: the plant waits at most this long for a live agent's input of an instant;
+  /// without it, it brakes that agent's robot for the instant.
+  double input_timeout_s = 2.0;
+  double lease_s = 0.5;     ///< LIVELINESS lease of every writer
+  double deadline_s = 1.0;  ///< DEADLINE period of every reader
+  FaultModel faults;        ///< applied to the predictions each agent sends
+  /// Throws std::invalid_argument naming the option when a value is out of range.
+  void validate() const;
+};
+
+/// The stop flag the processes poll (set by SIGINT/SIGTERM handlers of the CLI).
+std::atomic<bool>& ddsStopRequested();
+
+/// Runs agent `id` (0-based) until the plant says the run is over. Returns 0 then, 1 when it
+/// stops for another reason (timeout, stop requested); throws on a DDS or model error.
+int runDdsAgent(const Scenario& scenario, int id, const DdsTeamOptions& options);
+
+/// Runs the plant: waits for the N agents, then the closed loop with their inputs; fills
+/// RunResult::transport. The plant's measurements are simulateClosedLoop's.
+RunResult runDdsPlant(const Scenario& scenario, const DdsTeamOptions& options,
+                      const ClosedLoopOptions& loop = {});
+
+}  // namespace cotrans

@@ -1,0 +1,70 @@
+// One agent of the paper's decentralized scheme (Section 4) at one sampling instant t_j: builds
+// its FHOCP's data (eq. mpc_minimazation for the leader, eq. mpc_followers for the followers)
+// from the measured team state and the predictions the agent has, solves it and applies the
+// first input (eq. optimal_input). The in-process closed loop (`runDecentralized`) and the agent
+// process (`cotrans agent`, DDS) both run this class, so both compute the same numbers.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cotrans/agent/agent_controller.hpp"
+#include "cotrans/comm/messages.hpp"
+#include "cotrans/io/scenario.hpp"
+#include "cotrans/sim/closed_loop.hpp"
+
+namespace cotrans {
+
+/// The goal configuration of agent i: inverse kinematics of x_des seeded at its start. Throws
+/// std::runtime_error when the inverse kinematics does not converge.
+VecJ<double> goalConfiguration(const Scenario& sc, int i);
+
+/// Agent i's NMPC in the team: priority i (0 = the leader, which plans the object's motion).
+class DecentralizedAgent {
+ public:
+  /// The prediction agent l < i transmitted last, or nullptr when none arrived yet (then its
+  /// measured current state stands for every node).
+  using PredictionOf = std::function<const Prediction*(int l)>;
+
+  DecentralizedAgent(const Scenario& sc, int id, std::unique_ptr<NlpSolver> solver);
+
+  int id() const { return id_; }
+  /// One sampling instant: x the measured team state (TeamModel layout), `prediction_of` the
+  /// higher-priority agents' predictions. A prediction that started at an earlier instant s < j
+  /// is read shifted by j - s nodes (its last node held). Followers track `leader_plan`'s x_O1,
+  /// v_O1 read the same way (ignored by the leader). Sets u() to the input applied next.
+  AgentStepResult step(int j, double t, const Eigen::VectorXd& x, const PredictionOf& prediction_of,
+                       const Prediction* leader_plan);
+  /// The braking input of eq. (fallback) from the measured state, without a solve: what the
+  /// agent applies when the team holds (a missing or stale agent). Sets u().
+  AgentStepResult brake(const Eigen::VectorXd& x);
+  /// The current plan as a message.
+  Prediction prediction(int j, double t) { return ctrl_->prediction(j, t); }
+  /// The input applied over the current interval (zero before the first step).
+  const VecT<double>& u() const { return u_; }
+  /// Sets the input applied so far (a process that joins a running team reads it from the
+  /// measured state): the input-rate bound and the braking start from it.
+  void setInput(const VecT<double>& u) { u_ = u; }
+
+ private:
+  const Scenario& sc_;
+  int id_;
+  std::unique_ptr<AgentController> ctrl_;
+  std::vector<RobotData> rdata_;  ///< every robot's kinematics workspace
+  std::vector<std::unique_ptr<CoupledAgentDataTpl<AD>>> pose_ad_;  ///< leader: followers' poses
+  VecT<double> u_;
+};
+
+/// Node k of a prediction made at instant `made` and read at instant j >= made (held at N).
+inline std::size_t shiftedNode(int k, int made, int j, std::size_t nodes) {
+  const std::size_t s = static_cast<std::size_t>(k + std::max(0, j - made));
+  return std::min(s, nodes - 1);
+}
+
+/// Appends one step's solver report to the agent's run statistics.
+void recordStep(const AgentStepResult& r, AgentRunStats& st);
+
+}  // namespace cotrans

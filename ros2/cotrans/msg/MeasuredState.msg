@@ -1,0 +1,7 @@
+# The plant's measured team state at a sampling instant (cotrans idl/cotrans.idl,
+# MeasuredState_). Topic rt/cotrans/state.
+int32 sample          # sampling instant j
+float64 stamp         # t_j [s]
+float64[] x           # [q_1; qd_1; ...; q_N; qd_N]
+float64[] u           # inputs applied over [t_j-1, t_j), m per agent
+bool done             # the run is over: agents exit

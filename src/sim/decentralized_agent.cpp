@@ -1,0 +1,207 @@
+#include "cotrans/sim/decentralized_agent.hpp"
+
+#include <algorithm>
+#include <array>
+#include <stdexcept>
+#include <string>
+
+namespace cotrans {
+
+namespace {
+
+std::vector<WorldEllipsoid<double>> volumesAt(const RobotModel& r, RobotData& d,
+                                              const VecJ<double>& q) {
+  forwardKinematics(r, d, q);
+  std::array<WorldEllipsoid<double>, kMaxVolumes> v;
+  const int n = agentVolumes(r, d, v);
+  return {v.begin(), v.begin() + n};
+}
+
+// nodes 0..H of a transmitted trajectory read at instant j (shifted when it is older)
+std::vector<VecT<double>> shiftedTrajectory(const std::vector<VecT<double>>& v, int made, int j) {
+  std::vector<VecT<double>> s(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k)
+    s[k] = v[shiftedNode(static_cast<int>(k), made, j, v.size())];
+  return s;
+}
+
+}  // namespace
+
+VecJ<double> goalConfiguration(const Scenario& sc, int i) {
+  const CoupledAgentModel& a = sc.agents[static_cast<std::size_t>(i)];
+  RobotData d(a.robot);
+  forwardKinematics(a.robot, d, sc.q0[static_cast<std::size_t>(i)]);
+  Eigen::Vector3d p_ref = d.p_E + d.R_E * a.grasp.p_EO, p_goal;
+  Eigen::Matrix3d R_ref = d.R_E * a.grasp.R_EO, R_goal;
+  poseFromObjectCoordinates(a.object, sc.x_des, p_ref, R_ref, p_goal, R_goal);
+  const IkResult ik = inverseKinematics(a.robot, a.object, a.grasp, p_goal, R_goal,
+                                        sc.q0[static_cast<std::size_t>(i)], d);
+  if (!ik.converged)
+    throw std::runtime_error("agent " + std::to_string(i + 1) +
+                             ": no inverse kinematics for the goal pose");
+  return ik.q;
+}
+
+DecentralizedAgent::DecentralizedAgent(const Scenario& sc, int id,
+                                       std::unique_ptr<NlpSolver> solver)
+    : sc_(sc), id_(id) {
+  const TeamModel& team = sc.team;
+  if (id < 0 || id >= team.agents())
+    throw std::invalid_argument("agent id " + std::to_string(id + 1) + ": 1.." +
+                                std::to_string(team.agents()) + " expected");
+  ctrl_ = std::make_unique<AgentController>(id, sc.agents[static_cast<std::size_t>(id)],
+                                            sc.settingsOf(id), std::move(solver));
+  if (id == 0 && sc.leader.lqr_terminal_weight) {
+    // the leader's equilibrium at the goal: at rest, holding its share against gravity
+    const CoupledAgentModel& a = sc.agents[0];
+    VecX<double> xg = VecX<double>::Zero(a.nx());
+    xg.head(a.nq()) = goalConfiguration(sc, 0);
+    AgentOcp& ocp = ctrl_->ocp();
+    ocp.input().x0 = xg;
+    ocp.updateInputReference();
+    ocp.setTerminalWeight(lqrTerminalWeight(ocp, xg, ocp.input().u_ref));
+  }
+  for (const RobotModel& r : team.robots) rdata_.emplace_back(r);
+  if (id == 0)
+    for (const CoupledAgentModel& a : sc.agents)
+      pose_ad_.push_back(std::make_unique<CoupledAgentDataTpl<AD>>(a));
+  u_ = VecT<double>::Zero(team.m());
+}
+
+AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::VectorXd& x,
+                                         const PredictionOf& prediction_of,
+                                         const Prediction* leader_plan) {
+  const Scenario& sc = sc_;
+  const TeamModel& team = sc.team;
+  const int N = team.agents();
+  const int H = sc.leader.horizon;
+  const int i = id_;
+  const auto ui = static_cast<std::size_t>(i);
+  std::vector<VecJ<double>> q(static_cast<std::size_t>(N));
+  for (int l = 0; l < N; ++l)
+    q[static_cast<std::size_t>(l)] =
+        x.segment(team.stateOffset(l), team.robots[static_cast<std::size_t>(l)].nq());
+  std::vector<std::vector<WorldEllipsoid<double>>> current(static_cast<std::size_t>(N));
+  for (int l = 0; l < N; ++l)
+    current[static_cast<std::size_t>(l)] =
+        volumesAt(team.robots[static_cast<std::size_t>(l)], rdata_[static_cast<std::size_t>(l)],
+                  q[static_cast<std::size_t>(l)]);
+  AgentOcpInput& in = ctrl_->ocp().input();
+  const int n = team.robots[ui].nq();
+  in.x0 = x.segment(team.stateOffset(i), 2 * n);
+  in.u_prev = u_;
+  in.x_des = sc.x_des;
+  in.obstacles = sc.obstacles;
+  in.others.assign(static_cast<std::size_t>(H + 1), {});
+  for (int k = 0; k <= H; ++k) {
+    for (int l = 0; l < N; ++l) {
+      if (l == i) continue;
+      const auto ul = static_cast<std::size_t>(l);
+      auto& others_k = in.others[static_cast<std::size_t>(k)];
+      if (l < i) {  // higher priority: its transmitted prediction at node k
+        const Prediction* p = prediction_of(l);
+        const auto vk =
+            volumesAt(team.robots[ul], rdata_[ul],
+                      p ? p->q_hat[shiftedNode(k, p->sample, j, p->q_hat.size())] : q[ul]);
+        others_k.insert(others_k.end(), vk.begin(), vk.end());
+      } else {  // lower priority: its current state
+        others_k.insert(others_k.end(), current[ul].begin(), current[ul].end());
+      }
+    }
+  }
+  if (i == 0 && !sc.leader.follower_arm_speed_limits.empty()) {
+    in.follower_rate_maps.clear();
+    for (int l = 1; l < N; ++l) {
+      const auto ul = static_cast<std::size_t>(l);
+      const RobotModel& rl = team.robots[ul];
+      RobotData& dl = rdata_[ul];
+      forwardKinematics(rl, dl, q[ul]);
+      computeJacobian(rl, dl);
+      GraspKinematicsTpl<double> gk;
+      computeGraspKinematics(rl, team.object, team.grasps[ul], dl, VecJ<double>::Zero(rl.nq()), gk);
+      const Eigen::MatrixXd Jt = gk.J_iO * dl.J;
+      const Eigen::MatrixXd pinv = Jt.transpose() * (Jt * Jt.transpose()).inverse();
+      Eigen::MatrixXd A(static_cast<Eigen::Index>(rl.arm_joints.size()), team.m());
+      for (std::size_t a = 0; a < rl.arm_joints.size(); ++a)
+        A.row(static_cast<Eigen::Index>(a)) = pinv.row(rl.arm_joints[a]);
+      in.follower_rate_maps.push_back(A);
+    }
+  }
+  if (i == 0 && !sc.leader.follower_q_lower.empty()) {
+    // followers' joint positions implied by the object pose, first order about t_j
+    in.follower_q.clear();
+    in.follower_pose_maps.clear();
+    for (int l = 1; l < N; ++l) {
+      const auto ul = static_cast<std::size_t>(l);
+      const int nl = team.robots[ul].nq();
+      VecT<double> xo, vo;
+      MatD dx, dv;
+      objectStateDerivatives(sc.agents[ul], *pose_ad_[ul],
+                             VecX<double>(x.segment(team.stateOffset(l), 2 * nl)), xo, vo, dx, dv);
+      const Eigen::MatrixXd Jq = dx.leftCols(nl);
+      in.follower_q.push_back(q[ul]);
+      in.follower_pose_maps.push_back(Jq.completeOrthogonalDecomposition().pseudoInverse());
+    }
+    RobotData& r0 = rdata_[0];
+    forwardKinematics(team.robots[0], r0, q[0]);
+    in.x_O0 =
+        objectCoordinates<double>(team.object, Vec3<double>(r0.p_E + r0.R_E * team.grasps[0].p_EO),
+                                  Mat3<double>(r0.R_E * team.grasps[0].R_EO));
+  }
+  if (i == 0 && sc.leader.num_attached_volumes > 0) {
+    // followers' current volumes in the object frame of the leader's kinematics
+    RobotData& r0 = rdata_[0];
+    forwardKinematics(team.robots[0], r0, q[0]);
+    const Eigen::Vector3d p_O = r0.p_E + r0.R_E * team.grasps[0].p_EO;
+    const Eigen::Matrix3d R_O = r0.R_E * team.grasps[0].R_EO;
+    in.attached.clear();
+    for (int l = 1; l < N; ++l)
+      for (const WorldEllipsoid<double>& v : current[static_cast<std::size_t>(l)]) {
+        WorldEllipsoid<double> a;
+        a.c = R_O.transpose() * (v.c - p_O);
+        a.Sigma = R_O.transpose() * v.Sigma * R_O;
+        in.attached.push_back(a);
+      }
+  }
+  if (i > 0) {
+    if (leader_plan == nullptr)
+      throw std::invalid_argument("agent " + std::to_string(i + 1) +
+                                  ": a follower needs the leader's plan");
+    in.ref_x_O = shiftedTrajectory(leader_plan->x_O, leader_plan->sample, j);
+    in.ref_v_O = shiftedTrajectory(leader_plan->v_O, leader_plan->sample, j);
+  }
+  const AgentStepResult r = ctrl_->step();
+  u_ = r.u;
+  return r;
+}
+
+AgentStepResult DecentralizedAgent::brake(const Eigen::VectorXd& x) {
+  const TeamModel& team = sc_.team;
+  const int n = team.robots[static_cast<std::size_t>(id_)].nq();
+  AgentOcpInput& in = ctrl_->ocp().input();
+  in.x0 = x.segment(team.stateOffset(id_), 2 * n);
+  in.u_prev = u_;
+  const AgentStepResult r = ctrl_->brake();
+  u_ = r.u;
+  return r;
+}
+
+void recordStep(const AgentStepResult& r, AgentRunStats& st) {
+  st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
+  st.preparation_ms.push_back(1e3 * r.solve.preparation_time_s);
+  st.feedback_ms.push_back(1e3 * r.solve.feedback_time_s);
+  st.iterations.push_back(r.solve.iterations);
+  if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
+  if (r.fallback) {
+    ++st.failures;
+    ++st.fallbacks;
+    if (r.fallback_kind == FallbackKind::kBrake) ++st.brakes;
+  }
+  if (r.leader_plan_infeasible) ++st.infeasible_leader_plans;
+  st.status.emplace_back(toString(r.solve.status));
+  st.fallback.emplace_back(toString(r.fallback_kind));
+  st.max_tracking_residual = std::max(st.max_tracking_residual, r.tracking_residual);
+  st.tracking_residual.push_back(r.tracking_residual);
+}
+
+}  // namespace cotrans
