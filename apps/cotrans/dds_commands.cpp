@@ -212,6 +212,8 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
   std::vector<std::string> common;
   if (!launch.scenario_file.empty()) common.push_back(launch.scenario_file);
   if (launch.duration > 0) common.insert(common.end(), {"--duration", number(launch.duration)});
+  if (launch.speed_margin >= 0)
+    common.insert(common.end(), {"--speed-margin", number(launch.speed_margin)});
   const std::vector<std::string> dds = childArgs(o);
   common.insert(common.end(), dds.begin(), dds.end());
   std::vector<Child> children;

@@ -27,6 +27,7 @@ struct KillFault {
 struct TeamLaunch {
   std::string scenario_file;
   double duration = -1.0;
+  double speed_margin = -1.0;   ///< the controller.speed_margin override (< 0: none)
   double run_timeout_s = -1.0;  ///< wall-clock bound of the whole team (<= 0: from the duration)
   KillFault kill;
 };

@@ -52,6 +52,11 @@ int main(int argc, char** argv) {
                   "output directory (default: out/<scenario>-<controller>): summary.json, "
                   "trajectory.csv, figures");
   run->add_flag("--no-plots", ro.no_plots, "do not make the figures");
+  double speed_margin = -1.0;
+  run->add_option("--speed-margin", speed_margin,
+                  "overrides the scenario's controller.speed_margin (tightening of every speed "
+                  "bound inside the OCPs, e.g. against a faulty network)")
+      ->check(CLI::Range(0.0, 0.99));
   std::string transport = "in-process";
   run->add_option("--transport", transport,
                   "in-process (one process) or dds (the plant and every agent as processes)")
@@ -83,6 +88,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 1e5));
   agent_cmd->add_option("--solver", agent_dds.solver, "NLP solver")
       ->check(CLI::IsMember(cotrans::availableSolvers()));
+  double agent_speed_margin = -1.0;
+  agent_cmd->add_option("--speed-margin", agent_speed_margin, "overrides controller.speed_margin")
+      ->check(CLI::Range(0.0, 0.99));
   cotrans::app::addDdsOptions(agent_cmd, agent_dds);
   std::string plant_file;
   double plant_duration = -1.0;
@@ -97,6 +105,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(cotrans::availableSolvers()));
   plant_cmd->add_option("--out", plant_ro.out_dir, "output directory");
   plant_cmd->add_flag("--no-plots", plant_ro.no_plots, "do not make the figures");
+  double plant_speed_margin = -1.0;
+  plant_cmd->add_option("--speed-margin", plant_speed_margin, "overrides controller.speed_margin")
+      ->check(CLI::Range(0.0, 0.99));
   cotrans::app::addDdsOptions(plant_cmd, plant_dds);
 
   std::string bench_file, bench_out, bench_solver = "ipopt";
@@ -121,33 +132,39 @@ int main(int argc, char** argv) {
   }
 
   try {
-    auto load = [](const std::string& file, double d) {
+    auto load = [](const std::string& file, double d, double speed_margin = -1.0) {
       cotrans::Scenario sc =
           file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(file);
+      if (speed_margin >= 0.0) {
+        cotrans::ScenarioSpec spec = sc.spec;
+        spec.controller.speed_margin = speed_margin;
+        sc = cotrans::buildScenario(spec, sc.source);
+      }
       if (d > 0) sc.duration = sc.spec.duration = d;
       return sc;
     };
     if (*run) {
-      const cotrans::Scenario sc = load(run_file, duration);
+      const cotrans::Scenario sc = load(run_file, duration, speed_margin);
       if (transport == "dds") {
         if (ro.controller != "decentralized")
           throw std::invalid_argument("--transport dds runs the decentralized controller only");
         dds.solver = ro.solver;
         launch.scenario_file = run_file;
         launch.duration = duration;
+        launch.speed_margin = speed_margin;
         return cotrans::app::runTeamProcesses(sc, launch, ro, dds);
       }
       return cotrans::app::runScenario(sc, ro);
     }
     if (*agent_cmd) {
-      const cotrans::Scenario sc = load(agent_file, agent_duration);
+      const cotrans::Scenario sc = load(agent_file, agent_duration, agent_speed_margin);
       if (agent_id > sc.team.agents())
         throw std::invalid_argument("--id: 1.." + std::to_string(sc.team.agents()) +
                                     " expected, got " + std::to_string(agent_id));
       return cotrans::app::runAgentCommand(sc, agent_id - 1, agent_dds);
     }
     if (*plant_cmd) {
-      const cotrans::Scenario sc = load(plant_file, plant_duration);
+      const cotrans::Scenario sc = load(plant_file, plant_duration, plant_speed_margin);
       plant_ro.solver = plant_dds.solver;
       return cotrans::app::runPlantCommand(sc, plant_dds, plant_ro);
     }

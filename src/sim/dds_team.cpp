@@ -24,7 +24,8 @@ double secondsSince(Clock::time_point t0) {
 constexpr const char* kStateTopic = "cotrans/state";
 constexpr const char* kPredictionTopic = "cotrans/prediction";
 constexpr const char* kStatusTopic = "cotrans/status";
-constexpr double kPoll = 0.002;  // the longest a process sleeps in one wait [s]
+constexpr double kPoll = 0.002;       // the longest a process sleeps in one wait [s]
+constexpr double kStartupWait = 1.0;  // real time: the first predictions' extra wait [s]
 
 DdsQos topicQos(const DdsTeamOptions& o) {
   DdsQos q;
@@ -213,10 +214,15 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       if (haveAll()) break;
       if (ddsStopRequested()) return 1;
       const double waited = secondsSince(recv0);
+      // until the first prediction of every higher-priority agent arrived (the team starts up,
+      // the first solves take longest) the agent waits kStartupWait longer: there is no plan to
+      // fall back on yet
+      bool starting = false;
+      for (int l = 0; l < id; ++l) starting = starting || inbox.of(l) == nullptr;
       if (o.lockstep) {
         if (waited > o.timeout_s)
           throw timeoutError(who, "prediction of instant " + std::to_string(j), o.timeout_s);
-      } else if (waited >= id * o.agent_deadline_s) {
+      } else if (waited >= id * o.agent_deadline_s + (starting ? kStartupWait : 0.0)) {
         break;
       }
       predictions.waitForData(kPoll);
@@ -238,15 +244,20 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       if (s.holding && s.sample >= j - 1) follow = true;
     const bool own_hold = !o.lockstep && (missing > 0 || !dead.empty());
     AgentStatus status;
+    const auto fresh = [&](int l) -> const Prediction* {
+      const Prediction* p = inbox.of(l);
+      return p && j - p->sample <= o.max_prediction_age ? p : nullptr;
+    };
     if (own_hold || (!o.lockstep && follow)) {
-      const AgentStepResult r = agent.brake(state->x);
+      // the team holds: every agent steers the object to rest at the pose they all measure,
+      // with every constraint of its FHOCP (the stale or missing plan is not used)
+      const VecT<double> pose = agent.objectPose(state->x);
+      const AgentStepResult r = agent.step(j, t, state->x, fresh, nullptr, &pose);
       status = statusOf(r, id, j, t);
-      status.solver_status = "not-solved";
-      status.fallback = kHold;
+      if (!r.fallback) status.fallback = kHold;
       status.holding = own_hold;
     } else {
-      const AgentStepResult r = agent.step(
-          j, t, state->x, [&](int l) { return inbox.of(l); }, inbox.of(0));
+      const AgentStepResult r = agent.step(j, t, state->x, fresh, inbox.of(0));
       status = statusOf(r, id, j, t);
     }
     status.stale_predictions = stale;
@@ -319,7 +330,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         break;
       }
       const double waited = secondsSince(t0);
-      if (o.lockstep) {
+      if (o.lockstep || j == 0) {  // the first instant: the agents' first solves take longer
         if (waited > o.timeout_s) {
           stopped = true;  // lock-step cannot go on without an agent
           break;

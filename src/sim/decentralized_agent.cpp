@@ -70,7 +70,8 @@ DecentralizedAgent::DecentralizedAgent(const Scenario& sc, int id,
 
 AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::VectorXd& x,
                                          const PredictionOf& prediction_of,
-                                         const Prediction* leader_plan) {
+                                         const Prediction* leader_plan,
+                                         const VecT<double>* hold_pose) {
   const Scenario& sc = sc_;
   const TeamModel& team = sc.team;
   const int N = team.agents();
@@ -90,7 +91,7 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
   const int n = team.robots[ui].nq();
   in.x0 = x.segment(team.stateOffset(i), 2 * n);
   in.u_prev = u_;
-  in.x_des = sc.x_des;
+  in.x_des = hold_pose != nullptr && i == 0 ? *hold_pose : sc.x_des;
   in.obstacles = sc.obstacles;
   in.others.assign(static_cast<std::size_t>(H + 1), {});
   for (int k = 0; k <= H; ++k) {
@@ -163,7 +164,10 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
         in.attached.push_back(a);
       }
   }
-  if (i > 0) {
+  if (i > 0 && hold_pose != nullptr) {
+    in.ref_x_O.assign(static_cast<std::size_t>(H + 1), *hold_pose);
+    in.ref_v_O.assign(static_cast<std::size_t>(H + 1), VecT<double>::Zero(team.m()));
+  } else if (i > 0) {
     if (leader_plan == nullptr)
       throw std::invalid_argument("agent " + std::to_string(i + 1) +
                                   ": a follower needs the leader's plan");
@@ -173,6 +177,14 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
   const AgentStepResult r = ctrl_->step();
   u_ = r.u;
   return r;
+}
+
+VecT<double> DecentralizedAgent::objectPose(const Eigen::VectorXd& x) {
+  const TeamModel& team = sc_.team;
+  RobotData& r0 = rdata_[0];
+  forwardKinematics(team.robots[0], r0, VecJ<double>(x.segment(0, team.robots[0].nq())));
+  return objectCoordinates<double>(team.object, Vec3<double>(r0.p_E + r0.R_E * team.grasps[0].p_EO),
+                                   Mat3<double>(r0.R_E * team.grasps[0].R_EO));
 }
 
 AgentStepResult DecentralizedAgent::brake(const Eigen::VectorXd& x) {

@@ -36,10 +36,16 @@ class DecentralizedAgent {
   /// higher-priority agents' predictions. A prediction that started at an earlier instant s < j
   /// is read shifted by j - s nodes (its last node held). Followers track `leader_plan`'s x_O1,
   /// v_O1 read the same way (ignored by the leader). Sets u() to the input applied next.
+  /// With `hold_pose` the team holds: the leader steers the object to rest at that pose
+  /// (x_des := hold_pose) and a follower tracks it at rest (x_O1 = hold_pose, v_O1 = 0 at every
+  /// node) instead of the leader's plan, each with every constraint of its FHOCP.
   AgentStepResult step(int j, double t, const Eigen::VectorXd& x, const PredictionOf& prediction_of,
-                       const Prediction* leader_plan);
-  /// The braking input of eq. (fallback) from the measured state, without a solve: what the
-  /// agent applies when the team holds (a missing or stale agent). Sets u().
+                       const Prediction* leader_plan, const VecT<double>* hold_pose = nullptr);
+  /// The object's pose x_O1 through the leader's kinematics at the measured team state x: the
+  /// pose every agent computes alike from the same measurement.
+  VecT<double> objectPose(const Eigen::VectorXd& x);
+  /// The braking input of the fallback (agent/fallback.hpp) from the measured state x, without
+  /// a solve: what the plant applies to the robot of an agent that sent no input. Sets u().
   AgentStepResult brake(const Eigen::VectorXd& x);
   /// The current plan as a message.
   Prediction prediction(int j, double t) { return ctrl_->prediction(j, t); }
