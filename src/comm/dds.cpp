@@ -196,6 +196,9 @@ dds_qos_t* makeQos(const DdsQos& q) {
   dds_qset_durability(qos,
                       q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
+  // what a late joiner gets: each writer's newest sample
+  dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, 1, DDS_LENGTH_UNLIMITED,
+                              DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   if (q.deadline_s > 0) dds_qset_deadline(qos, nanoseconds(q.deadline_s));
   dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, nanoseconds(q.lease_s));
   // ROS 2's wire: XCDR1 (plain CDR), never XCDR2
@@ -227,24 +230,56 @@ std::string ddsConfigXml(const DdsConfig& c) {
   return x.str();
 }
 
+namespace {
+
+// a process creates a domain once; participants of the same domain in one process share it
+struct DomainRegistry {
+  std::mutex m;
+  std::map<int, std::pair<dds_entity_t, int>> domains;  // id -> (entity, participants)
+};
+DomainRegistry& domainRegistry() {
+  static DomainRegistry r;
+  return r;
+}
+
+}  // namespace
+
 DdsParticipant::DdsParticipant(const DdsConfig& config) : domain_(config.domain) {
   if (config.domain < 0 || config.domain > 232)
     throw std::invalid_argument("DDS domain " + std::to_string(config.domain) +
                                 ": 0..232 expected");
-  const std::string xml = ddsConfigXml(config);
-  domain_entity_ = dds_create_domain(static_cast<dds_domainid_t>(config.domain), xml.c_str());
-  check(domain_entity_, "domain " + std::to_string(config.domain));
+  DomainRegistry& reg = domainRegistry();
+  std::lock_guard<std::mutex> lock(reg.m);
+  auto it = reg.domains.find(config.domain);
+  if (it == reg.domains.end()) {
+    const std::string xml = ddsConfigXml(config);
+    const dds_entity_t d =
+        dds_create_domain(static_cast<dds_domainid_t>(config.domain), xml.c_str());
+    check(d, "domain " + std::to_string(config.domain));
+    it = reg.domains.emplace(config.domain, std::make_pair(d, 0)).first;
+  }
   participant_ =
       dds_create_participant(static_cast<dds_domainid_t>(config.domain), nullptr, nullptr);
   if (participant_ < 0) {
-    dds_delete(domain_entity_);
+    if (it->second.second == 0) {
+      dds_delete(it->second.first);
+      reg.domains.erase(it);
+    }
     check(participant_, "participant");
   }
+  ++it->second.second;
+  domain_entity_ = it->second.first;
 }
 
 DdsParticipant::~DdsParticipant() {
+  DomainRegistry& reg = domainRegistry();
+  std::lock_guard<std::mutex> lock(reg.m);
   dds_delete(participant_);
-  dds_delete(domain_entity_);
+  const auto it = reg.domains.find(domain_);
+  if (it != reg.domains.end() && --it->second.second == 0) {
+    dds_delete(it->second.first);
+    reg.domains.erase(it);
+  }
 }
 
 template <class T>
