@@ -17,9 +17,14 @@ set(COTRANS_TEST_SOURCES
   agent/test_controllers.cpp
   io/test_scenario_yaml.cpp
   sim/test_closed_loop.cpp
+  sim/test_decentralized_agent.cpp
+  comm/test_faults.cpp
   io/test_results.cpp)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp)
+endif()
+if(COTRANS_WITH_DDS)
+  list(APPEND COTRANS_TEST_SOURCES comm/test_dds.cpp)
 endif()
 
 add_executable(cotrans_tests ${COTRANS_TEST_SOURCES})
@@ -28,6 +33,9 @@ target_link_libraries(cotrans_tests PRIVATE cotrans GTest::gtest_main yaml-cpp c
 target_compile_definitions(cotrans_tests PRIVATE COTRANS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(COTRANS_WITH_MUJOCO)
   target_link_libraries(cotrans_tests PRIVATE cotrans_mujoco)
+endif()
+if(COTRANS_WITH_DDS)
+  target_link_libraries(cotrans_tests PRIVATE cotrans_dds)
 endif()
 gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

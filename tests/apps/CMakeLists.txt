@@ -136,3 +136,98 @@ foreach(_scenario four_agents two_obstacles)
   set_tests_properties(apps.${_scenario}_sqp-rti_acceptance PROPERTIES
     FIXTURES_REQUIRED cotrans_run_${_scenario}_rti)
 endforeach()
+
+# Issue 6: the team as processes on DDS. Each test its own DDS domain (20..40), so tests that
+# run in parallel do not cross; sqp-rti keeps the runs short.
+if(COTRANS_WITH_DDS)
+  set(_dds_common --transport dds --solver sqp-rti --no-plots)
+  # deterministic (lock-step) DDS run of the paper scenario = the in-process sqp-rti run
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_lockstep)
+  add_test(NAME apps.dds_lockstep_run
+    COMMAND cotrans_cli run ${_dds_common} --lockstep --domain 21 --out ${_dir})
+  set_tests_properties(apps.dds_lockstep_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_lockstep)
+  add_test(NAME apps.dds_lockstep_equals_in_process
+    COMMAND ${CMAKE_COMMAND} -DREFERENCE=${CMAKE_CURRENT_BINARY_DIR}/paper_sqp-rti/summary.json
+            -DCANDIDATE=${_dir}/summary.json
+            "-DPATHS=closed_loop_cost.total;closed_loop_cost.tracking;closed_loop_cost.input;time_to_converge_s;final_error.position_m;final_error.orientation_rad;final_error.velocity;x_O_final.0;x_O_final.1;x_O_final.2;min_obstacle_clearance_m;min_inter_agent_clearance_m;min_obstacle_separation;min_agent_separation;min_singularity_margin;min_arm_speed_margin;max_abs_input;max_obstacle_function;max_grasp_inconsistency;fallbacks;agents.1.max_tracking_residual;agents.2.max_tracking_residual;steps"
+            -DREL_TOL=1e-9 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
+  set_tests_properties(apps.dds_lockstep_equals_in_process PROPERTIES
+    FIXTURES_REQUIRED "cotrans_dds_lockstep;cotrans_paper_sqp-rti")
+
+  # real time with 20% of the predictions dropped and every one delayed by 30 ms
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_drop_delay)
+  add_test(NAME apps.dds_drop20_delay30_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 25 --domain 22 --drop 0.2 --delay-ms 30 --speed-margin 0.06
+            --seed 6 --out ${_dir})
+  set_tests_properties(apps.dds_drop20_delay30_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_drop_delay)
+  add_test(NAME apps.dds_drop20_delay30_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_drop20_delay30_faults_counted
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_faults.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_drop20_delay30_acceptance apps.dds_drop20_delay30_faults_counted
+    PROPERTIES FIXTURES_REQUIRED cotrans_dds_drop_delay)
+
+  # a follower killed (SIGKILL) mid-run and restarted 3 s later: the team holds, resumes, and
+  # reaches the goal
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_kill_restart)
+  add_test(NAME apps.dds_follower_killed_and_restarted_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 40 --domain 23 --delay-ms 30 --speed-margin 0.06
+            --kill-agent 3 --kill-after 5 --restart-after 3 --out ${_dir})
+  set_tests_properties(apps.dds_follower_killed_and_restarted_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_kill_restart)
+  add_test(NAME apps.dds_follower_killed_and_restarted_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_follower_killed_and_restarted_held
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_kill_restart.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_follower_killed_and_restarted_acceptance
+    apps.dds_follower_killed_and_restarted_held PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_kill_restart)
+
+  # killed for good: the team stops safely, the run reports it and exits 3
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_kill)
+  add_test(NAME apps.dds_follower_killed_for_good_exits_3
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --duration 20 --domain 24 --delay-ms 30 --speed-margin 0.06 --kill-agent 3 --kill-after 5 --out '${_dir}'; test $? -eq 3")
+  set_tests_properties(apps.dds_follower_killed_for_good_exits_3 PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_kill)
+  add_test(NAME apps.dds_follower_killed_for_good_stops_safely
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_safe_stop.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_follower_killed_for_good_stops_safely PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_kill)
+
+  # two hosts: network namespaces joined by a veth pair (needs root, as in CI)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_two_hosts)
+  add_test(NAME apps.dds_two_hosts_run
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/dds_two_hosts.sh $<TARGET_FILE:cotrans_cli> ${_dir} 25)
+  set_tests_properties(apps.dds_two_hosts_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_two_hosts)
+  add_test(NAME apps.dds_two_hosts_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_two_hosts_acceptance PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_two_hosts)
+
+  # Ctrl-C: clean shutdown, no orphan process, no shared-memory file
+  add_test(NAME apps.dds_interrupt_shuts_the_team_down
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/dds_interrupt.sh $<TARGET_FILE:cotrans_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/dds_interrupt 26)
+  set_tests_properties(apps.dds_interrupt_shuts_the_team_down PROPERTIES TIMEOUT 120)
+
+  # bad input exits 2
+  add_test(NAME apps.dds_lockstep_with_drop_exits_2
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --lockstep --drop 0.1 --domain 27; test $? -eq 2")
+  add_test(NAME apps.dds_agent_bad_id_exits_2
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> agent --id 5 --domain 27; test $? -eq 2")
+endif()

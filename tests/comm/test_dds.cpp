@@ -1,0 +1,374 @@
+// The DDS layer (src/comm/dds.cpp): messages round-trip over loopback, the bytes on the wire
+// follow the ROS 2 CDR layout of the shipped .msg files, and liveliness reports a writer that
+// goes away.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <variant>
+
+#include "cotrans/comm/dds.hpp"
+
+namespace cotrans {
+namespace {
+
+// each test its own domain, apart from the apps tests' (20..40)
+DdsConfig config(int domain) {
+  DdsConfig c;
+  c.domain = domain;
+  return c;
+}
+
+Prediction samplePrediction() {
+  Prediction p;
+  p.sender = 2;
+  p.sequence = 0x0102030405060708L;
+  p.sample = 17;
+  p.stamp = 1.7;
+  for (int k = 0; k < 3; ++k) {
+    VecJ<double> q(4), qd(4);
+    for (int c = 0; c < 4; ++c) {
+      q(c) = 0.5 * k + 0.125 * c;
+      qd(c) = -0.25 * k + c;
+    }
+    p.q_hat.push_back(q);
+    p.qd_hat.push_back(qd);
+    VecT<double> x(3), v(3);
+    x << 1.0 + k, 2.0, 0.5;
+    v << 0.1 * k, -0.2, 0.3;
+    p.x_O.push_back(x);
+    p.v_O.push_back(v);
+  }
+  return p;
+}
+
+template <class T>
+std::vector<T> receive(DdsReader<T>& r, std::size_t n, double timeout_s = 5.0) {
+  std::vector<T> got;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (got.size() < n &&
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < timeout_s) {
+    r.waitForData(0.05);
+    for (T& m : r.take()) got.push_back(std::move(m));
+  }
+  return got;
+}
+
+template <class T>
+std::vector<std::vector<std::uint8_t>> receiveBytes(DdsReader<T>& r, double timeout_s = 5.0) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < timeout_s) {
+    r.waitForData(0.05);
+    auto b = r.takeSerialized();
+    if (!b.empty()) return b;
+  }
+  return {};
+}
+
+template <class W, class R>
+void waitMatched(const W& w, const R& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while ((w.matchedReaders() < 1 || r.matchedWriters() < 1) &&
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 5.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+}
+
+// ---- an independent decoder of ROS 2's CDR (XCDR1, little endian) driven by a .msg file ----
+
+using Value = std::variant<long long, double, bool, std::string, std::vector<double>>;
+
+struct Field {
+  std::string type, name;
+};
+
+std::vector<Field> msgFields(const std::string& file) {
+  std::ifstream f(std::string(COTRANS_SOURCE_DIR) + "/ros2/cotrans/msg/" + file);
+  EXPECT_TRUE(f.good()) << file;
+  std::vector<Field> fields;
+  std::string line;
+  while (std::getline(f, line)) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream s(line);
+    Field fd;
+    if (s >> fd.type >> fd.name) fields.push_back(fd);
+  }
+  return fields;
+}
+
+class CdrDecoder {
+ public:
+  explicit CdrDecoder(const std::vector<std::uint8_t>& b) : b_(b) {}
+  // CDR aligns a primitive of size s to a multiple of s from the start of the payload (after
+  // the 4-byte encapsulation header)
+  void align(std::size_t s) {
+    while ((pos_ - 4) % s != 0) {
+      EXPECT_EQ(b_.at(pos_), 0) << "non-zero padding at byte " << pos_;
+      ++pos_;
+    }
+  }
+  template <class T>
+  T read() {
+    align(sizeof(T));
+    T v;
+    EXPECT_LE(pos_ + sizeof(T), b_.size());
+    std::memcpy(&v, b_.data() + pos_, sizeof(T));  // this machine is little endian, as the wire
+    pos_ += sizeof(T);
+    return v;
+  }
+  Value field(const std::string& type) {
+    if (type == "int32") return static_cast<long long>(read<std::int32_t>());
+    if (type == "uint32") return static_cast<long long>(read<std::uint32_t>());
+    if (type == "int64") return static_cast<long long>(read<std::int64_t>());
+    if (type == "float64") return read<double>();
+    if (type == "bool") return read<std::uint8_t>() != 0;
+    if (type == "string") {
+      const std::uint32_t n = read<std::uint32_t>();  // length including the terminating NUL
+      std::string s(reinterpret_cast<const char*>(b_.data() + pos_), n - 1);
+      EXPECT_EQ(b_.at(pos_ + n - 1), 0);
+      pos_ += n;
+      return s;
+    }
+    if (type == "float64[]") {
+      const std::uint32_t n = read<std::uint32_t>();
+      std::vector<double> v;
+      for (std::uint32_t k = 0; k < n; ++k) v.push_back(read<double>());
+      return v;
+    }
+    ADD_FAILURE() << "type " << type << " not handled by the test";
+    return 0LL;
+  }
+  std::map<std::string, Value> decode(const std::vector<Field>& fields) {
+    // encapsulation: CDR_LE (0x0001), options (the low two bits: the padding at the end)
+    EXPECT_GE(b_.size(), 4u);
+    EXPECT_EQ(b_[0], 0x00);
+    EXPECT_EQ(b_[1], 0x01);
+    pos_ = 4;
+    std::map<std::string, Value> out;
+    for (const Field& f : fields) out[f.name] = field(f.type);
+    const std::size_t padding = b_[3] & 3u;
+    EXPECT_EQ(pos_ + padding, b_.size()) << "every byte is a field of the .msg";
+    return out;
+  }
+  std::size_t position() const { return pos_; }
+
+ private:
+  const std::vector<std::uint8_t>& b_;
+  std::size_t pos_ = 0;
+};
+
+std::vector<double> flat(const std::vector<VecJ<double>>& v) {
+  std::vector<double> f;
+  for (const auto& x : v) f.insert(f.end(), x.data(), x.data() + x.size());
+  return f;
+}
+std::vector<double> flatT(const std::vector<VecT<double>>& v) {
+  std::vector<double> f;
+  for (const auto& x : v) f.insert(f.end(), x.data(), x.data() + x.size());
+  return f;
+}
+
+TEST(Dds, TopicsAndTypesFollowTheRos2Naming) {
+  DdsParticipant p(config(41));
+  DdsQos q;
+  DdsWriter<Prediction> w(p, "cotrans/prediction", q);
+  DdsWriter<MeasuredState> s(p, "cotrans/state", q);
+  DdsWriter<AgentStatus> a(p, "cotrans/status", q);
+  EXPECT_EQ(w.topicName(), "rt/cotrans/prediction");
+  EXPECT_EQ(w.typeName(), "cotrans::msg::dds_::Prediction_");
+  EXPECT_EQ(s.typeName(), "cotrans::msg::dds_::MeasuredState_");
+  EXPECT_EQ(a.typeName(), "cotrans::msg::dds_::AgentStatus_");
+}
+
+TEST(Dds, PredictionRoundTripsBitExactOverLoopback) {
+  DdsParticipant p(config(42));
+  DdsQos q;
+  DdsWriter<Prediction> w(p, "cotrans/prediction", q);
+  DdsReader<Prediction> r(p, "cotrans/prediction", q);
+  const Prediction sent = samplePrediction();
+  w.write(sent);
+  const std::vector<Prediction> got = receive(r, 1);
+  ASSERT_EQ(got.size(), 1u);
+  const Prediction& g = got.front();
+  EXPECT_EQ(g.sender, sent.sender);
+  EXPECT_EQ(g.sequence, sent.sequence);
+  EXPECT_EQ(g.sample, sent.sample);
+  EXPECT_EQ(g.stamp, sent.stamp);
+  ASSERT_EQ(g.q_hat.size(), sent.q_hat.size());
+  ASSERT_EQ(g.x_O.size(), sent.x_O.size());
+  for (std::size_t k = 0; k < sent.q_hat.size(); ++k) {
+    EXPECT_TRUE(g.q_hat[k] == sent.q_hat[k]);
+    EXPECT_TRUE(g.qd_hat[k] == sent.qd_hat[k]);
+    EXPECT_TRUE(g.x_O[k] == sent.x_O[k]);
+    EXPECT_TRUE(g.v_O[k] == sent.v_O[k]);
+  }
+}
+
+TEST(Dds, LateJoinerGetsTheNewestSampleThroughTransientLocal) {
+  DdsParticipant p(config(43));
+  DdsQos q;
+  DdsWriter<MeasuredState> w(p, "cotrans/state", q);
+  for (int j = 0; j < 6; ++j) {
+    MeasuredState s;
+    s.sample = j;
+    s.x = Eigen::VectorXd::Constant(3, j);
+    w.write(s);
+  }
+  DdsReader<MeasuredState> late(p, "cotrans/state", q);
+  const std::vector<MeasuredState> got = receive(late, 1);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got.front().sample, 5);
+  EXPECT_TRUE(got.front().x == Eigen::VectorXd::Constant(3, 5));
+}
+
+TEST(Dds, CapturedPredictionDecodesByteByByteAgainstTheRos2Msg) {
+  DdsParticipant p(config(44));
+  DdsQos q;
+  DdsWriter<Prediction> w(p, "cotrans/prediction", q);
+  DdsReader<Prediction> r(p, "cotrans/prediction", q);
+  waitMatched(w, r);
+  const Prediction sent = samplePrediction();
+  w.write(sent);
+  const auto bytes = receiveBytes(r);
+  ASSERT_EQ(bytes.size(), 1u);
+  CdrDecoder d(bytes.front());
+  auto v = d.decode(msgFields("Prediction.msg"));
+  EXPECT_EQ(std::get<long long>(v["sender"]), 2);
+  EXPECT_EQ(std::get<long long>(v["sequence_number"]), sent.sequence);
+  EXPECT_EQ(std::get<long long>(v["sample"]), 17);
+  EXPECT_EQ(std::get<double>(v["stamp"]), 1.7);
+  EXPECT_EQ(std::get<long long>(v["nq"]), 4);
+  EXPECT_EQ(std::get<long long>(v["m"]), 3);
+  EXPECT_EQ(std::get<std::vector<double>>(v["q_hat"]), flat(sent.q_hat));
+  EXPECT_EQ(std::get<std::vector<double>>(v["qd_hat"]), flat(sent.qd_hat));
+  EXPECT_EQ(std::get<std::vector<double>>(v["x_o1"]), flatT(sent.x_O));
+  EXPECT_EQ(std::get<std::vector<double>>(v["v_o1"]), flatT(sent.v_O));
+  // the fixed part byte by byte: int32 at 0, int64 aligned to 8, int32, double aligned to 8
+  const std::vector<std::uint8_t>& b = bytes.front();
+  const std::vector<std::uint8_t> head = {0x00, 0x01,              // CDR_LE
+                                          b[2], b[3],              // options
+                                          0x02, 0x00, 0x00, 0x00,  // sender
+                                          0x00, 0x00, 0x00, 0x00,  // padding
+                                          0x08, 0x07, 0x06, 0x05, 0x04, 0x03,
+                                          0x02, 0x01, 0x11, 0x00, 0x00, 0x00};  // sample 17
+  EXPECT_EQ(std::vector<std::uint8_t>(b.begin(), b.begin() + 24), head);
+}
+
+TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
+  DdsParticipant p(config(45));
+  DdsQos q;
+  DdsWriter<MeasuredState> ws(p, "cotrans/state", q);
+  DdsReader<MeasuredState> rs(p, "cotrans/state", q);
+  DdsWriter<AgentStatus> wa(p, "cotrans/status", q);
+  DdsReader<AgentStatus> ra(p, "cotrans/status", q);
+  MeasuredState s;
+  s.sample = 3;
+  s.stamp = 0.3;
+  s.x = Eigen::VectorXd::LinSpaced(6, -1.0, 1.5);
+  s.u = Eigen::VectorXd::Constant(2, 4.25);
+  s.done = true;
+  ws.write(s);
+  AgentStatus a;
+  a.sender = 1;
+  a.sample = 3;
+  a.stamp = 0.3;
+  a.u = VecT<double>::Constant(3, -2.5);
+  a.solve_ms = 2.5;
+  a.iterations = 7;
+  a.solver_status = "solved";
+  a.fallback = "shifted-plan";
+  a.holding = true;
+  a.stale_predictions = 1;
+  a.dropped = 4;
+  a.out_of_order_ignored = 2;
+  wa.write(a);
+  const auto sb = receiveBytes(rs);
+  const auto ab = receiveBytes(ra);
+  ASSERT_EQ(sb.size(), 1u);
+  ASSERT_EQ(ab.size(), 1u);
+  auto vs = CdrDecoder(sb.front()).decode(msgFields("MeasuredState.msg"));
+  EXPECT_EQ(std::get<long long>(vs["sample"]), 3);
+  EXPECT_EQ(std::get<double>(vs["stamp"]), 0.3);
+  EXPECT_EQ(std::get<std::vector<double>>(vs["x"]),
+            std::vector<double>(s.x.data(), s.x.data() + 6));
+  EXPECT_EQ(std::get<std::vector<double>>(vs["u"]), std::vector<double>(2, 4.25));
+  EXPECT_TRUE(std::get<bool>(vs["done"]));
+  auto va = CdrDecoder(ab.front()).decode(msgFields("AgentStatus.msg"));
+  EXPECT_EQ(std::get<long long>(va["sender"]), 1);
+  EXPECT_EQ(std::get<std::vector<double>>(va["u"]), std::vector<double>(3, -2.5));
+  EXPECT_EQ(std::get<double>(va["solve_ms"]), 2.5);
+  EXPECT_EQ(std::get<long long>(va["iterations"]), 7);
+  EXPECT_EQ(std::get<std::string>(va["solver_status"]), "solved");
+  EXPECT_EQ(std::get<std::string>(va["fallback"]), "shifted-plan");
+  EXPECT_TRUE(std::get<bool>(va["holding"]));
+  EXPECT_FALSE(std::get<bool>(va["infeasible"]));
+  EXPECT_EQ(std::get<long long>(va["stale_predictions"]), 1);
+  EXPECT_EQ(std::get<long long>(va["dropped"]), 4);
+  EXPECT_EQ(std::get<long long>(va["out_of_order_ignored"]), 2);
+}
+
+TEST(Dds, LivelinessReportsAWriterThatIsGoneAndARestartedOneAsAlive) {
+  DdsParticipant p(config(46));
+  DdsQos q;
+  q.lease_s = 0.2;
+  DdsReader<AgentStatus> r(p, "cotrans/status", q);
+  AgentStatus a;
+  a.sender = 2;
+  a.u = VecT<double>::Zero(3);
+  auto waitFor = [&](bool dead) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 5.0) {
+      r.take();
+      if ((r.notAliveSenders().count(2) > 0) == dead) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  };
+  {
+    DdsParticipant other(config(46));
+    DdsWriter<AgentStatus> w(other, "cotrans/status", q);
+    w.write(a);
+    ASSERT_EQ(receive(r, 1).size(), 1u);
+    EXPECT_TRUE(r.notAliveSenders().empty());
+  }
+  EXPECT_TRUE(waitFor(true)) << "the writer's end is reported through liveliness";
+  EXPECT_GE(r.livelinessLost(), 1);
+  DdsParticipant again(config(46));
+  DdsWriter<AgentStatus> w2(again, "cotrans/status", q);
+  w2.write(a);
+  EXPECT_TRUE(waitFor(false)) << "a restarted sender is alive again";
+}
+
+TEST(Dds, ConfigKeepsSharedMemoryOffAndNamesTheInterfaceAndPeers) {
+  DdsConfig c;
+  c.interface = "10.0.0.1";
+  c.peers = {"10.0.0.2"};
+  const std::string x = ddsConfigXml(c);
+  EXPECT_NE(x.find("<SharedMemory><Enable>false</Enable></SharedMemory>"), std::string::npos);
+  EXPECT_NE(x.find("address=\"10.0.0.1\""), std::string::npos);
+  EXPECT_NE(x.find("<Peer Address=\"10.0.0.2\"/>"), std::string::npos);
+  EXPECT_THROW(DdsParticipant(config(-1)), std::invalid_argument);
+}
+
+TEST(Dds, ParticipantsOfOneDomainInOneProcessShareItAndOutliveEachOther) {
+  DdsQos q;
+  auto a = std::make_unique<DdsParticipant>(config(47));
+  DdsParticipant b(config(47));
+  DdsReader<AgentStatus> r(b, "cotrans/status", q);
+  a.reset();  // b's domain stays
+  DdsParticipant c(config(47));
+  DdsWriter<AgentStatus> w(c, "cotrans/status", q);
+  AgentStatus s;
+  s.sender = 1;
+  s.u = VecT<double>::Zero(3);
+  w.write(s);
+  EXPECT_EQ(receive(r, 1).size(), 1u);
+}
+
+}  // namespace
+}  // namespace cotrans
