@@ -38,7 +38,8 @@ void addDdsOptions(CLI::App* app, DdsTeamOptions& o);
 /// Installs SIGINT/SIGTERM handlers that set ddsStopRequested().
 void installStopHandlers();
 
-/// `cotrans agent --id I`: exit 0 when the run ended, 1 otherwise.
+/// `cotrans agent --id I`: exit 0 when the run ended, 1 when stopped by a signal (a timeout is
+/// an error: exit 2 through main).
 int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& o);
 /// `cotrans plant`: the plant and the outputs; exit 0 converged, 1 not, 3 when an agent was
 /// missing at the end (the team held).

@@ -132,12 +132,12 @@ int main(int argc, char** argv) {
   }
 
   try {
-    auto load = [](const std::string& file, double d, double speed_margin = -1.0) {
+    auto load = [](const std::string& file, double d, double margin = -1.0) {
       cotrans::Scenario sc =
           file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(file);
-      if (speed_margin >= 0.0) {
+      if (margin >= 0.0) {
         cotrans::ScenarioSpec spec = sc.spec;
-        spec.controller.speed_margin = speed_margin;
+        spec.controller.speed_margin = margin;
         sc = cotrans::buildScenario(spec, sc.source);
       }
       if (d > 0) sc.duration = sc.spec.duration = d;

@@ -43,10 +43,12 @@ std::runtime_error timeoutError(const std::string& who, const std::string& what,
 
 // the newest prediction of each sender, duplicates and reordered (older) ones ignored
 struct PredictionInbox {
+  int self = -1;  // the receiving agent: its own predictions come back from DDS, unused
   std::map<int, Prediction> latest;
   int duplicates = 0, out_of_order = 0;
   void add(std::vector<Prediction>&& ps) {
     for (Prediction& p : ps) {
+      if (p.sender == self) continue;
       const auto it = latest.find(p.sender);
       if (it != latest.end()) {
         if (p.sequence == it->second.sequence) {
@@ -161,6 +163,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     outbox.flush(secondsSince(t0), [&](const Prediction& p) { prediction_out.write(p); });
   };
   PredictionInbox inbox;
+  inbox.self = id;
   std::map<int, AgentStatus> peer_status;  // the newest status of every other agent
   auto drainPeers = [&] {
     for (AgentStatus& s : peers.take()) {

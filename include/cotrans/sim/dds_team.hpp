@@ -45,8 +45,9 @@ struct DdsTeamOptions {
 /// The stop flag the processes poll (set by SIGINT/SIGTERM handlers of the CLI).
 std::atomic<bool>& ddsStopRequested();
 
-/// Runs agent `id` (0-based) until the plant says the run is over. Returns 0 then, 1 when it
-/// stops for another reason (timeout, stop requested); throws on a DDS or model error.
+/// Runs agent `id` (0-based) until the plant says the run is over. Returns 0 then, 1 when a
+/// stop was requested; throws std::runtime_error when a wait times out (no measured state, a
+/// lock-step prediction) and on a DDS or model error.
 int runDdsAgent(const Scenario& scenario, int id, const DdsTeamOptions& options);
 
 /// Runs the plant: waits for the N agents, then the closed loop with their inputs; fills
