@@ -173,6 +173,24 @@ if(COTRANS_WITH_DDS)
   set_tests_properties(apps.dds_drop20_delay30_acceptance apps.dds_drop20_delay30_faults_counted
     PROPERTIES FIXTURES_REQUIRED cotrans_dds_drop_delay)
 
+  # real time with 20% of the predictions duplicated, 20% reordered, every one delayed by 10 ms
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_duplicate_reorder)
+  add_test(NAME apps.dds_duplicate_reorder_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 25 --domain 28 --duplicate 0.2 --reorder 0.2
+            --delay-ms 10 --seed 7 --speed-margin 0.06 --out ${_dir})
+  set_tests_properties(apps.dds_duplicate_reorder_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_duplicate_reorder)
+  add_test(NAME apps.dds_duplicate_reorder_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_duplicate_reorder_faults_counted
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_duplicate_reorder.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_duplicate_reorder_acceptance apps.dds_duplicate_reorder_faults_counted
+    PROPERTIES FIXTURES_REQUIRED cotrans_dds_duplicate_reorder)
+
   # a follower killed (SIGKILL) mid-run and restarted 3 s later: the team holds, resumes, and
   # reaches the goal
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_kill_restart)
