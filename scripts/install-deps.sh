@@ -16,6 +16,8 @@ PACKAGES=(
   libbenchmark-dev                   # benchmarks
   python3-matplotlib python3-numpy   # figures (run with /usr/bin/python3)
   ffmpeg                             # videos of runs (cotrans render, run --video)
+  cyclonedds-dev cyclonedds-tools    # DDS transport (libddsc, idlc), issue 6
+  iproute2                           # ip netns for the two-host transport test
 )
 
 missing=()

@@ -1,8 +1,10 @@
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 #include "cotrans/io/scenario.hpp"
+#include "cotrans/sim/closed_loop.hpp"
 
 namespace cotrans::app {
 
@@ -23,6 +25,12 @@ int runScenario(const Scenario& scenario, const RunOptions& options = {});
 /// finished run directory, drawn from its scenario.yaml and trajectory.csv (docs/plants.md).
 /// Returns 0 when the frames and the videos were written.
 int renderRun(const std::string& dir);
+/// Prints the run's summary and writes summary.json, trajectory.csv, solves.csv, the effective
+/// scenario and (unless ro.no_plots) the figures into dir.
+void reportRun(const Scenario& scenario, const RunResult& result, const RunOptions& ro,
+               const std::filesystem::path& dir);
+/// The output directory of a run: ro.out_dir, or out/<scenario>-<controller>.
+std::filesystem::path outputDir(const Scenario& scenario, const RunOptions& ro);
 
 /// `cotrans bench`: the decentralized and the centralized controller on the same scenario, one
 /// after the other; prints and writes (DIR/bench.json) their wall times, compute per sample and
