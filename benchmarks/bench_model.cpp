@@ -7,6 +7,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "cotrans/common/math.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/model/coupled.hpp"
 #include "cotrans/model/distance.hpp"
@@ -67,6 +68,44 @@ void BM_CoupledDynamicsDerivatives(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_CoupledDynamicsDerivatives)->Arg(0)->Arg(1);
+
+// Where an AD derivative evaluation of the paper agent's coupled dynamics spends its time:
+// the AD scalars seeded with nx + m = 12 directions, as AgentOcp seeds a stage. Compare with
+// BM_AgentTerms/0 and BM_CoupledDynamics/0 (the same code on doubles).
+template <class Fn>
+void runOnAD(benchmark::State& st, Fn&& fn) {
+  const CoupledAgentModel a = agentModel(0);
+  auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(a);
+  const VecX<double> x = state(a);
+  const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
+  const int total = a.nx() + a.m();
+  VecX<AD> xa(a.nx());
+  VecT<AD> ua(a.m());
+  seedAD(xa, x, 0, total);
+  seedAD(ua, u, a.nx(), total);
+  for (auto _ : st) {
+    fn(a, *ad, xa, ua);
+    benchmark::DoNotOptimize(ad->xdot.data());
+    benchmark::DoNotOptimize(ad->robot.M.data());
+  }
+}
+void BM_AgentTermsAD(benchmark::State& st) {
+  runOnAD(st, [](const CoupledAgentModel& a, CoupledAgentDataTpl<AD>& d, const VecX<AD>& x,
+                 const VecT<AD>&) {
+    computeAgentTerms(a.robot, d.robot, x.head(a.nq()), x.tail(a.nq()));
+  });
+}
+BENCHMARK(BM_AgentTermsAD);
+void BM_CoupledTermsAD(benchmark::State& st) {
+  runOnAD(st, [](const CoupledAgentModel& a, CoupledAgentDataTpl<AD>& d, const VecX<AD>& x,
+                 const VecT<AD>&) { computeCoupledTerms(a, d, x.head(a.nq()), x.tail(a.nq())); });
+}
+BENCHMARK(BM_CoupledTermsAD);
+void BM_CoupledDynamicsAD(benchmark::State& st) {
+  runOnAD(st, [](const CoupledAgentModel& a, CoupledAgentDataTpl<AD>& d, const VecX<AD>& x,
+                 const VecT<AD>& u) { coupledDynamics(a, d, x, u); });
+}
+BENCHMARK(BM_CoupledDynamicsAD);
 
 void BM_TeamStepRK4(benchmark::State& st) {
   const PaperExample ex = makePaperExample();

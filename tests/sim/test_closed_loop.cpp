@@ -1,5 +1,7 @@
 #include "cotrans/sim/closed_loop.hpp"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 namespace cotrans {
@@ -76,6 +78,44 @@ TEST(ClosedLoop, DisturbanceEstimateReducesTheOffsetOfAHeavierPlant) {
   EXPECT_LT(on, 0.3 * off);
   RecordProperty("sag_without_m", std::to_string(off));
   RecordProperty("sag_with_m", std::to_string(on));
+// The plant's clearance screening: with every plant step logged, every pair is computed exactly
+// at every step; with one step in ten logged, the unlogged steps compute only the pairs whose
+// lower bounds could move a minimum. The run's minima must be the same numbers, and they must
+// be the minima of the exactly logged samples.
+TEST(ClosedLoop, ClearanceScreeningKeepsTheRunsExactMinima) {
+  Scenario sc = paperScenario();
+  sc.duration = 2.0;
+  ClosedLoopOptions every, screened;
+  every.solver = screened.solver = "sqp-rti";
+  every.log_every = 1;
+  screened.log_every = 10;
+  const RunResult a = runDecentralized(sc, every);
+  const RunResult b = runDecentralized(sc, screened);
+  ASSERT_FALSE(a.plant_failed || b.plant_failed);
+  ASSERT_EQ(a.samples.size(), static_cast<std::size_t>(2.0 / sc.plant_dt + 1.5));
+  EXPECT_EQ(a.min_obstacle_separation, b.min_obstacle_separation);
+  EXPECT_EQ(a.min_agent_separation, b.min_agent_separation);
+  EXPECT_EQ(a.min_obstacle_clearance_m, b.min_obstacle_clearance_m);
+  EXPECT_EQ(a.min_inter_agent_clearance_m, b.min_inter_agent_clearance_m);
+  double sep = 1e9, asep = 1e9, clear = 1e9, aclear = 1e9;
+  for (const TrajectorySample& s : a.samples) {
+    sep = std::min(sep, s.obstacle_separation);
+    asep = std::min(asep, s.agent_separation);
+    clear = std::min(clear, s.obstacle_clearance_m);
+    aclear = std::min(aclear, s.agent_clearance_m);
+  }
+  EXPECT_EQ(sep, a.min_obstacle_separation);
+  EXPECT_EQ(asep, a.min_agent_separation);
+  EXPECT_EQ(clear, a.min_obstacle_clearance_m);
+  EXPECT_EQ(aclear, a.min_inter_agent_clearance_m);
+  // the logged samples of the screened run are exact too
+  for (std::size_t k = 0; k < b.samples.size(); ++k) {
+    const TrajectorySample& sb = b.samples[k];
+    const TrajectorySample& sa = a.samples[k * 10];
+    ASSERT_NEAR(sa.t, sb.t, 1e-12);
+    EXPECT_EQ(sa.obstacle_clearance_m, sb.obstacle_clearance_m);
+    EXPECT_EQ(sa.agent_clearance_m, sb.agent_clearance_m);
+  }
 }
 
 }  // namespace
