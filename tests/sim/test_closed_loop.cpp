@@ -78,6 +78,8 @@ TEST(ClosedLoop, DisturbanceEstimateReducesTheOffsetOfAHeavierPlant) {
   EXPECT_LT(on, 0.3 * off);
   RecordProperty("sag_without_m", std::to_string(off));
   RecordProperty("sag_with_m", std::to_string(on));
+}
+
 // The plant's clearance screening: with every plant step logged, every pair is computed exactly
 // at every step; with one step in ten logged, the unlogged steps compute only the pairs whose
 // lower bounds could move a minimum. The run's minima must be the same numbers, and they must
