@@ -162,8 +162,7 @@ int main(int argc, char** argv) {
           throw std::invalid_argument(
               "--plant: with --transport dds the plant process reads plant.type from the "
               "scenario file; set it there");
-        if (ro.video)
-          throw std::invalid_argument("--video is not available with --transport dds");
+        if (ro.video) throw std::invalid_argument("--video is not available with --transport dds");
         if (ro.controller != "decentralized")
           throw std::invalid_argument("--transport dds runs the decentralized controller only");
         dds.solver = ro.solver;
