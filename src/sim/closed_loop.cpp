@@ -22,14 +22,6 @@ namespace cotrans {
 
 namespace {
 
-std::vector<WorldEllipsoid<double>> volumesAt(const RobotModel& r, RobotData& d,
-                                              const VecJ<double>& q) {
-  forwardKinematics(r, d, q);
-  std::array<WorldEllipsoid<double>, kMaxVolumes> v;
-  const int n = agentVolumes(r, d, v);
-  return {v.begin(), v.begin() + n};
-}
-
 VecT<double> objectError(const ObjectModel& obj, const VecT<double>& x_O,
                          const VecT<double>& x_des) {
   VecT<double> e = x_O - x_des;

@@ -9,14 +9,6 @@ namespace cotrans {
 
 namespace {
 
-std::vector<WorldEllipsoid<double>> volumesAt(const RobotModel& r, RobotData& d,
-                                              const VecJ<double>& q) {
-  forwardKinematics(r, d, q);
-  std::array<WorldEllipsoid<double>, kMaxVolumes> v;
-  const int n = agentVolumes(r, d, v);
-  return {v.begin(), v.begin() + n};
-}
-
 // nodes 0..H of a transmitted trajectory read at instant j (shifted when it is older)
 std::vector<VecT<double>> shiftedTrajectory(const std::vector<VecT<double>>& v, int made, int j) {
   std::vector<VecT<double>> s(v.size());
@@ -26,6 +18,14 @@ std::vector<VecT<double>> shiftedTrajectory(const std::vector<VecT<double>>& v, 
 }
 
 }  // namespace
+
+std::vector<WorldEllipsoid<double>> volumesAt(const RobotModel& r, RobotData& d,
+                                              const VecJ<double>& q) {
+  forwardKinematics(r, d, q);
+  std::array<WorldEllipsoid<double>, kMaxVolumes> v;
+  const int n = agentVolumes(r, d, v);
+  return {v.begin(), v.begin() + n};
+}
 
 VecJ<double> goalConfiguration(const Scenario& sc, int i) {
   const CoupledAgentModel& a = sc.agents[static_cast<std::size_t>(i)];

@@ -18,6 +18,10 @@
 
 namespace cotrans {
 
+/// Agent volumes A_i(q) in world coordinates at joint positions q (forward kinematics into d).
+std::vector<WorldEllipsoid<double>> volumesAt(const RobotModel& r, RobotData& d,
+                                              const VecJ<double>& q);
+
 /// The goal configuration of agent i: inverse kinematics of x_des seeded at its start. Throws
 /// std::runtime_error when the inverse kinematics does not converge.
 VecJ<double> goalConfiguration(const Scenario& sc, int i);
