@@ -1,8 +1,10 @@
 #include "cotrans/ocp/agent_ocp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <type_traits>
+#include <vector>
 
 namespace cotrans {
 
@@ -19,6 +21,18 @@ int countVolumes(const RobotModel& r) {
 }
 
 }  // namespace
+
+struct AgentOcp::Work {
+  explicit Work(const CoupledAgentModel& m) : d(m), c(m) {}
+  CoupledAgentData d;          ///< doubles
+  CoupledAgentDataTpl<ADC> c;  ///< chunked-AD scalars
+  Eigen::Matrix<ADC, Eigen::Dynamic, 1> path_ad;
+  Eigen::VectorXd path_val;
+  Eigen::MatrixXd path_jac;
+  Eigen::VectorXd path_double;
+  std::vector<double> sep_lambda;  ///< per separation row: the maximizer of F
+  bool reuse_lambda = false;       ///< pathConstraints: take sep_lambda as given
+};
 
 AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& settings)
     : model_(model), settings_(settings) {
@@ -68,7 +82,12 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   row_term_ = row_path_ + N_ * np_;
   ng_ = row_term_ + (term_ ? 1 : 0);
   d_ = std::make_unique<CoupledAgentData>(model_);
-  ad_ = std::make_unique<CoupledAgentDataTpl<AD>>(model_);
+  work_ = std::make_unique<Work>(model_);
+  work_->path_ad.resize(np_);
+  work_->path_val.resize(np_);
+  work_->path_jac.resize(np_, nx_);
+  work_->path_double.resize(np_);
+  work_->sep_lambda.assign(static_cast<std::size_t>(np_), -1.0);
   if (leader) {
     Q_ = settings.Q.asDiagonal();
     P_ = settings.P.asDiagonal();
@@ -199,35 +218,76 @@ VecX<double> AgentOcp::integrate(const VecX<double>& x, const VecT<double>& u) {
 }
 
 template <class S>
-void AgentOcp::pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::Dynamic, 1>& out) {
+void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
+                               Eigen::Matrix<S, Eigen::Dynamic, 1>& out, bool position_rows) {
   const int n = model_.nq();
-  RobotDataTpl<S>& rd = [this]() -> RobotDataTpl<S>& {
+  RobotDataTpl<S>& rd = [&wk]() -> RobotDataTpl<S>& {
     if constexpr (std::is_same_v<S, double>)
-      return d_->robot;
+      return wk.d.robot;
     else
-      return ad_->robot;
+      return wk.c.robot;
   }();
+  out.resize(np_);
+  if (!position_rows) {
+    // a pass whose directions are all velocities: only the followers' arm rates and the own
+    // arm speed depend on qd; every other row's derivative is zero
+    out.setZero();
+    int p = n_sep_;
+    if (n_rate_ > 0) {
+      forwardKinematics(model_.robot, rd, x.head(n));
+      computeJacobian(model_.robot, rd);
+      GraspKinematicsTpl<S> gk;
+      computeGraspKinematics(model_.robot, model_.object, model_.grasp, rd, x.tail(n), gk);
+      for (const Eigen::MatrixXd& A : input_.follower_rate_maps) {
+        S r2 = S(0);
+        for (Eigen::Index a = 0; a < A.rows(); ++a) {
+          S rate = S(0);
+          for (Eigen::Index c = 0; c < A.cols(); ++c) rate += A(a, c) * gk.v_O(c);
+          r2 += rate * rate;
+        }
+        out(p++) = r2;
+      }
+    }
+    p = n_sep_ + n_rate_ + n_qlim_ + 1;
+    if (p < np_) {
+      S s2 = S(0);
+      for (int a : model_.robot.arm_joints) s2 += x(n + a) * x(n + a);
+      out(p++) = s2;
+    }
+    return;
+  }
   forwardKinematics(model_.robot, rd, x.head(n));
   computeJacobian(model_.robot, rd);
   std::array<WorldEllipsoid<S>, kMaxVolumes> vols;
   const int nvol = agentVolumes(model_.robot, rd, vols);
-  out.resize(np_);
   int p = 0;
+  // row p's maximizer of F: computed by the first pass at these values, reused by later passes
+  auto sep = [&](const WorldEllipsoid<S>& a, const WorldEllipsoid<S>& b) {
+    double& lam = wk.sep_lambda[static_cast<std::size_t>(p)];
+    if (!wk.reuse_lambda) lam = -1.0;
+    return ellipsoidSeparation<S>(a, b, lam);
+  };
   for (int v = 0; v < nvol; ++v)
-    for (const Ellipsoid& o : input_.obstacles)
-      out(p++) = ellipsoidSeparation<S>(vols[static_cast<std::size_t>(v)], toWorld<S>(o));
+    for (const Ellipsoid& o : input_.obstacles) {
+      out(p) = sep(vols[static_cast<std::size_t>(v)], toWorld<S>(o));
+      ++p;
+    }
   if (settings_.role == AgentRole::kLeader) {
     const Vec3<S> p_O = rd.p_E + rd.R_E * model_.grasp.p_EO.template cast<S>();
     const Mat3<S> R_O = rd.R_E * model_.grasp.R_EO.template cast<S>();
     const WorldEllipsoid<S> ov = objectVolume<S>(model_.object, p_O, R_O);
-    for (const Ellipsoid& o : input_.obstacles)
-      out(p++) = ellipsoidSeparation<S>(ov, toWorld<S>(o));
+    for (const Ellipsoid& o : input_.obstacles) {
+      out(p) = sep(ov, toWorld<S>(o));
+      ++p;
+    }
     for (const WorldEllipsoid<double>& a : input_.attached) {
       WorldEllipsoid<S> aw;
       aw.c = p_O + R_O * a.c.template cast<S>();
       aw.Sigma = R_O * a.Sigma.template cast<S>() * R_O.transpose();
-      for (const Ellipsoid& o : input_.obstacles)
-        out(p++) = ellipsoidSeparation<S>(aw, toWorld<S>(o));
+      for (const Ellipsoid& o : input_.obstacles) {
+        out(p) = sep(aw, toWorld<S>(o));
+        ++p;
+      }
     }
   }
   const std::vector<WorldEllipsoid<double>>& others = input_.others[static_cast<std::size_t>(k)];
@@ -236,7 +296,8 @@ void AgentOcp::pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::
       WorldEllipsoid<S> es;
       es.c = e.c.template cast<S>();
       es.Sigma = e.Sigma.template cast<S>();
-      out(p++) = ellipsoidSeparation<S>(vols[static_cast<std::size_t>(v)], es);
+      out(p) = sep(vols[static_cast<std::size_t>(v)], es);
+      ++p;
     }
   if (n_rate_ > 0 || n_qlim_ > 0) {
     GraspKinematicsTpl<S> gk;
@@ -339,25 +400,140 @@ Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
   return discreteRiccati(Ae, Be, Qd, Rd, max_iterations);
 }
 
+void AgentOcp::dynamicsJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u,
+                                VecX<double>& f, MatD& fx, MatD& fu) {
+  const int n = model_.nq();
+  CoupledAgentDataTpl<ADC>& c = wk.c;
+  VecX<ADC> xa(nx_);
+  VecT<ADC> ua(m_);
+  for (int j = 0; j < m_; ++j) {
+    ua(j).value() = u(j);
+    ua(j).derivatives().setZero();
+  }
+  fx.resize(nx_, nx_);
+  for (int first = 0; first < nx_; first += kChunk) {
+    seedChunk(xa, x, first);
+    coupledDynamics(model_, c, xa, ua);
+    const int count = std::min(kChunk, nx_ - first);
+    for (int i = 0; i < nx_; ++i)
+      for (int j = 0; j < count; ++j) fx(i, first + j) = c.xdot(i).derivatives()(j);
+  }
+  f.resize(nx_);
+  for (int i = 0; i < nx_; ++i) f(i) = c.xdot(i).value();
+  // f~ is affine in u: xdot_tail = M^ (J_Oi^T u - C~ qd - g~), so d f~/du = [0; M^ J_Oi^T]
+  fu.setZero(nx_, m_);
+  for (int r = 0; r < n; ++r)
+    for (int j = 0; j < m_; ++j) {
+      double sum = 0.0;
+      for (int l = 0; l < m_; ++l) sum += c.Mhat(r, l).value() * c.grasp.J_Oi(j, l).value();
+      fu(n + r, j) = sum;
+    }
+}
+
+void AgentOcp::dynamicsJacobian(const VecX<double>& x, const VecT<double>& u, VecX<double>& f,
+                                MatD& fx, MatD& fu) {
+  dynamicsJacobian(*work_, x, u, f, fx, fu);
+}
+
+void AgentOcp::stageSensitivities(Work& wk, const VecX<double>& x, const VecT<double>& u,
+                                  VecX<double>& phi, MatD& A, MatD& B) {
+  // RK4 and its forward sensitivities S = d x / d [x_k, u_k] through every stage of every step:
+  // k_j = f~(x_j, u), K_j = f~_x(x_j) S_j + [0, f~_u(x_j)], S_j = S + c_j h K_{j-1}; the values
+  // are those of integrateT
+  const double h = settings_.dt / settings_.substeps;
+  VecX<double> xk = x, xs, k1, k2, k3, k4;
+  MatD Sx = MatD::Identity(nx_, nx_), Su = MatD::Zero(nx_, m_);
+  MatD Fx, Fu, Px, Pu, K1x, K1u, K2x, K2u, K3x, K3u, K4x, K4u;
+  auto point = [&](const VecX<double>& xp, const MatD& sx, const MatD& su, VecX<double>& kf,
+                   MatD& kx, MatD& ku) {
+    dynamicsJacobian(wk, xp, u, kf, Fx, Fu);
+    kx.noalias() = Fx * sx;
+    ku = Fu;
+    ku.noalias() += Fx * su;
+  };
+  for (int s = 0; s < settings_.substeps; ++s) {
+    point(xk, Sx, Su, k1, K1x, K1u);
+    xs = xk + (0.5 * h) * k1;
+    Px = Sx + (0.5 * h) * K1x;
+    Pu = Su + (0.5 * h) * K1u;
+    point(xs, Px, Pu, k2, K2x, K2u);
+    xs = xk + (0.5 * h) * k2;
+    Px = Sx + (0.5 * h) * K2x;
+    Pu = Su + (0.5 * h) * K2u;
+    point(xs, Px, Pu, k3, K3x, K3u);
+    xs = xk + h * k3;
+    Px = Sx + h * K3x;
+    Pu = Su + h * K3u;
+    point(xs, Px, Pu, k4, K4x, K4u);
+    xk += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    Sx += (h / 6.0) * (K1x + 2.0 * K2x + 2.0 * K3x + K4x);
+    Su += (h / 6.0) * (K1u + 2.0 * K2u + 2.0 * K3u + K4u);
+  }
+  phi = xk;
+  A = Sx;
+  B = Su;
+}
+
 void AgentOcp::stageJacobians(const VecX<double>& x, const VecT<double>& u, Eigen::MatrixXd& A,
                               Eigen::MatrixXd& B) {
-  const int total = nx_ + m_;
-  VecX<AD> xa(nx_);
-  VecT<AD> ua(m_);
-  seedAD(xa, x, 0, total);
-  seedAD(ua, u, nx_, total);
-  const VecX<AD> xn = integrateT<AD>(xa, ua, *ad_);
-  A.resize(nx_, nx_);
-  B.resize(nx_, m_);
-  for (int i = 0; i < nx_; ++i) {
-    const ADDer& der = xn(i).derivatives();
-    for (int c = 0; c < total; ++c) {
-      const double v = der.size() == total ? der(c) : 0.0;
-      if (c < nx_)
-        A(i, c) = v;
-      else
-        B(i, c - nx_) = v;
-    }
+  VecX<double> phi;
+  MatD a, b;
+  stageSensitivities(*work_, x, u, phi, a, b);
+  A = a;
+  B = b;
+}
+
+void AgentOcp::pathJacobian(Work& wk, const VecX<double>& x, int k) {
+  const int n = model_.nq();
+  VecX<ADC> xa(nx_);
+  wk.path_jac.resize(np_, nx_);
+  for (int first = 0; first < nx_; first += kChunk) {
+    seedChunk(xa, x, first);
+    wk.reuse_lambda = first > 0;  // the same values as the first pass
+    pathConstraints<ADC>(wk, xa, k, wk.path_ad, first < n);
+    if (first == 0)
+      for (int p = 0; p < np_; ++p) wk.path_val(p) = wk.path_ad(p).value();
+    const int count = std::min(kChunk, nx_ - first);
+    for (int p = 0; p < np_; ++p)
+      for (int j = 0; j < count; ++j) wk.path_jac(p, first + j) = wk.path_ad(p).derivatives()(j);
+  }
+  wk.reuse_lambda = false;
+}
+
+void AgentOcp::objectState(Work& wk, const VecX<double>& x, VecT<double>& xo, VecT<double>& vo,
+                           MatD* dx, MatD* dv) {
+  const int n = model_.nq();
+  if (dx == nullptr || dv == nullptr) {
+    RobotData& r = wk.d.robot;
+    forwardKinematics(model_.robot, r, x.head(n));
+    computeJacobian(model_.robot, r);
+    computeGraspKinematics(model_.robot, model_.object, model_.grasp, r, x.tail(n), wk.d.grasp);
+    xo = wk.d.grasp.x_O;
+    vo = wk.d.grasp.v_O;
+    return;
+  }
+  RobotDataTpl<ADC>& r = wk.c.robot;
+  GraspKinematicsTpl<ADC>& gk = wk.c.grasp;
+  VecX<ADC> xa(nx_);
+  dx->resize(m_, nx_);
+  dv->resize(m_, nx_);
+  for (int first = 0; first < nx_; first += kChunk) {
+    seedChunk(xa, x, first);
+    forwardKinematics(model_.robot, r, xa.head(n));
+    computeJacobian(model_.robot, r);
+    computeGraspKinematics(model_.robot, model_.object, model_.grasp, r, xa.tail(n), gk);
+    const int count = std::min(kChunk, nx_ - first);
+    for (int i = 0; i < m_; ++i)
+      for (int j = 0; j < count; ++j) {
+        (*dx)(i, first + j) = gk.x_O(i).derivatives()(j);
+        (*dv)(i, first + j) = gk.v_O(i).derivatives()(j);
+      }
+  }
+  xo.resize(m_);
+  vo.resize(m_);
+  for (int i = 0; i < m_; ++i) {
+    xo(i) = gk.x_O(i).value();
+    vo(i) = gk.v_O(i).value();
   }
 }
 
@@ -380,11 +556,12 @@ VecE<double> AgentOcp::errorOf(const VecX<double>& x) {
   return e;
 }
 
-double AgentOcp::stageCost(int k, const VecX<double>& x, const VecT<double>* u, VecX<double>* gx,
-                           VecT<double>* gu) {
+double AgentOcp::stageCost(Work& wk, int k, const VecX<double>& x, const VecT<double>* u,
+                           VecX<double>* gx, VecT<double>* gu, MatD* hx) {
   VecT<double> xo, vo;
   MatD dx, dv;
-  objectStateDerivatives(model_, *ad_, x, xo, vo, dx, dv);
+  const bool derivatives = gx != nullptr || hx != nullptr;
+  objectState(wk, x, xo, vo, derivatives ? &dx : nullptr, derivatives ? &dv : nullptr);
   const bool leader = settings_.role == AgentRole::kLeader;
   const VecT<double>& ref_x = leader ? input_.x_des : input_.ref_x_O[static_cast<std::size_t>(k)];
   VecE<double> e(2 * m_);
@@ -401,6 +578,13 @@ double AgentOcp::stageCost(int k, const VecX<double>& x, const VecT<double>* u, 
     gx->resize(nx_);
     *gx = dx.transpose() * We.head(m_) + dv.transpose() * We.tail(m_);
   }
+  if (hx != nullptr) {
+    // Gauss-Newton: 2 w J_e^T W J_e, J_e = [dx_O; dv_O]
+    MatD Je(2 * m_, nx_);
+    Je.topRows(m_) = dx;
+    Je.bottomRows(m_) = dv;
+    *hx = (2.0 * w_state) * (Je.transpose() * W * Je);
+  }
   if (u != nullptr) {
     const VecT<double> du = *u - input_.u_ref;
     c += settings_.dt * du.dot(settings_.R.cwiseProduct(du));
@@ -415,9 +599,9 @@ double AgentOcp::objective(const Eigen::VectorXd& w) {
     const VecX<double> x = w.segment(stateIndex(k), nx_);
     if (k < N_) {
       const VecT<double> u = w.segment(inputIndex(k), m_);
-      f += stageCost(k, x, &u, nullptr, nullptr);
+      f += stageCost(*work_, k, x, &u, nullptr, nullptr);
     } else {
-      f += stageCost(k, x, nullptr, nullptr, nullptr);
+      f += stageCost(*work_, k, x, nullptr, nullptr, nullptr);
     }
   }
   if (slack_) f += settings_.terminal_penalty * w(slackIndex());
@@ -432,17 +616,17 @@ void AgentOcp::objectiveGradient(const Eigen::VectorXd& w, Eigen::VectorXd& grad
     const VecX<double> x = w.segment(stateIndex(k), nx_);
     if (k < N_) {
       const VecT<double> u = w.segment(inputIndex(k), m_);
-      stageCost(k, x, &u, &gx, &gu);
+      stageCost(*work_, k, x, &u, &gx, &gu);
       grad.segment(inputIndex(k), m_) = gu;
     } else {
-      stageCost(k, x, nullptr, &gx, nullptr);
+      stageCost(*work_, k, x, nullptr, &gx, nullptr);
     }
     grad.segment(stateIndex(k), nx_) = gx;
   }
   if (slack_) grad(slackIndex()) = settings_.terminal_penalty;
 }
 
-void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
+void AgentOcp::checkInput() const {
   if (static_cast<int>(input_.obstacles.size()) != settings_.num_obstacles ||
       static_cast<int>(input_.others.size()) != N_ + 1 ||
       (settings_.role == AgentRole::kLeader &&
@@ -451,6 +635,15 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
         (n_qlim_ > 0 && (input_.follower_pose_maps.size() != settings_.follower_q_lower.size() ||
                          input_.follower_q.size() != settings_.follower_q_lower.size())))))
     throw std::invalid_argument("ocp: input does not match the problem's dimensions");
+}
+
+int AgentOcp::jacobianSize() const {
+  return nx_ + N_ * nx_ * (nx_ + m_ + 1) + (rate_ ? (2 * N_ - 1) * m_ : 0) + N_ * np_ * nx_ +
+         (term_ ? nx_ + (slack_ ? 1 : 0) : 0);
+}
+
+void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
+  checkInput();
   g.resize(ng_);
   g.head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;
   for (int k = 0; k < N_; ++k) {
@@ -465,10 +658,9 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
       g.segment(row_rate_ + k * m_, m_) = w.segment(inputIndex(k), m_) - prev;
     }
   }
-  Eigen::VectorXd pc;
   for (int k = 1; k <= N_; ++k) {
-    pathConstraints<double>(w.segment(stateIndex(k), nx_), k, pc);
-    g.segment(pathRow(k), np_) = pc;
+    pathConstraints<double>(*work_, w.segment(stateIndex(k), nx_), k, work_->path_double);
+    g.segment(pathRow(k), np_) = work_->path_double;
   }
   if (term_) {
     const VecE<double> e = errorOf(w.segment(stateIndex(N_), nx_));
@@ -476,53 +668,72 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
   }
 }
 
-void AgentOcp::jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values) {
-  int idx = 0;
-  values.resize(static_cast<Eigen::Index>(nx_ + N_ * nx_ * (nx_ + m_ + 1) +
-                                          (rate_ ? (2 * N_ - 1) * m_ : 0) + N_ * np_ * nx_ +
-                                          (term_ ? nx_ + (slack_ ? 1 : 0) : 0)));
-  for (int i = 0; i < nx_; ++i) values(idx++) = 1.0;
-  const int total = nx_ + m_;
-  for (int k = 0; k < N_; ++k) {
-    VecX<AD> xa(nx_);
-    VecT<AD> ua(m_);
-    seedAD(xa, VecX<double>(w.segment(stateIndex(k), nx_)), 0, total);
-    seedAD(ua, VecT<double>(w.segment(inputIndex(k), m_)), nx_, total);
-    const VecX<AD> xn = integrateT<AD>(xa, ua, *ad_);
-    for (int i = 0; i < nx_; ++i) {
-      const ADDer& der = xn(i).derivatives();
-      for (int c = 0; c < total; ++c) values(idx++) = der.size() == total ? der(c) : 0.0;
-      values(idx++) = -1.0;
-    }
+void AgentOcp::evaluateRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac) {
+  checkInput();
+  Work& wk = *work_;
+  if (g != nullptr) {
+    g->resize(ng_);
+    g->head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;
   }
-  if (rate_) {
-    for (int k = 0; k < N_; ++k)
-      for (int i = 0; i < m_; ++i) {
-        values(idx++) = 1.0;
-        if (k > 0) values(idx++) = -1.0;
+  int idx = 0;
+  if (jac != nullptr) {
+    jac->resize(jacobianSize());
+    for (int i = 0; i < nx_; ++i) (*jac)(idx++) = 1.0;
+  }
+  VecX<double> phi;
+  MatD A, B;
+  for (int k = 0; k < N_; ++k) {
+    stageSensitivities(wk, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_), phi, A, B);
+    if (g != nullptr) g->segment(row_dyn_ + k * nx_, nx_) = phi - w.segment(stateIndex(k + 1), nx_);
+    if (jac != nullptr)
+      for (int i = 0; i < nx_; ++i) {
+        for (int c = 0; c < nx_; ++c) (*jac)(idx++) = A(i, c);
+        for (int c = 0; c < m_; ++c) (*jac)(idx++) = B(i, c);
+        (*jac)(idx++) = -1.0;
       }
   }
-  for (int k = 1; k <= N_; ++k) {
-    VecX<AD> xa(nx_);
-    seedAD(xa, VecX<double>(w.segment(stateIndex(k), nx_)), 0, nx_);
-    Eigen::Matrix<AD, Eigen::Dynamic, 1> pc;
-    pathConstraints<AD>(xa, k, pc);
-    for (int p = 0; p < np_; ++p) {
-      const ADDer& der = pc(p).derivatives();
-      for (int c = 0; c < nx_; ++c) values(idx++) = der.size() == nx_ ? der(c) : 0.0;
+  if (rate_)
+    for (int k = 0; k < N_; ++k) {
+      if (g != nullptr) {
+        const VecT<double> prev =
+            k == 0 ? input_.u_prev : VecT<double>(w.segment(inputIndex(k - 1), m_));
+        g->segment(row_rate_ + k * m_, m_) = w.segment(inputIndex(k), m_) - prev;
+      }
+      if (jac != nullptr)
+        for (int i = 0; i < m_; ++i) {
+          (*jac)(idx++) = 1.0;
+          if (k > 0) (*jac)(idx++) = -1.0;
+        }
     }
+  for (int k = 1; k <= N_; ++k) {
+    pathJacobian(wk, w.segment(stateIndex(k), nx_), k);
+    if (g != nullptr) g->segment(pathRow(k), np_) = wk.path_val;
+    if (jac != nullptr)
+      for (int p = 0; p < np_; ++p)
+        for (int c = 0; c < nx_; ++c) (*jac)(idx++) = wk.path_jac(p, c);
   }
   if (term_) {
     VecT<double> xo, vo;
     MatD dx, dv;
     const VecX<double> xN = w.segment(stateIndex(N_), nx_);
-    objectStateDerivatives(model_, *ad_, xN, xo, vo, dx, dv);
-    const VecE<double> e = errorOf(xN);
-    const VecE<double> Pe = 2.0 * P_ * e;
-    const VecX<double> grad = dx.transpose() * Pe.head(m_) + dv.transpose() * Pe.tail(m_);
-    for (int c = 0; c < nx_; ++c) values(idx++) = grad(c);
-    if (slack_) values(idx++) = -1.0;
+    objectState(wk, xN, xo, vo, &dx, &dv);
+    VecE<double> e(2 * m_);
+    e.head(m_) = xo - input_.x_des;
+    for (int r = 0; r < m_; ++r)
+      if (isAngleRow(model_.object.task, r)) e(r) = wrapAngle(e(r));
+    e.tail(m_) = vo;
+    if (g != nullptr) (*g)(row_term_) = e.dot(P_ * e) - (slack_ ? w(slackIndex()) : 0.0);
+    if (jac != nullptr) {
+      const VecE<double> Pe = 2.0 * P_ * e;
+      const VecX<double> grad = dx.transpose() * Pe.head(m_) + dv.transpose() * Pe.tail(m_);
+      for (int c = 0; c < nx_; ++c) (*jac)(idx++) = grad(c);
+      if (slack_) (*jac)(idx++) = -1.0;
+    }
   }
+}
+
+void AgentOcp::jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values) {
+  evaluateRows(w, nullptr, &values);
 }
 
 bool AgentOcp::hessianStructure(std::vector<int>& rows, std::vector<int>& cols) const {
@@ -543,23 +754,49 @@ bool AgentOcp::hessianStructure(std::vector<int>& rows, std::vector<int>& cols) 
   return true;
 }
 
+void AgentOcp::linearization(const Eigen::VectorXd& w, double objective_factor,
+                             const Eigen::VectorXd& /*lambda*/, double& f, Eigen::VectorXd& grad,
+                             Eigen::VectorXd& g, Eigen::VectorXd& jac, Eigen::VectorXd& hess) {
+  evaluateRows(w, &g, &jac);
+  f = 0.0;
+  grad.setZero(nw_);
+  hess.resize((N_ + 1) * nx_ * (nx_ + 1) / 2 + N_ * m_);
+  VecX<double> gx;
+  VecT<double> gu;
+  MatD H;
+  int idx = 0;
+  for (int k = 0; k <= N_; ++k) {
+    const VecX<double> x = w.segment(stateIndex(k), nx_);
+    if (k < N_) {
+      const VecT<double> u = w.segment(inputIndex(k), m_);
+      f += stageCost(*work_, k, x, &u, &gx, &gu, &H);
+      grad.segment(inputIndex(k), m_) = gu;
+    } else {
+      f += stageCost(*work_, k, x, nullptr, &gx, nullptr, &H);
+    }
+    grad.segment(stateIndex(k), nx_) = gx;
+    for (int r = 0; r < nx_; ++r)
+      for (int c = 0; c <= r; ++c) hess(idx++) = objective_factor * H(r, c);
+    if (k < N_)
+      for (int r = 0; r < m_; ++r)
+        hess(idx++) = 2.0 * settings_.dt * objective_factor * settings_.R(r);
+  }
+  if (slack_) {
+    f += settings_.terminal_penalty * w(slackIndex());
+    grad(slackIndex()) = settings_.terminal_penalty;
+  }
+}
+
 void AgentOcp::hessianValues(const Eigen::VectorXd& w, double objective_factor,
                              const Eigen::VectorXd& /*lambda*/, Eigen::VectorXd& values) {
   values.resize((N_ + 1) * nx_ * (nx_ + 1) / 2 + N_ * m_);
   int idx = 0;
+  MatD H;
   for (int k = 0; k <= N_; ++k) {
-    VecT<double> xo, vo;
-    MatD dx, dv;
-    objectStateDerivatives(model_, *ad_, VecX<double>(w.segment(stateIndex(k), nx_)), xo, vo, dx,
-                           dv);
-    double ws = 1.0;
-    const Eigen::MatrixXd& W = nodeWeight(k, ws);
-    Eigen::MatrixXd Je(2 * m_, nx_);
-    Je.topRows(m_) = dx;
-    Je.bottomRows(m_) = dv;
-    const Eigen::MatrixXd H = 2.0 * ws * objective_factor * Je.transpose() * W * Je;
+    stageCost(*work_, k, VecX<double>(w.segment(stateIndex(k), nx_)), nullptr, nullptr, nullptr,
+              &H);
     for (int r = 0; r < nx_; ++r)
-      for (int c = 0; c <= r; ++c) values(idx++) = H(r, c);
+      for (int c = 0; c <= r; ++c) values(idx++) = objective_factor * H(r, c);
     if (k < N_)
       for (int r = 0; r < m_; ++r)
         values(idx++) = 2.0 * settings_.dt * objective_factor * settings_.R(r);

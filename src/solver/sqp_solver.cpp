@@ -231,11 +231,7 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
 void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
   const int N = lay.N;
   p.bounds(w_lo, w_hi, g_lo, g_hi);
-  f = p.objective(w);
-  p.objectiveGradient(w, grad);
-  p.constraints(w, g);
-  p.jacobianValues(w, jv);
-  p.hessianValues(w, 1.0, lam, hv);
+  p.linearization(w, 1.0, lam, f, grad, g, jv, hv);
   if (jv.size() != static_cast<Eigen::Index>(jac.size()) ||
       hv.size() != static_cast<Eigen::Index>(hess.size()) || g.size() != ng || grad.size() != nw)
     throw std::runtime_error("sqp: the NLP's evaluations changed size");

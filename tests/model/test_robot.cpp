@@ -106,8 +106,9 @@ TEST(Robot, MassMatrixIsSymmetricPositiveDefinite) {
   }
 }
 
-// two independent algorithms for B: recursive Newton-Euler columns and centre-of-mass Jacobians
-TEST(Robot, RecursiveMassMatrixEqualsTheJacobianSum) {
+// three independent algorithms for B: composite rigid bodies (the one in use), recursive
+// Newton-Euler columns and centre-of-mass Jacobians
+TEST(Robot, CompositeRigidBodyMassMatrixEqualsRneaColumnsAndTheJacobianSum) {
   std::mt19937 rng(9);
   for (const RobotModel& r : allRobots()) {
     RobotData d(r);
@@ -115,6 +116,8 @@ TEST(Robot, RecursiveMassMatrixEqualsTheJacobianSum) {
       forwardKinematics(r, d, test::randomConfiguration(r, rng));
       computeMassMatrix(r, d);
       const MatJJ<double> B = d.B;
+      computeMassMatrixRnea(r, d);
+      EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(B), Eigen::MatrixXd(d.B), 1e-12)) << r.name;
       computeMassMatrixFromJacobians(r, d);
       EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(B), Eigen::MatrixXd(d.B), 1e-12)) << r.name;
     }

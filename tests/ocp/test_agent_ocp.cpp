@@ -111,6 +111,101 @@ TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
   }
 }
 
+// The SQP's one-pass linearization (values out of the chunked AD passes) against the separate
+// evaluations the line search and Ipopt use.
+TEST(AgentOcp, LinearizationEqualsTheSeparateEvaluations) {
+  const Scenario sc = paperScenario();
+  std::mt19937 rng(5);
+  for (int agent : {0, 1}) {
+    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], agent == 0 ? sc.leader : sc.follower);
+    fillInput(sc, ocp, agent);
+    const Eigen::VectorXd w = perturbedGuess(ocp, rng);
+    const Eigen::VectorXd lam = Eigen::VectorXd::Zero(ocp.numConstraints());
+    double f = 0.0;
+    Eigen::VectorXd grad, g, jac, hess;
+    ocp.linearization(w, 0.7, lam, f, grad, g, jac, hess);
+    Eigen::VectorXd grad2, g2, jac2, hess2;
+    const double f2 = ocp.objective(w);
+    ocp.objectiveGradient(w, grad2);
+    ocp.constraints(w, g2);
+    ocp.jacobianValues(w, jac2);
+    ocp.hessianValues(w, 0.7, lam, hess2);
+    EXPECT_NEAR(f, f2, 1e-12 * (1.0 + std::abs(f2))) << "agent " << agent;
+    ASSERT_EQ(g.size(), g2.size());
+    ASSERT_EQ(jac.size(), jac2.size());
+    ASSERT_EQ(hess.size(), hess2.size());
+    EXPECT_LT((grad - grad2).cwiseAbs().maxCoeff(), 1e-10 * (1.0 + grad2.cwiseAbs().maxCoeff()));
+    EXPECT_LT((g - g2).cwiseAbs().maxCoeff(), 1e-11 * (1.0 + g2.cwiseAbs().maxCoeff()))
+        << "agent " << agent;
+    EXPECT_EQ((jac - jac2).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_LT((hess - hess2).cwiseAbs().maxCoeff(), 1e-10 * (1.0 + hess2.cwiseAbs().maxCoeff()));
+  }
+}
+
+// f~'s Jacobian from the chunked AD passes and the closed-form d f~/du against one dynamic-size
+// AD pass over all 2n + m directions, on the paper agent (n = 4) and the aerial manipulator
+// (n = 9: a chunk straddles q and qd).
+TEST(AgentOcp, ChunkedDynamicsJacobianEqualsFullAD) {
+  const Scenario sc = paperScenario();
+  CoupledAgentModel aerial;
+  aerial.robot = makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams());
+  aerial.object.task = aerial.robot.task;
+  aerial.c = 0.5;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> r(-0.4, 0.4);
+  for (const CoupledAgentModel* a :
+       {&sc.agents[0], static_cast<const CoupledAgentModel*>(&aerial)}) {
+    AgentOcpSettings st = sc.leader;
+    st.Q = Eigen::VectorXd::Constant(2 * a->m(), 0.5);
+    st.P = st.Q;
+    st.R = Eigen::VectorXd::Constant(a->m(), 0.5);
+    st.u_max = Eigen::VectorXd::Constant(a->m(), 10.0);
+    st.num_obstacles = 0;
+    st.num_other_volumes = 0;
+    st.num_attached_volumes = 0;
+    st.follower_arm_speed_limits.clear();
+    st.follower_q_lower.clear();
+    st.follower_q_upper.clear();
+    AgentOcp ocp(*a, st);
+    auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(*a);
+    for (int trial = 0; trial < 3; ++trial) {
+      VecX<double> x(a->nx());
+      for (int i = 0; i < a->nx(); ++i) x(i) = r(rng);
+      if (a->nq() == 4) x.head(4) << 0.5, -1.0, 0.7, 0.3;
+      VecT<double> u(a->m());
+      for (int i = 0; i < a->m(); ++i) u(i) = 10.0 * r(rng);
+      VecX<double> f, f_ref;
+      MatD fx, fu, A_ref, B_ref;
+      ocp.dynamicsJacobian(x, u, f, fx, fu);
+      coupledDynamicsDerivatives(*a, *ad, x, u, f_ref, A_ref, B_ref);
+      const double scale = 1.0 + A_ref.cwiseAbs().maxCoeff() + B_ref.cwiseAbs().maxCoeff();
+      EXPECT_LT((f - f_ref).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + f_ref.cwiseAbs().maxCoeff()));
+      EXPECT_LT((fx - A_ref).cwiseAbs().maxCoeff(), 1e-12 * scale) << a->robot.name;
+      EXPECT_LT((fu - B_ref).cwiseAbs().maxCoeff(), 1e-12 * scale) << a->robot.name;
+      // and the stage map's sensitivities against central differences of integrate()
+      Eigen::MatrixXd A, B;
+      ocp.stageJacobians(x, u, A, B);
+      const double eps = 1e-6;
+      for (int c = 0; c < a->nx() + a->m(); ++c) {
+        VecX<double> xp = x, xm = x;
+        VecT<double> up = u, um = u;
+        if (c < a->nx()) {
+          xp(c) += eps;
+          xm(c) -= eps;
+        } else {
+          up(c - a->nx()) += eps;
+          um(c - a->nx()) -= eps;
+        }
+        const VecX<double> d = (ocp.integrate(xp, up) - ocp.integrate(xm, um)) / (2.0 * eps);
+        const Eigen::VectorXd col =
+            c < a->nx() ? Eigen::VectorXd(A.col(c)) : Eigen::VectorXd(B.col(c - a->nx()));
+        EXPECT_LT((col - Eigen::VectorXd(d)).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + d.norm()))
+            << a->robot.name << " column " << c;
+      }
+    }
+  }
+}
+
 TEST(AgentOcp, LeaderSolvesFromThePaperStart) {
   const Scenario sc = paperScenario();
   AgentOcp ocp(sc.agents[0], sc.leader);

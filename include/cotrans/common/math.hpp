@@ -79,6 +79,18 @@ void seedAD(VecAD& out, const VecD& x, int offset, int total) {
   }
 }
 
+/// Seeds x as the independent variables of one chunked-AD pass (ADC scalars): entry
+/// first + j carries direction j (j < kChunk), every other entry is a constant.
+template <class VecADC, class VecD>
+void seedChunk(VecADC& out, const VecD& x, int first) {
+  for (int k = 0; k < x.size(); ++k) {
+    out(k).value() = x(k);
+    out(k).derivatives().setZero();
+    const int j = k - first;
+    if (j >= 0 && j < kChunk) out(k).derivatives()(j) = 1.0;
+  }
+}
+
 /// Copies values of an AD vector into `val` and its derivatives into the rows of `jac`.
 template <class VecAD, class VecD, class MatDer>
 void unpackAD(const VecAD& in, int total, VecD& val, MatDer& jac) {

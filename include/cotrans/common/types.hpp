@@ -62,11 +62,24 @@ using MatD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMaxJo
 using ADDer = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDer, 1>;
 using AD = Eigen::AutoDiffScalar<ADDer>;
 
+/// Number of directions one pass of the chunked forward-mode AD carries. Eigen's AutoDiffScalar
+/// with a fixed-size derivative vector of 2 (one SSE register) costs about 5x a double
+/// evaluation on the paper agent's coupled dynamics, against 40x for the 12 directions of the
+/// dynamic-size AD above; a Jacobian w.r.t. k variables then takes ceil(k / 2) passes
+/// (cotrans_bench_model, BM_CoupledDynamicsChunkedJacobian).
+inline constexpr int kChunk = 2;
+using ADChunkDer = Eigen::Matrix<double, kChunk, 1>;
+/// Forward-mode AD scalar carrying kChunk directions (see kChunk).
+using ADC = Eigen::AutoDiffScalar<ADChunkDer>;
+
 /// Value part of a scalar (identity for double).
 inline double value(double x) {
   return x;
 }
 inline double value(const AD& x) {
+  return x.value();
+}
+inline double value(const ADC& x) {
   return x.value();
 }
 

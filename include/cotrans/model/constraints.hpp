@@ -67,24 +67,37 @@ WorldEllipsoid<S> toWorld(const Ellipsoid& e) {
 double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
                                  const Eigen::Matrix3d& Sb);
 
-/// sigma = sqrt(F*) - 1 > 0 iff the ellipsoids are disjoint.
+/// sigma = sqrt(F*) - 1 > 0 iff the ellipsoids are disjoint. `lambda`: the maximizer of F;
+/// computed and returned when negative on entry, else taken as given (by a caller that computed
+/// it for the same values, e.g. the previous pass of a chunked AD Jacobian). Derivatives follow
+/// from F at the fixed maximizer (envelope theorem).
 template <class S>
-S ellipsoidSeparation(const WorldEllipsoid<S>& A, const WorldEllipsoid<S>& B) {
+S ellipsoidSeparation(const WorldEllipsoid<S>& A, const WorldEllipsoid<S>& B, double& lambda) {
   using std::sqrt;
   const Vec3<S> d = B.c - A.c;
-  Eigen::Vector3d dv;
-  Eigen::Matrix3d Sa, Sb;
-  for (int r = 0; r < 3; ++r) {
-    dv(r) = value(d(r));
-    for (int c = 0; c < 3; ++c) {
-      Sa(r, c) = value(A.Sigma(r, c));
-      Sb(r, c) = value(B.Sigma(r, c));
+  if (lambda < 0.0) {
+    Eigen::Vector3d dv;
+    Eigen::Matrix3d Sa, Sb;
+    for (int r = 0; r < 3; ++r) {
+      dv(r) = value(d(r));
+      for (int c = 0; c < 3; ++c) {
+        Sa(r, c) = value(A.Sigma(r, c));
+        Sb(r, c) = value(B.Sigma(r, c));
+      }
     }
+    lambda = ellipsoidSeparationLambda(dv, Sa, Sb);
   }
-  const double lam = ellipsoidSeparationLambda(dv, Sa, Sb);
+  const double lam = lambda;
   const Mat3<S> Sl = S(lam) * A.Sigma + S(1.0 - lam) * B.Sigma;
   const S F = S(lam * (1.0 - lam)) * d.dot(Sl.llt().solve(d));
   return sqrt(F) - S(1);
+}
+
+/// sigma = sqrt(F*) - 1 > 0 iff the ellipsoids are disjoint.
+template <class S>
+S ellipsoidSeparation(const WorldEllipsoid<S>& A, const WorldEllipsoid<S>& B) {
+  double lambda = -1.0;
+  return ellipsoidSeparation<S>(A, B, lambda);
 }
 
 /// det(J_i J_i^T): zero exactly at the kinematic singularities Q_i (after computeJacobian).

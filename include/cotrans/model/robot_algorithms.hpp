@@ -185,11 +185,61 @@ void rnea(const RobotModel& model, RobotDataTpl<S>& d, const VecQd& qd, const Ve
   }
 }
 
-/// Joint-space inertia B(q) by the recursive Newton-Euler algorithm: column k is the inverse
-/// dynamics of a unit acceleration of joint k at zero velocity without gravity (after
-/// forwardKinematics). Uses d.tau as scratch.
+/// Joint-space inertia B(q) by the composite-rigid-body algorithm (after forwardKinematics),
+/// in world axes about the robot's centre of mass o (about the world origin, far from the robot,
+/// the inertia terms would cancel): with s_k = [w_k; v_k] the unit motion of joint k (revolute:
+/// [z_k; (p_k - o) x z_k], prismatic: [0; z_k]) and the composite body of links k..n-1 of mass
+/// M_k, first moment h_k = sum m_l c_l and rotational inertia J_k = sum (I_l + m_l (|c_l|^2 I -
+/// c_l c_l^T)) about o (c_l = p_com,l - o),
+///   B_ij = w_i . (J_j w_j + h_j x v_j) + v_i . (M_j v_j + w_j x h_j),  i <= j.
+/// Cross-checked against computeMassMatrixRnea and computeMassMatrixFromJacobians (tests).
 template <class S>
 void computeMassMatrix(const RobotModel& model, RobotDataTpl<S>& d) {
+  const int n = model.nq();
+  d.B.resize(n, n);
+  S M = S(0);
+  Vec3<S> o = Vec3<S>::Zero();
+  for (int l = 0; l < n; ++l) {
+    const S m = S(model.links[static_cast<std::size_t>(l)].mass);
+    M += m;
+    o += m * d.p_com[l];
+  }
+  if (value(M) > 0.0) o /= M;
+  std::array<Vec3<S>, kMaxJoints> w, v;
+  for (int k = 0; k < n; ++k) {
+    if (model.joints[static_cast<std::size_t>(k)].type == JointType::kRevolute) {
+      w[k] = d.axis[k];
+      v[k] = (d.p_link[k] - o).cross(d.axis[k]);
+    } else {
+      w[k].setZero();
+      v[k] = d.axis[k];
+    }
+  }
+  M = S(0);
+  Vec3<S> h = Vec3<S>::Zero();
+  Mat3<S> J = Mat3<S>::Zero();
+  for (int j = n - 1; j >= 0; --j) {
+    const Link& ln = model.links[static_cast<std::size_t>(j)];
+    const S m = S(ln.mass);
+    const Vec3<S> c = d.p_com[j] - o;
+    M += m;
+    h += m * c;
+    J += d.R_link[j] * ln.inertia.template cast<S>() * d.R_link[j].transpose();
+    J += m * (c.squaredNorm() * Mat3<S>::Identity() - c * c.transpose());
+    const Vec3<S> Fa = J * w[j] + h.cross(v[j]);
+    const Vec3<S> Fl = M * v[j] + w[j].cross(h);
+    for (int i = 0; i <= j; ++i) {
+      const S b = w[i].dot(Fa) + v[i].dot(Fl);
+      d.B(i, j) = b;
+      d.B(j, i) = b;
+    }
+  }
+}
+
+/// Joint-space inertia B(q) column by column from the recursive Newton-Euler algorithm
+/// (B e_k = RNEA(q, 0, e_k) without gravity): the reference computeMassMatrix is tested against.
+template <class S>
+void computeMassMatrixRnea(const RobotModel& model, RobotDataTpl<S>& d) {
   const int n = model.nq();
   d.B.resize(n, n);
   const VecJ<S> zero = VecJ<S>::Zero(n);
@@ -200,7 +250,6 @@ void computeMassMatrix(const RobotModel& model, RobotDataTpl<S>& d) {
     d.B.col(k) = d.tau;
     unit(k) = S(0);
   }
-  // symmetric by construction up to rounding; make it exact for the Cholesky factorizations
   d.B = (S(0.5) * (d.B + d.B.transpose())).eval();
 }
 

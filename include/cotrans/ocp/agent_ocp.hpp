@@ -129,6 +129,13 @@ class AgentOcp final : public Nlp {
   bool hessianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
   void hessianValues(const Eigen::VectorXd& w, double objective_factor,
                      const Eigen::VectorXd& lambda, Eigen::VectorXd& values) override;
+  /// One pass for an SQP iteration: the constraint values come out of the same chunked AD
+  /// passes as their Jacobian, and the cost, its gradient and its Gauss-Newton Hessian out of
+  /// one evaluation of the object state and its Jacobian per node. Equal to the separate
+  /// evaluations up to rounding (tested).
+  void linearization(const Eigen::VectorXd& w, double objective_factor,
+                     const Eigen::VectorXd& lambda, double& f, Eigen::VectorXd& grad,
+                     Eigen::VectorXd& g, Eigen::VectorXd& jac, Eigen::VectorXd& hess) override;
   /// Stages x_k, u_k (the slack of the soft terminal set as u_N), row 0 the initial state, the
   /// dynamics rows of each stage; rate rows couple u_{k-1}, u_k.
   bool ocpLayout(OcpLayout& layout) const override;
@@ -143,9 +150,15 @@ class AgentOcp final : public Nlp {
   /// Replaces the terminal weight P (2m x 2m, symmetric; default diag(settings.P)).
   void setTerminalWeight(const Eigen::MatrixXd& P);
   const Eigen::MatrixXd& terminalWeight() const { return P_; }
-  /// A = dPhi/dx, B = dPhi/du of one stage at (x, u), exact (AD through the RK4 steps).
+  /// A = dPhi/dx, B = dPhi/du of one stage at (x, u), exact: the RK4 sensitivity recursion on
+  /// the Jacobians of f~ (dynamicsJacobian) at the four points of every RK4 step.
   void stageJacobians(const VecX<double>& x, const VecT<double>& u, Eigen::MatrixXd& A,
                       Eigen::MatrixXd& B);
+  /// f~_i(x, u) of eq. (main_system) and its exact Jacobians: fx = d f~/d x by forward-mode AD in
+  /// chunks of kChunk directions, fu = d f~/d u = [0; M^_i J_Oi^T] in closed form (f~ is affine
+  /// in u_i).
+  void dynamicsJacobian(const VecX<double>& x, const VecT<double>& u, VecX<double>& f, MatD& fx,
+                        MatD& fu);
   /// Sets input().u_ref from input().x0: u_g = J_Oi^-T g~_i(q_0), or zero for the paper's cost.
   void updateInputReference();
   /// Integrates one stage: x_{k+1} = Phi(x, u).
@@ -156,12 +169,33 @@ class AgentOcp final : public Nlp {
   VecE<double> errorOf(const VecX<double>& x);
 
  private:
+  struct Work;  ///< evaluation workspace (model data for doubles and chunked-AD scalars)
+
+  /// Path rows of node k. position_rows = false: the rows that depend on q only (separations,
+  /// det(J J^T), the followers' implied joint positions) are left 0, for an AD pass whose
+  /// directions are all velocities.
   template <class S>
-  void pathConstraints(const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::Dynamic, 1>& out);
+  void pathConstraints(Work& wk, const VecX<S>& x, int k, Eigen::Matrix<S, Eigen::Dynamic, 1>& out,
+                       bool position_rows = true);
   template <class S>
   VecX<S> integrateT(const VecX<S>& x, const VecT<S>& u, CoupledAgentDataTpl<S>& d);
-  double stageCost(int k, const VecX<double>& x, const VecT<double>* u, VecX<double>* gx,
-                   VecT<double>* gu);
+  void dynamicsJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u, VecX<double>& f,
+                        MatD& fx, MatD& fu);
+  /// Phi(x, u) with A = dPhi/dx, B = dPhi/du.
+  void stageSensitivities(Work& wk, const VecX<double>& x, const VecT<double>& u, VecX<double>& phi,
+                          MatD& A, MatD& B);
+  /// Path rows of node k (values) and their Jacobian w.r.t. x_k (np x nx, in wk.path_jac).
+  void pathJacobian(Work& wk, const VecX<double>& x, int k);
+  /// x_O, v_O seen through this agent at x; with dx, dv: their Jacobians w.r.t. x (chunked AD).
+  void objectState(Work& wk, const VecX<double>& x, VecT<double>& xo, VecT<double>& vo, MatD* dx,
+                   MatD* dv);
+  /// Stage cost of node k with (optional) gradients and Gauss-Newton Hessian block of x.
+  double stageCost(Work& wk, int k, const VecX<double>& x, const VecT<double>* u, VecX<double>* gx,
+                   VecT<double>* gu, MatD* hx = nullptr);
+  /// constraints (g) and/or Jacobian values (jac) through the sensitivity passes
+  void evaluateRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac);
+  void checkInput() const;
+  int jacobianSize() const;
 
   const Eigen::MatrixXd& nodeWeight(int k, double& scale) const;
 
@@ -174,7 +208,7 @@ class AgentOcp final : public Nlp {
   bool rate_ = false, term_ = false, slack_ = false, has_arm_ = false;
   int n_sep_ = 0, n_rate_ = 0, n_qlim_ = 0;
   std::unique_ptr<CoupledAgentData> d_;
-  std::unique_ptr<CoupledAgentDataTpl<AD>> ad_;
+  std::unique_ptr<Work> work_;
 };
 
 /// P solving the discrete algebraic Riccati equation P = Q + A^T P A - A^T P B (R + B^T P B)^-1

@@ -62,6 +62,20 @@ class Nlp {
   }
   virtual void hessianValues(const Eigen::VectorXd& /*w*/, double /*objective_factor*/,
                              const Eigen::VectorXd& /*lambda*/, Eigen::VectorXd& /*values*/) {}
+  /// Everything one SQP iteration needs at w, in one call: objective, gradient, constraints,
+  /// Jacobian values (jacobianStructure order) and Hessian values (hessianStructure order; left
+  /// alone when hessianStructure returns false). The default calls the separate evaluations. An
+  /// NLP whose values fall out of its derivative passes (forward-mode AD yields both) overrides
+  /// it to evaluate once.
+  virtual void linearization(const Eigen::VectorXd& w, double objective_factor,
+                             const Eigen::VectorXd& lambda, double& f, Eigen::VectorXd& grad,
+                             Eigen::VectorXd& g, Eigen::VectorXd& jac, Eigen::VectorXd& hess) {
+    f = objective(w);
+    objectiveGradient(w, grad);
+    constraints(w, g);
+    jacobianValues(w, jac);
+    hessianValues(w, objective_factor, lambda, hess);
+  }
   /// The optimal-control structure of the NLP; false if it has none.
   virtual bool ocpLayout(OcpLayout& /*layout*/) const { return false; }
 };
