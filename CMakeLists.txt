@@ -33,7 +33,9 @@ target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
                        -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual)
 
 # ---- core library: model (robot, object, grasp, coupled dynamics, plant dynamics) ----
+find_package(Threads REQUIRED)
 add_library(cotrans
+  src/common/parallel.cpp
   src/model/robot.cpp
   src/model/object.cpp
   src/model/grasp.cpp
@@ -62,7 +64,7 @@ add_library(cotrans::cotrans ALIAS cotrans)
 target_include_directories(cotrans PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cotrans PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT yaml-cpp $<BUILD_INTERFACE:cotrans_warnings>
+target_link_libraries(cotrans PUBLIC Eigen3::Eigen Threads::Threads PRIVATE PkgConfig::IPOPT yaml-cpp $<BUILD_INTERFACE:cotrans_warnings>
                       $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # the shipped scenarios/paper.yaml is the built-in paper scenario: embed it as a string literal
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper.yaml COTRANS_PAPER_YAML)

@@ -1,5 +1,7 @@
 #include "cotrans/ocp/agent_ocp.hpp"
 
+#include "cotrans/common/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -21,6 +23,17 @@ int countVolumes(const RobotModel& r) {
 }
 
 }  // namespace
+
+struct AgentOcp::Eval {
+  std::vector<VecX<double>> phi;          ///< stage k: Phi(x_k, u_k)
+  std::vector<MatD> A, B;                 ///< stage k: dPhi/dx, dPhi/du
+  std::vector<Eigen::VectorXd> path_val;  ///< node k = 1..N at k - 1
+  std::vector<Eigen::MatrixXd> path_jac;
+  std::vector<double> cost;  ///< node k = 0..N: stage cost, gradients, Gauss-Newton block
+  std::vector<VecX<double>> gx;
+  std::vector<VecT<double>> gu;
+  std::vector<MatD> H;
+};
 
 struct AgentOcp::Work {
   explicit Work(const CoupledAgentModel& m) : d(m), c(m) {}
@@ -82,12 +95,31 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   row_term_ = row_path_ + N_ * np_;
   ng_ = row_term_ + (term_ ? 1 : 0);
   d_ = std::make_unique<CoupledAgentData>(model_);
-  work_ = std::make_unique<Work>(model_);
-  work_->path_ad.resize(np_);
-  work_->path_val.resize(np_);
-  work_->path_jac.resize(np_, nx_);
-  work_->path_double.resize(np_);
-  work_->sep_lambda.assign(static_cast<std::size_t>(np_), -1.0);
+  if (settings.threads < 0) throw std::invalid_argument("ocp: threads must be 0 (all) or positive");
+  threads_ = std::min(settings.threads == 0 ? WorkerPool::instance().threads() : settings.threads,
+                      WorkerPool::instance().threads());
+  for (int t = 0; t < threads_; ++t) {
+    auto wk = std::make_unique<Work>(model_);
+    wk->path_ad.resize(np_);
+    wk->path_val.resize(np_);
+    wk->path_jac.resize(np_, nx_);
+    wk->path_double.resize(np_);
+    wk->sep_lambda.assign(static_cast<std::size_t>(np_), -1.0);
+    work_.push_back(std::move(wk));
+  }
+  eval_ = std::make_unique<Eval>();
+  {
+    const auto n = static_cast<std::size_t>(N_);
+    eval_->phi.assign(n, VecX<double>::Zero(nx_));
+    eval_->A.assign(n, MatD::Zero(nx_, nx_));
+    eval_->B.assign(n, MatD::Zero(nx_, m_));
+    eval_->path_val.assign(n, Eigen::VectorXd::Zero(np_));
+    eval_->path_jac.assign(n, Eigen::MatrixXd::Zero(np_, nx_));
+    eval_->cost.assign(n + 1, 0.0);
+    eval_->gx.assign(n + 1, VecX<double>::Zero(nx_));
+    eval_->gu.assign(n + 1, VecT<double>::Zero(m_));
+    eval_->H.assign(n + 1, MatD::Zero(nx_, nx_));
+  }
   if (leader) {
     Q_ = settings.Q.asDiagonal();
     P_ = settings.P.asDiagonal();
@@ -432,7 +464,7 @@ void AgentOcp::dynamicsJacobian(Work& wk, const VecX<double>& x, const VecT<doub
 
 void AgentOcp::dynamicsJacobian(const VecX<double>& x, const VecT<double>& u, VecX<double>& f,
                                 MatD& fx, MatD& fu) {
-  dynamicsJacobian(*work_, x, u, f, fx, fu);
+  dynamicsJacobian(*work_[0], x, u, f, fx, fu);
 }
 
 void AgentOcp::stageSensitivities(Work& wk, const VecX<double>& x, const VecT<double>& u,
@@ -478,7 +510,7 @@ void AgentOcp::stageJacobians(const VecX<double>& x, const VecT<double>& u, Eige
                               Eigen::MatrixXd& B) {
   VecX<double> phi;
   MatD a, b;
-  stageSensitivities(*work_, x, u, phi, a, b);
+  stageSensitivities(*work_[0], x, u, phi, a, b);
   A = a;
   B = b;
 }
@@ -599,9 +631,9 @@ double AgentOcp::objective(const Eigen::VectorXd& w) {
     const VecX<double> x = w.segment(stateIndex(k), nx_);
     if (k < N_) {
       const VecT<double> u = w.segment(inputIndex(k), m_);
-      f += stageCost(*work_, k, x, &u, nullptr, nullptr);
+      f += stageCost(*work_[0], k, x, &u, nullptr, nullptr);
     } else {
-      f += stageCost(*work_, k, x, nullptr, nullptr, nullptr);
+      f += stageCost(*work_[0], k, x, nullptr, nullptr, nullptr);
     }
   }
   if (slack_) f += settings_.terminal_penalty * w(slackIndex());
@@ -616,10 +648,10 @@ void AgentOcp::objectiveGradient(const Eigen::VectorXd& w, Eigen::VectorXd& grad
     const VecX<double> x = w.segment(stateIndex(k), nx_);
     if (k < N_) {
       const VecT<double> u = w.segment(inputIndex(k), m_);
-      stageCost(*work_, k, x, &u, &gx, &gu);
+      stageCost(*work_[0], k, x, &u, &gx, &gu);
       grad.segment(inputIndex(k), m_) = gu;
     } else {
-      stageCost(*work_, k, x, nullptr, &gx, nullptr);
+      stageCost(*work_[0], k, x, nullptr, &gx, nullptr);
     }
     grad.segment(stateIndex(k), nx_) = gx;
   }
@@ -659,8 +691,8 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
     }
   }
   for (int k = 1; k <= N_; ++k) {
-    pathConstraints<double>(*work_, w.segment(stateIndex(k), nx_), k, work_->path_double);
-    g.segment(pathRow(k), np_) = work_->path_double;
+    pathConstraints<double>(*work_[0], w.segment(stateIndex(k), nx_), k, work_[0]->path_double);
+    g.segment(pathRow(k), np_) = work_[0]->path_double;
   }
   if (term_) {
     const VecE<double> e = errorOf(w.segment(stateIndex(N_), nx_));
@@ -668,9 +700,37 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
   }
 }
 
-void AgentOcp::evaluateRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac) {
+void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
   checkInput();
-  Work& wk = *work_;
+  Eval& ev = *eval_;
+  auto task = [&](int t, int thread) {
+    Work& wk = *work_[static_cast<std::size_t>(thread)];
+    if (t < N_) {
+      const auto k = static_cast<std::size_t>(t);
+      stageSensitivities(wk, w.segment(stateIndex(t), nx_), w.segment(inputIndex(t), m_), ev.phi[k],
+                         ev.A[k], ev.B[k]);
+    } else if (t < 2 * N_) {
+      const int k = t - N_ + 1;
+      pathJacobian(wk, w.segment(stateIndex(k), nx_), k);
+      ev.path_val[static_cast<std::size_t>(k - 1)] = wk.path_val;
+      ev.path_jac[static_cast<std::size_t>(k - 1)] = wk.path_jac;
+    } else {
+      const int k = t - 2 * N_;
+      const auto uk = static_cast<std::size_t>(k);
+      const VecX<double> x = w.segment(stateIndex(k), nx_);
+      if (k < N_) {
+        const VecT<double> u = w.segment(inputIndex(k), m_);
+        ev.cost[uk] = stageCost(wk, k, x, &u, &ev.gx[uk], &ev.gu[uk], &ev.H[uk]);
+      } else {
+        ev.cost[uk] = stageCost(wk, k, x, nullptr, &ev.gx[uk], nullptr, &ev.H[uk]);
+      }
+    }
+  };
+  WorkerPool::instance().parallelFor(2 * N_ + (with_cost ? N_ + 1 : 0), threads_, task);
+}
+
+void AgentOcp::assembleRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac) {
+  const Eval& ev = *eval_;
   if (g != nullptr) {
     g->resize(ng_);
     g->head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;
@@ -680,15 +740,14 @@ void AgentOcp::evaluateRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen:
     jac->resize(jacobianSize());
     for (int i = 0; i < nx_; ++i) (*jac)(idx++) = 1.0;
   }
-  VecX<double> phi;
-  MatD A, B;
   for (int k = 0; k < N_; ++k) {
-    stageSensitivities(wk, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_), phi, A, B);
-    if (g != nullptr) g->segment(row_dyn_ + k * nx_, nx_) = phi - w.segment(stateIndex(k + 1), nx_);
+    const auto uk = static_cast<std::size_t>(k);
+    if (g != nullptr)
+      g->segment(row_dyn_ + k * nx_, nx_) = ev.phi[uk] - w.segment(stateIndex(k + 1), nx_);
     if (jac != nullptr)
       for (int i = 0; i < nx_; ++i) {
-        for (int c = 0; c < nx_; ++c) (*jac)(idx++) = A(i, c);
-        for (int c = 0; c < m_; ++c) (*jac)(idx++) = B(i, c);
+        for (int c = 0; c < nx_; ++c) (*jac)(idx++) = ev.A[uk](i, c);
+        for (int c = 0; c < m_; ++c) (*jac)(idx++) = ev.B[uk](i, c);
         (*jac)(idx++) = -1.0;
       }
   }
@@ -706,17 +765,17 @@ void AgentOcp::evaluateRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen:
         }
     }
   for (int k = 1; k <= N_; ++k) {
-    pathJacobian(wk, w.segment(stateIndex(k), nx_), k);
-    if (g != nullptr) g->segment(pathRow(k), np_) = wk.path_val;
+    const auto uk = static_cast<std::size_t>(k - 1);
+    if (g != nullptr) g->segment(pathRow(k), np_) = ev.path_val[uk];
     if (jac != nullptr)
       for (int p = 0; p < np_; ++p)
-        for (int c = 0; c < nx_; ++c) (*jac)(idx++) = wk.path_jac(p, c);
+        for (int c = 0; c < nx_; ++c) (*jac)(idx++) = ev.path_jac[uk](p, c);
   }
   if (term_) {
     VecT<double> xo, vo;
     MatD dx, dv;
     const VecX<double> xN = w.segment(stateIndex(N_), nx_);
-    objectState(wk, xN, xo, vo, &dx, &dv);
+    objectState(*work_[0], xN, xo, vo, &dx, &dv);
     VecE<double> e(2 * m_);
     e.head(m_) = xo - input_.x_des;
     for (int r = 0; r < m_; ++r)
@@ -730,6 +789,11 @@ void AgentOcp::evaluateRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen:
       if (slack_) (*jac)(idx++) = -1.0;
     }
   }
+}
+
+void AgentOcp::evaluateRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac) {
+  evaluatePasses(w, false);
+  assembleRows(w, g, jac);
 }
 
 void AgentOcp::jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values) {
@@ -757,26 +821,20 @@ bool AgentOcp::hessianStructure(std::vector<int>& rows, std::vector<int>& cols) 
 void AgentOcp::linearization(const Eigen::VectorXd& w, double objective_factor,
                              const Eigen::VectorXd& /*lambda*/, double& f, Eigen::VectorXd& grad,
                              Eigen::VectorXd& g, Eigen::VectorXd& jac, Eigen::VectorXd& hess) {
-  evaluateRows(w, &g, &jac);
+  evaluatePasses(w, true);
+  assembleRows(w, &g, &jac);
+  const Eval& ev = *eval_;
   f = 0.0;
   grad.setZero(nw_);
   hess.resize((N_ + 1) * nx_ * (nx_ + 1) / 2 + N_ * m_);
-  VecX<double> gx;
-  VecT<double> gu;
-  MatD H;
   int idx = 0;
   for (int k = 0; k <= N_; ++k) {
-    const VecX<double> x = w.segment(stateIndex(k), nx_);
-    if (k < N_) {
-      const VecT<double> u = w.segment(inputIndex(k), m_);
-      f += stageCost(*work_, k, x, &u, &gx, &gu, &H);
-      grad.segment(inputIndex(k), m_) = gu;
-    } else {
-      f += stageCost(*work_, k, x, nullptr, &gx, nullptr, &H);
-    }
-    grad.segment(stateIndex(k), nx_) = gx;
+    const auto uk = static_cast<std::size_t>(k);
+    f += ev.cost[uk];
+    if (k < N_) grad.segment(inputIndex(k), m_) = ev.gu[uk];
+    grad.segment(stateIndex(k), nx_) = ev.gx[uk];
     for (int r = 0; r < nx_; ++r)
-      for (int c = 0; c <= r; ++c) hess(idx++) = objective_factor * H(r, c);
+      for (int c = 0; c <= r; ++c) hess(idx++) = objective_factor * ev.H[uk](r, c);
     if (k < N_)
       for (int r = 0; r < m_; ++r)
         hess(idx++) = 2.0 * settings_.dt * objective_factor * settings_.R(r);
@@ -793,7 +851,7 @@ void AgentOcp::hessianValues(const Eigen::VectorXd& w, double objective_factor,
   int idx = 0;
   MatD H;
   for (int k = 0; k <= N_; ++k) {
-    stageCost(*work_, k, VecX<double>(w.segment(stateIndex(k), nx_)), nullptr, nullptr, nullptr,
+    stageCost(*work_[0], k, VecX<double>(w.segment(stateIndex(k), nx_)), nullptr, nullptr, nullptr,
               &H);
     for (int r = 0; r < nx_; ++r)
       for (int c = 0; c <= r; ++c) values(idx++) = objective_factor * H(r, c);

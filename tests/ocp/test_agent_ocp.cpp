@@ -142,6 +142,36 @@ TEST(AgentOcp, LinearizationEqualsTheSeparateEvaluations) {
   }
 }
 
+// The linearization's stages and nodes run as tasks on the worker pool: one thread and all of
+// them give the same numbers, bit for bit.
+TEST(AgentOcp, LinearizationDoesNotDependOnTheThreadCount) {
+  const Scenario sc = paperScenario();
+  std::mt19937 rng(6);
+  for (int agent : {0, 1}) {
+    AgentOcpSettings s1 = agent == 0 ? sc.leader : sc.follower;
+    AgentOcpSettings s2 = s1;
+    s1.threads = 1;
+    s2.threads = 0;
+    AgentOcp a(sc.agents[static_cast<std::size_t>(agent)], s1);
+    AgentOcp b(sc.agents[static_cast<std::size_t>(agent)], s2);
+    fillInput(sc, a, agent);
+    fillInput(sc, b, agent);
+    const Eigen::VectorXd lam = Eigen::VectorXd::Zero(a.numConstraints());
+    for (int rep = 0; rep < 3; ++rep) {
+      const Eigen::VectorXd w = perturbedGuess(a, rng);
+      double fa = 0.0, fb = 0.0;
+      Eigen::VectorXd ga, gb, ca, cb, ja, jb, ha, hb;
+      a.linearization(w, 1.0, lam, fa, ga, ca, ja, ha);
+      b.linearization(w, 1.0, lam, fb, gb, cb, jb, hb);
+      EXPECT_EQ(fa, fb);
+      EXPECT_EQ(ga, gb);
+      EXPECT_EQ(ca, cb);
+      EXPECT_EQ(ja, jb);
+      EXPECT_EQ(ha, hb);
+    }
+  }
+}
+
 // f~'s Jacobian from the chunked AD passes and the closed-form d f~/du against one dynamic-size
 // AD pass over all 2n + m directions, on the paper agent (n = 4) and the aerial manipulator
 // (n = 9: a chunk straddles q and qd).

@@ -77,6 +77,9 @@ struct AgentOcpSettings {
   /// object pose implies for them (AgentOcpInput::follower_pose_maps). Empty gives the paper's
   /// X_1, in which a follower may be driven into its joint limits and stop tracking.
   std::vector<Eigen::VectorXd> follower_q_lower, follower_q_upper;
+  /// Threads one linearization uses (its stages and nodes are independent tasks on
+  /// WorkerPool::instance()); 0: every hardware thread. The results do not depend on it.
+  int threads = 0;
 };
 
 /// What changes from one solve to the next.
@@ -208,7 +211,15 @@ class AgentOcp final : public Nlp {
   bool rate_ = false, term_ = false, slack_ = false, has_arm_ = false;
   int n_sep_ = 0, n_rate_ = 0, n_qlim_ = 0;
   std::unique_ptr<CoupledAgentData> d_;
-  std::unique_ptr<Work> work_;
+  struct Eval;  ///< per-stage and per-node results of one pass
+  /// Runs the stage sensitivities, the path rows' Jacobians and (with_cost) the cost
+  /// derivatives of every node as independent tasks on up to threads_ threads.
+  void evaluatePasses(const Eigen::VectorXd& w, bool with_cost);
+  /// g and/or the Jacobian values from the results of evaluatePasses.
+  void assembleRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac);
+  std::vector<std::unique_ptr<Work>> work_;  ///< one per thread; work_[0] for serial calls
+  std::unique_ptr<Eval> eval_;
+  int threads_ = 1;
 };
 
 /// P solving the discrete algebraic Riccati equation P = Q + A^T P A - A^T P B (R + B^T P B)^-1
