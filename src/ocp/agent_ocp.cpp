@@ -676,13 +676,25 @@ int AgentOcp::jacobianSize() const {
 
 void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
   checkInput();
+  // the stages' integrations and the nodes' path rows as independent tasks (as evaluatePasses)
+  Eval& ev = *eval_;
+  auto task = [&](int t, int thread) {
+    Work& wk = *work_[static_cast<std::size_t>(thread)];
+    if (t < N_) {
+      ev.phi[static_cast<std::size_t>(t)] =
+          integrateT<double>(w.segment(stateIndex(t), nx_), w.segment(inputIndex(t), m_), wk.d);
+    } else {
+      const int k = t - N_ + 1;
+      pathConstraints<double>(wk, w.segment(stateIndex(k), nx_), k, wk.path_double);
+      ev.path_val[static_cast<std::size_t>(k - 1)] = wk.path_double;
+    }
+  };
+  WorkerPool::instance().parallelFor(2 * N_, threads_, task);
   g.resize(ng_);
   g.head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;
-  for (int k = 0; k < N_; ++k) {
-    const VecX<double> x = w.segment(stateIndex(k), nx_);
-    const VecT<double> u = w.segment(inputIndex(k), m_);
-    g.segment(row_dyn_ + k * nx_, nx_) = integrate(x, u) - w.segment(stateIndex(k + 1), nx_);
-  }
+  for (int k = 0; k < N_; ++k)
+    g.segment(row_dyn_ + k * nx_, nx_) =
+        ev.phi[static_cast<std::size_t>(k)] - w.segment(stateIndex(k + 1), nx_);
   if (rate_) {
     for (int k = 0; k < N_; ++k) {
       const VecT<double> prev =
@@ -690,10 +702,8 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
       g.segment(row_rate_ + k * m_, m_) = w.segment(inputIndex(k), m_) - prev;
     }
   }
-  for (int k = 1; k <= N_; ++k) {
-    pathConstraints<double>(*work_[0], w.segment(stateIndex(k), nx_), k, work_[0]->path_double);
-    g.segment(pathRow(k), np_) = work_[0]->path_double;
-  }
+  for (int k = 1; k <= N_; ++k)
+    g.segment(pathRow(k), np_) = ev.path_val[static_cast<std::size_t>(k - 1)];
   if (term_) {
     const VecE<double> e = errorOf(w.segment(stateIndex(N_), nx_));
     g(row_term_) = e.dot(P_ * e) - (slack_ ? w(slackIndex()) : 0.0);

@@ -168,6 +168,9 @@ TEST(AgentOcp, LinearizationDoesNotDependOnTheThreadCount) {
       EXPECT_EQ(ca, cb);
       EXPECT_EQ(ja, jb);
       EXPECT_EQ(ha, hb);
+      a.constraints(w, ca);
+      b.constraints(w, cb);
+      EXPECT_EQ(ca, cb);
     }
   }
 }
