@@ -13,6 +13,7 @@
 #include "cotrans/model/distance.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/model/team.hpp"
+#include "cotrans/ocp/agent_ocp.hpp"
 
 namespace cotrans {
 namespace {
@@ -106,6 +107,45 @@ void BM_CoupledDynamicsAD(benchmark::State& st) {
                  const VecT<AD>& u) { coupledDynamics(a, d, x, u); });
 }
 BENCHMARK(BM_CoupledDynamicsAD);
+
+// What the agent OCP uses since the chunked AD: f~ and d f~/dx in ceil(2n / kChunk) passes of
+// fixed-size AD scalars, d f~/du in closed form. Compare with BM_CoupledDynamicsAD (one pass of
+// 12 dynamic-size directions, the same Jacobian) and BM_CoupledDynamics/0 (doubles).
+AgentOcpSettings benchOcpSettings(const CoupledAgentModel& a) {
+  AgentOcpSettings st;
+  st.Q = Eigen::VectorXd::Constant(2 * a.m(), 0.5);
+  st.P = st.Q;
+  st.R = Eigen::VectorXd::Constant(a.m(), 0.5);
+  st.u_max = Eigen::VectorXd::Constant(a.m(), 10.0);
+  st.threads = 1;
+  return st;
+}
+void BM_CoupledDynamicsChunkedJacobian(benchmark::State& st) {
+  const CoupledAgentModel a = agentModel(0);
+  AgentOcp ocp(a, benchOcpSettings(a));
+  const VecX<double> x = state(a);
+  const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
+  VecX<double> f;
+  MatD fx, fu;
+  for (auto _ : st) {
+    ocp.dynamicsJacobian(x, u, f, fx, fu);
+    benchmark::DoNotOptimize(fx.data());
+  }
+}
+BENCHMARK(BM_CoupledDynamicsChunkedJacobian);
+// one stage's Phi, dPhi/dx and dPhi/du (RK4, four Jacobians of f~)
+void BM_StageJacobians(benchmark::State& st) {
+  const CoupledAgentModel a = agentModel(0);
+  AgentOcp ocp(a, benchOcpSettings(a));
+  const VecX<double> x = state(a);
+  const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
+  Eigen::MatrixXd A, B;
+  for (auto _ : st) {
+    ocp.stageJacobians(x, u, A, B);
+    benchmark::DoNotOptimize(A.data());
+  }
+}
+BENCHMARK(BM_StageJacobians);
 
 void BM_TeamStepRK4(benchmark::State& st) {
   const PaperExample ex = makePaperExample();
