@@ -16,6 +16,19 @@ bool isAngleRow(const std::vector<TaskComponent>& task, int r) {
   return static_cast<int>(task[static_cast<std::size_t>(r)]) >= 3;
 }
 
+// |A v|^2 (a follower's arm rates implied by the object velocity v), row by row: no temporary
+// (heap) matrices inside a solver iteration
+template <class S>
+S squaredRate(const Eigen::MatrixXd& A, const VecT<S>& v) {
+  S r2 = S(0);
+  for (Eigen::Index a = 0; a < A.rows(); ++a) {
+    S rate = S(0);
+    for (Eigen::Index c = 0; c < A.cols(); ++c) rate += A(a, c) * v(c);
+    r2 += rate * rate;
+  }
+  return r2;
+}
+
 int countVolumes(const RobotModel& r) {
   int n = 0;
   for (const Link& l : r.links) n += static_cast<int>(l.volumes.size());
@@ -270,15 +283,7 @@ void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
       computeJacobian(model_.robot, rd);
       GraspKinematicsTpl<S> gk;
       computeGraspKinematics(model_.robot, model_.object, model_.grasp, rd, x.tail(n), gk);
-      for (const Eigen::MatrixXd& A : input_.follower_rate_maps) {
-        S r2 = S(0);
-        for (Eigen::Index a = 0; a < A.rows(); ++a) {
-          S rate = S(0);
-          for (Eigen::Index c = 0; c < A.cols(); ++c) rate += A(a, c) * gk.v_O(c);
-          r2 += rate * rate;
-        }
-        out(p++) = r2;
-      }
+      for (const Eigen::MatrixXd& A : input_.follower_rate_maps) out(p++) = squaredRate(A, gk.v_O);
     }
     p = n_sep_ + n_rate_ + n_qlim_ + 1;
     if (p < np_) {
@@ -335,16 +340,7 @@ void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
     GraspKinematicsTpl<S> gk;
     computeGraspKinematics(model_.robot, model_.object, model_.grasp, rd, x.tail(n), gk);
     // followers' arm rates implied by the planned object velocity (rigid-team approximation)
-    for (const Eigen::MatrixXd& A : input_.follower_rate_maps) {
-      // row by row: no temporary (heap) matrices inside a solver iteration
-      S r2 = S(0);
-      for (Eigen::Index a = 0; a < A.rows(); ++a) {
-        S rate = S(0);
-        for (Eigen::Index c = 0; c < A.cols(); ++c) rate += A(a, c) * gk.v_O(c);
-        r2 += rate * rate;
-      }
-      out(p++) = r2;
-    }
+    for (const Eigen::MatrixXd& A : input_.follower_rate_maps) out(p++) = squaredRate(A, gk.v_O);
     // followers' joint positions implied by the planned object pose (first order)
     if (n_qlim_ > 0) {
       VecT<S> dxo = gk.x_O - input_.x_O0.template cast<S>();

@@ -56,6 +56,7 @@ struct SqpSolver::Impl {
   Eigen::VectorXd w, grad, g, jv, hv, lam, z_lo, z_hi, dw, lam_qp, w_t, g_t, x0_meas;
   double f = 0.0;
   bool prepared = false;
+  NlpPoint rescue_start;   ///< real-time mode: where a rescue starts (sized once)
   bool rti_ready = false;  ///< real-time mode: the last result was usable, iterate from it
 
   void setup(Nlp& p, const SqpSettings& settings);
@@ -516,7 +517,11 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
     if (m.rti_ready || !settings_.rti_rescue) return;
     // the real-time iterate is not usable: converge from the same start within this call
     const double t_rti = res.solve_time_s;
-    solveFull(nlp, start, res);
+    m.rescue_start.w = res.point.w;  // continue from the real-time iterate
+    m.rescue_start.lambda_g = res.point.lambda_g;
+    m.rescue_start.z_lo = res.point.z_lo;
+    m.rescue_start.z_hi = res.point.z_hi;
+    solveFull(nlp, m.rescue_start, res);
     res.iterations += 1;
     res.solve_time_s += t_rti;
     return;

@@ -49,8 +49,8 @@ struct SqpSettings {
   double min_step = 1e-6;                 ///< smallest line search step
   double merit_penalty_margin = 1.1;      ///< nu >= margin * |multipliers|_inf
   double rti_violation_tolerance = 1e-2;  ///< violation a real-time iterate may keep (usable)
-  /// Real-time mode: when an iterate is not usable, converge with the full SQP from the same
-  /// start within the same call (that sample then costs a full solve) instead of reporting it.
+  /// Real-time mode: when an iterate is not usable, converge with the full SQP from that
+  /// iterate within the same call (that sample then costs a full solve) instead of reporting it.
   bool rti_rescue = true;
   /// The QPs: an SQP step needs less accuracy than a stand-alone QP (its own step tolerance is
   /// 1e-9), so the interior point stops at relative residuals 1e-10 (complementarity 1e-11).
