@@ -221,6 +221,10 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
   }
   for (Eigen::VectorXd* v : {&w, &grad, &dw, &z_lo, &z_hi, &w_t}) v->setZero(nw);
   for (Eigen::VectorXd* v : {&g, &lam, &lam_qp, &g_t}) v->setZero(ng);
+  // sized once: a rescue copies the real-time iterate into it without allocating
+  for (Eigen::VectorXd* v : {&rescue_start.w, &rescue_start.z_lo, &rescue_start.z_hi})
+    v->setZero(nw);
+  rescue_start.lambda_g.setZero(ng);
   x0_meas.setZero(lay.x_size[0]);
   jv.setZero(static_cast<Eigen::Index>(jrows.size()));
   hv.setZero(static_cast<Eigen::Index>(hrows.size()));
