@@ -192,5 +192,30 @@ void BM_EllipsoidDistance(benchmark::State& st) {
 }
 BENCHMARK(BM_EllipsoidDistance)->Arg(0)->Arg(1);
 
+// lambda* of the separation sigma (the maximizer of F) on the same pairs (time per pair)
+void BM_EllipsoidSeparationLambda(benchmark::State& st) {
+  const PaperExample ex = makePaperExample();
+  const WorldEllipsoid<double> obstacle = toWorld<double>(ex.obstacle);
+  std::vector<WorldEllipsoid<double>> all;
+  for (std::size_t i = 0; i < ex.team.robots.size(); ++i) {
+    RobotData d(ex.team.robots[i]);
+    forwardKinematics(ex.team.robots[i], d, ex.q_start[i]);
+    std::array<WorldEllipsoid<double>, kMaxVolumes> v;
+    const int n = agentVolumes(ex.team.robots[i], d, v);
+    all.insert(all.end(), v.begin(), v.begin() + n);
+  }
+  std::vector<std::pair<WorldEllipsoid<double>, WorldEllipsoid<double>>> pairs;
+  for (std::size_t a = 0; a < all.size(); ++a) {
+    pairs.emplace_back(all[a], obstacle);
+    for (std::size_t b = a + 1; b < all.size(); ++b) pairs.emplace_back(all[a], all[b]);
+  }
+  for (auto _ : st)
+    for (const auto& [a, b] : pairs)
+      benchmark::DoNotOptimize(ellipsoidSeparationLambda(b.c - a.c, a.Sigma, b.Sigma));
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pairs.size()));
+  st.counters["pairs"] = static_cast<double>(pairs.size());
+}
+BENCHMARK(BM_EllipsoidSeparationLambda);
+
 }  // namespace
 }  // namespace cotrans

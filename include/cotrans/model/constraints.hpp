@@ -62,8 +62,9 @@ WorldEllipsoid<S> toWorld(const Ellipsoid& e) {
   return w;
 }
 
-/// lambda* maximizing F(lambda) for the values of two ellipsoids (golden-section search on the
-/// concave function F; F(0) = F(1) = 0).
+/// lambda* maximizing the strictly concave F(lambda) = lambda (1 - lambda) d^T S(lambda)^-1 d
+/// (F(0) = F(1) = 0) for the values of two ellipsoids: safeguarded Newton on F' after
+/// simultaneously diagonalizing Sa and Sb.
 double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
                                  const Eigen::Matrix3d& Sb);
 
