@@ -8,7 +8,7 @@ name: four_agents
 dt: 0.1
 horizon: 5
 duration: 60
-plant_dt: 0.001
+plant_dt: 0.01   # chosen: plant RK4 step and constraint-check grid (docs/plants.md)
 
 object:
   name: plate

@@ -8,7 +8,7 @@ name: paper_faithful
 dt: 0.1          # h = 0.1 s (paper)
 horizon: 5       # N = 5 stages, T_p = N h = 0.5 s (paper)
 duration: 60     # 60 s simulated (paper)
-plant_dt: 0.001  # chosen: plant RK4 step, 100 per sampling period
+plant_dt: 0.01   # chosen: plant RK4 step and constraint-check grid, 10 per sampling period (docs/plants.md)
 gravity: [0, 0, -9.81]
 
 object:

@@ -209,6 +209,7 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   const PlantSpec& ps = sc.spec.plant;
   j["plant_settings"] = {{"type", ps.type},
                          {"timestep_s", sc.plant_dt},
+                         {"mujoco_timestep_s", ps.mujoco_timestep},
                          {"weld_solref", vec(ps.weld_solref)},
                          {"weld_solimp", vec(ps.weld_solimp)},
                          {"joint_damping", ps.joint_damping},

@@ -121,6 +121,7 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
   // timing
   ck.positive("dt", spec.dt);
   ck.positive("plant_dt", spec.plant_dt);
+  ck.positive("plant.mujoco_timestep", spec.plant.mujoco_timestep);
   ck.positive("duration", spec.duration);
   if (spec.horizon < 1)
     ck.fail("horizon", "at least 1 stage expected, got " + std::to_string(spec.horizon));

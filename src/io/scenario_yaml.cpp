@@ -579,7 +579,8 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   }
   if (f.has("plant")) {
     Fields c(rd, f.get("plant"), "plant",
-             {"type", "weld", "joint_damping", "joint_friction", "mismatch", "noise", "seed"});
+             {"type", "mujoco_timestep", "weld", "joint_damping", "joint_friction", "mismatch",
+              "noise", "seed"});
     PlantSpec& ps = s.plant;
     if (c.has("type")) {
       ps.type = rd.text(c.get("type"), c.path("type"));
@@ -607,6 +608,8 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
                   "[d0, dwidth, width] with d0, dwidth in (0, 1) and width > 0 expected");
       }
     }
+    if (c.has("mujoco_timestep"))
+      ps.mujoco_timestep = rd.positive(c.get("mujoco_timestep"), c.path("mujoco_timestep"));
     if (c.has("joint_damping"))
       ps.joint_damping = nonneg(c.get("joint_damping"), c.path("joint_damping"));
     if (c.has("joint_friction")) {
@@ -836,6 +839,7 @@ std::string scenarioToYaml(const Scenario& sc) {
   const PlantSpec& p = s.plant;
   os << "plant:\n";
   os << "  type: " << p.type << "\n";
+  os << "  mujoco_timestep: " << num(p.mujoco_timestep) << "\n";
   os << "  weld:\n";
   os << "    solref: " << list(p.weld_solref) << "\n";
   os << "    solimp: " << list(p.weld_solimp) << "\n";

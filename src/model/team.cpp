@@ -68,7 +68,13 @@ void computeAll(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x) {
 
 void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
                          const Eigen::VectorXd& tau, Eigen::VectorXd& xdot) {
-  teamAccelerations(model, d, x, tau, TeamInput::kJointTorques, xdot);
+  teamForwardDynamics(model, d, x, tau, TeamInput::kJointTorques, 0.0, xdot);
+}
+
+void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
+                         const Eigen::VectorXd& input, TeamInput kind, double joint_damping,
+                         Eigen::VectorXd& xdot) {
+  teamAccelerations(model, d, x, input, kind, xdot, joint_damping);
   if (!xdot.allFinite()) {
     // J_i lost rank (a kinematic singularity): the task-space elimination is undefined there
     int worst = 0;
@@ -180,13 +186,18 @@ Eigen::VectorXd teamState(const TeamModel& model, const std::vector<VecJ<double>
 
 void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
                  const Eigen::VectorXd& tau, double dt) {
-  teamForwardDynamics(model, d, x, tau, d.k1);
+  teamStepRK4(model, d, x, tau, TeamInput::kJointTorques, 0.0, dt);
+}
+
+void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
+                 const Eigen::VectorXd& input, TeamInput kind, double joint_damping, double dt) {
+  teamForwardDynamics(model, d, x, input, kind, joint_damping, d.k1);
   d.tmp = x + 0.5 * dt * d.k1;
-  teamForwardDynamics(model, d, d.tmp, tau, d.k2);
+  teamForwardDynamics(model, d, d.tmp, input, kind, joint_damping, d.k2);
   d.tmp = x + 0.5 * dt * d.k2;
-  teamForwardDynamics(model, d, d.tmp, tau, d.k3);
+  teamForwardDynamics(model, d, d.tmp, input, kind, joint_damping, d.k3);
   d.tmp = x + dt * d.k3;
-  teamForwardDynamics(model, d, d.tmp, tau, d.k4);
+  teamForwardDynamics(model, d, d.tmp, input, kind, joint_damping, d.k4);
   x += dt / 6.0 * (d.k1 + 2.0 * d.k2 + 2.0 * d.k3 + d.k4);
   teamProject(model, d, x);
 }

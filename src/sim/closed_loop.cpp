@@ -171,6 +171,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   std::vector<VecT<double>> u(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
   const int steps = static_cast<int>(std::lround(sc.duration / sc.dt));
   const int sub = static_cast<int>(std::lround(sc.dt / sc.plant_dt));
+  const long log_every = std::max(1L, std::lround(options.log_period / sc.plant_dt));
   res.steps = steps;
   TrajectorySample sample;
   double t = 0.0;
@@ -245,7 +246,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
         break;
       }
       t = j * sc.dt + (s + 1) * sc.plant_dt;
-      record((s + 1) % options.log_every == 0);
+      record((static_cast<long>(j) * sub + s + 1) % log_every == 0);
     }
     if (options.progress) options.progress(static_cast<double>(j + 1) / steps);
   }

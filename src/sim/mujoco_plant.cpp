@@ -121,31 +121,36 @@ void MujocoPlant::step(const std::vector<VecT<double>>& u, double dt) {
   if (static_cast<int>(u.size()) != N)
     throw std::invalid_argument("MujocoPlant::step: " + std::to_string(u.size()) + " inputs for " +
                                 std::to_string(N) + " agents");
-  if (std::abs(dt - m->opt.timestep) > 1e-12 * m->opt.timestep)
+  const double h = m->opt.timestep;
+  const double ratio = dt / h;
+  const long substeps = std::lround(ratio);
+  if (!(substeps >= 1) || std::abs(ratio - static_cast<double>(substeps)) > 1e-9 * ratio)
     throw std::invalid_argument("MujocoPlant::step: dt " + std::to_string(dt) +
-                                " differs from MuJoCo's timestep " +
-                                std::to_string(m->opt.timestep));
-  mj_step1(m, d);  // positions and velocities of this state: kinematics, Jacobians
-  for (int i = 0; i < N; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    const RobotModel& r = team_.robots[ui];
-    mj_jacSite(m, d, jacp_.data(), jacr_.data(), site_[ui]);
-    using RowMajor3 = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>;
-    const Eigen::Map<const RowMajor3> Jp(jacp_.data(), 3, m->nv), Jr(jacr_.data(), 3, m->nv);
-    for (int k = 0; k < r.nq(); ++k) {
-      const int dof = dof_adr_[ui][static_cast<std::size_t>(k)];
-      double tau = 0.0;
-      for (int row = 0; row < r.m(); ++row) {
-        const int t = r.taskRow(row);
-        tau += (t < 3 ? Jp(t, dof) : Jr(t - 3, dof)) * u[ui](row);
+                                " is not a whole multiple of MuJoCo's timestep " +
+                                std::to_string(h));
+  for (long s = 0; s < substeps; ++s) {
+    mj_step1(m, d);  // positions and velocities of this state: kinematics, Jacobians
+    for (int i = 0; i < N; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const RobotModel& r = team_.robots[ui];
+      mj_jacSite(m, d, jacp_.data(), jacr_.data(), site_[ui]);
+      using RowMajor3 = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>;
+      const Eigen::Map<const RowMajor3> Jp(jacp_.data(), 3, m->nv), Jr(jacr_.data(), 3, m->nv);
+      for (int k = 0; k < r.nq(); ++k) {
+        const int dof = dof_adr_[ui][static_cast<std::size_t>(k)];
+        double tau = 0.0;
+        for (int row = 0; row < r.m(); ++row) {
+          const int t = r.taskRow(row);
+          tau += (t < 3 ? Jp(t, dof) : Jr(t - 3, dof)) * u[ui](row);
+        }
+        d->ctrl[act_id_[ui][static_cast<std::size_t>(k)]] = tau;
       }
-      d->ctrl[act_id_[ui][static_cast<std::size_t>(k)]] = tau;
     }
+    mj_step2(m, d);
+    if (d->warning[mjWARN_BADQACC].number > 0)
+      throw std::runtime_error(
+          "MuJoCo: unstable simulation (bad qacc) at t = " + std::to_string(d->time) + " s");
   }
-  mj_step2(m, d);
-  if (d->warning[mjWARN_BADQACC].number > 0)
-    throw std::runtime_error(
-        "MuJoCo: unstable simulation (bad qacc) at t = " + std::to_string(d->time) + " s");
   mj_kinematics(m, d);  // body poses at the new state, for the weld violation
   readState();
 }
@@ -181,7 +186,9 @@ void MujocoPlant::readState() {
 TeamMjcfOptions mujocoOptions(const Scenario& sc) {
   const PlantSpec& p = sc.spec.plant;
   TeamMjcfOptions o;
-  o.timestep = sc.plant_dt;
+  // the longest step of at most plant.mujoco_timestep that divides plant_dt
+  const double k = std::ceil(sc.plant_dt / p.mujoco_timestep * (1.0 - 1e-12));
+  o.timestep = sc.plant_dt / std::max(1.0, k);
   o.weld_solref = p.weld_solref;
   o.weld_solimp = p.weld_solimp;
   o.joint_damping = p.joint_damping;

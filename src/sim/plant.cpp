@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "cotrans/model/robot_algorithms.hpp"
+#include <string>
 
 namespace cotrans {
 
@@ -12,10 +12,9 @@ Rk4TeamPlant::Rk4TeamPlant(TeamModel team, double joint_damping)
       joint_damping_(joint_damping),
       td_(team_),
       x_(Eigen::VectorXd::Zero(team_.nx())),
-      tau_(team_.nu()) {
+      u_(team_.agents() * team_.m()) {
   if (!(joint_damping >= 0.0))
     throw std::invalid_argument("Rk4TeamPlant: joint_damping: non-negative value expected");
-  for (const RobotModel& r : team_.robots) rdata_.emplace_back(r);
 }
 
 void Rk4TeamPlant::reset(const Eigen::VectorXd& x0) {
@@ -30,16 +29,17 @@ void Rk4TeamPlant::step(const std::vector<VecT<double>>& u, double dt) {
   if (static_cast<int>(u.size()) != N)
     throw std::invalid_argument("Rk4TeamPlant::step: " + std::to_string(u.size()) + " inputs for " +
                                 std::to_string(N) + " agents");
+  const int m = team_.m();
   for (int i = 0; i < N; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    const int n = team_.robots[ui].nq();
-    RobotData& rd = rdata_[ui];
-    forwardKinematics(team_.robots[ui], rd, x_.segment(team_.stateOffset(i), n));
-    computeJacobian(team_.robots[ui], rd);
-    tau_.segment(team_.inputOffset(i), n) =
-        jointTorque(rd, u[ui]) - joint_damping_ * x_.segment(team_.stateOffset(i) + n, n);
+    const VecT<double>& ui = u[static_cast<std::size_t>(i)];
+    if (ui.size() != m)
+      throw std::invalid_argument("Rk4TeamPlant::step: input " + std::to_string(i + 1) +
+                                  " of size " + std::to_string(ui.size()) + ", expected " +
+                                  std::to_string(m));
+    u_.segment(i * m, m) = ui;
   }
-  teamStepRK4(team_, td_, x_, tau_, dt);
+  // tau_i = J_i(q_i)^T u_i - c qd_i at every RK4 stage: the continuous-time plant
+  teamStepRK4(team_, td_, x_, u_, TeamInput::kTaskWrenches, joint_damping_, dt);
 }
 
 }  // namespace cotrans

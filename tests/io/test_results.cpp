@@ -132,7 +132,8 @@ TEST_F(Results, TrajectoryCsvHasOneRowPerSampleAndTheDocumentedColumns) {
     ++rows;
   }
   EXPECT_EQ(rows, result_->samples.size());
-  EXPECT_EQ(rows, 31u);  // t = 0 and every 10th plant step of 300
+  // t = 0 and every log_period (0.01 s) of the 0.3 s run
+  EXPECT_EQ(rows, 31u);
 }
 
 TEST_F(Results, SolvesCsvHasOneRowPerInstantAndAgentWithStatus) {

@@ -32,6 +32,7 @@ Scenario codedPaperScenario() {
   s.q0 = ex.q_start;
   s.x_des = ex.x_O_goal;
   s.obstacles = {ex.obstacle};
+  s.plant_dt = 0.01;  // chosen (paper.yaml): RK4 step and constraint-check grid
   const int m = 4;
   AgentOcpSettings o;
   o.horizon = 5;
@@ -579,6 +580,8 @@ TEST(ScenarioYaml, BadPlantSectionIsNamed) {
   expectError(with("noise", "{q: -1}"), "plant.noise.q", "non-negative");
   expectError(with("seed", "1.5"), "plant.seed", "integer expected");
   expectError(with("timestep", "0.001"), "plant.timestep", "unknown field");
+  expectError(with("mujoco_timestep", "0"), "plant.mujoco_timestep", "positive");
+  expectError(with("mujoco_timestep", "fast"), "plant.mujoco_timestep", "number");
 }
 
 }  // namespace

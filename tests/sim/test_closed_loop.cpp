@@ -89,8 +89,9 @@ TEST(ClosedLoop, ClearanceScreeningKeepsTheRunsExactMinima) {
   sc.duration = 2.0;
   ClosedLoopOptions every, screened;
   every.solver = screened.solver = "sqp-rti";
-  every.log_every = 1;
-  screened.log_every = 10;
+  sc.plant_dt = 1e-3;      // 2000 plant steps
+  every.log_period = 0.0;  // every plant step
+  screened.log_period = 0.01;
   const RunResult a = runDecentralized(sc, every);
   const RunResult b = runDecentralized(sc, screened);
   ASSERT_FALSE(a.plant_failed || b.plant_failed);

@@ -1,11 +1,15 @@
 #include "cotrans/sim/mujoco_plant.hpp"
 
+#include <string>
+#include <tuple>
+
 #include <mujoco/mujoco.h>
 
 #include <gtest/gtest.h>
 
 #include "../team_fixtures.hpp"
 #include "../test_util.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/mjcf.hpp"
 #include "cotrans/model/team.hpp"
 
@@ -162,16 +166,37 @@ TEST(MujocoPlant, FollowsOurPlantOverHalfASecondOfFreeMotion) {
   }
 }
 
-TEST(MujocoPlant, StepRejectsADtOtherThanItsTimestep) {
+// A plant step of k MuJoCo timesteps is k MuJoCo steps, the torques recomputed at each; a dt
+// that is not a whole multiple of the timestep is rejected.
+TEST(MujocoPlant, StepTakesWholeMujocoTimestepsAndRejectsOtherDts) {
   const Case c = cases().front();
   TeamMjcfOptions o;
   o.timestep = 2e-3;
-  MujocoPlant plant(c.team, {}, o);
-  plant.reset(teamState(c.team, c.q));
-  std::vector<VecT<double>> u(3, VecT<double>::Zero(4));
-  EXPECT_THROW(plant.step(u, 1e-3), std::invalid_argument);
-  EXPECT_NO_THROW(plant.step(u, 2e-3));
-  EXPECT_DOUBLE_EQ(plant.timestep(), 2e-3);
+  MujocoPlant one(c.team, {}, o), many(c.team, {}, o);
+  one.reset(teamState(c.team, c.q));
+  many.reset(teamState(c.team, c.q));
+  std::vector<VecT<double>> u(3, VecT<double>(Eigen::Vector4d(1.0, -0.5, 0.3, 0.2)));
+  EXPECT_THROW(one.step(u, 1e-3), std::invalid_argument);
+  EXPECT_THROW(one.step(u, 3e-3), std::invalid_argument);
+  EXPECT_NO_THROW(one.step(u, 8e-3));
+  for (int s = 0; s < 4; ++s) many.step(u, 2e-3);
+  EXPECT_EQ(one.state(), many.state());
+  EXPECT_GT((one.state() - teamState(c.team, c.q)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_DOUBLE_EQ(one.timestep(), 2e-3);
+}
+
+// The scenario's MuJoCo step: the longest divisor of plant_dt of at most plant.mujoco_timestep.
+TEST(MujocoPlant, ScenarioTimestepDividesThePlantStep) {
+  Scenario sc = loadScenarioFile(std::string(COTRANS_SOURCE_DIR) + "/scenarios/paper.yaml");
+  for (const auto& [plant_dt, max_step, want] : {std::tuple{0.01, 1e-3, 1e-3},
+                                                 {0.01, 3e-3, 2.5e-3},
+                                                 {0.001, 2e-3, 1e-3},
+                                                 {0.005, 1e-3, 1e-3},
+                                                 {0.01, 0.01, 0.01}}) {
+    sc.plant_dt = plant_dt;
+    sc.spec.plant.mujoco_timestep = max_step;
+    EXPECT_NEAR(mujocoOptions(sc).timestep, want, 1e-15) << plant_dt << " " << max_step;
+  }
 }
 
 }  // namespace

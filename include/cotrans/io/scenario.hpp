@@ -80,6 +80,9 @@ struct PlantSpec {
   /// MuJoCo weld equalities (the grasps): solref (time constant s, damping ratio), solimp
   Eigen::Vector2d weld_solref = Eigen::Vector2d(0.002, 1.0);
   Eigen::Vector3d weld_solimp = Eigen::Vector3d(0.9999, 0.9999, 0.001);
+  /// MuJoCo plant: longest MuJoCo step; each plant_dt is split into equal MuJoCo steps of at
+  /// most this (the welds' solref time constant needs steps well below it)
+  double mujoco_timestep = 1e-3;
   double joint_damping = 0.0;   ///< viscous, every joint (N m s/rad, N s/m); both plants
   double joint_friction = 0.0;  ///< dry friction, every joint (N m, N); MuJoCo only
   ModelMismatch mismatch;       ///< plant masses and inertias; mismatch.seed is `seed`
@@ -129,7 +132,7 @@ struct Scenario {
   std::vector<Ellipsoid> obstacles;
   double dt = 0.1;            ///< sampling period h
   double duration = 60.0;     ///< simulated time
-  double plant_dt = 1e-3;     ///< plant RK4 step
+  double plant_dt = 1e-3;     ///< plant step: RK4 step, and every constraint checked after it
   AgentOcpSettings leader;    ///< leader OCP (agent 0)
   AgentOcpSettings follower;  ///< follower OCP of agent 1 (kept for compatibility)
   /// OCP settings of every agent (agent 0 the leader); the constraint counts (other agents'

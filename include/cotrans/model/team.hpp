@@ -32,6 +32,12 @@ struct TeamData : TeamDynamicsDataTpl<double> {
 /// xdot of the stacked state x = [q_1; qd_1; ...; q_N; qd_N] under joint torques tau = [tau_i].
 void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
                          const Eigen::VectorXd& tau, Eigen::VectorXd& xdot);
+/// xdot under an input read as `kind` (joint torques, or task wrenches u_i with
+/// tau_i = J_i(q_i)^T u_i at this state), minus the viscous torque joint_damping * qd_i.
+/// Throws std::runtime_error when the accelerations are not finite (a kinematic singularity).
+void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
+                         const Eigen::VectorXd& input, TeamInput kind, double joint_damping,
+                         Eigen::VectorXd& xdot);
 
 /// Kinetic plus potential energy of agents and object.
 double teamEnergy(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x);
@@ -58,5 +64,11 @@ Eigen::VectorXd teamState(const TeamModel& model, const std::vector<VecJ<double>
 /// One classical Runge-Kutta 4 step of length dt with zero-order-hold torques, then projection.
 void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
                  const Eigen::VectorXd& tau, double dt);
+/// One classical RK4 step of the continuous-time plant under an input held over the step and
+/// read as `kind`: with task wrenches, tau_i = J_i(q_i)^T u_i - joint_damping qd_i is evaluated
+/// at each of the four stages (so the step length changes only the truncation error, O(dt^4)
+/// per unit time, not the physics), then projection.
+void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
+                 const Eigen::VectorXd& input, TeamInput kind, double joint_damping, double dt);
 
 }  // namespace cotrans

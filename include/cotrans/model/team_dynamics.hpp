@@ -87,9 +87,11 @@ enum class TeamInput {
 };
 
 /// xdot of x = [q_1; qd_1; ...; q_N; qd_N]. No check for finiteness (see teamForwardDynamics).
+/// `joint_damping` c >= 0 adds the viscous torque -c qd_i to every agent's input torque.
 template <class S, class VecXs, class VecIn, class VecOut>
 void teamAccelerations(const TeamModel& model, TeamDynamicsDataTpl<S>& d, const VecXs& x,
-                       const VecIn& input, TeamInput kind, VecOut& xdot) {
+                       const VecIn& input, TeamInput kind, VecOut& xdot,
+                       double joint_damping = 0.0) {
   const int N = model.agents();
   const int m = model.m();
   for (int i = 0; i < N; ++i) {
@@ -114,8 +116,11 @@ void teamAccelerations(const TeamModel& model, TeamDynamicsDataTpl<S>& d, const 
   auto tauOf = [&](int i) -> VecJ<S> {
     const auto ui = static_cast<std::size_t>(i);
     const int n = model.robots[ui].nq();
-    if (kind == TeamInput::kJointTorques) return input.segment(model.inputOffset(i), n);
-    return d.robot[ui].J.transpose() * VecT<S>(input.segment(i * m, m));
+    VecJ<S> tau = kind == TeamInput::kJointTorques
+                      ? VecJ<S>(input.segment(model.inputOffset(i), n))
+                      : VecJ<S>(d.robot[ui].J.transpose() * VecT<S>(input.segment(i * m, m)));
+    if (joint_damping != 0.0) tau -= S(joint_damping) * x.segment(model.stateOffset(i) + n, n);
+    return tau;
   };
   for (int i = 0; i < N; ++i) {
     const auto ui = static_cast<std::size_t>(i);

@@ -81,7 +81,7 @@ struct RunResult {
   int steps = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
-  std::vector<TrajectorySample> samples;  ///< every `log_every` plant steps
+  std::vector<TrajectorySample> samples;  ///< t = 0, then every `log_period` (whole plant steps)
   std::vector<AgentRunStats> agents;
   // extrema over every plant step
   double min_obstacle_separation = 1e9, min_agent_separation = 1e9, min_singularity_margin = 1e9;
@@ -104,7 +104,9 @@ struct RunResult {
 };
 
 struct ClosedLoopOptions {
-  int log_every = 10;                             ///< plant steps between logged samples
+  /// Time between logged samples (trajectory.csv), rounded to a whole number of plant steps, at
+  /// least one; every constraint is checked at every plant step either way.
+  double log_period = 0.01;
   std::function<void(double progress)> progress;  ///< called after every sampling instant
   std::string solver = "ipopt";                   ///< one of availableSolvers()
   /// Overrides `solver`: makes the solver of agent i (0 for the centralized controller).

@@ -30,9 +30,9 @@ class MujocoPlant final : public Plant {
   /// twist: linear velocity in the world frame, angular velocity in the object frame, MuJoCo's
   /// free-joint convention).
   void reset(const Eigen::VectorXd& x0) override;
-  /// One MuJoCo step: dt must equal the model's timestep (the closed loop checks every
-  /// constraint after every MuJoCo step). Throws std::runtime_error when MuJoCo reports an
-  /// unstable simulation or the state is not finite.
+  /// dt / timestep() MuJoCo steps (dt must be a whole multiple of the model's timestep), the
+  /// joint torques tau_i = J_i(q_i)^T u_i recomputed at each. Throws std::runtime_error when
+  /// MuJoCo reports an unstable simulation or the state is not finite.
   void step(const std::vector<VecT<double>>& u, double dt) override;
   const Eigen::VectorXd& state() const override { return x_; }
   std::optional<WeldViolation> weldViolation() const override { return weld_; }
@@ -57,8 +57,8 @@ class MujocoPlant final : public Plant {
   WeldViolation weld_;
 };
 
-/// The MuJoCo team options of a scenario's plant section: timestep = plant_dt (one MuJoCo step
-/// per plant step), weld solref and solimp, joint damping and friction.
+/// The MuJoCo team options of a scenario's plant section: timestep = the longest divisor of
+/// plant_dt of at most plant.mujoco_timestep (whole MuJoCo steps per plant step), weld solref and solimp, joint damping and friction.
 TeamMjcfOptions mujocoOptions(const Scenario& scenario);
 
 /// The plant of the scenario's `plant.type`: MujocoPlant or Rk4TeamPlant, built from the team

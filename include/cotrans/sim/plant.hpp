@@ -44,8 +44,9 @@ class Plant {
 
 /// Our own plant: the closed-chain team dynamics (model/team.hpp) integrated with one classical
 /// RK4 step per call and projected back onto the grasp constraints. It keeps its own copy of the
-/// team (which may differ from the controllers' models, model/mismatch.hpp). Viscous joint
-/// damping tau_i -= joint_damping qd_i is held over the step with the torques.
+/// team (which may differ from the controllers' models, model/mismatch.hpp). The wrenches are
+/// held over the step; the torques tau_i = J_i(q_i)^T u_i - joint_damping qd_i follow the state
+/// at every RK4 stage, so the step length sets only the truncation error.
 class Rk4TeamPlant final : public Plant {
  public:
   explicit Rk4TeamPlant(TeamModel team, double joint_damping = 0.0);
@@ -57,9 +58,8 @@ class Rk4TeamPlant final : public Plant {
  private:
   TeamModel team_;
   double joint_damping_ = 0.0;
-  std::vector<RobotData> rdata_;
   TeamData td_;
-  Eigen::VectorXd x_, tau_;
+  Eigen::VectorXd x_, u_;  ///< state; stacked wrenches [u_1; ...; u_N]
 };
 
 }  // namespace cotrans
