@@ -525,7 +525,8 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
     m.rescue_start.lambda_g = res.point.lambda_g;
     m.rescue_start.z_lo = res.point.z_lo;
     m.rescue_start.z_hi = res.point.z_hi;
-    solveFull(nlp, m.rescue_start, res);
+    solveFull(nlp, m.rescue_start, res,
+              settings_.rti_rescue_converge ? -1.0 : settings_.rti_violation_tolerance);
     res.iterations += 1;
     res.solve_time_s += t_rti;
     return;
@@ -533,7 +534,8 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
   solveFull(nlp, start, res);
 }
 
-void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
+void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
+                          double stop_violation) {
   Impl& m = *impl_;
   const auto t0 = Clock::now();
   if (m.nlp != &nlp || m.nw != nlp.numVariables() || m.ng != nlp.numConstraints())
@@ -550,7 +552,8 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) 
   res.preparation_time_s = res.feedback_time_s = 0.0;
   res.stationarity = std::numeric_limits<double>::quiet_NaN();
   double nu = 0.0;
-  bool have_g = false;
+  bool have_g = false;    // m.g is g(w) (a linearization at w, no step since)
+  bool g_t_at_w = false;  // m.g_t is g(w) (the accepted line search trial)
   for (int it = 0; it < settings_.max_iterations; ++it) {
     m.linearize(nlp, settings_);
     have_g = true;
@@ -571,7 +574,7 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) 
       m.w += m.dw;
       m.lam = m.lam_qp;
       res.status = SolveStatus::kSolved;
-      have_g = false;
+      have_g = g_t_at_w = false;
       break;
     }
     // merit penalty: above every multiplier of a hard row or bound
@@ -603,11 +606,18 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) 
     m.w = m.w_t;
     m.lam += alpha * (m.lam_qp - m.lam);
     have_g = false;
+    g_t_at_w = true;
+    // a real-time rescue: the first usable iterate is enough (g_t holds g(w))
+    if (stop_violation >= 0.0 &&
+        m.violation(m.w, m.g_t, true, 0.0, nullptr, nullptr) <= stop_violation) {
+      res.status = SolveStatus::kSolved;
+      break;
+    }
   }
   res.objective = nlp.objective(m.w);
-  if (!have_g) nlp.constraints(m.w, m.g_t);
+  if (!have_g && !g_t_at_w) nlp.constraints(m.w, m.g_t);
   res.constraint_violation = m.violation(m.w, have_g ? m.g : m.g_t, true, 0.0, nullptr, nullptr);
-  res.violation_tolerance = 1e-6;
+  res.violation_tolerance = stop_violation >= 0.0 ? stop_violation : 1e-6;
   // real-time mode: the first solve, and the first after an unusable one, converge fully
   m.rti_ready = res.ok() && res.constraint_violation <= res.violation_tolerance;
   res.point.w = m.w;

@@ -321,6 +321,48 @@ TEST(SqpSolver, RealTimeIterationIsPreparationThenFeedbackAndRepeatedItConverges
   EXPECT_LT((p.w - ref.point.w).cwiseAbs().maxCoeff(), 1e-7);
 }
 
+// A real-time iterate that violates the constraints by more than rti_violation_tolerance (here:
+// the quadratic drag's dynamics defects after a jump of the measured velocity) is not reported
+// as usable: without the rescue the call says so; with it the same call iterates on until the
+// iterate is usable (by default) or converged (rti_rescue_converge), and the next call is a
+// real-time iteration again.
+TEST(SqpSolver, RealTimeRescueIteratesUntilTheIterateIsUsable) {
+  PointMassOcp ocp(8, false);
+  ocp.eps = 100.0;
+  ocp.obs << 10.0, 10.0;
+  SqpSettings rti;
+  rti.mode = SqpMode::kRealTime;
+  rti.project_hessian = true;
+  SqpSettings bare = rti, converge = rti;
+  bare.rti_rescue = false;
+  converge.rti_rescue_converge = true;
+  SqpSolver usable(rti), none(bare), full(converge);
+  NlpPoint start;
+  start.w = ocp.guess();
+  for (SqpSolver* s : {&usable, &none, &full}) ASSERT_TRUE(s->solve(ocp, start).ok());
+  start = usable.solve(ocp, start).point;  // converged, then one real-time iteration
+  ocp.x0 << 0.0, 0.0, 1.4, -1.4;           // the measured velocity jumps
+  const NlpSolveResult a = none.solve(ocp, start);
+  const NlpSolveResult b = usable.solve(ocp, start);
+  const NlpSolveResult c = full.solve(ocp, start);
+  EXPECT_EQ(a.iterations, 1);
+  EXPECT_GT(a.constraint_violation, rti.rti_violation_tolerance);
+  EXPECT_GT(b.iterations, 1);
+  EXPECT_TRUE(b.ok());
+  EXPECT_LE(b.constraint_violation, rti.rti_violation_tolerance);
+  EXPECT_EQ(b.violation_tolerance, rti.rti_violation_tolerance);
+  EXPECT_GT(b.constraint_violation, 1e-6);  // usable, not converged
+  EXPECT_TRUE(c.ok());
+  EXPECT_LE(c.constraint_violation, 1e-6);
+  EXPECT_GT(c.iterations, b.iterations);
+  // the rescued iterate starts the real-time iterations again
+  const NlpSolveResult next = usable.solve(ocp, b.point);
+  EXPECT_EQ(next.iterations, 1);
+  RecordProperty("violation_rti", std::to_string(a.constraint_violation));
+  RecordProperty("iterations_usable", std::to_string(b.iterations));
+  RecordProperty("iterations_converged", std::to_string(c.iterations));
+}
+
 TEST(SqpSolver, SoftRowsMakeAnInfeasibleLinearizationSolvable) {
   PointMassOcp ocp(4, false);
   ocp.eps = 0.01;  // the goal 2 m away cannot be reached in 0.8 s at |a| <= 2

@@ -49,9 +49,13 @@ struct SqpSettings {
   double min_step = 1e-6;                 ///< smallest line search step
   double merit_penalty_margin = 1.1;      ///< nu >= margin * |multipliers|_inf
   double rti_violation_tolerance = 1e-2;  ///< violation a real-time iterate may keep (usable)
-  /// Real-time mode: when an iterate is not usable, converge with the full SQP from that
-  /// iterate within the same call (that sample then costs a full solve) instead of reporting it.
+  /// Real-time mode: when an iterate is not usable, continue from it with full SQP iterations
+  /// (line search) within the same call instead of reporting it, until an iterate is usable
+  /// (violation at most rti_violation_tolerance; usually after one more iteration) or, with
+  /// rti_rescue_converge, until the full SQP converges. The call then reports the iterations
+  /// of both.
   bool rti_rescue = true;
+  bool rti_rescue_converge = false;
   /// The QPs: an SQP step needs less accuracy than a stand-alone QP (its own step tolerance is
   /// 1e-9), so the interior point stops at relative residuals 1e-10 (complementarity 1e-11).
   OcpQpSettings qp = [] {
@@ -89,7 +93,10 @@ class SqpSolver final : public NlpSolver {
   const OcpQp& lastQp() const;
 
  private:
-  void solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& out);
+  /// Full SQP from `start`. stop_violation >= 0: stop at the first iterate whose violation is
+  /// at most it (a real-time rescue), reported with that tolerance.
+  void solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& out,
+                 double stop_violation = -1.0);
   struct Impl;
   SqpSettings settings_;
   std::unique_ptr<Impl> impl_;
