@@ -134,7 +134,7 @@ struct OcpQpIpm::Stage {
   // residuals
   Eigen::VectorXd r_u, r_x, r_dyn, r_p, r_s, rc, rc2, gval;
   // Newton system
-  Eigen::VectorXd W, geff, Wg;
+  Eigen::VectorXd W, geff, Wg, gnet;  // gnet: a net value per general row (scratch)
   Eigen::MatrixXd Rt, St, Qt, CW, DW;
   Eigen::VectorXd rt, qt;
   Eigen::MatrixXd P, L, K, Sb, Qb, PA, PB;
@@ -183,7 +183,7 @@ void OcpQpIpm::setup(const OcpQpDims& dims, const OcpQpSettings& settings) {
     s.is_soft.setConstant(nI, false);
     s.is_eq.setConstant(nI, false);
     s.r_u.setZero(s.nu), s.r_x.setZero(s.nx), s.r_dyn.setZero(s.nx1);
-    s.gval.setZero(s.ng), s.gdir.setZero(s.ng), s.Wg.setZero(s.ng);
+    s.gval.setZero(s.ng), s.gdir.setZero(s.ng), s.Wg.setZero(s.ng), s.gnet.setZero(s.ng);
     s.Rt.setZero(s.nu, s.nu), s.St.setZero(s.nu, s.nx), s.Qt.setZero(s.nx, s.nx);
     s.CW.setZero(s.ng, s.nx), s.DW.setZero(s.ng, s.nu);
     s.rt.setZero(s.nu), s.qt.setZero(s.nx);
@@ -291,12 +291,13 @@ void OcpQpIpm::computeResiduals(const OcpQp& qp) {
       if (s.is_soft(i)) s.r_s(i) = s.rho(i) - s.lam(i) - s.nu_s(i);
     }
     // general rows: - C^T (lam_lg - lam_ug), - D^T (...)
-    for (int r = 0; r < s.ng; ++r) {
-      const int il = s.nu + s.nx + r, iu = M + il;
-      const double l = (s.active(il) ? s.lam(il) : 0.0) - (s.active(iu) ? s.lam(iu) : 0.0);
-      if (l == 0.0) continue;
-      s.r_x.noalias() -= l * qp.C[kk].row(r).transpose();
-      s.r_u.noalias() -= l * qp.D[kk].row(r).transpose();
+    if (s.ng > 0) {
+      for (int r = 0; r < s.ng; ++r) {
+        const int il = s.nu + s.nx + r, iu = M + il;
+        s.gnet(r) = (s.active(il) ? s.lam(il) : 0.0) - (s.active(iu) ? s.lam(iu) : 0.0);
+      }
+      s.r_x.noalias() -= qp.C[kk].transpose() * s.gnet;
+      s.r_u.noalias() -= qp.D[kk].transpose() * s.gnet;
     }
     if (k == 0) s.r_x.setZero();  // x_0 is fixed: no stationarity condition
   }
@@ -319,9 +320,10 @@ bool OcpQpIpm::factorize(const OcpQp& qp) {
       for (int r = 0; r < s.ng; ++r) s.Wg(r) = s.W(s.nu + s.nx + r) + s.W(M + s.nu + s.nx + r);
       s.CW.noalias() = s.Wg.asDiagonal() * qp.C[kk];
       s.DW.noalias() = s.Wg.asDiagonal() * qp.D[kk];
-      s.Qt.noalias() += qp.C[kk].transpose() * s.CW;
-      s.St.noalias() += qp.D[kk].transpose() * s.CW;
-      s.Rt.noalias() += qp.D[kk].transpose() * s.DW;
+      // small products: coefficient-based (lazyProduct), without GEMM's blocking and packing
+      s.Qt.noalias() += qp.C[kk].transpose().lazyProduct(s.CW);
+      s.St.noalias() += qp.D[kk].transpose().lazyProduct(s.CW);
+      s.Rt.noalias() += qp.D[kk].transpose().lazyProduct(s.DW);
     }
     // Rbar = Rt + B^T P B, Sbar = St + B^T P A, Qbar = Qt + A^T P A
     s.L = s.Rt;
@@ -329,11 +331,11 @@ bool OcpQpIpm::factorize(const OcpQp& qp) {
     s.Qb = s.Qt;
     if (k < N) {
       const Stage& n1 = st_[kk + 1];
-      s.PA.noalias() = n1.P * qp.A[kk];
-      s.PB.noalias() = n1.P * qp.B[kk];
-      s.L.noalias() += qp.B[kk].transpose() * s.PB;
-      s.Sb.noalias() += qp.B[kk].transpose() * s.PA;
-      if (k > 0) s.Qb.noalias() += qp.A[kk].transpose() * s.PA;
+      s.PA.noalias() = n1.P.lazyProduct(qp.A[kk]);
+      s.PB.noalias() = n1.P.lazyProduct(qp.B[kk]);
+      s.L.noalias() += qp.B[kk].transpose().lazyProduct(s.PB);
+      s.Sb.noalias() += qp.B[kk].transpose().lazyProduct(s.PA);
+      if (k > 0) s.Qb.noalias() += qp.A[kk].transpose().lazyProduct(s.PA);
     }
     for (int j = 0; j < s.nu; ++j) s.L(j, j) += settings_.regularization;
     if (!choleskyInPlace(s.L, 1e-14)) return false;
@@ -343,7 +345,7 @@ bool OcpQpIpm::factorize(const OcpQp& qp) {
     s.K = -s.K;
     if (k > 0) {
       s.P = s.Qb;
-      s.P.noalias() += s.Sb.transpose() * s.K;
+      s.P.noalias() += s.Sb.transpose().lazyProduct(s.K);
       for (int i = 0; i < s.nx; ++i)
         for (int j = 0; j < i; ++j) {
           const double v = 0.5 * (s.P(i, j) + s.P(j, i));
@@ -398,12 +400,13 @@ void OcpQpIpm::solveDirection(const OcpQp& qp, bool /*corrector*/, double /*sigm
       else if (j < s.nu + s.nx)
         s.qt(j - s.nu) += g;
     }
-    for (int r = 0; r < s.ng; ++r) {
-      const int il = s.nu + s.nx + r, iu = M + il;
-      const double g = s.geff(il) - s.geff(iu);
-      if (g == 0.0) continue;
-      s.qt.noalias() += g * qp.C[kk].row(r).transpose();
-      s.rt.noalias() += g * qp.D[kk].row(r).transpose();
+    if (s.ng > 0) {
+      for (int r = 0; r < s.ng; ++r) {
+        const int il = s.nu + s.nx + r, iu = M + il;
+        s.gnet(r) = s.geff(il) - s.geff(iu);
+      }
+      s.qt.noalias() += qp.C[kk].transpose() * s.gnet;
+      s.rt.noalias() += qp.D[kk].transpose() * s.gnet;
     }
     // backward vector sweep: rbar = rt + B^T (p + P b), qbar = qt + A^T (p + P b)
     s.rb = s.rt;
