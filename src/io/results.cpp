@@ -1,10 +1,12 @@
 #include "cotrans/io/results.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <stdexcept>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -275,10 +277,23 @@ void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::files
   const int N = sc.team.agents();
   std::vector<RobotData> rd;
   for (const RobotModel& rm : sc.team.robots) rd.emplace_back(rm);
-  // no-pair sentinels are written as they are: the column stays numeric
-  auto put = [&f](double v) { f << ',' << v; };
+  // no-pair sentinels are written as they are: the column stays numeric. std::to_chars with 12
+  // significant digits is what the stream's precision 12 prints (%.12g), without its locale
+  // machinery: a row is built in `line` and written at once.
+  std::string line;
+  auto num = [&line](double v) {
+    char buf[32];
+    const std::to_chars_result res =
+        std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 12);
+    line.append(buf, res.ptr);
+  };
+  auto put = [&](double v) {
+    line.push_back(',');
+    num(v);
+  };
   for (const TrajectorySample& s : r.samples) {
-    f << s.t;
+    line.clear();
+    num(s.t);
     for (Eigen::Index k = 0; k < s.x_O.size(); ++k) put(s.x_O(k));
     for (Eigen::Index k = 0; k < s.v_O.size(); ++k) put(s.v_O(k));
     for (int i = 0; i < N; ++i) {
@@ -297,7 +312,8 @@ void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::files
           s.obstacle_function, s.grasp_inconsistency, s.obstacle_clearance_m, s.agent_clearance_m,
           s.weld_position_m, s.weld_angle_rad})
       put(v);
-    f << "\n";
+    line.push_back('\n');
+    f.write(line.data(), static_cast<std::streamsize>(line.size()));
   }
   if (!f) throw std::runtime_error("error writing '" + path.string() + "'");
 }
