@@ -278,15 +278,26 @@ TEST(SqpSolver, ObstacleConstraintIsActiveAndHeld) {
   EXPECT_LT(closest, ocp.r_obs + 1e-6);  // active: the path grazes the obstacle
 }
 
-TEST(SqpSolver, RealTimeIterationIsPreparationThenFeedbackAndRepeatedItConverges) {
-  // a well-conditioned instance (obstacle and terminal set inactive): the real-time iteration is
-  // a Newton-type method, and at a fixed state its iterates converge to the SQP solution
+// A well-conditioned instance: the obstacle and the terminal set inactive.
+PointMassOcp wellConditionedOcp() {
   PointMassOcp ocp(8, false);
   ocp.eps = 100.0;
   ocp.obs << 10.0, 10.0;
+  return ocp;
+}
+
+SqpSettings realTimeSettings() {
   SqpSettings rti;
   rti.mode = SqpMode::kRealTime;
   rti.project_hessian = true;
+  return rti;
+}
+
+TEST(SqpSolver, RealTimeIterationIsPreparationThenFeedbackAndRepeatedItConverges) {
+  // the real-time iteration is a Newton-type method, and at a fixed state its iterates converge
+  // to the SQP solution
+  PointMassOcp ocp = wellConditionedOcp();
+  const SqpSettings rti = realTimeSettings();
   SqpSettings converge;
   converge.project_hessian = true;
   SqpSolver a(rti), b(rti), full(converge);
@@ -327,12 +338,8 @@ TEST(SqpSolver, RealTimeIterationIsPreparationThenFeedbackAndRepeatedItConverges
 // iterate is usable (by default) or converged (rti_rescue_converge), and the next call is a
 // real-time iteration again.
 TEST(SqpSolver, RealTimeRescueIteratesUntilTheIterateIsUsable) {
-  PointMassOcp ocp(8, false);
-  ocp.eps = 100.0;
-  ocp.obs << 10.0, 10.0;
-  SqpSettings rti;
-  rti.mode = SqpMode::kRealTime;
-  rti.project_hessian = true;
+  PointMassOcp ocp = wellConditionedOcp();
+  const SqpSettings rti = realTimeSettings();
   SqpSettings bare = rti, converge = rti;
   bare.rti_rescue = false;
   converge.rti_rescue_converge = true;
