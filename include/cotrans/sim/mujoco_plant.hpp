@@ -58,7 +58,8 @@ class MujocoPlant final : public Plant {
 };
 
 /// The MuJoCo team options of a scenario's plant section: timestep = the longest divisor of
-/// plant_dt of at most plant.mujoco_timestep (whole MuJoCo steps per plant step), weld solref and solimp, joint damping and friction.
+/// plant_dt of at most plant.mujoco_timestep (whole MuJoCo steps per plant step), weld solref
+/// and solimp, joint damping and friction.
 TeamMjcfOptions mujocoOptions(const Scenario& scenario);
 
 /// The plant of the scenario's `plant.type`: MujocoPlant or Rk4TeamPlant, built from the team
