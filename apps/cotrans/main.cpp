@@ -63,6 +63,11 @@ int main(int argc, char** argv) {
       "render", "Render key frames (PNG) and a video (MP4, GIF) of a finished run directory");
   render->add_option("DIR", render_dir, "run directory (scenario.yaml, trajectory.csv)")
       ->required();
+  double plant_dt = -1.0;
+  run->add_option("--plant-dt", plant_dt,
+                  "overrides the scenario's plant_dt [s]: the plant's step and the grid on which "
+                  "every constraint is checked (dt must stay a whole multiple of it)")
+      ->check(CLI::Range(1e-6, 10.0));
   double speed_margin = -1.0;
   run->add_option("--speed-margin", speed_margin,
                   "overrides the scenario's controller.speed_margin (tightening of every speed "
@@ -157,6 +162,17 @@ int main(int argc, char** argv) {
     if (*run) {
       cotrans::Scenario sc = load(run_file, duration, speed_margin);
       if (!plant.empty()) sc.spec.plant.type = plant;
+      if (plant_dt > 0.0) {
+        if (transport == "dds")
+          throw std::invalid_argument(
+              "--plant-dt: with --transport dds the plant process reads plant_dt from the "
+              "scenario file; set it there");
+        cotrans::ScenarioSpec spec = sc.spec;
+        spec.plant_dt = plant_dt;
+        const double d = sc.duration;
+        sc = cotrans::buildScenario(spec, sc.source + " with --plant-dt");
+        sc.duration = sc.spec.duration = d;
+      }
       if (transport == "dds") {
         if (!plant.empty())
           throw std::invalid_argument(

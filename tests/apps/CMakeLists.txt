@@ -66,6 +66,19 @@ set_tests_properties(apps.cotrans_run_outputs_exist PROPERTIES FIXTURES_REQUIRED
 add_test(NAME apps.cotrans_effective_scenario_reruns
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> check '${_run_dir}/scenario.yaml' && $<TARGET_FILE:cotrans_cli> run '${_run_dir}/scenario.yaml' --duration 0.3 --no-plots --out '${_run_dir}/rerun'; rc=$?; test $rc -eq 0 -o $rc -eq 1")
 set_tests_properties(apps.cotrans_effective_scenario_reruns PROPERTIES FIXTURES_REQUIRED cotrans_run_outputs)
+# --plant-dt overrides the scenario's plant step (summary.json says so); one that dt is not a
+# whole multiple of exits 2 naming plant_dt
+set(_pdt_dir ${CMAKE_CURRENT_BINARY_DIR}/run_plant_dt)
+add_test(NAME apps.cotrans_run_plant_dt_override
+  COMMAND sh -c "rm -rf '${_pdt_dir}'; $<TARGET_FILE:cotrans_cli> run --duration 0.3 --plant-dt 0.005 --no-plots --out '${_pdt_dir}'; rc=$?; test $rc -eq 0 -o $rc -eq 1")
+set_tests_properties(apps.cotrans_run_plant_dt_override PROPERTIES FIXTURES_SETUP cotrans_run_plant_dt)
+add_test(NAME apps.cotrans_run_plant_dt_in_summary
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_pdt_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/plant_dt_override.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+set_tests_properties(apps.cotrans_run_plant_dt_in_summary PROPERTIES FIXTURES_REQUIRED cotrans_run_plant_dt)
+add_test(NAME apps.cotrans_run_bad_plant_dt_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.3 --plant-dt 0.003 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'plant_dt'")
 # exit 2, and the message lists the valid names
 add_test(NAME apps.cotrans_run_bad_solver_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --solver nosuch 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q ipopt")
