@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../team_fixtures.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/model/robot_algorithms.hpp"
 #include "cotrans/model/team.hpp"
@@ -15,18 +16,37 @@
 namespace cotrans {
 namespace {
 
-// The paper's team without gravity, moving: the object has a twist and the agents push it on.
+// A team without gravity, moving: the object has a twist and the agents push it on. The paper's
+// team (3 planar mobile manipulators, m = 4) or two aerial manipulators in 6-D (n = 9, m = 6).
 struct Moving {
-  PaperExample ex = makePaperExample(false);
+  TeamModel team;
   Eigen::VectorXd x0;
   std::vector<VecT<double>> u;
-  Moving() {
-    TeamData d(ex.team);
-    x0 = teamState(ex.team, ex.q_start);
-    teamSetObjectVelocity(ex.team, d, x0, VecT<double>(Eigen::Vector4d(0.1, -0.05, 0.02, 0.1)));
-    u = {VecT<double>(Eigen::Vector4d(1.0, 0.5, 0.2, 0.1)),
-         VecT<double>(Eigen::Vector4d(0.5, -0.3, 0.1, -0.05)),
-         VecT<double>(Eigen::Vector4d(-0.2, 0.4, 0.0, 0.05))};
+  explicit Moving(bool aerial = false) {
+    std::vector<VecJ<double>> q;
+    VecT<double> v_O;
+    if (aerial) {
+      const test::AerialTeam at = test::makeAerialTeam(false);
+      team = at.team;
+      q = at.q;
+      v_O.resize(6);
+      v_O << 0.1, -0.05, 0.04, 0.05, -0.03, 0.08;
+      VecT<double> a(6), b(6);
+      a << 0.6, 0.2, -0.1, 0.02, 0.01, -0.02;
+      b << -0.3, 0.3, 0.2, -0.01, 0.02, 0.03;
+      u = {a, b};
+    } else {
+      const PaperExample ex = makePaperExample(false);
+      team = ex.team;
+      q = ex.q_start;
+      v_O = Eigen::Vector4d(0.1, -0.05, 0.02, 0.1);
+      u = {VecT<double>(Eigen::Vector4d(1.0, 0.5, 0.2, 0.1)),
+           VecT<double>(Eigen::Vector4d(0.5, -0.3, 0.1, -0.05)),
+           VecT<double>(Eigen::Vector4d(-0.2, 0.4, 0.0, 0.05))};
+    }
+    TeamData d(team);
+    x0 = teamState(team, q);
+    teamSetObjectVelocity(team, d, x0, v_O);
   }
 };
 
@@ -59,52 +79,57 @@ Eigen::VectorXd referenceStep(const TeamModel& team, const Eigen::VectorXd& x,
 }
 
 TEST(Rk4TeamPlant, StepIsRk4OfTheContinuousTimePlantWithTorquesAtEveryStage) {
-  const Moving mv;
-  const double c = 0.4, dt = 0.01;
-  Rk4TeamPlant plant(mv.ex.team, c);
-  plant.reset(mv.x0);
-  plant.step(mv.u, dt);
-  const Eigen::VectorXd ref = referenceStep(mv.ex.team, mv.x0, mv.u, c, dt);
-  EXPECT_LT((plant.state() - ref).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_GT((plant.state() - mv.x0).cwiseAbs().maxCoeff(), 1e-3);  // it moved
+  for (const bool aerial : {false, true}) {
+    const Moving mv(aerial);
+    const double c = 0.4, dt = 0.01;
+    Rk4TeamPlant plant(mv.team, c);
+    plant.reset(mv.x0);
+    plant.step(mv.u, dt);
+    const Eigen::VectorXd ref = referenceStep(mv.team, mv.x0, mv.u, c, dt);
+    EXPECT_LT((plant.state() - ref).cwiseAbs().maxCoeff(), 1e-12) << aerial;
+    EXPECT_GT((plant.state() - mv.x0).cwiseAbs().maxCoeff(), 1e-4) << aerial;  // it moved
+  }
 }
 
 // The step length changes only the truncation error: 10 ms steps agree with 0.25 ms ones over
 // one second of a moving, pushed, damped team, and halving the step cuts the error by about 16.
 TEST(Rk4TeamPlant, TenMillisecondStepsAgreeWithAFineReferenceAtFourthOrder) {
-  const Moving mv;
-  auto run = [&](double dt) {
-    Rk4TeamPlant plant(mv.ex.team, 0.4);
-    plant.reset(mv.x0);
-    const int steps = static_cast<int>(std::lround(1.0 / dt));
-    for (int s = 0; s < steps; ++s) plant.step(mv.u, dt);
-    return Eigen::VectorXd(plant.state());
-  };
-  const Eigen::VectorXd fine = run(2.5e-4);
-  const double e10 = (run(0.01) - fine).cwiseAbs().maxCoeff();
-  const double e5 = (run(0.005) - fine).cwiseAbs().maxCoeff();
-  EXPECT_GT((fine - mv.x0).cwiseAbs().maxCoeff(), 0.05);  // the team did move
-  EXPECT_LT(e10, 1e-8);                                   // measured 5e-10
-  EXPECT_GT(e10 / e5, 8.0);                               // fourth order: about 16
   auto sci = [](double v) {
     std::ostringstream os;
     os << std::scientific << std::setprecision(2) << v;
     return os.str();
   };
-  RecordProperty("error_10ms", sci(e10));
-  RecordProperty("error_5ms", sci(e5));
+  for (const bool aerial : {false, true}) {
+    const Moving mv(aerial);
+    auto run = [&](double dt) {
+      Rk4TeamPlant plant(mv.team, 0.4);
+      plant.reset(mv.x0);
+      const int steps = static_cast<int>(std::lround(1.0 / dt));
+      for (int s = 0; s < steps; ++s) plant.step(mv.u, dt);
+      return Eigen::VectorXd(plant.state());
+    };
+    const Eigen::VectorXd fine = run(2.5e-4);
+    const double e10 = (run(0.01) - fine).cwiseAbs().maxCoeff();
+    const double e5 = (run(0.005) - fine).cwiseAbs().maxCoeff();
+    EXPECT_GT((fine - mv.x0).cwiseAbs().maxCoeff(), 0.05) << aerial;  // the team did move
+    EXPECT_LT(e10, 1e-7) << aerial;      // measured 5.2e-10 (paper team), 1.8e-8 (aerial team)
+    EXPECT_GT(e10 / e5, 8.0) << aerial;  // fourth order: about 16
+    const std::string name = aerial ? "aerial" : "paper";
+    RecordProperty(name + "_error_10ms", sci(e10));
+    RecordProperty(name + "_error_5ms", sci(e5));
+  }
 }
 
 TEST(Rk4TeamPlant, RejectsInputsOfTheWrongCountOrSize) {
   const Moving mv;
-  Rk4TeamPlant plant(mv.ex.team);
+  Rk4TeamPlant plant(mv.team);
   plant.reset(mv.x0);
   std::vector<VecT<double>> two(mv.u.begin(), mv.u.begin() + 2);
   EXPECT_THROW(plant.step(two, 1e-3), std::invalid_argument);
   std::vector<VecT<double>> bad = mv.u;
   bad[1] = VecT<double>::Zero(3);
   EXPECT_THROW(plant.step(bad, 1e-3), std::invalid_argument);
-  EXPECT_THROW(Rk4TeamPlant(mv.ex.team, -1.0), std::invalid_argument);
+  EXPECT_THROW(Rk4TeamPlant(mv.team, -1.0), std::invalid_argument);
 }
 
 }  // namespace
