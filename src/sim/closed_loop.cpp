@@ -8,6 +8,8 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cotrans/agent/agent_controller.hpp"
 #include "cotrans/agent/centralized_controller.hpp"
@@ -111,32 +113,51 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   const WorldEllipsoid<double> ov = objectVolume<double>(team.object, p_O, R_O);
   s.obstacle_clearance_m = 1e9;
   s.agent_clearance_m = 1e9;
-  // the minimum of a pair's value over the sample: exact when its lower bound is below both
-  // the threshold and the sample's minimum so far, else the bound (which cannot be the minimum)
-  auto pair = [](const WorldEllipsoid<double>& a, const WorldEllipsoid<double>& b, double& sep,
-                 double& clear, double sep_exact, double clear_exact) {
-    const double sep_lb = separationLowerBound(a, b);
-    sep = std::min(sep,
-                   sep_lb < std::min(sep, sep_exact) ? ellipsoidSeparation<double>(a, b) : sep_lb);
-    const double clear_lb = clearanceLowerBound(a, b);
-    clear = std::min(
-        clear, clear_lb < std::min(clear, clear_exact) ? ellipsoidSignedDistance(a, b) : clear_lb);
-  };
-  for (const Ellipsoid& o : sc.obstacles) {
-    const WorldEllipsoid<double> ow = toWorld<double>(o);
-    pair(ov, ow, s.obstacle_separation, s.obstacle_clearance_m, exact.obstacle_separation,
-         exact.obstacle_clearance);
+  // the minimum over a group of pairs: a pair is computed exactly when its lower bound is below
+  // both the threshold and the group's minimum so far, else its bound (which cannot be the
+  // minimum) stands in. The pairs go in the order of their lower bounds, so that after the first
+  // exact values most of the others are settled by their bounds alone.
+  using Pair = std::pair<const WorldEllipsoid<double>*, const WorldEllipsoid<double>*>;
+  std::vector<Pair> obstacle_pairs, agent_pairs;
+  std::vector<WorldEllipsoid<double>> obstacles_w;
+  obstacles_w.reserve(sc.obstacles.size());
+  for (const Ellipsoid& o : sc.obstacles) obstacles_w.push_back(toWorld<double>(o));
+  for (const WorldEllipsoid<double>& ow : obstacles_w) {
+    obstacle_pairs.emplace_back(&ov, &ow);
     for (const auto& va : vols)
-      for (const auto& v : va)
-        pair(v, ow, s.obstacle_separation, s.obstacle_clearance_m, exact.obstacle_separation,
-             exact.obstacle_clearance);
+      for (const auto& v : va) obstacle_pairs.emplace_back(&v, &ow);
   }
   for (std::size_t a = 0; a < vols.size(); ++a)
     for (std::size_t b = a + 1; b < vols.size(); ++b)
       for (const auto& va : vols[a])
-        for (const auto& vb : vols[b])
-          pair(va, vb, s.agent_separation, s.agent_clearance_m, exact.agent_separation,
-               exact.agent_clearance);
+        for (const auto& vb : vols[b]) agent_pairs.emplace_back(&va, &vb);
+  auto group = [](const std::vector<Pair>& pairs, double& sep, double& clear, double sep_exact,
+                  double clear_exact) {
+    const std::size_t n = pairs.size();
+    std::vector<double> sep_lb(n), clear_lb(n);
+    std::vector<std::size_t> by_sep(n), by_clear(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      sep_lb[k] = separationLowerBound(*pairs[k].first, *pairs[k].second);
+      clear_lb[k] = clearanceLowerBound(*pairs[k].first, *pairs[k].second);
+      by_sep[k] = by_clear[k] = k;
+    }
+    std::sort(by_sep.begin(), by_sep.end(),
+              [&](std::size_t i, std::size_t j) { return sep_lb[i] < sep_lb[j]; });
+    std::sort(by_clear.begin(), by_clear.end(),
+              [&](std::size_t i, std::size_t j) { return clear_lb[i] < clear_lb[j]; });
+    for (const std::size_t k : by_sep)
+      sep = std::min(sep, sep_lb[k] < std::min(sep, sep_exact)
+                              ? ellipsoidSeparation<double>(*pairs[k].first, *pairs[k].second)
+                              : sep_lb[k]);
+    for (const std::size_t k : by_clear)
+      clear = std::min(clear, clear_lb[k] < std::min(clear, clear_exact)
+                                  ? ellipsoidSignedDistance(*pairs[k].first, *pairs[k].second)
+                                  : clear_lb[k]);
+  };
+  group(obstacle_pairs, s.obstacle_separation, s.obstacle_clearance_m, exact.obstacle_separation,
+        exact.obstacle_clearance);
+  group(agent_pairs, s.agent_separation, s.agent_clearance_m, exact.agent_separation,
+        exact.agent_clearance);
   s.obstacle_function = 0.0;
   if (!sc.obstacles.empty()) {
     const Ellipsoid& o = sc.obstacles.front();
