@@ -17,8 +17,10 @@ ValueGradient fromAD(const AD& s, int n) {
 
 }  // namespace
 
-double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
-                                 const Eigen::Matrix3d& Sb) {
+namespace {
+
+double lambdaByDiagonalization(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
+                               const Eigen::Matrix3d& Sb) {
   // F(lambda) = lambda (1 - lambda) phi(lambda), phi = d^T S^-1 d, S = lambda Sa + (1-lambda) Sb.
   // Simultaneous diagonalization: with Sb = L L^T and L^-1 Sa L^-T = Q diag(mu) Q^T,
   // S = L Q diag(1 + a_k lambda) Q^T L^T (a_k = mu_k - 1), so with z = Q^T L^-1 d
@@ -55,6 +57,69 @@ double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d
     const double l1 = lam * (1.0 - lam);
     const double dF = (1.0 - 2.0 * lam) * phi + l1 * dphi;
     const double ddF = -2.0 * phi + 2.0 * (1.0 - 2.0 * lam) * dphi + l1 * ddphi;
+    (dF > 0.0 ? lo : hi) = lam;
+    if (dF == 0.0) return lam;
+    double next = ddF < 0.0 ? lam - dF / ddF : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    const double step = std::abs(next - lam);
+    lam = next;
+    if (step <= 1e-15 || hi - lo <= 1e-15) break;
+  }
+  return lam;
+}
+
+// The adjugate (transposed cofactor matrix) of a 3 x 3 matrix: X adj(X) = det(X) I.
+Eigen::Matrix3d adjugate(const Eigen::Matrix3d& X) {
+  Eigen::Matrix3d A;
+  A(0, 0) = X(1, 1) * X(2, 2) - X(1, 2) * X(2, 1);
+  A(0, 1) = X(0, 2) * X(2, 1) - X(0, 1) * X(2, 2);
+  A(0, 2) = X(0, 1) * X(1, 2) - X(0, 2) * X(1, 1);
+  A(1, 0) = X(1, 2) * X(2, 0) - X(1, 0) * X(2, 2);
+  A(1, 1) = X(0, 0) * X(2, 2) - X(0, 2) * X(2, 0);
+  A(1, 2) = X(0, 2) * X(1, 0) - X(0, 0) * X(1, 2);
+  A(2, 0) = X(1, 0) * X(2, 1) - X(1, 1) * X(2, 0);
+  A(2, 1) = X(0, 1) * X(2, 0) - X(0, 0) * X(2, 1);
+  A(2, 2) = X(0, 0) * X(1, 1) - X(0, 1) * X(1, 0);
+  return A;
+}
+
+}  // namespace
+
+double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
+                                 const Eigen::Matrix3d& Sb) {
+  // phi(lambda) = d^T S(lambda)^-1 d = n(lambda) / p(lambda) with S = Sb + lambda D, D = Sa - Sb:
+  //   p = det S = p0 + p1 l + p2 l^2 + p3 l^3,  p0 = det Sb, p1 = tr(adj(Sb) D),
+  //       p2 = tr(Sb adj(D)), p3 = det D;
+  //   n = d^T adj(S) d = n0 + n1 l + n2 l^2,  n0 = d^T adj(Sb) d, n2 = d^T adj(D) d,
+  //       n1 = d^T adj(Sa) d - n0 - n2 (n(1) = d^T adj(Sa) d).
+  // The same safeguarded Newton on F' as lambdaByDiagonalization, on these polynomials: a few
+  // scalar operations per iteration after about 100 for the coefficients. When a value of p or
+  // n at an iterate cancels more than 6 of its digits (nearly degenerate, aligned ellipsoids),
+  // the diagonalization, which does not cancel, takes over.
+  if (d.squaredNorm() == 0.0) return 0.5;  // concentric: F = 0 everywhere
+  const Eigen::Matrix3d D = Sa - Sb;
+  const Eigen::Matrix3d adjB = adjugate(Sb), adjD = adjugate(D);
+  const double p0 = Sb.determinant(), p1 = (adjB * D).trace(), p2 = (Sb * adjD).trace(),
+               p3 = D.determinant();
+  const double n0 = d.dot(adjB * d), n2 = d.dot(adjD * d);
+  const double n1 = d.dot(adjugate(Sa) * d) - n0 - n2;
+  constexpr double kCancel = 1e-6;
+  double lo = 0.0, hi = 1.0, lam = 0.5;
+  for (int it = 0; it < 100; ++it) {
+    const double l = lam;
+    const double p = p0 + l * (p1 + l * (p2 + l * p3));
+    const double n = n0 + l * (n1 + l * n2);
+    const double p_abs = std::abs(p0) + l * (std::abs(p1) + l * (std::abs(p2) + l * std::abs(p3)));
+    const double n_abs = std::abs(n0) + l * (std::abs(n1) + l * std::abs(n2));
+    if (!(p > kCancel * p_abs && n > kCancel * n_abs)) return lambdaByDiagonalization(d, Sa, Sb);
+    const double dp = p1 + l * (2.0 * p2 + 3.0 * l * p3), ddp = 2.0 * p2 + 6.0 * l * p3;
+    const double dn = n1 + 2.0 * l * n2, ddn = 2.0 * n2;
+    const double phi = n / p;
+    const double dphi = (dn - phi * dp) / p;
+    const double ddphi = (ddn - 2.0 * dphi * dp - phi * ddp) / p;
+    const double l1 = l * (1.0 - l);
+    const double dF = (1.0 - 2.0 * l) * phi + l1 * dphi;
+    const double ddF = -2.0 * phi + 2.0 * (1.0 - 2.0 * l) * dphi + l1 * ddphi;
     (dF > 0.0 ? lo : hi) = lam;
     if (dF == 0.0) return lam;
     double next = ddF < 0.0 ? lam - dF / ddF : 0.5 * (lo + hi);

@@ -84,7 +84,7 @@ TEST(Constraints, EllipsoidSeparationMatchesAnIndependentTouchingScale) {
 
 // lambda* is the maximizer of the concave F(lambda) = lambda (1 - lambda) d^T S(lambda)^-1 d:
 // checked against a golden-section search that uses only values of F, on well and badly
-// conditioned pairs (spheres, needles, discs; apart and overlapping).
+// conditioned pairs (spheres, needles, discs, nearly aligned thin discs; apart and overlapping).
 TEST(Constraints, SeparationLambdaMaximizesF) {
   auto F = [](const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa, const Eigen::Matrix3d& Sb,
               double l) {
@@ -93,14 +93,20 @@ TEST(Constraints, SeparationLambdaMaximizesF) {
   };
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int t = 0; t < 300; ++t) {
+  for (int t = 0; t < 400; ++t) {
     WorldEllipsoid<double> A = randomEllipsoid(rng, 0.8), B = randomEllipsoid(rng, 0.8);
-    if (t % 3 == 1) {  // a needle against a disc, axes 1e-2 to 1
+    if (t % 4 == 1) {  // a needle against a disc, axes 1e-2 to 1
       const Eigen::Matrix3d R =
           rotationFromEulerXYZ<double>(Vec3<double>(3 * u(rng), u(rng), 3 * u(rng)));
       A.Sigma = R * Eigen::Vector3d(1.0, 1e-4, 1e-4).asDiagonal() * R.transpose();
       B.Sigma = Eigen::Vector3d(1.0, 1.0, 1e-4).asDiagonal();
-    } else if (t % 3 == 2) {  // spheres: S(lambda) is a multiple of the identity
+    } else if (t % 4 == 3) {  // nearly aligned thin discs, axes 1e-3 to 1: S(lambda) nearly
+                              // singular for every lambda (the polynomial form cancels)
+      const Eigen::Matrix3d R =
+          rotationFromEulerXYZ<double>(Vec3<double>(1e-3 * u(rng), 1e-3 * u(rng), 3 * u(rng)));
+      A.Sigma = R * Eigen::Vector3d(1.0, 0.5, 1e-6).asDiagonal() * R.transpose();
+      B.Sigma = Eigen::Vector3d(0.3, 1.0, 2e-6).asDiagonal();
+    } else if (t % 4 == 2) {  // spheres: S(lambda) is a multiple of the identity
       A.Sigma = Eigen::Matrix3d::Identity() * (0.1 + 0.05 * u(rng));
       B.Sigma = Eigen::Matrix3d::Identity() * (0.3 + 0.1 * u(rng));
     }
