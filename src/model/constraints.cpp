@@ -19,6 +19,23 @@ ValueGradient fromAD(const AD& s, int n) {
 
 namespace {
 
+// One step of the safeguarded Newton method on F'(lambda), F = lambda (1 - lambda) phi, from
+// phi and its first two derivatives at lam: the bracket [lo, hi] with F'(lo) > 0 > F'(hi) is
+// updated, and a Newton step that leaves it is replaced by bisection. True when converged.
+bool newtonStepOnFprime(double phi, double dphi, double ddphi, double& lam, double& lo,
+                        double& hi) {
+  const double l1 = lam * (1.0 - lam);
+  const double dF = (1.0 - 2.0 * lam) * phi + l1 * dphi;
+  const double ddF = -2.0 * phi + 2.0 * (1.0 - 2.0 * lam) * dphi + l1 * ddphi;
+  if (dF == 0.0) return true;
+  (dF > 0.0 ? lo : hi) = lam;
+  double next = ddF < 0.0 ? lam - dF / ddF : 0.5 * (lo + hi);
+  if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+  const double step = std::abs(next - lam);
+  lam = next;
+  return step <= 1e-15 || hi - lo <= 1e-15;
+}
+
 double lambdaByDiagonalization(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
                                const Eigen::Matrix3d& Sb) {
   // F(lambda) = lambda (1 - lambda) phi(lambda), phi = d^T S^-1 d, S = lambda Sa + (1-lambda) Sb.
@@ -54,16 +71,7 @@ double lambdaByDiagonalization(const Eigen::Vector3d& d, const Eigen::Matrix3d& 
       dphi -= t * a(k) * inv;
       ddphi += 2.0 * t * a(k) * a(k) * inv * inv;
     }
-    const double l1 = lam * (1.0 - lam);
-    const double dF = (1.0 - 2.0 * lam) * phi + l1 * dphi;
-    const double ddF = -2.0 * phi + 2.0 * (1.0 - 2.0 * lam) * dphi + l1 * ddphi;
-    (dF > 0.0 ? lo : hi) = lam;
-    if (dF == 0.0) return lam;
-    double next = ddF < 0.0 ? lam - dF / ddF : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    const double step = std::abs(next - lam);
-    lam = next;
-    if (step <= 1e-15 || hi - lo <= 1e-15) break;
+    if (newtonStepOnFprime(phi, dphi, ddphi, lam, lo, hi)) break;
   }
   return lam;
 }
@@ -117,16 +125,7 @@ double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d
     const double phi = n / p;
     const double dphi = (dn - phi * dp) / p;
     const double ddphi = (ddn - 2.0 * dphi * dp - phi * ddp) / p;
-    const double l1 = l * (1.0 - l);
-    const double dF = (1.0 - 2.0 * l) * phi + l1 * dphi;
-    const double ddF = -2.0 * phi + 2.0 * (1.0 - 2.0 * l) * dphi + l1 * ddphi;
-    (dF > 0.0 ? lo : hi) = lam;
-    if (dF == 0.0) return lam;
-    double next = ddF < 0.0 ? lam - dF / ddF : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    const double step = std::abs(next - lam);
-    lam = next;
-    if (step <= 1e-15 || hi - lo <= 1e-15) break;
+    if (newtonStepOnFprime(phi, dphi, ddphi, lam, lo, hi)) break;
   }
   return lam;
 }
