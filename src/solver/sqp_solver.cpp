@@ -479,6 +479,7 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   const int nx0 = m.dims.nx[0];
   if (x0.size() != nx0) throw std::invalid_argument("sqp: measured state of wrong size");
   for (int i = 0; i < nx0; ++i) m.qp.x0(i) = x0(i) - m.w(m.lay.x_start[0] + i);
+  m.ipm.settings() = settings_.qp_real_time;
   const OcpQpResult qr = m.ipm.solve(m.qp, m.sol);
   res.preparation_time_s = 0.0;
   res.solve_time_s = 0.0;
@@ -554,6 +555,7 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
   double nu = 0.0;
   bool have_g = false;    // m.g is g(w) (a linearization at w, no step since)
   bool g_t_at_w = false;  // m.g_t is g(w) (the accepted line search trial)
+  m.ipm.settings() = settings_.qp;
   for (int it = 0; it < settings_.max_iterations; ++it) {
     m.linearize(nlp, settings_);
     have_g = true;

@@ -329,6 +329,16 @@ TEST(SqpSolver, RealTimeIterationIsPreparationThenFeedbackAndRepeatedItConverges
   ASSERT_EQ(ref.status, SolveStatus::kSolved);
   NlpPoint p = one.point;
   for (int i = 0; i < 30; ++i) p = a.solve(ocp, p).point;
+  // to the accuracy of the real-time QPs (relative residuals 1e-8: qp_real_time) ...
+  EXPECT_LT((p.w - ref.point.w).cwiseAbs().maxCoeff(), 2e-6);
+  EXPECT_GT((p.w - ref.point.w).cwiseAbs().maxCoeff(), 1e-10);  // they are in effect
+  // ... and to the full SQP's with the full SQP's QP tolerances
+  SqpSettings tight = rti;
+  tight.qp_real_time = tight.qp;
+  SqpSolver c(tight);
+  ASSERT_TRUE(c.solve(ocp, init.point).ok());  // the converged start of the scheme
+  p = one.point;
+  for (int i = 0; i < 30; ++i) p = c.solve(ocp, p).point;
   EXPECT_LT((p.w - ref.point.w).cwiseAbs().maxCoeff(), 1e-7);
 }
 

@@ -64,6 +64,15 @@ struct SqpSettings {
     q.tol_complementarity = 1e-11;
     return q;
   }();
+  /// The QPs of real-time iterations: one Newton-type step per sample, whose linearization
+  /// error is far above these relative residuals (stationarity 1e-8, complementarity 1e-9).
+  /// The full SQP, and a real-time rescue's iterations, use `qp`.
+  OcpQpSettings qp_real_time = [] {
+    OcpQpSettings q;
+    q.tol_stationarity = 1e-8;
+    q.tol_complementarity = 1e-9;
+    return q;
+  }();
 };
 
 class SqpSolver final : public NlpSolver {
