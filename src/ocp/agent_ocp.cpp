@@ -867,6 +867,12 @@ void AgentOcp::hessianValues(const Eigen::VectorXd& w, double objective_factor,
   }
 }
 
+bool AgentOcp::stageTransition(int k, const Eigen::VectorXd& w, Eigen::VectorXd& phi) {
+  if (k < 0 || k >= N_) return false;
+  phi = integrate(w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_));
+  return true;
+}
+
 bool AgentOcp::ocpLayout(OcpLayout& l) const {
   l = interleavedLayout(N_, nx_, m_, slack_ ? 1 : 0, row_dyn_);
   return true;

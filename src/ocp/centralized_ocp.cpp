@@ -532,6 +532,12 @@ void CentralizedOcp::setTerminalWeight(const Eigen::MatrixXd& P) {
   P_ = 0.5 * (P + P.transpose());
 }
 
+bool CentralizedOcp::stageTransition(int k, const Eigen::VectorXd& w, Eigen::VectorXd& phi) {
+  if (k < 0 || k >= N_) return false;
+  phi = integrate(w.segment(stateIndex(k), nX_), w.segment(inputIndex(k), nU_));
+  return true;
+}
+
 bool CentralizedOcp::ocpLayout(OcpLayout& l) const {
   l = interleavedLayout(N_, nX_, nU_, 0, row_dyn_);
   return true;

@@ -54,6 +54,7 @@ struct SqpSolver::Impl {
   // evaluations and iterates
   Eigen::VectorXd w_lo, w_hi, g_lo, g_hi;
   Eigen::VectorXd w, grad, g, jv, hv, lam, z_lo, z_hi, dw, lam_qp, w_t, g_t, x0_meas;
+  std::vector<Eigen::VectorXd> phi;  // rollout: Phi_k, sized as x_{k+1}
   double f = 0.0;
   bool prepared = false;
   NlpPoint rescue_start;   ///< real-time mode: where a rescue starts (sized once)
@@ -62,6 +63,7 @@ struct SqpSolver::Impl {
   void setup(Nlp& p, const SqpSettings& settings);
   void linearize(Nlp& p, const SqpSettings& settings);
   void stepFromQp();
+  bool rollout(Nlp& p, const SqpSettings& settings, NlpSolveResult& res);
   double stationarity();
   double violation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv, bool soft_rows,
                    double soft_penalty, double* hard_l1, double* soft_l1) const;
@@ -226,6 +228,9 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
     v->setZero(nw);
   rescue_start.lambda_g.setZero(ng);
   x0_meas.setZero(lay.x_size[0]);
+  phi.resize(static_cast<std::size_t>(N));
+  for (int k = 0; k < N; ++k)
+    phi[static_cast<std::size_t>(k)].setZero(lay.x_size[static_cast<std::size_t>(k + 1)]);
   jv.setZero(static_cast<Eigen::Index>(jrows.size()));
   hv.setZero(static_cast<Eigen::Index>(hrows.size()));
   p.bounds(w_lo, w_hi, g_lo, g_hi);
@@ -384,6 +389,41 @@ void SqpSolver::Impl::stepFromQp() {
   }
 }
 
+// The real-time iterate at w (g_t = g(w)) with its states simulated again from the first stage
+// whose dynamics defect exceeds the usable tolerance: x_{k+1} = Phi_k(x_k, u_k) from there on,
+// the inputs unchanged. Updates w, g_t and the reported point; false (nothing changed) if no
+// dynamics defect is above the tolerance or the Nlp provides no stageTransition.
+bool SqpSolver::Impl::rollout(Nlp& p, const SqpSettings& settings, NlpSolveResult& res) {
+  const int N = lay.N;
+  int first = -1;
+  for (int k = 0; k < N && first < 0; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const int r0 = lay.dyn_row[kk], n = lay.x_size[kk + 1];
+    for (int i = 0; i < n; ++i)
+      if (std::abs(g_t(r0 + i)) > settings.rti_violation_tolerance) {
+        first = k;
+        break;
+      }
+  }
+  if (first < 0) return false;
+  for (int k = first; k < N; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    if (!p.stageTransition(k, w, phi[kk])) {
+      if (k == first) return false;
+      throw std::runtime_error("sqp: stageTransition is provided for some stages only");
+    }
+    if (phi[kk].size() != lay.x_size[kk + 1])
+      throw std::runtime_error("sqp: stageTransition returned a state of the wrong size");
+    w.segment(lay.x_start[kk + 1], lay.x_size[kk + 1]) = phi[kk];
+  }
+  res.rollout_stages = N - first;
+  res.objective = p.objective(w);
+  p.constraints(w, g_t);
+  res.constraint_violation = violation(w, g_t, true, 0.0, nullptr, nullptr);
+  res.point.w = w;
+  return true;
+}
+
 // |grad f + J^T lambda_qp - z_lo + z_hi|_inf at the last linearization (grad, jv), with the
 // multipliers of the last QP: the KKT stationarity of the NLP there.
 double SqpSolver::Impl::stationarity() {
@@ -485,6 +525,7 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   res.solve_time_s = 0.0;
   res.qp_iterations = qr.iterations;
   res.iterations = 1;
+  res.rollout_stages = 0;
   res.status = fromQp(qr.status);
   res.stationarity = std::numeric_limits<double>::quiet_NaN();
   if (qr.ok() || qr.status == OcpQpStatus::kMaxIterations) {
@@ -519,6 +560,10 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
     res.preparation_time_s = seconds(t0, t1);
     res.solve_time_s = seconds(t0, Clock::now());
     m.rti_ready = res.ok() && res.constraint_violation <= settings_.rti_violation_tolerance;
+    if (!m.rti_ready && res.ok() && settings_.rti_rollout && m.rollout(nlp, settings_, res)) {
+      res.solve_time_s = seconds(t0, Clock::now());
+      m.rti_ready = res.constraint_violation <= settings_.rti_violation_tolerance;
+    }
     if (m.rti_ready || !settings_.rti_rescue) return;
     // the real-time iterate is not usable: converge from the same start within this call
     const double t_rti = res.solve_time_s;
@@ -550,6 +595,7 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
   res.status = SolveStatus::kMaxIterations;
   res.iterations = 0;
   res.qp_iterations = 0;
+  res.rollout_stages = 0;
   res.preparation_time_s = res.feedback_time_s = 0.0;
   res.stationarity = std::numeric_limits<double>::quiet_NaN();
   double nu = 0.0;

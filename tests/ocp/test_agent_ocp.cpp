@@ -142,6 +142,34 @@ TEST(AgentOcp, LinearizationEqualsTheSeparateEvaluations) {
   }
 }
 
+// Nlp::stageTransition (the SQP's rollout) is the map the dynamics rows compare x_{k+1} with:
+// Phi_k = g_dyn,k + x_{k+1}, for every stage of the leader's and a follower's problem.
+TEST(AgentOcp, StageTransitionIsTheMapOfTheDynamicsRows) {
+  const Scenario sc = paperScenario();
+  std::mt19937 rng(11);
+  for (int agent : {0, 1}) {
+    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], agent == 0 ? sc.leader : sc.follower);
+    fillInput(sc, ocp, agent);
+    const Eigen::VectorXd w = perturbedGuess(ocp, rng);
+    Eigen::VectorXd g, phi;
+    ocp.constraints(w, g);
+    OcpLayout lay;
+    ASSERT_TRUE(ocp.ocpLayout(lay));
+    for (int k = 0; k < lay.N; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      ASSERT_TRUE(ocp.stageTransition(k, w, phi));
+      const int n = lay.x_size[kk + 1];
+      ASSERT_EQ(phi.size(), n);
+      const Eigen::VectorXd expect =
+          g.segment(lay.dyn_row[kk], n) + w.segment(lay.x_start[kk + 1], n);
+      EXPECT_LE((phi - expect).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + expect.cwiseAbs().maxCoeff()))
+          << "agent " << agent << " stage " << k;
+    }
+    EXPECT_FALSE(ocp.stageTransition(lay.N, w, phi));
+    EXPECT_FALSE(ocp.stageTransition(-1, w, phi));
+  }
+}
+
 // The linearization's stages and nodes run as tasks on the worker pool: one thread and all of
 // them give the same numbers, bit for bit.
 TEST(AgentOcp, LinearizationDoesNotDependOnTheThreadCount) {

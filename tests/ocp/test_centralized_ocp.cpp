@@ -77,6 +77,33 @@ TEST(CentralizedOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifference
 
 // One stage of the OCP's model (RK4, h = 0.1) against the plant (RK4 at 1 ms with projection
 // and tau = J^T u recomputed every step): the same closed-chain dynamics.
+// Nlp::stageTransition (the SQP's rollout) is the map the dynamics rows compare X_{k+1} with.
+TEST(CentralizedOcp, StageTransitionIsTheMapOfTheDynamicsRows) {
+  Scenario sc = paperScenario();
+  sc.leader.horizon = 3;
+  const auto owner = makeOcpPtr(sc);
+  CentralizedOcp& ocp = *owner;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(-0.05, 0.05);
+  Eigen::VectorXd w = ocp.initialGuess();
+  for (Eigen::Index i = 0; i < w.size(); ++i) w(i) += uni(rng);
+  Eigen::VectorXd g, phi;
+  ocp.constraints(w, g);
+  OcpLayout lay;
+  ASSERT_TRUE(ocp.ocpLayout(lay));
+  for (int k = 0; k < lay.N; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    ASSERT_TRUE(ocp.stageTransition(k, w, phi));
+    const int n = lay.x_size[kk + 1];
+    ASSERT_EQ(phi.size(), n);
+    const Eigen::VectorXd expect =
+        g.segment(lay.dyn_row[kk], n) + w.segment(lay.x_start[kk + 1], n);
+    EXPECT_LE((phi - expect).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + expect.cwiseAbs().maxCoeff()))
+        << "stage " << k;
+  }
+  EXPECT_FALSE(ocp.stageTransition(lay.N, w, phi));
+}
+
 TEST(CentralizedOcp, StageModelAgreesWithThePlant) {
   const Scenario sc = paperScenario();
   const auto owner = makeOcpPtr(sc);

@@ -188,6 +188,18 @@ class PointMassOcp final : public Nlp {
       if (k < N_) v(i++) = 2.0 * wu * of, v(i++) = 2.0 * wu * of;
     }
   }
+  /// The explicit Euler step of stage k (as the dynamics rows read it); off when
+  /// provide_transition is false.
+  bool stageTransition(int k, const Eigen::VectorXd& w, Eigen::VectorXd& phi) override {
+    if (!provide_transition || k < 0 || k >= N_) return false;
+    const Eigen::Vector4d x = w.segment<4>(xi(k));
+    const Eigen::Vector2d v = x.tail<2>();
+    phi.resize(4);
+    phi.head<2>() = x.head<2>() + h * v;
+    phi.tail<2>() = v + h * (w.segment<2>(ui(k)) - drag * v.norm() * v);
+    return true;
+  }
+  bool provide_transition = true;
   bool ocpLayout(OcpLayout& l) const override {
     l.N = N_;
     l.x_start.clear(), l.x_size.assign(static_cast<std::size_t>(N_ + 1), 4);
@@ -349,6 +361,7 @@ TEST(SqpSolver, RealTimeIterationIsPreparationThenFeedbackAndRepeatedItConverges
 // real-time iteration again.
 TEST(SqpSolver, RealTimeRescueIteratesUntilTheIterateIsUsable) {
   PointMassOcp ocp = wellConditionedOcp();
+  ocp.provide_transition = false;  // the rescue alone (the rollout: the next test)
   const SqpSettings rti = realTimeSettings();
   SqpSettings bare = rti, converge = rti;
   bare.rti_rescue = false;
@@ -378,6 +391,71 @@ TEST(SqpSolver, RealTimeRescueIteratesUntilTheIterateIsUsable) {
   RecordProperty("violation_rti", std::to_string(a.constraint_violation));
   RecordProperty("iterations_usable", std::to_string(b.iterations));
   RecordProperty("iterations_converged", std::to_string(c.iterations));
+}
+
+// The repair before a rescue: an iterate that is not usable because of dynamics defects gets its
+// states simulated again from the QP's inputs, from the first stage whose defect is above the
+// tolerance; its inputs stay those of the real-time iteration and every row is evaluated again.
+TEST(SqpSolver, RealTimeRolloutKeepsTheInputsAndSimulatesTheStates) {
+  PointMassOcp ocp = wellConditionedOcp();
+  const SqpSettings rti = realTimeSettings();
+  SqpSettings bare = rti, roll = rti;
+  bare.rti_rescue = false;
+  bare.rti_rollout = false;
+  roll.rti_rescue = false;
+  SqpSolver rolled(roll), none(bare), both(rti);
+  NlpPoint start;
+  start.w = ocp.guess();
+  NlpPoint converged;
+  for (SqpSolver* s : {&rolled, &none, &both}) {
+    const NlpSolveResult c = s->solve(ocp, start);
+    ASSERT_TRUE(c.ok());
+    converged = c.point;
+  }
+  ocp.x0 << 0.0, 0.0, 1.4, -1.4;  // the measured velocity jumps
+  const NlpSolveResult a = none.solve(ocp, converged);
+  ASSERT_GT(a.constraint_violation, rti.rti_violation_tolerance);
+  EXPECT_EQ(a.rollout_stages, 0);
+  Eigen::VectorXd ga, gb, wl, wh, gl, gh;
+  ocp.constraints(a.point.w, ga);
+  ocp.bounds(wl, wh, gl, gh);
+  const int N = 8;
+  int first = -1;
+  for (int k = 0; k < N && first < 0; ++k)
+    if (ga.segment<4>(4 + 4 * k).cwiseAbs().maxCoeff() > rti.rti_violation_tolerance) first = k;
+  ASSERT_GE(first, 0) << "the jump leaves dynamics defects";
+  const NlpSolveResult b = rolled.solve(ocp, converged);
+  EXPECT_EQ(b.iterations, 1);
+  EXPECT_EQ(b.rollout_stages, N - first);
+  ocp.constraints(b.point.w, gb);
+  for (int k = 0; k < N; ++k) {
+    // the inputs, and the states up to the first defective stage, are the real-time iterate's
+    EXPECT_EQ(b.point.w.segment<2>(ocp.ui(k)), a.point.w.segment<2>(ocp.ui(k))) << k;
+    if (k <= first)
+      EXPECT_EQ(b.point.w.segment<4>(ocp.xi(k)), a.point.w.segment<4>(ocp.xi(k))) << k;
+    // from there on the states are a trajectory of the model
+    if (k >= first) EXPECT_LE(gb.segment<4>(4 + 4 * k).cwiseAbs().maxCoeff(), 1e-15) << k;
+  }
+  // the reported violation is that of the new point: every row and bound evaluated again
+  double viol = 0.0;
+  for (int r = 0; r < gb.size(); ++r) viol = std::max({viol, gl(r) - gb(r), gb(r) - gh(r)});
+  for (int v = 0; v < wl.size(); ++v)
+    viol = std::max({viol, wl(v) - b.point.w(v), b.point.w(v) - wh(v)});
+  EXPECT_EQ(b.constraint_violation, viol);
+  EXPECT_LT(b.constraint_violation, a.constraint_violation);
+  // with the rescue as well: usable after the rollout, or rescued from it
+  const NlpSolveResult c = both.solve(ocp, converged);
+  EXPECT_TRUE(c.ok());
+  EXPECT_LE(c.constraint_violation, rti.rti_violation_tolerance);
+  EXPECT_EQ(c.rollout_stages, N - first);
+  EXPECT_EQ(c.iterations == 1, b.constraint_violation <= rti.rti_violation_tolerance);
+  // an Nlp without stageTransition: no rollout, the rescue as before
+  ocp.provide_transition = false;
+  const NlpSolveResult d = rolled.solve(ocp, converged);
+  EXPECT_EQ(d.rollout_stages, 0);
+  RecordProperty("violation_rti", std::to_string(a.constraint_violation));
+  RecordProperty("violation_after_rollout", std::to_string(b.constraint_violation));
+  RecordProperty("first_rolled_stage", std::to_string(first));
 }
 
 TEST(SqpSolver, SoftRowsMakeAnInfeasibleLinearizationSolvable) {

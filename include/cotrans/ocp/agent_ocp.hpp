@@ -142,6 +142,8 @@ class AgentOcp final : public Nlp {
   /// Stages x_k, u_k (the slack of the soft terminal set as u_N), row 0 the initial state, the
   /// dynamics rows of each stage; rate rows couple u_{k-1}, u_k.
   bool ocpLayout(OcpLayout& layout) const override;
+  /// Phi_k(x_k, u_k): the RK4 map of stage k (`integrate`).
+  bool stageTransition(int k, const Eigen::VectorXd& w, Eigen::VectorXd& phi) override;
 
   int stateIndex(int k) const { return k * (nx_ + m_); }
   int inputIndex(int k) const { return k * (nx_ + m_) + nx_; }

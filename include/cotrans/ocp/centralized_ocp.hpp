@@ -68,6 +68,8 @@ class CentralizedOcp final : public Nlp {
                      const Eigen::VectorXd& lambda, Eigen::VectorXd& values) override;
   /// Stages X_k, U_k; row 0 the initial state; rate rows couple U_{k-1}, U_k.
   bool ocpLayout(OcpLayout& layout) const override;
+  /// Phi_k(x_k, u_k): the RK4 map of stage k (`integrate`).
+  bool stageTransition(int k, const Eigen::VectorXd& w, Eigen::VectorXd& phi) override;
 
   int nX() const { return nX_; }
   int nU() const { return nU_; }

@@ -78,6 +78,11 @@ class Nlp {
   }
   /// The optimal-control structure of the NLP; false if it has none.
   virtual bool ocpLayout(OcpLayout& /*layout*/) const { return false; }
+  /// With an OcpLayout: phi = Phi_k(x_k, u_k), the state the dynamics rows of stage k
+  /// (k = 0..N-1) ask x_{k+1} to equal, at w; phi has the size of x_{k+1}. False: not provided.
+  virtual bool stageTransition(int /*k*/, const Eigen::VectorXd& /*w*/, Eigen::VectorXd& /*phi*/) {
+    return false;
+  }
 };
 
 struct NlpSolverSettings {
@@ -107,6 +112,9 @@ struct NlpSolveResult {
   /// at the shifted guess) and after it (the QP); both are inside solve_time_s.
   double preparation_time_s = 0.0, feedback_time_s = 0.0;
   int qp_iterations = 0;  ///< structure-exploiting solvers: interior point iterations in all
+  /// Real-time SQP: the stages whose successor states were simulated again from the QP's
+  /// inputs (SqpSettings::rti_rollout; 0: none).
+  int rollout_stages = 0;
   /// Dual infeasibility |grad f + J^T lambda_g - z_lo + z_hi|_inf of the reported multipliers:
   /// Ipopt's unscaled dual infeasibility at its last iterate; the SQP's at its last
   /// linearization point with the multipliers of the last QP.

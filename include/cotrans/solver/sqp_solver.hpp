@@ -56,6 +56,13 @@ struct SqpSettings {
   /// of both.
   bool rti_rescue = true;
   bool rti_rescue_converge = false;
+  /// Real-time mode: when an iterate is not usable because of dynamics defects above
+  /// rti_violation_tolerance, first simulate its states again with the model from the first
+  /// such stage on, with the QP's inputs (Nlp::stageTransition): x_{k+1} = Phi_k(x_k, u_k).
+  /// The inputs, and so the applied one, stay those of the real-time iteration; the states
+  /// become a trajectory of the model; every row and bound is evaluated again there. The
+  /// rescue follows only if that iterate is still not usable.
+  bool rti_rollout = true;
   /// The QPs: an SQP step needs less accuracy than a stand-alone QP (its own step tolerance is
   /// 1e-9), so the interior point stops at relative residuals 1e-10 (complementarity 1e-11).
   OcpQpSettings qp = [] {
