@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(COTRANS_TEST_SOURCES
+  common/test_dual.cpp
   common/test_parallel.cpp
   model/test_robot.cpp
   model/test_grasp.cpp
