@@ -10,6 +10,7 @@
 #include "cotrans/common/math.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/model/coupled.hpp"
+#include "cotrans/model/coupled_jacobian.hpp"
 #include "cotrans/model/distance.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/model/team.hpp"
@@ -133,6 +134,30 @@ void BM_CoupledDynamicsChunkedJacobian(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_CoupledDynamicsChunkedJacobian);
+// f~ and d f~/dx by ceil(nx / N) passes of a forward-mode scalar (coupled_jacobian.hpp), d f~/du
+// in closed form: the paper agent (Arg 0, nx = 8) and the aerial manipulator (Arg 1, nx = 18).
+// S = ADC: Eigen's AutoDiffScalar with kChunk = 2 directions (the chunked path); S = Dual<N>:
+// the eager dual numbers of common/dual.hpp. Measured (medians of 7, interleaved, on a shared
+// 2-core machine): paper ADC 29.3 us, Dual<4> 19.1 us (1.5x), Dual<8> (one pass) slower than
+// Dual<4>; aerial ADC 157 us, Dual<9> 115 us (1.4x), Dual<4> 131 us.
+template <class S>
+void BM_CoupledDynamicsJacobianBy(benchmark::State& st) {
+  const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
+  auto c = std::make_unique<CoupledAgentDataTpl<S>>(a);
+  const VecX<double> x = state(a);
+  const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
+  VecX<double> f;
+  MatD fx, fu;
+  for (auto _ : st) {
+    coupledDynamicsJacobian(a, *c, x, u, f, fx, fu);
+    benchmark::DoNotOptimize(fx.data());
+  }
+}
+BENCHMARK(BM_CoupledDynamicsJacobianBy<ADC>)->Arg(0)->Arg(1);
+BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<2>>)->Arg(0)->Arg(1);
+BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<4>>)->Arg(0)->Arg(1);
+BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<8>>)->Arg(0)->Arg(1);
+BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<9>>)->Arg(0)->Arg(1);
 // one stage's Phi, dPhi/dx and dPhi/du (RK4, four Jacobians of f~)
 void BM_StageJacobians(benchmark::State& st) {
   const CoupledAgentModel a = agentModel(0);
