@@ -35,14 +35,16 @@ class Dual {
   Dual() = default;
   /// A constant: value x, every derivative zero (implicit, like double -> AutoDiffScalar).
   COTRANS_DUAL_INLINE Dual(double x) : v_(x) {  // NOLINT(runtime/explicit)
-    for (int i = 0; i < N; ++i) d_.data()[i] = 0.0;
+    for (int i = 0; i < N; ++i) d_[i] = 0.0;
   }
   template <class E>
-  COTRANS_DUAL_INLINE Dual(double x, const Eigen::MatrixBase<E>& d) : d_(d), v_(x) {}
+  COTRANS_DUAL_INLINE Dual(double x, const Eigen::MatrixBase<E>& d) : v_(x) {
+    derivatives() = d;
+  }
   /// The independent variable x in direction k (derivative e_k).
   COTRANS_DUAL_INLINE static Dual variable(double x, int k) {
     Dual r(x);
-    r.d_(k) = 1.0;
+    r.d_[k] = 1.0;
     return r;
   }
 
@@ -50,13 +52,16 @@ class Dual {
   struct Uninit {};
   COTRANS_DUAL_INLINE Dual(double x, Uninit) : v_(x) {}
 
-  COTRANS_DUAL_INLINE double* der() { return d_.data(); }
-  COTRANS_DUAL_INLINE const double* der() const { return d_.data(); }
+  COTRANS_DUAL_INLINE double* der() { return d_; }
+  COTRANS_DUAL_INLINE const double* der() const { return d_; }
 
   COTRANS_DUAL_INLINE double& value() { return v_; }
   COTRANS_DUAL_INLINE const double& value() const { return v_; }
-  COTRANS_DUAL_INLINE Der& derivatives() { return d_; }
-  COTRANS_DUAL_INLINE const Der& derivatives() const { return d_; }
+  /// The derivatives as an Eigen vector (a view of the storage).
+  COTRANS_DUAL_INLINE Eigen::Map<Der> derivatives() { return Eigen::Map<Der>(d_); }
+  COTRANS_DUAL_INLINE Eigen::Map<const Der> derivatives() const {
+    return Eigen::Map<const Der>(d_);
+  }
 
   // the derivative loops are plain loops on the storage, which the compiler vectorizes inline
   // (Eigen's fixed-size expressions on d_ end up as out-of-line calls inside the large model
@@ -105,7 +110,9 @@ class Dual {
   }
 
  private:
-  Der d_;
+  // a plain array, not an Eigen vector: copies of Dual stay trivial and inline (an Eigen member
+  // made every copy an out-of-line assignment call, 37% of a Jacobian's time)
+  alignas(16) double d_[N];
   double v_;
 };
 
