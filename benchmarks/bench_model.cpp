@@ -136,10 +136,10 @@ void BM_CoupledDynamicsChunkedJacobian(benchmark::State& st) {
 BENCHMARK(BM_CoupledDynamicsChunkedJacobian);
 // f~ and d f~/dx by ceil(nx / N) passes of a forward-mode scalar (coupled_jacobian.hpp), d f~/du
 // in closed form: the paper agent (Arg 0, nx = 8) and the aerial manipulator (Arg 1, nx = 18).
-// S = ADC: Eigen's AutoDiffScalar with kChunk = 2 directions (the chunked path); S = Dual<N>:
-// the eager dual numbers of common/dual.hpp. Measured (medians of 7, interleaved, on a shared
-// 2-core machine): paper ADC 29.3 us, Dual<4> 19.1 us (1.5x), Dual<8> (one pass) slower than
-// Dual<4>; aerial ADC 157 us, Dual<9> 115 us (1.4x), Dual<4> 131 us.
+// S = ADC: Eigen's AutoDiffScalar with kChunk = 2 directions (the old path); S = Dual<8>: the
+// eager dual numbers of common/dual.hpp, which AgentOcp uses. Only these two: each scalar
+// instantiates the whole model again (minutes of compile time); Dual<2, 4, 9> were measured
+// while the choice was made (docs/solvers.md).
 template <class S>
 void BM_CoupledDynamicsJacobianBy(benchmark::State& st) {
   const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
@@ -154,10 +154,7 @@ void BM_CoupledDynamicsJacobianBy(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_CoupledDynamicsJacobianBy<ADC>)->Arg(0)->Arg(1);
-BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<2>>)->Arg(0)->Arg(1);
-BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<4>>)->Arg(0)->Arg(1);
 BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<8>>)->Arg(0)->Arg(1);
-BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<9>>)->Arg(0)->Arg(1);
 // one stage's Phi, dPhi/dx and dPhi/du (RK4, four Jacobians of f~)
 void BM_StageJacobians(benchmark::State& st) {
   const CoupledAgentModel a = agentModel(0);

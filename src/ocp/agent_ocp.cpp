@@ -1,6 +1,7 @@
 #include "cotrans/ocp/agent_ocp.hpp"
 
 #include "cotrans/common/parallel.hpp"
+#include "cotrans/model/coupled_jacobian.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +10,11 @@
 #include <vector>
 
 namespace cotrans {
+
+/// The scalar of the dynamics' Jacobians: eager dual numbers with 8 directions, the paper agent's
+/// 2 n = 8 in one pass (1.7x faster than 4 passes of Eigen's AutoDiffScalar over 2;
+/// BM_CoupledDynamicsJacobianBy in cotrans_bench_model).
+using DynDual = Dual<8>;
 
 namespace {
 
@@ -49,9 +55,10 @@ struct AgentOcp::Eval {
 };
 
 struct AgentOcp::Work {
-  explicit Work(const CoupledAgentModel& m) : d(m), c(m) {}
-  CoupledAgentData d;          ///< doubles
-  CoupledAgentDataTpl<ADC> c;  ///< chunked-AD scalars
+  explicit Work(const CoupledAgentModel& m) : d(m), c(m), dual(m) {}
+  CoupledAgentData d;                 ///< doubles
+  CoupledAgentDataTpl<ADC> c;         ///< chunked-AD scalars (path rows, object state)
+  CoupledAgentDataTpl<DynDual> dual;  ///< the dynamics' Jacobians
   Eigen::Matrix<ADC, Eigen::Dynamic, 1> path_ad;
   Eigen::VectorXd path_val;
   Eigen::MatrixXd path_jac;
@@ -430,32 +437,9 @@ Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
 
 void AgentOcp::dynamicsJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u,
                                 VecX<double>& f, MatD& fx, MatD& fu) {
-  const int n = model_.nq();
-  CoupledAgentDataTpl<ADC>& c = wk.c;
-  VecX<ADC> xa(nx_);
-  VecT<ADC> ua(m_);
-  for (int j = 0; j < m_; ++j) {
-    ua(j).value() = u(j);
-    ua(j).derivatives().setZero();
-  }
-  fx.resize(nx_, nx_);
-  for (int first = 0; first < nx_; first += kChunk) {
-    seedChunk(xa, x, first);
-    coupledDynamics(model_, c, xa, ua);
-    const int count = std::min(kChunk, nx_ - first);
-    for (int i = 0; i < nx_; ++i)
-      for (int j = 0; j < count; ++j) fx(i, first + j) = c.xdot(i).derivatives()(j);
-  }
-  f.resize(nx_);
-  for (int i = 0; i < nx_; ++i) f(i) = c.xdot(i).value();
-  // f~ is affine in u: xdot_tail = M^ (J_Oi^T u - C~ qd - g~), so d f~/du = [0; M^ J_Oi^T]
-  fu.setZero(nx_, m_);
-  for (int r = 0; r < n; ++r)
-    for (int j = 0; j < m_; ++j) {
-      double sum = 0.0;
-      for (int l = 0; l < m_; ++l) sum += c.Mhat(r, l).value() * c.grasp.J_Oi(j, l).value();
-      fu(n + r, j) = sum;
-    }
+  // f~ and d f~/dx in ceil(nx / 8) passes of Dual<8> (one for the paper agent), d f~/du =
+  // [0; M^ J_Oi^T] in closed form (f~ is affine in u)
+  coupledDynamicsJacobian(model_, wk.dual, x, u, f, fx, fu);
 }
 
 void AgentOcp::dynamicsJacobian(const VecX<double>& x, const VecT<double>& u, VecX<double>& f,

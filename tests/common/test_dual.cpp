@@ -271,8 +271,9 @@ TEST_F(DualRandom, EigenDecompositionsMatchAutoDiff) {
   }
 }
 
-// the Jacobian of f~ by Dual<N> passes (whole, split and ragged chunks) against one
-// dynamic-size AD pass over all directions
+// the Jacobian of f~ by Dual<8> passes (the paper agent's nx = 8 in one pass; the aerial
+// manipulator's nx = 18 in 8 + 8 + 2, a ragged last pass) against one dynamic-size AD pass over
+// all directions. Each N instantiates the whole model again, so only the one AgentOcp uses.
 TEST(Dual, CoupledDynamicsJacobianEqualsFullAD) {
   std::vector<CoupledAgentModel> agents = makePaperExample().agents;
   const test::AerialTeam at = test::makeAerialTeam();
@@ -281,24 +282,19 @@ TEST(Dual, CoupledDynamicsJacobianEqualsFullAD) {
   for (const CoupledAgentModel& a : agents) {
     auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(a);
     auto d8 = std::make_unique<CoupledAgentDataTpl<Dual<8>>>(a);
-    auto d5 = std::make_unique<CoupledAgentDataTpl<Dual<5>>>(a);
     for (int trial = 0; trial < 3; ++trial) {
       VecX<double> x(a.nx());
       x.head(a.nq()) = test::randomConfiguration(a.robot, rng, 2.0, 0.1);
       x.tail(a.nq()) = test::randomVector(a.nq(), rng);
       const VecT<double> u = test::randomVector(a.m(), rng, 5.0).head(a.m());
-      VecX<double> f_ref, f8, f5;
-      MatD A_ref, B_ref, A8, B8, A5, B5;
+      VecX<double> f_ref, f8;
+      MatD A_ref, B_ref, A8, B8;
       coupledDynamicsDerivatives(a, *ad, x, u, f_ref, A_ref, B_ref);
       coupledDynamicsJacobian(a, *d8, x, u, f8, A8, B8);
-      coupledDynamicsJacobian(a, *d5, x, u, f5, A5, B5);
       const double scale = 1.0 + A_ref.cwiseAbs().maxCoeff() + B_ref.cwiseAbs().maxCoeff();
-      for (const auto* r : {&f8, &f5})
-        EXPECT_LT((*r - f_ref).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + f_ref.cwiseAbs().maxCoeff()));
-      for (const auto* r : {&A8, &A5})
-        EXPECT_LT((*r - A_ref).cwiseAbs().maxCoeff(), 1e-12 * scale) << a.robot.name;
-      for (const auto* r : {&B8, &B5})
-        EXPECT_LT((*r - B_ref).cwiseAbs().maxCoeff(), 1e-12 * scale) << a.robot.name;
+      EXPECT_LT((f8 - f_ref).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + f_ref.cwiseAbs().maxCoeff()));
+      EXPECT_LT((A8 - A_ref).cwiseAbs().maxCoeff(), 1e-12 * scale) << a.robot.name;
+      EXPECT_LT((B8 - B_ref).cwiseAbs().maxCoeff(), 1e-12 * scale) << a.robot.name;
     }
   }
 }
