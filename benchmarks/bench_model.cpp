@@ -57,17 +57,25 @@ void BM_CoupledDynamics(benchmark::State& st) {
 }
 BENCHMARK(BM_CoupledDynamics)->Arg(0)->Arg(1);
 
-void BM_CoupledDynamicsDerivatives(benchmark::State& st) {
+// f~ and its Jacobians (f, A = d f~/dx, B = d f~/du) by `fn` with a workspace of scalar S, on
+// the agent of Arg 0
+template <class S, class Fn>
+void runJacobian(benchmark::State& st, Fn&& fn) {
   const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
-  auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(a);
+  auto c = std::make_unique<CoupledAgentDataTpl<S>>(a);
   const VecX<double> x = state(a);
   const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
   VecX<double> f;
   MatD A, B;
   for (auto _ : st) {
-    coupledDynamicsDerivatives(a, *ad, x, u, f, A, B);
+    fn(a, *c, x, u, f, A, B);
     benchmark::DoNotOptimize(A.data());
   }
+}
+
+void BM_CoupledDynamicsDerivatives(benchmark::State& st) {
+  runJacobian<AD>(st, [](const auto& a, auto& c, const auto& x, const auto& u, auto& f, auto& A,
+                         auto& B) { coupledDynamicsDerivatives(a, c, x, u, f, A, B); });
 }
 BENCHMARK(BM_CoupledDynamicsDerivatives)->Arg(0)->Arg(1);
 
@@ -142,16 +150,8 @@ BENCHMARK(BM_CoupledDynamicsChunkedJacobian);
 // while the choice was made (docs/solvers.md).
 template <class S>
 void BM_CoupledDynamicsJacobianBy(benchmark::State& st) {
-  const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
-  auto c = std::make_unique<CoupledAgentDataTpl<S>>(a);
-  const VecX<double> x = state(a);
-  const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
-  VecX<double> f;
-  MatD fx, fu;
-  for (auto _ : st) {
-    coupledDynamicsJacobian(a, *c, x, u, f, fx, fu);
-    benchmark::DoNotOptimize(fx.data());
-  }
+  runJacobian<S>(st, [](const auto& a, auto& c, const auto& x, const auto& u, auto& f, auto& A,
+                        auto& B) { coupledDynamicsJacobian(a, c, x, u, f, A, B); });
 }
 BENCHMARK(BM_CoupledDynamicsJacobianBy<ADC>)->Arg(0)->Arg(1);
 BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<8>>)->Arg(0)->Arg(1);

@@ -8,6 +8,7 @@
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
+#include "stage_transition_check.hpp"
 
 namespace cotrans {
 namespace {
@@ -150,23 +151,8 @@ TEST(AgentOcp, StageTransitionIsTheMapOfTheDynamicsRows) {
   for (int agent : {0, 1}) {
     AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], agent == 0 ? sc.leader : sc.follower);
     fillInput(sc, ocp, agent);
-    const Eigen::VectorXd w = perturbedGuess(ocp, rng);
-    Eigen::VectorXd g, phi;
-    ocp.constraints(w, g);
-    OcpLayout lay;
-    ASSERT_TRUE(ocp.ocpLayout(lay));
-    for (int k = 0; k < lay.N; ++k) {
-      const auto kk = static_cast<std::size_t>(k);
-      ASSERT_TRUE(ocp.stageTransition(k, w, phi));
-      const int n = lay.x_size[kk + 1];
-      ASSERT_EQ(phi.size(), n);
-      const Eigen::VectorXd expect =
-          g.segment(lay.dyn_row[kk], n) + w.segment(lay.x_start[kk + 1], n);
-      EXPECT_LE((phi - expect).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + expect.cwiseAbs().maxCoeff()))
-          << "agent " << agent << " stage " << k;
-    }
-    EXPECT_FALSE(ocp.stageTransition(lay.N, w, phi));
-    EXPECT_FALSE(ocp.stageTransition(-1, w, phi));
+    test::expectStageTransitionIsTheDynamicsRowsMap(ocp, perturbedGuess(ocp, rng),
+                                                    "agent " + std::to_string(agent));
   }
 }
 

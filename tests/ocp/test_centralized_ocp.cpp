@@ -12,6 +12,7 @@
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
+#include "stage_transition_check.hpp"
 
 namespace cotrans {
 namespace {
@@ -87,21 +88,7 @@ TEST(CentralizedOcp, StageTransitionIsTheMapOfTheDynamicsRows) {
   std::uniform_real_distribution<double> uni(-0.05, 0.05);
   Eigen::VectorXd w = ocp.initialGuess();
   for (Eigen::Index i = 0; i < w.size(); ++i) w(i) += uni(rng);
-  Eigen::VectorXd g, phi;
-  ocp.constraints(w, g);
-  OcpLayout lay;
-  ASSERT_TRUE(ocp.ocpLayout(lay));
-  for (int k = 0; k < lay.N; ++k) {
-    const auto kk = static_cast<std::size_t>(k);
-    ASSERT_TRUE(ocp.stageTransition(k, w, phi));
-    const int n = lay.x_size[kk + 1];
-    ASSERT_EQ(phi.size(), n);
-    const Eigen::VectorXd expect =
-        g.segment(lay.dyn_row[kk], n) + w.segment(lay.x_start[kk + 1], n);
-    EXPECT_LE((phi - expect).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + expect.cwiseAbs().maxCoeff()))
-        << "stage " << k;
-  }
-  EXPECT_FALSE(ocp.stageTransition(lay.N, w, phi));
+  test::expectStageTransitionIsTheDynamicsRowsMap(ocp, w, "centralized");
 }
 
 TEST(CentralizedOcp, StageModelAgreesWithThePlant) {
