@@ -128,7 +128,7 @@ TEST(Dual, ConstantsAndVariables) {
   EXPECT_EQ(v.derivatives(), Eigen::Vector3d(0, 0, 1));
   EXPECT_EQ(value(v), -1.0);
   VecX<Dual<2>> xs(5);
-  seedDual<2>(xs, Eigen::VectorXd::LinSpaced(5, 0.0, 4.0), 3);
+  seedPass<2>(xs, Eigen::VectorXd::LinSpaced(5, 0.0, 4.0), 3);
   for (int k = 0; k < 5; ++k) {
     EXPECT_EQ(xs(k).value(), k);
     EXPECT_EQ(xs(k).derivatives()(0), k == 3 ? 1.0 : 0.0);

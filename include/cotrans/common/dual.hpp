@@ -359,17 +359,7 @@ COTRANS_DUAL_INLINE double value(const Dual<N>& x) {
   return x.value();
 }
 
-/// Seeds x as the independent variables of one Dual pass: entry first + j carries direction j
-/// (0 <= j < N), every other entry is a constant.
-template <int N, class VecDual, class VecD>
-void seedDual(VecDual& out, const VecD& x, int first) {
-  for (int k = 0; k < x.size(); ++k) {
-    out(k).value() = x(k);
-    out(k).derivatives().setZero();
-    const int j = k - first;
-    if (j >= 0 && j < N) out(k).derivatives()(j) = 1.0;
-  }
-}
+// Seeding a pass of Dual<N>: seedPass<N> (common/math.hpp).
 
 }  // namespace cotrans
 

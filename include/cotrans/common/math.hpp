@@ -79,16 +79,23 @@ void seedAD(VecAD& out, const VecD& x, int offset, int total) {
   }
 }
 
-/// Seeds x as the independent variables of one chunked-AD pass (ADC scalars): entry
-/// first + j carries direction j (j < kChunk), every other entry is a constant.
-template <class VecADC, class VecD>
-void seedChunk(VecADC& out, const VecD& x, int first) {
+/// Seeds x as the independent variables of one pass of a forward-mode scalar with N fixed
+/// directions (ADC with N = kChunk, Dual<N>): entry first + j carries direction j (0 <= j < N),
+/// every other entry is a constant.
+template <int N, class VecS, class VecD>
+void seedPass(VecS& out, const VecD& x, int first) {
   for (int k = 0; k < x.size(); ++k) {
     out(k).value() = x(k);
     out(k).derivatives().setZero();
     const int j = k - first;
-    if (j >= 0 && j < kChunk) out(k).derivatives()(j) = 1.0;
+    if (j >= 0 && j < N) out(k).derivatives()(j) = 1.0;
   }
+}
+
+/// One chunked-AD pass (ADC scalars): seedPass with kChunk directions.
+template <class VecADC, class VecD>
+void seedChunk(VecADC& out, const VecD& x, int first) {
+  seedPass<kChunk>(out, x, first);
 }
 
 /// Copies values of an AD vector into `val` and its derivatives into the rows of `jac`.

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "cotrans/common/dual.hpp"
+#include "cotrans/common/math.hpp"
 #include "cotrans/model/coupled.hpp"
 
 namespace cotrans {
@@ -35,7 +36,7 @@ void coupledDynamicsJacobian(const CoupledAgentModel& model, CoupledAgentDataTpl
   for (int j = 0; j < m; ++j) ua(j) = S(u(j));
   fx.resize(nx, nx);
   for (int first = 0; first < nx; first += N) {
-    seedDual<N>(xa, x, first);
+    seedPass<N>(xa, x, first);
     coupledDynamics(model, c, xa, ua);
     const int count = std::min(N, nx - first);
     for (int i = 0; i < nx; ++i)
