@@ -54,6 +54,9 @@ AgentStepResult AgentController::step() {
   start.w.segment(ocp.stateIndex(0), ocp.inputIndex(0)) = ocp.input().x0;
   AgentStepResult r;
   r.solve = solver_->solve(ocp, start);
+  ocp.finishPrefetch();  // (a solver that evaluated nothing has not waited for it)
+  r.prefetch_time_s = ocp.prefetchSeconds();
+  r.prefetched_stages = ocp.takePrefetchHits();
   const bool usable = usableSolve(r.solve);
   if (usable) {
     plan_ = r.solve.point;
@@ -74,6 +77,8 @@ AgentStepResult AgentController::step() {
       r.fallback_kind = FallbackKind::kBrake;
     }
   }
+  // the next warm start is this plan shifted, with the measured x_0: its stages 1..N-1 are known
+  if (has_plan_ && ocp.settings().prefetch) ocp.prefetchDynamics(shifted(ocp, plan_.w), 1);
   if (ocp.settings().role == AgentRole::kFollower && has_plan_) {
     const int n = ocp.model().nq();
     CoupledAgentData& d = *data_;

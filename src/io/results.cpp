@@ -108,6 +108,9 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
                                  {"p99", percentile(a.preparation_ms, 0.99)}};
     aj["feedback_time_ms"] = {{"p50", percentile(a.feedback_ms, 0.5)},
                               {"p99", percentile(a.feedback_ms, 0.99)}};
+    // the preparation done ahead in the background, outside solve_time_ms
+    aj["prefetch_time_ms"] = {{"p50", percentile(a.prefetch_ms, 0.5)},
+                              {"p99", percentile(a.prefetch_ms, 0.99)}};
     aj["failures"] = a.failures;
     aj["infeasible"] = a.infeasible;
     aj["fallbacks"] = a.fallbacks;
@@ -254,7 +257,8 @@ std::vector<std::string> trajectoryCsvColumns(const Scenario& sc) {
 
 void writeSolvesCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
   std::ofstream f = openOut(path);
-  f << "t,solver,role,solve_ms,iterations,status,fallback,tracking_residual\n";
+  f << "t,solver,role,solve_ms,iterations,status,fallback,tracking_residual,preparation_ms,"
+       "feedback_ms,prefetch_ms\n";
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const AgentRunStats& a = r.agents[i];
     for (std::size_t k = 0; k < a.solve_ms.size(); ++k) {
@@ -263,7 +267,10 @@ void writeSolvesCsv(const Scenario& sc, const RunResult& r, const std::filesyste
         << (k < a.iterations.size() ? a.iterations[k] : 0) << ','
         << (k < a.status.size() ? a.status[k] : std::string()) << ','
         << (k < a.fallback.size() ? a.fallback[k] : std::string()) << ','
-        << (k < a.tracking_residual.size() ? a.tracking_residual[k] : 0.0) << "\n";
+        << (k < a.tracking_residual.size() ? a.tracking_residual[k] : 0.0) << ','
+        << (k < a.preparation_ms.size() ? a.preparation_ms[k] : 0.0) << ','
+        << (k < a.feedback_ms.size() ? a.feedback_ms[k] : 0.0) << ','
+        << (k < a.prefetch_ms.size() ? a.prefetch_ms[k] : 0.0) << "\n";
     }
   }
   if (!f) throw std::runtime_error("error writing '" + path.string() + "'");

@@ -4,7 +4,10 @@
 #include "cotrans/model/coupled_jacobian.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <type_traits>
 #include <vector>
@@ -67,6 +70,29 @@ struct AgentOcp::Work {
   bool reuse_lambda = false;       ///< pathConstraints: take sep_lambda as given
 };
 
+struct AgentOcp::Prefetch {
+  struct Stage {
+    explicit Stage(const CoupledAgentModel& m) : wk(m) {}
+    AgentOcp* ocp = nullptr;
+    Work wk;
+    VecX<double> x, phi;  // key (x, u) and results
+    VecT<double> u;
+    MatD A, B;
+    bool valid = false;  // results for the key (set by the task)
+    double seconds = 0.0;
+    BackgroundTask task;
+    static void run(void* ctx) {
+      Stage& s = *static_cast<Stage*>(ctx);
+      const auto t0 = std::chrono::steady_clock::now();
+      s.ocp->stageSensitivities(s.wk, s.x, s.u, s.phi, s.A, s.B);
+      s.valid = true;
+      s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  };
+  std::vector<std::unique_ptr<Stage>> stages;  // stage k
+  int hits = 0;
+};
+
 AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& settings)
     : model_(model), settings_(settings) {
   nx_ = model.nx();
@@ -127,6 +153,15 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
     wk->sep_lambda.assign(static_cast<std::size_t>(np_), -1.0);
     work_.push_back(std::move(wk));
   }
+  prefetch_ = std::make_unique<Prefetch>();
+  for (int k = 0; k < N_; ++k) {
+    auto st = std::make_unique<Prefetch::Stage>(model_);
+    st->ocp = this;
+    st->x.setZero(nx_);
+    st->u.setZero(m_);
+    st->task.set(&Prefetch::Stage::run, st.get());
+    prefetch_->stages.push_back(std::move(st));
+  }
   eval_ = std::make_unique<Eval>();
   {
     const auto n = static_cast<std::size_t>(N_);
@@ -153,7 +188,55 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   input_.x_O0 = VecT<double>::Zero(m_);
 }
 
-AgentOcp::~AgentOcp() = default;
+AgentOcp::~AgentOcp() {
+  finishPrefetch();  // no task may outlive its workspace
+}
+
+void AgentOcp::prefetchDynamics(const Eigen::VectorXd& w, int first) {
+  if (w.size() != nw_) throw std::invalid_argument("ocp: prefetch point of wrong size");
+  finishPrefetch();
+  Prefetch& pf = *prefetch_;
+  for (int k = 0; k < N_; ++k) {
+    Prefetch::Stage& s = *pf.stages[static_cast<std::size_t>(k)];
+    s.valid = false;
+    s.seconds = 0.0;
+    if (k < first) continue;
+    s.x = w.segment(stateIndex(k), nx_);
+    s.u = w.segment(inputIndex(k), m_);
+    WorkerPool::instance().submit(s.task);
+  }
+}
+
+void AgentOcp::finishPrefetch() {
+  if (!prefetch_) return;
+  for (const auto& s : prefetch_->stages) WorkerPool::instance().wait(s->task);
+}
+
+double AgentOcp::prefetchSeconds() const {
+  double t = 0.0;
+  for (const auto& s : prefetch_->stages) t += s->seconds;
+  return t;
+}
+
+int AgentOcp::takePrefetchHits() {
+  const int h = prefetch_->hits;
+  prefetch_->hits = 0;
+  return h;
+}
+
+bool AgentOcp::prefetched(int k, const VecX<double>& x, const VecT<double>& u, VecX<double>& phi,
+                          MatD& A, MatD& B) {
+  Prefetch::Stage& s = *prefetch_->stages[static_cast<std::size_t>(k)];
+  // bitwise keys: -0.0 and 0.0 differ, a NaN never matches
+  if (!s.valid || std::memcmp(s.x.data(), x.data(), sizeof(double) * nx_) != 0 ||
+      std::memcmp(s.u.data(), u.data(), sizeof(double) * m_) != 0 || !x.allFinite() ||
+      !u.allFinite())
+    return false;
+  phi = s.phi;
+  A = s.A;
+  B = s.B;
+  return true;
+}
 
 void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::VectorXd& g_lo,
                       Eigen::VectorXd& g_hi) const {
@@ -692,13 +775,19 @@ void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
 
 void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
   checkInput();
+  finishPrefetch();
   Eval& ev = *eval_;
+  std::atomic<int> hits{0};
   auto task = [&](int t, int thread) {
     Work& wk = *work_[static_cast<std::size_t>(thread)];
     if (t < N_) {
       const auto k = static_cast<std::size_t>(t);
-      stageSensitivities(wk, w.segment(stateIndex(t), nx_), w.segment(inputIndex(t), m_), ev.phi[k],
-                         ev.A[k], ev.B[k]);
+      const VecX<double> x = w.segment(stateIndex(t), nx_);
+      const VecT<double> u = w.segment(inputIndex(t), m_);
+      if (prefetched(t, x, u, ev.phi[k], ev.A[k], ev.B[k]))
+        hits.fetch_add(1, std::memory_order_relaxed);
+      else
+        stageSensitivities(wk, x, u, ev.phi[k], ev.A[k], ev.B[k]);
     } else if (t < 2 * N_) {
       const int k = t - N_ + 1;
       pathJacobian(wk, w.segment(stateIndex(k), nx_), k);
@@ -717,6 +806,7 @@ void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
     }
   };
   WorkerPool::instance().parallelFor(2 * N_ + (with_cost ? N_ + 1 : 0), threads_, task);
+  prefetch_->hits += hits.load();
 }
 
 void AgentOcp::assembleRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac) {

@@ -1,8 +1,10 @@
 #include "cotrans/sim/closed_loop.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <optional>
 #include <random>
@@ -13,6 +15,7 @@
 
 #include "cotrans/agent/agent_controller.hpp"
 #include "cotrans/agent/centralized_controller.hpp"
+#include "cotrans/common/parallel.hpp"
 #include "cotrans/model/distance.hpp"
 #include "cotrans/model/mismatch.hpp"
 #include "cotrans/sim/decentralized_agent.hpp"
@@ -197,7 +200,9 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   TrajectorySample sample;
   double t = 0.0;
   double held_since = -1.0;
-  auto record = [&](bool log) {
+  // the margins of one plant state (measured on a worker, below, except the first)
+  auto record = [&](const Eigen::VectorXd& xs, double ts, const std::vector<VecT<double>>& us,
+                    const std::optional<WeldViolation>& w, bool log) {
     ExactBelow exact;  // logged samples are exact; the others only where the run's minima can move
     if (!log) {
       exact.obstacle_separation = res.min_obstacle_separation;
@@ -205,8 +210,8 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
       exact.obstacle_clearance = res.min_obstacle_clearance_m;
       exact.agent_clearance = res.min_inter_agent_clearance_m;
     }
-    measure(sc, td, x, u, t, sample, exact);
-    if (const std::optional<WeldViolation> w = plant->weldViolation()) {
+    measure(sc, td, xs, us, ts, sample, exact);
+    if (w) {
       res.has_welds = true;
       sample.weld_position_m = w->position_m;
       sample.weld_angle_rad = w->angle_rad;
@@ -223,20 +228,80 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
         std::min(res.min_obstacle_clearance_m, sample.obstacle_clearance_m);
     res.min_inter_agent_clearance_m =
         std::min(res.min_inter_agent_clearance_m, sample.agent_clearance_m);
-    for (const VecT<double>& ui : u)
+    for (const VecT<double>& ui : us)
       res.max_abs_input = std::max(res.max_abs_input, ui.cwiseAbs().maxCoeff());
     const VecE<double>& e = sample.e[0];
     double pos = 0.0, ang = 0.0;
     for (int r = 0; r < team.m(); ++r) (team.object.taskRow(r) < 3 ? pos : ang) += e(r) * e(r);
     const bool at_goal =
         std::sqrt(pos) < sc.converged_position && std::sqrt(ang) < sc.converged_orientation;
-    if (at_goal && held_since < 0.0) held_since = t;
+    if (at_goal && held_since < 0.0) held_since = ts;
     if (!at_goal) held_since = -1.0;
     if (log) res.samples.push_back(sample);
   };
-  record(true);
+  record(x, 0.0, u, plant->weldViolation(), true);
+  // One sampling interval for the worker: its inputs and the plant states of its steps. The
+  // worker adds the interval's closed-loop cost (at the state of t_j, the last one measured)
+  // and measures every state; intervals are measured in order (the exact-below thresholds and
+  // the convergence clock depend on it), while the loop goes on with the next interval.
+  struct Interval {
+    std::vector<VecT<double>> u;
+    std::vector<Eigen::VectorXd> x;
+    std::vector<double> t;
+    std::vector<char> log;
+    std::vector<std::optional<WeldViolation>> weld;
+    int n = 0;
+    BackgroundTask task;
+    std::function<void()> body;
+    std::exception_ptr error;
+    static void run(void* ctx) {
+      auto& iv = *static_cast<Interval*>(ctx);
+      try {
+        iv.body();
+      } catch (...) {
+        iv.error = std::current_exception();
+      }
+    }
+  };
+  std::array<Interval, 2> intervals;
+  for (Interval& iv : intervals) {
+    iv.x.assign(static_cast<std::size_t>(sub), x);
+    iv.t.assign(static_cast<std::size_t>(sub), 0.0);
+    iv.log.assign(static_cast<std::size_t>(sub), 0);
+    iv.weld.assign(static_cast<std::size_t>(sub), std::nullopt);
+    iv.task.set(&Interval::run, &iv);
+    iv.body = [&, p = &iv] {
+      {
+        // closed-loop cost: the paper's stage cost along the run, at the sampling instants
+        const VecE<double>& e = sample.e[0];  // the state at t_j, measured last
+        res.closed_loop_tracking_cost += sc.dt * e.dot(sc.leader.Q.cwiseProduct(e));
+        for (int i = 0; i < N; ++i) {
+          const VecT<double>& ui = p->u[static_cast<std::size_t>(i)];
+          res.closed_loop_input_cost += sc.dt * ui.dot(sc.settingsOf(i).R.cwiseProduct(ui));
+        }
+      }
+      for (int s = 0; s < p->n; ++s) {
+        const auto us = static_cast<std::size_t>(s);
+        record(p->x[us], p->t[us], p->u, p->weld[us], p->log[us] != 0);
+      }
+    };
+  }
+  WorkerPool& pool = WorkerPool::instance();
+  struct WaitAll {  // no task outlives the intervals, also when the controller throws
+    WorkerPool& pool;
+    std::array<Interval, 2>& iv;
+    ~WaitAll() {
+      for (Interval& i : iv) pool.wait(i.task);
+    }
+  } wait_all{pool, intervals};
+  auto finish = [&](Interval& iv) {
+    pool.wait(iv.task);
+    if (iv.error) std::rethrow_exception(std::exchange(iv.error, nullptr));
+  };
+  Interval* previous = nullptr;
+  double t_now = 0.0;
   for (int j = 0; j < steps && !res.plant_failed; ++j) {
-    t = j * sc.dt;
+    t_now = j * sc.dt;
     x_meas = x;
     if (ps.noise_q > 0.0 || ps.noise_qd > 0.0)
       for (int i = 0; i < N; ++i) {
@@ -247,16 +312,11 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
           x_meas(off + n + k) += ps.noise_qd * gauss(noise_rng);
         }
       }
-    controller(j, t, x_meas, u, res);
-    // closed-loop cost: the paper's stage cost along the run, at the sampling instants
-    {
-      const VecE<double>& e = sample.e[0];  // the state at t_j, recorded last
-      res.closed_loop_tracking_cost += sc.dt * e.dot(sc.leader.Q.cwiseProduct(e));
-      for (int i = 0; i < N; ++i) {
-        const VecT<double>& ui = u[static_cast<std::size_t>(i)];
-        res.closed_loop_input_cost += sc.dt * ui.dot(sc.settingsOf(i).R.cwiseProduct(ui));
-      }
-    }
+    controller(j, t_now, x_meas, u, res);
+    Interval& iv = intervals[static_cast<std::size_t>(j % 2)];
+    finish(iv);  // (measured two intervals ago)
+    iv.u = u;
+    iv.n = 0;
     for (int s = 0; s < sub; ++s) {
       try {
         plant->step(u, sc.plant_dt);
@@ -266,11 +326,21 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
         res.plant_error = e.what();
         break;
       }
-      t = j * sc.dt + (s + 1) * sc.plant_dt;
-      record((static_cast<long>(j) * sub + s + 1) % log_every == 0);
+      const auto us = static_cast<std::size_t>(s);
+      t_now = j * sc.dt + (s + 1) * sc.plant_dt;
+      iv.x[us] = x;
+      iv.t[us] = t_now;
+      iv.log[us] = (static_cast<long>(j) * sub + s + 1) % log_every == 0 ? 1 : 0;
+      iv.weld[us] = plant->weldViolation();
+      ++iv.n;
     }
+    if (previous != nullptr) finish(*previous);  // in order
+    pool.submit(iv.task);
+    previous = &iv;
     if (options.progress) options.progress(static_cast<double>(j + 1) / steps);
   }
+  for (Interval& iv : intervals) finish(iv);
+  t = t_now;
   res.sim_time_s = t;
   res.converged = held_since >= 0.0 && !res.plant_failed;
   res.time_to_converge_s = res.converged ? held_since : -1.0;

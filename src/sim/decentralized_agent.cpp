@@ -233,6 +233,7 @@ void recordStep(const AgentStepResult& r, AgentRunStats& st) {
   st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
   st.preparation_ms.push_back(1e3 * r.solve.preparation_time_s);
   st.feedback_ms.push_back(1e3 * r.solve.feedback_time_s);
+  st.prefetch_ms.push_back(1e3 * r.prefetch_time_s);
   st.iterations.push_back(r.solve.iterations);
   if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
   if (r.fallback) {

@@ -1,6 +1,8 @@
 #include "cotrans/common/parallel.hpp"
 
 #include <atomic>
+#include <chrono>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -43,6 +45,89 @@ TEST(WorkerPool, ConcurrentCallersEachGetTheirOwnIndices) {
     });
   for (std::thread& t : callers) t.join();
   EXPECT_EQ(total.load(), 3L * 50L * 45L);
+}
+
+struct Counter {
+  std::atomic<int> runs{0};
+  std::atomic<bool> started{false};
+  std::thread::id ran_on;
+  std::atomic<bool>* hold = nullptr;  // the task waits while *hold is true
+  static void run(void* ctx) {
+    auto& c = *static_cast<Counter*>(ctx);
+    c.started.store(true);
+    if (c.hold != nullptr)
+      while (c.hold->load()) std::this_thread::yield();
+    c.ran_on = std::this_thread::get_id();
+    c.runs.fetch_add(1);
+  }
+};
+
+// every submitted task runs exactly once, and is done when wait returns; a task can be
+// submitted again after its wait, not before
+TEST(WorkerPool, BackgroundTasksRunOnceAndAreDoneWhenWaitReturns) {
+  WorkerPool& pool = WorkerPool::instance();
+  for (int round = 0; round < 20; ++round) {
+    std::vector<Counter> c(7);
+    std::vector<BackgroundTask> t(7);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      t[i].set(&Counter::run, &c[i]);
+      pool.submit(t[i]);
+      EXPECT_TRUE(t[i].pending());
+    }
+    EXPECT_THROW(pool.submit(t[0]), std::logic_error);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      pool.wait(t[i]);
+      EXPECT_FALSE(t[i].pending());
+      EXPECT_EQ(c[i].runs.load(), 1) << i;
+    }
+    pool.submit(t[0]);
+    pool.wait(t[0]);
+    EXPECT_EQ(c[0].runs.load(), 2);
+    pool.wait(t[0]);  // not pending: returns at once
+    EXPECT_EQ(c[0].runs.load(), 2);
+  }
+}
+
+// without workers, a task runs on the thread that waits for it
+TEST(WorkerPool, WaitRunsATaskNoWorkerHasTaken) {
+  WorkerPool pool(0);
+  EXPECT_EQ(pool.threads(), 1);
+  Counter c;
+  BackgroundTask t(&Counter::run, &c);
+  pool.submit(t);
+  EXPECT_EQ(c.runs.load(), 0);
+  pool.wait(t);
+  EXPECT_EQ(c.runs.load(), 1);
+  EXPECT_EQ(c.ran_on, std::this_thread::get_id());
+  int sum = 0;
+  auto fn = [&](int i, int thread) { sum += i + 100 * thread; };
+  pool.parallelFor(5, 4, fn);
+  EXPECT_EQ(sum, 10);
+}
+
+// a parallelFor call never waits for a worker that is busy with a background task: with the only
+// worker held inside one, the call completes on the calling thread alone
+TEST(WorkerPool, ParallelForDoesNotWaitForAWorkerBusyWithABackgroundTask) {
+  WorkerPool pool(1);
+  std::atomic<bool> hold{true};
+  Counter c;
+  c.hold = &hold;
+  BackgroundTask t(&Counter::run, &c);
+  pool.submit(t);
+  // the worker takes the task (else wait() would run it here)
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!c.started.load() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10))
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(c.started.load());
+  std::vector<int> thread_of(50, -1);
+  auto fn = [&](int i, int thread) { thread_of[static_cast<std::size_t>(i)] = thread; };
+  for (int rep = 0; rep < 10; ++rep) pool.parallelFor(50, 2, fn);
+  for (int th : thread_of) EXPECT_EQ(th, 0);
+  EXPECT_EQ(c.runs.load(), 0);  // still held
+  hold.store(false);
+  pool.wait(t);
+  EXPECT_EQ(c.runs.load(), 1);
+  EXPECT_NE(c.ran_on, std::this_thread::get_id());
 }
 
 }  // namespace

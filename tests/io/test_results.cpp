@@ -142,11 +142,16 @@ TEST_F(Results, SolvesCsvHasOneRowPerInstantAndAgentWithStatus) {
   std::ifstream f(p);
   std::string line;
   ASSERT_TRUE(std::getline(f, line));
-  EXPECT_EQ(line, "t,solver,role,solve_ms,iterations,status,fallback,tracking_residual");
+  EXPECT_EQ(line,
+            "t,solver,role,solve_ms,iterations,status,fallback,tracking_residual,preparation_ms,"
+            "feedback_ms,prefetch_ms");
   int rows = 0;
   while (std::getline(f, line)) {
     const std::vector<std::string> c = splitCsvLine(line);
-    ASSERT_EQ(c.size(), 8u) << line;
+    ASSERT_EQ(c.size(), 11u) << line;
+    // preparation and feedback are parts of the solve; the prefetch ran outside it
+    EXPECT_LE(std::stod(c[8]) + std::stod(c[9]), std::stod(c[3]) + 1e-9) << line;
+    EXPECT_GE(std::stod(c[10]), 0.0) << line;
     EXPECT_TRUE(c[5] == "solved" || c[5] == "acceptable" || c[5] == "max_iterations") << line;
     EXPECT_EQ(c[6], "none") << line;
     EXPECT_EQ(c[2], c[1] == "1" ? "leader" : "follower") << line;

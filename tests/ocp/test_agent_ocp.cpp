@@ -1,5 +1,6 @@
 #include "cotrans/ocp/agent_ocp.hpp"
 
+#include <cmath>
 #include <cstdlib>
 
 #include <gtest/gtest.h>
@@ -187,6 +188,60 @@ TEST(AgentOcp, LinearizationDoesNotDependOnTheThreadCount) {
       EXPECT_EQ(ca, cb);
     }
   }
+}
+
+// The prefetched stage sensitivities change nothing: a linearization at the prefetched point
+// equals one without prefetch bit for bit, taking stages first..N-1 from the prefetch; a stage
+// whose (x_k, u_k) differs from the prefetched one in one bit is computed again.
+TEST(AgentOcp, PrefetchedStagesGiveTheSameLinearizationBitForBit) {
+  const Scenario sc = paperScenario();
+  std::mt19937 rng(8);
+  for (int agent : {0, 1}) {
+    const AgentOcpSettings& st = agent == 0 ? sc.leader : sc.follower;
+    const int N = st.horizon;
+    AgentOcp a(sc.agents[static_cast<std::size_t>(agent)], st);
+    AgentOcp b(sc.agents[static_cast<std::size_t>(agent)], st);
+    fillInput(sc, a, agent);
+    fillInput(sc, b, agent);
+    const Eigen::VectorXd lam = Eigen::VectorXd::Zero(a.numConstraints());
+    auto expectSame = [&](const Eigen::VectorXd& w) {
+      double fa = 0.0, fb = 0.0;
+      Eigen::VectorXd ga, gb, ca, cb, ja, jb, ha, hb;
+      a.linearization(w, 1.0, lam, fa, ga, ca, ja, ha);
+      b.linearization(w, 1.0, lam, fb, gb, cb, jb, hb);
+      EXPECT_EQ(fa, fb);
+      EXPECT_EQ(ga, gb);
+      EXPECT_EQ(ca, cb);
+      EXPECT_EQ(ja, jb);
+      EXPECT_EQ(ha, hb);
+    };
+    EXPECT_EQ(a.prefetchSeconds(), 0.0);
+    for (int first : {0, 1, N - 1}) {
+      const Eigen::VectorXd w = perturbedGuess(a, rng);
+      a.prefetchDynamics(w, first);
+      expectSame(w);
+      EXPECT_EQ(a.takePrefetchHits(), N - first) << "first " << first;
+      EXPECT_EQ(b.takePrefetchHits(), 0);
+      EXPECT_GT(a.prefetchSeconds(), 0.0);
+      // evaluating again at the same point uses the same prefetch
+      expectSame(w);
+      EXPECT_EQ(a.takePrefetchHits(), N - first);
+    }
+    // one bit of one input of stage 2 changed: that stage is computed, the others prefetched
+    Eigen::VectorXd w = perturbedGuess(a, rng);
+    a.prefetchDynamics(w, 1);
+    w(a.inputIndex(2)) = std::nextafter(w(a.inputIndex(2)), 1e9);
+    expectSame(w);
+    EXPECT_EQ(a.takePrefetchHits(), N - 2);
+    // a prefetch the OCP is destroyed with is waited for
+    a.prefetchDynamics(w, 0);
+  }
+  EXPECT_THROW(
+      {
+        AgentOcp c(sc.agents[0], sc.leader);
+        c.prefetchDynamics(Eigen::VectorXd::Zero(3));
+      },
+      std::invalid_argument);
 }
 
 // f~'s Jacobian from the chunked AD passes and the closed-form d f~/du against one dynamic-size

@@ -121,5 +121,42 @@ TEST(ClosedLoop, ClearanceScreeningKeepsTheRunsExactMinima) {
   }
 }
 
+// The background work changes no number: with the agents' stage sensitivities prefetched and the
+// plant's margins measured on a worker, the run is the run without prefetch, bit for bit, and
+// the prefetch is in effect (its time is reported per solve).
+TEST(ClosedLoop, PrefetchAndBackgroundMeasurementChangeNothing) {
+  auto run = [](bool prefetch) {
+    Scenario sc = paperScenario();
+    sc.duration = 2.0;
+    sc.leader.prefetch = sc.follower.prefetch = prefetch;
+    for (AgentOcpSettings& s : sc.agent_settings) s.prefetch = prefetch;
+    ClosedLoopOptions o;
+    o.solver = "sqp-rti";
+    return runDecentralized(sc, o);
+  };
+  const RunResult on = run(true), off = run(false);
+  ASSERT_FALSE(on.plant_failed || off.plant_failed);
+  ASSERT_EQ(on.samples.size(), off.samples.size());
+  for (std::size_t k = 0; k < on.samples.size(); ++k)
+    for (std::size_t i = 0; i < on.samples[k].q.size(); ++i) {
+      ASSERT_EQ(on.samples[k].q[i], off.samples[k].q[i]) << k;
+      ASSERT_EQ(on.samples[k].qd[i], off.samples[k].qd[i]) << k;
+      ASSERT_EQ(on.samples[k].u[i], off.samples[k].u[i]) << k;
+    }
+  EXPECT_EQ(on.closed_loop_tracking_cost, off.closed_loop_tracking_cost);
+  EXPECT_EQ(on.closed_loop_input_cost, off.closed_loop_input_cost);
+  EXPECT_EQ(on.min_obstacle_separation, off.min_obstacle_separation);
+  EXPECT_EQ(on.min_arm_speed_margin, off.min_arm_speed_margin);
+  EXPECT_EQ(on.time_to_converge_s, off.time_to_converge_s);
+  for (std::size_t i = 0; i < on.agents.size(); ++i) {
+    EXPECT_EQ(on.agents[i].iterations, off.agents[i].iterations);
+    const std::vector<double>& p = on.agents[i].prefetch_ms;
+    ASSERT_EQ(p.size(), on.agents[i].solve_ms.size());
+    EXPECT_EQ(p.front(), 0.0);  // nothing to prefetch before the first solve
+    EXPECT_GT(*std::min_element(p.begin() + 1, p.end()), 0.0) << i;
+    for (double v : off.agents[i].prefetch_ms) EXPECT_EQ(v, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace cotrans

@@ -431,10 +431,13 @@ TEST(SqpSolver, RealTimeRolloutKeepsTheInputsAndSimulatesTheStates) {
   for (int k = 0; k < N; ++k) {
     // the inputs, and the states up to the first defective stage, are the real-time iterate's
     EXPECT_EQ(b.point.w.segment<2>(ocp.ui(k)), a.point.w.segment<2>(ocp.ui(k))) << k;
-    if (k <= first)
+    if (k <= first) {
       EXPECT_EQ(b.point.w.segment<4>(ocp.xi(k)), a.point.w.segment<4>(ocp.xi(k))) << k;
+    }
     // from there on the states are a trajectory of the model
-    if (k >= first) EXPECT_LE(gb.segment<4>(4 + 4 * k).cwiseAbs().maxCoeff(), 1e-15) << k;
+    if (k >= first) {
+      EXPECT_LE(gb.segment<4>(4 + 4 * k).cwiseAbs().maxCoeff(), 1e-15) << k;
+    }
   }
   // the reported violation is that of the new point: every row and bound evaluated again
   double viol = 0.0;

@@ -19,6 +19,10 @@ struct AgentStepResult {
   /// trajectory by more than track_tolerance: the leader's plan is infeasible for it. It then
   /// applies that constrained least-squares plan (the closest it can safely get) and reports it.
   bool leader_plan_infeasible = false;
+  /// The preparation done ahead in the background for this solve (AgentOcp::prefetchDynamics
+  /// after the previous one): its CPU seconds, wherever they ran, and the stages it supplied.
+  double prefetch_time_s = 0;
+  int prefetched_stages = 0;
 };
 
 /// Sampled-data receding horizon control of one agent (eq. optimal_input): at each sampling

@@ -80,6 +80,9 @@ struct AgentOcpSettings {
   /// Threads one linearization uses (its stages and nodes are independent tasks on
   /// WorkerPool::instance()); 0: every hardware thread. The results do not depend on it.
   int threads = 0;
+  /// The controller prefetches the next warm start's stage sensitivities in the background
+  /// (AgentOcp::prefetchDynamics) after each solve. The results do not depend on it.
+  bool prefetch = true;
 };
 
 /// What changes from one solve to the next.
@@ -168,6 +171,20 @@ class AgentOcp final : public Nlp {
   void updateInputReference();
   /// Integrates one stage: x_{k+1} = Phi(x, u).
   VecX<double> integrate(const VecX<double>& x, const VecT<double>& u);
+
+  /// The preparation of the next real-time iteration ahead of time: starts computing the stage
+  /// sensitivities (Phi_k, A_k, B_k) of stages `first`..N-1 at the point w as background tasks
+  /// of WorkerPool::instance(), while the caller goes on (the other agents' feedback, the
+  /// plant). A later evaluation (linearization, jacobianValues) whose stage k reads the same
+  /// (x_k, u_k), bit for bit, takes them instead of computing them again, so results do not
+  /// change; any other stage is computed as before. Waits for an earlier prefetch first.
+  void prefetchDynamics(const Eigen::VectorXd& w, int first = 1);
+  /// Waits for the prefetch, running here what no worker has started (evaluations call it).
+  void finishPrefetch();
+  /// CPU seconds of the last prefetch's tasks, wherever they ran; 0 before any.
+  double prefetchSeconds() const;
+  /// Stages the evaluations since the last call took from a prefetch (and resets the count).
+  int takePrefetchHits();
   /// An initial guess: the current state held with zero input (used before any warm start).
   Eigen::VectorXd initialGuess() const;
   /// The tracking error e(x) of the leader's cost (dim 2m, angles wrapped).
@@ -221,6 +238,11 @@ class AgentOcp final : public Nlp {
   void assembleRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac);
   std::vector<std::unique_ptr<Work>> work_;  ///< one per thread; work_[0] for serial calls
   std::unique_ptr<Eval> eval_;
+  struct Prefetch;  ///< stage sensitivities computed ahead (prefetchDynamics)
+  std::unique_ptr<Prefetch> prefetch_;
+  /// Stage k's sensitivities from the prefetch if its key is (x, u) bit for bit.
+  bool prefetched(int k, const VecX<double>& x, const VecT<double>& u, VecX<double>& phi, MatD& A,
+                  MatD& B);
   int threads_ = 1;
 };
 

@@ -41,6 +41,9 @@ struct AgentRunStats {
   std::vector<double> solve_ms;
   /// real-time iterations: the preparation and feedback parts of solve_ms (0 for other solvers)
   std::vector<double> preparation_ms, feedback_ms;
+  /// the preparation done ahead in the background for each solve (AgentOcp::prefetchDynamics),
+  /// CPU time wherever it ran; not part of solve_ms
+  std::vector<double> prefetch_ms;
   std::vector<int> iterations;
   std::vector<double> tracking_residual;  ///< follower: per sampling instant
   std::vector<std::string> status;        ///< solver status per sampling instant
