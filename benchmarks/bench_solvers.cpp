@@ -16,6 +16,8 @@
 //   BM_Horizon/<solver>/N:<N>          the leader's problem for N = 5, 10, 20, 40
 //   BM_Agents/<kind>/<solver>/agents:<n> per-sample compute for 2, 3, 4 agents
 //   BM_WholeRun/<kind>/<solver>        the whole 60 s paper run (slow: Iterations(1))
+//   BM_WholeRunPrefetch                 decentralized sqp-rti with and without the background
+//                                       preparation, alternately: medians and their ratio
 // Counters (times in microseconds unless named _ms / _s): median_us and p99_us of the per-solve
 // (or per-sample) wall time over every timed iteration, cpu_median_us / cpu_p99_us the same in
 // process CPU time (less sensitive to other load on the machine); for sqp-rti also prep_* and
@@ -697,6 +699,39 @@ void BM_Agents(benchmark::State& st, ControllerKind kind, const std::string& sol
 // ---------------------------------------------------------------------------------------------
 // 2. the whole paper run
 
+// The decentralized sqp-rti run with and without the background preparation (prefetched stage
+// sensitivities), alternately, three times each: the medians and their ratio in the same run,
+// and whether the two runs are the same run (they must be: bit-identical final states).
+void BM_WholeRunPrefetch(benchmark::State& st) {
+  const Scenario base = paperScenario();
+  auto run = [&](bool prefetch) {
+    Scenario sc = base;
+    sc.leader.prefetch = sc.follower.prefetch = prefetch;
+    for (AgentOcpSettings& a : sc.agent_settings) a.prefetch = prefetch;
+    ClosedLoopOptions opt;
+    opt.solver = "sqp-rti";
+    return runDecentralized(sc, opt);
+  };
+  std::vector<double> on, off;
+  bool same = true;
+  for (auto _ : st) {
+    for (int rep = 0; rep < 3; ++rep) {
+      const RunResult a = run(false), b = run(true);
+      off.push_back(a.wall_time_s);
+      on.push_back(b.wall_time_s);
+      const TrajectorySample &sa = a.samples.back(), &sb = b.samples.back();
+      for (std::size_t i = 0; i < sa.q.size(); ++i)
+        same = same && sa.q[i] == sb.q[i] && sa.qd[i] == sb.qd[i];
+    }
+    st.SetIterationTime(quantile(on, 0.5));
+  }
+  st.counters["with_s"] = quantile(on, 0.5);
+  st.counters["without_s"] = quantile(off, 0.5);
+  st.counters["speedup"] = quantile(off, 0.5) / quantile(on, 0.5);
+  st.counters["identical"] = same ? 1 : 0;
+}
+BENCHMARK(BM_WholeRunPrefetch)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
 void BM_WholeRun(benchmark::State& st, ControllerKind kind, const std::string& solver) {
   const Scenario sc = paperScenario();
   ClosedLoopOptions opt;
@@ -742,6 +777,11 @@ void BM_WholeRun(benchmark::State& st, ControllerKind kind, const std::string& s
   }
   st.counters["solve_total_s"] = 1e-3 * solve_total_ms;
   st.counters["other_s"] = r.wall_time_s - 1e-3 * solve_total_ms;  // plant, measurements, setup
+  std::vector<double> prefetch;
+  for (const AgentRunStats& a : r.agents)
+    for (double v : a.prefetch_ms)
+      if (v > 0.0) prefetch.push_back(v);
+  if (!prefetch.empty()) st.counters["prefetch_p50_ms"] = quantile(prefetch, 0.5);  // background
   if (!prep.empty()) {
     st.counters["rti_solves"] = static_cast<double>(prep.size());
     st.counters["prep_p50_ms"] = quantile(prep, 0.5);

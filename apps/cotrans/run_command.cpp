@@ -108,12 +108,19 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
                r.max_weld_angle_rad);
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const AgentRunStats& a = r.agents[i];
+    // the preparation prefetched in the background is not part of the solve time: shown apart
+    std::vector<double> prefetch;
+    for (double v : a.prefetch_ms)
+      if (v > 0.0) prefetch.push_back(v);
     fmt::print(
-        "{} {} ({}): solve ms p50 {:.1f} p99 {:.1f} max {:.1f}; failures {} infeasible {} "
+        "{} {} ({}): solve ms p50 {:.2f} p99 {:.2f} max {:.2f}{}; failures {} infeasible {} "
         "fallbacks {} (brakes {}); tracking residual {:.2e}, leader plans it could not follow "
         "{}\n",
         r.controller == "centralized" ? "controller" : "agent", i + 1, a.role,
         percentile(a.solve_ms, 0.5), percentile(a.solve_ms, 0.99), percentile(a.solve_ms, 1.0),
+        prefetch.empty() ? std::string()
+                         : fmt::format(" (+ prefetched in the background: p50 {:.2f} ms)",
+                                       percentile(prefetch, 0.5)),
         a.failures, a.infeasible, a.fallbacks, a.brakes, a.max_tracking_residual,
         a.infeasible_leader_plans);
   }
