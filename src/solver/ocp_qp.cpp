@@ -135,7 +135,13 @@ struct OcpQpIpm::Stage {
   Eigen::VectorXd r_u, r_x, r_dyn, r_p, r_s, rc, rc2, gval;
   // Newton system
   Eigen::VectorXd W, geff, Wg, gnet;  // gnet: a net value per general row (scratch)
-  Eigen::MatrixXd Rt, St, Qt, CW, DW;
+  Eigen::MatrixXd Rt, St, Qt;
+  // sparsity of this QP's data, found once per solve: A's nonzero entries lie in its leading
+  // a_rows x a_cols block (a carried input's zero rows and columns), general row r's nonzero
+  // entries of C in columns [c_lo(r), c_hi(r)) and of D in [d_lo(r), d_hi(r)) (a path row does
+  // not touch the inputs, a rate row only its input and the carried one)
+  int a_rows = 0, a_cols = 0;
+  Eigen::ArrayXi c_lo, c_hi, d_lo, d_hi;
   Eigen::VectorXd rt, qt;
   Eigen::MatrixXd P, L, K, Sb, Qb, PA, PB;
   Eigen::VectorXd p, kk, Pb, rb, qb, tmp_nx1, tmp_nu;
@@ -185,7 +191,7 @@ void OcpQpIpm::setup(const OcpQpDims& dims, const OcpQpSettings& settings) {
     s.r_u.setZero(s.nu), s.r_x.setZero(s.nx), s.r_dyn.setZero(s.nx1);
     s.gval.setZero(s.ng), s.gdir.setZero(s.ng), s.Wg.setZero(s.ng), s.gnet.setZero(s.ng);
     s.Rt.setZero(s.nu, s.nu), s.St.setZero(s.nu, s.nx), s.Qt.setZero(s.nx, s.nx);
-    s.CW.setZero(s.ng, s.nx), s.DW.setZero(s.ng, s.nu);
+    s.c_lo.setZero(s.ng), s.c_hi.setZero(s.ng), s.d_lo.setZero(s.ng), s.d_hi.setZero(s.ng);
     s.rt.setZero(s.nu), s.qt.setZero(s.nx);
     s.P.setZero(s.nx, s.nx), s.L.setZero(s.nu, s.nu), s.K.setZero(s.nu, s.nx);
     s.Sb.setZero(s.nu, s.nx), s.Qb.setZero(s.nx, s.nx);
@@ -317,25 +323,40 @@ bool OcpQpIpm::factorize(const OcpQp& qp) {
     for (int j = 0; j < s.nu; ++j) s.Rt(j, j) += s.W(j) + s.W(M + j);
     for (int j = 0; j < s.nx; ++j) s.Qt(j, j) += s.W(s.nu + j) + s.W(M + s.nu + j);
     if (s.ng > 0) {
-      for (int r = 0; r < s.ng; ++r) s.Wg(r) = s.W(s.nu + s.nx + r) + s.W(M + s.nu + s.nx + r);
-      s.CW.noalias() = s.Wg.asDiagonal() * qp.C[kk];
-      s.DW.noalias() = s.Wg.asDiagonal() * qp.D[kk];
-      // small products: coefficient-based (lazyProduct), without GEMM's blocking and packing
-      s.Qt.noalias() += qp.C[kk].transpose().lazyProduct(s.CW);
-      s.St.noalias() += qp.D[kk].transpose().lazyProduct(s.CW);
-      s.Rt.noalias() += qp.D[kk].transpose().lazyProduct(s.DW);
+      // [Qt St^T; St Rt] += sum_r Wg_r [c_r; d_r] [c_r; d_r]^T, each row over its nonzero spans
+      const Eigen::MatrixXd& C = qp.C[kk];
+      const Eigen::MatrixXd& D = qp.D[kk];
+      for (int r = 0; r < s.ng; ++r) {
+        const double w = s.W(s.nu + s.nx + r) + s.W(M + s.nu + s.nx + r);
+        s.Wg(r) = w;
+        if (w == 0.0) continue;
+        const int c0 = s.c_lo(r), c1 = s.c_hi(r), d0 = s.d_lo(r), d1 = s.d_hi(r);
+        for (int j = c0; j < c1; ++j) {
+          const double wc = w * C(r, j);
+          for (int i = c0; i < c1; ++i) s.Qt(i, j) += wc * C(r, i);
+          for (int i = d0; i < d1; ++i) s.St(i, j) += wc * D(r, i);
+        }
+        for (int j = d0; j < d1; ++j) {
+          const double wd = w * D(r, j);
+          for (int i = d0; i < d1; ++i) s.Rt(i, j) += wd * D(r, i);
+        }
+      }
     }
-    // Rbar = Rt + B^T P B, Sbar = St + B^T P A, Qbar = Qt + A^T P A
+    // Rbar = Rt + B^T P B, Sbar = St + B^T P A, Qbar = Qt + A^T P A: A over its nonzero block
+    // (small products: coefficient-based, lazyProduct, without GEMM's blocking and packing)
     s.L = s.Rt;
     s.Sb = s.St;
     s.Qb = s.Qt;
     if (k < N) {
       const Stage& n1 = st_[kk + 1];
-      s.PA.noalias() = n1.P.lazyProduct(qp.A[kk]);
+      const int ra = s.a_rows, ca = s.a_cols;
+      const auto A = qp.A[kk].topLeftCorner(ra, ca);
+      auto PA = s.PA.leftCols(ca);
+      PA.noalias() = n1.P.leftCols(ra).lazyProduct(A);
       s.PB.noalias() = n1.P.lazyProduct(qp.B[kk]);
       s.L.noalias() += qp.B[kk].transpose().lazyProduct(s.PB);
-      s.Sb.noalias() += qp.B[kk].transpose().lazyProduct(s.PA);
-      if (k > 0) s.Qb.noalias() += qp.A[kk].transpose().lazyProduct(s.PA);
+      s.Sb.leftCols(ca).noalias() += qp.B[kk].transpose().lazyProduct(PA);
+      if (k > 0) s.Qb.topLeftCorner(ca, ca).noalias() += A.transpose().lazyProduct(PA.topRows(ra));
     }
     for (int j = 0; j < s.nu; ++j) s.L(j, j) += settings_.regularization;
     if (!choleskyInPlace(s.L, 1e-14)) return false;
@@ -641,6 +662,33 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
     if (qp.D[kk].size() > 0) mat_c = std::max(mat_c, qp.D[kk].cwiseAbs().maxCoeff());
     if (k < N && qp.A[kk].size() > 0) mat_a = std::max(mat_a, qp.A[kk].cwiseAbs().maxCoeff());
     if (k < N && qp.B[kk].size() > 0) mat_a = std::max(mat_a, qp.B[kk].cwiseAbs().maxCoeff());
+  }
+  // the data's sparsity (Stage::a_rows ...), for the factorization
+  for (int k = 0; k <= N; ++k) {
+    Stage& s = st_[static_cast<std::size_t>(k)];
+    const auto kk = static_cast<std::size_t>(k);
+    s.a_rows = s.a_cols = 0;
+    if (k < N)
+      for (Eigen::Index c = 0; c < qp.A[kk].cols(); ++c)
+        for (Eigen::Index r = 0; r < qp.A[kk].rows(); ++r)
+          if (qp.A[kk](r, c) != 0.0) {
+            s.a_rows = std::max(s.a_rows, static_cast<int>(r) + 1);
+            s.a_cols = static_cast<int>(c) + 1;
+          }
+    for (int r = 0; r < s.ng; ++r) {
+      auto span = [r](const Eigen::MatrixXd& X, int& lo, int& hi) {
+        lo = static_cast<int>(X.cols());
+        hi = 0;
+        for (Eigen::Index c = 0; c < X.cols(); ++c)
+          if (X(r, c) != 0.0) {
+            lo = std::min(lo, static_cast<int>(c));
+            hi = static_cast<int>(c) + 1;
+          }
+        if (hi == 0) lo = 0;
+      };
+      span(qp.C[kk], s.c_lo(r), s.c_hi(r));
+      span(qp.D[kk], s.d_lo(r), s.d_hi(r));
+    }
   }
   // initial point: x by the dynamics with u = 0, multipliers and slacks at init_slack
   int n_comp = 0;

@@ -85,7 +85,20 @@ struct RandomQpOptions {
   /// state that the dynamics fix (nu = 0 upstream) or an active row at stage 0 without inputs
   /// makes the multiplier set unbounded.
   bool require_licq = true;
+  /// A with zero trailing rows and columns, and rows of [C D] with zeros outside a random span
+  /// of each (the carried inputs and path rows of the OCPs; the factorization exploits it)
+  bool sparse = false;
 };
+
+// zeros outside a random span [lo, hi) of each row of X (possibly empty)
+void sparsifyRows(Eigen::MatrixXd& X, std::mt19937& rng) {
+  for (Eigen::Index r = 0; r < X.rows(); ++r) {
+    const int n = static_cast<int>(X.cols());
+    const int lo = uniformInt(rng, 0, n), hi = uniformInt(rng, lo, n);
+    for (int c = 0; c < n; ++c)
+      if (c < lo || c >= hi) X(r, c) = 0.0;
+  }
+}
 
 OcpQpDims randomDims(std::mt19937& rng, const RandomQpOptions& o) {
   OcpQpDims d;
@@ -232,6 +245,12 @@ PlantedQp plantStructure(const OcpQpDims& d, std::mt19937& rng, const RandomQpOp
       Eigen::MatrixXd A = randomMatrix(d.nx[k + 1], d.nx[k], rng);
       const double norm = A.jacobiSvd().singularValues()(0);
       if (norm > 0.95) A *= 0.95 / norm;  // stable-ish
+      if (o.sparse) {
+        const int rows = uniformInt(rng, 0, static_cast<int>(A.rows()));
+        const int cols = uniformInt(rng, 0, static_cast<int>(A.cols()));
+        A.bottomRows(A.rows() - rows).setZero();
+        A.rightCols(A.cols() - cols).setZero();
+      }
       qp.A[k] = A;
       qp.B[k] = randomMatrix(d.nx[k + 1], d.nu[k], rng);
       qp.b[k] = randomVector(d.nx[k + 1], rng, 0.3);
@@ -260,6 +279,10 @@ PlantedQp plantStructure(const OcpQpDims& d, std::mt19937& rng, const RandomQpOp
       plantBound(rng, o, s.u[k](i), qp.lbu[k](i), qp.ubu[k](i), s.lam_lbu[k](i), s.lam_ubu[k](i));
     qp.C[k] = randomMatrix(d.ng[k], nx, rng);
     qp.D[k] = randomMatrix(d.ng[k], nu, rng);
+    if (o.sparse) {
+      sparsifyRows(qp.C[k], rng);
+      sparsifyRows(qp.D[k], rng);
+    }
     const Eigen::VectorXd g = qp.C[k] * s.x[k] + qp.D[k] * s.u[k];
     for (int i = 0; i < d.ng[k]; ++i) plantRow(rng, o, p, k, i, g(i));
   }
@@ -1030,12 +1053,16 @@ TEST(OcpQp, KktCheckerAcceptsPlantedPointsAndRejectsPerturbedOnes) {
 
 // the acceptance test of the solver: random strictly convex OCP QPs of varying stage dimensions,
 // with hard, soft, equality, active and absent constraints
+// (seeds 5 and 6: the sparse QPs, with zero trailing rows and columns of A and zeros outside a
+// span of every row of C and D)
 TEST(OcpQp, MatchesDenseReferenceOnRandomFeasible) {
   int instances = 0, active = 0, soft_violated = 0, equalities = 0, stage_N_inputs = 0;
-  for (const unsigned seed : {1u, 2u, 3u, 4u}) {
+  for (const unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
     std::mt19937 rng(seed);
+    RandomQpOptions o;
+    o.sparse = seed >= 5;
     for (int t = 0; t < 15; ++t) {
-      const PlantedQp p = randomPlantedQp(rng);
+      const PlantedQp p = randomPlantedQp(rng, o);
       const OcpQp& qp = p.qp;
       const std::string what = "seed " + std::to_string(seed) + " instance " + std::to_string(t);
       // the reference is right: it finds the planted point
@@ -1066,7 +1093,7 @@ TEST(OcpQp, MatchesDenseReferenceOnRandomFeasible) {
     }
   }
   // the instances exercise what they claim to
-  EXPECT_EQ(instances, 60);
+  EXPECT_EQ(instances, 90);
   EXPECT_GT(active, 50);
   EXPECT_GT(soft_violated, 10);
   EXPECT_GT(equalities, 10);
