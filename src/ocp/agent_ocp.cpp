@@ -738,21 +738,45 @@ int AgentOcp::jacobianSize() const {
 }
 
 void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
+  valuePass(w, g, nullptr);
+}
+
+void AgentOcp::evaluate(const Eigen::VectorXd& w, double& f, Eigen::VectorXd& g) {
+  valuePass(w, g, &f);
+}
+
+void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f) {
   checkInput();
-  // the stages' integrations and the nodes' path rows as independent tasks (as evaluatePasses)
+  // the stages' integrations, the nodes' path rows and (with f) the nodes' stage costs as
+  // independent tasks (as evaluatePasses)
   Eval& ev = *eval_;
   auto task = [&](int t, int thread) {
     Work& wk = *work_[static_cast<std::size_t>(thread)];
     if (t < N_) {
       ev.phi[static_cast<std::size_t>(t)] =
           integrateT<double>(w.segment(stateIndex(t), nx_), w.segment(inputIndex(t), m_), wk.d);
-    } else {
+    } else if (t < 2 * N_) {
       const int k = t - N_ + 1;
       pathConstraints<double>(wk, w.segment(stateIndex(k), nx_), k, wk.path_double);
       ev.path_val[static_cast<std::size_t>(k - 1)] = wk.path_double;
+    } else {
+      const int k = t - 2 * N_;
+      const VecX<double> x = w.segment(stateIndex(k), nx_);
+      if (k < N_) {
+        const VecT<double> u = w.segment(inputIndex(k), m_);
+        ev.cost[static_cast<std::size_t>(k)] = stageCost(wk, k, x, &u, nullptr, nullptr);
+      } else {
+        ev.cost[static_cast<std::size_t>(k)] = stageCost(wk, k, x, nullptr, nullptr, nullptr);
+      }
     }
   };
-  WorkerPool::instance().parallelFor(2 * N_, threads_, task);
+  WorkerPool::instance().parallelFor(2 * N_ + (f != nullptr ? N_ + 1 : 0), threads_, task);
+  if (f != nullptr) {
+    // summed in node order, as objective()
+    *f = 0.0;
+    for (int k = 0; k <= N_; ++k) *f += ev.cost[static_cast<std::size_t>(k)];
+    if (slack_) *f += settings_.terminal_penalty * w(slackIndex());
+  }
   g.resize(ng_);
   g.head(nx_) = w.segment(stateIndex(0), nx_) - input_.x0;
   for (int k = 0; k < N_; ++k)

@@ -417,8 +417,7 @@ bool SqpSolver::Impl::rollout(Nlp& p, const SqpSettings& settings, NlpSolveResul
     w.segment(lay.x_start[kk + 1], lay.x_size[kk + 1]) = phi[kk];
   }
   res.rollout_stages = N - first;
-  res.objective = p.objective(w);
-  p.constraints(w, g_t);
+  p.evaluate(w, res.objective, g_t);
   res.constraint_violation = violation(w, g_t, true, 0.0, nullptr, nullptr);
   res.point.w = w;
   return true;
@@ -537,8 +536,7 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   const auto t1 = Clock::now();
   res.feedback_time_s = seconds(t0, t1);
   // report the new point (an evaluation outside the feedback latency)
-  res.objective = nlp.objective(m.w);
-  nlp.constraints(m.w, m.g_t);
+  nlp.evaluate(m.w, res.objective, m.g_t);
   res.constraint_violation = m.violation(m.w, m.g_t, true, 0.0, nullptr, nullptr);
   res.violation_tolerance = settings_.rti_violation_tolerance;
   res.point.w = m.w;
@@ -642,8 +640,8 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
     double alpha = 1.0;
     for (;;) {
       m.w_t = m.w + alpha * m.dw;
-      const double ft = nlp.objective(m.w_t);
-      nlp.constraints(m.w_t, m.g_t);
+      double ft = 0.0;
+      nlp.evaluate(m.w_t, ft, m.g_t);
       double ht = 0.0, st = 0.0;
       m.violation(m.w_t, m.g_t, false, rho, &ht, &st);
       const double phi = ft + nu * ht + rho * st;

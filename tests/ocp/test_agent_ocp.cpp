@@ -186,6 +186,12 @@ TEST(AgentOcp, LinearizationDoesNotDependOnTheThreadCount) {
       a.constraints(w, ca);
       b.constraints(w, cb);
       EXPECT_EQ(ca, cb);
+      // the one-pass evaluation gives the separate calls' values, bit for bit
+      double fe = 0.0;
+      Eigen::VectorXd ge;
+      b.evaluate(w, fe, ge);
+      EXPECT_EQ(fe, a.objective(w));
+      EXPECT_EQ(ge, ca);
     }
   }
 }

@@ -129,6 +129,9 @@ class AgentOcp final : public Nlp {
   double objective(const Eigen::VectorXd& w) override;
   void objectiveGradient(const Eigen::VectorXd& w, Eigen::VectorXd& grad) override;
   void constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) override;
+  /// objective and constraints as one pass of independent tasks (integrations, path rows, stage
+  /// costs) on the threads of a linearization
+  void evaluate(const Eigen::VectorXd& w, double& f, Eigen::VectorXd& g) override;
   void jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values) override;
   /// Gauss-Newton Hessian of the least-squares cost (constraint curvature left out): per node
   /// 2 w J_e^T W J_e for the state, 2 h R for the input. Positive semi-definite by construction.
@@ -218,6 +221,8 @@ class AgentOcp final : public Nlp {
   void evaluateRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac);
   void checkInput() const;
   int jacobianSize() const;
+  /// constraints (g) and, with f, the objective: one pass of tasks
+  void valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f);
 
   const Eigen::MatrixXd& nodeWeight(int k, double& scale) const;
 

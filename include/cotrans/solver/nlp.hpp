@@ -76,6 +76,13 @@ class Nlp {
     jacobianValues(w, jac);
     hessianValues(w, objective_factor, lambda, hess);
   }
+  /// The objective and the constraints at w in one call (a trial point, a reported point). The
+  /// default calls the two; an NLP whose evaluations are independent tasks overrides it to run
+  /// them in one parallel pass. The same values as the separate calls, bit for bit.
+  virtual void evaluate(const Eigen::VectorXd& w, double& f, Eigen::VectorXd& g) {
+    f = objective(w);
+    constraints(w, g);
+  }
   /// The optimal-control structure of the NLP; false if it has none.
   virtual bool ocpLayout(OcpLayout& /*layout*/) const { return false; }
   /// With an OcpLayout: phi = Phi_k(x_k, u_k), the state the dynamics rows of stage k
