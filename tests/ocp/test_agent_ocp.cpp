@@ -157,6 +157,20 @@ TEST(AgentOcp, StageTransitionIsTheMapOfTheDynamicsRows) {
   }
 }
 
+// a's and b's linearizations at w are the same, bit for bit
+void expectSameLinearization(AgentOcp& a, AgentOcp& b, const Eigen::VectorXd& w) {
+  const Eigen::VectorXd lam = Eigen::VectorXd::Zero(a.numConstraints());
+  double fa = 0.0, fb = 0.0;
+  Eigen::VectorXd ga, gb, ca, cb, ja, jb, ha, hb;
+  a.linearization(w, 1.0, lam, fa, ga, ca, ja, ha);
+  b.linearization(w, 1.0, lam, fb, gb, cb, jb, hb);
+  EXPECT_EQ(fa, fb);
+  EXPECT_EQ(ga, gb);
+  EXPECT_EQ(ca, cb);
+  EXPECT_EQ(ja, jb);
+  EXPECT_EQ(ha, hb);
+}
+
 // The linearization's stages and nodes run as tasks on the worker pool: one thread and all of
 // them give the same numbers, bit for bit.
 TEST(AgentOcp, LinearizationDoesNotDependOnTheThreadCount) {
@@ -171,18 +185,10 @@ TEST(AgentOcp, LinearizationDoesNotDependOnTheThreadCount) {
     AgentOcp b(sc.agents[static_cast<std::size_t>(agent)], s2);
     fillInput(sc, a, agent);
     fillInput(sc, b, agent);
-    const Eigen::VectorXd lam = Eigen::VectorXd::Zero(a.numConstraints());
     for (int rep = 0; rep < 3; ++rep) {
       const Eigen::VectorXd w = perturbedGuess(a, rng);
-      double fa = 0.0, fb = 0.0;
-      Eigen::VectorXd ga, gb, ca, cb, ja, jb, ha, hb;
-      a.linearization(w, 1.0, lam, fa, ga, ca, ja, ha);
-      b.linearization(w, 1.0, lam, fb, gb, cb, jb, hb);
-      EXPECT_EQ(fa, fb);
-      EXPECT_EQ(ga, gb);
-      EXPECT_EQ(ca, cb);
-      EXPECT_EQ(ja, jb);
-      EXPECT_EQ(ha, hb);
+      expectSameLinearization(a, b, w);
+      Eigen::VectorXd ca, cb;
       a.constraints(w, ca);
       b.constraints(w, cb);
       EXPECT_EQ(ca, cb);
@@ -209,18 +215,7 @@ TEST(AgentOcp, PrefetchedStagesGiveTheSameLinearizationBitForBit) {
     AgentOcp b(sc.agents[static_cast<std::size_t>(agent)], st);
     fillInput(sc, a, agent);
     fillInput(sc, b, agent);
-    const Eigen::VectorXd lam = Eigen::VectorXd::Zero(a.numConstraints());
-    auto expectSame = [&](const Eigen::VectorXd& w) {
-      double fa = 0.0, fb = 0.0;
-      Eigen::VectorXd ga, gb, ca, cb, ja, jb, ha, hb;
-      a.linearization(w, 1.0, lam, fa, ga, ca, ja, ha);
-      b.linearization(w, 1.0, lam, fb, gb, cb, jb, hb);
-      EXPECT_EQ(fa, fb);
-      EXPECT_EQ(ga, gb);
-      EXPECT_EQ(ca, cb);
-      EXPECT_EQ(ja, jb);
-      EXPECT_EQ(ha, hb);
-    };
+    auto expectSame = [&](const Eigen::VectorXd& w) { expectSameLinearization(a, b, w); };
     EXPECT_EQ(a.prefetchSeconds(), 0.0);
     for (int first : {0, 1, N - 1}) {
       const Eigen::VectorXd w = perturbedGuess(a, rng);
