@@ -688,17 +688,16 @@ double AgentOcp::stageCost(Work& wk, int k, const VecX<double>& x, const VecT<do
   return c;
 }
 
+double AgentOcp::nodeCost(Work& wk, int k, const Eigen::VectorXd& w) {
+  const VecX<double> x = w.segment(stateIndex(k), nx_);
+  if (k == N_) return stageCost(wk, k, x, nullptr, nullptr, nullptr);
+  const VecT<double> u = w.segment(inputIndex(k), m_);
+  return stageCost(wk, k, x, &u, nullptr, nullptr);
+}
+
 double AgentOcp::objective(const Eigen::VectorXd& w) {
   double f = 0.0;
-  for (int k = 0; k <= N_; ++k) {
-    const VecX<double> x = w.segment(stateIndex(k), nx_);
-    if (k < N_) {
-      const VecT<double> u = w.segment(inputIndex(k), m_);
-      f += stageCost(*work_[0], k, x, &u, nullptr, nullptr);
-    } else {
-      f += stageCost(*work_[0], k, x, nullptr, nullptr, nullptr);
-    }
-  }
+  for (int k = 0; k <= N_; ++k) f += nodeCost(*work_[0], k, w);
   if (slack_) f += settings_.terminal_penalty * w(slackIndex());
   return f;
 }
@@ -761,13 +760,7 @@ void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f
       ev.path_val[static_cast<std::size_t>(k - 1)] = wk.path_double;
     } else {
       const int k = t - 2 * N_;
-      const VecX<double> x = w.segment(stateIndex(k), nx_);
-      if (k < N_) {
-        const VecT<double> u = w.segment(inputIndex(k), m_);
-        ev.cost[static_cast<std::size_t>(k)] = stageCost(wk, k, x, &u, nullptr, nullptr);
-      } else {
-        ev.cost[static_cast<std::size_t>(k)] = stageCost(wk, k, x, nullptr, nullptr, nullptr);
-      }
+      ev.cost[static_cast<std::size_t>(k)] = nodeCost(wk, k, w);
     }
   };
   WorkerPool::instance().parallelFor(2 * N_ + (f != nullptr ? N_ + 1 : 0), threads_, task);

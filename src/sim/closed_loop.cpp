@@ -198,7 +198,6 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   const long log_every = std::max(1L, std::lround(options.log_period / sc.plant_dt));
   res.steps = steps;
   TrajectorySample sample;
-  double t = 0.0;
   double held_since = -1.0;
   // the margins of one plant state (measured on a worker, below, except the first)
   auto record = [&](const Eigen::VectorXd& xs, double ts, const std::vector<VecT<double>>& us,
@@ -340,8 +339,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
     if (options.progress) options.progress(static_cast<double>(j + 1) / steps);
   }
   for (Interval& iv : intervals) finish(iv);
-  t = t_now;
-  res.sim_time_s = t;
+  res.sim_time_s = t_now;
   res.converged = held_since >= 0.0 && !res.plant_failed;
   res.time_to_converge_s = res.converged ? held_since : -1.0;
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -134,7 +134,7 @@ struct OcpQpIpm::Stage {
   // residuals
   Eigen::VectorXd r_u, r_x, r_dyn, r_p, r_s, rc, rc2, gval;
   // Newton system
-  Eigen::VectorXd W, geff, Wg, gnet;  // gnet: a net value per general row (scratch)
+  Eigen::VectorXd W, geff, gnet;  // gnet: a net value per general row (scratch)
   Eigen::MatrixXd Rt, St, Qt;
   // sparsity of this QP's data, found once per solve: A's nonzero entries lie in its leading
   // a_rows x a_cols block (a carried input's zero rows and columns), general row r's nonzero
@@ -189,7 +189,7 @@ void OcpQpIpm::setup(const OcpQpDims& dims, const OcpQpSettings& settings) {
     s.is_soft.setConstant(nI, false);
     s.is_eq.setConstant(nI, false);
     s.r_u.setZero(s.nu), s.r_x.setZero(s.nx), s.r_dyn.setZero(s.nx1);
-    s.gval.setZero(s.ng), s.gdir.setZero(s.ng), s.Wg.setZero(s.ng), s.gnet.setZero(s.ng);
+    s.gval.setZero(s.ng), s.gdir.setZero(s.ng), s.gnet.setZero(s.ng);
     s.Rt.setZero(s.nu, s.nu), s.St.setZero(s.nu, s.nx), s.Qt.setZero(s.nx, s.nx);
     s.c_lo.setZero(s.ng), s.c_hi.setZero(s.ng), s.d_lo.setZero(s.ng), s.d_hi.setZero(s.ng);
     s.rt.setZero(s.nu), s.qt.setZero(s.nx);
@@ -323,12 +323,11 @@ bool OcpQpIpm::factorize(const OcpQp& qp) {
     for (int j = 0; j < s.nu; ++j) s.Rt(j, j) += s.W(j) + s.W(M + j);
     for (int j = 0; j < s.nx; ++j) s.Qt(j, j) += s.W(s.nu + j) + s.W(M + s.nu + j);
     if (s.ng > 0) {
-      // [Qt St^T; St Rt] += sum_r Wg_r [c_r; d_r] [c_r; d_r]^T, each row over its nonzero spans
+      // [Qt St^T; St Rt] += sum_r w_r [c_r; d_r] [c_r; d_r]^T, each row over its nonzero spans
       const Eigen::MatrixXd& C = qp.C[kk];
       const Eigen::MatrixXd& D = qp.D[kk];
       for (int r = 0; r < s.ng; ++r) {
         const double w = s.W(s.nu + s.nx + r) + s.W(M + s.nu + s.nx + r);
-        s.Wg(r) = w;
         if (w == 0.0) continue;
         const int c0 = s.c_lo(r), c1 = s.c_hi(r), d0 = s.d_lo(r), d1 = s.d_hi(r);
         for (int j = c0; j < c1; ++j) {

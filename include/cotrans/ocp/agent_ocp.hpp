@@ -214,6 +214,8 @@ class AgentOcp final : public Nlp {
   /// x_O, v_O seen through this agent at x; with dx, dv: their Jacobians w.r.t. x (chunked AD).
   void objectState(Work& wk, const VecX<double>& x, VecT<double>& xo, VecT<double>& vo, MatD* dx,
                    MatD* dv);
+  /// Stage cost of node k at w (value only: objective, evaluate).
+  double nodeCost(Work& wk, int k, const Eigen::VectorXd& w);
   /// Stage cost of node k with (optional) gradients and Gauss-Newton Hessian block of x.
   double stageCost(Work& wk, int k, const VecX<double>& x, const VecT<double>* u, VecX<double>* gx,
                    VecT<double>* gu, MatD* hx = nullptr);
