@@ -59,7 +59,8 @@ add_library(cotrans
   src/io/scenario_yaml.cpp
   src/sim/plant.cpp
   src/sim/decentralized_agent.cpp
-  src/sim/closed_loop.cpp)
+  src/sim/closed_loop.cpp
+  src/sim/constraint_monitor.cpp)
 add_library(cotrans::cotrans ALIAS cotrans)
 target_include_directories(cotrans PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

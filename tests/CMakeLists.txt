@@ -20,6 +20,7 @@ set(COTRANS_TEST_SOURCES
   agent/test_controllers.cpp
   io/test_scenario_yaml.cpp
   sim/test_closed_loop.cpp
+  sim/test_constraint_monitor.cpp
   sim/test_plant.cpp
   sim/test_decentralized_agent.cpp
   comm/test_faults.cpp

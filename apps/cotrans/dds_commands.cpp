@@ -199,8 +199,7 @@ int runPlantCommand(const Scenario& sc, const DdsTeamOptions& o, const RunOption
   loop.make_plant = makeScenarioPlant;  // the scenario's plant: rk4 or MuJoCo
   const RunResult r = runDdsPlant(sc, o, loop);
   reportRun(sc, r, ro, dir);
-  if (!r.transport.lost_agents.empty()) return 3;
-  return r.converged ? 0 : 1;
+  return runExitCode(r);
 }
 
 int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOptions& ro,

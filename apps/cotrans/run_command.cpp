@@ -81,6 +81,36 @@ std::vector<std::string> makeFigures(const fs::path& dir, std::vector<std::strin
   return figures;
 }
 
+void printConstraints(const ConstraintReport& c) {
+  if (c.allHeld()) {
+    fmt::print("every hard constraint held: {} plant states, {} sampling intervals checked\n",
+               c.states_checked, c.intervals_checked);
+    return;
+  }
+  fmt::print("HARD CONSTRAINTS VIOLATED ({} of them; {} plant states checked):\n",
+             c.violations.size(), c.states_checked);
+  for (const ConstraintViolation& v : c.violations) {
+    std::string who = v.agent == 0 ? std::string("object") : fmt::format("agent {}", v.agent);
+    if (v.kind == ConstraintKind::kObstacleClearance) who += fmt::format(", obstacle {}", v.other);
+    if (v.kind == ConstraintKind::kAgentClearance) who += fmt::format(" and agent {}", v.other);
+    if (v.index >= 0)
+      who += fmt::format(", {} {}",
+                         v.kind == ConstraintKind::kInput || v.kind == ConstraintKind::kInputRate
+                             ? "task row"
+                             : "joint",
+                         v.index + 1);
+    fmt::print(
+        "  {} ({}): worst {:.6g} at t = {:.2f} s against the {} bound {:.6g}; {} {} from "
+        "{:.2f} s to {:.2f} s\n",
+        constraintName(v.kind), who, v.worst, v.worst_t, v.upper ? "upper" : "lower", v.bound,
+        v.count,
+        v.kind == ConstraintKind::kInput || v.kind == ConstraintKind::kInputRate
+            ? "sampling intervals"
+            : "plant states",
+        v.first_t, v.last_t);
+  }
+}
+
 }  // namespace
 
 void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
@@ -125,6 +155,7 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
         a.infeasible_leader_plans);
   }
   if (r.plant_failed) fmt::print("plant failed: {}\n", r.plant_error);
+  printConstraints(r.constraints);
   if (r.transport.transport != "in-process") {
     const TransportStats& t = r.transport;
     fmt::print(
@@ -194,7 +225,13 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   reportRun(sc, r, ro, dir);
   if (ro.video && renderRun(dir.string()) != 0)
     std::cerr << "cotrans: the video of the run could not be made\n";
-  return r.converged ? 0 : 1;
+  return runExitCode(r);
+}
+
+int runExitCode(const RunResult& r) {
+  if (!r.constraints.allHeld()) return kExitConstraintViolated;
+  if (!r.transport.lost_agents.empty()) return kExitAgentLost;
+  return r.converged ? kExitConverged : kExitNotConverged;
 }
 
 namespace {
@@ -352,8 +389,9 @@ int runBench(const Scenario& sc, const std::string& out_dir, const std::string& 
       for (const AgentRunStats& a : r.agents) f += a.fallbacks;
       return f;
     }();
+    e["constraints_all_held"] = r.constraints.allHeld();
     j[r.controller] = e;
-    all_ok = all_ok && r.converged;
+    all_ok = all_ok && r.converged && r.constraints.allHeld();
     fmt::print(
         "{:<14} wall {:8.2f} s  compute per sample p50 {:7.1f} ms  converged {} at {:.1f} s\n",
         r.controller, r.wall_time_s, med[c], r.converged, r.time_to_converge_s);

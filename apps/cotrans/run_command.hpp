@@ -17,8 +17,17 @@ struct RunOptions {
   bool video = false;                        ///< render the run (cotrans render) at the end
 };
 
+/// Exit codes of a finished run (docs/outputs.md).
+inline constexpr int kExitConverged = 0;           ///< converged, every constraint held
+inline constexpr int kExitNotConverged = 1;        ///< every constraint held, goal not reached
+inline constexpr int kExitAgentLost = 3;           ///< DDS: an agent stayed missing
+inline constexpr int kExitConstraintViolated = 4;  ///< a hard constraint was violated
+/// The exit code of a finished run: 4 whenever a hard constraint was violated (whatever the
+/// convergence), else 3 when an agent stayed missing, else 0 converged or 1.
+int runExitCode(const RunResult& result);
+
 /// Runs the scenario in closed loop, prints the summary and writes summary.json, trajectory.csv
-/// and the figures into the output directory. Returns 0 if the run converged, 1 otherwise.
+/// and the figures into the output directory. Returns runExitCode.
 int runScenario(const Scenario& scenario, const RunOptions& options = {});
 
 /// `cotrans render DIR`: key frames (PNG) and a video (MP4 and GIF, through ffmpeg) of a

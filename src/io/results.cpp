@@ -49,6 +49,44 @@ int maxOf(const std::vector<int>& v) {
   return v.empty() ? 0 : *std::max_element(v.begin(), v.end());
 }
 
+// every hard constraint of the run against its true bound (sim/constraint_monitor.hpp)
+Json constraintsJson(const ConstraintReport& c) {
+  Json j;
+  j["all_held"] = c.allHeld();
+  j["tolerance"] = ConstraintReport::kTolerance;
+  j["states_checked"] = c.states_checked;
+  j["intervals_checked"] = c.intervals_checked;
+  Json v = Json::array();
+  for (const ConstraintViolation& e : c.violations) {
+    Json row;
+    row["name"] = constraintName(e.kind);
+    row["agent"] = e.agent;
+    if (e.kind == ConstraintKind::kObstacleClearance) row["obstacle"] = e.other;
+    if (e.kind == ConstraintKind::kAgentClearance) row["other_agent"] = e.other;
+    if (e.index >= 0)
+      row[e.kind == ConstraintKind::kInput || e.kind == ConstraintKind::kInputRate ||
+                  e.kind == ConstraintKind::kObjectPitch
+              ? "task_row"
+              : "joint"] = e.index + 1;
+    row["bound_type"] = e.upper ? "upper" : "lower";
+    row["bound"] = e.bound;
+    row["worst"] = std::isfinite(e.worst)
+                       ? Json(e.worst)
+                       : Json(std::isnan(e.worst) ? "nan" : (e.worst > 0 ? "inf" : "-inf"));
+    row["worst_excess"] = std::isfinite(e.worst) ? Json(e.excess()) : Json(nullptr);
+    row["worst_t"] = e.worst_t;
+    row["first_t"] = e.first_t;
+    row["last_t"] = e.last_t;
+    row["count"] = e.count;
+    row["count_of"] = e.kind == ConstraintKind::kInput || e.kind == ConstraintKind::kInputRate
+                          ? "sampling intervals"
+                          : "plant states";
+    v.push_back(row);
+  }
+  j["violations"] = v;
+  return j;
+}
+
 std::ofstream openOut(const std::filesystem::path& path) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error("cannot write '" + path.string() + "'");
@@ -148,6 +186,7 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   }
   j["x_O_goal"] = vec(sc.x_des);
   j["converged"] = r.converged;
+  j["constraints"] = constraintsJson(r.constraints);
   j["time_to_converge_s"] = r.converged ? Json(r.time_to_converge_s) : Json(nullptr);
   j["closed_loop_cost"] = {{"tracking", r.closed_loop_tracking_cost},
                            {"input", r.closed_loop_input_cost},

@@ -170,6 +170,10 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
     ck.fail("epsilons.joint", "finite non-negative value expected");
   if (!(spec.controller.speed_margin >= 0.0 && spec.controller.speed_margin < 1.0))
     ck.fail("controller.speed_margin", "a value in [0, 1) expected");
+  if (!(spec.controller.position_margin >= 0.0 && spec.controller.position_margin <= 0.5))
+    ck.fail("controller.position_margin", "a value in [0, 0.5] (rad or m) expected");
+  if (!(spec.controller.det_margin >= 0.0 && spec.controller.det_margin <= 10.0))
+    ck.fail("controller.det_margin", "a value in [0, 10] expected");
   if (!(spec.controller.brake_gain >= 0.0) || !std::isfinite(spec.controller.brake_gain))
     ck.fail("controller.brake_gain", "finite non-negative value expected");
   if (!(spec.controller.disturbance_gain >= 0.0 && spec.controller.disturbance_gain <= 1.0))
@@ -385,6 +389,8 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
     o.det_eps = spec.det_eps;
     o.clearance = spec.clearance;
     o.speed_margin = spec.controller.speed_margin;
+    o.position_margin = spec.controller.position_margin;
+    o.det_margin = spec.controller.det_margin;
     o.brake_gain = spec.controller.brake_gain;
     o.track_tolerance = spec.controller.track_tolerance;
     o.track_weight = spec.track_weight;

@@ -517,11 +517,11 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     if (e.has("clearance")) s.clearance = rd.number(e.get("clearance"), e.path("clearance"));
   }
   if (f.has("controller")) {
-    Fields c(
-        rd, f.get("controller"), "controller",
-        {"terminal", "terminal_penalty", "substeps", "speed_margin", "brake_gain",
-         "disturbance_gain", "track_tolerance", "gravity_compensated_cost", "lqr_terminal_weight",
-         "carry_follower_volumes", "bound_follower_arm_speeds", "bound_follower_joints"});
+    Fields c(rd, f.get("controller"), "controller",
+             {"terminal", "terminal_penalty", "substeps", "speed_margin", "position_margin",
+              "det_margin", "brake_gain", "disturbance_gain", "track_tolerance",
+              "gravity_compensated_cost", "lqr_terminal_weight", "carry_follower_volumes",
+              "bound_follower_arm_speeds", "bound_follower_joints"});
     ControllerSpec& cs = s.controller;
     if (c.has("terminal")) {
       const std::string t = rd.text(c.get("terminal"), c.path("terminal"));
@@ -540,6 +540,9 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     if (c.has("substeps")) cs.substeps = rd.integer(c.get("substeps"), c.path("substeps"));
     if (c.has("speed_margin"))
       cs.speed_margin = rd.number(c.get("speed_margin"), c.path("speed_margin"));
+    if (c.has("position_margin"))
+      cs.position_margin = rd.number(c.get("position_margin"), c.path("position_margin"));
+    if (c.has("det_margin")) cs.det_margin = rd.number(c.get("det_margin"), c.path("det_margin"));
     if (c.has("brake_gain")) cs.brake_gain = rd.number(c.get("brake_gain"), c.path("brake_gain"));
     if (c.has("disturbance_gain"))
       cs.disturbance_gain = rd.number(c.get("disturbance_gain"), c.path("disturbance_gain"));
@@ -817,6 +820,8 @@ std::string scenarioToYaml(const Scenario& sc) {
   os << "  terminal_penalty: " << num(c.terminal_penalty) << "\n";
   os << "  substeps: " << c.substeps << "\n";
   os << "  speed_margin: " << num(c.speed_margin) << "\n";
+  os << "  position_margin: " << num(c.position_margin) << "\n";
+  os << "  det_margin: " << num(c.det_margin) << "\n";
   os << "  brake_gain: " << num(c.brake_gain) << "\n";
   os << "  disturbance_gain: " << num(c.disturbance_gain) << "\n";
   os << "  track_tolerance: " << num(c.track_tolerance) << "\n";

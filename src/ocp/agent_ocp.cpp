@@ -110,6 +110,10 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   if (settings.u_max.size() != m_) throw std::invalid_argument("ocp: u_max must have m entries");
   if (!(settings.speed_margin >= 0.0 && settings.speed_margin < 1.0))
     throw std::invalid_argument("ocp: speed_margin must be in [0, 1)");
+  if (!(settings.position_margin >= 0.0 && std::isfinite(settings.position_margin)))
+    throw std::invalid_argument("ocp: position_margin must be finite and non-negative");
+  if (!(settings.det_margin >= 0.0 && std::isfinite(settings.det_margin)))
+    throw std::invalid_argument("ocp: det_margin must be finite and non-negative");
   const int nvol = countVolumes(model.robot);
   has_arm_ = std::isfinite(model.robot.arm_speed_limit) && !model.robot.arm_joints.empty();
   const bool leader = settings.role == AgentRole::kLeader;
@@ -248,8 +252,8 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
   for (int k = 1; k <= N_; ++k) {  // x_0 is fixed by its equality: no bounds there
     for (int j = 0; j < n; ++j) {
       const Joint& jt = model_.robot.joints[static_cast<std::size_t>(j)];
-      w_lo(stateIndex(k) + j) = jt.lower;
-      w_hi(stateIndex(k) + j) = jt.upper;
+      w_lo(stateIndex(k) + j) = jt.lower + settings_.position_margin;
+      w_hi(stateIndex(k) + j) = jt.upper - settings_.position_margin;
       w_lo(stateIndex(k) + n + j) = -shrink * jt.velocity_limit;
       w_hi(stateIndex(k) + n + j) = shrink * jt.velocity_limit;
     }
@@ -281,12 +285,12 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
         for (Eigen::Index j = 0; j < settings_.follower_q_lower[f].size(); ++j) {
           const double lo = settings_.follower_q_lower[f](j), hi = settings_.follower_q_upper[f](j);
           if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
-          g_lo(rq) = lo;
-          g_hi(rq) = hi;
+          g_lo(rq) = lo + settings_.position_margin;
+          g_hi(rq) = hi - settings_.position_margin;
           ++rq;
         }
     const int r_det = r0 + n_sep_ + n_rate_ + n_qlim_;
-    g_lo(r_det) = settings_.det_eps;
+    g_lo(r_det) = settings_.det_eps * (1.0 + settings_.det_margin);
     g_hi(r_det) = inf;
     if (has_arm_) {
       g_lo(r_det + 1) = -inf;

@@ -146,8 +146,8 @@ void CentralizedOcp::bounds(VecD& w_lo, VecD& w_hi, VecD& g_lo, VecD& g_hi) cons
       const int off = stateIndex(k) + team_.stateOffset(i);
       for (int j = 0; j < n; ++j) {
         const Joint& jt = r.joints[static_cast<std::size_t>(j)];
-        w_lo(off + j) = jt.lower;
-        w_hi(off + j) = jt.upper;
+        w_lo(off + j) = jt.lower + settings_.position_margin;
+        w_hi(off + j) = jt.upper - settings_.position_margin;
         w_lo(off + n + j) = -shrink * jt.velocity_limit;
         w_hi(off + n + j) = shrink * jt.velocity_limit;
       }
@@ -172,7 +172,7 @@ void CentralizedOcp::bounds(VecD& w_lo, VecD& w_hi, VecD& g_lo, VecD& g_hi) cons
       const int nsep = countVolumes(r) * nobs + (i == 0 ? nobs : 0);
       g_lo.segment(b, nsep).setConstant(settings_.clearance);
       g_hi.segment(b, nsep).setConstant(inf);
-      g_lo(b + nsep) = settings_.det_eps;
+      g_lo(b + nsep) = settings_.det_eps * (1.0 + settings_.det_margin);
       g_hi(b + nsep) = inf;
       if (hasArm(r)) {
         const double lim = shrink * r.arm_speed_limit;

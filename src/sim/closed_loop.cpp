@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <functional>
+#include <numbers>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -18,6 +19,7 @@
 #include "cotrans/common/parallel.hpp"
 #include "cotrans/model/distance.hpp"
 #include "cotrans/model/mismatch.hpp"
+#include "cotrans/sim/constraint_monitor.hpp"
 #include "cotrans/sim/decentralized_agent.hpp"
 #include "cotrans/sim/plant.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
@@ -58,11 +60,19 @@ double clearanceLowerBound(const WorldEllipsoid<double>& a, const WorldEllipsoid
 
 // every constraint margin of the plant's current state; pairs whose certified lower bounds are
 // at or above `exact` are left at those bounds
+// `report` (optional): every hard state constraint checked against its true bound, each breach
+// recorded. The clearance thresholds in `exact` must then be >= 0, so that a group's minimum
+// is exact whenever it is negative.
 void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
              const std::vector<VecT<double>>& u, double t, TrajectorySample& s,
-             const ExactBelow& exact = {}) {
+             const ExactBelow& exact = {}, ConstraintReport* report = nullptr) {
   const TeamModel& team = sc.team;
   const int N = team.agents();
+  auto check = [&](ConstraintKind kind, int agent, int other, int index, bool upper, double bound,
+                   double value) {
+    if (report != nullptr && ConstraintReport::breached(value, bound, upper))
+      report->add(kind, agent, other, index, upper, bound, value, t);
+  };
   s.t = t;
   s.q.resize(static_cast<std::size_t>(N));
   s.qd.resize(static_cast<std::size_t>(N));
@@ -97,14 +107,32 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
     e.head(team.m()) = objectError(team.object, x_Oi, sc.x_des);
     e.tail(team.m()) = td.grasp[ui].v_O;
     s.e[ui] = e;
-    s.singularity_margin =
-        std::min(s.singularity_margin,
-                 std::abs((rd.J * rd.J.transpose()).determinant()) - sc.leader.det_eps);
+    const double det_eps = sc.settingsOf(i).det_eps;
+    const double det = std::abs((rd.J * rd.J.transpose()).determinant());
+    s.singularity_margin = std::min(s.singularity_margin, det - det_eps);
+    check(ConstraintKind::kSingularity, i + 1, 0, -1, false, det_eps, det);
     if (!r.arm_joints.empty() && std::isfinite(r.arm_speed_limit)) {
       double s2 = 0.0;
       for (int a : r.arm_joints) s2 += s.qd[ui](a) * s.qd[ui](a);
       s.arm_speed_margin = std::min(s.arm_speed_margin, r.arm_speed_limit - std::sqrt(s2));
+      check(ConstraintKind::kArmSpeed, i + 1, 0, -1, true, r.arm_speed_limit, std::sqrt(s2));
     }
+    if (report != nullptr)
+      for (int k = 0; k < n; ++k) {
+        const Joint& jt = r.joints[static_cast<std::size_t>(k)];
+        if (std::isfinite(jt.lower))
+          check(ConstraintKind::kJointPosition, i + 1, 0, k, false, jt.lower, s.q[ui](k));
+        if (std::isfinite(jt.upper))
+          check(ConstraintKind::kJointPosition, i + 1, 0, k, true, jt.upper, s.q[ui](k));
+        if (std::isfinite(jt.velocity_limit))
+          check(ConstraintKind::kJointSpeed, i + 1, 0, k, true, jt.velocity_limit,
+                std::abs(s.qd[ui](k)));
+      }
+    if (i == 0)  // the object's pitch, where the pose has it: Euler angles are singular at pi/2
+      for (int c = 0; c < team.object.m(); ++c)
+        if (team.object.taskRow(c) == 4)
+          check(ConstraintKind::kObjectPitch, 0, 0, c, true, std::numbers::pi / 2,
+                std::abs(x_Oi(c)));
     vols[ui] = volumesAt(r, rd, s.q[ui]);
   }
   s.obstacle_separation = 1e9;
@@ -120,22 +148,31 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   // both the threshold and the group's minimum so far, else its bound (which cannot be the
   // minimum) stands in. The pairs go in the order of their lower bounds, so that after the first
   // exact values most of the others are settled by their bounds alone.
-  using Pair = std::pair<const WorldEllipsoid<double>*, const WorldEllipsoid<double>*>;
+  // a pair of volumes with their owners: obstacle pairs (agent, 0 = the object; 1-based
+  // obstacle), agent pairs (agent, other agent), both 1-based
+  struct Pair {
+    const WorldEllipsoid<double>* first;
+    const WorldEllipsoid<double>* second;
+    int owner, other;
+  };
   std::vector<Pair> obstacle_pairs, agent_pairs;
   std::vector<WorldEllipsoid<double>> obstacles_w;
   obstacles_w.reserve(sc.obstacles.size());
   for (const Ellipsoid& o : sc.obstacles) obstacles_w.push_back(toWorld<double>(o));
-  for (const WorldEllipsoid<double>& ow : obstacles_w) {
-    obstacle_pairs.emplace_back(&ov, &ow);
-    for (const auto& va : vols)
-      for (const auto& v : va) obstacle_pairs.emplace_back(&v, &ow);
+  for (std::size_t o = 0; o < obstacles_w.size(); ++o) {
+    const int ob = static_cast<int>(o) + 1;
+    obstacle_pairs.push_back({&ov, &obstacles_w[o], 0, ob});
+    for (std::size_t a = 0; a < vols.size(); ++a)
+      for (const auto& v : vols[a])
+        obstacle_pairs.push_back({&v, &obstacles_w[o], static_cast<int>(a) + 1, ob});
   }
   for (std::size_t a = 0; a < vols.size(); ++a)
     for (std::size_t b = a + 1; b < vols.size(); ++b)
       for (const auto& va : vols[a])
-        for (const auto& vb : vols[b]) agent_pairs.emplace_back(&va, &vb);
-  auto group = [](const std::vector<Pair>& pairs, double& sep, double& clear, double sep_exact,
-                  double clear_exact) {
+        for (const auto& vb : vols[b])
+          agent_pairs.push_back({&va, &vb, static_cast<int>(a) + 1, static_cast<int>(b) + 1});
+  auto group = [&](const std::vector<Pair>& pairs, double& sep, double& clear, double sep_exact,
+                   double clear_exact, ConstraintKind kind) {
     const std::size_t n = pairs.size();
     std::vector<double> sep_lb(n), clear_lb(n);
     std::vector<std::size_t> by_sep(n), by_clear(n);
@@ -156,11 +193,19 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
       clear = std::min(clear, clear_lb[k] < std::min(clear, clear_exact)
                                   ? ellipsoidSignedDistance(*pairs[k].first, *pairs[k].second)
                                   : clear_lb[k]);
+    // the minimum is exact when negative (clear_exact >= 0): only then can a pair be in breach,
+    // and then every pair that may be is computed exactly (a breached run only)
+    if (report != nullptr && ConstraintReport::breached(clear, 0.0, false))
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!ConstraintReport::breached(clear_lb[k], 0.0, false)) continue;
+        const double d = ellipsoidSignedDistance(*pairs[k].first, *pairs[k].second);
+        check(kind, pairs[k].owner, pairs[k].other, -1, false, 0.0, d);
+      }
   };
   group(obstacle_pairs, s.obstacle_separation, s.obstacle_clearance_m, exact.obstacle_separation,
-        exact.obstacle_clearance);
+        exact.obstacle_clearance, ConstraintKind::kObstacleClearance);
   group(agent_pairs, s.agent_separation, s.agent_clearance_m, exact.agent_separation,
-        exact.agent_clearance);
+        exact.agent_clearance, ConstraintKind::kAgentClearance);
   s.obstacle_function = 0.0;
   if (!sc.obstacles.empty()) {
     const Ellipsoid& o = sc.obstacles.front();
@@ -206,10 +251,12 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
     if (!log) {
       exact.obstacle_separation = res.min_obstacle_separation;
       exact.agent_separation = res.min_agent_separation;
-      exact.obstacle_clearance = res.min_obstacle_clearance_m;
-      exact.agent_clearance = res.min_inter_agent_clearance_m;
+      // never below the true bound 0: a breach is then always computed exactly
+      exact.obstacle_clearance = std::max(res.min_obstacle_clearance_m, 0.0);
+      exact.agent_clearance = std::max(res.min_inter_agent_clearance_m, 0.0);
     }
-    measure(sc, td, xs, us, ts, sample, exact);
+    measure(sc, td, xs, us, ts, sample, exact, &res.constraints);
+    ++res.constraints.states_checked;
     if (w) {
       res.has_welds = true;
       sample.weld_position_m = w->position_m;
@@ -250,6 +297,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
     std::vector<char> log;
     std::vector<std::optional<WeldViolation>> weld;
     int n = 0;
+    double t0 = 0.0;  ///< t_j, the sampling instant the inputs were applied at
     BackgroundTask task;
     std::function<void()> body;
     std::exception_ptr error;
@@ -263,6 +311,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
     }
   };
   std::array<Interval, 2> intervals;
+  std::vector<VecT<double>> u_applied = u;  // the inputs of the previous interval (worker side)
   for (Interval& iv : intervals) {
     iv.x.assign(static_cast<std::size_t>(sub), x);
     iv.t.assign(static_cast<std::size_t>(sub), 0.0);
@@ -278,6 +327,24 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
           const VecT<double>& ui = p->u[static_cast<std::size_t>(i)];
           res.closed_loop_input_cost += sc.dt * ui.dot(sc.settingsOf(i).R.cwiseProduct(ui));
         }
+      }
+      // the set U_i: the applied inputs and their change from the previous interval's (zero
+      // before t = 0, as the plant starts), against the true bounds
+      ++res.constraints.intervals_checked;
+      for (int i = 0; i < N; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        const AgentOcpSettings& st = sc.settingsOf(i);
+        const VecT<double>& uv = p->u[ui];
+        for (int c = 0; c < team.m(); ++c) {
+          if (c < st.u_max.size() && ConstraintReport::breached(std::abs(uv(c)), st.u_max(c), true))
+            res.constraints.add(ConstraintKind::kInput, i + 1, 0, c, true, st.u_max(c),
+                                std::abs(uv(c)), p->t0);
+          const double rate = std::abs(uv(c) - u_applied[ui](c)) / sc.dt;
+          if (std::isfinite(st.du_max) && ConstraintReport::breached(rate, st.du_max, true))
+            res.constraints.add(ConstraintKind::kInputRate, i + 1, 0, c, true, st.du_max, rate,
+                                p->t0);
+        }
+        u_applied[ui] = uv;
       }
       for (int s = 0; s < p->n; ++s) {
         const auto us = static_cast<std::size_t>(s);
@@ -316,6 +383,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
     finish(iv);  // (measured two intervals ago)
     iv.u = u;
     iv.n = 0;
+    iv.t0 = j * sc.dt;
     for (int s = 0; s < sub; ++s) {
       try {
         plant->step(u, sc.plant_dt);

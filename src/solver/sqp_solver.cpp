@@ -63,8 +63,17 @@ struct SqpSolver::Impl {
   void setup(Nlp& p, const SqpSettings& settings);
   void linearize(Nlp& p, const SqpSettings& settings);
   void stepFromQp();
-  bool rollout(Nlp& p, const SqpSettings& settings, NlpSolveResult& res);
+  bool rollout(Nlp& p, double defect_threshold, NlpSolveResult& res);
   double stationarity();
+  /// Largest violation of a variable bound or a hard inequality row (softened rows excluded).
+  double inequalityViolation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv,
+                             double soft_penalty) const;
+  /// A real-time result is usable: dynamics defects within rti_violation_tolerance, bounds and
+  /// inequality rows within rti_inequality_tolerance.
+  static bool rtiUsable(const NlpSolveResult& r, const SqpSettings& s) {
+    return r.ok() && r.constraint_violation <= s.rti_violation_tolerance &&
+           r.inequality_violation <= s.rti_inequality_tolerance;
+  }
   double violation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv, bool soft_rows,
                    double soft_penalty, double* hard_l1, double* soft_l1) const;
   bool isSoft(int row, const SqpSettings& s) const {
@@ -390,17 +399,17 @@ void SqpSolver::Impl::stepFromQp() {
 }
 
 // The real-time iterate at w (g_t = g(w)) with its states simulated again from the first stage
-// whose dynamics defect exceeds the usable tolerance: x_{k+1} = Phi_k(x_k, u_k) from there on,
+// whose dynamics defect exceeds defect_threshold: x_{k+1} = Phi_k(x_k, u_k) from there on,
 // the inputs unchanged. Updates w, g_t and the reported point; false (nothing changed) if no
-// dynamics defect is above the tolerance or the Nlp provides no stageTransition.
-bool SqpSolver::Impl::rollout(Nlp& p, const SqpSettings& settings, NlpSolveResult& res) {
+// dynamics defect is above the threshold or the Nlp provides no stageTransition.
+bool SqpSolver::Impl::rollout(Nlp& p, double defect_threshold, NlpSolveResult& res) {
   const int N = lay.N;
   int first = -1;
   for (int k = 0; k < N && first < 0; ++k) {
     const auto kk = static_cast<std::size_t>(k);
     const int r0 = lay.dyn_row[kk], n = lay.x_size[kk + 1];
     for (int i = 0; i < n; ++i)
-      if (std::abs(g_t(r0 + i)) > settings.rti_violation_tolerance) {
+      if (std::abs(g_t(r0 + i)) > defect_threshold) {
         first = k;
         break;
       }
@@ -419,8 +428,21 @@ bool SqpSolver::Impl::rollout(Nlp& p, const SqpSettings& settings, NlpSolveResul
   res.rollout_stages = N - first;
   p.evaluate(w, res.objective, g_t);
   res.constraint_violation = violation(w, g_t, true, 0.0, nullptr, nullptr);
+  res.inequality_violation = inequalityViolation(w, g_t, 0.0);
   res.point.w = w;
   return true;
+}
+
+double SqpSolver::Impl::inequalityViolation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv,
+                                            double soft_penalty) const {
+  double mx = 0.0;
+  for (int v = 0; v < nw; ++v) mx = std::max({mx, w_lo(v) - wv(v), wv(v) - w_hi(v)});
+  for (int r = 0; r < ng; ++r) {
+    if (row_kind[static_cast<std::size_t>(r)] != 2) continue;
+    if (soft_penalty > 0.0 && g_lo(r) < g_hi(r)) continue;  // softened
+    mx = std::max({mx, g_lo(r) - gv(r), gv(r) - g_hi(r)});
+  }
+  return std::isnan(mx) ? std::numeric_limits<double>::infinity() : mx;
 }
 
 // |grad f + J^T lambda_qp - z_lo + z_hi|_inf at the last linearization (grad, jv), with the
@@ -539,6 +561,8 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   nlp.evaluate(m.w, res.objective, m.g_t);
   res.constraint_violation = m.violation(m.w, m.g_t, true, 0.0, nullptr, nullptr);
   res.violation_tolerance = settings_.rti_violation_tolerance;
+  res.inequality_violation = m.inequalityViolation(m.w, m.g_t, settings_.soft_penalty);
+  res.inequality_tolerance = settings_.rti_inequality_tolerance;
   res.point.w = m.w;
   res.point.lambda_g = m.lam;
   res.point.z_lo = m.z_lo;
@@ -557,10 +581,17 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
     feedback(nlp, m.x0_meas, res);
     res.preparation_time_s = seconds(t0, t1);
     res.solve_time_s = seconds(t0, Clock::now());
-    m.rti_ready = res.ok() && res.constraint_violation <= settings_.rti_violation_tolerance;
-    if (!m.rti_ready && res.ok() && settings_.rti_rollout && m.rollout(nlp, settings_, res)) {
+    m.rti_ready = Impl::rtiUsable(res, settings_);
+    // not usable: the states simulated again with the QP's inputs, from the first stage with a
+    // defect above the tolerance (or, when only an inequality is beyond its tolerance, from the
+    // first with any defect: the rows are then judged on a trajectory of the model)
+    const double defect_threshold = res.constraint_violation > settings_.rti_violation_tolerance
+                                        ? settings_.rti_violation_tolerance
+                                        : 0.0;
+    if (!m.rti_ready && res.ok() && settings_.rti_rollout &&
+        m.rollout(nlp, defect_threshold, res)) {
       res.solve_time_s = seconds(t0, Clock::now());
-      m.rti_ready = res.constraint_violation <= settings_.rti_violation_tolerance;
+      m.rti_ready = Impl::rtiUsable(res, settings_);
     }
     if (m.rti_ready || !settings_.rti_rescue) return;
     // the real-time iterate is not usable: converge from the same start within this call
@@ -655,7 +686,9 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
     g_t_at_w = true;
     // a real-time rescue: the first usable iterate is enough (g_t holds g(w))
     if (stop_violation >= 0.0 &&
-        m.violation(m.w, m.g_t, true, 0.0, nullptr, nullptr) <= stop_violation) {
+        m.violation(m.w, m.g_t, true, 0.0, nullptr, nullptr) <= stop_violation &&
+        m.inequalityViolation(m.w, m.g_t, settings_.soft_penalty) <=
+            settings_.rti_inequality_tolerance) {
       res.status = SolveStatus::kSolved;
       break;
     }
@@ -664,8 +697,13 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
   if (!have_g && !g_t_at_w) nlp.constraints(m.w, m.g_t);
   res.constraint_violation = m.violation(m.w, have_g ? m.g : m.g_t, true, 0.0, nullptr, nullptr);
   res.violation_tolerance = stop_violation >= 0.0 ? stop_violation : 1e-6;
+  res.inequality_violation =
+      m.inequalityViolation(m.w, have_g ? m.g : m.g_t, settings_.soft_penalty);
+  res.inequality_tolerance = stop_violation >= 0.0 ? settings_.rti_inequality_tolerance
+                                                   : std::numeric_limits<double>::infinity();
   // real-time mode: the first solve, and the first after an unusable one, converge fully
-  m.rti_ready = res.ok() && res.constraint_violation <= res.violation_tolerance;
+  m.rti_ready = res.ok() && res.constraint_violation <= res.violation_tolerance &&
+                res.inequality_violation <= res.inequality_tolerance;
   res.point.w = m.w;
   res.point.lambda_g = m.lam;
   res.point.z_lo = m.z_lo;

@@ -23,10 +23,12 @@ enum class FallbackKind { kNone, kShiftedPlan, kBrake };
 /// A solve's point is applied when the solver reports solved, acceptable or the iteration limit
 /// and the point violates no constraint or bound by more than the solver's violation_tolerance
 /// (1e-6 for Ipopt and the full SQP; SqpSettings::rti_violation_tolerance for a real-time
-/// iterate, which does not converge per sample).
+/// iterate, which does not converge per sample) and no bound or inequality row by more than
+/// its inequality_tolerance (a real-time iterate: SqpSettings::rti_inequality_tolerance).
 inline bool usableSolve(const NlpSolveResult& r) {
   return (r.ok() || r.status == SolveStatus::kMaxIterations) &&
-         r.constraint_violation <= r.violation_tolerance;
+         r.constraint_violation <= r.violation_tolerance &&
+         r.inequality_violation <= r.inequality_tolerance;
 }
 const char* toString(FallbackKind k);
 

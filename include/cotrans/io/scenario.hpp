@@ -59,8 +59,10 @@ struct ControllerSpec {
   int substeps = 1;
   TerminalMode terminal = TerminalMode::kOff;  ///< soft made every leader solve fail (docs)
   double terminal_penalty = 100.0;
-  double speed_margin = 0.0;  ///< relative tightening of speed bounds in the OCPs
-  double brake_gain = 5.0;    ///< fallback braking gain
+  double speed_margin = 0.0;     ///< relative tightening of speed bounds in the OCPs
+  double position_margin = 0.0;  ///< joint limits tightened by this in the OCPs (rad, m)
+  double det_margin = 0.0;       ///< relative tightening of det_eps in the OCPs
+  double brake_gain = 5.0;       ///< fallback braking gain
   /// Offset-free control (not in the paper): gain in [0, 1] of each agent's estimate of a
   /// constant input disturbance w_i (the plant acts like its model driven by u_i + w_i); the
   /// agent applies u_i - w_i. 0: off (the paper's scheme). sim/closed_loop.hpp.

@@ -48,6 +48,13 @@ struct AgentOcpSettings {
   /// followers' implied arm rates): bound (1 - speed_margin). The bounds hold at the nodes of
   /// the controller's model only; the margin absorbs the intersample overshoot on the plant.
   double speed_margin = 0.0;
+  /// Tightening of the joint position limits inside the OCP (rad or m, each side of every
+  /// finite limit, the followers' implied joint rows included) and relative tightening of the
+  /// singularity bound (abs(det(J J^T)) >= det_eps (1 + det_margin)). The bounds themselves
+  /// are the problem's; the margins absorb what the plant does between the nodes and what the
+  /// model does not see, as speed_margin does for the speeds. 0: the paper's sets.
+  double position_margin = 0.0;
+  double det_margin = 0.0;
   /// Fallback braking gain (N s/m, N m s/rad): u = u_g - brake_gain v_O (agent/fallback.hpp).
   double brake_gain = 5.0;
   /// Follower: the leader's plan counts as infeasible for this follower when the tracking

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cotrans/io/scenario.hpp"
+#include "cotrans/sim/constraint_monitor.hpp"
 #include "cotrans/sim/plant.hpp"
 #include "cotrans/solver/nlp.hpp"
 
@@ -101,6 +102,9 @@ struct RunResult {
   /// sum_j h sum_i u_i,j^T R_i u_i,j (applied inputs): what solvers are compared on.
   double closed_loop_tracking_cost = 0.0, closed_loop_input_cost = 0.0;
   bool converged = false;
+  /// every hard constraint at every plant step (and every applied input), against its true
+  /// bound; constraints.allHeld() is the run's promise
+  ConstraintReport constraints;
   bool plant_failed = false;
   std::string plant_error;
   TransportStats transport;

@@ -3,6 +3,7 @@
 // with a constraint Jacobian of fixed sparsity. Equalities have g_lo = g_hi.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -129,6 +130,13 @@ struct NlpSolveResult {
   /// The largest constraint violation a usable result may have: the solver's tolerance for a
   /// converged solve, a looser one for a real-time iteration, which does not converge per sample.
   double violation_tolerance = 1e-6;
+  /// The largest violation of a variable bound or an inequality row at the result (the rows
+  /// the applied plan must respect), and the most a usable result may have. Solvers that judge
+  /// every row by violation_tolerance leave the tolerance infinite; a real-time iteration,
+  /// whose dynamics defects may stay up to violation_tolerance, holds its inequalities to
+  /// SqpSettings::rti_inequality_tolerance.
+  double inequality_violation = 0.0;
+  double inequality_tolerance = std::numeric_limits<double>::infinity();
   NlpPoint point;
   bool ok() const { return status == SolveStatus::kSolved || status == SolveStatus::kAcceptable; }
 };

@@ -44,11 +44,19 @@ struct SqpSettings {
   bool project_hessian = false;
   /// L1 penalty of softened inequality rows (0: every row hard). Bounds and equalities stay hard.
   double soft_penalty = 0.0;
-  double armijo = 1e-4;                   ///< sufficient decrease of the merit function
-  double backtracking = 0.5;              ///< step reduction per trial
-  double min_step = 1e-6;                 ///< smallest line search step
-  double merit_penalty_margin = 1.1;      ///< nu >= margin * |multipliers|_inf
-  double rti_violation_tolerance = 1e-2;  ///< violation a real-time iterate may keep (usable)
+  double armijo = 1e-4;               ///< sufficient decrease of the merit function
+  double backtracking = 0.5;          ///< step reduction per trial
+  double min_step = 1e-6;             ///< smallest line search step
+  double merit_penalty_margin = 1.1;  ///< nu >= margin * |multipliers|_inf
+  /// Dynamics defects a real-time iterate may keep and still be usable: they are the next
+  /// iteration's to close, and do not change the applied input.
+  double rti_violation_tolerance = 1e-2;
+  /// Violation of a variable bound or an inequality row (path constraints, input rates, the
+  /// terminal set) a real-time iterate may keep and still be usable. These are what the
+  /// applied plan must respect: an iterate beyond it is simulated again (rti_rollout) and, if
+  /// still beyond, rescued by full SQP iterations. A single absolute tolerance for every row
+  /// let iterates through whose det(J J^T) row was 100% below its bound 0.01 (docs/solvers.md).
+  double rti_inequality_tolerance = 1e-6;
   /// Real-time mode: when an iterate is not usable, continue from it with full SQP iterations
   /// (line search) within the same call instead of reporting it, until an iterate is usable
   /// (violation at most rti_violation_tolerance; usually after one more iteration) or, with
@@ -57,7 +65,8 @@ struct SqpSettings {
   bool rti_rescue = true;
   bool rti_rescue_converge = false;
   /// Real-time mode: when an iterate is not usable because of dynamics defects above
-  /// rti_violation_tolerance, first simulate its states again with the model from the first
+  /// rti_violation_tolerance (or inequality rows above rti_inequality_tolerance), first
+  /// simulate its states again with the model from the first
   /// such stage on, with the QP's inputs (Nlp::stageTransition): x_{k+1} = Phi_k(x_k, u_k).
   /// The inputs, and so the applied one, stay those of the real-time iteration; the states
   /// become a trajectory of the model; every row and bound is evaluated again there. The
