@@ -57,6 +57,7 @@ add_library(cotrans
   src/io/scenario.cpp
   src/io/results.cpp
   src/io/scenario_yaml.cpp
+  src/io/scenario_generator.cpp
   src/sim/plant.cpp
   src/sim/decentralized_agent.cpp
   src/sim/closed_loop.cpp)

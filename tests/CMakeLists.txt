@@ -19,6 +19,7 @@ set(COTRANS_TEST_SOURCES
   solver/test_sqp_solver.cpp
   agent/test_controllers.cpp
   io/test_scenario_yaml.cpp
+  io/test_scenario_generator.cpp
   sim/test_closed_loop.cpp
   sim/test_plant.cpp
   sim/test_decentralized_agent.cpp

@@ -10,6 +10,7 @@
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "dds_commands.hpp"
+#include "generate_command.hpp"
 #include "model_check.hpp"
 #include "run_command.hpp"
 
@@ -140,6 +141,11 @@ int main(int argc, char** argv) {
   bench->add_option("--solver", bench_solver, "NLP solver of both controllers")
       ->check(CLI::IsMember(cotrans::availableSolvers()));
 
+  cotrans::app::GenerateCommandOptions gen;
+  CLI::App* generate = app.add_subcommand(
+      "generate", "Write a random feasible scenario (seeded; docs/generated-scenarios.md)");
+  cotrans::app::addGenerateOptions(generate, gen);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -202,6 +208,7 @@ int main(int argc, char** argv) {
       return cotrans::app::runPlantCommand(sc, plant_dds, plant_ro);
     }
     if (*check) return cotrans::app::runCheck(check_file);
+    if (*generate) return cotrans::app::runGenerate(gen);
     if (*render) return cotrans::app::renderRun(render_dir);
     if (*bench) {
       cotrans::Scenario sc =

@@ -321,3 +321,4 @@ if(COTRANS_WITH_DDS)
   add_test(NAME apps.dds_agent_bad_id_exits_2
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> agent --id 5 --domain 27; test $? -eq 2")
 endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/generated.cmake)

@@ -1,0 +1,71 @@
+# One run of the long tier's generated scenarios (tests/apps/generated.cmake): runs
+#   cotrans run SCENARIO --solver SOLVER --no-plots --out OUT
+# and fails unless its exit code is in ALLOWED (a ;-list; 4, a violated hard constraint, never
+# is) and summary.json exists and shows every constraint held: the constraint monitor's
+# constraints.all_held when the summary has it, and the margins of the summary (clearances,
+# singularity and arm-speed margins >= 0, inputs within u_max). Margins that are null (no
+# obstacle) are skipped.
+# Usage: cmake -DCOTRANS=... -DSCENARIO=... -DSOLVER=... -DOUT=... -DALLOWED="0" -DU_MAX=8.5 -P this
+file(REMOVE_RECURSE "${OUT}")
+string(TIMESTAMP t0 "%s")
+execute_process(COMMAND "${COTRANS}" run "${SCENARIO}" --solver "${SOLVER}" --no-plots --out "${OUT}"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(TIMESTAMP t1 "%s")
+math(EXPR wall "${t1} - ${t0}")
+message(STATUS "${SCENARIO} ${SOLVER}: exit ${rc} after ${wall} s")
+set(summary_file "${OUT}/summary.json")
+if(NOT EXISTS "${summary_file}")
+  message(FATAL_ERROR "exit ${rc}, no ${summary_file}\n${out}\n${err}")
+endif()
+file(READ "${summary_file}" summary)
+set(failed 0)
+if(rc EQUAL 4)
+  message(SEND_ERROR "exit 4: a hard constraint was violated")
+  set(failed 1)
+endif()
+list(FIND ALLOWED "${rc}" allowed_at)
+if(allowed_at EQUAL -1)
+  string(JSON conv ERROR_VARIABLE e GET "${summary}" converged)
+  message(SEND_ERROR "exit ${rc}, expected one of ${ALLOWED} (converged: ${conv})\n${err}")
+  set(failed 1)
+endif()
+string(JSON held ERROR_VARIABLE no_monitor GET "${summary}" constraints all_held)
+if(NOT no_monitor AND NOT held STREQUAL "ON" AND NOT held STREQUAL "true")
+  message(SEND_ERROR "constraints.all_held = ${held}")
+  set(failed 1)
+endif()
+foreach(check "plant_failed;equals;OFF" "min_obstacle_clearance_m;min;0"
+              "min_inter_agent_clearance_m;min;0" "min_singularity_margin;min;0"
+              "min_arm_speed_margin;min;0" "max_abs_input;max;${U_MAX}"
+              "max_obstacle_function;max;0")
+  list(GET check 0 key)
+  list(GET check 1 op)
+  list(GET check 2 bound)
+  string(JSON type ERROR_VARIABLE e TYPE "${summary}" ${key})
+  if(e OR type STREQUAL "NULL")
+    continue()
+  endif()
+  string(JSON value GET "${summary}" ${key})
+  if(op STREQUAL "equals")
+    if(NOT value STREQUAL bound)
+      message(SEND_ERROR "${key} = ${value}")
+      set(failed 1)
+    endif()
+  elseif(op STREQUAL "min")
+    # string(JSON) gives numbers as text (exponents included): awk compares them as doubles
+    execute_process(COMMAND awk "BEGIN { exit !(${value} < ${bound}) }" RESULT_VARIABLE under)
+    if(under EQUAL 0)
+      message(SEND_ERROR "${key} = ${value} < ${bound}: violated")
+      set(failed 1)
+    endif()
+  else()
+    execute_process(COMMAND awk "BEGIN { exit !(${value} > ${bound}) }" RESULT_VARIABLE over)
+    if(over EQUAL 0)
+      message(SEND_ERROR "${key} = ${value} > ${bound}: violated")
+      set(failed 1)
+    endif()
+  endif()
+endforeach()
+if(failed)
+  message(FATAL_ERROR "${SCENARIO} under ${SOLVER} failed (summary: ${summary_file})")
+endif()
