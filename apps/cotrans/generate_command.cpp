@@ -26,7 +26,9 @@ void addGenerateOptions(CLI::App* cmd, GenerateCommandOptions& o) {
 }
 
 int runGenerate(const GenerateCommandOptions& o) {
-  const ScenarioSpec spec = generateScenario(static_cast<std::uint32_t>(o.seed), o.generator);
+  GenerationReport report;
+  const ScenarioSpec spec =
+      generateScenario(static_cast<std::uint32_t>(o.seed), o.generator, &report);
   // the command that makes this file again (whatever --out was)
   std::ostringstream cmd;
   cmd << "cotrans generate --seed " << o.seed;
@@ -35,8 +37,14 @@ int runGenerate(const GenerateCommandOptions& o) {
   if (o.generator.duration != GeneratorOptions{}.duration)
     cmd << " --duration " << std::setprecision(17) << o.generator.duration;
   const Scenario sc = buildScenario(spec, spec.name);
+  std::string kinds;
+  for (GeneratedObstacleKind k : report.obstacle_kinds)
+    kinds += (kinds.empty() ? "" : ", ") + std::string(obstacleKindName(k));
+  if (kinds.empty()) kinds = "none";
   const std::string text = "# " + spec.name + ": a random feasible scenario, `" + cmd.str() +
-                           "` (docs/generated-scenarios.md)\n" + scenarioToYaml(sc);
+                           "` (docs/generated-scenarios.md)\n" + "# " +
+                           std::to_string(spec.agents.size()) + " agents, obstacles: " + kinds +
+                           "; draw " + std::to_string(report.attempts) + "\n" + scenarioToYaml(sc);
   if (o.out.empty()) {
     std::cout << text;
     return 0;

@@ -135,13 +135,12 @@ Ellipsoid drawObstacle(std::mt19937& eng, GeneratedObstacleKind kind, const Plan
 
 // one draw; false when a draw step fails (then the caller draws again)
 bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOptions& opt,
-                  std::uint32_t seed, ScenarioSpec& s) {
+                  std::uint32_t seed, ScenarioSpec& s, std::vector<GeneratedObstacleKind>& kinds) {
   s = base;
   s.name = "generated-" + std::to_string(seed);
   s.duration = opt.duration;
-  const int n =
-      opt.agents > 0 ? opt.agents : uniformInt(eng, kGeneratorMinAgents, kGeneratorMaxAgents);
-  const int k_obs = opt.obstacles >= 0 ? opt.obstacles : uniformInt(eng, 0, kGeneratorMaxObstacles);
+  const int n = opt.agents;  // both fixed by generateScenario
+  const int k_obs = opt.obstacles;
   // at least one agent on each side, at most three on one side
   const int n_north = uniformInt(eng, std::max(1, n - 3), std::min(3, n - 1));
   const int n_south = n - n_north;
@@ -233,6 +232,7 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
   // obstacles: the first forces a detour, the others of any kind; those that meet the plate or
   // the arms along the path are spaced along it so that the team meets one at a time
   s.obstacles.clear();
+  kinds.clear();
   std::vector<Placed> placed;
   const double len = std::hypot(goal.x - start.x, goal.y - start.y);
   for (int j = 0; j < k_obs; ++j) {
@@ -240,19 +240,20 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
                              : static_cast<GeneratedObstacleKind>(uniformInt(eng, 0, 3));
     bool ok = false;
     for (int tries = 0; tries < 30 && !ok; ++tries) {
-      const double sj = kind == GeneratedObstacleKind::kAbove ? uniformReal(eng, 0.2, 0.8)
-                                                              : uniformReal(eng, 0.3, 0.7);
+      // the first between 30 and 70 % of the path, the others anywhere from 20 to 85 %
+      const double sj = j == 0 ? uniformReal(eng, 0.3, 0.7) : uniformReal(eng, 0.2, 0.85);
       const Ellipsoid e = drawObstacle(eng, kind, start, goal, sj);
       const double extent = e.semi_axes.maxCoeff();
       ok = true;
       if (kind != GeneratedObstacleKind::kAbove)
         for (const Placed& p : placed)
           if (p.kind != GeneratedObstacleKind::kAbove &&
-              std::abs(p.s - sj) * len < p.extent + extent + 1.0)
+              std::abs(p.s - sj) * len < p.extent + extent + 0.8)
             ok = false;
       if (ok) {
         placed.push_back({kind, sj, extent});
         s.obstacles.push_back(e);
+        kinds.push_back(kind);
       }
     }
     if (!ok) return false;
@@ -339,7 +340,22 @@ std::string checkGeneratedScenario(const ScenarioSpec& spec, const GeneratorOpti
   return {};
 }
 
-ScenarioSpec generateScenario(std::uint32_t seed, const GeneratorOptions& opt) {
+const char* obstacleKindName(GeneratedObstacleKind kind) {
+  switch (kind) {
+    case GeneratedObstacleKind::kDetour:
+      return "detour";
+    case GeneratedObstacleKind::kAbove:
+      return "above";
+    case GeneratedObstacleKind::kBelow:
+      return "below";
+    case GeneratedObstacleKind::kUnderArm:
+      return "under-arm";
+  }
+  return "?";
+}
+
+ScenarioSpec generateScenario(std::uint32_t seed, const GeneratorOptions& opt,
+                              GenerationReport* report) {
   const std::string src = "generator";
   if (opt.agents != 0 && (opt.agents < kGeneratorMinAgents || opt.agents > kGeneratorMaxAgents))
     throw ScenarioError(src + ": agents: " + std::to_string(kGeneratorMinAgents) + " to " +
@@ -358,12 +374,25 @@ ScenarioSpec generateScenario(std::uint32_t seed, const GeneratorOptions& opt) {
 
   const ScenarioSpec base = parseScenarioSpec(paperScenarioYaml(), "scenarios/paper.yaml");
   std::mt19937 eng(seed);
-  std::string last = "no draw completed";
+  // team size and obstacle count once per seed: drawing them again with every retry would
+  // favour what passes the checks more often (fewer obstacles)
+  GeneratorOptions fixed = opt;
+  if (fixed.agents == 0) fixed.agents = uniformInt(eng, kGeneratorMinAgents, kGeneratorMaxAgents);
+  if (fixed.obstacles < 0) fixed.obstacles = uniformInt(eng, 0, kGeneratorMaxObstacles);
+  std::string last = "no draw completed", previous;
+  std::vector<GeneratedObstacleKind> kinds;
   for (int attempt = 0; attempt < opt.max_attempts; ++attempt) {
     ScenarioSpec s;
-    if (!drawScenario(eng, base, opt, seed, s)) continue;
-    last = checkGeneratedScenario(s, opt);
-    if (last.empty()) return s;
+    if (!drawScenario(eng, base, fixed, seed, s, kinds)) {
+      previous = "a draw step failed (reach, load shares or obstacle spacing)";
+      continue;
+    }
+    last = checkGeneratedScenario(s, fixed);
+    if (last.empty()) {
+      if (report != nullptr) *report = {attempt + 1, kinds, previous};
+      return s;
+    }
+    previous = last;
   }
   throw ScenarioError(src + ": seed " + std::to_string(seed) + ": no draw passed the checks in " +
                       std::to_string(opt.max_attempts) + " attempts (last: " + last + ")");

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "cotrans/io/scenario.hpp"
 
@@ -59,9 +60,20 @@ int uniformInt(std::mt19937& engine, int lo, int hi);
 /// empty string when every check passes, else what failed.
 std::string checkGeneratedScenario(const ScenarioSpec& spec, const GeneratorOptions& options);
 
+/// How a scenario was generated.
+struct GenerationReport {
+  int attempts = 0;                                   ///< draws made (the last one passed)
+  std::vector<GeneratedObstacleKind> obstacle_kinds;  ///< of spec.obstacles, in order
+  std::string last_rejection;  ///< why the draw before the last failed ("" if none did)
+};
+
+/// The kind's name: detour, above, below, under-arm.
+const char* obstacleKindName(GeneratedObstacleKind kind);
+
 /// A random feasible scenario for `seed` (see the file comment). Draws until a draw passes
 /// checkGeneratedScenario, at most options.max_attempts times (then throws ScenarioError);
 /// throws ScenarioError on options out of range. The spec's name is `generated-<seed>`.
-ScenarioSpec generateScenario(std::uint32_t seed, const GeneratorOptions& options = {});
+ScenarioSpec generateScenario(std::uint32_t seed, const GeneratorOptions& options = {},
+                              GenerationReport* report = nullptr);
 
 }  // namespace cotrans
