@@ -7,6 +7,8 @@ set(COTRANS_GENERATED_SEEDS 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 2
     26 27 28 29 30 CACHE STRING "seeds of the generated long-tier scenarios")
 set(COTRANS_GENERATED_EXIT "0" CACHE STRING
     "exit codes of `cotrans run` the generated long tier accepts (;-list)")
+set(COTRANS_GENERATED_SOLVERS "sqp-rti;sqp;ipopt" CACHE STRING
+    "solvers each generated long-tier scenario runs under")
 set(_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 foreach(_seed IN LISTS COTRANS_GENERATED_SEEDS)
   set(_file ${_gen_dir}/generated-${_seed}.yaml)
@@ -14,7 +16,7 @@ foreach(_seed IN LISTS COTRANS_GENERATED_SEEDS)
     COMMAND sh -c "mkdir -p '${_gen_dir}' && $<TARGET_FILE:cotrans_cli> generate --seed ${_seed} --out '${_file}' && $<TARGET_FILE:cotrans_cli> check '${_file}' > /dev/null")
   set_tests_properties(apps.generated_${_seed}_generate PROPERTIES LABELS long TIMEOUT 60
     FIXTURES_SETUP cotrans_generated_${_seed})
-  foreach(_solver sqp-rti sqp ipopt)
+  foreach(_solver IN LISTS COTRANS_GENERATED_SOLVERS)
     add_test(NAME apps.generated_${_seed}_${_solver}
       COMMAND ${CMAKE_COMMAND} -DCOTRANS=$<TARGET_FILE:cotrans_cli> -DSCENARIO=${_file}
               -DSOLVER=${_solver} -DOUT=${_gen_dir}/run-${_seed}-${_solver}
