@@ -24,7 +24,7 @@ namespace cotrans {
 struct GeneratorOptions {
   int agents = 0;           ///< team size, 2..5; 0: drawn from 2..5
   int obstacles = -1;       ///< number of obstacles, 0..3; -1: drawn from 0..3
-  double duration = 25.0;   ///< simulated seconds of the scenario
+  double duration = 30.0;   ///< simulated seconds of the scenario
   int max_attempts = 2000;  ///< draws tried before giving up (ScenarioError)
   /// Margins of the acceptance checks, beyond the scenario's own bounds:
   double joint_margin = 0.1;        ///< rad inside the (eps-shrunk) joint limits
