@@ -54,6 +54,7 @@ add_library(cotrans
   src/agent/agent_controller.cpp
   src/agent/fallback.cpp
   src/agent/centralized_controller.cpp
+  src/comm/validation.cpp
   src/io/scenario.cpp
   src/io/results.cpp
   src/io/scenario_yaml.cpp

@@ -23,6 +23,7 @@ set(COTRANS_TEST_SOURCES
   sim/test_plant.cpp
   sim/test_decentralized_agent.cpp
   comm/test_faults.cpp
+  comm/test_validation.cpp
   io/test_results.cpp)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp sim/test_mujoco_plant.cpp)
@@ -56,3 +57,10 @@ add_test(NAME install.find_package_consumer
     -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 900)
+
+# issue 17: an independent participant that publishes forged samples to a running team (the
+# idlc-generated C types through Cyclone's C API only; used by tests/apps/dds_forged.sh)
+if(COTRANS_WITH_DDS)
+  add_executable(forge_samples comm/forge_samples.cpp)
+  target_link_libraries(forge_samples PRIVATE CycloneDDS::ddsc cotrans_idl)
+endif()

@@ -5,5 +5,6 @@ cmake_minimum_required(VERSION 3.8)
 project(cotrans)
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
-rosidl_generate_interfaces(${PROJECT_NAME} "msg/Prediction.msg" "msg/MeasuredState.msg" "msg/AgentStatus.msg")
+rosidl_generate_interfaces(${PROJECT_NAME} "msg/Prediction.msg" "msg/MeasuredState.msg" "msg/AgentStatus.msg"
+  "msg/Hello.msg")
 ament_package()

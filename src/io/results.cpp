@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <stdexcept>
@@ -170,6 +171,16 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
     const TransportStats& t = r.transport;
     Json lost = Json::array();
     for (int a : t.lost_agents) lost.push_back(a);
+    Json by_reason = Json::object(), by_process = Json::object();
+    long rejected = 0;
+    for (int k = 0; k < kRejectReasons; ++k) {
+      by_reason[toString(static_cast<RejectReason>(k))] = t.rejected[static_cast<std::size_t>(k)];
+      rejected += t.rejected[static_cast<std::size_t>(k)];
+    }
+    for (const auto& [who, n] : t.rejected_by) by_process[who] = n;
+    char digest[24];
+    std::snprintf(digest, sizeof digest, "0x%016llx",
+                  static_cast<unsigned long long>(t.scenario_digest));
     j["transport"] = {
         {"transport", t.transport},
         {"mode", t.mode.empty() ? Json(nullptr) : Json(t.mode)},
@@ -192,7 +203,10 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
           {"team_hold_samples", t.team_hold_samples},
           {"plant_brakes", t.plant_brakes}}},
         {"qos", {{"liveliness_lost", t.liveliness_lost}, {"deadlines_missed", t.deadlines_missed}}},
-        {"lost_agents", lost}};
+        {"lost_agents", lost},
+        {"rejected_samples",
+         {{"total", rejected}, {"by_reason", by_reason}, {"by_process", by_process}}},
+        {"scenario_digest", t.scenario_digest != 0 ? Json(digest) : Json(nullptr)}};
   }
   j["infeasible_solves"] = infeasible;
   j["fallbacks"] = fallbacks;

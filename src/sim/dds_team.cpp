@@ -1,6 +1,8 @@
 #include "cotrans/sim/dds_team.hpp"
 
 #include <chrono>
+#include <cstdio>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <optional>
@@ -9,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/sim/decentralized_agent.hpp"
 
 namespace cotrans {
@@ -24,6 +27,9 @@ double secondsSince(Clock::time_point t0) {
 constexpr const char* kStateTopic = "cotrans/state";
 constexpr const char* kPredictionTopic = "cotrans/prediction";
 constexpr const char* kStatusTopic = "cotrans/status";
+constexpr const char* kHelloTopic = "cotrans/hello";
+// a peer that announced only another scenario for this long is refused for good [s]
+constexpr double kMismatchGrace = 1.0;
 constexpr double kPoll = 0.002;       // the longest a process sleeps in one wait [s]
 constexpr double kStartupWait = 1.0;  // real time: the first predictions' extra wait [s]
 
@@ -35,6 +41,93 @@ DdsQos topicQos(const DdsTeamOptions& o) {
   q.deadline_s = o.deadline_s;
   q.lease_s = o.lease_s;
   return q;
+}
+
+// the announcements: written once, no deadline (the writer is silent afterwards)
+DdsQos helloQos(const DdsTeamOptions& o) {
+  DdsQos q = topicQos(o);
+  q.deadline_s = 0.0;
+  return q;
+}
+
+Hello helloOf(const Scenario& sc, int sender, std::uint64_t digest) {
+  Hello h;
+  h.sender = sender;
+  h.scenario_digest = digest;
+  h.scenario = sc.name;
+  h.source = sc.source.empty() ? "built-in" : sc.source;
+  return h;
+}
+
+std::string describe(const Hello& h) {
+  return "scenario '" + h.scenario + "' from " + h.source + " (digest " +
+         digestText(h.scenario_digest) + ")";
+}
+
+/// Bad input from a peer: the team runs on two scenarios (exit 2).
+struct ScenarioMismatch : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+// the announcements a process has seen: which peers run its scenario, which another one
+struct HelloBook {
+  Hello self;
+  std::string who;
+  int agents = 0;
+  std::set<int> matching;
+  std::map<int, std::pair<Hello, Clock::time_point>> other;  // sender -> first mismatch
+  void add(std::vector<Hello>&& hellos, DdsReader<Hello>& reader) {
+    for (Hello& h : hellos) {
+      if (h.scenario_digest == self.scenario_digest) {
+        matching.insert(h.sender);
+        continue;
+      }
+      reader.reject({RejectReason::kScenarioDigest, "scenario_digest",
+                     digestText(h.scenario_digest) + ", this process runs " +
+                         digestText(self.scenario_digest)},
+                    h.sender);
+      if (!other.count(h.sender)) {
+        const std::string line = who + ": refused " + senderName(h.sender, agents) + ": it runs " +
+                                 describe(h) + ", " + who + " runs " + describe(self) + "\n";
+        std::cerr << line << std::flush;
+        other.emplace(h.sender, std::make_pair(std::move(h), Clock::now()));
+      }
+    }
+  }
+  // a peer that announced only another scenario, for longer than kMismatchGrace
+  void refuseMismatch(int sender) const {
+    if (matching.count(sender)) return;
+    const auto it = other.find(sender);
+    if (it == other.end() || secondsSince(it->second.second) < kMismatchGrace) return;
+    throw ScenarioMismatch(who + ": " + senderName(sender, agents) + " runs " +
+                           describe(it->second.first) + ", but " + who + " runs " + describe(self) +
+                           ": every process of a team must load the same scenario (the same "
+                           "file, --duration and --speed-margin)");
+  }
+};
+
+long total(const RejectCounts& c) {
+  long n = 0;
+  for (long v : c) n += v;
+  return n;
+}
+
+void add(RejectCounts& to, const RejectCounts& c) {
+  for (std::size_t k = 0; k < to.size(); ++k) to[k] += c[k];
+}
+
+// at exit: "agent 2: dropped 12 samples as invalid (size 8, writer 4)"
+void logRejected(const std::string& who, const RejectCounts& c) {
+  if (total(c) == 0) return;
+  std::string line = who + ": dropped " + std::to_string(total(c)) + " samples as invalid (";
+  bool first = true;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c[k] == 0) continue;
+    line += (first ? "" : ", ") + std::string(toString(static_cast<RejectReason>(k))) + " " +
+            std::to_string(c[k]);
+    first = false;
+  }
+  std::cerr << line + ")\n" << std::flush;
 }
 
 std::runtime_error timeoutError(const std::string& who, const std::string& what, double s) {
@@ -123,6 +216,32 @@ void recordStatus(const AgentStatus& s, AgentRunStats& st, TransportStats& ts) {
 
 }  // namespace
 
+std::uint64_t scenarioDigest(const Scenario& sc) {
+  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a 64
+  for (const unsigned char c : scenarioToYaml(sc)) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::string digestText(std::uint64_t d) {
+  char b[24];
+  std::snprintf(b, sizeof b, "0x%016llx", static_cast<unsigned long long>(d));
+  return b;
+}
+
+TeamShape teamShape(const Scenario& sc) {
+  TeamShape s;
+  s.digest = scenarioDigest(sc);
+  s.m = sc.team.m();
+  for (int i = 0; i < sc.team.agents(); ++i) {
+    s.nq.push_back(sc.team.robots[static_cast<std::size_t>(i)].nq());
+    s.nodes.push_back(sc.settingsOf(i).horizon + 1);
+  }
+  return s;
+}
+
 void DdsTeamOptions::validate() const {
   if (dds.domain < 0 || dds.domain > 232)
     throw std::invalid_argument("--domain: 0..232 expected, got " + std::to_string(dds.domain));
@@ -150,13 +269,35 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
   const int m = sc.team.m();
   const std::string who = "agent " + std::to_string(id + 1);
   DecentralizedAgent agent(sc, id, makeSolver(o.solver, sc.solver));
+  const TeamShape shape = teamShape(sc);
   DdsParticipant participant(o.dds);
   const DdsQos qos = topicQos(o);
   DdsReader<MeasuredState> states(participant, kStateTopic, qos);
   DdsReader<Prediction> predictions(participant, kPredictionTopic, qos);
   DdsReader<AgentStatus> peers(participant, kStatusTopic, qos);
+  DdsReader<Hello> hellos(participant, kHelloTopic, helloQos(o));
+  states.validateWith(shape, who);
+  predictions.validateWith(shape, who);
+  peers.validateWith(shape, who);
+  hellos.validateWith(shape, who);
   DdsWriter<Prediction> prediction_out(participant, kPredictionTopic, qos);
   DdsWriter<AgentStatus> status_out(participant, kStatusTopic, qos);
+  DdsWriter<Hello> hello_out(participant, kHelloTopic, helloQos(o));
+  HelloBook book{helloOf(sc, id, shape.digest), who, N, {}, {}};
+  hello_out.write(book.self);
+  // what this agent dropped, reported to the plant in its statuses (the part not sent yet)
+  RejectCounts reported{};
+  auto unreported = [&] {
+    RejectCounts c{};
+    add(c, states.rejected());
+    add(c, predictions.rejected());
+    add(c, peers.rejected());
+    add(c, hellos.rejected());
+    std::vector<int> d(c.size());
+    for (std::size_t k = 0; k < c.size(); ++k) d[k] = static_cast<int>(c[k] - reported[k]);
+    reported = c;
+    return d;
+  };
   FaultyOutbox<Prediction> outbox(o.faults, id);
   const auto t0 = Clock::now();
   auto flush = [&] {
@@ -181,6 +322,9 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     const auto wait0 = Clock::now();
     while (!state) {
       if (ddsStopRequested()) return 1;
+      // a plant on another scenario: refused (its states are dropped on their digest)
+      book.add(hellos.take(), hellos);
+      book.refuseMismatch(-1);
       for (MeasuredState& s : states.take())
         if (s.sample > last_sample || s.done) state = std::move(s);
       if (state) break;
@@ -192,6 +336,8 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     if (state->done) {
       // leave the last predictions in the transport before exiting
       outbox.flush(1e300, [&](const Prediction& p) { prediction_out.write(p); });
+      unreported();
+      logRejected(who, reported);
       return 0;
     }
     const int j = state->sample;
@@ -265,7 +411,9 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     }
     status.stale_predictions = stale;
     status.missing_predictions = missing;
-    outbox.send(agent.prediction(j, t), secondsSince(t0));
+    Prediction plan = agent.prediction(j, t);
+    plan.scenario_digest = shape.digest;
+    outbox.send(plan, secondsSince(t0));
     flush();
     const FaultCounts fc = outbox.takeCounts();
     status.sent = fc.sent;
@@ -277,6 +425,8 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     status.out_of_order_ignored = inbox.out_of_order - seen_out_of_order;
     seen_duplicates = inbox.duplicates;
     seen_out_of_order = inbox.out_of_order;
+    status.rejected = unreported();
+    status.scenario_digest = shape.digest;
     status_out.write(status);
   }
 }
@@ -285,19 +435,39 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   o.validate();
   const int N = sc.team.agents();
   const int m = sc.team.m();
+  const TeamShape shape = teamShape(sc);
   DdsParticipant participant(o.dds);
   const DdsQos qos = topicQos(o);
   DdsWriter<MeasuredState> state_out(participant, kStateTopic, qos);
   DdsReader<AgentStatus> statuses(participant, kStatusTopic, qos);
-  // every agent is there before the first instant
+  DdsWriter<Hello> hello_out(participant, kHelloTopic, helloQos(o));
+  DdsReader<Hello> hellos(participant, kHelloTopic, helloQos(o));
+  statuses.validateWith(shape, "plant");
+  hellos.validateWith(shape, "plant");
+  HelloBook book{helloOf(sc, -1, shape.digest), "plant", N, {}, {}};
+  hello_out.write(book.self);
+  // every agent is there, on this scenario, before the first instant
   const auto start = Clock::now();
-  while (state_out.matchedReaders() < N || statuses.matchedWriters() < N) {
+  auto announced = [&] {
+    for (int i = 0; i < N; ++i)
+      if (!book.matching.count(i)) return false;
+    return true;
+  };
+  for (;;) {
+    book.add(hellos.take(), hellos);
+    for (int i = 0; i < N; ++i) book.refuseMismatch(i);
+    if (state_out.matchedReaders() >= N && statuses.matchedWriters() >= N && announced()) break;
     if (ddsStopRequested()) throw std::runtime_error("plant: stopped before the agents joined");
-    if (secondsSince(start) > o.timeout_s)
-      throw std::runtime_error("plant: " + std::to_string(statuses.matchedWriters()) + " of " +
-                               std::to_string(N) + " agents joined within " +
-                               std::to_string(o.timeout_s) + " s");
-    statuses.waitForData(0.01);
+    if (secondsSince(start) > o.timeout_s) {
+      std::string silent;
+      for (int i = 0; i < N; ++i)
+        if (!book.matching.count(i)) silent += " " + std::to_string(i + 1);
+      throw std::runtime_error(
+          "plant: " + std::to_string(statuses.matchedWriters()) + " of " + std::to_string(N) +
+          " agents joined within " + std::to_string(o.timeout_s) + " s" +
+          (silent.empty() ? "" : "; not announced on this scenario:" + silent));
+    }
+    hellos.waitForData(0.01);
   }
   RunResult init;
   init.controller = "decentralized";
@@ -308,6 +478,20 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   init.transport.transport = "dds";
   init.transport.mode = o.lockstep ? "lockstep" : "real-time";
   init.transport.domain = o.dds.domain;
+  init.transport.scenario_digest = shape.digest;
+  init.transport.rejected_by["plant"] = 0;
+  // summary.json's keys: "plant", "agent_1", ...
+  const auto processKey = [](int i) { return "agent_" + std::to_string(i + 1); };
+  for (int i = 0; i < N; ++i) init.transport.rejected_by[processKey(i)] = 0;
+  // what the agents report they dropped
+  auto tally = [&](const AgentStatus& a, TransportStats& ts) {
+    long n = 0;
+    for (std::size_t k = 0; k < a.rejected.size() && k < ts.rejected.size(); ++k) {
+      ts.rejected[k] += a.rejected[k];
+      n += a.rejected[k];
+    }
+    ts.rejected_by[processKey(a.sender)] += n;
+  };
   // the robots' own brakes, for an instant without an input from their agent
   std::vector<std::unique_ptr<DecentralizedAgent>> brakes(static_cast<std::size_t>(N));
   std::set<int> lost;  // agents without an input at the last instant
@@ -318,15 +502,19 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
     s.sample = j;
     s.stamp = t;
     s.x = x;
+    s.scenario_digest = shape.digest;
     s.u.resize(static_cast<Eigen::Index>(N) * m);
     for (int i = 0; i < N; ++i)
       s.u.segment(static_cast<Eigen::Index>(i) * m, m) = u[static_cast<std::size_t>(i)];
     state_out.write(s);
+    book.add(hellos.take(), hellos);  // late announcements of another scenario: counted
     std::map<int, AgentStatus> got;
     const auto t0 = Clock::now();
     for (;;) {
-      for (AgentStatus& a : statuses.take())
-        if (a.sample == j && a.sender >= 0 && a.sender < N) got[a.sender] = std::move(a);
+      for (AgentStatus& a : statuses.take()) {
+        tally(a, res.transport);
+        if (a.sample == j) got[a.sender] = std::move(a);
+      }
       if (static_cast<int>(got.size()) == N) break;
       if (ddsStopRequested()) {
         stopped = true;
@@ -393,9 +581,22 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   done.sample = r.steps;
   done.stamp = r.sim_time_s;
   done.done = true;
+  done.scenario_digest = shape.digest;
   state_out.write(done);
   const auto end0 = Clock::now();
-  while (statuses.matchedWriters() > 0 && secondsSince(end0) < 5.0) statuses.waitForData(0.01);
+  while (statuses.matchedWriters() > 0 && secondsSince(end0) < 5.0) {
+    statuses.waitForData(0.01);
+    for (const AgentStatus& a : statuses.take()) tally(a, r.transport);
+  }
+  book.add(hellos.take(), hellos);
+  // what the plant itself dropped
+  add(r.transport.rejected, statuses.rejected());
+  add(r.transport.rejected, hellos.rejected());
+  r.transport.rejected_by["plant"] = total(statuses.rejected()) + total(hellos.rejected());
+  RejectCounts own{};
+  add(own, statuses.rejected());
+  add(own, hellos.rejected());
+  logRejected("plant", own);
   return r;
 }
 

@@ -320,4 +320,29 @@ if(COTRANS_WITH_DDS)
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --lockstep --drop 0.1 --domain 27; test $? -eq 2")
   add_test(NAME apps.dds_agent_bad_id_exits_2
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> agent --id 5 --domain 27; test $? -eq 2")
+
+  # issue 17: forged samples from an independent participant (tests/comm/forge_samples.cpp)
+  # while a real-time team runs: the team finishes normally, every forgery dropped and counted
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_forged)
+  add_test(NAME apps.dds_forged_samples_run
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/dds_forged.sh $<TARGET_FILE:cotrans_cli>
+            $<TARGET_FILE:forge_samples> ${_dir} 42)
+  set_tests_properties(apps.dds_forged_samples_run PROPERTIES TIMEOUT 600
+    LABELS realtime_dds RUN_SERIAL TRUE FIXTURES_SETUP cotrans_dds_forged)
+  add_test(NAME apps.dds_forged_samples_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_forged_samples_counted
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_forged.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_forged_samples_acceptance apps.dds_forged_samples_counted
+    PROPERTIES LABELS realtime_dds FIXTURES_REQUIRED cotrans_dds_forged)
+  # one scenario for the team: processes on different scenarios refuse each other, exit 2
+  add_test(NAME apps.dds_scenario_mismatch_refused
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/dds_mismatch.sh $<TARGET_FILE:cotrans_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/dds_mismatch 43)
+  set_tests_properties(apps.dds_scenario_mismatch_refused PROPERTIES TIMEOUT 300
+    LABELS realtime_dds RUN_SERIAL TRUE)
 endif()

@@ -45,6 +45,7 @@ Prediction samplePrediction() {
     p.x_O.push_back(x);
     p.v_O.push_back(v);
   }
+  p.scenario_digest = 0xfedcba9876543210ull;
   return p;
 }
 
@@ -125,6 +126,7 @@ class CdrDecoder {
     if (type == "int32") return static_cast<long long>(read<std::int32_t>());
     if (type == "uint32") return static_cast<long long>(read<std::uint32_t>());
     if (type == "int64") return static_cast<long long>(read<std::int64_t>());
+    if (type == "uint64") return static_cast<long long>(read<std::uint64_t>());
     if (type == "float64") return read<double>();
     if (type == "bool") return read<std::uint8_t>() != 0;
     if (type == "string") {
@@ -138,6 +140,12 @@ class CdrDecoder {
       const std::uint32_t n = read<std::uint32_t>();
       std::vector<double> v;
       for (std::uint32_t k = 0; k < n; ++k) v.push_back(read<double>());
+      return v;
+    }
+    if (type == "int32[]") {
+      const std::uint32_t n = read<std::uint32_t>();
+      std::vector<double> v;
+      for (std::uint32_t k = 0; k < n; ++k) v.push_back(read<std::int32_t>());
       return v;
     }
     ADD_FAILURE() << "type " << type << " not handled by the test";
@@ -248,6 +256,8 @@ TEST(Dds, CapturedPredictionDecodesByteByByteAgainstTheRos2Msg) {
   EXPECT_EQ(std::get<std::vector<double>>(v["qd_hat"]), flat(sent.qd_hat));
   EXPECT_EQ(std::get<std::vector<double>>(v["x_o1"]), flatT(sent.x_O));
   EXPECT_EQ(std::get<std::vector<double>>(v["v_o1"]), flatT(sent.v_O));
+  EXPECT_EQ(static_cast<std::uint64_t>(std::get<long long>(v["scenario_digest"])),
+            0xfedcba9876543210ull);
   // the fixed part byte by byte: int32 at 0, int64 aligned to 8, int32, double aligned to 8
   const std::vector<std::uint8_t>& b = bytes.front();
   const std::vector<std::uint8_t> head = {0x00, 0x01,              // CDR_LE
@@ -272,6 +282,7 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   s.x = Eigen::VectorXd::LinSpaced(6, -1.0, 1.5);
   s.u = Eigen::VectorXd::Constant(2, 4.25);
   s.done = true;
+  s.scenario_digest = 42;
   ws.write(s);
   AgentStatus a;
   a.sender = 1;
@@ -286,6 +297,8 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   a.stale_predictions = 1;
   a.dropped = 4;
   a.out_of_order_ignored = 2;
+  a.rejected = {0, 3, 0, 1};
+  a.scenario_digest = 0x8000000000000001ull;
   wa.write(a);
   const auto sb = receiveBytes(rs);
   const auto ab = receiveBytes(ra);
@@ -310,6 +323,10 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   EXPECT_EQ(std::get<long long>(va["stale_predictions"]), 1);
   EXPECT_EQ(std::get<long long>(va["dropped"]), 4);
   EXPECT_EQ(std::get<long long>(va["out_of_order_ignored"]), 2);
+  EXPECT_EQ(std::get<std::vector<double>>(va["rejected"]), (std::vector<double>{0, 3, 0, 1}));
+  EXPECT_EQ(static_cast<std::uint64_t>(std::get<long long>(va["scenario_digest"])),
+            0x8000000000000001ull);
+  EXPECT_EQ(std::get<long long>(vs["scenario_digest"]), 42);
 }
 
 TEST(Dds, LivelinessReportsAWriterThatIsGoneAndARestartedOneAsAlive) {
@@ -368,6 +385,115 @@ TEST(Dds, ParticipantsOfOneDomainInOneProcessShareItAndOutliveEachOther) {
   s.u = VecT<double>::Zero(3);
   w.write(s);
   EXPECT_EQ(receive(r, 1).size(), 1u);
+}
+
+// the shape samplePrediction fits: agent 2 (sender 2) of 4 joints, 3 nodes; the leader m = 3
+TeamShape sampleShape() {
+  TeamShape s;
+  s.digest = 0xfedcba9876543210ull;
+  s.m = 3;
+  s.nq = {4, 4, 4};
+  s.nodes = {3, 3, 3};
+  return s;
+}
+
+TEST(Dds, ReaderDropsInvalidSamplesAndSamplesOfAnotherWritersSender) {
+  DdsQos q;
+  DdsParticipant p(config(44));
+  DdsParticipant other(config(44));
+  // topics of this test only (the domain is shared with other tests)
+  DdsWriter<Prediction> w(p, "test/validation/prediction", q);
+  DdsWriter<Prediction> forger(other, "test/validation/prediction", q);
+  DdsReader<Prediction> r(p, "test/validation/prediction", q);
+  r.validateWith(sampleShape(), "test");
+  waitMatched(w, r);
+  waitMatched(forger, r);
+  Prediction leader = samplePrediction();
+  leader.sender = 0;
+  w.write(leader);
+  ASSERT_EQ(receive(r, 1).size(), 1u);
+  Prediction f = leader;  // well formed, but sender 0 is w's
+  forger.write(f);
+  f.q_hat[1](2) = std::nan("");
+  forger.write(f);
+  f = leader;
+  f.q_hat.pop_back();  // another horizon
+  f.qd_hat.pop_back();
+  f.x_O.pop_back();
+  f.v_O.pop_back();
+  w.write(f);
+  f = leader;
+  f.scenario_digest = 1;
+  w.write(f);
+  w.write(leader);  // still valid after all that
+  const auto got = receive(r, 1, 2.0);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].q_hat.size(), 3u);
+  const RejectCounts& c = r.rejected();
+  EXPECT_EQ(c[static_cast<std::size_t>(RejectReason::kWriter)], 1);
+  EXPECT_EQ(c[static_cast<std::size_t>(RejectReason::kNonFinite)], 1);
+  EXPECT_EQ(c[static_cast<std::size_t>(RejectReason::kSize)], 1);
+  EXPECT_EQ(c[static_cast<std::size_t>(RejectReason::kScenarioDigest)], 1);
+}
+
+TEST(Dds, DecodeSampleReadsTheWireBytesAndRejectsBrokenOnes) {
+  DdsQos q;
+  DdsParticipant p(config(44));
+  DdsWriter<Prediction> w(p, "test/decode/prediction", q);
+  DdsReader<Prediction> r(p, "test/decode/prediction", q);
+  waitMatched(w, r);
+  Prediction sent = samplePrediction();
+  sent.sender = 0;
+  w.write(sent);
+  const auto bytes = receiveBytes(r);
+  ASSERT_EQ(bytes.size(), 1u);
+  const std::vector<std::uint8_t>& b = bytes.front();
+  const TeamShape shape = sampleShape();
+  Prediction out;
+  EXPECT_FALSE(decodeSample<Prediction>(b, &shape, out));
+  EXPECT_EQ(out.q_hat, sent.q_hat);
+  EXPECT_EQ(out.v_O, sent.v_O);
+  EXPECT_EQ(out.scenario_digest, sent.scenario_digest);
+  // every truncation is malformed (or, cut at a field boundary, still caught), never a crash
+  for (std::size_t n = 0; n < b.size(); ++n) {
+    Prediction o;
+    const auto rej = decodeSample<Prediction>(std::span(b.data(), n), &shape, o);
+    EXPECT_TRUE(rej.has_value()) << n << " bytes accepted";
+  }
+  // nq (payload bytes 32..35, after the 4-byte header) = 1000: a size error
+  std::vector<std::uint8_t> nq = b;
+  nq[36] = 0xe8;
+  nq[37] = 0x03;
+  const auto r1 = decodeSample<Prediction>(nq, &shape, out);
+  ASSERT_TRUE(r1);
+  EXPECT_EQ(r1->reason, RejectReason::kSize);
+  EXPECT_EQ(r1->field, "nq");
+  // the q_hat length (payload bytes 40..43, after m) = 2^31: malformed
+  std::vector<std::uint8_t> len = b;
+  len[47] = 0x80;
+  const auto r2 = decodeSample<Prediction>(len, &shape, out);
+  ASSERT_TRUE(r2);
+  EXPECT_EQ(r2->reason, RejectReason::kMalformed);
+  // another encapsulation
+  std::vector<std::uint8_t> enc = b;
+  enc[1] = 0x07;
+  EXPECT_EQ(decodeSample<Prediction>(enc, &shape, out)->reason, RejectReason::kMalformed);
+  // bit flips everywhere: decoded or rejected, never undefined
+  for (std::size_t k = 4; k < b.size(); ++k) {
+    std::vector<std::uint8_t> flip = b;
+    flip[k] ^= 0xa5;
+    Prediction o;
+    const auto rej = decodeSample<Prediction>(flip, &shape, o);
+    if (!rej) {
+      EXPECT_EQ(o.q_hat.size(), 3u);
+    }
+  }
+  AgentStatus a;
+  Hello h;
+  MeasuredState s;
+  EXPECT_EQ(decodeSample<AgentStatus>(b, &shape, a).has_value(), true);
+  (void)decodeSample<Hello>(b, &shape, h);
+  (void)decodeSample<MeasuredState>(b, &shape, s);
 }
 
 }  // namespace

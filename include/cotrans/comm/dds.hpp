@@ -1,5 +1,5 @@
 // The DDS transport (Cyclone DDS, library cotrans_dds): a thin C++ layer over Cyclone's C API
-// for the three message types of idl/cotrans.idl (Prediction, MeasuredState, AgentStatus). The
+// for the message types of idl/cotrans.idl (Prediction, MeasuredState, AgentStatus, Hello). The
 // wire follows ROS 2's conventions (topics rt/..., types cotrans::msg::dds_::*_, XCDR1 little-
 // endian CDR, final); docs/transport.md documents the topics, the QoS and the wire layout. It
 // carries the paper's transmitted predictions (Section 4) where Assumption 2 does not hold.
@@ -7,11 +7,14 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "cotrans/comm/messages.hpp"
+#include "cotrans/comm/validation.hpp"
 
 namespace cotrans {
 
@@ -80,8 +83,18 @@ class DdsReader {
   ~DdsReader();
   DdsReader(const DdsReader&) = delete;
   DdsReader& operator=(const DdsReader&) = delete;
-  /// Every sample that arrived since the last take, oldest first.
+  /// Every valid sample that arrived since the last take, oldest first. Each one is validated
+  /// before it is converted (comm/validation.hpp): against the scenario's shape once
+  /// validateWith was called, else only against the message types' capacities; a sender id
+  /// (Prediction, AgentStatus, the plant of MeasuredState) must come from the writer that holds
+  /// it (SenderBinding). The rest is dropped, counted (rejected()) and logged once per reason.
   std::vector<T> take();
+  /// Validate against `shape` from now on; `who` names this process in the log ("agent 2").
+  void validateWith(const TeamShape& shape, const std::string& who);
+  /// Samples dropped as invalid, per reason (RejectReason).
+  const RejectCounts& rejected() const;
+  /// Counts and logs a rejection the caller found (a Hello of another scenario).
+  void reject(const Rejection& r, int sender);
   /// The same as bytes: the serialized samples as Cyclone holds them (a 4-byte encapsulation
   /// header, then the CDR payload), oldest first.
   std::vector<std::vector<std::uint8_t>> takeSerialized();
@@ -101,6 +114,19 @@ class DdsReader {
   struct Events;
   std::int32_t topic_ = 0, reader_ = 0, waitset_ = 0, readcond_ = 0;
   std::unique_ptr<Events> events_;
+  std::optional<TeamShape> shape_;
+  std::unique_ptr<RejectLog> log_;
+  SenderBinding binding_;
 };
+
+/// Decodes one serialized sample of T (Prediction, MeasuredState, AgentStatus, Hello) from
+/// bytes as the wire carries them (a 4-byte encapsulation header, CDR_LE or CDR_BE, then the
+/// XCDR1 payload; what takeSerialized returns) with Cyclone's own stream normalizer (the bounds
+/// checks a received sample passes), then validates it as DdsReader::take does (shape ==
+/// nullptr: capacities only; no sender binding, there is no writer). nullopt and `out` set when
+/// the sample is valid. For fuzzing: nothing in `bytes` is trusted.
+template <class T>
+std::optional<Rejection> decodeSample(std::span<const std::uint8_t> bytes, const TeamShape* shape,
+                                      T& out);
 
 }  // namespace cotrans

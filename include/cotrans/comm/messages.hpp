@@ -3,6 +3,7 @@
 // predicted pose x_O1 and velocity v_O1.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -21,6 +22,7 @@ struct Prediction {
   double stamp = 0.0;                       ///< t_j in seconds
   std::vector<VecJ<double>> q_hat, qd_hat;  ///< nodes k = 0..N
   std::vector<VecT<double>> x_O, v_O;       ///< leader only: x_O1(q^_k), v_O1(q^_k, q^dot_k)
+  std::uint64_t scenario_digest = 0;        ///< DDS: the sender's scenario (docs/transport.md)
 };
 
 /// The plant's measured team state at sampling instant j (Assumption 2: every agent measures
@@ -31,6 +33,7 @@ struct MeasuredState {
   Eigen::VectorXd x;   ///< the team state [q_1; qd_1; ...; q_N; qd_N] (TeamModel layout)
   Eigen::VectorXd u;   ///< the inputs applied over [t_j-1, t_j): [u_1; ...; u_N]
   bool done = false;   ///< the run is over: the agents exit
+  std::uint64_t scenario_digest = 0;  ///< DDS: the plant's scenario
 };
 
 /// An agent's input for instant j and its solver's report, sent to the plant process.
@@ -52,6 +55,18 @@ struct AgentStatus {
   /// fault injector and receiver events since the previous status (docs/transport.md)
   int sent = 0, dropped = 0, delayed = 0, duplicated = 0, reordered = 0;
   int duplicates_ignored = 0, out_of_order_ignored = 0;
+  /// samples the agent dropped as invalid since the previous status, per RejectReason
+  /// (comm/validation.hpp)
+  std::vector<int> rejected;
+  std::uint64_t scenario_digest = 0;  ///< DDS: the agent's scenario
+};
+
+/// A process's announcement of itself and the scenario it runs (DDS topic rt/cotrans/hello).
+struct Hello {
+  int sender = -1;  ///< -1 the plant, else the agent index
+  std::uint64_t scenario_digest = 0;
+  std::string scenario;  ///< the scenario's name
+  std::string source;    ///< where it was loaded from
 };
 
 /// Where agents publish and read predictions. Implementations: in-process (here), DDS (later).

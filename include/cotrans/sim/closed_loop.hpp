@@ -5,10 +5,13 @@
 // torques tau_i = J_i(q_i)^T u_i follow the plant's state at every plant step.
 #pragma once
 
+#include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "cotrans/comm/validation.hpp"
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/plant.hpp"
 #include "cotrans/solver/nlp.hpp"
@@ -75,6 +78,11 @@ struct TransportStats {
   long deadlines_missed = 0;  ///< REQUESTED_DEADLINE_MISSED events, plant side
   long agent_kills = 0, agent_restarts = 0;  ///< injected by `cotrans run --kill-agent`
   std::vector<int> lost_agents;              ///< agents (1-based) missing when the run stopped
+  /// received samples dropped as invalid (comm/validation.hpp), per reason, over every process
+  RejectCounts rejected{};
+  /// the same per process ("plant", "agent_1", ...): the total it dropped
+  std::map<std::string, long> rejected_by;
+  std::uint64_t scenario_digest = 0;  ///< dds: the team's scenario digest (0: none)
 };
 
 struct RunResult {

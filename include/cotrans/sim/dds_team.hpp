@@ -8,6 +8,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <string>
 
 #include "cotrans/comm/dds.hpp"
@@ -41,6 +42,14 @@ struct DdsTeamOptions {
   /// Throws std::invalid_argument naming the option when a value is out of range.
   void validate() const;
 };
+
+/// The 64-bit FNV-1a hash of scenarioToYaml(scenario), the effective scenario with every field:
+/// every process of a team announces it and refuses samples and peers with another one.
+std::uint64_t scenarioDigest(const Scenario& scenario);
+/// "0x" and 16 hex digits.
+std::string digestText(std::uint64_t digest);
+/// The dimensions every received sample is validated against (comm/validation.hpp).
+TeamShape teamShape(const Scenario& scenario);
 
 /// The stop flag the processes poll (set by SIGINT/SIGTERM handlers of the CLI).
 std::atomic<bool>& ddsStopRequested();

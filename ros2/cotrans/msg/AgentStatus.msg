@@ -24,3 +24,5 @@ int32 duplicated
 int32 reordered              # held back behind the next one
 int32 duplicates_ignored     # received again (same sequence number)
 int32 out_of_order_ignored   # received after a newer one
+int32[] rejected             # samples this agent dropped as invalid, per reason
+uint64 scenario_digest       # the agent's effective scenario (FNV-1a 64)

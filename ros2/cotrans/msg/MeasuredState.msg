@@ -5,3 +5,4 @@ float64 stamp         # t_j [s]
 float64[] x           # [q_1; qd_1; ...; q_N; qd_N]
 float64[] u           # inputs applied over [t_j-1, t_j), m per agent
 bool done             # the run is over: agents exit
+uint64 scenario_digest # the plant's effective scenario (FNV-1a 64)

@@ -9,3 +9,4 @@ float64[] q_hat       # nodes k = 0..N, nq each, node-major
 float64[] qd_hat      # nodes k = 0..N, nq each
 float64[] x_o1        # leader only: the object's predicted pose, m per node
 float64[] v_o1        # leader only: the object's predicted velocity, m per node
+uint64 scenario_digest # the sender's effective scenario (FNV-1a 64)

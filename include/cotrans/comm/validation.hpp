@@ -1,0 +1,142 @@
+// Validation of every sample a DDS process receives (docs/transport.md, "Validation"): pure
+// functions on the decoded wire values (sizes and spans as they came off the wire), run before
+// any conversion into the fixed-capacity message types of comm/messages.hpp. A sample from the
+// network is never trusted: a bad one is dropped, counted per reason and logged once per reason.
+// No DDS here, so unit tests and fuzzers feed these functions arbitrary structures.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <set>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "cotrans/comm/messages.hpp"
+
+namespace cotrans {
+
+/// Why a received sample was dropped. The order is the order of AgentStatus::rejected and of
+/// the wire's `rejected` sequence (docs/transport.md): append only.
+enum class RejectReason : int {
+  kMalformed = 0,   ///< the bytes do not decode as the topic's type
+  kScenarioDigest,  ///< the sender runs another scenario (digest differs)
+  kSender,          ///< sender id out of range for the topic
+  kWriter,          ///< the sender id belongs to another writer (not the plant, not that agent)
+  kSize,            ///< a sequence length or dimension does not match the scenario
+  kNonFinite,       ///< a NaN or infinite number
+  kValue,           ///< another out-of-range value (negative index or counter, unknown text)
+};
+inline constexpr int kRejectReasons = 7;
+/// "malformed", "scenario_digest", "sender", "writer", "size", "non_finite", "value"
+const char* toString(RejectReason r);
+using RejectCounts = std::array<long, kRejectReasons>;
+
+struct Rejection {
+  RejectReason reason = RejectReason::kValue;
+  std::string field;   ///< the offending field of the message ("q_hat", "nq", "sender")
+  std::string detail;  ///< what is wrong, with the values
+};
+
+/// What a receiver expects of the team's samples: its own scenario's dimensions and digest.
+struct TeamShape {
+  std::uint64_t digest = 0;  ///< scenarioDigest of the receiver's scenario
+  int m = 0;                 ///< task dimension
+  std::vector<int> nq;       ///< joints of agent i (its robot)
+  std::vector<int> nodes;    ///< nodes of agent i's predictions: its horizon + 1
+  int agents() const { return static_cast<int>(nq.size()); }
+  /// [q_1; qd_1; ...; q_N; qd_N]: sum of 2 nq_i
+  int stateSize() const;
+};
+
+/// A decoded Prediction_ as it came off the wire (the spans point into the decoder's buffers).
+struct PredictionWire {
+  std::int32_t sender = 0;
+  std::int64_t sequence = 0;
+  std::int32_t sample = 0;
+  double stamp = 0.0;
+  std::uint32_t nq = 0, m = 0;
+  std::span<const double> q_hat, qd_hat, x_o1, v_o1;
+  std::uint64_t scenario_digest = 0;
+};
+
+struct MeasuredStateWire {
+  std::int32_t sample = 0;
+  double stamp = 0.0;
+  std::span<const double> x, u;
+  bool done = false;
+  std::uint64_t scenario_digest = 0;
+};
+
+/// AgentStatus_: every scalar and string in `fields` (its u and rejected left empty), the two
+/// sequences as spans.
+struct AgentStatusWire {
+  AgentStatus fields;
+  std::span<const double> u;
+  std::span<const std::int32_t> rejected;
+};
+
+/// nullopt: the sample is valid for `shape`. With shape == nullptr (a reader that knows no
+/// scenario) only what the conversion needs is checked: capacities, consistent lengths,
+/// finiteness, non-negative indices. The digest is checked first, then the sender, the sizes,
+/// finiteness and the remaining values.
+std::optional<Rejection> validateSample(const PredictionWire& w, const TeamShape* shape);
+std::optional<Rejection> validateSample(const MeasuredStateWire& w, const TeamShape* shape);
+std::optional<Rejection> validateSample(const AgentStatusWire& w, const TeamShape* shape);
+/// A Hello's digest is not checked here (a mismatch is what the receiver looks for): its
+/// sender (-1 the plant, else an agent) and its text.
+std::optional<Rejection> validateSample(const Hello& w, const TeamShape* shape);
+
+/// The message of a wire value that passed validateSample (with or without a shape); throws
+/// std::invalid_argument when it does not fit the message's capacities.
+Prediction toMessage(const PredictionWire& w);
+MeasuredState toMessage(const MeasuredStateWire& w);
+AgentStatus toMessage(const AgentStatusWire& w);
+
+/// Which writer speaks for each sender id (the plant: -1). The first writer whose valid sample
+/// claimed the id holds it; when every writer that held it is gone (lost its liveliness or
+/// left: a killed process), the next writer takes it over (a restarted process); and an earlier
+/// holder that is alive again takes it back, so a peer that spoke during a liveliness lapse of
+/// the real one (a lease missed under load) loses the id as soon as the real one is back. Trust
+/// on first use: without DDS Security a peer that joins before the real one can take its id
+/// (docs/transport.md).
+class SenderBinding {
+ public:
+  /// nullopt: `writer` speaks for `sender` now (the earliest alive holder, or a new holder when
+  /// every earlier one is gone).
+  std::optional<Rejection> check(int sender, std::uint64_t writer,
+                                 const std::function<bool(std::uint64_t)>& gone);
+  /// The writer that spoke for `sender` last.
+  std::optional<std::uint64_t> writerOf(int sender) const;
+
+ private:
+  std::map<int, std::vector<std::uint64_t>> holders_;  ///< in the order they took the id
+  std::map<int, std::uint64_t> current_;
+};
+
+/// Counts rejections per reason and logs the first one of each reason (per log) to `out`:
+/// "<who>: dropped a sample on <topic> from <sender>: <field>: <detail> (reason <r>; further
+/// ones counted only)".
+class RejectLog {
+ public:
+  /// `agents`: the team size, to name senders (-1: unknown)
+  RejectLog(std::string who, std::string topic, std::ostream* out, int agents = -1);
+  void record(const Rejection& r, int sender);
+  const RejectCounts& counts() const { return counts_; }
+  long total() const;
+
+ private:
+  std::string who_, topic_;
+  std::ostream* out_;
+  int agents_ = -1;
+  RejectCounts counts_{};
+};
+
+/// "agent 2" for sender 1, "the plant" for -1, "sender 7 (no agent)" when out of range.
+std::string senderName(int sender, int agents);
+
+}  // namespace cotrans
