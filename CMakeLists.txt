@@ -29,8 +29,10 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # warnings for our own targets only (not exported)
 add_library(cotrans_warnings INTERFACE)
+# (the C++-only ones not for C: the idlc-generated cotrans.c is compiled in cotrans_dds)
 target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual)
+                       $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor -Wold-style-cast> -Wcast-align
+                       $<$<COMPILE_LANGUAGE:CXX>:-Woverloaded-virtual>)
 
 # ---- core library: model (robot, object, grasp, coupled dynamics, plant dynamics) ----
 find_package(Threads REQUIRED)
@@ -94,8 +96,20 @@ if(COTRANS_WITH_DDS)
   find_package(CycloneDDS REQUIRED)
   idlc_generate(TARGET cotrans_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/cotrans.idl
                 DEFAULT_EXTENSIBILITY final)
-  add_library(cotrans_dds src/comm/dds.cpp src/sim/dds_team.cpp)
+  add_library(cotrans_dds src/comm/dds.cpp src/comm/dds_security.cpp src/sim/dds_team.cpp)
   add_library(cotrans::cotrans_dds ALIAS cotrans_dds)
+  # DDS Security (--security): Cyclone's builtin plugins; Debian puts them in a private
+  # directory (libddsc0debian), which dlopen does not search, so the path is compiled in
+  find_path(COTRANS_DDS_SECURITY_PLUGIN_DIR libdds_security_auth.so
+    HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian
+    PATH_SUFFIXES libddsc0debian
+    DOC "directory of Cyclone DDS's security plugins (libdds_security_{auth,ac,crypto}.so)")
+  if(COTRANS_DDS_SECURITY_PLUGIN_DIR)
+    set_source_files_properties(src/comm/dds_security.cpp PROPERTIES COMPILE_DEFINITIONS
+      "COTRANS_DDS_SECURITY_PLUGIN_DIR=\"${COTRANS_DDS_SECURITY_PLUGIN_DIR}\"")
+  else()
+    message(STATUS "Cyclone DDS security plugins not found in libddsc0debian: --security leaves them to the loader's search path")
+  endif()
   target_include_directories(cotrans_dds PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

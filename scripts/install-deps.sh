@@ -18,6 +18,7 @@ PACKAGES=(
   ffmpeg                             # videos of runs (cotrans render, run --video)
   cyclonedds-dev cyclonedds-tools    # DDS transport (libddsc, idlc), issue 6
   iproute2                           # ip netns for the two-host transport test
+  libddsc0debian openssl             # DDS Security plugins, the test keystore (issue 17)
 )
 
 missing=()

@@ -44,6 +44,7 @@ std::vector<std::string> childArgs(const DdsTeamOptions& o) {
                                 "--interface", o.dds.interface,
                                 "--solver",    o.solver};
   for (const std::string& p : o.dds.peers) a.insert(a.end(), {"--peer", p});
+  if (!o.security_keystore.empty()) a.insert(a.end(), {"--security", o.security_keystore});
   if (o.lockstep) a.push_back("--lockstep");
   a.insert(a.end(), {"--agent-deadline",
                      number(o.agent_deadline_s),
@@ -163,6 +164,9 @@ void addDdsOptions(CLI::App* app, DdsTeamOptions& o) {
       ->check(CLI::Range(0.01, 1e3));
   app->add_option("--deadline", o.deadline_s, "DEADLINE period of every reader [s]")
       ->check(CLI::Range(0.001, 1e3));
+  app->add_option("--security", o.security_keystore,
+                  "DDS Security: SROS2-style keystore (scripts/make-dds-security.sh); each "
+                  "process uses its enclave KEYSTORE/enclaves/cotrans/{plant,agent_I}");
   app->add_option("--seed", o.faults.seed, "seed of the fault injection");
   app->add_option("--drop", o.faults.drop, "probability a prediction is dropped")
       ->check(CLI::Range(0.0, 1.0));
@@ -185,12 +189,29 @@ void installStopHandlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& o) {
+namespace {
+
+// o with the DDS Security files of `enclave` (or --enclave) when --security is given
+DdsTeamOptions withSecurity(const DdsTeamOptions& o, const std::string& enclave) {
+  DdsTeamOptions s = o;
+  if (!o.security_keystore.empty())
+    s.dds.security = ddsSecurityFromKeystore(
+        o.security_keystore, o.security_enclave.empty() ? enclave : o.security_enclave);
+  else if (!o.security_enclave.empty())
+    throw std::invalid_argument("--enclave: needs --security KEYSTORE");
+  return s;
+}
+
+}  // namespace
+
+int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& options) {
+  const DdsTeamOptions o = withSecurity(options, agentEnclave(id));
   installStopHandlers();
   return runDdsAgent(sc, id, o);
 }
 
-int runPlantCommand(const Scenario& sc, const DdsTeamOptions& o, const RunOptions& ro) {
+int runPlantCommand(const Scenario& sc, const DdsTeamOptions& options, const RunOptions& ro) {
+  const DdsTeamOptions o = withSecurity(options, plantEnclave());
   installStopHandlers();
   const fs::path dir = outputDir(sc, ro);
   fs::create_directories(dir);
@@ -209,6 +230,11 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
   const int N = sc.team.agents();
   if (launch.kill.agent < 0 || launch.kill.agent > N)
     throw std::invalid_argument("--kill-agent: 1.." + std::to_string(N) + " expected");
+  // every process's enclave, before any process starts: a missing file exits 2 here
+  if (!o.security_keystore.empty()) {
+    withSecurity(o, plantEnclave());
+    for (int i = 0; i < N; ++i) withSecurity(o, agentEnclave(i));
+  }
   const fs::path dir = outputDir(sc, ro);
   fs::create_directories(dir);
   std::vector<std::string> common;

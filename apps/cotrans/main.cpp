@@ -108,6 +108,8 @@ int main(int argc, char** argv) {
   agent_cmd->add_option("--speed-margin", agent_speed_margin, "overrides controller.speed_margin")
       ->check(CLI::Range(0.0, 0.99));
   cotrans::app::addDdsOptions(agent_cmd, agent_dds);
+  agent_cmd->add_option("--enclave", agent_dds.security_enclave,
+                        "with --security: the keystore's enclave (default cotrans/agent_I)");
   std::string plant_file;
   double plant_duration = -1.0;
   cotrans::DdsTeamOptions plant_dds;
@@ -125,6 +127,8 @@ int main(int argc, char** argv) {
   plant_cmd->add_option("--speed-margin", plant_speed_margin, "overrides controller.speed_margin")
       ->check(CLI::Range(0.0, 0.99));
   cotrans::app::addDdsOptions(plant_cmd, plant_dds);
+  plant_cmd->add_option("--enclave", plant_dds.security_enclave,
+                        "with --security: the keystore's enclave (default cotrans/plant)");
 
   std::string bench_file, bench_out, bench_solver = "ipopt";
   double bench_duration = -1.0;

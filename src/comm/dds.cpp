@@ -258,13 +258,27 @@ DdsParticipant::DdsParticipant(const DdsConfig& config) : domain_(config.domain)
     check(d, "domain " + std::to_string(config.domain));
     it = reg.domains.emplace(config.domain, std::make_pair(d, 0)).first;
   }
-  participant_ =
-      dds_create_participant(static_cast<dds_domainid_t>(config.domain), nullptr, nullptr);
+  // DDS Security (opt-in): the plugins and the enclave's files as participant properties
+  dds_qos_t* pqos = nullptr;
+  if (config.security.enabled()) {
+    pqos = dds_create_qos();
+    for (const auto& [name, value] : ddsSecurityProperties(config.security))
+      dds_qset_prop(pqos, name.c_str(), value.c_str());
+  }
+  participant_ = dds_create_participant(static_cast<dds_domainid_t>(config.domain), pqos, nullptr);
+  if (pqos) dds_delete_qos(pqos);
   if (participant_ < 0) {
     if (it->second.second == 0) {
       dds_delete(it->second.first);
       reg.domains.erase(it);
     }
+    if (config.security.enabled())
+      throw std::invalid_argument(
+          "DDS Security: the plugins refused enclave " + config.security.enclave + " (" +
+          dds_strretcode(participant_) +
+          "): cert.pem must be signed by identity_ca.cert.pem and match key.pem, "
+          "governance.p7s and permissions.p7s signed by permissions_ca.cert.pem, "
+          "permissions.xml's subject_name that of cert.pem, and every validity current");
     check(participant_, "participant");
   }
   ++it->second.second;

@@ -320,4 +320,59 @@ if(COTRANS_WITH_DDS)
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --lockstep --drop 0.1 --domain 27; test $? -eq 2")
   add_test(NAME apps.dds_agent_bad_id_exits_2
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> agent --id 5 --domain 27; test $? -eq 2")
+
+  # Issue 17: DDS Security (docs/transport.md, "Secure mode"), domains 71-74. The team's
+  # keystore and a foreign one (another CA, another organization), both made by the script.
+  set(_ks ${CMAKE_CURRENT_BINARY_DIR}/dds_security_keystores)
+  # the paper team's MeasuredState sizes (3 agents, n_i = 4: x 2 x 12, u 12), for the forged state
+  set(COTRANS_TEAM_NX 24)
+  set(COTRANS_TEAM_NU 12)
+  set(_mk bash ${PROJECT_SOURCE_DIR}/scripts/make-dds-security.sh)
+  add_test(NAME apps.dds_security_keystores
+    COMMAND sh -c "rm -rf '${_ks}' && ${_mk} '${_ks}/team' && ${_mk} --org intruders '${_ks}/foreign' && openssl smime -verify -text -in '${_ks}/team/enclaves/cotrans/agent_2/permissions.p7s' -CAfile '${_ks}/team/public/permissions_ca.cert.pem' | grep -q 'CN=agent_2,O=cotrans' && openssl verify -CAfile '${_ks}/team/public/identity_ca.cert.pem' '${_ks}/team/enclaves/cotrans/plant/cert.pem' && ! openssl verify -CAfile '${_ks}/team/public/identity_ca.cert.pem' '${_ks}/foreign/enclaves/cotrans/plant/cert.pem'")
+  set_tests_properties(apps.dds_security_keystores PROPERTIES LABELS unit
+    FIXTURES_SETUP cotrans_dds_keystores)
+  # the same 3 s lock-step run, plain (the reference) and secure with three intruders
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_security_plain)
+  add_test(NAME apps.dds_security_plain_reference_run
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --lockstep --duration 3 --timeout 8 --domain 71 --out '${_dir}'; test $? -eq 1")
+  set(_intruder sh ${CMAKE_CURRENT_SOURCE_DIR}/dds_security.sh)
+  add_test(NAME apps.dds_security_secure_run_with_intruders
+    COMMAND ${_intruder} secure $<TARGET_FILE:cotrans_cli> $<TARGET_FILE:dds_intruder>
+            ${CMAKE_CURRENT_BINARY_DIR}/dds_security_secure 72 ${_ks}/team ${_ks}/foreign
+            ${COTRANS_TEAM_NX} ${COTRANS_TEAM_NU})
+  add_test(NAME apps.dds_security_equals_plain
+    COMMAND ${CMAKE_COMMAND} -DREFERENCE=${_dir}/summary.json
+            -DCANDIDATE=${CMAKE_CURRENT_BINARY_DIR}/dds_security_secure/run/summary.json
+            "-DPATHS=closed_loop_cost.total;closed_loop_cost.tracking;closed_loop_cost.input;final_error.position_m;final_error.orientation_rad;final_error.velocity;x_O_final.0;x_O_final.1;x_O_final.2;min_obstacle_clearance_m;min_inter_agent_clearance_m;min_singularity_margin;min_arm_speed_margin;max_abs_input;max_grasp_inconsistency;fallbacks;steps"
+            -DREL_TOL=0 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
+  # the control: without security the intruder's forged state reaches the agents and the team
+  # fails, so the secure run's normal end is the security's doing
+  add_test(NAME apps.dds_security_plain_team_falls_to_the_intruder
+    COMMAND ${_intruder} plain $<TARGET_FILE:cotrans_cli> $<TARGET_FILE:dds_intruder>
+            ${CMAKE_CURRENT_BINARY_DIR}/dds_security_plain_intruder 73
+            ${COTRANS_TEAM_NX} ${COTRANS_TEAM_NU})
+  # a plant with a certificate of another CA (and its key) is refused when it starts: exit 2
+  set(_bad ${CMAKE_CURRENT_BINARY_DIR}/dds_security_bad)
+  add_test(NAME apps.dds_security_foreign_certificate_exits_2
+    COMMAND sh -c "rm -rf '${_bad}' && cp -r '${_ks}/team' '${_bad}' && cp '${_ks}/foreign/enclaves/cotrans/plant/cert.pem' '${_ks}/foreign/enclaves/cotrans/plant/key.pem' '${_bad}/enclaves/cotrans/plant/' && out=$($<TARGET_FILE:cotrans_cli> plant --security '${_bad}' --domain 74 --duration 1 --timeout 2 --no-plots --out '${_bad}/out' 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'refused enclave .*cotrans/plant'")
+  # a missing file of one enclave: exit 2 naming it, before any process starts
+  set(_miss ${CMAKE_CURRENT_BINARY_DIR}/dds_security_missing)
+  add_test(NAME apps.dds_security_missing_file_exits_2
+    COMMAND sh -c "rm -rf '${_miss}' && cp -r '${_ks}/team' '${_miss}' && rm '${_miss}/enclaves/cotrans/agent_2/permissions.p7s' && out=$($<TARGET_FILE:cotrans_cli> run --transport dds --security '${_miss}' --domain 74 --duration 1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'agent_2/permissions.p7s: no such file'")
+  set_tests_properties(apps.dds_security_missing_file_exits_2 PROPERTIES LABELS unit
+    FIXTURES_REQUIRED cotrans_dds_keystores)
+  set_tests_properties(apps.dds_security_plain_reference_run PROPERTIES TIMEOUT 300
+    FIXTURES_SETUP cotrans_dds_security_plain)
+  set_tests_properties(apps.dds_security_secure_run_with_intruders PROPERTIES TIMEOUT 300
+    FIXTURES_REQUIRED cotrans_dds_keystores FIXTURES_SETUP cotrans_dds_security_secure)
+  set_tests_properties(apps.dds_security_equals_plain PROPERTIES
+    FIXTURES_REQUIRED "cotrans_dds_security_plain;cotrans_dds_security_secure")
+  set_tests_properties(apps.dds_security_plain_team_falls_to_the_intruder PROPERTIES TIMEOUT 300)
+  set_tests_properties(apps.dds_security_foreign_certificate_exits_2 PROPERTIES TIMEOUT 120
+    FIXTURES_REQUIRED cotrans_dds_keystores)
+  set_tests_properties(apps.dds_security_plain_reference_run
+    apps.dds_security_secure_run_with_intruders apps.dds_security_equals_plain
+    apps.dds_security_plain_team_falls_to_the_intruder apps.dds_security_foreign_certificate_exits_2
+    PROPERTIES LABELS realtime_dds RUN_SERIAL TRUE)
 endif()

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cotrans/comm/dds_security.hpp"
 #include "cotrans/comm/messages.hpp"
 
 namespace cotrans {
@@ -30,6 +31,7 @@ struct DdsConfig {
   std::string interface = "lo";                    ///< network interface (an address or a name)
   std::vector<std::string> peers = {"127.0.0.1"};  ///< unicast discovery peers
   bool multicast = false;                          ///< multicast discovery (off: peers only)
+  DdsSecurity security;  ///< DDS Security files of the participant (default: off)
 };
 
 /// The XML Cyclone reads for `c` (shared memory off, the given interface, unicast peers).

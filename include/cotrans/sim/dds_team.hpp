@@ -38,6 +38,11 @@ struct DdsTeamOptions {
   double lease_s = 0.5;     ///< LIVELINESS lease of every writer
   double deadline_s = 1.0;  ///< DEADLINE period of every reader
   FaultModel faults;        ///< applied to the predictions each agent sends
+  /// --security: the SROS2-style keystore of DDS Security (scripts/make-dds-security.sh);
+  /// empty: off. Each process uses its role's enclave (plantEnclave(), agentEnclave(id)), or
+  /// --enclave.
+  std::string security_keystore;
+  std::string security_enclave;
   /// Throws std::invalid_argument naming the option when a value is out of range.
   void validate() const;
 };
