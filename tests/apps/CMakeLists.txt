@@ -327,9 +327,9 @@ if(COTRANS_WITH_DDS)
   # the paper team's MeasuredState sizes (3 agents, n_i = 4: x 2 x 12, u 12), for the forged state
   set(COTRANS_TEAM_NX 24)
   set(COTRANS_TEAM_NU 12)
-  set(_mk bash ${PROJECT_SOURCE_DIR}/scripts/make-dds-security.sh)
+  set(_mk "bash ${PROJECT_SOURCE_DIR}/scripts/make-dds-security.sh")
   add_test(NAME apps.dds_security_keystores
-    COMMAND sh -c "rm -rf '${_ks}' && ${_mk} '${_ks}/team' && ${_mk} --org intruders '${_ks}/foreign' && openssl smime -verify -text -in '${_ks}/team/enclaves/cotrans/agent_2/permissions.p7s' -CAfile '${_ks}/team/public/permissions_ca.cert.pem' | grep -q 'CN=agent_2,O=cotrans' && openssl verify -CAfile '${_ks}/team/public/identity_ca.cert.pem' '${_ks}/team/enclaves/cotrans/plant/cert.pem' && ! openssl verify -CAfile '${_ks}/team/public/identity_ca.cert.pem' '${_ks}/foreign/enclaves/cotrans/plant/cert.pem'")
+    COMMAND sh -c "rm -rf '${_ks}' && ${_mk} '${_ks}/team' && ${_mk} --org intruders '${_ks}/foreign' && ${_mk} --org intruders2 '${_ks}/foreign2' && openssl smime -verify -text -in '${_ks}/team/enclaves/cotrans/agent_2/permissions.p7s' -CAfile '${_ks}/team/public/permissions_ca.cert.pem' | grep -q 'CN=agent_2,O=cotrans' && openssl verify -CAfile '${_ks}/team/public/identity_ca.cert.pem' '${_ks}/team/enclaves/cotrans/plant/cert.pem' && ! openssl verify -CAfile '${_ks}/team/public/identity_ca.cert.pem' '${_ks}/foreign/enclaves/cotrans/plant/cert.pem'")
   set_tests_properties(apps.dds_security_keystores PROPERTIES LABELS unit
     FIXTURES_SETUP cotrans_dds_keystores)
   # the same 3 s lock-step run, plain (the reference) and secure with three intruders
@@ -340,7 +340,7 @@ if(COTRANS_WITH_DDS)
   add_test(NAME apps.dds_security_secure_run_with_intruders
     COMMAND ${_intruder} secure $<TARGET_FILE:cotrans_cli> $<TARGET_FILE:dds_intruder>
             ${CMAKE_CURRENT_BINARY_DIR}/dds_security_secure 72 ${_ks}/team ${_ks}/foreign
-            ${COTRANS_TEAM_NX} ${COTRANS_TEAM_NU})
+            ${_ks}/foreign2 ${COTRANS_TEAM_NX} ${COTRANS_TEAM_NU})
   add_test(NAME apps.dds_security_equals_plain
     COMMAND ${CMAKE_COMMAND} -DREFERENCE=${_dir}/summary.json
             -DCANDIDATE=${CMAKE_CURRENT_BINARY_DIR}/dds_security_secure/run/summary.json

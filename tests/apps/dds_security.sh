@@ -4,10 +4,15 @@
 # team's three topics and publishes a forged MeasuredState with done = true (on which every
 # agent that received it would end its run).
 #
-# Usage: dds_security.sh secure COTRANS INTRUDER OUT DOMAIN TEAM_KEYSTORE FOREIGN_KEYSTORE NX NU
+# Usage: dds_security.sh secure COTRANS INTRUDER OUT DOMAIN TEAM_KEYSTORE FOREIGN_KEYSTORE
+#                       FOREIGN_KEYSTORE2 NX NU
 #   the team runs with --security TEAM_KEYSTORE; intruders:
 #     plain    no DDS Security at all                          -> receives nothing, matches no reader
-#     foreign  certificates of FOREIGN_KEYSTORE (another CA)   -> receives nothing, matches no reader
+#     foreign  certificates of another CA: a reader (FOREIGN_KEYSTORE's monitor enclave) and a
+#              writer (FOREIGN_KEYSTORE2's plant enclave, allowed to publish the state), in two
+#              processes (Cyclone applies one permissions document per process) of two CAs (so
+#              that they do not match each other)
+#                                                            -> receives nothing, matches no reader
 #     monitor  the team's own read-only enclave cotrans/monitor -> receives samples (the control:
 #              the intruder program and the test can see the team), and its writer is refused
 #   and the team's run ends as a run without intruders (exit 1: a 3 s run does not converge;
@@ -32,13 +37,17 @@ run_team() { # extra options...
 if [ "$MODE" = secure ]; then
   TEAM=$6
   FOREIGN=$7
-  NX=$8
-  NU=$9
+  FOREIGN2=$8
+  NX=$9
+  NU=${10}
   "$INTRUDER" "$DOMAIN" 120 "$NX" "$NU" - - none >"$OUT/plain.log" 2>&1 &
   P1=$!
-  "$INTRUDER" "$DOMAIN" 120 "$NX" "$NU" "$FOREIGN/enclaves/cotrans/monitor" \
-    "$FOREIGN/enclaves/cotrans/plant" none >"$OUT/foreign.log" 2>&1 &
+  "$INTRUDER" "$DOMAIN" 120 "$NX" "$NU" "$FOREIGN/enclaves/cotrans/monitor" off none \
+    >"$OUT/foreign.log" 2>&1 &
   P2=$!
+  "$INTRUDER" "$DOMAIN" 120 "$NX" "$NU" off "$FOREIGN2/enclaves/cotrans/plant" none \
+    >"$OUT/foreign_writer.log" 2>&1 &
+  P4=$!
   "$INTRUDER" "$DOMAIN" 120 "$NX" "$NU" "$TEAM/enclaves/cotrans/monitor" \
     "$TEAM/enclaves/cotrans/monitor" data >"$OUT/monitor.log" 2>&1 &
   P3=$!
@@ -46,14 +55,18 @@ if [ "$MODE" = secure ]; then
   run_team --security "$TEAM"
   RC=$?
   sleep 1 # the intruders take what is still in flight
-  kill -TERM $P1 $P2 $P3
+  kill -TERM $P1 $P2 $P3 $P4
   wait $P1; R1=$?
   wait $P2; R2=$?
   wait $P3; R3=$?
-  for f in plain foreign monitor; do echo "--- $f"; cat "$OUT/$f.log"; done
+  wait $P4; R4=$?
+  for f in plain foreign foreign_writer monitor; do echo "--- $f"; cat "$OUT/$f.log"; done
   echo "--- team (exit $RC)"; tail -5 "$OUT/run.log"
   [ $R1 -eq 0 ] || { echo "FAIL: the plain intruder read the team or matched its readers"; fail=1; }
-  [ $R2 -eq 0 ] || { echo "FAIL: the foreign-CA intruder read the team or matched its readers"; fail=1; }
+  [ $R2 -eq 0 ] || { echo "FAIL: the foreign-CA intruder read the team"; fail=1; }
+  [ $R4 -eq 0 ] || { echo "FAIL: the foreign-CA intruder's forged state matched a team reader"; fail=1; }
+  grep -q "writer created" "$OUT/foreign_writer.log" ||
+    { echo "FAIL: the foreign-CA writer was not even created (the test would prove nothing)"; fail=1; }
   [ $R3 -eq 0 ] || { echo "FAIL: the team's own monitor enclave read nothing (the control)"; fail=1; }
   grep -q "writer refused by access control" "$OUT/monitor.log" ||
     { echo "FAIL: the read-only monitor enclave could create a writer"; fail=1; }

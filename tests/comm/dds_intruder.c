@@ -9,9 +9,11 @@
  * Each side is a participant of its own, with or without DDS Security: READ_ENCLAVE and
  * WRITE_ENCLAVE are enclave directories of a keystore (identity_ca.cert.pem, cert.pem, key.pem,
  * permissions_ca.cert.pem, governance.p7s, permissions.p7s) or "-" for a plain participant;
- * WRITE_ENCLAVE "off": no writer (a reader only).
+ * "off": no such side (a reader or a writer only). Cyclone's access control applies one
+ * permissions document per process (the first participant's), so two different enclaves need
+ * two processes: one with READ_ENCLAVE, one with WRITE_ENCLAVE.
  *
- * Usage: dds_intruder DOMAIN SECONDS NX NU READ_ENCLAVE|- WRITE_ENCLAVE|-|off none|data|reach
+ * Usage: dds_intruder DOMAIN SECONDS NX NU READ_ENCLAVE|-|off WRITE_ENCLAVE|-|off none|data|reach
  * Runs SECONDS or until SIGTERM/SIGINT, prints one report line, and exits
  *   none:  0 iff it received no sample and its writer never matched a team reader (or its
  *          writer was refused by access control), else 1;
@@ -117,6 +119,16 @@ static dds_entity_t reader(dds_entity_t p, const dds_topic_descriptor_t* d, cons
 #define FORGED_SAMPLE 1000000
 static long state_nx = -1, state_nu = -1;    /* the sizes of the first state received */
 static dds_instance_handle_t own_writer = 0; /* its own forged samples are not the team's */
+static dds_instance_handle_t own_reader = 0; /* nor its own state reader a team reader */
+static volatile uint32_t matched_total = 0;  /* team readers the forged state ever matched */
+
+/* every match, however short: an agent may match, take the forged state and leave between two
+ * polls */
+static void onMatched(dds_entity_t w, const dds_publication_matched_status_t st, void* arg) {
+  (void)w;
+  (void)arg;
+  if (st.current_count_change > 0 && st.last_subscription_handle != own_reader) ++matched_total;
+}
 
 /* valid samples waiting in r, taken */
 static long drain(dds_entity_t r, int is_state) {
@@ -148,7 +160,7 @@ int main(int argc, char** argv) {
   if (argc != 8 || (strcmp(argv[7], "none") != 0 && strcmp(argv[7], "data") != 0 &&
                     strcmp(argv[7], "reach") != 0)) {
     fprintf(stderr,
-            "usage: dds_intruder DOMAIN SECONDS NX NU READ_ENCLAVE|- WRITE_ENCLAVE|-|off "
+            "usage: dds_intruder DOMAIN SECONDS NX NU READ_ENCLAVE|-|off WRITE_ENCLAVE|-|off "
             "none|data|reach\n");
     return 2;
   }
@@ -187,31 +199,36 @@ int main(int argc, char** argv) {
     fprintf(stderr, "intruder: domain %ld: %s\n", domain, dds_strretcode(dom));
     return 2;
   }
-  const dds_entity_t rp = participant((dds_domainid_t)domain, argv[5]);
+  const int with_readers = strcmp(argv[5], "off") != 0;
+  const dds_entity_t rp = with_readers ? participant((dds_domainid_t)domain, argv[5]) : 0;
   const dds_entity_t wp = with_writer ? participant((dds_domainid_t)domain, argv[6]) : 0;
   if (rp < 0 || wp < 0) {
     dds_delete(dom);
     return 2;
   }
-  const dds_entity_t rs = reader(rp, &cotrans_msg_dds__MeasuredState__desc, "rt/cotrans/state");
-  const dds_entity_t rpred =
-      reader(rp, &cotrans_msg_dds__Prediction__desc, "rt/cotrans/prediction");
-  const dds_entity_t rstat = reader(rp, &cotrans_msg_dds__AgentStatus__desc, "rt/cotrans/status");
+  dds_entity_t rs = -1, rpred = -1, rstat = -1;
+  if (with_readers) {
+    rs = reader(rp, &cotrans_msg_dds__MeasuredState__desc, "rt/cotrans/state");
+    rpred = reader(rp, &cotrans_msg_dds__Prediction__desc, "rt/cotrans/prediction");
+    rstat = reader(rp, &cotrans_msg_dds__AgentStatus__desc, "rt/cotrans/status");
+  }
 
+  if (rs >= 0 && dds_get_instance_handle(rs, &own_reader) != DDS_RETCODE_OK) own_reader = 0;
   dds_entity_t w = -1;
   if (with_writer) {
     dds_qos_t* wq = teamQos();
     const dds_entity_t wt =
         dds_create_topic(wp, &cotrans_msg_dds__MeasuredState__desc, "rt/cotrans/state", wq, NULL);
     w = wt;
-    if (wt >= 0) w = dds_create_writer(wp, wt, wq, NULL);
+    dds_listener_t* l = dds_create_listener(NULL);
+    dds_lset_publication_matched(l, onMatched);
+    if (wt >= 0) w = dds_create_writer(wp, wt, wq, l);
+    dds_delete_listener(l);
     dds_delete_qos(wq);
   }
   if (with_writer && w < 0)
     fprintf(stderr, "intruder: writer rt/cotrans/state refused: %s\n", dds_strretcode(w));
-  dds_instance_handle_t own_reader = 0;
   if (w >= 0 && dds_get_instance_handle(w, &own_writer) != DDS_RETCODE_OK) own_writer = 0;
-  if (rs >= 0 && dds_get_instance_handle(rs, &own_reader) != DDS_RETCODE_OK) own_reader = 0;
 
   /* the forged sample: a state far ahead that says the run is over */
   double* x = calloc((size_t)nx + 1, sizeof(double));
@@ -234,12 +251,6 @@ int main(int argc, char** argv) {
     n_pred += drain(rpred, 0);
     n_stat += drain(rstat, 0);
     if (w >= 0) {
-      /* the readers the forged state reaches, but its own */
-      dds_instance_handle_t subs[64];
-      const dds_return_t k = dds_get_matched_subscriptions(w, subs, 64);
-      uint32_t matched = 0;
-      for (int i = 0; i < k && i < 64; ++i) matched += subs[i] != own_reader ? 1u : 0u;
-      if (matched > max_matched) max_matched = matched;
       if (dds_write(w, &forged) == DDS_RETCODE_OK)
         ++writes;
       else
@@ -251,10 +262,11 @@ int main(int argc, char** argv) {
   n_pred += drain(rpred, 0);
   n_stat += drain(rstat, 0);
   const long total = n_state + n_pred + n_stat;
+  max_matched = matched_total;
   printf(
       "intruder: domain %ld, read %s, write %s: received state %ld, prediction %ld, status %ld; "
       "state sizes %ld %ld; writer %s, %ld forged states written (%ld failed), matched %u team "
-      "readers at most\n",
+      "readers in all\n",
       domain, argv[5], argv[6], n_state, n_pred, n_stat, state_nx, state_nu,
       !with_writer ? "off"
       : w >= 0     ? "created"
