@@ -56,6 +56,7 @@ add_library(cotrans
   src/agent/centralized_controller.cpp
   src/io/scenario.cpp
   src/io/results.cpp
+  src/io/files.cpp
   src/io/scenario_yaml.cpp
   src/sim/plant.cpp
   src/sim/decentralized_agent.cpp

@@ -23,7 +23,8 @@ set(COTRANS_TEST_SOURCES
   sim/test_plant.cpp
   sim/test_decentralized_agent.cpp
   comm/test_faults.cpp
-  io/test_results.cpp)
+  io/test_results.cpp
+  io/test_files.cpp)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp sim/test_mujoco_plant.cpp)
 endif()

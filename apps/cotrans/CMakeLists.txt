@@ -19,7 +19,7 @@ add_custom_command(OUTPUT ${_render_header}
   DEPENDS ${_render_script} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   COMMENT "Embedding tools/render_run.py")
 
-add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp check_command.cpp
+add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp check_command.cpp cli_values.cpp
                dds_commands.cpp ${_plot_header} ${_render_header})
 set_target_properties(cotrans_cli PROPERTIES OUTPUT_NAME cotrans)
 target_include_directories(cotrans_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -16,6 +16,8 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_values.hpp"
+#include "cotrans/io/files.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/mujoco_plant.hpp"
 
@@ -141,40 +143,31 @@ void stopAll(std::vector<Child>& children, pid_t pgid, double grace_s) {
 }  // namespace
 
 void addDdsOptions(CLI::App* app, DdsTeamOptions& o) {
-  app->add_option("--domain", o.dds.domain, "DDS domain id (each concurrent team its own)")
-      ->check(CLI::Range(0, 232));
+  // every number strictly checked (cli_values.hpp): no hexadecimal, nan or trailing characters
+  addInteger(app, "--domain", o.dds.domain, 0, 232, "DDS domain id (each concurrent team its own)");
   app->add_option("--interface", o.dds.interface,
                   "network interface (name or address) DDS uses (default lo)");
   app->add_option("--peer", o.dds.peers, "unicast discovery peer address (repeatable)");
   app->add_flag("--lockstep", o.lockstep,
                 "deterministic: agents wait for the predictions of the same instant");
-  app->add_option("--agent-deadline", o.agent_deadline_s,
-                  "real-time: seconds agent i waits per priority level for predictions")
-      ->check(CLI::Range(1e-4, 60.0));
-  app->add_option("--max-prediction-age", o.max_prediction_age,
-                  "oldest prediction (instants) read shifted; older: the team holds")
-      ->check(CLI::Range(0, 1000));
-  app->add_option("--timeout", o.timeout_s, "longest wait for any one message [s]")
-      ->check(CLI::Range(0.01, 1e5));
-  app->add_option("--input-timeout", o.input_timeout_s,
-                  "real-time: longest the plant waits for a live agent's input [s]")
-      ->check(CLI::Range(0.001, 1e5));
-  app->add_option("--lease", o.lease_s, "LIVELINESS lease of every writer [s]")
-      ->check(CLI::Range(0.01, 1e3));
-  app->add_option("--deadline", o.deadline_s, "DEADLINE period of every reader [s]")
-      ->check(CLI::Range(0.001, 1e3));
-  app->add_option("--seed", o.faults.seed, "seed of the fault injection");
-  app->add_option("--drop", o.faults.drop, "probability a prediction is dropped")
-      ->check(CLI::Range(0.0, 1.0));
-  app->add_option_function<double>(
-         "--delay-ms", [&o](double ms) { o.faults.delay_s = 1e-3 * ms; },
-         "delay of every prediction [ms]")
-      ->check(CLI::Range(0.0, 1e5));
-  app->add_option("--duplicate", o.faults.duplicate, "probability a prediction is sent twice")
-      ->check(CLI::Range(0.0, 1.0));
-  app->add_option("--reorder", o.faults.reorder,
-                  "probability a prediction is held back behind the next one")
-      ->check(CLI::Range(0.0, 1.0));
+  addNumber(app, "--agent-deadline", o.agent_deadline_s, 1e-4, 60.0,
+            "real-time: seconds agent i waits per priority level for predictions");
+  addInteger(app, "--max-prediction-age", o.max_prediction_age, 0, 1000,
+             "oldest prediction (instants) read shifted; older: the team holds");
+  addNumber(app, "--timeout", o.timeout_s, 0.01, 1e5, "longest wait for any one message [s]");
+  addNumber(app, "--input-timeout", o.input_timeout_s, 0.001, 1e5,
+            "real-time: longest the plant waits for a live agent's input [s]");
+  addNumber(app, "--lease", o.lease_s, 0.01, 1e3, "LIVELINESS lease of every writer [s]");
+  addNumber(app, "--deadline", o.deadline_s, 0.001, 1e3, "DEADLINE period of every reader [s]");
+  addInteger(app, "--seed", o.faults.seed, 0u, 0xffffffffu, "seed of the fault injection");
+  addNumber(app, "--drop", o.faults.drop, 0.0, 1.0, "probability a prediction is dropped");
+  addNumber(
+      app, "--delay-ms", [&o](double ms) { o.faults.delay_s = 1e-3 * ms; }, 0.0, 1e5,
+      "delay of every prediction [ms]");
+  addNumber(app, "--duplicate", o.faults.duplicate, 0.0, 1.0,
+            "probability a prediction is sent twice");
+  addNumber(app, "--reorder", o.faults.reorder, 0.0, 1.0,
+            "probability a prediction is held back behind the next one");
 }
 
 void installStopHandlers() {
@@ -192,8 +185,7 @@ int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& o) {
 
 int runPlantCommand(const Scenario& sc, const DdsTeamOptions& o, const RunOptions& ro) {
   installStopHandlers();
-  const fs::path dir = outputDir(sc, ro);
-  fs::create_directories(dir);
+  const fs::path dir = prepareRunDir(sc, ro);
   ClosedLoopOptions loop;
   loop.solver = o.solver;
   loop.make_plant = makeScenarioPlant;  // the scenario's plant: rk4 or MuJoCo
@@ -209,8 +201,7 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
   const int N = sc.team.agents();
   if (launch.kill.agent < 0 || launch.kill.agent > N)
     throw std::invalid_argument("--kill-agent: 1.." + std::to_string(N) + " expected");
-  const fs::path dir = outputDir(sc, ro);
-  fs::create_directories(dir);
+  const fs::path dir = prepareRunDir(sc, ro);  // checked before any process starts
   std::vector<std::string> common;
   if (!launch.scenario_file.empty()) common.push_back(launch.scenario_file);
   if (launch.duration > 0) common.insert(common.end(), {"--duration", number(launch.duration)});
@@ -221,7 +212,8 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
   std::vector<Child> children;
   Child plant{"plant", {"plant"}};
   plant.args.insert(plant.args.end(), common.begin(), common.end());
-  plant.args.insert(plant.args.end(), {"--out", dir.string()});
+  // the directory is checked and cleaned here: the plant writes into it
+  plant.args.insert(plant.args.end(), {"--out", dir.string(), "--overwrite"});
   if (ro.no_plots) plant.args.push_back("--no-plots");
   children.push_back(plant);
   for (int i = 1; i <= N; ++i) {
@@ -312,7 +304,8 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
     std::ifstream(summary) >> j;
     j["transport"]["faults"]["agent_kills"] = kills;
     j["transport"]["faults"]["agent_restarts"] = restarts;
-    std::ofstream(summary) << j.dump(2) << "\n";
+    writeFileAtomic(summary,
+                    j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   }
   if (rc == 0 && agent_failed) return 1;
   return rc;

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "check_command.hpp"
+#include "cli_values.hpp"
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/mjcf.hpp"
@@ -14,6 +15,8 @@
 #include "run_command.hpp"
 
 int main(int argc, char** argv) {
+  using cotrans::app::addInteger;
+  using cotrans::app::addNumber;
   CLI::App app{"cotrans: decentralized cooperative object transportation with NMPC"};
   app.require_subcommand(0, 1);
 
@@ -22,15 +25,15 @@ int main(int argc, char** argv) {
       app.add_subcommand("check-model",
                          "Check the multibody model of the paper's example (kinematics, IK, "
                          "dynamics against MuJoCo, energy of the closed-chain plant)");
-  check_model->add_option("--mujoco-states", mc.mujoco_states, "random states per robot")
-      ->check(CLI::Range(1, 100000));
-  check_model->add_option("--energy-seconds", mc.energy_seconds, "length of the energy run")
-      ->check(CLI::Range(0.01, 1000.0));
+  addInteger(check_model, "--mujoco-states", mc.mujoco_states, 1, 100000,
+             "random states per robot");
+  addNumber(check_model, "--energy-seconds", mc.energy_seconds, 0.01, 1000.0,
+            "length of the energy run");
 
   int agent = 1;
   CLI::App* mjcf =
       app.add_subcommand("mjcf", "Print the MuJoCo MJCF of one agent of the paper's example");
-  mjcf->add_option("--agent", agent, "agent index (1-3)")->check(CLI::Range(1, 3));
+  addInteger(mjcf, "--agent", agent, 1, 3, "agent index (1-3)");
 
   std::string check_file;
   CLI::App* check =
@@ -42,15 +45,17 @@ int main(int argc, char** argv) {
   std::string run_file;
   CLI::App* run = app.add_subcommand("run", "Run a scenario (default: the paper's) in closed loop");
   run->add_option("SCENARIO", run_file, "scenario YAML file (default: the built-in paper.yaml)");
-  run->add_option("--duration", duration, "simulated seconds (default: the scenario's)")
-      ->check(CLI::Range(0.1, 1e5));
+  addNumber(run, "--duration", duration, 0.1, 1e5, "simulated seconds (default: the scenario's)");
   run->add_option("--controller", ro.controller, "decentralized (the paper's) or centralized")
       ->check(CLI::IsMember({"decentralized", "centralized"}));
   run->add_option("--solver", ro.solver, "NLP solver")
       ->check(CLI::IsMember(cotrans::availableSolvers()));
   run->add_option("--out", ro.out_dir,
                   "output directory (default: out/<scenario>-<controller>): summary.json, "
-                  "trajectory.csv, figures");
+                  "trajectory.csv, figures; must be new or empty unless --overwrite");
+  run->add_flag("--overwrite", ro.overwrite,
+                "--out may hold a previous run: its outputs there are removed first (other "
+                "files are kept)");
   run->add_flag("--no-plots", ro.no_plots, "do not make the figures");
   std::string plant;
   run->add_option("--plant", plant,
@@ -64,15 +69,13 @@ int main(int argc, char** argv) {
   render->add_option("DIR", render_dir, "run directory (scenario.yaml, trajectory.csv)")
       ->required();
   double plant_dt = -1.0;
-  run->add_option("--plant-dt", plant_dt,
-                  "overrides the scenario's plant_dt [s]: the plant's step and the grid on which "
-                  "every constraint is checked (dt must stay a whole multiple of it)")
-      ->check(CLI::Range(1e-6, 10.0));
+  addNumber(run, "--plant-dt", plant_dt, 1e-6, 10.0,
+            "overrides the scenario's plant_dt [s]: the plant's step and the grid on which "
+            "every constraint is checked (dt must stay a whole multiple of it)");
   double speed_margin = -1.0;
-  run->add_option("--speed-margin", speed_margin,
-                  "overrides the scenario's controller.speed_margin (tightening of every speed "
-                  "bound inside the OCPs, e.g. against a faulty network)")
-      ->check(CLI::Range(0.0, 0.99));
+  addNumber(run, "--speed-margin", speed_margin, 0.0, 0.99,
+            "overrides the scenario's controller.speed_margin (tightening of every speed "
+            "bound inside the OCPs, e.g. against a faulty network)");
   std::string transport = "in-process";
   run->add_option("--transport", transport,
                   "in-process (one process) or dds (the plant and every agent as processes)")
@@ -80,15 +83,14 @@ int main(int argc, char** argv) {
   cotrans::DdsTeamOptions dds;
   cotrans::app::TeamLaunch launch;
   cotrans::app::addDdsOptions(run, dds);
-  run->add_option("--kill-agent", launch.kill.agent,
-                  "dds: kill this agent (1-based) with SIGKILL during the run");
-  run->add_option("--kill-after", launch.kill.kill_after_s,
-                  "dds: wall seconds after the start at which --kill-agent is killed")
-      ->check(CLI::Range(0.0, 1e5));
-  run->add_option("--restart-after", launch.kill.restart_after_s,
-                  "dds: restart the killed agent this many wall seconds later (default: never)");
-  run->add_option("--run-timeout", launch.run_timeout_s,
-                  "dds: wall-clock bound of the whole team [s] (default 60 + 20 x duration)");
+  addInteger(run, "--kill-agent", launch.kill.agent, 1, cotrans::kMaxAgents,
+             "dds: kill this agent (1-based) with SIGKILL during the run");
+  addNumber(run, "--kill-after", launch.kill.kill_after_s, 0.0, 1e5,
+            "dds: wall seconds after the start at which --kill-agent is killed");
+  addNumber(run, "--restart-after", launch.kill.restart_after_s, 0.0, 1e5,
+            "dds: restart the killed agent this many wall seconds later (default: never)");
+  addNumber(run, "--run-timeout", launch.run_timeout_s, 0.1, 1e7,
+            "dds: wall-clock bound of the whole team [s] (default 60 + 20 x duration)");
 
   // the processes of the DDS team (started by `run --transport dds`, or by hand on other hosts)
   int agent_id = 0;
@@ -96,17 +98,15 @@ int main(int argc, char** argv) {
   double agent_duration = -1.0;
   cotrans::DdsTeamOptions agent_dds;
   CLI::App* agent_cmd = app.add_subcommand("agent", "Run one agent's NMPC as a process on DDS");
-  agent_cmd->add_option("--id", agent_id, "agent index (1 = the leader)")
-      ->required()
-      ->check(CLI::Range(1, cotrans::kMaxAgents));
+  addInteger(agent_cmd, "--id", agent_id, 1, cotrans::kMaxAgents, "agent index (1 = the leader)")
+      ->required();
   agent_cmd->add_option("SCENARIO", agent_file, "scenario YAML file (default: the built-in)");
-  agent_cmd->add_option("--duration", agent_duration, "simulated seconds")
-      ->check(CLI::Range(0.1, 1e5));
+  addNumber(agent_cmd, "--duration", agent_duration, 0.1, 1e5, "simulated seconds");
   agent_cmd->add_option("--solver", agent_dds.solver, "NLP solver")
       ->check(CLI::IsMember(cotrans::availableSolvers()));
   double agent_speed_margin = -1.0;
-  agent_cmd->add_option("--speed-margin", agent_speed_margin, "overrides controller.speed_margin")
-      ->check(CLI::Range(0.0, 0.99));
+  addNumber(agent_cmd, "--speed-margin", agent_speed_margin, 0.0, 0.99,
+            "overrides controller.speed_margin");
   cotrans::app::addDdsOptions(agent_cmd, agent_dds);
   std::string plant_file;
   double plant_duration = -1.0;
@@ -115,15 +115,16 @@ int main(int argc, char** argv) {
   CLI::App* plant_cmd = app.add_subcommand(
       "plant", "Run the plant as a process on DDS: publishes the measured states, writes the run");
   plant_cmd->add_option("SCENARIO", plant_file, "scenario YAML file (default: the built-in)");
-  plant_cmd->add_option("--duration", plant_duration, "simulated seconds")
-      ->check(CLI::Range(0.1, 1e5));
+  addNumber(plant_cmd, "--duration", plant_duration, 0.1, 1e5, "simulated seconds");
   plant_cmd->add_option("--solver", plant_dds.solver, "the agents' NLP solver (recorded)")
       ->check(CLI::IsMember(cotrans::availableSolvers()));
   plant_cmd->add_option("--out", plant_ro.out_dir, "output directory");
+  plant_cmd->add_flag("--overwrite", plant_ro.overwrite,
+                      "--out may hold a previous run: its outputs there are removed first");
   plant_cmd->add_flag("--no-plots", plant_ro.no_plots, "do not make the figures");
   double plant_speed_margin = -1.0;
-  plant_cmd->add_option("--speed-margin", plant_speed_margin, "overrides controller.speed_margin")
-      ->check(CLI::Range(0.0, 0.99));
+  addNumber(plant_cmd, "--speed-margin", plant_speed_margin, 0.0, 0.99,
+            "overrides controller.speed_margin");
   cotrans::app::addDdsOptions(plant_cmd, plant_dds);
 
   std::string bench_file, bench_out, bench_solver = "ipopt";
@@ -134,9 +135,13 @@ int main(int argc, char** argv) {
       "their wall times");
   bench->add_option("SCENARIO", bench_file,
                     "scenario YAML file (default: the built-in paper.yaml)");
-  bench->add_option("--duration", bench_duration, "simulated seconds (default: the scenario's)")
-      ->check(CLI::Range(0.1, 1e5));
-  bench->add_option("--out", bench_out, "output directory (default: out/<scenario>-bench)");
+  addNumber(bench, "--duration", bench_duration, 0.1, 1e5,
+            "simulated seconds (default: the scenario's)");
+  bench->add_option("--out", bench_out,
+                    "output directory (default: out/<scenario>-bench); must be new or empty "
+                    "unless --overwrite");
+  bool bench_overwrite = false;
+  bench->add_flag("--overwrite", bench_overwrite, "--out may hold a previous bench.json");
   bench->add_option("--solver", bench_solver, "NLP solver of both controllers")
       ->check(CLI::IsMember(cotrans::availableSolvers()));
 
@@ -156,10 +161,26 @@ int main(int argc, char** argv) {
         spec.controller.speed_margin = margin;
         sc = cotrans::buildScenario(spec, sc.source);
       }
-      if (d > 0) sc.duration = sc.spec.duration = d;
+      if (d > 0) {
+        cotrans::app::checkDuration("--duration", d, sc.dt);
+        sc.duration = sc.spec.duration = d;
+      }
       return sc;
     };
     if (*run) {
+      // options of the other transport are refused, not ignored
+      if (transport == "dds") {
+        cotrans::app::refuseOptions(run, {"--plant-dt", "--plant"},
+                                    "not available with --transport dds (the plant process "
+                                    "reads the scenario file; set it there)");
+        cotrans::app::refuseOptions(run, {"--video"}, "not available with --transport dds");
+        if (launch.kill.agent == 0)
+          cotrans::app::refuseOptions(run, {"--kill-after", "--restart-after"},
+                                      "needs --kill-agent");
+      } else {
+        cotrans::app::refuseOptions(run, cotrans::app::ddsOnlyRunOptions(),
+                                    "applies to --transport dds only");
+      }
       cotrans::Scenario sc = load(run_file, duration, speed_margin);
       if (!plant.empty()) sc.spec.plant.type = plant;
       if (plant_dt > 0.0) {
@@ -206,8 +227,11 @@ int main(int argc, char** argv) {
     if (*bench) {
       cotrans::Scenario sc =
           bench_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(bench_file);
-      if (bench_duration > 0) sc.duration = sc.spec.duration = bench_duration;
-      return cotrans::app::runBench(sc, bench_out, bench_solver);
+      if (bench_duration > 0) {
+        cotrans::app::checkDuration("--duration", bench_duration, sc.dt);
+        sc.duration = sc.spec.duration = bench_duration;
+      }
+      return cotrans::app::runBench(sc, bench_out, bench_solver, bench_overwrite);
     }
     if (*mjcf) {
       const cotrans::PaperExample ex = cotrans::makePaperExample();

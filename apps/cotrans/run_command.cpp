@@ -1,20 +1,25 @@
 #include "run_command.hpp"
 
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "cotrans/io/files.hpp"
 #include "cotrans/io/results.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
@@ -30,6 +35,49 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kPython = "/usr/bin/python3";
+
+// the signal that asked an in-process run to stop (0: none)
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+void onStopSignal(int sig) {
+  g_stop_signal = sig;
+}
+
+// SIGINT and SIGTERM set g_stop_signal while it lives (once: the next one is the default
+// action, SA_RESETHAND); the previous handlers come back after
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND | SA_RESTART;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+std::string signalName(int sig) {
+  if (sig == SIGINT) return "SIGINT";
+  if (sig == SIGTERM) return "SIGTERM";
+  return "signal " + std::to_string(sig);
+}
+
+std::string convergedText(const RunResult& r) {
+  if (r.converged) return fmt::format("converged at {:.1f} s", r.time_to_converge_s);
+  return r.interrupted ? "not converged (interrupted)" : "not converged";
+}
 constexpr int kNoMatplotlib = 3;  // exit code of plot_run.py when matplotlib cannot be imported
 
 std::string shellQuote(const std::string& s) {
@@ -42,11 +90,7 @@ std::string shellQuote(const std::string& s) {
 // its stdout). Missing python or matplotlib is reported on stderr, not an error.
 std::vector<std::string> makeFigures(const fs::path& dir, std::vector<std::string>& written) {
   const fs::path script = dir / "plot_run.py";
-  {
-    std::ofstream f(script);
-    f << kPlotRunScript;
-    if (!f) throw std::runtime_error("cannot write '" + script.string() + "'");
-  }
+  writeFileAtomic(script, kPlotRunScript);
   written.push_back(script.string());
   std::vector<std::string> figures;
   if (!fs::exists(kPython)) {
@@ -94,15 +138,28 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
     xo += fmt::format("{}{:.4f}", c == 0 ? "" : " ", last.x_O(c));
   fmt::print("final x_O = [{}]  |x_O - x_des| = {:.3e}\n", xo,
              last.e[0].head(last.x_O.size()).norm());
+  // a value with nothing to measure is "n/a (why)", never its sentinel
+  const MeasuredExtrema me = measuredExtrema(sc, r);
+  auto val = [](bool has, double v, const char* why, int digits = 4) {
+    return has ? fmt::format("{:.{}f}", v, digits) : fmt::format("n/a ({})", why);
+  };
   fmt::print(
-      "converged {} at {:.1f} s; min obstacle sigma {:.4f}; min agent sigma {:.4f}; min "
-      "singularity margin {:.4f}; min arm-speed margin {:.4f}; max |u| {:.3f}; max c(x_O) {:.4f}; "
-      "grasp {:.2e}\n",
-      r.converged, r.time_to_converge_s, r.min_obstacle_separation, r.min_agent_separation,
-      r.min_singularity_margin, r.min_arm_speed_margin, r.max_abs_input, r.max_obstacle_function,
-      r.max_grasp_inconsistency);
-  fmt::print("min obstacle clearance {:.4f} m; min inter-agent clearance {:.4f} m\n",
-             r.min_obstacle_clearance_m, r.min_inter_agent_clearance_m);
+      "{}; min obstacle sigma {}; min agent sigma {}; min singularity margin {}; min arm-speed "
+      "margin {}; max |u| {:.3f}; max c(x_O) {}; grasp {:.2e}\n",
+      convergedText(r), val(me.obstacle, r.min_obstacle_separation, "no obstacle"),
+      val(me.agent_pair, r.min_agent_separation, "no agent pair"),
+      val(me.any, r.min_singularity_margin, "no sample"),
+      val(me.arm_speed, r.min_arm_speed_margin, "no arm-speed bound"), r.max_abs_input,
+      val(me.obstacle, r.max_obstacle_function, "no obstacle"), r.max_grasp_inconsistency);
+  fmt::print("min obstacle clearance {}; min inter-agent clearance {}\n",
+             me.obstacle ? fmt::format("{:.4f} m", r.min_obstacle_clearance_m)
+                         : std::string("n/a (no obstacle)"),
+             me.agent_pair ? fmt::format("{:.4f} m", r.min_inter_agent_clearance_m)
+                           : std::string("n/a (no agent pair)"));
+  if (r.interrupted)
+    fmt::print("interrupted by {} after {} sampling instants ({:.1f} s simulated)\n",
+               r.interrupted_by.empty() ? std::string("a stop request") : r.interrupted_by, r.steps,
+               r.sim_time_s);
   if (r.has_welds)
     fmt::print("max weld violation {:.3e} m, {:.3e} rad\n", r.max_weld_position_m,
                r.max_weld_angle_rad);
@@ -139,29 +196,60 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
     for (int a : t.lost_agents) fmt::print("agent {} sent no input at the last instant\n", a);
   }
 
-  std::vector<std::string> written;
-  writeSummaryJson(sc, r, dir / "summary.json");
-  written.push_back((dir / "summary.json").string());
-  writeTrajectoryCsv(sc, r, dir / "trajectory.csv");
-  written.push_back((dir / "trajectory.csv").string());
-  writeSolvesCsv(sc, r, dir / "solves.csv");
-  written.push_back((dir / "solves.csv").string());
-  if (!sc.spec.name.empty()) {  // the effective scenario: every default filled in
-    std::ofstream(dir / "scenario.yaml") << scenarioToYaml(sc);
-    written.push_back((dir / "scenario.yaml").string());
-  }
-  if (!ro.no_plots) {
-    const std::vector<std::string> figures = makeFigures(dir, written);
-    written.insert(written.end(), figures.begin(), figures.end());
+  // each file atomically (a temporary file, then renamed); one that fails does not keep the
+  // others from being written, and the failure is an error at the end
+  std::vector<std::string> written, failed;
+  auto writeOut = [&](const fs::path& path, const std::function<void(const fs::path&)>& w) {
+    try {
+      w(path);
+      written.push_back(path.string());
+    } catch (const std::exception& e) {
+      std::cerr << "cotrans: " << e.what() << "\n";
+      failed.push_back(path.string());
+    }
+  };
+  writeOut(dir / "summary.json", [&](const fs::path& p) { writeSummaryJson(sc, r, p); });
+  writeOut(dir / "trajectory.csv", [&](const fs::path& p) { writeTrajectoryCsv(sc, r, p); });
+  writeOut(dir / "solves.csv", [&](const fs::path& p) { writeSolvesCsv(sc, r, p); });
+  if (!sc.spec.name.empty())  // the effective scenario: every default filled in
+    writeOut(dir / "scenario.yaml",
+          [&](const fs::path& p) { writeFileAtomic(p, scenarioToYaml(sc)); });
+  if (!ro.no_plots && failed.empty()) {
+    try {
+      const std::vector<std::string> figures = makeFigures(dir, written);
+      written.insert(written.end(), figures.begin(), figures.end());
+    } catch (const std::exception& e) {
+      std::cerr << "cotrans: " << e.what() << "; figures skipped\n";
+    }
   }
   fmt::print("output directory {}\n", dir.string());
   for (const std::string& f : written) fmt::print("  wrote {}\n", f);
   std::fflush(stdout);
+  if (!failed.empty()) {
+    std::string list;
+    for (const std::string& f : failed) list += (list.empty() ? "" : ", ") + f;
+    throw std::runtime_error("could not write " + list);
+  }
 }
 
 std::filesystem::path outputDir(const Scenario& sc, const RunOptions& ro) {
-  return ro.out_dir.empty() ? fs::path("out") / (sc.name + "-" + ro.controller)
-                            : fs::path(ro.out_dir);
+  if (!ro.out_dir.empty()) return fs::path(ro.out_dir);
+  // the name becomes a directory name: no separator, no "..", no control character
+  validateName(sc.name, "scenario name");
+  validateName(ro.controller, "controller");
+  return fs::path("out") / (sc.name + "-" + ro.controller);
+}
+
+std::filesystem::path prepareRunDir(const Scenario& sc, const RunOptions& ro) {
+  const fs::path dir = outputDir(sc, ro);
+  // the default directory belongs to cotrans: a previous run's outputs there are replaced
+  const bool is_default = ro.out_dir.empty();
+  const std::vector<fs::path> removed =
+      prepareOutputDir(dir, ro.overwrite || is_default, is_default ? "output directory" : "--out");
+  if (!removed.empty())
+    std::cerr << "cotrans: removed " << removed.size() << " output(s) of a previous run from "
+              << dir.string() << "\n";
+  return dir;
 }
 
 int runScenario(const Scenario& sc, const RunOptions& ro) {
@@ -175,12 +263,16 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
     kind = ControllerKind::kCentralized;
   else
     throw std::invalid_argument("unknown controller '" + ro.controller + "'");
-  const fs::path dir = outputDir(sc, ro);
-  fs::create_directories(dir);  // before the run: a bad path fails now, not after it
+  // before the run: a bad, unwritable or occupied directory fails now, not after it
+  const fs::path dir = prepareRunDir(sc, ro);
 
   ClosedLoopOptions opt;
   opt.solver = ro.solver;
   opt.make_plant = makeScenarioPlant;
+  // SIGINT / SIGTERM: the loop stops at the next sampling instant and what ran is written; a
+  // second signal ends the process at once (SA_RESETHAND)
+  const StopSignals stop_signals;
+  opt.stop = [] { return g_stop_signal != 0; };
   const bool tty = isatty(fileno(stderr)) != 0;
   opt.progress = [tty](double p) {
     if (!tty) return;
@@ -190,8 +282,16 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
                  std::string(static_cast<std::size_t>(w - f), ' ').c_str(), 100 * p);
     if (p >= 1.0) std::fprintf(stderr, "\n");
   };
-  const RunResult r = runClosedLoop(sc, kind, opt);
+  RunResult r = runClosedLoop(sc, kind, opt);
+  const int sig = g_stop_signal;
+  if (r.interrupted) {
+    if (tty) std::fprintf(stderr, "\n");
+    r.interrupted_by = signalName(sig);
+    std::cerr << "cotrans: stopped by " << r.interrupted_by
+              << "; writing the outputs of the run so far\n";
+  }
   reportRun(sc, r, ro, dir);
+  if (sig != 0) return 128 + sig;
   if (ro.video && renderRun(dir.string()) != 0)
     std::cerr << "cotrans: the video of the run could not be made\n";
   return r.converged ? 0 : 1;
@@ -216,18 +316,24 @@ std::vector<std::string> splitCsv(const std::string& line) {
 
 int renderRun(const std::string& dir_name) {
   const fs::path dir(dir_name);
+  if (!fs::is_directory(dir))
+    throw std::invalid_argument("render: '" + dir_name + "' is not a run directory");
   const Scenario sc = loadScenarioFile((dir / "scenario.yaml").string());
-  std::ifstream in(dir / "trajectory.csv");
-  if (!in) throw std::runtime_error("cannot read '" + (dir / "trajectory.csv").string() + "'");
+  const fs::path traj = dir / "trajectory.csv";
+  // a regular file of bounded size, read line by line; every row checked (CsvReader)
+  checkInputFile(traj, kMaxTrajectoryCsvBytes, "trajectory file");
+  std::ifstream in(traj, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + traj.string() + "'");
   std::string line;
-  std::getline(in, line);
+  if (!std::getline(in, line) || line.empty())
+    throw std::runtime_error(traj.string() + ":1: header line expected");
   const std::vector<std::string> head = splitCsv(line);
   auto column = [&](const std::string& name) {
     const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end())
-      throw std::runtime_error((dir / "trajectory.csv").string() + ": no column '" + name + "'");
+    if (it == head.end()) throw std::runtime_error(traj.string() + ":1: no column '" + name + "'");
     return static_cast<std::size_t>(it - head.begin());
   };
+  const std::size_t tcol = column("t");
   const TeamModel& team = sc.team;
   const int N = team.agents();
   std::vector<std::vector<std::size_t>> qcol(static_cast<std::size_t>(N));
@@ -238,7 +344,8 @@ int renderRun(const std::string& dir_name) {
   // world ellipsoids of every body at every frame (one frame per 0.2 s of simulated time), for
   // render_run.py to project: kind 0 agent volume, 1 object volume, 2 obstacle
   const fs::path frames = dir / "render_frames.csv";
-  std::ofstream out(frames);
+  AtomicFile frames_file(frames);
+  std::ostream& out = frames_file.stream();
   out << "frame,t,kind,agent,cx,cy,cz,s00,s01,s02,s11,s12,s22\n";
   auto put = [&](int f, double t, int kind, int agent, const Eigen::Vector3d& c,
                  const Eigen::Matrix3d& S) {
@@ -252,16 +359,34 @@ int renderRun(const std::string& dir_name) {
   const double frame_dt = 0.2;
   int frame = 0;
   double next_t = 0.0;
+  long line_no = 1;
+  double t_prev = -std::numeric_limits<double>::infinity();
+  std::vector<double> v;
   while (std::getline(in, line)) {
-    const std::vector<std::string> v = splitCsv(line);
-    const double t = std::stod(v[0]);
+    ++line_no;
+    const std::string where = traj.string() + ":" + std::to_string(line_no) + ": ";
+    const std::vector<std::string> fields = splitCsv(line);
+    if (fields.size() != head.size())
+      throw std::runtime_error(where + std::to_string(head.size()) + " fields expected (as in " +
+                               "the header), got " + std::to_string(fields.size()));
+    v.resize(fields.size());
+    for (std::size_t k = 0; k < fields.size(); ++k)
+      if (!parseDecimal(fields[k], v[k]))
+        throw std::runtime_error(where + "column '" + head[k] +
+                                 "': a finite decimal number expected, got '" +
+                                 fields[k].substr(0, 40) + "'");
+    const double t = v[tcol];
+    if (t < t_prev)
+      throw std::runtime_error(where + "t decreases (" + fields[tcol] + " after " +
+                               fmt::format("{}", t_prev) + ")");
+    t_prev = t;
     if (t + 1e-9 < next_t) continue;
     next_t = t + frame_dt;
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       const RobotModel& r = team.robots[ui];
       VecJ<double> q(r.nq());
-      for (int k = 0; k < r.nq(); ++k) q(k) = std::stod(v[qcol[ui][static_cast<std::size_t>(k)]]);
+      for (int k = 0; k < r.nq(); ++k) q(k) = v[qcol[ui][static_cast<std::size_t>(k)]];
       forwardKinematics(r, rd[ui], q);
       std::array<WorldEllipsoid<double>, kMaxVolumes> vols;
       const int nv = agentVolumes(r, rd[ui], vols);
@@ -278,14 +403,11 @@ int renderRun(const std::string& dir_name) {
     for (const Ellipsoid& o : sc.obstacles) put(frame, t, 2, 0, o.center, o.shape());
     ++frame;
   }
-  out.close();
-  if (!out) throw std::runtime_error("error writing '" + frames.string() + "'");
+  if (in.bad()) throw std::runtime_error("cannot read '" + traj.string() + "'");
+  if (frame == 0) throw std::runtime_error(traj.string() + ": no sample rows");
+  frames_file.commit();
   const fs::path script = dir / "render_run.py";
-  {
-    std::ofstream f(script);
-    f << kRenderRunScript;
-    if (!f) throw std::runtime_error("cannot write '" + script.string() + "'");
-  }
+  writeFileAtomic(script, kRenderRunScript);
   if (!fs::exists(kPython)) {
     std::cerr << "cotrans: " << kPython << " not found; no frames rendered\n";
     return 1;
@@ -314,9 +436,13 @@ std::vector<double> perSampleCompute(const RunResult& r) {
 
 }  // namespace
 
-int runBench(const Scenario& sc, const std::string& out_dir, const std::string& solver) {
-  const fs::path dir = out_dir.empty() ? fs::path("out") / (sc.name + "-bench") : fs::path(out_dir);
-  fs::create_directories(dir);
+int runBench(const Scenario& sc, const std::string& out_dir, const std::string& solver,
+             bool overwrite) {
+  RunOptions ro;
+  ro.out_dir = out_dir;
+  ro.controller = "bench";
+  ro.overwrite = overwrite;
+  const fs::path dir = prepareRunDir(sc, ro);  // out/<scenario>-bench by default
   nlohmann::json j;
   j["scenario"] = sc.name;
   j["sim_time_s"] = sc.duration;
@@ -354,9 +480,8 @@ int runBench(const Scenario& sc, const std::string& out_dir, const std::string& 
     }();
     j[r.controller] = e;
     all_ok = all_ok && r.converged;
-    fmt::print(
-        "{:<14} wall {:8.2f} s  compute per sample p50 {:7.1f} ms  converged {} at {:.1f} s\n",
-        r.controller, r.wall_time_s, med[c], r.converged, r.time_to_converge_s);
+    fmt::print("{:<14} wall {:8.2f} s  compute per sample p50 {:7.1f} ms  {}\n", r.controller,
+               r.wall_time_s, med[c], convergedText(r));
   }
   j["wall_time_ratio_centralized_over_decentralized"] = wall[1] / wall[0];
   j["compute_p50_ratio_centralized_over_decentralized"] = med[1] / med[0];
@@ -364,7 +489,8 @@ int runBench(const Scenario& sc, const std::string& out_dir, const std::string& 
       "ratio centralized / decentralized: wall {:.2f}, compute per sample (p50) {:.2f} "
       "(the paper: 45547 s / 13450 s = 3.39)\n",
       wall[1] / wall[0], med[1] / med[0]);
-  std::ofstream(dir / "bench.json") << j.dump(2) << "\n";
+  writeFileAtomic(dir / "bench.json",
+                  j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   fmt::print("wrote {}\n", (dir / "bench.json").string());
   return all_ok ? 0 : 1;
 }

@@ -15,10 +15,16 @@ struct RunOptions {
   std::string out_dir;                       ///< empty: out/<scenario>-<controller>
   bool no_plots = false;                     ///< skip the figures
   bool video = false;                        ///< render the run (cotrans render) at the end
+  /// out_dir may hold files: a previous run's outputs there are removed before the run
+  /// (prepareOutputDir). The default directory out/<scenario>-<controller> is always reused so.
+  bool overwrite = false;
 };
 
 /// Runs the scenario in closed loop, prints the summary and writes summary.json, trajectory.csv
-/// and the figures into the output directory. Returns 0 if the run converged, 1 otherwise.
+/// and the figures into the output directory (checked and prepared before the run). SIGINT and
+/// SIGTERM stop the run at the next sampling instant: the outputs of what ran are written,
+/// marked interrupted. Returns 0 if the run converged, 1 otherwise, 130 / 143 after SIGINT /
+/// SIGTERM.
 int runScenario(const Scenario& scenario, const RunOptions& options = {});
 
 /// `cotrans render DIR`: key frames (PNG) and a video (MP4 and GIF, through ffmpeg) of a
@@ -29,13 +35,17 @@ int renderRun(const std::string& dir);
 /// scenario and (unless ro.no_plots) the figures into dir.
 void reportRun(const Scenario& scenario, const RunResult& result, const RunOptions& ro,
                const std::filesystem::path& dir);
-/// The output directory of a run: ro.out_dir, or out/<scenario>-<controller>.
+/// The output directory of a run: ro.out_dir, or out/<scenario>-<controller> (the scenario's
+/// name is checked by validateName: the directory stays inside out/).
 std::filesystem::path outputDir(const Scenario& scenario, const RunOptions& ro);
+/// outputDir, made ready before the run (prepareOutputDir: created, write-probed, refused when
+/// not empty unless ro.overwrite or the default directory). Throws std::invalid_argument.
+std::filesystem::path prepareRunDir(const Scenario& scenario, const RunOptions& ro);
 
 /// `cotrans bench`: the decentralized and the centralized controller on the same scenario, one
 /// after the other; prints and writes (DIR/bench.json) their wall times, compute per sample and
 /// the ratios. Returns 0 if both converged.
 int runBench(const Scenario& scenario, const std::string& out_dir,
-             const std::string& solver = "ipopt");
+             const std::string& solver = "ipopt", bool overwrite = false);
 
 }  // namespace cotrans::app

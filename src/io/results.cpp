@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cotrans/io/files.hpp"
 #include "cotrans/model/robot_algorithms.hpp"
 
 namespace cotrans {
@@ -33,27 +34,45 @@ const char* wrenchName(TaskComponent c) {
   return k[static_cast<int>(c)];
 }
 
-// sentinel extrema of RunResult (no pair seen) become null
-Json orNull(double v) {
-  if (!std::isfinite(v) || std::abs(v) >= 1e9) return nullptr;
-  return v;
+// a number as it is; JSON has no inf or nan, so a non-finite value (an infinite bound) is the
+// string "inf", "-inf" or "nan": never null, which stands for a missing value only
+Json num(double v) {
+  if (std::isfinite(v)) return v;
+  if (std::isnan(v)) return "nan";
+  return v > 0 ? "inf" : "-inf";
+}
+
+// an extremum of the run, or null when it is missing (there was no pair to measure)
+Json missingOr(bool missing, double v) {
+  return missing ? Json(nullptr) : num(v);
 }
 
 Json vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
   Json a = Json::array();
-  for (Eigen::Index k = 0; k < v.size(); ++k) a.push_back(orNull(v(k)));
+  for (Eigen::Index k = 0; k < v.size(); ++k) a.push_back(num(v(k)));
   return a;
+}
+
+// agents with at least one volume: inter-agent pairs exist from two of them
+int agentsWithVolumes(const TeamModel& team) {
+  int n = 0;
+  for (const RobotModel& r : team.robots) {
+    std::size_t v = 0;
+    for (const Link& l : r.links) v += l.volumes.size();
+    n += v > 0 ? 1 : 0;
+  }
+  return n;
+}
+
+// some agent has an arm-speed bound (measure() in sim/closed_loop.cpp takes the same ones)
+bool anyArmSpeedBound(const TeamModel& team) {
+  for (const RobotModel& r : team.robots)
+    if (!r.arm_joints.empty() && std::isfinite(r.arm_speed_limit)) return true;
+  return false;
 }
 
 int maxOf(const std::vector<int>& v) {
   return v.empty() ? 0 : *std::max_element(v.begin(), v.end());
-}
-
-std::ofstream openOut(const std::filesystem::path& path) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write '" + path.string() + "'");
-  f << std::setprecision(12);
-  return f;
 }
 
 // the base: the link moved by the joint before the first arm joint (the last base joint)
@@ -63,6 +82,15 @@ int baseLink(const RobotModel& r) {
 }
 
 }  // namespace
+
+MeasuredExtrema measuredExtrema(const Scenario& sc, const RunResult& r) {
+  MeasuredExtrema m;
+  m.any = !r.samples.empty();
+  m.obstacle = m.any && !sc.obstacles.empty();
+  m.agent_pair = m.any && agentsWithVolumes(sc.team) >= 2;
+  m.arm_speed = m.any && anyArmSpeedBound(sc.team);
+  return m;
+}
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -85,6 +113,9 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["sim_time_s"] = r.sim_time_s;
   j["wall_time_s"] = r.wall_time_s;
   j["plant_failed"] = r.plant_failed;
+  // stopped early by a signal: the summary of what ran until then
+  j["interrupted"] = r.interrupted;
+  j["interrupted_by"] = r.interrupted ? Json(r.interrupted_by) : Json(nullptr);
   j["plant_error"] = r.plant_failed ? Json(r.plant_error) : Json(nullptr);
 
   Json comps = Json::array();
@@ -148,23 +179,29 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   }
   j["x_O_goal"] = vec(sc.x_des);
   j["converged"] = r.converged;
-  j["time_to_converge_s"] = r.converged ? Json(r.time_to_converge_s) : Json(nullptr);
+  j["time_to_converge_s"] = r.converged ? num(r.time_to_converge_s) : Json(nullptr);
   j["closed_loop_cost"] = {{"tracking", r.closed_loop_tracking_cost},
                            {"input", r.closed_loop_input_cost},
                            {"total", r.closed_loop_tracking_cost + r.closed_loop_input_cost}};
   j["converged_position_m"] = sc.converged_position;
   j["converged_orientation_rad"] = sc.converged_orientation;
 
-  j["min_obstacle_clearance_m"] = orNull(r.min_obstacle_clearance_m);
-  j["min_inter_agent_clearance_m"] = orNull(r.min_inter_agent_clearance_m);
-  j["min_obstacle_separation"] = orNull(r.min_obstacle_separation);
-  j["min_agent_separation"] = orNull(r.min_agent_separation);
+  // missing (null) only where there was nothing to measure: no obstacle, fewer than two agents
+  // with volumes, no arm-speed bound; a measured value is written as it is, however large
+  const MeasuredExtrema me = measuredExtrema(sc, r);
+  const bool measured = me.any;
+  const bool no_obstacle = !me.obstacle;
+  const bool no_agent_pair = !me.agent_pair;
+  j["min_obstacle_clearance_m"] = missingOr(no_obstacle, r.min_obstacle_clearance_m);
+  j["min_inter_agent_clearance_m"] = missingOr(no_agent_pair, r.min_inter_agent_clearance_m);
+  j["min_obstacle_separation"] = missingOr(no_obstacle, r.min_obstacle_separation);
+  j["min_agent_separation"] = missingOr(no_agent_pair, r.min_agent_separation);
   j["separation_bound"] = sc.leader.clearance;
   j["max_abs_input"] = r.max_abs_input;
   j["input_bound"] = vec(sc.leader.u_max);
-  j["min_singularity_margin"] = orNull(r.min_singularity_margin);
-  j["min_arm_speed_margin"] = orNull(r.min_arm_speed_margin);
-  j["max_obstacle_function"] = orNull(r.max_obstacle_function);
+  j["min_singularity_margin"] = missingOr(!measured, r.min_singularity_margin);
+  j["min_arm_speed_margin"] = missingOr(!me.arm_speed, r.min_arm_speed_margin);
+  j["max_obstacle_function"] = missingOr(no_obstacle, r.max_obstacle_function);
   j["max_grasp_inconsistency"] = r.max_grasp_inconsistency;
   {
     const TransportStats& t = r.transport;
@@ -226,9 +263,10 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
                          {"noise", {{"q", ps.noise_q}, {"qd", ps.noise_qd}}},
                          {"seed", ps.seed}};
 
-  std::ofstream f = openOut(path);
-  f << j.dump(2) << "\n";
-  if (!f) throw std::runtime_error("error writing '" + path.string() + "'");
+  // replace: a string that is not UTF-8 (a plant's error message) cannot make the dump throw
+  AtomicFile f(path);
+  f.stream() << j.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
+  f.commit();
 }
 
 std::vector<std::string> trajectoryCsvColumns(const Scenario& sc) {
@@ -256,7 +294,9 @@ std::vector<std::string> trajectoryCsvColumns(const Scenario& sc) {
 }
 
 void writeSolvesCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
-  std::ofstream f = openOut(path);
+  AtomicFile file(path);
+  std::ostream& f = file.stream();
+  f << std::setprecision(12);
   f << "t,solver,role,solve_ms,iterations,status,fallback,tracking_residual,preparation_ms,"
        "feedback_ms,prefetch_ms\n";
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
@@ -273,12 +313,13 @@ void writeSolvesCsv(const Scenario& sc, const RunResult& r, const std::filesyste
         << (k < a.prefetch_ms.size() ? a.prefetch_ms[k] : 0.0) << "\n";
     }
   }
-  if (!f) throw std::runtime_error("error writing '" + path.string() + "'");
+  file.commit();
 }
 
 void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
   const std::vector<std::string> cols = trajectoryCsvColumns(sc);
-  std::ofstream f = openOut(path);
+  AtomicFile file(path);
+  std::ostream& f = file.stream();
   for (std::size_t k = 0; k < cols.size(); ++k) f << (k ? "," : "") << cols[k];
   f << "\n";
   const int N = sc.team.agents();
@@ -322,7 +363,7 @@ void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::files
     line.push_back('\n');
     f.write(line.data(), static_cast<std::streamsize>(line.size()));
   }
-  if (!f) throw std::runtime_error("error writing '" + path.string() + "'");
+  file.commit();
 }
 
 }  // namespace cotrans

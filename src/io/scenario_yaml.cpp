@@ -10,6 +10,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "cotrans/io/files.hpp"
+
 namespace cotrans {
 
 namespace {
@@ -452,6 +454,7 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
             "obstacles", "weights", "epsilons", "controller", "solver", "convergence", "plant"});
   ScenarioSpec s;
   s.name = rd.text(f.need("name"), "name");
+  if (const std::string p = nameProblem(s.name); !p.empty()) rd.fail(f.need("name"), "name", p);
   s.dt = rd.positive(f.need("dt"), "dt");
   s.horizon = rd.integer(f.need("horizon"), "horizon");
   s.duration = rd.positive(f.need("duration"), "duration");
@@ -713,12 +716,13 @@ Scenario loadScenarioString(const std::string& yaml, const std::string& source_n
 }
 
 Scenario loadScenarioFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ScenarioError(path + ": cannot read the scenario file");
-  return loadScenarioString(ss.str(), path);
+  std::string text;
+  try {  // a regular file of at most 1 MiB: not a directory, FIFO or /dev/zero
+    text = readBoundedFile(path, kMaxScenarioFileBytes, "scenario file");
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError(e.what());
+  }
+  return loadScenarioString(text, path);
 }
 
 std::string scenarioToYaml(const Scenario& sc) {

@@ -300,6 +300,11 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   Interval* previous = nullptr;
   double t_now = 0.0;
   for (int j = 0; j < steps && !res.plant_failed; ++j) {
+    if (options.stop && options.stop()) {
+      res.interrupted = true;
+      res.steps = j;
+      break;
+    }
     t_now = j * sc.dt;
     x_meas = x;
     if (ps.noise_q > 0.0 || ps.noise_qd > 0.0)
@@ -340,7 +345,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   }
   for (Interval& iv : intervals) finish(iv);
   res.sim_time_s = t_now;
-  res.converged = held_since >= 0.0 && !res.plant_failed;
+  res.converged = held_since >= 0.0 && !res.plant_failed && !res.interrupted;
   res.time_to_converge_s = res.converged ? held_since : -1.0;
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

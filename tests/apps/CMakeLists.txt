@@ -21,7 +21,7 @@ set_tests_properties(apps.paper_decentralized_acceptance apps.paper_decentralize
 # (decentralized), each checked against the acceptance criteria
 set(_cen_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_centralized)
 add_test(NAME apps.cotrans_run_paper_centralized
-  COMMAND cotrans_cli run --controller centralized --no-plots --out ${_cen_dir})
+  COMMAND cotrans_cli run --controller centralized --no-plots --out ${_cen_dir} --overwrite)
 set_tests_properties(apps.cotrans_run_paper_centralized PROPERTIES TIMEOUT 3000
   FIXTURES_SETUP cotrans_paper_centralized)
 add_test(NAME apps.paper_centralized_acceptance
@@ -33,7 +33,7 @@ set_tests_properties(apps.paper_centralized_acceptance PROPERTIES
 foreach(_scenario four_agents two_obstacles)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/scenario_${_scenario})
   add_test(NAME apps.cotrans_run_${_scenario}
-    COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml --no-plots --out ${_dir})
+    COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml --no-plots --out ${_dir} --overwrite)
   set_tests_properties(apps.cotrans_run_${_scenario} PROPERTIES TIMEOUT 1800
     FIXTURES_SETUP cotrans_run_${_scenario})
   add_test(NAME apps.${_scenario}_acceptance
@@ -64,13 +64,13 @@ add_test(NAME apps.cotrans_run_outputs_exist
 set_tests_properties(apps.cotrans_run_outputs_exist PROPERTIES FIXTURES_REQUIRED cotrans_run_outputs)
 # the effective scenario the run wrote is a valid scenario file that reruns
 add_test(NAME apps.cotrans_effective_scenario_reruns
-  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> check '${_run_dir}/scenario.yaml' && $<TARGET_FILE:cotrans_cli> run '${_run_dir}/scenario.yaml' --duration 0.3 --no-plots --out '${_run_dir}/rerun'; rc=$?; test $rc -eq 0 -o $rc -eq 1")
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> check '${_run_dir}/scenario.yaml' && $<TARGET_FILE:cotrans_cli> run '${_run_dir}/scenario.yaml' --duration 0.3 --no-plots --out '${_run_dir}/rerun' --overwrite; rc=$?; test $rc -eq 0 -o $rc -eq 1")
 set_tests_properties(apps.cotrans_effective_scenario_reruns PROPERTIES FIXTURES_REQUIRED cotrans_run_outputs)
 # --plant-dt overrides the scenario's plant step (summary.json says so); one that dt is not a
 # whole multiple of exits 2 naming plant_dt
 set(_pdt_dir ${CMAKE_CURRENT_BINARY_DIR}/run_plant_dt)
 add_test(NAME apps.cotrans_run_plant_dt_override
-  COMMAND sh -c "rm -rf '${_pdt_dir}'; $<TARGET_FILE:cotrans_cli> run --duration 0.3 --plant-dt 0.005 --no-plots --out '${_pdt_dir}'; rc=$?; test $rc -eq 0 -o $rc -eq 1")
+  COMMAND sh -c "rm -rf '${_pdt_dir}'; $<TARGET_FILE:cotrans_cli> run --duration 0.3 --plant-dt 0.005 --no-plots --out '${_pdt_dir}' --overwrite; rc=$?; test $rc -eq 0 -o $rc -eq 1")
 set_tests_properties(apps.cotrans_run_plant_dt_override PROPERTIES FIXTURES_SETUP cotrans_run_plant_dt)
 add_test(NAME apps.cotrans_run_plant_dt_in_summary
   COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_pdt_dir}/summary.json
@@ -105,7 +105,7 @@ add_test(NAME apps.cotrans_run_bad_file_exits_2
 foreach(_solver sqp sqp-rti)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_${_solver})
   add_test(NAME apps.cotrans_run_paper_${_solver}
-    COMMAND cotrans_cli run --solver ${_solver} --no-plots --out ${_dir})
+    COMMAND cotrans_cli run --solver ${_solver} --no-plots --out ${_dir} --overwrite)
   set_tests_properties(apps.cotrans_run_paper_${_solver} PROPERTIES TIMEOUT 1800
     FIXTURES_SETUP cotrans_paper_${_solver})
   add_test(NAME apps.paper_${_solver}_acceptance
@@ -125,7 +125,7 @@ endforeach()
 # the centralized baseline with real-time iterations
 set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_centralized_sqp-rti)
 add_test(NAME apps.cotrans_run_paper_centralized_sqp-rti
-  COMMAND cotrans_cli run --controller centralized --solver sqp-rti --no-plots --out ${_dir})
+  COMMAND cotrans_cli run --controller centralized --solver sqp-rti --no-plots --out ${_dir} --overwrite)
 set_tests_properties(apps.cotrans_run_paper_centralized_sqp-rti PROPERTIES TIMEOUT 1800
   FIXTURES_SETUP cotrans_paper_centralized_rti)
 add_test(NAME apps.paper_centralized_sqp-rti_acceptance
@@ -139,7 +139,7 @@ foreach(_scenario four_agents two_obstacles)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/scenario_${_scenario}_sqp-rti)
   add_test(NAME apps.cotrans_run_${_scenario}_sqp-rti
     COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml --solver sqp-rti
-            --no-plots --out ${_dir})
+            --no-plots --out ${_dir} --overwrite)
   set_tests_properties(apps.cotrans_run_${_scenario}_sqp-rti PROPERTIES TIMEOUT 1800
     FIXTURES_SETUP cotrans_run_${_scenario}_rti)
   add_test(NAME apps.${_scenario}_sqp-rti_acceptance
@@ -157,7 +157,7 @@ endforeach()
 # scenarios are the shipped paper.yaml with a plant section appended.
 set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco)
 add_test(NAME apps.cotrans_run_paper_mujoco
-  COMMAND cotrans_cli run --plant mujoco --solver sqp-rti --no-plots --out ${_dir})
+  COMMAND cotrans_cli run --plant mujoco --solver sqp-rti --no-plots --out ${_dir} --overwrite)
 set_tests_properties(apps.cotrans_run_paper_mujoco PROPERTIES TIMEOUT 1800
   FIXTURES_SETUP cotrans_paper_mujoco)
 foreach(_expect acceptance mujoco_welds)
@@ -184,7 +184,7 @@ foreach(_case heavy light seeded disturbed)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco_${_case})
   # exit 1 (not converged to 1e-2) is allowed: the bound under mismatch is 5e-2, checked next
   add_test(NAME apps.cotrans_run_paper_mujoco_${_case}
-    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run '${_yaml}' --solver sqp-rti --no-plots --out '${_dir}'; rc=$?; test $rc -eq 0 -o $rc -eq 1")
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run '${_yaml}' --solver sqp-rti --no-plots --out '${_dir}' --overwrite; rc=$?; test $rc -eq 0 -o $rc -eq 1")
   set_tests_properties(apps.cotrans_run_paper_mujoco_${_case} PROPERTIES TIMEOUT 1800
     FIXTURES_SETUP cotrans_paper_mujoco_${_case})
   add_test(NAME apps.paper_mujoco_${_case}_mismatch_acceptance
@@ -204,11 +204,94 @@ add_test(NAME apps.cotrans_run_bad_plant_exits_2
 # run --video on a short MuJoCo run renders at the end (exit 1: a 0.5 s run does not converge)
 set(_dir ${CMAKE_CURRENT_BINARY_DIR}/run_video)
 add_test(NAME apps.cotrans_run_video_renders_at_the_end
-  COMMAND sh -c "rm -rf '${_dir}'; $<TARGET_FILE:cotrans_cli> run --duration 0.5 --plant mujoco --solver sqp-rti --no-plots --video --out '${_dir}'; rc=$?; test $rc -eq 0 -o $rc -eq 1 && test -s '${_dir}/render/keyframe_0.png' && test -s '${_dir}/render/run.mp4' && grep -q '\"plant\": \"mujoco\"' '${_dir}/summary.json'")
+  COMMAND sh -c "rm -rf '${_dir}'; $<TARGET_FILE:cotrans_cli> run --duration 0.5 --plant mujoco --solver sqp-rti --no-plots --video --out '${_dir}' --overwrite; rc=$?; test $rc -eq 0 -o $rc -eq 1 && test -s '${_dir}/render/keyframe_0.png' && test -s '${_dir}/render/run.mp4' && grep -q '\"plant\": \"mujoco\"' '${_dir}/summary.json'")
 set_tests_properties(apps.cotrans_run_video_renders_at_the_end PROPERTIES TIMEOUT 600)
 # offset-free control is built for the decentralized controller: the centralized one exits 2
 add_test(NAME apps.cotrans_run_centralized_rejects_disturbance_gain
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run '${CMAKE_CURRENT_BINARY_DIR}/paper_mujoco_heavy.yaml' --controller centralized --duration 0.3 --no-plots --out '${CMAKE_CURRENT_BINARY_DIR}/centralized_rejects' 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'controller.disturbance_gain'")
+# Issue 17: results never lost or misplaced, command-line values checked. Every test here stops
+# before or after a 0.3 s run, so they are all fast (unit).
+file(READ ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml _paper_src)
+set(_issue17 ${CMAKE_CURRENT_BINARY_DIR}/issue17)
+file(MAKE_DIRECTORY ${_issue17})
+string(REGEX REPLACE "\nname: [^\n]*" "\nname: ../../x" _yaml "${_paper_src}")
+file(WRITE ${_issue17}/name_dotdot.yaml "${_yaml}")
+string(REGEX REPLACE "\nname: [^\n]*" "\nname: /abs/path" _yaml "${_paper_src}")
+file(WRITE ${_issue17}/name_abs.yaml "${_yaml}")
+string(REGEX REPLACE "\nname: [^\n]*" "\nname: \"a\\\\nb\"" _yaml "${_paper_src}")
+file(WRITE ${_issue17}/name_newline.yaml "${_yaml}")
+string(REGEX REPLACE "\nduration: [^\n]*" "\nduration: 214748364.8" _yaml "${_paper_src}")
+file(WRITE ${_issue17}/duration_overflow.yaml "${_yaml}")
+string(REGEX REPLACE "\ndt: [^\n]*" "\ndt: 0.5" _yaml "${_paper_src}")
+file(WRITE ${_issue17}/dt_half.yaml "${_yaml}")
+set(_bin $<TARGET_FILE:cotrans_cli>)
+# a scenario name is a directory name: a path, a newline, a NUL is refused naming the field,
+# and `run` writes nothing anywhere (the sandbox is two levels deep: ../../x would be in it)
+foreach(_case dotdot abs newline)
+  add_test(NAME apps.cotrans_check_refuses_name_${_case}
+    COMMAND sh -c "out=$(${_bin} check '${_issue17}/name_${_case}.yaml' 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'name_${_case}.yaml:[0-9]*: name: '")
+  add_test(NAME apps.cotrans_run_refuses_name_${_case}
+    COMMAND sh -c "rm -rf '${_issue17}/sandbox_${_case}' && mkdir -p '${_issue17}/sandbox_${_case}/a/b' && cd '${_issue17}/sandbox_${_case}/a/b' && ${_bin} run '${_issue17}/name_${_case}.yaml' --duration 0.3 --no-plots; rc=$?; test $rc -eq 2 && test -z \"$(ls -A '${_issue17}/sandbox_${_case}/a/b')\" && test ! -e '${_issue17}/sandbox_${_case}/x-decentralized' && test ! -e /abs")
+endforeach()
+add_test(NAME apps.cotrans_check_refuses_step_overflow
+  COMMAND sh -c "out=$(${_bin} check '${_issue17}/duration_overflow.yaml' 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'duration: at most'")
+# input files: a device, a directory, a FIFO are refused at once, naming the file
+add_test(NAME apps.cotrans_check_refuses_special_files
+  COMMAND sh -c "rm -f '${_issue17}/fifo.yaml' && mkfifo '${_issue17}/fifo.yaml' && for f in /dev/zero '${_issue17}' '${_issue17}/fifo.yaml'; do out=$(${_bin} check \"$f\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q -F \"$f\" || exit 1; done")
+set_tests_properties(apps.cotrans_check_refuses_special_files PROPERTIES TIMEOUT 30)
+# numbers on the command line: nan, inf, hex, trailing junk, 0 steps, options of another mode
+add_test(NAME apps.cotrans_cli_values_checked
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_values.sh ${_bin} ${_issue17}/cli_values
+          ${_issue17}/dt_half.yaml)
+# --out: a file, a non-empty directory without --overwrite, an output name taken by a directory:
+# exit 2 before the run, nothing touched
+add_test(NAME apps.cotrans_run_out_checked_before_the_run
+  COMMAND sh -c "d='${_issue17}/out_checks'; rm -rf \"$d\"; mkdir -p \"$d/full\" \"$d/taken/summary.json\" && touch \"$d/file\" \"$d/full/notes.txt\" && out=$(${_bin} run --no-plots --out \"$d/file\" 2>&1); test $? -eq 2 && echo \"$out\" | grep -q 'not a directory' && out=$(${_bin} run --no-plots --out \"$d/full\" 2>&1); test $? -eq 2 && echo \"$out\" | grep -q -e '--overwrite' && test -e \"$d/full/notes.txt\" && out=$(${_bin} run --no-plots --overwrite --out \"$d/taken\" 2>&1); test $? -eq 2 && echo \"$out\" | grep -q 'summary.json' && test -d \"$d/taken/summary.json\" && out=$(${_bin} run --no-plots --out \"$d/file/sub\" 2>&1); test $? -eq 2 && echo \"$out\" | grep -q -e '--out'")
+# --overwrite removes a previous run's outputs (also a stale figure) and keeps other files; the
+# printed summary says "not converged", never a -1 s or 1e9 placeholder
+set(_ow ${_issue17}/overwrite)
+add_test(NAME apps.cotrans_run_overwrite_replaces_previous_outputs
+  COMMAND sh -c "rm -rf '${_ow}' && mkdir -p '${_ow}' && echo stale > '${_ow}/summary.json' && touch '${_ow}/errors_agent9.png' '${_ow}/notes.txt' && out=$(${_bin} run --duration 0.3 --no-plots --overwrite --out '${_ow}'); rc=$?; echo \"$out\"; test $rc -eq 1 && test ! -e '${_ow}/errors_agent9.png' && test -e '${_ow}/notes.txt' && grep -q '\"steps\": 3' '${_ow}/summary.json' && grep -q '\"interrupted\": false' '${_ow}/summary.json' && grep -q '\"time_to_converge_s\": null' '${_ow}/summary.json' && echo \"$out\" | grep -q 'not converged' && ! echo \"$out\" | grep -q -e '-1.0 s' -e '1000000000' -e '1e+09'")
+set_tests_properties(apps.cotrans_run_overwrite_replaces_previous_outputs PROPERTIES
+  FIXTURES_SETUP cotrans_issue17_run)
+# render: malformed trajectory.csv rows exit 2 naming the file and the line
+foreach(_case short long text nan)
+  if(_case STREQUAL "short")
+    set(_sed "3s/,[^,]*$//")
+  elseif(_case STREQUAL "long")
+    set(_sed "3s/$/,1/")
+  elseif(_case STREQUAL "text")
+    set(_sed "3s/^\\([^,]*\\),[^,]*/\\1,abc/")
+  else()
+    set(_sed "3s/^\\([^,]*\\),[^,]*/\\1,nan/")
+  endif()
+  add_test(NAME apps.cotrans_render_rejects_${_case}_row
+    COMMAND sh -c "d='${_issue17}/render_${_case}'; rm -rf \"$d\" && mkdir -p \"$d\" && cp '${_ow}/scenario.yaml' '${_ow}/summary.json' \"$d\"/ && sed '${_sed}' '${_ow}/trajectory.csv' > \"$d/trajectory.csv\" && out=$(${_bin} render \"$d\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'trajectory.csv:3: '")
+  set_tests_properties(apps.cotrans_render_rejects_${_case}_row PROPERTIES
+    FIXTURES_REQUIRED cotrans_issue17_run LABELS unit)
+endforeach()
+add_test(NAME apps.cotrans_render_rejects_a_device_as_trajectory
+  COMMAND sh -c "d='${_issue17}/render_dev'; rm -rf \"$d\" && mkdir -p \"$d\" && cp '${_ow}/scenario.yaml' \"$d\"/ && ln -s /dev/zero \"$d/trajectory.csv\" && out=$(${_bin} render \"$d\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'not a regular file'")
+set_tests_properties(apps.cotrans_render_rejects_a_device_as_trajectory PROPERTIES
+  FIXTURES_REQUIRED cotrans_issue17_run TIMEOUT 30)
+# SIGINT / SIGTERM: a partial summary marked interrupted, exit 130 / 143
+foreach(_sig INT TERM)
+  add_test(NAME apps.cotrans_run_sig${_sig}_writes_interrupted_summary
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_interrupt.sh ${_bin} ${_issue17}/interrupt_${_sig} ${_sig})
+  set_tests_properties(apps.cotrans_run_sig${_sig}_writes_interrupted_summary PROPERTIES
+    TIMEOUT 120)
+endforeach()
+set_tests_properties(
+  apps.cotrans_check_refuses_name_dotdot apps.cotrans_check_refuses_name_abs
+  apps.cotrans_check_refuses_name_newline apps.cotrans_run_refuses_name_dotdot
+  apps.cotrans_run_refuses_name_abs apps.cotrans_run_refuses_name_newline
+  apps.cotrans_check_refuses_step_overflow apps.cotrans_check_refuses_special_files
+  apps.cotrans_cli_values_checked apps.cotrans_run_out_checked_before_the_run
+  apps.cotrans_run_overwrite_replaces_previous_outputs
+  apps.cotrans_render_rejects_a_device_as_trajectory
+  apps.cotrans_run_sigINT_writes_interrupted_summary
+  apps.cotrans_run_sigTERM_writes_interrupted_summary
+  PROPERTIES LABELS unit)
 # Issue 6: the team as processes on DDS. Each test its own DDS domain (20..40), so tests that
 # run in parallel do not cross; sqp-rti keeps the runs short.
 if(COTRANS_WITH_DDS)
@@ -216,7 +299,7 @@ if(COTRANS_WITH_DDS)
   # deterministic (lock-step) DDS run of the paper scenario = the in-process sqp-rti run
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_lockstep)
   add_test(NAME apps.dds_lockstep_run
-    COMMAND cotrans_cli run ${_dds_common} --lockstep --domain 21 --out ${_dir})
+    COMMAND cotrans_cli run ${_dds_common} --lockstep --domain 21 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_lockstep_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_lockstep)
   add_test(NAME apps.dds_lockstep_equals_in_process
@@ -231,7 +314,7 @@ if(COTRANS_WITH_DDS)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_drop_delay)
   add_test(NAME apps.dds_drop20_delay30_run
     COMMAND cotrans_cli run ${_dds_common} --duration 25 --domain 22 --drop 0.2 --delay-ms 30 --speed-margin 0.06
-            --seed 6 --out ${_dir})
+            --seed 6 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_drop20_delay30_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_drop_delay)
   add_test(NAME apps.dds_drop20_delay30_acceptance
@@ -249,7 +332,7 @@ if(COTRANS_WITH_DDS)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_duplicate_reorder)
   add_test(NAME apps.dds_duplicate_reorder_run
     COMMAND cotrans_cli run ${_dds_common} --duration 25 --domain 28 --duplicate 0.2 --reorder 0.2
-            --delay-ms 10 --seed 7 --speed-margin 0.06 --out ${_dir})
+            --delay-ms 10 --seed 7 --speed-margin 0.06 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_duplicate_reorder_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_duplicate_reorder)
   add_test(NAME apps.dds_duplicate_reorder_acceptance
@@ -268,7 +351,7 @@ if(COTRANS_WITH_DDS)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_kill_restart)
   add_test(NAME apps.dds_follower_killed_and_restarted_run
     COMMAND cotrans_cli run ${_dds_common} --duration 40 --domain 23 --delay-ms 30 --speed-margin 0.06
-            --kill-agent 3 --kill-after 5 --restart-after 3 --out ${_dir})
+            --kill-agent 3 --kill-after 5 --restart-after 3 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_follower_killed_and_restarted_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_kill_restart)
   add_test(NAME apps.dds_follower_killed_and_restarted_acceptance
@@ -286,7 +369,7 @@ if(COTRANS_WITH_DDS)
   # killed for good: the team stops safely, the run reports it and exits 3
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_kill)
   add_test(NAME apps.dds_follower_killed_for_good_exits_3
-    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --duration 20 --domain 24 --delay-ms 30 --speed-margin 0.06 --kill-agent 3 --kill-after 5 --out '${_dir}'; test $? -eq 3")
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --duration 20 --domain 24 --delay-ms 30 --speed-margin 0.06 --kill-agent 3 --kill-after 5 --out '${_dir}' --overwrite; test $? -eq 3")
   set_tests_properties(apps.dds_follower_killed_for_good_exits_3 PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_kill)
   add_test(NAME apps.dds_follower_killed_for_good_stops_safely
@@ -318,6 +401,11 @@ if(COTRANS_WITH_DDS)
   # bad input exits 2
   add_test(NAME apps.dds_lockstep_with_drop_exits_2
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --lockstep --drop 0.1 --domain 27; test $? -eq 2")
+  # options of the in-process run refused with --transport dds, before any process starts
+  add_test(NAME apps.dds_cli_values_checked
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_values.sh $<TARGET_FILE:cotrans_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/issue17/cli_values_dds ${CMAKE_CURRENT_BINARY_DIR}/issue17/dt_half.yaml dds)
+  set_tests_properties(apps.dds_cli_values_checked PROPERTIES LABELS unit)
   add_test(NAME apps.dds_agent_bad_id_exits_2
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> agent --id 5 --domain 27; test $? -eq 2")
 endif()

@@ -8,7 +8,7 @@ OUT=$2
 DOMAIN=$3
 shm_before=$(ls /dev/shm | grep -c -i -E 'iox|iceoryx|cyclone|dds')
 "$BIN" run --transport dds --solver sqp-rti --domain "$DOMAIN" --delay-ms 30 --no-plots \
-  --out "$OUT" &
+  --out "$OUT" --overwrite &
 RUN=$!
 sleep 4
 kill -INT "$RUN"

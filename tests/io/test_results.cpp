@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -170,6 +171,92 @@ TEST_F(Results, ClearanceSamplesAreSignedDistancesConsistentWithSigma) {
   // a scaled sigma
   EXPECT_GT(result_->samples.front().obstacle_clearance_m, 0.3);
   EXPECT_LT(result_->samples.front().obstacle_clearance_m, 2.5);
+}
+
+nlohmann::json writeAndRead(const Scenario& sc, const RunResult& r, const fs::path& p) {
+  writeSummaryJson(sc, r, p);
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+TEST_F(Results, SummaryJsonKeepsLargeMeasuredValues) {
+  RunResult r = *result_;
+  r.min_obstacle_clearance_m = 2.5e9;
+  r.min_inter_agent_clearance_m = 1e9;  // the sentinel's value, but measured: not missing
+  r.max_obstacle_function = -3e12;
+  r.min_singularity_margin = 1e9;
+  const nlohmann::json j = writeAndRead(*sc_, r, *dir_ / "large.json");
+  EXPECT_EQ(j["min_obstacle_clearance_m"].get<double>(), 2.5e9);
+  EXPECT_EQ(j["min_inter_agent_clearance_m"].get<double>(), 1e9);
+  EXPECT_EQ(j["max_obstacle_function"].get<double>(), -3e12);
+  EXPECT_EQ(j["min_singularity_margin"].get<double>(), 1e9);
+}
+
+TEST_F(Results, SummaryJsonNullOnlyWhereNothingWasMeasured) {
+  Scenario sc = *sc_;
+  sc.obstacles.clear();
+  for (RobotModel& rm : sc.team.robots)
+    rm.arm_speed_limit = std::numeric_limits<double>::infinity();
+  const nlohmann::json j = writeAndRead(sc, *result_, *dir_ / "missing.json");
+  for (const char* k : {"min_obstacle_clearance_m", "min_obstacle_separation",
+                        "max_obstacle_function", "min_arm_speed_margin"})
+    EXPECT_TRUE(j[k].is_null()) << k;
+  for (const char* k :
+       {"min_inter_agent_clearance_m", "min_agent_separation", "min_singularity_margin"})
+    EXPECT_TRUE(j[k].is_number()) << k;
+  const MeasuredExtrema me = measuredExtrema(sc, *result_);
+  EXPECT_FALSE(me.obstacle);
+  EXPECT_FALSE(me.arm_speed);
+  EXPECT_TRUE(me.agent_pair);
+}
+
+TEST_F(Results, SummaryJsonTimeToConvergeIsNullOnlyWhenNotConverged) {
+  RunResult r = *result_;
+  r.converged = true;
+  r.time_to_converge_s = 0.0;  // converged at the start: a real 0, not missing
+  EXPECT_EQ(writeAndRead(*sc_, r, *dir_ / "conv.json")["time_to_converge_s"].get<double>(), 0.0);
+  r.converged = false;
+  EXPECT_TRUE(writeAndRead(*sc_, r, *dir_ / "conv.json")["time_to_converge_s"].is_null());
+}
+
+TEST_F(Results, SummaryJsonWritesInfiniteBoundsAsStringsNeverNull) {
+  Scenario sc = *sc_;
+  sc.leader.u_max(0) = std::numeric_limits<double>::infinity();
+  const nlohmann::json j = writeAndRead(sc, *result_, *dir_ / "inf.json");
+  EXPECT_EQ(j["input_bound"][0], "inf");
+  EXPECT_TRUE(j["input_bound"][1].is_number());
+}
+
+TEST_F(Results, SummaryJsonMarksAnInterruptedRun) {
+  RunResult r = *result_;
+  EXPECT_FALSE(writeAndRead(*sc_, r, *dir_ / "int.json")["interrupted"].get<bool>());
+  r.interrupted = true;
+  r.interrupted_by = "SIGTERM";
+  const nlohmann::json j = writeAndRead(*sc_, r, *dir_ / "int.json");
+  EXPECT_TRUE(j["interrupted"].get<bool>());
+  EXPECT_EQ(j["interrupted_by"], "SIGTERM");
+}
+
+TEST_F(Results, SummaryJsonSurvivesInvalidUtf8InAMessage) {
+  RunResult r = *result_;
+  r.plant_failed = true;
+  r.plant_error = "bad \xff\xfe bytes";
+  const nlohmann::json j = writeAndRead(*sc_, r, *dir_ / "utf8.json");
+  EXPECT_TRUE(j["plant_error"].is_string());
+}
+
+TEST_F(Results, WritersFailOnADirectoryInTheWayAndLeaveNoTemporaryFile) {
+  const fs::path d = *dir_ / "blocked";
+  fs::create_directories(d / "summary.json");
+  fs::create_directories(d / "trajectory.csv");
+  EXPECT_THROW(writeSummaryJson(*sc_, *result_, d / "summary.json"), std::runtime_error);
+  EXPECT_THROW(writeTrajectoryCsv(*sc_, *result_, d / "trajectory.csv"), std::runtime_error);
+  int n = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(d)) {
+    EXPECT_TRUE(e.is_directory()) << e.path();
+    ++n;
+  }
+  EXPECT_EQ(n, 2);
 }
 
 TEST(Percentile, NearestRankOfSortedValues) {

@@ -158,5 +158,22 @@ TEST(ClosedLoop, PrefetchAndBackgroundMeasurementChangeNothing) {
   }
 }
 
+TEST(ClosedLoop, StopRequestEndsTheRunAtASamplingInstant) {
+  Scenario sc = paperScenario();
+  sc.duration = 1.0;
+  ClosedLoopOptions opt;
+  opt.solver = "sqp-rti";
+  int asked = 0;
+  opt.stop = [&asked] { return ++asked > 2; };  // stop before the third instant
+  const RunResult r = runDecentralized(sc, opt);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.steps, 2);
+  EXPECT_NEAR(r.sim_time_s, 2 * sc.dt, 1e-12);
+  EXPECT_EQ(r.agents[0].solve_ms.size(), 2u);
+  ASSERT_FALSE(r.samples.empty());
+  EXPECT_LE(r.samples.back().t, 2 * sc.dt + 1e-12);
+}
+
 }  // namespace
 }  // namespace cotrans

@@ -12,18 +12,32 @@
 
 namespace cotrans {
 
-/// Writes summary.json. Extrema that never saw a pair (1e9 / -1e9 sentinels of RunResult) and
-/// "never converged" are written as null. Throws std::runtime_error if the file cannot be
-/// written.
+/// Which extrema of a run had something to measure; the others are missing (null in
+/// summary.json, "n/a" when printed), whatever the sentinel RunResult holds for them.
+struct MeasuredExtrema {
+  bool any = false;         ///< at least one sample was logged
+  bool obstacle = false;    ///< obstacle clearance, separation and c(x_O): an obstacle exists
+  bool agent_pair = false;  ///< inter-agent ones: two agents with volumes
+  bool arm_speed = false;   ///< arm-speed margin: some agent has an arm-speed bound
+};
+MeasuredExtrema measuredExtrema(const Scenario& scenario, const RunResult& result);
+
+/// Writes summary.json (atomically: a temporary file in the same directory, then renamed).
+/// null means missing and nothing else: an extremum with nothing to measure (no obstacle, fewer
+/// than two agents with volumes, no arm-speed bound) and time_to_converge_s of a run that never
+/// converged. Measured values are written as they are, however large; a non-finite one (an
+/// infinite bound) as the string "inf", "-inf" or "nan". Throws std::runtime_error if the file
+/// cannot be written.
 void writeSummaryJson(const Scenario& scenario, const RunResult& result,
                       const std::filesystem::path& path);
 
-/// Writes trajectory.csv: a header line, then one row per logged sample (comma-separated, no
-/// index column; numpy.genfromtxt(names=True) and pandas.read_csv read it). Besides the
-/// sample's fields it writes each agent's end-effector and base positions (forward kinematics of
-/// the logged q). Throws std::runtime_error if the file cannot be written.
-/// One row per sampling instant and solver (agent, or the centralized controller): t, solver
-/// index (1 = leader), role, solve_ms, iterations, status, fallback, tracking_residual.
+/// Writes trajectory.csv (atomically, as summary.json): a header line, then one row per logged
+/// sample (comma-separated, no index column; numpy.genfromtxt(names=True) and pandas.read_csv read
+/// it). Besides the sample's fields it writes each agent's end-effector and base positions (forward
+/// kinematics of the logged q). Throws std::runtime_error if the file cannot be written. Writes
+/// solves.csv (atomically): one row per sampling instant and solver (agent, or the centralized
+/// controller): t, solver index (1 = leader), role, solve_ms, iterations, status, fallback,
+/// tracking_residual.
 void writeSolvesCsv(const Scenario& scenario, const RunResult& result,
                     const std::filesystem::path& path);
 

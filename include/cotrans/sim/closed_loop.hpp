@@ -103,6 +103,10 @@ struct RunResult {
   bool converged = false;
   bool plant_failed = false;
   std::string plant_error;
+  /// ClosedLoopOptions::stop ended the run early: steps and sim_time_s say how far it got, and
+  /// it did not converge
+  bool interrupted = false;
+  std::string interrupted_by;  ///< what stopped it (set by the caller, e.g. "SIGINT")
   TransportStats transport;
 };
 
@@ -117,6 +121,9 @@ struct ClosedLoopOptions {
   /// The plant to run on (default: makeRk4Plant). The controllers see its state with the
   /// scenario's measurement noise (plant.noise, seeded by plant.seed) at each sampling instant.
   std::function<std::unique_ptr<Plant>(const Scenario&)> make_plant;
+  /// Asked before every sampling instant: true stops the run there (RunResult::interrupted),
+  /// e.g. on SIGINT. Must be cheap.
+  std::function<bool()> stop;
 };
 
 /// Our closed-chain plant for the scenario: Rk4TeamPlant on the team with the scenario's
