@@ -64,7 +64,11 @@ std::string printable(std::string_view s) {
 }
 
 std::string quotedPath(const fs::path& p) {
-  return "'" + printable(p.string()) + "'";
+  // appended, not "'" + s + "'": GCC 12 reports a false -Wrestrict on that
+  std::string q(1, '\'');
+  q += printable(p.string());
+  q += '\'';
+  return q;
 }
 
 const char* const kProbeName = ".cotrans-write-probe";
