@@ -213,7 +213,7 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
   writeOut(dir / "solves.csv", [&](const fs::path& p) { writeSolvesCsv(sc, r, p); });
   if (!sc.spec.name.empty())  // the effective scenario: every default filled in
     writeOut(dir / "scenario.yaml",
-          [&](const fs::path& p) { writeFileAtomic(p, scenarioToYaml(sc)); });
+             [&](const fs::path& p) { writeFileAtomic(p, scenarioToYaml(sc)); });
   if (!ro.no_plots && failed.empty()) {
     try {
       const std::vector<std::string> figures = makeFigures(dir, written);
