@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -89,8 +90,8 @@ TEST(ScenarioName, PathsControlCharactersAndBadUtf8AreRefused) {
 }
 
 TEST(ScenarioName, TheLoaderRefusesANameThatIsAPath) {
-  for (const char* bad : {"name: ../../x", "name: /abs/path", "name: \"a\\nb\"", "name: \"a\\0b\"",
-                          "name: a\xff\xfe"}) {
+  for (const char* bad :
+       {"name: ../../x", "name: /abs/path", "name: \"a\\nb\"", "name: \"a\\0b\""}) {
     try {
       loadScenarioString(withLine("name", bad), "bad.yaml");
       ADD_FAILURE() << bad << " was accepted";
@@ -99,6 +100,8 @@ TEST(ScenarioName, TheLoaderRefusesANameThatIsAPath) {
       EXPECT_NE(std::string(e.what()).find("name"), std::string::npos) << e.what();
     }
   }
+  // raw bytes that are not UTF-8: refused (by the YAML reader or by the name check)
+  EXPECT_THROW(loadScenarioString(withLine("name", "name: a\xff\xfe"), "bad.yaml"), ScenarioError);
   // a scenario built in code goes through the same check
   ScenarioSpec spec = loadScenarioString(paperYaml(), "paper.yaml").spec;
   spec.name = "../up";
