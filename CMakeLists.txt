@@ -59,6 +59,7 @@ add_library(cotrans
   src/comm/validation.cpp
   src/io/scenario.cpp
   src/io/results.cpp
+  src/io/files.cpp
   src/io/scenario_yaml.cpp
   src/io/scenario_generator.cpp
   src/sim/plant.cpp
