@@ -497,8 +497,10 @@ Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
   const CoupledAgentModel& model = ocp.model();
   const int nx = model.nx();
   const int m = model.m();
-  if (nx != 2 * m)
-    throw std::invalid_argument("lqrTerminalWeight: needs n_i = m (e and x of equal dimension)");
+  if (nx < 2 * m)
+    throw std::invalid_argument(
+        "lqrTerminalWeight: needs n_i >= m (a robot with fewer joints "
+        "than task rows cannot move the object in every task direction)");
   Eigen::MatrixXd A, B;
   ocp.stageJacobians(x_goal, u_goal, A, B);
   // e = E(x) near the goal: T = de/dx
@@ -509,13 +511,29 @@ Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
   Eigen::MatrixXd T(2 * m, nx);
   T.topRows(m) = dx;
   T.bottomRows(m) = dv;
-  const Eigen::MatrixXd Ti = T.inverse();
+  // n_i = m: T is square, the e-coordinates are a change of state coordinates. n_i > m (a
+  // redundant robot, e.g. a floating base with an arm): e sees only 2m of the 2n_i state
+  // directions; the LQR is posed on the object's state e alone, a deviation de lifted to the
+  // state change of least norm (T^+ = T^T (T T^T)^-1, no motion in the null space of T). Then
+  // A_e = T A T^+, the object's error dynamics with the redundant motion held at the goal.
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(T * T.transpose());
+  if (!lu.isInvertible())
+    throw std::invalid_argument(
+        "lqrTerminalWeight: the object's state is not a full-rank function of the agent's state "
+        "at the goal (singular grasp Jacobian)");
+  const Eigen::MatrixXd Ti =
+      nx == 2 * m ? Eigen::MatrixXd(T.inverse()) : Eigen::MatrixXd(T.transpose() * lu.inverse());
   const Eigen::MatrixXd Ae = T * A * Ti;
   const Eigen::MatrixXd Be = T * B;
   const AgentOcpSettings& s = ocp.settings();
   const Eigen::MatrixXd Qd = s.dt * Eigen::MatrixXd(s.Q.asDiagonal());
   const Eigen::MatrixXd Rd = s.dt * Eigen::MatrixXd(s.R.asDiagonal());
-  return discreteRiccati(Ae, Be, Qd, Rd, max_iterations);
+  Eigen::MatrixXd P = discreteRiccati(Ae, Be, Qd, Rd, max_iterations);
+  if (!P.allFinite() || Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(P).eigenvalues()(0) <= 0.0)
+    throw std::invalid_argument(
+        "lqrTerminalWeight: the Riccati iteration at the goal gave no finite positive definite "
+        "weight (the linearized object dynamics are not stabilizable with these weights)");
+  return P;
 }
 
 void AgentOcp::dynamicsJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u,

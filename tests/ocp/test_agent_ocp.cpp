@@ -7,6 +7,7 @@
 
 #include "../test_util.hpp"
 #include "cotrans/io/scenario.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "stage_transition_check.hpp"
@@ -369,6 +370,48 @@ TEST(AgentOcp, LqrTerminalWeightSolvesTheRiccatiEquation) {
   const Eigen::MatrixXd K = (Rd + Be.transpose() * P * Be).inverse() * Be.transpose() * P * Ae;
   const Eigen::VectorXcd ev = (Ae - Be * K).eigenvalues();
   EXPECT_LT(ev.cwiseAbs().maxCoeff(), 1.0);
+}
+
+// a floating-base leader (n_i = 9 > m = 6): the terminal weight is the LQR cost-to-go of the
+// object's error dynamics with the redundant motion held (A_e = T A T^+), and it stabilizes them
+TEST(AgentOcp, LqrTerminalWeightOfARedundantFloatingBaseLeader) {
+  const Scenario sc = loadScenarioFile(COTRANS_SOURCE_DIR "/scenarios/aerial.yaml");
+  const CoupledAgentModel& a = sc.agents[0];
+  ASSERT_EQ(a.nq(), 9);
+  ASSERT_EQ(a.m(), 6);
+  AgentOcp ocp(a, sc.leader);
+  VecX<double> xg = VecX<double>::Zero(a.nx());
+  xg.head(9) = sc.q0[0];  // any equilibrium configuration: the start, at rest
+  ocp.input().x0 = xg;
+  ocp.input().x_des = sc.x_des;
+  ocp.updateInputReference();
+  const VecT<double> ug = ocp.input().u_ref;
+  EXPECT_LT((ocp.integrate(xg, ug) - xg).norm(), 1e-9);
+  const Eigen::MatrixXd P = lqrTerminalWeight(ocp, xg, ug);
+  ASSERT_EQ(P.rows(), 12);
+  ASSERT_EQ(P.cols(), 12);
+  EXPECT_LT((P - P.transpose()).norm(), 1e-9 * P.norm());
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(P).eigenvalues().minCoeff(), 0.0);
+  Eigen::MatrixXd A, B;
+  ocp.stageJacobians(xg, ug, A, B);
+  auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(a);
+  VecT<double> xo, vo;
+  MatD dx, dv;
+  objectStateDerivatives(a, *ad, xg, xo, vo, dx, dv);
+  Eigen::MatrixXd T(12, 18);
+  T.topRows(6) = dx;
+  T.bottomRows(6) = dv;
+  const Eigen::MatrixXd Tp = T.completeOrthogonalDecomposition().pseudoInverse();
+  const Eigen::MatrixXd Ae = T * A * Tp, Be = T * B;
+  const Eigen::MatrixXd Qd = sc.dt * Eigen::MatrixXd(sc.leader.Q.asDiagonal());
+  const Eigen::MatrixXd Rd = sc.dt * Eigen::MatrixXd(sc.leader.R.asDiagonal());
+  const Eigen::MatrixXd res =
+      Qd + Ae.transpose() * P * Ae -
+      Ae.transpose() * P * Be * (Rd + Be.transpose() * P * Be).inverse() * Be.transpose() * P * Ae -
+      P;
+  EXPECT_LT(res.norm(), 1e-8 * P.norm());
+  const Eigen::MatrixXd K = (Rd + Be.transpose() * P * Be).inverse() * Be.transpose() * P * Ae;
+  EXPECT_LT((Ae - Be * K).eigenvalues().cwiseAbs().maxCoeff(), 1.0);
 }
 
 }  // namespace
