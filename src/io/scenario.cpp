@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
+
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "paper_scenario_yaml.hpp"
@@ -34,6 +36,46 @@ class Checker {
         fail(path + "[" + std::to_string(k) + "]", "finite positive value expected (" + what +
                                                        " must be positive definite), got " +
                                                        str(v(k)));
+  }
+  /// v in [lo, hi] (finite)
+  void range(const std::string& path, double v, double lo, double hi,
+             const std::string& unit = "") const {
+    if (!(std::isfinite(v) && v >= lo && v <= hi))
+      fail(path, "value in [" + str(lo) + ", " + str(hi) + "]" + (unit.empty() ? "" : " " + unit) +
+                     " expected, got " + str(v));
+  }
+  /// v in [lo, hi], or +infinity when inf_ok
+  void rangeOrInf(const std::string& path, double v, double lo, double hi,
+                  const std::string& unit = "") const {
+    if (std::isinf(v) && v > 0) return;
+    if (!(v >= lo && v <= hi))
+      fail(path, "value in [" + str(lo) + ", " + str(hi) + "]" + (unit.empty() ? "" : " " + unit) +
+                     " or .inf expected, got " + str(v));
+  }
+  void range(const std::string& path, const Eigen::VectorXd& v, double lo, double hi,
+             const std::string& unit = "") const {
+    for (Eigen::Index k = 0; k < v.size(); ++k)
+      range(path + "[" + std::to_string(k) + "]", v(k), lo, hi, unit);
+  }
+  /// a rigid body's rotational inertia: symmetric, positive definite, principal moments within
+  /// [kMinInertia, kMaxInertia] and obeying the triangle inequality (a physical body)
+  void inertia(const std::string& path, const Eigen::Matrix3d& I) const {
+    if (!I.allFinite() || (I - I.transpose()).norm() > 1e-9 * (1.0 + I.norm()))
+      fail(path, "finite symmetric 3 x 3 matrix expected");
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+    if (!(ev(0) >= kMinInertia && ev(2) <= kMaxInertia))
+      fail(path, "positive definite inertia with principal moments in [" + str(kMinInertia) + ", " +
+                     str(kMaxInertia) + "] kg m^2 expected, got " + str(Eigen::VectorXd(ev)));
+    if (ev(0) + ev(1) < ev(2) * (1.0 - 1e-9))
+      fail(path, "principal moments " + str(Eigen::VectorXd(ev)) +
+                     " violate the triangle inequality I1 + I2 >= I3 (no rigid body has them)");
+  }
+  /// joint limits: lower < upper, each finite within +-kMaxJointLimit or infinite
+  void jointLimits(const std::string& path, double lo, double hi) const {
+    auto ok = [](double v) { return std::isinf(v) || std::abs(v) <= kMaxJointLimit; };
+    if (!(ok(lo) && ok(hi) && lo < hi))
+      fail(path, "[lower, upper] with lower < upper, each within +-" + str(kMaxJointLimit) +
+                     " or infinite, expected, got [" + str(lo) + ", " + str(hi) + "]");
   }
   static std::string str(double v) {
     std::ostringstream os;
@@ -102,6 +144,159 @@ void objectPose(const ObjectModel& obj, const VecT<double>& x_O, Eigen::Vector3d
                             R_O);
 }
 
+// every numeric field's range and every count's limit (docs/scenario-format.md, "Limits and
+// ranges"): physically meaningful values, and sizes that a run can finish
+void checkRanges(const Checker& ck, const ScenarioSpec& spec) {
+  const double pi = 3.14159265358979323846;
+  ck.range("dt", spec.dt, kMinDt, kMaxDt, "s");
+  if (spec.horizon < 1 || spec.horizon > kMaxHorizon)
+    ck.fail("horizon", "at least 1 and at most " + std::to_string(kMaxHorizon) +
+                           " stages expected, got " + std::to_string(spec.horizon));
+  ck.range("duration", spec.duration, spec.dt, kMaxDuration, "s (at least dt)");
+  ck.range("plant_dt", spec.plant_dt, kMinDt * 1e-2, spec.dt, "s (at most dt)");
+  const double samples = spec.duration / spec.dt;
+  if (samples > kMaxSamples)
+    ck.fail("duration", "duration / dt = " + Checker::str(samples) +
+                            " sampling instants, at most " + Checker::str(kMaxSamples) +
+                            " expected");
+  if (spec.dt / spec.plant_dt > kMaxPlantStepsPerSample)
+    ck.fail("plant_dt", "dt / plant_dt = " + Checker::str(spec.dt / spec.plant_dt) +
+                            " plant steps per sampling period, at most " +
+                            Checker::str(kMaxPlantStepsPerSample) + " expected");
+  if (spec.duration / spec.plant_dt > kMaxPlantSteps)
+    ck.fail("plant_dt", "duration / plant_dt = " + Checker::str(spec.duration / spec.plant_dt) +
+                            " plant steps, at most " + Checker::str(kMaxPlantSteps) + " expected");
+  ck.range("gravity", Eigen::VectorXd(spec.gravity), -kMaxGravity, kMaxGravity, "m/s^2");
+
+  const ObjectSpec& os = spec.object;
+  ck.range("object.mass", os.mass, kMinMass, kMaxMass, "kg");
+  if (os.size) ck.range("object.size", Eigen::VectorXd(*os.size), kMinLength, kMaxLength, "m");
+  ck.inertia("object.inertia", os.inertia);
+  ck.range("object.volume.center", Eigen::VectorXd(os.volume.center), -kMaxLength, kMaxLength, "m");
+  ck.range("object.volume.semi_axes", Eigen::VectorXd(os.volume.semi_axes), kMinLength, kMaxLength,
+           "m");
+  ck.range("object.start", Eigen::VectorXd(os.start), -kMaxPosition, kMaxPosition, "(m, rad)");
+  ck.range("object.goal", Eigen::VectorXd(os.goal), -kMaxPosition, kMaxPosition, "(m, rad)");
+
+  if (spec.obstacles.size() > static_cast<std::size_t>(kMaxObstacles))
+    ck.fail("obstacles", "at most " + std::to_string(kMaxObstacles) + " obstacles expected, got " +
+                             std::to_string(spec.obstacles.size()));
+  for (std::size_t j = 0; j < spec.obstacles.size(); ++j) {
+    const std::string op = "obstacles[" + std::to_string(j) + "]";
+    ck.range(op + ".center", Eigen::VectorXd(spec.obstacles[j].center), -kMaxPosition, kMaxPosition,
+             "m");
+    ck.range(op + ".semi_axes", Eigen::VectorXd(spec.obstacles[j].semi_axes), kMinLength,
+             kMaxPosition, "m");
+  }
+
+  for (std::size_t i = 0; i < spec.agents.size() && i <= static_cast<std::size_t>(kMaxAgents);
+       ++i) {
+    const AgentSpec& a = spec.agents[i];
+    const std::string rp = agentPath(i) + ".robot";
+    if (a.type == RobotType::kPlanarMobileManipulator) {
+      const PlanarMobileManipulatorParams& p = a.planar;
+      ck.range(rp + ".h", p.h, kMinLength, kMaxLength, "m");
+      ck.range(rp + ".l1", p.l1, kMinLength, kMaxLength, "m");
+      ck.range(rp + ".l2", p.l2, kMinLength, kMaxLength, "m");
+      ck.range(rp + ".base_mass", p.base_mass, kMinMass, kMaxMass, "kg");
+      ck.range(rp + ".link_mass", p.link_mass, kMinMass, kMaxMass, "kg");
+      ck.range(rp + ".link_radius", p.link_radius, kMinLength, kMaxLength, "m");
+      ck.range(rp + ".link_volume_radius", p.link_volume_radius, kMinLength, kMaxLength, "m");
+      ck.range(rp + ".base_size", Eigen::VectorXd(p.base_size), kMinLength, kMaxLength, "m");
+      ck.range(rp + ".base_volume", Eigen::VectorXd(p.base_volume), kMinLength, kMaxLength, "m");
+      ck.jointLimits(rp + ".a1_limits", p.a1_lower, p.a1_upper);
+      ck.jointLimits(rp + ".a2_limits", p.a2_lower, p.a2_upper);
+      ck.rangeOrInf(rp + ".base_speed_limit", p.base_speed_limit, kMinSpeed, kMaxSpeed);
+      ck.rangeOrInf(rp + ".arm_speed_limit", p.arm_speed_limit, kMinSpeed, kMaxSpeed);
+    } else {
+      const FloatingBaseManipulatorParams& p = a.floating;
+      ck.range(rp + ".base_mass", p.base_mass, kMinMass, kMaxMass, "kg");
+      ck.inertia(rp + ".base_inertia", p.base_inertia);
+      ck.range(rp + ".base_volume", Eigen::VectorXd(p.base_volume), kMinLength, kMaxLength, "m");
+      ck.range(rp + ".link_radius", p.link_radius, kMinLength, kMaxLength, "m");
+      if (!(p.theta_limit > 0.0 && p.theta_limit < pi / 2))
+        ck.fail(rp + ".theta_limit",
+                "value in (0, pi/2) rad expected (pi/2 is the Euler-angle singularity), got " +
+                    Checker::str(p.theta_limit));
+      ck.rangeOrInf(rp + ".arm_speed_limit", p.arm_speed_limit, kMinSpeed, kMaxSpeed);
+      if (p.arm.size() > static_cast<std::size_t>(kMaxJoints - 6))
+        ck.fail(rp + ".arm",
+                "at most " + std::to_string(kMaxJoints - 6) +
+                    " arm joints expected (kMaxJoints = " + std::to_string(kMaxJoints) +
+                    " with the 6-DOF base), got " + std::to_string(p.arm.size()));
+      for (std::size_t k = 0; k < p.arm.size(); ++k) {
+        const ArmJointSpec& j = p.arm[k];
+        const std::string jp = rp + ".arm[" + std::to_string(k) + "]";
+        if (!j.axis.allFinite() || !(j.axis.norm() > 1e-9) || j.axis.norm() > 1e9)
+          ck.fail(jp + ".axis", "finite non-zero vector expected");
+        ck.range(jp + ".origin.p", Eigen::VectorXd(j.origin.p), -kMaxLength, kMaxLength, "m");
+        ck.range(jp + ".length", j.length, kMinLength, kMaxLength, "m");
+        ck.range(jp + ".mass", j.mass, kMinMass, kMaxMass, "kg");
+        ck.jointLimits(jp + ".limits", j.lower, j.upper);
+      }
+    }
+    const std::string ap = agentPath(i);
+    if (a.grasp)
+      ck.range(ap + ".grasp.p_EO", Eigen::VectorXd(a.grasp->p_EO), -kMaxLength, kMaxLength, "m");
+    if (a.q) ck.range(ap + ".q", Eigen::VectorXd(*a.q), -kMaxPosition, kMaxPosition, "(m, rad)");
+    ck.range(ap + ".limits.u_max", a.u_max, kMinInput, kMaxInput, "(N, N m)");
+    ck.rangeOrInf(ap + ".limits.du_max", a.du_max, kMinInput, kMaxInputRate, "per s");
+  }
+
+  auto weight = [&](const std::string& path, const Eigen::VectorXd& w) {
+    for (Eigen::Index k = 0; k < w.size(); ++k)
+      if (!(std::isfinite(w(k)) && w(k) >= kMinWeight && w(k) <= kMaxWeight))
+        ck.fail(path + "[" + std::to_string(k) + "]",
+                "value in [" + Checker::str(kMinWeight) + ", " + Checker::str(kMaxWeight) +
+                    "] expected (weights are positive definite and bounded), got " +
+                    Checker::str(w(k)));
+  };
+  weight("weights.Q", spec.Q);
+  weight("weights.R", spec.R);
+  weight("weights.P", spec.P);
+  weight("weights.track", spec.track_weight);
+  ck.range("epsilons.terminal", spec.epsilon_terminal, 1e-9, kMaxPosition);
+  ck.range("epsilons.det", spec.det_eps, 1e-12, 1e6);
+  ck.range("epsilons.joint", spec.joint_eps, 0.0, 1.0, "rad");
+  ck.range("epsilons.clearance", spec.clearance, 0.0, 10.0);
+
+  const ControllerSpec& c = spec.controller;
+  ck.range("controller.terminal_penalty", c.terminal_penalty, 0.0, kMaxWeight);
+  if (c.substeps < 1 || c.substeps > kMaxSubsteps)
+    ck.fail("controller.substeps", "integer in [1, " + std::to_string(kMaxSubsteps) +
+                                       "] expected, got " + std::to_string(c.substeps));
+  ck.range("controller.brake_gain", c.brake_gain, 0.0, 1e3, "1/s");
+  ck.range("controller.track_tolerance", c.track_tolerance, 1e-9, kMaxPosition);
+
+  const NlpSolverSettings& v = spec.solver;
+  if (v.max_iterations < 1 || v.max_iterations > kMaxSolverIterations)
+    ck.fail("solver.max_iterations", "integer in [1, " + std::to_string(kMaxSolverIterations) +
+                                         "] expected, got " + std::to_string(v.max_iterations));
+  ck.range("solver.tolerance", v.tolerance, 1e-14, 1.0);
+  ck.range("solver.constraint_tolerance", v.constraint_tolerance, 1e-14, 1.0);
+  ck.range("solver.max_cpu_time_s", v.max_cpu_time_s, 1e-6, 3600.0, "s");
+  if (v.print_level < 0 || v.print_level > 12)
+    ck.fail("solver.print_level",
+            "integer in [0, 12] expected (Ipopt's range), got " + std::to_string(v.print_level));
+  ck.range("convergence.position", spec.converged_position, 1e-9, kMaxPosition, "m");
+  ck.range("convergence.orientation", spec.converged_orientation, 1e-9, pi, "rad");
+
+  const PlantSpec& p = spec.plant;
+  ck.range("plant.mujoco_timestep", p.mujoco_timestep, kMinDt * 1e-2, 1.0, "s");
+  if (p.type == "mujoco" && spec.plant_dt / p.mujoco_timestep > kMaxPlantStepsPerSample)
+    ck.fail("plant.mujoco_timestep",
+            "plant_dt / mujoco_timestep = " + Checker::str(spec.plant_dt / p.mujoco_timestep) +
+                " MuJoCo steps per plant step, at most " + Checker::str(kMaxPlantStepsPerSample) +
+                " expected");
+  ck.range("plant.weld.solref", Eigen::VectorXd(p.weld_solref), 1e-9, 1e3);
+  ck.range("plant.joint_damping", p.joint_damping, 0.0, 1e6);
+  ck.range("plant.joint_friction", p.joint_friction, 0.0, 1e6);
+  ck.range("plant.mismatch.mass_scale", p.mismatch.mass_scale, 1e-3, 1e3);
+  ck.range("plant.mismatch.inertia_scale", p.mismatch.inertia_scale, 1e-3, 1e3);
+  ck.range("plant.noise.q", p.noise_q, 0.0, 10.0);
+  ck.range("plant.noise.qd", p.noise_qd, 0.0, 10.0);
+}
+
 }  // namespace
 
 const AgentOcpSettings& Scenario::settingsOf(int i) const {
@@ -117,6 +312,8 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
   s.source = source;
   s.spec = spec;
   if (spec.name.empty()) ck.fail("name", "non-empty string expected");
+
+  checkRanges(ck, spec);
 
   // timing
   ck.positive("dt", spec.dt);

@@ -3,11 +3,13 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 namespace cotrans {
@@ -21,19 +23,38 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 class Expression {
  public:
   explicit Expression(const std::string& text) : s_(text) {}
-  // false when the text is not an expression
-  bool evaluate(double& out) {
+  // empty when the text is an expression (value in out), else why not
+  std::string evaluate(double& out) {
+    if (s_.size() > kMaxExpressionLength)
+      return "an expression of at most " + std::to_string(kMaxExpressionLength) +
+             " characters expected, got " + std::to_string(s_.size());
     try {
       out = sum();
       skip();
-      return pos_ == s_.size();
+      if (pos_ != s_.size()) return "number expected, got '" + s_ + "'";
+      return {};
+    } catch (const TooDeep&) {
+      return "expression nested deeper than " + std::to_string(kMaxExpressionDepth) +
+             " levels (parentheses, signs, sqrt)";
     } catch (const Bad&) {
-      return false;
+      return "number expected, got '" + s_ + "'";
     }
   }
 
  private:
   struct Bad {};
+  struct TooDeep {};
+  // every recursion (a parenthesis, a sign, sqrt) goes one level deeper: bounded, so that no
+  // input can exhaust the stack
+  struct Level {
+    explicit Level(int& d) : d_(d) {
+      if (++d_ > kMaxExpressionDepth) throw TooDeep{};
+    }
+    ~Level() { --d_; }
+    Level(const Level&) = delete;
+    Level& operator=(const Level&) = delete;
+    int& d_;
+  };
   void skip() {
     while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_])) != 0) ++pos_;
   }
@@ -46,6 +67,7 @@ class Expression {
     return false;
   }
   double sum() {
+    const Level lv(depth_);
     double v = product();
     for (;;) {
       if (eat('+'))
@@ -68,9 +90,18 @@ class Expression {
     }
   }
   double unary() {
-    if (eat('-')) return -unary();
-    if (eat('+')) return unary();
-    return primary();
+    // a run of signs is counted, not recursed: "------1" is fine up to the depth limit
+    bool negative = false;
+    int signs = 0;
+    for (;;) {
+      if (eat('-'))
+        negative = !negative;
+      else if (!eat('+'))
+        break;
+      if (++signs > kMaxExpressionDepth) throw TooDeep{};
+    }
+    const double v = primary();
+    return negative ? -v : v;
   }
   double primary() {
     skip();
@@ -109,7 +140,71 @@ class Expression {
   }
   const std::string& s_;
   std::size_t pos_ = 0;
+  int depth_ = 0;
 };
+
+// ---- a cheap scan of the text before yaml-cpp sees it: nesting depth ----
+
+// yaml-cpp parses recursively; deep nesting is refused here with a clear message (and yaml-cpp's
+// own depth guard, DeepRecursion, stays behind it). Flow collections ([ {) are counted outside
+// quoted scalars and comments; block nesting is bounded by the indentation (leading spaces and
+// compact "- " / "? " indicators), one column at least per level.
+void checkNesting(const std::string& text, const std::string& source) {
+  int flow = 0, line = 1;
+  bool in_single = false, in_double = false, line_start = true;
+  int indent = 0;
+  char prev = '\n';
+  auto fail = [&](const std::string& what) {
+    throw ScenarioError(source + ":" + std::to_string(line) + ": " + what);
+  };
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const char c = text[k];
+    if (c == '\n') {
+      ++line;
+      line_start = true;
+      indent = 0;
+      prev = c;
+      continue;
+    }
+    if (line_start && !in_single && !in_double) {
+      const bool indicator = (c == '-' || c == '?' || c == ':') && k + 1 < text.size() &&
+                             (text[k + 1] == ' ' || text[k + 1] == '\t');
+      if (c == ' ' || c == '\t' || indicator) {
+        if (++indent > kMaxYamlIndent)
+          fail("YAML nesting too deep: indentation beyond " + std::to_string(kMaxYamlIndent) +
+               " columns");
+        prev = c;
+        continue;
+      }
+      line_start = false;
+    }
+    if (in_double) {
+      if (c == '\\')
+        ++k;
+      else if (c == '"')
+        in_double = false;
+    } else if (in_single) {
+      if (c == '\'') in_single = false;
+    } else {
+      const bool token_start = prev == '\n' || prev == ' ' || prev == '\t' || prev == '[' ||
+                               prev == '{' || prev == ',' || prev == ':';
+      if (c == '#' && (prev == ' ' || prev == '\t' || prev == '\n')) {
+        while (k + 1 < text.size() && text[k + 1] != '\n') ++k;
+      } else if (c == '"' && token_start) {
+        in_double = true;
+      } else if (c == '\'' && token_start) {
+        in_single = true;
+      } else if (c == '[' || c == '{') {
+        if (++flow > kMaxYamlNesting)
+          fail("YAML nesting too deep: more than " + std::to_string(kMaxYamlNesting) +
+               " nested [ ] or { } collections");
+      } else if ((c == ']' || c == '}') && flow > 0) {
+        --flow;
+      }
+    }
+    prev = c;
+  }
+}
 
 // ---- reading nodes with the file, line and field path in every error ----
 
@@ -128,14 +223,20 @@ class Reader {
     std::string where = source_;
     const YAML::Mark mk = n.Mark();
     if (mk.line >= 0) where += ":" + std::to_string(mk.line + 1);
-    throw ScenarioError(where + ": " + (path.empty() ? "(top level)" : path) + ": " + what);
+    // a hostile file can hold keys and scalars of any length: messages stay readable
+    auto cut = [](const std::string& t, std::size_t len) {
+      return t.size() <= len ? t
+                             : t.substr(0, len) + "... (" + std::to_string(t.size()) + " chars)";
+    };
+    throw ScenarioError(where + ": " + (path.empty() ? "(top level)" : cut(path, 200)) + ": " +
+                        cut(what, 400));
   }
 
   double number(const YAML::Node& n, const std::string& path, bool allow_inf = false) const {
     if (!n.IsScalar()) fail(n, path, "number expected, got " + kindOf(n));
     double v = 0.0;
-    Expression e(n.Scalar());
-    if (!e.evaluate(v)) fail(n, path, "number expected, got '" + n.Scalar() + "'");
+    const std::string why = evaluateScenarioNumber(n.Scalar(), v);
+    if (!why.empty()) fail(n, path, why);
     if (std::isnan(v)) fail(n, path, "finite number expected, got NaN");
     if (std::isinf(v) && !allow_inf) fail(n, path, "finite number expected, got infinity");
     return v;
@@ -367,6 +468,10 @@ void readFloating(const Reader& rd, const Fields& f, FloatingBaseManipulatorPara
     return;
   }
   if (!arm.IsSequence()) rd.fail(arm, ap, "list of joints expected, got " + kindOf(arm));
+  if (arm.size() > static_cast<std::size_t>(kMaxJoints - 6))
+    rd.fail(arm, ap,
+            "at most " + std::to_string(kMaxJoints - 6) + " arm joints expected, got " +
+                std::to_string(arm.size()));
   p.arm.clear();
   for (std::size_t k = 0; k < arm.size(); ++k) {
     Fields j(rd, arm[k], ap + "[" + std::to_string(k) + "]",
@@ -492,6 +597,10 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   {
     const YAML::Node ag = f.need("agents");
     if (!ag.IsSequence()) rd.fail(ag, "agents", "list of agents expected, got " + kindOf(ag));
+    if (ag.size() > static_cast<std::size_t>(kMaxAgents))
+      rd.fail(ag, "agents",
+              "between " + std::to_string(kMinAgents) + " and " + std::to_string(kMaxAgents) +
+                  " agents expected, got " + std::to_string(ag.size()));
     for (std::size_t i = 0; i < ag.size(); ++i)
       s.agents.push_back(
           readAgent(rd, ag[i], "agents[" + std::to_string(i) + "]", static_cast<int>(i), m));
@@ -499,6 +608,10 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   if (f.has("obstacles")) {
     const YAML::Node ob = f.get("obstacles");
     if (!ob.IsSequence()) rd.fail(ob, "obstacles", "list of obstacles expected, got " + kindOf(ob));
+    if (ob.size() > static_cast<std::size_t>(kMaxObstacles))
+      rd.fail(ob, "obstacles",
+              "at most " + std::to_string(kMaxObstacles) + " obstacles expected, got " +
+                  std::to_string(ob.size()));
     for (std::size_t j = 0; j < ob.size(); ++j)
       s.obstacles.push_back(readEllipsoid(rd, ob[j], "obstacles[" + std::to_string(j) + "]", true));
   }
@@ -692,10 +805,22 @@ void writeEllipsoid(std::ostringstream& os, const Ellipsoid& e, const std::strin
 
 }  // namespace
 
+std::string evaluateScenarioNumber(const std::string& text, double& value) {
+  return Expression(text).evaluate(value);
+}
+
 ScenarioSpec parseScenarioSpec(const std::string& yaml, const std::string& source_name) {
+  if (yaml.size() > kMaxScenarioBytes)
+    throw ScenarioError(source_name + ": the scenario is " + std::to_string(yaml.size()) +
+                        " bytes, at most " + std::to_string(kMaxScenarioBytes) +
+                        " are accepted (a scenario file is a few kB)");
+  checkNesting(yaml, source_name);
   YAML::Node root;
   try {
     root = YAML::Load(yaml);
+  } catch (const YAML::DeepRecursion& e) {
+    throw ScenarioError(source_name + ":" + std::to_string(e.mark.line + 1) +
+                        ": YAML nesting too deep (" + std::to_string(e.depth()) + " levels)");
   } catch (const YAML::Exception& e) {
     throw ScenarioError(source_name + ":" + std::to_string(e.mark.line + 1) +
                         ": YAML syntax error: " + e.msg);
@@ -712,13 +837,36 @@ Scenario loadScenarioString(const std::string& yaml, const std::string& source_n
   return buildScenario(parseScenarioSpec(yaml, source_name), source_name);
 }
 
-Scenario loadScenarioFile(const std::string& path) {
+std::string readScenarioText(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st))
+    throw ScenarioError(path + ": cannot open the scenario file (" +
+                        (ec ? ec.message() : std::string("no such file")) + ")");
+  if (fs::is_directory(st)) throw ScenarioError(path + ": is a directory, not a scenario file");
+  if (!fs::is_regular_file(st))
+    throw ScenarioError(path + ": not a regular file (a scenario must be a regular YAML file)");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxScenarioBytes)
+    throw ScenarioError(path + ": the file is " + std::to_string(size) + " bytes, at most " +
+                        std::to_string(kMaxScenarioBytes) +
+                        " are accepted (a scenario file is a few kB)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path + ": cannot open the scenario file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  // bounded read: the file may have grown since it was measured
+  std::string text(kMaxScenarioBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw ScenarioError(path + ": cannot read the scenario file");
-  return loadScenarioString(ss.str(), path);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxScenarioBytes)
+    throw ScenarioError(path + ": the file is larger than " + std::to_string(kMaxScenarioBytes) +
+                        " bytes, the most accepted");
+  return text;
+}
+
+Scenario loadScenarioFile(const std::string& path) {
+  return loadScenarioString(readScenarioText(path), path);
 }
 
 std::string scenarioToYaml(const Scenario& sc) {

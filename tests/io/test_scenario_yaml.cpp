@@ -1,6 +1,8 @@
 #include "cotrans/io/scenario_yaml.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -211,7 +213,7 @@ TEST(ScenarioYaml, BuiltInPaperScenarioIsTheShippedFile) {
 }
 
 TEST(ScenarioYaml, EffectiveYamlRoundTripsEveryShippedScenario) {
-  for (const char* f : {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml"}) {
+  for (const char* f : {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml", "aerial.yaml"}) {
     SCOPED_TRACE(f);
     const Scenario a = loadScenarioFile(kDir + f);
     const std::string y = scenarioToYaml(a);
@@ -582,6 +584,221 @@ TEST(ScenarioYaml, BadPlantSectionIsNamed) {
   expectError(with("timestep", "0.001"), "plant.timestep", "unknown field");
   expectError(with("mujoco_timestep", "0"), "plant.mujoco_timestep", "positive");
   expectError(with("mujoco_timestep", "fast"), "plant.mujoco_timestep", "number");
+}
+
+// ---- limits: depth, size, counts, ranges (issues 16, 17) ----
+
+std::string errorOfText(const std::string& text) {
+  try {
+    loadScenarioString(text, "bad.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// the paper file with the line `key: ...` (at the top level) replaced by `key: value`
+std::string paperWith(const std::string& key, const std::string& value) {
+  std::istringstream in(readFile(kDir + "paper.yaml"));
+  std::string out, line;
+  bool found = false;
+  while (std::getline(in, line)) {
+    if (line.rfind(key + ":", 0) == 0) {
+      line = key + ": " + value;
+      found = true;
+    }
+    out += line + "\n";
+  }
+  EXPECT_TRUE(found) << key;
+  return out;
+}
+
+TEST(ScenarioYaml, DeeplyNestedNumberIsRejectedWithoutRecursing) {
+  // the fuzzer's crashers: ~100 kB of parentheses or signs in a number field
+  for (const std::string& v :
+       {std::string(100000, '(') + "1" + std::string(100000, ')'), std::string(100000, '(') + "1",
+        "\"" + std::string(100000, '-') + "1\"", std::string(100000, '+') + "1"}) {
+    const std::string msg = errorOfText(paperWith("dt", v));
+    EXPECT_NE(msg.find("bad.yaml:"), std::string::npos) << msg.substr(0, 200);
+    EXPECT_NE(msg.find("dt:"), std::string::npos) << msg.substr(0, 200);
+    EXPECT_NE(msg.find("at most 256 characters"), std::string::npos) << msg.substr(0, 200);
+  }
+  // short but deep: the depth limit, not the length limit
+  std::string deep = std::string(40, '(') + "1" + std::string(40, ')');
+  EXPECT_NE(errorOfText(paperWith("dt", deep)).find("nested deeper than 32"), std::string::npos);
+  EXPECT_NE(errorOfText(paperWith("dt", "\"" + std::string(40, '-') + "0.1\""))
+                .find("nested deeper than 32"),
+            std::string::npos);
+  double v = 0.0;
+  EXPECT_EQ(evaluateScenarioNumber(std::string(20, '(') + "0.1" + std::string(20, ')'), v), "");
+  EXPECT_EQ(v, 0.1);
+  EXPECT_EQ(evaluateScenarioNumber("--+-0.5", v), "");
+  EXPECT_EQ(v, -0.5);
+  EXPECT_EQ(evaluateScenarioNumber("-sqrt(4) * -2", v), "");
+  EXPECT_EQ(v, 4.0);
+}
+
+TEST(ScenarioYaml, DeepYamlNestingIsRejectedWithAClearMessage) {
+  for (int depth : {40, 600, 100000}) {
+    const std::string flow = std::string(static_cast<std::size_t>(depth), '[') + "1" +
+                             std::string(static_cast<std::size_t>(depth), ']');
+    const std::string msg = errorOfText(paperWith("gravity", flow));
+    EXPECT_NE(msg.find("bad.yaml:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("YAML nesting too deep"), std::string::npos) << msg;
+  }
+  std::string block = "name: x\ndt:\n";
+  for (int k = 0; k < 300; ++k) block += std::string(static_cast<std::size_t>(k + 1), ' ') + "a:\n";
+  EXPECT_NE(errorOfText(block).find("YAML nesting too deep"), std::string::npos);
+  std::string dashes;
+  for (int k = 0; k < 200; ++k) dashes += "- ";
+  EXPECT_NE(errorOfText(paperWith("dt", "\n" + dashes + "1")).find("YAML nesting too deep"),
+            std::string::npos);
+  // brackets inside quotes and comments do not count
+  std::string quoted = readFile(kDir + "paper.yaml");
+  const std::string plate = "  name: plate";
+  ASSERT_NE(quoted.find(plate), std::string::npos);
+  quoted.replace(quoted.find(plate), plate.size(),
+                 "  name: \"" + std::string(100, '[') + "\"  # " + std::string(100, '{'));
+  EXPECT_EQ(errorOfText(quoted), "");
+}
+
+TEST(ScenarioYaml, FileSizeAndFileKindAreCheckedInTheLoader) {
+  const std::string dir = testing::TempDir();
+  try {
+    loadScenarioFile(dir);
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+  try {
+    loadScenarioFile("/dev/null");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+  const std::string big = dir + "/cotrans_big_scenario.yaml";
+  {
+    std::ofstream f(big);
+    f << readFile(kDir + "paper.yaml") << std::string(kMaxScenarioBytes, '#') << "\n";
+  }
+  try {
+    loadScenarioFile(big);
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find(big + ": the file is"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bytes"), std::string::npos) << e.what();
+  }
+  std::remove(big.c_str());
+  EXPECT_NE(errorOfText(std::string(kMaxScenarioBytes + 1, ' ')).find("bad.yaml: the scenario is"),
+            std::string::npos);
+}
+
+TEST(ScenarioYaml, CountsAreBounded) {
+  YAML::Node n = paperNode();
+  n["controller"]["substeps"] = 1000000000;
+  expectError(n, "controller.substeps", "integer in [1, 100]");
+  n = paperNode();
+  n["horizon"] = 100000;
+  expectError(n, "horizon", "at most 200");
+  n = paperNode();
+  n["duration"] = 1e9;
+  expectError(n, "duration", "");
+  n = paperNode();
+  n["duration"] = 50000;  // 5e5 samples at dt = 0.1
+  expectError(n, "duration", "sampling instants");
+  n = paperNode();
+  n["plant_dt"] = 1e-6;
+  expectError(n, "plant_dt", "plant steps");
+  n = paperNode();
+  YAML::Node obstacles(YAML::NodeType::Sequence);
+  for (int j = 0; j < 20000; ++j) {
+    YAML::Node o;
+    o["center"] = YAML::Load("[100, 100, 100]");
+    o["radius"] = 0.1;
+    obstacles.push_back(o);
+  }
+  n["obstacles"] = obstacles;
+  expectError(n, "obstacles", "at most 32 obstacles");
+  n = paperNode();
+  n["solver"]["max_iterations"] = 100000000;
+  expectError(n, "solver.max_iterations", "");
+}
+
+TEST(ScenarioYaml, PhysicallyMeaninglessValuesAreRejected) {
+  YAML::Node n = paperNode();
+  n["agents"][0]["robot"]["base_size"] = YAML::Load("[-0.4, 0.6, 0.2]");
+  expectError(n, "agents[0].robot.base_size[0]", "value in [");
+  n = paperNode();
+  n["agents"][1]["robot"]["base_volume"] = YAML::Load("[0.2, 0, 0.1]");
+  expectError(n, "agents[1].robot.base_volume[1]", "");
+  n = paperNode();
+  n["solver"]["print_level"] = -5;
+  expectError(n, "solver.print_level", "[0, 12]");
+  n = paperNode();
+  n["weights"]["Q"] = 1e300;
+  expectError(n, "weights.Q[0]", "");
+  n = paperNode();
+  n["gravity"] = YAML::Load("[0, 0, 1e308]");
+  expectError(n, "gravity[2]", "m/s^2");
+  n = paperNode();
+  n["object"]["mass"] = 1e300;
+  n["object"].remove("size");
+  n["object"]["inertia"] = YAML::Load("[1, 1, 1]");
+  expectError(n, "object.mass", "kg");
+  n = paperNode();
+  n["obstacles"][0]["center"] = YAML::Load("[1e300, 0, 0]");
+  expectError(n, "obstacles[0].center[0]", "");
+  n = paperNode();
+  n["object"]["inertia"] = YAML::Load("[0.01, 0.01, 1]");  // no rigid body: 0.01 + 0.01 < 1
+  expectError(n, "object.inertia", "triangle inequality");
+  n = paperNode();
+  n["agents"][0]["limits"]["u_max"] = 1e300;
+  expectError(n, "agents[0].limits.u_max[0]", "");
+  n = paperNode();
+  n["epsilons"]["clearance"] = 1e300;
+  expectError(n, "epsilons.clearance", "");
+}
+
+YAML::Node aerialNode() {
+  return YAML::Load(readFile(kDir + "aerial.yaml"));
+}
+
+TEST(ScenarioYaml, FloatingBaseRangesAreChecked) {
+  EXPECT_EQ(errorOf(aerialNode()), "");
+  YAML::Node n = aerialNode();
+  n["agents"][0]["robot"]["theta_limit"] = 100;
+  expectError(n, "agents[0].robot.theta_limit", "(0, pi/2)");
+  n = aerialNode();
+  n["agents"][0]["robot"]["base_inertia"] = YAML::Load("[0, 0, 0]");
+  expectError(n, "agents[0].robot.base_inertia", "positive definite");
+  n = aerialNode();
+  n["agents"][1]["robot"]["base_mass"] = 1e300;
+  expectError(n, "agents[1].robot.base_mass", "kg");
+  n = aerialNode();
+  YAML::Node arm(YAML::NodeType::Sequence);
+  for (int k = 0; k < 7; ++k) arm.push_back(YAML::Load("{axis: [0, 0, 1], length: 0.2}"));
+  n["agents"][0]["robot"]["arm"] = arm;
+  expectError(n, "agents[0].robot.arm", "at most 6 arm joints");
+}
+
+
+// every input in tests/data/fuzz-regressions (the fuzzers' and the issues' crashers) is rejected
+// with a ScenarioError naming the file, never a crash
+TEST(ScenarioYaml, FuzzRegressionsAreRejectedCleanly) {
+  const std::filesystem::path dir = COTRANS_SOURCE_DIR "/tests/data/fuzz-regressions";
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string path = entry.path().string();
+    SCOPED_TRACE(path);
+    ++n;
+    try {
+      loadScenarioFile(path);
+      ADD_FAILURE() << "loaded";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path, 0), 0u) << e.what();
+    }
+  }
+  EXPECT_GE(n, 4);
 }
 
 }  // namespace
