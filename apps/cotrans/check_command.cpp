@@ -7,8 +7,13 @@
 
 #include <fmt/core.h>
 
+#include "cotrans/agent/centralized_controller.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
+#include "cotrans/ocp/centralized_ocp.hpp"
+#include "cotrans/sim/decentralized_agent.hpp"
+#include "cotrans/sim/mujoco_plant.hpp"
+#include "run_command.hpp"
 
 namespace cotrans::app {
 
@@ -22,15 +27,127 @@ std::string vec(const Eigen::VectorXd& v) {
 
 std::vector<WorldEllipsoid<double>> volumesAt(const RobotModel& r, const VecJ<double>& q) {
   RobotData d(r);
-  forwardKinematics(r, d, q);
-  std::array<WorldEllipsoid<double>, kMaxVolumes> v;
-  const int n = agentVolumes(r, d, v);
-  return {v.begin(), v.begin() + n};
+  return cotrans::volumesAt(r, d, q);
 }
 
 const char* typeName(RobotType t) {
   return t == RobotType::kPlanarMobileManipulator ? "planar_mobile_manipulator"
                                                   : "floating_base_manipulator";
+}
+
+// builds what `cotrans run` builds (the default, decentralized controller of every agent with the
+// leader's terminal weight, and the plant); anything that would fail is a ScenarioError naming the
+// field responsible. The centralized controller is built too: its failure is a warning, since
+// `run` only builds it with --controller centralized.
+void buildRunnable(const Scenario& sc, const std::string& path,
+                   std::vector<std::string>& warnings) {
+  const int N = sc.team.agents();
+  const std::string solver = RunOptions{}.solver;
+  for (int i = 0; i < N; ++i) {
+    const std::string ap = fmt::format("agents[{}]", i);
+    try {
+      const DecentralizedAgent agent(sc, i, makeSolver(solver, sc.solver));
+    } catch (const std::exception& e) {
+      const bool lqr = i == 0 && sc.leader.lqr_terminal_weight;
+      throw ScenarioError(fmt::format(
+          "{}: {}: `run` cannot build this agent's controller{}: {}", path,
+          lqr ? "controller.lqr_terminal_weight" : ap,
+          lqr ? " (the leader's LQR terminal weight; set controller.lqr_terminal_weight: false "
+                "to keep weights.P)"
+              : "",
+          e.what()));
+    }
+  }
+  try {
+    const std::unique_ptr<Plant> plant = makeScenarioPlant(sc);
+  } catch (const std::exception& e) {
+    throw ScenarioError(fmt::format("{}: plant: `run` cannot build the plant (plant.type {}): {}",
+                                    path, sc.spec.plant.type, e.what()));
+  }
+  try {
+    CentralizedController ctrl(sc.team, sc.agents, sc.leader, makeSolver(solver, sc.solver),
+                               sc.agent_settings);
+    if (sc.leader.lqr_terminal_weight) {
+      CentralizedOcp& ocp = ctrl.ocp();
+      std::vector<VecJ<double>> qg;
+      for (int i = 0; i < N; ++i) qg.push_back(goalConfiguration(sc, i));
+      const Eigen::VectorXd Xg = teamState(sc.team, qg);
+      ocp.input().X0 = Xg;
+      ocp.updateInputReference();
+      ocp.setTerminalWeight(centralizedLqrTerminalWeight(ocp, Xg, ocp.input().U_ref));
+    }
+  } catch (const std::exception& e) {
+    warnings.push_back(fmt::format(
+        "`run --controller centralized` would fail to build its controller: {}", e.what()));
+  }
+}
+
+// the goal: the object's volume and every agent's volumes at its goal configuration (inverse
+// kinematics) against the obstacles, and the agents against each other. A collision there is a
+// warning: the controllers stop short of it (the goal is not reached), the start is unaffected.
+void checkGoal(const Scenario& sc, std::vector<std::string>& warnings) {
+  const TeamModel& team = sc.team;
+  const ObjectModel& obj = team.object;
+  const int N = team.agents();
+  const double clearance = sc.leader.clearance;
+  std::vector<WorldEllipsoid<double>> obstacles;
+  for (const Ellipsoid& o : sc.obstacles) obstacles.push_back(toWorld<double>(o));
+  Eigen::Vector3d p_O;
+  Eigen::Matrix3d R_O;
+  poseFromObjectCoordinates(obj, sc.x_des, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(),
+                            p_O, R_O);
+  const WorldEllipsoid<double> ov = objectVolume<double>(obj, p_O, R_O);
+  auto judge = [&](double sigma, const std::string& who, const std::string& what) {
+    if (!(sigma > 0.0))
+      warnings.push_back(fmt::format(
+          "object.goal: at the goal {} is inside {} (separation sigma = {:.4f}); the goal cannot "
+          "be reached without a collision",
+          who, what, sigma));
+    else if (sigma < clearance)
+      warnings.push_back(fmt::format(
+          "object.goal: at the goal {} is closer to {} than epsilons.clearance (sigma = {:.4f} < "
+          "{}); the OCPs cannot reach the goal",
+          who, what, sigma, clearance));
+  };
+  for (std::size_t j = 0; j < obstacles.size(); ++j)
+    judge(ellipsoidSeparation<double>(ov, obstacles[j]), "the object",
+          fmt::format("obstacles[{}]", j));
+  std::vector<std::vector<WorldEllipsoid<double>>> vols(static_cast<std::size_t>(N));
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    VecJ<double> qg;
+    try {
+      qg = goalConfiguration(sc, i);
+    } catch (const std::exception& e) {
+      warnings.push_back(
+          fmt::format("object.goal: agents[{}]: no goal configuration ({}); its "
+                      "volumes at the goal are not checked",
+                      i, e.what()));
+      continue;
+    }
+    RobotData d(team.robots[ui]);
+    vols[ui] = volumesAt(team.robots[ui], d, qg);
+    for (std::size_t j = 0; j < obstacles.size(); ++j) {
+      double smin = std::numeric_limits<double>::infinity();
+      for (const auto& v : vols[ui])
+        smin = std::min(smin, ellipsoidSeparation<double>(v, obstacles[j]));
+      judge(smin,
+            fmt::format("agents[{}] ({}, goal q by inverse kinematics)", i, team.robots[ui].name),
+            fmt::format("obstacles[{}]", j));
+    }
+  }
+  for (int a = 0; a < N; ++a)
+    for (int b = a + 1; b < N; ++b) {
+      double smin = std::numeric_limits<double>::infinity();
+      for (const auto& v : vols[static_cast<std::size_t>(a)])
+        for (const auto& w : vols[static_cast<std::size_t>(b)])
+          smin = std::min(smin, ellipsoidSeparation<double>(v, w));
+      if (!(smin > 0.0))
+        warnings.push_back(fmt::format(
+            "object.goal: at the goal agents[{}] and agents[{}] overlap (separation sigma = "
+            "{:.4f}, goal q by inverse kinematics)",
+            a, b, smin));
+    }
 }
 
 }  // namespace
@@ -40,7 +157,12 @@ int runCheck(const std::string& path) {
   const TeamModel& team = sc.team;
   const ObjectModel& obj = team.object;
   const int N = team.agents();
-  fmt::print("scenario '{}' ({}): valid\n", sc.name, path);
+  std::vector<std::string> warnings;
+  buildRunnable(sc, path, warnings);
+  checkGoal(sc, warnings);
+  fmt::print("scenario '{}' ({}): valid{}\n", sc.name, path,
+             warnings.empty() ? std::string() : fmt::format(", {} warning(s)", warnings.size()));
+  for (const std::string& w : warnings) fmt::print("  warning: {}\n", w);
   fmt::print(
       "  {} agents, task dim m = {}, h = {:g} s, N = {} stages (T_p = {:g} s), duration {:g} s, "
       "plant step {:g} s, {} obstacle(s)\n",

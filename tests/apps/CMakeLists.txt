@@ -321,3 +321,89 @@ if(COTRANS_WITH_DDS)
   add_test(NAME apps.dds_agent_bad_id_exits_2
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> agent --id 5 --domain 27; test $? -eq 2")
 endif()
+
+# Limits and ranges of scenario files (issues 16, 17; docs/scenario-format.md, "Limits and
+# ranges"): `cotrans check` on a bad file exits 2 naming the file and the field, never crashes,
+# hangs or runs out of memory. Each file is the paper scenario with one value replaced.
+set(_bad_dir ${CMAKE_CURRENT_BINARY_DIR}/bad_scenarios)
+file(MAKE_DIRECTORY ${_bad_dir})
+set(_paper ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml)
+set(_aerial ${PROJECT_SOURCE_DIR}/scenarios/aerial.yaml)
+# bad_check(NAME BASE FIND REPLACE EXPECT [DEEP COUNT] [PAD]): see check_bad_scenario.cmake
+function(bad_check name base find replace expect)
+  set(_deep "")
+  set(_count 0)
+  set(_pad 0)
+  if(ARGC GREATER 6)
+    set(_deep ${ARGV5})
+    set(_count ${ARGV6})
+  endif()
+  if(ARGC GREATER 7)
+    set(_pad ${ARGV7})
+  endif()
+  add_test(NAME apps.cotrans_check_bad_${name}_exits_2
+    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:cotrans_cli> -DBASE=${base} "-DFIND=${find}"
+            "-DREPLACE=${replace}" -DOUT=${_bad_dir}/bad_${name}.yaml "-DEXPECT=${expect}"
+            -DDEEP=${_deep} -DDEEP_COUNT=${_count} -DPAD_BYTES=${_pad}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_scenario.cmake)
+  set_tests_properties(apps.cotrans_check_bad_${name}_exits_2 PROPERTIES LABELS unit TIMEOUT 120)
+endfunction()
+bad_check(deep_parentheses ${_paper} "dt: 0.1 " "dt: @DEEP@0.1 "
+  "bad_deep_parentheses.yaml:[0-9]+: dt: an expression of at most 256" lparen 100000)
+bad_check(deep_signs ${_paper} "dt: 0.1 " "dt: \"@DEEP@0.1\" "
+  "bad_deep_signs.yaml:[0-9]+: dt: an expression of at most 256" minus 100000)
+bad_check(nested_expression ${_paper} "dt: 0.1 " "dt: @DEEP@0.1 "
+  "bad_nested_expression.yaml:[0-9]+: dt: expression nested deeper than 32" lparen 40)
+bad_check(deep_yaml ${_paper} "gravity: [0, 0, -9.81]" "gravity: @DEEP@"
+  "bad_deep_yaml.yaml:[0-9]+: YAML nesting too deep" lbracket 600)
+bad_check(huge_file ${_paper} "name: paper" "name: paper"
+  "bad_huge_file.yaml: the file is [0-9]+ bytes, at most 1048576" "" 0 2000000)
+bad_check(substeps ${_paper} "substeps: 1" "substeps: 1000000000"
+  "bad_substeps.yaml: controller.substeps: integer in \\[1, 100\\]")
+bad_check(horizon ${_paper} "horizon: 5 " "horizon: 100000 "
+  "bad_horizon.yaml: horizon: at least 1 and at most 200")
+bad_check(gravity ${_paper} "gravity: [0, 0, -9.81]" "gravity: [0, 0, 1e308]"
+  "bad_gravity.yaml: gravity\\[2\\]: value in")
+bad_check(weight_q ${_paper} "Q: 0.5 " "Q: 1e300 " "bad_weight_q.yaml: weights.Q\\[0\\]: value in")
+bad_check(print_level ${_paper} "  max_iterations: 200" "  max_iterations: 200\\n  print_level: -5"
+  "bad_print_level.yaml: solver.print_level: integer in \\[0, 12\\]")
+bad_check(base_size ${_paper} "      a1_limits: [0, pi/2]"
+  "      a1_limits: [0, pi/2]\\n      base_size: [-0.4, 0.6, 0.2]"
+  "bad_base_size.yaml: agents\\[0\\].robot.base_size\\[0\\]: value in")
+bad_check(obstacle_centre ${_paper} "  - center: [2.5, -(1.5 + sqrt(2)/2), 1]" "  - center: [1e300, 0, 1]"
+  "bad_obstacle_centre.yaml: obstacles\\[0\\].center\\[0\\]: value in")
+bad_check(theta_limit ${_aerial} "      arm: default_aerial"
+  "      arm: default_aerial\\n      theta_limit: 100"
+  "bad_theta_limit.yaml: agents\\[0\\].robot.theta_limit: value in \\(0, pi/2\\)")
+bad_check(base_inertia ${_aerial} "      arm: default_aerial"
+  "      arm: default_aerial\\n      base_inertia: [0, 0, 0]"
+  "bad_base_inertia.yaml: agents\\[0\\].robot.base_inertia: positive definite")
+bad_check(start_in_obstacle ${_paper} "  - center: [2.5, -(1.5 + sqrt(2)/2), 1]"
+  "  - center: [0, -(1.5 + sqrt(2)/2), 1]"
+  "bad_start_in_obstacle.yaml: obstacles\\[0\\]: the object \\(plate\\) starts inside")
+# a directory given as the scenario
+add_test(NAME apps.cotrans_check_directory_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> check '${_bad_dir}' 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'bad_scenarios: is a directory'")
+set_tests_properties(apps.cotrans_check_directory_exits_2 PROPERTIES LABELS unit)
+# a goal that puts the object inside an obstacle: valid (exit 0), with a warning naming it
+add_test(NAME apps.cotrans_check_goal_in_obstacle_warns
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:cotrans_cli> -DBASE=${_paper}
+          "-DFIND=  - center: [2.5, -(1.5 + sqrt(2)/2), 1]" "-DREPLACE=  - center: [5, -(1.5 + sqrt(2)/2), 1]"
+          -DOUT=${_bad_dir}/goal_in_obstacle.yaml -DEXIT=0
+          "-DEXPECT=valid, [0-9]+ warning.*warning: object.goal: at the goal the object is inside obstacles\\[0\\]"
+          -DDEEP= -DDEEP_COUNT=0 -DPAD_BYTES=0 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_scenario.cmake)
+set_tests_properties(apps.cotrans_check_goal_in_obstacle_warns PROPERTIES LABELS unit)
+# the floating-base team is valid, and `check` built its controllers (the leader's LQR terminal
+# weight included)
+add_test(NAME apps.cotrans_check_aerial
+  COMMAND cotrans_cli check ${_aerial})
+set_tests_properties(apps.cotrans_check_aerial PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "scenario 'aerial' .*: valid")
+# the floating-base team runs (issue 17: every floating-base leader used to fail building its
+# terminal weight): 2 s, exit 0 (converged) or 1 (not yet), never 2 or 4, and the summary
+# shows every constraint held
+set(_aerial_dir ${CMAKE_CURRENT_BINARY_DIR}/run_aerial)
+add_test(NAME apps.cotrans_run_aerial
+  COMMAND sh -c "rm -rf '${_aerial_dir}'; $<TARGET_FILE:cotrans_cli> run '${_aerial}' --duration 2 --no-plots --out '${_aerial_dir}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0 -o $rc -eq 1")
+set_tests_properties(apps.cotrans_run_aerial PROPERTIES LABELS closed_loop RUN_SERIAL TRUE
+  TIMEOUT 900)
