@@ -16,6 +16,16 @@ option(COTRANS_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(COTRANS_BUILD_APPS "Build the cotrans command-line tool" ON)
 option(COTRANS_WITH_MUJOCO "Build the MuJoCo bridge (cross-checks, plant)" ON)
 option(COTRANS_WITH_DDS "Build the DDS transport (Cyclone DDS): agents as processes" ON)
+option(COTRANS_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; fuzz/run.sh)" OFF)
+if(COTRANS_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "COTRANS_BUILD_FUZZERS needs clang (CC=clang CXX=clang++), see fuzz/run.sh")
+  endif()
+  # every translation unit instrumented for coverage and checked by ASan and UBSan
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -121,6 +131,10 @@ endif()
 
 if(COTRANS_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+if(COTRANS_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install and package config: find_package(cotrans) ----

@@ -1,0 +1,40 @@
+#!/bin/sh
+# Builds the libFuzzer targets with clang (a separate configure in build/fuzz, the main build
+# keeps g++) and runs each for a bounded time. Exit 0 when no fuzzer found a crash, else 1;
+# crashing inputs are left in build/fuzz/artifacts/<fuzzer>/.
+#
+#   fuzz/run.sh [SECONDS]        (default 60 per fuzzer; env JOBS for the build, default 2)
+#
+# The working corpora are copies in build/fuzz/corpus/<fuzzer> seeded from fuzz/corpus/ and
+# scenarios/*.yaml, so the checked-in seeds stay as they are.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(dirname "$here")
+build=${FUZZ_BUILD_DIR:-$root/build/fuzz}
+seconds=${1:-60}
+jobs=${JOBS:-2}
+
+if [ ! -f "$build/build.ninja" ]; then
+  CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCOTRANS_BUILD_FUZZERS=ON -DCOTRANS_BUILD_TESTS=OFF -DCOTRANS_BUILD_BENCHMARKS=OFF \
+    -DCOTRANS_BUILD_APPS=OFF -DCOTRANS_WITH_MUJOCO=OFF -DCOTRANS_WITH_DDS=OFF
+fi
+cmake --build "$build" -j "$jobs" --target fuzz_scenario fuzz_expression
+
+status=0
+for fuzzer in fuzz_scenario fuzz_expression; do
+  seeds=$here/corpus/${fuzzer#fuzz_}
+  work=$build/corpus/$fuzzer
+  artifacts=$build/artifacts/$fuzzer
+  mkdir -p "$work" "$artifacts"
+  cp "$seeds"/* "$work"/
+  if [ "$fuzzer" = fuzz_scenario ]; then cp "$root"/scenarios/*.yaml "$work"/; fi
+  echo "== $fuzzer for ${seconds} s"
+  if ! "$build/bin/$fuzzer" "$work" -max_total_time="$seconds" -max_len=65536 -timeout=10 \
+      -rss_limit_mb=1536 -print_final_stats=1 -artifact_prefix="$artifacts/" \
+      -dict="$here/scenario.dict"; then
+    echo "$fuzzer: FAILED, see $artifacts" >&2
+    status=1
+  fi
+done
+exit $status
