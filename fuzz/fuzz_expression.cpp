@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "cotrans/io/scenario_yaml.hpp"
+#include "cotrans/io/scenario_limits.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

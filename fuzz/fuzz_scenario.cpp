@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "cotrans/io/scenario_limits.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -48,14 +48,17 @@ void buildRunnable(const Scenario& sc, const std::string& path,
     try {
       const DecentralizedAgent agent(sc, i, makeSolver(solver, sc.solver));
     } catch (const std::exception& e) {
-      const bool lqr = i == 0 && sc.leader.lqr_terminal_weight;
+      const std::string what = e.what();
+      const bool lqr = i == 0 && sc.leader.lqr_terminal_weight &&
+                       (what.find("lqrTerminalWeight") != std::string::npos ||
+                        what.find("terminal weight") != std::string::npos);
       throw ScenarioError(fmt::format(
           "{}: {}: `run` cannot build this agent's controller{}: {}", path,
           lqr ? "controller.lqr_terminal_weight" : ap,
           lqr ? " (the leader's LQR terminal weight; set controller.lqr_terminal_weight: false "
                 "to keep weights.P)"
               : "",
-          e.what()));
+          what));
     }
   }
   try {

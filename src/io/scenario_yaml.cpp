@@ -12,6 +12,8 @@
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
+#include "cotrans/io/scenario_limits.hpp"
+
 namespace cotrans {
 
 namespace {

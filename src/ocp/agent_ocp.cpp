@@ -492,6 +492,9 @@ Eigen::MatrixXd discreteRiccati(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   return P;
 }
 
+// n_i = m: e is a change of coordinates of x. n_i > m (a redundant robot): the LQR is posed on
+// the object's error e alone (below). Throws std::invalid_argument for n_i < m, a singular
+// T = de/dx, or a Riccati solution that is not finite and positive definite.
 Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
                                   const VecT<double>& u_goal, int max_iterations) {
   const CoupledAgentModel& model = ocp.model();

@@ -1,3 +1,4 @@
+#include "cotrans/io/scenario_limits.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 
 #include <cmath>
@@ -780,7 +781,6 @@ TEST(ScenarioYaml, FloatingBaseRangesAreChecked) {
   n["agents"][0]["robot"]["arm"] = arm;
   expectError(n, "agents[0].robot.arm", "at most 6 arm joints");
 }
-
 
 // every input in tests/data/fuzz-regressions (the fuzzers' and the issues' crashers) is rejected
 // with a ScenarioError naming the file, never a crash

@@ -263,11 +263,7 @@ Eigen::MatrixXd discreteRiccati(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
 /// P of the discrete algebraic Riccati equation of the leader's stage map linearized at the goal
 /// equilibrium (x_goal, u_goal), written in the error coordinates e of the cost, with the stage
 /// weights h Q and h R. Then e^T P e is the cost-to-go of the linearized system near the goal
-/// and the short horizon stops acting myopically. n_i = m: e is a change of coordinates of x.
-/// n_i > m (a redundant robot): the LQR is posed on the object's error e alone, a deviation of e
-/// lifted to the least-norm state change (no null-space motion): A_e = T A T^+, B_e = T B with
-/// T = de/dx. Throws std::invalid_argument for n_i < m, a singular T, or a Riccati solution
-/// that is not finite and positive definite.
+/// and the short horizon stops acting myopically. n_i > m: posed on e alone (agent_ocp.cpp).
 Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
                                   const VecT<double>& u_goal, int max_iterations = 10000);
 
