@@ -41,7 +41,48 @@ endif()
 if(COTRANS_WITH_DDS)
   target_link_libraries(cotrans_tests PRIVATE cotrans_dds)
 endif()
-gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# ---- test tiers (CONTRIBUTING.md, "Test tiers") ----
+# Every CTest carries exactly one of these labels:
+#   unit          fast (each < ~30 s on the 2-core CI machine): ctest --test-dir build/release -L unit -j2
+#   closed_loop   closed-loop simulations (each seconds to a few minutes)
+#   long          whole 60 s runs and whole builds (install, sanitizers, fuzzers)
+#   realtime_dds  the team as processes over DDS in real time; RUN_SERIAL, because a run that
+#                 shares the cores with other tests misses its sampling deadlines
+# cotrans_tier(<label> <test>...) gives the tests their label (and RUN_SERIAL for realtime_dds);
+# tests.every_test_has_a_tier fails while any test has none.
+function(cotrans_tier label)
+  if(NOT label MATCHES "^(unit|closed_loop|long|realtime_dds)$")
+    message(FATAL_ERROR "cotrans_tier: '${label}' is not a tier (unit closed_loop long realtime_dds)")
+  endif()
+  if(label STREQUAL "realtime_dds")
+    set_tests_properties(${ARGN} PROPERTIES LABELS ${label} RUN_SERIAL TRUE)
+  else()
+    set_tests_properties(${ARGN} PROPERTIES LABELS ${label})
+  endif()
+endfunction()
+
+# The gtests of cotrans_tests are put in tiers by name (gtest filter patterns, measured times in
+# CONTRIBUTING.md); every test no pattern names is `unit`.
+set(COTRANS_GTESTS_CLOSED_LOOP
+  ClosedLoop.*
+  SqpSolver.MatchesIpoptOnTheCentralizedProblemAlongThePaperClosedLoop
+  Results.*)
+set(COTRANS_GTESTS_LONG
+  SqpSolver.MatchesIpoptOnTheLeaderAndFollowersAlongThePaperClosedLoop)
+string(JOIN ":" _closed_loop ${COTRANS_GTESTS_CLOSED_LOOP})
+string(JOIN ":" _long ${COTRANS_GTESTS_LONG})
+gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_closed_loop}:${_long}"
+                     PROPERTIES TIMEOUT 600 LABELS unit)
+gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${_closed_loop}"
+                     PROPERTIES TIMEOUT 900 LABELS closed_loop)
+gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${_long}"
+                     PROPERTIES TIMEOUT 1800 LABELS long)
+
+add_test(NAME tests.every_test_has_a_tier
+  COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tiers.cmake)
+cotrans_tier(unit tests.every_test_has_a_tier)
 
 if(COTRANS_BUILD_APPS)
   add_subdirectory(apps)
@@ -56,3 +97,38 @@ add_test(NAME install.find_package_consumer
     -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 900)
+cotrans_tier(long install.find_package_consumer)
+
+# Sanitizers (CONTRIBUTING.md, "Sanitizers and fuzzing"): each test configures the preset into a
+# tree of its own under this build, builds cotrans_tests there and runs it. A compiler launcher
+# of this build (ccache) is passed on.
+option(COTRANS_SANITIZER_TESTS "CTests that build and run the asan and tsan presets" ON)
+if(COTRANS_SANITIZER_TESTS AND COTRANS_WITH_DDS AND COTRANS_WITH_MUJOCO)
+  set(_launcher "")
+  if(CMAKE_CXX_COMPILER_LAUNCHER)
+    set(_launcher "CCACHE_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}")
+  endif()
+  foreach(_case asan_unit tsan_threads)
+    string(REGEX REPLACE "_.*" "" _preset ${_case})
+    add_test(NAME sanitizers.${_case}
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sanitizers/run.sh ${_preset} ${PROJECT_SOURCE_DIR}
+              ${CMAKE_CURRENT_BINARY_DIR}/sanitizers/${_preset})
+    set_tests_properties(sanitizers.${_case} PROPERTIES TIMEOUT 3000
+      ENVIRONMENT "${_launcher}" FAIL_REGULAR_EXPRESSION "(Address|Thread|Leak|UndefinedBehavior)Sanitizer")
+    cotrans_tier(long sanitizers.${_case})
+  endforeach()
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/sanitizers)
+endif()
+
+# Fuzzing: fuzz/run.sh <build-dir> <seconds-per-target> configures its own clang build of the
+# libFuzzer targets in <build-dir>, builds them and runs each for the given time; exit 0 when no
+# target found a crash. Added when the script exists at configure time.
+set(COTRANS_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in fuzz.targets_run_clean")
+if(EXISTS ${PROJECT_SOURCE_DIR}/fuzz/run.sh)
+  add_test(NAME fuzz.targets_run_clean
+    COMMAND sh ${PROJECT_SOURCE_DIR}/fuzz/run.sh ${CMAKE_CURRENT_BINARY_DIR}/fuzz
+            ${COTRANS_FUZZ_SECONDS})
+  set_tests_properties(fuzz.targets_run_clean PROPERTIES TIMEOUT 3000
+    ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz;JOBS=2")
+  cotrans_tier(long fuzz.targets_run_clean)
+endif()

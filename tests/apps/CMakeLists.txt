@@ -320,4 +320,59 @@ if(COTRANS_WITH_DDS)
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --lockstep --drop 0.1 --domain 27; test $? -eq 2")
   add_test(NAME apps.dds_agent_bad_id_exits_2
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> agent --id 5 --domain 27; test $? -eq 2")
+
+  # tiers (tests/CMakeLists.txt, cotrans_tier): the real-time runs and their checks run alone
+  cotrans_tier(unit apps.dds_lockstep_with_drop_exits_2 apps.dds_agent_bad_id_exits_2)
+  cotrans_tier(long apps.dds_lockstep_run apps.dds_lockstep_equals_in_process)
+  cotrans_tier(realtime_dds
+    apps.dds_drop20_delay30_run apps.dds_drop20_delay30_acceptance
+    apps.dds_drop20_delay30_faults_counted
+    apps.dds_duplicate_reorder_run apps.dds_duplicate_reorder_acceptance
+    apps.dds_duplicate_reorder_faults_counted
+    apps.dds_follower_killed_and_restarted_run apps.dds_follower_killed_and_restarted_acceptance
+    apps.dds_follower_killed_and_restarted_held
+    apps.dds_follower_killed_for_good_exits_3 apps.dds_follower_killed_for_good_stops_safely
+    apps.dds_two_hosts_run apps.dds_two_hosts_acceptance
+    apps.dds_interrupt_shuts_the_team_down)
 endif()
+
+# ---- tiers of the tests above (tests/CMakeLists.txt, cotrans_tier; CONTRIBUTING.md) ----
+# A check of a run's outputs takes its run's tier: ctest adds a fixture's setup to any selection
+# that holds a test requiring it, so a check in `unit` would pull its run into the fast tier.
+# unit: bad input and the commands that do not simulate
+cotrans_tier(unit
+  apps.cotrans_check_model apps.cotrans_bad_option_exits_2 apps.cotrans_bad_value_exits_2
+  apps.cotrans_mjcf apps.cotrans_run_bad_plant_dt_exits_2 apps.cotrans_run_bad_solver_exits_2
+  apps.cotrans_run_bad_controller_exits_2 apps.cotrans_check_bad_file_exits_2
+  apps.cotrans_check_missing_file_exits_2 apps.cotrans_run_bad_file_exits_2
+  apps.cotrans_run_bad_plant_exits_2 apps.cotrans_run_centralized_rejects_disturbance_gain)
+foreach(_scenario paper four_agents two_obstacles paper_faithful)
+  cotrans_tier(unit apps.cotrans_check_${_scenario})
+endforeach()
+# closed_loop: short runs (under a second simulated) and the checks of what they wrote
+cotrans_tier(closed_loop
+  apps.cotrans_run_writes_outputs apps.cotrans_run_outputs_exist
+  apps.cotrans_effective_scenario_reruns apps.cotrans_run_plant_dt_override
+  apps.cotrans_run_plant_dt_in_summary apps.cotrans_run_video_renders_at_the_end)
+# long: the whole runs of the shipped scenarios (60 s simulated each) and their checks
+cotrans_tier(long
+  apps.cotrans_default_runs_main_job apps.paper_decentralized_acceptance
+  apps.paper_decentralized_golden apps.cotrans_run_paper_centralized
+  apps.paper_centralized_acceptance
+  apps.cotrans_run_paper_centralized_sqp-rti apps.paper_centralized_sqp-rti_acceptance
+  apps.cotrans_run_paper_mujoco apps.cotrans_render_writes_frames_and_video)
+foreach(_scenario four_agents two_obstacles)
+  cotrans_tier(long apps.cotrans_run_${_scenario} apps.${_scenario}_acceptance
+    apps.cotrans_run_${_scenario}_sqp-rti apps.${_scenario}_sqp-rti_acceptance)
+endforeach()
+foreach(_solver sqp sqp-rti)
+  cotrans_tier(long apps.cotrans_run_paper_${_solver} apps.paper_${_solver}_acceptance
+    apps.paper_${_solver}_cost_within_2_percent_of_ipopt)
+endforeach()
+foreach(_expect acceptance mujoco_welds)
+  cotrans_tier(long apps.paper_mujoco_${_expect})
+endforeach()
+foreach(_case heavy light seeded disturbed)
+  cotrans_tier(long apps.cotrans_run_paper_mujoco_${_case}
+    apps.paper_mujoco_${_case}_mismatch_acceptance)
+endforeach()
