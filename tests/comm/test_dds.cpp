@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -18,10 +19,26 @@
 namespace cotrans {
 namespace {
 
-// each test its own domain, apart from the apps tests' (20..40)
+// Each test its own domain, apart from the apps tests' (20..40). COTRANS_TEST_DDS_DOMAIN_OFFSET
+// shifts them all, so a second copy of these tests (the TSan build's, tests/sanitizers) can run
+// at the same time as the release build's without their samples crossing; a negative domain
+// stays negative (the invalid-domain check).
+int domainOffset() {
+  const char* env = std::getenv("COTRANS_TEST_DDS_DOMAIN_OFFSET");
+  if (env == nullptr || *env == '\0') return 0;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (*end != '\0' || v < 0 || v > 180) {
+    ADD_FAILURE() << "COTRANS_TEST_DDS_DOMAIN_OFFSET: an integer in [0, 180] expected, got '"
+                  << env << "'";
+    return 0;
+  }
+  return static_cast<int>(v);
+}
+
 DdsConfig config(int domain) {
   DdsConfig c;
-  c.domain = domain;
+  c.domain = domain < 0 ? domain : domain + domainOffset();
   return c;
 }
 
