@@ -18,6 +18,8 @@ PACKAGES=(
   ffmpeg                             # videos of runs (cotrans render, run --video)
   cyclonedds-dev cyclonedds-tools    # DDS transport (libddsc, idlc), issue 6
   iproute2                           # ip netns for the two-host transport test
+  libasan8 libubsan1 libtsan2        # g++'s sanitizer runtimes (the asan and tsan presets)
+  clang libclang-rt-14-dev llvm      # libFuzzer and clang's sanitizers (fuzz/), llvm-symbolizer
 )
 
 missing=()
