@@ -125,9 +125,11 @@ endif()
 # target found a crash. Added when the script exists at configure time.
 set(COTRANS_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs in fuzz.targets_run_clean")
 if(EXISTS ${PROJECT_SOURCE_DIR}/fuzz/run.sh)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
   add_test(NAME fuzz.targets_run_clean
     COMMAND sh ${PROJECT_SOURCE_DIR}/fuzz/run.sh ${CMAKE_CURRENT_BINARY_DIR}/fuzz
-            ${COTRANS_FUZZ_SECONDS})
+            ${COTRANS_FUZZ_SECONDS}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
   set_tests_properties(fuzz.targets_run_clean PROPERTIES TIMEOUT 3000
     ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz;JOBS=2")
   cotrans_tier(long fuzz.targets_run_clean)

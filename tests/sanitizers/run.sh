@@ -34,7 +34,7 @@ fi
 # only the library and cotrans_tests: no CLI, no benchmarks (the presets' flags, another tree)
 # shellcheck disable=SC2086
 (cd "$src" && cmake --preset "$preset" -B "$build" -G Ninja -DCOTRANS_BUILD_APPS=OFF \
-  -DCOTRANS_BUILD_BENCHMARKS=OFF $launcher) > "$build.configure.log" 2>&1 ||
+  -DCOTRANS_BUILD_BENCHMARKS=OFF -DCOTRANS_SANITIZER_TESTS=OFF $launcher) > "$build.configure.log" 2>&1 ||
   { cat "$build.configure.log"; exit 1; }
 cmake --build "$build" -j "$jobs" --target cotrans_tests
 t1=$(date +%s)
