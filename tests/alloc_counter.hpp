@@ -6,13 +6,16 @@
 // new alone does not see an Eigen temporary. Outside sanitizer builds the binary therefore also
 // wraps malloc, calloc, realloc, aligned_alloc, posix_memalign and memalign (forwarding to
 // glibc's __libc_* entry points). Sanitizer runtimes own malloc themselves: there only operator
-// new is counted (kCountsMalloc == false).
+// new is counted (kCountsMalloc == false). GCC says which sanitizer is on by __SANITIZE_ADDRESS__
+// and __SANITIZE_THREAD__ (GCC 12 has no __has_feature); missing the latter, a g++ TSan build
+// wrapped malloc and crashed at start-up: TSan's initialization calls calloc (through dlsym)
+// before its shadow memory exists, and the wrapper's instrumented atomic load wrote to it.
 #pragma once
 
 #include <atomic>
 #include <cstdlib>  // defines __GLIBC__ on glibc systems
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define COTRANS_TEST_COUNTS_MALLOC 0
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || \
