@@ -31,6 +31,17 @@ if(COTRANS_WITH_DDS)
   list(APPEND COTRANS_TEST_SOURCES comm/test_dds.cpp)
 endif()
 
+# A tree that runs only some of the tests (the tsan one, tests/sanitizers/run.sh) builds only
+# their sources: a list of paths under tests/, empty for all.
+set(COTRANS_TEST_SOURCES_ONLY "" CACHE STRING "build cotrans_tests from only these sources (empty: all)")
+if(COTRANS_TEST_SOURCES_ONLY)
+  foreach(_src ${COTRANS_TEST_SOURCES_ONLY})
+    if(NOT _src IN_LIST COTRANS_TEST_SOURCES)
+      message(FATAL_ERROR "COTRANS_TEST_SOURCES_ONLY: '${_src}' is not a test source of this build")
+    endif()
+  endforeach()
+  set(COTRANS_TEST_SOURCES ${COTRANS_TEST_SOURCES_ONLY})
+endif()
 add_executable(cotrans_tests ${COTRANS_TEST_SOURCES})
 target_link_libraries(cotrans_tests PRIVATE cotrans GTest::gtest_main yaml-cpp cotrans_warnings
                       nlohmann_json::nlohmann_json)

@@ -27,6 +27,11 @@ case $preset in
 esac
 
 t0=$(date +%s)
+# the tsan tree builds only the test sources it runs
+only=""
+if [ "$preset" = tsan ]; then
+  only="-DCOTRANS_TEST_SOURCES_ONLY=common/test_parallel.cpp;ocp/test_agent_ocp.cpp;sim/test_closed_loop.cpp;comm/test_dds.cpp"
+fi
 launcher=""
 if [ -n "${CCACHE_LAUNCHER:-}" ]; then
   launcher="-DCMAKE_CXX_COMPILER_LAUNCHER=$CCACHE_LAUNCHER -DCMAKE_C_COMPILER_LAUNCHER=$CCACHE_LAUNCHER"
@@ -34,7 +39,7 @@ fi
 # only the library and cotrans_tests: no CLI, no benchmarks (the presets' flags, another tree)
 # shellcheck disable=SC2086
 (cd "$src" && cmake --preset "$preset" -B "$build" -G Ninja -DCOTRANS_BUILD_APPS=OFF \
-  -DCOTRANS_BUILD_BENCHMARKS=OFF -DCOTRANS_SANITIZER_TESTS=OFF $launcher) > "$build.configure.log" 2>&1 ||
+  -DCOTRANS_BUILD_BENCHMARKS=OFF -DCOTRANS_SANITIZER_TESTS=OFF ${only:+"$only"} $launcher) > "$build.configure.log" 2>&1 ||
   { cat "$build.configure.log"; exit 1; }
 cmake --build "$build" -j "$jobs" --target cotrans_tests
 t1=$(date +%s)
