@@ -19,7 +19,8 @@
 set -eu
 preset=$1
 src=$(cd "$2" && pwd)
-build=$3
+mkdir -p "$3"
+build=$(cd "$3" && pwd)
 jobs=${JOBS:-2}
 case $preset in
   asan | tsan) ;;
@@ -57,8 +58,10 @@ case $preset in
     ;;
   tsan)
     export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp:print_suppressions=0"
-    ctest --test-dir "$build" -j "$jobs" --output-on-failure --timeout 1500 \
-      -R '^(WorkerPool\.|ClosedLoop\.|Dds\.|AgentOcp\.(LinearizationDoesNotDependOnTheThreadCount|PrefetchedStagesGiveTheSameLinearizationBitForBit)$)'
+    # one process, not ctest: the closed loops run 5-15x slower under TSan than the per-test
+    # timeouts of the release build assume (the CTest's own timeout bounds the whole run)
+    (cd "$build/tests" && "$build/bin/cotrans_tests" --gtest_brief=1 \
+      --gtest_filter='WorkerPool.*:ClosedLoop.*:Dds.*:AgentOcp.LinearizationDoesNotDependOnTheThreadCount:AgentOcp.PrefetchedStagesGiveTheSameLinearizationBitForBit')
     ;;
 esac
 t2=$(date +%s)
