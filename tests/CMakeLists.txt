@@ -85,10 +85,15 @@ string(JOIN ":" _closed_loop ${COTRANS_GTESTS_CLOSED_LOOP})
 string(JOIN ":" _long ${COTRANS_GTESTS_LONG})
 gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_closed_loop}:${_long}"
                      PROPERTIES TIMEOUT 600 LABELS unit)
-gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${_closed_loop}"
-                     PROPERTIES TIMEOUT 900 LABELS closed_loop)
-gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${_long}"
-                     PROPERTIES TIMEOUT 1800 LABELS long)
+# (an empty filter would discover every test a second time)
+if(_closed_loop)
+  gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${_closed_loop}"
+                       PROPERTIES TIMEOUT 900 LABELS closed_loop)
+endif()
+if(_long)
+  gtest_discover_tests(cotrans_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${_long}"
+                       PROPERTIES TIMEOUT 1800 LABELS long)
+endif()
 
 add_test(NAME tests.every_test_has_a_tier
   COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR}
