@@ -29,8 +29,8 @@ int domainOffset() {
   char* end = nullptr;
   const long v = std::strtol(env, &end, 10);
   if (*end != '\0' || v < 0 || v > 180) {
-    ADD_FAILURE() << "COTRANS_TEST_DDS_DOMAIN_OFFSET: an integer in [0, 180] expected, got '"
-                  << env << "'";
+    ADD_FAILURE() << "COTRANS_TEST_DDS_DOMAIN_OFFSET: an integer in [0, 180] expected, got '" << env
+                  << "'";
     return 0;
   }
   return static_cast<int>(v);
