@@ -29,8 +29,9 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # warnings for our own targets only (not exported)
 add_library(cotrans_warnings INTERFACE)
-target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual)
+# (the C++-only ones not on C: idlc's generated cotrans.c is compiled in cotrans_dds)
+target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wcast-align
+                       $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual>)
 
 # ---- core library: model (robot, object, grasp, coupled dynamics, plant dynamics) ----
 find_package(Threads REQUIRED)
