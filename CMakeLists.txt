@@ -30,8 +30,10 @@ find_package(nlohmann_json 3 REQUIRED)
 # warnings for our own targets only (not exported)
 add_library(cotrans_warnings INTERFACE)
 # (the C++-only ones not on C: idlc's generated cotrans.c is compiled in cotrans_dds)
-target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wcast-align
-                       $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual>)
+# in the order they always had on C++, so that ccache'd objects stay valid
+target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor -Wold-style-cast> -Wcast-align
+                       $<$<COMPILE_LANGUAGE:CXX>:-Woverloaded-virtual>)
 
 # ---- core library: model (robot, object, grasp, coupled dynamics, plant dynamics) ----
 find_package(Threads REQUIRED)
