@@ -19,6 +19,8 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools    # DDS transport (libddsc, idlc), issue 6
   iproute2                           # ip netns for the two-host transport test
   libddsc0debian openssl             # DDS Security plugins, the test keystore (issue 17)
+  libasan8 libubsan1 libtsan2        # g++'s sanitizer runtimes (the asan and tsan presets)
+  clang libclang-rt-14-dev llvm      # libFuzzer and clang's sanitizers (fuzz/), llvm-symbolizer
 )
 
 missing=()
