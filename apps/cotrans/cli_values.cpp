@@ -6,6 +6,7 @@
 
 #include "cotrans/io/files.hpp"
 #include "cotrans/io/scenario.hpp"
+#include "cotrans/io/scenario_limits.hpp"
 
 namespace cotrans::app {
 
@@ -79,10 +80,10 @@ void checkDuration(const std::string& option, double duration, double dt) {
     throw std::invalid_argument(
         fmt::format("{} {:g}: at least one sampling period of the scenario (dt = {:g} s) expected",
                     option, duration, dt));
-  if (duration / dt > static_cast<double>(kMaxSamplingInstants))
-    throw std::invalid_argument(
-        fmt::format("{} {:g}: at most {} sampling instants (dt = {:g} s) expected, got {:g}",
-                    option, duration, kMaxSamplingInstants, dt, duration / dt));
+  if (duration > kMaxDuration || duration / dt > kMaxSamples)
+    throw std::invalid_argument(fmt::format(
+        "{} {:g}: at most {:g} s and {:g} sampling instants (dt = {:g} s) expected, got {:g}",
+        option, duration, kMaxDuration, kMaxSamples, dt, duration / dt));
 }
 
 std::vector<std::string> ddsOnlyRunOptions() {

@@ -32,7 +32,7 @@ void refuseOptions(const CLI::App* app, const std::vector<std::string>& options,
                    const std::string& why);
 
 /// Throws std::invalid_argument naming `option` unless `duration` [s] is at least one sampling
-/// period `dt` and at most kMaxSamplingInstants of them.
+/// period `dt` and at most kMaxDuration s and kMaxSamples of them (io/scenario_limits.hpp).
 void checkDuration(const std::string& option, double duration, double dt);
 
 /// The options of `cotrans run` that apply to --transport dds only.

@@ -269,8 +269,14 @@ std::string readBoundedFile(const fs::path& path, std::uintmax_t max_bytes,
 AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
   const fs::path dir = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
   for (int attempt = 0;; ++attempt) {
-    tmp_ = dir / ("." + path_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                  std::to_string(g_tmp_counter++));
+    // built by appending (GCC 12's -Wrestrict false positive on "." + s + ...)
+    std::string name = ".";
+    name += path_.filename().string();
+    name += ".tmp-";
+    name += std::to_string(::getpid());
+    name += '-';
+    name += std::to_string(g_tmp_counter++);
+    tmp_ = dir / name;
     // O_EXCL: never a file someone else has; mode 0666 less the umask, as any new file
     const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) {

@@ -330,15 +330,7 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
             "dt = " + Checker::str(spec.dt) +
                 " must be a whole multiple of plant_dt = " + Checker::str(spec.plant_dt));
   if (spec.duration < spec.dt) ck.fail("duration", "at least one sampling period (dt) expected");
-  // the step counts are ints: bounded before anything rounds them
-  if (spec.duration / spec.dt > static_cast<double>(kMaxSamplingInstants))
-    ck.fail("duration", "at most " + std::to_string(kMaxSamplingInstants) +
-                            " sampling instants (duration / dt) expected, got " +
-                            Checker::str(spec.duration / spec.dt));
-  if (ratio > static_cast<double>(kMaxPlantStepsPerSample))
-    ck.fail("plant_dt", "at most " + std::to_string(kMaxPlantStepsPerSample) +
-                            " plant steps per sampling period (dt / plant_dt) expected, got " +
-                            Checker::str(ratio));
+  // the step counts are ints: bounded by the limits below (scenario_limits.hpp)
   if (!spec.gravity.allFinite()) ck.fail("gravity", "finite vector expected");
   if (spec.controller.substeps < 1) ck.fail("controller.substeps", "at least 1 expected");
   if (!(spec.controller.terminal_penalty >= 0.0) ||

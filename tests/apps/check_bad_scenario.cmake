@@ -5,6 +5,7 @@
 # expression EXPECT.
 #   cmake -DCLI=... -DBASE=... -DFIND=... -DREPLACE=... -DOUT=... -DEXPECT=... [-DEXIT=2]
 #         [-DDEEP=lparen -DDEEP_COUNT=100000] [-DPAD_BYTES=n] -P check_bad_scenario.cmake
+cmake_minimum_required(VERSION 3.22)  # CMP0053: "@DEEP@" stays literal in script mode
 if(NOT DEFINED EXIT)
   set(EXIT 2)
 endif()

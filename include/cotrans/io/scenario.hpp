@@ -20,10 +20,6 @@
 
 namespace cotrans {
 
-/// Most sampling instants of a run (duration / dt) and plant steps per sampling period
-/// (dt / plant_dt) a scenario may ask for: the loop counts them in ints.
-inline constexpr long kMaxSamplingInstants = 10'000'000;
-inline constexpr long kMaxPlantStepsPerSample = 100'000;
 
 /// Invalid scenario description. The message names the source (file), the field path (e.g.
 /// `agents[2].load_share`) and what was expected.
