@@ -708,11 +708,11 @@ TEST(ScenarioYaml, CountsAreBounded) {
   n["duration"] = 50000;  // 5e5 samples at dt = 0.1
   expectError(n, "duration", "sampling instants");
   n = paperNode();
-  n["plant_dt"] = 1e-6;
+  n["plant_dt"] = 2e-6;  // 5e4 plant steps per sampling period
   expectError(n, "plant_dt", "plant steps");
   n = paperNode();
   YAML::Node obstacles(YAML::NodeType::Sequence);
-  for (int j = 0; j < 20000; ++j) {
+  for (int j = 0; j < 2000; ++j) {  // (20000 would be over the 1 MiB file limit)
     YAML::Node o;
     o["center"] = YAML::Load("[100, 100, 100]");
     o["radius"] = 0.1;
