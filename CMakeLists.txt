@@ -2,6 +2,14 @@ cmake_minimum_required(VERSION 3.22)
 project(cotrans VERSION 0.1.0 DESCRIPTION "Decentralized cooperative object transportation with NMPC"
         LANGUAGES C CXX)
 
+# ccache, when installed (scripts/install-deps.sh installs it), unless a launcher is given: the
+# model's templates take minutes to compile, and the sanitizer trees rebuild the same sources
+option(COTRANS_USE_CCACHE "compile through ccache when it is found" ON)
+find_program(COTRANS_CCACHE ccache)
+if(COTRANS_USE_CCACHE AND COTRANS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${COTRANS_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${COTRANS_CCACHE})
+endif()
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

@@ -5,6 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git clang-format
+  ccache                             # compiler cache (CMake uses it when found)
   libeigen3-dev                      # linear algebra, unsupported/Eigen/AutoDiff
   coinor-libipopt-dev                # NLP solver (reference), pkg-config: ipopt
   libmujoco-dev libqhull-dev         # independent physics engine for cross-checks

@@ -234,7 +234,7 @@ foreach(_case dotdot abs newline)
     COMMAND sh -c "rm -rf '${_issue17}/sandbox_${_case}' && mkdir -p '${_issue17}/sandbox_${_case}/a/b' && cd '${_issue17}/sandbox_${_case}/a/b' && ${_bin} run '${_issue17}/name_${_case}.yaml' --duration 0.3 --no-plots; rc=$?; test $rc -eq 2 && test -z \"$(ls -A '${_issue17}/sandbox_${_case}/a/b')\" && test ! -e '${_issue17}/sandbox_${_case}/x-decentralized' && test ! -e /abs")
 endforeach()
 add_test(NAME apps.cotrans_check_refuses_step_overflow
-  COMMAND sh -c "out=$(${_bin} check '${_issue17}/duration_overflow.yaml' 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'duration: at most'")
+  COMMAND sh -c "out=$(${_bin} check '${_issue17}/duration_overflow.yaml' 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'duration: value in .* expected, got 2.1'")
 # input files: a device, a directory, a FIFO are refused at once, naming the file
 add_test(NAME apps.cotrans_check_refuses_special_files
   COMMAND sh -c "rm -f '${_issue17}/fifo.yaml' && mkfifo '${_issue17}/fifo.yaml' && for f in /dev/zero '${_issue17}' '${_issue17}/fifo.yaml'; do out=$(${_bin} check \"$f\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q -F \"$f\" || exit 1; done")
@@ -443,7 +443,9 @@ if(COTRANS_WITH_DDS)
   set(_mk "bash ${PROJECT_SOURCE_DIR}/scripts/make-dds-security.sh")
   add_test(NAME apps.dds_security_keystores
     COMMAND sh -c "rm -rf '${_ks}' && ${_mk} '${_ks}/team' && ${_mk} --org intruders '${_ks}/foreign' && ${_mk} --org intruders2 '${_ks}/foreign2' && openssl smime -verify -text -in '${_ks}/team/enclaves/cotrans/agent_2/permissions.p7s' -CAfile '${_ks}/team/public/permissions_ca.cert.pem' | grep -q 'CN=agent_2,O=cotrans' && openssl verify -CAfile '${_ks}/team/public/identity_ca.cert.pem' '${_ks}/team/enclaves/cotrans/plant/cert.pem' && ! openssl verify -CAfile '${_ks}/team/public/identity_ca.cert.pem' '${_ks}/foreign/enclaves/cotrans/plant/cert.pem'")
-  set_tests_properties(apps.dds_security_keystores PROPERTIES LABELS unit
+  # (the keystore is a fixture of the real-time tests: it takes their tier, as ctest pulls a
+  # fixture's setup into any selection of a test that requires it)
+  set_tests_properties(apps.dds_security_keystores PROPERTIES LABELS realtime_dds
     FIXTURES_SETUP cotrans_dds_keystores)
   # the same 3 s lock-step run, plain (the reference) and secure with three intruders
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_security_plain)
@@ -473,7 +475,7 @@ if(COTRANS_WITH_DDS)
   set(_miss ${CMAKE_CURRENT_BINARY_DIR}/dds_security_missing)
   add_test(NAME apps.dds_security_missing_file_exits_2
     COMMAND sh -c "rm -rf '${_miss}' && cp -r '${_ks}/team' '${_miss}' && rm '${_miss}/enclaves/cotrans/agent_2/permissions.p7s' && out=$($<TARGET_FILE:cotrans_cli> run --transport dds --security '${_miss}' --domain 74 --duration 1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'agent_2/permissions.p7s: no such file'")
-  set_tests_properties(apps.dds_security_missing_file_exits_2 PROPERTIES LABELS unit
+  set_tests_properties(apps.dds_security_missing_file_exits_2 PROPERTIES LABELS realtime_dds
     FIXTURES_REQUIRED cotrans_dds_keystores)
   set_tests_properties(apps.dds_security_plain_reference_run PROPERTIES TIMEOUT 300
     FIXTURES_SETUP cotrans_dds_security_plain)
