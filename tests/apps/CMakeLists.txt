@@ -450,7 +450,7 @@ if(COTRANS_WITH_DDS)
   # the same 3 s lock-step run, plain (the reference) and secure with three intruders
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_security_plain)
   add_test(NAME apps.dds_security_plain_reference_run
-    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --lockstep --duration 3 --timeout 8 --domain 71 --out '${_dir}'; test $? -eq 1")
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --lockstep --duration 3 --timeout 8 --domain 71 --overwrite --out '${_dir}'; test $? -eq 1")
   set(_intruder sh ${CMAKE_CURRENT_SOURCE_DIR}/dds_security.sh)
   add_test(NAME apps.dds_security_secure_run_with_intruders
     COMMAND ${_intruder} secure $<TARGET_FILE:cotrans_cli> $<TARGET_FILE:dds_intruder>

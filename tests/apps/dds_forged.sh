@@ -11,7 +11,7 @@ OUT=$3
 DOMAIN=$4
 rm -rf "$OUT" "$OUT.log" "$OUT.forge.log"
 "$BIN" run --transport dds --solver sqp-rti --no-plots --duration 25 --speed-margin 0.06 \
-  --domain "$DOMAIN" --out "$OUT" >"$OUT.log" 2>&1 &
+  --domain "$DOMAIN" --overwrite --out "$OUT" >"$OUT.log" 2>&1 &
 RUN=$!
 timeout 300 "$FORGE" "$DOMAIN" 4 120 >"$OUT.forge.log" 2>&1
 FRC=$?

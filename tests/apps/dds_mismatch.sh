@@ -8,7 +8,7 @@ OUT=$2
 DOMAIN=$3
 rm -rf "$OUT" "$OUT.plant.log" "$OUT.agent.log"
 COMMON="--solver sqp-rti --domain $DOMAIN --timeout 60"
-timeout 120 "$BIN" plant $COMMON --duration 5 --out "$OUT" --no-plots >"$OUT.plant.log" 2>&1 &
+timeout 120 "$BIN" plant $COMMON --duration 5 --overwrite --out "$OUT" --no-plots >"$OUT.plant.log" 2>&1 &
 PLANT=$!
 PIDS=""
 for i in 1 2 3; do

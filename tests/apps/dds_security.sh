@@ -32,7 +32,7 @@ mkdir -p "$OUT"
 fail=0
 run_team() { # extra options...
   "$BIN" run --transport dds --solver sqp-rti --no-plots --lockstep --duration 3 --timeout 8 \
-    --domain "$DOMAIN" --out "$OUT/run" "$@" >"$OUT/run.log" 2>&1
+    --domain "$DOMAIN" --overwrite --out "$OUT/run" "$@" >"$OUT/run.log" 2>&1
 }
 if [ "$MODE" = secure ]; then
   TEAM=$6

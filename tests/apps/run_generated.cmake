@@ -8,7 +8,7 @@
 # Usage: cmake -DCOTRANS=... -DSCENARIO=... -DSOLVER=... -DOUT=... -DALLOWED="0" -DU_MAX=8.5 -P this
 file(REMOVE_RECURSE "${OUT}")
 string(TIMESTAMP t0 "%s")
-execute_process(COMMAND "${COTRANS}" run "${SCENARIO}" --solver "${SOLVER}" --no-plots --out "${OUT}"
+execute_process(COMMAND "${COTRANS}" run "${SCENARIO}" --solver "${SOLVER}" --no-plots --overwrite --out "${OUT}"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 string(TIMESTAMP t1 "%s")
 math(EXPR wall "${t1} - ${t0}")
