@@ -594,6 +594,14 @@ if(COTRANS_OPEN_ISSUE_TESTS)
     COMMAND sh -c "rm -rf '${_aerial_dir}'; $<TARGET_FILE:cotrans_cli> run '${_aerial}' --duration 2 --no-plots --out '${_aerial_dir}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0 -o $rc -eq 1")
   set_tests_properties(apps.cotrans_run_aerial PROPERTIES LABELS closed_loop RUN_SERIAL TRUE
     TIMEOUT 900)
+  # issue 16: the obstacle north of the path and lower (tests/data/north_lower.yaml): every solver
+  # must hold every hard constraint; today all three break the arm-speed and singularity bounds
+  foreach(_solver sqp-rti sqp ipopt)
+    add_test(NAME apps.north_lower_${_solver}_holds_every_constraint
+      COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run '${PROJECT_SOURCE_DIR}/tests/data/north_lower.yaml' --solver ${_solver} --no-plots --overwrite --out '${CMAKE_CURRENT_BINARY_DIR}/north_lower_${_solver}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0")
+    set_tests_properties(apps.north_lower_${_solver}_holds_every_constraint PROPERTIES
+      LABELS long TIMEOUT 3000)
+  endforeach()
 endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/generated.cmake)
