@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -199,11 +200,19 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
     in.ref_x_O = shiftedTrajectory(leader_plan->x_O, leader_plan->sample, j);
     in.ref_v_O = shiftedTrajectory(leader_plan->v_O, leader_plan->sample, j);
   }
+  const VecT<double> u_applied = u_;  // the input applied over the last interval
   const AgentStepResult r = ctrl_->step();
   u_ = r.u;
   if (dgain > 0.0) {
-    const VecT<double>& u_max = sc.settingsOf(i).u_max;
-    u_ = (r.u - w_hat_).cwiseMax(-u_max).cwiseMin(u_max);
+    // the compensated input u - w stays in the set U_i: its rate from the input applied last
+    // (the OCP bounds the model input's rate, and w changes between samples), then its box
+    const AgentOcpSettings& st = sc.settingsOf(i);
+    VecT<double> v = r.u - w_hat_;
+    const double step = st.du_max * st.dt;
+    if (std::isfinite(step))
+      for (Eigen::Index c = 0; c < v.size(); ++c)
+        v(c) = std::clamp(v(c), u_applied(c) - step, u_applied(c) + step);
+    u_ = v.cwiseMax(-st.u_max).cwiseMin(st.u_max);
     u_model_ = u_ + w_hat_;
   }
   return r;
