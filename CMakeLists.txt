@@ -67,6 +67,7 @@ add_library(cotrans
   src/model/mjcf.cpp
   src/model/mismatch.cpp
   src/model/paper_example.cpp
+  src/solver/nlp.cpp
   src/solver/ipopt_solver.cpp
   src/solver/ocp_qp.cpp
   src/solver/sqp_solver.cpp

@@ -14,7 +14,8 @@ add_library(cotrans_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/model/distance.cpp
   ${PROJECT_SOURCE_DIR}/src/model/mismatch.cpp
   ${PROJECT_SOURCE_DIR}/src/io/scenario.cpp
-  ${PROJECT_SOURCE_DIR}/src/io/scenario_yaml.cpp)
+  ${PROJECT_SOURCE_DIR}/src/io/scenario_yaml.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/files.cpp)
 target_include_directories(cotrans_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(cotrans_fuzz_core PUBLIC Eigen3::Eigen Threads::Threads yaml-cpp
@@ -26,3 +27,24 @@ foreach(_fuzzer fuzz_scenario fuzz_expression)
   target_link_libraries(${_fuzzer} PRIVATE cotrans_fuzz_core cotrans_warnings)
   target_link_options(${_fuzzer} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
+
+# The CDR decoding of every message type (fuzz_messages): the DDS layer's decoder and validator
+# (src/comm/dds.cpp, validation.cpp and what they name), without the controllers or the solvers.
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND)
+  idlc_generate(TARGET cotrans_fuzz_idl FILES ${PROJECT_SOURCE_DIR}/idl/cotrans.idl
+                DEFAULT_EXTENSIBILITY final)
+  add_library(cotrans_fuzz_messages_core STATIC
+    ${PROJECT_SOURCE_DIR}/src/comm/dds.cpp
+    ${PROJECT_SOURCE_DIR}/src/comm/dds_security.cpp
+    ${PROJECT_SOURCE_DIR}/src/comm/validation.cpp
+    ${PROJECT_SOURCE_DIR}/src/agent/fallback.cpp
+    ${PROJECT_SOURCE_DIR}/src/solver/nlp.cpp)
+  target_link_libraries(cotrans_fuzz_messages_core PUBLIC cotrans_fuzz_core CycloneDDS::ddsc
+                        cotrans_fuzz_idl PRIVATE cotrans_warnings)
+  add_executable(fuzz_messages fuzz_messages.cpp)
+  target_link_libraries(fuzz_messages PRIVATE cotrans_fuzz_messages_core cotrans_warnings)
+  target_link_options(fuzz_messages PRIVATE -fsanitize=fuzzer,address,undefined)
+else()
+  message(STATUS "Cyclone DDS not found: no fuzz_messages target")
+endif()

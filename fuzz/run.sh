@@ -14,15 +14,17 @@ build=${FUZZ_BUILD_DIR:-$root/build/fuzz}
 seconds=${1:-60}
 jobs=${JOBS:-2}
 
-if [ ! -f "$build/build.ninja" ]; then
-  CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCOTRANS_BUILD_FUZZERS=ON -DCOTRANS_BUILD_TESTS=OFF -DCOTRANS_BUILD_BENCHMARKS=OFF \
-    -DCOTRANS_BUILD_APPS=OFF -DCOTRANS_WITH_MUJOCO=OFF -DCOTRANS_WITH_DDS=OFF
-fi
-cmake --build "$build" -j "$jobs" --target fuzz_scenario fuzz_expression
+# (re)configured every time: cheap once configured, and it picks up new targets
+CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCOTRANS_BUILD_FUZZERS=ON -DCOTRANS_BUILD_TESTS=OFF -DCOTRANS_BUILD_BENCHMARKS=OFF \
+  -DCOTRANS_BUILD_APPS=OFF -DCOTRANS_WITH_MUJOCO=OFF -DCOTRANS_WITH_DDS=OFF > /dev/null
+fuzzers="fuzz_scenario fuzz_expression"
+# the message decoder's target exists where Cyclone DDS is installed (fuzz/CMakeLists.txt)
+if grep -q "fuzz_messages" "$build/build.ninja"; then fuzzers="$fuzzers fuzz_messages"; fi
+cmake --build "$build" -j "$jobs" --target $fuzzers
 
 status=0
-for fuzzer in fuzz_scenario fuzz_expression; do
+for fuzzer in $fuzzers; do
   seeds=$here/corpus/${fuzzer#fuzz_}
   work=$build/corpus/$fuzzer
   artifacts=$build/artifacts/$fuzzer
@@ -32,7 +34,7 @@ for fuzzer in fuzz_scenario fuzz_expression; do
   echo "== $fuzzer for ${seconds} s"
   if ! "$build/bin/$fuzzer" "$work" -max_total_time="$seconds" -max_len=65536 -timeout=10 \
       -rss_limit_mb=1536 -print_final_stats=1 -artifact_prefix="$artifacts/" \
-      -dict="$here/scenario.dict"; then
+      $( [ "$fuzzer" = fuzz_messages ] || echo "-dict=$here/scenario.dict" ); then
     echo "$fuzzer: FAILED, see $artifacts" >&2
     status=1
   fi

@@ -11,22 +11,6 @@
 
 namespace cotrans {
 
-const char* toString(SolveStatus s) {
-  switch (s) {
-    case SolveStatus::kSolved:
-      return "solved";
-    case SolveStatus::kAcceptable:
-      return "acceptable";
-    case SolveStatus::kInfeasible:
-      return "infeasible";
-    case SolveStatus::kMaxIterations:
-      return "max_iterations";
-    case SolveStatus::kError:
-      return "error";
-  }
-  return "unknown";
-}
-
 namespace {
 
 using Ipopt::Index;

@@ -1,0 +1,82 @@
+// libFuzzer target: the CDR decoding and validation of every message type the DDS processes
+// receive (decodeSample, comm/dds.hpp: Cyclone's bounds-checking stream normalizer and
+// deserializer, then validateSample). The first input byte picks the type (Prediction,
+// MeasuredState, AgentStatus, Hello) and the receiver (the paper team's shape, or capacities
+// only); the rest is the serialized sample as the wire carries it (a 4-byte encapsulation
+// header, then the XCDR1 payload). A rejection is the expected answer to bad input; a crash, a
+// sanitizer report or an accepted sample that breaks the shape it was checked against is a
+// finding. Build and run: fuzz/run.sh (docs/scenario-format.md, "Fuzzing").
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <span>
+
+#include "cotrans/comm/dds.hpp"
+#include "cotrans/comm/validation.hpp"
+
+namespace {
+
+// the paper team as a receiver sees it: 3 agents with 4 joints, m = 4, horizon 5
+const cotrans::TeamShape& paperShape() {
+  static const cotrans::TeamShape s = [] {
+    cotrans::TeamShape t;
+    t.digest = 0x0123456789abcdefULL;
+    t.m = 4;
+    t.nq = {4, 4, 4};
+    t.nodes = {6, 6, 6};
+    return t;
+  }();
+  return s;
+}
+
+void check(bool ok, const char* what) {
+  if (ok) return;
+  std::fprintf(stderr, "accepted sample breaks its shape: %s\n", what);
+  std::abort();
+}
+
+bool finite(const Eigen::Ref<const Eigen::VectorXd>& v) { return v.allFinite(); }
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 1) return 0;
+  const int type = data[0] & 3;
+  const bool shaped = (data[0] & 4) != 0;
+  const cotrans::TeamShape* shape = shaped ? &paperShape() : nullptr;
+  const std::span<const std::uint8_t> bytes(data + 1, size - 1);
+  const cotrans::TeamShape& s = paperShape();
+  switch (type) {
+    case 0: {
+      cotrans::Prediction p;
+      if (cotrans::decodeSample(bytes, shape, p)) return 0;
+      if (shaped) {
+        check(p.sender >= 0 && p.sender < s.agents(), "prediction sender");
+        const auto nodes = static_cast<std::size_t>(s.nodes[static_cast<std::size_t>(p.sender)]);
+        check(p.q_hat.size() == nodes && p.qd_hat.size() == nodes, "prediction nodes");
+        for (const auto& q : p.q_hat) check(q.size() == 4 && finite(q), "prediction q_hat");
+      }
+      break;
+    }
+    case 1: {
+      cotrans::MeasuredState m;
+      if (cotrans::decodeSample(bytes, shape, m)) return 0;
+      if (shaped) check(m.x.size() == 24 && finite(m.x), "measured state x");
+      break;
+    }
+    case 2: {
+      cotrans::AgentStatus a;
+      if (cotrans::decodeSample(bytes, shape, a)) return 0;
+      if (shaped) check(a.sender >= 0 && a.sender < s.agents(), "status sender");
+      break;
+    }
+    default: {
+      cotrans::Hello h;
+      (void)cotrans::decodeSample(bytes, shape, h);
+      break;
+    }
+  }
+  return 0;
+}
