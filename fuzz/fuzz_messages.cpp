@@ -37,7 +37,9 @@ void check(bool ok, const char* what) {
   std::abort();
 }
 
-bool finite(const Eigen::Ref<const Eigen::VectorXd>& v) { return v.allFinite(); }
+bool finite(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  return v.allFinite();
+}
 
 }  // namespace
 

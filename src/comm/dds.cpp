@@ -579,6 +579,7 @@ std::optional<Rejection> decodeSample(std::span<const std::uint8_t> bytes, const
                      ", CDR_LE or CDR_BE (XCDR1) expected");
   const bool big_endian = bytes[1] == 0;
   const bool host_little = DDSRT_ENDIAN == DDSRT_LITTLE_ENDIAN;
+  if (bytes.size() == 4) return malformed("an encapsulation header without a payload");
   std::vector<char> payload(bytes.begin() + 4, bytes.end());
   const auto size = static_cast<uint32_t>(payload.size());
   const dds_topic_descriptor_t* d = Wire<T>::descriptor();

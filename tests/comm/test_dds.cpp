@@ -453,6 +453,23 @@ TEST(Dds, ReaderDropsInvalidSamplesAndSamplesOfAnotherWritersSender) {
   EXPECT_EQ(c[static_cast<std::size_t>(RejectReason::kScenarioDigest)], 1);
 }
 
+// fuzz_messages' first finding: a bare encapsulation header passed a null payload to Cyclone's
+// normalizer (undefined behaviour, caught by UBSan); it is malformed, for every type
+TEST(Dds, DecodeSampleRejectsAHeaderWithoutPayload) {
+  const std::vector<std::uint8_t> header = {0, 1, 0, 0};
+  const TeamShape shape = sampleShape();
+  Prediction p;
+  MeasuredState m;
+  AgentStatus a;
+  Hello h;
+  for (const TeamShape* s : {&shape, static_cast<const TeamShape*>(nullptr)}) {
+    EXPECT_EQ(decodeSample<Prediction>(header, s, p)->reason, RejectReason::kMalformed);
+    EXPECT_EQ(decodeSample<MeasuredState>(header, s, m)->reason, RejectReason::kMalformed);
+    EXPECT_EQ(decodeSample<AgentStatus>(header, s, a)->reason, RejectReason::kMalformed);
+    EXPECT_EQ(decodeSample<Hello>(header, s, h)->reason, RejectReason::kMalformed);
+  }
+}
+
 TEST(Dds, DecodeSampleReadsTheWireBytesAndRejectsBrokenOnes) {
   DdsQos q;
   DdsParticipant p(config(44));
