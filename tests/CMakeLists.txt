@@ -137,9 +137,9 @@ cotrans_tier(long install.find_package_consumer)
 # Sanitizers (CONTRIBUTING.md, "Sanitizers and fuzzing"): each test configures the preset into a
 # tree of its own under this build, builds cotrans_tests there and runs it. A compiler launcher
 # of this build (ccache) is passed on.
-# Off by default: measured in a clean-clone .ci/run on this 2-core machine, the two sanitizer
-# trees (the whole library under ASan and under TSan) take about 90 CPU-minutes to compile, which
-# with the rest of the suite would exceed CI's 60 minutes. Run them with
+# Off by default: in a clean-clone .ci/run on this 2-core machine the two sanitizer trees (the
+# whole library under ASan and under TSan) were still compiling the OCPs after 20 minutes
+# (asan_unit had run 889 s unfinished); with the rest of the suite they would exceed CI's 60. Run them with
 # -DCOTRANS_SANITIZER_TESTS=ON (CONTRIBUTING.md, "Sanitizers and fuzzing").
 option(COTRANS_SANITIZER_TESTS "CTests that build and run the asan and tsan presets" OFF)
 if(COTRANS_SANITIZER_TESTS AND COTRANS_WITH_DDS AND COTRANS_WITH_MUJOCO)
