@@ -188,12 +188,13 @@ EOF
   sign "$dir/permissions.xml" "$dir/permissions.p7s"
 }
 
-# the plant writes the measured state and reads the agents' status (their inputs)
-make_enclave plant "state" "status"
+# the plant writes the measured state and reads the agents' status (their inputs); every process
+# announces its scenario digest on hello and reads the others' (docs/transport.md)
+make_enclave plant "state hello" "status hello"
 for i in $(seq 1 "$agents"); do
-  make_enclave "agent_$i" "prediction status" "state prediction status"
+  make_enclave "agent_$i" "prediction status hello" "state prediction status hello"
 done
-make_enclave monitor "" "state prediction status"
+make_enclave monitor "" "state prediction status hello"
 
 echo "make-dds-security: keystore $ks (enclaves cotrans/plant, cotrans/agent_1..agent_$agents," \
   "cotrans/monitor; domains $dmin-$dmax; valid $days days)"

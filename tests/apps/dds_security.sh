@@ -18,9 +18,9 @@
 #   and the team's run ends as a run without intruders (exit 1: a 3 s run does not converge;
 #   the summary is compared with the plain run's by apps.dds_security_equals_plain).
 # Usage: dds_security.sh plain COTRANS INTRUDER OUT DOMAIN NX NU
-#   the control without security: the intruder's forged state matches the agents' readers and
-#   ends their run, so the team fails (exit 2: the plant's agents are gone; 0 or 1 would be a
-#   normal end). (That a reader with access reads the team is the monitor's part above.)
+#   the control without security: the intruder reads the team and its forged state matches the
+#   agents' readers; their validation drops it (done only from the plant) and counts it in
+#   transport.rejected_samples, and the run ends normally (exit 0 or 1). (That a reader with access reads the team is the monitor's part above.)
 set -u
 MODE=$1
 BIN=$2
@@ -86,8 +86,14 @@ elif [ "$MODE" = plain ]; then
   echo "--- injector"; cat "$OUT/injector.log"
   echo "--- team (exit $RC)"; tail -5 "$OUT/run.log"
   [ $R2 -eq 0 ] || { echo "FAIL: the forged state's writer matched no reader of a plain team"; fail=1; }
-  [ $RC -ne 1 ] && [ $RC -ne 0 ] ||
-    { echo "FAIL: the plain team ran as usual (exit $RC) despite the forged done state"; fail=1; }
+  # without security the forged state reaches the agents' readers and the intruder reads the
+  # team; the agents' validation drops the forgery (done only from the plant) and counts it
+  grep -q "received state [1-9]" "$OUT/injector.log" ||
+    { echo "FAIL: the intruder read nothing of a plain team"; fail=1; }
+  [ $RC -eq 1 ] || [ $RC -eq 0 ] ||
+    { echo "FAIL: the plain team did not end normally (exit $RC)"; fail=1; }
+  /usr/bin/python3 -c "import json,sys; t=json.load(open(sys.argv[1]))['transport']['rejected_samples']['total']; print('rejected samples', t); sys.exit(0 if t > 0 else 1)" "$OUT/run/summary.json" ||
+    { echo "FAIL: the forged samples were not counted as rejected"; fail=1; }
 else
   echo "usage: dds_security.sh secure|plain ..."; exit 2
 fi
