@@ -161,8 +161,8 @@ void addDdsOptions(CLI::App* app, DdsTeamOptions& o) {
   addNumber(app, "--lease", o.lease_s, 0.01, 1e3, "LIVELINESS lease of every writer [s]");
   addNumber(app, "--deadline", o.deadline_s, 0.001, 1e3, "DEADLINE period of every reader [s]");
   app->add_option("--security", o.security_keystore,
-          "DDS Security: SROS2-style keystore (scripts/make-dds-security.sh); each "
-          "process uses its enclave KEYSTORE/enclaves/cotrans/{plant,agent_I}");
+                  "DDS Security: SROS2-style keystore (scripts/make-dds-security.sh); each "
+                  "process uses its enclave KEYSTORE/enclaves/cotrans/{plant,agent_I}");
   addInteger(app, "--seed", o.faults.seed, 0u, 0xffffffffu, "seed of the fault injection");
   addNumber(app, "--drop", o.faults.drop, 0.0, 1.0, "probability a prediction is dropped");
   addNumber(

@@ -6,8 +6,8 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "cotrans/io/scenario_limits.hpp"
 #include "cotrans/io/files.hpp"
+#include "cotrans/io/scenario_limits.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "paper_scenario_yaml.hpp"

@@ -20,7 +20,6 @@
 
 namespace cotrans {
 
-
 /// Invalid scenario description. The message names the source (file), the field path (e.g.
 /// `agents[2].load_share`) and what was expected.
 class ScenarioError : public std::runtime_error {
