@@ -221,6 +221,9 @@ void checkRanges(const Checker& ck, const ScenarioSpec& spec) {
                 "value in (0, pi/2) rad expected (pi/2 is the Euler-angle singularity), got " +
                     Checker::str(p.theta_limit));
       ck.rangeOrInf(rp + ".arm_speed_limit", p.arm_speed_limit, kMinSpeed, kMaxSpeed);
+      ck.range(rp + ".nullspace_damping", p.nullspace_damping, 0.0, kMaxNullspaceDamping, "1/s");
+      ck.range(rp + ".nullspace_stiffness", p.nullspace_stiffness, 0.0, kMaxNullspaceDamping,
+               "1/s^2");
       if (p.arm.size() > static_cast<std::size_t>(kMaxJoints - 6))
         ck.fail(rp + ".arm",
                 "at most " + std::to_string(kMaxJoints - 6) +
@@ -460,6 +463,8 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
                                (ik.within_limits ? "yes" : "no") + "); give q explicitly");
       q = ik.q;
     }
+    // an over-actuated robot's null-space controller holds its arm near the start posture
+    if (r.nq() > r.m()) r.nullspace_posture = q;
     s.team.robots.push_back(r);
     s.team.grasps.push_back(g);
     CoupledAgentModel cm;

@@ -461,6 +461,10 @@ void readFloating(const Reader& rd, const Fields& f, FloatingBaseManipulatorPara
     p.theta_limit = rd.positive(f.get("theta_limit"), f.path("theta_limit"));
   if (f.has("arm_speed_limit"))
     p.arm_speed_limit = rd.positive(f.get("arm_speed_limit"), f.path("arm_speed_limit"), true);
+  if (f.has("nullspace_damping"))
+    p.nullspace_damping = rd.number(f.get("nullspace_damping"), f.path("nullspace_damping"));
+  if (f.has("nullspace_stiffness"))
+    p.nullspace_stiffness = rd.number(f.get("nullspace_stiffness"), f.path("nullspace_stiffness"));
   if (!f.has("arm")) return;
   const YAML::Node arm = f.get("arm");
   const std::string ap = f.path("arm");
@@ -522,7 +526,8 @@ AgentSpec readAgent(const Reader& rd, const YAML::Node& n, const std::string& pa
                                           "base_volume", "a1_limits", "a2_limits",
                                           "base_speed_limit", "arm_speed_limit"}
                : std::vector<std::string>{"type", "base_mass", "base_inertia", "base_volume",
-                                          "link_radius", "theta_limit", "arm_speed_limit", "arm"});
+                                          "link_radius", "theta_limit", "arm_speed_limit",
+                                          "nullspace_damping", "nullspace_stiffness", "arm"});
     if (planar) {
       a.type = RobotType::kPlanarMobileManipulator;
       readPlanar(rd, r, a.planar);
@@ -931,6 +936,8 @@ std::string scenarioToYaml(const Scenario& sc) {
       os << "      link_radius: " << num(p.link_radius) << "\n";
       os << "      theta_limit: " << num(p.theta_limit) << "\n";
       os << "      arm_speed_limit: " << num(p.arm_speed_limit) << "\n";
+      os << "      nullspace_damping: " << num(p.nullspace_damping) << "\n";
+      os << "      nullspace_stiffness: " << num(p.nullspace_stiffness) << "\n";
       os << "      arm:" << (p.arm.empty() ? " []" : "") << "\n";
       for (const ArmJointSpec& j : p.arm) {
         os << "        - axis: " << list(j.axis) << "\n";

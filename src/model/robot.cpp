@@ -108,6 +108,14 @@ void RobotModel::validate() const {
   for (int a : arm_joints)
     if (a < 0 || a >= nq()) fail(rn, "arm_joints", "joint index out of range");
   if (!(arm_speed_limit > 0.0)) fail(rn, "arm_speed_limit", "positive value expected");
+  if (!(nullspace_damping >= 0.0 && std::isfinite(nullspace_damping)))
+    fail(rn, "nullspace_damping", "finite non-negative value expected");
+  if (!(nullspace_stiffness >= 0.0 && std::isfinite(nullspace_stiffness)))
+    fail(rn, "nullspace_stiffness", "finite non-negative value expected");
+  if (nullspace_posture.size() != 0 &&
+      (nullspace_posture.size() != nq() || !nullspace_posture.allFinite()))
+    fail(rn, "nullspace_posture",
+         "empty or " + std::to_string(nq()) + " finite joint positions expected");
   // the rows of [v; omega] left out of the task space must vanish: the agent cannot move there
   RobotData d(*this);
   std::mt19937 rng(12345);
@@ -250,6 +258,8 @@ RobotModel makeFloatingBaseManipulator(const std::string& name,
   r.task = {TaskComponent::kVx, TaskComponent::kVy, TaskComponent::kVz,
             TaskComponent::kWx, TaskComponent::kWy, TaskComponent::kWz};
   r.arm_speed_limit = p.arm_speed_limit;
+  r.nullspace_damping = p.nullspace_damping;
+  r.nullspace_stiffness = p.nullspace_stiffness;
   r.validate();
   return r;
 }

@@ -48,6 +48,7 @@ MujocoPlant::MujocoPlant(const TeamModel& team, const std::vector<Ellipsoid>& ob
     }
     qpos_adr_.push_back(qa);
     dof_adr_.push_back(da);
+    rdata_.emplace_back(r);
     act_id_.push_back(aa);
     site_.push_back(idOf(m, mjOBJ_SITE, pre + "ee"));
     body_.push_back(idOf(m, mjOBJ_BODY, pre + r.links.back().name));
@@ -136,9 +137,21 @@ void MujocoPlant::step(const std::vector<VecT<double>>& u, double dt) {
       mj_jacSite(m, d, jacp_.data(), jacr_.data(), site_[ui]);
       using RowMajor3 = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>;
       const Eigen::Map<const RowMajor3> Jp(jacp_.data(), 3, m->nv), Jr(jacr_.data(), 3, m->nv);
+      // an over-actuated robot adds its null-space controller tau_bar_i (nullSpaceTorque),
+      // computed by the robot from its own model at the measured joint state
+      VecJ<double> tau_bar = VecJ<double>::Zero(r.nq());
+      if (r.nq() > r.m()) {
+        VecJ<double> q(r.nq()), qd(r.nq());
+        for (int k = 0; k < r.nq(); ++k) {
+          q(k) = d->qpos[qpos_adr_[ui][static_cast<std::size_t>(k)]];
+          qd(k) = d->qvel[dof_adr_[ui][static_cast<std::size_t>(k)]];
+        }
+        computeAgentTerms(r, rdata_[ui], q, qd);
+        tau_bar = nullSpaceTorque(r, rdata_[ui], q, qd);
+      }
       for (int k = 0; k < r.nq(); ++k) {
         const int dof = dof_adr_[ui][static_cast<std::size_t>(k)];
-        double tau = 0.0;
+        double tau = tau_bar(k);
         for (int row = 0; row < r.m(); ++row) {
           const int t = r.taskRow(row);
           tau += (t < 3 ? Jp(t, dof) : Jr(t - 3, dof)) * u[ui](row);

@@ -44,6 +44,10 @@ TEST(Coupled, AgentModelSatisfiesItsCoupledEquation) {
 }
 
 TEST(Coupled, DynamicsDerivativesMatchFiniteDifferences) {
+  // central differences: error O(h^2) + O(1e-16 |intermediate| / h); the aerial agents' null-
+  // space controller goes through M_i = (J B^-1 J^T)^-1, and h = 1e-5 is where the two meet
+  // (errors 1e-8 to 3e-7 against the AD derivatives; 2e-6 at h = 1e-6, 1e-5 at h = 1e-7)
+  constexpr double kStep = 1e-5;
   std::mt19937 rng(32);
   for (const CoupledAgentModel& a : allAgents()) {
     auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(a);
@@ -61,13 +65,13 @@ TEST(Coupled, DynamicsDerivativesMatchFiniteDifferences) {
             coupledDynamics(a, d, y, u);
             return Eigen::VectorXd(d.xdot);
           },
-          x);
+          x, kStep);
       const Eigen::MatrixXd fdB = test::finiteDifference<VecT<double>>(
           [&](const VecT<double>& v) {
             coupledDynamics(a, d, x, v);
             return Eigen::VectorXd(d.xdot);
           },
-          u);
+          u, kStep);
       EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(A), fdA, 1e-6)) << a.robot.name;
       EXPECT_TRUE(test::nearRelative(Eigen::MatrixXd(Bu), fdB, 1e-6)) << a.robot.name;
     }
@@ -120,6 +124,106 @@ TEST(Coupled, AgentsOwnModelsWithOneObjectMotionAreTheClosedChainDynamics) {
       teamForwardDynamics(c.team, td, x, tau, xdot);
       EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(td.vdot_O), Eigen::VectorXd(vdot_des), 1e-8))
           << td.vdot_O.transpose() << " vs " << vdot_des.transpose();
+    }
+  }
+}
+
+// Over-actuated agents (n_i > m): the robot's null-space controller tau_bar_i (RobotModel::
+// nullspace_damping) sets the joint accelerations the task leaves open. The agent's model
+// (nullSpaceControlled) and the plant (teamAccelerations with task wrenches, tau = J^T u +
+// tau_bar) must give the same qdd_i for every agent, null space included, when the agents'
+// inputs produce one common object motion; and the model's null-space part is the damping
+// -(I - Jbar J) K_N qd.
+TEST(Coupled, NullSpaceControllerOfTheModelIsThePlants) {
+  std::mt19937 rng(34);
+  test::AerialTeam at = test::makeAerialTeam();
+  // a posture away from the configuration, so that the stiffness term acts too
+  for (std::size_t i = 0; i < at.agents.size(); ++i) {
+    Eigen::VectorXd posture = at.q[i];
+    for (int k : at.agents[i].robot.arm_joints) posture(k) += 0.2;
+    at.agents[i].robot.nullspace_posture = posture;
+    at.team.robots[i].nullspace_posture = posture;
+  }
+  TeamData td(at.team);
+  const int m = at.team.m();
+  for (int t = 0; t < 10; ++t) {
+    Eigen::VectorXd x = teamState(at.team, at.q);
+    teamSetObjectVelocity(at.team, td, x, test::randomVector(m, rng, 0.3).head(m));
+    // a null-space velocity too: qd_i + (I - J^+ J) z
+    for (int i = 0; i < at.team.agents(); ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const int n = at.agents[ui].nq();
+      const int off = at.team.stateOffset(i);
+      RobotData rd(at.agents[ui].robot);
+      forwardKinematics(at.agents[ui].robot, rd, VecJ<double>(x.segment(off, n)));
+      computeJacobian(at.agents[ui].robot, rd);
+      const Eigen::MatrixXd J = rd.J;
+      const Eigen::MatrixXd P =
+          Eigen::MatrixXd::Identity(n, n) - J.completeOrthogonalDecomposition().pseudoInverse() * J;
+      x.segment(off + n, n) += P * test::randomVector(n, rng, 0.3).head(n);
+    }
+    const VecT<double> vdot_des = test::randomVector(m, rng, 1.0).head(m);
+    Eigen::VectorXd U(at.team.agents() * m);
+    std::vector<VecJ<double>> qdd_model;
+    for (int i = 0; i < at.team.agents(); ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const CoupledAgentModel& a = at.agents[ui];
+      const int n = a.nq();
+      ASSERT_GT(n, m);
+      const int off = at.team.stateOffset(i);
+      CoupledAgentData d(a);
+      computeCoupledTerms(a, d, x.segment(off, n), x.segment(off + n, n));
+      const MatTJ<double> Jt = d.grasp.J_iO * d.robot.J;
+      const VecT<double> rhs = vdot_des - d.grasp.J_iO * d.robot.Jdot_qdot - d.grasp.Jdot_iO_v;
+      const VecJ<double> qdd = Jt.transpose() * (Jt * Jt.transpose()).ldlt().solve(rhs);
+      const VecT<double> u =
+          d.grasp.J_Oi.transpose().lu().solve(VecT<double>(d.Mt * qdd + d.Ctqd + d.gt));
+      U.segment(i * m, m) = u;
+      const VecX<double> xi = x.segment(off, 2 * n);
+      coupledDynamics(a, d, xi, u);
+      qdd_model.push_back(d.xdot.tail(n));
+      // the null-space part is the controller's: (I - Jbar J) qdd = -(I - Jbar J) a_N,
+      // a_N = K_N qd + K_P (q - q_ref) on the arm joints
+      const Eigen::MatrixXd Jbar = d.robot.Binv_JT * d.robot.M;
+      const Eigen::MatrixXd Ndc = Eigen::MatrixXd::Identity(n, n) - Jbar * d.robot.J;
+      Eigen::VectorXd aN = a.robot.nullspace_damping * xi.tail(n);
+      for (int k : a.robot.arm_joints)
+        aN(k) += a.robot.nullspace_stiffness * (xi(k) - a.robot.nullspace_posture(k));
+      EXPECT_GT((Ndc * aN).norm(), 1e-3);
+      EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(Ndc * qdd_model.back()),
+                                     Eigen::VectorXd(-Ndc * aN), 1e-9));
+    }
+    Eigen::VectorXd xdot;
+    teamForwardDynamics(at.team, td, x, U, TeamInput::kTaskWrenches, 0.0, xdot);
+    EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(td.vdot_O), Eigen::VectorXd(vdot_des), 1e-8));
+    for (int i = 0; i < at.team.agents(); ++i) {
+      const int n = at.agents[static_cast<std::size_t>(i)].nq();
+      const int off = at.team.stateOffset(i);
+      EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(xdot.segment(off + n, n)),
+                                     Eigen::VectorXd(qdd_model[static_cast<std::size_t>(i)]), 1e-8))
+          << "agent " << i << ": plant " << xdot.segment(off + n, n).transpose() << " model "
+          << qdd_model[static_cast<std::size_t>(i)].transpose();
+    }
+  }
+}
+
+// The null-space torque produces no end-effector acceleration: J B^-1 tau_bar = 0; and it is 0
+// for a robot with n_i = m (the paper's).
+TEST(Coupled, NullSpaceTorqueMovesNoEndEffector) {
+  std::mt19937 rng(35);
+  for (const CoupledAgentModel& a : allAgents()) {
+    RobotData rd(a.robot);
+    for (int t = 0; t < 5; ++t) {
+      const VecX<double> x = randomState(a, rng);
+      const VecJ<double> q = x.head(a.nq()), qd = x.tail(a.nq());
+      computeAgentTerms(a.robot, rd, q, qd);
+      const VecJ<double> tb = nullSpaceTorque(a.robot, rd, q, qd);
+      if (a.nq() == a.m()) {
+        EXPECT_EQ(tb.norm(), 0.0);
+        continue;
+      }
+      EXPECT_GT(tb.norm(), 1e-3);
+      EXPECT_LT((rd.Binv_JT.transpose() * tb).norm(), 1e-9 * (1 + tb.norm()));
     }
   }
 }

@@ -61,10 +61,13 @@ Eigen::VectorXd referenceStep(const TeamModel& team, const Eigen::VectorXd& x,
       const auto ui = static_cast<std::size_t>(i);
       const int n = team.robots[ui].nq();
       RobotData rd(team.robots[ui]);
-      forwardKinematics(team.robots[ui], rd, y.segment(team.stateOffset(i), n));
-      computeJacobian(team.robots[ui], rd);
+      const VecJ<double> q = y.segment(team.stateOffset(i), n);
+      const VecJ<double> qd = y.segment(team.stateOffset(i) + n, n);
+      computeAgentTerms(team.robots[ui], rd, q, qd);
+      // eq. (tau and u) with the null-space controller of an over-actuated robot (the aerial
+      // team: n = 9 > m = 6), then the viscous joint damping
       tau.segment(team.inputOffset(i), n) =
-          rd.J.transpose() * u[ui] - c * y.segment(team.stateOffset(i) + n, n);
+          rd.J.transpose() * u[ui] + nullSpaceTorque(team.robots[ui], rd, q, qd) - c * qd;
     }
     teamForwardDynamics(team, d, y, tau, yd);
     return yd;

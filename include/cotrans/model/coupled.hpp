@@ -64,7 +64,30 @@ void computeCoupledTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>&
   d.gt = c * d.g_O + JOiT * r.g;
 }
 
-/// f~_i(x_i, u_i) of eq. (main_system) into d.xdot; x = [q; qd] (dim 2 n_i), u dim m.
+/// Over-actuated agents (n_i > m): eq. (coupled dynamics 2) fixes only the task part J_i qdd of
+/// the joint accelerations; the rest is set by the null-space term tau_bar_i of eq. (tau and u),
+/// which the paper leaves open. The robot's null-space controller (nullSpaceTorque; the plants
+/// apply it: team_dynamics.hpp, MujocoPlant) makes it
+///   qdd = Jbar J (qdd* + a_N) - a_N,  Jbar = B^-1 J^T M_i (dynamically consistent),
+/// with qdd* = M^_i (...) the paper's minimum-norm solution and a_N = nullSpaceAcceleration
+/// (damping and the arm's posture): the same end-effector (and object) acceleration, and a
+/// null-space motion that is damped and held near the posture instead of left to gravity. This
+/// is what the robot under J^T u_i + tau_bar_i does in the plant, so the controller's model and
+/// the plant agree in the null space too. Replaces d.xdot's acceleration part (after
+/// coupledDynamics).
+template <class S, class VecXi>
+void nullSpaceControlled(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d,
+                         const VecXi& x) {
+  const int n = model.nq();
+  const RobotDataTpl<S>& r = d.robot;
+  const VecJ<S> aN = nullSpaceAcceleration<S>(model.robot, x.head(n), x.tail(n));
+  const VecJ<S> qdd_star = d.xdot.tail(n);
+  const VecT<S> task = r.J * VecJ<S>(qdd_star + aN);
+  d.xdot.tail(n) = r.Binv_JT * VecT<S>(r.M * task) - aN;
+}
+
+/// f~_i(x_i, u_i) of eq. (main_system) into d.xdot; x = [q; qd] (dim 2 n_i), u dim m; for an
+/// over-actuated agent with its null-space controller (nullSpaceControlled).
 template <class S, class VecXi, class VecU>
 void coupledDynamics(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, const VecXi& x,
                      const VecU& u) {
@@ -84,6 +107,7 @@ void coupledDynamics(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, 
   d.xdot.resize(2 * n);
   d.xdot.head(n) = x.tail(n).template cast<S>();
   d.xdot.tail(n) = d.Mhat * rhs;
+  if (n > m) nullSpaceControlled(model, d, x);
 }
 
 /// Throws std::invalid_argument unless every load share satisfies 0 < c_i <= 1 and they sum to 1

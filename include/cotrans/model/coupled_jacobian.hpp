@@ -20,8 +20,8 @@ inline constexpr int kDirectionsOf =
 
 /// f~_i(x, u) and its exact Jacobians: fx = d f~/d x by forward-mode AD in ceil(2 n_i / N)
 /// passes of the N directions of the scalar S (Dual<N>, or the chunked ADC), fu = d f~/d u =
-/// [0; M^_i J_Oi^T] in closed form (f~ is affine in u_i). `c` is a preallocated workspace;
-/// afterwards it holds the last pass's terms.
+/// [0; M^_i J_Oi^T] in closed form (f~ is affine in u_i; n_i > m: nullSpaceControlled). `c` is a
+/// preallocated workspace; afterwards it holds the last pass's terms.
 template <class S>
 void coupledDynamicsJacobian(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& c,
                              const VecX<double>& x, const VecT<double>& u, VecX<double>& f,
@@ -52,6 +52,20 @@ void coupledDynamicsJacobian(const CoupledAgentModel& model, CoupledAgentDataTpl
       for (int l = 0; l < m; ++l) sum += c.Mhat(r, l).value() * c.grasp.J_Oi(j, l).value();
       fu(n + r, j) = sum;
     }
+  if (n > m) {
+    // with the null-space controller (nullSpaceControlled): d qdd/du = Jbar J M^ J_Oi^T,
+    // Jbar = B^-1 J^T M_i
+    MatD Binv_JT(n, m), Mi(m, m), J(m, n);
+    for (int r = 0; r < n; ++r)
+      for (int j = 0; j < m; ++j) {
+        Binv_JT(r, j) = c.robot.Binv_JT(r, j).value();
+        J(j, r) = c.robot.J(j, r).value();
+      }
+    for (int r = 0; r < m; ++r)
+      for (int j = 0; j < m; ++j) Mi(r, j) = c.robot.M(r, j).value();
+    const MatD G = fu.bottomRows(n);
+    fu.bottomRows(n) = Binv_JT * (Mi * (J * G));
+  }
 }
 
 }  // namespace cotrans

@@ -70,6 +70,19 @@ struct RobotModel {
   /// Joints whose speeds share the norm bound ||alpha_dot|| <= arm_speed_limit (the arm).
   std::vector<int> arm_joints;
   double arm_speed_limit = std::numeric_limits<double>::infinity();
+  /// Over-actuated robots (n_i > m): the robot's null-space controller, the paper's tau_bar_i
+  /// of eq. (tau and u):
+  ///   tau_bar = (I - J^T Jbar^T)(h - B a_N),  a_N = K_N qd + K_P (q - q_ref) on the arm joints,
+  /// with Jbar = B^-1 J^T M_i the dynamically consistent inverse. It leaves every end-effector
+  /// force and acceleration unchanged, cancels gravity and Coriolis forces in the null space of
+  /// J, damps the null-space motion (K_N, 1/s) and pulls the arm joints towards the posture
+  /// q_ref (K_P, 1/s^2; the scenario's start configuration), which keeps them off their limits
+  /// while the base takes the motion (model/coupled.hpp, model/team_dynamics.hpp). Unused when
+  /// n_i = m.
+  double nullspace_damping = 2.0;
+  double nullspace_stiffness = 1.0;
+  /// q_ref of the null-space posture (dim nq, read on arm_joints only); empty: no posture term.
+  Eigen::VectorXd nullspace_posture;
 
   int nq() const { return static_cast<int>(joints.size()); }
   int m() const { return static_cast<int>(task.size()); }
@@ -119,6 +132,8 @@ struct FloatingBaseManipulatorParams {
   double link_radius = 0.04;
   double theta_limit = 1.4;  ///< |theta_B| bound (below pi/2: representation singularity)
   double arm_speed_limit = 1.0;
+  double nullspace_damping = 2.0;    ///< RobotModel::nullspace_damping (n > 6 with a 6-D task)
+  double nullspace_stiffness = 1.0;  ///< RobotModel::nullspace_stiffness
 };
 RobotModel makeFloatingBaseManipulator(const std::string& name,
                                        const FloatingBaseManipulatorParams& p);

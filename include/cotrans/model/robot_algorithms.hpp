@@ -297,10 +297,38 @@ void computeAgentTerms(const RobotModel& model, RobotDataTpl<S>& d, const VecQ& 
 }
 
 /// Joint-space input of a task-space wrench, eq. (tau and u): tau_i = J_i^T u_i (after
-/// computeJacobian). The null-space term tau_bar_i of over-actuated agents is zero here.
+/// computeJacobian). The null-space term tau_bar_i of over-actuated agents: nullSpaceTorque.
 template <class S, class VecU>
 VecJ<S> jointTorque(const RobotDataTpl<S>& d, const VecU& u) {
   return d.J.transpose() * u.template cast<S>();
+}
+
+/// The null-space acceleration a_N = K_N qd + K_P (q - q_ref) of the robot's null-space
+/// controller (RobotModel::nullspace_damping, nullspace_stiffness, nullspace_posture; the
+/// posture term on the arm joints only).
+template <class S, class VecQ, class VecQd>
+VecJ<S> nullSpaceAcceleration(const RobotModel& model, const VecQ& q, const VecQd& qd) {
+  VecJ<S> a = S(model.nullspace_damping) * qd.template cast<S>();
+  if (model.nullspace_posture.size() == model.nq() && model.nullspace_stiffness != 0.0)
+    for (int k : model.arm_joints)
+      a(k) += S(model.nullspace_stiffness) * (S(q(k)) - S(model.nullspace_posture(k)));
+  return a;
+}
+
+/// The null-space term tau_bar_i of eq. (tau and u) for an over-actuated robot (n_i > m), after
+/// computeAgentTerms at (q, qd): the robot's null-space controller
+///   tau_bar = (I - J^T Jbar^T) (h - B a_N),  Jbar = B^-1 J^T M_i,  a_N = nullSpaceAcceleration:
+/// no end-effector force or acceleration (J B^-1 tau_bar = 0), gravity and Coriolis forces
+/// cancelled in the null space, the null-space motion damped and the arm held near its posture.
+/// Zero when n_i = m.
+template <class S, class VecQ, class VecQd>
+VecJ<S> nullSpaceTorque(const RobotModel& model, const RobotDataTpl<S>& d, const VecQ& q,
+                        const VecQd& qd) {
+  const int n = model.nq();
+  if (n <= model.m()) return VecJ<S>::Zero(n);
+  const VecJ<S> w = d.h - d.B * nullSpaceAcceleration<S>(model, q, qd);
+  const VecT<S> f = d.M * VecT<S>(d.Binv_JT.transpose() * w);
+  return w - d.J.transpose() * f;
 }
 
 /// Kinetic energy 1/2 qd^T B qd (after computeMassMatrix).

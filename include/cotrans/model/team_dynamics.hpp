@@ -83,7 +83,9 @@ auto spdSolve(const MatA& A, const VecB& b) {
 /// How the input vector of teamAccelerations is read.
 enum class TeamInput {
   kJointTorques,  ///< tau = [tau_1; ...; tau_N] (dim sum n_i)
-  kTaskWrenches   ///< u = [u_1; ...; u_N] (dim N m), tau_i = J_i(q_i)^T u_i, eq. (tau and u)
+  /// u = [u_1; ...; u_N] (dim N m), tau_i = J_i(q_i)^T u_i + tau_bar_i, eq. (tau and u), with
+  /// tau_bar_i the null-space controller of an over-actuated robot (nullSpaceTorque; 0 if n_i = m)
+  kTaskWrenches
 };
 
 /// xdot of x = [q_1; qd_1; ...; q_N; qd_N]. No check for finiteness (see teamForwardDynamics).
@@ -119,6 +121,11 @@ void teamAccelerations(const TeamModel& model, TeamDynamicsDataTpl<S>& d, const 
     VecJ<S> tau = kind == TeamInput::kJointTorques
                       ? VecJ<S>(input.segment(model.inputOffset(i), n))
                       : VecJ<S>(d.robot[ui].J.transpose() * VecT<S>(input.segment(i * m, m)));
+    // over-actuated robots: the null-space controller tau_bar_i (nullSpaceTorque)
+    if (kind == TeamInput::kTaskWrenches && n > m)
+      tau += nullSpaceTorque(model.robots[ui], d.robot[ui],
+                             VecJ<S>(x.segment(model.stateOffset(i), n)),
+                             VecJ<S>(x.segment(model.stateOffset(i) + n, n)));
     if (joint_damping != 0.0) tau -= S(joint_damping) * x.segment(model.stateOffset(i) + n, n);
     return tau;
   };

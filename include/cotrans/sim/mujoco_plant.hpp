@@ -55,6 +55,8 @@ class MujocoPlant final : public Plant {
   Eigen::VectorXd x_;
   Eigen::VectorXd jacp_, jacr_;  ///< site Jacobians, 3 x nv row-major (MuJoCo's layout)
   WeldViolation weld_;
+  /// over-actuated robots: their kinematics and dynamics terms for the null-space controller
+  std::vector<RobotData> rdata_;
 };
 
 /// The MuJoCo team options of a scenario's plant section: timestep = the longest divisor of
