@@ -1,7 +1,10 @@
 # Two aerial manipulators (6-DOF floating base + 3-joint arm, n = 9) carry a box in full 6-D
 # task space (m = 6): the aerial team of the unit tests (tests/team_fixtures.hpp, makeAerialTeam)
 # as a scenario file. The floating-base leader's terminal weight is the LQR cost-to-go on the
-# object's state (lqrTerminalWeight, n_i > m). Not from the paper; every value is chosen.
+# object's state (lqrTerminalWeight, n_i > m). Each robot has 3 joints more than its task: its
+# null-space controller (nullspace_damping, nullspace_stiffness; docs/model.md, "Over-actuated
+# agents") damps them and holds the arm near its start posture. Not from the paper; every value
+# is chosen.
 name: aerial
 dt: 0.1
 horizon: 5
@@ -40,7 +43,7 @@ agents:
 obstacles: []
 
 weights:
-  Q: 0.5
+  Q: 50      # chosen: with Q = 0.5 the follower's arm reached its joint limit before the goal
   R: 0.01
   P: 0.5
   track: 1000
@@ -53,7 +56,7 @@ epsilons:
 
 controller:
   terminal: off
-  speed_margin: 0.02
+  speed_margin: 0.05   # chosen: the arm-speed bound held with 0.018 to spare under sqp-rti
 
 convergence:
   position: 0.02

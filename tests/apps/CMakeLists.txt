@@ -584,16 +584,35 @@ add_test(NAME apps.cotrans_check_aerial
 set_tests_properties(apps.cotrans_check_aerial PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "scenario 'aerial' .*: valid")
 # the floating-base team runs (issue 17: every floating-base leader used to fail building its
-# terminal weight). It builds now, but the run diverges within 0.8 s (solves of 700 ms, the arms'
-# speeds beyond 1e20, the plant fails at a singularity; every breach reported, exit 4): a test of
-# the open issue, registered with -DCOTRANS_OPEN_ISSUE_TESTS=ON until the aerial team is tuned.
+# terminal weight, then the runs diverged within 0.8 s because nothing held the 3 joints the
+# 6-D task leaves free: the null-space controller of docs/model.md, "Over-actuated agents").
+# 10 s simulated, decentralized under sqp-rti and ipopt, on the MuJoCo plant, and centralized:
+# each converges with every hard constraint held.
+foreach(_variant sqp-rti ipopt mujoco centralized)
+  set(_args --solver sqp-rti)
+  if(_variant STREQUAL "ipopt")
+    set(_args --solver ipopt)
+  elseif(_variant STREQUAL "mujoco")
+    set(_args --solver sqp-rti --plant mujoco)
+  elseif(_variant STREQUAL "centralized")
+    set(_args --solver sqp-rti --controller centralized)
+  endif()
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/run_aerial_${_variant})
+  add_test(NAME apps.cotrans_run_aerial_${_variant}
+    COMMAND cotrans_cli run ${_aerial} ${_args} --no-plots --overwrite --out ${_dir})
+  set_tests_properties(apps.cotrans_run_aerial_${_variant} PROPERTIES TIMEOUT 900
+    FIXTURES_SETUP cotrans_run_aerial_${_variant})
+  add_test(NAME apps.aerial_${_variant}_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance_aerial.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.aerial_${_variant}_acceptance PROPERTIES
+    FIXTURES_REQUIRED cotrans_run_aerial_${_variant})
+  cotrans_tier(long apps.cotrans_run_aerial_${_variant} apps.aerial_${_variant}_acceptance)
+endforeach()
+# tests of open issues that fail today, registered with -DCOTRANS_OPEN_ISSUE_TESTS=ON
 option(COTRANS_OPEN_ISSUE_TESTS "register the tests of open issues that fail today" OFF)
 if(COTRANS_OPEN_ISSUE_TESTS)
-  set(_aerial_dir ${CMAKE_CURRENT_BINARY_DIR}/run_aerial)
-  add_test(NAME apps.cotrans_run_aerial
-    COMMAND sh -c "rm -rf '${_aerial_dir}'; $<TARGET_FILE:cotrans_cli> run '${_aerial}' --duration 2 --no-plots --out '${_aerial_dir}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0 -o $rc -eq 1")
-  set_tests_properties(apps.cotrans_run_aerial PROPERTIES LABELS closed_loop RUN_SERIAL TRUE
-    TIMEOUT 900)
   # issue 16: the obstacle north of the path and lower (tests/data/north_lower.yaml): every solver
   # must hold every hard constraint; today all three break the arm-speed and singularity bounds
   foreach(_solver sqp-rti sqp ipopt)
