@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -15,6 +16,8 @@
 #include <variant>
 
 #include "cotrans/comm/dds.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
+#include "cotrans/sim/dds_team.hpp"
 
 namespace cotrans {
 namespace {
@@ -468,6 +471,68 @@ TEST(Dds, DecodeSampleRejectsAHeaderWithoutPayload) {
     EXPECT_EQ(decodeSample<AgentStatus>(header, s, a)->reason, RejectReason::kMalformed);
     EXPECT_EQ(decodeSample<Hello>(header, s, h)->reason, RejectReason::kMalformed);
   }
+}
+
+// The message fuzzer's seeds recorded off a real run of the paper team (fuzz/record_corpus.sh)
+// are what the wire carries today: each decodes and validates against the paper team's shape.
+// A change of a message type makes this fail until the seeds are recorded again.
+TEST(Dds, RecordedSeedsDecodeAgainstThePaperTeam) {
+  // the recorded run's effective scenario (the script's --duration and --solver) has a digest
+  // of its own: the team's Hello announces it, and every sample must carry it
+  TeamShape shape = teamShape(loadScenarioFile(COTRANS_SOURCE_DIR "/scenarios/paper.yaml"));
+  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> seeds;
+  for (const auto& e :
+       std::filesystem::directory_iterator(COTRANS_SOURCE_DIR "/fuzz/corpus/messages")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("recorded_", 0) != 0) continue;
+    std::ifstream f(e.path(), std::ios::binary);
+    seeds.emplace_back(name, std::vector<std::uint8_t>((std::istreambuf_iterator<char>(f)),
+                                                       std::istreambuf_iterator<char>()));
+  }
+  bool announced = false;
+  for (const auto& [name, data] : seeds) {
+    if (data.size() < 5 || (data[0] & 3) != 3) continue;
+    Hello h;
+    ASSERT_FALSE(
+        decodeSample(std::span<const std::uint8_t>(data.data() + 1, data.size() - 1), nullptr, h)
+            .has_value())
+        << name;
+    EXPECT_EQ(h.scenario, "paper") << name;
+    if (announced) EXPECT_EQ(h.scenario_digest, shape.digest) << name << ": one team, one digest";
+    shape.digest = h.scenario_digest;
+    announced = true;
+  }
+  ASSERT_TRUE(announced) << "no recorded Hello";
+  std::map<int, int> decoded;
+  for (const auto& [name, data] : seeds) {
+    ASSERT_GE(data.size(), 5u) << name;
+    ASSERT_EQ(data[0] & 4, 4) << name << ": recorded against the team's shape";
+    const int type = data[0] & 3;
+    const std::span<const std::uint8_t> bytes(data.data() + 1, data.size() - 1);
+    std::optional<Rejection> r;
+    Prediction p;
+    MeasuredState m;
+    AgentStatus a;
+    Hello h;
+    switch (type) {
+      case 0:
+        r = decodeSample(bytes, &shape, p);
+        break;
+      case 1:
+        r = decodeSample(bytes, &shape, m);
+        break;
+      case 2:
+        r = decodeSample(bytes, &shape, a);
+        break;
+      default:
+        r = decodeSample(bytes, &shape, h);
+        break;
+    }
+    EXPECT_FALSE(r.has_value()) << name << ": " << (r ? r->detail : "");
+    ++decoded[type];
+  }
+  for (int type = 0; type < 4; ++type)
+    EXPECT_GE(decoded[type], 1) << "no recorded seed of message type " << type;
 }
 
 TEST(Dds, DecodeSampleReadsTheWireBytesAndRejectsBrokenOnes) {
