@@ -75,6 +75,7 @@ add_library(cotrans
   src/ocp/centralized_ocp.cpp
   src/agent/agent_controller.cpp
   src/agent/fallback.cpp
+  src/agent/plan_keeper.cpp
   src/agent/centralized_controller.cpp
   src/comm/validation.cpp
   src/io/scenario.cpp

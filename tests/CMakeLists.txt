@@ -18,6 +18,7 @@ set(COTRANS_TEST_SOURCES
   solver/test_ocp_qp.cpp
   solver/test_sqp_solver.cpp
   agent/test_controllers.cpp
+  agent/test_plan_keeper.cpp
   io/test_scenario_yaml.cpp
   io/test_scenario_generator.cpp
   sim/test_closed_loop.cpp
