@@ -98,6 +98,29 @@ AgentStepResult AgentController::step() {
   return r;
 }
 
+std::vector<VecT<double>> AgentController::plannedInputs() const {
+  std::vector<VecT<double>> inputs;
+  if (!has_plan_) return inputs;
+  const AgentOcp& ocp = *ocp_;
+  const int m = ocp.model().m();
+  const Eigen::VectorXd& u_max = ocp.settings().u_max;
+  for (int k = 0; k + plan_age_ < ocp.settings().horizon; ++k)
+    inputs.push_back(
+        VecT<double>(plan_.w.segment(ocp.inputIndex(k), m)).cwiseMax(-u_max).cwiseMin(u_max));
+  return inputs;
+}
+
+void AgentController::elapse(int instants) {
+  if (!has_plan_ || instants <= 0) return;
+  const int horizon = ocp_->settings().horizon;
+  if (plan_age_ + instants >= horizon) {
+    has_plan_ = false;  // nothing of it is left: the next solve starts from the measured state
+    return;
+  }
+  for (int k = 0; k < instants; ++k) plan_.w = shifted(*ocp_, plan_.w);
+  plan_age_ += instants;
+}
+
 Prediction AgentController::prediction(int sample, double stamp) {
   AgentOcp& ocp = *ocp_;
   const int n = ocp.model().nq();

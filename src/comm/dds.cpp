@@ -142,6 +142,7 @@ struct Wire<AgentStatus> {
   static const dds_topic_descriptor_t* descriptor() { return &cotrans_msg_dds__AgentStatus__desc; }
   struct Buffers {
     std::vector<int32_t> rejected;
+    std::vector<double> u_plan;
   };
   static C toWire(const AgentStatus& s, Buffers& b) {
     C c{};
@@ -149,6 +150,8 @@ struct Wire<AgentStatus> {
     c.sample = s.sample;
     c.stamp = s.stamp;
     c.u = view(s.u.data(), s.u.size());
+    b.u_plan = flatten(s.u_plan);
+    c.u_plan = view(b.u_plan);
     c.solve_ms = s.solve_ms;
     c.preparation_ms = s.preparation_ms;
     c.feedback_ms = s.feedback_ms;
@@ -182,6 +185,7 @@ struct Wire<AgentStatus> {
     s.sample = c.sample;
     s.stamp = c.stamp;
     w.u = span(c.u);
+    w.u_plan = span(c.u_plan);
     if (c.rejected._length > 0 && c.rejected._buffer)
       w.rejected = {c.rejected._buffer, c.rejected._length};
     s.solve_ms = c.solve_ms;

@@ -225,14 +225,30 @@ std::optional<Rejection> validateSample(const AgentStatusWire& w, const TeamShap
   if (shape) {
     COTRANS_RETURN_IF(
         sizeIs(w.u.size(), static_cast<std::size_t>(shape->m), "u", "the task dimension m"));
-  } else if (w.u.size() > static_cast<std::size_t>(kMaxTask)) {
-    return reject(RejectReason::kSize, "u", format("{} entries, at most {}", w.u.size(), kMaxTask));
+    // the plan: whole inputs of dimension m, at most the sender's horizon N of them
+    const auto m = static_cast<std::size_t>(shape->m);
+    const auto horizon =
+        static_cast<std::size_t>(shape->nodes[static_cast<std::size_t>(s.sender)] - 1);
+    if (w.u_plan.size() % m != 0 || w.u_plan.size() > horizon * m)
+      return reject(RejectReason::kSize, "u_plan",
+                    format("{} entries, a multiple of m = {} and at most N m = {} expected",
+                           w.u_plan.size(), m, horizon * m));
+  } else {
+    if (w.u.size() > static_cast<std::size_t>(kMaxTask))
+      return reject(RejectReason::kSize, "u",
+                    format("{} entries, at most {}", w.u.size(), kMaxTask));
+    if (w.u_plan.size() > (kMaxNodes - 1) * w.u.size() ||
+        (!w.u.empty() && w.u_plan.size() % w.u.size() != 0))
+      return reject(RejectReason::kSize, "u_plan",
+                    format("{} entries, a multiple of the {} of u and at most {} inputs expected",
+                           w.u_plan.size(), w.u.size(), kMaxNodes - 1));
   }
   if (w.rejected.size() > static_cast<std::size_t>(kRejectReasons))
     return reject(RejectReason::kSize, "rejected",
                   format("{} entries, at most {} reasons", w.rejected.size(), kRejectReasons));
   COTRANS_RETURN_IF(finiteCheck(s.stamp, "stamp"));
   COTRANS_RETURN_IF(finiteCheck(w.u, "u"));
+  COTRANS_RETURN_IF(finiteCheck(w.u_plan, "u_plan"));
   COTRANS_RETURN_IF(finiteCheck(s.solve_ms, "solve_ms"));
   COTRANS_RETURN_IF(finiteCheck(s.preparation_ms, "preparation_ms"));
   COTRANS_RETURN_IF(finiteCheck(s.feedback_ms, "feedback_ms"));
@@ -328,6 +344,10 @@ AgentStatus toMessage(const AgentStatusWire& w) {
     throw std::invalid_argument("AgentStatus: " + r->field + ": " + r->detail);
   AgentStatus s = w.fields;
   s.u = Eigen::Map<const Eigen::VectorXd>(w.u.data(), static_cast<Eigen::Index>(w.u.size()));
+  s.u_plan.clear();
+  for (std::size_t k = 0; k + w.u.size() <= w.u_plan.size() && !w.u.empty(); k += w.u.size())
+    s.u_plan.push_back(Eigen::Map<const Eigen::VectorXd>(w.u_plan.data() + k,
+                                                         static_cast<Eigen::Index>(w.u.size())));
   s.rejected.assign(w.rejected.begin(), w.rejected.end());
   return s;
 }

@@ -306,6 +306,7 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   a.sample = 3;
   a.stamp = 0.3;
   a.u = VecT<double>::Constant(3, -2.5);
+  a.u_plan = {VecT<double>::Constant(3, -2.5), VecT<double>::Constant(3, 1.25)};
   a.solve_ms = 2.5;
   a.iterations = 7;
   a.solver_status = "solved";
@@ -331,6 +332,8 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   auto va = CdrDecoder(ab.front()).decode(msgFields("AgentStatus.msg"));
   EXPECT_EQ(std::get<long long>(va["sender"]), 1);
   EXPECT_EQ(std::get<std::vector<double>>(va["u"]), std::vector<double>(3, -2.5));
+  EXPECT_EQ(std::get<std::vector<double>>(va["u_plan"]),
+            (std::vector<double>{-2.5, -2.5, -2.5, 1.25, 1.25, 1.25}));
   EXPECT_EQ(std::get<double>(va["solve_ms"]), 2.5);
   EXPECT_EQ(std::get<long long>(va["iterations"]), 7);
   EXPECT_EQ(std::get<std::string>(va["solver_status"]), "solved");

@@ -238,10 +238,10 @@ TEST(Validation, MeasuredStateWithANaNOrAnotherDigestIsRejected) {
 }
 
 struct StatusCase {
-  std::vector<double> u;
+  std::vector<double> u, u_plan;
   std::vector<std::int32_t> rejected;
   AgentStatusWire w;
-  StatusCase() : u(3, 0.5), rejected(kRejectReasons, 0) {
+  StatusCase() : u(3, 0.5), u_plan(4 * 3, 0.25), rejected(kRejectReasons, 0) {
     w.fields.sender = 1;
     w.fields.sample = 2;
     w.fields.stamp = 0.2;
@@ -252,6 +252,7 @@ struct StatusCase {
   }
   void bind() {
     w.u = u;
+    w.u_plan = u_plan;
     w.rejected = rejected;
   }
 };
@@ -302,6 +303,45 @@ TEST(Validation, AgentStatusSenderDigestCountersAndTextAreChecked) {
   StatusCase hold;
   hold.w.fields.fallback = "hold";
   EXPECT_FALSE(validateSample(hold.w, &s));
+}
+
+TEST(Validation, AgentStatusPlanIsWholeInputsWithinTheHorizonAndFinite) {
+  const TeamShape s = shape();  // horizon N = 4 (5 nodes), m = 3
+  StatusCase ok;
+  EXPECT_FALSE(validateSample(ok.w, &s));
+  const AgentStatus a = toMessage(ok.w);
+  ASSERT_EQ(a.u_plan.size(), 4u);
+  EXPECT_EQ(a.u_plan[3].size(), 3);
+  EXPECT_EQ(a.u_plan[3](2), 0.25);
+  StatusCase none;  // an agent without a plan (it braked)
+  none.u_plan.clear();
+  none.bind();
+  EXPECT_FALSE(validateSample(none.w, &s));
+  EXPECT_TRUE(toMessage(none.w).u_plan.empty());
+  StatusCase shorter;  // a shifted plan: fewer inputs left
+  shorter.u_plan.assign(2 * 3, 0.0);
+  shorter.bind();
+  EXPECT_FALSE(validateSample(shorter.w, &s));
+  StatusCase longer;
+  longer.u_plan.assign(5 * 3, 0.0);
+  longer.bind();
+  expectRejected(validateSample(longer.w, &s), RejectReason::kSize, "u_plan");
+  StatusCase partial;
+  partial.u_plan.assign(7, 0.0);
+  partial.bind();
+  expectRejected(validateSample(partial.w, &s), RejectReason::kSize, "u_plan");
+  expectRejected(validateSample(partial.w, nullptr), RejectReason::kSize, "u_plan");
+  EXPECT_THROW(toMessage(partial.w), std::invalid_argument);
+  StatusCase huge;
+  huge.u_plan.assign(3 * 20000, 0.0);
+  huge.bind();
+  expectRejected(validateSample(huge.w, nullptr), RejectReason::kSize, "u_plan");
+  StatusCase nan;
+  nan.u_plan[7] = kNaN;
+  expectRejected(validateSample(nan.w, &s), RejectReason::kNonFinite, "u_plan");
+  StatusCase inf;
+  inf.u_plan[0] = -std::numeric_limits<double>::infinity();
+  expectRejected(validateSample(inf.w, nullptr), RejectReason::kNonFinite, "u_plan");
 }
 
 TEST(Validation, HelloSenderAndTextAreChecked) {

@@ -46,6 +46,15 @@ class AgentController {
   AgentStepResult brake();
   /// The current plan as a message (object trajectory included for the leader).
   Prediction prediction(int sample, double stamp);
+  /// The inputs of the plan being executed for this instant and the next ones: u_0..u_{K-1},
+  /// K = N minus the instants the plan was already shifted (a fallback), each projected onto
+  /// the input box; empty without a plan (after braking). What the plant's plan keeper applies
+  /// while this agent's later inputs are late (agent/plan_keeper.hpp).
+  std::vector<VecT<double>> plannedInputs() const;
+  /// `instants` sampling instants passed without a step (the agent was stalled): the plan is
+  /// shifted by that many stages, and dropped when nothing of it is left, so that the next
+  /// step's warm start and fallback start from the present.
+  void elapse(int instants);
 
  private:
   VecT<double> brakeInput();

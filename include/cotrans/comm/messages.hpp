@@ -42,6 +42,10 @@ struct AgentStatus {
   int sample = 0;  ///< the instant j the input is for
   double stamp = 0.0;
   VecT<double> u;  ///< the task-space wrench applied over [t_j, t_j + h), dim m
+  /// The plan's inputs u_0..u_{K-1} for instants j..j+K-1 (K <= the agent's horizon N; empty:
+  /// no plan, the agent braked), each dim m: what the plant applies while a later input is late
+  /// or missing (agent/plan_keeper.hpp)
+  std::vector<VecT<double>> u_plan;
   double solve_ms = 0, preparation_ms = 0, feedback_ms = 0;
   int iterations = 0;
   std::string solver_status;  ///< toString(SolveStatus)

@@ -72,11 +72,12 @@ struct MeasuredStateWire {
   std::uint64_t scenario_digest = 0;
 };
 
-/// AgentStatus_: every scalar and string in `fields` (its u and rejected left empty), the two
-/// sequences as spans.
+/// AgentStatus_: every scalar and string in `fields` (its u, u_plan and rejected left empty),
+/// the three sequences as spans.
 struct AgentStatusWire {
   AgentStatus fields;
   std::span<const double> u;
+  std::span<const double> u_plan;  ///< node-major, m per planned input
   std::span<const std::int32_t> rejected;
 };
 

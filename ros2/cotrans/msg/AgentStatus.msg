@@ -4,6 +4,7 @@ int32 sender
 int32 sample
 float64 stamp
 float64[] u                  # task-space wrench applied over [t_j, t_j + h)
+float64[] u_plan             # the plan's inputs u_0..u_{K-1} (K <= the horizon N), m each
 float64 solve_ms
 float64 preparation_ms
 float64 feedback_ms
