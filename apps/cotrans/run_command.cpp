@@ -226,6 +226,19 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
         t.liveliness_lost, t.deadlines_missed);
     for (int a : t.lost_agents) fmt::print("agent {} sent no input at the last instant\n", a);
   }
+  {
+    const TransportStats& t = r.transport;
+    if (t.stall.any())
+      fmt::print("stall of agent {} at {:g} s for {:g} s (factor {:g}): {} instants stalled\n",
+                 t.stall.agent + 1, t.stall.at_s, t.stall.for_s, t.stall.factor,
+                 t.stalled_instants);
+    if (t.stall.any() || t.pace > 0.0 || t.plan_keeper_inputs > 0 || t.input_deadlines_missed > 0)
+      fmt::print(
+          "inputs: deadlines missed {}, late {}; the plant applied kept plans {} times, braked "
+          "{} times{}\n",
+          t.input_deadlines_missed, t.late_inputs, t.plan_keeper_inputs, t.plant_brakes,
+          t.pace > 0.0 ? fmt::format(" (paced at {:g}x wall-clock speed)", t.pace) : "");
+  }
 
   // each file atomically (a temporary file, then renamed); one that fails does not keep the
   // others from being written, and the failure is an error at the end
@@ -300,6 +313,7 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   ClosedLoopOptions opt;
   opt.solver = ro.solver;
   opt.make_plant = makeScenarioPlant;
+  opt.stall = ro.stall;
   // SIGINT / SIGTERM: the loop stops at the next sampling instant and what ran is written; a
   // second signal ends the process at once (SA_RESETHAND)
   const StopSignals stop_signals;

@@ -18,6 +18,8 @@ struct RunOptions {
   /// out_dir may hold files: a previous run's outputs there are removed before the run
   /// (prepareOutputDir). The default directory out/<scenario>-<controller> is always reused so.
   bool overwrite = false;
+  /// The stall fault of an in-process run (--stall-agent; decentralized controller only).
+  StallFault stall;
 };
 
 /// Exit codes of a finished run (docs/outputs.md).

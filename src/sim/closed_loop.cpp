@@ -433,6 +433,14 @@ std::unique_ptr<Plant> makeRk4Plant(const Scenario& sc) {
 
 RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options) {
   const int N = sc.team.agents();
+  const StallFault& stall = options.stall;
+  stall.validate(N);
+  if (stall.any() && stall.factor != 1.0)
+    throw std::invalid_argument(
+        "--stall-factor: slowed solves miss deadlines only in wall-clock time: it needs a paced "
+        "DDS run (--transport dds --pace F)");
+  if (options.max_prediction_age < 0)
+    throw std::invalid_argument("max_prediction_age: non-negative instants expected");
   std::vector<std::unique_ptr<DecentralizedAgent>> agents;
   for (int i = 0; i < N; ++i)
     agents.push_back(std::make_unique<DecentralizedAgent>(
@@ -445,6 +453,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   init.agents.resize(static_cast<std::size_t>(N));
   for (int i = 0; i < N; ++i)
     init.agents[static_cast<std::size_t>(i)].role = i == 0 ? "leader" : "follower";
+  init.transport.stall = stall;
   // the in-process channel delivers every prediction at once (Assumption 2)
   std::vector<std::optional<Prediction>> latest(static_cast<std::size_t>(N));
   const DecentralizedAgent::PredictionOf prediction_of = [&](int l) -> const Prediction* {
@@ -452,19 +461,94 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
     p = channel.latest(l);
     return p ? &*p : nullptr;
   };
+  // under the stall, the rules of a real-time DDS team (docs/transport.md, "Fallback rules"): a
+  // higher-priority prediction older than max_prediction_age, or a robot the plant braked at
+  // the last instant, holds the team; every agent follows a hold announced at this instant (by
+  // a higher-priority agent) or the previous one
+  std::vector<PlantFallback> plant_side;
+  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i, options.solver);
+  std::vector<int> last_step(static_cast<std::size_t>(N), -1);
+  std::vector<char> held_before(static_cast<std::size_t>(N), 0);
+  bool braked_before = false;
   auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
                         RunResult& res) {
-    Prediction leader_plan;
+    if (!stall.any()) {  // the paper's scheme, exactly
+      Prediction leader_plan;
+      for (int i = 0; i < N; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        DecentralizedAgent& a = *agents[ui];
+        const AgentStepResult r = a.step(j, t, x, prediction_of, &leader_plan);
+        recordStep(r, res.agents[ui]);
+        u[ui] = a.u();
+        const Prediction p = a.prediction(j, t);
+        if (i == 0) leader_plan = p;
+        channel.publish(p);
+      }
+      return;
+    }
+    std::vector<char> held(static_cast<std::size_t>(N), 0);
+    bool any_hold = false, braked = false, plant_input = false;
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
+      TransportStats& ts = res.transport;
+      if (stall.covers(i, t)) {
+        // the agent's input is late: the plant applies its kept plan, then brakes its robot
+        ++ts.stalled_instants;
+        ++ts.input_deadlines_missed;
+        const PlantFallback::Kind k = plant_side[ui].apply(j, x, u[ui]);
+        recordPlantInput(k, res.agents[ui], ts);
+        braked = braked || k == PlantFallback::Kind::kBrake;
+        plant_input = true;
+        continue;
+      }
       DecentralizedAgent& a = *agents[ui];
-      const AgentStepResult r = a.step(j, t, x, prediction_of, &leader_plan);
-      recordStep(r, res.agents[ui]);
+      if (last_step[ui] >= 0 && j - last_step[ui] > 1) {
+        // back from a stall: its plan aged meanwhile, and the plant applied other inputs
+        a.elapse(j - last_step[ui] - 1);
+        a.setInput(u[ui]);
+      }
+      last_step[ui] = j;
+      int stale = 0, missing = 0;
+      for (int l = 0; l < i; ++l) {
+        const std::optional<Prediction> p = channel.latest(l);
+        if (!p || j - p->sample > options.max_prediction_age)
+          ++missing;
+        else if (p->sample < j)
+          ++stale;
+      }
+      ts.stale_predictions += stale;
+      ts.missing_predictions += missing;
+      bool follow = false;
+      for (int l = 0; l < N; ++l)
+        if (l != i && (held_before[static_cast<std::size_t>(l)] ||
+                       (l < i && held[static_cast<std::size_t>(l)])))
+          follow = true;
+      const bool own_hold = missing > 0 || braked_before;
+      const std::optional<Prediction> leader = channel.latest(0);
+      if (own_hold || follow || (i > 0 && !leader)) {
+        // hold: toward rest at the pose every agent measures, with every constraint
+        const VecT<double> pose = a.objectPose(x);
+        const DecentralizedAgent::PredictionOf young = [&](int l) -> const Prediction* {
+          const Prediction* p = prediction_of(l);
+          return p && j - p->sample <= options.max_prediction_age ? p : nullptr;
+        };
+        const AgentStepResult r = a.step(j, t, x, young, nullptr, &pose);
+        recordStep(r, res.agents[ui]);
+        if (!r.fallback) res.agents[ui].fallback.back() = "hold";
+        ++ts.agent_holds;
+        held[ui] = own_hold ? 1 : 0;
+        any_hold = true;
+      } else {
+        const AgentStepResult r = a.step(j, t, x, prediction_of, leader ? &*leader : nullptr);
+        recordStep(r, res.agents[ui]);
+      }
       u[ui] = a.u();
-      const Prediction p = a.prediction(j, t);
-      if (i == 0) leader_plan = p;
-      channel.publish(p);
+      channel.publish(a.prediction(j, t));
+      plant_side[ui].keep(j, a.plannedInputs());
     }
+    if (any_hold || plant_input) ++res.transport.team_hold_samples;
+    held_before = held;
+    braked_before = braked;
   };
   return simulate(sc, options, controller, std::move(init));
 }
@@ -479,6 +563,10 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
     throw std::invalid_argument(
         "controller.disturbance_gain: offset-free control is built for the decentralized "
         "controller only");
+  if (options.stall.any())
+    throw std::invalid_argument(
+        "--stall-agent: the stall fault applies to the decentralized "
+        "controller's agents only");
   const TeamModel& team = sc.team;
   const int N = team.agents();
   const int m = team.m();

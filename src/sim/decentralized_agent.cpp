@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace cotrans {
 
@@ -218,6 +219,15 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
   return r;
 }
 
+std::vector<VecT<double>> DecentralizedAgent::plannedInputs() const {
+  std::vector<VecT<double>> inputs = ctrl_->plannedInputs();
+  if (sc_.spec.controller.disturbance_gain > 0.0) {
+    const Eigen::VectorXd& u_max = sc_.settingsOf(id_).u_max;
+    for (VecT<double>& u : inputs) u = VecT<double>(u - w_hat_).cwiseMax(-u_max).cwiseMin(u_max);
+  }
+  return inputs;
+}
+
 VecT<double> DecentralizedAgent::objectPose(const Eigen::VectorXd& x) {
   const TeamModel& team = sc_.team;
   RobotData& r0 = rdata_[0];
@@ -236,6 +246,40 @@ AgentStepResult DecentralizedAgent::brake(const Eigen::VectorXd& x) {
   u_ = r.u;
   u_model_ = u_ + w_hat_;
   return r;
+}
+
+PlantFallback::PlantFallback(const Scenario& sc, int id, std::string solver)
+    : sc_(sc), id_(id), solver_(std::move(solver)) {}
+
+PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<double>& u) {
+  if (const VecT<double>* planned = keeper_.inputAt(j)) {
+    u = *planned;
+    return Kind::kPlanKeeper;
+  }
+  if (!brake_)
+    brake_ = std::make_unique<DecentralizedAgent>(sc_, id_, makeSolver(solver_, sc_.solver));
+  brake_->setInput(u);
+  u = brake_->brake(x).u;
+  return Kind::kBrake;
+}
+
+const char* toString(PlantFallback::Kind k) {
+  return k == PlantFallback::Kind::kPlanKeeper ? "plan-keeper" : "plant-brake";
+}
+
+void recordPlantInput(PlantFallback::Kind kind, AgentRunStats& st, TransportStats& ts) {
+  if (kind == PlantFallback::Kind::kPlanKeeper)
+    ++ts.plan_keeper_inputs;
+  else
+    ++ts.plant_brakes;
+  if (st.prefetch_ms.size() == st.solve_ms.size()) st.prefetch_ms.push_back(0.0);  // (in process)
+  st.solve_ms.push_back(0.0);
+  st.preparation_ms.push_back(0.0);
+  st.feedback_ms.push_back(0.0);
+  st.iterations.push_back(0);
+  st.status.emplace_back("no-input");
+  st.fallback.emplace_back(toString(kind));
+  st.tracking_residual.push_back(0.0);
 }
 
 void recordStep(const AgentStepResult& r, AgentRunStats& st) {

@@ -1,6 +1,10 @@
 #include "cotrans/sim/closed_loop.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -173,6 +177,79 @@ TEST(ClosedLoop, StopRequestEndsTheRunAtASamplingInstant) {
   EXPECT_EQ(r.agents[0].solve_ms.size(), 2u);
   ASSERT_FALSE(r.samples.empty());
   EXPECT_LE(r.samples.back().t, 2 * sc.dt + 1e-12);
+}
+
+// the stall fault (issue 16): the leader's inputs do not reach the plant during [2 s, 3 s).
+// The plant applies the leader's last plan (made at t = 1.9 s) shifted while it lasts, then
+// brakes; the followers read the leader's prediction shifted, then hold; the leader resumes at
+// t = 3 s, and every hard constraint holds throughout.
+TEST(ClosedLoop, StalledLeaderRunsOnItsKeptPlanThenBrakesAndTheTeamResumes) {
+  Scenario sc = paperScenario();
+  sc.duration = 4.0;
+  ClosedLoopOptions opt;
+  opt.solver = "sqp-rti";
+  opt.stall.agent = 0;
+  opt.stall.at_s = 2.0;
+  opt.stall.for_s = 1.0;
+  const RunResult r = runDecentralized(sc, opt);
+  ASSERT_FALSE(r.plant_failed) << r.plant_error;
+  EXPECT_TRUE(r.constraints.allHeld());
+  const TransportStats& ts = r.transport;
+  EXPECT_EQ(ts.stalled_instants, 10);
+  EXPECT_EQ(ts.input_deadlines_missed, 10);
+  EXPECT_EQ(ts.plan_keeper_inputs + ts.plant_brakes, 10);
+  const int horizon = sc.settingsOf(0).horizon;
+  EXPECT_EQ(ts.plan_keeper_inputs, horizon - 1) << "u_1..u_{N-1} of the plan made at 1.9 s";
+  const std::vector<std::string>& f = r.agents[0].fallback;
+  ASSERT_EQ(f.size(), 40u);
+  for (int j = 0; j < 40; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    if (j < 20 || j >= 30)
+      EXPECT_NE(r.agents[0].status[uj], "no-input") << j;
+    else if (j < 20 + horizon - 1)
+      EXPECT_EQ(f[uj], "plan-keeper") << j;
+    else
+      EXPECT_EQ(f[uj], "plant-brake") << j;
+  }
+  // the followers held once the leader's prediction was older than max_prediction_age
+  EXPECT_GT(ts.agent_holds, 0);
+  EXPECT_GT(ts.stale_predictions, 0);
+  EXPECT_GT(ts.missing_predictions, 0);
+  for (std::size_t i = 1; i < 3; ++i) {
+    EXPECT_EQ(r.agents[i].fallback[21], "none") << "age 2: read shifted";
+    EXPECT_EQ(r.agents[i].fallback[25], "hold") << "age 6: the team holds";
+    EXPECT_EQ(r.agents[i].fallback[39], "none") << "resumed";
+  }
+  // the same run without the stall is another run, and both start alike
+  Scenario sc2 = sc;
+  ClosedLoopOptions plain;
+  plain.solver = "sqp-rti";
+  const RunResult p = runDecentralized(sc2, plain);
+  EXPECT_EQ(p.transport.plan_keeper_inputs, 0);
+  EXPECT_EQ(p.transport.agent_holds, 0);
+  EXPECT_EQ(p.samples[100].x_O, r.samples[100].x_O) << "identical before the stall (t = 1 s)";
+  EXPECT_NE(p.samples.back().x_O, r.samples.back().x_O);
+  // after the stall the error goes down again
+  const auto error = [&](double t) {
+    const auto k = static_cast<std::size_t>(std::lround(t / opt.log_period));
+    return r.samples[k].e[0].head(2).norm();
+  };
+  EXPECT_LT(error(4.0), error(3.2));
+}
+
+TEST(ClosedLoop, SlowedStallIsRefusedInProcessAndTheCentralizedControllerHasNoStall) {
+  Scenario sc = paperScenario();
+  sc.duration = 0.2;
+  ClosedLoopOptions opt;
+  opt.stall.agent = 1;
+  opt.stall.for_s = 1.0;
+  opt.stall.factor = 2.0;  // slowed solves: a paced DDS run only
+  EXPECT_THROW(runDecentralized(sc, opt), std::invalid_argument);
+  opt.stall.factor = 1.0;
+  opt.stall.agent = 3;  // the paper team has agents 0..2
+  EXPECT_THROW(runDecentralized(sc, opt), std::invalid_argument);
+  opt.stall.agent = 0;
+  EXPECT_THROW(runCentralized(sc, opt), std::invalid_argument);
 }
 
 }  // namespace

@@ -41,6 +41,39 @@ struct FaultModel {
   }
 };
 
+/// A seeded stall of one agent's computation, in simulated time (docs/transport.md, "The stall
+/// fault"): at the sampling instants t_j in [at_s, at_s + for_s) no new input of the agent
+/// reaches the plant (the plant applies its kept plan, then brakes) and it sends no prediction;
+/// from the first instant after, it runs again on the newest measurement. With factor > 1
+/// (paced DDS runs only) the agent computes during the stall but each solve takes `factor`
+/// times longer in wall-clock time, so its inputs miss the plant's deadlines for real.
+struct StallFault {
+  int agent = -1;       ///< 0-based agent index; -1: no stall
+  double at_s = 0.0;    ///< the stall starts at this simulated time [s]
+  double for_s = 0.0;   ///< and lasts this long [s]
+  double factor = 1.0;  ///< 1: inputs late for the whole stall; > 1: solves this much slower
+  bool any() const { return agent >= 0 && for_s > 0.0; }
+  /// Whether the sampling instant at simulated time t falls in the stall (within 1e-9 s, so
+  /// that t_j = j h computed in floating point is not pushed out of an interval it starts).
+  bool covers(int i, double t) const {
+    return any() && i == agent && t >= at_s - 1e-9 && t < at_s + for_s - 1e-9;
+  }
+  /// Throws std::invalid_argument naming the field when the agent is not one of `agents`, a
+  /// time is negative or not finite, or the factor is below 1.
+  void validate(int agents) const {
+    if (agent < 0) return;
+    if (agent >= agents)
+      throw std::invalid_argument("--stall-agent: 1.." + std::to_string(agents) +
+                                  " expected, got " + std::to_string(agent + 1));
+    if (!(at_s >= 0.0 && at_s < 1e300))
+      throw std::invalid_argument("--stall-at: non-negative simulated seconds expected");
+    if (!(for_s > 0.0 && for_s < 1e300))
+      throw std::invalid_argument("--stall-for: positive simulated seconds expected");
+    if (!(factor >= 1.0 && factor < 1e300))
+      throw std::invalid_argument("--stall-factor: a factor of at least 1 expected");
+  }
+};
+
 /// Counts of what a FaultyOutbox did.
 struct FaultCounts {
   int sent = 0, dropped = 0, delayed = 0, duplicated = 0, reordered = 0;

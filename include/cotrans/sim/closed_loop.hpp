@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cotrans/comm/faults.hpp"
 #include "cotrans/comm/validation.hpp"
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/constraint_monitor.hpp"
@@ -51,12 +52,14 @@ struct AgentRunStats {
   std::vector<int> iterations;
   std::vector<double> tracking_residual;  ///< follower: per sampling instant
   std::vector<std::string> status;        ///< solver status per sampling instant
-  std::vector<std::string> fallback;  ///< fallback applied per instant: none, shifted-plan, brake
-  int infeasible = 0;                 ///< solves reported infeasible
-  int failures = 0;                   ///< solves not usable (any reason)
-  int fallbacks = 0;                  ///< samples on the fallback input
-  int brakes = 0;                     ///< fallbacks that braked (no plan left)
-  int infeasible_leader_plans = 0;    ///< follower: leader plans it could not follow
+  /// fallback applied per instant: none, shifted-plan, brake, hold; the plant's, for an instant
+  /// without the agent's input: plan-keeper (its kept plan), plant-brake
+  std::vector<std::string> fallback;
+  int infeasible = 0;               ///< solves reported infeasible
+  int failures = 0;                 ///< solves not usable (any reason)
+  int fallbacks = 0;                ///< samples on the fallback input
+  int brakes = 0;                   ///< fallbacks that braked (no plan left)
+  int infeasible_leader_plans = 0;  ///< follower: leader plans it could not follow
   double max_tracking_residual = 0.0;
 };
 
@@ -74,7 +77,16 @@ struct TransportStats {
   long missing_predictions = 0;  ///< too old or absent: the reader held the team
   long agent_holds = 0;          ///< agent-instants spent braking because the team held
   long team_hold_samples = 0;    ///< sampling instants at which at least one agent held
-  long plant_brakes = 0;      ///< agent-instants the plant braked a robot whose agent sent no input
+  long plant_brakes = 0;  ///< agent-instants the plant braked a robot whose agent sent no input
+  /// agent-instants without the agent's input on which the plant applied its kept plan
+  long plan_keeper_inputs = 0;
+  /// agent-instants whose input did not reach the plant by its deadline (the stall, a dead or
+  /// slow agent; the plan keeper or the brake stood in)
+  long input_deadlines_missed = 0;
+  long late_inputs = 0;       ///< inputs that arrived after their instant's deadline (not applied)
+  long stalled_instants = 0;  ///< agent-instants of the stall fault (StallFault)
+  StallFault stall;           ///< the stall fault of the run (agent -1: none)
+  double pace = 0.0;          ///< dds paced mode: simulated / wall-clock speed (0: not paced)
   long liveliness_lost = 0;   ///< LIVELINESS_CHANGED events (a writer not alive), plant side
   long deadlines_missed = 0;  ///< REQUESTED_DEADLINE_MISSED events, plant side
   long agent_kills = 0, agent_restarts = 0;  ///< injected by `cotrans run --kill-agent`
@@ -136,6 +148,13 @@ struct ClosedLoopOptions {
   /// Asked before every sampling instant: true stops the run there (RunResult::interrupted),
   /// e.g. on SIGINT. Must be cheap.
   std::function<bool()> stop;
+  /// The stall fault (decentralized controller only): the stalled agent's inputs do not reach
+  /// the plant, which applies its kept plan, then brakes; its predictions age (read shifted,
+  /// then the team holds, as over DDS: docs/transport.md). factor > 1 needs a paced DDS run.
+  StallFault stall;
+  /// A higher-priority prediction at most this many instants old is read shifted; older, the
+  /// reader holds the team (DdsTeamOptions::max_prediction_age).
+  int max_prediction_age = 3;
 };
 
 /// Our closed-chain plant for the scenario: Rk4TeamPlant on the team with the scenario's

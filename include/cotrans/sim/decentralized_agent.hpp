@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "cotrans/agent/agent_controller.hpp"
+#include "cotrans/agent/plan_keeper.hpp"
 #include "cotrans/comm/messages.hpp"
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/closed_loop.hpp"
@@ -53,6 +54,12 @@ class DecentralizedAgent {
   AgentStepResult brake(const Eigen::VectorXd& x);
   /// The current plan as a message.
   Prediction prediction(int j, double t) { return ctrl_->prediction(j, t); }
+  /// The inputs the current plan applies from this instant on (AgentController::plannedInputs),
+  /// as applied to the plant: with offset-free control less the disturbance estimate, within
+  /// the input box. Sent with every input (AgentStatus::u_plan) for the plant's plan keeper.
+  std::vector<VecT<double>> plannedInputs() const;
+  /// `instants` sampling instants passed without a step (a stall): the plan ages by as many.
+  void elapse(int instants) { ctrl_->elapse(instants); }
   /// The input applied over the current interval (zero before the first step).
   const VecT<double>& u() const { return u_; }
   /// Sets the input applied so far (a process that joins a running team reads it from the
@@ -83,5 +90,36 @@ inline std::size_t shiftedNode(int k, int made, int j, std::size_t nodes) {
 
 /// Appends one step's solver report to the agent's run statistics.
 void recordStep(const AgentStepResult& r, AgentRunStats& st);
+
+/// What the plant applies to agent i's robot at an instant without the agent's input (late,
+/// stalled or dead; docs/transport.md, "The plan keeper"): the agent's last received plan
+/// shifted by the instants elapsed while it lasts, then the robot's brake (agent/fallback.hpp),
+/// computed from the measured state and the input applied last.
+class PlantFallback {
+ public:
+  enum class Kind { kPlanKeeper, kBrake };
+  PlantFallback(const Scenario& sc, int id, std::string solver);
+  /// A received plan (AgentStatus::u_plan, made at instant `sample`); older ones are ignored.
+  void keep(int sample, std::vector<VecT<double>> inputs) {
+    keeper_.keep(sample, std::move(inputs));
+  }
+  const PlanKeeper& keeper() const { return keeper_; }
+  /// The input for instant j: u holds the input applied last and receives the one to apply.
+  Kind apply(int j, const Eigen::VectorXd& x, VecT<double>& u);
+
+ private:
+  const Scenario& sc_;
+  int id_;
+  std::string solver_;
+  PlanKeeper keeper_;
+  std::unique_ptr<DecentralizedAgent> brake_;  ///< made at the first brake
+};
+
+/// "plan-keeper" or "plant-brake" (solves.csv's fallback column).
+const char* toString(PlantFallback::Kind k);
+/// Records an instant the plant applied `kind` to agent st's robot: a row of the agent's
+/// statistics (status "no-input") and the transport's counts (plan_keeper_inputs or
+/// plant_brakes).
+void recordPlantInput(PlantFallback::Kind kind, AgentRunStats& st, TransportStats& ts);
 
 }  // namespace cotrans
