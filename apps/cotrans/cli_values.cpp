@@ -1,6 +1,7 @@
 #include "cli_values.hpp"
 
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/core.h>
 
@@ -16,21 +17,28 @@ std::string range(double lo, double hi) {
   return fmt::format("{:g}..{:g}", lo, hi);
 }
 
-template <class Int>
-CLI::Option* addInt(CLI::App* app, const std::string& name, Int& target, Int lo, Int hi,
-                    const std::string& description) {
+template <class Int, class Set>
+CLI::Option* addIntWith(CLI::App* app, const std::string& name, Set set, Int lo, Int hi,
+                        const std::string& description) {
   CLI::Option* o = app->add_option_function<std::string>(
       name,
-      [&target, name, lo, hi](const std::string& s) {
+      [set = std::move(set), name, lo, hi](const std::string& s) {
         long long v = 0;
         if (!parseInteger(s, static_cast<long long>(lo), static_cast<long long>(hi), v))
           throw CLI::ValidationError(
               name, fmt::format("an integer in {}..{} expected, got '{}'", lo, hi, s));
-        target = static_cast<Int>(v);
+        set(static_cast<Int>(v));
       },
       description);
   o->type_name("INT");
   return o;
+}
+
+template <class Int>
+CLI::Option* addInt(CLI::App* app, const std::string& name, Int& target, Int lo, Int hi,
+                    const std::string& description) {
+  return addIntWith(
+      app, name, [&target](Int v) { target = v; }, lo, hi, description);
 }
 
 }  // namespace
@@ -69,6 +77,11 @@ CLI::Option* addInteger(CLI::App* app, const std::string& name, std::uint32_t& t
   return addInt(app, name, target, lo, hi, description);
 }
 
+CLI::Option* addInteger(CLI::App* app, const std::string& name, std::function<void(int)> set,
+                        int lo, int hi, const std::string& description) {
+  return addIntWith(app, name, std::move(set), lo, hi, description);
+}
+
 void refuseOptions(const CLI::App* app, const std::vector<std::string>& options,
                    const std::string& why) {
   for (const std::string& name : options)
@@ -87,11 +100,12 @@ void checkDuration(const std::string& option, double duration, double dt) {
 }
 
 std::vector<std::string> ddsOnlyRunOptions() {
-  return {"--domain",         "--interface",          "--peer",       "--lockstep",
-          "--agent-deadline", "--max-prediction-age", "--timeout",    "--input-timeout",
-          "--lease",          "--deadline",           "--seed",       "--drop",
-          "--delay-ms",       "--duplicate",          "--reorder",    "--kill-agent",
-          "--kill-after",     "--restart-after",      "--run-timeout"};
+  return {"--domain",         "--interface",          "--peer",        "--lockstep",
+          "--agent-deadline", "--max-prediction-age", "--timeout",     "--input-timeout",
+          "--lease",          "--deadline",           "--seed",        "--drop",
+          "--delay-ms",       "--duplicate",          "--reorder",     "--kill-agent",
+          "--kill-after",     "--restart-after",      "--run-timeout", "--pace",
+          "--stall-factor"};
 }
 
 }  // namespace cotrans::app

@@ -25,6 +25,9 @@ CLI::Option* addInteger(CLI::App* app, const std::string& name, int& target, int
                         const std::string& description);
 CLI::Option* addInteger(CLI::App* app, const std::string& name, std::uint32_t& target,
                         std::uint32_t lo, std::uint32_t hi, const std::string& description);
+/// The same, handing the value to `set`.
+CLI::Option* addInteger(CLI::App* app, const std::string& name, std::function<void(int)> set,
+                        int lo, int hi, const std::string& description);
 
 /// Throws CLI::ValidationError naming each of `options` that was given on `app`'s command line:
 /// `why` says in which mode they apply ("needs --transport dds").

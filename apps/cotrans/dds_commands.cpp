@@ -70,6 +70,11 @@ std::vector<std::string> childArgs(const DdsTeamOptions& o) {
                      number(o.faults.duplicate),
                      "--reorder",
                      number(o.faults.reorder)});
+  if (o.pace > 0.0) a.insert(a.end(), {"--pace", number(o.pace)});
+  if (o.stall.any())
+    a.insert(a.end(), {"--stall-agent", std::to_string(o.stall.agent + 1), "--stall-at",
+                       number(o.stall.at_s), "--stall-for", number(o.stall.for_s), "--stall-factor",
+                       number(o.stall.factor)});
   return a;
 }
 
@@ -172,6 +177,22 @@ void addDdsOptions(CLI::App* app, DdsTeamOptions& o) {
             "probability a prediction is sent twice");
   addNumber(app, "--reorder", o.faults.reorder, 0.0, 1.0,
             "probability a prediction is held back behind the next one");
+  addNumber(app, "--pace", o.pace, 1e-3, 1e3,
+            "dds: paced plant, simulated time at this factor of wall-clock speed (1: the "
+            "robot's own period); it takes what input arrived by each deadline");
+  addStallOptions(app, o.stall);
+}
+
+void addStallOptions(CLI::App* app, StallFault& s) {
+  addInteger(
+      app, "--stall-agent", [&s](int i) { s.agent = i - 1; }, 1, kMaxAgents,
+      "stall this agent's computation (1-based): no input of it reaches the plant during the "
+      "stall (the plant applies its kept plan, then brakes)");
+  addNumber(app, "--stall-at", s.at_s, 0.0, 1e5, "simulated time the stall starts at [s]");
+  addNumber(app, "--stall-for", s.for_s, 1e-6, 1e5, "simulated length of the stall [s]");
+  addNumber(app, "--stall-factor", s.factor, 1.0, 1e3,
+            "dds --pace: during the stall the agent's solves take this many times longer "
+            "instead (its inputs miss the deadlines for real)");
 }
 
 void installStopHandlers() {

@@ -32,8 +32,11 @@ struct TeamLaunch {
   KillFault kill;
 };
 
-/// Adds the DDS and fault options shared by `run`, `agent` and `plant` to `app`.
+/// Adds the DDS and fault options shared by `run`, `agent` and `plant` to `app` (the stall's
+/// among them).
 void addDdsOptions(CLI::App* app, DdsTeamOptions& o);
+/// --stall-agent, --stall-at, --stall-for, --stall-factor into `s`.
+void addStallOptions(CLI::App* app, StallFault& s);
 
 /// Installs SIGINT/SIGTERM handlers that set ddsStopRequested().
 void installStopHandlers();

@@ -1,5 +1,6 @@
 // cotrans command-line tool.
 #include <iostream>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
@@ -177,6 +178,13 @@ int main(int argc, char** argv) {
       }
       return sc;
     };
+    // the stall's times and factor mean nothing without the stalled agent
+    for (const auto& [cmd, st] : {std::pair<CLI::App*, const cotrans::StallFault*>{run, &dds.stall},
+                                  {agent_cmd, &agent_dds.stall},
+                                  {plant_cmd, &plant_dds.stall}})
+      if (*cmd && st->agent < 0)
+        cotrans::app::refuseOptions(cmd, {"--stall-at", "--stall-for", "--stall-factor"},
+                                    "needs --stall-agent");
     if (*run) {
       // options of the other transport are refused, not ignored
       if (transport == "dds") {
@@ -192,6 +200,10 @@ int main(int argc, char** argv) {
                                     "applies to --transport dds only");
       }
       cotrans::Scenario sc = load(run_file, duration, speed_margin);
+      dds.stall.validate(sc.team.agents());  // before any output directory or process
+      if (dds.stall.any() && ro.controller != "decentralized")
+        throw std::invalid_argument(
+            "--stall-agent: the stall fault applies to the decentralized controller's agents");
       if (!plant.empty()) sc.spec.plant.type = plant;
       if (plant_dt > 0.0) {
         if (transport == "dds")
@@ -218,6 +230,7 @@ int main(int argc, char** argv) {
         launch.speed_margin = speed_margin;
         return cotrans::app::runTeamProcesses(sc, launch, ro, dds);
       }
+      ro.stall = dds.stall;
       return cotrans::app::runScenario(sc, ro);
     }
     if (*agent_cmd) {

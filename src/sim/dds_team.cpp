@@ -1,5 +1,6 @@
 #include "cotrans/sim/dds_team.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -9,6 +10,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cotrans/io/scenario_yaml.hpp"
@@ -183,6 +185,19 @@ AgentStatus statusOf(const AgentStepResult& r, int id, int j, double t) {
 
 constexpr const char* kHold = "hold";
 
+// the transport's counts an agent reports in a status (also in a late one, not applied)
+void countStatus(const AgentStatus& s, TransportStats& ts) {
+  ts.predictions_sent += s.sent;
+  ts.dropped += s.dropped;
+  ts.delayed += s.delayed;
+  ts.duplicated += s.duplicated;
+  ts.reordered += s.reordered;
+  ts.duplicates_ignored += s.duplicates_ignored;
+  ts.out_of_order_ignored += s.out_of_order_ignored;
+  ts.stale_predictions += s.stale_predictions;
+  ts.missing_predictions += s.missing_predictions;
+}
+
 // the plant's record of one agent's status: the same statistics recordStep keeps in process
 void recordStatus(const AgentStatus& s, AgentRunStats& st, TransportStats& ts) {
   st.solve_ms.push_back(s.solve_ms);
@@ -203,15 +218,7 @@ void recordStatus(const AgentStatus& s, AgentRunStats& st, TransportStats& ts) {
   st.fallback.push_back(s.fallback);
   st.max_tracking_residual = std::max(st.max_tracking_residual, s.tracking_residual);
   st.tracking_residual.push_back(s.tracking_residual);
-  ts.predictions_sent += s.sent;
-  ts.dropped += s.dropped;
-  ts.delayed += s.delayed;
-  ts.duplicated += s.duplicated;
-  ts.reordered += s.reordered;
-  ts.duplicates_ignored += s.duplicates_ignored;
-  ts.out_of_order_ignored += s.out_of_order_ignored;
-  ts.stale_predictions += s.stale_predictions;
-  ts.missing_predictions += s.missing_predictions;
+  countStatus(s, ts);
 }
 
 }  // namespace
@@ -256,6 +263,20 @@ void DdsTeamOptions::validate() const {
     throw std::invalid_argument(
         "--lockstep waits for every prediction: it cannot run with --drop (use the real-time "
         "mode)");
+  if (!(pace >= 0.0 && pace <= 1e3))
+    throw std::invalid_argument("--pace: a factor in (0, 1000] expected");
+  if (lockstep && pace > 0.0)
+    throw std::invalid_argument(
+        "--pace: the paced plant does not wait; --lockstep waits for "
+        "every message (choose one)");
+  if (lockstep && stall.any())
+    throw std::invalid_argument(
+        "--stall-agent: --lockstep waits for every input and prediction (use the real-time or "
+        "the paced mode)");
+  stall.validate(kMaxAgents);
+  if (stall.any() && stall.factor > 1.0 && !(pace > 0.0))
+    throw std::invalid_argument(
+        "--stall-factor: slowed solves miss deadlines only in wall-clock time: it needs --pace");
 }
 
 std::atomic<bool>& ddsStopRequested() {
@@ -267,6 +288,11 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
   o.validate();
   const int N = sc.team.agents();
   const int m = sc.team.m();
+  o.stall.validate(N);
+  // paced: agent i waits at most i levels for the predictions, each a share of the plant's
+  // deadline h / pace, so that the lowest-priority agent still has time to solve
+  const double level_wait =
+      o.pace > 0.0 ? std::min(o.agent_deadline_s, sc.dt / (o.pace * (N + 1))) : o.agent_deadline_s;
   const std::string who = "agent " + std::to_string(id + 1);
   DecentralizedAgent agent(sc, id, makeSolver(o.solver, sc.solver));
   const TeamShape shape = teamShape(sc);
@@ -314,6 +340,8 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     }
   };
   int last_sample = -1;
+  int last_solved = -1;                   // the last instant this agent solved (a stall skips some)
+  std::optional<VecT<double>> last_sent;  // the input of this agent's last status
   bool joined = false;
   int seen_duplicates = 0, seen_out_of_order = 0;
   for (;;) {
@@ -343,11 +371,21 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     const int j = state->sample;
     const double t = state->stamp;
     last_sample = j;
+    // the stall fault: this instant's computation does not happen in time, nothing is sent
+    if (o.stall.covers(id, t) && o.stall.factor == 1.0) continue;
+    const bool has_u = state->u.size() == static_cast<Eigen::Index>(N) * m;
     if (!joined) {  // a (re)started process starts from the inputs applied so far
-      if (state->u.size() == static_cast<Eigen::Index>(N) * m)
-        agent.setInput(state->u.segment(static_cast<Eigen::Index>(id) * m, m));
+      if (has_u) agent.setInput(state->u.segment(static_cast<Eigen::Index>(id) * m, m));
       joined = true;
+    } else if (has_u) {
+      // the plant applied another input than this agent's last one (its input was late: the
+      // plan keeper or the brake stood in): the input-rate bound starts from what was applied
+      const VecT<double> applied = state->u.segment(static_cast<Eigen::Index>(id) * m, m);
+      if (last_sent && applied != *last_sent) agent.setInput(applied);
     }
+    // instants this agent did not solve (a stall, or states it fell behind on): its plan aged
+    if (last_solved >= 0 && j - last_solved > 1) agent.elapse(j - last_solved - 1);
+    last_solved = j;
     // the higher-priority agents' predictions of instant j, in priority order
     const auto recv0 = Clock::now();
     auto haveAll = [&] {
@@ -371,7 +409,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       if (o.lockstep) {
         if (waited > o.timeout_s)
           throw timeoutError(who, "prediction of instant " + std::to_string(j), o.timeout_s);
-      } else if (waited >= id * o.agent_deadline_s + (starting ? kStartupWait : 0.0)) {
+      } else if (waited >= id * level_wait + (starting ? kStartupWait : 0.0)) {
         break;
       }
       predictions.waitForData(kPoll);
@@ -393,6 +431,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       if (s.holding && s.sample >= j - 1) follow = true;
     const bool own_hold = !o.lockstep && (missing > 0 || !dead.empty());
     AgentStatus status;
+    const auto solve0 = Clock::now();
     const auto fresh = [&](int l) -> const Prediction* {
       const Prediction* p = inbox.of(l);
       return p && j - p->sample <= o.max_prediction_age ? p : nullptr;
@@ -411,6 +450,14 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     }
     status.stale_predictions = stale;
     status.missing_predictions = missing;
+    status.u_plan = agent.plannedInputs();
+    if (o.stall.covers(id, t)) {
+      // the slowed stall (factor > 1): the solve takes `factor` times its wall time
+      const double slow = (o.stall.factor - 1.0) * secondsSince(solve0);
+      const auto until = Clock::now() + std::chrono::duration<double>(slow);
+      while (Clock::now() < until && !ddsStopRequested())
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
     Prediction plan = agent.prediction(j, t);
     plan.scenario_digest = shape.digest;
     outbox.send(plan, secondsSince(t0));
@@ -428,6 +475,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     status.rejected = unreported();
     status.scenario_digest = shape.digest;
     status_out.write(status);
+    last_sent = status.u;
   }
 }
 
@@ -435,6 +483,8 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   o.validate();
   const int N = sc.team.agents();
   const int m = sc.team.m();
+  o.stall.validate(N);
+  const bool paced = o.pace > 0.0;
   const TeamShape shape = teamShape(sc);
   DdsParticipant participant(o.dds);
   const DdsQos qos = topicQos(o);
@@ -476,7 +526,9 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   for (int i = 0; i < N; ++i)
     init.agents[static_cast<std::size_t>(i)].role = i == 0 ? "leader" : "follower";
   init.transport.transport = "dds";
-  init.transport.mode = o.lockstep ? "lockstep" : "real-time";
+  init.transport.mode = o.lockstep ? "lockstep" : paced ? "paced" : "real-time";
+  init.transport.pace = o.pace;
+  init.transport.stall = o.stall;
   init.transport.domain = o.dds.domain;
   init.transport.scenario_digest = shape.digest;
   init.transport.rejected_by["plant"] = 0;
@@ -492,10 +544,17 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
     }
     ts.rejected_by[processKey(a.sender)] += n;
   };
-  // the robots' own brakes, for an instant without an input from their agent
-  std::vector<std::unique_ptr<DecentralizedAgent>> brakes(static_cast<std::size_t>(N));
+  // what the plant applies for an instant without an input from an agent: its kept plan, then
+  // the robot's own brake
+  std::vector<PlantFallback> plant_side;
+  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i, o.solver);
   std::set<int> lost;  // agents without an input at the last instant
+  // paced: the instant of each agent's newest input (applied or late): a sign of life
+  std::vector<int> heard(static_cast<std::size_t>(N), -1);
   bool stopped = false;
+  Clock::time_point pace0{};  // paced: the wall-clock deadline of instant 0
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(paced ? sc.dt / o.pace : 0.0));
   auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
                         RunResult& res) {
     MeasuredState s;
@@ -510,10 +569,20 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
     book.add(hellos.take(), hellos);  // late announcements of another scenario: counted
     std::map<int, AgentStatus> got;
     const auto t0 = Clock::now();
+    const Clock::time_point deadline = pace0 + j * period;  // paced, j > 0
     for (;;) {
       for (AgentStatus& a : statuses.take()) {
         tally(a, res.transport);
-        if (a.sample == j) got[a.sender] = std::move(a);
+        const auto ua = static_cast<std::size_t>(a.sender);
+        heard[ua] = std::max(heard[ua], a.sample);
+        if (a.sample == j) {
+          got[a.sender] = std::move(a);
+        } else if (a.sample < j) {
+          // after its deadline: not applied, but its plan is newer than the kept one
+          ++res.transport.late_inputs;
+          countStatus(a, res.transport);
+          plant_side[ua].keep(a.sample, std::move(a.u_plan));
+        }
       }
       if (static_cast<int>(got.size()) == N) break;
       if (ddsStopRequested()) {
@@ -526,15 +595,27 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
           stopped = true;  // lock-step cannot go on without an agent
           break;
         }
+      } else if (paced) {
+        if (Clock::now() >= deadline) break;  // what arrived by the deadline
       } else {
-        // wait for the live agents only: a dead one is known through its lost liveliness
+        // wait for the live agents only: a dead one is known through its lost liveliness, and a
+        // stalled one sends nothing in the stall (its input is late by more than the period)
         const std::set<int> dead = statuses.notAliveSenders();
         bool all_live = true;
         for (int i = 0; i < N; ++i)
-          if (!got.count(i) && !dead.count(i)) all_live = false;
+          if (!got.count(i) && !dead.count(i) && !o.stall.covers(i, t)) all_live = false;
         if (all_live || waited > o.input_timeout_s) break;
       }
-      statuses.waitForData(kPoll);
+      if (paced && j > 0)
+        statuses.waitForData(
+            std::clamp(std::chrono::duration<double>(deadline - Clock::now()).count(), 0.0, kPoll));
+      else
+        statuses.waitForData(kPoll);
+    }
+    if (paced) {
+      if (j == 0) pace0 = Clock::now();
+      // simulated time does not run ahead of the pace: the instant lasts until its deadline
+      std::this_thread::sleep_until(j == 0 ? pace0 : deadline);
     }
     bool hold = false;
     lost.clear();
@@ -544,25 +625,18 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
       if (it != got.end()) {
         recordStatus(it->second, res.agents[ui], res.transport);
         u[ui] = it->second.u;
+        plant_side[ui].keep(j, std::move(it->second.u_plan));
         hold = hold || it->second.fallback == kHold;
         continue;
       }
-      // no input from agent i: its robot brakes on its own, within its bounds
-      lost.insert(i);
+      // no input from agent i by the deadline: its kept plan, then its robot's own brake
+      ++res.transport.input_deadlines_missed;
+      if (o.stall.covers(i, t)) ++res.transport.stalled_instants;
+      // paced, a missed deadline is not a lost agent unless it stays silent for a horizon
+      if (!paced || j - heard[ui] > sc.settingsOf(i).horizon) lost.insert(i);
       hold = true;
-      if (!brakes[ui])
-        brakes[ui] = std::make_unique<DecentralizedAgent>(sc, i, makeSolver(o.solver, sc.solver));
-      brakes[ui]->setInput(u[ui]);
-      u[ui] = brakes[ui]->brake(x).u;
-      ++res.transport.plant_brakes;
-      AgentRunStats& st = res.agents[ui];
-      st.solve_ms.push_back(0.0);
-      st.preparation_ms.push_back(0.0);
-      st.feedback_ms.push_back(0.0);
-      st.iterations.push_back(0);
-      st.status.emplace_back("no-input");
-      st.fallback.emplace_back("plant-brake");
-      st.tracking_residual.push_back(0.0);
+      const PlantFallback::Kind k = plant_side[ui].apply(j, x, u[ui]);
+      recordPlantInput(k, res.agents[ui], res.transport);
     }
     if (hold) ++res.transport.team_hold_samples;
     if (stopped && !res.plant_failed) {

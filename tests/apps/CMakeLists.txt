@@ -99,6 +99,36 @@ add_test(NAME apps.cotrans_check_missing_file_exits_2
 add_test(NAME apps.cotrans_run_bad_file_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run ${CMAKE_CURRENT_SOURCE_DIR}/../data/bad_grasp.yaml; test $? -eq 2")
 
+# Issue 16: the leader's computation stalls for 1 s from t = 2 s (no input of it reaches the
+# plant): the plant applies the leader's kept plan, then brakes; the followers hold; the team
+# resumes and reaches the goal with every constraint held. Options of another mode exit 2.
+set(_stall_dir ${CMAKE_CURRENT_BINARY_DIR}/stalled_leader)
+add_test(NAME apps.cotrans_run_stalled_leader
+  COMMAND cotrans_cli run --solver sqp-rti --duration 20 --stall-agent 1 --stall-at 2 --stall-for 1
+          --no-plots --out ${_stall_dir} --overwrite)
+set_tests_properties(apps.cotrans_run_stalled_leader PROPERTIES TIMEOUT 600
+  FIXTURES_SETUP cotrans_stalled_leader)
+add_test(NAME apps.stalled_leader_acceptance
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_stall_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+add_test(NAME apps.stalled_leader_kept_plan
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_stall_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/stall_in_process.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+set_tests_properties(apps.stalled_leader_acceptance apps.stalled_leader_kept_plan PROPERTIES
+  FIXTURES_REQUIRED cotrans_stalled_leader)
+add_test(NAME apps.cotrans_run_stall_factor_in_process_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --stall-agent 1 --stall-for 1 --stall-factor 2 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'stall-factor'")
+add_test(NAME apps.cotrans_run_pace_in_process_exits_2
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --pace 1; test $? -eq 2")
+add_test(NAME apps.cotrans_run_stall_at_without_agent_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --stall-at 2 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'needs --stall-agent'")
+add_test(NAME apps.cotrans_run_stall_bad_agent_exits_2
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --stall-agent 4 --stall-for 1; test $? -eq 2")
+add_test(NAME apps.cotrans_run_stall_centralized_exits_2
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --controller centralized --stall-agent 1 --stall-for 1; test $? -eq 2")
+
 # The structure-exploiting solvers (issue 4): the paper scenario with full SQP and with
 # real-time iterations meets every acceptance criterion, and its closed-loop cost is within 2%
 # of Ipopt's run (the main job above).
@@ -408,6 +438,33 @@ if(COTRANS_WITH_DDS)
   set_tests_properties(apps.dds_cli_values_checked PROPERTIES LABELS unit)
   add_test(NAME apps.dds_agent_bad_id_exits_2
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> agent --id 5 --domain 27; test $? -eq 2")
+  # the stall and the pace (issue 16): lock-step waits for every message, a slowed stall needs
+  # the paced plant; both refused before any process starts
+  add_test(NAME apps.dds_lockstep_with_stall_exits_2
+    COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --transport dds --lockstep --stall-agent 1 --stall-for 1 --domain 27 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'stall-agent'")
+  add_test(NAME apps.dds_stall_factor_without_pace_exits_2
+    COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --transport dds --stall-agent 1 --stall-for 1 --stall-factor 3 --domain 27 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'needs --pace'")
+
+  # issue 16: the leader's computation stalls for 1 s from t = 2 s (its inputs late, nothing
+  # sent) in a paced run (simulated time at wall-clock speed, the plant takes what arrived by
+  # each deadline): the plant runs the leader's robot on its kept plan, then brakes it; the
+  # followers hold; the team resumes and reaches the goal with every constraint held
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_paced_stall)
+  add_test(NAME apps.dds_paced_stalled_leader_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 20 --domain 29 --pace 1 --speed-margin 0.06
+            --stall-agent 1 --stall-at 2 --stall-for 1 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_paced_stalled_leader_run PROPERTIES TIMEOUT 300
+    FIXTURES_SETUP cotrans_dds_paced_stall)
+  add_test(NAME apps.dds_paced_stalled_leader_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_paced_stalled_leader_kept_plan
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_paced_stall.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_paced_stalled_leader_acceptance
+    apps.dds_paced_stalled_leader_kept_plan PROPERTIES FIXTURES_REQUIRED cotrans_dds_paced_stall)
 
   # issue 17: forged samples from an independent participant (tests/comm/forge_samples.cpp)
   # while a real-time team runs: the team finishes normally, every forgery dropped and counted
@@ -492,7 +549,8 @@ if(COTRANS_WITH_DDS)
     PROPERTIES LABELS realtime_dds RUN_SERIAL TRUE)
 
   # tiers (tests/CMakeLists.txt, cotrans_tier): the real-time runs and their checks run alone
-  cotrans_tier(unit apps.dds_lockstep_with_drop_exits_2 apps.dds_agent_bad_id_exits_2)
+  cotrans_tier(unit apps.dds_lockstep_with_drop_exits_2 apps.dds_agent_bad_id_exits_2
+    apps.dds_lockstep_with_stall_exits_2 apps.dds_stall_factor_without_pace_exits_2)
   cotrans_tier(long apps.dds_lockstep_run apps.dds_lockstep_equals_in_process)
   cotrans_tier(realtime_dds
     apps.dds_drop20_delay30_run apps.dds_drop20_delay30_acceptance
@@ -503,7 +561,10 @@ if(COTRANS_WITH_DDS)
     apps.dds_follower_killed_and_restarted_held
     apps.dds_follower_killed_for_good_exits_3 apps.dds_follower_killed_for_good_stops_safely
     apps.dds_two_hosts_run apps.dds_two_hosts_acceptance
-    apps.dds_interrupt_shuts_the_team_down)
+    apps.dds_interrupt_shuts_the_team_down
+    apps.dds_paced_stalled_leader_run apps.dds_paced_stalled_leader_acceptance
+    apps.dds_paced_stalled_leader_kept_plan)
+  set_tests_properties(apps.dds_paced_stalled_leader_run PROPERTIES RUN_SERIAL TRUE)
 endif()
 
 # Limits and ranges of scenario files (issues 16, 17; docs/scenario-format.md, "Limits and
@@ -615,7 +676,10 @@ cotrans_tier(unit
   apps.cotrans_mjcf apps.cotrans_run_bad_plant_dt_exits_2 apps.cotrans_run_bad_solver_exits_2
   apps.cotrans_run_bad_controller_exits_2 apps.cotrans_check_bad_file_exits_2
   apps.cotrans_check_missing_file_exits_2 apps.cotrans_run_bad_file_exits_2
-  apps.cotrans_run_bad_plant_exits_2 apps.cotrans_run_centralized_rejects_disturbance_gain)
+  apps.cotrans_run_bad_plant_exits_2 apps.cotrans_run_centralized_rejects_disturbance_gain
+  apps.cotrans_run_stall_factor_in_process_exits_2 apps.cotrans_run_pace_in_process_exits_2
+  apps.cotrans_run_stall_at_without_agent_exits_2 apps.cotrans_run_stall_bad_agent_exits_2
+  apps.cotrans_run_stall_centralized_exits_2)
 foreach(_scenario paper four_agents two_obstacles paper_faithful)
   cotrans_tier(unit apps.cotrans_check_${_scenario})
 endforeach()
@@ -623,7 +687,8 @@ endforeach()
 cotrans_tier(closed_loop
   apps.cotrans_run_writes_outputs apps.cotrans_run_outputs_exist
   apps.cotrans_effective_scenario_reruns apps.cotrans_run_plant_dt_override
-  apps.cotrans_run_plant_dt_in_summary apps.cotrans_run_video_renders_at_the_end)
+  apps.cotrans_run_plant_dt_in_summary apps.cotrans_run_video_renders_at_the_end
+  apps.cotrans_run_stalled_leader apps.stalled_leader_acceptance apps.stalled_leader_kept_plan)
 # long: the whole runs of the shipped scenarios (60 s simulated each) and their checks
 cotrans_tier(long
   apps.cotrans_default_runs_main_job apps.paper_decentralized_acceptance

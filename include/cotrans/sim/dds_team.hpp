@@ -39,6 +39,16 @@ struct DdsTeamOptions {
   double lease_s = 0.5;     ///< LIVELINESS lease of every writer
   double deadline_s = 1.0;  ///< DEADLINE period of every reader
   FaultModel faults;        ///< applied to the predictions each agent sends
+  /// The stall fault (comm/faults.hpp), in simulated time: the stalled agent sends nothing at
+  /// the instants it covers (factor 1), or its solves take `factor` times longer (paced only).
+  /// Every process of the team gets it: the plant does not wait for a stalled input.
+  StallFault stall;
+  /// Paced mode (> 0): the plant advances simulated time at `pace` times wall-clock speed (1:
+  /// the robot's own period h per h of wall time) and does not wait for the agents: at each
+  /// sampling instant it applies the inputs that arrived within h / pace wall seconds of the
+  /// state, and for a missing one the agent's kept plan, then the brake. 0: lock-step or real
+  /// time as above (the plant waits for the inputs).
+  double pace = 0.0;
   /// --security: the SROS2-style keystore of DDS Security (scripts/make-dds-security.sh);
   /// empty: off. Each process uses its role's enclave (plantEnclave(), agentEnclave(id)), or
   /// --enclave.
