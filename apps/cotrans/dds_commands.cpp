@@ -218,8 +218,12 @@ DdsTeamOptions withSecurity(const DdsTeamOptions& o, const std::string& enclave)
 
 }  // namespace
 
-int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& options) {
-  const DdsTeamOptions o = withSecurity(options, agentEnclave(id));
+int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& options, double kill_at_s) {
+  DdsTeamOptions o = withSecurity(options, agentEnclave(id));
+  if (kill_at_s >= 0.0)
+    o.on_state = [kill_at_s](double t) {
+      if (t >= kill_at_s - 1e-9) raise(SIGKILL);  // as `kill -9` from outside: no clean-up
+    };
   installStopHandlers();
   return runDdsAgent(sc, id, o);
 }
@@ -262,11 +266,21 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
   plant.args.insert(plant.args.end(), {"--out", dir.string(), "--overwrite"});
   if (ro.no_plots) plant.args.push_back("--no-plots");
   children.push_back(plant);
+  // paced: the kill fault's times are simulated; the victim kills itself at the first state of
+  // t >= --kill-after (its restart, R / pace wall seconds later, runs without that option)
+  const bool paced_kill = o.pace > 0.0 && launch.kill.agent > 0;
+  std::vector<std::string> restart_args;
   for (int i = 1; i <= N; ++i) {
     Child a{"agent " + std::to_string(i), {"agent", "--id", std::to_string(i)}};
     a.args.insert(a.args.end(), common.begin(), common.end());
+    if (paced_kill && i == launch.kill.agent) {
+      restart_args = a.args;
+      a.args.insert(a.args.end(), {"--kill-at", number(launch.kill.kill_after_s)});
+    }
     children.push_back(a);
   }
+  const double restart_wall =
+      paced_kill ? launch.kill.restart_after_s / o.pace : launch.kill.restart_after_s;
   installStopHandlers();
   pid_t pgid = 0;
   for (Child& c : children) {
@@ -296,7 +310,17 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
     }
     if (launch.kill.agent > 0) {
       Child& victim = children[static_cast<std::size_t>(launch.kill.agent)];
-      if (!killed && secondsSince(t0) >= launch.kill.kill_after_s && victim.running) {
+      if (paced_kill && !killed && !victim.running && WIFSIGNALED(victim.status) &&
+          WTERMSIG(victim.status) == SIGKILL) {  // it killed itself at the simulated time
+        killed = true;
+        killed_at = Clock::now();
+        awaiting_restart = true;
+        ++kills;
+        std::cerr << "cotrans: killed agent " << launch.kill.agent << " (SIGKILL) at simulated "
+                  << launch.kill.kill_after_s << " s, " << secondsSince(t0) << " s wall\n";
+      }
+      if (!paced_kill && !killed && secondsSince(t0) >= launch.kill.kill_after_s &&
+          victim.running) {
         kill(victim.pid, SIGKILL);
         waitpid(victim.pid, &victim.status, 0);
         victim.running = false;
@@ -308,7 +332,8 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
                   << secondsSince(t0) << " s\n";
       }
       if (awaiting_restart && launch.kill.restart_after_s >= 0 &&
-          secondsSince(killed_at) >= launch.kill.restart_after_s) {
+          secondsSince(killed_at) >= restart_wall) {
+        if (paced_kill) victim.args = restart_args;
         victim.pid = spawn(victim.args, pgid);
         victim.running = true;
         awaiting_restart = false;

@@ -43,7 +43,9 @@ void installStopHandlers();
 
 /// `cotrans agent --id I`: exit 0 when the run ended, 1 when stopped by a signal (a timeout is
 /// an error: exit 2 through main).
-int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& o);
+/// `kill_at_s` >= 0: the agent kills itself with SIGKILL at the first measured state of simulated
+/// time t >= kill_at_s (`run --kill-agent` in paced mode: its fault times are simulated).
+int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& o, double kill_at_s = -1.0);
 /// `cotrans plant`: the plant and the outputs; exit 0 converged, 1 not, 3 when an agent was
 /// missing at the end (the team held).
 int runPlantCommand(const Scenario& sc, const DdsTeamOptions& o, const RunOptions& ro);

@@ -88,9 +88,11 @@ int main(int argc, char** argv) {
   addInteger(run, "--kill-agent", launch.kill.agent, 1, cotrans::kMaxAgents,
              "dds: kill this agent (1-based) with SIGKILL during the run");
   addNumber(run, "--kill-after", launch.kill.kill_after_s, 0.0, 1e5,
-            "dds: wall seconds after the start at which --kill-agent is killed");
+            "dds: wall seconds after the start at which --kill-agent is killed (with --pace: "
+            "the simulated time)");
   addNumber(run, "--restart-after", launch.kill.restart_after_s, 0.0, 1e5,
-            "dds: restart the killed agent this many wall seconds later (default: never)");
+            "dds: restart the killed agent this many wall seconds later (default: never; with "
+            "--pace: simulated seconds)");
   addNumber(run, "--run-timeout", launch.run_timeout_s, 0.1, 1e7,
             "dds: wall-clock bound of the whole team [s] (default 60 + 20 x duration)");
 
@@ -110,6 +112,10 @@ int main(int argc, char** argv) {
   addNumber(agent_cmd, "--speed-margin", agent_speed_margin, 0.0, 0.99,
             "overrides controller.speed_margin");
   cotrans::app::addDdsOptions(agent_cmd, agent_dds);
+  double agent_kill_at = -1.0;
+  addNumber(agent_cmd, "--kill-at", agent_kill_at, 0.0, 1e5,
+            "kill this process (SIGKILL) at the first state of this simulated time [s] (what "
+            "run --kill-agent does with --pace)");
   agent_cmd->add_option("--enclave", agent_dds.security_enclave,
                         "with --security: the keystore's enclave (default cotrans/agent_I)");
   std::string plant_file;
@@ -238,7 +244,7 @@ int main(int argc, char** argv) {
       if (agent_id > sc.team.agents())
         throw std::invalid_argument("--id: 1.." + std::to_string(sc.team.agents()) +
                                     " expected, got " + std::to_string(agent_id));
-      return cotrans::app::runAgentCommand(sc, agent_id - 1, agent_dds);
+      return cotrans::app::runAgentCommand(sc, agent_id - 1, agent_dds, agent_kill_at);
     }
     if (*plant_cmd) {
       const cotrans::Scenario sc = load(plant_file, plant_duration, plant_speed_margin);

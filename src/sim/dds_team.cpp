@@ -361,6 +361,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       if (secondsSince(wait0) > o.timeout_s) throw timeoutError(who, "measured state", o.timeout_s);
       states.waitForData(kPoll);
     }
+    const auto state_wall = Clock::now();  // (the plant's clock, paced: t = state->stamp)
     if (state->done) {
       // leave the last predictions in the transport before exiting
       outbox.flush(1e300, [&](const Prediction& p) { prediction_out.write(p); });
@@ -371,6 +372,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     const int j = state->sample;
     const double t = state->stamp;
     last_sample = j;
+    if (o.on_state) o.on_state(t);
     // the stall fault: this instant's computation does not happen in time, nothing is sent
     if (o.stall.covers(id, t) && o.stall.factor == 1.0) continue;
     const bool has_u = state->u.size() == static_cast<Eigen::Index>(N) * m;
@@ -452,9 +454,14 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     status.missing_predictions = missing;
     status.u_plan = agent.plannedInputs();
     if (o.stall.covers(id, t)) {
-      // the slowed stall (factor > 1): the solve takes `factor` times its wall time
+      // the slowed stall (factor > 1): the solve takes `factor` times its wall time, and ends
+      // with the stall at the latest (paced: its end is (T + D - t) / pace after this state)
       const double slow = (o.stall.factor - 1.0) * secondsSince(solve0);
-      const auto until = Clock::now() + std::chrono::duration<double>(slow);
+      const double left = (o.stall.at_s + o.stall.for_s - t) / o.pace;
+      const auto until = std::min(Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                     std::chrono::duration<double>(slow)),
+                                  state_wall + std::chrono::duration_cast<Clock::duration>(
+                                                   std::chrono::duration<double>(left)));
       while (Clock::now() < until && !ddsStopRequested())
         std::this_thread::sleep_for(std::chrono::microseconds(500));
     }

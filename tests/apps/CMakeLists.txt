@@ -465,6 +465,43 @@ if(COTRANS_WITH_DDS)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
   set_tests_properties(apps.dds_paced_stalled_leader_acceptance
     apps.dds_paced_stalled_leader_kept_plan PROPERTIES FIXTURES_REQUIRED cotrans_dds_paced_stall)
+  # the same stall as slowed solves (each 1000 times longer, ending with the stall): the
+  # leader's inputs miss the paced plant's deadlines for real and arrive late
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_paced_slowed)
+  add_test(NAME apps.dds_paced_slowed_leader_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 20 --domain 30 --pace 1 --speed-margin 0.06
+            --stall-agent 1 --stall-at 2 --stall-for 1 --stall-factor 1000 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_paced_slowed_leader_run PROPERTIES TIMEOUT 300
+    FIXTURES_SETUP cotrans_dds_paced_slowed)
+  add_test(NAME apps.dds_paced_slowed_leader_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_paced_slowed_leader_missed_deadlines
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_paced_slowed.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_paced_slowed_leader_acceptance
+    apps.dds_paced_slowed_leader_missed_deadlines PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_paced_slowed)
+  # paced, the kill fault's times are simulated: agent 3 killed at t = 5 s, restarted at 8 s
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_paced_kill_restart)
+  add_test(NAME apps.dds_paced_follower_killed_and_restarted_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 20 --domain 31 --pace 1 --speed-margin 0.06
+            --kill-agent 3 --kill-after 5 --restart-after 3 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_paced_follower_killed_and_restarted_run PROPERTIES TIMEOUT 300
+    FIXTURES_SETUP cotrans_dds_paced_kill_restart)
+  add_test(NAME apps.dds_paced_follower_killed_and_restarted_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_paced_follower_killed_and_restarted_kept_plan
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_paced_kill_restart.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_paced_follower_killed_and_restarted_acceptance
+    apps.dds_paced_follower_killed_and_restarted_kept_plan PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_paced_kill_restart)
 
   # issue 17: forged samples from an independent participant (tests/comm/forge_samples.cpp)
   # while a real-time team runs: the team finishes normally, every forgery dropped and counted
@@ -563,8 +600,15 @@ if(COTRANS_WITH_DDS)
     apps.dds_two_hosts_run apps.dds_two_hosts_acceptance
     apps.dds_interrupt_shuts_the_team_down
     apps.dds_paced_stalled_leader_run apps.dds_paced_stalled_leader_acceptance
-    apps.dds_paced_stalled_leader_kept_plan)
-  set_tests_properties(apps.dds_paced_stalled_leader_run PROPERTIES RUN_SERIAL TRUE)
+    apps.dds_paced_stalled_leader_kept_plan
+    apps.dds_paced_slowed_leader_run apps.dds_paced_slowed_leader_acceptance
+    apps.dds_paced_slowed_leader_missed_deadlines
+    apps.dds_paced_follower_killed_and_restarted_run
+    apps.dds_paced_follower_killed_and_restarted_acceptance
+    apps.dds_paced_follower_killed_and_restarted_kept_plan)
+  # paced runs share the wall clock with nothing else: a loaded machine misses more deadlines
+  set_tests_properties(apps.dds_paced_stalled_leader_run apps.dds_paced_slowed_leader_run
+    apps.dds_paced_follower_killed_and_restarted_run PROPERTIES RUN_SERIAL TRUE)
 endif()
 
 # Limits and ranges of scenario files (issues 16, 17; docs/scenario-format.md, "Limits and

@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "cotrans/comm/dds.hpp"
@@ -49,6 +50,9 @@ struct DdsTeamOptions {
   /// state, and for a missing one the agent's kept plan, then the brake. 0: lock-step or real
   /// time as above (the plant waits for the inputs).
   double pace = 0.0;
+  /// Agent: called with the simulated time t_j of every measured state it acts on, before it
+  /// acts (the CLI's paced kill fault: `run --kill-agent` with --pace kills in simulated time).
+  std::function<void(double t)> on_state;
   /// --security: the SROS2-style keystore of DDS Security (scripts/make-dds-security.sh);
   /// empty: off. Each process uses its role's enclave (plantEnclave(), agentEnclave(id)), or
   /// --enclave.
