@@ -284,6 +284,7 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
          {{"agent_holds", t.agent_holds},
           {"team_hold_samples", t.team_hold_samples},
           {"plan_keeper_inputs", t.plan_keeper_inputs},
+          {"plant_stops", t.plant_stops},
           {"plant_brakes", t.plant_brakes}}},
         {"inputs",
          {{"deadlines_missed", t.input_deadlines_missed}, {"late_inputs", t.late_inputs}}},

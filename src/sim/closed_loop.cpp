@@ -497,7 +497,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         ++ts.input_deadlines_missed;
         const PlantFallback::Kind k = plant_side[ui].apply(j, x, u[ui]);
         recordPlantInput(k, res.agents[ui], ts);
-        braked = braked || k == PlantFallback::Kind::kBrake;
+        braked = braked || k != PlantFallback::Kind::kPlanKeeper;  // stopping
         plant_input = true;
         continue;
       }

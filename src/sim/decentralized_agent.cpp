@@ -256,20 +256,37 @@ PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<d
     u = *planned;
     return Kind::kPlanKeeper;
   }
-  if (!brake_)
-    brake_ = std::make_unique<DecentralizedAgent>(sc_, id_, makeSolver(solver_, sc_.solver));
-  brake_->setInput(u);
-  u = brake_->brake(x).u;
-  return Kind::kBrake;
+  if (!stop_)
+    stop_ = std::make_unique<DecentralizedAgent>(sc_, id_, makeSolver(solver_, sc_.solver));
+  DecentralizedAgent& a = *stop_;
+  // its own plan aged while it was not used; the rate bound starts from the input applied
+  if (last_stop_ >= 0 && j - last_stop_ > 1) a.elapse(j - last_stop_ - 1);
+  last_stop_ = j;
+  a.setInput(u);
+  const VecT<double> pose = a.objectPose(x);
+  const DecentralizedAgent::PredictionOf none = [](int) -> const Prediction* { return nullptr; };
+  const AgentStepResult r = a.step(j, j * sc_.dt, x, none, nullptr, &pose);
+  u = a.u();
+  return r.fallback && r.fallback_kind == FallbackKind::kBrake ? Kind::kBrake : Kind::kStop;
 }
 
 const char* toString(PlantFallback::Kind k) {
-  return k == PlantFallback::Kind::kPlanKeeper ? "plan-keeper" : "plant-brake";
+  switch (k) {
+    case PlantFallback::Kind::kPlanKeeper:
+      return "plan-keeper";
+    case PlantFallback::Kind::kStop:
+      return "plant-stop";
+    case PlantFallback::Kind::kBrake:
+      return "plant-brake";
+  }
+  return "?";
 }
 
 void recordPlantInput(PlantFallback::Kind kind, AgentRunStats& st, TransportStats& ts) {
   if (kind == PlantFallback::Kind::kPlanKeeper)
     ++ts.plan_keeper_inputs;
+  else if (kind == PlantFallback::Kind::kStop)
+    ++ts.plant_stops;
   else
     ++ts.plant_brakes;
   if (st.prefetch_ms.size() == st.solve_ms.size()) st.prefetch_ms.push_back(0.0);  // (in process)

@@ -181,9 +181,10 @@ TEST(ClosedLoop, StopRequestEndsTheRunAtASamplingInstant) {
 
 // the stall fault (issue 16): the leader's inputs do not reach the plant during [2 s, 3 s).
 // The plant applies the leader's last plan (made at t = 1.9 s) shifted while it lasts, then
-// brakes; the followers read the leader's prediction shifted, then hold; the leader resumes at
-// t = 3 s, and every hard constraint holds throughout.
-TEST(ClosedLoop, StalledLeaderRunsOnItsKeptPlanThenBrakesAndTheTeamResumes) {
+// stops the robot with its own FHOCP (the brake only if that solve failed); the followers read
+// the leader's prediction shifted, then hold; the leader resumes at t = 3 s, and every hard
+// constraint holds throughout.
+TEST(ClosedLoop, StalledLeaderRunsOnItsKeptPlanThenStopsAndTheTeamResumes) {
   Scenario sc = paperScenario();
   sc.duration = 4.0;
   ClosedLoopOptions opt;
@@ -197,7 +198,8 @@ TEST(ClosedLoop, StalledLeaderRunsOnItsKeptPlanThenBrakesAndTheTeamResumes) {
   const TransportStats& ts = r.transport;
   EXPECT_EQ(ts.stalled_instants, 10);
   EXPECT_EQ(ts.input_deadlines_missed, 10);
-  EXPECT_EQ(ts.plan_keeper_inputs + ts.plant_brakes, 10);
+  EXPECT_EQ(ts.plan_keeper_inputs + ts.plant_stops + ts.plant_brakes, 10);
+  EXPECT_EQ(ts.plant_brakes, 0) << "every stop solve usable";
   const int horizon = sc.settingsOf(0).horizon;
   EXPECT_EQ(ts.plan_keeper_inputs, horizon - 1) << "u_1..u_{N-1} of the plan made at 1.9 s";
   const std::vector<std::string>& f = r.agents[0].fallback;
@@ -209,7 +211,7 @@ TEST(ClosedLoop, StalledLeaderRunsOnItsKeptPlanThenBrakesAndTheTeamResumes) {
     else if (j < 20 + horizon - 1)
       EXPECT_EQ(f[uj], "plan-keeper") << j;
     else
-      EXPECT_EQ(f[uj], "plant-brake") << j;
+      EXPECT_EQ(f[uj], "plant-stop") << j;
   }
   // the followers held once the leader's prediction was older than max_prediction_age
   EXPECT_GT(ts.agent_holds, 0);

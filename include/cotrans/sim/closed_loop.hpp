@@ -80,6 +80,9 @@ struct TransportStats {
   long plant_brakes = 0;  ///< agent-instants the plant braked a robot whose agent sent no input
   /// agent-instants without the agent's input on which the plant applied its kept plan
   long plan_keeper_inputs = 0;
+  /// agent-instants without the agent's input, its plan run out, on which the plant stopped the
+  /// robot with its own FHOCP (toward rest, every constraint; PlantFallback)
+  long plant_stops = 0;
   /// agent-instants whose input did not reach the plant by its deadline (the stall, a dead or
   /// slow agent; the plan keeper or the brake stood in)
   long input_deadlines_missed = 0;

@@ -93,11 +93,13 @@ void recordStep(const AgentStepResult& r, AgentRunStats& st);
 
 /// What the plant applies to agent i's robot at an instant without the agent's input (late,
 /// stalled or dead; docs/transport.md, "The plan keeper"): the agent's last received plan
-/// shifted by the instants elapsed while it lasts, then the robot's brake (agent/fallback.hpp),
-/// computed from the measured state and the input applied last.
+/// shifted by the instants elapsed while it lasts; then the robot's own stop: its FHOCP solved
+/// toward rest at the measured object pose (the hold, with the obstacles, the other agents'
+/// measured volumes and every bound of the agent's problem); and only when that solve is not
+/// usable, the brake (agent/fallback.hpp), from the measured state and the input applied last.
 class PlantFallback {
  public:
-  enum class Kind { kPlanKeeper, kBrake };
+  enum class Kind { kPlanKeeper, kStop, kBrake };
   PlantFallback(const Scenario& sc, int id, std::string solver);
   /// A received plan (AgentStatus::u_plan, made at instant `sample`); older ones are ignored.
   void keep(int sample, std::vector<VecT<double>> inputs) {
@@ -112,13 +114,14 @@ class PlantFallback {
   int id_;
   std::string solver_;
   PlanKeeper keeper_;
-  std::unique_ptr<DecentralizedAgent> brake_;  ///< made at the first brake
+  std::unique_ptr<DecentralizedAgent> stop_;  ///< the robot's own NMPC, made at the first stop
+  int last_stop_ = -1;                        ///< the instant it solved last
 };
 
-/// "plan-keeper" or "plant-brake" (solves.csv's fallback column).
+/// "plan-keeper", "plant-stop" or "plant-brake" (solves.csv's fallback column).
 const char* toString(PlantFallback::Kind k);
 /// Records an instant the plant applied `kind` to agent st's robot: a row of the agent's
-/// statistics (status "no-input") and the transport's counts (plan_keeper_inputs or
+/// statistics (status "no-input") and the transport's counts (plan_keeper_inputs, plant_stops or
 /// plant_brakes).
 void recordPlantInput(PlantFallback::Kind kind, AgentRunStats& st, TransportStats& ts);
 
