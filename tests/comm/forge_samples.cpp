@@ -185,6 +185,7 @@ int main(int argc, char** argv) {
           A.c.solver_status = nullptr;  // the strings are the loan's: set below
           A.c.fallback = nullptr;
           A.c.rejected = {};
+          A.c.u_plan = {};  // (the loan's; an empty plan is valid)
           A.u = copy(a.u);
           have_status = true;
         });
