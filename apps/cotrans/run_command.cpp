@@ -232,11 +232,13 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
       fmt::print("stall of agent {} at {:g} s for {:g} s (factor {:g}): {} instants stalled\n",
                  t.stall.agent + 1, t.stall.at_s, t.stall.for_s, t.stall.factor,
                  t.stalled_instants);
-    if (t.stall.any() || t.pace > 0.0 || t.plan_keeper_inputs > 0 || t.input_deadlines_missed > 0)
+    if (t.stall.any() || t.pace > 0.0 || t.plan_keeper_inputs > 0 || t.plant_stops > 0 ||
+        t.input_deadlines_missed > 0)
       fmt::print(
-          "inputs: deadlines missed {}, late {}; the plant applied kept plans {} times, braked "
-          "{} times{}\n",
-          t.input_deadlines_missed, t.late_inputs, t.plan_keeper_inputs, t.plant_brakes,
+          "inputs: deadlines missed {}, late {}; the plant applied kept plans {} times, stopped "
+          "robots {} times, braked {} times{}\n",
+          t.input_deadlines_missed, t.late_inputs, t.plan_keeper_inputs, t.plant_stops,
+          t.plant_brakes,
           t.pace > 0.0 ? fmt::format(" (paced at {:g}x wall-clock speed)", t.pace) : "");
   }
 

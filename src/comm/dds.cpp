@@ -111,13 +111,19 @@ struct Wire<MeasuredState> {
   static const dds_topic_descriptor_t* descriptor() {
     return &cotrans_msg_dds__MeasuredState__desc;
   }
-  struct Buffers {};
-  static C toWire(const MeasuredState& s, Buffers&) {
+  struct Buffers {
+    std::vector<int32_t> applied;
+  };
+  static C toWire(const MeasuredState& s, Buffers& b) {
     C c{};
     c.sample = s.sample;
     c.stamp = s.stamp;
     c.x = view(s.x.data(), s.x.size());
     c.u = view(s.u.data(), s.u.size());
+    b.applied.assign(s.applied.begin(), s.applied.end());
+    c.applied._maximum = c.applied._length = static_cast<uint32_t>(b.applied.size());
+    c.applied._buffer = b.applied.data();
+    c.applied._release = false;
     c.done = s.done;
     c.scenario_digest = s.scenario_digest;
     return c;
@@ -128,6 +134,8 @@ struct Wire<MeasuredState> {
     w.stamp = c.stamp;
     w.x = span(c.x);
     w.u = span(c.u);
+    if (c.applied._length > 0 && c.applied._buffer)
+      w.applied = {c.applied._buffer, c.applied._length};
     w.done = c.done;
     w.scenario_digest = c.scenario_digest;
     return w;

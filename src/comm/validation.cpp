@@ -199,6 +199,9 @@ std::optional<Rejection> validateSample(const MeasuredStateWire& w, const TeamSh
     const bool empty_done = w.done && w.x.empty();
     if (!empty_done) COTRANS_RETURN_IF(sizeIs(w.x.size(), nx, "x", "[q_i; qd_i] of every agent"));
     if (!(w.done && w.u.empty())) COTRANS_RETURN_IF(sizeIs(w.u.size(), nu, "u", "m per agent"));
+    if (!w.applied.empty())
+      COTRANS_RETURN_IF(sizeIs(w.applied.size(), static_cast<std::size_t>(shape->agents()),
+                               "applied", "one per agent, or none"));
   } else {
     if (w.x.size() > kMaxStateEntries)
       return reject(RejectReason::kSize, "x",
@@ -206,11 +209,18 @@ std::optional<Rejection> validateSample(const MeasuredStateWire& w, const TeamSh
     if (w.u.size() > kMaxInputEntries)
       return reject(RejectReason::kSize, "u",
                     format("{} entries, at most {}", w.u.size(), kMaxInputEntries));
+    if (w.applied.size() > kMaxInputEntries)
+      return reject(RejectReason::kSize, "applied",
+                    format("{} entries, at most {}", w.applied.size(), kMaxInputEntries));
   }
   COTRANS_RETURN_IF(finiteCheck(w.stamp, "stamp"));
   COTRANS_RETURN_IF(finiteCheck(w.x, "x"));
   COTRANS_RETURN_IF(finiteCheck(w.u, "u"));
   COTRANS_RETURN_IF(nonNegative(w.sample, "sample"));
+  for (std::size_t k = 0; k < w.applied.size(); ++k)
+    if (w.applied[k] < 0 || w.applied[k] > 3)
+      return reject(RejectReason::kValue, "applied",
+                    format("entry {} is {}, 0..3 expected", k, w.applied[k]));
   if (w.stamp < 0) return reject(RejectReason::kValue, "stamp", format("{} < 0", w.stamp));
   return std::nullopt;
 }
@@ -334,6 +344,7 @@ MeasuredState toMessage(const MeasuredStateWire& w) {
   s.stamp = w.stamp;
   s.x = Eigen::Map<const Eigen::VectorXd>(w.x.data(), static_cast<Eigen::Index>(w.x.size()));
   s.u = Eigen::Map<const Eigen::VectorXd>(w.u.data(), static_cast<Eigen::Index>(w.u.size()));
+  s.applied.assign(w.applied.begin(), w.applied.end());
   s.done = w.done;
   s.scenario_digest = w.scenario_digest;
   return s;

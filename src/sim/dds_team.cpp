@@ -431,7 +431,13 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     bool follow = false;
     for (const auto& [l, s] : peer_status)
       if (s.holding && s.sample >= j - 1) follow = true;
-    const bool own_hold = !o.lockstep && (missing > 0 || !dead.empty());
+    // a robot the plant stopped or braked over the last interval (its agent is silent, stalled
+    // or dead, its plan ran out) holds the team, as in process
+    bool stopped_peer = false;
+    if (state->applied.size() == static_cast<std::size_t>(N))
+      for (int l = 0; l < N; ++l)
+        if (l != id && state->applied[static_cast<std::size_t>(l)] >= 2) stopped_peer = true;
+    const bool own_hold = !o.lockstep && (missing > 0 || !dead.empty() || stopped_peer);
     AgentStatus status;
     const auto solve0 = Clock::now();
     const auto fresh = [&](int l) -> const Prediction* {
@@ -558,6 +564,8 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   std::set<int> lost;  // agents without an input at the last instant
   // paced: the instant of each agent's newest input (applied or late): a sign of life
   std::vector<int> heard(static_cast<std::size_t>(N), -1);
+  // whose input each robot had over the last interval (MeasuredState::applied)
+  std::vector<int> applied(static_cast<std::size_t>(N), 0);
   bool stopped = false;
   Clock::time_point pace0{};  // paced: the wall-clock deadline of instant 0
   const auto period = std::chrono::duration_cast<Clock::duration>(
@@ -572,6 +580,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
     s.u.resize(static_cast<Eigen::Index>(N) * m);
     for (int i = 0; i < N; ++i)
       s.u.segment(static_cast<Eigen::Index>(i) * m, m) = u[static_cast<std::size_t>(i)];
+    s.applied = applied;
     state_out.write(s);
     book.add(hellos.take(), hellos);  // late announcements of another scenario: counted
     std::map<int, AgentStatus> got;
@@ -632,6 +641,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
       if (it != got.end()) {
         recordStatus(it->second, res.agents[ui], res.transport);
         u[ui] = it->second.u;
+        applied[ui] = 0;
         plant_side[ui].keep(j, std::move(it->second.u_plan));
         hold = hold || it->second.fallback == kHold;
         continue;
@@ -644,6 +654,9 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
       hold = true;
       const PlantFallback::Kind k = plant_side[ui].apply(j, x, u[ui]);
       recordPlantInput(k, res.agents[ui], res.transport);
+      applied[ui] = k == PlantFallback::Kind::kPlanKeeper ? 1
+                    : k == PlantFallback::Kind::kStop     ? 2
+                                                          : 3;
     }
     if (hold) ++res.transport.team_hold_samples;
     if (stopped && !res.plant_failed) {

@@ -175,6 +175,7 @@ int main(int argc, char** argv) {
                                              [&](const cotrans_msg_dds__MeasuredState_& s) {
                                                if (s.done || s.x._length == 0) return;
                                                S.c = s;
+                                               S.c.applied = {};  // (the loan's)
                                                S.x = copy(s.x);
                                                S.u = copy(s.u);
                                                have_state = true;

@@ -298,6 +298,7 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   s.stamp = 0.3;
   s.x = Eigen::VectorXd::LinSpaced(6, -1.0, 1.5);
   s.u = Eigen::VectorXd::Constant(2, 4.25);
+  s.applied = {0, 3};
   s.done = true;
   s.scenario_digest = 42;
   ws.write(s);
@@ -328,6 +329,7 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   EXPECT_EQ(std::get<std::vector<double>>(vs["x"]),
             std::vector<double>(s.x.data(), s.x.data() + 6));
   EXPECT_EQ(std::get<std::vector<double>>(vs["u"]), std::vector<double>(2, 4.25));
+  EXPECT_EQ(std::get<std::vector<double>>(vs["applied"]), (std::vector<double>{0, 3}));
   EXPECT_TRUE(std::get<bool>(vs["done"]));
   auto va = CdrDecoder(ab.front()).decode(msgFields("AgentStatus.msg"));
   EXPECT_EQ(std::get<long long>(va["sender"]), 1);

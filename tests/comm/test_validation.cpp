@@ -181,8 +181,9 @@ TEST(Validation, PredictionNegativeIndicesAreValueErrors) {
 
 struct StateCase {
   std::vector<double> x, u;
+  std::vector<std::int32_t> applied;
   MeasuredStateWire w;
-  StateCase() : x(36, 0.5), u(9, 1.0) {
+  StateCase() : x(36, 0.5), u(9, 1.0), applied{0, 1, 2} {
     w.sample = 4;
     w.stamp = 0.4;
     w.scenario_digest = shape().digest;
@@ -191,6 +192,7 @@ struct StateCase {
   void bind() {
     w.x = x;
     w.u = u;
+    w.applied = applied;
   }
 };
 
@@ -221,6 +223,35 @@ TEST(Validation, MeasuredStateOfTheTeamsSizePassesAndAnEmptyOrShortXDoesNot) {
   done.x.assign(3, 0.0);
   done.bind();
   expectRejected(validateSample(done.w, &s), RejectReason::kSize, "x");
+}
+
+TEST(Validation, MeasuredStateSaysWhoseInputEachRobotHadOnePerAgentOrNone) {
+  const TeamShape s = shape();
+  StateCase ok;
+  EXPECT_FALSE(validateSample(ok.w, &s));
+  EXPECT_EQ(toMessage(ok.w).applied, (std::vector<int>{0, 1, 2}));
+  StateCase none;  // not said
+  none.applied.clear();
+  none.bind();
+  EXPECT_FALSE(validateSample(none.w, &s));
+  EXPECT_TRUE(toMessage(none.w).applied.empty());
+  StateCase two;
+  two.applied = {0, 0};
+  two.bind();
+  expectRejected(validateSample(two.w, &s), RejectReason::kSize, "applied");
+  StateCase unknown;
+  unknown.applied = {0, 4, 0};
+  unknown.bind();
+  expectRejected(validateSample(unknown.w, &s), RejectReason::kValue, "applied");
+  expectRejected(validateSample(unknown.w, nullptr), RejectReason::kValue, "applied");
+  StateCase negative;
+  negative.applied = {-1, 0, 0};
+  negative.bind();
+  expectRejected(validateSample(negative.w, &s), RejectReason::kValue, "applied");
+  StateCase huge;
+  huge.applied.assign(5000, 0);
+  huge.bind();
+  expectRejected(validateSample(huge.w, nullptr), RejectReason::kSize, "applied");
 }
 
 TEST(Validation, MeasuredStateWithANaNOrAnotherDigestIsRejected) {

@@ -32,7 +32,10 @@ struct MeasuredState {
   double stamp = 0.0;  ///< t_j in seconds
   Eigen::VectorXd x;   ///< the team state [q_1; qd_1; ...; q_N; qd_N] (TeamModel layout)
   Eigen::VectorXd u;   ///< the inputs applied over [t_j-1, t_j): [u_1; ...; u_N]
-  bool done = false;   ///< the run is over: the agents exit
+  /// Whose input that was, per agent (docs/transport.md, "The plan keeper"): 0 the agent's own,
+  /// 1 its kept plan, 2 the plant's stop, 3 the brake. Empty: not said (the final message).
+  std::vector<int> applied;
+  bool done = false;                  ///< the run is over: the agents exit
   std::uint64_t scenario_digest = 0;  ///< DDS: the plant's scenario
 };
 

@@ -68,6 +68,7 @@ struct MeasuredStateWire {
   std::int32_t sample = 0;
   double stamp = 0.0;
   std::span<const double> x, u;
+  std::span<const std::int32_t> applied;
   bool done = false;
   std::uint64_t scenario_digest = 0;
 };
