@@ -253,7 +253,17 @@ PlantFallback::PlantFallback(const Scenario& sc, int id, std::string solver)
 
 PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<double>& u) {
   if (const VecT<double>* planned = keeper_.inputAt(j)) {
-    u = *planned;
+    // within the set U_i around the input applied last: a no-op along one plan (its inputs
+    // keep the rate bound from each other), a clip when a newer plan (a late input's) replaces
+    // the one the robot was following
+    const AgentOcpSettings& st = sc_.settingsOf(id_);
+    const double step = st.du_max * st.dt;
+    VecT<double> v = *planned;
+    for (Eigen::Index c = 0; c < v.size(); ++c) {
+      if (std::isfinite(step)) v(c) = std::clamp(v(c), u(c) - step, u(c) + step);
+      if (c < st.u_max.size()) v(c) = std::clamp(v(c), -st.u_max(c), st.u_max(c));
+    }
+    u = v;
     return Kind::kPlanKeeper;
   }
   if (!stop_)

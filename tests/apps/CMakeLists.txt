@@ -465,6 +465,25 @@ if(COTRANS_WITH_DDS)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
   set_tests_properties(apps.dds_paced_stalled_leader_acceptance
     apps.dds_paced_stalled_leader_kept_plan PROPERTIES FIXTURES_REQUIRED cotrans_dds_paced_stall)
+  # real time (not paced), the lowest-priority follower stalled for 1 s from t = 2 s: nobody
+  # reads its predictions, the plant's state says its robot was stopped, so the team holds; the
+  # plant does not wait for the stalled input
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_stalled_follower)
+  add_test(NAME apps.dds_stalled_follower_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 20 --domain 32 --speed-margin 0.06
+            --stall-agent 3 --stall-at 2 --stall-for 1 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_stalled_follower_run PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+    FIXTURES_SETUP cotrans_dds_stalled_follower)
+  add_test(NAME apps.dds_stalled_follower_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_stalled_follower_held
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_stalled_follower.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_stalled_follower_acceptance apps.dds_stalled_follower_held
+    PROPERTIES FIXTURES_REQUIRED cotrans_dds_stalled_follower)
   # the same stall as slowed solves (each 1000 times longer, ending with the stall): the
   # leader's inputs miss the paced plant's deadlines for real and arrive late
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_paced_slowed)
@@ -601,6 +620,8 @@ if(COTRANS_WITH_DDS)
     apps.dds_interrupt_shuts_the_team_down
     apps.dds_paced_stalled_leader_run apps.dds_paced_stalled_leader_acceptance
     apps.dds_paced_stalled_leader_kept_plan
+    apps.dds_stalled_follower_run apps.dds_stalled_follower_acceptance
+    apps.dds_stalled_follower_held
     apps.dds_paced_slowed_leader_run apps.dds_paced_slowed_leader_acceptance
     apps.dds_paced_slowed_leader_missed_deadlines
     apps.dds_paced_follower_killed_and_restarted_run

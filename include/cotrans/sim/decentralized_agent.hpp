@@ -93,10 +93,12 @@ void recordStep(const AgentStepResult& r, AgentRunStats& st);
 
 /// What the plant applies to agent i's robot at an instant without the agent's input (late,
 /// stalled or dead; docs/transport.md, "The plan keeper"): the agent's last received plan
-/// shifted by the instants elapsed while it lasts; then the robot's own stop: its FHOCP solved
-/// toward rest at the measured object pose (the hold, with the obstacles, the other agents'
-/// measured volumes and every bound of the agent's problem); and only when that solve is not
-/// usable, the brake (agent/fallback.hpp), from the measured state and the input applied last.
+/// shifted by the instants elapsed while it lasts (kept within the input and rate bounds around
+/// the input applied last, which matters only when a newer plan replaced the one followed); then
+/// the robot's own stop: its FHOCP solved toward rest at the measured object pose (the hold, with
+/// the obstacles, the other agents' measured volumes and every bound of the agent's problem); and
+/// only when that solve is not usable, the brake (agent/fallback.hpp), from the measured state and
+/// the input applied last.
 class PlantFallback {
  public:
   enum class Kind { kPlanKeeper, kStop, kBrake };
