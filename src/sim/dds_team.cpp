@@ -456,6 +456,9 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       const AgentStepResult r = agent.step(j, t, state->x, fresh, inbox.of(0));
       status = statusOf(r, id, j, t);
     }
+    // the input the agent applies (with offset-free control, less its disturbance estimate: the
+    // solver's r.u is the model input), as the in-process loop applies it
+    status.u = agent.u();
     status.stale_predictions = stale;
     status.missing_predictions = missing;
     status.u_plan = agent.plannedInputs();
