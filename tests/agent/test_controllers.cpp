@@ -209,6 +209,37 @@ TEST(Fallback, ShiftedPlanWhileItLastsThenBrake) {
   EXPECT_LE(last.u.cwiseAbs().maxCoeff(), 8.5);
 }
 
+// The plan the plant's keeper gets: N inputs after a good solve, each inside the input box and
+// the first the applied one; fewer as the plan is shifted by failures or aged by a stall;
+// none after braking.
+TEST(Fallback, PlannedInputsShrinkAsThePlanAgesAndVanishAfterBraking) {
+  const Scenario sc = paperScenario();
+  const AgentOcpSettings& st = sc.settingsOf(1);
+  AgentController c(1, sc.agents[1], st,
+                    std::make_unique<FailAfter>(std::make_unique<IpoptSolver>(sc.solver), 1));
+  fillFollowerAtStart(sc, c.ocp().input());
+  EXPECT_TRUE(c.plannedInputs().empty()) << "no plan before the first solve";
+  const AgentStepResult first = c.step();
+  ASSERT_FALSE(first.fallback);
+  std::vector<VecT<double>> plan = c.plannedInputs();
+  ASSERT_EQ(static_cast<int>(plan.size()), st.horizon);
+  EXPECT_EQ(plan.front(), first.u);
+  for (const VecT<double>& u : plan) EXPECT_LE(u.cwiseAbs().maxCoeff(), st.u_max.maxCoeff());
+  const VecT<double> u2 = plan[2];
+  c.step();  // fails: the plan shifted once
+  plan = c.plannedInputs();
+  ASSERT_EQ(static_cast<int>(plan.size()), st.horizon - 1);
+  c.elapse(1);  // one instant without a step (a stall)
+  plan = c.plannedInputs();
+  ASSERT_EQ(static_cast<int>(plan.size()), st.horizon - 2);
+  EXPECT_EQ(plan.front(), u2) << "u_2 of the first plan, two instants on";
+  c.elapse(st.horizon);  // stalled longer than the plan lasts
+  EXPECT_TRUE(c.plannedInputs().empty());
+  const AgentStepResult r = c.step();  // fails, no plan left
+  EXPECT_EQ(r.fallback_kind, FallbackKind::kBrake);
+  EXPECT_TRUE(c.plannedInputs().empty());
+}
+
 // A follower given a leader plan it cannot follow (the object 2 m away within T_p = 0.5 s):
 // its solve keeps every one of its own constraints, it reports the plan as infeasible, and the
 // input it applies is that constrained best effort, inside the bounds.
