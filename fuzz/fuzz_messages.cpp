@@ -65,13 +65,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 1: {
       cotrans::MeasuredState m;
       if (cotrans::decodeSample(bytes, shape, m)) return 0;
-      if (shaped) check(m.x.size() == 24 && finite(m.x), "measured state x");
+      // the final `done` message may leave x empty (validateSample)
+      if (shaped)
+        check((m.done && m.x.size() == 0) || (m.x.size() == 24 && finite(m.x)),
+              "measured state x");
+      if (shaped) check(m.applied.empty() || m.applied.size() == 3, "measured state applied");
+      for (int k : m.applied) check(k >= 0 && k <= 3, "measured state applied entry");
       break;
     }
     case 2: {
       cotrans::AgentStatus a;
       if (cotrans::decodeSample(bytes, shape, a)) return 0;
       if (shaped) check(a.sender >= 0 && a.sender < s.agents(), "status sender");
+      if (shaped) check(a.u.size() == 4 && a.u_plan.size() <= 5, "status u, u_plan");
+      for (const auto& u : a.u_plan)
+        check(u.size() == a.u.size() && finite(u), "status u_plan input");
       break;
     }
     default: {
