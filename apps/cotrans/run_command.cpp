@@ -239,7 +239,10 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
           "robots {} times, braked {} times{}\n",
           t.input_deadlines_missed, t.late_inputs, t.plan_keeper_inputs, t.plant_stops,
           t.plant_brakes,
-          t.pace > 0.0 ? fmt::format(" (paced at {:g}x wall-clock speed)", t.pace) : "");
+          t.pace > 0.0 ? fmt::format(" (paced at {:g}x wall-clock speed; the plant overran {} "
+                                     "periods)",
+                                     t.pace, t.plant_overruns)
+                       : "");
   }
 
   // each file atomically (a temporary file, then renamed); one that fails does not keep the

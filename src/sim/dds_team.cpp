@@ -588,6 +588,12 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
     book.add(hellos.take(), hellos);  // late announcements of another scenario: counted
     std::map<int, AgentStatus> got;
     const auto t0 = Clock::now();
+    if (paced && j > 0 && t0 - (pace0 + (j - 1) * period) > period / 2) {
+      // the plant itself overran its period (its integration, measurements and stops did not
+      // fit): the schedule slips, so that the agents still get the period to answer in
+      ++res.transport.plant_overruns;
+      pace0 += t0 - (pace0 + (j - 1) * period);
+    }
     const Clock::time_point deadline = pace0 + j * period;  // paced, j > 0
     for (;;) {
       for (AgentStatus& a : statuses.take()) {

@@ -267,7 +267,9 @@ PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<d
     return Kind::kPlanKeeper;
   }
   if (!stop_)
-    stop_ = std::make_unique<DecentralizedAgent>(sc_, id_, makeSolver(solver_, sc_.solver));
+    // one real-time iteration per instant, warm-started from the last: a bounded cost whatever
+    // the agents' solver (the plant's own computation must fit in its period when paced)
+    stop_ = std::make_unique<DecentralizedAgent>(sc_, id_, makeSolver("sqp-rti", sc_.solver));
   DecentralizedAgent& a = *stop_;
   // its own plan aged while it was not used; the rate bound starts from the input applied
   if (last_stop_ >= 0 && j - last_stop_ > 1) a.elapse(j - last_stop_ - 1);

@@ -86,7 +86,10 @@ struct TransportStats {
   /// agent-instants whose input did not reach the plant by its deadline (the stall, a dead or
   /// slow agent; the plan keeper or the brake stood in)
   long input_deadlines_missed = 0;
-  long late_inputs = 0;       ///< inputs that arrived after their instant's deadline (not applied)
+  long late_inputs = 0;  ///< inputs that arrived after their instant's deadline (not applied)
+  /// paced: instants at which the plant published the state more than half a period late (its
+  /// own computation overran the period); the schedule slipped by as much
+  long plant_overruns = 0;
   long stalled_instants = 0;  ///< agent-instants of the stall fault (StallFault)
   StallFault stall;           ///< the stall fault of the run (agent -1: none)
   double pace = 0.0;          ///< dds paced mode: simulated / wall-clock speed (0: not paced)

@@ -96,7 +96,8 @@ void recordStep(const AgentStepResult& r, AgentRunStats& st);
 /// shifted by the instants elapsed while it lasts (kept within the input and rate bounds around
 /// the input applied last, which matters only when a newer plan replaced the one followed); then
 /// the robot's own stop: its FHOCP solved toward rest at the measured object pose (the hold, with
-/// the obstacles, the other agents' measured volumes and every bound of the agent's problem); and
+/// the obstacles, the other agents' measured volumes and every bound of the agent's problem), by
+/// one real-time iteration per instant (sqp-rti, whatever the agents' solver: bounded cost); and
 /// only when that solve is not usable, the brake (agent/fallback.hpp), from the measured state and
 /// the input applied last.
 class PlantFallback {
