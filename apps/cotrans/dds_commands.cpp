@@ -70,6 +70,11 @@ std::vector<std::string> childArgs(const DdsTeamOptions& o) {
                      number(o.faults.duplicate),
                      "--reorder",
                      number(o.faults.reorder)});
+  if (o.pace > 0.0) a.insert(a.end(), {"--pace", number(o.pace)});
+  if (o.stall.any())
+    a.insert(a.end(), {"--stall-agent", std::to_string(o.stall.agent + 1), "--stall-at",
+                       number(o.stall.at_s), "--stall-for", number(o.stall.for_s), "--stall-factor",
+                       number(o.stall.factor)});
   return a;
 }
 
@@ -172,6 +177,22 @@ void addDdsOptions(CLI::App* app, DdsTeamOptions& o) {
             "probability a prediction is sent twice");
   addNumber(app, "--reorder", o.faults.reorder, 0.0, 1.0,
             "probability a prediction is held back behind the next one");
+  addNumber(app, "--pace", o.pace, 1e-3, 1e3,
+            "dds: paced plant, simulated time at this factor of wall-clock speed (1: the "
+            "robot's own period); it takes what input arrived by each deadline");
+  addStallOptions(app, o.stall);
+}
+
+void addStallOptions(CLI::App* app, StallFault& s) {
+  addInteger(
+      app, "--stall-agent", [&s](int i) { s.agent = i - 1; }, 1, kMaxAgents,
+      "stall this agent's computation (1-based): no input of it reaches the plant during the "
+      "stall (the plant applies its kept plan, then brakes)");
+  addNumber(app, "--stall-at", s.at_s, 0.0, 1e5, "simulated time the stall starts at [s]");
+  addNumber(app, "--stall-for", s.for_s, 1e-6, 1e5, "simulated length of the stall [s]");
+  addNumber(app, "--stall-factor", s.factor, 1.0, 1e3,
+            "dds --pace: during the stall the agent's solves take this many times longer "
+            "instead (its inputs miss the deadlines for real)");
 }
 
 void installStopHandlers() {
@@ -197,8 +218,12 @@ DdsTeamOptions withSecurity(const DdsTeamOptions& o, const std::string& enclave)
 
 }  // namespace
 
-int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& options) {
-  const DdsTeamOptions o = withSecurity(options, agentEnclave(id));
+int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& options, double kill_at_s) {
+  DdsTeamOptions o = withSecurity(options, agentEnclave(id));
+  if (kill_at_s >= 0.0)
+    o.on_state = [kill_at_s](double t) {
+      if (t >= kill_at_s - 1e-9) raise(SIGKILL);  // as `kill -9` from outside: no clean-up
+    };
   installStopHandlers();
   return runDdsAgent(sc, id, o);
 }
@@ -241,11 +266,21 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
   plant.args.insert(plant.args.end(), {"--out", dir.string(), "--overwrite"});
   if (ro.no_plots) plant.args.push_back("--no-plots");
   children.push_back(plant);
+  // paced: the kill fault's times are simulated; the victim kills itself at the first state of
+  // t >= --kill-after (its restart, R / pace wall seconds later, runs without that option)
+  const bool paced_kill = o.pace > 0.0 && launch.kill.agent > 0;
+  std::vector<std::string> restart_args;
   for (int i = 1; i <= N; ++i) {
     Child a{"agent " + std::to_string(i), {"agent", "--id", std::to_string(i)}};
     a.args.insert(a.args.end(), common.begin(), common.end());
+    if (paced_kill && i == launch.kill.agent) {
+      restart_args = a.args;
+      a.args.insert(a.args.end(), {"--kill-at", number(launch.kill.kill_after_s)});
+    }
     children.push_back(a);
   }
+  const double restart_wall =
+      paced_kill ? launch.kill.restart_after_s / o.pace : launch.kill.restart_after_s;
   installStopHandlers();
   pid_t pgid = 0;
   for (Child& c : children) {
@@ -275,7 +310,17 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
     }
     if (launch.kill.agent > 0) {
       Child& victim = children[static_cast<std::size_t>(launch.kill.agent)];
-      if (!killed && secondsSince(t0) >= launch.kill.kill_after_s && victim.running) {
+      if (paced_kill && !killed && !victim.running && WIFSIGNALED(victim.status) &&
+          WTERMSIG(victim.status) == SIGKILL) {  // it killed itself at the simulated time
+        killed = true;
+        killed_at = Clock::now();
+        awaiting_restart = true;
+        ++kills;
+        std::cerr << "cotrans: killed agent " << launch.kill.agent << " (SIGKILL) at simulated "
+                  << launch.kill.kill_after_s << " s, " << secondsSince(t0) << " s wall\n";
+      }
+      if (!paced_kill && !killed && secondsSince(t0) >= launch.kill.kill_after_s &&
+          victim.running) {
         kill(victim.pid, SIGKILL);
         waitpid(victim.pid, &victim.status, 0);
         victim.running = false;
@@ -287,7 +332,8 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
                   << secondsSince(t0) << " s\n";
       }
       if (awaiting_restart && launch.kill.restart_after_s >= 0 &&
-          secondsSince(killed_at) >= launch.kill.restart_after_s) {
+          secondsSince(killed_at) >= restart_wall) {
+        if (paced_kill) victim.args = restart_args;
         victim.pid = spawn(victim.args, pgid);
         victim.running = true;
         awaiting_restart = false;

@@ -1,5 +1,6 @@
 // cotrans command-line tool.
 #include <iostream>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
@@ -87,9 +88,11 @@ int main(int argc, char** argv) {
   addInteger(run, "--kill-agent", launch.kill.agent, 1, cotrans::kMaxAgents,
              "dds: kill this agent (1-based) with SIGKILL during the run");
   addNumber(run, "--kill-after", launch.kill.kill_after_s, 0.0, 1e5,
-            "dds: wall seconds after the start at which --kill-agent is killed");
+            "dds: wall seconds after the start at which --kill-agent is killed (with --pace: "
+            "the simulated time)");
   addNumber(run, "--restart-after", launch.kill.restart_after_s, 0.0, 1e5,
-            "dds: restart the killed agent this many wall seconds later (default: never)");
+            "dds: restart the killed agent this many wall seconds later (default: never; with "
+            "--pace: simulated seconds)");
   addNumber(run, "--run-timeout", launch.run_timeout_s, 0.1, 1e7,
             "dds: wall-clock bound of the whole team [s] (default 60 + 20 x duration)");
 
@@ -109,6 +112,10 @@ int main(int argc, char** argv) {
   addNumber(agent_cmd, "--speed-margin", agent_speed_margin, 0.0, 0.99,
             "overrides controller.speed_margin");
   cotrans::app::addDdsOptions(agent_cmd, agent_dds);
+  double agent_kill_at = -1.0;
+  addNumber(agent_cmd, "--kill-at", agent_kill_at, 0.0, 1e5,
+            "kill this process (SIGKILL) at the first state of this simulated time [s] (what "
+            "run --kill-agent does with --pace)");
   agent_cmd->add_option("--enclave", agent_dds.security_enclave,
                         "with --security: the keystore's enclave (default cotrans/agent_I)");
   std::string plant_file;
@@ -177,6 +184,13 @@ int main(int argc, char** argv) {
       }
       return sc;
     };
+    // the stall's times and factor mean nothing without the stalled agent
+    for (const auto& [cmd, st] : {std::pair<CLI::App*, const cotrans::StallFault*>{run, &dds.stall},
+                                  {agent_cmd, &agent_dds.stall},
+                                  {plant_cmd, &plant_dds.stall}})
+      if (*cmd && st->agent < 0)
+        cotrans::app::refuseOptions(cmd, {"--stall-at", "--stall-for", "--stall-factor"},
+                                    "needs --stall-agent");
     if (*run) {
       // options of the other transport are refused, not ignored
       if (transport == "dds") {
@@ -192,6 +206,10 @@ int main(int argc, char** argv) {
                                     "applies to --transport dds only");
       }
       cotrans::Scenario sc = load(run_file, duration, speed_margin);
+      dds.stall.validate(sc.team.agents());  // before any output directory or process
+      if (dds.stall.any() && ro.controller != "decentralized")
+        throw std::invalid_argument(
+            "--stall-agent: the stall fault applies to the decentralized controller's agents");
       if (!plant.empty()) sc.spec.plant.type = plant;
       if (plant_dt > 0.0) {
         if (transport == "dds")
@@ -218,6 +236,7 @@ int main(int argc, char** argv) {
         launch.speed_margin = speed_margin;
         return cotrans::app::runTeamProcesses(sc, launch, ro, dds);
       }
+      ro.stall = dds.stall;
       return cotrans::app::runScenario(sc, ro);
     }
     if (*agent_cmd) {
@@ -225,7 +244,7 @@ int main(int argc, char** argv) {
       if (agent_id > sc.team.agents())
         throw std::invalid_argument("--id: 1.." + std::to_string(sc.team.agents()) +
                                     " expected, got " + std::to_string(agent_id));
-      return cotrans::app::runAgentCommand(sc, agent_id - 1, agent_dds);
+      return cotrans::app::runAgentCommand(sc, agent_id - 1, agent_dds, agent_kill_at);
     }
     if (*plant_cmd) {
       const cotrans::Scenario sc = load(plant_file, plant_duration, plant_speed_margin);

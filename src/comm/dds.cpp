@@ -111,13 +111,19 @@ struct Wire<MeasuredState> {
   static const dds_topic_descriptor_t* descriptor() {
     return &cotrans_msg_dds__MeasuredState__desc;
   }
-  struct Buffers {};
-  static C toWire(const MeasuredState& s, Buffers&) {
+  struct Buffers {
+    std::vector<int32_t> applied;
+  };
+  static C toWire(const MeasuredState& s, Buffers& b) {
     C c{};
     c.sample = s.sample;
     c.stamp = s.stamp;
     c.x = view(s.x.data(), s.x.size());
     c.u = view(s.u.data(), s.u.size());
+    b.applied.assign(s.applied.begin(), s.applied.end());
+    c.applied._maximum = c.applied._length = static_cast<uint32_t>(b.applied.size());
+    c.applied._buffer = b.applied.data();
+    c.applied._release = false;
     c.done = s.done;
     c.scenario_digest = s.scenario_digest;
     return c;
@@ -128,6 +134,8 @@ struct Wire<MeasuredState> {
     w.stamp = c.stamp;
     w.x = span(c.x);
     w.u = span(c.u);
+    if (c.applied._length > 0 && c.applied._buffer)
+      w.applied = {c.applied._buffer, c.applied._length};
     w.done = c.done;
     w.scenario_digest = c.scenario_digest;
     return w;
@@ -142,6 +150,7 @@ struct Wire<AgentStatus> {
   static const dds_topic_descriptor_t* descriptor() { return &cotrans_msg_dds__AgentStatus__desc; }
   struct Buffers {
     std::vector<int32_t> rejected;
+    std::vector<double> u_plan;
   };
   static C toWire(const AgentStatus& s, Buffers& b) {
     C c{};
@@ -149,6 +158,8 @@ struct Wire<AgentStatus> {
     c.sample = s.sample;
     c.stamp = s.stamp;
     c.u = view(s.u.data(), s.u.size());
+    b.u_plan = flatten(s.u_plan);
+    c.u_plan = view(b.u_plan);
     c.solve_ms = s.solve_ms;
     c.preparation_ms = s.preparation_ms;
     c.feedback_ms = s.feedback_ms;
@@ -182,6 +193,7 @@ struct Wire<AgentStatus> {
     s.sample = c.sample;
     s.stamp = c.stamp;
     w.u = span(c.u);
+    w.u_plan = span(c.u_plan);
     if (c.rejected._length > 0 && c.rejected._buffer)
       w.rejected = {c.rejected._buffer, c.rejected._length};
     s.solve_ms = c.solve_ms;

@@ -199,6 +199,9 @@ std::optional<Rejection> validateSample(const MeasuredStateWire& w, const TeamSh
     const bool empty_done = w.done && w.x.empty();
     if (!empty_done) COTRANS_RETURN_IF(sizeIs(w.x.size(), nx, "x", "[q_i; qd_i] of every agent"));
     if (!(w.done && w.u.empty())) COTRANS_RETURN_IF(sizeIs(w.u.size(), nu, "u", "m per agent"));
+    if (!w.applied.empty())
+      COTRANS_RETURN_IF(sizeIs(w.applied.size(), static_cast<std::size_t>(shape->agents()),
+                               "applied", "one per agent, or none"));
   } else {
     if (w.x.size() > kMaxStateEntries)
       return reject(RejectReason::kSize, "x",
@@ -206,11 +209,18 @@ std::optional<Rejection> validateSample(const MeasuredStateWire& w, const TeamSh
     if (w.u.size() > kMaxInputEntries)
       return reject(RejectReason::kSize, "u",
                     format("{} entries, at most {}", w.u.size(), kMaxInputEntries));
+    if (w.applied.size() > kMaxInputEntries)
+      return reject(RejectReason::kSize, "applied",
+                    format("{} entries, at most {}", w.applied.size(), kMaxInputEntries));
   }
   COTRANS_RETURN_IF(finiteCheck(w.stamp, "stamp"));
   COTRANS_RETURN_IF(finiteCheck(w.x, "x"));
   COTRANS_RETURN_IF(finiteCheck(w.u, "u"));
   COTRANS_RETURN_IF(nonNegative(w.sample, "sample"));
+  for (std::size_t k = 0; k < w.applied.size(); ++k)
+    if (w.applied[k] < 0 || w.applied[k] > 3)
+      return reject(RejectReason::kValue, "applied",
+                    format("entry {} is {}, 0..3 expected", k, w.applied[k]));
   if (w.stamp < 0) return reject(RejectReason::kValue, "stamp", format("{} < 0", w.stamp));
   return std::nullopt;
 }
@@ -225,14 +235,30 @@ std::optional<Rejection> validateSample(const AgentStatusWire& w, const TeamShap
   if (shape) {
     COTRANS_RETURN_IF(
         sizeIs(w.u.size(), static_cast<std::size_t>(shape->m), "u", "the task dimension m"));
-  } else if (w.u.size() > static_cast<std::size_t>(kMaxTask)) {
-    return reject(RejectReason::kSize, "u", format("{} entries, at most {}", w.u.size(), kMaxTask));
+    // the plan: whole inputs of dimension m, at most the sender's horizon N of them
+    const auto m = static_cast<std::size_t>(shape->m);
+    const auto horizon =
+        static_cast<std::size_t>(shape->nodes[static_cast<std::size_t>(s.sender)] - 1);
+    if (w.u_plan.size() % m != 0 || w.u_plan.size() > horizon * m)
+      return reject(RejectReason::kSize, "u_plan",
+                    format("{} entries, a multiple of m = {} and at most N m = {} expected",
+                           w.u_plan.size(), m, horizon * m));
+  } else {
+    if (w.u.size() > static_cast<std::size_t>(kMaxTask))
+      return reject(RejectReason::kSize, "u",
+                    format("{} entries, at most {}", w.u.size(), kMaxTask));
+    if (w.u_plan.size() > (kMaxNodes - 1) * w.u.size() ||
+        (!w.u.empty() && w.u_plan.size() % w.u.size() != 0))
+      return reject(RejectReason::kSize, "u_plan",
+                    format("{} entries, a multiple of the {} of u and at most {} inputs expected",
+                           w.u_plan.size(), w.u.size(), kMaxNodes - 1));
   }
   if (w.rejected.size() > static_cast<std::size_t>(kRejectReasons))
     return reject(RejectReason::kSize, "rejected",
                   format("{} entries, at most {} reasons", w.rejected.size(), kRejectReasons));
   COTRANS_RETURN_IF(finiteCheck(s.stamp, "stamp"));
   COTRANS_RETURN_IF(finiteCheck(w.u, "u"));
+  COTRANS_RETURN_IF(finiteCheck(w.u_plan, "u_plan"));
   COTRANS_RETURN_IF(finiteCheck(s.solve_ms, "solve_ms"));
   COTRANS_RETURN_IF(finiteCheck(s.preparation_ms, "preparation_ms"));
   COTRANS_RETURN_IF(finiteCheck(s.feedback_ms, "feedback_ms"));
@@ -318,6 +344,7 @@ MeasuredState toMessage(const MeasuredStateWire& w) {
   s.stamp = w.stamp;
   s.x = Eigen::Map<const Eigen::VectorXd>(w.x.data(), static_cast<Eigen::Index>(w.x.size()));
   s.u = Eigen::Map<const Eigen::VectorXd>(w.u.data(), static_cast<Eigen::Index>(w.u.size()));
+  s.applied.assign(w.applied.begin(), w.applied.end());
   s.done = w.done;
   s.scenario_digest = w.scenario_digest;
   return s;
@@ -328,6 +355,10 @@ AgentStatus toMessage(const AgentStatusWire& w) {
     throw std::invalid_argument("AgentStatus: " + r->field + ": " + r->detail);
   AgentStatus s = w.fields;
   s.u = Eigen::Map<const Eigen::VectorXd>(w.u.data(), static_cast<Eigen::Index>(w.u.size()));
+  s.u_plan.clear();
+  for (std::size_t k = 0; k + w.u.size() <= w.u_plan.size() && !w.u.empty(); k += w.u.size())
+    s.u_plan.push_back(Eigen::Map<const Eigen::VectorXd>(w.u_plan.data() + k,
+                                                         static_cast<Eigen::Index>(w.u.size())));
   s.rejected.assign(w.rejected.begin(), w.rejected.end());
   return s;
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace cotrans {
 
@@ -218,6 +219,15 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
   return r;
 }
 
+std::vector<VecT<double>> DecentralizedAgent::plannedInputs() const {
+  std::vector<VecT<double>> inputs = ctrl_->plannedInputs();
+  if (sc_.spec.controller.disturbance_gain > 0.0) {
+    const Eigen::VectorXd& u_max = sc_.settingsOf(id_).u_max;
+    for (VecT<double>& u : inputs) u = VecT<double>(u - w_hat_).cwiseMax(-u_max).cwiseMin(u_max);
+  }
+  return inputs;
+}
+
 VecT<double> DecentralizedAgent::objectPose(const Eigen::VectorXd& x) {
   const TeamModel& team = sc_.team;
   RobotData& r0 = rdata_[0];
@@ -236,6 +246,69 @@ AgentStepResult DecentralizedAgent::brake(const Eigen::VectorXd& x) {
   u_ = r.u;
   u_model_ = u_ + w_hat_;
   return r;
+}
+
+PlantFallback::PlantFallback(const Scenario& sc, int id, std::string solver)
+    : sc_(sc), id_(id), solver_(std::move(solver)) {}
+
+PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<double>& u) {
+  if (const VecT<double>* planned = keeper_.inputAt(j)) {
+    // within the set U_i around the input applied last: a no-op along one plan (its inputs
+    // keep the rate bound from each other), a clip when a newer plan (a late input's) replaces
+    // the one the robot was following
+    const AgentOcpSettings& st = sc_.settingsOf(id_);
+    const double step = st.du_max * st.dt;
+    VecT<double> v = *planned;
+    for (Eigen::Index c = 0; c < v.size(); ++c) {
+      if (std::isfinite(step)) v(c) = std::clamp(v(c), u(c) - step, u(c) + step);
+      if (c < st.u_max.size()) v(c) = std::clamp(v(c), -st.u_max(c), st.u_max(c));
+    }
+    u = v;
+    return Kind::kPlanKeeper;
+  }
+  if (!stop_)
+    // one real-time iteration per instant, warm-started from the last: a bounded cost whatever
+    // the agents' solver (the plant's own computation must fit in its period when paced)
+    stop_ = std::make_unique<DecentralizedAgent>(sc_, id_, makeSolver("sqp-rti", sc_.solver));
+  DecentralizedAgent& a = *stop_;
+  // its own plan aged while it was not used; the rate bound starts from the input applied
+  if (last_stop_ >= 0 && j - last_stop_ > 1) a.elapse(j - last_stop_ - 1);
+  last_stop_ = j;
+  a.setInput(u);
+  const VecT<double> pose = a.objectPose(x);
+  const DecentralizedAgent::PredictionOf none = [](int) -> const Prediction* { return nullptr; };
+  const AgentStepResult r = a.step(j, j * sc_.dt, x, none, nullptr, &pose);
+  u = a.u();
+  return r.fallback && r.fallback_kind == FallbackKind::kBrake ? Kind::kBrake : Kind::kStop;
+}
+
+const char* toString(PlantFallback::Kind k) {
+  switch (k) {
+    case PlantFallback::Kind::kPlanKeeper:
+      return "plan-keeper";
+    case PlantFallback::Kind::kStop:
+      return "plant-stop";
+    case PlantFallback::Kind::kBrake:
+      return "plant-brake";
+  }
+  return "?";
+}
+
+void recordPlantInput(PlantFallback::Kind kind, AgentRunStats& st, TransportStats& ts) {
+  if (kind == PlantFallback::Kind::kPlanKeeper)
+    ++ts.plan_keeper_inputs;
+  else if (kind == PlantFallback::Kind::kStop)
+    ++ts.plant_stops;
+  else
+    ++ts.plant_brakes;
+  if (st.prefetch_ms.size() == st.solve_ms.size()) st.prefetch_ms.push_back(0.0);  // (in process)
+  st.solve_ms.push_back(0.0);
+  st.preparation_ms.push_back(0.0);
+  st.feedback_ms.push_back(0.0);
+  st.iterations.push_back(0);
+  st.status.emplace_back("no-input");
+  st.fallback.emplace_back(toString(kind));
+  st.tracking_residual.push_back(0.0);
 }
 
 void recordStep(const AgentStepResult& r, AgentRunStats& st) {

@@ -175,6 +175,7 @@ int main(int argc, char** argv) {
                                              [&](const cotrans_msg_dds__MeasuredState_& s) {
                                                if (s.done || s.x._length == 0) return;
                                                S.c = s;
+                                               S.c.applied = {};  // (the loan's)
                                                S.x = copy(s.x);
                                                S.u = copy(s.u);
                                                have_state = true;
@@ -185,6 +186,7 @@ int main(int argc, char** argv) {
           A.c.solver_status = nullptr;  // the strings are the loan's: set below
           A.c.fallback = nullptr;
           A.c.rejected = {};
+          A.c.u_plan = {};  // (the loan's; an empty plan is valid)
           A.u = copy(a.u);
           have_status = true;
         });

@@ -301,6 +301,7 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   s.stamp = 0.3;
   s.x = Eigen::VectorXd::LinSpaced(6, -1.0, 1.5);
   s.u = Eigen::VectorXd::Constant(2, 4.25);
+  s.applied = {0, 3};
   s.done = true;
   s.scenario_digest = 42;
   ws.write(s);
@@ -309,6 +310,7 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   a.sample = 3;
   a.stamp = 0.3;
   a.u = VecT<double>::Constant(3, -2.5);
+  a.u_plan = {VecT<double>::Constant(3, -2.5), VecT<double>::Constant(3, 1.25)};
   a.solve_ms = 2.5;
   a.iterations = 7;
   a.solver_status = "solved";
@@ -330,10 +332,13 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   EXPECT_EQ(std::get<std::vector<double>>(vs["x"]),
             std::vector<double>(s.x.data(), s.x.data() + 6));
   EXPECT_EQ(std::get<std::vector<double>>(vs["u"]), std::vector<double>(2, 4.25));
+  EXPECT_EQ(std::get<std::vector<double>>(vs["applied"]), (std::vector<double>{0, 3}));
   EXPECT_TRUE(std::get<bool>(vs["done"]));
   auto va = CdrDecoder(ab.front()).decode(msgFields("AgentStatus.msg"));
   EXPECT_EQ(std::get<long long>(va["sender"]), 1);
   EXPECT_EQ(std::get<std::vector<double>>(va["u"]), std::vector<double>(3, -2.5));
+  EXPECT_EQ(std::get<std::vector<double>>(va["u_plan"]),
+            (std::vector<double>{-2.5, -2.5, -2.5, 1.25, 1.25, 1.25}));
   EXPECT_EQ(std::get<double>(va["solve_ms"]), 2.5);
   EXPECT_EQ(std::get<long long>(va["iterations"]), 7);
   EXPECT_EQ(std::get<std::string>(va["solver_status"]), "solved");

@@ -4,11 +4,15 @@
 // messages it has, in priority order, and sends its input back. Where the paper assumes
 // perfect communication (Assumption 2), the agents detect stale or missing predictions and dead
 // or silent peers through the DDS QoS and fall back safely (the shifted last prediction while
-// fresh enough, else the team holds by braking within the input bounds).
+// fresh enough, else the team holds: each agent solves toward rest with every constraint). The
+// plant runs a robot whose input is late or missing on its agent's kept plan, then stops it
+// with that agent's own FHOCP (PlantFallback, sim/decentralized_agent.hpp); in paced mode it
+// does not wait for the inputs at all.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "cotrans/comm/dds.hpp"
@@ -39,6 +43,19 @@ struct DdsTeamOptions {
   double lease_s = 0.5;     ///< LIVELINESS lease of every writer
   double deadline_s = 1.0;  ///< DEADLINE period of every reader
   FaultModel faults;        ///< applied to the predictions each agent sends
+  /// The stall fault (comm/faults.hpp), in simulated time: the stalled agent sends nothing at
+  /// the instants it covers (factor 1), or its solves take `factor` times longer (paced only).
+  /// Every process of the team gets it: the plant does not wait for a stalled input.
+  StallFault stall;
+  /// Paced mode (> 0): the plant advances simulated time at `pace` times wall-clock speed (1:
+  /// the robot's own period h per h of wall time) and does not wait for the agents: at each
+  /// sampling instant it applies the inputs that arrived within h / pace wall seconds of the
+  /// state, and for a missing one the agent's kept plan, then the brake. 0: lock-step or real
+  /// time as above (the plant waits for the inputs).
+  double pace = 0.0;
+  /// Agent: called with the simulated time t_j of every measured state it acts on, before it
+  /// acts (the CLI's paced kill fault: `run --kill-agent` with --pace kills in simulated time).
+  std::function<void(double t)> on_state;
   /// --security: the SROS2-style keystore of DDS Security (scripts/make-dds-security.sh);
   /// empty: off. Each process uses its role's enclave (plantEnclave(), agentEnclave(id)), or
   /// --enclave.

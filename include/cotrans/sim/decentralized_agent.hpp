@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "cotrans/agent/agent_controller.hpp"
+#include "cotrans/agent/plan_keeper.hpp"
 #include "cotrans/comm/messages.hpp"
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/closed_loop.hpp"
@@ -53,6 +54,12 @@ class DecentralizedAgent {
   AgentStepResult brake(const Eigen::VectorXd& x);
   /// The current plan as a message.
   Prediction prediction(int j, double t) { return ctrl_->prediction(j, t); }
+  /// The inputs the current plan applies from this instant on (AgentController::plannedInputs),
+  /// as applied to the plant: with offset-free control less the disturbance estimate, within
+  /// the input box. Sent with every input (AgentStatus::u_plan) for the plant's plan keeper.
+  std::vector<VecT<double>> plannedInputs() const;
+  /// `instants` sampling instants passed without a step (a stall): the plan ages by as many.
+  void elapse(int instants) { ctrl_->elapse(instants); }
   /// The input applied over the current interval (zero before the first step).
   const VecT<double>& u() const { return u_; }
   /// Sets the input applied so far (a process that joins a running team reads it from the
@@ -83,5 +90,42 @@ inline std::size_t shiftedNode(int k, int made, int j, std::size_t nodes) {
 
 /// Appends one step's solver report to the agent's run statistics.
 void recordStep(const AgentStepResult& r, AgentRunStats& st);
+
+/// What the plant applies to agent i's robot at an instant without the agent's input (late,
+/// stalled or dead; docs/transport.md, "The plan keeper"): the agent's last received plan
+/// shifted by the instants elapsed while it lasts (kept within the input and rate bounds around
+/// the input applied last, which matters only when a newer plan replaced the one followed); then
+/// the robot's own stop: its FHOCP solved toward rest at the measured object pose (the hold, with
+/// the obstacles, the other agents' measured volumes and every bound of the agent's problem), by
+/// one real-time iteration per instant (sqp-rti, whatever the agents' solver: bounded cost); and
+/// only when that solve is not usable, the brake (agent/fallback.hpp), from the measured state and
+/// the input applied last.
+class PlantFallback {
+ public:
+  enum class Kind { kPlanKeeper, kStop, kBrake };
+  PlantFallback(const Scenario& sc, int id, std::string solver);
+  /// A received plan (AgentStatus::u_plan, made at instant `sample`); older ones are ignored.
+  void keep(int sample, std::vector<VecT<double>> inputs) {
+    keeper_.keep(sample, std::move(inputs));
+  }
+  const PlanKeeper& keeper() const { return keeper_; }
+  /// The input for instant j: u holds the input applied last and receives the one to apply.
+  Kind apply(int j, const Eigen::VectorXd& x, VecT<double>& u);
+
+ private:
+  const Scenario& sc_;
+  int id_;
+  std::string solver_;
+  PlanKeeper keeper_;
+  std::unique_ptr<DecentralizedAgent> stop_;  ///< the robot's own NMPC, made at the first stop
+  int last_stop_ = -1;                        ///< the instant it solved last
+};
+
+/// "plan-keeper", "plant-stop" or "plant-brake" (solves.csv's fallback column).
+const char* toString(PlantFallback::Kind k);
+/// Records an instant the plant applied `kind` to agent st's robot: a row of the agent's
+/// statistics (status "no-input") and the transport's counts (plan_keeper_inputs, plant_stops or
+/// plant_brakes).
+void recordPlantInput(PlantFallback::Kind kind, AgentRunStats& st, TransportStats& ts);
 
 }  // namespace cotrans
