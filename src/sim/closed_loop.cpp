@@ -466,7 +466,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   // the last instant, holds the team; every agent follows a hold announced at this instant (by
   // a higher-priority agent) or the previous one
   std::vector<PlantFallback> plant_side;
-  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i, options.solver);
+  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i);
   std::vector<int> last_step(static_cast<std::size_t>(N), -1);
   std::vector<char> held_before(static_cast<std::size_t>(N), 0);
   bool braked_before = false;

@@ -563,7 +563,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   // what the plant applies for an instant without an input from an agent: its kept plan, then
   // the robot's own brake
   std::vector<PlantFallback> plant_side;
-  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i, o.solver);
+  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i);
   std::set<int> lost;  // agents without an input at the last instant
   // paced: the instant of each agent's newest input (applied or late): a sign of life
   std::vector<int> heard(static_cast<std::size_t>(N), -1);

@@ -248,8 +248,7 @@ AgentStepResult DecentralizedAgent::brake(const Eigen::VectorXd& x) {
   return r;
 }
 
-PlantFallback::PlantFallback(const Scenario& sc, int id, std::string solver)
-    : sc_(sc), id_(id), solver_(std::move(solver)) {}
+PlantFallback::PlantFallback(const Scenario& sc, int id) : sc_(sc), id_(id) {}
 
 PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<double>& u) {
   if (const VecT<double>* planned = keeper_.inputAt(j)) {

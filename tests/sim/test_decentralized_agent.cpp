@@ -67,7 +67,7 @@ TEST(PlantFallback, KeptPlanWithinTheRateBoundThenTheRobotsOwnStop) {
   const double step = st.du_max * st.dt;
   ASSERT_TRUE(std::isfinite(step));
   const Eigen::VectorXd x = teamState(sc.team, sc.q0);
-  PlantFallback f(sc, 0, "sqp");
+  PlantFallback f(sc, 0);
   std::vector<VecT<double>> plan;
   for (int k = 0; k < 3; ++k) plan.push_back(VecT<double>::Constant(sc.team.m(), 0.1 * k));
   f.keep(10, plan);

@@ -103,7 +103,7 @@ void recordStep(const AgentStepResult& r, AgentRunStats& st);
 class PlantFallback {
  public:
   enum class Kind { kPlanKeeper, kStop, kBrake };
-  PlantFallback(const Scenario& sc, int id, std::string solver);
+  PlantFallback(const Scenario& sc, int id);
   /// A received plan (AgentStatus::u_plan, made at instant `sample`); older ones are ignored.
   void keep(int sample, std::vector<VecT<double>> inputs) {
     keeper_.keep(sample, std::move(inputs));
@@ -115,7 +115,6 @@ class PlantFallback {
  private:
   const Scenario& sc_;
   int id_;
-  std::string solver_;
   PlanKeeper keeper_;
   std::unique_ptr<DecentralizedAgent> stop_;  ///< the robot's own NMPC, made at the first stop
   int last_stop_ = -1;                        ///< the instant it solved last
