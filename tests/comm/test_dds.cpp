@@ -15,6 +15,7 @@
 #include <variant>
 
 #include "cotrans/comm/dds.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 
 namespace cotrans {
 namespace {
