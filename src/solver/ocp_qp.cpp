@@ -33,6 +33,11 @@ double infNorm(const Eigen::VectorXd& v) {
   return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff();
 }
 
+// the penalty of bound j of stage k (0: hard, also for vectors a hand-filled QP left empty)
+double softOf(const std::vector<Eigen::VectorXd>& rho, std::size_t k, int j) {
+  return k < rho.size() && j < rho[k].size() ? rho[k](j) : 0.0;
+}
+
 }  // namespace
 
 OcpQp::OcpQp(const OcpQpDims& d) : dims(d) {
@@ -50,6 +55,7 @@ OcpQp::OcpQp(const OcpQpDims& d) : dims(d) {
   Q.resize(n), S.resize(n), R.resize(n), q.resize(n), r.resize(n);
   lbx.resize(n), ubx.resize(n), lbu.resize(n), ubu.resize(n);
   C.resize(n), D.resize(n), lg.resize(n), ug.resize(n), soft.resize(n);
+  soft_x.resize(n), soft_u.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const int nx = d.nx[k], nu = d.nu[k], ng = d.ng[k];
     Q[k] = Eigen::MatrixXd::Zero(nx, nx);
@@ -66,6 +72,8 @@ OcpQp::OcpQp(const OcpQpDims& d) : dims(d) {
     lg[k] = Eigen::VectorXd::Constant(ng, -kInf);
     ug[k] = Eigen::VectorXd::Constant(ng, kInf);
     soft[k] = Eigen::VectorXd::Zero(ng);
+    soft_x[k] = Eigen::VectorXd::Zero(nx);
+    soft_u[k] = Eigen::VectorXd::Zero(nu);
   }
 }
 
@@ -75,6 +83,7 @@ OcpQpSolution::OcpQpSolution(const OcpQpDims& d) {
   x.resize(n), u.resize(n), pi.resize(n);
   lam_lbx.resize(n), lam_ubx.resize(n), lam_lbu.resize(n), lam_ubu.resize(n);
   lam_lg.resize(n), lam_ug.resize(n), s_lg.resize(n), s_ug.resize(n);
+  s_lbx.resize(n), s_ubx.resize(n), s_lbu.resize(n), s_ubu.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     x[k] = Eigen::VectorXd::Zero(d.nx[k]);
     u[k] = Eigen::VectorXd::Zero(d.nu[k]);
@@ -82,6 +91,8 @@ OcpQpSolution::OcpQpSolution(const OcpQpDims& d) {
     lam_lbx[k] = lam_ubx[k] = Eigen::VectorXd::Zero(d.nx[k]);
     lam_lbu[k] = lam_ubu[k] = Eigen::VectorXd::Zero(d.nu[k]);
     lam_lg[k] = lam_ug[k] = s_lg[k] = s_ug[k] = Eigen::VectorXd::Zero(d.ng[k]);
+    s_lbx[k] = s_ubx[k] = Eigen::VectorXd::Zero(d.nx[k]);
+    s_lbu[k] = s_ubu[k] = Eigen::VectorXd::Zero(d.nu[k]);
   }
 }
 
@@ -112,6 +123,14 @@ double ocpQpObjective(const OcpQp& qp, const OcpQpSolution& sol) {
     f += 0.5 * x.dot(qp.Q[kk] * x) + 0.5 * u.dot(qp.R[kk] * u) + u.dot(qp.S[kk] * x) +
          qp.q[kk].dot(x) + qp.r[kk].dot(u);
     f += qp.soft[kk].dot(sol.s_lg[kk] + sol.s_ug[kk]);
+    auto box = [&](const std::vector<Eigen::VectorXd>& rho, const std::vector<Eigen::VectorXd>& lo,
+                   const std::vector<Eigen::VectorXd>& up) {
+      if (rho.size() > kk && lo.size() > kk && up.size() > kk && rho[kk].size() > 0 &&
+          rho[kk].size() == lo[kk].size() && rho[kk].size() == up[kk].size())
+        f += rho[kk].dot(lo[kk] + up[kk]);
+    };
+    if (k > 0) box(qp.soft_x, sol.s_lbx, sol.s_ubx);
+    box(qp.soft_u, sol.s_lbu, sol.s_ubu);
   }
   return f;
 }
@@ -710,16 +729,20 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       const bool lower = i < M;
       double bound;
       bool soft = false;
+      double rho = 0.0;  // the L1 penalty of a soft slot
       if (j < s.nu) {
         bound = lower ? qp.lbu[kk](j) : qp.ubu[kk](j);
+        rho = softOf(qp.soft_u, kk, j);
       } else if (j < s.nu + s.nx) {
         bound =
             k == 0 ? (lower ? -kInf : kInf) : (lower ? qp.lbx[kk](j - s.nu) : qp.ubx[kk](j - s.nu));
+        if (k > 0) rho = softOf(qp.soft_x, kk, j - s.nu);
       } else {
         const int r = j - s.nu - s.nx;
         bound = lower ? qp.lg[kk](r) : qp.ug[kk](r);
-        soft = qp.soft[kk](r) > 0.0;
+        rho = qp.soft[kk](r);
       }
+      soft = rho > 0.0;
       if (std::isnan(bound)) throw std::invalid_argument("ocp qp: NaN bound");
       s.active(i) = std::isfinite(bound);
       s.is_soft(i) = s.active(i) && soft;
@@ -749,7 +772,7 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       if (!s.is_eq(i)) ++n_comp;
       if (s.is_soft(i)) {
         ++n_comp;
-        s.rho(i) = qp.soft[kk](j - s.nu - s.nx);
+        s.rho(i) = rho;
         scale_rho = std::max(scale_rho, 1.0 + s.rho(i));
       }
       s.beta(i) = lower ? bound : -bound;
@@ -964,6 +987,18 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       sol.lam_lbx[kk](j) = lamOf(s.nu + j);
       sol.lam_ubx[kk](j) = lamOf(M + s.nu + j);
     }
+    if (sol.s_lbu.size() > kk && sol.s_ubu.size() > kk && sol.s_lbu[kk].size() == s.nu &&
+        sol.s_ubu[kk].size() == s.nu)
+      for (int j = 0; j < s.nu; ++j) {
+        sol.s_lbu[kk](j) = slackOf(j);
+        sol.s_ubu[kk](j) = slackOf(M + j);
+      }
+    if (sol.s_lbx.size() > kk && sol.s_ubx.size() > kk && sol.s_lbx[kk].size() == s.nx &&
+        sol.s_ubx[kk].size() == s.nx)
+      for (int j = 0; j < s.nx; ++j) {
+        sol.s_lbx[kk](j) = slackOf(s.nu + j);
+        sol.s_ubx[kk](j) = slackOf(M + s.nu + j);
+      }
     for (int r = 0; r < s.ng; ++r) {
       const int il = s.nu + s.nx + r;
       sol.lam_lg[kk](r) = lamOf(il);

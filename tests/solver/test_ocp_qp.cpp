@@ -1416,6 +1416,55 @@ TEST(OcpQp, InfeasibleProblemsAreReportedAndSofteningSolvesThem) {
   }
 }
 
+// A soft state bound (OcpQp::soft_x) is the soft general row e_j^T x_k with the same side: on a
+// QP whose hard box no input reaches, the same solution, objective and slack (the row checked
+// against the dense reference and the KKT conditions).
+TEST(OcpQp, SoftStateBoundsEqualSoftRowsOnTheSameState) {
+  std::mt19937 rng(43);
+  constexpr double kRho = 1e3;
+  for (int t = 0; t < 4; ++t) {
+    PlantedQp p = baseQp(rng);
+    OcpQp box = p.qp;
+    const std::size_t n = sz(box.dims.N + 1);
+    const int nx1 = box.dims.nx[1];
+    const int j = uniformInt(rng, 0, nx1 - 1);
+    const double lo = maxReachable(box, Eigen::RowVectorXd::Unit(nx1, j)) + 0.5;
+    box.soft_x.assign(n, Eigen::VectorXd());
+    for (std::size_t k = 0; k < n; ++k) box.soft_x[k] = Eigen::VectorXd::Zero(box.dims.nx[k]);
+    box.lbx[1](j) = lo;  // x_1,j >= lo: out of reach of every u_0 in its box
+    box.ubx[1](j) = kInf;
+    box.C[1].row(0).setZero();  // row 0 of stage 1 absent: it carries the bound in `row`
+    box.D[1].row(0).setZero();
+    box.lg[1](0) = -kInf;
+    box.ug[1](0) = kInf;
+    box.soft[1](0) = 0.0;
+    expectInfeasible(box, "unreachable hard state bound");
+    OcpQp row = box;
+    box.soft_x[1](j) = kRho;
+    row.lbx[1](j) = -kInf;
+    row.C[1](0, j) = 1.0;
+    row.lg[1](0) = lo;
+    row.soft[1](0) = kRho;
+    const Solved sb = solveQp(box), sr = solveQp(row);
+    expectSolvedLikeReference(row, sr, denseReference(row), true, "soft row on x_1,j");
+    ASSERT_EQ(sb.result.status, OcpQpStatus::kSolved) << describe(sb.result);
+    EXPECT_GE(sb.sol.s_lbx[1](j), 0.5 - kTol);
+    EXPECT_NEAR(sb.sol.s_lbx[1](j), sr.sol.s_lg[1](0), kTol);
+    EXPECT_EQ(sb.sol.s_ubx[1](j), 0.0);  // no upper side
+    EXPECT_TRUE(near(sb.result.objective, sr.result.objective, kTol))
+        << sb.result.objective << " vs " << sr.result.objective;
+    EXPECT_TRUE(near(ocpQpObjective(box, sb.sol), sb.result.objective, 1e-12));
+    for (std::size_t k = 0; k < n; ++k) {
+      EXPECT_LT((sb.sol.u[k] - sr.sol.u[k]).cwiseAbs().maxCoeff(), 1e-7) << "stage " << k;
+      if (k > 0) {
+        EXPECT_LT((sb.sol.x[k] - sr.sol.x[k]).cwiseAbs().maxCoeff(), 1e-7) << k;
+      }
+    }
+    // the violated side's multiplier is the penalty (exact L1: rho per unit of violation)
+    EXPECT_NEAR(sb.sol.lam_lbx[1](j), kRho, 1e-6 * kRho);
+  }
+}
+
 TEST(OcpQp, SoftenedContradictingEqualitiesTakeUpTheirGap) {
   // two soft equalities 0.4 apart on the same quantity c = C x + D u: the slacks take up at least
   // the gap (exactly 0.4 when c can lie in [-0.2, 0.2], more when hard constraints push c out)

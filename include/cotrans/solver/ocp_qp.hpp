@@ -5,10 +5,10 @@
 // QPs in dense form and against the KKT conditions (tests/solver/test_ocp_qp.cpp).
 //
 //   min  sum_{k=0}^{N} 1/2 [x_k; u_k]^T [Q_k S_k^T; S_k R_k] [x_k; u_k] + q_k^T x_k + r_k^T u_k
-//                       + sum of rho_k,i (s_lo,k,i + s_up,k,i)                      (soft rows)
+//                       + sum of rho_k,i (s_lo,k,i + s_up,k,i)            (soft rows and bounds)
 //   s.t. x_{k+1} = A_k x_k + B_k u_k + b_k                                 k = 0..N-1
 //        x_0 = x0 (fixed: the initial state is a parameter, not a variable)
-//        lbx_k <= x_k <= ubx_k,  lbu_k <= u_k <= ubu_k                     (k >= 1 for x)
+//        lbx_k <= x_k <= ubx_k,  lbu_k <= u_k <= ubu_k   (k >= 1 for x; soft ones +- their s)
 //        lg_k - s_lo <= C_k x_k + D_k u_k <= ug_k + s_up,  s >= 0           (s = 0 on hard rows)
 // Infinite bounds are absent constraints; lg = ug gives an equality. Stage N may have inputs
 // (nu_N > 0, e.g. slack variables of an NLP) and has no dynamics.
@@ -51,6 +51,10 @@ struct OcpQp {
   /// s_lo, s_up >= 0 with cost rho (s_lo + s_up): an exact penalty, i.e. the solution equals
   /// the hard one whenever that is feasible with multipliers below rho.
   std::vector<Eigen::VectorXd> soft;
+  /// The same for the bounds: an L1 penalty per state bound (k >= 1; nx[k]) and per input bound
+  /// (nu[k]), 0 hard. A soft bound lbx - s_lo <= x <= ubx + s_up, s >= 0, costs rho (s_lo +
+  /// s_up). Empty vectors (a QP filled by hand) are hard bounds.
+  std::vector<Eigen::VectorXd> soft_x, soft_u;
 };
 
 /// Solution: primal, slacks of soft rows and every multiplier.
@@ -61,6 +65,8 @@ struct OcpQpSolution {
   std::vector<Eigen::VectorXd> pi;    ///< pi[k] of x_{k} = A x_{k-1} + ..., k = 1..N (pi[0] = 0)
   std::vector<Eigen::VectorXd> lam_lbx, lam_ubx, lam_lbu, lam_ubu, lam_lg, lam_ug;
   std::vector<Eigen::VectorXd> s_lg, s_ug;  ///< slacks of the soft rows (0 on hard rows)
+  /// slacks of the soft bounds (0 on hard bounds; left alone when not sized)
+  std::vector<Eigen::VectorXd> s_lbx, s_ubx, s_lbu, s_ubu;
 };
 
 struct OcpQpSettings {
