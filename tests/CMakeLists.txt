@@ -16,6 +16,7 @@ set(COTRANS_TEST_SOURCES
   ocp/test_agent_ocp.cpp
   ocp/test_centralized_ocp.cpp
   solver/test_ocp_qp.cpp
+  solver/test_nlp.cpp
   solver/test_sqp_solver.cpp
   agent/test_controllers.cpp
   io/test_scenario_yaml.cpp

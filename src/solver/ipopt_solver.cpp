@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
@@ -156,6 +157,15 @@ double violation(Nlp& nlp, const Eigen::VectorXd& w) {
   return v;
 }
 
+// the hard and the softened violation at w (Nlp::softPenalties)
+void softViolation(Nlp& nlp, const Eigen::VectorXd& w, const Eigen::VectorXd& rho_g,
+                   const Eigen::VectorXd& rho_w, double& hard, double& soft) {
+  Eigen::VectorXd wl, wu, gl, gu, g;
+  nlp.bounds(wl, wu, gl, gu);
+  nlp.constraints(w, g);
+  splitViolation(w, g, wl, wu, gl, gu, rho_g, rho_w, hard, soft);
+}
+
 }  // namespace
 
 struct IpoptSolver::Impl {
@@ -188,9 +198,25 @@ IpoptSolver::IpoptSolver(const NlpSolverSettings& settings) : impl_(std::make_un
 IpoptSolver::~IpoptSolver() = default;
 
 NlpSolveResult IpoptSolver::solve(Nlp& nlp, const NlpPoint& start) {
-  const bool warm = impl_->settings.warm_start && start.lambda_g.size() == nlp.numConstraints();
+  // soft rows and bounds: Ipopt solves their exact-penalty form, the elastic NLP
+  Eigen::VectorXd rho_g, rho_w;
+  std::unique_ptr<ElasticNlp> elastic;
+  NlpPoint lifted;
+  Nlp* target = &nlp;
+  const NlpPoint* from = &start;
+  if (nlp.softPenalties(rho_g, rho_w)) {
+    elastic = std::make_unique<ElasticNlp>(nlp);
+    if (elastic->anySoft()) {
+      lifted = elastic->lift(start);
+      target = elastic.get();
+      from = &lifted;
+    } else {
+      elastic.reset();
+    }
+  }
+  const bool warm = impl_->settings.warm_start && from->lambda_g.size() == target->numConstraints();
   impl_->app->Options()->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
-  Ipopt::SmartPtr<Adapter> adapter = new Adapter(nlp, start, warm);
+  Ipopt::SmartPtr<Adapter> adapter = new Adapter(*target, *from, warm);
   impl_->app->Options()->SetStringValue("hessian_approximation",
                                         adapter->hasHessian() ? "exact" : "limited-memory");
   const auto t0 = std::chrono::steady_clock::now();
@@ -225,9 +251,18 @@ NlpSolveResult IpoptSolver::solve(Nlp& nlp, const NlpPoint& start) {
       break;
   }
   r.point = adapter->result;
-  if (r.point.w.size() != nlp.numVariables()) r.point = start;
+  if (r.point.w.size() != target->numVariables()) r.point = *from;
   r.objective = adapter->objective;
-  r.constraint_violation = violation(nlp, r.point.w);
+  if (elastic) {
+    r.point = elastic->project(r.point);
+    r.objective = nlp.objective(r.point.w);  // the objective without the penalty terms
+    softViolation(nlp, r.point.w, elastic->rowPenalties(), elastic->boundPenalties(),
+                  r.hard_violation, r.soft_violation);
+    r.constraint_violation = std::max(r.hard_violation, r.soft_violation);
+  } else {
+    r.constraint_violation = violation(nlp, r.point.w);
+    r.hard_violation = r.constraint_violation;
+  }
   return r;
 }
 

@@ -57,29 +57,40 @@ struct SqpSolver::Impl {
   std::vector<Eigen::VectorXd> phi;  // rollout: Phi_k, sized as x_{k+1}
   double f = 0.0;
   bool prepared = false;
-  NlpPoint rescue_start;   ///< real-time mode: where a rescue starts (sized once)
-  bool rti_ready = false;  ///< real-time mode: the last result was usable, iterate from it
+  // exact L1 penalties of the rows and bounds (0: hard): the Nlp's (softPenalties), with
+  // SqpSettings::soft_penalty on every general inequality row; updated at every linearization
+  Eigen::VectorXd rho_g, rho_w, nlp_rho_g, nlp_rho_w;
+  bool any_soft = false;        ///< some row or bound is soft (rho > 0)
+  bool any_soft_bound = false;  ///< some variable bound is soft
+  NlpPoint rescue_start;        ///< real-time mode: where a rescue starts (sized once)
+  bool rti_ready = false;       ///< real-time mode: the last result was usable, iterate from it
 
   void setup(Nlp& p, const SqpSettings& settings);
+  /// rho_g, rho_w from the Nlp and the settings (no allocation once sized)
+  void updatePenalties(Nlp& p, const SqpSettings& settings);
   void linearize(Nlp& p, const SqpSettings& settings);
   void stepFromQp();
   bool rollout(Nlp& p, double defect_threshold, NlpSolveResult& res);
   double stationarity();
-  /// Largest violation of a variable bound or a hard inequality row (softened rows excluded).
-  double inequalityViolation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv,
-                             double soft_penalty) const;
+  /// Largest violation of a hard variable bound or a hard inequality row (softened ones
+  /// excluded).
+  double inequalityViolation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv) const;
+  /// The violations a result reports at (wv, gv): constraint (every row and bound), hard, soft
+  /// and inequality (hard bounds and inequality rows).
+  void report(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv, NlpSolveResult& res) const;
   /// A real-time result is usable: dynamics defects within rti_violation_tolerance, bounds and
   /// inequality rows within rti_inequality_tolerance.
   static bool rtiUsable(const NlpSolveResult& r, const SqpSettings& s) {
     return r.ok() && r.constraint_violation <= s.rti_violation_tolerance &&
            r.inequality_violation <= s.rti_inequality_tolerance;
   }
+  /// Largest violation of bounds and rows (softened ones excluded when soft_rows is false),
+  /// with the L1 sum of the hard violations and the penalty-weighted L1 sum of the softened ones
+  /// (sum rho |violation|, the exact-penalty term of the merit function).
   double violation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv, bool soft_rows,
-                   double soft_penalty, double* hard_l1, double* soft_l1) const;
-  bool isSoft(int row, const SqpSettings& s) const {
-    return s.soft_penalty > 0.0 && row_kind[static_cast<std::size_t>(row)] == 2 &&
-           g_lo(row) < g_hi(row);
-  }
+                   double* hard_l1, double* soft_l1) const;
+  bool isSoftRow(int row) const { return any_soft && rho_g(row) > 0.0; }
+  bool isSoftBound(int v) const { return any_soft_bound && rho_w(v) > 0.0; }
 };
 
 void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
@@ -242,14 +253,50 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
     phi[static_cast<std::size_t>(k)].setZero(lay.x_size[static_cast<std::size_t>(k + 1)]);
   jv.setZero(static_cast<Eigen::Index>(jrows.size()));
   hv.setZero(static_cast<Eigen::Index>(hrows.size()));
+  rho_g.setZero(ng);
+  rho_w.setZero(nw);
+  nlp_rho_g.setZero(ng);
+  nlp_rho_w.setZero(nw);
   p.bounds(w_lo, w_hi, g_lo, g_hi);
+  updatePenalties(p, settings);
   prepared = false;
+}
+
+void SqpSolver::Impl::updatePenalties(Nlp& p, const SqpSettings& settings) {
+  const bool from_nlp = p.softPenalties(nlp_rho_g, nlp_rho_w);
+  if (from_nlp && (nlp_rho_g.size() != ng || nlp_rho_w.size() != nw))
+    throw std::invalid_argument("sqp: softPenalties returned vectors of the wrong size");
+  any_soft = any_soft_bound = false;
+  for (int r = 0; r < ng; ++r) {
+    const auto rr = static_cast<std::size_t>(r);
+    double rho = from_nlp ? nlp_rho_g(r) : 0.0;
+    if (!(rho >= 0.0) || !std::isfinite(rho))
+      throw std::invalid_argument("sqp: soft penalties must be finite and non-negative");
+    if (rho > 0.0 && row_kind[rr] != 2)
+      throw std::invalid_argument("sqp: the initial-state and dynamics rows cannot be soft (row " +
+                                  std::to_string(r) + ")");
+    if (settings.soft_penalty > 0.0 && row_kind[rr] == 2 && g_lo(r) < g_hi(r))
+      rho = std::max(rho, settings.soft_penalty);
+    rho_g(r) = rho;
+    any_soft = any_soft || rho > 0.0;
+  }
+  for (int v = 0; v < nw; ++v) {
+    const auto vv = static_cast<std::size_t>(v);
+    double rho = from_nlp ? nlp_rho_w(v) : 0.0;
+    if (!(rho >= 0.0) || !std::isfinite(rho))
+      throw std::invalid_argument("sqp: soft penalties must be finite and non-negative");
+    if (var_kind[vv] == 0 && var_stage[vv] == 0) rho = 0.0;  // x_0 is fixed: it has no bounds
+    rho_w(v) = rho;
+    any_soft_bound = any_soft_bound || rho > 0.0;
+  }
+  any_soft = any_soft || any_soft_bound;
 }
 
 // Evaluates f, grad f, g, J, H at w and fills the QP (qp.x0 = -(x_0 - x0_measured)).
 void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
   const int N = lay.N;
   p.bounds(w_lo, w_hi, g_lo, g_hi);
+  updatePenalties(p, settings);
   p.linearization(w, 1.0, lam, f, grad, g, jv, hv);
   if (jv.size() != static_cast<Eigen::Index>(jac.size()) ||
       hv.size() != static_cast<Eigen::Index>(hess.size()) || g.size() != ng || grad.size() != nw)
@@ -334,11 +381,13 @@ void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
       if (k > 0) {
         qp.lbx[k](o) = w_lo(v) - w(v);
         qp.ubx[k](o) = w_hi(v) - w(v);
+        qp.soft_x[k](o) = rho_w(v);
       }
     } else {
       qp.r[k](o) = grad(v);
       qp.lbu[k](o) = w_lo(v) - w(v);
       qp.ubu[k](o) = w_hi(v) - w(v);
+      qp.soft_u[k](o) = rho_w(v);
     }
   }
   for (int r = 0; r < ng; ++r) {
@@ -355,7 +404,7 @@ void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
       default:
         qp.lg[k](o) = g_lo(r) - g(r);
         qp.ug[k](o) = g_hi(r) - g(r);
-        qp.soft[k](o) = isSoft(r, settings) ? settings.soft_penalty : 0.0;
+        qp.soft[k](o) = rho_g(r);
         break;
     }
   }
@@ -427,22 +476,37 @@ bool SqpSolver::Impl::rollout(Nlp& p, double defect_threshold, NlpSolveResult& r
   }
   res.rollout_stages = N - first;
   p.evaluate(w, res.objective, g_t);
-  res.constraint_violation = violation(w, g_t, true, 0.0, nullptr, nullptr);
-  res.inequality_violation = inequalityViolation(w, g_t, 0.0);
+  report(w, g_t, res);
   res.point.w = w;
   return true;
 }
 
-double SqpSolver::Impl::inequalityViolation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv,
-                                            double soft_penalty) const {
+double SqpSolver::Impl::inequalityViolation(const Eigen::VectorXd& wv,
+                                            const Eigen::VectorXd& gv) const {
   double mx = 0.0;
-  for (int v = 0; v < nw; ++v) mx = std::max({mx, w_lo(v) - wv(v), wv(v) - w_hi(v)});
+  for (int v = 0; v < nw; ++v) {
+    if (isSoftBound(v)) continue;  // softened
+    mx = std::max({mx, w_lo(v) - wv(v), wv(v) - w_hi(v)});
+  }
   for (int r = 0; r < ng; ++r) {
     if (row_kind[static_cast<std::size_t>(r)] != 2) continue;
-    if (soft_penalty > 0.0 && g_lo(r) < g_hi(r)) continue;  // softened
+    if (isSoftRow(r)) continue;  // softened
     mx = std::max({mx, g_lo(r) - gv(r), gv(r) - g_hi(r)});
   }
   return std::isnan(mx) ? std::numeric_limits<double>::infinity() : mx;
+}
+
+void SqpSolver::Impl::report(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv,
+                             NlpSolveResult& res) const {
+  res.constraint_violation = violation(wv, gv, true, nullptr, nullptr);
+  res.inequality_violation = inequalityViolation(wv, gv);
+  if (any_soft) {
+    splitViolation(wv, gv, w_lo, w_hi, g_lo, g_hi, rho_g, rho_w, res.hard_violation,
+                   res.soft_violation);
+  } else {
+    res.hard_violation = res.constraint_violation;
+    res.soft_violation = 0.0;
+  }
 }
 
 // |grad f + J^T lambda_qp - z_lo + z_hi|_inf at the last linearization (grad, jv), with the
@@ -457,20 +521,22 @@ double SqpSolver::Impl::stationarity() {
 // Largest violation of bounds and rows (softened rows excluded when soft_rows is false), with
 // the L1 sums of the hard and the softened violations.
 double SqpSolver::Impl::violation(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv,
-                                  bool soft_rows, double soft_penalty, double* hard_l1,
-                                  double* soft_l1) const {
+                                  bool soft_rows, double* hard_l1, double* soft_l1) const {
   double mx = 0.0, h1 = 0.0, s1 = 0.0;
   for (int v = 0; v < nw; ++v) {
     const double d = std::max({0.0, w_lo(v) - wv(v), wv(v) - w_hi(v)});
-    mx = std::max(mx, d);
-    h1 += d;
+    const bool soft = isSoftBound(v);
+    if (soft)
+      s1 += rho_w(v) * d;
+    else
+      h1 += d;
+    if (!soft || soft_rows) mx = std::max(mx, d);
   }
   for (int r = 0; r < ng; ++r) {
     const double d = std::max({0.0, g_lo(r) - gv(r), gv(r) - g_hi(r)});
-    const bool soft =
-        soft_penalty > 0.0 && row_kind[static_cast<std::size_t>(r)] == 2 && g_lo(r) < g_hi(r);
+    const bool soft = isSoftRow(r);
     if (soft)
-      s1 += d;
+      s1 += rho_g(r) * d;
     else
       h1 += d;
     if (!soft || soft_rows) mx = std::max(mx, d);
@@ -559,9 +625,8 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   res.feedback_time_s = seconds(t0, t1);
   // report the new point (an evaluation outside the feedback latency)
   nlp.evaluate(m.w, res.objective, m.g_t);
-  res.constraint_violation = m.violation(m.w, m.g_t, true, 0.0, nullptr, nullptr);
+  m.report(m.w, m.g_t, res);
   res.violation_tolerance = settings_.rti_violation_tolerance;
-  res.inequality_violation = m.inequalityViolation(m.w, m.g_t, settings_.soft_penalty);
   res.inequality_tolerance = settings_.rti_inequality_tolerance;
   res.point.w = m.w;
   res.point.lambda_g = m.lam;
@@ -643,8 +708,8 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
     }
     m.stepFromQp();
     res.stationarity = m.stationarity();
-    double h1 = 0.0, s1 = 0.0;
-    const double viol = m.violation(m.w, m.g, false, settings_.soft_penalty, &h1, &s1);
+    double h1 = 0.0, s1 = 0.0;  // s1: sum rho |soft violation|
+    const double viol = m.violation(m.w, m.g, false, &h1, &s1);
     const double wn = m.w.cwiseAbs().maxCoeff();
     const double dn = m.dw.cwiseAbs().maxCoeff();
     if (dn <= settings_.tol_step * (1.0 + wn) && viol <= settings_.tol_constraint) {
@@ -657,16 +722,27 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
     // merit penalty: above every multiplier of a hard row or bound
     double lmax = 0.0;
     for (int r = 0; r < m.ng; ++r)
-      if (!m.isSoft(r, settings_)) lmax = std::max(lmax, std::abs(m.lam_qp(r)));
-    lmax = std::max({lmax, m.z_lo.cwiseAbs().maxCoeff(), m.z_hi.cwiseAbs().maxCoeff()});
+      if (!m.isSoftRow(r)) lmax = std::max(lmax, std::abs(m.lam_qp(r)));
+    if (m.any_soft_bound) {
+      for (int v = 0; v < m.nw; ++v)
+        if (!m.isSoftBound(v)) lmax = std::max({lmax, std::abs(m.z_lo(v)), std::abs(m.z_hi(v))});
+    } else {
+      lmax = std::max({lmax, m.z_lo.cwiseAbs().maxCoeff(), m.z_hi.cwiseAbs().maxCoeff()});
+    }
     nu = std::max(nu, settings_.merit_penalty_margin * lmax);
-    const double rho = settings_.soft_penalty;
+    // the exact-penalty term of the softened rows and bounds: sum rho |violation| now (s1) and
+    // sum rho s of the QP's slacks, its linearization at the full step
     double s_qp = 0.0;
-    for (int k = 0; k <= m.lay.N; ++k)
-      s_qp += m.sol.s_lg[static_cast<std::size_t>(k)].sum() +
-              m.sol.s_ug[static_cast<std::size_t>(k)].sum();
-    const double phi0 = m.f + nu * h1 + rho * s1;
-    double slope = m.grad.dot(m.dw) - nu * h1 + rho * (s_qp - s1);
+    if (m.any_soft) {
+      for (int k = 0; k <= m.lay.N; ++k) {
+        const auto kk = static_cast<std::size_t>(k);
+        s_qp += m.qp.soft[kk].dot(m.sol.s_lg[kk] + m.sol.s_ug[kk]);
+        if (k > 0) s_qp += m.qp.soft_x[kk].dot(m.sol.s_lbx[kk] + m.sol.s_ubx[kk]);
+        s_qp += m.qp.soft_u[kk].dot(m.sol.s_lbu[kk] + m.sol.s_ubu[kk]);
+      }
+    }
+    const double phi0 = m.f + nu * h1 + s1;
+    double slope = m.grad.dot(m.dw) - nu * h1 + (s_qp - s1);
     if (!(slope < 0.0)) slope = 0.0;
     double alpha = 1.0;
     for (;;) {
@@ -674,8 +750,8 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
       double ft = 0.0;
       nlp.evaluate(m.w_t, ft, m.g_t);
       double ht = 0.0, st = 0.0;
-      m.violation(m.w_t, m.g_t, false, rho, &ht, &st);
-      const double phi = ft + nu * ht + rho * st;
+      m.violation(m.w_t, m.g_t, false, &ht, &st);
+      const double phi = ft + nu * ht + st;
       if (std::isfinite(phi) && phi <= phi0 + settings_.armijo * alpha * slope) break;
       if (alpha * settings_.backtracking < settings_.min_step) break;  // take the short step
       alpha *= settings_.backtracking;
@@ -686,19 +762,16 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
     g_t_at_w = true;
     // a real-time rescue: the first usable iterate is enough (g_t holds g(w))
     if (stop_violation >= 0.0 &&
-        m.violation(m.w, m.g_t, true, 0.0, nullptr, nullptr) <= stop_violation &&
-        m.inequalityViolation(m.w, m.g_t, settings_.soft_penalty) <=
-            settings_.rti_inequality_tolerance) {
+        m.violation(m.w, m.g_t, true, nullptr, nullptr) <= stop_violation &&
+        m.inequalityViolation(m.w, m.g_t) <= settings_.rti_inequality_tolerance) {
       res.status = SolveStatus::kSolved;
       break;
     }
   }
   res.objective = nlp.objective(m.w);
   if (!have_g && !g_t_at_w) nlp.constraints(m.w, m.g_t);
-  res.constraint_violation = m.violation(m.w, have_g ? m.g : m.g_t, true, 0.0, nullptr, nullptr);
+  m.report(m.w, have_g ? m.g : m.g_t, res);
   res.violation_tolerance = stop_violation >= 0.0 ? stop_violation : 1e-6;
-  res.inequality_violation =
-      m.inequalityViolation(m.w, have_g ? m.g : m.g_t, settings_.soft_penalty);
   res.inequality_tolerance = stop_violation >= 0.0 ? settings_.rti_inequality_tolerance
                                                    : std::numeric_limits<double>::infinity();
   // real-time mode: the first solve, and the first after an unusable one, converge fully

@@ -200,6 +200,16 @@ class PointMassOcp final : public Nlp {
     return true;
   }
   bool provide_transition = true;
+  /// Soft rows and bounds (Nlp::softPenalties): none while soft_g is empty.
+  Eigen::VectorXd soft_g, soft_w;
+  bool softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) const override {
+    if (soft_g.size() == 0) return false;
+    rho_g = soft_g;
+    rho_w = soft_w;
+    return true;
+  }
+  int obstacleRow(int k) const { return 4 + 4 * N_ + 2 * N_ + k - 1; }
+  int rateRow(int k) const { return 4 + 4 * N_ + 2 * k; }
   bool ocpLayout(OcpLayout& l) const override {
     l.N = N_;
     l.x_start.clear(), l.x_size.assign(static_cast<std::size_t>(N_ + 1), 4);
@@ -480,6 +490,57 @@ TEST(SqpSolver, SoftRowsMakeAnInfeasibleLinearizationSolvable) {
   EXPECT_GT(s.constraint_violation, 0.1);  // the terminal row is violated, and reported
 }
 
+// Soft rows and bounds declared by the Nlp (Nlp::softPenalties), from a state outside its set:
+// the measured speed 1.2 above the bound 0.6 that x_1 cannot reach, a terminal set out of reach.
+// Hard: infeasible. Soft (the speed bounds of x_1..N, the obstacle rows, the rate rows of k >= 1
+// and the terminal row, each with its own penalty): the SQP on its QPs with soft rows and
+// bounds and Ipopt on the elastic NLP (ElasticNlp) agree on the exact-penalty solution.
+TEST(SqpSolver, MatchesIpoptOnSoftRowsAndBoundsDeclaredByTheNlp) {
+  for (const int N : {3, 8}) {
+    PointMassOcp ocp(N, false);
+    ocp.x0 << 0.0, 0.0, 1.2, 0.0;
+    ocp.v_max = 0.6;
+    ocp.eps = 0.01;
+    SqpSettings st;
+    st.project_hessian = true;
+    NlpPoint start;
+    start.w = ocp.guess();
+    {
+      SqpSolver hard(st);
+      const NlpSolveResult h = hard.solve(ocp, start);
+      EXPECT_FALSE(h.ok() && h.constraint_violation <= 1e-6) << toString(h.status);
+      EXPECT_EQ(h.soft_violation, 0.0);
+      EXPECT_EQ(h.hard_violation, h.constraint_violation);
+    }
+    ocp.soft_g = Eigen::VectorXd::Zero(ocp.numConstraints());
+    ocp.soft_w = Eigen::VectorXd::Zero(ocp.numVariables());
+    for (int k = 1; k <= N; ++k) {
+      ocp.soft_g(ocp.obstacleRow(k)) = 30.0;
+      ocp.soft_w.segment(ocp.xi(k) + 2, 2).setConstant(20.0 + k);
+      if (k < N) ocp.soft_g.segment(ocp.rateRow(k), 2).setConstant(40.0);
+    }
+    ocp.soft_g(ocp.numConstraints() - 1) = 5.0;  // the terminal row
+    SqpSolver sqp(st);
+    IpoptSolver ipopt(tightIpopt());
+    const NlpSolveResult a = ipopt.solve(ocp, start);
+    const NlpSolveResult b = sqp.solve(ocp, start);
+    ASSERT_TRUE(a.ok()) << toString(a.status);
+    ASSERT_EQ(b.status, SolveStatus::kSolved) << "N " << N;
+    EXPECT_LT(b.hard_violation, 1e-8);
+    EXPECT_LT(a.hard_violation, 1e-7);
+    EXPECT_GT(b.soft_violation, 0.05);  // the speed of x_1 and the terminal row stay violated
+    EXPECT_EQ(b.constraint_violation, std::max(b.hard_violation, b.soft_violation));
+    EXPECT_LT(b.inequality_violation, 1e-8);  // the softened bounds and rows left out
+    EXPECT_NEAR(a.soft_violation, b.soft_violation, 1e-6);
+    EXPECT_LT(relDiff(a.objective, b.objective), 1e-6) << a.objective << " " << b.objective;
+    EXPECT_LT((a.point.w - b.point.w).cwiseAbs().maxCoeff(), 1e-6) << "N " << N;
+    // the stage-0 rate rows stay hard: u_0 within du h of u_prev, so x_1 keeps its excess speed
+    EXPECT_LE((b.point.w.segment(ocp.ui(0), 2) - ocp.u_prev).cwiseAbs().maxCoeff(),
+              ocp.du * ocp.h + 1e-8);
+    EXPECT_GT(b.point.w(ocp.xi(1) + 2), ocp.v_max + 0.05);
+  }
+}
+
 class CrossStageRow final : public Nlp {
  public:
   int numVariables() const override { return 5; }  // x0, u0, x1, u1, x2
@@ -525,18 +586,26 @@ TEST(SqpSolver, SolvesWithoutHeapAllocationAfterTheFirstSolve) {
   for (const SqpMode mode : {SqpMode::kFull, SqpMode::kRealTime}) {
     PointMassOcp ocp(10);
     ocp.obs << 10.0, 10.0;  // the allocation count, not the nonconvexity, is tested here
+    // and soft rows and bounds the Nlp declares (Nlp::softPenalties), read at every iteration
+    ocp.soft_g = Eigen::VectorXd::Zero(ocp.numConstraints());
+    ocp.soft_w = Eigen::VectorXd::Zero(ocp.numVariables());
+    for (int k = 1; k <= 10; ++k) {
+      ocp.soft_g(ocp.obstacleRow(k)) = 100.0;
+      ocp.soft_w.segment(ocp.xi(k) + 2, 2).setConstant(100.0);
+    }
     SqpSettings st;
     st.mode = mode;
     // Gauss-Newton (the controllers' setting): project_hessian uses Eigen's eigensolver, which
     // allocates inside compute()
     st.project_hessian = false;
     st.soft_penalty = 1e3;
+    st.max_iterations = 200;  // Gauss-Newton converges linearly here: 56 iterations
     SqpSolver sqp(st);
     NlpPoint start;
     start.w = ocp.guess();
     NlpSolveResult out;
     sqp.solve(ocp, start, out);
-    ASSERT_TRUE(out.ok());
+    ASSERT_TRUE(out.ok()) << toString(out.status) << " after " << out.iterations;
     start.w = out.point.w;
     ocp.x0(2) = 0.1;  // a new measured state
     long n = 0;

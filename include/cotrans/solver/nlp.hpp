@@ -84,6 +84,23 @@ class Nlp {
     f = objective(w);
     constraints(w, g);
   }
+  /// Soft constraints with exact L1 penalties. An NLP may declare a penalty rho_g(r) >= 0 per
+  /// constraint row (dim numConstraints) and rho_w(v) >= 0 per variable's bounds (dim
+  /// numVariables); 0 keeps the row or bound hard. Every solver then solves the exact-penalty
+  /// problem in which a soft row g_lo <= g(w) <= g_hi reads
+  ///   g_lo <= g(w) - p + n <= g_hi,  p, n >= 0,  cost + rho_g (p + n)
+  /// (elastic variables p, n; a soft bound w_lo <= w_v <= w_hi the same with w_v for g). Its
+  /// solution is the hard problem's whenever that is feasible with multipliers below the
+  /// penalties (an exact penalty), and it exists whenever the hard rows and bounds can be met.
+  /// Returns false (the default: nothing soft; rho_g, rho_w are left alone) or true with both
+  /// vectors filled (resized to their dims). The penalties may change between solves (e.g. an
+  /// OCP's recovery mode, AgentOcp::setRecovery) but not during one. Solvers report softened
+  /// violations apart (NlpSolveResult::soft_violation). The SQP (solver/sqp_solver.hpp) takes soft
+  /// inequality or equality rows other than the initial-state and dynamics rows, and soft bounds
+  /// of any variable but x_0 (which has none); Ipopt takes any, through ElasticNlp.
+  virtual bool softPenalties(Eigen::VectorXd& /*rho_g*/, Eigen::VectorXd& /*rho_w*/) const {
+    return false;
+  }
   /// The optimal-control structure of the NLP; false if it has none.
   virtual bool ocpLayout(OcpLayout& /*layout*/) const { return false; }
   /// With an OcpLayout: phi = Phi_k(x_k, u_k), the state the dynamics rows of stage k
@@ -137,8 +154,67 @@ struct NlpSolveResult {
   /// SqpSettings::rti_inequality_tolerance.
   double inequality_violation = 0.0;
   double inequality_tolerance = std::numeric_limits<double>::infinity();
+  /// With soft rows or bounds (Nlp::softPenalties): the largest violation of a softened row or
+  /// bound, and the largest of every other (hard) row and bound. constraint_violation is the
+  /// larger of the two; inequality_violation excludes the softened ones. Without any soft row:
+  /// soft_violation = 0 and hard_violation = constraint_violation.
+  double soft_violation = 0.0;
+  double hard_violation = 0.0;
   NlpPoint point;
   bool ok() const { return status == SolveStatus::kSolved || status == SolveStatus::kAcceptable; }
+};
+
+/// The largest violations of the bounds and rows at w (g = g(w)), split by the penalties of
+/// Nlp::softPenalties (empty vectors: everything hard): hard = over rows and bounds with rho 0,
+/// soft = over those with rho > 0.
+void splitViolation(const Eigen::VectorXd& w, const Eigen::VectorXd& g, const Eigen::VectorXd& w_lo,
+                    const Eigen::VectorXd& w_hi, const Eigen::VectorXd& g_lo,
+                    const Eigen::VectorXd& g_hi, const Eigen::VectorXd& rho_g,
+                    const Eigen::VectorXd& rho_w, double& hard, double& soft);
+
+/// The exact-penalty (elastic) form of an Nlp with soft rows or bounds (Nlp::softPenalties), as
+/// an Nlp every solver can take: variables [w; p, n of every soft row; p, n of every soft bound],
+/// rows [g(w) with -p + n on the soft rows; w_v - p + n for every soft bound, within the bounds
+/// of w_v] (the soft variables keep no bound of their own), cost f(w) + sum rho (p + n), p, n >=
+/// 0. The Hessian is the wrapped NLP's (the added terms are linear). No OcpLayout (the added
+/// columns belong to no stage): for solvers that do not need one (Ipopt). The penalties are read
+/// when it is built.
+class ElasticNlp final : public Nlp {
+ public:
+  explicit ElasticNlp(Nlp& base);
+  /// Rows and bounds the penalties soften (false: a plain copy of the base NLP).
+  bool anySoft() const { return !soft_rows_.empty() || !soft_vars_.empty(); }
+  int numVariables() const override { return n_ + 2 * ns(); }
+  int numConstraints() const override { return m_ + static_cast<int>(soft_vars_.size()); }
+  void bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::VectorXd& g_lo,
+              Eigen::VectorXd& g_hi) const override;
+  void jacobianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
+  double objective(const Eigen::VectorXd& w) override;
+  void objectiveGradient(const Eigen::VectorXd& w, Eigen::VectorXd& grad) override;
+  void constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) override;
+  void jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values) override;
+  bool hessianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
+  void hessianValues(const Eigen::VectorXd& w, double objective_factor,
+                     const Eigen::VectorXd& lambda, Eigen::VectorXd& values) override;
+  /// A point of the elastic NLP from one of the base: the elastic variables at the smallest
+  /// values that meet their rows at w (p = max(0, g - g_hi), n = max(0, g_lo - g)), the duals
+  /// of the base rows and bounds kept (those of a softened bound move to its row), the rest 0.
+  NlpPoint lift(const NlpPoint& base_point);
+  /// The base NLP's part of an elastic point (w, the duals of its rows and bounds; a softened
+  /// bound's from its row: z_lo = max(-lambda, 0), z_hi = max(lambda, 0)).
+  NlpPoint project(const NlpPoint& elastic_point) const;
+  const Eigen::VectorXd& rowPenalties() const { return rho_g_; }
+  const Eigen::VectorXd& boundPenalties() const { return rho_w_; }
+
+ private:
+  int ns() const { return static_cast<int>(soft_rows_.size() + soft_vars_.size()); }
+  void baseOf(const Eigen::VectorXd& w);  // w_ = the base variables of w
+  Nlp& base_;
+  int n_ = 0, m_ = 0;
+  Eigen::VectorXd rho_g_, rho_w_;
+  std::vector<int> soft_rows_, soft_vars_;  // the softened rows and variables of the base
+  std::vector<int> brows_, bcols_;          // the base Jacobian's structure
+  Eigen::VectorXd w_, gb_, jb_;
 };
 
 class NlpSolver {

@@ -6,13 +6,18 @@
 // in the stage-wise form the Nlp declares through Nlp::ocpLayout:
 //   min 1/2 dw^T H dw + grad f^T dw  s.t.  g_lo <= g(w) + J dw <= g_hi, w_lo <= w + dw <= w_hi.
 // Rows that couple u_{k-1} with stage k (input-rate limits) are handled by carrying u_{k-1} as
-// part of the QP state of stage k. Inequality rows may be softened with an exact L1 penalty
-// through slack variables (SqpSettings::soft_penalty): then the QP is feasible whatever the
-// linearization, and its solution is the hard one whenever the multipliers stay below it.
+// part of the QP state of stage k. Rows and bounds may be softened with an exact L1 penalty
+// through slack variables: those the Nlp declares soft (Nlp::softPenalties, per row and per
+// variable bound; the QP's OcpQp::soft, soft_x, soft_u) and, with SqpSettings::soft_penalty,
+// every general inequality row. Then the QP is feasible whatever the linearization (as long as
+// its hard rows and bounds can be met), and its solution is the hard one whenever the
+// multipliers stay below the penalties. The merit function carries sum rho |violation| of the
+// softened rows and bounds; a result reports their violation apart (soft_violation,
+// hard_violation); inequality_violation and the convergence test leave them out.
 //
 // Two modes:
 //  - kFull: iterate to convergence (step and constraint tolerances), globalized by a backtracking
-//    line search on the L1 merit function f + nu |c|_1 (+ rho |soft violation|_1).
+//    line search on the L1 merit function f + nu |c_hard|_1 + sum_soft rho |c_soft|.
 //  - kRealTime: one full step per call (the real-time iteration of Diehl, Bock and Schloeder,
 //    2005), split into `prepare` (linearize at the shifted guess: every derivative evaluation,
 //    before the measured state is needed) and `feedback` (the QP from the measured state).
@@ -42,7 +47,8 @@ struct SqpSettings {
   /// e.g. exact, Hessian); otherwise the block is only shifted by it. Eigen's eigensolver
   /// allocates: with this setting a solve is not allocation-free.
   bool project_hessian = false;
-  /// L1 penalty of softened inequality rows (0: every row hard). Bounds and equalities stay hard.
+  /// L1 penalty of softened inequality rows (0: every row hard). Bounds and equalities stay hard
+  /// unless the Nlp softens them (Nlp::softPenalties; a row softened by both takes the larger).
   double soft_penalty = 0.0;
   double armijo = 1e-4;               ///< sufficient decrease of the merit function
   double backtracking = 0.5;          ///< step reduction per trial
