@@ -114,6 +114,8 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
     throw std::invalid_argument("ocp: position_margin must be finite and non-negative");
   if (!(settings.det_margin >= 0.0 && std::isfinite(settings.det_margin)))
     throw std::invalid_argument("ocp: det_margin must be finite and non-negative");
+  if (!(settings.recovery_penalty > 0.0 && std::isfinite(settings.recovery_penalty)))
+    throw std::invalid_argument("ocp: recovery_penalty must be finite and positive");
   const int nvol = countVolumes(model.robot);
   has_arm_ = std::isfinite(model.robot.arm_speed_limit) && !model.robot.arm_joints.empty();
   const bool leader = settings.role == AgentRole::kLeader;
@@ -940,8 +942,22 @@ bool AgentOcp::hessianStructure(std::vector<int>& rows, std::vector<int>& cols) 
   return true;
 }
 
+void AgentOcp::addRecoveryCurvature(const Eigen::VectorXd& lambda, Eigen::VectorXd& hess) const {
+  if (!recovery_ || !has_arm_ || lambda.size() != ng_) return;
+  const int n = model_.nq();
+  const int block = nx_ * (nx_ + 1) / 2 + m_;  // a node's lower triangle and its input diagonal
+  for (int k = 1; k <= N_; ++k) {
+    const double lam = lambda(pathRow(k) + np_ - 1);  // the arm-speed row sum alpha_dot^2
+    if (!(lam > 0.0)) continue;
+    for (int a : model_.robot.arm_joints) {
+      const int r = n + a;  // its Hessian 2 I on the arm speeds, in the lower triangle's (r, r)
+      hess(k * block + r * (r + 1) / 2 + r) += 2.0 * lam;
+    }
+  }
+}
+
 void AgentOcp::linearization(const Eigen::VectorXd& w, double objective_factor,
-                             const Eigen::VectorXd& /*lambda*/, double& f, Eigen::VectorXd& grad,
+                             const Eigen::VectorXd& lambda, double& f, Eigen::VectorXd& grad,
                              Eigen::VectorXd& g, Eigen::VectorXd& jac, Eigen::VectorXd& hess) {
   evaluatePasses(w, true);
   assembleRows(w, &g, &jac);
@@ -965,10 +981,11 @@ void AgentOcp::linearization(const Eigen::VectorXd& w, double objective_factor,
     f += settings_.terminal_penalty * w(slackIndex());
     grad(slackIndex()) = settings_.terminal_penalty;
   }
+  addRecoveryCurvature(lambda, hess);
 }
 
 void AgentOcp::hessianValues(const Eigen::VectorXd& w, double objective_factor,
-                             const Eigen::VectorXd& /*lambda*/, Eigen::VectorXd& values) {
+                             const Eigen::VectorXd& lambda, Eigen::VectorXd& values) {
   values.resize((N_ + 1) * nx_ * (nx_ + 1) / 2 + N_ * m_);
   int idx = 0;
   MatD H;
@@ -981,11 +998,75 @@ void AgentOcp::hessianValues(const Eigen::VectorXd& w, double objective_factor,
       for (int r = 0; r < m_; ++r)
         values(idx++) = 2.0 * settings_.dt * objective_factor * settings_.R(r);
   }
+  addRecoveryCurvature(lambda, values);
 }
 
 bool AgentOcp::stageTransition(int k, const Eigen::VectorXd& w, Eigen::VectorXd& phi) {
   if (k < 0 || k >= N_) return false;
   phi = integrate(w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_));
+  return true;
+}
+
+double AgentOcp::recoveryPenalty() const {
+  double scale = 1.0;
+  const Eigen::VectorXd& W =
+      settings_.role == AgentRole::kLeader ? settings_.Q : settings_.track_weight;
+  if (W.size() > 0) scale = std::max(scale, W.maxCoeff());
+  if (settings_.R.size() > 0) scale = std::max(scale, settings_.R.maxCoeff());
+  return settings_.recovery_penalty * scale;
+}
+
+void AgentOcp::setRecovery(bool on) {
+  recovery_ = on;
+  if (!on) return;
+  // the constraints the state is outside of: violated at the measured x_0, each against its
+  // tightened bound of node 1. (Flagging also those violated at Phi(x_0, u_prev), one stage
+  // ahead under the previous input, softened the arm speed after a first recovery's hard
+  // braking input and let the next plan trade it for clearance: the plant breached it.)
+  soft_path_.assign(static_cast<std::size_t>(np_), true);
+  soft_state_.assign(static_cast<std::size_t>(nx_), true);
+  try {
+    checkInput();
+  } catch (const std::invalid_argument&) {
+    return;  // nothing to evaluate (the solve will report the input): every one soft
+  }
+  Eigen::VectorXd wl, wh, gl, gh;
+  bounds(wl, wh, gl, gh);
+  soft_path_.assign(static_cast<std::size_t>(np_), false);
+  soft_state_.assign(static_cast<std::size_t>(nx_), false);
+  const double tol = 1e-9;
+  bool any = false;
+  const VecX<double>& x = input_.x0;
+  Work& wk = *work_[0];
+  pathConstraints<double>(wk, x, 0, wk.path_double);
+  for (int p = 0; p < np_; ++p) {
+    const int r = pathRow(1) + p;
+    const double v = wk.path_double(p);
+    if (!(v >= gl(r) - tol && v <= gh(r) + tol))
+      soft_path_[static_cast<std::size_t>(p)] = any = true;
+  }
+  for (int i = 0; i < nx_; ++i) {
+    const int v = stateIndex(1) + i;
+    if (!(x(i) >= wl(v) - tol && x(i) <= wh(v) + tol))
+      soft_state_[static_cast<std::size_t>(i)] = any = true;
+  }
+  if (!any) {  // outside by the plan's nodes only: every state constraint soft
+    soft_path_.assign(static_cast<std::size_t>(np_), true);
+    soft_state_.assign(static_cast<std::size_t>(nx_), true);
+  }
+}
+
+bool AgentOcp::softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) const {
+  if (!recovery_) return false;
+  const double rho = recoveryPenalty();
+  rho_g.setZero(ng_);
+  rho_w.setZero(nw_);
+  for (int k = 1; k <= N_; ++k) {
+    for (int p = 0; p < np_; ++p)
+      if (soft_path_[static_cast<std::size_t>(p)]) rho_g(pathRow(k) + p) = rho;
+    for (int i = 0; i < nx_; ++i)  // joint positions and speeds
+      if (soft_state_[static_cast<std::size_t>(i)]) rho_w(stateIndex(k) + i) = rho;
+  }
   return true;
 }
 

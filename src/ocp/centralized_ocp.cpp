@@ -134,6 +134,61 @@ CentralizedOcp::CentralizedOcp(const TeamModel& team, const std::vector<CoupledA
 
 CentralizedOcp::~CentralizedOcp() = default;
 
+void CentralizedOcp::setRecovery(bool on) {
+  recovery_ = on;
+  if (!on) return;
+  // as AgentOcp::setRecovery: the state constraints violated at X_0, against their tightened
+  // bounds of node 1 (every node of w holds X_0)
+  soft_path_.assign(static_cast<std::size_t>(np_), true);
+  soft_state_.assign(static_cast<std::size_t>(nX_), true);
+  if (static_cast<int>(input_.obstacles.size()) != settings_.num_obstacles ||
+      input_.X0.size() != nX_ || input_.U_prev.size() != nU_)
+    return;  // nothing to evaluate (the solve will report the input): every one soft
+  VecD wl, wh, gl, gh, g;
+  bounds(wl, wh, gl, gh);
+  soft_path_.assign(static_cast<std::size_t>(np_), false);
+  soft_state_.assign(static_cast<std::size_t>(nX_), false);
+  const double tol = 1e-9;
+  bool any = false;
+  VecD w = VecD::Zero(nw_);
+  {
+    const VecD& X = input_.X0;
+    for (int k = 0; k <= N_; ++k) w.segment(stateIndex(k), nX_) = X;
+    constraints(w, g);
+    for (int p = 0; p < np_; ++p) {
+      const int r = pathRow(1) + p;
+      if (!(g(r) >= gl(r) - tol && g(r) <= gh(r) + tol))
+        soft_path_[static_cast<std::size_t>(p)] = any = true;
+    }
+    for (int i = 0; i < nX_; ++i) {
+      const int v = stateIndex(1) + i;
+      if (!(X(i) >= wl(v) - tol && X(i) <= wh(v) + tol))
+        soft_state_[static_cast<std::size_t>(i)] = any = true;
+    }
+  }
+  if (!any) {
+    soft_path_.assign(static_cast<std::size_t>(np_), true);
+    soft_state_.assign(static_cast<std::size_t>(nX_), true);
+  }
+}
+
+bool CentralizedOcp::softPenalties(VecD& rho_g, VecD& rho_w) const {
+  if (!recovery_) return false;
+  double scale = 1.0;
+  if (settings_.Q.size() > 0) scale = std::max(scale, settings_.Q.maxCoeff());
+  if (settings_.R.size() > 0) scale = std::max(scale, settings_.R.maxCoeff());
+  const double rho = settings_.recovery_penalty * scale;
+  rho_g.setZero(ng_);
+  rho_w.setZero(nw_);
+  for (int k = 1; k <= N_; ++k) {
+    for (int p = 0; p < np_; ++p)
+      if (soft_path_[static_cast<std::size_t>(p)]) rho_g(pathRow(k) + p) = rho;
+    for (int i = 0; i < nX_; ++i)  // joint positions and speeds
+      if (soft_state_[static_cast<std::size_t>(i)]) rho_w(stateIndex(k) + i) = rho;
+  }
+  return true;
+}
+
 void CentralizedOcp::bounds(VecD& w_lo, VecD& w_hi, VecD& g_lo, VecD& g_hi) const {
   const double inf = std::numeric_limits<double>::infinity();
   const double shrink = 1.0 - settings_.speed_margin;

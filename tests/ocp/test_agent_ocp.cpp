@@ -1,7 +1,10 @@
 #include "cotrans/ocp/agent_ocp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -10,6 +13,7 @@
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
+#include "cotrans/solver/sqp_solver.hpp"
 #include "stage_transition_check.hpp"
 
 namespace cotrans {
@@ -324,6 +328,168 @@ TEST(AgentOcp, LeaderSolvesFromThePaperStart) {
   EXPECT_LT(r.constraint_violation, 1e-6);
   std::printf("leader solve: %s, %d iterations, %.1f ms\n", toString(r.status), r.iterations,
               1e3 * r.solve_time_s);
+}
+
+// Recovery mode softens the state constraints the state is outside of, at every node k >= 1;
+// inside the set (the paper's start) it softens every state constraint. The initial state, the
+// dynamics, the input box and every rate row stay hard. Off (the default), nothing is soft.
+TEST(AgentOcp, RecoveryModeSoftensTheStateConstraintsTheStateIsOutsideOf) {
+  const Scenario sc = paperScenario();
+  AgentOcp ocp(sc.agents[0], sc.leader);
+  fillInput(sc, ocp, 0);
+  ocp.input().u_prev = ocp.input().u_ref;  // held against gravity: Phi(x_0, u_prev) stays put
+  Eigen::VectorXd rho_g, rho_w;
+  EXPECT_FALSE(ocp.softPenalties(rho_g, rho_w));
+  const double rho = ocp.recoveryPenalty();
+  EXPECT_EQ(rho, sc.leader.recovery_penalty * std::max(1.0, sc.leader.Q.maxCoeff()));
+  const int N = sc.leader.horizon, nx = ocp.model().nx(), m = ocp.model().m();
+  const int np = ocp.pathConstraintsPerNode();
+  for (const bool outside : {false, true}) {
+    SCOPED_TRACE(outside ? "arm too fast" : "inside");
+    if (outside) {  // the arm at 5 times its tightened speed bound, within its joint speeds
+      const RobotModel& rob = sc.team.robots[0];
+      const double lim = (1.0 - sc.leader.speed_margin) * rob.arm_speed_limit;
+      ocp.input().x0(4 + 2) = 5.0 * lim / std::sqrt(2.0);
+      ocp.input().x0(4 + 3) = -5.0 * lim / std::sqrt(2.0);
+    }
+    ocp.setRecovery(true);
+    ASSERT_TRUE(ocp.softPenalties(rho_g, rho_w));
+    ASSERT_EQ(rho_g.size(), ocp.numConstraints());
+    ASSERT_EQ(rho_w.size(), ocp.numVariables());
+    for (int k = 0; k <= N; ++k) {
+      for (int c = 0; c < m && k < N; ++c) EXPECT_EQ(rho_w(ocp.inputIndex(k) + c), 0.0);
+      for (int i = 0; i < nx; ++i) {
+        const double v = rho_w(ocp.stateIndex(k) + i);
+        if (k == 0) {
+          EXPECT_EQ(v, 0.0);
+        } else if (!outside) {
+          EXPECT_EQ(v, rho);
+        } else {
+          // the joint speeds of the arm exceed their bounds too (3.5 rad/s)
+          const bool arm_speed =
+              i >= 4 &&
+              std::abs(ocp.input().x0(i)) >
+                  (1.0 - sc.leader.speed_margin) *
+                      sc.team.robots[0].joints[static_cast<std::size_t>(i - 4)].velocity_limit;
+          EXPECT_EQ(v, arm_speed ? rho : 0.0) << "state " << i;
+        }
+      }
+    }
+    // initial state, dynamics and rate rows hard
+    for (int r = 0; r < ocp.pathRow(1); ++r) EXPECT_EQ(rho_g(r), 0.0) << "row " << r;
+    // path rows: inside, all soft; outside, the arm-speed row (the last) soft and the
+    // clearances (the first rows: the agent's volumes against the obstacle, which it clears)
+    // hard; the rows of the followers the fast arm drags along may be soft too
+    for (int k = 1; k <= N; ++k)
+      for (int p = 0; p < np; ++p) {
+        const double v = rho_g(ocp.pathRow(k) + p);
+        EXPECT_TRUE(v == 0.0 || v == rho) << v;
+        if (!outside || p == np - 1) {
+          EXPECT_EQ(v, rho) << k << " " << p;
+        }
+        if (outside && p < 3) {
+          EXPECT_EQ(v, 0.0) << k << " " << p;
+        }
+      }
+    ocp.setRecovery(false);
+    EXPECT_FALSE(ocp.softPenalties(rho_g, rho_w));
+  }
+}
+
+// the largest violation of the leader's arm-speed row sum alpha_dot^2 <= lim^2 at each node
+std::vector<double> armSpeedViolations(AgentOcp& ocp, const Eigen::VectorXd& w) {
+  Eigen::VectorXd wl, wh, gl, gh, g;
+  ocp.bounds(wl, wh, gl, gh);
+  ocp.constraints(w, g);
+  std::vector<double> v;
+  const int r_arm = ocp.pathConstraintsPerNode() - 1;  // the last path row of a node
+  for (int k = 1; k <= ocp.settings().horizon; ++k) {
+    const int r = ocp.pathRow(k) + r_arm;
+    v.push_back(std::max(0.0, std::sqrt(g(r)) - std::sqrt(gh(r))));
+  }
+  return v;
+}
+
+// The leader measured with its arm at 5 times its tightened speed bound: no input within the
+// box and the rate bound slows it down by one node, so every hard solve is infeasible (at 3
+// times it still is feasible: the arm brakes within 0.1 s). In
+// recovery mode Ipopt and the SQP solve it (the same solution), the plan keeps the input box,
+// the stage-0 rate bound and the dynamics, and its arm-speed violation falls along the
+// horizon, back into the set.
+TEST(AgentOcp, RecoveryModeSolvesFromOutsideTheTightenedSetAndMovesBackIntoIt) {
+  const Scenario sc = paperScenario();
+  AgentOcp ocp(sc.agents[0], sc.leader);
+  fillInput(sc, ocp, 0);
+  const RobotModel& rob = sc.team.robots[0];
+  const int n = rob.nq();
+  const double lim = (1.0 - sc.leader.speed_margin) * rob.arm_speed_limit;
+  for (int a : rob.arm_joints)
+    ocp.input().x0(n + a) =
+        5.0 * lim / std::sqrt(static_cast<double>(rob.arm_joints.size())) * (a == 2 ? 1.0 : -1.0);
+  ocp.updateInputReference();
+  NlpPoint start;
+  start.w = ocp.initialGuess();
+  NlpSolverSettings is = sc.solver;
+  is.tolerance = 1e-10;
+  is.constraint_tolerance = 1e-10;
+  is.max_cpu_time_s = 30.0;
+  is.max_iterations = 1000;
+  IpoptSolver ipopt(is);
+  SqpSettings ss;
+  ss.max_iterations = 300;
+  SqpSolver sqp(ss);
+  const NlpSolveResult hard = sqp.solve(ocp, start);
+  EXPECT_FALSE(hard.ok() && hard.constraint_violation <= 1e-6)
+      << toString(hard.status) << " violation " << hard.constraint_violation;
+  ocp.setRecovery(true);
+  const NlpSolveResult a = ipopt.solve(ocp, start);
+  const NlpSolveResult b = sqp.solve(ocp, start);
+  ocp.setRecovery(false);
+  for (const NlpSolveResult* r : {&a, &b}) {
+    SCOPED_TRACE(r == &a ? "ipopt" : "sqp");
+    ASSERT_TRUE(r->ok()) << toString(r->status) << " after " << r->iterations;
+    EXPECT_LT(r->hard_violation, 1e-6);
+    EXPECT_GT(r->soft_violation, 0.01);
+    const Eigen::VectorXd& w = r->point.w;
+    const int N = sc.leader.horizon, m = ocp.model().m();
+    for (int k = 0; k < N; ++k)
+      EXPECT_LE(w.segment(ocp.inputIndex(k), m).cwiseAbs().maxCoeff(), 8.5 + 1e-6) << k;
+    EXPECT_LE((w.segment(ocp.inputIndex(0), m) - ocp.input().u_prev).cwiseAbs().maxCoeff(),
+              sc.leader.du_max * sc.leader.dt + 1e-6);
+    const std::vector<double> v = armSpeedViolations(ocp, w);
+    EXPECT_GT(v.front(), 0.05);  // node 1 cannot be back yet
+    for (std::size_t k = 1; k < v.size(); ++k) EXPECT_LE(v[k], v[k - 1] + 1e-6) << "node " << k;
+    EXPECT_LT(v.back(), 0.5 * v.front());
+    RecordProperty(r == &a ? "ipopt_arm_violation_first_last" : "sqp_arm_violation_first_last",
+                   std::to_string(v.front()) + " " + std::to_string(v.back()));
+  }
+  EXPECT_LT((a.point.w - b.point.w).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_NEAR(a.soft_violation, b.soft_violation, 1e-6);
+}
+
+// Exactness: from the paper's start (inside the set) the recovery solution is the hard one.
+TEST(AgentOcp, RecoveryModeGivesTheHardSolutionWhenThatIsFeasible) {
+  const Scenario sc = paperScenario();
+  for (int agent : {0, 1}) {
+    SCOPED_TRACE("agent " + std::to_string(agent + 1));
+    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], sc.settingsOf(agent));
+    fillInput(sc, ocp, agent);
+    NlpPoint start;
+    start.w = ocp.initialGuess();
+    SqpSettings ss;
+    ss.max_iterations = 300;
+    SqpSolver sqp(ss);
+    const NlpSolveResult hard = sqp.solve(ocp, start);
+    ASSERT_EQ(hard.status, SolveStatus::kSolved);
+    ASSERT_LT(hard.constraint_violation, 1e-8);
+    ocp.setRecovery(true);
+    const NlpSolveResult soft = sqp.solve(ocp, start);
+    ocp.setRecovery(false);
+    ASSERT_EQ(soft.status, SolveStatus::kSolved);
+    EXPECT_LT(soft.soft_violation, 1e-8);
+    EXPECT_LT((soft.point.w - hard.point.w).cwiseAbs().maxCoeff(), 1e-6);
+    EXPECT_NEAR(soft.objective, hard.objective, 1e-8 * (1.0 + std::abs(hard.objective)));
+  }
 }
 
 }  // namespace

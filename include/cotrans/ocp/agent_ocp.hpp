@@ -57,6 +57,17 @@ struct AgentOcpSettings {
   double det_margin = 0.0;
   /// Fallback braking gain (N s/m, N m s/rad): u = u_g - brake_gain v_O (agent/fallback.hpp).
   double brake_gain = 5.0;
+  /// Recovery from outside the tightened set (not in the paper; docs/controllers.md): when the
+  /// hard problem's solve is not usable, the controller solves again in recovery mode
+  /// (AgentOcp::setRecovery), in which the state constraints the state is outside of are soft
+  /// at the nodes k >= 1 with an exact L1 penalty, and applies that solution's first input
+  /// before it falls back to the shifted plan or the brake. false: the fallback as before.
+  bool recovery = true;
+  /// L1 penalty of a softened row or bound in recovery mode, per unit of its violation, relative
+  /// to the cost's scale: rho = recovery_penalty max(1, largest diagonal weight of Q, R (leader)
+  /// or track_weight, R (follower)). Large, so that the recovery solution is the hard one
+  /// whenever that is feasible (an exact penalty) and otherwise the one closest to the set.
+  double recovery_penalty = 1e3;
   /// Follower: the leader's plan counts as infeasible for this follower when the tracking
   /// residual max_k |x_Oi,k - x_O1,k| + |v_Oi,k - v_O1,k| of its solution exceeds this.
   double track_tolerance = 0.05;
@@ -142,6 +153,10 @@ class AgentOcp final : public Nlp {
   void jacobianValues(const Eigen::VectorXd& w, Eigen::VectorXd& values) override;
   /// Gauss-Newton Hessian of the least-squares cost (constraint curvature left out): per node
   /// 2 w J_e^T W J_e for the state, 2 h R for the input. Positive semi-definite by construction.
+  /// In recovery mode, plus the exact curvature of the arm-speed rows sum alpha_dot^2 (2 lambda
+  /// on the arm speeds, lambda > 0 only: convex): a violated soft row's multiplier is its
+  /// penalty rho, and without its curvature the model sees rho times a linear term only and
+  /// the SQP's steps swing between its bounds.
   bool hessianStructure(std::vector<int>& rows, std::vector<int>& cols) const override;
   void hessianValues(const Eigen::VectorXd& w, double objective_factor,
                      const Eigen::VectorXd& lambda, Eigen::VectorXd& values) override;
@@ -157,6 +172,24 @@ class AgentOcp final : public Nlp {
   bool ocpLayout(OcpLayout& layout) const override;
   /// Phi_k(x_k, u_k): the RK4 map of stage k (`integrate`).
   bool stageTransition(int k, const Eigen::VectorXd& w, Eigen::VectorXd& phi) override;
+  /// Recovery mode (setRecovery(true)): the state constraints the state is outside of are soft
+  /// at every node k >= 1, with the L1 penalty recoveryPenalty(). A state constraint is a path
+  /// row (a clearance, a follower's implied arm rate or joint position, det(J J^T), the arm
+  /// speed) or a joint position or speed bound of x_k; it is softened when the measured x_0
+  /// violates its tightened bound of node 1 (if x_0 violates none: every state constraint). Hard
+  /// stay: the initial state and the dynamics, the input box |u| <= u_max and every input-rate row
+  /// (physical actuator limits; the plan's later inputs may be applied as the shifted plan), the
+  /// terminal set, and the state constraints the state is inside of: softening those let a recovery
+  /// plan trade the arm-speed bound for clearance and breach the true arm-speed limit on the plant
+  /// (ClosedLoop.StartOutsideTheTightenedSetRecoversInsteadOfBraking). Otherwise (the default)
+  /// false: every row and bound hard.
+  bool softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) const override;
+  /// Recovery mode on (choosing the soft constraints from input(): set x0, u_prev and the rest
+  /// first) or off.
+  void setRecovery(bool on);
+  bool recovery() const { return recovery_; }
+  /// rho of the softened rows and bounds in recovery mode (see AgentOcpSettings).
+  double recoveryPenalty() const;
 
   int stateIndex(int k) const { return k * (nx_ + m_); }
   int inputIndex(int k) const { return k * (nx_ + m_) + nx_; }
@@ -229,6 +262,8 @@ class AgentOcp final : public Nlp {
   /// constraints (g) and/or Jacobian values (jac) through the sensitivity passes
   void evaluateRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen::VectorXd* jac);
   void checkInput() const;
+  /// recovery mode: + 2 lambda_r on the arm speeds of node k for the arm-speed row r of node k
+  void addRecoveryCurvature(const Eigen::VectorXd& lambda, Eigen::VectorXd& hess) const;
   int jacobianSize() const;
   /// constraints (g) and, with f, the objective: one pass of tasks
   void valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f);
@@ -258,6 +293,8 @@ class AgentOcp final : public Nlp {
   bool prefetched(int k, const VecX<double>& x, const VecT<double>& u, VecX<double>& phi, MatD& A,
                   MatD& B);
   int threads_ = 1;
+  bool recovery_ = false;
+  std::vector<bool> soft_path_, soft_state_;  ///< recovery: softened path rows, state entries
 };
 
 /// P solving the discrete algebraic Riccati equation P = Q + A^T P A - A^T P B (R + B^T P B)^-1

@@ -70,6 +70,14 @@ class CentralizedOcp final : public Nlp {
   bool ocpLayout(OcpLayout& layout) const override;
   /// Phi_k(x_k, u_k): the RK4 map of stage k (`integrate`).
   bool stageTransition(int k, const Eigen::VectorXd& w, Eigen::VectorXd& phi) override;
+  /// Recovery mode, as AgentOcp::softPenalties: the state constraints (path rows, joint
+  /// bounds) that X_0 violates soft at every node k >= 1 (none violated:
+  /// all of them), with rho = recovery_penalty max(1, Q, R); the initial state, the dynamics,
+  /// the input box, every rate row and the other state constraints hard.
+  bool softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) const override;
+  /// Recovery mode on (choosing the soft constraints from input(): X0, U_prev) or off.
+  void setRecovery(bool on);
+  bool recovery() const { return recovery_; }
 
   int nX() const { return nX_; }
   int nU() const { return nU_; }
@@ -102,6 +110,8 @@ class CentralizedOcp final : public Nlp {
   int N_ = 0, na_ = 0, m_ = 0, nX_ = 0, nU_ = 0, np_ = 0, nw_ = 0, ng_ = 0;
   int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0;
   bool rate_ = false;
+  bool recovery_ = false;
+  std::vector<bool> soft_path_, soft_state_;  ///< recovery: softened path rows, state entries
   std::unique_ptr<Impl> impl_;
 };
 
