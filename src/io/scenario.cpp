@@ -268,6 +268,7 @@ void checkRanges(const Checker& ck, const ScenarioSpec& spec) {
     ck.fail("controller.substeps", "integer in [1, " + std::to_string(kMaxSubsteps) +
                                        "] expected, got " + std::to_string(c.substeps));
   ck.range("controller.brake_gain", c.brake_gain, 0.0, 1e3, "1/s");
+  ck.range("controller.recovery_penalty", c.recovery_penalty, 1e-6, 1e9);
   ck.range("controller.track_tolerance", c.track_tolerance, 1e-9, kMaxPosition);
 
   const NlpSolverSettings& v = spec.solver;
@@ -592,6 +593,8 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
     o.position_margin = spec.controller.position_margin;
     o.det_margin = spec.controller.det_margin;
     o.brake_gain = spec.controller.brake_gain;
+    o.recovery = spec.controller.recovery;
+    o.recovery_penalty = spec.controller.recovery_penalty;
     o.track_tolerance = spec.controller.track_tolerance;
     o.track_weight = spec.track_weight;
     o.gravity_compensated_cost = spec.controller.gravity_compensated_cost;

@@ -636,9 +636,9 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   if (f.has("controller")) {
     Fields c(rd, f.get("controller"), "controller",
              {"terminal", "terminal_penalty", "substeps", "speed_margin", "position_margin",
-              "det_margin", "brake_gain", "disturbance_gain", "track_tolerance",
-              "gravity_compensated_cost", "lqr_terminal_weight", "carry_follower_volumes",
-              "bound_follower_arm_speeds", "bound_follower_joints"});
+              "det_margin", "brake_gain", "recovery", "recovery_penalty", "disturbance_gain",
+              "track_tolerance", "gravity_compensated_cost", "lqr_terminal_weight",
+              "carry_follower_volumes", "bound_follower_arm_speeds", "bound_follower_joints"});
     ControllerSpec& cs = s.controller;
     if (c.has("terminal")) {
       const std::string t = rd.text(c.get("terminal"), c.path("terminal"));
@@ -661,6 +661,8 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
       cs.position_margin = rd.number(c.get("position_margin"), c.path("position_margin"));
     if (c.has("det_margin")) cs.det_margin = rd.number(c.get("det_margin"), c.path("det_margin"));
     if (c.has("brake_gain")) cs.brake_gain = rd.number(c.get("brake_gain"), c.path("brake_gain"));
+    if (c.has("recovery_penalty"))
+      cs.recovery_penalty = rd.number(c.get("recovery_penalty"), c.path("recovery_penalty"));
     if (c.has("disturbance_gain"))
       cs.disturbance_gain = rd.number(c.get("disturbance_gain"), c.path("disturbance_gain"));
     if (c.has("track_tolerance"))
@@ -668,6 +670,7 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     auto flag = [&](const char* key, bool& v) {
       if (c.has(key)) v = rd.boolean(c.get(key), c.path(key));
     };
+    flag("recovery", cs.recovery);
     flag("gravity_compensated_cost", cs.gravity_compensated_cost);
     flag("lqr_terminal_weight", cs.lqr_terminal_weight);
     flag("carry_follower_volumes", cs.carry_follower_volumes);
@@ -975,6 +978,8 @@ std::string scenarioToYaml(const Scenario& sc) {
   os << "  position_margin: " << num(c.position_margin) << "\n";
   os << "  det_margin: " << num(c.det_margin) << "\n";
   os << "  brake_gain: " << num(c.brake_gain) << "\n";
+  os << "  recovery: " << boolean(c.recovery) << "\n";
+  os << "  recovery_penalty: " << num(c.recovery_penalty) << "\n";
   os << "  disturbance_gain: " << num(c.disturbance_gain) << "\n";
   os << "  track_tolerance: " << num(c.track_tolerance) << "\n";
   os << "  gravity_compensated_cost: " << boolean(c.gravity_compensated_cost) << "\n";

@@ -159,6 +159,8 @@ void expectSameSettings(const AgentOcpSettings& a, const AgentOcpSettings& b,
   EXPECT_EQ(a.follower_arm_speed_limits, b.follower_arm_speed_limits) << w;
   EXPECT_EQ(a.speed_margin, b.speed_margin) << w;
   EXPECT_EQ(a.brake_gain, b.brake_gain) << w;
+  EXPECT_EQ(a.recovery, b.recovery) << w;
+  EXPECT_EQ(a.recovery_penalty, b.recovery_penalty) << w;
   EXPECT_EQ(a.track_tolerance, b.track_tolerance) << w;
   ASSERT_EQ(a.follower_q_lower.size(), b.follower_q_lower.size()) << w;
   for (std::size_t f = 0; f < a.follower_q_lower.size(); ++f) {
@@ -563,6 +565,32 @@ TEST(ScenarioYaml, PlantSectionIsReadAndRoundTrips) {
   EXPECT_EQ(scenarioToYaml(b), y);
   EXPECT_EQ(b.spec.plant.mismatch.inertia_scale, 0.8);
   EXPECT_EQ(b.spec.plant.seed, 7u);
+}
+
+// controller.recovery and recovery_penalty (on, 1e3 by default) reach every agent's settings
+// and round-trip through the effective YAML; a non-positive penalty is rejected
+TEST(ScenarioYaml, RecoverySettingsAreReadAndRoundTrip) {
+  YAML::Node n = paperNode();
+  const Scenario d = loadScenarioString(emit(n), "p.yaml");
+  EXPECT_TRUE(d.spec.controller.recovery);
+  for (int i = 0; i < d.team.agents(); ++i) {
+    EXPECT_TRUE(d.settingsOf(i).recovery);
+    EXPECT_EQ(d.settingsOf(i).recovery_penalty, 1e3);
+  }
+  n["controller"]["recovery"] = false;
+  n["controller"]["recovery_penalty"] = 50;
+  const Scenario a = loadScenarioString(emit(n), "p.yaml");
+  for (int i = 0; i < a.team.agents(); ++i) {
+    EXPECT_FALSE(a.settingsOf(i).recovery);
+    EXPECT_EQ(a.settingsOf(i).recovery_penalty, 50.0);
+  }
+  const std::string y = scenarioToYaml(a);
+  const Scenario b = loadScenarioString(y, "effective.yaml");
+  EXPECT_EQ(scenarioToYaml(b), y);
+  EXPECT_FALSE(b.spec.controller.recovery);
+  EXPECT_EQ(b.spec.controller.recovery_penalty, 50.0);
+  n["controller"]["recovery_penalty"] = 0;
+  expectError(n, "controller.recovery_penalty", "");
 }
 
 TEST(ScenarioYaml, BadPlantSectionIsNamed) {
