@@ -201,14 +201,14 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
       if (v > 0.0) prefetch.push_back(v);
     fmt::print(
         "{} {} ({}): solve ms p50 {:.2f} p99 {:.2f} max {:.2f}{}; failures {} infeasible {} "
-        "fallbacks {} (brakes {}); tracking residual {:.2e}, leader plans it could not follow "
-        "{}\n",
+        "fallbacks {} (brakes {}, recoveries {}); tracking residual {:.2e}, leader plans it could "
+        "not follow {}\n",
         r.controller == "centralized" ? "controller" : "agent", i + 1, a.role,
         percentile(a.solve_ms, 0.5), percentile(a.solve_ms, 0.99), percentile(a.solve_ms, 1.0),
         prefetch.empty() ? std::string()
                          : fmt::format(" (+ prefetched in the background: p50 {:.2f} ms)",
                                        percentile(prefetch, 0.5)),
-        a.failures, a.infeasible, a.fallbacks, a.brakes, a.max_tracking_residual,
+        a.failures, a.infeasible, a.fallbacks, a.brakes, a.recoveries, a.max_tracking_residual,
         a.infeasible_leader_plans);
   }
   if (r.plant_failed) fmt::print("plant failed: {}\n", r.plant_error);

@@ -1,6 +1,7 @@
 #include "cotrans/agent/agent_controller.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace cotrans {
 
@@ -58,13 +59,44 @@ AgentStepResult AgentController::step() {
   r.prefetch_time_s = ocp.prefetchSeconds();
   r.prefetched_stages = ocp.takePrefetchHits();
   const bool usable = usableSolve(r.solve);
-  if (usable) {
-    plan_ = r.solve.point;
+  bool recovered = false;
+  if (!usable && ocp.settings().recovery) {
+    // the hard problem has no usable solution (typically: the measured state is outside the
+    // tightened set, so every hard solve is infeasible): the same problem from the same start
+    // with the state constraints soft, whose plan moves back into the set
+    r.recovery_tried = true;
+    ocp.setRecovery(true);
+    try {
+      r.recovery = solver_->solve(ocp, start);
+    } catch (...) {
+      ocp.setRecovery(false);
+      throw;
+    }
+    ocp.setRecovery(false);
+    ocp.finishPrefetch();
+    r.prefetched_stages += ocp.takePrefetchHits();  // its start is the hard solve's
+    r.solve.solve_time_s += r.recovery.solve_time_s;
+    r.solve.iterations += r.recovery.iterations;
+    r.solve.qp_iterations += r.recovery.qp_iterations;
+    recovered = recoveredSolve(r.recovery);
+  }
+  if (usable || recovered) {
+    plan_ = recovered ? r.recovery.point : r.solve.point;
     has_plan_ = true;
     plan_age_ = 0;
     // the solver honours bounds to its tolerance (1e-8 relative): project onto the box
+    const AgentOcpSettings& st = ocp.settings();
     r.u = plan_.w.segment(ocp.inputIndex(0), m);
-    r.u = r.u.cwiseMax(-ocp.settings().u_max).cwiseMin(ocp.settings().u_max);
+    if (recovered) {
+      // and onto the rate bound around the applied input (hard in recovery, to tolerance)
+      r.fallback = true;
+      r.fallback_kind = FallbackKind::kRecovery;
+      const double step = st.du_max * st.dt;
+      const VecT<double>& u_prev = ocp.input().u_prev;
+      if (std::isfinite(step))
+        for (int c = 0; c < m; ++c) r.u(c) = std::clamp(r.u(c), u_prev(c) - step, u_prev(c) + step);
+    }
+    r.u = r.u.cwiseMax(-st.u_max).cwiseMin(st.u_max);
   } else {
     r.fallback = true;
     if (has_plan_ && plan_age_ + 1 < ocp.settings().horizon) {
@@ -93,7 +125,8 @@ AgentStepResult AgentController::step() {
           r.tracking_residual,
           dx.norm() + (d.grasp.v_O - ocp.input().ref_v_O[static_cast<std::size_t>(k)]).norm());
     }
-    r.leader_plan_infeasible = usable && r.tracking_residual > ocp.settings().track_tolerance;
+    r.leader_plan_infeasible =
+        (usable || recovered) && r.tracking_residual > ocp.settings().track_tolerance;
   }
   return r;
 }

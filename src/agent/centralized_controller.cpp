@@ -1,5 +1,8 @@
 #include "cotrans/agent/centralized_controller.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace cotrans {
 
 CentralizedController::CentralizedController(const TeamModel& team,
@@ -24,16 +27,44 @@ CentralizedStepResult CentralizedController::step() {
   CentralizedStepResult r;
   r.solve = solver_->solve(ocp, start);
   const bool usable = usableSolve(r.solve);
-  if (usable) {
-    plan_ = r.solve.point;
+  bool recovered = false;
+  if (!usable && ocp.settings().recovery) {
+    // no usable hard solution: the same problem with the state constraints soft (fallback.hpp)
+    r.recovery_tried = true;
+    ocp.setRecovery(true);
+    try {
+      r.recovery = solver_->solve(ocp, start);
+    } catch (...) {
+      ocp.setRecovery(false);
+      throw;
+    }
+    ocp.setRecovery(false);
+    r.solve.solve_time_s += r.recovery.solve_time_s;
+    r.solve.iterations += r.recovery.iterations;
+    r.solve.qp_iterations += r.recovery.qp_iterations;
+    recovered = recoveredSolve(r.recovery);
+  }
+  if (usable || recovered) {
+    plan_ = recovered ? r.recovery.point : r.solve.point;
     has_plan_ = true;
     plan_age_ = 0;
     r.U = plan_.w.segment(ocp.inputIndex(0), ocp.nU());
-    // the solver honours bounds to its tolerance: project onto the box
+    if (recovered) {
+      r.fallback = true;
+      r.fallback_kind = FallbackKind::kRecovery;
+    }
+    // the solver honours bounds to its tolerance: project onto the box (and, after a recovery,
+    // onto the rate bound around the previous input, hard there to tolerance)
     for (int i = 0; i < ocp.team().agents(); ++i) {
-      const Eigen::VectorXd& u_max =
-          per_agent_.empty() ? ocp.settings().u_max : per_agent_[static_cast<std::size_t>(i)].u_max;
+      const AgentOcpSettings& st =
+          per_agent_.empty() ? ocp.settings() : per_agent_[static_cast<std::size_t>(i)];
+      const Eigen::VectorXd& u_max = st.u_max;
       const int m = ocp.team().m();
+      if (recovered && std::isfinite(st.du_max * st.dt))
+        for (int c = 0; c < m; ++c) {
+          const double prev = ocp.input().U_prev(i * m + c), step = st.du_max * st.dt;
+          r.U(i * m + c) = std::clamp(r.U(i * m + c), prev - step, prev + step);
+        }
       r.U.segment(i * m, m) = r.U.segment(i * m, m).cwiseMax(-u_max).cwiseMin(u_max);
     }
     return r;

@@ -13,6 +13,8 @@ const char* toString(FallbackKind k) {
       return "shifted-plan";
     case FallbackKind::kBrake:
       return "brake";
+    case FallbackKind::kRecovery:
+      return "recovery";
   }
   return "?";
 }

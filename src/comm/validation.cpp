@@ -269,7 +269,8 @@ std::optional<Rejection> validateSample(const AgentStatusWire& w, const TeamShap
     return reject(RejectReason::kValue, "solver_status",
                   "\"" + s.solver_status + "\" is not a solver status");
   known = s.fallback == "hold";
-  for (FallbackKind k : {FallbackKind::kNone, FallbackKind::kShiftedPlan, FallbackKind::kBrake})
+  for (FallbackKind k : {FallbackKind::kNone, FallbackKind::kShiftedPlan, FallbackKind::kBrake,
+                         FallbackKind::kRecovery})
     known = known || s.fallback == toString(k);
   if (!known)
     return reject(RejectReason::kValue, "fallback", "\"" + s.fallback + "\" is not a fallback");

@@ -162,7 +162,7 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["task_components"] = comps;
 
   Json agents = Json::array();
-  int infeasible = 0, fallbacks = 0, failures = 0;
+  int infeasible = 0, fallbacks = 0, failures = 0, recoveries = 0;
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const AgentRunStats& a = r.agents[i];
     std::vector<double> its(a.iterations.begin(), a.iterations.end());
@@ -185,12 +185,14 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
     aj["infeasible"] = a.infeasible;
     aj["fallbacks"] = a.fallbacks;
     aj["brakes"] = a.brakes;
+    aj["recoveries"] = a.recoveries;
     aj["infeasible_leader_plans"] = a.infeasible_leader_plans;
     aj["max_tracking_residual"] = a.max_tracking_residual;
     agents.push_back(aj);
     infeasible += a.infeasible;
     fallbacks += a.fallbacks;
     failures += a.failures;
+    recoveries += a.recoveries;
   }
   j["agents"] = agents;
 
@@ -287,6 +289,7 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["infeasible_solves"] = infeasible;
   j["fallbacks"] = fallbacks;
   j["failures"] = failures;
+  j["recoveries"] = recoveries;  // fallbacks that applied a recovery solve
 
   Json obs = Json::array();
   for (const Ellipsoid& o : sc.obstacles) {

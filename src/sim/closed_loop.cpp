@@ -522,6 +522,7 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
       ++st.failures;
       ++st.fallbacks;
       if (r.fallback_kind == FallbackKind::kBrake) ++st.brakes;
+      if (r.fallback_kind == FallbackKind::kRecovery) ++st.recoveries;
     }
     for (int i = 0; i < N; ++i) u[static_cast<std::size_t>(i)] = r.U.segment(i * m, m);
   };

@@ -197,6 +197,7 @@ void recordStatus(const AgentStatus& s, AgentRunStats& st, TransportStats& ts) {
     ++st.failures;
     ++st.fallbacks;
     if (s.fallback == toString(FallbackKind::kBrake)) ++st.brakes;
+    if (s.fallback == toString(FallbackKind::kRecovery)) ++st.recoveries;
   }
   if (s.leader_plan_infeasible) ++st.infeasible_leader_plans;
   st.status.push_back(s.solver_status);

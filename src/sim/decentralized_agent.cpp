@@ -249,6 +249,7 @@ void recordStep(const AgentStepResult& r, AgentRunStats& st) {
     ++st.failures;
     ++st.fallbacks;
     if (r.fallback_kind == FallbackKind::kBrake) ++st.brakes;
+    if (r.fallback_kind == FallbackKind::kRecovery) ++st.recoveries;
   }
   if (r.leader_plan_infeasible) ++st.infeasible_leader_plans;
   st.status.emplace_back(toString(r.solve.status));

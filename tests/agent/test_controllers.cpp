@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 #include "cotrans/agent/centralized_controller.hpp"
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
+#include "cotrans/solver/sqp_solver.hpp"
 
 namespace cotrans {
 namespace {
@@ -131,7 +133,8 @@ TEST(Fallback, TeamWhoseSolvesAllFailBrakesToRestWithinTheBounds) {
       ASSERT_NO_THROW(teamStepRK4(team, td, x, tau, 1e-3));
     }
   }
-  for (int i = 0; i < N; ++i) EXPECT_EQ(calls[static_cast<std::size_t>(i)], 30);
+  // each sample: the hard solve and the recovery solve (AgentOcpSettings::recovery), both failing
+  for (int i = 0; i < N; ++i) EXPECT_EQ(calls[static_cast<std::size_t>(i)], 2 * 30);
   // at rest: the object's and every joint's speed
   GraspKinematicsTpl<double> g;
   RobotData& r0 = td.robot[0];
@@ -156,7 +159,8 @@ TEST(Fallback, CentralizedControllerBrakesWhenItsSolveFails) {
   c.ocp().input().X0 = x;
   c.ocp().input().U_prev = Eigen::VectorXd::Zero(12);
   const CentralizedStepResult r = c.step();
-  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(calls, 2);  // the hard solve and the recovery solve
+  EXPECT_TRUE(r.recovery_tried);
   ASSERT_TRUE(r.fallback);
   EXPECT_EQ(r.fallback_kind, FallbackKind::kBrake);
   ASSERT_EQ(r.U.size(), 12);
@@ -207,6 +211,53 @@ TEST(Fallback, ShiftedPlanWhileItLastsThenBrake) {
   EXPECT_TRUE(last.fallback);
   EXPECT_EQ(last.fallback_kind, FallbackKind::kBrake);
   EXPECT_LE(last.u.cwiseAbs().maxCoeff(), 8.5);
+}
+
+// Follower 2 measured with its arm at 5 times its tightened speed bound (outside the tightened
+// set): its hard solve is infeasible. With recovery (the default) the controller applies the
+// first input of the recovery solve, inside the box and the rate bound, keeps that plan and
+// reports kRecovery; without it, it has no plan to shift and brakes.
+TEST(Fallback, RecoveryAppliesTheSoftSolveBeforeShiftingOrBraking) {
+  const Scenario sc = paperScenario();
+  for (const bool use_sqp : {false, true})
+    for (const bool recovery : {true, false}) {
+      SCOPED_TRACE(std::string(use_sqp ? "sqp" : "ipopt") + (recovery ? " recovery" : " off"));
+      AgentOcpSettings st = sc.settingsOf(1);
+      st.recovery = recovery;
+      std::unique_ptr<NlpSolver> solver;
+      if (use_sqp)
+        solver = std::make_unique<SqpSolver>();
+      else
+        solver = std::make_unique<IpoptSolver>(sc.solver);
+      AgentController c(1, sc.agents[1], st, std::move(solver));
+      AgentOcpInput& in = c.ocp().input();
+      fillFollowerAtStart(sc, in);
+      const RobotModel& rob = sc.team.robots[1];
+      const double lim = (1.0 - st.speed_margin) * rob.arm_speed_limit;
+      in.x0(4 + 2) = 5.0 * lim / std::sqrt(2.0);
+      in.x0(4 + 3) = -5.0 * lim / std::sqrt(2.0);
+      in.u_prev = VecT<double>::Zero(4);
+      const AgentStepResult r = c.step();
+      EXPECT_FALSE(usableSolve(r.solve)) << toString(r.solve.status);
+      EXPECT_TRUE(r.fallback);
+      EXPECT_EQ(r.recovery_tried, recovery);
+      if (recovery) {
+        EXPECT_EQ(r.fallback_kind, FallbackKind::kRecovery)
+            << toString(r.recovery.status) << " hard violation " << r.recovery.hard_violation;
+        EXPECT_TRUE(recoveredSolve(r.recovery));
+        EXPECT_GT(r.recovery.soft_violation, 0.01);
+        EXPECT_GE(r.solve.solve_time_s, r.recovery.solve_time_s);
+        EXPECT_LE(r.u.cwiseAbs().maxCoeff(), 8.5);
+        EXPECT_LE(r.u.cwiseAbs().maxCoeff(), st.du_max * st.dt + 1e-12);  // from u_prev = 0
+        // the applied input is the plan's first, and the plan is transmitted
+        const Prediction p = c.prediction(0, 0.0);
+        double s1 = 0.0;
+        for (int a : rob.arm_joints) s1 += p.qd_hat[1](a) * p.qd_hat[1](a);
+        EXPECT_LT(std::sqrt(s1), 5.0 * lim);  // slowing down
+      } else {
+        EXPECT_EQ(r.fallback_kind, FallbackKind::kBrake);
+      }
+    }
 }
 
 // A follower given a leader plan it cannot follow (the object 2 m away within T_p = 0.5 s):

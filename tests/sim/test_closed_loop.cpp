@@ -1,8 +1,14 @@
 #include "cotrans/sim/closed_loop.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <exception>
+#include <vector>
 
 #include <gtest/gtest.h>
+
+#include "cotrans/model/constraints.hpp"
 
 namespace cotrans {
 namespace {
@@ -156,6 +162,87 @@ TEST(ClosedLoop, PrefetchAndBackgroundMeasurementChangeNothing) {
     EXPECT_GT(*std::min_element(p.begin() + 1, p.end()), 0.0) << i;
     for (double v : off.agents[i].prefetch_ms) EXPECT_EQ(v, 0.0);
   }
+}
+
+// min sigma over the agents' and the object's volumes and the scenario's obstacles at its start
+double startObstacleSeparation(const Scenario& sc) {
+  double mn = 1e9;
+  const TeamModel& team = sc.team;
+  for (int i = 0; i < team.agents(); ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    RobotData rd(team.robots[ui]);
+    forwardKinematics(team.robots[ui], rd, sc.q0[ui]);
+    std::array<WorldEllipsoid<double>, kMaxVolumes> vols;
+    const int nv = agentVolumes(team.robots[ui], rd, vols);
+    std::vector<WorldEllipsoid<double>> bodies(vols.begin(), vols.begin() + nv);
+    if (i == 0)
+      bodies.push_back(objectVolume<double>(team.object, rd.p_E + rd.R_E * team.grasps[0].p_EO,
+                                            rd.R_E * team.grasps[0].R_EO));
+    for (const WorldEllipsoid<double>& b : bodies)
+      for (const Ellipsoid& o : sc.obstacles)
+        mn = std::min(mn, ellipsoidSeparation<double>(b, toWorld<double>(o)));
+  }
+  return mn;
+}
+
+// The paper team started with an obstacle just behind the object, clear of it (sigma = 0.07 >
+// 0, the true constraint) but inside the controllers' clearance epsilon 0.1: the leader's start
+// state is outside its tightened set, so every hard solve is infeasible (no input moves the team
+// away by 0.1 s). Without recovery the leader has no plan and brakes sample after sample: the
+// team never leaves. With recovery (the default) the leader applies its recovery solves, leaves
+// the obstacle behind, back into the tightened set, and no agent brakes; every hard constraint
+// holds on the plant.
+TEST(ClosedLoop, StartOutsideTheTightenedSetRecoversInsteadOfBraking) {
+  ScenarioSpec spec = paperScenario().spec;
+  ASSERT_EQ(spec.obstacles.size(), 1u);
+  // sigma = 0.07 at the start: 0.09 is still feasible (the team clears 0.1 by node 1); at 0.05
+  // the recovery maneuvers drove the leader's arm 1.1% over its true speed limit on the plant
+  // (docs/controllers.md)
+  constexpr double kSigma0 = 0.07;
+  // the obstacle behind the object's start (x_O = 0, moving to +x), at sigma = kSigma0
+  double lo = -3.0, hi = -0.3;  // obstacle centre x: far (sigma > kSigma0) .. overlapping
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    spec.obstacles[0].center.x() = mid;
+    double sigma = -1.0;  // buildScenario rejects a start inside the obstacle
+    try {
+      sigma = startObstacleSeparation(buildScenario(spec, "test"));
+    } catch (const std::exception&) {
+    }
+    (sigma > kSigma0 ? lo : hi) = mid;
+  }
+  spec.obstacles[0].center.x() = lo;
+  spec.duration = 2.0;
+  const Scenario sc = buildScenario(spec, "test");
+  const double sigma0 = startObstacleSeparation(sc);
+  ASSERT_NEAR(sigma0, kSigma0, 1e-6);
+  ASSERT_GT(sc.leader.clearance, sigma0);
+  std::vector<RunResult> runs;
+  for (const bool recovery : {false, true}) {
+    Scenario s = sc;
+    for (AgentOcpSettings* st : {&s.leader, &s.follower}) st->recovery = recovery;
+    for (AgentOcpSettings& st : s.agent_settings) st.recovery = recovery;
+    runs.push_back(runDecentralized(s));
+    const RunResult& r = runs.back();
+    ASSERT_FALSE(r.plant_failed) << r.plant_error;
+    for (const ConstraintViolation& v : r.constraints.violations)
+      ADD_FAILURE() << (recovery ? "recovery: " : "off: ") << constraintName(v.kind) << " agent "
+                    << v.agent << " index " << v.index << " worst " << v.worst << " bound "
+                    << v.bound << " at " << v.worst_t << " s (" << v.count << " times)";
+    RecordProperty(recovery ? "recovery_leader_recoveries" : "off_leader_brakes",
+                   recovery ? r.agents[0].recoveries : r.agents[0].brakes);
+  }
+  const RunResult& off = runs[0];
+  const RunResult& on = runs[1];
+  EXPECT_GE(off.agents[0].brakes, 15);  // of 20 samples
+  EXPECT_EQ(off.agents[0].recoveries, 0);
+  EXPECT_LT(std::abs(off.samples.back().x_O(0) - off.samples.front().x_O(0)), 0.01);
+  EXPECT_GE(on.agents[0].recoveries, 1);
+  for (const AgentRunStats& a : on.agents) EXPECT_EQ(a.brakes, 0) << a.role;
+  EXPECT_GT(on.samples.back().x_O(0), on.samples.front().x_O(0) + 0.05);
+  EXPECT_GT(on.samples.back().obstacle_separation, sc.leader.clearance - 1e-3);
+  // once back inside the set the hard solves are usable again: the recoveries stop
+  EXPECT_EQ(on.agents[0].fallback.back(), "none");
 }
 
 TEST(ClosedLoop, StopRequestEndsTheRunAtASamplingInstant) {

@@ -10,8 +10,14 @@
 namespace cotrans {
 
 struct AgentStepResult {
-  VecT<double> u;         ///< input applied over the next interval
-  NlpSolveResult solve;   ///< the solver's report
+  VecT<double> u;  ///< input applied over the next interval
+  /// The solver's report of the (hard) solve; after a recovery solve, with its time and
+  /// iterations added (solve_time_s, iterations, qp_iterations: the agent's whole computation).
+  NlpSolveResult solve;
+  /// The hard solve was not usable and the recovery solve ran (AgentOcpSettings::recovery):
+  /// its report. Its point was applied (fallback_kind kRecovery) when recoveredSolve(recovery).
+  bool recovery_tried = false;
+  NlpSolveResult recovery;
   bool fallback = false;  ///< the solve failed and the fallback input is applied
   FallbackKind fallback_kind = FallbackKind::kNone;
   double tracking_residual = 0;  ///< follower: max |x_Oi - x_O1| + |v_Oi - v_O1| over the plan
@@ -28,8 +34,9 @@ struct AgentStepResult {
 /// Sampled-data receding horizon control of one agent (eq. optimal_input): at each sampling
 /// instant solve the OCP from the measured state, apply the first input, transmit the plan.
 /// Fallback when a solve fails (status not solved/acceptable/max-iterations, or a point that
-/// violates the constraints by more than 1e-6): the previous plan shifted while it lasts, then
-/// braking within the bounds (agent/fallback.hpp). Every fallback is counted by the caller.
+/// violates the constraints by more than 1e-6): the recovery solve with soft state constraints
+/// (AgentOcpSettings::recovery), then the previous plan shifted while it lasts, then braking
+/// within the bounds (agent/fallback.hpp). Every fallback is counted by the caller.
 class AgentController {
  public:
   AgentController(int id, const CoupledAgentModel& model, const AgentOcpSettings& settings,

@@ -12,7 +12,10 @@ namespace cotrans {
 
 struct CentralizedStepResult {
   Eigen::VectorXd U;  ///< [u_1; ...; u_N] over the next interval
+  /// the hard solve's report; after a recovery solve with its time and iterations added
   NlpSolveResult solve;
+  bool recovery_tried = false;  ///< the recovery solve ran (settings.recovery)
+  NlpSolveResult recovery;      ///< its report (applied: fallback_kind kRecovery)
   bool fallback = false;
   FallbackKind fallback_kind = FallbackKind::kNone;
 };

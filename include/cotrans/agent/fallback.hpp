@@ -1,6 +1,13 @@
 // What an NMPC applies when its solve fails: the documented safe fallback shared by the agents'
 // controllers and the centralized baseline.
 //
+//  0. Recovery (AgentOcpSettings::recovery, on by default; not in the paper): the same problem
+//     solved again from the same start with the state constraints the state is outside of soft
+//     at the nodes k >= 1 (exact L1 penalties, AgentOcp::setRecovery): its plan moves the state
+//     back into the tightened set, and its first input is applied when that solve converged
+//     (recoveredSolve), with the input box and every rate bound kept hard. A state outside the
+//     tightened set (after a disturbance, a model error, a start outside it) makes every hard solve
+//     infeasible; without recovery the agent would run on its old plan, then brake.
 //  1. The previous plan, shifted one stage per failed sample, while it lasts: it satisfied
 //     every constraint of the controller's model when it was computed (recursive feasibility).
 //  2. After that, braking: a damping wrench about the gravity-compensating input,
@@ -18,7 +25,7 @@
 
 namespace cotrans {
 
-enum class FallbackKind { kNone, kShiftedPlan, kBrake };
+enum class FallbackKind { kNone, kShiftedPlan, kBrake, kRecovery };
 
 /// A solve's point is applied when the solver reports solved, acceptable or the iteration limit
 /// and the point violates no constraint or bound by more than the solver's violation_tolerance
@@ -28,6 +35,15 @@ enum class FallbackKind { kNone, kShiftedPlan, kBrake };
 inline bool usableSolve(const NlpSolveResult& r) {
   return (r.ok() || r.status == SolveStatus::kMaxIterations) &&
          r.constraint_violation <= r.violation_tolerance &&
+         r.inequality_violation <= r.inequality_tolerance;
+}
+/// A recovery solve's point (soft rows and bounds, Nlp::softPenalties) is applied when the
+/// solver converged (solved or acceptable), every hard row and bound holds to
+/// violation_tolerance (hard_violation: the dynamics, the initial state, the input box, the rate
+/// rows of stage 0) and the hard inequalities to inequality_tolerance; the softened ones may be
+/// violated (soft_violation).
+inline bool recoveredSolve(const NlpSolveResult& r) {
+  return r.ok() && r.hard_violation <= r.violation_tolerance &&
          r.inequality_violation <= r.inequality_tolerance;
 }
 const char* toString(FallbackKind k);

@@ -56,6 +56,7 @@ struct AgentRunStats {
   int failures = 0;                   ///< solves not usable (any reason)
   int fallbacks = 0;                  ///< samples on the fallback input
   int brakes = 0;                     ///< fallbacks that braked (no plan left)
+  int recoveries = 0;                 ///< fallbacks that applied a recovery solve (or: recovery)
   int infeasible_leader_plans = 0;    ///< follower: leader plans it could not follow
   double max_tracking_residual = 0.0;
 };
