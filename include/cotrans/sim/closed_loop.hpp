@@ -52,13 +52,14 @@ struct AgentRunStats {
   std::vector<int> iterations;
   std::vector<double> tracking_residual;  ///< follower: per sampling instant
   std::vector<std::string> status;        ///< solver status per sampling instant
-  /// fallback applied per instant: none, shifted-plan, brake, hold; the plant's, for an instant
+  /// fallback applied per instant: none, recovery, shifted-plan, brake, hold; the plant's, for an instant
   /// without the agent's input: plan-keeper (its kept plan), plant-brake
   std::vector<std::string> fallback;
   int infeasible = 0;               ///< solves reported infeasible
   int failures = 0;                 ///< solves not usable (any reason)
   int fallbacks = 0;                ///< samples on the fallback input
   int brakes = 0;                   ///< fallbacks that braked (no plan left)
+  int recoveries = 0;               ///< fallbacks that applied a recovery solve (or: recovery)
   int infeasible_leader_plans = 0;  ///< follower: leader plans it could not follow
   double max_tracking_residual = 0.0;
 };
