@@ -90,10 +90,13 @@ TEST(Fallback, TeamWhoseSolvesAllFailBrakesToRestWithinTheBounds) {
   const int N = team.agents();
   std::vector<std::unique_ptr<AgentController>> ctrl;
   std::vector<int> calls(static_cast<std::size_t>(N), 0);
-  for (int i = 0; i < N; ++i)
+  for (int i = 0; i < N; ++i) {
+    AgentOcpSettings st = i == 0 ? sc.leader : sc.follower;
+    st.recovery = true;  // the recovery solve is tried, and fails too
     ctrl.push_back(std::make_unique<AgentController>(
-        i, sc.agents[static_cast<std::size_t>(i)], i == 0 ? sc.leader : sc.follower,
+        i, sc.agents[static_cast<std::size_t>(i)], st,
         std::make_unique<FailingSolver>(&calls[static_cast<std::size_t>(i)])));
+  }
   TeamData td(team);
   Eigen::VectorXd x = teamState(team, sc.q0);
   VecT<double> v0(4);
@@ -150,7 +153,9 @@ TEST(Fallback, TeamWhoseSolvesAllFailBrakesToRestWithinTheBounds) {
 TEST(Fallback, CentralizedControllerBrakesWhenItsSolveFails) {
   const Scenario sc = paperScenario();
   int calls = 0;
-  CentralizedController c(sc.team, sc.agents, sc.leader, std::make_unique<FailingSolver>(&calls));
+  AgentOcpSettings st = sc.leader;
+  st.recovery = true;  // the recovery solve is tried, and fails too
+  CentralizedController c(sc.team, sc.agents, st, std::make_unique<FailingSolver>(&calls));
   TeamData td(sc.team);
   Eigen::VectorXd x = teamState(sc.team, sc.q0);
   VecT<double> v0(4);
@@ -245,7 +250,7 @@ TEST(Fallback, PlannedInputsShrinkAsThePlanAgesAndVanishAfterBraking) {
 }
 
 // Follower 2 measured with its arm at 5 times its tightened speed bound (outside the tightened
-// set): its hard solve is infeasible. With recovery (the default) the controller applies the
+// set): its hard solve is infeasible. With recovery (opt-in) the controller applies the
 // first input of the recovery solve, inside the box and the rate bound, keeps that plan and
 // reports kRecovery; without it, it has no plan to shift and brakes.
 TEST(Fallback, RecoveryAppliesTheSoftSolveBeforeShiftingOrBraking) {

@@ -572,22 +572,22 @@ TEST(ScenarioYaml, PlantSectionIsReadAndRoundTrips) {
 TEST(ScenarioYaml, RecoverySettingsAreReadAndRoundTrip) {
   YAML::Node n = paperNode();
   const Scenario d = loadScenarioString(emit(n), "p.yaml");
-  EXPECT_TRUE(d.spec.controller.recovery);
+  EXPECT_FALSE(d.spec.controller.recovery);  // opt-in
   for (int i = 0; i < d.team.agents(); ++i) {
-    EXPECT_TRUE(d.settingsOf(i).recovery);
+    EXPECT_FALSE(d.settingsOf(i).recovery);
     EXPECT_EQ(d.settingsOf(i).recovery_penalty, 1e3);
   }
-  n["controller"]["recovery"] = false;
+  n["controller"]["recovery"] = true;
   n["controller"]["recovery_penalty"] = 50;
   const Scenario a = loadScenarioString(emit(n), "p.yaml");
   for (int i = 0; i < a.team.agents(); ++i) {
-    EXPECT_FALSE(a.settingsOf(i).recovery);
+    EXPECT_TRUE(a.settingsOf(i).recovery);
     EXPECT_EQ(a.settingsOf(i).recovery_penalty, 50.0);
   }
   const std::string y = scenarioToYaml(a);
   const Scenario b = loadScenarioString(y, "effective.yaml");
   EXPECT_EQ(scenarioToYaml(b), y);
-  EXPECT_FALSE(b.spec.controller.recovery);
+  EXPECT_TRUE(b.spec.controller.recovery);
   EXPECT_EQ(b.spec.controller.recovery_penalty, 50.0);
   n["controller"]["recovery_penalty"] = 0;
   expectError(n, "controller.recovery_penalty", "");

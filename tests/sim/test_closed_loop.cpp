@@ -191,7 +191,7 @@ double startObstacleSeparation(const Scenario& sc) {
 // 0, the true constraint) but inside the controllers' clearance epsilon 0.1: the leader's start
 // state is outside its tightened set, so every hard solve is infeasible (no input moves the team
 // away by 0.1 s). Without recovery the leader has no plan and brakes sample after sample: the
-// team never leaves. With recovery (the default) the leader applies its recovery solves, leaves
+// team never leaves. With recovery (opt-in) the leader applies its recovery solves, leaves
 // the obstacle behind, back into the tightened set, and no agent brakes; every hard constraint
 // holds on the plant.
 TEST(ClosedLoop, StartOutsideTheTightenedSetRecoversInsteadOfBraking) {

@@ -64,8 +64,8 @@ struct ControllerSpec {
   double det_margin = 0.0;       ///< relative tightening of det_eps in the OCPs
   double brake_gain = 5.0;       ///< fallback braking gain
   /// Recovery solve with soft state constraints before the fallback (AgentOcpSettings::recovery;
-  /// not in the paper), and its penalty relative to the cost's scale (recovery_penalty).
-  bool recovery = true;
+  /// not in the paper; opt-in), and its penalty relative to the cost's scale (recovery_penalty).
+  bool recovery = false;
   double recovery_penalty = 1e3;
   /// Offset-free control (not in the paper): gain in [0, 1] of each agent's estimate of a
   /// constant input disturbance w_i (the plant acts like its model driven by u_i + w_i); the

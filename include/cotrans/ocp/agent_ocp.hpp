@@ -61,8 +61,11 @@ struct AgentOcpSettings {
   /// hard problem's solve is not usable, the controller solves again in recovery mode
   /// (AgentOcp::setRecovery), in which the state constraints the state is outside of are soft
   /// at the nodes k >= 1 with an exact L1 penalty, and applies that solution's first input
-  /// before it falls back to the shifted plan or the brake. false: the fallback as before.
-  bool recovery = true;
+  /// before it falls back to the shifted plan or the brake. false (the default): the fallback
+  /// as before. Opt-in: with the state inside every tightened set but infeasible (momentum),
+  /// every state constraint is softened, and a recovery plan can then trade one constraint for
+  /// another on the plant (docs/controllers.md, "Recovery").
+  bool recovery = false;
   /// L1 penalty of a softened row or bound in recovery mode, per unit of its violation, relative
   /// to the cost's scale: rho = recovery_penalty max(1, largest diagonal weight of Q, R (leader)
   /// or track_weight, R (follower)). Large, so that the recovery solution is the hard one
