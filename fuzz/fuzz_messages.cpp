@@ -67,8 +67,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (cotrans::decodeSample(bytes, shape, m)) return 0;
       // the final `done` message may leave x empty (validateSample)
       if (shaped)
-        check((m.done && m.x.size() == 0) || (m.x.size() == 24 && finite(m.x)),
-              "measured state x");
+        check((m.done && m.x.size() == 0) || (m.x.size() == 24 && finite(m.x)), "measured state x");
       if (shaped) check(m.applied.empty() || m.applied.size() == 3, "measured state applied");
       for (int k : m.applied) check(k >= 0 && k <= 3, "measured state applied entry");
       break;

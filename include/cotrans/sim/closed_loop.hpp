@@ -52,8 +52,8 @@ struct AgentRunStats {
   std::vector<int> iterations;
   std::vector<double> tracking_residual;  ///< follower: per sampling instant
   std::vector<std::string> status;        ///< solver status per sampling instant
-  /// fallback applied per instant: none, recovery, shifted-plan, brake, hold; the plant's, for an instant
-  /// without the agent's input: plan-keeper (its kept plan), plant-brake
+  /// fallback applied per instant: none, recovery, shifted-plan, brake, hold; the plant's, for an
+  /// instant without the agent's input: plan-keeper (its kept plan), plant-brake
   std::vector<std::string> fallback;
   int infeasible = 0;               ///< solves reported infeasible
   int failures = 0;                 ///< solves not usable (any reason)
