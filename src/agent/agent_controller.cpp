@@ -65,19 +65,9 @@ AgentStepResult AgentController::step() {
     // tightened set, so every hard solve is infeasible): the same problem from the same start
     // with the state constraints soft, whose plan moves back into the set
     r.recovery_tried = true;
-    ocp.setRecovery(true);
-    try {
-      r.recovery = solver_->solve(ocp, start);
-    } catch (...) {
-      ocp.setRecovery(false);
-      throw;
-    }
-    ocp.setRecovery(false);
+    r.recovery = recoverySolve(*solver_, ocp, start, r.solve);
     ocp.finishPrefetch();
     r.prefetched_stages += ocp.takePrefetchHits();  // its start is the hard solve's
-    r.solve.solve_time_s += r.recovery.solve_time_s;
-    r.solve.iterations += r.recovery.iterations;
-    r.solve.qp_iterations += r.recovery.qp_iterations;
     recovered = recoveredSolve(r.recovery);
   }
   if (usable || recovered) {

@@ -31,17 +31,7 @@ CentralizedStepResult CentralizedController::step() {
   if (!usable && ocp.settings().recovery) {
     // no usable hard solution: the same problem with the state constraints soft (fallback.hpp)
     r.recovery_tried = true;
-    ocp.setRecovery(true);
-    try {
-      r.recovery = solver_->solve(ocp, start);
-    } catch (...) {
-      ocp.setRecovery(false);
-      throw;
-    }
-    ocp.setRecovery(false);
-    r.solve.solve_time_s += r.recovery.solve_time_s;
-    r.solve.iterations += r.recovery.iterations;
-    r.solve.qp_iterations += r.recovery.qp_iterations;
+    r.recovery = recoverySolve(*solver_, ocp, start, r.solve);
     recovered = recoveredSolve(r.recovery);
   }
   if (usable || recovered) {

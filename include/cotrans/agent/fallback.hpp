@@ -46,6 +46,24 @@ inline bool recoveredSolve(const NlpSolveResult& r) {
   return r.ok() && r.hard_violation <= r.violation_tolerance &&
          r.inequality_violation <= r.inequality_tolerance;
 }
+
+/// The recovery solve of an OCP whose hard solve `hard` was not usable: `ocp` (AgentOcp or
+/// CentralizedOcp) in recovery mode for one solve from `start`, back in hard mode afterwards, also
+/// when the solver throws. Its time and iterations are added to `hard`, the sample's solve.
+template <class Ocp>
+NlpSolveResult recoverySolve(NlpSolver& solver, Ocp& ocp, const NlpPoint& start,
+                             NlpSolveResult& hard) {
+  struct HardAgain {
+    Ocp& ocp;
+    ~HardAgain() { ocp.setRecovery(false); }
+  } guard{ocp};
+  ocp.setRecovery(true);
+  NlpSolveResult r = solver.solve(ocp, start);
+  hard.solve_time_s += r.solve_time_s;
+  hard.iterations += r.iterations;
+  hard.qp_iterations += r.qp_iterations;
+  return r;
+}
 const char* toString(FallbackKind k);
 
 /// Shifts a multiple-shooting plan w = [x_0, u_0, ..., u_{N-1}, x_N, (extra)] by one stage:
