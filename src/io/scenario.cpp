@@ -374,6 +374,9 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
     ck.fail("epsilons.joint", "finite non-negative value expected");
   if (!(spec.controller.speed_margin >= 0.0 && spec.controller.speed_margin < 1.0))
     ck.fail("controller.speed_margin", "a value in [0, 1) expected");
+  if (!(spec.controller.follower_input_margin >= 0.0 &&
+        spec.controller.follower_input_margin < 1.0))
+    ck.fail("controller.follower_input_margin", "a value in [0, 1) expected");
   if (!(spec.controller.position_margin >= 0.0 && spec.controller.position_margin <= 0.5))
     ck.fail("controller.position_margin", "a value in [0, 0.5] (rad or m) expected");
   if (!(spec.controller.det_margin >= 0.0 && spec.controller.det_margin <= 10.0))
@@ -624,6 +627,17 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
         for (int l = 1; l < N; ++l)
           o.follower_arm_speed_limits.push_back(
               s.team.robots[static_cast<std::size_t>(l)].arm_speed_limit);
+      const bool any_follower_rows =
+          spec.controller.bound_follower_joints || spec.controller.bound_follower_arm_speeds ||
+          spec.controller.bound_follower_singularity || spec.controller.bound_follower_inputs;
+      if (spec.controller.exact_follower_kinematics && any_follower_rows && N > 1)
+        o.follower_models.assign(s.agents.begin() + 1, s.agents.end());
+      o.bound_follower_singularity = spec.controller.bound_follower_singularity &&
+                                     spec.controller.exact_follower_kinematics && N > 1;
+      if (spec.controller.bound_follower_inputs && spec.controller.exact_follower_kinematics)
+        for (int l = 1; l < N; ++l)
+          o.follower_u_max.push_back(spec.agents[static_cast<std::size_t>(l)].u_max);
+      o.follower_input_margin = spec.controller.follower_input_margin;
     }
     s.agent_settings.push_back(o);
   }

@@ -640,10 +640,26 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   }
   if (f.has("controller")) {
     Fields c(rd, f.get("controller"), "controller",
-             {"terminal", "terminal_penalty", "substeps", "speed_margin", "position_margin",
-              "det_margin", "brake_gain", "recovery", "recovery_penalty", "disturbance_gain",
-              "track_tolerance", "gravity_compensated_cost", "lqr_terminal_weight",
-              "carry_follower_volumes", "bound_follower_arm_speeds", "bound_follower_joints"});
+             {"terminal",
+              "terminal_penalty",
+              "substeps",
+              "speed_margin",
+              "position_margin",
+              "det_margin",
+              "brake_gain",
+              "recovery",
+              "recovery_penalty",
+              "disturbance_gain",
+              "track_tolerance",
+              "gravity_compensated_cost",
+              "lqr_terminal_weight",
+              "carry_follower_volumes",
+              "bound_follower_arm_speeds",
+              "bound_follower_joints",
+              "bound_follower_singularity",
+              "exact_follower_kinematics",
+              "bound_follower_inputs",
+              "follower_input_margin"});
     ControllerSpec& cs = s.controller;
     if (c.has("terminal")) {
       const std::string t = rd.text(c.get("terminal"), c.path("terminal"));
@@ -681,6 +697,12 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
     flag("carry_follower_volumes", cs.carry_follower_volumes);
     flag("bound_follower_arm_speeds", cs.bound_follower_arm_speeds);
     flag("bound_follower_joints", cs.bound_follower_joints);
+    flag("bound_follower_singularity", cs.bound_follower_singularity);
+    flag("exact_follower_kinematics", cs.exact_follower_kinematics);
+    flag("bound_follower_inputs", cs.bound_follower_inputs);
+    if (c.has("follower_input_margin"))
+      cs.follower_input_margin =
+          rd.number(c.get("follower_input_margin"), c.path("follower_input_margin"));
   }
   if (f.has("solver")) {
     Fields c(rd, f.get("solver"), "solver",
@@ -994,6 +1016,10 @@ std::string scenarioToYaml(const Scenario& sc) {
   os << "  carry_follower_volumes: " << boolean(c.carry_follower_volumes) << "\n";
   os << "  bound_follower_arm_speeds: " << boolean(c.bound_follower_arm_speeds) << "\n";
   os << "  bound_follower_joints: " << boolean(c.bound_follower_joints) << "\n";
+  os << "  bound_follower_singularity: " << boolean(c.bound_follower_singularity) << "\n";
+  os << "  exact_follower_kinematics: " << boolean(c.exact_follower_kinematics) << "\n";
+  os << "  bound_follower_inputs: " << boolean(c.bound_follower_inputs) << "\n";
+  os << "  follower_input_margin: " << num(c.follower_input_margin) << "\n";
   const NlpSolverSettings& v = s.solver;
   os << "solver:\n";
   os << "  max_iterations: " << v.max_iterations << "\n";

@@ -51,6 +51,8 @@ struct AgentOcp::Eval {
   std::vector<MatD> A, B;                 ///< stage k: dPhi/dx, dPhi/du
   std::vector<Eigen::VectorXd> path_val;  ///< node k = 1..N at k - 1
   std::vector<Eigen::MatrixXd> path_jac;
+  std::vector<Eigen::VectorXd> fin_val;  ///< stage k = 0..N-1: the followers' input rows
+  std::vector<Eigen::MatrixXd> fin_jac;
   std::vector<double> cost;  ///< node k = 0..N: stage cost, gradients, Gauss-Newton block
   std::vector<VecX<double>> gx;
   std::vector<VecT<double>> gu;
@@ -66,8 +68,40 @@ struct AgentOcp::Work {
   Eigen::VectorXd path_val;
   Eigen::MatrixXd path_jac;
   Eigen::VectorXd path_double;
+  Eigen::Matrix<ADC, Eigen::Dynamic, 1> fin_ad;  ///< the followers' input rows of a stage
+  Eigen::VectorXd fin_val, fin_double;
+  Eigen::MatrixXd fin_jac;
   std::vector<double> sep_lambda;  ///< per separation row: the maximizer of F
   bool reuse_lambda = false;       ///< pathConstraints: take sep_lambda as given
+  /// Leader with exact followers: follower f's kinematics workspaces and, per node k, its
+  /// configuration q(k) and dq/dx_O(k) at the object pose (key_p, key_R) they were solved for
+  struct Follower {
+    Follower(const CoupledAgentModel& m, int nodes)
+        : ik(m.robot),
+          d(m.robot),
+          c(m.robot),
+          ad(m),
+          cd(m),
+          cc(m),
+          q(static_cast<std::size_t>(nodes)),
+          D(static_cast<std::size_t>(nodes)),
+          key_p(static_cast<std::size_t>(nodes)),
+          key_R(static_cast<std::size_t>(nodes)),
+          key_seed(static_cast<std::size_t>(nodes)),
+          valid(static_cast<std::size_t>(nodes), 0) {}
+    RobotData ik, d;               ///< the inverse kinematics; the rows in doubles
+    RobotDataTpl<ADC> c;           ///< the rows in chunked-AD scalars
+    CoupledAgentDataTpl<AD> ad;    ///< dx_Ol/dq_l
+    CoupledAgentData cd;           ///< the follower's coupled terms (input rows), doubles
+    CoupledAgentDataTpl<ADC> cc;   ///< the same in chunked-AD scalars
+    std::vector<VecJ<double>> q;   ///< node k: q_l(k)
+    std::vector<MatJT<double>> D;  ///< node k: dq_l/dx_O
+    std::vector<Vec3<double>> key_p;
+    std::vector<Mat3<double>> key_R;
+    std::vector<VecJ<double>> key_seed;
+    std::vector<char> valid;  ///< node k: q, D are for key_p, key_R
+  };
+  std::vector<Follower> followers;
 };
 
 struct AgentOcp::Prefetch {
@@ -136,7 +170,24 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
             std::isfinite(settings.follower_q_upper[f](j)))
           ++n_qlim_;
     }
-  np_ += n_rate_ + n_qlim_ + 1 + (has_arm_ ? 1 : 0);
+  exact_followers_ = leader && !settings.follower_models.empty();
+  if (exact_followers_) {
+    const std::size_t nf = settings.follower_models.size();
+    if ((!settings.follower_arm_speed_limits.empty() &&
+         settings.follower_arm_speed_limits.size() != nf) ||
+        (!settings.follower_q_lower.empty() && settings.follower_q_lower.size() != nf))
+      throw std::invalid_argument(
+          "ocp: follower_models must have one model per follower of the follower bounds");
+    for (const CoupledAgentModel& f : settings.follower_models)
+      if (f.m() != model.m())
+        throw std::invalid_argument("ocp: a follower model of another task dimension");
+  }
+  if (leader && settings.bound_follower_singularity && !exact_followers_)
+    throw std::invalid_argument("ocp: bound_follower_singularity needs follower_models");
+  n_fdet_ = leader && settings.bound_follower_singularity
+                ? static_cast<int>(settings.follower_models.size())
+                : 0;
+  np_ += n_rate_ + n_qlim_ + n_fdet_ + 1 + (has_arm_ ? 1 : 0);
   rate_ = std::isfinite(settings.du_max);
   term_ = leader && settings.terminal != TerminalMode::kOff;
   slack_ = term_ && settings.terminal == TerminalMode::kSoft;
@@ -145,7 +196,17 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   row_rate_ = row_dyn_ + N_ * nx_;
   row_path_ = row_rate_ + (rate_ ? N_ * m_ : 0);
   row_term_ = row_path_ + N_ * np_;
-  ng_ = row_term_ + (term_ ? 1 : 0);
+  row_fin_ = row_term_ + (term_ ? 1 : 0);
+  if (leader && !settings.follower_u_max.empty()) {
+    if (!exact_followers_ || settings.follower_u_max.size() != settings.follower_models.size())
+      throw std::invalid_argument("ocp: follower_u_max needs one follower model per follower");
+    for (const Eigen::VectorXd& um : settings.follower_u_max)
+      if (um.size() != m_) throw std::invalid_argument("ocp: follower_u_max must have m entries");
+    if (!(settings.follower_input_margin >= 0.0 && settings.follower_input_margin < 1.0))
+      throw std::invalid_argument("ocp: follower_input_margin must be in [0, 1)");
+    n_fin_ = static_cast<int>(settings.follower_u_max.size()) * m_;
+  }
+  ng_ = row_fin_ + N_ * n_fin_;
   d_ = std::make_unique<CoupledAgentData>(model_);
   if (settings.threads < 0) throw std::invalid_argument("ocp: threads must be 0 (all) or positive");
   threads_ = std::min(settings.threads == 0 ? WorkerPool::instance().threads() : settings.threads,
@@ -156,7 +217,14 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
     wk->path_val.resize(np_);
     wk->path_jac.resize(np_, nx_);
     wk->path_double.resize(np_);
+    wk->fin_ad.resize(n_fin_);
+    wk->fin_val.resize(n_fin_);
+    wk->fin_double.resize(n_fin_);
+    wk->fin_jac.resize(n_fin_, nx_ + m_);
     wk->sep_lambda.assign(static_cast<std::size_t>(np_), -1.0);
+    if (exact_followers_)
+      for (const CoupledAgentModel& f : settings.follower_models)
+        wk->followers.emplace_back(f, N_ + 1);
     work_.push_back(std::move(wk));
   }
   prefetch_ = std::make_unique<Prefetch>();
@@ -176,6 +244,8 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
     eval_->B.assign(n, MatD::Zero(nx_, m_));
     eval_->path_val.assign(n, Eigen::VectorXd::Zero(np_));
     eval_->path_jac.assign(n, Eigen::MatrixXd::Zero(np_, nx_));
+    eval_->fin_val.assign(n, Eigen::VectorXd::Zero(n_fin_));
+    eval_->fin_jac.assign(n, Eigen::MatrixXd::Zero(n_fin_, nx_ + m_));
     eval_->cost.assign(n + 1, 0.0);
     eval_->gx.assign(n + 1, VecX<double>::Zero(nx_));
     eval_->gu.assign(n + 1, VecT<double>::Zero(m_));
@@ -271,7 +341,8 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
     g_lo.segment(row_rate_, N_ * m_).setConstant(-settings_.du_max * settings_.dt);
     g_hi.segment(row_rate_, N_ * m_).setConstant(settings_.du_max * settings_.dt);
   }
-  // path rows of each node: [separations | followers' arm rates | det(J J^T) | own arm speed]
+  // path rows of each node: [separations | followers' arm rates | followers' joint positions |
+  // followers' det(J_l J_l^T) | det(J J^T) | own arm speed]
   for (int k = 1; k <= N_; ++k) {
     const int r0 = pathRow(k);
     g_lo.segment(r0, n_sep_).setConstant(settings_.clearance);
@@ -291,7 +362,11 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
           g_hi(rq) = hi - settings_.position_margin;
           ++rq;
         }
-    const int r_det = r0 + n_sep_ + n_rate_ + n_qlim_;
+    for (int f = 0; f < n_fdet_; ++f) {
+      g_lo(rq + f) = settings_.det_eps * (1.0 + settings_.det_margin);
+      g_hi(rq + f) = inf;
+    }
+    const int r_det = r0 + n_sep_ + n_rate_ + n_qlim_ + n_fdet_;
     g_lo(r_det) = settings_.det_eps * (1.0 + settings_.det_margin);
     g_hi(r_det) = inf;
     if (has_arm_) {
@@ -304,6 +379,14 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
     g_lo(row_term_) = -inf;
     g_hi(row_term_) = settings_.epsilon_terminal;
   }
+  for (int k = 0; k < N_; ++k)
+    for (std::size_t f = 0; f < settings_.follower_u_max.size(); ++f)
+      for (int c = 0; c < m_; ++c) {
+        const double lim = (1.0 - settings_.follower_input_margin) * settings_.follower_u_max[f](c);
+        const int r = row_fin_ + k * n_fin_ + static_cast<int>(f) * m_ + c;
+        g_lo(r) = -lim;
+        g_hi(r) = lim;
+      }
 }
 
 void AgentOcp::jacobianStructure(std::vector<int>& rows, std::vector<int>& cols) const {
@@ -335,6 +418,9 @@ void AgentOcp::jacobianStructure(std::vector<int>& rows, std::vector<int>& cols)
     for (int c = 0; c < nx_; ++c) add(row_term_, stateIndex(N_) + c);
     if (slack_) add(row_term_, slackIndex());
   }
+  for (int k = 0; k < N_; ++k)
+    for (int p = 0; p < n_fin_; ++p)
+      for (int c = 0; c < nx_ + m_; ++c) add(row_fin_ + k * n_fin_ + p, stateIndex(k) + c);
 }
 
 template <class S>
@@ -359,6 +445,210 @@ VecX<double> AgentOcp::integrate(const VecX<double>& x, const VecT<double>& u) {
 }
 
 template <class S>
+void AgentOcp::followerConfiguration(Work& wk, int k, int f, const Vec3<S>& p_O, const Mat3<S>& R_O,
+                                     const VecT<S>& x_O, VecJ<S>& q_S) {
+  Work::Follower& fw = wk.followers[static_cast<std::size_t>(f)];
+  const CoupledAgentModel& mf = settings_.follower_models[static_cast<std::size_t>(f)];
+  const auto uk = static_cast<std::size_t>(k);
+  const int nf = mf.nq();
+  Vec3<double> p;
+  Mat3<double> R;
+  for (int r = 0; r < 3; ++r) {
+    p(r) = value(p_O(r));
+    for (int c = 0; c < 3; ++c) R(r, c) = value(R_O(r, c));
+  }
+  // seeded by the follower's measured configuration, never by an earlier solve: the result is
+  // a function of (pose, seed) alone, whichever thread computes it (bit for bit)
+  const VecJ<double>& seed = input_.follower_q[static_cast<std::size_t>(f)];
+  if (!(fw.valid[uk] && fw.key_p[uk] == p && fw.key_R[uk] == R && fw.key_seed[uk] == seed)) {
+    IkSettings ik;
+    ik.max_iterations = 30;
+    const IkResult r = inverseKinematics(mf.robot, mf.object, mf.grasp, p, R, seed, fw.ik, ik);
+    // not converged (the pose is out of the follower's reach): the closest configuration, whose
+    // rows then say how far the plan is from one the follower can follow
+    fw.q[uk] = r.q;
+    VecX<double> xf = VecX<double>::Zero(2 * nf);
+    xf.head(nf) = r.q;
+    VecT<double> xo, vo;
+    MatD dx, dv;
+    objectStateDerivatives(mf, fw.ad, xf, xo, vo, dx, dv);
+    // minimum-norm inverse of dx_Ol/dq_l (the inverse for n_l = m)
+    const MatTJ<double> Jx = dx.leftCols(nf);
+    const MatTT<double> JJt = Jx * Jx.transpose();
+    fw.D[uk] = Jx.transpose() * JJt.partialPivLu().inverse();
+    fw.key_p[uk] = p;
+    fw.key_R[uk] = R;
+    fw.key_seed[uk] = seed;
+    fw.valid[uk] = 1;
+  }
+  // x_O - value(x_O) carries the derivatives only: no angle wrapping needed
+  const MatJT<double>& D = fw.D[uk];
+  q_S.resize(nf);
+  for (int j = 0; j < nf; ++j) {
+    S qj = S(fw.q[uk](j));
+    for (int c = 0; c < D.cols(); ++c) qj += D(j, c) * (x_O(c) - S(value(x_O(c))));
+    q_S(j) = qj;
+  }
+}
+
+template <class S>
+int AgentOcp::followerRows(Work& wk, int k, const RobotDataTpl<S>& rd,
+                           const GraspKinematicsTpl<S>& gk,
+                           Eigen::Matrix<S, Eigen::Dynamic, 1>& out, bool position_rows) {
+  int p = n_sep_;
+  if (!exact_followers_) {
+    // followers' arm rates implied by the planned object velocity (rigid-team approximation)
+    for (const Eigen::MatrixXd& A : input_.follower_rate_maps) out(p++) = squaredRate(A, gk.v_O);
+    if (!position_rows) return p;
+    // followers' joint positions implied by the planned object pose (first order)
+    if (n_qlim_ > 0) {
+      VecT<S> dxo = gk.x_O - input_.x_O0.template cast<S>();
+      for (int r = 0; r < m_; ++r)
+        if (isAngleRow(model_.object.task, r)) {
+          // wrap the angle difference by its value (a constant shift keeps the derivative)
+          const double shift = wrapAngle(value(dxo(r))) - value(dxo(r));
+          dxo(r) += S(shift);
+        }
+      for (std::size_t f = 0; f < settings_.follower_q_lower.size(); ++f) {
+        const Eigen::MatrixXd& B = input_.follower_pose_maps[f];
+        for (Eigen::Index j = 0; j < settings_.follower_q_lower[f].size(); ++j) {
+          if (!std::isfinite(settings_.follower_q_lower[f](j)) &&
+              !std::isfinite(settings_.follower_q_upper[f](j)))
+            continue;
+          S q_imp = S(input_.follower_q[f](j));
+          for (Eigen::Index c = 0; c < B.cols(); ++c) q_imp += B(j, c) * dxo(c);
+          out(p++) = q_imp;
+        }
+      }
+    }
+    return p;
+  }
+  // exact: each follower's configuration at the planned object pose (rigid grasps)
+  const Vec3<S> p_O = rd.p_E + rd.R_E * model_.grasp.p_EO.template cast<S>();
+  const Mat3<S> R_O = rd.R_E * model_.grasp.R_EO.template cast<S>();
+  const int nfol = static_cast<int>(settings_.follower_models.size());
+  const int p_q0 = n_sep_ + n_rate_, p_det0 = n_sep_ + n_rate_ + n_qlim_;
+  int pq = p_q0;
+  for (int f = 0; f < nfol; ++f) {
+    const CoupledAgentModel& mf = settings_.follower_models[static_cast<std::size_t>(f)];
+    Work::Follower& fw = wk.followers[static_cast<std::size_t>(f)];
+    RobotDataTpl<S>& rf = [&fw]() -> RobotDataTpl<S>& {
+      if constexpr (std::is_same_v<S, double>)
+        return fw.d;
+      else
+        return fw.c;
+    }();
+    VecJ<S> qf;
+    followerConfiguration(wk, k, f, p_O, R_O, gk.x_O, qf);
+    forwardKinematics(mf.robot, rf, qf);
+    computeJacobian(mf.robot, rf);
+    if (n_rate_ > 0) {
+      // minimum-norm joint rates of the follower for the planned object velocity
+      GraspKinematicsTpl<S> gf;
+      computeGraspKinematics(mf.robot, mf.object, mf.grasp, rf, VecJ<S>::Zero(mf.nq()), gf);
+      const MatTJ<S> Jt = gf.J_iO * rf.J;
+      const MatTT<S> JJt = Jt * Jt.transpose();
+      const VecT<S> y = JJt.partialPivLu().solve(gk.v_O);
+      S r2 = S(0);
+      for (int a : mf.robot.arm_joints) {
+        S rate = S(0);
+        for (int c = 0; c < m_; ++c) rate += Jt(c, a) * y(c);
+        r2 += rate * rate;
+      }
+      out(n_sep_ + f) = r2;
+    }
+    if (!position_rows) continue;
+    if (n_qlim_ > 0) {
+      const Eigen::VectorXd& lo = settings_.follower_q_lower[static_cast<std::size_t>(f)];
+      const Eigen::VectorXd& hi = settings_.follower_q_upper[static_cast<std::size_t>(f)];
+      for (Eigen::Index j = 0; j < lo.size(); ++j)
+        if (std::isfinite(lo(j)) || std::isfinite(hi(j))) out(pq++) = qf(j);
+    }
+    if (n_fdet_ > 0) out(p_det0 + f) = manipulabilityDeterminant(rf);
+  }
+  return p_det0 + n_fdet_;
+}
+
+template <class S>
+void AgentOcp::followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& u,
+                              Eigen::Matrix<S, Eigen::Dynamic, 1>& out) {
+  const int n = model_.nq();
+  CoupledAgentDataTpl<S>& d = [&wk]() -> CoupledAgentDataTpl<S>& {
+    if constexpr (std::is_same_v<S, double>)
+      return wk.d;
+    else
+      return wk.c;
+  }();
+  out.resize(n_fin_);
+  // the object's planned acceleration: the leader's own dynamics at (x_k, u_k)
+  coupledDynamics(model_, d, x, u);
+  const VecJ<S> qdd = d.xdot.tail(n);
+  const RobotDataTpl<S>& r = d.robot;
+  const GraspKinematicsTpl<S>& gk = d.grasp;
+  const VecT<S> a_O = gk.J_iO * VecT<S>(r.J * qdd + r.Jdot_qdot) + gk.Jdot_iO_v;
+  const VecT<S> v_O = gk.v_O;
+  const VecT<S> x_O = gk.x_O;
+  const Vec3<S> p_O = gk.p_O;
+  const Mat3<S> R_O = gk.R_O;
+  for (std::size_t f = 0; f < settings_.follower_u_max.size(); ++f) {
+    const CoupledAgentModel& mf = settings_.follower_models[f];
+    Work::Follower& fw = wk.followers[f];
+    CoupledAgentDataTpl<S>& cf = [&fw]() -> CoupledAgentDataTpl<S>& {
+      if constexpr (std::is_same_v<S, double>)
+        return fw.cd;
+      else
+        return fw.cc;
+    }();
+    const int nf = mf.nq();
+    // the follower's configuration at node k and its minimum-norm joint rates for v_O
+    VecJ<S> qf;
+    followerConfiguration(wk, k, static_cast<int>(f), p_O, R_O, x_O, qf);
+    forwardKinematics(mf.robot, cf.robot, qf);
+    computeJacobian(mf.robot, cf.robot);
+    computeGraspKinematics(mf.robot, mf.object, mf.grasp, cf.robot, VecJ<S>::Zero(nf), cf.grasp);
+    const VecT<S> v_E = cf.grasp.J_Oi * v_O;  // its end effector's task velocity
+    const MatTT<S> JJt = cf.robot.J * cf.robot.J.transpose();
+    const VecJ<S> qdf = cf.robot.J.transpose() * VecT<S>(JJt.partialPivLu().solve(v_E));
+    computeCoupledTerms(mf, cf, qf, qdf);
+    // J_l qdd_l from the object's acceleration: a_O = J_lO (J_l qdd_l + Jdot_l qd_l) +
+    // Jdot_lO v_l; M~_l qdd_l depends on qdd_l through J_l qdd_l only
+    const VecT<S> a_E = cf.grasp.J_Oi * VecT<S>(a_O - cf.grasp.Jdot_iO_v) - cf.robot.Jdot_qdot;
+    const S c = S(mf.c);
+    const VecT<S> Mq = c * cf.M_O * VecT<S>(cf.grasp.J_iO * a_E) +
+                       cf.grasp.J_Oi.transpose() * VecT<S>(cf.robot.M * a_E);
+    // eq. (coupled dynamics 2): M~_l qdd_l + C~_l qd_l + g~_l = J_Ol^T u_l, J_Ol^-T = J_lO^T
+    const VecT<S> ul = cf.grasp.J_iO.transpose() * VecT<S>(Mq + cf.Ctqd + cf.gt);
+    for (int c2 = 0; c2 < m_; ++c2) out(static_cast<int>(f) * m_ + c2) = ul(c2);
+  }
+}
+
+void AgentOcp::followerInputJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u,
+                                     int k) {
+  const int nv = nx_ + m_;
+  VecX<ADC> xa(nx_);
+  VecT<ADC> ua(m_);
+  for (int first = 0; first < nv; first += kChunk) {
+    for (int i = 0; i < nx_; ++i) {
+      xa(i).value() = x(i);
+      xa(i).derivatives().setZero();
+      if (i - first >= 0 && i - first < kChunk) xa(i).derivatives()(i - first) = 1.0;
+    }
+    for (int i = 0; i < m_; ++i) {
+      ua(i).value() = u(i);
+      ua(i).derivatives().setZero();
+      const int j = nx_ + i - first;
+      if (j >= 0 && j < kChunk) ua(i).derivatives()(j) = 1.0;
+    }
+    followerInputs<ADC>(wk, k, xa, ua, wk.fin_ad);
+    if (first == 0)
+      for (int p = 0; p < n_fin_; ++p) wk.fin_val(p) = wk.fin_ad(p).value();
+    const int count = std::min(kChunk, nv - first);
+    for (int p = 0; p < n_fin_; ++p)
+      for (int j = 0; j < count; ++j) wk.fin_jac(p, first + j) = wk.fin_ad(p).derivatives()(j);
+  }
+}
+
+template <class S>
 void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
                                Eigen::Matrix<S, Eigen::Dynamic, 1>& out, bool position_rows) {
   const int n = model_.nq();
@@ -373,15 +663,14 @@ void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
     // a pass whose directions are all velocities: only the followers' arm rates and the own
     // arm speed depend on qd; every other row's derivative is zero
     out.setZero();
-    int p = n_sep_;
     if (n_rate_ > 0) {
       forwardKinematics(model_.robot, rd, x.head(n));
       computeJacobian(model_.robot, rd);
       GraspKinematicsTpl<S> gk;
       computeGraspKinematics(model_.robot, model_.object, model_.grasp, rd, x.tail(n), gk);
-      for (const Eigen::MatrixXd& A : input_.follower_rate_maps) out(p++) = squaredRate(A, gk.v_O);
+      followerRows(wk, k, rd, gk, out, false);
     }
-    p = n_sep_ + n_rate_ + n_qlim_ + 1;
+    int p = n_sep_ + n_rate_ + n_qlim_ + n_fdet_ + 1;
     if (p < np_) {
       S s2 = S(0);
       for (int a : model_.robot.arm_joints) s2 += x(n + a) * x(n + a);
@@ -432,32 +721,10 @@ void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
       out(p) = sep(vols[static_cast<std::size_t>(v)], es);
       ++p;
     }
-  if (n_rate_ > 0 || n_qlim_ > 0) {
+  if (n_rate_ > 0 || n_qlim_ > 0 || n_fdet_ > 0) {
     GraspKinematicsTpl<S> gk;
     computeGraspKinematics(model_.robot, model_.object, model_.grasp, rd, x.tail(n), gk);
-    // followers' arm rates implied by the planned object velocity (rigid-team approximation)
-    for (const Eigen::MatrixXd& A : input_.follower_rate_maps) out(p++) = squaredRate(A, gk.v_O);
-    // followers' joint positions implied by the planned object pose (first order)
-    if (n_qlim_ > 0) {
-      VecT<S> dxo = gk.x_O - input_.x_O0.template cast<S>();
-      for (int r = 0; r < m_; ++r)
-        if (isAngleRow(model_.object.task, r)) {
-          // wrap the angle difference by its value (a constant shift keeps the derivative)
-          const double shift = wrapAngle(value(dxo(r))) - value(dxo(r));
-          dxo(r) += S(shift);
-        }
-      for (std::size_t f = 0; f < settings_.follower_q_lower.size(); ++f) {
-        const Eigen::MatrixXd& B = input_.follower_pose_maps[f];
-        for (Eigen::Index j = 0; j < settings_.follower_q_lower[f].size(); ++j) {
-          if (!std::isfinite(settings_.follower_q_lower[f](j)) &&
-              !std::isfinite(settings_.follower_q_upper[f](j)))
-            continue;
-          S q_imp = S(input_.follower_q[f](j));
-          for (Eigen::Index c = 0; c < B.cols(); ++c) q_imp += B(j, c) * dxo(c);
-          out(p++) = q_imp;
-        }
-      }
-    }
+    p = followerRows(wk, k, rd, gk, out, true);
   }
   out(p++) = manipulabilityDeterminant(rd);
   if (p < np_) {
@@ -752,15 +1019,18 @@ void AgentOcp::checkInput() const {
       static_cast<int>(input_.others.size()) != N_ + 1 ||
       (settings_.role == AgentRole::kLeader &&
        (static_cast<int>(input_.attached.size()) != settings_.num_attached_volumes ||
-        static_cast<int>(input_.follower_rate_maps.size()) != n_rate_ ||
-        (n_qlim_ > 0 && (input_.follower_pose_maps.size() != settings_.follower_q_lower.size() ||
-                         input_.follower_q.size() != settings_.follower_q_lower.size())))))
+        (!exact_followers_ && static_cast<int>(input_.follower_rate_maps.size()) != n_rate_) ||
+        (n_qlim_ > 0 && !exact_followers_ &&
+         input_.follower_pose_maps.size() != settings_.follower_q_lower.size()) ||
+        ((n_qlim_ > 0 || exact_followers_) &&
+         input_.follower_q.size() != (exact_followers_ ? settings_.follower_models.size()
+                                                       : settings_.follower_q_lower.size())))))
     throw std::invalid_argument("ocp: input does not match the problem's dimensions");
 }
 
 int AgentOcp::jacobianSize() const {
   return nx_ + N_ * nx_ * (nx_ + m_ + 1) + (rate_ ? (2 * N_ - 1) * m_ : 0) + N_ * np_ * nx_ +
-         (term_ ? nx_ + (slack_ ? 1 : 0) : 0);
+         (term_ ? nx_ + (slack_ ? 1 : 0) : 0) + N_ * n_fin_ * (nx_ + m_);
 }
 
 void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
@@ -776,6 +1046,7 @@ void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f
   // the stages' integrations, the nodes' path rows and (with f) the nodes' stage costs as
   // independent tasks (as evaluatePasses)
   Eval& ev = *eval_;
+  const int fin0 = 2 * N_ + (f != nullptr ? N_ + 1 : 0);  // then the followers' input rows
   auto task = [&](int t, int thread) {
     Work& wk = *work_[static_cast<std::size_t>(thread)];
     if (t < N_) {
@@ -785,12 +1056,17 @@ void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f
       const int k = t - N_ + 1;
       pathConstraints<double>(wk, w.segment(stateIndex(k), nx_), k, wk.path_double);
       ev.path_val[static_cast<std::size_t>(k - 1)] = wk.path_double;
-    } else {
+    } else if (t < fin0) {
       const int k = t - 2 * N_;
       ev.cost[static_cast<std::size_t>(k)] = nodeCost(wk, k, w);
+    } else {
+      const int k = t - fin0;
+      followerInputs<double>(wk, k, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_),
+                             wk.fin_double);
+      ev.fin_val[static_cast<std::size_t>(k)] = wk.fin_double;
     }
   };
-  WorkerPool::instance().parallelFor(2 * N_ + (f != nullptr ? N_ + 1 : 0), threads_, task);
+  WorkerPool::instance().parallelFor(fin0 + (n_fin_ > 0 ? N_ : 0), threads_, task);
   if (f != nullptr) {
     // summed in node order, as objective()
     *f = 0.0;
@@ -815,6 +1091,8 @@ void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f
     const VecE<double> e = errorOf(w.segment(stateIndex(N_), nx_));
     g(row_term_) = e.dot(P_ * e) - (slack_ ? w(slackIndex()) : 0.0);
   }
+  for (int k = 0; k < N_; ++k)
+    g.segment(row_fin_ + k * n_fin_, n_fin_) = ev.fin_val[static_cast<std::size_t>(k)];
 }
 
 void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
@@ -822,6 +1100,7 @@ void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
   finishPrefetch();
   Eval& ev = *eval_;
   std::atomic<int> hits{0};
+  const int fin0 = 2 * N_ + (with_cost ? N_ + 1 : 0);  // then the followers' input rows
   auto task = [&](int t, int thread) {
     Work& wk = *work_[static_cast<std::size_t>(thread)];
     if (t < N_) {
@@ -837,6 +1116,12 @@ void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
       pathJacobian(wk, w.segment(stateIndex(k), nx_), k);
       ev.path_val[static_cast<std::size_t>(k - 1)] = wk.path_val;
       ev.path_jac[static_cast<std::size_t>(k - 1)] = wk.path_jac;
+    } else if (t >= fin0) {
+      const int k = t - fin0;
+      const auto uk = static_cast<std::size_t>(k);
+      followerInputJacobian(wk, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_), k);
+      ev.fin_val[uk] = wk.fin_val;
+      ev.fin_jac[uk] = wk.fin_jac;
     } else {
       const int k = t - 2 * N_;
       const auto uk = static_cast<std::size_t>(k);
@@ -849,7 +1134,7 @@ void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
       }
     }
   };
-  WorkerPool::instance().parallelFor(2 * N_ + (with_cost ? N_ + 1 : 0), threads_, task);
+  WorkerPool::instance().parallelFor(fin0 + (n_fin_ > 0 ? N_ : 0), threads_, task);
   prefetch_->hits += hits.load();
 }
 
@@ -912,6 +1197,13 @@ void AgentOcp::assembleRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen:
       for (int c = 0; c < nx_; ++c) (*jac)(idx++) = grad(c);
       if (slack_) (*jac)(idx++) = -1.0;
     }
+  }
+  for (int k = 0; k < N_; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    if (g != nullptr) g->segment(row_fin_ + k * n_fin_, n_fin_) = ev.fin_val[uk];
+    if (jac != nullptr)
+      for (int p = 0; p < n_fin_; ++p)
+        for (int c = 0; c < nx_ + m_; ++c) (*jac)(idx++) = ev.fin_jac[uk](p, c);
   }
 }
 
@@ -1067,6 +1359,9 @@ bool AgentOcp::softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) con
     for (int i = 0; i < nx_; ++i)  // joint positions and speeds
       if (soft_state_[static_cast<std::size_t>(i)]) rho_w(stateIndex(k) + i) = rho;
   }
+  // the followers' input rows say whether the followers can follow the plan, not a bound of
+  // any robot (each follower bounds its own input): soft in recovery mode at every stage
+  for (int r = row_fin_; r < row_fin_ + N_ * n_fin_; ++r) rho_g(r) = rho;
   return true;
 }
 

@@ -137,7 +137,7 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
       }
     }
   }
-  if (i == 0 && !sc.leader.follower_arm_speed_limits.empty()) {
+  if (i == 0 && !sc.leader.follower_arm_speed_limits.empty() && sc.leader.follower_models.empty()) {
     in.follower_rate_maps.clear();
     for (int l = 1; l < N; ++l) {
       const auto ul = static_cast<std::size_t>(l);
@@ -155,7 +155,12 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
       in.follower_rate_maps.push_back(A);
     }
   }
-  if (i == 0 && !sc.leader.follower_q_lower.empty()) {
+  if (i == 0 && !sc.leader.follower_models.empty()) {
+    // exact follower rows: the followers' measured configurations seed the OCP's inverse
+    // kinematics at the nodes
+    in.follower_q.clear();
+    for (int l = 1; l < N; ++l) in.follower_q.push_back(q[static_cast<std::size_t>(l)]);
+  } else if (i == 0 && !sc.leader.follower_q_lower.empty()) {
     // followers' joint positions implied by the object pose, first order about t_j
     in.follower_q.clear();
     in.follower_pose_maps.clear();

@@ -83,15 +83,40 @@ Eigen::VectorXd perturbedGuess(AgentOcp& ocp, std::mt19937& rng) {
   return w;
 }
 
+// The leader with the exact follower rows (AgentOcpSettings::follower_models): the followers'
+// configurations by inverse kinematics at each node, their singularity rows and the input rows
+// of the wrenches they need along the plan.
+AgentOcpSettings exactFollowerLeader(const Scenario& sc) {
+  AgentOcpSettings st = sc.leader;
+  st.follower_models.assign(sc.agents.begin() + 1, sc.agents.end());
+  st.bound_follower_singularity = true;
+  st.follower_u_max.clear();
+  for (int l = 1; l < sc.team.agents(); ++l) st.follower_u_max.push_back(sc.settingsOf(l).u_max);
+  st.follower_input_margin = 0.05;
+  return st;
+}
+
+// variant 0: the leader, 1: a follower, 2: the leader with the exact follower rows
+int agentOf(int variant) {
+  return variant == 1 ? 1 : 0;
+}
+AgentOcpSettings settingsOf(const Scenario& sc, int variant) {
+  return variant == 2 ? exactFollowerLeader(sc) : variant == 1 ? sc.follower : sc.leader;
+}
+
 TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
   const Scenario sc = paperScenario();
   std::mt19937 rng(71);
-  for (int agent : {0, 1}) {
-    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], agent == 0 ? sc.leader : sc.follower);
+  for (int variant : {0, 1, 2}) {
+    const int agent = agentOf(variant);
+    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], settingsOf(sc, variant));
     fillInput(sc, ocp, agent);
     for (int point = 0; point < 2; ++point) {
       // at rest (the initial guess) and at a perturbed point
-      const Eigen::VectorXd w = point == 0 ? ocp.initialGuess() : perturbedGuess(ocp, rng);
+      Eigen::VectorXd w = point == 0 ? ocp.initialGuess() : perturbedGuess(ocp, rng);
+      if (variant == 2)  // object poses the followers reach: the nodes' positions unperturbed
+        for (int k = 0; k <= ocp.settings().horizon; ++k)
+          w.segment(ocp.stateIndex(k), ocp.model().nq()) = ocp.input().x0.head(ocp.model().nq());
       Eigen::VectorXd grad;
       ocp.objectiveGradient(w, grad);
       const Eigen::MatrixXd fd_grad = test::finiteDifference<Eigen::VectorXd>(
@@ -113,7 +138,10 @@ TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
             return g;
           },
           w);
-      EXPECT_TRUE(test::nearRelative(J, fd, 1e-6)) << "agent " << agent << " point " << point;
+      EXPECT_TRUE(test::nearRelative(J, fd, 1e-6))
+          << "variant " << variant << " point " << point << " (path rows from " << ocp.pathRow(1)
+          << ", " << ocp.pathConstraintsPerNode() << " per node; " << ocp.numConstraints()
+          << " rows)";
     }
   }
 }
@@ -123,8 +151,9 @@ TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
 TEST(AgentOcp, LinearizationEqualsTheSeparateEvaluations) {
   const Scenario sc = paperScenario();
   std::mt19937 rng(5);
-  for (int agent : {0, 1}) {
-    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], agent == 0 ? sc.leader : sc.follower);
+  for (int variant : {0, 1, 2}) {
+    const int agent = agentOf(variant);
+    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], settingsOf(sc, variant));
     fillInput(sc, ocp, agent);
     const Eigen::VectorXd w = perturbedGuess(ocp, rng);
     const Eigen::VectorXd lam = Eigen::VectorXd::Zero(ocp.numConstraints());
@@ -181,8 +210,9 @@ void expectSameLinearization(AgentOcp& a, AgentOcp& b, const Eigen::VectorXd& w)
 TEST(AgentOcp, LinearizationDoesNotDependOnTheThreadCount) {
   const Scenario sc = paperScenario();
   std::mt19937 rng(6);
-  for (int agent : {0, 1}) {
-    AgentOcpSettings s1 = agent == 0 ? sc.leader : sc.follower;
+  for (int variant : {0, 1, 2}) {
+    const int agent = agentOf(variant);
+    AgentOcpSettings s1 = settingsOf(sc, variant);
     AgentOcpSettings s2 = s1;
     s1.threads = 1;
     s2.threads = 0;
@@ -274,6 +304,9 @@ TEST(AgentOcp, ChunkedDynamicsJacobianEqualsFullAD) {
     st.follower_arm_speed_limits.clear();
     st.follower_q_lower.clear();
     st.follower_q_upper.clear();
+    st.follower_models.clear();
+    st.follower_u_max.clear();
+    st.bound_follower_singularity = false;
     AgentOcp ocp(*a, st);
     auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(*a);
     for (int trial = 0; trial < 3; ++trial) {
@@ -310,6 +343,74 @@ TEST(AgentOcp, ChunkedDynamicsJacobianEqualsFullAD) {
         EXPECT_LT((col - Eigen::VectorXd(d)).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + d.norm()))
             << a->robot.name << " column " << c;
       }
+    }
+  }
+}
+
+// The exact follower rows against the followers' own models, at the paper's start (a consistent
+// team at rest): node k's implied joint rows are the follower's configuration, its singularity
+// row is det(J_l J_l^T) there, and stage 0's input rows are the wrench u_l whose coupled
+// dynamics (eq. coupled dynamics 2) give the follower the object acceleration the leader's own
+// dynamics give it under u_0.
+TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
+  const Scenario sc = paperScenario();
+  const AgentOcpSettings st = exactFollowerLeader(sc);
+  AgentOcp ocp(sc.agents[0], st);
+  fillInput(sc, ocp, 0);
+  const int N = st.horizon, m = sc.team.m(), F = sc.team.agents() - 1;
+  Eigen::VectorXd w = ocp.initialGuess();
+  const VecT<double> u0 = (VecT<double>(m) << 1.5, -0.7, 6.0, 0.4).finished();
+  w.segment(ocp.inputIndex(0), m) = u0;
+  Eigen::VectorXd g, wl, wh, gl, gh;
+  ocp.constraints(w, g);
+  ocp.bounds(wl, wh, gl, gh);
+  // rows of node 1: [separations | arm rates | joint rows | det rows | det | arm speed]
+  const int np = ocp.pathConstraintsPerNode();
+  int n_qrows = 0;
+  for (const Eigen::VectorXd& lo : st.follower_q_lower)
+    for (Eigen::Index j = 0; j < lo.size(); ++j)
+      if (std::isfinite(lo(j)) || std::isfinite(st.follower_q_upper[0](j))) ++n_qrows;
+  const int r_det = ocp.pathRow(1) + np - 2 - F;  // the followers' det rows
+  const int r_q = r_det - n_qrows;
+  const int r_rate = r_q - static_cast<int>(st.follower_arm_speed_limits.size());
+  int rq = r_q;
+  for (int f = 0; f < F; ++f) {
+    const CoupledAgentModel& mf = sc.agents[static_cast<std::size_t>(f + 1)];
+    const VecJ<double>& q = sc.q0[static_cast<std::size_t>(f + 1)];
+    for (Eigen::Index j = 0; j < st.follower_q_lower[static_cast<std::size_t>(f)].size(); ++j)
+      if (std::isfinite(st.follower_q_lower[static_cast<std::size_t>(f)](j)) ||
+          std::isfinite(st.follower_q_upper[static_cast<std::size_t>(f)](j)))
+        EXPECT_NEAR(g(rq++), q(j), 1e-9) << "follower " << f + 2 << " joint " << j;
+    RobotData d(mf.robot);
+    forwardKinematics(mf.robot, d, q);
+    computeJacobian(mf.robot, d);
+    EXPECT_NEAR(g(r_det + f), manipulabilityDeterminant(d), 1e-9) << "follower " << f + 2;
+    EXPECT_NEAR(g(r_rate + f), 0.0, 1e-12);  // at rest
+    EXPECT_EQ(gl(r_det + f), st.det_eps * (1.0 + st.det_margin));
+  }
+  // the object acceleration of the leader under u0 and of each follower under its input row
+  auto objectAcceleration = [](const CoupledAgentModel& a, const VecX<double>& x,
+                               const VecT<double>& u) {
+    CoupledAgentData d(a);
+    coupledDynamics(a, d, x, u);
+    const VecJ<double> qdd = d.xdot.tail(a.nq());
+    return VecT<double>(d.grasp.J_iO * VecT<double>(d.robot.J * qdd + d.robot.Jdot_qdot) +
+                        d.grasp.Jdot_iO_v);
+  };
+  const VecT<double> a1 = objectAcceleration(sc.agents[0], ocp.input().x0, u0);
+  ASSERT_GT(a1.norm(), 0.1);                             // the check below means something
+  const int row_fin = ocp.numConstraints() - N * F * m;  // the input rows come last
+  for (int f = 0; f < F; ++f) {
+    const CoupledAgentModel& mf = sc.agents[static_cast<std::size_t>(f + 1)];
+    VecX<double> xf = VecX<double>::Zero(mf.nx());
+    xf.head(mf.nq()) = sc.q0[static_cast<std::size_t>(f + 1)];
+    const VecT<double> ul = g.segment(row_fin + f * m, m);
+    const VecT<double> af = objectAcceleration(mf, xf, ul);
+    EXPECT_LT((af - a1).cwiseAbs().maxCoeff(), 1e-9) << "follower " << f + 2;
+    for (int c = 0; c < m; ++c) {
+      EXPECT_NEAR(gh(row_fin + f * m + c), 0.95 * st.follower_u_max[static_cast<std::size_t>(f)](c),
+                  1e-12);
+      EXPECT_NEAR(gl(row_fin + f * m + c), -gh(row_fin + f * m + c), 1e-12);
     }
   }
 }

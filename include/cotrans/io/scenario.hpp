@@ -77,6 +77,18 @@ struct ControllerSpec {
   bool carry_follower_volumes = true;     ///< leader: num_attached_volumes = followers' volumes
   bool bound_follower_arm_speeds = true;  ///< leader: follower_arm_speed_limits
   bool bound_follower_joints = true;      ///< leader: follower_q_lower/upper
+  /// leader: the followers' singularity margins |det(J_l J_l^T)| >= det (needs the exact
+  /// follower kinematics)
+  bool bound_follower_singularity = false;
+  /// leader: the follower rows exact at every node (AgentOcpSettings::follower_models: the
+  /// followers' configurations by inverse kinematics at each planned object pose); false: first
+  /// order about t_j
+  bool exact_follower_kinematics = false;
+  /// leader: the followers' input boxes on the wrenches they need along its plan
+  /// (AgentOcpSettings::follower_u_max; needs the exact follower kinematics), tightened by
+  /// follower_input_margin (relative)
+  bool bound_follower_inputs = false;
+  double follower_input_margin = 0.05;
 };
 
 /// The plant a scenario runs on (docs/plants.md). The controllers never see these values: they

@@ -98,6 +98,28 @@ struct AgentOcpSettings {
   /// object pose implies for them (AgentOcpInput::follower_pose_maps). Empty gives the paper's
   /// X_1, in which a follower may be driven into its joint limits and stop tracking.
   std::vector<Eigen::VectorXd> follower_q_lower, follower_q_upper;
+  /// Leader: the followers' coupled models (robot, object, grasp), one per follower in priority
+  /// order. Given, the followers' rows above are exact at every node instead of first order
+  /// about t_j: the follower's configuration q_l(k) solves x_Ol(q_l(k)) = x_O1(q_k) (rigid
+  /// grasps; inverseKinematics for the planned object pose of node k, seeded by the solution of
+  /// the same node last time), the implied joint rows are q_l(k), the implied arm rates are the
+  /// arm rows of the minimum-norm (J_lO J_l)^+ v_O1,k at q_l(k), and with
+  /// bound_follower_singularity each follower gets the row |det(J_l J_l^T)|(q_l(k)) >= det_eps
+  /// (1 + det_margin), the bound of its own X_l. The rows are exact in value and first
+  /// derivative at the iterate (dq_l/dx_O from the follower's exact object-pose Jacobian), so
+  /// the leader's plan is one the followers can follow within their own constraints. Empty: the
+  /// first-order maps of AgentOcpInput (follower_rate_maps, follower_pose_maps).
+  std::vector<CoupledAgentModel> follower_models;
+  bool bound_follower_singularity = false;
+  /// Leader with follower_models: the followers' input boxes |u_l| <= u_max_l (1 -
+  /// follower_input_margin), one vector of dim m per follower (empty: no rows), imposed at every
+  /// stage k < N on the wrench u_l,k follower l needs to move along the planned object motion:
+  /// its coupled dynamics (eq. coupled dynamics 2) at q_l(k), qd_l(k) and the object
+  /// acceleration the leader's own dynamics give at (x_k, u_k), u_l = J_lO^T (M~_l qdd_l +
+  /// C~_l qd_l + g~_l). Without them the leader plans object motions whose share a follower
+  /// cannot produce: it saturates, misses the plan and the team fights (issue 16).
+  std::vector<Eigen::VectorXd> follower_u_max;
+  double follower_input_margin = 0.0;
   /// Threads one linearization uses (its stages and nodes are independent tasks on
   /// WorkerPool::instance()); 0: every hardware thread. The results do not depend on it.
   int threads = 0;
@@ -182,7 +204,9 @@ class AgentOcp final : public Nlp {
   /// violates its tightened bound of node 1 (if x_0 violates none: every state constraint). Hard
   /// stay: the initial state and the dynamics, the input box |u| <= u_max and every input-rate row
   /// (physical actuator limits; the plan's later inputs may be applied as the shifted plan), the
-  /// terminal set, and the state constraints the state is inside of: softening those let a recovery
+  /// terminal set, and the state constraints the state is inside of (the followers' input rows,
+  /// follower_u_max, are soft at every stage: they bound no robot, each follower bounds its own
+  /// input, and say only whether the followers can follow): softening those let a recovery
   /// plan trade the arm-speed bound for clearance and breach the true arm-speed limit on the plant
   /// (ClosedLoop.StartOutsideTheTightenedSetRecoversInsteadOfBraking). Otherwise (the default)
   /// false: every row and bound hard.
@@ -281,6 +305,28 @@ class AgentOcp final : public Nlp {
   int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0, row_term_ = 0;
   bool rate_ = false, term_ = false, slack_ = false, has_arm_ = false;
   int n_sep_ = 0, n_rate_ = 0, n_qlim_ = 0;
+  int n_fdet_ = 0;   ///< leader: the followers' singularity rows
+  int n_fin_ = 0;    ///< leader: the followers' input rows of a stage (m per follower)
+  int row_fin_ = 0;  ///< first follower input row (stage 0)
+  /// Leader: the followers' input rows of stage k at (x_k, u_k) (follower_u_max).
+  template <class S>
+  void followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& u,
+                      Eigen::Matrix<S, Eigen::Dynamic, 1>& out);
+  /// Their values and Jacobian w.r.t. [x_k; u_k] (n_fin x (nx + m), in wk.fin_jac).
+  void followerInputJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u, int k);
+  bool exact_followers_ = false;  ///< leader: settings.follower_models given
+  /// Leader, exact followers: follower f's configuration q_f(k) at the object pose the leader's
+  /// kinematics give at its state x (the value of x), and q_S = q_f(k) + dq_f/dx_O (x_O(x) -
+  /// x_O) with the derivatives of x.
+  /// Leader: the followers' rows of a node (arm rates; with position_rows their joint positions
+  /// and singularity rows) from the leader's kinematics rd, gk at the node. Returns the index of
+  /// the row after them.
+  template <class S>
+  int followerRows(Work& wk, int k, const RobotDataTpl<S>& rd, const GraspKinematicsTpl<S>& gk,
+                   Eigen::Matrix<S, Eigen::Dynamic, 1>& out, bool position_rows);
+  template <class S>
+  void followerConfiguration(Work& wk, int k, int f, const Vec3<S>& p_O, const Mat3<S>& R_O,
+                             const VecT<S>& x_O, VecJ<S>& q_S);
   std::unique_ptr<CoupledAgentData> d_;
   struct Eval;  ///< per-stage and per-node results of one pass
   /// Runs the stage sensitivities, the path rows' Jacobians and (with_cost) the cost
