@@ -680,6 +680,20 @@ bad_check(print_level ${_paper} "  max_iterations: 200" "  max_iterations: 200\\
 bad_check(base_size ${_paper} "      a1_limits: [0, pi/2]"
   "      a1_limits: [0, pi/2]\\n      base_size: [-0.4, 0.6, 0.2]"
   "bad_base_size.yaml: agents\\[0\\].robot.base_size\\[0\\]: value in")
+bad_check(follower_input_margin ${_paper} "  bound_follower_joints: true"
+  "  bound_follower_joints: true\\n  bound_follower_inputs: true\\n  follower_input_margin: 1.5"
+  "bad_follower_input_margin.yaml: controller.follower_input_margin: a value in \\[0, 1\\) expected")
+bad_check(exact_follower_flag ${_paper} "  bound_follower_joints: true"
+  "  bound_follower_joints: true\\n  exact_follower_kinematics: maybe"
+  "bad_exact_follower_flag.yaml:[0-9]+: controller.exact_follower_kinematics: ")
+# the exact follower rows (opt-in) are valid and `check` builds the leader's FHOCP with them
+add_test(NAME apps.cotrans_check_exact_follower_rows
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:cotrans_cli> -DBASE=${_paper}
+          "-DFIND=  bound_follower_joints: true"
+          "-DREPLACE=  bound_follower_joints: true\\n  exact_follower_kinematics: true\\n  bound_follower_singularity: true\\n  bound_follower_inputs: true"
+          -DOUT=${_bad_dir}/exact_follower_rows.yaml -DEXIT=0 "-DEXPECT=: valid"
+          -DDEEP= -DDEEP_COUNT=0 -DPAD_BYTES=0 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_scenario.cmake)
+set_tests_properties(apps.cotrans_check_exact_follower_rows PROPERTIES LABELS unit)
 bad_check(obstacle_centre ${_paper} "  - center: [2.5, -(1.5 + sqrt(2)/2), 1]" "  - center: [1e300, 0, 1]"
   "bad_obstacle_centre.yaml: obstacles\\[0\\].center\\[0\\]: value in")
 bad_check(theta_limit ${_aerial} "      arm: default_aerial"
