@@ -73,8 +73,8 @@ void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::Vecto
 
 void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
                          const Eigen::VectorXd& input, TeamInput kind, double joint_damping,
-                         Eigen::VectorXd& xdot) {
-  teamAccelerations(model, d, x, input, kind, xdot, joint_damping);
+                         Eigen::VectorXd& xdot, const std::vector<char>* passive) {
+  teamAccelerations(model, d, x, input, kind, xdot, joint_damping, passive);
   if (!xdot.allFinite()) {
     // J_i lost rank (a kinematic singularity): the task-space elimination is undefined there
     int worst = 0;
@@ -91,6 +91,43 @@ void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::Vecto
                              " has |det(J J^T)| = " + std::to_string(worst_det) +
                              " (kinematic singularity)");
   }
+}
+
+PassiveLoad passiveLoad(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
+                        const std::vector<int>& passive) {
+  PassiveLoad load;
+  if (passive.empty()) return load;
+  const int m = model.m();
+  computeAll(model, d, x);  // the object's pose and velocity through agent 1, as the plant's
+  const std::vector<TaskComponent>& task = model.object.task;
+  const Vec6<double> v6 = expandRows<double>(task, d.v_O);
+  const Vec3<double> w = v6.tail<3>();
+  load.M_L = MatTT<double>::Zero(m, m);
+  load.b_L = VecT<double>::Zero(m);
+  for (const int p : passive) {
+    if (p < 0 || p >= model.agents())
+      throw std::invalid_argument("passiveLoad: agent " + std::to_string(p + 1) + " not in 1.." +
+                                  std::to_string(model.agents()));
+    const auto up = static_cast<std::size_t>(p);
+    const RobotModel& r = model.robots[up];
+    const RobotData& rd = d.robot[up];
+    const int n = r.nq();
+    const int off = model.stateOffset(p);
+    // J_Op about the object pose and d/dt(J_Op) v_O, as in teamAccelerations
+    const Vec3<double> r_EO = d.p_O - rd.p_E;
+    Mat6<double> J6 = Mat6<double>::Identity();
+    J6.topRightCorner<3, 3>() = skew<double>(r_EO);
+    const MatTT<double> J_Op = selectBlock<double>(task, J6);
+    Vec6<double> jd = Vec6<double>::Zero();
+    jd.head<3>() = w.cross(w.cross(Vec3<double>(-r_EO)));
+    const VecJ<double> tau =
+        passiveTorque(r, rd, VecJ<double>(x.segment(off, n)), VecJ<double>(x.segment(off + n, n)));
+    const VecT<double> a = rd.Binv_JT.transpose() * VecJ<double>(tau - rd.h) + rd.Jdot_qdot -
+                           selectRows<double>(task, jd);
+    load.M_L += J_Op.transpose() * rd.M * J_Op;
+    load.b_L -= J_Op.transpose() * (rd.M * a);
+  }
+  return load;
 }
 
 double teamEnergy(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x) {
@@ -190,14 +227,15 @@ void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
 }
 
 void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
-                 const Eigen::VectorXd& input, TeamInput kind, double joint_damping, double dt) {
-  teamForwardDynamics(model, d, x, input, kind, joint_damping, d.k1);
+                 const Eigen::VectorXd& input, TeamInput kind, double joint_damping, double dt,
+                 const std::vector<char>* passive) {
+  teamForwardDynamics(model, d, x, input, kind, joint_damping, d.k1, passive);
   d.tmp = x + 0.5 * dt * d.k1;
-  teamForwardDynamics(model, d, d.tmp, input, kind, joint_damping, d.k2);
+  teamForwardDynamics(model, d, d.tmp, input, kind, joint_damping, d.k2, passive);
   d.tmp = x + 0.5 * dt * d.k2;
-  teamForwardDynamics(model, d, d.tmp, input, kind, joint_damping, d.k3);
+  teamForwardDynamics(model, d, d.tmp, input, kind, joint_damping, d.k3, passive);
   d.tmp = x + dt * d.k3;
-  teamForwardDynamics(model, d, d.tmp, input, kind, joint_damping, d.k4);
+  teamForwardDynamics(model, d, d.tmp, input, kind, joint_damping, d.k4, passive);
   x += dt / 6.0 * (d.k1 + 2.0 * d.k2 + 2.0 * d.k3 + d.k4);
   teamProject(model, d, x);
 }

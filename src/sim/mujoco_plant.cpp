@@ -140,6 +140,20 @@ void MujocoPlant::step(const std::vector<VecT<double>>& u, double dt) {
       // an over-actuated robot adds its null-space controller tau_bar_i (nullSpaceTorque),
       // computed by the robot from its own model at the measured joint state
       VecJ<double> tau_bar = VecJ<double>::Zero(r.nq());
+      if (ui < passive_.size() && passive_[ui] != 0) {
+        // a passive robot (a dead agent's, after a failover): its drives compensate its own
+        // gravity (passiveTorque), computed by the robot from its own model
+        VecJ<double> q(r.nq()), qd(r.nq());
+        for (int k = 0; k < r.nq(); ++k) {
+          q(k) = d->qpos[qpos_adr_[ui][static_cast<std::size_t>(k)]];
+          qd(k) = d->qvel[dof_adr_[ui][static_cast<std::size_t>(k)]];
+        }
+        computeAgentTerms(r, rdata_[ui], q, qd);
+        const VecJ<double> tau_p = passiveTorque(r, rdata_[ui], q, qd);
+        for (int k = 0; k < r.nq(); ++k)
+          d->ctrl[act_id_[ui][static_cast<std::size_t>(k)]] = tau_p(k);
+        continue;
+      }
       if (r.nq() > r.m()) {
         VecJ<double> q(r.nq()), qd(r.nq());
         for (int k = 0; k < r.nq(); ++k) {
@@ -166,6 +180,14 @@ void MujocoPlant::step(const std::vector<VecT<double>>& u, double dt) {
   }
   mj_kinematics(m, d);  // body poses at the new state, for the weld violation
   readState();
+}
+
+void MujocoPlant::setPassive(int agent, bool passive) {
+  if (agent < 0 || agent >= team_.agents())
+    throw std::invalid_argument("MujocoPlant::setPassive: agent " + std::to_string(agent + 1) +
+                                " not in the team");
+  passive_.resize(static_cast<std::size_t>(team_.agents()), 0);
+  passive_[static_cast<std::size_t>(agent)] = passive ? 1 : 0;
 }
 
 void MujocoPlant::readState() {

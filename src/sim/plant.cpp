@@ -12,7 +12,8 @@ Rk4TeamPlant::Rk4TeamPlant(TeamModel team, double joint_damping)
       joint_damping_(joint_damping),
       td_(team_),
       x_(Eigen::VectorXd::Zero(team_.nx())),
-      u_(team_.agents() * team_.m()) {
+      u_(team_.agents() * team_.m()),
+      passive_(static_cast<std::size_t>(team_.agents()), 0) {
   if (!(joint_damping >= 0.0))
     throw std::invalid_argument("Rk4TeamPlant: joint_damping: non-negative value expected");
 }
@@ -39,7 +40,14 @@ void Rk4TeamPlant::step(const std::vector<VecT<double>>& u, double dt) {
     u_.segment(i * m, m) = ui;
   }
   // tau_i = J_i(q_i)^T u_i - c qd_i at every RK4 stage: the continuous-time plant
-  teamStepRK4(team_, td_, x_, u_, TeamInput::kTaskWrenches, joint_damping_, dt);
+  teamStepRK4(team_, td_, x_, u_, TeamInput::kTaskWrenches, joint_damping_, dt, &passive_);
+}
+
+void Rk4TeamPlant::setPassive(int agent, bool passive) {
+  if (agent < 0 || agent >= team_.agents())
+    throw std::invalid_argument("Rk4TeamPlant::setPassive: agent " + std::to_string(agent + 1) +
+                                " not in the team");
+  passive_[static_cast<std::size_t>(agent)] = passive ? 1 : 0;
 }
 
 }  // namespace cotrans

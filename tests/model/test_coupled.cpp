@@ -128,6 +128,81 @@ TEST(Coupled, AgentsOwnModelsWithOneObjectMotionAreTheClosedChainDynamics) {
   }
 }
 
+// Leader failover (docs/controllers.md): a dead agent's robot is passive (its drives compensate
+// its own gravity, passiveTorque) and the live agents carry it, each its renormalized share of
+// the object plus the passive load M_L, b_L (PassiveLoad) evaluated at the state. At that state
+// the live agents' own models with one common object motion give the plant's closed-chain object
+// acceleration, the passive robot included; without the load they do not.
+TEST(Coupled, LiveAgentsModelsWithThePassiveLoadAreTheClosedChainDynamics) {
+  std::mt19937 rng(35);
+  struct Case {
+    TeamModel team;
+    std::vector<CoupledAgentModel> agents;
+    std::vector<VecJ<double>> q;
+  };
+  std::vector<Case> cases;
+  {
+    const PaperExample ex = makePaperExample();
+    cases.push_back({ex.team, ex.agents, ex.q_start});
+    const test::AerialTeam at = test::makeAerialTeam();
+    cases.push_back({at.team, at.agents, at.q});
+  }
+  for (const Case& c : cases) {
+    TeamData td(c.team);
+    const int m = c.team.m();
+    const int N = c.team.agents();
+    for (int dead = 0; dead < N; ++dead)
+      for (int t = 0; t < 5; ++t) {
+        Eigen::VectorXd x = teamState(c.team, c.q);
+        for (int i = 0; i < N; ++i) {  // a random configuration near the start, re-grasped
+          const int off = c.team.stateOffset(i);
+          const int n = c.team.robots[static_cast<std::size_t>(i)].nq();
+          if (i == 0) x.segment(off, n) += 0.05 * test::randomVector(n, rng);
+        }
+        for (int it = 0; it < 5; ++it) teamProject(c.team, td, x);  // grasps consistent to 1e-13
+        teamSetObjectVelocity(c.team, td, x, test::randomVector(m, rng, 0.3).head(m));
+        const VecT<double> vdot_des = test::randomVector(m, rng, 1.0).head(m);
+        const PassiveLoad load = passiveLoad(c.team, td, x, {dead});
+        ASSERT_FALSE(load.empty());
+        double live_sum = 0.0;
+        for (int i = 0; i < N; ++i)
+          if (i != dead) live_sum += c.agents[static_cast<std::size_t>(i)].c;
+        for (const bool with_load : {true, false}) {
+          Eigen::VectorXd u(N * m);
+          u.setZero();
+          for (int i = 0; i < N; ++i) {
+            if (i == dead) continue;
+            const auto ui = static_cast<std::size_t>(i);
+            CoupledAgentModel a = c.agents[ui];
+            a.c /= live_sum;  // renormalized over the live agents
+            if (with_load) a.load = load;
+            const int n = a.nq();
+            const int off = c.team.stateOffset(i);
+            CoupledAgentData d(a);
+            computeCoupledTerms(a, d, x.segment(off, n), x.segment(off + n, n));
+            const MatTJ<double> Jt = d.grasp.J_iO * d.robot.J;
+            const VecT<double> rhs =
+                vdot_des - d.grasp.J_iO * d.robot.Jdot_qdot - d.grasp.Jdot_iO_v;
+            const VecJ<double> qdd = Jt.transpose() * (Jt * Jt.transpose()).ldlt().solve(rhs);
+            u.segment(i * m, m) =
+                d.grasp.J_Oi.transpose().lu().solve(VecT<double>(d.Mt * qdd + d.Ctqd + d.gt));
+          }
+          std::vector<char> passive(static_cast<std::size_t>(N), 0);
+          passive[static_cast<std::size_t>(dead)] = 1;
+          Eigen::VectorXd xdot;
+          teamForwardDynamics(c.team, td, x, u, TeamInput::kTaskWrenches, 0.0, xdot, &passive);
+          const double err = (td.vdot_O - vdot_des).norm();
+          if (with_load)
+            EXPECT_LT(err, 1e-8 * std::max(1.0, vdot_des.norm()))
+                << "dead " << dead << ": " << td.vdot_O.transpose() << " vs "
+                << vdot_des.transpose();
+          else
+            EXPECT_GT(err, 1e-4) << "dead " << dead << ": the load must matter";
+        }
+      }
+  }
+}
+
 // Over-actuated agents (n_i > m): the robot's null-space controller tau_bar_i (RobotModel::
 // nullspace_damping) sets the joint accelerations the task leaves open. The agent's model
 // (nullSpaceControlled) and the plant (teamAccelerations with task wrenches, tau = J^T u +

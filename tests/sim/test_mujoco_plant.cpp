@@ -166,6 +166,43 @@ TEST(MujocoPlant, FollowsOurPlantOverHalfASecondOfFreeMotion) {
   }
 }
 
+// A passive robot (a dead agent's after a leader failover: Plant::setPassive) applies its
+// passive torque in both plants alike: the team under gravity, agent 1 passive (its drives
+// compensating its own gravity and braking it), the others under constant wrenches, a fifth of
+// a second; and the passive robot's input is ignored
+TEST(MujocoPlant, PassiveRobotFollowsOurPlant) {
+  std::mt19937 rng(74);
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    const Eigen::VectorXd x0 = consistentState(c.team, c.q, rng, 0.03, 0.2);
+    MujocoPlant mj(c.team, {}, TeamMjcfOptions{});
+    Rk4TeamPlant rk(c.team), rk_other(c.team);
+    mj.reset(x0);
+    rk.reset(x0);
+    rk_other.reset(x0);
+    mj.setPassive(0, true);
+    rk.setPassive(0, true);
+    rk_other.setPassive(0, true);
+    EXPECT_THROW(rk.setPassive(c.team.agents(), true), std::invalid_argument);
+    EXPECT_THROW(mj.setPassive(-1, true), std::invalid_argument);
+    std::vector<VecT<double>> u;
+    for (int i = 0; i < c.team.agents(); ++i) u.push_back(test::randomVector(c.team.m(), rng, 0.3));
+    std::vector<VecT<double>> u_other = u;
+    u_other[0] *= -5.0;  // ignored: the robot is passive
+    for (int s = 0; s < 200; ++s) {
+      mj.step(u, 1e-3);
+      rk.step(u, 1e-3);
+      rk_other.step(u_other, 1e-3);
+    }
+    EXPECT_EQ(rk.state(), rk_other.state());
+    const double dx = (mj.state() - rk.state()).cwiseAbs().maxCoeff();
+    const double moved = (rk.state() - x0).cwiseAbs().maxCoeff();
+    EXPECT_GT(moved, 0.005);
+    EXPECT_LT(dx, 0.02 * moved);
+    RecordProperty(c.name + "_passive_state_difference", std::to_string(dx));
+  }
+}
+
 // A plant step of k MuJoCo timesteps is k MuJoCo steps, the torques recomputed at each; a dt
 // that is not a whole multiple of the timestep is rejected.
 TEST(MujocoPlant, StepTakesWholeMujocoTimestepsAndRejectsOtherDts) {

@@ -1,10 +1,10 @@
 // Each agent's own model of the coupled object-agent dynamics, paper eqs. (coupled dynamics 2)
 // and (main_system):
 //   M~_i qdd + C~_i qd + g~_i = J_Oi^T u_i,
-//   M~_i  = c_i M_O J_iO J_i + J_Oi^T M_i J_i
+//   M~_i  = c_i M_O J_iO J_i + J_Oi^T M_i J_i   (M_O + M_L with passive robots: PassiveLoad)
 //   C~_i qd = J_Oi^T (M_i Jdot_i qd + C_i v_i) + c_i M_O (J_iO Jdot_i qd + Jdot_iO v_i)
 //             + c_i C_O v_O
-//   g~_i  = c_i g_O + J_Oi^T g_i
+//   g~_i  = c_i g_O + J_Oi^T g_i                 (+ c_i b_L with passive robots)
 //   xdot_i = f~_i(x_i, u_i) = [qd; M^_i (J_Oi^T u_i - C~_i qd - g~_i)],
 //   M^_i  = M~_i^T (M~_i M~_i^T)^-1  (right pseudo-inverse).
 // Errata handled here (docs/paper-map.md): the paper's C~_i carries c_i C_O(x_O, v_O) without the
@@ -18,12 +18,29 @@
 
 namespace cotrans {
 
+/// The robots of dead agents carried with the object after a leader failover (not in the paper;
+/// docs/controllers.md, "Leader failover"): their drives apply their passive torque
+/// (passiveTorque, team_dynamics.hpp), and the object's dynamics, eq. (object dynamics_2), gains
+/// their grasp wrenches J_Op^T lambda_p. With lambda_p eliminated as in the plant (team.hpp),
+///   (M_O + M_L) vdot_O + C_O v_O + g_O + b_L = sum over live agents J_Oi^T lambda_i,
+///   M_L = sum_p J_Op^T M_p J_Op,  b_L = -sum_p J_Op^T M_p a_p,
+///   a_p = J_p B_p^-1 (tau_p - h_p) + Jdot_p qd_p - Jdot_Op v_O,
+/// evaluated at the measured state of a sampling instant (passiveLoad, team.hpp) and held over the
+/// horizon. Empty (the default): no passive robot, the paper's model.
+struct PassiveLoad {
+  MatTT<double> M_L;  ///< task-space inertia of the passive robots at the object
+  VecT<double> b_L;   ///< their bias wrench at the object (velocity terms; 0 at rest)
+  bool empty() const { return M_L.size() == 0; }
+};
+
 /// Agent i's controller model: its robot, the object, its grasp and its load share c_i.
 struct CoupledAgentModel {
   RobotModel robot;
   ObjectModel object;
   Grasp grasp;
   double c = 1.0;  ///< load-sharing coefficient c_i, 0 < c_i < 1, sum over agents = 1
+  /// The passive robots this agent carries a share c_i of with the object (empty: none).
+  PassiveLoad load;
   int nq() const { return robot.nq(); }
   int m() const { return robot.m(); }
   int nx() const { return 2 * robot.nq(); }
@@ -55,6 +72,7 @@ void computeCoupledTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>&
   const GraspKinematicsTpl<S>& k = d.grasp;
   const S c = S(model.c);
   d.M_O = objectInertia<S>(model.object, k.R_O);
+  if (!model.load.empty()) d.M_O += model.load.M_L.template cast<S>();  // PassiveLoad
   d.CvO = objectBias<S>(model.object, k.R_O, k.v_O);
   d.g_O = objectGravity<S>(model.object);
   const MatTT<S> JOiT = k.J_Oi.transpose();
@@ -62,6 +80,7 @@ void computeCoupledTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>&
   d.Ctqd = JOiT * (r.M * r.Jdot_qdot + r.Cv) + c * d.M_O * (k.J_iO * r.Jdot_qdot + k.Jdot_iO_v) +
            c * d.CvO;
   d.gt = c * d.g_O + JOiT * r.g;
+  if (!model.load.empty()) d.gt += c * model.load.b_L.template cast<S>();
 }
 
 /// Over-actuated agents (n_i > m): eq. (coupled dynamics 2) fixes only the task part J_i qdd of

@@ -83,6 +83,11 @@ struct RobotModel {
   double nullspace_stiffness = 1.0;
   /// q_ref of the null-space posture (dim nq, read on arm_joints only); empty: no posture term.
   Eigen::VectorXd nullspace_posture;
+  /// The drives' dynamic braking when the robot is passive (its agent dead: passiveTorque,
+  /// model/team_dynamics.hpp; docs/controllers.md, "Leader failover"): a viscous torque
+  /// -passive_damping qd on every joint (N m s/rad, N s/m), as a servo drive that lost its
+  /// controller gives with its motor phases shorted. 0: none.
+  double passive_damping = 5.0;
 
   int nq() const { return static_cast<int>(joints.size()); }
   int m() const { return static_cast<int>(task.size()); }

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "cotrans/model/coupled.hpp"
 #include "cotrans/model/team_dynamics.hpp"
 
 namespace cotrans {
@@ -35,9 +36,19 @@ void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::Vecto
 /// xdot under an input read as `kind` (joint torques, or task wrenches u_i with
 /// tau_i = J_i(q_i)^T u_i at this state), minus the viscous torque joint_damping * qd_i.
 /// Throws std::runtime_error when the accelerations are not finite (a kinematic singularity).
+/// `passive` (optional): the robots that apply their passive torque instead (teamAccelerations).
 void teamForwardDynamics(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
                          const Eigen::VectorXd& input, TeamInput kind, double joint_damping,
-                         Eigen::VectorXd& xdot);
+                         Eigen::VectorXd& xdot, const std::vector<char>* passive = nullptr);
+
+/// The passive load (PassiveLoad, coupled.hpp) of the robots `passive` (0-based) at the team
+/// state x: M_L = sum_p J_Op^T M_p J_Op and b_L = -sum_p J_Op^T M_p a_p with the passive torque
+/// and without joint damping, each robot's terms at its own kinematics and J_Op about the object
+/// pose through agent `reference`'s (the frame the agents' models use). The same terms as the
+/// plant's (teamAccelerations), so that the live agents' models with this load reproduce the
+/// plant's object acceleration at x. Empty when `passive` is empty.
+PassiveLoad passiveLoad(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x,
+                        const std::vector<int>& passive);
 
 /// Kinetic plus potential energy of agents and object.
 double teamEnergy(const TeamModel& model, TeamData& d, const Eigen::VectorXd& x);
@@ -69,6 +80,7 @@ void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
 /// at each of the four stages (so the step length changes only the truncation error, O(dt^4)
 /// per unit time, not the physics), then projection.
 void teamStepRK4(const TeamModel& model, TeamData& d, Eigen::VectorXd& x,
-                 const Eigen::VectorXd& input, TeamInput kind, double joint_damping, double dt);
+                 const Eigen::VectorXd& input, TeamInput kind, double joint_damping, double dt,
+                 const std::vector<char>* passive = nullptr);
 
 }  // namespace cotrans

@@ -88,12 +88,30 @@ enum class TeamInput {
   kTaskWrenches
 };
 
+/// The joint torque of a passive robot, the robot of a dead agent after a leader failover
+/// (docs/controllers.md, "Leader failover"), after computeAgentTerms at (q, qd): its drives
+/// compensate its own gravity and brake it, tau_p = J^T g_p + tau_bar_p - D_p qd (the task-space
+/// gravity wrench g_p and, for an over-actuated robot, its null-space controller, which cancels
+/// gravity in the null space: together the whole joint-space gravity g_q when n = m; D_p =
+/// RobotModel::passive_damping). No input of an agent: the robot holds its own weight and is
+/// carried by the live agents as inertia and damping (PassiveLoad).
+template <class S, class VecQ, class VecQd>
+VecJ<S> passiveTorque(const RobotModel& model, const RobotDataTpl<S>& d, const VecQ& q,
+                      const VecQd& qd) {
+  VecJ<S> tau = d.J.transpose() * d.g;
+  if (model.nq() > model.m()) tau += nullSpaceTorque(model, d, q, qd);
+  tau -= S(model.passive_damping) * qd.template cast<S>();
+  return tau;
+}
+
 /// xdot of x = [q_1; qd_1; ...; q_N; qd_N]. No check for finiteness (see teamForwardDynamics).
 /// `joint_damping` c >= 0 adds the viscous torque -c qd_i to every agent's input torque.
+/// `passive` (optional, one flag per agent): a flagged robot ignores its input and applies its
+/// passive torque (passiveTorque), minus the same damping.
 template <class S, class VecXs, class VecIn, class VecOut>
 void teamAccelerations(const TeamModel& model, TeamDynamicsDataTpl<S>& d, const VecXs& x,
-                       const VecIn& input, TeamInput kind, VecOut& xdot,
-                       double joint_damping = 0.0) {
+                       const VecIn& input, TeamInput kind, VecOut& xdot, double joint_damping = 0.0,
+                       const std::vector<char>* passive = nullptr) {
   const int N = model.agents();
   const int m = model.m();
   for (int i = 0; i < N; ++i) {
@@ -118,6 +136,13 @@ void teamAccelerations(const TeamModel& model, TeamDynamicsDataTpl<S>& d, const 
   auto tauOf = [&](int i) -> VecJ<S> {
     const auto ui = static_cast<std::size_t>(i);
     const int n = model.robots[ui].nq();
+    if (passive != nullptr && ui < passive->size() && (*passive)[ui] != 0) {
+      VecJ<S> tau =
+          passiveTorque(model.robots[ui], d.robot[ui], VecJ<S>(x.segment(model.stateOffset(i), n)),
+                        VecJ<S>(x.segment(model.stateOffset(i) + n, n)));
+      if (joint_damping != 0.0) tau -= S(joint_damping) * x.segment(model.stateOffset(i) + n, n);
+      return tau;
+    }
     VecJ<S> tau = kind == TeamInput::kJointTorques
                       ? VecJ<S>(input.segment(model.inputOffset(i), n))
                       : VecJ<S>(d.robot[ui].J.transpose() * VecT<S>(input.segment(i * m, m)));

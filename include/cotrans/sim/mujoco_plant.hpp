@@ -36,6 +36,7 @@ class MujocoPlant final : public Plant {
   void step(const std::vector<VecT<double>>& u, double dt) override;
   const Eigen::VectorXd& state() const override { return x_; }
   std::optional<WeldViolation> weldViolation() const override { return weld_; }
+  void setPassive(int agent, bool passive) override;
 
   double timestep() const;
   /// The generated MJCF (the plant's model, with any mismatch applied).
@@ -57,6 +58,7 @@ class MujocoPlant final : public Plant {
   WeldViolation weld_;
   /// over-actuated robots: their kinematics and dynamics terms for the null-space controller
   std::vector<RobotData> rdata_;
+  std::vector<char> passive_;  ///< per agent: its robot applies its passive torque (setPassive)
 };
 
 /// The MuJoCo team options of a scenario's plant section: timestep = the longest divisor of

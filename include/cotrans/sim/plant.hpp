@@ -40,6 +40,11 @@ class Plant {
   virtual const Eigen::VectorXd& state() const = 0;
   /// The weld violation at the current state; none for a plant whose grasps are rigid.
   virtual std::optional<WeldViolation> weldViolation() const { return std::nullopt; }
+  /// Switches agent i's robot to passive (a dead agent's, carried by the live ones after a leader
+  /// failover: docs/controllers.md, "Leader failover") or back: a passive robot ignores its input
+  /// and its drives apply its passive torque, its own gravity compensated (passiveTorque,
+  /// model/team_dynamics.hpp). Throws std::invalid_argument for an agent not in the team.
+  virtual void setPassive(int agent, bool passive) = 0;
 };
 
 /// Our own plant: the closed-chain team dynamics (model/team.hpp) integrated with one classical
@@ -54,12 +59,14 @@ class Rk4TeamPlant final : public Plant {
   void reset(const Eigen::VectorXd& x0) override;
   void step(const std::vector<VecT<double>>& u, double dt) override;
   const Eigen::VectorXd& state() const override { return x_; }
+  void setPassive(int agent, bool passive) override;
 
  private:
   TeamModel team_;
   double joint_damping_ = 0.0;
   TeamData td_;
-  Eigen::VectorXd x_, u_;  ///< state; stacked wrenches [u_1; ...; u_N]
+  Eigen::VectorXd x_, u_;      ///< state; stacked wrenches [u_1; ...; u_N]
+  std::vector<char> passive_;  ///< per agent: its robot applies its passive torque
 };
 
 }  // namespace cotrans
