@@ -85,6 +85,7 @@ add_library(cotrans
   src/io/scenario_generator.cpp
   src/sim/plant.cpp
   src/sim/decentralized_agent.cpp
+  src/sim/team_configuration.cpp
   src/sim/closed_loop.cpp
   src/sim/constraint_monitor.cpp)
 add_library(cotrans::cotrans ALIAS cotrans)

@@ -51,6 +51,8 @@ DecentralizedAgent::DecentralizedAgent(const Scenario& sc, int id,
   if (id < 0 || id >= team.agents())
     throw std::invalid_argument("agent id " + std::to_string(id + 1) + ": 1.." +
                                 std::to_string(team.agents()) + " expected");
+  cfg_ = TeamConfiguration::initial(team.agents());
+  conf_ = configureAgent(sc, cfg_, id);
   ctrl_ = std::make_unique<AgentController>(id, sc.agents[static_cast<std::size_t>(id)],
                                             sc.settingsOf(id), std::move(solver));
   if (id == 0 && sc.leader.lqr_terminal_weight) {
@@ -72,6 +74,41 @@ DecentralizedAgent::DecentralizedAgent(const Scenario& sc, int id,
   u_model_ = u_;
 }
 
+void DecentralizedAgent::reconfigure(const TeamConfiguration& cfg,
+                                     std::unique_ptr<NlpSolver> solver, const Eigen::VectorXd& x) {
+  const TeamModel& team = sc_.team;
+  cfg.validate(team.agents());
+  cfg_ = cfg;
+  conf_ = configureAgent(sc_, cfg_, id_);
+  CoupledAgentModel model = sc_.agents[static_cast<std::size_t>(id_)];
+  model.c = conf_.c;
+  ctrl_ = std::make_unique<AgentController>(id_, model, conf_.settings, std::move(solver));
+  if (!cfg_.passive.empty() && !load_data_) load_data_ = std::make_unique<TeamData>(team);
+  updateLoad(x);
+  if (isLeader() && pose_ad_.empty())
+    for (const CoupledAgentModel& a : sc_.agents)
+      pose_ad_.push_back(std::make_unique<CoupledAgentDataTpl<AD>>(a));
+  if (isLeader() && conf_.settings.lqr_terminal_weight) {
+    // the leader's equilibrium at the goal, with its new share and the load measured now
+    const CoupledAgentModel& a = ctrl_->ocp().model();
+    VecX<double> xg = VecX<double>::Zero(a.nx());
+    xg.head(a.nq()) = goalConfiguration(sc_, id_);
+    AgentOcp& ocp = ctrl_->ocp();
+    ocp.input().x0 = xg;
+    ocp.updateInputReference();
+    ocp.setTerminalWeight(lqrTerminalWeight(ocp, xg, ocp.input().u_ref));
+  }
+  has_last_ = false;  // the offset-free estimate restarts with the new model
+}
+
+void DecentralizedAgent::updateLoad(const Eigen::VectorXd& x) {
+  if (cfg_.passive.empty()) {
+    if (!ctrl_->ocp().model().load.empty()) ctrl_->ocp().setLoad(conf_.c, PassiveLoad{});
+    return;
+  }
+  ctrl_->ocp().setLoad(conf_.c, passiveLoad(sc_.team, *load_data_, x, cfg_.passive));
+}
+
 void DecentralizedAgent::setInput(const VecT<double>& u) {
   u_ = u;
   u_model_ = u_ + w_hat_;
@@ -87,6 +124,12 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
   const int H = sc.leader.horizon;
   const int i = id_;
   const auto ui = static_cast<std::size_t>(i);
+  const bool leader = isLeader();
+  const int priority = cfg_.priorityOf(i);
+  if (priority < 0)
+    throw std::logic_error("agent " + std::to_string(i + 1) + " stepped while not live (" +
+                           cfg_.describe() + ")");
+  if (!cfg_.passive.empty()) updateLoad(x);
   std::vector<VecJ<double>> q(static_cast<std::size_t>(N));
   for (int l = 0; l < N; ++l)
     q[static_cast<std::size_t>(l)] =
@@ -118,7 +161,7 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
     has_last_ = true;
     in.u_prev = u_model_;  // the OCP plans model inputs
   }
-  in.x_des = hold_pose != nullptr && i == 0 ? *hold_pose : sc.x_des;
+  in.x_des = hold_pose != nullptr && leader ? *hold_pose : sc.x_des;
   in.obstacles = sc.obstacles;
   in.others.assign(static_cast<std::size_t>(H + 1), {});
   for (int k = 0; k <= H; ++k) {
@@ -126,20 +169,22 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
       if (l == i) continue;
       const auto ul = static_cast<std::size_t>(l);
       auto& others_k = in.others[static_cast<std::size_t>(k)];
-      if (l < i) {  // higher priority: its transmitted prediction at node k
+      const int pl = cfg_.priorityOf(l);
+      if (pl >= 0 && pl < priority) {  // higher priority: its transmitted prediction at node k
         const Prediction* p = prediction_of(l);
         const auto vk =
             volumesAt(team.robots[ul], rdata_[ul],
                       p ? p->q_hat[shiftedNode(k, p->sample, j, p->q_hat.size())] : q[ul]);
         others_k.insert(others_k.end(), vk.begin(), vk.end());
-      } else {  // lower priority: its current state
+      } else {  // lower priority or passive: its current state
         others_k.insert(others_k.end(), current[ul].begin(), current[ul].end());
       }
     }
   }
-  if (i == 0 && !sc.leader.follower_arm_speed_limits.empty()) {
+  const AgentOcpSettings& settings = ctrl_->ocp().settings();
+  if (leader && !settings.follower_arm_speed_limits.empty()) {
     in.follower_rate_maps.clear();
-    for (int l = 1; l < N; ++l) {
+    for (const int l : conf_.carried) {  // live followers by priority, then passive robots
       const auto ul = static_cast<std::size_t>(l);
       const RobotModel& rl = team.robots[ul];
       RobotData& dl = rdata_[ul];
@@ -155,11 +200,11 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
       in.follower_rate_maps.push_back(A);
     }
   }
-  if (i == 0 && !sc.leader.follower_q_lower.empty()) {
+  if (leader && !settings.follower_q_lower.empty()) {
     // followers' joint positions implied by the object pose, first order about t_j
     in.follower_q.clear();
     in.follower_pose_maps.clear();
-    for (int l = 1; l < N; ++l) {
+    for (const int l : conf_.carried) {
       const auto ul = static_cast<std::size_t>(l);
       const int nl = team.robots[ul].nq();
       VecT<double> xo, vo;
@@ -170,20 +215,21 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
       in.follower_q.push_back(q[ul]);
       in.follower_pose_maps.push_back(Jq.completeOrthogonalDecomposition().pseudoInverse());
     }
-    RobotData& r0 = rdata_[0];
-    forwardKinematics(team.robots[0], r0, q[0]);
+    RobotData& r0 = rdata_[ui];
+    forwardKinematics(team.robots[ui], r0, q[ui]);
     in.x_O0 =
-        objectCoordinates<double>(team.object, Vec3<double>(r0.p_E + r0.R_E * team.grasps[0].p_EO),
-                                  Mat3<double>(r0.R_E * team.grasps[0].R_EO));
+        objectCoordinates<double>(team.object, Vec3<double>(r0.p_E + r0.R_E * team.grasps[ui].p_EO),
+                                  Mat3<double>(r0.R_E * team.grasps[ui].R_EO));
   }
-  if (i == 0 && sc.leader.num_attached_volumes > 0) {
-    // followers' current volumes in the object frame of the leader's kinematics
-    RobotData& r0 = rdata_[0];
-    forwardKinematics(team.robots[0], r0, q[0]);
-    const Eigen::Vector3d p_O = r0.p_E + r0.R_E * team.grasps[0].p_EO;
-    const Eigen::Matrix3d R_O = r0.R_E * team.grasps[0].R_EO;
+  if (leader && settings.num_attached_volumes > 0) {
+    // followers' (and passive robots') current volumes in the object frame of the leader's
+    // kinematics
+    RobotData& r0 = rdata_[ui];
+    forwardKinematics(team.robots[ui], r0, q[ui]);
+    const Eigen::Vector3d p_O = r0.p_E + r0.R_E * team.grasps[ui].p_EO;
+    const Eigen::Matrix3d R_O = r0.R_E * team.grasps[ui].R_EO;
     in.attached.clear();
-    for (int l = 1; l < N; ++l)
+    for (const int l : conf_.carried)
       for (const WorldEllipsoid<double>& v : current[static_cast<std::size_t>(l)]) {
         WorldEllipsoid<double> a;
         a.c = R_O.transpose() * (v.c - p_O);
@@ -191,10 +237,10 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
         in.attached.push_back(a);
       }
   }
-  if (i > 0 && hold_pose != nullptr) {
+  if (!leader && hold_pose != nullptr) {
     in.ref_x_O.assign(static_cast<std::size_t>(H + 1), *hold_pose);
     in.ref_v_O.assign(static_cast<std::size_t>(H + 1), VecT<double>::Zero(team.m()));
-  } else if (i > 0) {
+  } else if (!leader) {
     if (leader_plan == nullptr)
       throw std::invalid_argument("agent " + std::to_string(i + 1) +
                                   ": a follower needs the leader's plan");
@@ -207,7 +253,7 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
   if (dgain > 0.0) {
     // the compensated input u - w stays in the set U_i: its rate from the input applied last
     // (the OCP bounds the model input's rate, and w changes between samples), then its box
-    const AgentOcpSettings& st = sc.settingsOf(i);
+    const AgentOcpSettings& st = settings;
     VecT<double> v = r.u - w_hat_;
     const double step = st.du_max * st.dt;
     if (std::isfinite(step))

@@ -141,6 +141,15 @@ class AgentOcp final : public Nlp {
   AgentOcpInput& input() { return input_; }
   const AgentOcpSettings& settings() const { return settings_; }
   const CoupledAgentModel& model() const { return model_; }
+  /// The load share c_i and the passive load of the model (a leader failover: team_configuration
+  /// .hpp), from the next evaluation on. Waits for a running prefetch first; stages prefetched
+  /// before the call keep the old load, so configured agents with passive robots run without
+  /// the prefetch (configureAgent).
+  void setLoad(double c, const PassiveLoad& load) {
+    finishPrefetch();
+    model_.c = c;
+    model_.load = load;
+  }
 
   int numVariables() const override { return nw_; }
   int numConstraints() const override { return ng_; }

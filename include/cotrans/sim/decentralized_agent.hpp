@@ -16,6 +16,7 @@
 #include "cotrans/comm/messages.hpp"
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "cotrans/sim/team_configuration.hpp"
 
 namespace cotrans {
 
@@ -37,13 +38,24 @@ class DecentralizedAgent {
   DecentralizedAgent(const Scenario& sc, int id, std::unique_ptr<NlpSolver> solver);
 
   int id() const { return id_; }
+  /// The team configuration the agent works in (TeamConfiguration::initial until reconfigured).
+  const TeamConfiguration& configuration() const { return cfg_; }
+  bool isLeader() const { return conf_.role == AgentRole::kLeader; }
+  /// A leader failover or a rejoin (team_configuration.hpp): from the next step on the agent
+  /// solves what `cfg` gives it (configureAgent: role, settings, renormalized share), a new FHOCP
+  /// made with `solver` (the previous plan is dropped; the input applied so far is kept for the
+  /// rate bound), its model carrying the passive robots measured in x at every step. A leader's
+  /// LQR terminal weight is computed again with the new share and the load at x.
+  void reconfigure(const TeamConfiguration& cfg, std::unique_ptr<NlpSolver> solver,
+                   const Eigen::VectorXd& x);
   /// One sampling instant: x the measured team state (TeamModel layout), `prediction_of` the
-  /// higher-priority agents' predictions. A prediction that started at an earlier instant s < j
-  /// is read shifted by j - s nodes (its last node held). Followers track `leader_plan`'s x_O1,
-  /// v_O1 read the same way (ignored by the leader). Sets u() to the input applied next.
-  /// With `hold_pose` the team holds: the leader steers the object to rest at that pose
-  /// (x_des := hold_pose) and a follower tracks it at rest (x_O1 = hold_pose, v_O1 = 0 at every
-  /// node) instead of the leader's plan, each with every constraint of its FHOCP.
+  /// higher-priority agents' predictions (by the configuration's priorities; a passive robot's
+  /// volumes are taken at its measured state, as a lower-priority agent's). A prediction that
+  /// started at an earlier instant s < j is read shifted by j - s nodes (its last node held).
+  /// Followers track `leader_plan`'s x_O1, v_O1 read the same way (ignored by the leader). Sets u()
+  /// to the input applied next. With `hold_pose` the team holds: the leader steers the object to
+  /// rest at that pose (x_des := hold_pose) and a follower tracks it at rest (x_O1 = hold_pose,
+  /// v_O1 = 0 at every node) instead of the leader's plan, each with every constraint of its FHOCP.
   AgentStepResult step(int j, double t, const Eigen::VectorXd& x, const PredictionOf& prediction_of,
                        const Prediction* leader_plan, const VecT<double>* hold_pose = nullptr);
   /// The object's pose x_O1 through the leader's kinematics at the measured team state x: the
@@ -67,8 +79,14 @@ class DecentralizedAgent {
   void setInput(const VecT<double>& u);
 
  private:
+  /// The passive load of the configuration at the measured state x into the OCP's model.
+  void updateLoad(const Eigen::VectorXd& x);
+
   const Scenario& sc_;
   int id_;
+  TeamConfiguration cfg_;
+  ConfiguredAgent conf_;
+  std::unique_ptr<TeamData> load_data_;  ///< passiveLoad's workspace (made at a failover)
   std::unique_ptr<AgentController> ctrl_;
   std::vector<RobotData> rdata_;  ///< every robot's kinematics workspace
   std::vector<std::unique_ptr<CoupledAgentDataTpl<AD>>> pose_ad_;  ///< leader: followers' poses
