@@ -100,12 +100,11 @@ void checkDuration(const std::string& option, double duration, double dt) {
 }
 
 std::vector<std::string> ddsOnlyRunOptions() {
-  return {"--domain",         "--interface",          "--peer",        "--lockstep",
-          "--agent-deadline", "--max-prediction-age", "--timeout",     "--input-timeout",
-          "--lease",          "--deadline",           "--seed",        "--drop",
-          "--delay-ms",       "--duplicate",          "--reorder",     "--kill-agent",
-          "--kill-after",     "--restart-after",      "--run-timeout", "--pace",
-          "--stall-factor"};
+  return {"--domain",         "--interface",          "--peer",    "--lockstep",
+          "--agent-deadline", "--max-prediction-age", "--timeout", "--input-timeout",
+          "--lease",          "--deadline",           "--seed",    "--drop",
+          "--delay-ms",       "--duplicate",          "--reorder", "--kill-after",
+          "--restart-after",  "--run-timeout",        "--pace",    "--stall-factor"};
 }
 
 }  // namespace cotrans::app

@@ -86,7 +86,14 @@ int main(int argc, char** argv) {
   cotrans::app::TeamLaunch launch;
   cotrans::app::addDdsOptions(run, dds);
   addInteger(run, "--kill-agent", launch.kill.agent, 1, cotrans::kMaxAgents,
-             "dds: kill this agent (1-based) with SIGKILL during the run");
+             "kill this agent (1-based) during the run: dds with SIGKILL (--kill-after), in "
+             "process at a simulated time (--kill-at); the team fails over to the next agent");
+  double kill_at = -1.0, restart_at = -1.0;
+  addNumber(run, "--kill-at", kill_at, 0.0, 1e5,
+            "in process: simulated time at which --kill-agent dies [s]");
+  addNumber(run, "--restart-at", restart_at, 0.0, 1e5,
+            "in process: simulated time at which the killed agent restarts and rejoins as the "
+            "lowest-priority follower [s] (default: never)");
   addNumber(run, "--kill-after", launch.kill.kill_after_s, 0.0, 1e5,
             "dds: wall seconds after the start at which --kill-agent is killed (with --pace: "
             "the simulated time)");
@@ -201,9 +208,16 @@ int main(int argc, char** argv) {
         if (launch.kill.agent == 0)
           cotrans::app::refuseOptions(run, {"--kill-after", "--restart-after"},
                                       "needs --kill-agent");
+        cotrans::app::refuseOptions(run, {"--kill-at", "--restart-at"},
+                                    "applies to the in-process transport only (over DDS: "
+                                    "--kill-after, --restart-after)");
       } else {
         cotrans::app::refuseOptions(run, cotrans::app::ddsOnlyRunOptions(),
                                     "applies to --transport dds only");
+        if (launch.kill.agent > 0 && kill_at < 0.0)
+          throw std::invalid_argument("--kill-agent: in process it needs --kill-at");
+        if (launch.kill.agent == 0)
+          cotrans::app::refuseOptions(run, {"--kill-at", "--restart-at"}, "needs --kill-agent");
       }
       cotrans::Scenario sc = load(run_file, duration, speed_margin);
       dds.stall.validate(sc.team.agents());  // before any output directory or process
@@ -237,6 +251,17 @@ int main(int argc, char** argv) {
         return cotrans::app::runTeamProcesses(sc, launch, ro, dds);
       }
       ro.stall = dds.stall;
+      if (launch.kill.agent > 0) {
+        ro.kill.agent = launch.kill.agent - 1;
+        ro.kill.at_s = kill_at;
+        if (restart_at >= 0.0) ro.kill.restart_at_s = restart_at;
+        ro.kill.validate(sc.team.agents());
+        if (ro.controller != "decentralized")
+          throw std::invalid_argument(
+              "--kill-agent: the kill fault applies to the decentralized controller's agents");
+        if (ro.stall.any())
+          throw std::invalid_argument("--kill-agent: not together with --stall-agent in process");
+      }
       return cotrans::app::runScenario(sc, ro);
     }
     if (*agent_cmd) {

@@ -232,6 +232,19 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
       fmt::print("stall of agent {} at {:g} s for {:g} s (factor {:g}): {} instants stalled\n",
                  t.stall.agent + 1, t.stall.at_s, t.stall.for_s, t.stall.factor,
                  t.stalled_instants);
+    if (t.kill.any())
+      fmt::print(
+          "kill of agent {} at {:g} s{}: {} failovers{}, {} rejoins, epoch {}; passive "
+          "robot-instants {}\n",
+          t.kill.agent + 1, t.kill.at_s,
+          t.kill.restarts() ? fmt::format(", restart at {:g} s", t.kill.restart_at_s) : "",
+          t.failovers,
+          t.failover_times_s.empty() ? "" : fmt::format(" (at {:g} s)", t.failover_times_s[0]),
+          t.rejoins, t.epoch, t.passive_instants);
+    for (const auto& [at, what] : t.configurations)
+      if (at > 0.0) fmt::print("  team configuration at {:g} s: {}\n", at, what);
+    if (t.safe_stop)
+      fmt::print("safe stop at {:g} s: {}\n", t.safe_stop_time_s, t.safe_stop_reason);
     if (t.stall.any() || t.pace > 0.0 || t.plan_keeper_inputs > 0 || t.plant_stops > 0 ||
         t.input_deadlines_missed > 0)
       fmt::print(
@@ -319,6 +332,7 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   opt.solver = ro.solver;
   opt.make_plant = makeScenarioPlant;
   opt.stall = ro.stall;
+  opt.kill = ro.kill;
   // SIGINT / SIGTERM: the loop stops at the next sampling instant and what ran is written; a
   // second signal ends the process at once (SA_RESETHAND)
   const StopSignals stop_signals;

@@ -20,6 +20,8 @@ struct RunOptions {
   bool overwrite = false;
   /// The stall fault of an in-process run (--stall-agent; decentralized controller only).
   StallFault stall;
+  /// The kill fault of an in-process run (--kill-agent with --kill-at; decentralized only).
+  cotrans::KillFault kill;
 };
 
 /// Exit codes of a finished run (docs/outputs.md).

@@ -256,6 +256,9 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
       rejected += t.rejected[static_cast<std::size_t>(k)];
     }
     for (const auto& [who, n] : t.rejected_by) by_process[who] = n;
+    Json configurations = Json::array();
+    for (const auto& [at, what] : t.configurations)
+      configurations.push_back({{"t_s", at}, {"configuration", what}});
     char digest[24];
     std::snprintf(digest, sizeof digest, "0x%016llx",
                   static_cast<unsigned long long>(t.scenario_digest));
@@ -292,6 +295,23 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
          {{"deadlines_missed", t.input_deadlines_missed},
           {"late_inputs", t.late_inputs},
           {"plant_overruns", t.plant_overruns}}},
+        {"failover",
+         {{"kill", t.kill.any()
+                       ? Json{{"agent", t.kill.agent + 1},
+                              {"at_s", t.kill.at_s},
+                              {"restart_at_s",
+                               t.kill.restarts() ? Json(t.kill.restart_at_s) : Json(nullptr)}}
+                       : Json(nullptr)},
+          {"failovers", t.failovers},
+          {"failover_times_s", t.failover_times_s},
+          {"rejoins", t.rejoins},
+          {"rejoin_times_s", t.rejoin_times_s},
+          {"epoch", t.epoch},
+          {"configurations", configurations},
+          {"passive_instants", t.passive_instants},
+          {"safe_stop", t.safe_stop},
+          {"safe_stop_time_s", t.safe_stop ? Json(t.safe_stop_time_s) : Json(nullptr)},
+          {"safe_stop_reason", t.safe_stop ? Json(t.safe_stop_reason) : Json(nullptr)}}},
         {"pace", t.pace > 0.0 ? Json(t.pace) : Json(nullptr)},
         {"qos", {{"liveliness_lost", t.liveliness_lost}, {"deadlines_missed", t.deadlines_missed}}},
         {"lost_agents", lost},

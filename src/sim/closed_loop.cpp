@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <functional>
 #include <numbers>
@@ -22,6 +23,7 @@
 #include "cotrans/sim/constraint_monitor.hpp"
 #include "cotrans/sim/decentralized_agent.hpp"
 #include "cotrans/sim/plant.hpp"
+#include "cotrans/sim/team_configuration.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
 
@@ -223,7 +225,8 @@ namespace {
 // closed-chain dynamics at its finer step with tau_i = J_i(q_i)^T u_i recomputed every step,
 // and every constraint margin is recorded at every plant step.
 RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
-                   const SampleController& controller, RunResult res) {
+                   const SampleController& controller, RunResult res,
+                   const std::vector<char>* passive = nullptr) {
   const auto wall0 = std::chrono::steady_clock::now();
   const TeamModel& team = sc.team;
   const int N = team.agents();
@@ -296,6 +299,8 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
     std::vector<double> t;
     std::vector<char> log;
     std::vector<std::optional<WeldViolation>> weld;
+    /// per agent: its robot passive over this interval, and over the previous one
+    std::vector<char> passive, passive_before;
     int n = 0;
     double t0 = 0.0;  ///< t_j, the sampling instant the inputs were applied at
     BackgroundTask task;
@@ -340,7 +345,12 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
             res.constraints.add(ConstraintKind::kInput, i + 1, 0, c, true, st.u_max(c),
                                 std::abs(uv(c)), p->t0);
           const double rate = std::abs(uv(c) - u_applied[ui](c)) / sc.dt;
-          if (std::isfinite(st.du_max) && ConstraintReport::breached(rate, st.du_max, true))
+          // a passive robot's torque is its drives' (no agent commands it): no rate bound, also
+          // at its switch from and back to an agent's input
+          const bool commanded = (ui >= p->passive.size() || p->passive[ui] == 0) &&
+                                 (ui >= p->passive_before.size() || p->passive_before[ui] == 0);
+          if (commanded && std::isfinite(st.du_max) &&
+              ConstraintReport::breached(rate, st.du_max, true))
             res.constraints.add(ConstraintKind::kInputRate, i + 1, 0, c, true, st.du_max, rate,
                                 p->t0);
         }
@@ -366,6 +376,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   };
   Interval* previous = nullptr;
   double t_now = 0.0;
+  std::vector<char> plant_passive(static_cast<std::size_t>(N), 0), passive_before = plant_passive;
   for (int j = 0; j < steps && !res.plant_failed; ++j) {
     if (options.stop && options.stop()) {
       res.interrupted = true;
@@ -384,8 +395,19 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
         }
       }
     controller(j, t_now, x_meas, u, res);
+    if (passive != nullptr)
+      for (int i = 0; i < N && i < static_cast<int>(passive->size()); ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        if ((*passive)[ui] != plant_passive[ui]) {
+          plant->setPassive(i, (*passive)[ui] != 0);
+          plant_passive[ui] = (*passive)[ui];
+        }
+      }
     Interval& iv = intervals[static_cast<std::size_t>(j % 2)];
     finish(iv);  // (measured two intervals ago)
+    iv.passive = plant_passive;
+    iv.passive_before = passive_before;
+    passive_before = plant_passive;
     iv.u = u;
     iv.n = 0;
     iv.t0 = j * sc.dt;
@@ -417,6 +439,18 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   res.time_to_converge_s = res.converged ? held_since : -1.0;
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
+}
+
+// A row of agent st's statistics for an instant its robot was passive (no agent computed).
+void recordPassive(AgentRunStats& st) {
+  if (st.prefetch_ms.size() == st.solve_ms.size()) st.prefetch_ms.push_back(0.0);
+  st.solve_ms.push_back(0.0);
+  st.preparation_ms.push_back(0.0);
+  st.feedback_ms.push_back(0.0);
+  st.iterations.push_back(0);
+  st.status.emplace_back("passive");
+  st.fallback.emplace_back("passive");
+  st.tracking_residual.push_back(0.0);
 }
 
 }  // namespace
@@ -468,6 +502,137 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   std::vector<PlantFallback> plant_side;
   for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i);
   std::vector<int> last_step(static_cast<std::size_t>(N), -1);
+  if (options.kill.any()) {
+    // the kill fault and the leader failover (docs/transport.md, "Failover")
+    const KillFault& kill = options.kill;
+    kill.validate(N);
+    if (stall.any())
+      throw std::invalid_argument("--kill-agent: not together with --stall-agent in process");
+    if (!(options.carry_margin >= 0.0 && options.carry_margin < 1.0))
+      throw std::invalid_argument("carry_margin: a value in [0, 1) expected");
+    init.transport.kill = kill;
+    const int k = kill.agent;
+    const auto uk = static_cast<std::size_t>(k);
+    TeamConfiguration cfg = TeamConfiguration::initial(N);
+    std::vector<char> passive(static_cast<std::size_t>(N), 0);
+    std::vector<RobotData> pdata;
+    for (const RobotModel& r : sc.team.robots) pdata.emplace_back(r);
+    // the wrench equivalent of a passive robot's torque (its task-space gravity g_p): logged as
+    // its input, and the input applied so far when it rejoins
+    auto passiveWrench = [&](int i, const Eigen::VectorXd& x) -> VecT<double> {
+      const auto ui = static_cast<std::size_t>(i);
+      const RobotModel& r = sc.team.robots[ui];
+      const int n = r.nq(), off = sc.team.stateOffset(i);
+      computeAgentTerms(r, pdata[ui], VecJ<double>(x.segment(off, n)),
+                        VecJ<double>(x.segment(off + n, n)));
+      return pdata[ui].g;
+    };
+    bool dying = false;      // k died at an earlier instant and no configuration dropped it yet
+    bool safe_stop = false;  // the rest could not carry its robot: the team holds to the end
+    auto reconfigureAll = [&](const TeamConfiguration& next, const Eigen::VectorXd& x, double t,
+                              RunResult& res) {
+      cfg = next;
+      for (const int i : cfg.live)
+        agents[static_cast<std::size_t>(i)]->reconfigure(
+            cfg,
+            options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver),
+            x);
+      for (int i = 0; i < N; ++i) passive[static_cast<std::size_t>(i)] = cfg.isPassive(i) ? 1 : 0;
+      res.transport.epoch = cfg.epoch;
+      res.transport.configurations.emplace_back(t, cfg.describe());
+      std::fprintf(stderr, "cotrans: t = %.2f s: team configuration %s\n", t,
+                   cfg.describe().c_str());
+    };
+    auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
+                          RunResult& res) {
+      TransportStats& ts = res.transport;
+      if (j == 0) ts.configurations.emplace_back(0.0, cfg.describe());
+      if (dying && !safe_stop) {
+        // the next sampling instant after the death: the successor takes over (in process the
+        // missing input is seen at once; over DDS the liveliness or the predictions' age)
+        const TeamConfiguration next = cfg.without(k);
+        std::string why;
+        if (canCarry(sc, next, x, options.carry_margin, &why)) {
+          dying = false;
+          ++ts.failovers;
+          ts.failover_times_s.push_back(t);
+          reconfigureAll(next, x, t, res);
+        } else {
+          safe_stop = true;
+          ts.safe_stop = true;
+          ts.safe_stop_time_s = t;
+          ts.safe_stop_reason = why;
+          std::fprintf(stderr,
+                       "cotrans: t = %.2f s: safe stop: the live agents cannot carry agent %d's "
+                       "robot: %s\n",
+                       t, k + 1, why.c_str());
+        }
+      }
+      if (!kill.dead(k, t) && cfg.isPassive(k)) {
+        // restarted: rejoins as the lowest-priority follower, from what its drives applied
+        ++ts.rejoins;
+        ++ts.agent_restarts;
+        ts.rejoin_times_s.push_back(t);
+        agents[uk]->setInput(passiveWrench(k, x));
+        u[uk] = agents[uk]->u();
+        reconfigureAll(cfg.rejoined(k), x, t, res);
+      } else if (!kill.dead(k, t) && dying) {
+        // restarted before any takeover (the safe stop): back in its old place
+        dying = false;
+      }
+      if (kill.dead(k, t) && cfg.isLive(k) && !dying) {
+        dying = true;
+        ++ts.agent_kills;
+      }
+      for (int i = 0; i < N; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        if (cfg.isPassive(i)) {
+          u[ui] = passiveWrench(i, x);
+          ++ts.passive_instants;
+          recordPassive(res.agents[ui]);
+        } else if (i == k && dying) {
+          // no input of the dead agent: the plant's fallback runs its robot
+          ++ts.input_deadlines_missed;
+          const PlantFallback::Kind kind = plant_side[ui].apply(j, x, u[ui]);
+          recordPlantInput(kind, res.agents[ui], ts);
+        }
+      }
+      bool any_hold = false;
+      for (const int i : cfg.live) {
+        const auto ui = static_cast<std::size_t>(i);
+        if (i == k && dying) continue;
+        DecentralizedAgent& a = *agents[ui];
+        if (last_step[ui] >= 0 && j - last_step[ui] > 1) {
+          a.elapse(j - last_step[ui] - 1);
+          a.setInput(u[ui]);
+        }
+        last_step[ui] = j;
+        if (safe_stop) {
+          // hold: toward rest at the pose every agent measures, with every constraint
+          const VecT<double> pose = a.objectPose(x);
+          const DecentralizedAgent::PredictionOf young = [&](int l) -> const Prediction* {
+            const Prediction* p = prediction_of(l);
+            return p && j - p->sample <= options.max_prediction_age ? p : nullptr;
+          };
+          const AgentStepResult r = a.step(j, t, x, young, nullptr, &pose);
+          recordStep(r, res.agents[ui]);
+          if (!r.fallback) res.agents[ui].fallback.back() = "hold";
+          ++ts.agent_holds;
+          any_hold = true;
+        } else {
+          // a dying leader's followers read its last plan shifted until the takeover
+          const std::optional<Prediction> leader = channel.latest(cfg.leader());
+          const AgentStepResult r = a.step(j, t, x, prediction_of, leader ? &*leader : nullptr);
+          recordStep(r, res.agents[ui]);
+        }
+        u[ui] = a.u();
+        channel.publish(a.prediction(j, t));
+        plant_side[ui].keep(j, a.plannedInputs());
+      }
+      if (any_hold || dying) ++ts.team_hold_samples;
+    };
+    return simulate(sc, options, controller, std::move(init), &passive);
+  }
   std::vector<char> held_before(static_cast<std::size_t>(N), 0);
   bool braked_before = false;
   auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
@@ -554,8 +719,9 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
 }
 
 RunResult simulateClosedLoop(const Scenario& sc, const ClosedLoopOptions& options,
-                             const SampleController& controller, RunResult init) {
-  return simulate(sc, options, controller, std::move(init));
+                             const SampleController& controller, RunResult init,
+                             const std::vector<char>* passive) {
+  return simulate(sc, options, controller, std::move(init), passive);
 }
 
 RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {

@@ -129,6 +129,36 @@ add_test(NAME apps.cotrans_run_stall_bad_agent_exits_2
 add_test(NAME apps.cotrans_run_stall_centralized_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --controller centralized --stall-agent 1 --stall-for 1; test $? -eq 2")
 
+# Issue 16, leader failover in process: the leader is killed at t = 5 s of simulated time; agent 2
+# takes the leader's FHOCP over at 5.1 s carrying the dead robot (passive) with renormalized
+# shares, and the team reaches the goal with every constraint held. Bad kill options exit 2.
+set(_kill_dir ${CMAKE_CURRENT_BINARY_DIR}/killed_leader)
+add_test(NAME apps.cotrans_run_killed_leader
+  COMMAND cotrans_cli run --solver sqp-rti --kill-agent 1 --kill-at 5 --no-plots
+          --out ${_kill_dir} --overwrite)
+set_tests_properties(apps.cotrans_run_killed_leader PROPERTIES TIMEOUT 600
+  FIXTURES_SETUP cotrans_killed_leader)
+add_test(NAME apps.killed_leader_acceptance
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_kill_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+add_test(NAME apps.killed_leader_failover
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_kill_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/failover_in_process.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+set_tests_properties(apps.killed_leader_acceptance apps.killed_leader_failover PROPERTIES
+  FIXTURES_REQUIRED cotrans_killed_leader)
+add_test(NAME apps.cotrans_run_kill_without_kill_at_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --kill-agent 1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'needs --kill-at'")
+add_test(NAME apps.cotrans_run_kill_at_without_agent_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --kill-at 2 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'needs --kill-agent'")
+add_test(NAME apps.cotrans_run_restart_before_kill_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --kill-agent 1 --kill-at 2 --restart-at 1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'restart-at'")
+add_test(NAME apps.cotrans_run_kill_bad_agent_exits_2
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --kill-agent 4 --kill-at 1; test $? -eq 2")
+add_test(NAME apps.cotrans_run_kill_centralized_exits_2
+  COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --controller centralized --kill-agent 1 --kill-at 1; test $? -eq 2")
+
 # The structure-exploiting solvers (issue 4): the paper scenario with full SQP and with
 # real-time iterations meets every acceptance criterion, and its closed-loop cost is within 2%
 # of Ipopt's run (the main job above).
@@ -763,7 +793,9 @@ cotrans_tier(unit
   apps.cotrans_run_bad_plant_exits_2 apps.cotrans_run_centralized_rejects_disturbance_gain
   apps.cotrans_run_stall_factor_in_process_exits_2 apps.cotrans_run_pace_in_process_exits_2
   apps.cotrans_run_stall_at_without_agent_exits_2 apps.cotrans_run_stall_bad_agent_exits_2
-  apps.cotrans_run_stall_centralized_exits_2)
+  apps.cotrans_run_stall_centralized_exits_2 apps.cotrans_run_kill_without_kill_at_exits_2
+  apps.cotrans_run_kill_at_without_agent_exits_2 apps.cotrans_run_restart_before_kill_exits_2
+  apps.cotrans_run_kill_bad_agent_exits_2 apps.cotrans_run_kill_centralized_exits_2)
 foreach(_scenario paper four_agents two_obstacles paper_faithful)
   cotrans_tier(unit apps.cotrans_check_${_scenario})
 endforeach()
@@ -772,7 +804,8 @@ cotrans_tier(closed_loop
   apps.cotrans_run_writes_outputs apps.cotrans_run_outputs_exist
   apps.cotrans_effective_scenario_reruns apps.cotrans_run_plant_dt_override
   apps.cotrans_run_plant_dt_in_summary apps.cotrans_run_video_renders_at_the_end
-  apps.cotrans_run_stalled_leader apps.stalled_leader_acceptance apps.stalled_leader_kept_plan)
+  apps.cotrans_run_stalled_leader apps.stalled_leader_acceptance apps.stalled_leader_kept_plan
+  apps.cotrans_run_killed_leader apps.killed_leader_acceptance apps.killed_leader_failover)
 # long: the whole runs of the shipped scenarios (60 s simulated each) and their checks
 cotrans_tier(long
   apps.cotrans_default_runs_main_job apps.paper_decentralized_acceptance

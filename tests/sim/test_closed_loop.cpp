@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
 
 namespace cotrans {
@@ -337,6 +338,138 @@ TEST(ClosedLoop, SlowedStallIsRefusedInProcessAndTheCentralizedControllerHasNoSt
   EXPECT_THROW(runDecentralized(sc, opt), std::invalid_argument);
   opt.stall.agent = 0;
   EXPECT_THROW(runCentralized(sc, opt), std::invalid_argument);
+}
+
+// Leader failover (issue 16; docs/controllers.md, "Leader failover"): the leader is killed at
+// t = 5 s of simulated time. Its robot runs on its kept plan for that instant, then agent 2
+// takes the leader's FHOCP over with the renormalized shares, carrying the dead robot (passive:
+// its drives hold its own weight) as a load; the team converges with every hard constraint held.
+RunResult killedLeaderRun(const Scenario& sc, double restart_at = -1.0) {
+  ClosedLoopOptions opt;
+  opt.solver = "sqp-rti";
+  opt.kill.agent = 0;
+  opt.kill.at_s = 5.0;
+  if (restart_at > 0.0) opt.kill.restart_at_s = restart_at;
+  return runDecentralized(sc, opt);
+}
+
+void expectFailoverAt51(const RunResult& r, int agents) {
+  ASSERT_FALSE(r.plant_failed) << r.plant_error;
+  const TransportStats& ts = r.transport;
+  EXPECT_EQ(ts.agent_kills, 1);
+  EXPECT_EQ(ts.failovers, 1);
+  ASSERT_EQ(ts.failover_times_s.size(), 1u);
+  EXPECT_NEAR(ts.failover_times_s[0], 5.1, 1e-9);
+  EXPECT_FALSE(ts.safe_stop);
+  ASSERT_GE(ts.configurations.size(), 2u);
+  std::string live = "epoch 1: 2";
+  for (int i = 3; i <= agents; ++i) live += ">" + std::to_string(i);
+  EXPECT_EQ(ts.configurations[1].second, live + ", passive 1");
+  const AgentRunStats& dead = r.agents[0];
+  ASSERT_EQ(dead.status.size(), 600u);
+  EXPECT_EQ(dead.fallback[50], "plan-keeper") << "its kept plan at the instant of its death";
+  EXPECT_EQ(dead.status[51], "passive");
+  EXPECT_EQ(ts.input_deadlines_missed, 1);
+}
+
+TEST(ClosedLoop, KilledLeaderFailsOverAndThePaperTeamConvergesWithEveryConstraintHeld) {
+  const Scenario sc = paperScenario();
+  const RunResult r = killedLeaderRun(sc);
+  expectFailoverAt51(r, 3);
+  EXPECT_EQ(r.transport.epoch, 1);
+  EXPECT_EQ(r.transport.passive_instants, 549);
+  EXPECT_TRUE(r.constraints.allHeld());
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(r.time_to_converge_s, 50.0);
+  EXPECT_GT(r.min_singularity_margin, 0.0);
+  EXPECT_GT(r.min_arm_speed_margin, 0.0);
+  EXPECT_GT(r.min_obstacle_clearance_m, 0.0);
+  // the new leader and its follower solve every instant after the takeover
+  for (std::size_t i = 1; i < 3; ++i) {
+    EXPECT_EQ(r.agents[i].status.size(), 600u);
+    EXPECT_EQ(r.agents[i].brakes, 0);
+  }
+  // the same run without the kill: identical up to the kill
+  ClosedLoopOptions plain;
+  plain.solver = "sqp-rti";
+  Scenario short_sc = sc;
+  short_sc.duration = 5.0;
+  const RunResult p = runDecentralized(short_sc, plain);
+  EXPECT_EQ(p.samples[499].x_O, r.samples[499].x_O) << "identical before the kill";
+}
+
+TEST(ClosedLoop, KilledLeaderOfFourAgentsFailsOverAndTheTeamConvergesWithEveryConstraintHeld) {
+  const Scenario sc =
+      loadScenarioFile(std::string(COTRANS_SOURCE_DIR) + "/scenarios/four_agents.yaml");
+  const RunResult r = killedLeaderRun(sc);
+  expectFailoverAt51(r, 4);
+  EXPECT_TRUE(r.constraints.allHeld());
+  EXPECT_TRUE(r.converged);
+}
+
+// the killed leader restarts at 15 s and rejoins as the lowest-priority follower (epoch 2): its
+// share comes back, its robot is driven by it again, and the team converges with every
+// constraint held; agent 2 stays the leader
+TEST(ClosedLoop, RestartedLeaderRejoinsAsTheLowestPriorityFollower) {
+  const RunResult r = killedLeaderRun(paperScenario(), 15.0);
+  expectFailoverAt51(r, 3);
+  const TransportStats& ts = r.transport;
+  EXPECT_EQ(ts.rejoins, 1);
+  EXPECT_EQ(ts.agent_restarts, 1);
+  ASSERT_EQ(ts.rejoin_times_s.size(), 1u);
+  EXPECT_NEAR(ts.rejoin_times_s[0], 15.0, 1e-9);
+  EXPECT_EQ(ts.epoch, 2);
+  ASSERT_EQ(ts.configurations.size(), 3u);
+  EXPECT_EQ(ts.configurations[2].second, "epoch 2: 2>3>1");
+  EXPECT_EQ(ts.passive_instants, 150 - 51);
+  EXPECT_EQ(r.agents[0].status[149], "passive");
+  EXPECT_NE(r.agents[0].status[150], "passive");
+  EXPECT_NE(r.agents[0].status[150], "no-input");
+  EXPECT_TRUE(r.constraints.allHeld());
+  EXPECT_TRUE(r.converged);
+}
+
+// the live agents cannot carry the load within the carry margin (here 50% of u_max: agent 2
+// would need 76% to hold its renormalized share): no failover, the team comes to a safe stop
+// (every live agent holds, the dead robot on the plant's fallback) with every constraint held
+TEST(ClosedLoop, TeamThatCannotCarryTheDeadRobotComesToASafeStop) {
+  Scenario sc = paperScenario();
+  sc.duration = 12.0;
+  ClosedLoopOptions opt;
+  opt.solver = "sqp-rti";
+  opt.kill.agent = 0;
+  opt.kill.at_s = 5.0;
+  opt.carry_margin = 0.5;
+  const RunResult r = runDecentralized(sc, opt);
+  ASSERT_FALSE(r.plant_failed) << r.plant_error;
+  const TransportStats& ts = r.transport;
+  EXPECT_TRUE(ts.safe_stop);
+  EXPECT_NEAR(ts.safe_stop_time_s, 5.1, 1e-9);
+  EXPECT_NE(ts.safe_stop_reason.find("agent 2"), std::string::npos) << ts.safe_stop_reason;
+  EXPECT_EQ(ts.failovers, 0);
+  EXPECT_EQ(ts.epoch, 0);
+  EXPECT_EQ(ts.passive_instants, 0);
+  EXPECT_GT(ts.agent_holds, 0);
+  EXPECT_EQ(r.agents[1].fallback.back(), "hold");
+  EXPECT_TRUE(r.constraints.allHeld());
+  // at rest at the end
+  EXPECT_LT(r.samples.back().v_O.norm(), 0.05);
+}
+
+TEST(ClosedLoop, KillFaultIsValidated) {
+  Scenario sc = paperScenario();
+  sc.duration = 0.2;
+  ClosedLoopOptions opt;
+  opt.kill.agent = 3;  // the paper team has agents 0..2
+  EXPECT_THROW(runDecentralized(sc, opt), std::invalid_argument);
+  opt.kill.agent = 0;
+  opt.kill.at_s = 1.0;
+  opt.kill.restart_at_s = 0.5;  // before the kill
+  EXPECT_THROW(runDecentralized(sc, opt), std::invalid_argument);
+  opt.kill.restart_at_s = 2.0;
+  opt.stall.agent = 1;
+  opt.stall.for_s = 1.0;
+  EXPECT_THROW(runDecentralized(sc, opt), std::invalid_argument);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -71,6 +72,36 @@ struct StallFault {
       throw std::invalid_argument("--stall-for: positive simulated seconds expected");
     if (!(factor >= 1.0 && factor < 1e300))
       throw std::invalid_argument("--stall-factor: a factor of at least 1 expected");
+  }
+};
+
+/// The kill fault of the in-process closed loop (`cotrans run --kill-agent K --kill-at T
+/// [--restart-at R]`; over DDS the victim process raises SIGKILL instead): agent K's computation
+/// dies at the first sampling instant with t >= T, and the team fails over to the next agent by
+/// priority (docs/transport.md, "Failover"); at the first instant with t >= R it restarts and
+/// rejoins as the lowest-priority follower.
+struct KillFault {
+  int agent = -1;                                                 ///< 0-based; -1: no kill
+  double at_s = 0.0;                                              ///< simulated time of the kill
+  double restart_at_s = std::numeric_limits<double>::infinity();  ///< of the restart (inf: never)
+  bool any() const { return agent >= 0; }
+  bool restarts() const { return any() && restart_at_s < 1e300; }
+  /// Whether agent i's computation is dead at the sampling instant at simulated time t (within
+  /// 1e-9 s, as StallFault::covers).
+  bool dead(int i, double t) const {
+    return any() && i == agent && t >= at_s - 1e-9 && !(t >= restart_at_s - 1e-9);
+  }
+  /// Throws std::invalid_argument naming the option when the agent is not one of `agents`, a
+  /// time is negative or not finite, or the restart is not after the kill.
+  void validate(int agents) const {
+    if (agent < 0) return;
+    if (agent >= agents)
+      throw std::invalid_argument("--kill-agent: 1.." + std::to_string(agents) + " expected, got " +
+                                  std::to_string(agent + 1));
+    if (!(at_s >= 0.0 && at_s < 1e300))
+      throw std::invalid_argument("--kill-at: non-negative simulated seconds expected");
+    if (!(restart_at_s > at_s))
+      throw std::invalid_argument("--restart-at: a simulated time after --kill-at expected");
   }
 };
 

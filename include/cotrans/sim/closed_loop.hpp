@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cotrans/comm/faults.hpp"
@@ -97,7 +98,22 @@ struct TransportStats {
   long liveliness_lost = 0;   ///< LIVELINESS_CHANGED events (a writer not alive), plant side
   long deadlines_missed = 0;  ///< REQUESTED_DEADLINE_MISSED events, plant side
   long agent_kills = 0, agent_restarts = 0;  ///< injected by `cotrans run --kill-agent`
-  std::vector<int> lost_agents;              ///< agents (1-based) missing when the run stopped
+  KillFault kill;  ///< in process: the kill fault of the run (agent -1: none)
+  // leader failover (docs/transport.md, "Failover"): the team configurations of the run
+  long failovers = 0;                    ///< configurations that dropped a dead agent
+  std::vector<double> failover_times_s;  ///< the sampling instant each took effect at
+  long rejoins = 0;                      ///< configurations that took a restarted agent back
+  std::vector<double> rejoin_times_s;
+  int epoch = 0;  ///< the configuration epoch at the end of the run (0: never reconfigured)
+  /// every configuration of the run: "epoch E: 2>3, passive 1" with the time it took effect
+  std::vector<std::pair<double, std::string>> configurations;
+  long passive_instants = 0;  ///< robot-instants a passive robot was carried by the live agents
+  /// the live agents could not carry the load of a dead agent's robot (canCarry): the team held
+  /// from safe_stop_time_s on instead of failing over, for the reason given
+  bool safe_stop = false;
+  double safe_stop_time_s = -1.0;
+  std::string safe_stop_reason;
+  std::vector<int> lost_agents;  ///< agents (1-based) missing when the run stopped
   /// received samples dropped as invalid (comm/validation.hpp), per reason, over every process
   RejectCounts rejected{};
   /// the same per process ("plant", "agent_1", ...): the total it dropped
@@ -159,6 +175,14 @@ struct ClosedLoopOptions {
   /// the plant, which applies its kept plan, then brakes; its predictions age (read shifted,
   /// then the team holds, as over DDS: docs/transport.md). factor > 1 needs a paced DDS run.
   StallFault stall;
+  /// The kill fault (decentralized controller only): the killed agent's robot is run by the
+  /// plant's fallback for the instant of its death, then the next agent by priority takes the
+  /// leader's FHOCP over (or, when the rest cannot carry the load, the team comes to a safe stop);
+  /// a restart rejoins as the lowest-priority follower (docs/transport.md, "Failover").
+  KillFault kill;
+  /// Failover: the live agents must hold the load at rest within (1 - carry_margin) u_max
+  /// (canCarry, team_configuration.hpp), else the safe stop.
+  double carry_margin = 0.2;
   /// A higher-priority prediction at most this many instants old is read shifted; older, the
   /// reader holds the team (DdsTeamOptions::max_prediction_age).
   int max_prediction_age = 3;
@@ -185,8 +209,13 @@ using SampleController = std::function<void(int j, double t, const Eigen::Vector
 /// each sampling instant `controller` sets the inputs from the measured state, then the plant
 /// integrates at its finer step and every constraint margin is recorded at every plant step.
 /// `init` carries the controller's fields (name, solver, agents' roles).
+/// `passive` (optional, one flag per agent, written by the controller): at each sampling instant
+/// after the controller, the plant switches a flagged robot to its passive torque
+/// (Plant::setPassive); the input-rate check skips an interval in which a robot is passive or
+/// was at the previous one (no agent commands it: docs/transport.md, "Failover").
 RunResult simulateClosedLoop(const Scenario& scenario, const ClosedLoopOptions& options,
-                             const SampleController& controller, RunResult init);
+                             const SampleController& controller, RunResult init,
+                             const std::vector<char>* passive = nullptr);
 /// Names of the NLP solvers `run --solver` accepts: "ipopt" (the reference), "sqp" (SQP with
 /// the Riccati interior point QP, to convergence) and "sqp-rti" (one real-time iteration per
 /// sampling instant).
