@@ -89,14 +89,21 @@ void DecentralizedAgent::reconfigure(const TeamConfiguration& cfg,
     for (const CoupledAgentModel& a : sc_.agents)
       pose_ad_.push_back(std::make_unique<CoupledAgentDataTpl<AD>>(a));
   if (isLeader() && conf_.settings.lqr_terminal_weight) {
-    // the leader's equilibrium at the goal, with its new share and the load measured now
-    const CoupledAgentModel& a = ctrl_->ocp().model();
+    // the leader's equilibrium at the goal, with its new share and the passive robots' load at
+    // the goal (the whole team at its goal configurations, at rest: where P is the cost-to-go)
+    AgentOcp& ocp = ctrl_->ocp();
+    if (!cfg_.passive.empty()) {
+      std::vector<VecJ<double>> qg;
+      for (int l = 0; l < team.agents(); ++l) qg.push_back(goalConfiguration(sc_, l));
+      ocp.setLoad(conf_.c, passiveLoad(team, *load_data_, teamState(team, qg), cfg_.passive));
+    }
+    const CoupledAgentModel& a = ocp.model();
     VecX<double> xg = VecX<double>::Zero(a.nx());
     xg.head(a.nq()) = goalConfiguration(sc_, id_);
-    AgentOcp& ocp = ctrl_->ocp();
     ocp.input().x0 = xg;
     ocp.updateInputReference();
     ocp.setTerminalWeight(lqrTerminalWeight(ocp, xg, ocp.input().u_ref));
+    updateLoad(x);  // the load measured now for the first step
   }
   has_last_ = false;  // the offset-free estimate restarts with the new model
 }

@@ -380,7 +380,7 @@ TEST(ClosedLoop, KilledLeaderFailsOverAndThePaperTeamConvergesWithEveryConstrain
   EXPECT_EQ(r.transport.passive_instants, 549);
   EXPECT_TRUE(r.constraints.allHeld());
   EXPECT_TRUE(r.converged);
-  EXPECT_LT(r.time_to_converge_s, 50.0);
+  EXPECT_LT(r.time_to_converge_s, 25.0);  // 16.4 s (13.2 s without the kill)
   EXPECT_GT(r.min_singularity_margin, 0.0);
   EXPECT_GT(r.min_arm_speed_margin, 0.0);
   EXPECT_GT(r.min_obstacle_clearance_m, 0.0);
