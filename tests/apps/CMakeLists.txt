@@ -148,6 +148,23 @@ add_test(NAME apps.killed_leader_failover
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
 set_tests_properties(apps.killed_leader_acceptance apps.killed_leader_failover PROPERTIES
   FIXTURES_REQUIRED cotrans_killed_leader)
+# the same with the default solver (Ipopt): a 60 s run of about 20 s wall time, in `long`
+set(_kill_ipopt_dir ${CMAKE_CURRENT_BINARY_DIR}/killed_leader_ipopt)
+add_test(NAME apps.cotrans_run_killed_leader_ipopt
+  COMMAND cotrans_cli run --kill-agent 1 --kill-at 5 --no-plots --out ${_kill_ipopt_dir}
+          --overwrite)
+set_tests_properties(apps.cotrans_run_killed_leader_ipopt PROPERTIES TIMEOUT 900
+  FIXTURES_SETUP cotrans_killed_leader_ipopt)
+add_test(NAME apps.killed_leader_ipopt_acceptance
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_kill_ipopt_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+add_test(NAME apps.killed_leader_ipopt_failover
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_kill_ipopt_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/failover_in_process.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+set_tests_properties(apps.killed_leader_ipopt_acceptance apps.killed_leader_ipopt_failover
+  PROPERTIES FIXTURES_REQUIRED cotrans_killed_leader_ipopt)
 add_test(NAME apps.cotrans_run_kill_without_kill_at_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --kill-agent 1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'needs --kill-at'")
 add_test(NAME apps.cotrans_run_kill_at_without_agent_exits_2
@@ -808,6 +825,8 @@ cotrans_tier(closed_loop
   apps.cotrans_run_killed_leader apps.killed_leader_acceptance apps.killed_leader_failover)
 # long: the whole runs of the shipped scenarios (60 s simulated each) and their checks
 cotrans_tier(long
+  apps.cotrans_run_killed_leader_ipopt apps.killed_leader_ipopt_acceptance
+  apps.killed_leader_ipopt_failover
   apps.cotrans_default_runs_main_job apps.paper_decentralized_acceptance
   apps.paper_decentralized_golden apps.cotrans_run_paper_centralized
   apps.paper_centralized_acceptance
