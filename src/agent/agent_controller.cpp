@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <vector>
 
 namespace cotrans {
 
@@ -32,6 +34,82 @@ VecT<double> AgentController::brakeInput() {
   has_plan_ = false;  // the next solve starts from the measured state
   return cotrans::brakingInput(u_g, data_->grasp.v_O, ocp.input().u_prev, st.u_max,
                                st.du_max * st.dt, st.brake_gain);
+}
+
+VecT<double> AgentController::safeBrake(const VecT<double>& u_b) {
+  try {
+    return filteredBrake(u_b);
+  } catch (const std::invalid_argument&) {
+    return u_b;  // the problem's data are incomplete (a caller that filled only x0, u_prev)
+  }
+}
+
+VecT<double> AgentController::filteredBrake(const VecT<double>& u_b) {
+  // a fallback: it may allocate (the solve has failed, the sample's budget is the brake's)
+  AgentOcp& ocp = *ocp_;
+  const int nx = ocp.model().nx(), m = ocp.model().m();
+  const AgentOcpSettings& st = ocp.settings();
+  const VecX<double> x0 = ocp.input().x0;
+  Eigen::VectorXd w = ocp.initialGuess();  // every node at x_0
+  Eigen::VectorXd wl, wh, gl, gh, g0, g1, vals;
+  ocp.bounds(wl, wh, gl, gh);
+  ocp.constraints(w, g0);  // node 1's rows at x_0: the present
+  const VecX<double> x1 = ocp.integrate(x0, u_b);
+  Eigen::MatrixXd A, B;
+  ocp.stageJacobians(x0, u_b, A, B);
+  w.segment(ocp.stateIndex(1), nx) = x1;
+  w.segment(ocp.inputIndex(0), m) = u_b;
+  ocp.constraints(w, g1);
+  std::vector<int> rows, cols;
+  ocp.jacobianStructure(rows, cols);
+  ocp.jacobianValues(w, vals);
+  if (!g0.allFinite() || !g1.allFinite() || !vals.allFinite() || !B.allFinite()) return u_b;
+  const int r0 = ocp.pathRow(1), np = ocp.pathConstraintsPerNode(), c0 = ocp.stateIndex(1);
+  Eigen::MatrixXd J1 = Eigen::MatrixXd::Zero(np, nx);
+  for (std::size_t e = 0; e < rows.size(); ++e)
+    if (rows[e] >= r0 && rows[e] < r0 + np && cols[e] >= c0 && cols[e] < c0 + nx)
+      J1(rows[e] - r0, cols[e] - c0) += vals(static_cast<Eigen::Index>(e));
+  const Eigen::MatrixXd G = J1 * B;  // d (node 1's rows) / du
+  // rows C du <= d: each finite side of a path row and of a state bound of node 1, its target
+  // the bound, or the present value where the present is already outside
+  std::vector<Eigen::VectorXd> Cr;
+  std::vector<double> dr;
+  auto side = [&](const Eigen::VectorXd& grad, double value, double now, double lo, double hi) {
+    if (std::isfinite(lo)) {  // value + grad du >= min(lo, now)
+      Cr.push_back(-grad);
+      dr.push_back(value - std::min(lo, now));
+    }
+    if (std::isfinite(hi)) {  // value + grad du <= max(hi, now)
+      Cr.push_back(grad);
+      dr.push_back(std::max(hi, now) - value);
+    }
+  };
+  for (int p = 0; p < np; ++p)
+    side(G.row(p).transpose(), g1(r0 + p), g0(r0 + p), gl(r0 + p), gh(r0 + p));
+  for (int i = 0; i < nx; ++i) side(B.row(i).transpose(), x1(i), x0(i), wl(c0 + i), wh(c0 + i));
+  Eigen::MatrixXd C(static_cast<Eigen::Index>(Cr.size()), m);
+  Eigen::VectorXd d(static_cast<Eigen::Index>(dr.size()));
+  for (std::size_t i = 0; i < Cr.size(); ++i) {
+    C.row(static_cast<Eigen::Index>(i)) = Cr[i].transpose();
+    d(static_cast<Eigen::Index>(i)) = dr[i];
+  }
+  // the input box and the rate bound around the input applied last
+  const VecT<double>& u_prev = ocp.input().u_prev;
+  const double step = st.du_max * st.dt;
+  VecT<double> lo(m), hi(m);
+  for (int c = 0; c < m; ++c) {
+    lo(c) = -st.u_max(c);
+    hi(c) = st.u_max(c);
+    if (std::isfinite(step)) {
+      lo(c) = std::max(lo(c), u_prev(c) - step);
+      hi(c) = std::min(hi(c), u_prev(c) + step);
+    }
+    if (lo(c) > hi(c)) return u_b;  // u_prev outside the box: the brake's own clipping
+  }
+  double violation = 0.0, brake_violation = 0.0;
+  const VecT<double> u = nearestSafeInput(C, d, u_b, lo, hi, 200, violation, brake_violation);
+  if (!(brake_violation > 0.0) || !(violation < brake_violation)) return u_b;
+  return u;
 }
 
 AgentStepResult AgentController::brake() {
@@ -95,7 +173,7 @@ AgentStepResult AgentController::step() {
       r.u = plan_.w.segment(ocp.inputIndex(0), m);
       r.fallback_kind = FallbackKind::kShiftedPlan;
     } else {
-      r.u = brakeInput();
+      r.u = safeBrake(brakeInput());
       r.fallback_kind = FallbackKind::kBrake;
     }
   }

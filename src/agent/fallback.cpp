@@ -40,4 +40,55 @@ VecT<double> brakingInput(const VecT<double>& u_g, const VecT<double>& v_O,
   return u;
 }
 
+VecT<double> nearestSafeInput(const Eigen::MatrixXd& C, const Eigen::VectorXd& d,
+                              const VecT<double>& u_b, const VecT<double>& lo,
+                              const VecT<double>& hi, int sweeps, double& violation,
+                              double& brake_violation) {
+  const int m = static_cast<int>(u_b.size());
+  // the box as rows too: du <= hi - u_b, -du <= u_b - lo
+  const int nr = static_cast<int>(C.rows()) + 2 * m;
+  Eigen::MatrixXd A(nr, m);
+  Eigen::VectorXd b(nr);
+  A.topRows(C.rows()) = C;
+  b.head(C.rows()) = d;
+  for (int c = 0; c < m; ++c) {
+    A.row(C.rows() + 2 * c).setZero();
+    A(C.rows() + 2 * c, c) = 1.0;
+    b(C.rows() + 2 * c) = hi(c) - u_b(c);
+    A.row(C.rows() + 2 * c + 1).setZero();
+    A(C.rows() + 2 * c + 1, c) = -1.0;
+    b(C.rows() + 2 * c + 1) = u_b(c) - lo(c);
+  }
+  Eigen::VectorXd norm2(nr);
+  for (int i = 0; i < nr; ++i) norm2(i) = A.row(i).squaredNorm();
+  auto worst = [&](const Eigen::VectorXd& du) {
+    double v = 0.0;
+    for (int i = 0; i < static_cast<int>(C.rows()); ++i)
+      if (norm2(i) > 0.0) v = std::max(v, (A.row(i).dot(du) - b(i)) / std::sqrt(norm2(i)));
+    return v;
+  };
+  // min 1/2 |du|^2 s.t. A du <= b: du = -A^T lambda, lambda >= 0, one row at a time
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(nr), du = Eigen::VectorXd::Zero(m);
+  brake_violation = worst(du);
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    double change = 0.0;
+    for (int i = 0; i < nr; ++i) {
+      if (!(norm2(i) > 1e-300)) continue;
+      const double v = A.row(i).dot(du) - b(i);
+      const double l = std::max(0.0, lambda(i) + v / norm2(i));
+      const double dl = l - lambda(i);
+      if (dl != 0.0) {
+        du -= dl * A.row(i).transpose();
+        lambda(i) = l;
+        change = std::max(change, std::abs(dl) * std::sqrt(norm2(i)));
+      }
+    }
+    if (change < 1e-12) break;
+  }
+  VecT<double> u = u_b + du;
+  for (int c = 0; c < m; ++c) u(c) = std::clamp(u(c), lo(c), hi(c));
+  violation = worst(Eigen::VectorXd(u - u_b));
+  return u;
+}
+
 }  // namespace cotrans

@@ -72,6 +72,51 @@ TEST(Fallback, BrakingInputOpposesTheVelocityWithinTheBounds) {
   EXPECT_NEAR(ub(0), -8.5, 1e-12);  // saturated
 }
 
+// The brake's safety filter: the nearest input to u_b within the rows C du <= d and the box,
+// against closed-form answers: one half-plane (the projection onto it), two (their corner), a
+// row the box cuts off (as close as the box allows, and reported violated), and none violated.
+TEST(Fallback, NearestSafeInputProjectsOntoTheRowsWithinTheBox) {
+  VecT<double> u_b(2), lo(2), hi(2);
+  u_b << 1.0, 2.0;
+  lo << -5.0, -5.0;
+  hi << 5.0, 5.0;
+  double v = 0.0, vb = 0.0;
+  // u_x + u_y <= 1 (du_x + du_y <= -2): the projection of u_b onto the line, (0, 1)
+  Eigen::MatrixXd C(1, 2);
+  C << 1.0, 1.0;
+  Eigen::VectorXd d(1);
+  d << -2.0;
+  VecT<double> u = nearestSafeInput(C, d, u_b, lo, hi, 200, v, vb);
+  EXPECT_NEAR(u(0), 0.0, 1e-9);
+  EXPECT_NEAR(u(1), 1.0, 1e-9);
+  EXPECT_NEAR(vb, 2.0 / std::sqrt(2.0), 1e-12);
+  EXPECT_LT(v, 1e-9);
+  // and u_x >= 0.5 (-du_x <= -0.5): the corner (0.5, 0.5)
+  Eigen::MatrixXd C2(2, 2);
+  C2 << 1.0, 1.0, -1.0, 0.0;
+  Eigen::VectorXd d2(2);
+  d2 << -2.0, 0.5;
+  u = nearestSafeInput(C2, d2, u_b, lo, hi, 1000, v, vb);
+  EXPECT_NEAR(u(0), 0.5, 1e-6);
+  EXPECT_NEAR(u(1), 0.5, 1e-6);
+  EXPECT_LT(v, 1e-6);
+  // u_x <= -8 is outside the box: u_x goes to the box's -5, the row stays violated by 3
+  Eigen::MatrixXd C3(1, 2);
+  C3 << 1.0, 0.0;
+  Eigen::VectorXd d3(1);
+  d3 << -9.0;
+  u = nearestSafeInput(C3, d3, u_b, lo, hi, 200, v, vb);
+  EXPECT_NEAR(u(0), -5.0, 1e-9);
+  EXPECT_NEAR(u(1), 2.0, 1e-9);
+  EXPECT_NEAR(v, 3.0, 1e-9);
+  EXPECT_NEAR(vb, 9.0, 1e-12);
+  // nothing violated: u_b itself
+  d << 10.0;
+  u = nearestSafeInput(C, d, u_b, lo, hi, 200, v, vb);
+  EXPECT_EQ(u, u_b);
+  EXPECT_EQ(vb, 0.0);
+}
+
 TEST(Fallback, ShiftPlanMovesEveryStageForward) {
   // N = 2, nx = 2, nu = 1: w = [x0 x0 u0 x1 x1 u1 x2 x2]
   Eigen::VectorXd w(8);

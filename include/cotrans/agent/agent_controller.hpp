@@ -65,6 +65,14 @@ class AgentController {
 
  private:
   VecT<double> brakeInput();
+  /// The safety filter of the brake (agent/fallback.hpp, nearestSafeInput): u_b changed as
+  /// little as possible so that the one-step prediction x_1 = Phi(x_0, u) of every state
+  /// constraint of node 1 (path rows: clearances, the followers' rows, det(J J^T), the arm
+  /// speed; joint position and speed bounds), linearized about Phi(x_0, u_b), is no worse than
+  /// its bound, or than its value at x_0 where x_0 is already outside. Returns u_b when no
+  /// linearized row is violated by it or the filter does not reduce the worst violation.
+  VecT<double> safeBrake(const VecT<double>& u_b);
+  VecT<double> filteredBrake(const VecT<double>& u_b);  ///< safeBrake's work (may throw)
 
   int id_;
   std::unique_ptr<AgentOcp> ocp_;

@@ -76,4 +76,15 @@ VecT<double> brakingInput(const VecT<double>& u_g, const VecT<double>& v_O,
                           const VecT<double>& u_prev, const Eigen::VectorXd& u_max,
                           double rate_step, double brake_gain);
 
+/// The safety filter of the brake (not in the paper): the input u = u_b + du nearest the braking
+/// input u_b, min |du|^2, subject to linear rows C du <= d (the one-step prediction of every state
+/// constraint, see AgentController) and the box lo <= u <= hi, by Hildreth's dual coordinate
+/// ascent (at most `sweeps` sweeps over the rows). Returns the box-clipped result; `violation`
+/// receives its largest row violation max_i (C_i du - d_i)^+ / |C_i| (0: every row holds), and
+/// `brake_violation` the same for du = 0 (the unfiltered brake).
+VecT<double> nearestSafeInput(const Eigen::MatrixXd& C, const Eigen::VectorXd& d,
+                              const VecT<double>& u_b, const VecT<double>& lo,
+                              const VecT<double>& hi, int sweeps, double& violation,
+                              double& brake_violation);
+
 }  // namespace cotrans
