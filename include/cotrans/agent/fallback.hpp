@@ -15,7 +15,10 @@
 //     clipped to |u| <= u_max and to the input-rate bound around the previous input. Damping
 //     about the gravity load takes energy out of the team (the object slows down and the
 //     team comes to rest) instead of holding an input that was planned for a state that no
-//     longer exists.
+//     longer exists. The agent's brake then passes the safety filter (nearestSafeInput,
+//     AgentController::safeBrake): changed as little as possible so that the one-step
+//     prediction of every state constraint (clearances, joint and speed bounds, det(J J^T)) is
+//     no worse than its bound.
 #pragma once
 
 #include <Eigen/Core>
