@@ -1,7 +1,7 @@
 // What an NMPC applies when its solve fails: the documented safe fallback shared by the agents'
 // controllers and the centralized baseline.
 //
-//  0. Recovery (AgentOcpSettings::recovery, on by default; not in the paper): the same problem
+//  0. Recovery (AgentOcpSettings::recovery, opt-in; not in the paper): the same problem
 //     solved again from the same start with the state constraints the state is outside of soft
 //     at the nodes k >= 1 (exact L1 penalties, AgentOcp::setRecovery): its plan moves the state
 //     back into the tightened set, and its first input is applied when that solve converged
