@@ -220,6 +220,19 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
 
 namespace {
 
+// The team holds (docs/transport.md): agent a steers toward rest at the object pose every agent
+// measures, with every constraint of its FHOCP, reading the higher-priority predictions at most
+// max_age instants old (older ones: their agents' current states).
+AgentStepResult holdStep(DecentralizedAgent& a, int j, double t, const Eigen::VectorXd& x,
+                         const DecentralizedAgent::PredictionOf& prediction_of, int max_age) {
+  const VecT<double> pose = a.objectPose(x);
+  const DecentralizedAgent::PredictionOf young = [&](int l) -> const Prediction* {
+    const Prediction* p = prediction_of(l);
+    return p && j - p->sample <= max_age ? p : nullptr;
+  };
+  return a.step(j, t, x, young, nullptr, &pose);
+}
+
 // The plant and the measurements shared by every controller: at each sampling instant the
 // controller sets the inputs from the measured state, then the plant integrates the
 // closed-chain dynamics at its finer step with tau_i = J_i(q_i)^T u_i recomputed every step,
@@ -608,13 +621,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         }
         last_step[ui] = j;
         if (safe_stop) {
-          // hold: toward rest at the pose every agent measures, with every constraint
-          const VecT<double> pose = a.objectPose(x);
-          const DecentralizedAgent::PredictionOf young = [&](int l) -> const Prediction* {
-            const Prediction* p = prediction_of(l);
-            return p && j - p->sample <= options.max_prediction_age ? p : nullptr;
-          };
-          const AgentStepResult r = a.step(j, t, x, young, nullptr, &pose);
+          const AgentStepResult r = holdStep(a, j, t, x, prediction_of, options.max_prediction_age);
           recordStep(r, res.agents[ui]);
           if (!r.fallback) res.agents[ui].fallback.back() = "hold";
           ++ts.agent_holds;
@@ -691,13 +698,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       const bool own_hold = missing > 0 || braked_before;
       const std::optional<Prediction> leader = channel.latest(0);
       if (own_hold || follow || (i > 0 && !leader)) {
-        // hold: toward rest at the pose every agent measures, with every constraint
-        const VecT<double> pose = a.objectPose(x);
-        const DecentralizedAgent::PredictionOf young = [&](int l) -> const Prediction* {
-          const Prediction* p = prediction_of(l);
-          return p && j - p->sample <= options.max_prediction_age ? p : nullptr;
-        };
-        const AgentStepResult r = a.step(j, t, x, young, nullptr, &pose);
+        const AgentStepResult r = holdStep(a, j, t, x, prediction_of, options.max_prediction_age);
         recordStep(r, res.agents[ui]);
         if (!r.fallback) res.agents[ui].fallback.back() = "hold";
         ++ts.agent_holds;
