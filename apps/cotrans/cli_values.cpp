@@ -104,7 +104,8 @@ std::vector<std::string> ddsOnlyRunOptions() {
           "--agent-deadline", "--max-prediction-age", "--timeout", "--input-timeout",
           "--lease",          "--deadline",           "--seed",    "--drop",
           "--delay-ms",       "--duplicate",          "--reorder", "--kill-after",
-          "--restart-after",  "--run-timeout",        "--pace",    "--stall-factor"};
+          "--restart-after",  "--run-timeout",        "--pace",    "--stall-factor",
+          "--failover"};
 }
 
 }  // namespace cotrans::app

@@ -71,6 +71,7 @@ std::vector<std::string> childArgs(const DdsTeamOptions& o) {
                      "--reorder",
                      number(o.faults.reorder)});
   if (o.pace > 0.0) a.insert(a.end(), {"--pace", number(o.pace)});
+  if (o.failover) a.push_back("--failover");
   if (o.stall.any())
     a.insert(a.end(), {"--stall-agent", std::to_string(o.stall.agent + 1), "--stall-at",
                        number(o.stall.at_s), "--stall-for", number(o.stall.for_s), "--stall-factor",
@@ -181,6 +182,11 @@ void addDdsOptions(CLI::App* app, DdsTeamOptions& o) {
             "dds: paced plant, simulated time at this factor of wall-clock speed (1: the "
             "robot's own period); it takes what input arrived by each deadline");
   addStallOptions(app, o.stall);
+  app->add_flag("--failover", o.failover,
+                "dds: a dead agent (lost liveliness, or real time: predictions older than "
+                "--max-prediction-age) is dropped at the next instant, the next by priority "
+                "leading, its robot passive; a restarted one rejoins as the lowest-priority "
+                "follower (default: the team holds until it is back)");
 }
 
 void addStallOptions(CLI::App* app, StallFault& s) {
@@ -267,20 +273,32 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
   if (ro.no_plots) plant.args.push_back("--no-plots");
   children.push_back(plant);
   // paced: the kill fault's times are simulated; the victim kills itself at the first state of
-  // t >= --kill-after (its restart, R / pace wall seconds later, runs without that option)
-  const bool paced_kill = o.pace > 0.0 && launch.kill.agent > 0;
+  // t >= --kill-after (its restart, R / pace wall seconds later, runs without that option).
+  // --kill-at (failover): simulated in every mode; the victim kills itself at the first state of
+  // t >= T, its restart starts at once and joins at the first state of t >= R (--join-at)
+  const bool sim_kill = launch.kill.agent > 0 && launch.kill.kill_at_s >= 0.0;
+  const bool paced_kill = sim_kill || (o.pace > 0.0 && launch.kill.agent > 0);
+  const double kill_time = sim_kill ? launch.kill.kill_at_s : launch.kill.kill_after_s;
+  if (sim_kill && launch.kill.restart_at_s >= 0.0 && o.lockstep)
+    children.front().args.insert(children.front().args.end(),
+                                 {"--rejoin-at", number(launch.kill.restart_at_s)});
   std::vector<std::string> restart_args;
   for (int i = 1; i <= N; ++i) {
     Child a{"agent " + std::to_string(i), {"agent", "--id", std::to_string(i)}};
     a.args.insert(a.args.end(), common.begin(), common.end());
     if (paced_kill && i == launch.kill.agent) {
       restart_args = a.args;
-      a.args.insert(a.args.end(), {"--kill-at", number(launch.kill.kill_after_s)});
+      if (sim_kill && launch.kill.restart_at_s >= 0.0)
+        restart_args.insert(restart_args.end(), {"--join-at", number(launch.kill.restart_at_s)});
+      a.args.insert(a.args.end(), {"--kill-at", number(kill_time)});
     }
     children.push_back(a);
   }
-  const double restart_wall =
-      paced_kill ? launch.kill.restart_after_s / o.pace : launch.kill.restart_after_s;
+  const double restart_wall = sim_kill     ? 0.0
+                              : paced_kill ? launch.kill.restart_after_s / o.pace
+                                           : launch.kill.restart_after_s;
+  const bool will_restart =
+      sim_kill ? launch.kill.restart_at_s >= 0.0 : launch.kill.restart_after_s >= 0;
   installStopHandlers();
   pid_t pgid = 0;
   for (Child& c : children) {
@@ -317,7 +335,7 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
         awaiting_restart = true;
         ++kills;
         std::cerr << "cotrans: killed agent " << launch.kill.agent << " (SIGKILL) at simulated "
-                  << launch.kill.kill_after_s << " s, " << secondsSince(t0) << " s wall\n";
+                  << kill_time << " s, " << secondsSince(t0) << " s wall\n";
       }
       if (!paced_kill && !killed && secondsSince(t0) >= launch.kill.kill_after_s &&
           victim.running) {
@@ -331,8 +349,7 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
         std::cerr << "cotrans: killed agent " << launch.kill.agent << " (SIGKILL) at "
                   << secondsSince(t0) << " s\n";
       }
-      if (awaiting_restart && launch.kill.restart_after_s >= 0 &&
-          secondsSince(killed_at) >= restart_wall) {
+      if (awaiting_restart && will_restart && secondsSince(killed_at) >= restart_wall) {
         if (paced_kill) victim.args = restart_args;
         victim.pid = spawn(victim.args, pgid);
         victim.running = true;
@@ -375,6 +392,13 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
     std::ifstream(summary) >> j;
     j["transport"]["faults"]["agent_kills"] = kills;
     j["transport"]["faults"]["agent_restarts"] = restarts;
+    if (sim_kill)  // as in process: the kill fault in simulated time
+      j["transport"]["failover"]["kill"] = {
+          {"agent", launch.kill.agent},
+          {"at_s", launch.kill.kill_at_s},
+          {"restart_at_s", launch.kill.restart_at_s >= 0.0
+                               ? nlohmann::json(launch.kill.restart_at_s)
+                               : nlohmann::json(nullptr)}};
     writeFileAtomic(summary,
                     j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   }

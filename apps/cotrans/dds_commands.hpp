@@ -20,6 +20,9 @@ struct KillFault {
   int agent = 0;  ///< 0: none
   double kill_after_s = 3.0;
   double restart_after_s = -1.0;
+  /// --kill-at, --restart-at (>= 0): simulated times, with failover (every mode)
+  double kill_at_s = -1.0;
+  double restart_at_s = -1.0;
 };
 
 /// How the children are started: the scenario file (empty: the built-in one) and the duration

@@ -90,9 +90,10 @@ int main(int argc, char** argv) {
              "process at a simulated time (--kill-at); the team fails over to the next agent");
   double kill_at = -1.0, restart_at = -1.0;
   addNumber(run, "--kill-at", kill_at, 0.0, 1e5,
-            "in process: simulated time at which --kill-agent dies [s]");
+            "simulated time at which --kill-agent dies [s]; the team fails over (dds: the victim "
+            "kills itself with SIGKILL, every process runs with --failover)");
   addNumber(run, "--restart-at", restart_at, 0.0, 1e5,
-            "in process: simulated time at which the killed agent restarts and rejoins as the "
+            "simulated time at which the killed agent restarts and rejoins as the "
             "lowest-priority follower [s] (default: never)");
   addNumber(run, "--kill-after", launch.kill.kill_after_s, 0.0, 1e5,
             "dds: wall seconds after the start at which --kill-agent is killed (with --pace: "
@@ -123,6 +124,9 @@ int main(int argc, char** argv) {
   addNumber(agent_cmd, "--kill-at", agent_kill_at, 0.0, 1e5,
             "kill this process (SIGKILL) at the first state of this simulated time [s] (what "
             "run --kill-agent does with --pace)");
+  addNumber(agent_cmd, "--join-at", agent_dds.join_at_s, 0.0, 1e5,
+            "a restarted agent: join the running team at the first state of this simulated time "
+            "[s], silent before (what run --restart-at does over dds)");
   agent_cmd->add_option("--enclave", agent_dds.security_enclave,
                         "with --security: the keystore's enclave (default cotrans/agent_I)");
   std::string plant_file;
@@ -143,6 +147,9 @@ int main(int argc, char** argv) {
   addNumber(plant_cmd, "--speed-margin", plant_speed_margin, 0.0, 0.99,
             "overrides controller.speed_margin");
   cotrans::app::addDdsOptions(plant_cmd, plant_dds);
+  addNumber(plant_cmd, "--rejoin-at", plant_dds.rejoin_at_s, 0.0, 1e5,
+            "lock-step: at the first instant of this simulated time also wait for the inputs of "
+            "the passive agents (a restarted agent rejoins then: run --restart-at)");
   plant_cmd->add_option("--enclave", plant_dds.security_enclave,
                         "with --security: the keystore's enclave (default cotrans/plant)");
 
@@ -206,11 +213,23 @@ int main(int argc, char** argv) {
                                     "reads the scenario file; set it there)");
         cotrans::app::refuseOptions(run, {"--video"}, "not available with --transport dds");
         if (launch.kill.agent == 0)
+          cotrans::app::refuseOptions(
+              run, {"--kill-after", "--restart-after", "--kill-at", "--restart-at"},
+              "needs --kill-agent");
+        if (kill_at >= 0.0) {
+          // the kill fault in simulated time, with failover (docs/transport.md, "Failover")
           cotrans::app::refuseOptions(run, {"--kill-after", "--restart-after"},
-                                      "needs --kill-agent");
-        cotrans::app::refuseOptions(run, {"--kill-at", "--restart-at"},
-                                    "applies to the in-process transport only (over DDS: "
-                                    "--kill-after, --restart-after)");
+                                      "not together with --kill-at (simulated times)");
+          if (dds.stall.any())
+            throw std::invalid_argument("--kill-agent: not together with --stall-agent");
+          launch.kill.kill_at_s = kill_at;
+          launch.kill.restart_at_s = restart_at;
+          if (restart_at >= 0.0 && !(restart_at > kill_at))
+            throw std::invalid_argument("--restart-at: a simulated time after --kill-at expected");
+          dds.failover = true;
+        } else if (restart_at >= 0.0) {
+          throw std::invalid_argument("--restart-at: needs --kill-at");
+        }
       } else {
         cotrans::app::refuseOptions(run, cotrans::app::ddsOnlyRunOptions(),
                                     "applies to --transport dds only");

@@ -56,6 +56,20 @@ std::span<const double> span(const dds_sequence_double& s) {
   return {s._buffer, s._length};
 }
 
+std::span<const std::int32_t> span(const dds_sequence_long& s) {
+  if (s._length == 0 || !s._buffer) return {};
+  return {s._buffer, s._length};
+}
+
+// a sequence<long> viewing b (not owned)
+dds_sequence_long view(std::vector<int32_t>& b) {
+  dds_sequence_long q{};
+  q._maximum = q._length = static_cast<uint32_t>(b.size());
+  q._buffer = b.data();
+  q._release = false;
+  return q;
+}
+
 // the wire type of each message and its conversions
 template <class T>
 struct Wire;
@@ -66,6 +80,7 @@ struct Wire<Prediction> {
   static const dds_topic_descriptor_t* descriptor() { return &cotrans_msg_dds__Prediction__desc; }
   struct Buffers {
     std::vector<double> q, qd, x, v;
+    std::vector<int32_t> live, passive;
   };
   static C toWire(const Prediction& p, Buffers& b) {
     C c{};
@@ -84,6 +99,11 @@ struct Wire<Prediction> {
     c.x_o1 = view(b.x);
     c.v_o1 = view(b.v);
     c.scenario_digest = p.scenario_digest;
+    c.epoch = p.configuration.epoch;
+    b.live.assign(p.configuration.live.begin(), p.configuration.live.end());
+    b.passive.assign(p.configuration.passive.begin(), p.configuration.passive.end());
+    c.live = view(b.live);
+    c.passive = view(b.passive);
     return c;
   }
   static PredictionWire wire(const C& c) {
@@ -99,6 +119,9 @@ struct Wire<Prediction> {
     w.x_o1 = span(c.x_o1);
     w.v_o1 = span(c.v_o1);
     w.scenario_digest = c.scenario_digest;
+    w.epoch = c.epoch;
+    w.live = span(c.live);
+    w.passive = span(c.passive);
     return w;
   }
   static int sender(const C& c) { return c.sender; }
@@ -151,6 +174,7 @@ struct Wire<AgentStatus> {
   struct Buffers {
     std::vector<int32_t> rejected;
     std::vector<double> u_plan;
+    std::vector<int32_t> live, passive;
   };
   static C toWire(const AgentStatus& s, Buffers& b) {
     C c{};
@@ -184,6 +208,11 @@ struct Wire<AgentStatus> {
     c.rejected._buffer = b.rejected.data();
     c.rejected._release = false;
     c.scenario_digest = s.scenario_digest;
+    c.epoch = s.configuration.epoch;
+    b.live.assign(s.configuration.live.begin(), s.configuration.live.end());
+    b.passive.assign(s.configuration.passive.begin(), s.configuration.passive.end());
+    c.live = view(b.live);
+    c.passive = view(b.passive);
     return c;
   }
   static AgentStatusWire wire(const C& c) {
@@ -216,6 +245,9 @@ struct Wire<AgentStatus> {
     s.duplicates_ignored = c.duplicates_ignored;
     s.out_of_order_ignored = c.out_of_order_ignored;
     s.scenario_digest = c.scenario_digest;
+    s.configuration.epoch = c.epoch;
+    w.live = span(c.live);
+    w.passive = span(c.passive);
     return w;
   }
   static int sender(const C& c) { return c.sender; }

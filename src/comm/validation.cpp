@@ -21,6 +21,7 @@ constexpr std::size_t kMaxInputEntries = 1024;
 constexpr std::size_t kMaxNodes = 10001;
 constexpr std::size_t kMaxStatusText = 32;
 constexpr std::size_t kMaxHelloText = 4096;
+constexpr std::size_t kMaxConfigurationEntries = 64;  // live + passive without a scenario
 
 // "{}" takes the next argument, "{:...x}" the next one in hex (0x...): the few formats used here
 void formatTo(std::ostringstream& os, const char* f) {
@@ -124,6 +125,8 @@ const char* toString(RejectReason r) {
       return "non_finite";
     case RejectReason::kValue:
       return "value";
+    case RejectReason::kConfiguration:
+      return "configuration";
   }
   return "unknown";
 }
@@ -140,13 +143,77 @@ std::string senderName(int sender, int agents) {
   return "sender " + std::to_string(sender) + " (no agent)";
 }
 
+int configurationLeader(std::span<const std::int32_t> live) {
+  return live.empty() ? 0 : live.front();
+}
+
+std::optional<Rejection> validateConfiguration(std::int32_t epoch,
+                                               std::span<const std::int32_t> live,
+                                               std::span<const std::int32_t> passive, int sender,
+                                               const TeamShape* shape) {
+  const auto bad = [](const char* field, std::string detail) {
+    return reject(RejectReason::kConfiguration, field, std::move(detail));
+  };
+  if (epoch < 0) return bad("epoch", format("{} is negative", epoch));
+  if (!shape) {
+    if (live.size() + passive.size() > kMaxConfigurationEntries)
+      return bad("live", format("{} live and {} passive entries, at most {} expected", live.size(),
+                                passive.size(), kMaxConfigurationEntries));
+    for (std::int32_t v : live)
+      if (v < 0) return bad("live", format("entry {} is negative", v));
+    for (std::int32_t v : passive)
+      if (v < 0) return bad("passive", format("entry {} is negative", v));
+    return std::nullopt;
+  }
+  if (epoch == 0 && live.empty() && passive.empty()) return std::nullopt;  // the scenario's team
+  const int N = shape->agents();
+  const auto list = [&] {
+    std::ostringstream t;
+    t << "live";
+    for (std::int32_t v : live) t << ' ' << v;
+    t << ", passive";
+    for (std::int32_t v : passive) t << ' ' << v;
+    return t.str();
+  };
+  if (live.size() + passive.size() != static_cast<std::size_t>(N))
+    return bad("live", format("{}: {} entries, every one of the {} agents once expected", list(),
+                              live.size() + passive.size(), N));
+  if (live.empty()) return bad("live", format("{}: no live agent", list()));
+  std::vector<char> seen(static_cast<std::size_t>(N), 0);
+  for (const auto& [field, l] :
+       {std::pair<const char*, std::span<const std::int32_t>>{"live", live}, {"passive", passive}})
+    for (std::int32_t v : l) {
+      if (v < 0 || v >= N)
+        return bad(field, format("{}: agent {} is not one of 0..{}", list(), v, N - 1));
+      if (seen[static_cast<std::size_t>(v)]++)
+        return bad(field, format("{}: agent {} listed twice", list(), v));
+    }
+  for (std::size_t k = 1; k < passive.size(); ++k)
+    if (passive[k] < passive[k - 1]) return bad("passive", format("{}: not ascending", list()));
+  if (passive.size() > static_cast<std::size_t>(epoch))
+    return bad("passive", format("{}: {} passive robots at epoch {} (one death per epoch at most)",
+                                 list(), passive.size(), epoch));
+  if (epoch == 0)
+    for (std::size_t k = 0; k < live.size(); ++k)
+      if (live[k] != static_cast<std::int32_t>(k))
+        return bad("live",
+                   format("{}: epoch 0 is the scenario's team 0..{} in order", list(), N - 1));
+  bool live_sender = false;
+  for (std::int32_t v : live) live_sender = live_sender || v == sender;
+  if (!live_sender)
+    return bad("live", format("{}: the sender {} is not live in it", list(), sender));
+  return std::nullopt;
+}
+
 std::optional<Rejection> validateSample(const PredictionWire& w, const TeamShape* shape) {
   COTRANS_RETURN_IF(digestCheck(w.scenario_digest, shape));
   if (w.sender < 0 || (shape && w.sender >= shape->agents()))
     return reject(RejectReason::kSender, "sender",
                   shape ? format("{}, 0..{} expected", w.sender, shape->agents() - 1)
                         : format("{} is negative", w.sender));
-  const bool leader = w.sender == 0;
+  COTRANS_RETURN_IF(validateConfiguration(w.epoch, w.live, w.passive, w.sender, shape));
+  // the configuration's leader sends the object's plan (after a failover another agent than 0)
+  const bool leader = w.sender == configurationLeader(w.live);
   if (shape) {
     const auto i = static_cast<std::size_t>(w.sender);
     const auto nq = static_cast<std::uint32_t>(shape->nq[i]);
@@ -158,7 +225,8 @@ std::optional<Rejection> validateSample(const PredictionWire& w, const TeamShape
     if (w.m != m)
       return reject(RejectReason::kSize, "m",
                     format("{}, {} expected ({})", w.m, m,
-                           leader ? "the task dimension" : "a follower sends no x_o1"));
+                           leader ? "the task dimension: the configuration's leader"
+                                  : "a follower sends no x_o1"));
     const std::string per = format("{} nodes of {}", nodes, nq);
     COTRANS_RETURN_IF(sizeIs(w.q_hat.size(), nodes * nq, "q_hat", per));
     COTRANS_RETURN_IF(sizeIs(w.qd_hat.size(), nodes * nq, "qd_hat", per));
@@ -218,9 +286,9 @@ std::optional<Rejection> validateSample(const MeasuredStateWire& w, const TeamSh
   COTRANS_RETURN_IF(finiteCheck(w.u, "u"));
   COTRANS_RETURN_IF(nonNegative(w.sample, "sample"));
   for (std::size_t k = 0; k < w.applied.size(); ++k)
-    if (w.applied[k] < 0 || w.applied[k] > 3)
+    if (w.applied[k] < 0 || w.applied[k] > 4)
       return reject(RejectReason::kValue, "applied",
-                    format("entry {} is {}, 0..3 expected", k, w.applied[k]));
+                    format("entry {} is {}, 0..4 expected", k, w.applied[k]));
   if (w.stamp < 0) return reject(RejectReason::kValue, "stamp", format("{} < 0", w.stamp));
   return std::nullopt;
 }
@@ -232,6 +300,8 @@ std::optional<Rejection> validateSample(const AgentStatusWire& w, const TeamShap
     return reject(RejectReason::kSender, "sender",
                   shape ? format("{}, 0..{} expected", s.sender, shape->agents() - 1)
                         : format("{} is negative", s.sender));
+  COTRANS_RETURN_IF(
+      validateConfiguration(s.configuration.epoch, w.live, w.passive, s.sender, shape));
   if (shape) {
     COTRANS_RETURN_IF(
         sizeIs(w.u.size(), static_cast<std::size_t>(shape->m), "u", "the task dimension m"));
@@ -323,6 +393,9 @@ Prediction toMessage(const PredictionWire& w) {
   p.sample = w.sample;
   p.stamp = w.stamp;
   p.scenario_digest = w.scenario_digest;
+  p.configuration.epoch = w.epoch;
+  p.configuration.live.assign(w.live.begin(), w.live.end());
+  p.configuration.passive.assign(w.passive.begin(), w.passive.end());
   const auto nq = static_cast<Eigen::Index>(w.nq);
   const std::size_t nodes = w.q_hat.size() / w.nq;
   for (std::size_t k = 0; k < nodes; ++k) {
@@ -361,6 +434,8 @@ AgentStatus toMessage(const AgentStatusWire& w) {
     s.u_plan.push_back(Eigen::Map<const Eigen::VectorXd>(w.u_plan.data() + k,
                                                          static_cast<Eigen::Index>(w.u.size())));
   s.rejected.assign(w.rejected.begin(), w.rejected.end());
+  s.configuration.live.assign(w.live.begin(), w.live.end());
+  s.configuration.passive.assign(w.passive.begin(), w.passive.end());
   return s;
 }
 

@@ -454,18 +454,6 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
   return res;
 }
 
-// A row of agent st's statistics for an instant its robot was passive (no agent computed).
-void recordPassive(AgentRunStats& st) {
-  if (st.prefetch_ms.size() == st.solve_ms.size()) st.prefetch_ms.push_back(0.0);
-  st.solve_ms.push_back(0.0);
-  st.preparation_ms.push_back(0.0);
-  st.feedback_ms.push_back(0.0);
-  st.iterations.push_back(0);
-  st.status.emplace_back("passive");
-  st.fallback.emplace_back("passive");
-  st.tracking_residual.push_back(0.0);
-}
-
 }  // namespace
 
 std::unique_ptr<Plant> makeRk4Plant(const Scenario& sc) {
@@ -533,12 +521,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
     // the wrench equivalent of a passive robot's torque (its task-space gravity g_p): logged as
     // its input, and the input applied so far when it rejoins
     auto passiveWrench = [&](int i, const Eigen::VectorXd& x) -> VecT<double> {
-      const auto ui = static_cast<std::size_t>(i);
-      const RobotModel& r = sc.team.robots[ui];
-      const int n = r.nq(), off = sc.team.stateOffset(i);
-      computeAgentTerms(r, pdata[ui], VecJ<double>(x.segment(off, n)),
-                        VecJ<double>(x.segment(off + n, n)));
-      return pdata[ui].g;
+      return cotrans::passiveWrench(sc, pdata[static_cast<std::size_t>(i)], i, x);
     };
     bool dying = false;      // k died at an earlier instant and no configuration dropped it yet
     bool safe_stop = false;  // the rest could not carry its robot: the team holds to the end

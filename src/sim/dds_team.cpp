@@ -266,6 +266,8 @@ void DdsTeamOptions::validate() const {
         "mode)");
   if (!(pace >= 0.0 && pace <= 1e3))
     throw std::invalid_argument("--pace: a factor in (0, 1000] expected");
+  if (!(carry_margin >= 0.0 && carry_margin < 1.0))
+    throw std::invalid_argument("carry_margin: a value in [0, 1) expected");
   if (lockstep && pace > 0.0)
     throw std::invalid_argument(
         "--pace: the paced plant does not wait; --lockstep waits for "
@@ -333,9 +335,29 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
   PredictionInbox inbox;
   inbox.self = id;
   std::map<int, AgentStatus> peer_status;  // the newest status of every other agent
+  // failover (docs/transport.md, "Failover"): the highest-epoch configuration seen in the other
+  // agents' samples, the instant each live agent was first noticed dead, and the safe stop
+  std::optional<TeamConfiguration> newest;
+  auto note = [&](const ConfigurationTag& tag) {
+    if (!o.failover) return;
+    if (tag.epoch <= (newest ? newest->epoch : agent.configuration().epoch)) return;
+    try {
+      newest = configurationOf(tag, N);
+    } catch (const std::invalid_argument&) {  // (validated on receipt)
+    }
+  };
+  std::map<int, int> dead_since;
+  bool safe_stop = false;
+  auto takePredictions = [&] {
+    std::vector<Prediction> ps = predictions.take();
+    for (const Prediction& p : ps)
+      if (p.sender != id) note(p.configuration);
+    inbox.add(std::move(ps));
+  };
   auto drainPeers = [&] {
     for (AgentStatus& s : peers.take()) {
       if (s.sender == id) continue;
+      note(s.configuration);
       auto it = peer_status.find(s.sender);
       if (it == peer_status.end() || s.sample >= it->second.sample) peer_status[s.sender] = s;
     }
@@ -358,7 +380,8 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
         if (s.sample > last_sample || s.done) state = std::move(s);
       if (state) break;
       flush();
-      inbox.add(predictions.take());
+      takePredictions();
+      drainPeers();
       if (secondsSince(wait0) > o.timeout_s) throw timeoutError(who, "measured state", o.timeout_s);
       states.waitForData(kPoll);
     }
@@ -374,8 +397,25 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     const double t = state->stamp;
     last_sample = j;
     if (o.on_state) o.on_state(t);
+    // a restarted process joins at its time (simulated): silent before, it only listens
+    if (!joined && o.join_at_s >= 0.0 && t < o.join_at_s - 1e-9) continue;
     // the stall fault: this instant's computation does not happen in time, nothing is sent
     if (o.stall.covers(id, t) && o.stall.factor == 1.0) continue;
+    if (!joined && o.failover && j > 0) {
+      // a process that joins a running team (a restart) learns the configuration first: the
+      // other agents' newest prediction and status (transient local) carry it
+      const auto join0 = Clock::now();
+      while (peer_status.empty() && inbox.latest.empty()) {
+        if (ddsStopRequested()) return 1;
+        if (secondsSince(join0) > o.timeout_s)
+          throw timeoutError(who, "sample of another agent to join the team by", o.timeout_s);
+        takePredictions();
+        drainPeers();
+        peers.waitForData(kPoll);
+      }
+      drainPeers();
+      takePredictions();
+    }
     const bool has_u = state->u.size() == static_cast<Eigen::Index>(N) * m;
     if (!joined) {  // a (re)started process starts from the inputs applied so far
       if (has_u) agent.setInput(state->u.segment(static_cast<Eigen::Index>(id) * m, m));
@@ -389,37 +429,117 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     // instants this agent did not solve (a stall, or states it fell behind on): its plan aged
     if (last_solved >= 0 && j - last_solved > 1) agent.elapse(j - last_solved - 1);
     last_solved = j;
+    // failover: the configuration of this instant. The highest epoch seen, and without every
+    // live agent noticed dead at an earlier instant (the next by priority leads if it led); an
+    // agent that is not live in it rejoins as the lowest-priority follower
+    auto adopt = [&] {
+      if (!o.failover) return;
+      TeamConfiguration cfg = agent.configuration();
+      bool changed = false;
+      if (newest && newest->epoch > cfg.epoch) {
+        cfg = *newest;
+        changed = true;
+      }
+      newest.reset();
+      if (!cfg.isLive(id)) {
+        // a restarted process (or one the others took for dead): from what its drives applied
+        cfg = cfg.rejoined(id);
+        RobotData d(sc.team.robots[static_cast<std::size_t>(id)]);
+        agent.setInput(passiveWrench(sc, d, id, state->x));
+        changed = true;
+      }
+      if (!safe_stop)
+        for (const int l : std::vector<int>(cfg.live)) {
+          const auto it = dead_since.find(l);
+          if (l == id || it == dead_since.end() || it->second >= j) continue;
+          const TeamConfiguration next = cfg.without(l);
+          std::string why;
+          if (!canCarry(sc, next, state->x, o.carry_margin, &why)) {
+            safe_stop = true;
+            std::cerr << who << ": t = " << t
+                      << " s: safe stop: the live agents cannot carry agent " << l + 1
+                      << "'s robot: " << why << "\n"
+                      << std::flush;
+            break;
+          }
+          cfg = next;
+          changed = true;
+        }
+      for (auto it = dead_since.begin(); it != dead_since.end();)
+        it = cfg.isLive(it->first) ? std::next(it) : dead_since.erase(it);
+      if (!changed) return;
+      agent.reconfigure(cfg, makeSolver(o.solver, sc.solver), state->x);
+      std::cerr << who << ": t = " << t << " s: team configuration " << cfg.describe() << "\n"
+                << std::flush;
+    };
+    // failover: a live agent whose prediction writer lost its liveliness is dead; in real time
+    // also one whose newest prediction of the current epoch is older than max_prediction_age
+    auto noticeDeaths = [&] {
+      if (!o.failover) return;
+      const TeamConfiguration& cfg = agent.configuration();
+      const std::set<int> gone = predictions.notAliveSenders();
+      for (const int l : cfg.live) {
+        if (l == id || dead_since.count(l)) continue;
+        bool dead = gone.count(l) > 0;
+        const Prediction* p = inbox.of(l);
+        if (!o.lockstep && p && p->configuration.epoch >= cfg.epoch &&
+            j - p->sample > o.max_prediction_age)
+          dead = true;
+        if (dead) dead_since[l] = j;
+      }
+    };
+    // the agents of higher priority in this agent's configuration
+    auto higher = [&] {
+      std::vector<int> h;
+      for (const int l : agent.configuration().live) {
+        if (l == id) break;
+        h.push_back(l);
+      }
+      return h;
+    };
     // the higher-priority agents' predictions of instant j, in priority order
     const auto recv0 = Clock::now();
     auto haveAll = [&] {
-      for (int l = 0; l < id; ++l) {
+      for (const int l : higher()) {
         const Prediction* p = inbox.of(l);
-        if (!p || p->sample < j) return false;
+        if (!p || p->sample < j) {
+          if (dead_since.count(l)) continue;  // failover: dead, not waited for
+          return false;
+        }
       }
       return true;
     };
-    for (;;) {
-      inbox.add(predictions.take());
-      flush();
-      if (haveAll()) break;
-      if (ddsStopRequested()) return 1;
-      const double waited = secondsSince(recv0);
-      // until the first prediction of every higher-priority agent arrived (the team starts up,
-      // the first solves take longest) the agent waits kStartupWait longer: there is no plan to
-      // fall back on yet
-      bool starting = false;
-      for (int l = 0; l < id; ++l) starting = starting || inbox.of(l) == nullptr;
-      if (o.lockstep) {
-        if (waited > o.timeout_s)
-          throw timeoutError(who, "prediction of instant " + std::to_string(j), o.timeout_s);
-      } else if (waited >= id * level_wait + (starting ? kStartupWait : 0.0)) {
-        break;
-      }
-      predictions.waitForData(kPoll);
-    }
     drainPeers();
+    adopt();
+    for (int round = 0;; ++round) {
+      for (;;) {
+        takePredictions();
+        flush();
+        noticeDeaths();
+        if (haveAll()) break;
+        if (ddsStopRequested()) return 1;
+        const double waited = secondsSince(recv0);
+        // until the first prediction of every higher-priority agent arrived (the team starts up,
+        // the first solves take longest) the agent waits kStartupWait longer: there is no plan to
+        // fall back on yet
+        bool starting = false;
+        for (const int l : higher()) starting = starting || inbox.of(l) == nullptr;
+        if (o.lockstep) {
+          if (waited > o.timeout_s)
+            throw timeoutError(who, "prediction of instant " + std::to_string(j), o.timeout_s);
+        } else if (waited >= id * level_wait + (starting ? kStartupWait : 0.0)) {
+          break;
+        }
+        predictions.waitForData(kPoll);
+      }
+      drainPeers();
+      // a higher epoch arrived with this instant's predictions (the new leader's first plan)
+      if (!(o.failover && newest && newest->epoch > agent.configuration().epoch) || round >= 2)
+        break;
+      adopt();
+    }
     int stale = 0, missing = 0;
-    for (int l = 0; l < id; ++l) {
+    for (const int l : higher()) {
       const Prediction* p = inbox.of(l);
       if (!p || j - p->sample > o.max_prediction_age)
         ++missing;
@@ -428,7 +548,10 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     }
     // a peer whose writer lost its liveliness (a dead process) holds the team, and so does a
     // peer that holds for its own reasons at this or the previous instant
-    const std::set<int> dead = peers.notAliveSenders();
+    std::set<int> dead = peers.notAliveSenders();
+    if (o.failover)  // a passive robot's dead agent holds nobody
+      for (auto it = dead.begin(); it != dead.end();)
+        it = agent.configuration().isLive(*it) ? std::next(it) : dead.erase(it);
     bool follow = false;
     for (const auto& [l, s] : peer_status)
       if (s.holding && s.sample >= j - 1) follow = true;
@@ -437,8 +560,13 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     bool stopped_peer = false;
     if (state->applied.size() == static_cast<std::size_t>(N))
       for (int l = 0; l < N; ++l)
-        if (l != id && state->applied[static_cast<std::size_t>(l)] >= 2) stopped_peer = true;
-    const bool own_hold = !o.lockstep && (missing > 0 || !dead.empty() || stopped_peer);
+        if (l != id && (state->applied[static_cast<std::size_t>(l)] == 2 ||
+                        state->applied[static_cast<std::size_t>(l)] == 3))
+          stopped_peer = true;
+    // the safe stop (failover: the live agents cannot carry the dead agent's robot) holds to the
+    // end, in every mode
+    const bool own_hold =
+        safe_stop || (!o.lockstep && (missing > 0 || !dead.empty() || stopped_peer));
     AgentStatus status;
     const auto solve0 = Clock::now();
     const auto fresh = [&](int l) -> const Prediction* {
@@ -454,7 +582,8 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       if (!r.fallback) status.fallback = kHold;
       status.holding = own_hold;
     } else {
-      const AgentStepResult r = agent.step(j, t, state->x, fresh, inbox.of(0));
+      const AgentStepResult r =
+          agent.step(j, t, state->x, fresh, inbox.of(agent.configuration().leader()));
       status = statusOf(r, id, j, t);
     }
     // the input the agent applies (with offset-free control, less its disturbance estimate: the
@@ -477,6 +606,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     }
     Prediction plan = agent.prediction(j, t);
     plan.scenario_digest = shape.digest;
+    plan.configuration = tagOf(agent.configuration());
     outbox.send(plan, secondsSince(t0));
     flush();
     const FaultCounts fc = outbox.takeCounts();
@@ -491,6 +621,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     seen_out_of_order = inbox.out_of_order;
     status.rejected = unreported();
     status.scenario_digest = shape.digest;
+    status.configuration = tagOf(agent.configuration());
     status_out.write(status);
     last_sent = status.u;
   }
@@ -571,6 +702,45 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   // whose input each robot had over the last interval (MeasuredState::applied)
   std::vector<int> applied(static_cast<std::size_t>(N), 0);
   bool stopped = false;
+  // failover (docs/transport.md, "Failover"): the plant's configuration, the highest epoch any
+  // status carried; the passive robots it makes (at the sampling instant the epoch arrives)
+  TeamConfiguration pcfg = TeamConfiguration::initial(N);
+  std::vector<char> passive(static_cast<std::size_t>(N), 0);
+  std::vector<RobotData> pdata;
+  for (const RobotModel& r : sc.team.robots) pdata.emplace_back(r);
+  std::map<int, int> noticed;  // live agents without input and not alive: since which instant
+  bool rejoin_waited = false;  // lock-step: the instant of --rejoin-at came
+  auto adoptTag = [&](const ConfigurationTag& tag, double t, RunResult& res) {
+    if (!o.failover || tag.epoch <= pcfg.epoch) return;
+    TeamConfiguration next;
+    try {
+      next = configurationOf(tag, N);
+    } catch (const std::invalid_argument&) {
+      return;  // (validated on receipt)
+    }
+    TransportStats& ts = res.transport;
+    bool dropped = false, rejoined = false;
+    for (int i = 0; i < N; ++i) {
+      dropped = dropped || (next.isPassive(i) && !pcfg.isPassive(i));
+      rejoined = rejoined || (!next.isPassive(i) && pcfg.isPassive(i));
+    }
+    if (dropped) {
+      ++ts.failovers;
+      ts.failover_times_s.push_back(t);
+    }
+    if (rejoined) {
+      ++ts.rejoins;
+      ts.rejoin_times_s.push_back(t);
+    }
+    pcfg = std::move(next);
+    for (int i = 0; i < N; ++i) passive[static_cast<std::size_t>(i)] = pcfg.isPassive(i) ? 1 : 0;
+    for (auto it = noticed.begin(); it != noticed.end();)
+      it = pcfg.isLive(it->first) ? std::next(it) : noticed.erase(it);
+    ts.epoch = pcfg.epoch;
+    ts.configurations.emplace_back(t, pcfg.describe());
+    std::cerr << "plant: t = " << t << " s: team configuration " << pcfg.describe() << "\n"
+              << std::flush;
+  };
   Clock::time_point pace0{};  // paced: the wall-clock deadline of instant 0
   const auto period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(paced ? sc.dt / o.pace : 0.0));
@@ -588,6 +758,11 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
     state_out.write(s);
     book.add(hellos.take(), hellos);  // late announcements of another scenario: counted
     std::map<int, AgentStatus> got;
+    if (o.failover && j == 0) res.transport.configurations.emplace_back(0.0, pcfg.describe());
+    // lock-step: at the first instant of --rejoin-at the passive agents' inputs are waited for
+    const bool rejoin_now =
+        o.lockstep && o.rejoin_at_s >= 0.0 && !rejoin_waited && t >= o.rejoin_at_s - 1e-9;
+    if (rejoin_now) rejoin_waited = true;
     const auto t0 = Clock::now();
     if (paced && j > 0 && t0 - (pace0 + (j - 1) * period) > period / 2) {
       // the plant itself overran its period (its integration, measurements and stops did not
@@ -601,6 +776,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         tally(a, res.transport);
         const auto ua = static_cast<std::size_t>(a.sender);
         heard[ua] = std::max(heard[ua], a.sample);
+        adoptTag(a.configuration, t, res);
         if (a.sample == j) {
           got[a.sender] = std::move(a);
         } else if (a.sample < j) {
@@ -616,6 +792,15 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         break;
       }
       const double waited = secondsSince(t0);
+      if (o.failover && (o.lockstep || j == 0)) {
+        // failover: every live agent of the plant's configuration, or its death (liveliness);
+        // a passive one only when it rejoins (lock-step, at --rejoin-at)
+        const std::set<int> dead = statuses.notAliveSenders();
+        bool all = true;
+        for (int i = 0; i < N; ++i)
+          if (!got.count(i) && (pcfg.isPassive(i) ? rejoin_now : !dead.count(i))) all = false;
+        if (all) break;
+      }
       if (o.lockstep || j == 0) {  // the first instant: the agents' first solves take longer
         if (waited > o.timeout_s) {
           stopped = true;  // lock-step cannot go on without an agent
@@ -629,7 +814,8 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         const std::set<int> dead = statuses.notAliveSenders();
         bool all_live = true;
         for (int i = 0; i < N; ++i)
-          if (!got.count(i) && !dead.count(i) && !o.stall.covers(i, t)) all_live = false;
+          if (!got.count(i) && !dead.count(i) && !o.stall.covers(i, t) && !pcfg.isPassive(i))
+            all_live = false;
         if (all_live || waited > o.input_timeout_s) break;
       }
       if (paced && j > 0)
@@ -645,8 +831,37 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
     }
     bool hold = false;
     lost.clear();
+    if (o.failover && !res.transport.safe_stop) {
+      // a death the agents fail over from at the next instant: when the rest cannot carry the
+      // dead agent's robot (canCarry, the same test every agent makes on the same state), the
+      // team comes to a safe stop instead
+      const std::set<int> dead = statuses.notAliveSenders();
+      for (const int i : pcfg.live)
+        if (!got.count(i) && dead.count(i) && !noticed.count(i)) noticed[i] = j;
+      for (const auto& [i, since] : noticed) {
+        std::string why;
+        if (since < j && !canCarry(sc, pcfg.without(i), x, o.carry_margin, &why)) {
+          res.transport.safe_stop = true;
+          res.transport.safe_stop_time_s = t;
+          res.transport.safe_stop_reason = why;
+          std::cerr << "plant: t = " << t << " s: safe stop: the live agents cannot carry agent "
+                    << i + 1 << "'s robot: " << why << "\n"
+                    << std::flush;
+          break;
+        }
+      }
+    }
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
+      if (pcfg.isPassive(i)) {
+        // a dead agent's robot, carried by the live agents: its drives' torque (logged as its
+        // wrench equivalent)
+        u[ui] = passiveWrench(sc, pdata[ui], i, x);
+        applied[ui] = 4;
+        ++res.transport.passive_instants;
+        recordPassive(res.agents[ui]);
+        continue;
+      }
       const auto it = got.find(i);
       if (it != got.end()) {
         recordStatus(it->second, res.agents[ui], res.transport);
@@ -676,7 +891,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
                                                  " within " + std::to_string(o.timeout_s) + " s";
     }
   };
-  RunResult r = simulateClosedLoop(sc, loop, controller, std::move(init));
+  RunResult r = simulateClosedLoop(sc, loop, controller, std::move(init), &passive);
   r.transport.liveliness_lost = statuses.livelinessLost();
   r.transport.deadlines_missed = statuses.deadlinesMissed();
   for (int i : lost) r.transport.lost_agents.push_back(i + 1);

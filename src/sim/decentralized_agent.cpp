@@ -388,4 +388,22 @@ void recordStep(const AgentStepResult& r, AgentRunStats& st) {
   st.tracking_residual.push_back(r.tracking_residual);
 }
 
+VecT<double> passiveWrench(const Scenario& sc, RobotData& d, int i, const Eigen::VectorXd& x) {
+  const RobotModel& r = sc.team.robots[static_cast<std::size_t>(i)];
+  const int n = r.nq(), off = sc.team.stateOffset(i);
+  computeAgentTerms(r, d, VecJ<double>(x.segment(off, n)), VecJ<double>(x.segment(off + n, n)));
+  return d.g;
+}
+
+void recordPassive(AgentRunStats& st) {
+  if (st.prefetch_ms.size() == st.solve_ms.size()) st.prefetch_ms.push_back(0.0);
+  st.solve_ms.push_back(0.0);
+  st.preparation_ms.push_back(0.0);
+  st.feedback_ms.push_back(0.0);
+  st.iterations.push_back(0);
+  st.status.emplace_back("passive");
+  st.fallback.emplace_back("passive");
+  st.tracking_residual.push_back(0.0);
+}
+
 }  // namespace cotrans

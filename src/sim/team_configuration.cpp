@@ -185,4 +185,19 @@ bool canCarry(const Scenario& sc, const TeamConfiguration& cfg, const Eigen::Vec
   return true;
 }
 
+ConfigurationTag tagOf(const TeamConfiguration& cfg) {
+  return ConfigurationTag{cfg.epoch, cfg.live, cfg.passive};
+}
+
+TeamConfiguration configurationOf(const ConfigurationTag& tag, int agents) {
+  if (tag.epoch == 0 && tag.live.empty() && tag.passive.empty())
+    return TeamConfiguration::initial(agents);
+  TeamConfiguration c;
+  c.epoch = tag.epoch;
+  c.live = tag.live;
+  c.passive = tag.passive;
+  c.validate(agents);
+  return c;
+}
+
 }  // namespace cotrans

@@ -239,8 +239,12 @@ TEST(Validation, MeasuredStateSaysWhoseInputEachRobotHadOnePerAgentOrNone) {
   two.applied = {0, 0};
   two.bind();
   expectRejected(validateSample(two.w, &s), RejectReason::kSize, "applied");
+  StateCase passive;  // a dead agent's robot, passive (failover)
+  passive.applied = {4, 0, 0};
+  passive.bind();
+  EXPECT_FALSE(validateSample(passive.w, &s));
   StateCase unknown;
-  unknown.applied = {0, 4, 0};
+  unknown.applied = {0, 5, 0};
   unknown.bind();
   expectRejected(validateSample(unknown.w, &s), RejectReason::kValue, "applied");
   expectRejected(validateSample(unknown.w, nullptr), RejectReason::kValue, "applied");
@@ -444,9 +448,103 @@ TEST(Validation, RejectLogCountsEveryRejectionAndLogsEachReasonOnce) {
 
 TEST(Validation, ReasonNamesAreStable) {
   const char* names[kRejectReasons] = {"malformed", "scenario_digest", "sender", "writer",
-                                       "size",      "non_finite",      "value"};
+                                       "size",      "non_finite",      "value",  "configuration"};
   for (int k = 0; k < kRejectReasons; ++k)
     EXPECT_STREQ(toString(static_cast<RejectReason>(k)), names[k]);
+}
+
+// a prediction of `sender` in a configuration: its x_o1 and v_o1 when it leads it
+struct ConfiguredPrediction : PredictionCase {
+  std::vector<std::int32_t> live, passive;
+  ConfiguredPrediction(int sender, int epoch, std::vector<std::int32_t> l,
+                       std::vector<std::int32_t> p, bool leads)
+      : PredictionCase(sender), live(std::move(l)), passive(std::move(p)) {
+    x.assign(leads ? 5u * 3u : 0u, 0.3);
+    v.assign(x.size(), 0.0);
+    w.m = leads ? 3u : 0u;
+    w.epoch = epoch;
+    bind();
+    w.live = live;
+    w.passive = passive;
+  }
+};
+
+TEST(Validation, AConfigurationAfterAFailoverPassesAndItsLeaderSendsTheObjectPlan) {
+  const TeamShape s = shape();
+  // epoch 1 after the leader's death: agent 1 (0-based) leads, 2 follows, 0 passive
+  ConfiguredPrediction lead(1, 1, {1, 2}, {0}, true), follow(2, 1, {1, 2}, {0}, false);
+  EXPECT_FALSE(validateSample(lead.w, &s));
+  EXPECT_FALSE(validateSample(follow.w, &s));
+  const Prediction p = toMessage(lead.w);
+  EXPECT_EQ(p.configuration.epoch, 1);
+  EXPECT_EQ(p.configuration.live, (std::vector<int>{1, 2}));
+  EXPECT_EQ(p.configuration.passive, (std::vector<int>{0}));
+  EXPECT_EQ(p.x_O.size(), 5u);
+  // the scenario's team, written out or left empty
+  ConfiguredPrediction full(0, 0, {0, 1, 2}, {}, true), empty(0, 0, {}, {}, true);
+  EXPECT_FALSE(validateSample(full.w, &s));
+  EXPECT_FALSE(validateSample(empty.w, &s));
+  // after the rejoin of 0 as the lowest-priority follower: epoch 2, nobody passive
+  ConfiguredPrediction rejoined(0, 2, {1, 2, 0}, {}, false);
+  EXPECT_FALSE(validateSample(rejoined.w, &s));
+  // a follower at epoch 1 sends no object plan, and the new leader must
+  ConfiguredPrediction follower_with_plan(2, 1, {1, 2}, {0}, true);
+  expectRejected(validateSample(follower_with_plan.w, &s), RejectReason::kSize, "m");
+  ConfiguredPrediction new_leader_without_plan(1, 1, {1, 2}, {0}, false);
+  expectRejected(validateSample(new_leader_without_plan.w, &s), RejectReason::kSize, "m");
+}
+
+TEST(Validation, AConfigurationInconsistentWithTheTeamIsDroppedAsConfiguration) {
+  const TeamShape s = shape();
+  struct Bad {
+    int sender, epoch;
+    std::vector<std::int32_t> live, passive;
+    const char* field;
+  };
+  const Bad bad[] = {
+      {1, -1, {1, 2}, {0}, "epoch"},   // negative epoch
+      {1, 1, {1, 2}, {}, "live"},      // agent 0 missing
+      {1, 1, {1, 2, 0}, {0}, "live"},  // agent 0 twice (live and passive)
+      {1, 1, {1, 2, 3}, {}, "live"},   // agent 3 is not one of 0..2
+      {1, 1, {}, {0, 1, 2}, "live"},   // nobody live
+      {1, 2, {1}, {2, 0}, "passive"},  // passive not ascending
+      {1, 1, {1}, {0, 2}, "passive"},  // two deaths in one epoch
+      {1, 0, {1, 0, 2}, {}, "live"},   // epoch 0 is the scenario's order
+      {2, 1, {1, 0}, {2}, "live"},     // the sender is passive in its own configuration
+      {1, 1, {1, 1, 2}, {}, "live"},   // agent 1 twice
+  };
+  for (const Bad& b : bad) {
+    const bool leads = !b.live.empty() && b.live.front() == b.sender;
+    ConfiguredPrediction c(b.sender, b.epoch, b.live, b.passive, leads);
+    SCOPED_TRACE(testing::Message() << "epoch " << b.epoch << ", field " << b.field);
+    expectRejected(validateSample(c.w, &s), RejectReason::kConfiguration, b.field);
+    // the status carries the same check
+    StatusCase st;
+    st.w.fields.sender = b.sender;
+    st.w.fields.configuration.epoch = b.epoch;
+    st.w.live = c.live;
+    st.w.passive = c.passive;
+    expectRejected(validateSample(st.w, &s), RejectReason::kConfiguration, b.field);
+  }
+  // without a scenario only what the conversion needs: non-negative, bounded
+  ConfiguredPrediction negative(1, 1, {1, -2}, {0}, true);
+  expectRejected(validateSample(negative.w, nullptr), RejectReason::kConfiguration, "live");
+  ConfiguredPrediction other_team(1, 1, {1, 2, 3, 4}, {0}, true);
+  EXPECT_FALSE(validateSample(other_team.w, nullptr));
+}
+
+TEST(Validation, AnAgentStatusCarriesItsConfiguration) {
+  const TeamShape s = shape();
+  StatusCase st;
+  const std::vector<std::int32_t> live = {1, 2}, passive = {0};
+  st.w.fields.configuration.epoch = 1;
+  st.w.live = live;
+  st.w.passive = passive;
+  EXPECT_FALSE(validateSample(st.w, &s));
+  const AgentStatus a = toMessage(st.w);
+  EXPECT_EQ(a.configuration.epoch, 1);
+  EXPECT_EQ(a.configuration.live, (std::vector<int>{1, 2}));
+  EXPECT_EQ(a.configuration.passive, (std::vector<int>{0}));
 }
 
 }  // namespace

@@ -15,6 +15,16 @@
 
 namespace cotrans {
 
+/// The team configuration a sample was made in (docs/transport.md, "Failover";
+/// sim/team_configuration.hpp): its epoch, the live agents by priority (live[0] the leader) and
+/// the passive robots, 0-based. Epoch 0 with both lists empty stands for the scenario's team
+/// (every agent live in index order), what a sender that knows no failover sends.
+struct ConfigurationTag {
+  int epoch = 0;
+  std::vector<int> live;
+  std::vector<int> passive;
+};
+
 struct Prediction {
   int sender = 0;                           ///< agent index (0 = leader)
   long sequence = 0;                        ///< per-sender counter
@@ -23,6 +33,7 @@ struct Prediction {
   std::vector<VecJ<double>> q_hat, qd_hat;  ///< nodes k = 0..N
   std::vector<VecT<double>> x_O, v_O;       ///< leader only: x_O1(q^_k), v_O1(q^_k, q^dot_k)
   std::uint64_t scenario_digest = 0;        ///< DDS: the sender's scenario (docs/transport.md)
+  ConfigurationTag configuration;           ///< DDS: the configuration the plan was made in
 };
 
 /// The plant's measured team state at sampling instant j (Assumption 2: every agent measures
@@ -33,7 +44,8 @@ struct MeasuredState {
   Eigen::VectorXd x;   ///< the team state [q_1; qd_1; ...; q_N; qd_N] (TeamModel layout)
   Eigen::VectorXd u;   ///< the inputs applied over [t_j-1, t_j): [u_1; ...; u_N]
   /// Whose input that was, per agent (docs/transport.md, "The plan keeper"): 0 the agent's own,
-  /// 1 its kept plan, 2 the plant's stop, 3 the brake. Empty: not said (the final message).
+  /// 1 its kept plan, 2 the plant's stop, 3 the brake, 4 passive (its drives' torque: the agent
+  /// is dead, docs/transport.md, "Failover"). Empty: not said (the final message).
   std::vector<int> applied;
   bool done = false;                  ///< the run is over: the agents exit
   std::uint64_t scenario_digest = 0;  ///< DDS: the plant's scenario
@@ -66,6 +78,7 @@ struct AgentStatus {
   /// (comm/validation.hpp)
   std::vector<int> rejected;
   std::uint64_t scenario_digest = 0;  ///< DDS: the agent's scenario
+  ConfigurationTag configuration;     ///< DDS: the configuration the input was computed in
 };
 
 /// A process's announcement of itself and the scenario it runs (DDS topic rt/cotrans/hello).

@@ -30,9 +30,11 @@ enum class RejectReason : int {
   kSize,            ///< a sequence length or dimension does not match the scenario
   kNonFinite,       ///< a NaN or infinite number
   kValue,           ///< another out-of-range value (negative index or counter, unknown text)
+  kConfiguration,   ///< the team configuration (epoch, live, passive) does not fit the team
 };
-inline constexpr int kRejectReasons = 7;
-/// "malformed", "scenario_digest", "sender", "writer", "size", "non_finite", "value"
+inline constexpr int kRejectReasons = 8;
+/// "malformed", "scenario_digest", "sender", "writer", "size", "non_finite", "value",
+/// "configuration"
 const char* toString(RejectReason r);
 using RejectCounts = std::array<long, kRejectReasons>;
 
@@ -62,6 +64,8 @@ struct PredictionWire {
   std::uint32_t nq = 0, m = 0;
   std::span<const double> q_hat, qd_hat, x_o1, v_o1;
   std::uint64_t scenario_digest = 0;
+  std::int32_t epoch = 0;  ///< the configuration (messages.hpp: ConfigurationTag)
+  std::span<const std::int32_t> live, passive;
 };
 
 struct MeasuredStateWire {
@@ -73,14 +77,28 @@ struct MeasuredStateWire {
   std::uint64_t scenario_digest = 0;
 };
 
-/// AgentStatus_: every scalar and string in `fields` (its u, u_plan and rejected left empty),
-/// the three sequences as spans.
+/// AgentStatus_: every scalar and string in `fields` (its u, u_plan, rejected and the
+/// configuration's lists left empty; fields.configuration.epoch set), the sequences as spans.
 struct AgentStatusWire {
   AgentStatus fields;
   std::span<const double> u;
   std::span<const double> u_plan;  ///< node-major, m per planned input
   std::span<const std::int32_t> rejected;
+  std::span<const std::int32_t> live, passive;  ///< the configuration's lists
 };
+
+/// The configuration check of a Prediction or AgentStatus from `sender` (docs/transport.md,
+/// "Failover"): with a shape, epoch 0 with both lists empty (the scenario's team), or live and
+/// passive listing every agent 0..N-1 exactly once, at least one live, passive ascending, no more
+/// passive robots than the epoch (one death per epoch at most), epoch 0 only as the scenario's
+/// team, and the sender live in it (a dead agent sends nothing). Without a shape: non-negative
+/// epoch and entries, at most kMaxAgents entries. Reason kConfiguration.
+std::optional<Rejection> validateConfiguration(std::int32_t epoch,
+                                               std::span<const std::int32_t> live,
+                                               std::span<const std::int32_t> passive, int sender,
+                                               const TeamShape* shape);
+/// The leader of a valid configuration: live[0], or agent 0 for the scenario's team.
+int configurationLeader(std::span<const std::int32_t> live);
 
 /// nullopt: the sample is valid for `shape`. With shape == nullptr (a reader that knows no
 /// scenario) only what the conversion needs is checked: capacities, consistent lengths,

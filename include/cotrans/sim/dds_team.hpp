@@ -53,6 +53,23 @@ struct DdsTeamOptions {
   /// state, and for a missing one the agent's kept plan, then the brake. 0: lock-step or real
   /// time as above (the plant waits for the inputs).
   double pace = 0.0;
+  /// Leader failover over DDS (docs/transport.md, "Failover"): an agent whose prediction writer
+  /// lost its liveliness (real time also: whose newest prediction is older than
+  /// max_prediction_age) is dropped from the team configuration at the next sampling instant, the
+  /// next agent by priority leading if it led, its robot passive; every process switches to the
+  /// highest epoch it has seen, at a sampling instant; an agent that finds itself passive in it
+  /// (a restarted process) rejoins as the lowest-priority follower. Off: a dead agent holds the
+  /// team until it is back (the fallback rules).
+  bool failover = false;
+  /// Failover: the live agents' holding wrenches must lie within (1 - carry_margin) of their input
+  /// bounds under the new configuration (canCarry), else the team comes to a safe stop.
+  double carry_margin = 0.2;
+  /// Agent (>= 0): a restarted process that joins the running team only at the first measured
+  /// state of simulated time t >= join_at_s (silent before: `run --restart-at`).
+  double join_at_s = -1.0;
+  /// Plant, lock-step (>= 0): at the first instant t >= rejoin_at_s the plant also waits for the
+  /// inputs of the passive agents (the restarted one rejoins then: `run --restart-at`).
+  double rejoin_at_s = -1.0;
   /// Agent: called with the simulated time t_j of every measured state it acts on, before it
   /// acts (the CLI's paced kill fault: `run --kill-agent` with --pace kills in simulated time).
   std::function<void(double t)> on_state;

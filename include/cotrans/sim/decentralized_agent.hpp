@@ -138,6 +138,14 @@ class PlantFallback {
   int last_stop_ = -1;                        ///< the instant it solved last
 };
 
+/// The wrench equivalent of passive robot i's torque at the team state x: its task-space gravity
+/// g_i (d: robot i's workspace). Logged as the input of a passive robot, and the input applied so
+/// far when its agent rejoins (docs/controllers.md, "Leader failover").
+VecT<double> passiveWrench(const Scenario& sc, RobotData& d, int i, const Eigen::VectorXd& x);
+/// A row of agent st's statistics for an instant its robot was passive (no agent computed):
+/// status and fallback "passive".
+void recordPassive(AgentRunStats& st);
+
 /// "plan-keeper", "plant-stop" or "plant-brake" (solves.csv's fallback column).
 const char* toString(PlantFallback::Kind k);
 /// Records an instant the plant applied `kind` to agent st's robot: a row of the agent's

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cotrans/comm/messages.hpp"
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/model/team.hpp"
 
@@ -41,6 +42,12 @@ struct TeamConfiguration {
     return epoch == o.epoch && live == o.live && passive == o.passive;
   }
 };
+
+/// The configuration as a message carries it (Prediction and AgentStatus over DDS).
+ConfigurationTag tagOf(const TeamConfiguration& cfg);
+/// A received tag that passed validateConfiguration for a team of `agents`: epoch 0 with empty
+/// lists is TeamConfiguration::initial(agents).
+TeamConfiguration configurationOf(const ConfigurationTag& tag, int agents);
 
 /// What one live agent solves under a configuration.
 struct ConfiguredAgent {

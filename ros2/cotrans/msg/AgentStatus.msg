@@ -27,3 +27,6 @@ int32 duplicates_ignored     # received again (same sequence number)
 int32 out_of_order_ignored   # received after a newer one
 int32[] rejected             # samples this agent dropped as invalid, per reason
 uint64 scenario_digest       # the agent's effective scenario (FNV-1a 64)
+int32 epoch                  # the team configuration the input was computed in
+int32[] live                 # live agents by priority, 0-based (empty with epoch 0: all)
+int32[] passive              # robots of dead agents, ascending

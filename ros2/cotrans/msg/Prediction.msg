@@ -10,3 +10,6 @@ float64[] qd_hat      # nodes k = 0..N, nq each
 float64[] x_o1        # leader only: the object's predicted pose, m per node
 float64[] v_o1        # leader only: the object's predicted velocity, m per node
 uint64 scenario_digest # the sender's effective scenario (FNV-1a 64)
+int32 epoch           # team configuration (docs/transport.md, Failover): +1 at every failover, rejoin
+int32[] live          # live agents by priority, 0-based; live[0] leads (empty with epoch 0: all)
+int32[] passive       # robots of dead agents, ascending
