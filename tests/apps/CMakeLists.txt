@@ -651,10 +651,83 @@ if(COTRANS_WITH_DDS)
     apps.dds_security_plain_team_falls_to_the_intruder apps.dds_security_foreign_certificate_exits_2
     PROPERTIES LABELS realtime_dds RUN_SERIAL TRUE)
 
+  # issue 16, leader failover over DDS: the leader kills itself (SIGKILL) at the first state of
+  # t >= 5 s of simulated time; the followers see its prediction writer lose its liveliness,
+  # agent 2 takes the leader's FHOCP over at 5.1 s (epoch 1: 2>3, passive 1), the plant makes
+  # robot 1 passive on the new epoch. Lock-step (deterministic): the run equals the in-process
+  # run of the same kill (apps.cotrans_run_killed_leader) in every field
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_leader)
+  add_test(NAME apps.dds_killed_leader_lockstep_run
+    COMMAND cotrans_cli run ${_dds_common} --lockstep --domain 33 --kill-agent 1 --kill-at 5
+            --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_killed_leader_lockstep_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_killed_leader)
+  add_test(NAME apps.dds_killed_leader_lockstep_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_killed_leader_lockstep_failover
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_lockstep.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_killed_leader_lockstep_acceptance
+    apps.dds_killed_leader_lockstep_failover PROPERTIES FIXTURES_REQUIRED cotrans_dds_killed_leader)
+  add_test(NAME apps.dds_killed_leader_lockstep_equals_in_process
+    COMMAND ${CMAKE_COMMAND} -DREFERENCE=${CMAKE_CURRENT_BINARY_DIR}/killed_leader/summary.json
+            -DCANDIDATE=${_dir}/summary.json
+            "-DPATHS=closed_loop_cost.total;closed_loop_cost.tracking;closed_loop_cost.input;time_to_converge_s;final_error.position_m;final_error.orientation_rad;final_error.velocity;x_O_final.0;x_O_final.1;x_O_final.2;min_obstacle_clearance_m;min_inter_agent_clearance_m;min_obstacle_separation;min_agent_separation;min_singularity_margin;min_arm_speed_margin;max_abs_input;max_obstacle_function;max_grasp_inconsistency;agents.1.max_tracking_residual;agents.2.max_tracking_residual;steps;transport.failover.failovers;transport.failover.failover_times_s.0;transport.failover.epoch;transport.failover.passive_instants;transport.inputs.deadlines_missed;transport.fallbacks.plan_keeper_inputs"
+            -DREL_TOL=1e-9 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
+  set_tests_properties(apps.dds_killed_leader_lockstep_equals_in_process PROPERTIES
+    FIXTURES_REQUIRED "cotrans_dds_killed_leader;cotrans_killed_leader")
+  # the same in real time (the plant waits for the live agents only, the followers detect the
+  # death within the lease): the failover a few instants after the kill, the goal reached with
+  # every constraint held
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_leader_rt)
+  add_test(NAME apps.dds_killed_leader_realtime_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 25 --domain 34 --speed-margin 0.06
+            --kill-agent 1 --kill-at 5 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_killed_leader_realtime_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_killed_leader_rt)
+  add_test(NAME apps.dds_killed_leader_realtime_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_killed_leader_realtime_failover
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_realtime.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_killed_leader_realtime_acceptance
+    apps.dds_killed_leader_realtime_failover PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_killed_leader_rt)
+  # the killed leader's process restarted with the same --id: it joins at 15 s of simulated time
+  # as the lowest-priority follower (epoch 2: 2>3>1), lock-step
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_leader_rejoin)
+  add_test(NAME apps.dds_killed_leader_rejoins_run
+    COMMAND cotrans_cli run ${_dds_common} --lockstep --duration 25 --domain 35 --kill-agent 1
+            --kill-at 5 --restart-at 15 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_killed_leader_rejoins_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_killed_leader_rejoin)
+  add_test(NAME apps.dds_killed_leader_rejoins_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_killed_leader_rejoins_as_lowest_priority
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_rejoin.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_killed_leader_rejoins_acceptance
+    apps.dds_killed_leader_rejoins_as_lowest_priority PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_killed_leader_rejoin)
+
   # tiers (tests/CMakeLists.txt, cotrans_tier): the real-time runs and their checks run alone
   cotrans_tier(unit apps.dds_lockstep_with_drop_exits_2 apps.dds_agent_bad_id_exits_2
     apps.dds_lockstep_with_stall_exits_2 apps.dds_stall_factor_without_pace_exits_2)
   cotrans_tier(long apps.dds_lockstep_run apps.dds_lockstep_equals_in_process)
+  cotrans_tier(closed_loop apps.dds_killed_leader_lockstep_run
+    apps.dds_killed_leader_lockstep_acceptance apps.dds_killed_leader_lockstep_failover
+    apps.dds_killed_leader_lockstep_equals_in_process
+    apps.dds_killed_leader_rejoins_run apps.dds_killed_leader_rejoins_acceptance
+    apps.dds_killed_leader_rejoins_as_lowest_priority)
   cotrans_tier(realtime_dds
     apps.dds_drop20_delay30_run apps.dds_drop20_delay30_acceptance
     apps.dds_drop20_delay30_faults_counted
@@ -673,7 +746,9 @@ if(COTRANS_WITH_DDS)
     apps.dds_paced_slowed_leader_missed_deadlines
     apps.dds_paced_follower_killed_and_restarted_run
     apps.dds_paced_follower_killed_and_restarted_acceptance
-    apps.dds_paced_follower_killed_and_restarted_kept_plan)
+    apps.dds_paced_follower_killed_and_restarted_kept_plan
+    apps.dds_killed_leader_realtime_run apps.dds_killed_leader_realtime_acceptance
+    apps.dds_killed_leader_realtime_failover)
   # paced runs share the wall clock with nothing else: a loaded machine misses more deadlines
   set_tests_properties(apps.dds_paced_stalled_leader_run apps.dds_paced_slowed_leader_run
     apps.dds_paced_follower_killed_and_restarted_run PROPERTIES RUN_SERIAL TRUE)

@@ -33,6 +33,12 @@ if [ "$MODE" = dds ]; then
   expect_2 --domain run --transport dds --domain 0x10
   expect_2 --drop run --transport dds --drop nan --domain 51
   expect_2 --seed run --transport dds --seed -1 --domain 51
+  # the kill fault in simulated time (failover): one kind of kill, a restart after the kill
+  expect_2 --kill-at run --transport dds --kill-at 5 --domain 51
+  expect_2 --kill-after run --transport dds --kill-agent 1 --kill-at 5 --kill-after 3 --domain 51
+  expect_2 --restart-at run --transport dds --kill-agent 1 --restart-at 5 --domain 51
+  expect_2 --restart-at run --transport dds --kill-agent 1 --kill-at 5 --restart-at 4 --domain 51
+  expect_2 --stall-agent run --transport dds --kill-agent 1 --kill-at 5 --stall-agent 2 --stall-for 1 --domain 51
   [ -e out ] && { echo "FAIL: an output directory was made"; FAIL=1; }
   exit $FAIL
 fi
@@ -57,6 +63,7 @@ expect_2 --kill-agent run --kill-agent 99 --no-plots
 expect_2 --lockstep run --lockstep --no-plots
 expect_2 --drop run --drop 0.1 --no-plots
 expect_2 --domain run --domain 51 --no-plots
+expect_2 --failover run --failover --no-plots
 expect_2 --run-timeout run --run-timeout 5 --no-plots
 expect_2 --delay-ms run --delay-ms 30 --no-plots
 # nothing ran: no output directory was made
