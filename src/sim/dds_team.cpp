@@ -292,8 +292,8 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
   const int N = sc.team.agents();
   const int m = sc.team.m();
   o.stall.validate(N);
-  // paced: agent i waits at most i levels for the predictions, each a share of the plant's
-  // deadline h / pace, so that the lowest-priority agent still has time to solve
+  // paced: agent i waits at most i levels (its priority) for the predictions, each a share of the
+  // plant's deadline h / pace, so that the lowest-priority agent still has time to solve
   const double level_wait =
       o.pace > 0.0 ? std::min(o.agent_deadline_s, sc.dt / (o.pace * (N + 1))) : o.agent_deadline_s;
   const std::string who = "agent " + std::to_string(id + 1);
@@ -348,6 +348,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
   };
   std::map<int, int> dead_since;
   bool safe_stop = false;
+  int cfg_since = 0;  // the instant this agent took its current configuration
   auto takePredictions = [&] {
     std::vector<Prediction> ps = predictions.take();
     for (const Prediction& p : ps)
@@ -468,12 +469,14 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       for (auto it = dead_since.begin(); it != dead_since.end();)
         it = cfg.isLive(it->first) ? std::next(it) : dead_since.erase(it);
       if (!changed) return;
+      cfg_since = j;
       agent.reconfigure(cfg, makeSolver(o.solver, sc.solver), state->x);
       std::cerr << who << ": t = " << t << " s: team configuration " << cfg.describe() << "\n"
                 << std::flush;
     };
     // failover: a live agent whose prediction writer lost its liveliness is dead; in real time
-    // also one whose newest prediction of the current epoch is older than max_prediction_age
+    // also one whose newest prediction of the current epoch is older than max_prediction_age,
+    // counted from the switch to it at the earliest (a rejoined agent's first solve is cold)
     auto noticeDeaths = [&] {
       if (!o.failover) return;
       const TeamConfiguration& cfg = agent.configuration();
@@ -483,7 +486,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
         bool dead = gone.count(l) > 0;
         const Prediction* p = inbox.of(l);
         if (!o.lockstep && p && p->configuration.epoch >= cfg.epoch &&
-            j - p->sample > o.max_prediction_age)
+            j - std::max(p->sample, cfg_since) > o.max_prediction_age)
           dead = true;
         if (dead) dead_since[l] = j;
       }
@@ -527,7 +530,8 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
         if (o.lockstep) {
           if (waited > o.timeout_s)
             throw timeoutError(who, "prediction of instant " + std::to_string(j), o.timeout_s);
-        } else if (waited >= id * level_wait + (starting ? kStartupWait : 0.0)) {
+        } else if (waited >= agent.configuration().priorityOf(id) * level_wait +
+                                 (starting ? kStartupWait : 0.0)) {
           break;
         }
         predictions.waitForData(kPoll);
