@@ -41,6 +41,28 @@ bool finite(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return v.allFinite();
 }
 
+// an accepted sample's team configuration (docs/transport.md, "Failover"): the scenario's team,
+// or live and passive partitioning the agents, the sender live; returns the leader
+int checkConfiguration(const cotrans::ConfigurationTag& c, int sender, int agents) {
+  check(c.epoch >= 0, "configuration epoch");
+  if (c.epoch == 0 && c.live.empty() && c.passive.empty()) return 0;
+  check(static_cast<int>(c.live.size() + c.passive.size()) == agents && !c.live.empty(),
+        "configuration size");
+  int seen = 0;
+  bool live_sender = false;
+  for (int v : c.live) {
+    check(v >= 0 && v < agents && !(seen & (1 << v)), "configuration live entry");
+    seen |= 1 << v;
+    live_sender = live_sender || v == sender;
+  }
+  for (int v : c.passive) {
+    check(v >= 0 && v < agents && !(seen & (1 << v)), "configuration passive entry");
+    seen |= 1 << v;
+  }
+  check(live_sender, "configuration sender live");
+  return c.live.front();
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -59,6 +81,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto nodes = static_cast<std::size_t>(s.nodes[static_cast<std::size_t>(p.sender)]);
         check(p.q_hat.size() == nodes && p.qd_hat.size() == nodes, "prediction nodes");
         for (const auto& q : p.q_hat) check(q.size() == 4 && finite(q), "prediction q_hat");
+        const int leader = checkConfiguration(p.configuration, p.sender, s.agents());
+        check(p.x_O.size() == (p.sender == leader ? nodes : 0u), "prediction x_o1 of the leader");
       }
       break;
     }
@@ -69,13 +93,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (shaped)
         check((m.done && m.x.size() == 0) || (m.x.size() == 24 && finite(m.x)), "measured state x");
       if (shaped) check(m.applied.empty() || m.applied.size() == 3, "measured state applied");
-      for (int k : m.applied) check(k >= 0 && k <= 3, "measured state applied entry");
+      for (int k : m.applied) check(k >= 0 && k <= 4, "measured state applied entry");
       break;
     }
     case 2: {
       cotrans::AgentStatus a;
       if (cotrans::decodeSample(bytes, shape, a)) return 0;
       if (shaped) check(a.sender >= 0 && a.sender < s.agents(), "status sender");
+      if (shaped) checkConfiguration(a.configuration, a.sender, s.agents());
       if (shaped) check(a.u.size() == 4 && a.u_plan.size() <= 5, "status u, u_plan");
       for (const auto& u : a.u_plan)
         check(u.size() == a.u.size() && finite(u), "status u_plan input");
