@@ -4,7 +4,8 @@
 // the team's scenario digest from the plant's Hello and copies real samples off the wire, then
 // republishes them broken in every way the validation must catch (oversized and empty
 // sequences, wrong nq, one node, another horizon, NaN, a wrong or out-of-range sender, `done`
-// from a non-plant writer, another scenario digest, garbage text).
+// from a non-plant writer, another scenario digest, garbage text, a team configuration that
+// does not fit the team).
 //
 // Usage: forge_samples DOMAIN [ROUNDS] [WAIT_S]. Exit 0 when every round was published, 1 when
 // the team's samples did not show up within WAIT_S seconds, 2 on a DDS error.
@@ -66,6 +67,14 @@ Endpoint endpoint(dds_entity_t pp, const dds_topic_descriptor_t* d, const char* 
 
 dds_sequence_double seq(std::vector<double>& v) {
   dds_sequence_double s;
+  s._maximum = s._length = static_cast<uint32_t>(v.size());
+  s._buffer = v.data();
+  s._release = false;
+  return s;
+}
+
+dds_sequence_long seq(std::vector<int32_t>& v) {
+  dds_sequence_long s;
   s._maximum = s._length = static_cast<uint32_t>(v.size());
   s._buffer = v.data();
   s._release = false;
@@ -165,6 +174,10 @@ int main(int argc, char** argv) {
     takeAll<cotrans_msg_dds__Prediction_>(pred.reader, [&](const cotrans_msg_dds__Prediction_& p) {
       if (p.sender != 0) return;
       L.c = p;
+      // the configuration's lists are the loan's: the scenario's team (epoch 0, lists empty)
+      L.c.epoch = 0;
+      L.c.live = {};
+      L.c.passive = {};
       L.q = copy(p.q_hat);
       L.qd = copy(p.qd_hat);
       L.x = copy(p.x_o1);
@@ -187,6 +200,9 @@ int main(int argc, char** argv) {
           A.c.fallback = nullptr;
           A.c.rejected = {};
           A.c.u_plan = {};  // (the loan's; an empty plan is valid)
+          A.c.epoch = 0;    // (the configuration's lists are the loan's: the scenario's team)
+          A.c.live = {};
+          A.c.passive = {};
           A.u = copy(a.u);
           have_status = true;
         });
@@ -251,6 +267,14 @@ int main(int argc, char** argv) {
       c.sender = 0;
       c.scenario_digest = digest + 1;
       publish(pred.writer, c, "prediction of another scenario digest");
+      // a team configuration inconsistent with the team: agent 1 both live and passive
+      std::vector<int32_t> live_bad = {0, 1, 2}, passive_bad = {0};
+      c = L.c;
+      c.q_hat = seq(q), c.qd_hat = seq(qd), c.x_o1 = seq(x), c.v_o1 = seq(v);
+      c.epoch = 1;
+      c.live = seq(live_bad);
+      c.passive = seq(passive_bad);
+      publish(pred.writer, c, "prediction with an inconsistent configuration");
     }
     // --- measured states (every agent reads them) ---
     {
@@ -296,6 +320,14 @@ int main(int argc, char** argv) {
       c.solver_status = solved;
       c.scenario_digest = digest + 1;
       publish(status.writer, c, "status of another scenario digest");
+      // epoch 1 with agent 3 passive and sending: its sender is not live in it
+      std::vector<int32_t> live_bad = {0, 1}, passive_bad = {2};
+      c.scenario_digest = digest;
+      c.sender = 2;
+      c.epoch = 1;
+      c.live = seq(live_bad);
+      c.passive = seq(passive_bad);
+      publish(status.writer, c, "status from an agent passive in its configuration");
     }
     // --- announcements ---
     {
