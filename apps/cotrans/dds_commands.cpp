@@ -71,7 +71,7 @@ std::vector<std::string> childArgs(const DdsTeamOptions& o) {
                      "--reorder",
                      number(o.faults.reorder)});
   if (o.pace > 0.0) a.insert(a.end(), {"--pace", number(o.pace)});
-  if (o.failover) a.push_back("--failover");
+  if (o.failover) a.insert(a.end(), {"--failover", "--carry-margin", number(o.carry_margin)});
   if (o.stall.any())
     a.insert(a.end(), {"--stall-agent", std::to_string(o.stall.agent + 1), "--stall-at",
                        number(o.stall.at_s), "--stall-for", number(o.stall.for_s), "--stall-factor",
@@ -187,6 +187,9 @@ void addDdsOptions(CLI::App* app, DdsTeamOptions& o) {
                 "--max-prediction-age) is dropped at the next instant, the next by priority "
                 "leading, its robot passive; a restarted one rejoins as the lowest-priority "
                 "follower (default: the team holds until it is back)");
+  addNumber(app, "--carry-margin", o.carry_margin, 0.0, 0.99,
+            "failover: the live agents' holding wrenches must lie within (1 - this) of their "
+            "input bounds, else the team comes to a safe stop (default 0.2)");
 }
 
 void addStallOptions(CLI::App* app, StallFault& s) {

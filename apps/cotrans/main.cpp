@@ -270,6 +270,7 @@ int main(int argc, char** argv) {
         return cotrans::app::runTeamProcesses(sc, launch, ro, dds);
       }
       ro.stall = dds.stall;
+      ro.carry_margin = dds.carry_margin;
       if (launch.kill.agent > 0) {
         ro.kill.agent = launch.kill.agent - 1;
         ro.kill.at_s = kill_at;

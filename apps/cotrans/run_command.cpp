@@ -333,6 +333,7 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   opt.make_plant = makeScenarioPlant;
   opt.stall = ro.stall;
   opt.kill = ro.kill;
+  opt.carry_margin = ro.carry_margin;
   // SIGINT / SIGTERM: the loop stops at the next sampling instant and what ran is written; a
   // second signal ends the process at once (SA_RESETHAND)
   const StopSignals stop_signals;

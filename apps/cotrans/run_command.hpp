@@ -22,6 +22,8 @@ struct RunOptions {
   StallFault stall;
   /// The kill fault of an in-process run (--kill-agent with --kill-at; decentralized only).
   cotrans::KillFault kill;
+  /// The failover's carry margin (--carry-margin; ClosedLoopOptions::carry_margin).
+  double carry_margin = 0.2;
 };
 
 /// Exit codes of a finished run (docs/outputs.md).

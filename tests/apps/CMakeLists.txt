@@ -719,6 +719,21 @@ if(COTRANS_WITH_DDS)
     apps.dds_killed_leader_rejoins_as_lowest_priority PROPERTIES
     FIXTURES_REQUIRED cotrans_dds_killed_leader_rejoin)
 
+  # the same kill with a carry margin the rest cannot meet (agent 2 alone needs 76% of its input
+  # bound to hold its share, 50% allowed): no failover, the team comes to a safe stop, every
+  # constraint held, at rest; the dead agent is reported lost (exit 3), lock-step
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_leader_safe_stop)
+  add_test(NAME apps.dds_killed_leader_safe_stop_exits_3
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --lockstep --duration 12 --domain 36 --kill-agent 1 --kill-at 5 --carry-margin 0.5 --out '${_dir}' --overwrite; test $? -eq 3")
+  set_tests_properties(apps.dds_killed_leader_safe_stop_exits_3 PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_killed_leader_safe_stop)
+  add_test(NAME apps.dds_killed_leader_safe_stop_held
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_safe_stop.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_killed_leader_safe_stop_held PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_killed_leader_safe_stop)
+
   # tiers (tests/CMakeLists.txt, cotrans_tier): the real-time runs and their checks run alone
   cotrans_tier(unit apps.dds_lockstep_with_drop_exits_2 apps.dds_agent_bad_id_exits_2
     apps.dds_lockstep_with_stall_exits_2 apps.dds_stall_factor_without_pace_exits_2)
@@ -727,7 +742,8 @@ if(COTRANS_WITH_DDS)
     apps.dds_killed_leader_lockstep_acceptance apps.dds_killed_leader_lockstep_failover
     apps.dds_killed_leader_lockstep_equals_in_process
     apps.dds_killed_leader_rejoins_run apps.dds_killed_leader_rejoins_acceptance
-    apps.dds_killed_leader_rejoins_as_lowest_priority)
+    apps.dds_killed_leader_rejoins_as_lowest_priority
+    apps.dds_killed_leader_safe_stop_exits_3 apps.dds_killed_leader_safe_stop_held)
   cotrans_tier(realtime_dds
     apps.dds_drop20_delay30_run apps.dds_drop20_delay30_acceptance
     apps.dds_drop20_delay30_faults_counted
