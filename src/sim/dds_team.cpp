@@ -907,7 +907,9 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   done.scenario_digest = shape.digest;
   state_out.write(done);
   const auto end0 = Clock::now();
-  while (statuses.matchedWriters() > 0 && secondsSince(end0) < 5.0) {
+  // (a dead agent's writer stays matched until its participant's lease ends: not waited for)
+  while (statuses.matchedWriters() > static_cast<int>(statuses.notAliveSenders().size()) &&
+         secondsSince(end0) < 5.0) {
     statuses.waitForData(0.01);
     for (const AgentStatus& a : statuses.take()) tally(a, r.transport);
   }
