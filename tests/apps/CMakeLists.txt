@@ -699,6 +699,25 @@ if(COTRANS_WITH_DDS)
   set_tests_properties(apps.dds_killed_leader_realtime_acceptance
     apps.dds_killed_leader_realtime_failover PROPERTIES
     FIXTURES_REQUIRED cotrans_dds_killed_leader_rt)
+  # and restarted, rejoining at 15 s, in real time: its cold first solve is late, the others take
+  # the new epoch a few instants later; one rejoin, no further configuration
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_leader_rt_rejoin)
+  add_test(NAME apps.dds_killed_leader_realtime_rejoins_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 25 --domain 37 --speed-margin 0.06
+            --kill-agent 1 --kill-at 5 --restart-at 15 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_killed_leader_realtime_rejoins_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_killed_leader_rt_rejoin)
+  add_test(NAME apps.dds_killed_leader_realtime_rejoins_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  add_test(NAME apps.dds_killed_leader_realtime_rejoins_once
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_realtime_rejoin.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_killed_leader_realtime_rejoins_acceptance
+    apps.dds_killed_leader_realtime_rejoins_once PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_killed_leader_rt_rejoin)
   # the killed leader's process restarted with the same --id: it joins at 15 s of simulated time
   # as the lowest-priority follower (epoch 2: 2>3>1), lock-step
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_leader_rejoin)
@@ -764,7 +783,9 @@ if(COTRANS_WITH_DDS)
     apps.dds_paced_follower_killed_and_restarted_acceptance
     apps.dds_paced_follower_killed_and_restarted_kept_plan
     apps.dds_killed_leader_realtime_run apps.dds_killed_leader_realtime_acceptance
-    apps.dds_killed_leader_realtime_failover)
+    apps.dds_killed_leader_realtime_failover
+    apps.dds_killed_leader_realtime_rejoins_run apps.dds_killed_leader_realtime_rejoins_acceptance
+    apps.dds_killed_leader_realtime_rejoins_once)
   # paced runs share the wall clock with nothing else: a loaded machine misses more deadlines
   set_tests_properties(apps.dds_paced_stalled_leader_run apps.dds_paced_slowed_leader_run
     apps.dds_paced_follower_killed_and_restarted_run PROPERTIES RUN_SERIAL TRUE)
