@@ -461,6 +461,36 @@ TEST(Dds, ReaderDropsInvalidSamplesAndSamplesOfAnotherWritersSender) {
   EXPECT_EQ(c[static_cast<std::size_t>(RejectReason::kScenarioDigest)], 1);
 }
 
+// The team configuration travels with every prediction (docs/transport.md, "Failover"): a
+// failover's arrives as sent; one that does not fit the team is dropped and counted
+TEST(Dds, ReaderDropsASampleWhoseConfigurationDoesNotFitTheTeam) {
+  DdsQos q;
+  DdsParticipant p(config(44));
+  DdsWriter<Prediction> w(p, "test/validation/configuration", q);
+  DdsReader<Prediction> r(p, "test/validation/configuration", q);
+  r.validateWith(sampleShape(), "test");
+  waitMatched(w, r);
+  Prediction lead = samplePrediction();   // agent 3 (sender 2) leads after two deaths and ...
+  lead.configuration = {2, {2, 0}, {1}};  // ... a rejoin: epoch 2, 3 > 1, robot 2 passive
+  w.write(lead);
+  const auto first = receive(r, 1);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].configuration.epoch, 2);
+  EXPECT_EQ(first[0].configuration.live, (std::vector<int>{2, 0}));
+  EXPECT_EQ(first[0].configuration.passive, (std::vector<int>{1}));
+  EXPECT_EQ(first[0].x_O.size(), 3u);
+  Prediction bad = lead;
+  bad.configuration = {2, {2, 0, 1}, {1}};  // agent 2 live and passive
+  w.write(bad);
+  bad.configuration = {1, {0, 1}, {2}};  // the sender passive in its own configuration
+  w.write(bad);
+  w.write(lead);
+  const auto got = receive(r, 1, 2.0);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(r.rejected()[static_cast<std::size_t>(RejectReason::kConfiguration)], 2);
+  EXPECT_EQ(r.rejected()[static_cast<std::size_t>(RejectReason::kSize)], 0);
+}
+
 // fuzz_messages' first finding: a bare encapsulation header passed a null payload to Cyclone's
 // normalizer (undefined behaviour, caught by UBSan); it is malformed, for every type
 TEST(Dds, DecodeSampleRejectsAHeaderWithoutPayload) {
