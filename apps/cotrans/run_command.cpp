@@ -241,6 +241,12 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
           t.failovers,
           t.failover_times_s.empty() ? "" : fmt::format(" (at {:g} s)", t.failover_times_s[0]),
           t.rejoins, t.epoch, t.passive_instants);
+    else if (t.failovers > 0 || t.rejoins > 0)  // over DDS the plant knows no kill fault
+      fmt::print(
+          "failover: {} failovers{}, {} rejoins, epoch {}; passive robot-instants {}\n",
+          t.failovers,
+          t.failover_times_s.empty() ? "" : fmt::format(" (at {:g} s)", t.failover_times_s[0]),
+          t.rejoins, t.epoch, t.passive_instants);
     for (const auto& [at, what] : t.configurations)
       if (at > 0.0) fmt::print("  team configuration at {:g} s: {}\n", at, what);
     if (t.safe_stop)
