@@ -513,6 +513,15 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       return true;
     };
     drainPeers();
+    // lock-step: the plant waits for every live agent's input until its liveliness is lost, so a
+    // robot without its agent's input over the last interval (the state's `applied`) had a dead
+    // agent then: noticed at that instant by every agent alike (a low-priority follower's death
+    // too, whose predictions nobody waits for)
+    if (o.failover && o.lockstep && state->applied.size() == static_cast<std::size_t>(N))
+      for (const int l : agent.configuration().live) {
+        const int a = state->applied[static_cast<std::size_t>(l)];
+        if (l != id && a >= 1 && a <= 3 && !dead_since.count(l)) dead_since[l] = j - 1;
+      }
     adopt();
     for (int round = 0;; ++round) {
       for (;;) {

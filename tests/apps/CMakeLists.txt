@@ -738,6 +738,33 @@ if(COTRANS_WITH_DDS)
     apps.dds_killed_leader_rejoins_as_lowest_priority PROPERTIES
     FIXTURES_REQUIRED cotrans_dds_killed_leader_rejoin)
 
+  # a follower's death (agent 3 at 5 s): nobody waits for its predictions; in lock-step the
+  # state's `applied` tells every agent that its robot had no input, so the team drops it at 5.1 s
+  # as in process (the leader stays), and the run equals the in-process one
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_follower)
+  set(_ip_dir ${CMAKE_CURRENT_BINARY_DIR}/killed_follower)
+  add_test(NAME apps.cotrans_run_killed_follower
+    COMMAND cotrans_cli run --solver sqp-rti --duration 30 --kill-agent 3 --kill-at 5 --no-plots
+            --out ${_ip_dir} --overwrite)
+  set_tests_properties(apps.cotrans_run_killed_follower PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_killed_follower)
+  add_test(NAME apps.dds_killed_follower_lockstep_run
+    COMMAND cotrans_cli run ${_dds_common} --lockstep --duration 30 --domain 38 --kill-agent 3
+            --kill-at 5 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_killed_follower_lockstep_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_killed_follower)
+  add_test(NAME apps.dds_killed_follower_lockstep_equals_in_process
+    COMMAND ${CMAKE_COMMAND} -DREFERENCE=${_ip_dir}/summary.json -DCANDIDATE=${_dir}/summary.json
+            "-DPATHS=closed_loop_cost.total;closed_loop_cost.tracking;closed_loop_cost.input;time_to_converge_s;final_error.position_m;min_obstacle_clearance_m;min_inter_agent_clearance_m;min_singularity_margin;min_arm_speed_margin;max_abs_input;steps;transport.failover.failovers;transport.failover.failover_times_s.0;transport.failover.epoch;transport.failover.passive_instants;transport.inputs.deadlines_missed;transport.fallbacks.plan_keeper_inputs"
+            -DREL_TOL=1e-9 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
+  set_tests_properties(apps.dds_killed_follower_lockstep_equals_in_process PROPERTIES
+    FIXTURES_REQUIRED "cotrans_dds_killed_follower;cotrans_killed_follower")
+  add_test(NAME apps.dds_killed_follower_lockstep_acceptance
+    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
+            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(apps.dds_killed_follower_lockstep_acceptance PROPERTIES
+    FIXTURES_REQUIRED cotrans_dds_killed_follower)
   # the same kill with a carry margin the rest cannot meet (agent 2 alone needs 76% of its input
   # bound to hold its share, 50% allowed): no failover, the team comes to a safe stop, every
   # constraint held, at rest; the dead agent is reported lost (exit 3), lock-step
@@ -762,7 +789,10 @@ if(COTRANS_WITH_DDS)
     apps.dds_killed_leader_lockstep_equals_in_process
     apps.dds_killed_leader_rejoins_run apps.dds_killed_leader_rejoins_acceptance
     apps.dds_killed_leader_rejoins_as_lowest_priority
-    apps.dds_killed_leader_safe_stop_exits_3 apps.dds_killed_leader_safe_stop_held)
+    apps.dds_killed_leader_safe_stop_exits_3 apps.dds_killed_leader_safe_stop_held
+    apps.cotrans_run_killed_follower apps.dds_killed_follower_lockstep_run
+    apps.dds_killed_follower_lockstep_equals_in_process
+    apps.dds_killed_follower_lockstep_acceptance)
   cotrans_tier(realtime_dds
     apps.dds_drop20_delay30_run apps.dds_drop20_delay30_acceptance
     apps.dds_drop20_delay30_faults_counted
