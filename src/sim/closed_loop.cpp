@@ -660,16 +660,21 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
     }
     std::vector<char> held(static_cast<std::size_t>(N), 0);
     bool any_hold = false, braked = false, plant_input = false;
+    // the stalled agents' inputs are late: the plant applies their kept plans, then stops
+    // their robots, for the team (applyPlantFallbacks)
+    std::vector<char> stalled(static_cast<std::size_t>(N), 0);
+    for (int i = 0; i < N; ++i) stalled[static_cast<std::size_t>(i)] = stall.covers(i, t) ? 1 : 0;
+    std::vector<PlantFallback::Kind> kinds(static_cast<std::size_t>(N),
+                                           PlantFallback::Kind::kPlanKeeper);
+    applyPlantFallbacks(j, x, stalled, plant_side, u, kinds);
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       TransportStats& ts = res.transport;
-      if (stall.covers(i, t)) {
-        // the agent's input is late: the plant applies its kept plan, then brakes its robot
+      if (stalled[ui]) {
         ++ts.stalled_instants;
         ++ts.input_deadlines_missed;
-        const PlantFallback::Kind k = plant_side[ui].apply(j, x, u[ui]);
-        recordPlantInput(k, res.agents[ui], ts);
-        braked = braked || k != PlantFallback::Kind::kPlanKeeper;  // stopping
+        recordPlantInput(kinds[ui], res.agents[ui], ts);
+        braked = braked || kinds[ui] != PlantFallback::Kind::kPlanKeeper;  // stopping
         plant_input = true;
         continue;
       }

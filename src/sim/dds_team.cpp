@@ -645,6 +645,13 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
     }
     bool hold = false;
     lost.clear();
+    // no input from agent i by the deadline: its kept plan, then its robot's own stop, decided
+    // for the team (applyPlantFallbacks)
+    std::vector<char> missing(static_cast<std::size_t>(N), 0);
+    for (int i = 0; i < N; ++i) missing[static_cast<std::size_t>(i)] = got.count(i) ? 0 : 1;
+    std::vector<PlantFallback::Kind> kinds(static_cast<std::size_t>(N),
+                                           PlantFallback::Kind::kPlanKeeper);
+    applyPlantFallbacks(j, x, missing, plant_side, u, kinds);
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       const auto it = got.find(i);
@@ -656,13 +663,12 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         hold = hold || it->second.fallback == kHold;
         continue;
       }
-      // no input from agent i by the deadline: its kept plan, then its robot's own brake
       ++res.transport.input_deadlines_missed;
       if (o.stall.covers(i, t)) ++res.transport.stalled_instants;
       // paced, a missed deadline is not a lost agent unless it stays silent for a horizon
       if (!paced || j - heard[ui] > sc.settingsOf(i).horizon) lost.insert(i);
       hold = true;
-      const PlantFallback::Kind k = plant_side[ui].apply(j, x, u[ui]);
+      const PlantFallback::Kind k = kinds[ui];
       recordPlantInput(k, res.agents[ui], res.transport);
       applied[ui] = k == PlantFallback::Kind::kPlanKeeper ? 1
                     : k == PlantFallback::Kind::kStop     ? 2

@@ -308,8 +308,10 @@ AgentStepResult DecentralizedAgent::brake(const Eigen::VectorXd& x) {
 
 PlantFallback::PlantFallback(const Scenario& sc, int id) : sc_(sc), id_(id) {}
 
-PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<double>& u) {
-  if (const VecT<double>* planned = keeper_.inputAt(j)) {
+PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<double>& u,
+                                         bool allow_plan) {
+  const VecT<double>* planned = allow_plan ? keeper_.inputAt(j) : nullptr;
+  if (planned) {
     // within the set U_i around the input applied last: a no-op along one plan (its inputs
     // keep the rate bound from each other), a clip when a newer plan (a late input's) replaces
     // the one the robot was following
@@ -323,6 +325,9 @@ PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<d
     u = v;
     return Kind::kPlanKeeper;
   }
+  // a stop starts: the plans kept so far (and late ones made before now) assumed no stop
+  if (last_stop_ != j - 1 || stopped_at_ < 0) stopped_at_ = j;
+  keeper_.clear();
   if (!stop_)
     // one real-time iteration per instant, warm-started from the last: a bounded cost whatever
     // the agents' solver (the plant's own computation must fit in its period when paced)
@@ -337,6 +342,19 @@ PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<d
   const AgentStepResult r = a.step(j, j * sc_.dt, x, none, nullptr, &pose);
   u = a.u();
   return r.fallback && r.fallback_kind == FallbackKind::kBrake ? Kind::kBrake : Kind::kStop;
+}
+
+void applyPlantFallbacks(int j, const Eigen::VectorXd& x, const std::vector<char>& missing,
+                         std::vector<PlantFallback>& plant_side, std::vector<VecT<double>>& u,
+                         std::vector<PlantFallback::Kind>& kinds) {
+  if (missing.size() != plant_side.size() || u.size() != plant_side.size() ||
+      kinds.size() != plant_side.size())
+    throw std::invalid_argument("applyPlantFallbacks: one entry per robot expected");
+  bool every_plan = true;
+  for (std::size_t i = 0; i < missing.size(); ++i)
+    if (missing[i] && !plant_side[i].hasPlan(j)) every_plan = false;
+  for (std::size_t i = 0; i < missing.size(); ++i)
+    if (missing[i]) kinds[i] = plant_side[i].apply(j, x, u[i], every_plan);
 }
 
 const char* toString(PlantFallback::Kind k) {

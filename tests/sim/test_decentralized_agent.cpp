@@ -99,5 +99,44 @@ TEST(PlantFallback, KeptPlanWithinTheRateBoundThenTheRobotsOwnStop) {
   EXPECT_STREQ(toString(PlantFallback::Kind::kStop), "plant-stop");
 }
 
+// The plant's fallbacks are decided for the team: robots without input follow their kept plans
+// only while every one of them has one; when one has none, all of them stop, their plans are
+// dropped, and a late plan made before the stop began is not taken up again.
+TEST(PlantFallback, TheTeamStopsTogetherWhenOneRobotWithoutInputHasNoPlan) {
+  const Scenario sc = paperScenario();
+  const int N = sc.team.agents();
+  const int m = sc.team.m();
+  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  std::vector<PlantFallback> side;
+  for (int i = 0; i < N; ++i) side.emplace_back(sc, i);
+  const std::vector<VecT<double>> plan(4, VecT<double>::Zero(m));
+  side[0].keep(10, plan);
+  side[1].keep(10, std::vector<VecT<double>>(2, VecT<double>::Zero(m)));  // lasts to 11
+  side[2].keep(10, plan);
+  std::vector<VecT<double>> u(static_cast<std::size_t>(N), VecT<double>::Zero(m));
+  std::vector<PlantFallback::Kind> kinds(static_cast<std::size_t>(N), PlantFallback::Kind::kBrake);
+  // instant 11: robots 1 and 2 (0-based 0, 1) without input, both with a plan
+  applyPlantFallbacks(11, x, {1, 1, 0}, side, u, kinds);
+  EXPECT_EQ(kinds[0], PlantFallback::Kind::kPlanKeeper);
+  EXPECT_EQ(kinds[1], PlantFallback::Kind::kPlanKeeper);
+  EXPECT_EQ(kinds[2], PlantFallback::Kind::kBrake) << "a robot with input is left alone";
+  // instant 12: robot 1's plan has run out, robot 0's has not: both stop
+  applyPlantFallbacks(12, x, {1, 1, 0}, side, u, kinds);
+  EXPECT_NE(kinds[0], PlantFallback::Kind::kPlanKeeper);
+  EXPECT_NE(kinds[1], PlantFallback::Kind::kPlanKeeper);
+  EXPECT_FALSE(side[0].hasPlan(13)) << "the stopped robot's plan is dropped";
+  EXPECT_TRUE(side[2].hasPlan(13)) << "robot 2 had its input: its plan stays";
+  // a late plan made at 11, before the stop began at 12: not taken up
+  side[0].keep(11, plan);
+  EXPECT_FALSE(side[0].hasPlan(13));
+  // a plan made during the stop is
+  side[0].keep(13, plan);
+  EXPECT_TRUE(side[0].hasPlan(13));
+  // a single robot without input follows its plan while it lasts (the others have input)
+  applyPlantFallbacks(13, x, {1, 0, 0}, side, u, kinds);
+  EXPECT_EQ(kinds[0], PlantFallback::Kind::kPlanKeeper);
+  EXPECT_THROW(applyPlantFallbacks(13, x, {1, 0}, side, u, kinds), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace cotrans

@@ -122,13 +122,20 @@ class PlantFallback {
  public:
   enum class Kind { kPlanKeeper, kStop, kBrake };
   PlantFallback(const Scenario& sc, int id);
-  /// A received plan (AgentStatus::u_plan, made at instant `sample`); older ones are ignored.
+  /// A received plan (AgentStatus::u_plan, made at instant `sample`); older ones are ignored,
+  /// and so is a plan made before the instant the plant last stopped the robot: it was solved
+  /// for a team that had not stopped.
   void keep(int sample, std::vector<VecT<double>> inputs) {
+    if (sample < stopped_at_) return;
     keeper_.keep(sample, std::move(inputs));
   }
   const PlanKeeper& keeper() const { return keeper_; }
+  /// Whether the kept plan has an input for instant j.
+  bool hasPlan(int j) const { return keeper_.inputAt(j) != nullptr; }
   /// The input for instant j: u holds the input applied last and receives the one to apply.
-  Kind apply(int j, const Eigen::VectorXd& x, VecT<double>& u);
+  /// With `allow_plan` false the robot stops (its stop, else the brake) even while its kept
+  /// plan lasts, and the plan is dropped (applyPlantFallbacks).
+  Kind apply(int j, const Eigen::VectorXd& x, VecT<double>& u, bool allow_plan = true);
 
  private:
   const Scenario& sc_;
@@ -136,7 +143,19 @@ class PlantFallback {
   PlanKeeper keeper_;
   std::unique_ptr<DecentralizedAgent> stop_;  ///< the robot's own NMPC, made at the first stop
   int last_stop_ = -1;                        ///< the instant it solved last
+  int stopped_at_ = -1;  ///< the first instant of the plant's latest stop of the robot
 };
+
+/// What the plant applies at instant j to the robots without their agent's input, decided for
+/// the team rather than robot by robot (docs/transport.md, "The plan keeper"). A rigidly
+/// coupled team cannot have one robot follow its kept plan while another stops: each planned
+/// input assumed the other robots' planned inputs. So the kept plans are applied only while
+/// every robot without input still has one; as soon as one of them has none, all of them stop
+/// (each its own stop, else the brake) and their kept plans are dropped. missing[i] != 0 marks
+/// robot i; kinds[i] receives what was applied to it (left as it was for the others).
+void applyPlantFallbacks(int j, const Eigen::VectorXd& x, const std::vector<char>& missing,
+                         std::vector<PlantFallback>& plant_side, std::vector<VecT<double>>& u,
+                         std::vector<PlantFallback::Kind>& kinds);
 
 /// "plan-keeper", "plant-stop" or "plant-brake" (solves.csv's fallback column).
 const char* toString(PlantFallback::Kind k);
