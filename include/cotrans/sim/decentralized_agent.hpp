@@ -146,6 +146,14 @@ class PlantFallback {
   int stopped_at_ = -1;  ///< the first instant of the plant's latest stop of the robot
 };
 
+/// The wrench equivalent of passive robot i's torque at the team state x: its task-space gravity
+/// g_i (d: robot i's workspace). Logged as the input of a passive robot, and the input applied so
+/// far when its agent rejoins (docs/controllers.md, "Leader failover").
+VecT<double> passiveWrench(const Scenario& sc, RobotData& d, int i, const Eigen::VectorXd& x);
+/// A row of agent st's statistics for an instant its robot was passive (no agent computed):
+/// status and fallback "passive".
+void recordPassive(AgentRunStats& st);
+
 /// What the plant applies at instant j to the robots without their agent's input, decided for
 /// the team rather than robot by robot (docs/transport.md, "The plan keeper"). A rigidly
 /// coupled team cannot have one robot follow its kept plan while another stops: each planned
