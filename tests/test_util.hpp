@@ -4,6 +4,8 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -27,9 +29,16 @@ inline VecJ<double> randomConfiguration(const RobotModel& r, std::mt19937& rng, 
   return q;
 }
 
-inline VecJ<double> randomVector(int n, std::mt19937& rng, double scale = 1.0) {
+/// n uniform draws in [-scale, scale], as any vector type V (VecJ by default: at most
+/// kMaxJoints entries, so a longer one, a team's, is an error rather than a write past its
+/// buffer; ASan found one).
+template <class V = VecJ<double>>
+V randomVector(int n, std::mt19937& rng, double scale = 1.0) {
+  if (V::MaxRowsAtCompileTime != Eigen::Dynamic && n > V::MaxRowsAtCompileTime)
+    throw std::invalid_argument("randomVector: " + std::to_string(n) + " entries, at most " +
+                                std::to_string(V::MaxRowsAtCompileTime));
   std::uniform_real_distribution<double> uni(-scale, scale);
-  VecJ<double> v(n);
+  V v(n);
   for (int k = 0; k < n; ++k) v(k) = uni(rng);
   return v;
 }

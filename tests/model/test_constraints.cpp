@@ -190,7 +190,11 @@ TEST(Constraints, GradientsMatchFiniteDifferences) {
           manipulabilityDeterminantGradient(a.robot, *ad, q));
       cases.emplace_back([&](const VecJ<double>& y) { return objectPitch(a, *ad, y).value; },
                          objectPitch(a, *ad, q));
-      for (const auto& [f, vg] : cases) {
+      for (const auto& c : cases) {
+        // (named, not a structured binding: clang 14, the sanitizer trees' compiler, cannot
+        // capture one in a lambda)
+        const auto& f = c.first;
+        const auto& vg = c.second;
         EXPECT_NEAR(f(q), vg.value, 1e-14);
         const Eigen::MatrixXd fd = test::finiteDifference<VecJ<double>>(
             [&](const VecJ<double>& y) { return Eigen::VectorXd::Constant(1, f(y)); }, q);

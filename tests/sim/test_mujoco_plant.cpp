@@ -119,7 +119,7 @@ TEST(MujocoPlant, AccelerationsAtRestMatchOurClosedChainDynamics) {
     double worst = 0.0;
     for (int s = 0; s < 10; ++s) {
       const Eigen::VectorXd x = consistentState(c.team, c.q, rng, 0.03, 0.0);
-      const Eigen::VectorXd tau = test::randomVector(c.team.nu(), rng, 3.0);
+      const Eigen::VectorXd tau = test::randomVector<Eigen::VectorXd>(c.team.nu(), rng, 3.0);
       plant.reset(x);
       for (int k = 0; k < c.team.nu(); ++k) d->ctrl[k] = tau(k);  // motors in team order
       mj_forward(m, d);

@@ -527,9 +527,11 @@ DenseQp denseQp(const OcpQp& qp) {
     }
     for (int i = 0; i < dm.ng[k]; ++i) {
       const double shift = k == 0 ? qp.C[0].row(i).dot(x0) : 0.0;
+      // (a block of a matrix without columns, D at the terminal node, is not taken: Eigen would
+      // offset its null data pointer, undefined behaviour that UBSan reports)
       const auto coefficients = [&](int r) {
-        if (k > 0) d.J.block(r, ox, 1, nx) = qp.C[k].row(i);
-        d.J.block(r, ou, 1, nu) = qp.D[k].row(i);
+        if (k > 0 && nx > 0) d.J.block(r, ox, 1, nx) = qp.C[k].row(i);
+        if (nu > 0) d.J.block(r, ou, 1, nu) = qp.D[k].row(i);
       };
       const double lo = qp.lg[k](i) - shift, hi = qp.ug[k](i) - shift;
       const int os = d.is[k][sz(i)];
@@ -1192,7 +1194,8 @@ TEST(OcpQp, DegenerateProblemsAreSolved) {
   for (int t = 0; t < 6; ++t) {
     PlantedQp p = plantStructure(randomDims(rng, o), rng, o);
     for (std::size_t k = 0; k <= sz(p.qp.dims.N); ++k) {
-      for (auto* m : {&p.qp.C[k], &p.qp.D[k]}) m->row(1) = m->row(0);
+      for (auto* m : {&p.qp.C[k], &p.qp.D[k]})
+        if (m->cols() > 0) m->row(1) = m->row(0);
       for (auto* v : {&p.qp.lg[k], &p.qp.ug[k], &p.qp.soft[k], &p.sol.s_lg[k], &p.sol.s_ug[k]})
         (*v)(1) = (*v)(0);
       for (auto* v : {&p.sol.lam_lg[k], &p.sol.lam_ug[k]}) {
