@@ -141,13 +141,11 @@ endif()
 cotrans_tier(long install.find_package_consumer)
 
 # Sanitizers (CONTRIBUTING.md, "Sanitizers and fuzzing"): each test configures the preset into a
-# tree of its own under this build, builds cotrans_tests there and runs it. A compiler launcher
-# of this build (ccache) is passed on.
-# Off by default: in a clean-clone .ci/run on this 2-core machine the two sanitizer trees (the
-# whole library under ASan and under TSan) were still compiling the OCPs after 20 minutes
-# (asan_unit had run 889 s unfinished); with the rest of the suite they would exceed CI's 60. Run them with
-# -DCOTRANS_SANITIZER_TESTS=ON (CONTRIBUTING.md, "Sanitizers and fuzzing").
-option(COTRANS_SANITIZER_TESTS "CTests that build and run the asan and tsan presets" OFF)
+# tree of its own under this build, builds cotrans_tests there with clang at -O1 (g++ took three
+# times as long and 8 GB for one OCP translation unit under ASan) and runs it. A compiler
+# launcher of this build (ccache) is passed on. COST: started first, so that their builds overlap
+# the rest of the suite.
+option(COTRANS_SANITIZER_TESTS "CTests that build and run the asan and tsan presets" ON)
 if(COTRANS_SANITIZER_TESTS AND COTRANS_WITH_DDS AND COTRANS_WITH_MUJOCO)
   set(_launcher "")
   if(CMAKE_CXX_COMPILER_LAUNCHER)
@@ -158,7 +156,7 @@ if(COTRANS_SANITIZER_TESTS AND COTRANS_WITH_DDS AND COTRANS_WITH_MUJOCO)
     add_test(NAME sanitizers.${_case}
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sanitizers/run.sh ${_preset} ${PROJECT_SOURCE_DIR}
               ${CMAKE_CURRENT_BINARY_DIR}/sanitizers/${_preset})
-    set_tests_properties(sanitizers.${_case} PROPERTIES TIMEOUT 3000
+    set_tests_properties(sanitizers.${_case} PROPERTIES TIMEOUT 3000 COST 10000
       ENVIRONMENT "${_launcher}" FAIL_REGULAR_EXPRESSION "(Address|Thread|Leak|UndefinedBehavior)Sanitizer")
     cotrans_tier(long sanitizers.${_case})
   endforeach()
@@ -174,7 +172,7 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/fuzz/run.sh)
   add_test(NAME fuzz.targets_run_clean
     COMMAND sh ${PROJECT_SOURCE_DIR}/fuzz/run.sh ${COTRANS_FUZZ_SECONDS}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
-  set_tests_properties(fuzz.targets_run_clean PROPERTIES TIMEOUT 3000
+  set_tests_properties(fuzz.targets_run_clean PROPERTIES TIMEOUT 3000 COST 5000
     ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz;JOBS=2")
   cotrans_tier(long fuzz.targets_run_clean)
 endif()

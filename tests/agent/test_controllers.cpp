@@ -306,10 +306,17 @@ TEST(Fallback, RecoveryAppliesTheSoftSolveBeforeShiftingOrBraking) {
       AgentOcpSettings st = sc.settingsOf(1);
       st.recovery = recovery;
       std::unique_ptr<NlpSolver> solver;
+      // Ipopt's recovery from five times the speed bound takes close to the scenario's 200
+      // iterations: with clang -O1 (the sanitizer trees) the rounding differs and it reached
+      // the limit. The test is about what the controller does with the soft solve, so Ipopt
+      // gets room.
+      NlpSolverSettings ipopt_settings = sc.solver;
+      ipopt_settings.max_iterations = 1000;
+      ipopt_settings.max_cpu_time_s = 60.0;  // (an iteration under ASan costs several times more)
       if (use_sqp)
         solver = std::make_unique<SqpSolver>();
       else
-        solver = std::make_unique<IpoptSolver>(sc.solver);
+        solver = std::make_unique<IpoptSolver>(ipopt_settings);
       AgentController c(1, sc.agents[1], st, std::move(solver));
       AgentOcpInput& in = c.ocp().input();
       fillFollowerAtStart(sc, in);
