@@ -1,3 +1,20 @@
+# cotrans_summary_checks(<fixture> <summary.json> <test>=<golden> ...): for each pair a CTest
+# <test> that checks the run's summary.json against tests/golden/<golden> (check_summary.cmake),
+# requiring the run's fixture
+function(cotrans_summary_checks fixture summary)
+  foreach(_pair IN LISTS ARGN)
+    string(FIND "${_pair}" "=" _eq)
+    string(SUBSTRING "${_pair}" 0 ${_eq} _test)
+    math(EXPR _from "${_eq} + 1")
+    string(SUBSTRING "${_pair}" ${_from} -1 _golden)
+    add_test(NAME ${_test}
+      COMMAND ${CMAKE_COMMAND} -DSUMMARY=${summary}
+              -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/${_golden}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+    set_tests_properties(${_test} PROPERTIES FIXTURES_REQUIRED ${fixture})
+  endforeach()
+endfunction()
+
 # The main job: `cotrans` with no argument runs the paper scenario (decentralized) into
 # out/paper-decentralized of its working directory; the acceptance criteria of issue 3 and the
 # golden regression of its summary are checked on what it wrote.
@@ -36,12 +53,7 @@ foreach(_scenario four_agents two_obstacles)
     COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml --no-plots --out ${_dir} --overwrite)
   set_tests_properties(apps.cotrans_run_${_scenario} PROPERTIES TIMEOUT 1800
     FIXTURES_SETUP cotrans_run_${_scenario})
-  add_test(NAME apps.${_scenario}_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.${_scenario}_acceptance PROPERTIES
-    FIXTURES_REQUIRED cotrans_run_${_scenario})
+  cotrans_summary_checks(cotrans_run_${_scenario} ${_dir}/summary.json apps.${_scenario}_acceptance=acceptance.json)
 endforeach()
 add_test(NAME apps.cotrans_check_model
   COMMAND cotrans_cli check-model --mujoco-states 10 --energy-seconds 1)
@@ -219,12 +231,7 @@ foreach(_scenario four_agents two_obstacles)
             --no-plots --out ${_dir} --overwrite)
   set_tests_properties(apps.cotrans_run_${_scenario}_sqp-rti PROPERTIES TIMEOUT 1800
     FIXTURES_SETUP cotrans_run_${_scenario}_rti)
-  add_test(NAME apps.${_scenario}_sqp-rti_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.${_scenario}_sqp-rti_acceptance PROPERTIES
-    FIXTURES_REQUIRED cotrans_run_${_scenario}_rti)
+  cotrans_summary_checks(cotrans_run_${_scenario}_rti ${_dir}/summary.json apps.${_scenario}_sqp-rti_acceptance=acceptance.json)
 endforeach()
 
 # MuJoCo as the plant (issue 5). The paper scenario on MuJoCo (real-time iterations) meets every
@@ -238,12 +245,7 @@ add_test(NAME apps.cotrans_run_paper_mujoco
 set_tests_properties(apps.cotrans_run_paper_mujoco PROPERTIES TIMEOUT 1800
   FIXTURES_SETUP cotrans_paper_mujoco)
 foreach(_expect acceptance mujoco_welds)
-  add_test(NAME apps.paper_mujoco_${_expect}
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/${_expect}.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.paper_mujoco_${_expect} PROPERTIES
-    FIXTURES_REQUIRED cotrans_paper_mujoco)
+  cotrans_summary_checks(cotrans_paper_mujoco ${_dir}/summary.json apps.paper_mujoco_${_expect}=${_expect}.json)
 endforeach()
 # offset-free control on and speed bounds 8% tighter (docs/plants.md: without them the +-20%
 # plants end 0.8 to 9 m off)
@@ -264,12 +266,7 @@ foreach(_case heavy light seeded disturbed)
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run '${_yaml}' --solver sqp-rti --no-plots --out '${_dir}' --overwrite; rc=$?; test $rc -eq 0 -o $rc -eq 1")
   set_tests_properties(apps.cotrans_run_paper_mujoco_${_case} PROPERTIES TIMEOUT 1800
     FIXTURES_SETUP cotrans_paper_mujoco_${_case})
-  add_test(NAME apps.paper_mujoco_${_case}_mismatch_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance_mismatch.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.paper_mujoco_${_case}_mismatch_acceptance PROPERTIES
-    FIXTURES_REQUIRED cotrans_paper_mujoco_${_case})
+  cotrans_summary_checks(cotrans_paper_mujoco_${_case} ${_dir}/summary.json apps.paper_mujoco_${_case}_mismatch_acceptance=acceptance_mismatch.json)
 endforeach()
 # cotrans render: key frames and the videos of a finished run
 add_test(NAME apps.cotrans_render_writes_frames_and_video
@@ -371,6 +368,7 @@ set_tests_properties(
   PROPERTIES LABELS unit)
 # Issue 6: the team as processes on DDS. Each test its own DDS domain (20..40), so tests that
 # run in parallel do not cross; sqp-rti keeps the runs short.
+
 if(COTRANS_WITH_DDS)
   set(_dds_common --transport dds --solver sqp-rti --no-plots)
   # deterministic (lock-step) DDS run of the paper scenario = the in-process sqp-rti run
@@ -431,17 +429,9 @@ if(COTRANS_WITH_DDS)
             --kill-agent 3 --kill-after 5 --restart-after 3 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_follower_killed_and_restarted_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_kill_restart)
-  add_test(NAME apps.dds_follower_killed_and_restarted_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  add_test(NAME apps.dds_follower_killed_and_restarted_held
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_kill_restart.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_follower_killed_and_restarted_acceptance
-    apps.dds_follower_killed_and_restarted_held PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_kill_restart)
+  cotrans_summary_checks(cotrans_dds_kill_restart ${_dir}/summary.json
+    apps.dds_follower_killed_and_restarted_acceptance=acceptance.json
+    apps.dds_follower_killed_and_restarted_held=dds_kill_restart.json)
 
   # killed for good: the team stops safely, the run reports it and exits 3
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_kill)
@@ -449,12 +439,7 @@ if(COTRANS_WITH_DDS)
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --duration 20 --domain 24 --delay-ms 30 --speed-margin 0.06 --kill-agent 3 --kill-after 5 --out '${_dir}' --overwrite; test $? -eq 3")
   set_tests_properties(apps.dds_follower_killed_for_good_exits_3 PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_kill)
-  add_test(NAME apps.dds_follower_killed_for_good_stops_safely
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_safe_stop.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_follower_killed_for_good_stops_safely PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_kill)
+  cotrans_summary_checks(cotrans_dds_kill ${_dir}/summary.json apps.dds_follower_killed_for_good_stops_safely=dds_safe_stop.json)
 
   # two hosts: network namespaces joined by a veth pair (needs root, as in CI)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_two_hosts)
@@ -462,12 +447,7 @@ if(COTRANS_WITH_DDS)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/dds_two_hosts.sh $<TARGET_FILE:cotrans_cli> ${_dir} 25)
   set_tests_properties(apps.dds_two_hosts_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_two_hosts)
-  add_test(NAME apps.dds_two_hosts_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_two_hosts_acceptance PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_two_hosts)
+  cotrans_summary_checks(cotrans_dds_two_hosts ${_dir}/summary.json apps.dds_two_hosts_acceptance=acceptance.json)
 
   # Ctrl-C: clean shutdown, no orphan process, no shared-memory file
   add_test(NAME apps.dds_interrupt_shuts_the_team_down
@@ -502,16 +482,9 @@ if(COTRANS_WITH_DDS)
             --stall-agent 1 --stall-at 2 --stall-for 1 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_paced_stalled_leader_run PROPERTIES TIMEOUT 300
     FIXTURES_SETUP cotrans_dds_paced_stall)
-  add_test(NAME apps.dds_paced_stalled_leader_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  add_test(NAME apps.dds_paced_stalled_leader_kept_plan
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_paced_stall.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_paced_stalled_leader_acceptance
-    apps.dds_paced_stalled_leader_kept_plan PROPERTIES FIXTURES_REQUIRED cotrans_dds_paced_stall)
+  cotrans_summary_checks(cotrans_dds_paced_stall ${_dir}/summary.json
+    apps.dds_paced_stalled_leader_acceptance=acceptance.json
+    apps.dds_paced_stalled_leader_kept_plan=dds_paced_stall.json)
   # real time (not paced), the lowest-priority follower stalled for 1 s from t = 2 s: nobody
   # reads its predictions, the plant's state says its robot was stopped, so the team holds; the
   # plant does not wait for the stalled input
@@ -539,17 +512,9 @@ if(COTRANS_WITH_DDS)
             --stall-agent 1 --stall-at 2 --stall-for 1 --stall-factor 1000 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_paced_slowed_leader_run PROPERTIES TIMEOUT 300
     FIXTURES_SETUP cotrans_dds_paced_slowed)
-  add_test(NAME apps.dds_paced_slowed_leader_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  add_test(NAME apps.dds_paced_slowed_leader_missed_deadlines
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_paced_slowed.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_paced_slowed_leader_acceptance
-    apps.dds_paced_slowed_leader_missed_deadlines PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_paced_slowed)
+  cotrans_summary_checks(cotrans_dds_paced_slowed ${_dir}/summary.json
+    apps.dds_paced_slowed_leader_acceptance=acceptance.json
+    apps.dds_paced_slowed_leader_missed_deadlines=dds_paced_slowed.json)
   # paced, the kill fault's times are simulated: agent 3 killed at t = 5 s, restarted at 8 s
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_paced_kill_restart)
   add_test(NAME apps.dds_paced_follower_killed_and_restarted_run
@@ -557,17 +522,9 @@ if(COTRANS_WITH_DDS)
             --kill-agent 3 --kill-after 5 --restart-after 3 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_paced_follower_killed_and_restarted_run PROPERTIES TIMEOUT 300
     FIXTURES_SETUP cotrans_dds_paced_kill_restart)
-  add_test(NAME apps.dds_paced_follower_killed_and_restarted_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  add_test(NAME apps.dds_paced_follower_killed_and_restarted_kept_plan
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_paced_kill_restart.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_paced_follower_killed_and_restarted_acceptance
-    apps.dds_paced_follower_killed_and_restarted_kept_plan PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_paced_kill_restart)
+  cotrans_summary_checks(cotrans_dds_paced_kill_restart ${_dir}/summary.json
+    apps.dds_paced_follower_killed_and_restarted_acceptance=acceptance.json
+    apps.dds_paced_follower_killed_and_restarted_kept_plan=dds_paced_kill_restart.json)
 
   # issue 17: forged samples from an independent participant (tests/comm/forge_samples.cpp)
   # while a real-time team runs: the team finishes normally, every forgery dropped and counted
@@ -662,16 +619,9 @@ if(COTRANS_WITH_DDS)
             --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_killed_leader_lockstep_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_killed_leader)
-  add_test(NAME apps.dds_killed_leader_lockstep_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  add_test(NAME apps.dds_killed_leader_lockstep_failover
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_lockstep.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_killed_leader_lockstep_acceptance
-    apps.dds_killed_leader_lockstep_failover PROPERTIES FIXTURES_REQUIRED cotrans_dds_killed_leader)
+  cotrans_summary_checks(cotrans_dds_killed_leader ${_dir}/summary.json
+    apps.dds_killed_leader_lockstep_acceptance=acceptance.json
+    apps.dds_killed_leader_lockstep_failover=dds_failover_lockstep.json)
   add_test(NAME apps.dds_killed_leader_lockstep_equals_in_process
     COMMAND ${CMAKE_COMMAND} -DREFERENCE=${CMAKE_CURRENT_BINARY_DIR}/killed_leader/summary.json
             -DCANDIDATE=${_dir}/summary.json
@@ -688,17 +638,9 @@ if(COTRANS_WITH_DDS)
             --kill-agent 1 --kill-at 5 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_killed_leader_realtime_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_killed_leader_rt)
-  add_test(NAME apps.dds_killed_leader_realtime_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  add_test(NAME apps.dds_killed_leader_realtime_failover
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_realtime.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_killed_leader_realtime_acceptance
-    apps.dds_killed_leader_realtime_failover PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_killed_leader_rt)
+  cotrans_summary_checks(cotrans_dds_killed_leader_rt ${_dir}/summary.json
+    apps.dds_killed_leader_realtime_acceptance=acceptance.json
+    apps.dds_killed_leader_realtime_failover=dds_failover_realtime.json)
   # and restarted, rejoining at 15 s, in real time: its cold first solve is late, the others take
   # the new epoch a few instants later; one rejoin, no further configuration
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_leader_rt_rejoin)
@@ -707,17 +649,9 @@ if(COTRANS_WITH_DDS)
             --kill-agent 1 --kill-at 5 --restart-at 15 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_killed_leader_realtime_rejoins_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_killed_leader_rt_rejoin)
-  add_test(NAME apps.dds_killed_leader_realtime_rejoins_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  add_test(NAME apps.dds_killed_leader_realtime_rejoins_once
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_realtime_rejoin.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_killed_leader_realtime_rejoins_acceptance
-    apps.dds_killed_leader_realtime_rejoins_once PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_killed_leader_rt_rejoin)
+  cotrans_summary_checks(cotrans_dds_killed_leader_rt_rejoin ${_dir}/summary.json
+    apps.dds_killed_leader_realtime_rejoins_acceptance=acceptance.json
+    apps.dds_killed_leader_realtime_rejoins_once=dds_failover_realtime_rejoin.json)
   # the killed leader's process restarted with the same --id: it joins at 15 s of simulated time
   # as the lowest-priority follower (epoch 2: 2>3>1), lock-step
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_leader_rejoin)
@@ -726,17 +660,9 @@ if(COTRANS_WITH_DDS)
             --kill-at 5 --restart-at 15 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_killed_leader_rejoins_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_killed_leader_rejoin)
-  add_test(NAME apps.dds_killed_leader_rejoins_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  add_test(NAME apps.dds_killed_leader_rejoins_as_lowest_priority
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_rejoin.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_killed_leader_rejoins_acceptance
-    apps.dds_killed_leader_rejoins_as_lowest_priority PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_killed_leader_rejoin)
+  cotrans_summary_checks(cotrans_dds_killed_leader_rejoin ${_dir}/summary.json
+    apps.dds_killed_leader_rejoins_acceptance=acceptance.json
+    apps.dds_killed_leader_rejoins_as_lowest_priority=dds_failover_rejoin.json)
 
   # a follower's death (agent 3 at 5 s): nobody waits for its predictions; in lock-step the
   # state's `applied` tells every agent that its robot had no input, so the team drops it at 5.1 s
@@ -759,12 +685,7 @@ if(COTRANS_WITH_DDS)
             -DREL_TOL=1e-9 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
   set_tests_properties(apps.dds_killed_follower_lockstep_equals_in_process PROPERTIES
     FIXTURES_REQUIRED "cotrans_dds_killed_follower;cotrans_killed_follower")
-  add_test(NAME apps.dds_killed_follower_lockstep_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_killed_follower_lockstep_acceptance PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_killed_follower)
+  cotrans_summary_checks(cotrans_dds_killed_follower ${_dir}/summary.json apps.dds_killed_follower_lockstep_acceptance=acceptance.json)
   # the same kill with a carry margin the rest cannot meet (agent 2 alone needs 76% of its input
   # bound to hold its share, 50% allowed): no failover, the team comes to a safe stop, every
   # constraint held, at rest; the dead agent is reported lost (exit 3), lock-step
@@ -773,12 +694,7 @@ if(COTRANS_WITH_DDS)
     COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --lockstep --duration 12 --domain 36 --kill-agent 1 --kill-at 5 --carry-margin 0.5 --out '${_dir}' --overwrite; test $? -eq 3")
   set_tests_properties(apps.dds_killed_leader_safe_stop_exits_3 PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_killed_leader_safe_stop)
-  add_test(NAME apps.dds_killed_leader_safe_stop_held
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/dds_failover_safe_stop.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.dds_killed_leader_safe_stop_held PROPERTIES
-    FIXTURES_REQUIRED cotrans_dds_killed_leader_safe_stop)
+  cotrans_summary_checks(cotrans_dds_killed_leader_safe_stop ${_dir}/summary.json apps.dds_killed_leader_safe_stop_held=dds_failover_safe_stop.json)
 
   # tiers (tests/CMakeLists.txt, cotrans_tier): the real-time runs and their checks run alone
   cotrans_tier(unit apps.dds_lockstep_with_drop_exits_2 apps.dds_agent_bad_id_exits_2
@@ -931,12 +847,7 @@ foreach(_variant sqp-rti ipopt mujoco centralized)
     COMMAND cotrans_cli run ${_aerial} ${_args} --no-plots --overwrite --out ${_dir})
   set_tests_properties(apps.cotrans_run_aerial_${_variant} PROPERTIES TIMEOUT 900
     FIXTURES_SETUP cotrans_run_aerial_${_variant})
-  add_test(NAME apps.aerial_${_variant}_acceptance
-    COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_dir}/summary.json
-            -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance_aerial.json
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-  set_tests_properties(apps.aerial_${_variant}_acceptance PROPERTIES
-    FIXTURES_REQUIRED cotrans_run_aerial_${_variant})
+  cotrans_summary_checks(cotrans_run_aerial_${_variant} ${_dir}/summary.json apps.aerial_${_variant}_acceptance=acceptance_aerial.json)
   cotrans_tier(long apps.cotrans_run_aerial_${_variant} apps.aerial_${_variant}_acceptance)
 endforeach()
 # tests of open issues that fail today, registered with -DCOTRANS_OPEN_ISSUE_TESTS=ON

@@ -533,7 +533,9 @@ TEST(Dds, RecordedSeedsDecodeAgainstThePaperTeam) {
             .has_value())
         << name;
     EXPECT_EQ(h.scenario, "paper") << name;
-    if (announced) EXPECT_EQ(h.scenario_digest, shape.digest) << name << ": one team, one digest";
+    if (announced) {
+      EXPECT_EQ(h.scenario_digest, shape.digest) << name << ": one team, one digest";
+    }
     shape.digest = h.scenario_digest;
     announced = true;
   }

@@ -377,10 +377,12 @@ TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
   for (int f = 0; f < F; ++f) {
     const CoupledAgentModel& mf = sc.agents[static_cast<std::size_t>(f + 1)];
     const VecJ<double>& q = sc.q0[static_cast<std::size_t>(f + 1)];
-    for (Eigen::Index j = 0; j < st.follower_q_lower[static_cast<std::size_t>(f)].size(); ++j)
+    for (Eigen::Index j = 0; j < st.follower_q_lower[static_cast<std::size_t>(f)].size(); ++j) {
       if (std::isfinite(st.follower_q_lower[static_cast<std::size_t>(f)](j)) ||
-          std::isfinite(st.follower_q_upper[static_cast<std::size_t>(f)](j)))
+          std::isfinite(st.follower_q_upper[static_cast<std::size_t>(f)](j))) {
         EXPECT_NEAR(g(rq++), q(j), 1e-9) << "follower " << f + 2 << " joint " << j;
+      }
+    }
     RobotData d(mf.robot);
     forwardKinematics(mf.robot, d, q);
     computeJacobian(mf.robot, d);
