@@ -652,6 +652,18 @@ if(COTRANS_WITH_DDS)
   cotrans_summary_checks(cotrans_dds_killed_leader_rt_rejoin ${_dir}/summary.json
     apps.dds_killed_leader_realtime_rejoins_acceptance=acceptance.json
     apps.dds_killed_leader_realtime_rejoins_once=dds_failover_realtime_rejoin.json)
+  # a follower (agent 3) killed at 5 s in real time: its writer's liveliness is lost, the leader
+  # and agent 2 carry its robot (epoch 1: 1>2, passive 3), the goal reached with every
+  # constraint held
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_follower_rt)
+  add_test(NAME apps.dds_killed_follower_realtime_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 25 --domain 39 --speed-margin 0.06
+            --kill-agent 3 --kill-at 5 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_killed_follower_realtime_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_killed_follower_rt)
+  cotrans_summary_checks(cotrans_dds_killed_follower_rt ${_dir}/summary.json
+    apps.dds_killed_follower_realtime_acceptance=acceptance.json
+    apps.dds_killed_follower_realtime_failover=dds_failover_realtime_follower.json)
   # the killed leader's process restarted with the same --id: it joins at 15 s of simulated time
   # as the lowest-priority follower (epoch 2: 2>3>1), lock-step
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_killed_leader_rejoin)
@@ -731,7 +743,9 @@ if(COTRANS_WITH_DDS)
     apps.dds_killed_leader_realtime_run apps.dds_killed_leader_realtime_acceptance
     apps.dds_killed_leader_realtime_failover
     apps.dds_killed_leader_realtime_rejoins_run apps.dds_killed_leader_realtime_rejoins_acceptance
-    apps.dds_killed_leader_realtime_rejoins_once)
+    apps.dds_killed_leader_realtime_rejoins_once
+    apps.dds_killed_follower_realtime_run apps.dds_killed_follower_realtime_acceptance
+    apps.dds_killed_follower_realtime_failover)
   # paced runs share the wall clock with nothing else: a loaded machine misses more deadlines
   set_tests_properties(apps.dds_paced_stalled_leader_run apps.dds_paced_slowed_leader_run
     apps.dds_paced_follower_killed_and_restarted_run PROPERTIES RUN_SERIAL TRUE)
