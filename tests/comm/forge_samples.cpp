@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "cotrans.h"
@@ -65,16 +66,11 @@ Endpoint endpoint(dds_entity_t pp, const dds_topic_descriptor_t* d, const char* 
   return e;
 }
 
-dds_sequence_double seq(std::vector<double>& v) {
-  dds_sequence_double s;
-  s._maximum = s._length = static_cast<uint32_t>(v.size());
-  s._buffer = v.data();
-  s._release = false;
-  return s;
-}
-
-dds_sequence_long seq(std::vector<int32_t>& v) {
-  dds_sequence_long s;
+// a DDS sequence over v's storage (not owned): dds_sequence_double or dds_sequence_long
+template <class T>
+auto seq(std::vector<T>& v) {
+  static_assert(std::is_same_v<T, double> || std::is_same_v<T, int32_t>);
+  std::conditional_t<std::is_same_v<T, double>, dds_sequence_double, dds_sequence_long> s;
   s._maximum = s._length = static_cast<uint32_t>(v.size());
   s._buffer = v.data();
   s._release = false;
