@@ -254,10 +254,10 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
     if (t.stall.any() || t.pace > 0.0 || t.plan_keeper_inputs > 0 || t.plant_stops > 0 ||
         t.input_deadlines_missed > 0)
       fmt::print(
-          "inputs: deadlines missed {}, late {}; the plant applied kept plans {} times, stopped "
-          "robots {} times, braked {} times{}\n",
-          t.input_deadlines_missed, t.late_inputs, t.plan_keeper_inputs, t.plant_stops,
-          t.plant_brakes,
+          "inputs: deadlines missed {}, late {}; the plant applied kept plans {} times (refused "
+          "{}: not brakeable from their end), stopped robots {} times, braked {} times{}\n",
+          t.input_deadlines_missed, t.late_inputs, t.plan_keeper_inputs, t.kept_plans_refused,
+          t.plant_stops, t.plant_brakes,
           t.pace > 0.0 ? fmt::format(" (paced at {:g}x wall-clock speed; the plant overran {} "
                                      "periods)",
                                      t.pace, t.plant_overruns)

@@ -290,6 +290,7 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
           {"team_hold_samples", t.team_hold_samples},
           {"plan_keeper_inputs", t.plan_keeper_inputs},
           {"plant_stops", t.plant_stops},
+          {"kept_plans_refused", t.kept_plans_refused},
           {"plant_brakes", t.plant_brakes}}},
         {"inputs",
          {{"deadlines_missed", t.input_deadlines_missed},

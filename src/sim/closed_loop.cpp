@@ -218,6 +218,12 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
 
 }  // namespace
 
+void checkHardConstraints(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x, double t,
+                          ConstraintReport& report) {
+  TrajectorySample s;
+  measure(sc, td, x, {}, t, s, {0.0, 0.0, 0.0, 0.0}, &report);
+}
+
 namespace {
 
 // The team holds (docs/transport.md): agent a steers toward rest at the object pose every agent
@@ -625,6 +631,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   }
   std::vector<char> held_before(static_cast<std::size_t>(N), 0);
   bool braked_before = false;
+  BrakeCheck brake_check(sc);  // whether the kept plans can be braked from (applyPlantFallbacks)
   auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
                         RunResult& res) {
     if (!stall.any()) {  // the paper's scheme, exactly
@@ -649,7 +656,13 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
     for (int i = 0; i < N; ++i) stalled[static_cast<std::size_t>(i)] = stall.covers(i, t) ? 1 : 0;
     std::vector<PlantFallback::Kind> kinds(static_cast<std::size_t>(N),
                                            PlantFallback::Kind::kPlanKeeper);
-    applyPlantFallbacks(j, x, stalled, plant_side, u, kinds);
+    if (applyPlantFallbacks(j, x, stalled, plant_side, u, kinds, &brake_check))
+      ++res.transport.kept_plans_refused;
+    bool stopping_now = false;  // the plant stops a stalled agent's robot at this instant
+    for (int i = 0; i < N; ++i)
+      if (stalled[static_cast<std::size_t>(i)] &&
+          kinds[static_cast<std::size_t>(i)] != PlantFallback::Kind::kPlanKeeper)
+        stopping_now = true;
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       TransportStats& ts = res.transport;
@@ -683,7 +696,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         if (l != i && (held_before[static_cast<std::size_t>(l)] ||
                        (l < i && held[static_cast<std::size_t>(l)])))
           follow = true;
-      const bool own_hold = missing > 0 || braked_before;
+      const bool own_hold = missing > 0 || braked_before || stopping_now;
       const std::optional<Prediction> leader = channel.latest(0);
       if (own_hold || follow || (i > 0 && !leader)) {
         const AgentStepResult r = holdStep(a, j, t, x, prediction_of, options.max_prediction_age);

@@ -708,6 +708,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   // what the plant applies for an instant without an input from an agent: its kept plan, then
   // the robot's own brake
   std::vector<PlantFallback> plant_side;
+  BrakeCheck brake_check(sc);  // whether the kept plans can be braked from (applyPlantFallbacks)
   for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i);
   std::set<int> lost;  // agents without an input at the last instant
   // paced: the instant of each agent's newest input (applied or late): a sign of life
@@ -869,9 +870,12 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
     std::vector<char> missing(static_cast<std::size_t>(N), 0);
     for (int i = 0; i < N; ++i)
       missing[static_cast<std::size_t>(i)] = got.count(i) || pcfg.isPassive(i) ? 0 : 1;
+    // the plans that arrived in time are part of the team's motion that brake_check predicts
+    for (const auto& [i, a] : got) plant_side[static_cast<std::size_t>(i)].keep(j, a.u_plan);
     std::vector<PlantFallback::Kind> kinds(static_cast<std::size_t>(N),
                                            PlantFallback::Kind::kPlanKeeper);
-    applyPlantFallbacks(j, x, missing, plant_side, u, kinds);
+    if (applyPlantFallbacks(j, x, missing, plant_side, u, kinds, &brake_check, passive))
+      ++res.transport.kept_plans_refused;
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       if (pcfg.isPassive(i)) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -344,17 +345,113 @@ PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<d
   return r.fallback && r.fallback_kind == FallbackKind::kBrake ? Kind::kBrake : Kind::kStop;
 }
 
-void applyPlantFallbacks(int j, const Eigen::VectorXd& x, const std::vector<char>& missing,
+BrakeCheck::BrakeCheck(const Scenario& sc) : sc_(sc), plant_(sc.team), td_(sc.team) {
+  cd_.reserve(sc.agents.size());
+  for (const CoupledAgentModel& a : sc.agents) cd_.emplace_back(a);
+}
+
+bool BrakeCheck::plansThenBrakeHold(int j, const Eigen::VectorXd& x,
+                                    const std::vector<VecT<double>>& u,
+                                    const std::vector<PlantFallback>& plant_side,
+                                    const std::vector<char>& passive, int max_plan) {
+  const TeamModel& team = sc_.team;
+  const int N = team.agents();
+  if (static_cast<int>(u.size()) != N || static_cast<int>(plant_side.size()) != N ||
+      (!passive.empty() && static_cast<int>(passive.size()) != N))
+    throw std::invalid_argument("BrakeCheck: one entry per robot expected");
+  auto isPassive = [&](int i) { return !passive.empty() && passive[static_cast<std::size_t>(i)]; };
+  report_ = ConstraintReport{};
+  plan_instants_ = 0;
+  brake_s_ = 0.0;
+  plant_.reset(x);
+  for (int i = 0; i < N; ++i) plant_.setPassive(i, isPassive(i));
+  const int sub = static_cast<int>(std::lround(sc_.dt / sc_.plant_dt));
+  std::vector<VecT<double>> v = u;
+  bool braking = false;
+  const int max_instants = plant_side.empty() ? 0
+                                              : static_cast<int>(std::ceil(kMaxBrake / sc_.dt)) +
+                                                    sc_.settingsOf(0).horizon;
+  for (int k = 0; k <= max_instants; ++k) {
+    const Eigen::VectorXd& xs = plant_.state();
+    if (k >= max_plan) braking = true;
+    if (!braking)
+      for (int i = 0; i < N; ++i)
+        if (!isPassive(i) && !plant_side[static_cast<std::size_t>(i)].hasPlan(j + k))
+          braking = true;
+    bool at_rest = braking;
+    for (int i = 0; i < N; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if (isPassive(i)) continue;
+      const AgentOcpSettings& st = sc_.settingsOf(i);
+      const double step = st.du_max * st.dt;
+      const int n = team.robots[ui].nq();
+      const int off = team.stateOffset(i);
+      if (at_rest && xs.segment(off + n, n).cwiseAbs().maxCoeff() >= kRest) at_rest = false;
+      if (!braking) {
+        VecT<double> w = *plant_side[ui].keeper().inputAt(j + k);
+        for (Eigen::Index c = 0; c < w.size(); ++c) {
+          if (std::isfinite(step)) w(c) = std::clamp(w(c), v[ui](c) - step, v[ui](c) + step);
+          if (c < st.u_max.size()) w(c) = std::clamp(w(c), -st.u_max(c), st.u_max(c));
+        }
+        v[ui] = w;
+      } else {
+        CoupledAgentData& d = cd_[ui];
+        computeCoupledTerms(sc_.agents[ui], d, xs.segment(off, n), xs.segment(off + n, n));
+        const VecT<double> u_g = d.grasp.J_Oi.transpose().lu().solve(d.gt);
+        v[ui] = brakingInput(u_g, d.grasp.v_O, v[ui], st.u_max, step, st.brake_gain);
+      }
+    }
+    if (at_rest) return true;
+    if (braking)
+      brake_s_ += sc_.dt;
+    else
+      ++plan_instants_;
+    for (int s = 0; s < sub; ++s) {
+      try {
+        plant_.step(v, sc_.plant_dt);
+      } catch (const std::runtime_error&) {
+        return false;  // the predicted motion cannot go on (a singular configuration)
+      }
+      checkHardConstraints(sc_, td_, plant_.state(), (j + k) * sc_.dt + (s + 1) * sc_.plant_dt,
+                           report_);
+      if (!report_.allHeld()) return false;
+    }
+  }
+  return false;  // not at rest within kMaxBrake
+}
+
+bool applyPlantFallbacks(int j, const Eigen::VectorXd& x, const std::vector<char>& missing,
                          std::vector<PlantFallback>& plant_side, std::vector<VecT<double>>& u,
-                         std::vector<PlantFallback::Kind>& kinds) {
+                         std::vector<PlantFallback::Kind>& kinds, BrakeCheck* check,
+                         const std::vector<char>& passive) {
   if (missing.size() != plant_side.size() || u.size() != plant_side.size() ||
       kinds.size() != plant_side.size())
     throw std::invalid_argument("applyPlantFallbacks: one entry per robot expected");
-  bool every_plan = true;
-  for (std::size_t i = 0; i < missing.size(); ++i)
+  bool every_plan = true, any_missing = false;
+  for (std::size_t i = 0; i < missing.size(); ++i) {
     if (missing[i] && !plant_side[i].hasPlan(j)) every_plan = false;
+    if (missing[i]) any_missing = true;
+  }
+  bool refused = false;
+  if (every_plan && any_missing && check != nullptr &&
+      !check->plansThenBrakeHold(j, x, u, plant_side, passive)) {
+    // the plans end where the brake cannot keep every constraint: stop now, unless stopping now
+    // is predicted to breach one sooner than the plans are (then the plans buy time, and the
+    // test runs again at the next instant)
+    const auto firstBreach = [&check]() {
+      const ConstraintReport& r = check->lastReport();
+      double t = std::numeric_limits<double>::infinity();
+      for (const ConstraintViolation& v : r.violations) t = std::min(t, v.first_t);
+      return t;
+    };
+    const double t_plans = firstBreach();
+    const bool stop_holds = check->plansThenBrakeHold(j, x, u, plant_side, passive, 0);
+    refused = stop_holds || firstBreach() >= t_plans;
+    every_plan = !refused;
+  }
   for (std::size_t i = 0; i < missing.size(); ++i)
     if (missing[i]) kinds[i] = plant_side[i].apply(j, x, u[i], every_plan);
+  return refused;
 }
 
 const char* toString(PlantFallback::Kind k) {

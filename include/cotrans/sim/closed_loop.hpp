@@ -85,6 +85,10 @@ struct TransportStats {
   /// agent-instants without the agent's input, its plan run out, on which the plant stopped the
   /// robot with its own FHOCP (toward rest, every constraint; PlantFallback)
   long plant_stops = 0;
+  /// sampling instants at which the plant did not let robots without input follow their kept
+  /// plans because the team could not be braked safely from where the plans end (BrakeCheck):
+  /// they stopped at once
+  long kept_plans_refused = 0;
   /// agent-instants whose input did not reach the plant by its deadline (the stall, a dead or
   /// slow agent; the plan keeper or the brake stood in)
   long input_deadlines_missed = 0;
@@ -187,6 +191,13 @@ struct ClosedLoopOptions {
   /// reader holds the team (DdsTeamOptions::max_prediction_age).
   int max_prediction_age = 3;
 };
+
+/// Every hard state constraint at the team state x against its true bound, as a run checks each
+/// plant state (clearances, joint positions and speeds, arm speeds, singularity margins, the
+/// object's pitch; not the inputs): each breach added to `report` at time t. td: a workspace of
+/// the scenario's team.
+void checkHardConstraints(const Scenario& scenario, TeamData& td, const Eigen::VectorXd& x,
+                          double t, ConstraintReport& report);
 
 /// Our closed-chain plant for the scenario: Rk4TeamPlant on the team with the scenario's
 /// mismatch and joint damping. Throws std::invalid_argument when the plant section asks for

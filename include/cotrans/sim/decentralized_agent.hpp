@@ -16,6 +16,7 @@
 #include "cotrans/comm/messages.hpp"
 #include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "cotrans/sim/plant.hpp"
 #include "cotrans/sim/team_configuration.hpp"
 
 namespace cotrans {
@@ -154,6 +155,45 @@ VecT<double> passiveWrench(const Scenario& sc, RobotData& d, int i, const Eigen:
 /// status and fallback "passive".
 void recordPassive(AgentRunStats& st);
 
+/// The plant's test before robots without their agent's input follow their kept plans
+/// (docs/transport.md, "The plan keeper"): on the controllers' model (RK4 at the plant step, no
+/// mismatch), from the team state x, every robot follows its newest kept plan (the robots whose
+/// inputs arrived too, with the plans they sent) until the first of them runs out, and then every
+/// robot brakes (u = u_g - brake_gain v_O within its input and rate bounds, agent/fallback.hpp)
+/// until the team is at rest (every joint speed below kRest) or kMaxBrake seconds passed. The plans
+/// pass when every hard constraint holds at every predicted plant state against its true bound
+/// (checkHardConstraints) and the team came to rest. A plan is safe for as long as it lasts, but
+/// not necessarily afterwards: a plan made for a team in motion may end where nothing can stop
+/// it short of an obstacle, and the stop then starts too late. So a plan that fails this test is
+/// not followed: the robots without input stop at once, while their stop can still succeed.
+class BrakeCheck {
+ public:
+  static constexpr double kRest = 0.02;     ///< rad/s (or m/s): at rest below it
+  static constexpr double kMaxBrake = 4.0;  ///< s: the longest predicted brake
+  explicit BrakeCheck(const Scenario& sc);
+  /// u: the inputs applied over the last interval (the rate bounds start from them); passive:
+  /// one flag per robot (empty: none passive), a passive robot takes its passive torque;
+  /// max_plan: the plans are followed for at most that many instants (0: every robot brakes at
+  /// once).
+  bool plansThenBrakeHold(int j, const Eigen::VectorXd& x, const std::vector<VecT<double>>& u,
+                          const std::vector<PlantFallback>& plant_side,
+                          const std::vector<char>& passive = {}, int max_plan = 1 << 30);
+  /// The last test: the first breach predicted (empty when none), and the predicted instants on
+  /// plans and braking.
+  const ConstraintReport& lastReport() const { return report_; }
+  int planInstants() const { return plan_instants_; }
+  double brakeSeconds() const { return brake_s_; }
+
+ private:
+  const Scenario& sc_;
+  Rk4TeamPlant plant_;
+  TeamData td_;
+  std::vector<CoupledAgentData> cd_;
+  ConstraintReport report_;
+  int plan_instants_ = 0;
+  double brake_s_ = 0.0;
+};
+
 /// What the plant applies at instant j to the robots without their agent's input, decided for
 /// the team rather than robot by robot (docs/transport.md, "The plan keeper"). A rigidly
 /// coupled team cannot have one robot follow its kept plan while another stops: each planned
@@ -161,9 +201,14 @@ void recordPassive(AgentRunStats& st);
 /// every robot without input still has one; as soon as one of them has none, all of them stop
 /// (each its own stop, else the brake) and their kept plans are dropped. missing[i] != 0 marks
 /// robot i; kinds[i] receives what was applied to it (left as it was for the others).
-void applyPlantFallbacks(int j, const Eigen::VectorXd& x, const std::vector<char>& missing,
+/// With `check`, the kept plans must also pass check->plansThenBrakeHold (above; `passive` as
+/// there), else the robots without input stop at once, unless braking at once is predicted to
+/// breach a constraint sooner than the plans (then the plans are followed and the test is made
+/// again at the next instant). Returns whether the check refused the kept plans.
+bool applyPlantFallbacks(int j, const Eigen::VectorXd& x, const std::vector<char>& missing,
                          std::vector<PlantFallback>& plant_side, std::vector<VecT<double>>& u,
-                         std::vector<PlantFallback::Kind>& kinds);
+                         std::vector<PlantFallback::Kind>& kinds, BrakeCheck* check = nullptr,
+                         const std::vector<char>& passive = {});
 
 /// "plan-keeper", "plant-stop" or "plant-brake" (solves.csv's fallback column).
 const char* toString(PlantFallback::Kind k);
