@@ -265,6 +265,28 @@ TEST(ClosedLoop, StopRequestEndsTheRunAtASamplingInstant) {
   EXPECT_LE(r.samples.back().t, 2 * sc.dt + 1e-12);
 }
 
+// The stall as the team approaches the obstacle at 1.2 m/s (t = 1.0-1.3 s). The leader's last
+// plan (horizon 0.5 s) ends heading for the obstacle; followed to its end, the stop began too
+// late and the object entered the obstacle (clearance -0.067 m with the stall at 1.0 s, before
+// BrakeCheck). The plant now refuses such a plan and stops the team at once, or follows the
+// plan while stopping at once would breach sooner: every hard constraint holds.
+TEST(ClosedLoop, StalledLeaderNearTheObstacleIsStoppedWhileItCanBe) {
+  for (const double at : {1.0, 1.1, 1.2, 1.3}) {
+    Scenario sc = paperScenario();
+    sc.duration = 4.0;
+    ClosedLoopOptions opt;
+    opt.solver = "sqp-rti";
+    opt.stall.agent = 0;
+    opt.stall.at_s = at;
+    opt.stall.for_s = 1.0;
+    const RunResult r = runDecentralized(sc, opt);
+    ASSERT_FALSE(r.plant_failed) << r.plant_error;
+    EXPECT_TRUE(r.constraints.allHeld()) << "stall at " << at << " s";
+    EXPECT_GT(r.min_obstacle_clearance_m, 0.0) << at;
+    if (at == 1.0) EXPECT_GE(r.transport.kept_plans_refused, 1);
+  }
+}
+
 // the stall fault (issue 16): the leader's inputs do not reach the plant during [2 s, 3 s).
 // The plant applies the leader's last plan (made at t = 1.9 s) shifted while it lasts, then
 // stops the robot with its own FHOCP (the brake only if that solve failed); the followers read

@@ -138,5 +138,65 @@ TEST(PlantFallback, TheTeamStopsTogetherWhenOneRobotWithoutInputHasNoPlan) {
   EXPECT_THROW(applyPlantFallbacks(13, x, {1, 0}, side, u, kinds), std::invalid_argument);
 }
 
+// The plant's test of kept plans (BrakeCheck): the same plans, pushing the object along +x for
+// four instants, pass with the obstacle far away and fail when the obstacle is close enough
+// ahead that the team, once the plans end, cannot be braked short of it (although the start is
+// clear); with no plans at all the team at rest passes at once.
+TEST(BrakeCheck, PlansThatEndTooCloseToAnObstacleToBrakeAreRefused) {
+  Scenario sc = paperScenario();
+  const int N = sc.team.agents();
+  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  TeamData td(sc.team);
+  std::vector<VecT<double>> u(static_cast<std::size_t>(N));
+  std::vector<PlantFallback> side;
+  Eigen::Vector3d p_O = Eigen::Vector3d::Zero();
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    CoupledAgentData d(sc.agents[ui]);
+    const int n = sc.team.robots[ui].nq();
+    computeCoupledTerms(sc.agents[ui], d, x.segment(sc.team.stateOffset(i), n),
+                        x.segment(sc.team.stateOffset(i) + n, n));
+    u[ui] = d.grasp.J_Oi.transpose().lu().solve(d.gt);  // holds the team at rest
+    if (i == 0) p_O = d.grasp.p_O;
+    side.emplace_back(sc, i);
+  }
+  {
+    BrakeCheck check(sc);
+    EXPECT_TRUE(check.plansThenBrakeHold(0, x, u, side)) << "no plans: at rest already";
+    EXPECT_EQ(check.planInstants(), 0);
+  }
+  for (int i = 0; i < N; ++i) {
+    VecT<double> push = u[static_cast<std::size_t>(i)];
+    push(0) += 4.0;
+    side[static_cast<std::size_t>(i)].keep(0, std::vector<VecT<double>>(4, push));
+  }
+  auto checkWithObstacleAt = [&](double ahead, double& clearance_at_start) {
+    sc.obstacles.front().center = p_O + Eigen::Vector3d(ahead, 0.0, 0.0);
+    ConstraintReport start;
+    checkHardConstraints(sc, td, x, 0.0, start);
+    clearance_at_start = start.allHeld() ? 1.0 : -1.0;
+    BrakeCheck check(sc);
+    const bool ok = check.plansThenBrakeHold(0, x, u, side);
+    EXPECT_EQ(check.planInstants(), 4);
+    if (!ok) {
+      EXPECT_FALSE(check.lastReport().allHeld());
+      if (!check.lastReport().allHeld())
+        EXPECT_EQ(check.lastReport().violations.front().kind, ConstraintKind::kObstacleClearance);
+    }
+    return ok;
+  };
+  double clear = 0.0;
+  EXPECT_TRUE(checkWithObstacleAt(20.0, clear));
+  EXPECT_GT(clear, 0.0);
+  EXPECT_FALSE(checkWithObstacleAt(1.6, clear));
+  EXPECT_GT(clear, 0.0) << "the start itself is clear";
+  // applyPlantFallbacks with the check: the robots without input do not start on such plans
+  std::vector<PlantFallback::Kind> kinds(static_cast<std::size_t>(N),
+                                         PlantFallback::Kind::kPlanKeeper);
+  BrakeCheck check(sc);
+  EXPECT_TRUE(applyPlantFallbacks(0, x, {1, 0, 0}, side, u, kinds, &check));
+  EXPECT_NE(kinds[0], PlantFallback::Kind::kPlanKeeper);
+}
+
 }  // namespace
 }  // namespace cotrans
