@@ -171,6 +171,14 @@ AgentStepResult AgentController::step() {
       plan_.w = shifted(ocp, plan_.w);
       ++plan_age_;
       r.u = plan_.w.segment(ocp.inputIndex(0), m);
+      // within the rate bound around the input applied last: a no-op while the plan was
+      // applied in sequence, a clip when the plant applied another input (its plan keeper)
+      const AgentOcpSettings& st = ocp.settings();
+      const double step = st.du_max * st.dt;
+      const VecT<double>& u_prev = ocp.input().u_prev;
+      if (std::isfinite(step) && u_prev.size() == m)
+        for (int c = 0; c < m; ++c) r.u(c) = std::clamp(r.u(c), u_prev(c) - step, u_prev(c) + step);
+      r.u = r.u.cwiseMax(-st.u_max).cwiseMin(st.u_max);
       r.fallback_kind = FallbackKind::kShiftedPlan;
     } else {
       r.u = safeBrake(brakeInput());

@@ -283,7 +283,9 @@ TEST(ClosedLoop, StalledLeaderNearTheObstacleIsStoppedWhileItCanBe) {
     ASSERT_FALSE(r.plant_failed) << r.plant_error;
     EXPECT_TRUE(r.constraints.allHeld()) << "stall at " << at << " s";
     EXPECT_GT(r.min_obstacle_clearance_m, 0.0) << at;
-    if (at == 1.0) EXPECT_GE(r.transport.kept_plans_refused, 1);
+    if (at == 1.0) {
+      EXPECT_GE(r.transport.kept_plans_refused, 1);
+    }
   }
 }
 

@@ -180,8 +180,9 @@ TEST(BrakeCheck, PlansThatEndTooCloseToAnObstacleToBrakeAreRefused) {
     EXPECT_EQ(check.planInstants(), 4);
     if (!ok) {
       EXPECT_FALSE(check.lastReport().allHeld());
-      if (!check.lastReport().allHeld())
+      if (!check.lastReport().allHeld()) {
         EXPECT_EQ(check.lastReport().violations.front().kind, ConstraintKind::kObstacleClearance);
+      }
     }
     return ok;
   };
