@@ -485,6 +485,20 @@ if(COTRANS_WITH_DDS)
   cotrans_summary_checks(cotrans_dds_paced_stall ${_dir}/summary.json
     apps.dds_paced_stalled_leader_acceptance=acceptance.json
     apps.dds_paced_stalled_leader_kept_plan=dds_paced_stall.json)
+  # real time (not paced), the leader stalled for 2 s from t = 1 s, as the team heads for the
+  # obstacle at 1.2 m/s: its last plan ends where the team cannot be braked short of the
+  # obstacle, so the plant refuses it and stops the team at once (BrakeCheck; before it, the
+  # object entered the obstacle, clearance -0.067 m in process)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_stall_near_obstacle)
+  add_test(NAME apps.dds_stalled_leader_near_obstacle_run
+    COMMAND cotrans_cli run ${_dds_common} --duration 20 --domain 40 --speed-margin 0.06
+            --stall-agent 1 --stall-at 1 --stall-for 2 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_stalled_leader_near_obstacle_run PROPERTIES TIMEOUT 300
+    FIXTURES_SETUP cotrans_dds_stall_near_obstacle)
+  cotrans_summary_checks(cotrans_dds_stall_near_obstacle ${_dir}/summary.json
+    apps.dds_stalled_leader_near_obstacle_acceptance=acceptance.json
+    apps.dds_stalled_leader_near_obstacle_refused=dds_stall_near_obstacle.json)
+
   # real time (not paced), the lowest-priority follower stalled for 1 s from t = 2 s: nobody
   # reads its predictions, the plant's state says its robot was stopped, so the team holds; the
   # plant does not wait for the stalled input
@@ -733,6 +747,8 @@ if(COTRANS_WITH_DDS)
     apps.dds_interrupt_shuts_the_team_down
     apps.dds_paced_stalled_leader_run apps.dds_paced_stalled_leader_acceptance
     apps.dds_paced_stalled_leader_kept_plan
+    apps.dds_stalled_leader_near_obstacle_run apps.dds_stalled_leader_near_obstacle_acceptance
+    apps.dds_stalled_leader_near_obstacle_refused
     apps.dds_stalled_follower_run apps.dds_stalled_follower_acceptance
     apps.dds_stalled_follower_held
     apps.dds_paced_slowed_leader_run apps.dds_paced_slowed_leader_acceptance
