@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# Regenerates the figures and numbers shown in README.md from the default run:
+# Regenerates the figures and numbers of docs/measurements.md (and README.md's GIF) from the
+# default run:
 #   bash tools/make_readme_figures.sh [path/to/cotrans]
 # It runs `cotrans` (the paper scenario, decentralized), the centralized run, `cotrans bench` and
 # the MuJoCo run with its video (`run --plant mujoco --video`) in a scratch
-# directory, copies the figures README.md shows into docs/figures/ and prints the summaries.
+# directory, copies the figures docs/measurements.md shows into docs/figures/ and prints the
+# summaries.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bin="${1:-$root/build/release/bin/cotrans}"
