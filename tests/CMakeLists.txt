@@ -128,6 +128,16 @@ add_test(NAME install.find_package_consumer
     -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 900)
+# README.md's C++ example (its first ```cmake and ```cpp blocks) built the same way against the
+# installed package and run: it exits 0 only when the paper team converged with every hard
+# constraint held
+add_test(NAME install.readme_example
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme_example
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_readme_example.cmake)
+set_tests_properties(install.readme_example PROPERTIES TIMEOUT 900)
 
 # issue 17: an independent participant that publishes forged samples to a running team (the
 # idlc-generated C types through Cyclone's C API only; used by tests/apps/dds_forged.sh)
@@ -138,7 +148,7 @@ if(COTRANS_WITH_DDS)
   add_executable(record_samples ${PROJECT_SOURCE_DIR}/tools/record_samples.cpp)
   target_link_libraries(record_samples PRIVATE cotrans_dds cotrans_warnings)
 endif()
-cotrans_tier(long install.find_package_consumer)
+cotrans_tier(long install.find_package_consumer install.readme_example)
 
 # Sanitizers (CONTRIBUTING.md, "Sanitizers and fuzzing"): each test configures the preset into a
 # tree of its own under this build, builds cotrans_tests there with clang at -O1 (g++ took three

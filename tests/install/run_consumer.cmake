@@ -1,5 +1,9 @@
 # Installs the built tree to a scratch prefix, then configures, builds and runs a separate
-# project that uses find_package(cotrans). Fails on any error.
+# project that uses find_package(cotrans). Fails on any error. CONSUMER_EXE: the consumer's
+# executable (default consumer); run_readme_example.cmake includes this with its own.
+if(NOT DEFINED CONSUMER_EXE)
+  set(CONSUMER_EXE consumer)
+endif()
 file(REMOVE_RECURSE ${WORK_DIR})
 set(prefix ${WORK_DIR}/prefix)
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${prefix}
@@ -17,7 +21,7 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIAB
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "consumer build failed: ${rc}")
 endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+execute_process(COMMAND ${WORK_DIR}/build/${CONSUMER_EXE} RESULT_VARIABLE rc OUTPUT_VARIABLE out)
 message(STATUS "${out}")
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "consumer run failed: ${rc}")
