@@ -15,6 +15,7 @@
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/model/team.hpp"
 #include "cotrans/ocp/agent_ocp.hpp"
+#include "cotrans/sim/decentralized_agent.hpp"
 
 namespace cotrans {
 namespace {
@@ -181,6 +182,34 @@ void BM_TeamStepRK4(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_TeamStepRK4);
+
+// The plant's test of kept plans (BrakeCheck, docs/transport.md "The plan keeper") on the
+// paper's team at rest: every robot pushes the object along +x for four instants, then the team
+// brakes to rest (about 2 s: 210 predicted plant steps with every hard constraint checked).
+// Compare with BM_TeamStepRK4 of the same run (one plant step is 10 of those).
+void BM_BrakeCheck(benchmark::State& st) {
+  const Scenario sc = paperScenario();
+  const int N = sc.team.agents();
+  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  std::vector<VecT<double>> u(static_cast<std::size_t>(N));
+  std::vector<PlantFallback> side;
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    CoupledAgentData d(sc.agents[ui]);
+    const int n = sc.team.robots[ui].nq();
+    computeCoupledTerms(sc.agents[ui], d, x.segment(sc.team.stateOffset(i), n),
+                        x.segment(sc.team.stateOffset(i) + n, n));
+    u[ui] = d.grasp.J_Oi.transpose().lu().solve(d.gt);
+    side.emplace_back(sc, i);
+    VecT<double> push = u[ui];
+    push(0) += 4.0;
+    side.back().keep(0, std::vector<VecT<double>>(4, push));
+  }
+  BrakeCheck check(sc);
+  for (auto _ : st) benchmark::DoNotOptimize(check.plansThenBrakeHold(0, x, u, side));
+  st.counters["plant_steps"] = (check.planInstants() * sc.dt + check.brakeSeconds()) / sc.plant_dt;
+}
+BENCHMARK(BM_BrakeCheck)->Unit(benchmark::kMillisecond);
 
 // signed distance of the clearance pairs of the paper's start: every agent volume and the object
 // against the obstacle, and every pair of volumes of different agents (time per pair);
