@@ -348,7 +348,6 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
   };
   std::map<int, int> dead_since;
   bool safe_stop = false;
-  int cfg_since = 0;  // the instant this agent took its current configuration
   auto takePredictions = [&] {
     std::vector<Prediction> ps = predictions.take();
     for (const Prediction& p : ps)
@@ -469,25 +468,23 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       for (auto it = dead_since.begin(); it != dead_since.end();)
         it = cfg.isLive(it->first) ? std::next(it) : dead_since.erase(it);
       if (!changed) return;
-      cfg_since = j;
       agent.reconfigure(cfg, makeSolver(o.solver, sc.solver), state->x);
       std::cerr << who << ": t = " << t << " s: team configuration " << cfg.describe() << "\n"
                 << std::flush;
     };
-    // failover: a live agent whose prediction writer lost its liveliness is dead; in real time
-    // also one whose newest prediction of the current epoch is older than max_prediction_age,
-    // counted from the switch to it at the earliest (a rejoined agent's first solve is cold)
+    // failover: a live agent whose prediction writer lost its liveliness is dead. Not one whose
+    // predictions are merely old: unpaced, simulated time runs as fast as the agents answer, and
+    // a few instants of silence are a few ms of delivery jitter or a run of dropped samples (with
+    // that rule, --drop 0.5 made 12 false failovers in 20 s and broke the arm-speed bound; a
+    // lagging transport once made a live follower "dead" in the middle of the obstacle passage).
+    // A live but silent agent holds the team by the fallback rules until it answers again.
     auto noticeDeaths = [&] {
       if (!o.failover) return;
       const TeamConfiguration& cfg = agent.configuration();
       const std::set<int> gone = predictions.notAliveSenders();
       for (const int l : cfg.live) {
         if (l == id || dead_since.count(l)) continue;
-        bool dead = gone.count(l) > 0;
-        const Prediction* p = inbox.of(l);
-        if (!o.lockstep && p && p->configuration.epoch >= cfg.epoch &&
-            j - std::max(p->sample, cfg_since) > o.max_prediction_age)
-          dead = true;
+        const bool dead = gone.count(l) > 0;
         if (dead) dead_since[l] = j;
       }
     };

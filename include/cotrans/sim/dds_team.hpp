@@ -54,8 +54,8 @@ struct DdsTeamOptions {
   /// time as above (the plant waits for the inputs).
   double pace = 0.0;
   /// Leader failover over DDS (docs/transport.md, "Failover"): an agent whose prediction writer
-  /// lost its liveliness (real time also: whose newest prediction is older than
-  /// max_prediction_age) is dropped from the team configuration at the next sampling instant, the
+  /// lost its liveliness (only that: a live agent whose predictions are late holds the team by the
+  /// fallback rules) is dropped from the team configuration at the next sampling instant, the
   /// next agent by priority leading if it led, its robot passive; every process switches to the
   /// highest epoch it has seen, at a sampling instant; an agent that finds itself passive in it
   /// (a restarted process) rejoins as the lowest-priority follower. Off: a dead agent holds the
