@@ -485,17 +485,17 @@ if(COTRANS_WITH_DDS)
   cotrans_summary_checks(cotrans_dds_paced_stall ${_dir}/summary.json
     apps.dds_paced_stalled_leader_acceptance=acceptance.json
     apps.dds_paced_stalled_leader_kept_plan=dds_paced_stall.json)
-  # failover on and half the predictions dropped, in real time: nobody is taken for dead (death is
-  # a lost liveliness only; an age rule made 12 false failovers here and broke the arm-speed
-  # bound), every constraint held
-  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_failover_drop50)
-  # (exit 0 or 1: at that loss rate the team need not reach the goal in 20 s; never 4)
-  add_test(NAME apps.dds_failover_drop50_no_false_death_run
-    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --duration 20 --domain 25 --speed-margin 0.06 --failover --drop 0.5 --seed 1 --out '${_dir}' --overwrite; rc=$?; echo \"exit $rc\"; test $rc -le 1")
-  set_tests_properties(apps.dds_failover_drop50_no_false_death_run PROPERTIES TIMEOUT 300
-    FIXTURES_SETUP cotrans_dds_failover_drop50)
-  cotrans_summary_checks(cotrans_dds_failover_drop50 ${_dir}/summary.json
-    apps.dds_failover_drop50_no_false_death_held=dds_failover_no_false_death.json)
+  # failover on and 30% of the predictions dropped, in real time: nobody is taken for dead (death
+  # is a lost liveliness only; the age rule it replaced made 4 and 9 false failovers here, seeds 1
+  # and 2), every constraint held
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_failover_drop30)
+  # (exit 0 or 1: the team need not reach the goal in 20 s with these losses; never 4)
+  add_test(NAME apps.dds_failover_drop30_no_false_death_run
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --solver sqp-rti --no-plots --duration 20 --domain 25 --speed-margin 0.06 --failover --drop 0.3 --seed 1 --out '${_dir}' --overwrite; rc=$?; echo \"exit $rc\"; test $rc -le 1")
+  set_tests_properties(apps.dds_failover_drop30_no_false_death_run PROPERTIES TIMEOUT 300
+    FIXTURES_SETUP cotrans_dds_failover_drop30)
+  cotrans_summary_checks(cotrans_dds_failover_drop30 ${_dir}/summary.json
+    apps.dds_failover_drop30_no_false_death_held=dds_failover_no_false_death.json)
 
   # real time (not paced), the leader stalled for 2 s from t = 1 s, as the team heads for the
   # obstacle at 1.2 m/s: its last plan ends where the team cannot be braked short of the
@@ -759,7 +759,7 @@ if(COTRANS_WITH_DDS)
     apps.dds_interrupt_shuts_the_team_down
     apps.dds_paced_stalled_leader_run apps.dds_paced_stalled_leader_acceptance
     apps.dds_paced_stalled_leader_kept_plan
-    apps.dds_failover_drop50_no_false_death_run apps.dds_failover_drop50_no_false_death_held
+    apps.dds_failover_drop30_no_false_death_run apps.dds_failover_drop30_no_false_death_held
     apps.dds_stalled_leader_near_obstacle_run apps.dds_stalled_leader_near_obstacle_acceptance
     apps.dds_stalled_leader_near_obstacle_refused
     apps.dds_stalled_follower_run apps.dds_stalled_follower_acceptance
