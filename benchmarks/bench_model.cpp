@@ -199,7 +199,7 @@ void BM_BrakeCheck(benchmark::State& st) {
     const int n = sc.team.robots[ui].nq();
     computeCoupledTerms(sc.agents[ui], d, x.segment(sc.team.stateOffset(i), n),
                         x.segment(sc.team.stateOffset(i) + n, n));
-    u[ui] = d.grasp.J_Oi.transpose().lu().solve(d.gt);
+    u[ui] = gravityCompensatingInput(d);
     side.emplace_back(sc, i);
     VecT<double> push = u[ui];
     push(0) += 4.0;

@@ -30,7 +30,7 @@ VecT<double> AgentController::brakeInput() {
   const VecX<double>& x0 = ocp.input().x0;
   computeCoupledTerms(ocp.model(), *data_, x0.head(n), x0.tail(n));
   const AgentOcpSettings& st = ocp.settings();
-  const VecT<double> u_g = data_->grasp.J_Oi.transpose().lu().solve(data_->gt);
+  const VecT<double> u_g = gravityCompensatingInput(*data_);
   has_plan_ = false;  // the next solve starts from the measured state
   return cotrans::brakingInput(u_g, data_->grasp.v_O, ocp.input().u_prev, st.u_max,
                                st.du_max * st.dt, st.brake_gain);
@@ -159,26 +159,20 @@ AgentStepResult AgentController::step() {
       // and onto the rate bound around the applied input (hard in recovery, to tolerance)
       r.fallback = true;
       r.fallback_kind = FallbackKind::kRecovery;
-      const double step = st.du_max * st.dt;
-      const VecT<double>& u_prev = ocp.input().u_prev;
-      if (std::isfinite(step))
-        for (int c = 0; c < m; ++c) r.u(c) = std::clamp(r.u(c), u_prev(c) - step, u_prev(c) + step);
+      r.u = withinInputSet(r.u, ocp.input().u_prev, st.u_max, st.du_max * st.dt);
+    } else {
+      r.u = r.u.cwiseMax(-st.u_max).cwiseMin(st.u_max);
     }
-    r.u = r.u.cwiseMax(-st.u_max).cwiseMin(st.u_max);
   } else {
     r.fallback = true;
     if (has_plan_ && plan_age_ + 1 < ocp.settings().horizon) {
       plan_.w = shifted(ocp, plan_.w);
       ++plan_age_;
-      r.u = plan_.w.segment(ocp.inputIndex(0), m);
-      // within the rate bound around the input applied last: a no-op while the plan was
-      // applied in sequence, a clip when the plant applied another input (its plan keeper)
+      // within U_i around the input applied last: a no-op while the plan was applied in
+      // sequence, a clip when the plant applied another input (its plan keeper)
       const AgentOcpSettings& st = ocp.settings();
-      const double step = st.du_max * st.dt;
-      const VecT<double>& u_prev = ocp.input().u_prev;
-      if (std::isfinite(step) && u_prev.size() == m)
-        for (int c = 0; c < m; ++c) r.u(c) = std::clamp(r.u(c), u_prev(c) - step, u_prev(c) + step);
-      r.u = r.u.cwiseMax(-st.u_max).cwiseMin(st.u_max);
+      r.u = withinInputSet(plan_.w.segment(ocp.inputIndex(0), m), ocp.input().u_prev, st.u_max,
+                           st.du_max * st.dt);
       r.fallback_kind = FallbackKind::kShiftedPlan;
     } else {
       r.u = safeBrake(brakeInput());

@@ -78,7 +78,7 @@ CentralizedStepResult CentralizedController::step() {
     CoupledAgentData& d = data_[ui];
     computeCoupledTerms(agents_[ui], d, X0.segment(team.stateOffset(i), n),
                         X0.segment(team.stateOffset(i) + n, n));
-    const VecT<double> u_g = d.grasp.J_Oi.transpose().lu().solve(d.gt);
+    const VecT<double> u_g = gravityCompensatingInput(d);
     r.U.segment(i * m, m) =
         brakingInput(u_g, d.grasp.v_O, VecT<double>(ocp.input().U_prev.segment(i * m, m)), st.u_max,
                      st.du_max * st.dt, st.brake_gain);

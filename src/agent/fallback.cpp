@@ -27,6 +27,16 @@ Eigen::VectorXd shiftPlan(const Eigen::VectorXd& w, int horizon, int nx, int nu)
   return s;
 }
 
+VecT<double> withinInputSet(VecT<double> u, const VecT<double>& u_prev,
+                            const Eigen::VectorXd& u_max, double rate_step) {
+  for (Eigen::Index c = 0; c < u.size(); ++c) {
+    if (std::isfinite(rate_step))
+      u(c) = std::clamp(u(c), u_prev(c) - rate_step, u_prev(c) + rate_step);
+    if (c < u_max.size()) u(c) = std::clamp(u(c), -u_max(c), u_max(c));
+  }
+  return u;
+}
+
 VecT<double> brakingInput(const VecT<double>& u_g, const VecT<double>& v_O,
                           const VecT<double>& u_prev, const Eigen::VectorXd& u_max,
                           double rate_step, double brake_gain) {

@@ -931,7 +931,7 @@ void AgentOcp::updateInputReference() {
   if (!settings_.gravity_compensated_cost) return;
   const int n = model_.nq();
   computeCoupledTerms(model_, *d_, input_.x0.head(n), VecJ<double>::Zero(n));
-  input_.u_ref = d_->grasp.J_Oi.transpose().lu().solve(d_->gt);
+  input_.u_ref = gravityCompensatingInput(*d_);
 }
 
 VecE<double> AgentOcp::errorOf(const VecX<double>& x) {

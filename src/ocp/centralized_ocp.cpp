@@ -479,7 +479,7 @@ void CentralizedOcp::updateInputReference() {
     CoupledAgentData& d = impl_->coupled[ui];
     computeCoupledTerms(agents_[ui], d, input_.X0.segment(team_.stateOffset(i), n),
                         VecJ<double>::Zero(n));
-    input_.U_ref.segment(i * m_, m_) = d.grasp.J_Oi.transpose().lu().solve(d.gt);
+    input_.U_ref.segment(i * m_, m_) = gravityCompensatingInput(d);
   }
 }
 

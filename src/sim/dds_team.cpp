@@ -889,7 +889,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         recordStatus(it->second, res.agents[ui], res.transport);
         u[ui] = it->second.u;
         applied[ui] = 0;
-        plant_side[ui].keep(j, std::move(it->second.u_plan));
+        // (its plan is kept: above, before the fallbacks)
         hold = hold || it->second.fallback == kHold;
         continue;
       }

@@ -266,13 +266,7 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
   if (dgain > 0.0) {
     // the compensated input u - w stays in the set U_i: its rate from the input applied last
     // (the OCP bounds the model input's rate, and w changes between samples), then its box
-    const AgentOcpSettings& st = settings;
-    VecT<double> v = r.u - w_hat_;
-    const double step = st.du_max * st.dt;
-    if (std::isfinite(step))
-      for (Eigen::Index c = 0; c < v.size(); ++c)
-        v(c) = std::clamp(v(c), u_applied(c) - step, u_applied(c) + step);
-    u_ = v.cwiseMax(-st.u_max).cwiseMin(st.u_max);
+    u_ = withinInputSet(r.u - w_hat_, u_applied, settings.u_max, settings.du_max * settings.dt);
     u_model_ = u_ + w_hat_;
   }
   return r;
@@ -309,21 +303,20 @@ AgentStepResult DecentralizedAgent::brake(const Eigen::VectorXd& x) {
 
 PlantFallback::PlantFallback(const Scenario& sc, int id) : sc_(sc), id_(id) {}
 
+void PlantFallback::followPlan(int j, VecT<double>& u) const {
+  const VecT<double>* planned = keeper_.inputAt(j);
+  if (planned == nullptr)
+    throw std::logic_error("PlantFallback::followPlan: no plan for instant j");
+  // within U_i around the input applied last: a no-op along one plan (its inputs keep the rate
+  // bound from each other), a clip when a newer plan (a late input's) replaces the one followed
+  const AgentOcpSettings& st = sc_.settingsOf(id_);
+  u = withinInputSet(*planned, u, st.u_max, st.du_max * st.dt);
+}
+
 PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<double>& u,
                                          bool allow_plan) {
-  const VecT<double>* planned = allow_plan ? keeper_.inputAt(j) : nullptr;
-  if (planned) {
-    // within the set U_i around the input applied last: a no-op along one plan (its inputs
-    // keep the rate bound from each other), a clip when a newer plan (a late input's) replaces
-    // the one the robot was following
-    const AgentOcpSettings& st = sc_.settingsOf(id_);
-    const double step = st.du_max * st.dt;
-    VecT<double> v = *planned;
-    for (Eigen::Index c = 0; c < v.size(); ++c) {
-      if (std::isfinite(step)) v(c) = std::clamp(v(c), u(c) - step, u(c) + step);
-      if (c < st.u_max.size()) v(c) = std::clamp(v(c), -st.u_max(c), st.u_max(c));
-    }
-    u = v;
+  if (allow_plan && hasPlan(j)) {
+    followPlan(j, u);
     return Kind::kPlanKeeper;
   }
   // a stop starts: the plans kept so far (and late ones made before now) assumed no stop
@@ -350,6 +343,7 @@ BrakeCheck::BrakeCheck(const Scenario& sc) : sc_(sc), plant_(sc.team), td_(sc.te
   for (const CoupledAgentModel& a : sc.agents) cd_.emplace_back(a);
 }
 
+// A fallback's computation (only at instants with a robot without input): it allocates.
 bool BrakeCheck::plansThenBrakeHold(int j, const Eigen::VectorXd& x,
                                     const std::vector<VecT<double>>& u,
                                     const std::vector<PlantFallback>& plant_side,
@@ -382,23 +376,17 @@ bool BrakeCheck::plansThenBrakeHold(int j, const Eigen::VectorXd& x,
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       if (isPassive(i)) continue;
-      const AgentOcpSettings& st = sc_.settingsOf(i);
-      const double step = st.du_max * st.dt;
       const int n = team.robots[ui].nq();
       const int off = team.stateOffset(i);
       if (at_rest && xs.segment(off + n, n).cwiseAbs().maxCoeff() >= kRest) at_rest = false;
       if (!braking) {
-        VecT<double> w = *plant_side[ui].keeper().inputAt(j + k);
-        for (Eigen::Index c = 0; c < w.size(); ++c) {
-          if (std::isfinite(step)) w(c) = std::clamp(w(c), v[ui](c) - step, v[ui](c) + step);
-          if (c < st.u_max.size()) w(c) = std::clamp(w(c), -st.u_max(c), st.u_max(c));
-        }
-        v[ui] = w;
+        plant_side[ui].followPlan(j + k, v[ui]);
       } else {
+        const AgentOcpSettings& st = sc_.settingsOf(i);
         CoupledAgentData& d = cd_[ui];
         computeCoupledTerms(sc_.agents[ui], d, xs.segment(off, n), xs.segment(off + n, n));
-        const VecT<double> u_g = d.grasp.J_Oi.transpose().lu().solve(d.gt);
-        v[ui] = brakingInput(u_g, d.grasp.v_O, v[ui], st.u_max, step, st.brake_gain);
+        v[ui] = brakingInput(gravityCompensatingInput(d), d.grasp.v_O, v[ui], st.u_max,
+                             st.du_max * st.dt, st.brake_gain);
       }
     }
     if (at_rest) return true;

@@ -170,7 +170,7 @@ bool canCarry(const Scenario& sc, const TeamConfiguration& cfg, const Eigen::Vec
     const int n = a.nq();
     computeCoupledTerms(a, d, VecJ<double>(x.segment(team.stateOffset(i), n)),
                         VecJ<double>::Zero(n));
-    const VecT<double> u_g = d.grasp.J_Oi.transpose().lu().solve(d.gt);
+    const VecT<double> u_g = gravityCompensatingInput(d);
     const Eigen::VectorXd& u_max = sc.settingsOf(i).u_max;
     for (Eigen::Index c = 0; c < u_g.size() && c < u_max.size(); ++c)
       if (!(std::abs(u_g(c)) <= (1.0 - margin) * u_max(c))) {

@@ -156,7 +156,7 @@ TEST(BrakeCheck, PlansThatEndTooCloseToAnObstacleToBrakeAreRefused) {
     const int n = sc.team.robots[ui].nq();
     computeCoupledTerms(sc.agents[ui], d, x.segment(sc.team.stateOffset(i), n),
                         x.segment(sc.team.stateOffset(i) + n, n));
-    u[ui] = d.grasp.J_Oi.transpose().lu().solve(d.gt);  // holds the team at rest
+    u[ui] = gravityCompensatingInput(d);  // holds the team at rest
     if (i == 0) p_O = d.grasp.p_O;
     side.emplace_back(sc, i);
   }

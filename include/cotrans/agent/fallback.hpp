@@ -73,6 +73,13 @@ const char* toString(FallbackKind k);
 /// [x_1, u_1, ..., x_N, u_{N-1}, x_N]; trailing extra variables are kept.
 Eigen::VectorXd shiftPlan(const Eigen::VectorXd& w, int horizon, int nx, int nu);
 
+/// u within the input set U_i around u_prev, the input applied last: each component clipped to
+/// the rate bound u_prev +- rate_step (when finite), then to the box |u| <= u_max. A no-op along a
+/// plan applied in sequence; a clip where another input was applied meanwhile (the plant's plan
+/// keeper, a plan that replaces the one followed, the offset-free compensation).
+VecT<double> withinInputSet(VecT<double> u, const VecT<double>& u_prev,
+                            const Eigen::VectorXd& u_max, double rate_step);
+
 /// The braking input of one agent (see above): u_g the gravity-compensating wrench, v_O the
 /// object velocity this agent measures, u_prev the previous input, rate_step = h du_max.
 VecT<double> brakingInput(const VecT<double>& u_g, const VecT<double>& v_O,

@@ -62,6 +62,14 @@ struct CoupledAgentDataTpl {
 };
 using CoupledAgentData = CoupledAgentDataTpl<double>;
 
+/// u_g = J_Oi^{-T} g~_i: the task-space wrench that holds agent i and its share c_i of the object
+/// against gravity, at the state computeCoupledTerms last evaluated `d` at (the braking input's
+/// offset, agent/fallback.hpp, and the OCPs' input reference).
+template <class S>
+VecT<S> gravityCompensatingInput(const CoupledAgentDataTpl<S>& d) {
+  return d.grasp.J_Oi.transpose().lu().solve(d.gt);
+}
+
 /// M~_i, C~_i qd, g~_i at (q, qd) together with every robot and grasp term they use.
 template <class S, class VecQ, class VecQd>
 void computeCoupledTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, const VecQ& q,

@@ -137,6 +137,9 @@ class PlantFallback {
   /// With `allow_plan` false the robot stops (its stop, else the brake) even while its kept
   /// plan lasts, and the plan is dropped (applyPlantFallbacks).
   Kind apply(int j, const Eigen::VectorXd& x, VecT<double>& u, bool allow_plan = true);
+  /// Input j of the kept plan (hasPlan(j) must hold) within the input set U_i around u, the
+  /// input applied last (withinInputSet); u receives it.
+  void followPlan(int j, VecT<double>& u) const;
 
  private:
   const Scenario& sc_;
