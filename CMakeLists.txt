@@ -57,6 +57,7 @@ target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 find_package(Threads REQUIRED)
 add_library(cotrans
   src/common/parallel.cpp
+  src/common/text.cpp
   src/model/robot.cpp
   src/model/object.cpp
   src/model/grasp.cpp
@@ -67,6 +68,8 @@ add_library(cotrans
   src/model/mjcf.cpp
   src/model/mismatch.cpp
   src/model/paper_example.cpp
+  src/problem/spec_checker.cpp
+  src/problem/transport_problem.cpp
   src/solver/nlp.cpp
   src/solver/ipopt_solver.cpp
   src/solver/ocp_qp.cpp
@@ -77,12 +80,13 @@ add_library(cotrans
   src/agent/fallback.cpp
   src/agent/plan_keeper.cpp
   src/agent/centralized_controller.cpp
+  src/agent/controller_settings.cpp
   src/comm/validation.cpp
-  src/io/scenario.cpp
   src/io/results.cpp
   src/io/files.cpp
   src/io/scenario_yaml.cpp
   src/io/scenario_generator.cpp
+  src/sim/scenario.cpp
   src/sim/plant.cpp
   src/sim/decentralized_agent.cpp
   src/sim/team_configuration.cpp

@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "cotrans/common/math.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/model/coupled.hpp"
 #include "cotrans/model/coupled_jacobian.hpp"
@@ -189,16 +190,16 @@ BENCHMARK(BM_TeamStepRK4);
 // Compare with BM_TeamStepRK4 of the same run (one plant step is 10 of those).
 void BM_BrakeCheck(benchmark::State& st) {
   const Scenario sc = paperScenario();
-  const int N = sc.team.agents();
-  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  const int N = sc.team().agents();
+  const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   std::vector<VecT<double>> u(static_cast<std::size_t>(N));
   std::vector<PlantFallback> side;
   for (int i = 0; i < N; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    CoupledAgentData d(sc.agents[ui]);
-    const int n = sc.team.robots[ui].nq();
-    computeCoupledTerms(sc.agents[ui], d, x.segment(sc.team.stateOffset(i), n),
-                        x.segment(sc.team.stateOffset(i) + n, n));
+    CoupledAgentData d(sc.agents()[ui]);
+    const int n = sc.team().robots[ui].nq();
+    computeCoupledTerms(sc.agents()[ui], d, x.segment(sc.team().stateOffset(i), n),
+                        x.segment(sc.team().stateOffset(i) + n, n));
     u[ui] = gravityCompensatingInput(d);
     side.emplace_back(sc, i);
     VecT<double> push = u[ui];
@@ -207,7 +208,8 @@ void BM_BrakeCheck(benchmark::State& st) {
   }
   BrakeCheck check(sc);
   for (auto _ : st) benchmark::DoNotOptimize(check.plansThenBrakeHold(0, x, u, side));
-  st.counters["plant_steps"] = (check.planInstants() * sc.dt + check.brakeSeconds()) / sc.plant_dt;
+  st.counters["plant_steps"] =
+      (check.planInstants() * sc.dt() + check.brakeSeconds()) / sc.plant_dt();
 }
 BENCHMARK(BM_BrakeCheck)->Unit(benchmark::kMillisecond);
 

@@ -42,11 +42,11 @@
 #include <benchmark/benchmark.h>
 
 #include "cotrans/agent/fallback.hpp"
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/ocp/agent_ocp.hpp"
 #include "cotrans/ocp/centralized_ocp.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "cotrans/sim/scenario.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
 
@@ -163,7 +163,7 @@ class CapturingSolver final : public NlpSolver {
 
 Scenario twoAgentScenario() {
   // the paper's example without agent 3; the load shares 0.3 : 0.5 renormalized to sum to 1
-  ScenarioSpec spec = paperScenario().spec;
+  ScenarioSpec spec = paperScenario().spec();
   spec.name = "paper_two_agents";
   spec.agents.pop_back();
   const double total = spec.agents[0].load_share + spec.agents[1].load_share;
@@ -190,16 +190,17 @@ const Capture& capture(int n_agents, ControllerKind kind) {
   auto cap = std::make_unique<Capture>();
   cap->sc = scenarioWithAgents(n_agents);
   Scenario run = cap->sc;
-  run.duration = (instantSample(kInstants - 1) + 1) * run.dt;
-  const int na = run.team.agents();
+  run = run.edited(
+      [&](ScenarioSpec& e) { e.duration = (instantSample(kInstants - 1) + 1) * run.dt(); });
+  const int na = run.team().agents();
   cap->agents.resize(static_cast<std::size_t>(na));
   ClosedLoopOptions opt;
   opt.solver = "ipopt";
   opt.make_solver = [&](int agent) -> std::unique_ptr<NlpSolver> {
     if (kind == ControllerKind::kCentralized)
-      return std::make_unique<CapturingSolver>(run.solver, nullptr, &cap->central);
+      return std::make_unique<CapturingSolver>(run.solver(), nullptr, &cap->central);
     return std::make_unique<CapturingSolver>(
-        run.solver, &cap->agents[static_cast<std::size_t>(agent)], nullptr);
+        run.solver(), &cap->agents[static_cast<std::size_t>(agent)], nullptr);
   };
   const auto t0 = Clock::now();
   const RunResult r = runClosedLoop(run, kind, opt);
@@ -207,7 +208,7 @@ const Capture& capture(int n_agents, ControllerKind kind) {
   int failures = 0;
   for (const AgentRunStats& a : r.agents) failures += a.failures;
   std::fprintf(stderr, "[capture] %s %s: %.1f s simulated in %.1f s wall, %d solver failures%s\n",
-               cap->sc.name.c_str(),
+               cap->sc.name().c_str(),
                kind == ControllerKind::kCentralized ? "centralized" : "decentralized", r.sim_time_s,
                cap->capture_wall_s, failures, r.plant_failed ? " (PLANT FAILED)" : "");
   slot = std::move(cap);
@@ -293,7 +294,7 @@ struct Recorder {
 };
 
 std::unique_ptr<NlpSolver> solverFor(const std::string& name, const Scenario& sc) {
-  return makeSolver(name, sc.solver);
+  return makeSolver(name, sc.solver());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -307,7 +308,7 @@ struct AgentProblem {
 
 AgentProblem agentProblem(const Capture& cap, int agent) {
   AgentProblem p;
-  p.ocp = std::make_unique<AgentOcp>(cap.sc.agents[static_cast<std::size_t>(agent)],
+  p.ocp = std::make_unique<AgentOcp>(cap.sc.agents()[static_cast<std::size_t>(agent)],
                                      cap.sc.settingsOf(agent));
   const auto& m = cap.agents[static_cast<std::size_t>(agent)];
   for (int c = 0; c < kInstants; ++c) {
@@ -316,7 +317,8 @@ AgentProblem agentProblem(const Capture& cap, int agent) {
     p.inst.push_back(&it->second);
   }
   // the closed loop replaces the leader's P (lqrTerminalWeight); followers keep theirs
-  if (agent == 0 && cap.sc.leader.lqr_terminal_weight) p.ocp->setTerminalWeight(p.inst.front()->P);
+  if (agent == 0 && cap.sc.settingsOf(0).lqr_terminal_weight)
+    p.ocp->setTerminalWeight(p.inst.front()->P);
   return p;
 }
 
@@ -328,14 +330,14 @@ struct CentralProblem {
 CentralProblem centralProblem(const Capture& cap) {
   CentralProblem p;
   // as CentralizedController builds it
-  p.ocp = std::make_unique<CentralizedOcp>(cap.sc.team, cap.sc.agents, cap.sc.leader,
-                                           cap.sc.agent_settings);
+  p.ocp = std::make_unique<CentralizedOcp>(cap.sc.team(), cap.sc.agents(), cap.sc.settingsOf(0),
+                                           cap.sc.agentSettings());
   for (int c = 0; c < kInstants; ++c) {
     const auto it = cap.central.find(instantSample(c));
     if (it == cap.central.end()) throw std::runtime_error("capture: instant missing");
     p.inst.push_back(&it->second);
   }
-  if (cap.sc.leader.lqr_terminal_weight) p.ocp->setTerminalWeight(p.inst.front()->P);
+  if (cap.sc.settingsOf(0).lqr_terminal_weight) p.ocp->setTerminalWeight(p.inst.front()->P);
   return p;
 }
 
@@ -548,16 +550,16 @@ const HorizonProblem& horizonProblem(int N) {
   if (slot) return *slot;
   const auto t0 = Clock::now();
   auto hp = std::make_unique<HorizonProblem>();
-  ScenarioSpec spec = cap.sc.spec;
+  ScenarioSpec spec = cap.sc.spec();
   spec.horizon = N;
   hp->sc = buildScenario(spec, "bench_solvers:paper_N" + std::to_string(N));
   const AgentOcpSettings& os = hp->sc.settingsOf(0);
-  hp->ocp = std::make_unique<AgentOcp>(hp->sc.agents[0], os);
+  hp->ocp = std::make_unique<AgentOcp>(hp->sc.agents()[0], os);
   // the LQR terminal weight depends on h, Q, R and the goal only, not on N: the captured one
   hp->ocp->setTerminalWeight(cap.agents[0].begin()->second.P);
   const int N0 = cap.sc.settingsOf(0).horizon;
-  const int nx = hp->sc.agents[0].nx(), m = hp->sc.agents[0].m();
-  IpoptSolver ipopt(hp->sc.solver);
+  const int nx = hp->sc.agents()[0].nx(), m = hp->sc.agents()[0].m();
+  IpoptSolver ipopt(hp->sc.solver());
   AgentOcp& ocp = *hp->ocp;
   for (int c = 0; c < kInstants; ++c) {
     const AgentInstance& prev = cap.agents[0].at(instantSample(c) - 1);
@@ -652,7 +654,7 @@ void BM_Agents(benchmark::State& st, ControllerKind kind, const std::string& sol
       c = (c + 1) % kInstants;
     }
   } else {
-    const int na = cap.sc.team.agents();
+    const int na = cap.sc.team().agents();
     std::vector<AgentProblem> p;
     std::vector<std::unique_ptr<NlpSolver>> s;
     for (int i = 0; i < na; ++i) {
@@ -706,8 +708,7 @@ void BM_WholeRunPrefetch(benchmark::State& st) {
   const Scenario base = paperScenario();
   auto run = [&](bool prefetch) {
     Scenario sc = base;
-    sc.leader.prefetch = sc.follower.prefetch = prefetch;
-    for (AgentOcpSettings& a : sc.agent_settings) a.prefetch = prefetch;
+    sc = sc.withAgentSettingsEdited([&](int, AgentOcpSettings& a) { a.prefetch = prefetch; });
     ClosedLoopOptions opt;
     opt.solver = "sqp-rti";
     return runDecentralized(sc, opt);

@@ -115,6 +115,16 @@ add_test(NAME tests.every_test_has_a_tier
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tiers.cmake)
 cotrans_tier(unit tests.every_test_has_a_tier)
 
+# the layers point one way (CONTRIBUTING.md), and the check fails on an upward include
+add_test(NAME tests.layers_point_one_way
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+add_test(NAME tests.layer_check_catches_an_upward_include
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/data/layer-violation
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+set_tests_properties(tests.layer_check_catches_an_upward_include PROPERTIES
+  PASS_REGULAR_EXPRESSION "upward.hpp \\(model\\) includes the higher layer sim")
+cotrans_tier(unit tests.layers_point_one_way tests.layer_check_catches_an_upward_include)
+
 if(COTRANS_BUILD_APPS)
   add_subdirectory(apps)
 endif()

@@ -41,15 +41,15 @@ const char* typeName(RobotType t) {
 // `run` only builds it with --controller centralized.
 void buildRunnable(const Scenario& sc, const std::string& path,
                    std::vector<std::string>& warnings) {
-  const int N = sc.team.agents();
+  const int N = sc.team().agents();
   const std::string solver = RunOptions{}.solver;
   for (int i = 0; i < N; ++i) {
     const std::string ap = fmt::format("agents[{}]", i);
     try {
-      const DecentralizedAgent agent(sc, i, makeSolver(solver, sc.solver));
+      const DecentralizedAgent agent(sc, i, makeSolver(solver, sc.solver()));
     } catch (const std::exception& e) {
       const std::string what = e.what();
-      const bool lqr = i == 0 && sc.leader.lqr_terminal_weight &&
+      const bool lqr = i == 0 && sc.settingsOf(0).lqr_terminal_weight &&
                        (what.find("lqrTerminalWeight") != std::string::npos ||
                         what.find("terminal weight") != std::string::npos);
       throw ScenarioError(fmt::format(
@@ -65,16 +65,16 @@ void buildRunnable(const Scenario& sc, const std::string& path,
     const std::unique_ptr<Plant> plant = makeScenarioPlant(sc);
   } catch (const std::exception& e) {
     throw ScenarioError(fmt::format("{}: plant: `run` cannot build the plant (plant.type {}): {}",
-                                    path, sc.spec.plant.type, e.what()));
+                                    path, sc.spec().plant.type, e.what()));
   }
   try {
-    CentralizedController ctrl(sc.team, sc.agents, sc.leader, makeSolver(solver, sc.solver),
-                               sc.agent_settings);
-    if (sc.leader.lqr_terminal_weight) {
+    CentralizedController ctrl(sc.team(), sc.agents(), sc.settingsOf(0),
+                               makeSolver(solver, sc.solver()), sc.agentSettings());
+    if (sc.settingsOf(0).lqr_terminal_weight) {
       CentralizedOcp& ocp = ctrl.ocp();
       std::vector<VecJ<double>> qg;
       for (int i = 0; i < N; ++i) qg.push_back(goalConfiguration(sc, i));
-      const Eigen::VectorXd Xg = teamState(sc.team, qg);
+      const Eigen::VectorXd Xg = teamState(sc.team(), qg);
       ocp.input().X0 = Xg;
       ocp.updateInputReference();
       ocp.setTerminalWeight(centralizedLqrTerminalWeight(ocp, Xg, ocp.input().U_ref));
@@ -89,15 +89,15 @@ void buildRunnable(const Scenario& sc, const std::string& path,
 // kinematics) against the obstacles, and the agents against each other. A collision there is a
 // warning: the controllers stop short of it (the goal is not reached), the start is unaffected.
 void checkGoal(const Scenario& sc, std::vector<std::string>& warnings) {
-  const TeamModel& team = sc.team;
+  const TeamModel& team = sc.team();
   const ObjectModel& obj = team.object;
   const int N = team.agents();
-  const double clearance = sc.leader.clearance;
+  const double clearance = sc.settingsOf(0).clearance;
   std::vector<WorldEllipsoid<double>> obstacles;
-  for (const Ellipsoid& o : sc.obstacles) obstacles.push_back(toWorld<double>(o));
+  for (const Ellipsoid& o : sc.obstacles()) obstacles.push_back(toWorld<double>(o));
   Eigen::Vector3d p_O;
   Eigen::Matrix3d R_O;
-  poseFromObjectCoordinates(obj, sc.x_des, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(),
+  poseFromObjectCoordinates(obj, sc.x_des(), Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(),
                             p_O, R_O);
   const WorldEllipsoid<double> ov = objectVolume<double>(obj, p_O, R_O);
   auto judge = [&](double sigma, const std::string& who, const std::string& what) {
@@ -157,43 +157,43 @@ void checkGoal(const Scenario& sc, std::vector<std::string>& warnings) {
 
 int runCheck(const std::string& path) {
   const Scenario sc = loadScenarioFile(path);
-  const TeamModel& team = sc.team;
+  const TeamModel& team = sc.team();
   const ObjectModel& obj = team.object;
   const int N = team.agents();
   std::vector<std::string> warnings;
   buildRunnable(sc, path, warnings);
   checkGoal(sc, warnings);
-  fmt::print("scenario '{}' ({}): valid{}\n", sc.name, path,
+  fmt::print("scenario '{}' ({}): valid{}\n", sc.name(), path,
              warnings.empty() ? std::string() : fmt::format(", {} warning(s)", warnings.size()));
   for (const std::string& w : warnings) fmt::print("  warning: {}\n", w);
   fmt::print(
       "  {} agents, task dim m = {}, h = {:g} s, N = {} stages (T_p = {:g} s), duration {:g} s, "
       "plant step {:g} s, {} obstacle(s)\n",
-      N, team.m(), sc.dt, sc.leader.horizon, sc.leader.horizon * sc.dt, sc.duration, sc.plant_dt,
-      sc.obstacles.size());
+      N, team.m(), sc.dt(), sc.settingsOf(0).horizon, sc.settingsOf(0).horizon * sc.dt(),
+      sc.duration(), sc.plant_dt(), sc.obstacles().size());
   fmt::print("  object '{}': mass {} kg, start x_O = {}, goal x_O = {}\n", obj.name, obj.mass,
-             vec(sc.spec.object.start), vec(sc.x_des));
+             vec(sc.spec().object.start), vec(sc.x_des()));
 
   std::vector<std::vector<WorldEllipsoid<double>>> vols;
   for (int i = 0; i < N; ++i)
     vols.push_back(
-        volumesAt(team.robots[static_cast<std::size_t>(i)], sc.q0[static_cast<std::size_t>(i)]));
+        volumesAt(team.robots[static_cast<std::size_t>(i)], sc.q0()[static_cast<std::size_t>(i)]));
   for (int i = 0; i < N; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    const CoupledAgentModel& a = sc.agents[ui];
-    const AgentSpec& as = sc.spec.agents[ui];
+    const CoupledAgentModel& a = sc.agents()[ui];
+    const AgentSpec& as = sc.spec().agents[ui];
     const AgentOcpSettings& os = sc.settingsOf(i);
     fmt::print("agent {} '{}' ({}): {}, n = {}, c = {}, {} volumes\n", i + 1, a.robot.name,
                i == 0 ? "leader" : "follower", typeName(as.type), a.nq(), a.c, vols[ui].size());
-    fmt::print("  start q ({}) = {}\n", as.q ? "given" : "inverse kinematics", vec(sc.q0[ui]));
+    fmt::print("  start q ({}) = {}\n", as.q ? "given" : "inverse kinematics", vec(sc.q0()[ui]));
     fmt::print("  grasp ({}): p_EO = {}\n", as.grasp ? "given" : "derived from q",
                vec(a.grasp.p_EO));
     RobotData d(a.robot);
-    forwardKinematics(a.robot, d, sc.q0[ui]);
+    forwardKinematics(a.robot, d, sc.q0()[ui]);
     computeJacobian(a.robot, d);
     GraspKinematicsTpl<double> gk;
     computeGraspKinematics(a.robot, obj, a.grasp, d, VecJ<double>::Zero(a.nq()), gk);
-    VecT<double> e = gk.x_O - sc.spec.object.start;
+    VecT<double> e = gk.x_O - sc.spec().object.start;
     for (int r = 0; r < obj.m(); ++r)
       if (obj.taskRow(r) >= 3) e(r) = wrapAngle(e(r));
     fmt::print("  object pose from its kinematics x_O = {} (|x_O - start| = {:.2e})\n", vec(gk.x_O),
@@ -203,17 +203,17 @@ int runCheck(const std::string& path) {
                det - os.det_eps, os.det_eps);
     Eigen::Vector3d p_goal;
     Eigen::Matrix3d R_goal;
-    poseFromObjectCoordinates(obj, sc.x_des, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(),
+    poseFromObjectCoordinates(obj, sc.x_des(), Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(),
                               p_goal, R_goal);
     RobotData dg(a.robot);
-    const IkResult ik = inverseKinematics(a.robot, obj, a.grasp, p_goal, R_goal, sc.q0[ui], dg);
+    const IkResult ik = inverseKinematics(a.robot, obj, a.grasp, p_goal, R_goal, sc.q0()[ui], dg);
     forwardKinematics(a.robot, dg, ik.q);
     computeJacobian(a.robot, dg);
     fmt::print("  goal q (inverse kinematics) = {}, |det(J J^T)| there = {:.4f}\n", vec(ik.q),
                std::abs(manipulabilityDeterminant(dg)));
-    for (std::size_t j = 0; j < sc.obstacles.size(); ++j) {
+    for (std::size_t j = 0; j < sc.obstacles().size(); ++j) {
       double smin = std::numeric_limits<double>::infinity();
-      const WorldEllipsoid<double> ow = toWorld<double>(sc.obstacles[j]);
+      const WorldEllipsoid<double> ow = toWorld<double>(sc.obstacles()[j]);
       for (const auto& v : vols[ui]) smin = std::min(smin, ellipsoidSeparation<double>(v, ow));
       fmt::print("  min separation sigma to obstacle {}: {:.4f}\n", j + 1, smin);
     }
@@ -239,13 +239,13 @@ int runCheck(const std::string& path) {
   }
   Eigen::Vector3d p_O;
   Eigen::Matrix3d R_O;
-  poseFromObjectCoordinates(obj, sc.spec.object.start, Eigen::Vector3d::Zero(),
+  poseFromObjectCoordinates(obj, sc.spec().object.start, Eigen::Vector3d::Zero(),
                             Eigen::Matrix3d::Identity(), p_O, R_O);
   const WorldEllipsoid<double> ov = objectVolume<double>(obj, p_O, R_O);
-  for (std::size_t j = 0; j < sc.obstacles.size(); ++j)
+  for (std::size_t j = 0; j < sc.obstacles().size(); ++j)
     fmt::print("object: separation sigma to obstacle {}: {:.4f}\n", j + 1,
-               ellipsoidSeparation<double>(ov, toWorld<double>(sc.obstacles[j])));
-  fmt::print("clearance required by the OCPs: sigma >= {}\n", sc.leader.clearance);
+               ellipsoidSeparation<double>(ov, toWorld<double>(sc.obstacles()[j])));
+  fmt::print("clearance required by the OCPs: sigma >= {}\n", sc.settingsOf(0).clearance);
   return 0;
 }
 

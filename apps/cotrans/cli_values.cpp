@@ -6,8 +6,8 @@
 #include <fmt/core.h>
 
 #include "cotrans/io/files.hpp"
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/io/scenario_limits.hpp"
+#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans::app {
 

@@ -18,6 +18,7 @@
 
 #include "cli_values.hpp"
 #include "cotrans/io/files.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/mujoco_plant.hpp"
 
@@ -229,6 +230,7 @@ DdsTeamOptions withSecurity(const DdsTeamOptions& o, const std::string& enclave)
 
 int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& options, double kill_at_s) {
   DdsTeamOptions o = withSecurity(options, agentEnclave(id));
+  o.scenario_digest = scenarioDigest(sc);
   if (kill_at_s >= 0.0)
     o.on_state = [kill_at_s](double t) {
       if (t >= kill_at_s - 1e-9) raise(SIGKILL);  // as `kill -9` from outside: no clean-up
@@ -238,7 +240,8 @@ int runAgentCommand(const Scenario& sc, int id, const DdsTeamOptions& options, d
 }
 
 int runPlantCommand(const Scenario& sc, const DdsTeamOptions& options, const RunOptions& ro) {
-  const DdsTeamOptions o = withSecurity(options, plantEnclave());
+  DdsTeamOptions o = withSecurity(options, plantEnclave());
+  o.scenario_digest = scenarioDigest(sc);
   installStopHandlers();
   const fs::path dir = prepareRunDir(sc, ro);
   ClosedLoopOptions loop;
@@ -252,7 +255,7 @@ int runPlantCommand(const Scenario& sc, const DdsTeamOptions& options, const Run
 int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOptions& ro,
                      const DdsTeamOptions& o) {
   o.validate();
-  const int N = sc.team.agents();
+  const int N = sc.team().agents();
   if (launch.kill.agent < 0 || launch.kill.agent > N)
     throw std::invalid_argument("--kill-agent: 1.." + std::to_string(N) + " expected");
   // every process's enclave, before any process starts: a missing file exits 2 here
@@ -309,7 +312,8 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
     c.running = true;
     if (pgid == 0) pgid = c.pid;
   }
-  const double bound = launch.run_timeout_s > 0 ? launch.run_timeout_s : 60.0 + 20.0 * sc.duration;
+  const double bound =
+      launch.run_timeout_s > 0 ? launch.run_timeout_s : 60.0 + 20.0 * sc.duration();
   const auto t0 = Clock::now();
   int kills = 0, restarts = 0;
   bool killed = false, timed_out = false;

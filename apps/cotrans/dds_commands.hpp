@@ -7,8 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/dds_team.hpp"
+#include "cotrans/sim/scenario.hpp"
 #include "run_command.hpp"
 
 namespace cotrans::app {

@@ -6,11 +6,11 @@
 
 #include "check_command.hpp"
 #include "cli_values.hpp"
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/mjcf.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "cotrans/sim/scenario.hpp"
 #include "dds_commands.hpp"
 #include "generate_command.hpp"
 #include "model_check.hpp"
@@ -188,13 +188,15 @@ int main(int argc, char** argv) {
       cotrans::Scenario sc =
           file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(file);
       if (margin >= 0.0) {
-        cotrans::ScenarioSpec spec = sc.spec;
+        cotrans::ScenarioSpec spec = sc.spec();
         spec.controller.speed_margin = margin;
-        sc = cotrans::buildScenario(spec, sc.source);
+        sc = cotrans::buildScenario(spec, sc.source());
       }
       if (d > 0) {
-        cotrans::app::checkDuration("--duration", d, sc.dt);
-        sc.duration = sc.spec.duration = d;
+        cotrans::app::checkDuration("--duration", d, sc.dt());
+        cotrans::ScenarioSpec spec = sc.spec();
+        spec.duration = d;
+        sc = cotrans::buildScenario(spec, sc.source());
       }
       return sc;
     };
@@ -239,21 +241,23 @@ int main(int argc, char** argv) {
           cotrans::app::refuseOptions(run, {"--kill-at", "--restart-at"}, "needs --kill-agent");
       }
       cotrans::Scenario sc = load(run_file, duration, speed_margin);
-      dds.stall.validate(sc.team.agents());  // before any output directory or process
+      dds.stall.validate(sc.team().agents());  // before any output directory or process
       if (dds.stall.any() && ro.controller != "decentralized")
         throw std::invalid_argument(
             "--stall-agent: the stall fault applies to the decentralized controller's agents");
-      if (!plant.empty()) sc.spec.plant.type = plant;
+      if (!plant.empty()) {
+        cotrans::ScenarioSpec spec = sc.spec();
+        spec.plant.type = plant;
+        sc = cotrans::buildScenario(spec, sc.source());
+      }
       if (plant_dt > 0.0) {
         if (transport == "dds")
           throw std::invalid_argument(
               "--plant-dt: with --transport dds the plant process reads plant_dt from the "
               "scenario file; set it there");
-        cotrans::ScenarioSpec spec = sc.spec;
+        cotrans::ScenarioSpec spec = sc.spec();
         spec.plant_dt = plant_dt;
-        const double d = sc.duration;
-        sc = cotrans::buildScenario(spec, sc.source + " with --plant-dt");
-        sc.duration = sc.spec.duration = d;
+        sc = cotrans::buildScenario(spec, sc.source() + " with --plant-dt");
       }
       if (transport == "dds") {
         if (!plant.empty())
@@ -275,7 +279,7 @@ int main(int argc, char** argv) {
         ro.kill.agent = launch.kill.agent - 1;
         ro.kill.at_s = kill_at;
         if (restart_at >= 0.0) ro.kill.restart_at_s = restart_at;
-        ro.kill.validate(sc.team.agents());
+        ro.kill.validate(sc.team().agents());
         if (ro.controller != "decentralized")
           throw std::invalid_argument(
               "--kill-agent: the kill fault applies to the decentralized controller's agents");
@@ -286,8 +290,8 @@ int main(int argc, char** argv) {
     }
     if (*agent_cmd) {
       const cotrans::Scenario sc = load(agent_file, agent_duration, agent_speed_margin);
-      if (agent_id > sc.team.agents())
-        throw std::invalid_argument("--id: 1.." + std::to_string(sc.team.agents()) +
+      if (agent_id > sc.team().agents())
+        throw std::invalid_argument("--id: 1.." + std::to_string(sc.team().agents()) +
                                     " expected, got " + std::to_string(agent_id));
       return cotrans::app::runAgentCommand(sc, agent_id - 1, agent_dds, agent_kill_at);
     }
@@ -303,8 +307,10 @@ int main(int argc, char** argv) {
       cotrans::Scenario sc =
           bench_file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(bench_file);
       if (bench_duration > 0) {
-        cotrans::app::checkDuration("--duration", bench_duration, sc.dt);
-        sc.duration = sc.spec.duration = bench_duration;
+        cotrans::app::checkDuration("--duration", bench_duration, sc.dt());
+        cotrans::ScenarioSpec spec = sc.spec();
+        spec.duration = bench_duration;
+        sc = cotrans::buildScenario(spec, sc.source());
       }
       return cotrans::app::runBench(sc, bench_out, bench_solver, bench_overwrite);
     }

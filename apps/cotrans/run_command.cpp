@@ -162,7 +162,7 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
   const TrajectorySample& last = r.samples.back();
   fmt::print(
       "scenario {}  controller {}  solver {}  plant {}  steps {}  sim {:.1f} s  wall {:.2f} s\n",
-      sc.name, r.controller, r.solver, r.plant, r.steps, r.sim_time_s, r.wall_time_s);
+      sc.name(), r.controller, r.solver, r.plant, r.steps, r.sim_time_s, r.wall_time_s);
   std::string xo;
   for (Eigen::Index c = 0; c < last.x_O.size(); ++c)
     xo += fmt::format("{}{:.4f}", c == 0 ? "" : " ", last.x_O(c));
@@ -279,7 +279,7 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
   writeOut(dir / "summary.json", [&](const fs::path& p) { writeSummaryJson(sc, r, p); });
   writeOut(dir / "trajectory.csv", [&](const fs::path& p) { writeTrajectoryCsv(sc, r, p); });
   writeOut(dir / "solves.csv", [&](const fs::path& p) { writeSolvesCsv(sc, r, p); });
-  if (!sc.spec.name.empty())  // the effective scenario: every default filled in
+  if (!sc.spec().name.empty())  // the effective scenario: every default filled in
     writeOut(dir / "scenario.yaml",
              [&](const fs::path& p) { writeFileAtomic(p, scenarioToYaml(sc)); });
   if (!ro.no_plots && failed.empty()) {
@@ -303,9 +303,9 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
 std::filesystem::path outputDir(const Scenario& sc, const RunOptions& ro) {
   if (!ro.out_dir.empty()) return fs::path(ro.out_dir);
   // the name becomes a directory name: no separator, no "..", no control character
-  validateName(sc.name, "scenario name");
+  validateName(sc.name(), "scenario name");
   validateName(ro.controller, "controller");
-  return fs::path("out") / (sc.name + "-" + ro.controller);
+  return fs::path("out") / (sc.name() + "-" + ro.controller);
 }
 
 std::filesystem::path prepareRunDir(const Scenario& sc, const RunOptions& ro) {
@@ -411,7 +411,7 @@ int renderRun(const std::string& dir_name) {
     return static_cast<std::size_t>(it - head.begin());
   };
   const std::size_t tcol = column("t");
-  const TeamModel& team = sc.team;
+  const TeamModel& team = sc.team();
   const int N = team.agents();
   std::vector<std::vector<std::size_t>> qcol(static_cast<std::size_t>(N));
   for (int i = 0; i < N; ++i)
@@ -477,7 +477,7 @@ int renderRun(const std::string& dir_name) {
         put(frame, t, 1, 0, ov.c, ov.Sigma);
       }
     }
-    for (const Ellipsoid& o : sc.obstacles) put(frame, t, 2, 0, o.center, o.shape());
+    for (const Ellipsoid& o : sc.obstacles()) put(frame, t, 2, 0, o.center, o.shape());
     ++frame;
   }
   if (in.bad()) throw std::runtime_error("cannot read '" + traj.string() + "'");
@@ -521,8 +521,8 @@ int runBench(const Scenario& sc, const std::string& out_dir, const std::string& 
   ro.overwrite = overwrite;
   const fs::path dir = prepareRunDir(sc, ro);  // out/<scenario>-bench by default
   nlohmann::json j;
-  j["scenario"] = sc.name;
-  j["sim_time_s"] = sc.duration;
+  j["scenario"] = sc.name();
+  j["sim_time_s"] = sc.duration();
   j["solver"] = solver;
   j["note"] =
       "both controllers run one after the other in this process on the same scenario, plant "

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <string>
 
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans::app {
 

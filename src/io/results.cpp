@@ -125,9 +125,9 @@ int baseLink(const RobotModel& r) {
 MeasuredExtrema measuredExtrema(const Scenario& sc, const RunResult& r) {
   MeasuredExtrema m;
   m.any = !r.samples.empty();
-  m.obstacle = m.any && !sc.obstacles.empty();
-  m.agent_pair = m.any && agentsWithVolumes(sc.team) >= 2;
-  m.arm_speed = m.any && anyArmSpeedBound(sc.team);
+  m.obstacle = m.any && !sc.obstacles().empty();
+  m.agent_pair = m.any && agentsWithVolumes(sc.team()) >= 2;
+  m.arm_speed = m.any && anyArmSpeedBound(sc.team());
   return m;
 }
 
@@ -139,16 +139,16 @@ double percentile(std::vector<double> v, double p) {
 }
 
 void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
-  const ObjectModel& obj = sc.team.object;
-  const int m = sc.team.m();
+  const ObjectModel& obj = sc.team().object;
+  const int m = sc.team().m();
   Json j;
-  j["scenario"] = sc.name;
+  j["scenario"] = sc.name();
   j["controller"] = r.controller;
   j["solver"] = r.solver;
   j["plant"] = r.plant;
   j["steps"] = r.steps;
-  j["sampling_period_s"] = sc.dt;
-  j["plant_dt_s"] = sc.plant_dt;
+  j["sampling_period_s"] = sc.dt();
+  j["plant_dt_s"] = sc.plant_dt();
   j["sim_time_s"] = r.sim_time_s;
   j["wall_time_s"] = r.wall_time_s;
   j["plant_failed"] = r.plant_failed;
@@ -218,15 +218,15 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
     j["x_O_start"] = nullptr;
     j["x_O_final"] = nullptr;
   }
-  j["x_O_goal"] = vec(sc.x_des);
+  j["x_O_goal"] = vec(sc.x_des());
   j["converged"] = r.converged;
   j["constraints"] = constraintsJson(r.constraints);
   j["time_to_converge_s"] = r.converged ? num(r.time_to_converge_s) : Json(nullptr);
   j["closed_loop_cost"] = {{"tracking", r.closed_loop_tracking_cost},
                            {"input", r.closed_loop_input_cost},
                            {"total", r.closed_loop_tracking_cost + r.closed_loop_input_cost}};
-  j["converged_position_m"] = sc.converged_position;
-  j["converged_orientation_rad"] = sc.converged_orientation;
+  j["converged_position_m"] = sc.converged_position();
+  j["converged_orientation_rad"] = sc.converged_orientation();
 
   // missing (null) only where there was nothing to measure: no obstacle, fewer than two agents
   // with volumes, no arm-speed bound; a measured value is written as it is, however large
@@ -238,9 +238,9 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["min_inter_agent_clearance_m"] = missingOr(no_agent_pair, r.min_inter_agent_clearance_m);
   j["min_obstacle_separation"] = missingOr(no_obstacle, r.min_obstacle_separation);
   j["min_agent_separation"] = missingOr(no_agent_pair, r.min_agent_separation);
-  j["separation_bound"] = sc.leader.clearance;
+  j["separation_bound"] = sc.settingsOf(0).clearance;
   j["max_abs_input"] = r.max_abs_input;
-  j["input_bound"] = vec(sc.leader.u_max);
+  j["input_bound"] = vec(sc.settingsOf(0).u_max);
   j["min_singularity_margin"] = missingOr(!measured, r.min_singularity_margin);
   j["min_arm_speed_margin"] = missingOr(!me.arm_speed, r.min_arm_speed_margin);
   j["max_obstacle_function"] = missingOr(no_obstacle, r.max_obstacle_function);
@@ -326,7 +326,7 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["recoveries"] = recoveries;  // fallbacks that applied a recovery solve
 
   Json obs = Json::array();
-  for (const Ellipsoid& o : sc.obstacles) {
+  for (const Ellipsoid& o : sc.obstacles()) {
     Json R = Json::array();
     for (int row = 0; row < 3; ++row) R.push_back(vec(o.R.row(row).transpose()));
     obs.push_back({{"center", vec(o.center)}, {"semi_axes", vec(o.semi_axes)}, {"R", R}});
@@ -338,9 +338,9 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["weld_violation"] = r.has_welds ? Json{{"max_position_m", r.max_weld_position_m},
                                            {"max_angle_rad", r.max_weld_angle_rad}}
                                     : Json(nullptr);
-  const PlantSpec& ps = sc.spec.plant;
+  const PlantSpec& ps = sc.spec().plant;
   j["plant_settings"] = {{"type", ps.type},
-                         {"timestep_s", sc.plant_dt},
+                         {"timestep_s", sc.plant_dt()},
                          {"mujoco_timestep_s", ps.mujoco_timestep},
                          {"weld_solref", vec(ps.weld_solref)},
                          {"weld_solimp", vec(ps.weld_solimp)},
@@ -360,13 +360,13 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
 }
 
 std::vector<std::string> trajectoryCsvColumns(const Scenario& sc) {
-  const ObjectModel& obj = sc.team.object;
+  const ObjectModel& obj = sc.team().object;
   std::vector<std::string> c{"t"};
   for (TaskComponent k : obj.task) c.push_back(std::string("x_O_") + poseName(k));
   for (TaskComponent k : obj.task) c.push_back(std::string("v_O_") + velocityName(k));
-  for (int i = 0; i < sc.team.agents(); ++i) {
+  for (int i = 0; i < sc.team().agents(); ++i) {
     const std::string a = std::to_string(i + 1);
-    const int n = sc.team.robots[static_cast<std::size_t>(i)].nq();
+    const int n = sc.team().robots[static_cast<std::size_t>(i)].nq();
     for (int k = 0; k < n; ++k) c.push_back("q" + a + "_" + std::to_string(k + 1));
     for (int k = 0; k < n; ++k) c.push_back("qd" + a + "_" + std::to_string(k + 1));
     for (TaskComponent k : obj.task) c.push_back("u" + a + "_" + wrenchName(k));
@@ -392,7 +392,7 @@ void writeSolvesCsv(const Scenario& sc, const RunResult& r, const std::filesyste
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const AgentRunStats& a = r.agents[i];
     for (std::size_t k = 0; k < a.solve_ms.size(); ++k) {
-      f << static_cast<double>(k) * sc.dt << ',' << i + 1 << ','
+      f << static_cast<double>(k) * sc.dt() << ',' << i + 1 << ','
         << (a.role.empty() ? std::string("agent") : a.role) << ',' << a.solve_ms[k] << ','
         << (k < a.iterations.size() ? a.iterations[k] : 0) << ','
         << (k < a.status.size() ? a.status[k] : std::string()) << ','
@@ -412,9 +412,9 @@ void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::files
   std::ostream& f = file.stream();
   for (std::size_t k = 0; k < cols.size(); ++k) f << (k ? "," : "") << cols[k];
   f << "\n";
-  const int N = sc.team.agents();
+  const int N = sc.team().agents();
   std::vector<RobotData> rd;
-  for (const RobotModel& rm : sc.team.robots) rd.emplace_back(rm);
+  for (const RobotModel& rm : sc.team().robots) rd.emplace_back(rm);
   // no-pair sentinels are written as they are: the column stays numeric. std::to_chars with 12
   // significant digits is what the stream's precision 12 prints (%.12g), without its locale
   // machinery: a row is built in `line` and written at once.
@@ -436,7 +436,7 @@ void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::files
     for (Eigen::Index k = 0; k < s.v_O.size(); ++k) put(s.v_O(k));
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
-      const RobotModel& rm = sc.team.robots[ui];
+      const RobotModel& rm = sc.team().robots[ui];
       for (Eigen::Index k = 0; k < s.q[ui].size(); ++k) put(s.q[ui](k));
       for (Eigen::Index k = 0; k < s.qd[ui].size(); ++k) put(s.qd[ui](k));
       for (Eigen::Index k = 0; k < s.u[ui].size(); ++k) put(s.u[ui](k));

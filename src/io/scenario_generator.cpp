@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "cotrans/common/math.hpp"
@@ -264,13 +265,14 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
 }  // namespace
 
 std::string checkGeneratedScenario(const ScenarioSpec& spec, const GeneratorOptions& opt) {
-  Scenario sc;
+  std::optional<Scenario> built;
   try {
-    sc = buildScenario(spec, spec.name);
+    built.emplace(buildScenario(spec, spec.name));
   } catch (const ScenarioError& e) {
     return std::string("buildScenario: ") + e.what();
   }
-  const ObjectModel& obj = sc.team.object;
+  const Scenario& sc = *built;
+  const ObjectModel& obj = sc.team().object;
   const std::array<const char*, 2> which = {"start", "goal"};
   for (int w = 0; w < 2; ++w) {
     const VecT<double>& x_O = w == 0 ? spec.object.start : spec.object.goal;
@@ -279,15 +281,15 @@ std::string checkGeneratedScenario(const ScenarioSpec& spec, const GeneratorOpti
     poseFromObjectCoordinates(obj, x_O, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), p_O,
                               R_O);
     const WorldEllipsoid<double> ov = objectVolume<double>(obj, p_O, R_O);
-    std::vector<std::vector<WorldEllipsoid<double>>> vols(sc.agents.size());
-    for (std::size_t i = 0; i < sc.agents.size(); ++i) {
-      const CoupledAgentModel& a = sc.agents[i];
+    std::vector<std::vector<WorldEllipsoid<double>>> vols(sc.agents().size());
+    for (std::size_t i = 0; i < sc.agents().size(); ++i) {
+      const CoupledAgentModel& a = sc.agents()[i];
       const std::string who = std::string(which[static_cast<std::size_t>(w)]) + ": agents[" +
                               std::to_string(i) + "] (" + a.robot.name + ")";
       RobotData d(a.robot);
-      VecJ<double> q = sc.q0[i];
+      VecJ<double> q = sc.q0()[i];
       if (w == 1) {
-        const IkResult ik = inverseKinematics(a.robot, obj, a.grasp, p_O, R_O, sc.q0[i], d);
+        const IkResult ik = inverseKinematics(a.robot, obj, a.grasp, p_O, R_O, sc.q0()[i], d);
         if (!ik.converged || !ik.within_limits) return who + ": inverse kinematics failed";
         q = ik.q;
       }

@@ -14,6 +14,7 @@
 
 #include "cotrans/io/files.hpp"
 #include "cotrans/io/scenario_limits.hpp"
+#include "paper_scenario_yaml.hpp"
 
 namespace cotrans {
 
@@ -907,7 +908,7 @@ Scenario loadScenarioFile(const std::string& path) {
 }
 
 std::string scenarioToYaml(const Scenario& sc) {
-  const ScenarioSpec& s = sc.spec;
+  const ScenarioSpec& s = sc.spec();
   static const char* task_names[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
   std::ostringstream os;
   os << "# effective scenario: every field written, defaults filled in\n";
@@ -973,7 +974,7 @@ std::string scenarioToYaml(const Scenario& sc) {
         os << "          limits: " << limits(j.lower, j.upper) << "\n";
       }
     }
-    const Grasp& g = sc.team.grasps[i];  // the effective (possibly derived) grasp
+    const Grasp& g = sc.team().grasps[i];  // the effective (possibly derived) grasp
     os << "    grasp:\n";
     os << "      p_EO: " << list(g.p_EO) << "\n";
     os << "      R_EO: " << matrix(g.R_EO) << "\n";
@@ -981,7 +982,7 @@ std::string scenarioToYaml(const Scenario& sc) {
     os << "    limits:\n";
     os << "      u_max: " << list(a.u_max) << "\n";
     os << "      du_max: " << num(a.du_max) << "\n";
-    os << "    q: " << list(sc.q0[i]) << "\n";
+    os << "    q: " << list(sc.q0()[i]) << "\n";
   }
   os << "obstacles:" << (s.obstacles.empty() ? " []" : "") << "\n";
   for (const Ellipsoid& e : s.obstacles) writeEllipsoid(os, e, "    ", "  - ");
@@ -1049,6 +1050,23 @@ std::string scenarioToYaml(const Scenario& sc) {
   os << "    qd: " << num(p.noise_qd) << "\n";
   os << "  seed: " << p.seed << "\n";
   return os.str();
+}
+
+const char* paperScenarioYaml() {
+  return kPaperScenarioYaml;
+}
+
+Scenario paperScenario() {
+  return loadScenarioString(kPaperScenarioYaml, "scenarios/paper.yaml (built in)");
+}
+
+std::uint64_t scenarioDigest(const Scenario& sc) {
+  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a 64
+  for (const unsigned char c : scenarioToYaml(sc)) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
 }
 
 }  // namespace cotrans

@@ -68,7 +68,7 @@ double clearanceLowerBound(const WorldEllipsoid<double>& a, const WorldEllipsoid
 void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
              const std::vector<VecT<double>>& u, double t, TrajectorySample& s,
              const ExactBelow& exact = {}, ConstraintReport* report = nullptr) {
-  const TeamModel& team = sc.team;
+  const TeamModel& team = sc.team();
   const int N = team.agents();
   auto check = [&](ConstraintKind kind, int agent, int other, int index, bool upper, double bound,
                    double value) {
@@ -106,7 +106,7 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
           std::max(s.grasp_inconsistency, objectError(team.object, x_Oi, x_O1).norm());
     }
     VecE<double> e(2 * team.m());
-    e.head(team.m()) = objectError(team.object, x_Oi, sc.x_des);
+    e.head(team.m()) = objectError(team.object, x_Oi, sc.x_des());
     e.tail(team.m()) = td.grasp[ui].v_O;
     s.e[ui] = e;
     const double det_eps = sc.settingsOf(i).det_eps;
@@ -159,8 +159,8 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   };
   std::vector<Pair> obstacle_pairs, agent_pairs;
   std::vector<WorldEllipsoid<double>> obstacles_w;
-  obstacles_w.reserve(sc.obstacles.size());
-  for (const Ellipsoid& o : sc.obstacles) obstacles_w.push_back(toWorld<double>(o));
+  obstacles_w.reserve(sc.obstacles().size());
+  for (const Ellipsoid& o : sc.obstacles()) obstacles_w.push_back(toWorld<double>(o));
   for (std::size_t o = 0; o < obstacles_w.size(); ++o) {
     const int ob = static_cast<int>(o) + 1;
     obstacle_pairs.push_back({&ov, &obstacles_w[o], 0, ob});
@@ -209,8 +209,8 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   group(agent_pairs, s.agent_separation, s.agent_clearance_m, exact.agent_separation,
         exact.agent_clearance, ConstraintKind::kAgentClearance);
   s.obstacle_function = 0.0;
-  if (!sc.obstacles.empty()) {
-    const Ellipsoid& o = sc.obstacles.front();
+  if (!sc.obstacles().empty()) {
+    const Ellipsoid& o = sc.obstacles().front();
     const double r2 = o.semi_axes.x() * o.semi_axes.x();
     s.obstacle_function = r2 - (p_O - o.center).squaredNorm();
   }
@@ -247,22 +247,22 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
                    const SampleController& controller, RunResult res,
                    const std::vector<char>* passive = nullptr) {
   const auto wall0 = std::chrono::steady_clock::now();
-  const TeamModel& team = sc.team;
+  const TeamModel& team = sc.team();
   const int N = team.agents();
   TeamData td(team);  // the measurements' workspace
   std::unique_ptr<Plant> plant = options.make_plant ? options.make_plant(sc) : makeRk4Plant(sc);
-  plant->reset(teamState(team, sc.q0));
+  plant->reset(teamState(team, sc.q0()));
   res.plant = plant->name();
   Eigen::VectorXd x = plant->state();
   // what the controllers measure: the state with zero-mean Gaussian noise on q and qd
-  const PlantSpec& ps = sc.spec.plant;
+  const PlantSpec& ps = sc.spec().plant;
   std::mt19937 noise_rng(ps.seed + 0x9e3779b9u);
   std::normal_distribution<double> gauss(0.0, 1.0);
   Eigen::VectorXd x_meas = x;
   std::vector<VecT<double>> u(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
-  const int steps = static_cast<int>(std::lround(sc.duration / sc.dt));
-  const int sub = static_cast<int>(std::lround(sc.dt / sc.plant_dt));
-  const long log_every = std::max(1L, std::lround(options.log_period / sc.plant_dt));
+  const int steps = static_cast<int>(std::lround(sc.duration() / sc.dt()));
+  const int sub = static_cast<int>(std::lround(sc.dt() / sc.plant_dt()));
+  const long log_every = std::max(1L, std::lround(options.log_period / sc.plant_dt()));
   res.steps = steps;
   TrajectorySample sample;
   double held_since = -1.0;
@@ -302,7 +302,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
     double pos = 0.0, ang = 0.0;
     for (int r = 0; r < team.m(); ++r) (team.object.taskRow(r) < 3 ? pos : ang) += e(r) * e(r);
     const bool at_goal =
-        std::sqrt(pos) < sc.converged_position && std::sqrt(ang) < sc.converged_orientation;
+        std::sqrt(pos) < sc.converged_position() && std::sqrt(ang) < sc.converged_orientation();
     if (at_goal && held_since < 0.0) held_since = ts;
     if (!at_goal) held_since = -1.0;
     if (log) res.samples.push_back(sample);
@@ -346,10 +346,10 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
       {
         // closed-loop cost: the paper's stage cost along the run, at the sampling instants
         const VecE<double>& e = sample.e[0];  // the state at t_j, measured last
-        res.closed_loop_tracking_cost += sc.dt * e.dot(sc.leader.Q.cwiseProduct(e));
+        res.closed_loop_tracking_cost += sc.dt() * e.dot(sc.settingsOf(0).Q.cwiseProduct(e));
         for (int i = 0; i < N; ++i) {
           const VecT<double>& ui = p->u[static_cast<std::size_t>(i)];
-          res.closed_loop_input_cost += sc.dt * ui.dot(sc.settingsOf(i).R.cwiseProduct(ui));
+          res.closed_loop_input_cost += sc.dt() * ui.dot(sc.settingsOf(i).R.cwiseProduct(ui));
         }
       }
       // the set U_i: the applied inputs and their change from the previous interval's (zero
@@ -363,7 +363,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
           if (c < st.u_max.size() && ConstraintReport::breached(std::abs(uv(c)), st.u_max(c), true))
             res.constraints.add(ConstraintKind::kInput, i + 1, 0, c, true, st.u_max(c),
                                 std::abs(uv(c)), p->t0);
-          const double rate = std::abs(uv(c) - u_applied[ui](c)) / sc.dt;
+          const double rate = std::abs(uv(c) - u_applied[ui](c)) / sc.dt();
           // a passive robot's torque is its drives' (no agent commands it): no rate bound, also
           // at its switch from and back to an agent's input
           const bool commanded = (ui >= p->passive.size() || p->passive[ui] == 0) &&
@@ -402,7 +402,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
       res.steps = j;
       break;
     }
-    t_now = j * sc.dt;
+    t_now = j * sc.dt();
     x_meas = x;
     if (ps.noise_q > 0.0 || ps.noise_qd > 0.0)
       for (int i = 0; i < N; ++i) {
@@ -429,10 +429,10 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
     passive_before = plant_passive;
     iv.u = u;
     iv.n = 0;
-    iv.t0 = j * sc.dt;
+    iv.t0 = j * sc.dt();
     for (int s = 0; s < sub; ++s) {
       try {
-        plant->step(u, sc.plant_dt);
+        plant->step(u, sc.plant_dt());
         x = plant->state();
       } catch (const std::exception& e) {
         res.plant_failed = true;
@@ -440,7 +440,7 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
         break;
       }
       const auto us = static_cast<std::size_t>(s);
-      t_now = j * sc.dt + (s + 1) * sc.plant_dt;
+      t_now = j * sc.dt() + (s + 1) * sc.plant_dt();
       iv.x[us] = x;
       iv.t[us] = t_now;
       iv.log[us] = (static_cast<long>(j) * sub + s + 1) % log_every == 0 ? 1 : 0;
@@ -463,17 +463,17 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
 }  // namespace
 
 std::unique_ptr<Plant> makeRk4Plant(const Scenario& sc) {
-  const PlantSpec& p = sc.spec.plant;
+  const PlantSpec& p = sc.spec().plant;
   if (p.type == "mujoco")
     throw std::invalid_argument(
         "plant.type mujoco: the MuJoCo plant lives in cotrans_mujoco (makeScenarioPlant)");
   if (p.joint_friction > 0.0)
     throw std::invalid_argument("plant.joint_friction: the rk4 plant has no joint friction");
-  return std::make_unique<Rk4TeamPlant>(mismatchedTeam(sc.team, p.mismatch), p.joint_damping);
+  return std::make_unique<Rk4TeamPlant>(mismatchedTeam(sc.team(), p.mismatch), p.joint_damping);
 }
 
 RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options) {
-  const int N = sc.team.agents();
+  const int N = sc.team().agents();
   const StallFault& stall = options.stall;
   stall.validate(N);
   if (stall.any() && stall.factor != 1.0)
@@ -486,7 +486,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   for (int i = 0; i < N; ++i)
     agents.push_back(std::make_unique<DecentralizedAgent>(
         sc, i,
-        options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver)));
+        options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver())));
   InProcessChannel channel;
   RunResult init;
   init.controller = "decentralized";
@@ -523,7 +523,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
     TeamConfiguration cfg = TeamConfiguration::initial(N);
     std::vector<char> passive(static_cast<std::size_t>(N), 0);
     std::vector<RobotData> pdata;
-    for (const RobotModel& r : sc.team.robots) pdata.emplace_back(r);
+    for (const RobotModel& r : sc.team().robots) pdata.emplace_back(r);
     // the wrench equivalent of a passive robot's torque (its task-space gravity g_p): logged as
     // its input, and the input applied so far when it rejoins
     auto passiveWrench = [&](int i, const Eigen::VectorXd& x) -> VecT<double> {
@@ -537,7 +537,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       for (const int i : cfg.live)
         agents[static_cast<std::size_t>(i)]->reconfigure(
             cfg,
-            options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver),
+            options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver()),
             x);
       for (int i = 0; i < N; ++i) passive[static_cast<std::size_t>(i)] = cfg.isPassive(i) ? 1 : 0;
       res.transport.epoch = cfg.epoch;
@@ -727,7 +727,7 @@ RunResult simulateClosedLoop(const Scenario& sc, const ClosedLoopOptions& option
 }
 
 RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
-  if (sc.spec.controller.disturbance_gain > 0.0)
+  if (sc.spec().controller.disturbance_gain > 0.0)
     throw std::invalid_argument(
         "controller.disturbance_gain: offset-free control is built for the decentralized "
         "controller only");
@@ -735,15 +735,15 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
     throw std::invalid_argument(
         "--stall-agent: the stall fault applies to the decentralized "
         "controller's agents only");
-  const TeamModel& team = sc.team;
+  const TeamModel& team = sc.team();
   const int N = team.agents();
   const int m = team.m();
   CentralizedController ctrl(
-      team, sc.agents, sc.leader,
-      options.make_solver ? options.make_solver(0) : makeSolver(options.solver, sc.solver),
-      sc.agent_settings);
+      team, sc.agents(), sc.settingsOf(0),
+      options.make_solver ? options.make_solver(0) : makeSolver(options.solver, sc.solver()),
+      sc.agentSettings());
   CentralizedOcp& ocp = ctrl.ocp();
-  if (sc.leader.lqr_terminal_weight) {
+  if (sc.settingsOf(0).lqr_terminal_weight) {
     std::vector<VecJ<double>> qg;
     for (int i = 0; i < N; ++i) qg.push_back(goalConfiguration(sc, i));
     const Eigen::VectorXd Xg = teamState(team, qg);
@@ -762,8 +762,8 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
     in.X0 = x;
     in.U_prev.resize(N * m);
     for (int i = 0; i < N; ++i) in.U_prev.segment(i * m, m) = u[static_cast<std::size_t>(i)];
-    in.x_des = sc.x_des;
-    in.obstacles = sc.obstacles;
+    in.x_des = sc.x_des();
+    in.obstacles = sc.obstacles();
     const CentralizedStepResult r = ctrl.step();
     AgentRunStats& st = res.agents[0];
     st.solve_ms.push_back(1e3 * r.solve.solve_time_s);

@@ -13,7 +13,6 @@
 #include <thread>
 #include <vector>
 
-#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/sim/decentralized_agent.hpp"
 
 namespace cotrans {
@@ -56,8 +55,8 @@ Hello helloOf(const Scenario& sc, int sender, std::uint64_t digest) {
   Hello h;
   h.sender = sender;
   h.scenario_digest = digest;
-  h.scenario = sc.name;
-  h.source = sc.source.empty() ? "built-in" : sc.source;
+  h.scenario = sc.name();
+  h.source = sc.source().empty() ? "built-in" : sc.source();
   return h;
 }
 
@@ -224,27 +223,22 @@ void recordStatus(const AgentStatus& s, AgentRunStats& st, TransportStats& ts) {
 
 }  // namespace
 
-std::uint64_t scenarioDigest(const Scenario& sc) {
-  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a 64
-  for (const unsigned char c : scenarioToYaml(sc)) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
 std::string digestText(std::uint64_t d) {
   char b[24];
   std::snprintf(b, sizeof b, "0x%016llx", static_cast<unsigned long long>(d));
   return b;
 }
 
-TeamShape teamShape(const Scenario& sc) {
+TeamShape teamShape(const Scenario& sc, std::uint64_t digest) {
+  if (digest == 0)
+    throw std::invalid_argument(
+        "DdsTeamOptions::scenario_digest: not set (scenarioDigest(scenario), "
+        "io/scenario_yaml.hpp)");
   TeamShape s;
-  s.digest = scenarioDigest(sc);
-  s.m = sc.team.m();
-  for (int i = 0; i < sc.team.agents(); ++i) {
-    s.nq.push_back(sc.team.robots[static_cast<std::size_t>(i)].nq());
+  s.digest = digest;
+  s.m = sc.team().m();
+  for (int i = 0; i < sc.team().agents(); ++i) {
+    s.nq.push_back(sc.team().robots[static_cast<std::size_t>(i)].nq());
     s.nodes.push_back(sc.settingsOf(i).horizon + 1);
   }
   return s;
@@ -289,16 +283,17 @@ std::atomic<bool>& ddsStopRequested() {
 
 int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
   o.validate();
-  const int N = sc.team.agents();
-  const int m = sc.team.m();
+  const int N = sc.team().agents();
+  const int m = sc.team().m();
   o.stall.validate(N);
   // paced: agent i waits at most i levels (its priority) for the predictions, each a share of the
   // plant's deadline h / pace, so that the lowest-priority agent still has time to solve
-  const double level_wait =
-      o.pace > 0.0 ? std::min(o.agent_deadline_s, sc.dt / (o.pace * (N + 1))) : o.agent_deadline_s;
+  const double level_wait = o.pace > 0.0
+                                ? std::min(o.agent_deadline_s, sc.dt() / (o.pace * (N + 1)))
+                                : o.agent_deadline_s;
   const std::string who = "agent " + std::to_string(id + 1);
-  DecentralizedAgent agent(sc, id, makeSolver(o.solver, sc.solver));
-  const TeamShape shape = teamShape(sc);
+  DecentralizedAgent agent(sc, id, makeSolver(o.solver, sc.solver()));
+  const TeamShape shape = teamShape(sc, o.scenario_digest);
   DdsParticipant participant(o.dds);
   const DdsQos qos = topicQos(o);
   DdsReader<MeasuredState> states(participant, kStateTopic, qos);
@@ -444,7 +439,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       if (!cfg.isLive(id)) {
         // a restarted process (or one the others took for dead): from what its drives applied
         cfg = cfg.rejoined(id);
-        RobotData d(sc.team.robots[static_cast<std::size_t>(id)]);
+        RobotData d(sc.team().robots[static_cast<std::size_t>(id)]);
         agent.setInput(passiveWrench(sc, d, id, state->x));
         changed = true;
       }
@@ -468,7 +463,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       for (auto it = dead_since.begin(); it != dead_since.end();)
         it = cfg.isLive(it->first) ? std::next(it) : dead_since.erase(it);
       if (!changed) return;
-      agent.reconfigure(cfg, makeSolver(o.solver, sc.solver), state->x);
+      agent.reconfigure(cfg, makeSolver(o.solver, sc.solver()), state->x);
       std::cerr << who << ": t = " << t << " s: team configuration " << cfg.describe() << "\n"
                 << std::flush;
     };
@@ -639,11 +634,11 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
 
 RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedLoopOptions& loop) {
   o.validate();
-  const int N = sc.team.agents();
-  const int m = sc.team.m();
+  const int N = sc.team().agents();
+  const int m = sc.team().m();
   o.stall.validate(N);
   const bool paced = o.pace > 0.0;
-  const TeamShape shape = teamShape(sc);
+  const TeamShape shape = teamShape(sc, o.scenario_digest);
   DdsParticipant participant(o.dds);
   const DdsQos qos = topicQos(o);
   DdsWriter<MeasuredState> state_out(participant, kStateTopic, qos);
@@ -718,7 +713,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   TeamConfiguration pcfg = TeamConfiguration::initial(N);
   std::vector<char> passive(static_cast<std::size_t>(N), 0);
   std::vector<RobotData> pdata;
-  for (const RobotModel& r : sc.team.robots) pdata.emplace_back(r);
+  for (const RobotModel& r : sc.team().robots) pdata.emplace_back(r);
   std::map<int, int> noticed;  // live agents without input and not alive: since which instant
   bool rejoin_waited = false;  // lock-step: the instant of --rejoin-at came
   auto adoptTag = [&](const ConfigurationTag& tag, double t, RunResult& res) {
@@ -754,7 +749,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   };
   Clock::time_point pace0{};  // paced: the wall-clock deadline of instant 0
   const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(paced ? sc.dt / o.pace : 0.0));
+      std::chrono::duration<double>(paced ? sc.dt() / o.pace : 0.0));
   auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
                         RunResult& res) {
     MeasuredState s;

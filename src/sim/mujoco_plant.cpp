@@ -219,11 +219,11 @@ void MujocoPlant::readState() {
 }
 
 TeamMjcfOptions mujocoOptions(const Scenario& sc) {
-  const PlantSpec& p = sc.spec.plant;
+  const PlantSpec& p = sc.spec().plant;
   TeamMjcfOptions o;
   // the longest step of at most plant.mujoco_timestep that divides plant_dt
-  const double k = std::ceil(sc.plant_dt / p.mujoco_timestep * (1.0 - 1e-12));
-  o.timestep = sc.plant_dt / std::max(1.0, k);
+  const double k = std::ceil(sc.plant_dt() / p.mujoco_timestep * (1.0 - 1e-12));
+  o.timestep = sc.plant_dt() / std::max(1.0, k);
   o.weld_solref = p.weld_solref;
   o.weld_solimp = p.weld_solimp;
   o.joint_damping = p.joint_damping;
@@ -232,9 +232,9 @@ TeamMjcfOptions mujocoOptions(const Scenario& sc) {
 }
 
 std::unique_ptr<Plant> makeScenarioPlant(const Scenario& sc) {
-  if (sc.spec.plant.type == "mujoco")
-    return std::make_unique<MujocoPlant>(mismatchedTeam(sc.team, sc.spec.plant.mismatch),
-                                         sc.obstacles, mujocoOptions(sc));
+  if (sc.spec().plant.type == "mujoco")
+    return std::make_unique<MujocoPlant>(mismatchedTeam(sc.team(), sc.spec().plant.mismatch),
+                                         sc.obstacles(), mujocoOptions(sc));
   return makeRk4Plant(sc);
 }
 

@@ -106,8 +106,8 @@ ConfiguredAgent configureAgent(const Scenario& sc, const TeamConfiguration& cfg,
   if (priority < 0)
     throw std::invalid_argument("configureAgent: agent " + str(i + 1) + " is not live (" +
                                 cfg.describe() + ")");
-  const TeamModel& team = sc.team;
-  const ControllerSpec& ctl = sc.spec.controller;
+  const TeamModel& team = sc.team();
+  const ControllerSpec& ctl = sc.spec().controller;
   ConfiguredAgent a;
   a.role = priority == 0 ? AgentRole::kLeader : AgentRole::kFollower;
   a.settings = sc.settingsOf(i);
@@ -117,13 +117,13 @@ ConfiguredAgent configureAgent(const Scenario& sc, const TeamConfiguration& cfg,
   o.follower_q_lower.clear();
   o.follower_q_upper.clear();
   o.follower_arm_speed_limits.clear();
-  const bool exact = !sc.leader.follower_models.empty();  // the exact follower rows (opt-in)
+  const bool exact = !sc.settingsOf(0).follower_models.empty();  // the exact follower rows (opt-in)
   o.follower_models.clear();
   o.follower_u_max.clear();
   o.bound_follower_singularity = false;
   double sum = 0.0;
-  for (const int l : cfg.live) sum += sc.agents[static_cast<std::size_t>(l)].c;
-  a.c = sc.agents[static_cast<std::size_t>(i)].c / sum;
+  for (const int l : cfg.live) sum += sc.agents()[static_cast<std::size_t>(l)].c;
+  a.c = sc.agents()[static_cast<std::size_t>(i)].c / sum;
   // the prefetched stages would keep the load of their prefetch (AgentOcp::setLoad)
   if (!cfg.passive.empty()) o.prefetch = false;
   if (a.role != AgentRole::kLeader) return a;
@@ -144,7 +144,7 @@ ConfiguredAgent configureAgent(const Scenario& sc, const TeamConfiguration& cfg,
     if (ctl.bound_follower_arm_speeds) o.follower_arm_speed_limits.push_back(rl.arm_speed_limit);
     if (exact) {
       // the exact rows of every carried robot, a live follower with its renormalized share
-      CoupledAgentModel ml = sc.agents[static_cast<std::size_t>(l)];
+      CoupledAgentModel ml = sc.agents()[static_cast<std::size_t>(l)];
       ml.c /= sum;
       o.follower_models.push_back(ml);
     }
@@ -161,10 +161,10 @@ ConfiguredAgent configureAgent(const Scenario& sc, const TeamConfiguration& cfg,
 
 bool canCarry(const Scenario& sc, const TeamConfiguration& cfg, const Eigen::VectorXd& x,
               double margin, std::string* reason) {
-  const TeamModel& team = sc.team;
+  const TeamModel& team = sc.team();
   for (const int i : cfg.live) {
     const auto ui = static_cast<std::size_t>(i);
-    CoupledAgentModel a = sc.agents[ui];
+    CoupledAgentModel a = sc.agents()[ui];
     a.c = configureAgent(sc, cfg, i).c;
     CoupledAgentData d(a);
     const int n = a.nq();

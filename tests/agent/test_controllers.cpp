@@ -9,7 +9,7 @@
 
 #include "cotrans/agent/agent_controller.hpp"
 #include "cotrans/agent/centralized_controller.hpp"
-#include "cotrans/io/scenario.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
 
@@ -131,19 +131,19 @@ TEST(Fallback, ShiftPlanMovesEveryStageForward) {
 // plans, then brake; the team comes to rest with every input inside its bounds.
 TEST(Fallback, TeamWhoseSolvesAllFailBrakesToRestWithinTheBounds) {
   const Scenario sc = paperScenario();
-  const TeamModel& team = sc.team;
+  const TeamModel& team = sc.team();
   const int N = team.agents();
   std::vector<std::unique_ptr<AgentController>> ctrl;
   std::vector<int> calls(static_cast<std::size_t>(N), 0);
   for (int i = 0; i < N; ++i) {
-    AgentOcpSettings st = i == 0 ? sc.leader : sc.follower;
+    AgentOcpSettings st = i == 0 ? sc.settingsOf(0) : sc.settingsOf(1);
     st.recovery = true;  // the recovery solve is tried, and fails too
     ctrl.push_back(std::make_unique<AgentController>(
-        i, sc.agents[static_cast<std::size_t>(i)], st,
+        i, sc.agents()[static_cast<std::size_t>(i)], st,
         std::make_unique<FailingSolver>(&calls[static_cast<std::size_t>(i)])));
   }
   TeamData td(team);
-  Eigen::VectorXd x = teamState(team, sc.q0);
+  Eigen::VectorXd x = teamState(team, sc.q0());
   VecT<double> v0(4);
   v0 << 0.3, 0.0, 0.0, 0.0;  // the object moves at 0.3 m/s along x
   teamSetObjectVelocity(team, td, x, v0);
@@ -156,7 +156,7 @@ TEST(Fallback, TeamWhoseSolvesAllFailBrakesToRestWithinTheBounds) {
     u[static_cast<std::size_t>(i)] = ocp.input().u_ref;
   }
   Eigen::VectorXd tau(team.nu());
-  const double rate_step = sc.leader.du_max * sc.dt;
+  const double rate_step = sc.settingsOf(0).du_max * sc.dt();
   for (int j = 0; j < 30; ++j) {
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
@@ -198,14 +198,14 @@ TEST(Fallback, TeamWhoseSolvesAllFailBrakesToRestWithinTheBounds) {
 TEST(Fallback, CentralizedControllerBrakesWhenItsSolveFails) {
   const Scenario sc = paperScenario();
   int calls = 0;
-  AgentOcpSettings st = sc.leader;
+  AgentOcpSettings st = sc.settingsOf(0);
   st.recovery = true;  // the recovery solve is tried, and fails too
-  CentralizedController c(sc.team, sc.agents, st, std::make_unique<FailingSolver>(&calls));
-  TeamData td(sc.team);
-  Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  CentralizedController c(sc.team(), sc.agents(), st, std::make_unique<FailingSolver>(&calls));
+  TeamData td(sc.team());
+  Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   VecT<double> v0(4);
   v0 << 0.0, 0.2, 0.0, 0.0;
-  teamSetObjectVelocity(sc.team, td, x, v0);
+  teamSetObjectVelocity(sc.team(), td, x, v0);
   c.ocp().input().X0 = x;
   c.ocp().input().U_prev = Eigen::VectorXd::Zero(12);
   const CentralizedStepResult r = c.step();
@@ -224,21 +224,21 @@ TEST(Fallback, CentralizedControllerBrakesWhenItsSolveFails) {
 void fillFollowerAtStart(const Scenario& sc, AgentOcpInput& in) {
   const AgentOcpSettings& st = sc.settingsOf(1);
   in.x0 = VecX<double>::Zero(8);
-  in.x0.head(4) = sc.q0[1];
+  in.x0.head(4) = sc.q0()[1];
   in.u_prev = VecT<double>::Zero(4);
-  in.x_des = sc.x_des;
-  in.obstacles = sc.obstacles;
+  in.x_des = sc.x_des();
+  in.obstacles = sc.obstacles();
   in.others.assign(static_cast<std::size_t>(st.horizon + 1), {});
   for (int l : {0, 2}) {
-    RobotData d(sc.team.robots[static_cast<std::size_t>(l)]);
-    forwardKinematics(sc.team.robots[static_cast<std::size_t>(l)], d,
-                      sc.q0[static_cast<std::size_t>(l)]);
+    RobotData d(sc.team().robots[static_cast<std::size_t>(l)]);
+    forwardKinematics(sc.team().robots[static_cast<std::size_t>(l)], d,
+                      sc.q0()[static_cast<std::size_t>(l)]);
     std::array<WorldEllipsoid<double>, kMaxVolumes> v;
-    const int nv = agentVolumes(sc.team.robots[static_cast<std::size_t>(l)], d, v);
+    const int nv = agentVolumes(sc.team().robots[static_cast<std::size_t>(l)], d, v);
     for (auto& k : in.others) k.insert(k.end(), v.begin(), v.begin() + nv);
   }
-  CoupledAgentData cd(sc.agents[0]);
-  computeCoupledTerms(sc.agents[0], cd, sc.q0[0], VecJ<double>::Zero(4));
+  CoupledAgentData cd(sc.agents()[0]);
+  computeCoupledTerms(sc.agents()[0], cd, sc.q0()[0], VecJ<double>::Zero(4));
   in.ref_x_O.assign(static_cast<std::size_t>(st.horizon + 1), cd.grasp.x_O);
   in.ref_v_O.assign(static_cast<std::size_t>(st.horizon + 1), VecT<double>::Zero(4));
 }
@@ -247,8 +247,8 @@ void fillFollowerAtStart(const Scenario& sc, AgentOcpInput& in) {
 TEST(Fallback, ShiftedPlanWhileItLastsThenBrake) {
   const Scenario sc = paperScenario();
   const AgentOcpSettings& st = sc.settingsOf(1);
-  AgentController c(1, sc.agents[1], st,
-                    std::make_unique<FailAfter>(std::make_unique<IpoptSolver>(sc.solver), 1));
+  AgentController c(1, sc.agents()[1], st,
+                    std::make_unique<FailAfter>(std::make_unique<IpoptSolver>(sc.solver()), 1));
   fillFollowerAtStart(sc, c.ocp().input());
   const AgentStepResult first = c.step();
   ASSERT_FALSE(first.fallback) << toString(first.solve.status);
@@ -269,8 +269,8 @@ TEST(Fallback, ShiftedPlanWhileItLastsThenBrake) {
 TEST(Fallback, PlannedInputsShrinkAsThePlanAgesAndVanishAfterBraking) {
   const Scenario sc = paperScenario();
   const AgentOcpSettings& st = sc.settingsOf(1);
-  AgentController c(1, sc.agents[1], st,
-                    std::make_unique<FailAfter>(std::make_unique<IpoptSolver>(sc.solver), 1));
+  AgentController c(1, sc.agents()[1], st,
+                    std::make_unique<FailAfter>(std::make_unique<IpoptSolver>(sc.solver()), 1));
   fillFollowerAtStart(sc, c.ocp().input());
   EXPECT_TRUE(c.plannedInputs().empty()) << "no plan before the first solve";
   const AgentStepResult first = c.step();
@@ -310,17 +310,17 @@ TEST(Fallback, RecoveryAppliesTheSoftSolveBeforeShiftingOrBraking) {
       // iterations: with clang -O1 (the sanitizer trees) the rounding differs and it reached
       // the limit. The test is about what the controller does with the soft solve, so Ipopt
       // gets room.
-      NlpSolverSettings ipopt_settings = sc.solver;
+      NlpSolverSettings ipopt_settings = sc.solver();
       ipopt_settings.max_iterations = 1000;
       ipopt_settings.max_cpu_time_s = 60.0;  // (an iteration under ASan costs several times more)
       if (use_sqp)
         solver = std::make_unique<SqpSolver>();
       else
         solver = std::make_unique<IpoptSolver>(ipopt_settings);
-      AgentController c(1, sc.agents[1], st, std::move(solver));
+      AgentController c(1, sc.agents()[1], st, std::move(solver));
       AgentOcpInput& in = c.ocp().input();
       fillFollowerAtStart(sc, in);
-      const RobotModel& rob = sc.team.robots[1];
+      const RobotModel& rob = sc.team().robots[1];
       const double lim = (1.0 - st.speed_margin) * rob.arm_speed_limit;
       in.x0(4 + 2) = 5.0 * lim / std::sqrt(2.0);
       in.x0(4 + 3) = -5.0 * lim / std::sqrt(2.0);
@@ -355,14 +355,14 @@ TEST(FollowerController, ReportsALeaderPlanItCannotFollowAndStaysInsideItsConstr
   const Scenario sc = paperScenario();
   const int i = 1;
   const AgentOcpSettings& st = sc.settingsOf(i);
-  NlpSolverSettings ss = sc.solver;
+  NlpSolverSettings ss = sc.solver();
   ss.max_cpu_time_s = 20.0;
-  AgentController c(i, sc.agents[1], st, std::make_unique<IpoptSolver>(ss));
+  AgentController c(i, sc.agents()[1], st, std::make_unique<IpoptSolver>(ss));
   AgentOcpInput& in = c.ocp().input();
   fillFollowerAtStart(sc, in);
   // the leader's plan: the object along x at 4 m/s, far beyond what the follower can do
-  CoupledAgentData cd(sc.agents[0]);
-  computeCoupledTerms(sc.agents[0], cd, sc.q0[0], VecJ<double>::Zero(4));
+  CoupledAgentData cd(sc.agents()[0]);
+  computeCoupledTerms(sc.agents()[0], cd, sc.q0()[0], VecJ<double>::Zero(4));
   in.ref_x_O.clear();
   in.ref_v_O.clear();
   for (int k = 0; k <= st.horizon; ++k) {
@@ -382,7 +382,7 @@ TEST(FollowerController, ReportsALeaderPlanItCannotFollowAndStaysInsideItsConstr
   EXPECT_LE(r.u.cwiseAbs().maxCoeff(), st.du_max * st.dt + 1e-6);  // rate from u_prev = 0
   // its transmitted plan respects its joint-speed and arm-speed bounds at every node
   const Prediction p = c.prediction(0, 0.0);
-  const RobotModel& rob = sc.team.robots[1];
+  const RobotModel& rob = sc.team().robots[1];
   for (std::size_t k = 1; k < p.qd_hat.size(); ++k) {
     double s2 = 0.0;
     for (int a : rob.arm_joints) s2 += p.qd_hat[k](a) * p.qd_hat[k](a);
@@ -399,8 +399,8 @@ TEST(FollowerController, ReportsALeaderPlanItCannotFollowAndStaysInsideItsConstr
   in.u_prev = r.u;
   in.x0 = c.ocp().integrate(in.x0, r.u);
   in.x0.tail(4).setZero();
-  in.x0.head(4) = sc.q0[1];
-  AgentController fresh(i, sc.agents[1], st, std::make_unique<IpoptSolver>(ss));
+  in.x0.head(4) = sc.q0()[1];
+  AgentController fresh(i, sc.agents()[1], st, std::make_unique<IpoptSolver>(ss));
   fresh.ocp().input() = in;
   fresh.ocp().input().u_prev = VecT<double>::Zero(4);
   const AgentStepResult ok = fresh.step();

@@ -514,7 +514,8 @@ TEST(Dds, DecodeSampleRejectsAHeaderWithoutPayload) {
 TEST(Dds, RecordedSeedsDecodeAgainstThePaperTeam) {
   // the recorded run's effective scenario (the script's --duration and --solver) has a digest
   // of its own: the team's Hello announces it, and every sample must carry it
-  TeamShape shape = teamShape(loadScenarioFile(COTRANS_SOURCE_DIR "/scenarios/paper.yaml"));
+  const Scenario paper = loadScenarioFile(COTRANS_SOURCE_DIR "/scenarios/paper.yaml");
+  TeamShape shape = teamShape(paper, scenarioDigest(paper));
   std::vector<std::pair<std::string, std::vector<std::uint8_t>>> seeds;
   for (const auto& e :
        std::filesystem::directory_iterator(COTRANS_SOURCE_DIR "/fuzz/corpus/messages")) {

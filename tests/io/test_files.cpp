@@ -12,8 +12,8 @@
 
 #include <gtest/gtest.h>
 
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
+#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans {
 namespace {
@@ -103,7 +103,7 @@ TEST(ScenarioName, TheLoaderRefusesANameThatIsAPath) {
   // raw bytes that are not UTF-8: refused (by the YAML reader or by the name check)
   EXPECT_THROW(loadScenarioString(withLine("name", "name: a\xff\xfe"), "bad.yaml"), ScenarioError);
   // a scenario built in code goes through the same check
-  ScenarioSpec spec = loadScenarioString(paperYaml(), "paper.yaml").spec;
+  ScenarioSpec spec = loadScenarioString(paperYaml(), "paper.yaml").spec();
   spec.name = "../up";
   EXPECT_THROW(buildScenario(spec, "code"), ScenarioError);
 }

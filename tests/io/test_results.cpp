@@ -1,4 +1,5 @@
 #include "cotrans/io/results.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -26,8 +27,7 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
 class Results : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    sc_ = new Scenario(paperScenario());
-    sc_->duration = 0.3;
+    sc_ = new Scenario(paperScenario().edited([](ScenarioSpec& e) { e.duration = 0.3; }));
     result_ = new RunResult(runDecentralized(*sc_));
     dir_ = new fs::path(fs::temp_directory_path() / "cotrans_test_results");
     fs::create_directories(*dir_);
@@ -193,10 +193,11 @@ TEST_F(Results, SummaryJsonKeepsLargeMeasuredValues) {
 }
 
 TEST_F(Results, SummaryJsonNullOnlyWhereNothingWasMeasured) {
-  Scenario sc = *sc_;
-  sc.obstacles.clear();
-  for (RobotModel& rm : sc.team.robots)
-    rm.arm_speed_limit = std::numeric_limits<double>::infinity();
+  const Scenario sc = sc_->edited([](ScenarioSpec& e) {
+    e.obstacles.clear();
+    for (AgentSpec& a : e.agents)
+      a.planar.arm_speed_limit = std::numeric_limits<double>::infinity();
+  });
   const nlohmann::json j = writeAndRead(sc, *result_, *dir_ / "missing.json");
   for (const char* k : {"min_obstacle_clearance_m", "min_obstacle_separation",
                         "max_obstacle_function", "min_arm_speed_margin"})
@@ -220,8 +221,9 @@ TEST_F(Results, SummaryJsonTimeToConvergeIsNullOnlyWhenNotConverged) {
 }
 
 TEST_F(Results, SummaryJsonWritesInfiniteBoundsAsStringsNeverNull) {
-  Scenario sc = *sc_;
-  sc.leader.u_max(0) = std::numeric_limits<double>::infinity();
+  const Scenario sc = sc_->withAgentSettingsEdited([](int i, AgentOcpSettings& st) {
+    if (i == 0) st.u_max(0) = std::numeric_limits<double>::infinity();
+  });
   const nlohmann::json j = writeAndRead(sc, *result_, *dir_ / "inf.json");
   EXPECT_EQ(j["input_bound"][0], "inf");
   EXPECT_TRUE(j["input_bound"][1].is_number());

@@ -113,15 +113,15 @@ TEST(ScenarioGenerator, LongTierSeedsAreReachableAndClear) {
     const Scenario sc = buildScenario(spec, spec.name);
     const Scenario again = loadScenarioString(scenarioToYaml(sc), "written");
     EXPECT_EQ(scenarioToYaml(again), scenarioToYaml(sc));
-    const ObjectModel& obj = sc.team.object;
+    const ObjectModel& obj = sc.team().object;
     for (const VecT<double>* x : {&spec.object.start, &spec.object.goal}) {
       Eigen::Vector3d p_O;
       Eigen::Matrix3d R_O;
       poseFromObjectCoordinates(obj, *x, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), p_O,
                                 R_O);
       std::vector<std::vector<WorldEllipsoid<double>>> vols;
-      for (std::size_t i = 0; i < sc.agents.size(); ++i) {
-        const CoupledAgentModel& a = sc.agents[i];
+      for (std::size_t i = 0; i < sc.agents().size(); ++i) {
+        const CoupledAgentModel& a = sc.agents()[i];
         RobotData d(a.robot);
         const IkResult ik =
             inverseKinematics(a.robot, obj, a.grasp, p_O, R_O, jointRangeMidpoint(a.robot), d);

@@ -25,10 +25,51 @@ std::string readFile(const std::string& path) {
   return ss.str();
 }
 
+// the values of a built scenario, compared field by field (the coded paper example below has
+// only some of them)
+struct ScenarioValues {
+  std::string name = "paper";
+  TeamModel team;
+  std::vector<CoupledAgentModel> agents;
+  std::vector<VecJ<double>> q0;
+  VecT<double> x_des;
+  std::vector<Ellipsoid> obstacles;
+  double dt = 0.1, duration = 60.0, plant_dt = 1e-3;
+  AgentOcpSettings leader, follower;
+  std::vector<AgentOcpSettings> agent_settings;  ///< empty: the leader's, then the follower's
+  NlpSolverSettings solver;
+  double converged_position = 1e-2, converged_orientation = 1e-2;
+  const AgentOcpSettings& settingsOf(int i) const {
+    if (static_cast<std::size_t>(i) < agent_settings.size())
+      return agent_settings[static_cast<std::size_t>(i)];
+    return i == 0 ? leader : follower;
+  }
+};
+
+ScenarioValues valuesOf(const Scenario& sc) {
+  ScenarioValues v;
+  v.name = sc.name();
+  v.team = sc.team();
+  v.agents = sc.agents();
+  v.q0 = sc.q0();
+  v.x_des = sc.x_des();
+  v.obstacles = sc.obstacles();
+  v.dt = sc.dt();
+  v.duration = sc.duration();
+  v.plant_dt = sc.plant_dt();
+  v.leader = sc.settingsOf(0);
+  v.follower = sc.settingsOf(1);
+  v.agent_settings = sc.agentSettings();
+  v.solver = sc.solver();
+  v.converged_position = sc.converged_position();
+  v.converged_orientation = sc.converged_orientation();
+  return v;
+}
+
 // the paper scenario as it was built in code before scenario files existed
-Scenario codedPaperScenario() {
+ScenarioValues codedPaperScenario() {
   const PaperExample ex = makePaperExample();
-  Scenario s;
+  ScenarioValues s;
   s.name = "paper";
   s.team = ex.team;
   s.agents = ex.agents;
@@ -169,7 +210,7 @@ void expectSameSettings(const AgentOcpSettings& a, const AgentOcpSettings& b,
   }
 }
 
-void expectSameScenario(const Scenario& a, const Scenario& b) {
+void expectSameScenario(const ScenarioValues& a, const ScenarioValues& b) {
   EXPECT_EQ(a.name, b.name);
   ASSERT_EQ(a.team.agents(), b.team.agents());
   for (int i = 0; i < a.team.agents(); ++i) {
@@ -205,8 +246,16 @@ void expectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.converged_orientation, b.converged_orientation);
 }
 
+void expectSameScenario(const Scenario& a, const ScenarioValues& b) {
+  expectSameScenario(valuesOf(a), b);
+}
+
+void expectSameScenario(const Scenario& a, const Scenario& b) {
+  expectSameScenario(valuesOf(a), valuesOf(b));
+}
+
 TEST(ScenarioYaml, PaperFileReproducesTheCodedPaperExample) {
-  const Scenario coded = codedPaperScenario();
+  const ScenarioValues coded = codedPaperScenario();
   expectSameScenario(loadScenarioFile(kDir + "paper.yaml"), coded);
   expectSameScenario(paperScenario(), coded);
 }
@@ -438,8 +487,8 @@ TEST(ScenarioYaml, NumbersAcceptExpressions) {
   YAML::Node n = paperNode();
   n["agents"][0]["q"] = YAML::Load("[0.5, 0, pi/4, 2*pi/8]");
   const Scenario s = loadScenarioString(emit(n), "expr.yaml");
-  EXPECT_EQ(s.q0[0](3), std::numbers::pi / 4);
-  EXPECT_EQ(s.obstacles[0].semi_axes(0), std::sqrt(0.2));
+  EXPECT_EQ(s.q0()[0](3), std::numbers::pi / 4);
+  EXPECT_EQ(s.obstacles()[0].semi_axes(0), std::sqrt(0.2));
 }
 
 // ---- derivations ----
@@ -450,8 +499,8 @@ TEST(ScenarioYaml, StartConfigurationsComeFromInverseKinematicsWhenLeftOut) {
   const Scenario s = loadScenarioString(emit(n), "ik.yaml");
   const Scenario ref = paperScenario();
   for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_FALSE(s.spec.agents[i].q.has_value());
-    EXPECT_LT((s.q0[i] - ref.q0[i]).norm(), 1e-9) << i;
+    EXPECT_FALSE(s.spec().agents[i].q.has_value());
+    EXPECT_LT((s.q0()[i] - ref.q0()[i]).norm(), 1e-9) << i;
   }
 }
 
@@ -460,31 +509,31 @@ TEST(ScenarioYaml, GraspIsDerivedFromTheStartConfigurationWhenLeftOut) {
   n["agents"][2].remove("grasp");
   const Scenario s = loadScenarioString(emit(n), "grasp.yaml");
   const Scenario ref = paperScenario();
-  EXPECT_LT((s.team.grasps[2].p_EO - ref.team.grasps[2].p_EO).norm(), 1e-12);
-  EXPECT_LT((s.team.grasps[2].R_EO - ref.team.grasps[2].R_EO).norm(), 1e-12);
+  EXPECT_LT((s.team().grasps[2].p_EO - ref.team().grasps[2].p_EO).norm(), 1e-12);
+  EXPECT_LT((s.team().grasps[2].R_EO - ref.team().grasps[2].R_EO).norm(), 1e-12);
   n["agents"][2].remove("q");
   expectError(n, "agents[2]", "give q, grasp or both");
 }
 
 double graspViolation(const Scenario& s) {
-  TeamData td(s.team);
-  return teamGraspViolation(s.team, td, teamState(s.team, s.q0)).pose;
+  TeamData td(s.team());
+  return teamGraspViolation(s.team(), td, teamState(s.team(), s.q0())).pose;
 }
 
 TEST(ScenarioYaml, ShippedExtraScenariosHaveConsistentGrasps) {
   const Scenario four = loadScenarioFile(kDir + "four_agents.yaml");
-  EXPECT_EQ(four.team.agents(), 4);
-  EXPECT_EQ(four.obstacles.size(), 1u);
+  EXPECT_EQ(four.team().agents(), 4);
+  EXPECT_EQ(four.obstacles().size(), 1u);
   EXPECT_LT(graspViolation(four), 1e-9);
-  EXPECT_EQ(four.leader.num_other_volumes, 9);
-  EXPECT_EQ(four.leader.num_attached_volumes, 9);
-  EXPECT_EQ(four.leader.follower_arm_speed_limits.size(), 3u);
+  EXPECT_EQ(four.settingsOf(0).num_other_volumes, 9);
+  EXPECT_EQ(four.settingsOf(0).num_attached_volumes, 9);
+  EXPECT_EQ(four.settingsOf(0).follower_arm_speed_limits.size(), 3u);
   for (int i = 1; i < 4; ++i) EXPECT_EQ(four.settingsOf(i).role, AgentRole::kFollower);
   const Scenario two = loadScenarioFile(kDir + "two_obstacles.yaml");
-  EXPECT_EQ(two.team.agents(), 3);
-  EXPECT_EQ(two.obstacles.size(), 2u);
+  EXPECT_EQ(two.team().agents(), 3);
+  EXPECT_EQ(two.obstacles().size(), 2u);
   EXPECT_LT(graspViolation(two), 1e-9);
-  EXPECT_EQ(two.leader.num_obstacles, 2);
+  EXPECT_EQ(two.settingsOf(0).num_obstacles, 2);
 }
 
 // two aerial manipulators with different arms: the constraint counts differ per agent
@@ -517,8 +566,8 @@ agents:
 weights: {Q: 1, R: 0.1, P: 1, track: 100}
 )";
   const Scenario s = loadScenarioString(yaml, "mixed.yaml");
-  EXPECT_EQ(s.team.robots[0].nq(), 9);
-  EXPECT_EQ(s.team.robots[1].nq(), 8);
+  EXPECT_EQ(s.team().robots[0].nq(), 9);
+  EXPECT_EQ(s.team().robots[1].nq(), 8);
   EXPECT_EQ(s.settingsOf(0).num_other_volumes, 3);  // base + 2 arm links
   EXPECT_EQ(s.settingsOf(1).num_other_volumes, 4);  // base + 3 arm links
   EXPECT_EQ(s.settingsOf(0).num_attached_volumes, 3);
@@ -534,7 +583,7 @@ weights: {Q: 1, R: 0.1, P: 1, track: 100}
 
 TEST(ScenarioYaml, PlantSectionIsReadAndRoundTrips) {
   YAML::Node n = paperNode();
-  EXPECT_EQ(loadScenarioString(emit(n), "p.yaml").spec.plant.type, "rk4");  // the default
+  EXPECT_EQ(loadScenarioString(emit(n), "p.yaml").spec().plant.type, "rk4");  // the default
   n["plant"]["type"] = "mujoco";
   n["plant"]["weld"]["solref"] = YAML::Load("[0.004, 0.9]");
   n["plant"]["weld"]["solimp"] = YAML::Load("[0.95, 0.999, 0.002]");
@@ -547,7 +596,7 @@ TEST(ScenarioYaml, PlantSectionIsReadAndRoundTrips) {
   n["plant"]["noise"]["qd"] = 2e-4;
   n["plant"]["seed"] = 7;
   const Scenario a = loadScenarioString(emit(n), "p.yaml");
-  const PlantSpec& p = a.spec.plant;
+  const PlantSpec& p = a.spec().plant;
   EXPECT_EQ(p.type, "mujoco");
   EXPECT_EQ(p.weld_solref, Eigen::Vector2d(0.004, 0.9));
   EXPECT_EQ(p.weld_solimp, Eigen::Vector3d(0.95, 0.999, 0.002));
@@ -563,8 +612,8 @@ TEST(ScenarioYaml, PlantSectionIsReadAndRoundTrips) {
   const std::string y = scenarioToYaml(a);
   const Scenario b = loadScenarioString(y, "effective.yaml");
   EXPECT_EQ(scenarioToYaml(b), y);
-  EXPECT_EQ(b.spec.plant.mismatch.inertia_scale, 0.8);
-  EXPECT_EQ(b.spec.plant.seed, 7u);
+  EXPECT_EQ(b.spec().plant.mismatch.inertia_scale, 0.8);
+  EXPECT_EQ(b.spec().plant.seed, 7u);
 }
 
 // controller.recovery and recovery_penalty (on, 1e3 by default) reach every agent's settings
@@ -572,23 +621,23 @@ TEST(ScenarioYaml, PlantSectionIsReadAndRoundTrips) {
 TEST(ScenarioYaml, RecoverySettingsAreReadAndRoundTrip) {
   YAML::Node n = paperNode();
   const Scenario d = loadScenarioString(emit(n), "p.yaml");
-  EXPECT_FALSE(d.spec.controller.recovery);  // opt-in
-  for (int i = 0; i < d.team.agents(); ++i) {
+  EXPECT_FALSE(d.spec().controller.recovery);  // opt-in
+  for (int i = 0; i < d.team().agents(); ++i) {
     EXPECT_FALSE(d.settingsOf(i).recovery);
     EXPECT_EQ(d.settingsOf(i).recovery_penalty, 1e3);
   }
   n["controller"]["recovery"] = true;
   n["controller"]["recovery_penalty"] = 50;
   const Scenario a = loadScenarioString(emit(n), "p.yaml");
-  for (int i = 0; i < a.team.agents(); ++i) {
+  for (int i = 0; i < a.team().agents(); ++i) {
     EXPECT_TRUE(a.settingsOf(i).recovery);
     EXPECT_EQ(a.settingsOf(i).recovery_penalty, 50.0);
   }
   const std::string y = scenarioToYaml(a);
   const Scenario b = loadScenarioString(y, "effective.yaml");
   EXPECT_EQ(scenarioToYaml(b), y);
-  EXPECT_TRUE(b.spec.controller.recovery);
-  EXPECT_EQ(b.spec.controller.recovery_penalty, 50.0);
+  EXPECT_TRUE(b.spec().controller.recovery);
+  EXPECT_EQ(b.spec().controller.recovery_penalty, 50.0);
   n["controller"]["recovery_penalty"] = 0;
   expectError(n, "controller.recovery_penalty", "");
 }

@@ -9,9 +9,9 @@
 #include <gtest/gtest.h>
 
 #include "../test_util.hpp"
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/paper_example.hpp"
+#include "cotrans/sim/scenario.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
 #include "stage_transition_check.hpp"
@@ -22,27 +22,27 @@ namespace {
 // fills an OCP's input from the paper scenario's start: other agents at their start volumes
 void fillInput(const Scenario& sc, AgentOcp& ocp, int agent) {
   AgentOcpInput& in = ocp.input();
-  const int n = sc.agents[static_cast<std::size_t>(agent)].nq();
+  const int n = sc.agents()[static_cast<std::size_t>(agent)].nq();
   in.x0 = VecX<double>::Zero(2 * n);
-  in.x0.head(n) = sc.q0[static_cast<std::size_t>(agent)];
-  in.u_prev = VecT<double>::Zero(sc.team.m());
-  in.x_des = sc.x_des;
-  in.obstacles = sc.obstacles;
+  in.x0.head(n) = sc.q0()[static_cast<std::size_t>(agent)];
+  in.u_prev = VecT<double>::Zero(sc.team().m());
+  in.x_des = sc.x_des();
+  in.obstacles = sc.obstacles();
   in.others.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), {});
-  for (int l = 0; l < sc.team.agents(); ++l) {
+  for (int l = 0; l < sc.team().agents(); ++l) {
     if (l == agent) continue;
-    RobotData d(sc.team.robots[static_cast<std::size_t>(l)]);
-    forwardKinematics(sc.team.robots[static_cast<std::size_t>(l)], d,
-                      sc.q0[static_cast<std::size_t>(l)]);
+    RobotData d(sc.team().robots[static_cast<std::size_t>(l)]);
+    forwardKinematics(sc.team().robots[static_cast<std::size_t>(l)], d,
+                      sc.q0()[static_cast<std::size_t>(l)]);
     std::array<WorldEllipsoid<double>, kMaxVolumes> v;
-    const int nv = agentVolumes(sc.team.robots[static_cast<std::size_t>(l)], d, v);
+    const int nv = agentVolumes(sc.team().robots[static_cast<std::size_t>(l)], d, v);
     for (auto& k : in.others) k.insert(k.end(), v.begin(), v.begin() + nv);
   }
   in.attached.clear();
   if (ocp.settings().role == AgentRole::kLeader) {
     // the other agents' start volumes relative to the object's start pose (R_O = R_x(pi/2))
-    const Eigen::Vector3d p_O(0.0, sc.x_des(1), sc.x_des(2));
-    const Eigen::Matrix3d R_O = axisAngle<double>(Eigen::Vector3d::UnitX(), sc.x_des(3));
+    const Eigen::Vector3d p_O(0.0, sc.x_des()(1), sc.x_des()(2));
+    const Eigen::Matrix3d R_O = axisAngle<double>(Eigen::Vector3d::UnitX(), sc.x_des()(3));
     for (const auto& v : in.others[0]) {
       WorldEllipsoid<double> a;
       a.c = R_O.transpose() * (v.c - p_O);
@@ -59,12 +59,12 @@ void fillInput(const Scenario& sc, AgentOcp& ocp, int agent) {
   in.follower_pose_maps.clear();
   if (ocp.settings().role == AgentRole::kLeader)
     for (std::size_t f = 0; f < ocp.settings().follower_q_lower.size(); ++f) {
-      in.follower_q.push_back(sc.q0[f + 1]);
+      in.follower_q.push_back(sc.q0()[f + 1]);
       in.follower_pose_maps.push_back(
           Eigen::MatrixXd::Constant(4, 4, 0.2 - 0.1 * static_cast<double>(f)));
     }
-  CoupledAgentData cd(sc.agents[0]);
-  computeCoupledTerms(sc.agents[0], cd, sc.q0[0], VecJ<double>::Zero(4));
+  CoupledAgentData cd(sc.agents()[0]);
+  computeCoupledTerms(sc.agents()[0], cd, sc.q0()[0], VecJ<double>::Zero(4));
   in.x_O0 = cd.grasp.x_O;
   in.x_O0(0) -= 0.1;
   in.ref_x_O.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), cd.grasp.x_O);
@@ -87,11 +87,11 @@ Eigen::VectorXd perturbedGuess(AgentOcp& ocp, std::mt19937& rng) {
 // configurations by inverse kinematics at each node, their singularity rows and the input rows
 // of the wrenches they need along the plan.
 AgentOcpSettings exactFollowerLeader(const Scenario& sc) {
-  AgentOcpSettings st = sc.leader;
-  st.follower_models.assign(sc.agents.begin() + 1, sc.agents.end());
+  AgentOcpSettings st = sc.settingsOf(0);
+  st.follower_models.assign(sc.agents().begin() + 1, sc.agents().end());
   st.bound_follower_singularity = true;
   st.follower_u_max.clear();
-  for (int l = 1; l < sc.team.agents(); ++l) st.follower_u_max.push_back(sc.settingsOf(l).u_max);
+  for (int l = 1; l < sc.team().agents(); ++l) st.follower_u_max.push_back(sc.settingsOf(l).u_max);
   st.follower_input_margin = 0.05;
   return st;
 }
@@ -101,7 +101,9 @@ int agentOf(int variant) {
   return variant == 1 ? 1 : 0;
 }
 AgentOcpSettings settingsOf(const Scenario& sc, int variant) {
-  return variant == 2 ? exactFollowerLeader(sc) : variant == 1 ? sc.follower : sc.leader;
+  return variant == 2   ? exactFollowerLeader(sc)
+         : variant == 1 ? sc.settingsOf(1)
+                        : sc.settingsOf(0);
 }
 
 TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
@@ -109,7 +111,7 @@ TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
   std::mt19937 rng(71);
   for (int variant : {0, 1, 2}) {
     const int agent = agentOf(variant);
-    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], settingsOf(sc, variant));
+    AgentOcp ocp(sc.agents()[static_cast<std::size_t>(agent)], settingsOf(sc, variant));
     fillInput(sc, ocp, agent);
     for (int point = 0; point < 2; ++point) {
       // at rest (the initial guess) and at a perturbed point
@@ -153,7 +155,7 @@ TEST(AgentOcp, LinearizationEqualsTheSeparateEvaluations) {
   std::mt19937 rng(5);
   for (int variant : {0, 1, 2}) {
     const int agent = agentOf(variant);
-    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], settingsOf(sc, variant));
+    AgentOcp ocp(sc.agents()[static_cast<std::size_t>(agent)], settingsOf(sc, variant));
     fillInput(sc, ocp, agent);
     const Eigen::VectorXd w = perturbedGuess(ocp, rng);
     const Eigen::VectorXd lam = Eigen::VectorXd::Zero(ocp.numConstraints());
@@ -184,7 +186,8 @@ TEST(AgentOcp, StageTransitionIsTheMapOfTheDynamicsRows) {
   const Scenario sc = paperScenario();
   std::mt19937 rng(11);
   for (int agent : {0, 1}) {
-    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], agent == 0 ? sc.leader : sc.follower);
+    AgentOcp ocp(sc.agents()[static_cast<std::size_t>(agent)],
+                 agent == 0 ? sc.settingsOf(0) : sc.settingsOf(1));
     fillInput(sc, ocp, agent);
     test::expectStageTransitionIsTheDynamicsRowsMap(ocp, perturbedGuess(ocp, rng),
                                                     "agent " + std::to_string(agent));
@@ -216,8 +219,8 @@ TEST(AgentOcp, LinearizationDoesNotDependOnTheThreadCount) {
     AgentOcpSettings s2 = s1;
     s1.threads = 1;
     s2.threads = 0;
-    AgentOcp a(sc.agents[static_cast<std::size_t>(agent)], s1);
-    AgentOcp b(sc.agents[static_cast<std::size_t>(agent)], s2);
+    AgentOcp a(sc.agents()[static_cast<std::size_t>(agent)], s1);
+    AgentOcp b(sc.agents()[static_cast<std::size_t>(agent)], s2);
     fillInput(sc, a, agent);
     fillInput(sc, b, agent);
     for (int rep = 0; rep < 3; ++rep) {
@@ -244,10 +247,10 @@ TEST(AgentOcp, PrefetchedStagesGiveTheSameLinearizationBitForBit) {
   const Scenario sc = paperScenario();
   std::mt19937 rng(8);
   for (int agent : {0, 1}) {
-    const AgentOcpSettings& st = agent == 0 ? sc.leader : sc.follower;
+    const AgentOcpSettings& st = agent == 0 ? sc.settingsOf(0) : sc.settingsOf(1);
     const int N = st.horizon;
-    AgentOcp a(sc.agents[static_cast<std::size_t>(agent)], st);
-    AgentOcp b(sc.agents[static_cast<std::size_t>(agent)], st);
+    AgentOcp a(sc.agents()[static_cast<std::size_t>(agent)], st);
+    AgentOcp b(sc.agents()[static_cast<std::size_t>(agent)], st);
     fillInput(sc, a, agent);
     fillInput(sc, b, agent);
     auto expectSame = [&](const Eigen::VectorXd& w) { expectSameLinearization(a, b, w); };
@@ -274,7 +277,7 @@ TEST(AgentOcp, PrefetchedStagesGiveTheSameLinearizationBitForBit) {
   }
   EXPECT_THROW(
       {
-        AgentOcp c(sc.agents[0], sc.leader);
+        AgentOcp c(sc.agents()[0], sc.settingsOf(0));
         c.prefetchDynamics(Eigen::VectorXd::Zero(3));
       },
       std::invalid_argument);
@@ -292,8 +295,8 @@ TEST(AgentOcp, ChunkedDynamicsJacobianEqualsFullAD) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> r(-0.4, 0.4);
   for (const CoupledAgentModel* a :
-       {&sc.agents[0], static_cast<const CoupledAgentModel*>(&aerial)}) {
-    AgentOcpSettings st = sc.leader;
+       {&sc.agents()[0], static_cast<const CoupledAgentModel*>(&aerial)}) {
+    AgentOcpSettings st = sc.settingsOf(0);
     st.Q = Eigen::VectorXd::Constant(2 * a->m(), 0.5);
     st.P = st.Q;
     st.R = Eigen::VectorXd::Constant(a->m(), 0.5);
@@ -355,9 +358,9 @@ TEST(AgentOcp, ChunkedDynamicsJacobianEqualsFullAD) {
 TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
   const Scenario sc = paperScenario();
   const AgentOcpSettings st = exactFollowerLeader(sc);
-  AgentOcp ocp(sc.agents[0], st);
+  AgentOcp ocp(sc.agents()[0], st);
   fillInput(sc, ocp, 0);
-  const int N = st.horizon, m = sc.team.m(), F = sc.team.agents() - 1;
+  const int N = st.horizon, m = sc.team().m(), F = sc.team().agents() - 1;
   Eigen::VectorXd w = ocp.initialGuess();
   const VecT<double> u0 = (VecT<double>(m) << 1.5, -0.7, 6.0, 0.4).finished();
   w.segment(ocp.inputIndex(0), m) = u0;
@@ -375,8 +378,8 @@ TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
   const int r_rate = r_q - static_cast<int>(st.follower_arm_speed_limits.size());
   int rq = r_q;
   for (int f = 0; f < F; ++f) {
-    const CoupledAgentModel& mf = sc.agents[static_cast<std::size_t>(f + 1)];
-    const VecJ<double>& q = sc.q0[static_cast<std::size_t>(f + 1)];
+    const CoupledAgentModel& mf = sc.agents()[static_cast<std::size_t>(f + 1)];
+    const VecJ<double>& q = sc.q0()[static_cast<std::size_t>(f + 1)];
     for (Eigen::Index j = 0; j < st.follower_q_lower[static_cast<std::size_t>(f)].size(); ++j) {
       if (std::isfinite(st.follower_q_lower[static_cast<std::size_t>(f)](j)) ||
           std::isfinite(st.follower_q_upper[static_cast<std::size_t>(f)](j))) {
@@ -399,13 +402,13 @@ TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
     return VecT<double>(d.grasp.J_iO * VecT<double>(d.robot.J * qdd + d.robot.Jdot_qdot) +
                         d.grasp.Jdot_iO_v);
   };
-  const VecT<double> a1 = objectAcceleration(sc.agents[0], ocp.input().x0, u0);
+  const VecT<double> a1 = objectAcceleration(sc.agents()[0], ocp.input().x0, u0);
   ASSERT_GT(a1.norm(), 0.1);                             // the check below means something
   const int row_fin = ocp.numConstraints() - N * F * m;  // the input rows come last
   for (int f = 0; f < F; ++f) {
-    const CoupledAgentModel& mf = sc.agents[static_cast<std::size_t>(f + 1)];
+    const CoupledAgentModel& mf = sc.agents()[static_cast<std::size_t>(f + 1)];
     VecX<double> xf = VecX<double>::Zero(mf.nx());
-    xf.head(mf.nq()) = sc.q0[static_cast<std::size_t>(f + 1)];
+    xf.head(mf.nq()) = sc.q0()[static_cast<std::size_t>(f + 1)];
     const VecT<double> ul = g.segment(row_fin + f * m, m);
     const VecT<double> af = objectAcceleration(mf, xf, ul);
     EXPECT_LT((af - a1).cwiseAbs().maxCoeff(), 1e-9) << "follower " << f + 2;
@@ -419,9 +422,9 @@ TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
 
 TEST(AgentOcp, LeaderSolvesFromThePaperStart) {
   const Scenario sc = paperScenario();
-  AgentOcp ocp(sc.agents[0], sc.leader);
+  AgentOcp ocp(sc.agents()[0], sc.settingsOf(0));
   fillInput(sc, ocp, 0);
-  NlpSolverSettings s = sc.solver;
+  NlpSolverSettings s = sc.solver();
   s.print_level = std::getenv("COTRANS_IPOPT_PRINT") ? 5 : 0;
   IpoptSolver solver(s);
   NlpPoint start;
@@ -438,20 +441,20 @@ TEST(AgentOcp, LeaderSolvesFromThePaperStart) {
 // dynamics, the input box and every rate row stay hard. Off (the default), nothing is soft.
 TEST(AgentOcp, RecoveryModeSoftensTheStateConstraintsTheStateIsOutsideOf) {
   const Scenario sc = paperScenario();
-  AgentOcp ocp(sc.agents[0], sc.leader);
+  AgentOcp ocp(sc.agents()[0], sc.settingsOf(0));
   fillInput(sc, ocp, 0);
   ocp.input().u_prev = ocp.input().u_ref;  // held against gravity: Phi(x_0, u_prev) stays put
   Eigen::VectorXd rho_g, rho_w;
   EXPECT_FALSE(ocp.softPenalties(rho_g, rho_w));
   const double rho = ocp.recoveryPenalty();
-  EXPECT_EQ(rho, sc.leader.recovery_penalty * std::max(1.0, sc.leader.Q.maxCoeff()));
-  const int N = sc.leader.horizon, nx = ocp.model().nx(), m = ocp.model().m();
+  EXPECT_EQ(rho, sc.settingsOf(0).recovery_penalty * std::max(1.0, sc.settingsOf(0).Q.maxCoeff()));
+  const int N = sc.settingsOf(0).horizon, nx = ocp.model().nx(), m = ocp.model().m();
   const int np = ocp.pathConstraintsPerNode();
   for (const bool outside : {false, true}) {
     SCOPED_TRACE(outside ? "arm too fast" : "inside");
     if (outside) {  // the arm at 5 times its tightened speed bound, within its joint speeds
-      const RobotModel& rob = sc.team.robots[0];
-      const double lim = (1.0 - sc.leader.speed_margin) * rob.arm_speed_limit;
+      const RobotModel& rob = sc.team().robots[0];
+      const double lim = (1.0 - sc.settingsOf(0).speed_margin) * rob.arm_speed_limit;
       ocp.input().x0(4 + 2) = 5.0 * lim / std::sqrt(2.0);
       ocp.input().x0(4 + 3) = -5.0 * lim / std::sqrt(2.0);
     }
@@ -472,8 +475,8 @@ TEST(AgentOcp, RecoveryModeSoftensTheStateConstraintsTheStateIsOutsideOf) {
           const bool arm_speed =
               i >= 4 &&
               std::abs(ocp.input().x0(i)) >
-                  (1.0 - sc.leader.speed_margin) *
-                      sc.team.robots[0].joints[static_cast<std::size_t>(i - 4)].velocity_limit;
+                  (1.0 - sc.settingsOf(0).speed_margin) *
+                      sc.team().robots[0].joints[static_cast<std::size_t>(i - 4)].velocity_limit;
           EXPECT_EQ(v, arm_speed ? rho : 0.0) << "state " << i;
         }
       }
@@ -521,18 +524,18 @@ std::vector<double> armSpeedViolations(AgentOcp& ocp, const Eigen::VectorXd& w) 
 // horizon, back into the set.
 TEST(AgentOcp, RecoveryModeSolvesFromOutsideTheTightenedSetAndMovesBackIntoIt) {
   const Scenario sc = paperScenario();
-  AgentOcp ocp(sc.agents[0], sc.leader);
+  AgentOcp ocp(sc.agents()[0], sc.settingsOf(0));
   fillInput(sc, ocp, 0);
-  const RobotModel& rob = sc.team.robots[0];
+  const RobotModel& rob = sc.team().robots[0];
   const int n = rob.nq();
-  const double lim = (1.0 - sc.leader.speed_margin) * rob.arm_speed_limit;
+  const double lim = (1.0 - sc.settingsOf(0).speed_margin) * rob.arm_speed_limit;
   for (int a : rob.arm_joints)
     ocp.input().x0(n + a) =
         5.0 * lim / std::sqrt(static_cast<double>(rob.arm_joints.size())) * (a == 2 ? 1.0 : -1.0);
   ocp.updateInputReference();
   NlpPoint start;
   start.w = ocp.initialGuess();
-  NlpSolverSettings is = sc.solver;
+  NlpSolverSettings is = sc.solver();
   is.tolerance = 1e-10;
   is.constraint_tolerance = 1e-10;
   is.max_cpu_time_s = 30.0;
@@ -554,11 +557,11 @@ TEST(AgentOcp, RecoveryModeSolvesFromOutsideTheTightenedSetAndMovesBackIntoIt) {
     EXPECT_LT(r->hard_violation, 1e-6);
     EXPECT_GT(r->soft_violation, 0.01);
     const Eigen::VectorXd& w = r->point.w;
-    const int N = sc.leader.horizon, m = ocp.model().m();
+    const int N = sc.settingsOf(0).horizon, m = ocp.model().m();
     for (int k = 0; k < N; ++k)
       EXPECT_LE(w.segment(ocp.inputIndex(k), m).cwiseAbs().maxCoeff(), 8.5 + 1e-6) << k;
     EXPECT_LE((w.segment(ocp.inputIndex(0), m) - ocp.input().u_prev).cwiseAbs().maxCoeff(),
-              sc.leader.du_max * sc.leader.dt + 1e-6);
+              sc.settingsOf(0).du_max * sc.settingsOf(0).dt + 1e-6);
     const std::vector<double> v = armSpeedViolations(ocp, w);
     EXPECT_GT(v.front(), 0.05);  // node 1 cannot be back yet
     for (std::size_t k = 1; k < v.size(); ++k) EXPECT_LE(v[k], v[k - 1] + 1e-6) << "node " << k;
@@ -575,7 +578,7 @@ TEST(AgentOcp, RecoveryModeGivesTheHardSolutionWhenThatIsFeasible) {
   const Scenario sc = paperScenario();
   for (int agent : {0, 1}) {
     SCOPED_TRACE("agent " + std::to_string(agent + 1));
-    AgentOcp ocp(sc.agents[static_cast<std::size_t>(agent)], sc.settingsOf(agent));
+    AgentOcp ocp(sc.agents()[static_cast<std::size_t>(agent)], sc.settingsOf(agent));
     fillInput(sc, ocp, agent);
     NlpPoint start;
     start.w = ocp.initialGuess();
@@ -605,11 +608,11 @@ namespace {
 // linearized leader at its goal equilibrium
 TEST(AgentOcp, LqrTerminalWeightSolvesTheRiccatiEquation) {
   const Scenario sc = paperScenario();
-  AgentOcp ocp(sc.agents[0], sc.leader);
+  AgentOcp ocp(sc.agents()[0], sc.settingsOf(0));
   VecX<double> xg = VecX<double>::Zero(8);
   xg.head(4) = makePaperExample().q_goal[0];
   ocp.input().x0 = xg;
-  ocp.input().x_des = sc.x_des;
+  ocp.input().x_des = sc.x_des();
   ocp.updateInputReference();
   const VecT<double> ug = ocp.input().u_ref;
   // the goal is an equilibrium of the leader's own model under u_g
@@ -620,16 +623,16 @@ TEST(AgentOcp, LqrTerminalWeightSolvesTheRiccatiEquation) {
   // residual of the Riccati equation in error coordinates, recomputed here
   Eigen::MatrixXd A, B;
   ocp.stageJacobians(xg, ug, A, B);
-  auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(sc.agents[0]);
+  auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(sc.agents()[0]);
   VecT<double> xo, vo;
   MatD dx, dv;
-  objectStateDerivatives(sc.agents[0], *ad, xg, xo, vo, dx, dv);
+  objectStateDerivatives(sc.agents()[0], *ad, xg, xo, vo, dx, dv);
   Eigen::MatrixXd T(8, 8);
   T.topRows(4) = dx;
   T.bottomRows(4) = dv;
   const Eigen::MatrixXd Ae = T * A * T.inverse(), Be = T * B;
-  const Eigen::MatrixXd Qd = 0.1 * Eigen::MatrixXd(sc.leader.Q.asDiagonal());
-  const Eigen::MatrixXd Rd = 0.1 * Eigen::MatrixXd(sc.leader.R.asDiagonal());
+  const Eigen::MatrixXd Qd = 0.1 * Eigen::MatrixXd(sc.settingsOf(0).Q.asDiagonal());
+  const Eigen::MatrixXd Rd = 0.1 * Eigen::MatrixXd(sc.settingsOf(0).R.asDiagonal());
   const Eigen::MatrixXd res =
       Qd + Ae.transpose() * P * Ae -
       Ae.transpose() * P * Be * (Rd + Be.transpose() * P * Be).inverse() * Be.transpose() * P * Ae -
@@ -645,14 +648,14 @@ TEST(AgentOcp, LqrTerminalWeightSolvesTheRiccatiEquation) {
 // object's error dynamics with the redundant motion held (A_e = T A T^+), and it stabilizes them
 TEST(AgentOcp, LqrTerminalWeightOfARedundantFloatingBaseLeader) {
   const Scenario sc = loadScenarioFile(COTRANS_SOURCE_DIR "/scenarios/aerial.yaml");
-  const CoupledAgentModel& a = sc.agents[0];
+  const CoupledAgentModel& a = sc.agents()[0];
   ASSERT_EQ(a.nq(), 9);
   ASSERT_EQ(a.m(), 6);
-  AgentOcp ocp(a, sc.leader);
+  AgentOcp ocp(a, sc.settingsOf(0));
   VecX<double> xg = VecX<double>::Zero(a.nx());
-  xg.head(9) = sc.q0[0];  // any equilibrium configuration: the start, at rest
+  xg.head(9) = sc.q0()[0];  // any equilibrium configuration: the start, at rest
   ocp.input().x0 = xg;
-  ocp.input().x_des = sc.x_des;
+  ocp.input().x_des = sc.x_des();
   ocp.updateInputReference();
   const VecT<double> ug = ocp.input().u_ref;
   EXPECT_LT((ocp.integrate(xg, ug) - xg).norm(), 1e-9);
@@ -672,8 +675,8 @@ TEST(AgentOcp, LqrTerminalWeightOfARedundantFloatingBaseLeader) {
   T.bottomRows(6) = dv;
   const Eigen::MatrixXd Tp = T.completeOrthogonalDecomposition().pseudoInverse();
   const Eigen::MatrixXd Ae = T * A * Tp, Be = T * B;
-  const Eigen::MatrixXd Qd = sc.dt * Eigen::MatrixXd(sc.leader.Q.asDiagonal());
-  const Eigen::MatrixXd Rd = sc.dt * Eigen::MatrixXd(sc.leader.R.asDiagonal());
+  const Eigen::MatrixXd Qd = sc.dt() * Eigen::MatrixXd(sc.settingsOf(0).Q.asDiagonal());
+  const Eigen::MatrixXd Rd = sc.dt() * Eigen::MatrixXd(sc.settingsOf(0).R.asDiagonal());
   const Eigen::MatrixXd res =
       Qd + Ae.transpose() * P * Ae -
       Ae.transpose() * P * Be * (Rd + Be.transpose() * P * Be).inverse() * Be.transpose() * P * Ae -

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "../test_util.hpp"
-#include "cotrans/io/scenario.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/paper_example.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "stage_transition_check.hpp"
@@ -18,12 +18,12 @@ namespace cotrans {
 namespace {
 
 std::unique_ptr<CentralizedOcp> makeOcpPtr(const Scenario& sc) {
-  auto p = std::make_unique<CentralizedOcp>(sc.team, sc.agents, sc.leader);
+  auto p = std::make_unique<CentralizedOcp>(sc.team(), sc.agents(), sc.settingsOf(0));
   CentralizedOcp& ocp = *p;
-  ocp.input().X0 = teamState(sc.team, sc.q0);
+  ocp.input().X0 = teamState(sc.team(), sc.q0());
   ocp.input().U_prev = Eigen::VectorXd::Zero(ocp.nU());
-  ocp.input().x_des = sc.x_des;
-  ocp.input().obstacles = sc.obstacles;
+  ocp.input().x_des = sc.x_des();
+  ocp.input().obstacles = sc.obstacles();
   ocp.updateInputReference();
   return p;
 }
@@ -41,8 +41,8 @@ Eigen::MatrixXd denseJacobian(CentralizedOcp& ocp, const Eigen::VectorXd& w) {
 }
 
 TEST(CentralizedOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
-  Scenario sc = paperScenario();
-  sc.leader.horizon = 2;  // keeps the dense finite differences quick
+  const Scenario sc = paperScenario().edited(
+      [](ScenarioSpec& e) { e.horizon = 2; });  // keeps the dense finite differences quick
   const auto owner = makeOcpPtr(sc);
   CentralizedOcp& ocp = *owner;
   std::mt19937 rng(5);
@@ -80,8 +80,7 @@ TEST(CentralizedOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifference
 // and tau = J^T u recomputed every step): the same closed-chain dynamics.
 // Nlp::stageTransition (the SQP's rollout) is the map the dynamics rows compare X_{k+1} with.
 TEST(CentralizedOcp, StageTransitionIsTheMapOfTheDynamicsRows) {
-  Scenario sc = paperScenario();
-  sc.leader.horizon = 3;
+  const Scenario sc = paperScenario().edited([](ScenarioSpec& e) { e.horizon = 3; });
   const auto owner = makeOcpPtr(sc);
   CentralizedOcp& ocp = *owner;
   std::mt19937 rng(7);
@@ -101,23 +100,23 @@ TEST(CentralizedOcp, StageModelAgreesWithThePlant) {
   for (Eigen::Index i = 0; i < U.size(); ++i) U(i) += uni(rng);
   auto plant = [&](double dt) {
     Eigen::VectorXd X = ocp.input().X0;
-    TeamData td(sc.team);
-    Eigen::VectorXd tau(sc.team.nu());
-    const int steps = static_cast<int>(std::lround(sc.dt / dt));
+    TeamData td(sc.team());
+    Eigen::VectorXd tau(sc.team().nu());
+    const int steps = static_cast<int>(std::lround(sc.dt() / dt));
     for (int s = 0; s < steps; ++s) {
-      for (int i = 0; i < sc.team.agents(); ++i) {
+      for (int i = 0; i < sc.team().agents(); ++i) {
         RobotData& rd = td.robot[static_cast<std::size_t>(i)];
-        forwardKinematics(sc.team.robots[static_cast<std::size_t>(i)], rd,
-                          X.segment(sc.team.stateOffset(i), 4));
-        computeJacobian(sc.team.robots[static_cast<std::size_t>(i)], rd);
-        tau.segment(sc.team.inputOffset(i), 4) = jointTorque(rd, VecT<double>(U.segment(4 * i, 4)));
+        forwardKinematics(sc.team().robots[static_cast<std::size_t>(i)], rd,
+                          X.segment(sc.team().stateOffset(i), 4));
+        computeJacobian(sc.team().robots[static_cast<std::size_t>(i)], rd);
+        tau.segment(sc.team().inputOffset(i), 4) =
+            jointTorque(rd, VecT<double>(U.segment(4 * i, 4)));
       }
-      teamStepRK4(sc.team, td, X, tau, dt);
+      teamStepRK4(sc.team(), td, X, tau, dt);
     }
     return X;
   };
-  Scenario sc4 = sc;
-  sc4.leader.substeps = 4;
+  const Scenario sc4 = sc.edited([](ScenarioSpec& e) { e.controller.substeps = 4; });
   const auto owner4 = makeOcpPtr(sc4);
   const Eigen::VectorXd X0 = ocp.input().X0;
   const Eigen::VectorXd Xm1 = ocp.integrate(X0, U), Xm4 = owner4->integrate(X0, U);
@@ -141,7 +140,7 @@ TEST(CentralizedOcp, LqrTerminalWeightIsACostToGoOfTheTeam) {
   const auto owner = makeOcpPtr(sc);
   CentralizedOcp& ocp = *owner;
   const PaperExample ex = makePaperExample();
-  const Eigen::VectorXd Xg = teamState(sc.team, ex.q_goal);
+  const Eigen::VectorXd Xg = teamState(sc.team(), ex.q_goal);
   ocp.input().X0 = Xg;
   ocp.updateInputReference();
   const Eigen::VectorXd Ug = ocp.input().U_ref;
@@ -151,7 +150,7 @@ TEST(CentralizedOcp, LqrTerminalWeightIsACostToGoOfTheTeam) {
   EXPECT_LT((P - P.transpose()).norm(), 1e-10 * P.norm());
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(P).eigenvalues().minCoeff(), 0.0);
   // P >= h Q (the first stage cost)
-  const Eigen::MatrixXd diff = P - 0.1 * Eigen::MatrixXd(sc.leader.Q.asDiagonal());
+  const Eigen::MatrixXd diff = P - 0.1 * Eigen::MatrixXd(sc.settingsOf(0).Q.asDiagonal());
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(diff).eigenvalues().minCoeff(), -1e-9);
   // Independent check on the x direction, which decouples in the paper's example (every agent
   // translates its base along x): the team is a double integrator of effective mass m_x,
@@ -184,7 +183,7 @@ TEST(CentralizedOcp, SolvesFromThePaperStart) {
   const Scenario sc = paperScenario();
   const auto owner = makeOcpPtr(sc);
   CentralizedOcp& ocp = *owner;
-  NlpSolverSettings s = sc.solver;
+  NlpSolverSettings s = sc.solver();
   s.print_level = std::getenv("COTRANS_IPOPT_PRINT") ? 5 : 0;
   s.max_cpu_time_s = 20.0;
   IpoptSolver solver(s);
@@ -196,7 +195,7 @@ TEST(CentralizedOcp, SolvesFromThePaperStart) {
   // the plan moves the object towards the goal
   const VecE<double> e0 = ocp.errorOf(ocp.input().X0);
   const VecE<double> eN =
-      ocp.errorOf(r.point.w.segment(ocp.stateIndex(sc.leader.horizon), ocp.nX()));
+      ocp.errorOf(r.point.w.segment(ocp.stateIndex(sc.settingsOf(0).horizon), ocp.nX()));
   EXPECT_LT(eN.head(4).norm(), e0.head(4).norm());
   std::printf("centralized solve: %s, %d iterations, %.1f ms\n", toString(r.status), r.iterations,
               1e3 * r.solve_time_s);

@@ -20,7 +20,7 @@ namespace {
 // rigid grasp held by the plant, the leader's object moving towards the goal along x
 TEST(ClosedLoop, PaperScenarioFirstSecondIsWellFormed) {
   Scenario sc = paperScenario();
-  sc.duration = 1.0;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 1.0; });
   const RunResult r = runDecentralized(sc);
   ASSERT_FALSE(r.plant_failed) << r.plant_error;
   EXPECT_EQ(r.steps, 10);
@@ -44,10 +44,10 @@ TEST(ClosedLoop, PaperScenarioFirstSecondIsWellFormed) {
 TEST(ClosedLoop, MeasurementNoiseIsReproduciblePerSeed) {
   auto run = [](double noise, std::uint32_t seed) {
     Scenario sc = paperScenario();
-    sc.duration = 0.3;
-    sc.spec.plant.noise_q = noise;
-    sc.spec.plant.noise_qd = noise;
-    sc.spec.plant.seed = seed;
+    sc = sc.edited([&](ScenarioSpec& e) { e.duration = 0.3; });
+    sc = sc.edited([&](ScenarioSpec& e) { e.plant.noise_q = noise; });
+    sc = sc.edited([&](ScenarioSpec& e) { e.plant.noise_qd = noise; });
+    sc = sc.edited([&](ScenarioSpec& e) { e.plant.seed = seed; });
     ClosedLoopOptions o;
     o.solver = "sqp-rti";
     const RunResult r = runDecentralized(sc, o);
@@ -71,11 +71,12 @@ TEST(ClosedLoop, MeasurementNoiseIsReproduciblePerSeed) {
 TEST(ClosedLoop, DisturbanceEstimateReducesTheOffsetOfAHeavierPlant) {
   auto sag = [](double gain) {
     Scenario sc = paperScenario();
-    sc.duration = 3.0;
-    sc.x_des = sc.spec.object.start;  // hold the start pose
-    sc.spec.plant.mismatch.mass_scale = 1.2;
-    sc.spec.plant.mismatch.inertia_scale = 1.2;
-    sc.spec.controller.disturbance_gain = gain;
+    sc = sc.edited([&](ScenarioSpec& e) { e.duration = 3.0; });
+    sc = sc.edited(
+        [&](ScenarioSpec& e) { e.object.goal = sc.spec().object.start; });  // hold the start pose
+    sc = sc.edited([&](ScenarioSpec& e) { e.plant.mismatch.mass_scale = 1.2; });
+    sc = sc.edited([&](ScenarioSpec& e) { e.plant.mismatch.inertia_scale = 1.2; });
+    sc = sc.edited([&](ScenarioSpec& e) { e.controller.disturbance_gain = gain; });
     ClosedLoopOptions o;
     o.solver = "sqp-rti";
     const RunResult r = runDecentralized(sc, o);
@@ -95,16 +96,16 @@ TEST(ClosedLoop, DisturbanceEstimateReducesTheOffsetOfAHeavierPlant) {
 // be the minima of the exactly logged samples.
 TEST(ClosedLoop, ClearanceScreeningKeepsTheRunsExactMinima) {
   Scenario sc = paperScenario();
-  sc.duration = 2.0;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 2.0; });
   ClosedLoopOptions every, screened;
   every.solver = screened.solver = "sqp-rti";
-  sc.plant_dt = 1e-3;      // 2000 plant steps
-  every.log_period = 0.0;  // every plant step
+  sc = sc.edited([&](ScenarioSpec& e) { e.plant_dt = 1e-3; });  // 2000 plant steps
+  every.log_period = 0.0;                                       // every plant step
   screened.log_period = 0.01;
   const RunResult a = runDecentralized(sc, every);
   const RunResult b = runDecentralized(sc, screened);
   ASSERT_FALSE(a.plant_failed || b.plant_failed);
-  ASSERT_EQ(a.samples.size(), static_cast<std::size_t>(2.0 / sc.plant_dt + 1.5));
+  ASSERT_EQ(a.samples.size(), static_cast<std::size_t>(2.0 / sc.plant_dt() + 1.5));
   EXPECT_EQ(a.min_obstacle_separation, b.min_obstacle_separation);
   EXPECT_EQ(a.min_agent_separation, b.min_agent_separation);
   EXPECT_EQ(a.min_obstacle_clearance_m, b.min_obstacle_clearance_m);
@@ -136,9 +137,8 @@ TEST(ClosedLoop, ClearanceScreeningKeepsTheRunsExactMinima) {
 TEST(ClosedLoop, PrefetchAndBackgroundMeasurementChangeNothing) {
   auto run = [](bool prefetch) {
     Scenario sc = paperScenario();
-    sc.duration = 2.0;
-    sc.leader.prefetch = sc.follower.prefetch = prefetch;
-    for (AgentOcpSettings& s : sc.agent_settings) s.prefetch = prefetch;
+    sc = sc.edited([&](ScenarioSpec& e) { e.duration = 2.0; });
+    sc = sc.withAgentSettingsEdited([&](int, AgentOcpSettings& a) { a.prefetch = prefetch; });
     ClosedLoopOptions o;
     o.solver = "sqp-rti";
     return runDecentralized(sc, o);
@@ -170,11 +170,11 @@ TEST(ClosedLoop, PrefetchAndBackgroundMeasurementChangeNothing) {
 // min sigma over the agents' and the object's volumes and the scenario's obstacles at its start
 double startObstacleSeparation(const Scenario& sc) {
   double mn = 1e9;
-  const TeamModel& team = sc.team;
+  const TeamModel& team = sc.team();
   for (int i = 0; i < team.agents(); ++i) {
     const auto ui = static_cast<std::size_t>(i);
     RobotData rd(team.robots[ui]);
-    forwardKinematics(team.robots[ui], rd, sc.q0[ui]);
+    forwardKinematics(team.robots[ui], rd, sc.q0()[ui]);
     std::array<WorldEllipsoid<double>, kMaxVolumes> vols;
     const int nv = agentVolumes(team.robots[ui], rd, vols);
     std::vector<WorldEllipsoid<double>> bodies(vols.begin(), vols.begin() + nv);
@@ -182,7 +182,7 @@ double startObstacleSeparation(const Scenario& sc) {
       bodies.push_back(objectVolume<double>(team.object, rd.p_E + rd.R_E * team.grasps[0].p_EO,
                                             rd.R_E * team.grasps[0].R_EO));
     for (const WorldEllipsoid<double>& b : bodies)
-      for (const Ellipsoid& o : sc.obstacles)
+      for (const Ellipsoid& o : sc.obstacles())
         mn = std::min(mn, ellipsoidSeparation<double>(b, toWorld<double>(o)));
   }
   return mn;
@@ -196,7 +196,7 @@ double startObstacleSeparation(const Scenario& sc) {
 // the obstacle behind, back into the tightened set, and no agent brakes; every hard constraint
 // holds on the plant.
 TEST(ClosedLoop, StartOutsideTheTightenedSetRecoversInsteadOfBraking) {
-  ScenarioSpec spec = paperScenario().spec;
+  ScenarioSpec spec = paperScenario().spec();
   ASSERT_EQ(spec.obstacles.size(), 1u);
   // sigma = 0.07 at the start: 0.09 is still feasible (the team clears 0.1 by node 1); at 0.05
   // the recovery maneuvers drove the leader's arm 1.1% over its true speed limit on the plant
@@ -219,12 +219,11 @@ TEST(ClosedLoop, StartOutsideTheTightenedSetRecoversInsteadOfBraking) {
   const Scenario sc = buildScenario(spec, "test");
   const double sigma0 = startObstacleSeparation(sc);
   ASSERT_NEAR(sigma0, kSigma0, 1e-6);
-  ASSERT_GT(sc.leader.clearance, sigma0);
+  ASSERT_GT(sc.settingsOf(0).clearance, sigma0);
   std::vector<RunResult> runs;
   for (const bool recovery : {false, true}) {
-    Scenario s = sc;
-    for (AgentOcpSettings* st : {&s.leader, &s.follower}) st->recovery = recovery;
-    for (AgentOcpSettings& st : s.agent_settings) st.recovery = recovery;
+    const Scenario s =
+        sc.withAgentSettingsEdited([&](int, AgentOcpSettings& st) { st.recovery = recovery; });
     runs.push_back(runDecentralized(s));
     const RunResult& r = runs.back();
     ASSERT_FALSE(r.plant_failed) << r.plant_error;
@@ -243,14 +242,14 @@ TEST(ClosedLoop, StartOutsideTheTightenedSetRecoversInsteadOfBraking) {
   EXPECT_GE(on.agents[0].recoveries, 1);
   for (const AgentRunStats& a : on.agents) EXPECT_EQ(a.brakes, 0) << a.role;
   EXPECT_GT(on.samples.back().x_O(0), on.samples.front().x_O(0) + 0.05);
-  EXPECT_GT(on.samples.back().obstacle_separation, sc.leader.clearance - 1e-3);
+  EXPECT_GT(on.samples.back().obstacle_separation, sc.settingsOf(0).clearance - 1e-3);
   // once back inside the set the hard solves are usable again: the recoveries stop
   EXPECT_EQ(on.agents[0].fallback.back(), "none");
 }
 
 TEST(ClosedLoop, StopRequestEndsTheRunAtASamplingInstant) {
   Scenario sc = paperScenario();
-  sc.duration = 1.0;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 1.0; });
   ClosedLoopOptions opt;
   opt.solver = "sqp-rti";
   int asked = 0;
@@ -259,10 +258,10 @@ TEST(ClosedLoop, StopRequestEndsTheRunAtASamplingInstant) {
   EXPECT_TRUE(r.interrupted);
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.steps, 2);
-  EXPECT_NEAR(r.sim_time_s, 2 * sc.dt, 1e-12);
+  EXPECT_NEAR(r.sim_time_s, 2 * sc.dt(), 1e-12);
   EXPECT_EQ(r.agents[0].solve_ms.size(), 2u);
   ASSERT_FALSE(r.samples.empty());
-  EXPECT_LE(r.samples.back().t, 2 * sc.dt + 1e-12);
+  EXPECT_LE(r.samples.back().t, 2 * sc.dt() + 1e-12);
 }
 
 // The stall as the team approaches the obstacle at 1.2 m/s (t = 1.0-1.3 s). The leader's last
@@ -273,7 +272,7 @@ TEST(ClosedLoop, StopRequestEndsTheRunAtASamplingInstant) {
 TEST(ClosedLoop, StalledLeaderNearTheObstacleIsStoppedWhileItCanBe) {
   for (const double at : {1.0, 1.1, 1.2, 1.3}) {
     Scenario sc = paperScenario();
-    sc.duration = 4.0;
+    sc = sc.edited([&](ScenarioSpec& e) { e.duration = 4.0; });
     ClosedLoopOptions opt;
     opt.solver = "sqp-rti";
     opt.stall.agent = 0;
@@ -296,7 +295,7 @@ TEST(ClosedLoop, StalledLeaderNearTheObstacleIsStoppedWhileItCanBe) {
 // constraint holds throughout.
 TEST(ClosedLoop, StalledLeaderRunsOnItsKeptPlanThenStopsAndTheTeamResumes) {
   Scenario sc = paperScenario();
-  sc.duration = 4.0;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 4.0; });
   ClosedLoopOptions opt;
   opt.solver = "sqp-rti";
   opt.stall.agent = 0;
@@ -351,7 +350,7 @@ TEST(ClosedLoop, StalledLeaderRunsOnItsKeptPlanThenStopsAndTheTeamResumes) {
 
 TEST(ClosedLoop, SlowedStallIsRefusedInProcessAndTheCentralizedControllerHasNoStall) {
   Scenario sc = paperScenario();
-  sc.duration = 0.2;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 0.2; });
   ClosedLoopOptions opt;
   opt.stall.agent = 1;
   opt.stall.for_s = 1.0;
@@ -417,7 +416,7 @@ TEST(ClosedLoop, KilledLeaderFailsOverAndThePaperTeamConvergesWithEveryConstrain
   ClosedLoopOptions plain;
   plain.solver = "sqp-rti";
   Scenario short_sc = sc;
-  short_sc.duration = 5.0;
+  short_sc = short_sc.edited([&](ScenarioSpec& e) { e.duration = 5.0; });
   const RunResult p = runDecentralized(short_sc, plain);
   EXPECT_EQ(p.samples[499].x_O, r.samples[499].x_O) << "identical before the kill";
 }
@@ -458,7 +457,7 @@ TEST(ClosedLoop, RestartedLeaderRejoinsAsTheLowestPriorityFollower) {
 // (every live agent holds, the dead robot on the plant's fallback) with every constraint held
 TEST(ClosedLoop, TeamThatCannotCarryTheDeadRobotComesToASafeStop) {
   Scenario sc = paperScenario();
-  sc.duration = 12.0;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 12.0; });
   ClosedLoopOptions opt;
   opt.solver = "sqp-rti";
   opt.kill.agent = 0;
@@ -482,7 +481,7 @@ TEST(ClosedLoop, TeamThatCannotCarryTheDeadRobotComesToASafeStop) {
 
 TEST(ClosedLoop, KillFaultIsValidated) {
   Scenario sc = paperScenario();
-  sc.duration = 0.2;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 0.2; });
   ClosedLoopOptions opt;
   opt.kill.agent = 3;  // the paper team has agents 0..2
   EXPECT_THROW(runDecentralized(sc, opt), std::invalid_argument);

@@ -1,3 +1,4 @@
+#include "../scenario_access.hpp"
 #include "cotrans/sim/constraint_monitor.hpp"
 
 #include <cmath>
@@ -5,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 
 namespace cotrans {
@@ -64,10 +66,10 @@ SampleController constantInput(double value) {
 }
 
 RunResult simulateFor(const Scenario& sc, double duration, const SampleController& c) {
-  Scenario s = sc;
-  s.duration = duration;
+  Scenario s = sc;  // keeps any change made through ScenarioTestAccess
+  ScenarioTestAccess::duration(s) = duration;
   RunResult init;
-  init.agents.resize(static_cast<std::size_t>(s.team.agents()));
+  init.agents.resize(static_cast<std::size_t>(s.team().agents()));
   return simulateClosedLoop(s, ClosedLoopOptions{}, c, std::move(init));
 }
 
@@ -105,11 +107,11 @@ TEST(ConstraintMonitor, ReportsInputsAndInputRatesAgainstTheirBounds) {
 TEST(ConstraintMonitor, ReportsClearanceAndJointLimitsOfThePlantState) {
   Scenario sc = paperScenario();
   Ellipsoid o;
-  const VecT<double>& x0 = sc.spec.object.start;  // [x, y, z, phi]
+  const VecT<double>& x0 = sc.spec().object.start;  // [x, y, z, phi]
   o.center = Eigen::Vector3d(x0(0), x0(1), x0(2));
   o.semi_axes = Eigen::Vector3d::Constant(0.2);
-  sc.obstacles.push_back(o);
-  Joint& j = sc.team.robots[0].joints[2];  // agent 1's a1 starts at pi/4
+  ScenarioTestAccess::obstacles(sc).push_back(o);
+  Joint& j = ScenarioTestAccess::team(sc).robots[0].joints[2];  // agent 1's a1 starts at pi/4
   j.upper = 0.5;
   const RunResult r = simulateFor(sc, 0.1, constantInput(0.0));
   const ConstraintViolation* ob = find(r.constraints, ConstraintKind::kObstacleClearance, 0);
@@ -132,8 +134,8 @@ TEST(ConstraintMonitor, ReportsClearanceAndJointLimitsOfThePlantState) {
 // agent 1's plant only (the controllers' models have no base speed limit)
 TEST(ConstraintMonitor, ChecksThePlantsBoundsNotTheControllers) {
   Scenario sc = paperScenario();
-  sc.duration = 1.0;
-  sc.team.robots[0].joints[0].velocity_limit = 0.01;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 1.0; });
+  ScenarioTestAccess::team(sc).robots[0].joints[0].velocity_limit = 0.01;
   ClosedLoopOptions o;
   o.solver = "sqp-rti";
   const RunResult r = runDecentralized(sc, o);
@@ -150,7 +152,7 @@ TEST(ConstraintMonitor, ChecksThePlantsBoundsNotTheControllers) {
 // the paper run's first seconds hold every constraint
 TEST(ConstraintMonitor, PaperRunHoldsEveryConstraint) {
   Scenario sc = paperScenario();
-  sc.duration = 2.0;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 2.0; });
   ClosedLoopOptions o;
   o.solver = "sqp-rti";
   const RunResult r = runDecentralized(sc, o);

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../scenario_access.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/sim/decentralized_agent.hpp"
 
 namespace cotrans {
@@ -21,20 +23,21 @@ TEST(DecentralizedAgent, OlderPredictionsAreReadShiftedWithTheLastNodeHeld) {
 
 TEST(DecentralizedAgent, BrakingFromRestHoldsTheGravityLoadWithinTheBounds) {
   const Scenario sc = paperScenario();
-  DecentralizedAgent a(sc, 1, makeSolver("sqp-rti", sc.solver));
-  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  DecentralizedAgent a(sc, 1, makeSolver("sqp-rti", sc.solver()));
+  const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   const AgentStepResult r = a.brake(x);
   EXPECT_TRUE(r.fallback);
   EXPECT_EQ(r.fallback_kind, FallbackKind::kBrake);
   EXPECT_TRUE((r.u.cwiseAbs().array() <= sc.settingsOf(1).u_max.array() + 1e-12).all());
   EXPECT_TRUE(a.u() == r.u);
-  EXPECT_THROW(DecentralizedAgent(sc, 3, makeSolver("sqp-rti", sc.solver)), std::invalid_argument);
+  EXPECT_THROW(DecentralizedAgent(sc, 3, makeSolver("sqp-rti", sc.solver())),
+               std::invalid_argument);
 }
 
 TEST(DecentralizedAgent, AFollowerWithoutTheLeadersPlanIsAnError) {
   const Scenario sc = paperScenario();
-  DecentralizedAgent a(sc, 1, makeSolver("sqp-rti", sc.solver));
-  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  DecentralizedAgent a(sc, 1, makeSolver("sqp-rti", sc.solver()));
+  const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   EXPECT_THROW(a.step(
                    0, 0.0, x, [](int) { return nullptr; }, nullptr),
                std::invalid_argument);
@@ -42,9 +45,9 @@ TEST(DecentralizedAgent, AFollowerWithoutTheLeadersPlanIsAnError) {
 
 TEST(DecentralizedAgent, HoldingAtRestUnderTheGravityLoadPlansToStayAtRest) {
   const Scenario sc = paperScenario();
-  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   for (int id = 0; id < 2; ++id) {
-    DecentralizedAgent a(sc, id, makeSolver("sqp", sc.solver));
+    DecentralizedAgent a(sc, id, makeSolver("sqp", sc.solver()));
     // the braking input at rest ramps to the gravity load within the input-rate bound
     for (int k = 0; k < 20; ++k) a.brake(x);
     const VecT<double> pose = a.objectPose(x);
@@ -66,10 +69,10 @@ TEST(PlantFallback, KeptPlanWithinTheRateBoundThenTheRobotsOwnStop) {
   const AgentOcpSettings& st = sc.settingsOf(0);
   const double step = st.du_max * st.dt;
   ASSERT_TRUE(std::isfinite(step));
-  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   PlantFallback f(sc, 0);
   std::vector<VecT<double>> plan;
-  for (int k = 0; k < 3; ++k) plan.push_back(VecT<double>::Constant(sc.team.m(), 0.1 * k));
+  for (int k = 0; k < 3; ++k) plan.push_back(VecT<double>::Constant(sc.team().m(), 0.1 * k));
   f.keep(10, plan);
   VecT<double> u = plan[0];
   EXPECT_EQ(f.apply(11, x, u), PlantFallback::Kind::kPlanKeeper);
@@ -77,15 +80,16 @@ TEST(PlantFallback, KeptPlanWithinTheRateBoundThenTheRobotsOwnStop) {
   EXPECT_EQ(f.apply(12, x, u), PlantFallback::Kind::kPlanKeeper);
   EXPECT_EQ(u, plan[2]);
   // a later (late) plan that starts far from the input applied: clipped to the rate bound
-  f.keep(11, {VecT<double>::Constant(sc.team.m(), 50.0), VecT<double>::Constant(sc.team.m(), 50.0),
-              VecT<double>::Constant(sc.team.m(), 50.0)});
+  f.keep(11,
+         {VecT<double>::Constant(sc.team().m(), 50.0), VecT<double>::Constant(sc.team().m(), 50.0),
+          VecT<double>::Constant(sc.team().m(), 50.0)});
   const VecT<double> before = u;
   EXPECT_EQ(f.apply(13, x, u), PlantFallback::Kind::kPlanKeeper);
   for (Eigen::Index c = 0; c < u.size(); ++c) {
     EXPECT_NEAR(u(c), std::min(before(c) + step, st.u_max(c)), 1e-12) << c;
   }
   // the plan has run out at instant 14: the robot's own stop, inside the input box
-  VecT<double> v = VecT<double>::Zero(sc.team.m());
+  VecT<double> v = VecT<double>::Zero(sc.team().m());
   int stops = 0;
   for (int j = 14; j < 40; ++j) {
     const VecT<double> prev = v;
@@ -104,9 +108,9 @@ TEST(PlantFallback, KeptPlanWithinTheRateBoundThenTheRobotsOwnStop) {
 // dropped, and a late plan made before the stop began is not taken up again.
 TEST(PlantFallback, TheTeamStopsTogetherWhenOneRobotWithoutInputHasNoPlan) {
   const Scenario sc = paperScenario();
-  const int N = sc.team.agents();
-  const int m = sc.team.m();
-  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  const int N = sc.team().agents();
+  const int m = sc.team().m();
+  const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   std::vector<PlantFallback> side;
   for (int i = 0; i < N; ++i) side.emplace_back(sc, i);
   const std::vector<VecT<double>> plan(4, VecT<double>::Zero(m));
@@ -144,18 +148,18 @@ TEST(PlantFallback, TheTeamStopsTogetherWhenOneRobotWithoutInputHasNoPlan) {
 // clear); with no plans at all the team at rest passes at once.
 TEST(BrakeCheck, PlansThatEndTooCloseToAnObstacleToBrakeAreRefused) {
   Scenario sc = paperScenario();
-  const int N = sc.team.agents();
-  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
-  TeamData td(sc.team);
+  const int N = sc.team().agents();
+  const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
+  TeamData td(sc.team());
   std::vector<VecT<double>> u(static_cast<std::size_t>(N));
   std::vector<PlantFallback> side;
   Eigen::Vector3d p_O = Eigen::Vector3d::Zero();
   for (int i = 0; i < N; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    CoupledAgentData d(sc.agents[ui]);
-    const int n = sc.team.robots[ui].nq();
-    computeCoupledTerms(sc.agents[ui], d, x.segment(sc.team.stateOffset(i), n),
-                        x.segment(sc.team.stateOffset(i) + n, n));
+    CoupledAgentData d(sc.agents()[ui]);
+    const int n = sc.team().robots[ui].nq();
+    computeCoupledTerms(sc.agents()[ui], d, x.segment(sc.team().stateOffset(i), n),
+                        x.segment(sc.team().stateOffset(i) + n, n));
     u[ui] = gravityCompensatingInput(d);  // holds the team at rest
     if (i == 0) p_O = d.grasp.p_O;
     side.emplace_back(sc, i);
@@ -171,7 +175,7 @@ TEST(BrakeCheck, PlansThatEndTooCloseToAnObstacleToBrakeAreRefused) {
     side[static_cast<std::size_t>(i)].keep(0, std::vector<VecT<double>>(4, push));
   }
   auto checkWithObstacleAt = [&](double ahead, double& clearance_at_start) {
-    sc.obstacles.front().center = p_O + Eigen::Vector3d(ahead, 0.0, 0.0);
+    ScenarioTestAccess::obstacles(sc).front().center = p_O + Eigen::Vector3d(ahead, 0.0, 0.0);
     ConstraintReport start;
     checkHardConstraints(sc, td, x, 0.0, start);
     clearance_at_start = start.allHeld() ? 1.0 : -1.0;

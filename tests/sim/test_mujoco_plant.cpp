@@ -230,8 +230,8 @@ TEST(MujocoPlant, ScenarioTimestepDividesThePlantStep) {
                                                  {0.001, 2e-3, 1e-3},
                                                  {0.005, 1e-3, 1e-3},
                                                  {0.01, 0.01, 0.01}}) {
-    sc.plant_dt = plant_dt;
-    sc.spec.plant.mujoco_timestep = max_step;
+    sc = sc.edited([&](ScenarioSpec& e) { e.plant_dt = plant_dt; });
+    sc = sc.edited([&](ScenarioSpec& e) { e.plant.mujoco_timestep = max_step; });
     EXPECT_NEAR(mujocoOptions(sc).timestep, want, 1e-15) << plant_dt << " " << max_step;
   }
 }

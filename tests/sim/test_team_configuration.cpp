@@ -20,7 +20,7 @@ int volumesOf(const RobotModel& r) {
 
 // the paper's team without its third agent, the shares renormalized in the file
 Scenario twoAgents() {
-  ScenarioSpec spec = paperScenario().spec;
+  ScenarioSpec spec = paperScenario().spec();
   spec.agents.pop_back();
   spec.agents[0].load_share = 0.4;
   spec.agents[1].load_share = 0.6;
@@ -38,18 +38,18 @@ std::vector<Scenario> teams() {
 // every live agent's derived problem under cfg: one leader (the first live agent), shares that
 // sum to 1 in the ratio of the scenario's, the leader carrying every other robot
 void expectConsistent(const Scenario& sc, const TeamConfiguration& cfg) {
-  const int N = sc.team.agents();
+  const int N = sc.team().agents();
   cfg.validate(N);
   int total_volumes = 0;
-  for (const RobotModel& r : sc.team.robots) total_volumes += volumesOf(r);
+  for (const RobotModel& r : sc.team().robots) total_volumes += volumesOf(r);
   double share_sum = 0.0, scenario_sum = 0.0;
-  for (const int i : cfg.live) scenario_sum += sc.agents[static_cast<std::size_t>(i)].c;
+  for (const int i : cfg.live) scenario_sum += sc.agents()[static_cast<std::size_t>(i)].c;
   int leaders = 0;
   for (const int i : cfg.live) {
     const ConfiguredAgent a = configureAgent(sc, cfg, i);
-    const RobotModel& r = sc.team.robots[static_cast<std::size_t>(i)];
+    const RobotModel& r = sc.team().robots[static_cast<std::size_t>(i)];
     share_sum += a.c;
-    EXPECT_NEAR(a.c, sc.agents[static_cast<std::size_t>(i)].c / scenario_sum, 1e-15);
+    EXPECT_NEAR(a.c, sc.agents()[static_cast<std::size_t>(i)].c / scenario_sum, 1e-15);
     EXPECT_EQ(a.settings.num_other_volumes, total_volumes - volumesOf(r));
     EXPECT_EQ(a.settings.prefetch, cfg.passive.empty() && sc.settingsOf(i).prefetch);
     if (i == cfg.leader()) {
@@ -69,7 +69,7 @@ void expectConsistent(const Scenario& sc, const TeamConfiguration& cfg) {
         else
           EXPECT_TRUE(cfg.isPassive(l));
         EXPECT_EQ(a.settings.follower_q_lower[k].size(),
-                  sc.team.robots[static_cast<std::size_t>(l)].nq());
+                  sc.team().robots[static_cast<std::size_t>(l)].nq());
       }
     } else {
       EXPECT_EQ(a.role, AgentRole::kFollower);
@@ -87,7 +87,7 @@ void expectConsistent(const Scenario& sc, const TeamConfiguration& cfg) {
 
 TEST(TeamConfiguration, InitialIsTheScenariosTeam) {
   for (const Scenario& sc : teams()) {
-    const int N = sc.team.agents();
+    const int N = sc.team().agents();
     const TeamConfiguration cfg = TeamConfiguration::initial(N);
     EXPECT_EQ(cfg.epoch, 0);
     EXPECT_EQ(cfg.leader(), 0);
@@ -96,7 +96,7 @@ TEST(TeamConfiguration, InitialIsTheScenariosTeam) {
       const ConfiguredAgent a = configureAgent(sc, cfg, i);
       const AgentOcpSettings& s = sc.settingsOf(i);
       // the scenario's own settings and shares, exactly
-      EXPECT_EQ(a.c, sc.agents[static_cast<std::size_t>(i)].c);
+      EXPECT_EQ(a.c, sc.agents()[static_cast<std::size_t>(i)].c);
       EXPECT_EQ(a.settings.role, s.role);
       EXPECT_EQ(a.settings.num_attached_volumes, s.num_attached_volumes);
       EXPECT_EQ(a.settings.follower_arm_speed_limits, s.follower_arm_speed_limits);
@@ -107,7 +107,7 @@ TEST(TeamConfiguration, InitialIsTheScenariosTeam) {
 
 TEST(TeamConfiguration, KillingTheLeaderMakesTheNextAgentLeadWithRenormalizedShares) {
   for (const Scenario& sc : teams()) {
-    const int N = sc.team.agents();
+    const int N = sc.team().agents();
     const TeamConfiguration cfg = TeamConfiguration::initial(N).without(0);
     EXPECT_EQ(cfg.epoch, 1);
     EXPECT_EQ(cfg.leader(), 1);
@@ -117,13 +117,14 @@ TEST(TeamConfiguration, KillingTheLeaderMakesTheNextAgentLeadWithRenormalizedSha
     const ConfiguredAgent leader = configureAgent(sc, cfg, 1);
     EXPECT_EQ(leader.carried.back(), 0) << "the dead leader's robot is carried";
     // the leader's bounds on the passive robot are that robot's own
-    EXPECT_EQ(leader.settings.follower_arm_speed_limits.back(), sc.team.robots[0].arm_speed_limit);
+    EXPECT_EQ(leader.settings.follower_arm_speed_limits.back(),
+              sc.team().robots[0].arm_speed_limit);
   }
 }
 
 TEST(TeamConfiguration, KillingAFollowerKeepsTheLeader) {
   for (const Scenario& sc : teams()) {
-    const int N = sc.team.agents();
+    const int N = sc.team().agents();
     const TeamConfiguration cfg = TeamConfiguration::initial(N).without(N - 1);
     EXPECT_EQ(cfg.leader(), 0);
     expectConsistent(sc, cfg);
@@ -138,7 +139,7 @@ TEST(TeamConfiguration, KillingAFollowerKeepsTheLeader) {
 
 TEST(TeamConfiguration, RestartedAgentRejoinsAsTheLowestPriorityFollower) {
   for (const Scenario& sc : teams()) {
-    const int N = sc.team.agents();
+    const int N = sc.team().agents();
     const TeamConfiguration dead = TeamConfiguration::initial(N).without(0);
     const TeamConfiguration back = dead.rejoined(0);
     EXPECT_EQ(back.epoch, 2);
@@ -148,7 +149,7 @@ TEST(TeamConfiguration, RestartedAgentRejoinsAsTheLowestPriorityFollower) {
     EXPECT_EQ(back.priorityOf(0), N - 1);
     expectConsistent(sc, back);
     // its share back, the shares of the whole team again
-    EXPECT_EQ(configureAgent(sc, back, 0).c, sc.agents[0].c);
+    EXPECT_EQ(configureAgent(sc, back, 0).c, sc.agents()[0].c);
   }
 }
 
@@ -170,7 +171,7 @@ TEST(TeamConfiguration, InvalidTransitionsAndConfigurationsAreRefused) {
 // object and its own arm; a passive robot holds its own weight) against (1 - margin) u_max
 TEST(TeamConfiguration, CarryTestComparesTheHoldingWrenchesWithTheInputBounds) {
   const Scenario sc = paperScenario();
-  const Eigen::VectorXd x = teamState(sc.team, sc.q0);
+  const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   const TeamConfiguration cfg = TeamConfiguration::initial(3).without(0);
   std::string why;
   EXPECT_TRUE(canCarry(sc, TeamConfiguration::initial(3), x, 0.2, &why)) << why;

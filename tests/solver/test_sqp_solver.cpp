@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "../alloc_counter.hpp"
-#include "cotrans/io/scenario.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
@@ -667,7 +667,7 @@ class Comparing final : public NlpSolver {
 
 void expectSqpMatchesIpoptAlong(ControllerKind kind, double duration, int every) {
   Scenario sc = paperScenario();
-  sc.duration = duration;
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = duration; });
   std::vector<std::vector<double>> dw(3), df(3);
   std::vector<int> fails(3, 0);
   ClosedLoopOptions o;

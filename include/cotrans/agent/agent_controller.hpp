@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "cotrans/agent/fallback.hpp"
-#include "cotrans/comm/messages.hpp"
+#include "cotrans/agent/messages.hpp"
 #include "cotrans/ocp/agent_ocp.hpp"
 
 namespace cotrans {

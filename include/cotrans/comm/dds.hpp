@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "cotrans/agent/messages.hpp"
 #include "cotrans/comm/dds_security.hpp"
-#include "cotrans/comm/messages.hpp"
 #include "cotrans/comm/validation.hpp"
 
 namespace cotrans {

@@ -1,6 +1,6 @@
 // Validation of every sample a DDS process receives (docs/transport.md, "Validation"): pure
 // functions on the decoded wire values (sizes and spans as they came off the wire), run before
-// any conversion into the fixed-capacity message types of comm/messages.hpp. A sample from the
+// any conversion into the fixed-capacity message types of agent/messages.hpp. A sample from the
 // network is never trusted: a bad one is dropped, counted per reason and logged once per reason.
 // No DDS here, so unit tests and fuzzers feed these functions arbitrary structures.
 #pragma once
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "cotrans/comm/messages.hpp"
+#include "cotrans/agent/messages.hpp"
 
 namespace cotrans {
 

@@ -10,20 +10,14 @@
 #include <string_view>
 #include <vector>
 
+#include "cotrans/common/text.hpp"
+
 namespace cotrans {
 
-/// Longest scenario name, in bytes.
-inline constexpr std::size_t kMaxNameBytes = 100;
 /// Largest scenario file read (1 MiB; the shipped ones are a few KiB).
 inline constexpr std::uintmax_t kMaxScenarioFileBytes = std::uintmax_t{1} << 20;
 /// Largest trajectory.csv `cotrans render` reads (1 GiB; a 60 s run writes about 10 MB).
 inline constexpr std::uintmax_t kMaxTrajectoryCsvBytes = std::uintmax_t{1} << 30;
-
-/// Why `name` cannot be a scenario name, or an empty string when it can. A name is used as a
-/// file-name component (out/<name>-<controller>), so it must be 1..kMaxNameBytes bytes of valid
-/// UTF-8 without control characters (C0, DEL, C1), without '/' or '\\', must not start with '.'
-/// and must not contain "..".
-std::string nameProblem(std::string_view name);
 
 /// Throws std::invalid_argument "<field>: <problem>" when nameProblem(name) is not empty.
 void validateName(std::string_view name, const std::string& field);

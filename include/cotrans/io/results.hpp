@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans {
 

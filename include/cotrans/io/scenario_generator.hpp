@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "cotrans/io/scenario.hpp"
+#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans {
 

@@ -4,9 +4,10 @@
 // values can be written exactly; `.inf` is accepted where a bound may be infinite.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
-#include "cotrans/io/scenario.hpp"
+#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans {
 
@@ -24,5 +25,16 @@ ScenarioSpec parseScenarioSpec(const std::string& yaml, const std::string& sourc
 /// and start configurations written out, numbers in shortest round-trip form. Loading the text
 /// again gives the same scenario.
 std::string scenarioToYaml(const Scenario& scenario);
+
+/// The paper's Section 5 example with our documented choices (docs/model.md): the shipped
+/// scenarios/paper.yaml, embedded at build time.
+Scenario paperScenario();
+/// The text of the embedded scenarios/paper.yaml.
+const char* paperScenarioYaml();
+
+/// The 64-bit FNV-1a hash of scenarioToYaml(scenario), the effective scenario with every field:
+/// every process of a DDS team announces it and refuses samples and peers with another one
+/// (DdsTeamOptions::scenario_digest).
+std::uint64_t scenarioDigest(const Scenario& scenario);
 
 }  // namespace cotrans

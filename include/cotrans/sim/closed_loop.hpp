@@ -14,9 +14,9 @@
 
 #include "cotrans/comm/faults.hpp"
 #include "cotrans/comm/validation.hpp"
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/constraint_monitor.hpp"
 #include "cotrans/sim/plant.hpp"
+#include "cotrans/sim/scenario.hpp"
 #include "cotrans/solver/nlp.hpp"
 
 namespace cotrans {

@@ -17,13 +17,16 @@
 
 #include "cotrans/comm/dds.hpp"
 #include "cotrans/comm/faults.hpp"
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/closed_loop.hpp"
+#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans {
 
 struct DdsTeamOptions {
   DdsConfig dds;  ///< domain, interface, discovery peers
+  /// The digest of the team's effective scenario (scenarioDigest, io/scenario_yaml.hpp; not 0):
+  /// every process announces it and refuses samples and peers with another one.
+  std::uint64_t scenario_digest = 0;
   std::string solver = "ipopt";
   /// Deterministic mode: every agent waits for the higher-priority predictions of the same
   /// sampling instant (lock-step on the sample index); the run reproduces the in-process run.
@@ -82,13 +85,11 @@ struct DdsTeamOptions {
   void validate() const;
 };
 
-/// The 64-bit FNV-1a hash of scenarioToYaml(scenario), the effective scenario with every field:
-/// every process of a team announces it and refuses samples and peers with another one.
-std::uint64_t scenarioDigest(const Scenario& scenario);
 /// "0x" and 16 hex digits.
 std::string digestText(std::uint64_t digest);
-/// The dimensions every received sample is validated against (comm/validation.hpp).
-TeamShape teamShape(const Scenario& scenario);
+/// The dimensions every received sample is validated against (comm/validation.hpp), and the
+/// scenario's digest.
+TeamShape teamShape(const Scenario& scenario, std::uint64_t digest);
 
 /// The stop flag the processes poll (set by SIGINT/SIGTERM handlers of the CLI).
 std::atomic<bool>& ddsStopRequested();

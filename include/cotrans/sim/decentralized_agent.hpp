@@ -12,11 +12,11 @@
 #include <Eigen/Core>
 
 #include "cotrans/agent/agent_controller.hpp"
+#include "cotrans/agent/messages.hpp"
 #include "cotrans/agent/plan_keeper.hpp"
-#include "cotrans/comm/messages.hpp"
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/plant.hpp"
+#include "cotrans/sim/scenario.hpp"
 #include "cotrans/sim/team_configuration.hpp"
 
 namespace cotrans {

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "cotrans/io/scenario.hpp"
 #include "cotrans/model/mjcf.hpp"
 #include "cotrans/sim/mujoco_model.hpp"
 #include "cotrans/sim/plant.hpp"
+#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans {
 

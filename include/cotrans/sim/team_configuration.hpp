@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "cotrans/comm/messages.hpp"
-#include "cotrans/io/scenario.hpp"
+#include "cotrans/agent/messages.hpp"
 #include "cotrans/model/team.hpp"
+#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans {
 
