@@ -53,9 +53,28 @@ target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
                        $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor -Wold-style-cast> -Wcast-align
                        $<$<COMPILE_LANGUAGE:CXX>:-Woverloaded-virtual>)
 
-# ---- core library: model (robot, object, grasp, coupled dynamics, plant dynamics) ----
+# ---- the libraries, one per group of layers (CONTRIBUTING.md, "Dependencies point one way") ----
+#   cotrans_model    common, model, problem       Eigen only (and the threads of the worker pool)
+#   cotrans_solvers  solver                       + Ipopt (private)
+#   cotrans_control  ocp, agent, comm (no DDS)
+#   cotrans_sim      sim (no MuJoCo, no DDS)
+#   cotrans_io       io                           + yaml-cpp, nlohmann-json (private)
+#   cotrans          all of the above (an interface target)
+# and the bridges cotrans_mujoco and cotrans_dds below. find_package(cotrans COMPONENTS ...)
+# finds a library with only the dependencies it needs (cmake/cotransConfig.cmake.in).
 find_package(Threads REQUIRED)
-add_library(cotrans
+function(cotrans_layer_library name)
+  add_library(${name} ${ARGN})
+  add_library(cotrans::${name} ALIAS ${name})
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${name} PRIVATE $<BUILD_INTERFACE:cotrans_warnings>)
+  target_compile_features(${name} PUBLIC cxx_std_20)
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+cotrans_layer_library(cotrans_model
   src/common/parallel.cpp
   src/common/text.cpp
   src/model/robot.cpp
@@ -69,11 +88,18 @@ add_library(cotrans
   src/model/mismatch.cpp
   src/model/paper_example.cpp
   src/problem/spec_checker.cpp
-  src/problem/transport_problem.cpp
+  src/problem/transport_problem.cpp)
+target_link_libraries(cotrans_model PUBLIC Eigen3::Eigen Threads::Threads)
+
+cotrans_layer_library(cotrans_solvers
   src/solver/nlp.cpp
   src/solver/ipopt_solver.cpp
   src/solver/ocp_qp.cpp
   src/solver/sqp_solver.cpp
+  src/solver/solver_factory.cpp)
+target_link_libraries(cotrans_solvers PUBLIC cotrans_model PRIVATE PkgConfig::IPOPT)
+
+cotrans_layer_library(cotrans_control
   src/ocp/agent_ocp.cpp
   src/ocp/centralized_ocp.cpp
   src/agent/agent_controller.cpp
@@ -81,22 +107,24 @@ add_library(cotrans
   src/agent/plan_keeper.cpp
   src/agent/centralized_controller.cpp
   src/agent/controller_settings.cpp
-  src/comm/validation.cpp
-  src/io/results.cpp
-  src/io/files.cpp
-  src/io/scenario_yaml.cpp
-  src/io/scenario_generator.cpp
+  src/comm/validation.cpp)
+target_link_libraries(cotrans_control PUBLIC cotrans_solvers)
+
+cotrans_layer_library(cotrans_sim
   src/sim/scenario.cpp
   src/sim/plant.cpp
   src/sim/decentralized_agent.cpp
   src/sim/team_configuration.cpp
   src/sim/closed_loop.cpp
   src/sim/constraint_monitor.cpp)
-add_library(cotrans::cotrans ALIAS cotrans)
-target_include_directories(cotrans PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cotrans PUBLIC Eigen3::Eigen Threads::Threads PRIVATE PkgConfig::IPOPT yaml-cpp $<BUILD_INTERFACE:cotrans_warnings>
+target_link_libraries(cotrans_sim PUBLIC cotrans_control)
+
+cotrans_layer_library(cotrans_io
+  src/io/results.cpp
+  src/io/files.cpp
+  src/io/scenario_yaml.cpp
+  src/io/scenario_generator.cpp)
+target_link_libraries(cotrans_io PUBLIC cotrans_sim PRIVATE yaml-cpp
                       $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # the shipped scenarios/paper.yaml is the built-in paper scenario: embed it as a string literal
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper.yaml COTRANS_PAPER_YAML)
@@ -104,9 +132,12 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper.yaml)
 configure_file(cmake/paper_scenario_yaml.hpp.in
                ${PROJECT_BINARY_DIR}/generated/paper_scenario_yaml.hpp @ONLY)
-target_include_directories(cotrans PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
-target_compile_features(cotrans PUBLIC cxx_std_20)
-set_target_properties(cotrans PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(cotrans_io PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
+
+add_library(cotrans INTERFACE)
+add_library(cotrans::cotrans ALIAS cotrans)
+target_link_libraries(cotrans INTERFACE cotrans_io)
+set(COTRANS_LAYER_LIBRARIES cotrans_model cotrans_solvers cotrans_control cotrans_sim cotrans_io)
 
 # ---- MuJoCo bridge ----
 if(COTRANS_WITH_MUJOCO)
@@ -116,7 +147,7 @@ if(COTRANS_WITH_MUJOCO)
   target_include_directories(cotrans_mujoco PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(cotrans_mujoco PUBLIC cotrans mujoco::mujoco
+  target_link_libraries(cotrans_mujoco PUBLIC cotrans_sim mujoco::mujoco
                         PRIVATE $<BUILD_INTERFACE:cotrans_warnings>)
   set_target_properties(cotrans_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
@@ -143,7 +174,7 @@ if(COTRANS_WITH_DDS)
   target_include_directories(cotrans_dds PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(cotrans_dds PUBLIC cotrans PRIVATE CycloneDDS::ddsc
+  target_link_libraries(cotrans_dds PUBLIC cotrans_sim PRIVATE CycloneDDS::ddsc
                         $<BUILD_INTERFACE:cotrans_idl> $<BUILD_INTERFACE:cotrans_warnings>)
   set_target_properties(cotrans_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
@@ -172,7 +203,7 @@ if(COTRANS_BUILD_FUZZERS)
 endif()
 
 # ---- install and package config: find_package(cotrans) ----
-set(_targets cotrans)
+set(_targets ${COTRANS_LAYER_LIBRARIES} cotrans)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND _targets cotrans_mujoco)
 endif()

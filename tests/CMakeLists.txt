@@ -138,6 +138,17 @@ add_test(NAME install.find_package_consumer
     -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 900)
+# find_package(cotrans COMPONENTS model): the model library alone, with Ipopt, yaml-cpp, MuJoCo
+# and Cyclone DDS unfindable
+add_test(NAME install.model_component_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_model_consumer
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/model_consumer
+    -DCONSUMER_EXE=model_consumer -DMODEL_ONLY=ON
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+set_tests_properties(install.model_component_consumer PROPERTIES TIMEOUT 900)
 # README.md's C++ example (its first ```cmake and ```cpp blocks) built the same way against the
 # installed package and run: it exits 0 only when the paper team converged with every hard
 # constraint held
@@ -158,7 +169,8 @@ if(COTRANS_WITH_DDS)
   add_executable(record_samples ${PROJECT_SOURCE_DIR}/tools/record_samples.cpp)
   target_link_libraries(record_samples PRIVATE cotrans_dds cotrans_warnings)
 endif()
-cotrans_tier(long install.find_package_consumer install.readme_example)
+cotrans_tier(long install.find_package_consumer install.model_component_consumer
+             install.readme_example)
 
 # Sanitizers (CONTRIBUTING.md, "Sanitizers and fuzzing"): each test configures the preset into a
 # tree of its own under this build, builds cotrans_tests there with clang at -O1 (g++ took three

@@ -1,8 +1,16 @@
 # Installs the built tree to a scratch prefix, then configures, builds and runs a separate
 # project that uses find_package(cotrans). Fails on any error. CONSUMER_EXE: the consumer's
 # executable (default consumer); run_readme_example.cmake includes this with its own.
+# MODEL_ONLY: the consumer asks for COMPONENTS model only, and the packages the other
+# components need are made unfindable, so that its configure fails if the model needed one.
 if(NOT DEFINED CONSUMER_EXE)
   set(CONSUMER_EXE consumer)
+endif()
+set(_extra "")
+if(MODEL_ONLY)
+  foreach(_p PkgConfig yaml-cpp mujoco CycloneDDS)
+    list(APPEND _extra -DCMAKE_DISABLE_FIND_PACKAGE_${_p}=ON)
+  endforeach()
 endif()
 file(REMOVE_RECURSE ${WORK_DIR})
 set(prefix ${WORK_DIR}/prefix)
@@ -12,7 +20,7 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "install failed: ${rc}")
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${WORK_DIR}/build
-                        -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+                        -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release ${_extra}
                 RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "consumer configure failed: ${rc}")

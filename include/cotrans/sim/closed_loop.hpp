@@ -18,6 +18,7 @@
 #include "cotrans/sim/plant.hpp"
 #include "cotrans/sim/scenario.hpp"
 #include "cotrans/solver/nlp.hpp"
+#include "cotrans/solver/solver_factory.hpp"
 
 namespace cotrans {
 
@@ -227,11 +228,4 @@ using SampleController = std::function<void(int j, double t, const Eigen::Vector
 RunResult simulateClosedLoop(const Scenario& scenario, const ClosedLoopOptions& options,
                              const SampleController& controller, RunResult init,
                              const std::vector<char>* passive = nullptr);
-/// Names of the NLP solvers `run --solver` accepts: "ipopt" (the reference), "sqp" (SQP with
-/// the Riccati interior point QP, to convergence) and "sqp-rti" (one real-time iteration per
-/// sampling instant).
-std::vector<std::string> availableSolvers();
-/// The solver of that name with the scenario's settings (max_iterations, tolerances).
-std::unique_ptr<NlpSolver> makeSolver(const std::string& name, const NlpSolverSettings& settings);
-
 }  // namespace cotrans
