@@ -1,10 +1,11 @@
 # libFuzzer targets (COTRANS_BUILD_FUZZERS, clang only): a separate configure with clang, see
 # fuzz/run.sh, which configures, builds and runs them. Every translation unit is compiled with
 # -fsanitize=fuzzer-no-link,address,undefined (set in the top-level CMakeLists.txt). The targets
-# link only the library sources the scenario reader needs (common, model, io/scenario*), not the
-# solvers and controllers.
+# link only the library sources the scenario reader needs (common, model, problem, the
+# controllers' settings, sim/scenario, io/scenario*), not the solvers and controllers.
 add_library(cotrans_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/common/parallel.cpp
+  ${PROJECT_SOURCE_DIR}/src/common/text.cpp
   ${PROJECT_SOURCE_DIR}/src/model/robot.cpp
   ${PROJECT_SOURCE_DIR}/src/model/object.cpp
   ${PROJECT_SOURCE_DIR}/src/model/grasp.cpp
@@ -13,7 +14,10 @@ add_library(cotrans_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/model/constraints.cpp
   ${PROJECT_SOURCE_DIR}/src/model/distance.cpp
   ${PROJECT_SOURCE_DIR}/src/model/mismatch.cpp
-  ${PROJECT_SOURCE_DIR}/src/io/scenario.cpp
+  ${PROJECT_SOURCE_DIR}/src/problem/spec_checker.cpp
+  ${PROJECT_SOURCE_DIR}/src/problem/transport_problem.cpp
+  ${PROJECT_SOURCE_DIR}/src/agent/controller_settings.cpp
+  ${PROJECT_SOURCE_DIR}/src/sim/scenario.cpp
   ${PROJECT_SOURCE_DIR}/src/io/scenario_yaml.cpp
   ${PROJECT_SOURCE_DIR}/src/io/files.cpp)
 target_include_directories(cotrans_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/include

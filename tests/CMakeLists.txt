@@ -146,9 +146,20 @@ add_test(NAME install.model_component_consumer
     -DBINARY_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_model_consumer
     -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/model_consumer
-    -DCONSUMER_EXE=model_consumer -DMODEL_ONLY=ON
+    -DCONSUMER_EXE=model_consumer -DUNFINDABLE=PkgConfig,yaml-cpp,mujoco,CycloneDDS
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(install.model_component_consumer PROPERTIES TIMEOUT 900)
+# examples/ against the installed package: a team defined in C++ (no scenario file, and yaml-cpp
+# unfindable: the sim component needs no io), run to its goal with every constraint held
+add_test(NAME install.examples
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_examples
+    -DCONSUMER_DIR=${PROJECT_SOURCE_DIR}/examples
+    -DCONSUMER_EXE=team_in_cpp -DUNFINDABLE=yaml-cpp,mujoco,CycloneDDS
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+set_tests_properties(install.examples PROPERTIES TIMEOUT 900)
 # README.md's C++ example (its first ```cmake and ```cpp blocks) built the same way against the
 # installed package and run: it exits 0 only when the paper team converged with every hard
 # constraint held
@@ -170,7 +181,7 @@ if(COTRANS_WITH_DDS)
   target_link_libraries(record_samples PRIVATE cotrans_dds cotrans_warnings)
 endif()
 cotrans_tier(long install.find_package_consumer install.model_component_consumer
-             install.readme_example)
+             install.examples install.readme_example)
 
 # Sanitizers (CONTRIBUTING.md, "Sanitizers and fuzzing"): each test configures the preset into a
 # tree of its own under this build, builds cotrans_tests there with clang at -O1 (g++ took three

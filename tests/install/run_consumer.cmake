@@ -1,14 +1,15 @@
 # Installs the built tree to a scratch prefix, then configures, builds and runs a separate
 # project that uses find_package(cotrans). Fails on any error. CONSUMER_EXE: the consumer's
 # executable (default consumer); run_readme_example.cmake includes this with its own.
-# MODEL_ONLY: the consumer asks for COMPONENTS model only, and the packages the other
-# components need are made unfindable, so that its configure fails if the model needed one.
+# UNFINDABLE: packages (comma-separated) made unfindable for the consumer, so that its configure
+# fails if a component it asks for needed one of them.
 if(NOT DEFINED CONSUMER_EXE)
   set(CONSUMER_EXE consumer)
 endif()
 set(_extra "")
-if(MODEL_ONLY)
-  foreach(_p PkgConfig yaml-cpp mujoco CycloneDDS)
+if(DEFINED UNFINDABLE)
+  string(REPLACE "," ";" _unfindable "${UNFINDABLE}")
+  foreach(_p IN LISTS _unfindable)
     list(APPEND _extra -DCMAKE_DISABLE_FIND_PACKAGE_${_p}=ON)
   endforeach()
 endif()
