@@ -664,24 +664,27 @@ bool OcpQpIpm::infeasibilityCertificate(const OcpQp& qp) const {
   return value > tol;
 }
 
-OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
-  const auto t_start = std::chrono::steady_clock::now();
-  OcpQpResult res;
+// The data's scales for the relative stopping tests that need no iterate: 1 + |x0| for the
+// dynamics and the largest entries of [C D] and [A B], which scale the multiplier terms of the
+// stationarity (the other scales start at 1 and grow in initialiseIterate).
+OcpQpIpm::DataScales OcpQpIpm::dataScales(const OcpQp& qp) const {
   const int N = dims_.N;
-  if (qp.dims.N != N || sol.x.size() != static_cast<std::size_t>(N + 1))
-    throw std::invalid_argument("ocp qp: QP or solution of other dimensions than the solver's");
-  const OcpQpSettings& cfg = settings_;
-  // data scales for the relative stopping tests
-  double scale_stat = 1.0, scale_eq = infNorm(qp.x0) + 1.0, scale_in = 1.0, scale_rho = 1.0;
-  double mat_c = 1.0, mat_a = 1.0;  // largest entries of [C D] and [A B]: multiplier scales
+  DataScales sc;
+  sc.eq = infNorm(qp.x0) + 1.0;
   for (int k = 0; k <= N; ++k) {
     const auto kk = static_cast<std::size_t>(k);
-    if (qp.C[kk].size() > 0) mat_c = std::max(mat_c, qp.C[kk].cwiseAbs().maxCoeff());
-    if (qp.D[kk].size() > 0) mat_c = std::max(mat_c, qp.D[kk].cwiseAbs().maxCoeff());
-    if (k < N && qp.A[kk].size() > 0) mat_a = std::max(mat_a, qp.A[kk].cwiseAbs().maxCoeff());
-    if (k < N && qp.B[kk].size() > 0) mat_a = std::max(mat_a, qp.B[kk].cwiseAbs().maxCoeff());
+    if (qp.C[kk].size() > 0) sc.mat_c = std::max(sc.mat_c, qp.C[kk].cwiseAbs().maxCoeff());
+    if (qp.D[kk].size() > 0) sc.mat_c = std::max(sc.mat_c, qp.D[kk].cwiseAbs().maxCoeff());
+    if (k < N && qp.A[kk].size() > 0) sc.mat_a = std::max(sc.mat_a, qp.A[kk].cwiseAbs().maxCoeff());
+    if (k < N && qp.B[kk].size() > 0) sc.mat_a = std::max(sc.mat_a, qp.B[kk].cwiseAbs().maxCoeff());
   }
-  // the data's sparsity (Stage::a_rows ...), for the factorization
+  return sc;
+}
+
+// The data's sparsity for the factorization (Stage::a_rows, a_cols, c_lo, c_hi, d_lo, d_hi):
+// A's nonzero block and each general row's nonzero spans of C and D.
+void OcpQpIpm::findSparsity(const OcpQp& qp) {
+  const int N = dims_.N;
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[static_cast<std::size_t>(k)];
     const auto kk = static_cast<std::size_t>(k);
@@ -708,7 +711,13 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       span(qp.D[kk], s.d_lo(r), s.d_hi(r));
     }
   }
-  // initial point: x by the dynamics with u = 0, multipliers and slacks at init_slack
+}
+
+// The initial iterate: x by the dynamics with u = 0, pi = 0, every inequality slot classified
+// (initialiseSlots) and its slacks and multipliers set (initialiseSlacks); counts n_ineq_ and
+// grows the scales of the stationarity, the dynamics, the inequalities and the penalties.
+void OcpQpIpm::initialiseIterate(const OcpQp& qp, DataScales& sc) {
+  const int N = dims_.N;
   int n_comp = 0;
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[static_cast<std::size_t>(k)];
@@ -719,71 +728,90 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       Stage& n1 = st_[kk + 1];
       n1.x.noalias() = qp.A[kk] * s.x;
       n1.x += qp.b[kk];
-      scale_eq = std::max(scale_eq, 1.0 + infNorm(qp.b[kk]));
+      sc.eq = std::max(sc.eq, 1.0 + infNorm(qp.b[kk]));
     }
     s.pi.setZero();
-    scale_stat = std::max({scale_stat, 1.0 + infNorm(qp.q[kk]), 1.0 + infNorm(qp.r[kk])});
-    const int M = s.M;
-    for (int i = 0; i < 2 * M; ++i) {
-      const int j = i % M;
-      const bool lower = i < M;
-      double bound;
-      bool soft = false;
-      double rho = 0.0;  // the L1 penalty of a soft slot
-      if (j < s.nu) {
-        bound = lower ? qp.lbu[kk](j) : qp.ubu[kk](j);
-        rho = softOf(qp.soft_u, kk, j);
-      } else if (j < s.nu + s.nx) {
-        bound =
-            k == 0 ? (lower ? -kInf : kInf) : (lower ? qp.lbx[kk](j - s.nu) : qp.ubx[kk](j - s.nu));
-        if (k > 0) rho = softOf(qp.soft_x, kk, j - s.nu);
-      } else {
-        const int r = j - s.nu - s.nx;
-        bound = lower ? qp.lg[kk](r) : qp.ug[kk](r);
-        rho = qp.soft[kk](r);
-      }
-      soft = rho > 0.0;
-      if (std::isnan(bound)) throw std::invalid_argument("ocp qp: NaN bound");
-      s.active(i) = std::isfinite(bound);
-      s.is_soft(i) = s.active(i) && soft;
-      // a hard two-sided constraint with equal sides is an equality, carried by the lower slot
-      s.is_eq(i) = false;
-      if (s.active(i) && !soft) {
-        double other;
-        if (j < s.nu)
-          other = lower ? qp.ubu[kk](j) : qp.lbu[kk](j);
-        else if (j < s.nu + s.nx)
-          other = lower ? qp.ubx[kk](j - s.nu) : qp.lbx[kk](j - s.nu);
-        else
-          other = lower ? qp.ug[kk](j - s.nu - s.nx) : qp.lg[kk](j - s.nu - s.nx);
-        if (other == bound) {
-          if (lower) {
-            s.is_eq(i) = true;
-          } else {
-            s.active(i) = false;  // the lower slot has it
-          }
-        }
-      }
-      if (!s.active(i)) {
-        s.t(i) = 1.0, s.lam(i) = 0.0, s.s(i) = 1.0, s.nu_s(i) = 0.0, s.W(i) = 0.0, s.r_p(i) = 0.0;
-        s.r_s(i) = 0.0, s.dt(i) = s.dlam(i) = s.ds(i) = s.dnu(i) = s.adv(i) = 0.0;
-        continue;
-      }
-      if (!s.is_eq(i)) ++n_comp;
-      if (s.is_soft(i)) {
-        ++n_comp;
-        s.rho(i) = rho;
-        scale_rho = std::max(scale_rho, 1.0 + s.rho(i));
-      }
-      s.beta(i) = lower ? bound : -bound;
-      s.t(i) = 0.0;  // r_p below is then the constraint value at the initial point
-      s.s(i) = 0.0;
-      scale_in = std::max(scale_in, 1.0 + std::abs(bound));
-    }
+    sc.stat = std::max({sc.stat, 1.0 + infNorm(qp.q[kk]), 1.0 + infNorm(qp.r[kk])});
+    n_comp += initialiseSlots(qp, k, sc);
     // general rows at stage 0 act on x = x0 (a constant: dx_0 = 0) and on u_0
   }
   n_ineq_ = n_comp;
-  // slacks from the initial primal point
+  initialiseSlacks(qp);
+}
+
+// Classifies the inequality slots of stage k (active: a finite bound; soft: a positive
+// penalty; equality: a hard row or bound with equal sides, carried by the lower slot), sets
+// beta, rho and the inactive slots' values, and grows the inequality and penalty scales.
+// Returns the number of complementarity pairs of the stage (a soft slot has two).
+int OcpQpIpm::initialiseSlots(const OcpQp& qp, int k, DataScales& sc) {
+  Stage& s = st_[static_cast<std::size_t>(k)];
+  const auto kk = static_cast<std::size_t>(k);
+  const int M = s.M;
+  int n_comp = 0;
+  for (int i = 0; i < 2 * M; ++i) {
+    const int j = i % M;
+    const bool lower = i < M;
+    double bound;
+    bool soft = false;
+    double rho = 0.0;  // the L1 penalty of a soft slot
+    if (j < s.nu) {
+      bound = lower ? qp.lbu[kk](j) : qp.ubu[kk](j);
+      rho = softOf(qp.soft_u, kk, j);
+    } else if (j < s.nu + s.nx) {
+      bound =
+          k == 0 ? (lower ? -kInf : kInf) : (lower ? qp.lbx[kk](j - s.nu) : qp.ubx[kk](j - s.nu));
+      if (k > 0) rho = softOf(qp.soft_x, kk, j - s.nu);
+    } else {
+      const int r = j - s.nu - s.nx;
+      bound = lower ? qp.lg[kk](r) : qp.ug[kk](r);
+      rho = qp.soft[kk](r);
+    }
+    soft = rho > 0.0;
+    if (std::isnan(bound)) throw std::invalid_argument("ocp qp: NaN bound");
+    s.active(i) = std::isfinite(bound);
+    s.is_soft(i) = s.active(i) && soft;
+    // a hard two-sided constraint with equal sides is an equality, carried by the lower slot
+    s.is_eq(i) = false;
+    if (s.active(i) && !soft) {
+      double other;
+      if (j < s.nu)
+        other = lower ? qp.ubu[kk](j) : qp.lbu[kk](j);
+      else if (j < s.nu + s.nx)
+        other = lower ? qp.ubx[kk](j - s.nu) : qp.lbx[kk](j - s.nu);
+      else
+        other = lower ? qp.ug[kk](j - s.nu - s.nx) : qp.lg[kk](j - s.nu - s.nx);
+      if (other == bound) {
+        if (lower) {
+          s.is_eq(i) = true;
+        } else {
+          s.active(i) = false;  // the lower slot has it
+        }
+      }
+    }
+    if (!s.active(i)) {
+      s.t(i) = 1.0, s.lam(i) = 0.0, s.s(i) = 1.0, s.nu_s(i) = 0.0, s.W(i) = 0.0, s.r_p(i) = 0.0;
+      s.r_s(i) = 0.0, s.dt(i) = s.dlam(i) = s.ds(i) = s.dnu(i) = s.adv(i) = 0.0;
+      continue;
+    }
+    if (!s.is_eq(i)) ++n_comp;
+    if (s.is_soft(i)) {
+      ++n_comp;
+      s.rho(i) = rho;
+      sc.rho = std::max(sc.rho, 1.0 + s.rho(i));
+    }
+    s.beta(i) = lower ? bound : -bound;
+    s.t(i) = 0.0;  // r_p below is then the constraint value at the initial point
+    s.s(i) = 0.0;
+    sc.in = std::max(sc.in, 1.0 + std::abs(bound));
+  }
+  return n_comp;
+}
+
+// Slacks and multipliers of the active inequalities from the initial primal point: t (and s
+// of a soft slot) covers the constraint value, at least init_slack, lam = init_slack and nu
+// balances the penalty; an equality's multiplier starts at 0.
+void OcpQpIpm::initialiseSlacks(const OcpQp& qp) {
+  const OcpQpSettings& cfg = settings_;
   computeResiduals(qp);
   for (Stage& s : st_)
     for (int i = 0; i < 2 * s.M; ++i) {
@@ -803,169 +831,194 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       }
       s.lam(i) = cfg.init_slack;
     }
-  res.status = OcpQpStatus::kMaxIterations;
-  bool restored = false;
-  for (int it = 0;; ++it) {
-    computeResiduals(qp);
-    double rs = 0.0, re = 0.0, ri = 0.0, comp = 0.0, vmax = 0.0, lmax = 0.0, pmax = 0.0;
-    double lnet = 0.0;  // largest net multiplier (lower minus upper side of a row or bound)
-    for (const Stage& s : st_) {
-      rs = std::max({rs, infNorm(s.r_u), infNorm(s.r_x)});
-      re = std::max(re, infNorm(s.r_dyn));
-      vmax = std::max({vmax, infNorm(s.x), infNorm(s.u)});
-      pmax = std::max(pmax, infNorm(s.pi));
-      for (int i = 0; i < 2 * s.M; ++i) {
-        if (!s.active(i)) continue;
-        ri = std::max(ri, std::abs(s.r_p(i)));
-        lmax = std::max(lmax, std::abs(s.lam(i)));
-        if (s.is_eq(i)) {
-          lnet = std::max(lnet, std::abs(s.lam(i)));
-          continue;
-        }
-        comp += s.lam(i) * s.t(i);
-        if (i < s.M)
-          lnet = std::max(lnet, std::abs(s.lam(i) - (s.active(s.M + i) ? s.lam(s.M + i) : 0.0)));
-        else if (!s.active(i - s.M))
-          lnet = std::max(lnet, s.lam(i));
-        if (s.is_soft(i)) {
-          rs = std::max(rs, std::abs(s.r_s(i)));
-          comp += s.nu_s(i) * s.s(i);
-        }
+}
+
+// Norms of the residuals that computeResiduals left in the stages, the mean complementarity
+// and the largest primal values and multipliers (stat_scale is left to the caller).
+OcpQpIpm::IterateMeasures OcpQpIpm::measureIterate() const {
+  IterateMeasures m;
+  double comp = 0.0;
+  for (const Stage& s : st_) {
+    m.rs = std::max({m.rs, infNorm(s.r_u), infNorm(s.r_x)});
+    m.re = std::max(m.re, infNorm(s.r_dyn));
+    m.vmax = std::max({m.vmax, infNorm(s.x), infNorm(s.u)});
+    m.pmax = std::max(m.pmax, infNorm(s.pi));
+    for (int i = 0; i < 2 * s.M; ++i) {
+      if (!s.active(i)) continue;
+      m.ri = std::max(m.ri, std::abs(s.r_p(i)));
+      m.lmax = std::max(m.lmax, std::abs(s.lam(i)));
+      if (s.is_eq(i)) {
+        m.lnet = std::max(m.lnet, std::abs(s.lam(i)));
+        continue;
       }
-    }
-    const double mu = n_comp > 0 ? comp / n_comp : 0.0;
-    if (!std::isfinite(rs + re + ri + mu)) {
-      if (it == 0 || restored) {
-        res.status = OcpQpStatus::kNumericalError;
-        break;
-      }
-      // the last step overflowed (multipliers or slacks hitting 0 or infinity at the end of
-      // the path): back to the last iterate, which is accepted if it is nearly optimal
-      for (Stage& s : st_) s.restore();
-      restored = true;
-      --it;
-      continue;
-    }
-    res.iterations = it;
-    res.res_stationarity = rs;
-    res.res_equality = re;
-    res.res_inequality = ri;
-    res.mu = mu;
-    // stationarity relative to the size of its terms (net multipliers: the two sides of an
-    // equality row may both grow while their difference, the true multiplier, stays put)
-    const double stat_scale = std::max({scale_stat, scale_rho, lnet * mat_c, pmax * mat_a});
-    res.scale_stationarity = stat_scale;
-    res.scale_equality = scale_eq;
-    res.scale_inequality = scale_in;
-    res.scale_complementarity = scale_stat;
-    const double loose = restored ? 1e4 : 1.0;
-    if (rs <= loose * cfg.tol_stationarity * stat_scale &&
-        re <= loose * cfg.tol_equality * scale_eq && ri <= loose * cfg.tol_inequality * scale_in &&
-        mu <= loose * cfg.tol_complementarity * scale_stat) {
-      res.status = restored ? OcpQpStatus::kAcceptable : OcpQpStatus::kSolved;
-      break;
-    }
-    if (restored) {
-      res.status = OcpQpStatus::kNumericalError;
-      break;
-    }
-    if (lmax > 1e-5 * cfg.divergence * scale_stat && infeasibilityCertificate(qp)) {
-      res.status = OcpQpStatus::kInfeasible;
-      break;
-    }
-    if (it > 0 && vmax > cfg.divergence) {
-      res.status = unboundedDirection(qp) ? OcpQpStatus::kUnbounded : OcpQpStatus::kNumericalError;
-      break;
-    }
-    if (it >= cfg.max_iterations) {
-      if (infeasibilityCertificate(qp)) res.status = OcpQpStatus::kInfeasible;
-      break;
-    }
-    // Newton matrix
-    for (Stage& s : st_)
-      for (int i = 0; i < 2 * s.M; ++i) {
-        if (!s.active(i)) continue;
-        if (s.is_eq(i)) {
-          s.W(i) = 1.0 / cfg.equality_regularization;
-          continue;
-        }
-        const double W1 = s.lam(i) / s.t(i);
-        if (s.is_soft(i)) {
-          const double W2 = s.nu_s(i) / s.s(i);
-          s.W(i) = W1 * W2 / (W1 + W2);
-        } else {
-          s.W(i) = W1;
-        }
-      }
-    if (!factorize(qp)) {
-      // barrier weights overflow the factorization at the very end of the path: the iterate is
-      // kept if it is nearly optimal (as after an overflowing step)
-      const bool near = rs <= 1e4 * cfg.tol_stationarity * stat_scale &&
-                        re <= 1e4 * cfg.tol_equality * scale_eq &&
-                        ri <= 1e4 * cfg.tol_inequality * scale_in &&
-                        mu <= 1e4 * cfg.tol_complementarity * scale_stat;
-      res.status = near ? OcpQpStatus::kAcceptable : OcpQpStatus::kNumericalError;
-      break;
-    }
-    // predictor (affine scaling)
-    for (Stage& s : st_)
-      for (int i = 0; i < 2 * s.M; ++i) {
-        if (!s.active(i) || s.is_eq(i)) continue;
-        s.rc(i) = s.lam(i) * s.t(i);
-        s.rc2(i) = s.is_soft(i) ? s.nu_s(i) * s.s(i) : 0.0;
-      }
-    solveDirection(qp, false, 0.0);
-    double sigma = 0.0;
-    if (n_comp > 0) {
-      const double a_aff = maxStep();
-      double comp_aff = 0.0;
-      for (Stage& s : st_)
-        for (int i = 0; i < 2 * s.M; ++i) {
-          if (!s.active(i) || s.is_eq(i)) continue;
-          comp_aff += (s.lam(i) + a_aff * s.dlam(i)) * (s.t(i) + a_aff * s.dt(i));
-          if (s.is_soft(i)) comp_aff += (s.nu_s(i) + a_aff * s.dnu(i)) * (s.s(i) + a_aff * s.ds(i));
-          s.dt_aff(i) = s.dt(i), s.dlam_aff(i) = s.dlam(i);
-          s.ds_aff(i) = s.ds(i), s.dnu_aff(i) = s.dnu(i);
-        }
-      const double mu_aff = comp_aff / n_comp;
-      sigma = std::clamp(std::pow(mu_aff / std::max(mu, 1e-300), 3.0), 0.0, 1.0);
-      // safeguard: while stationarity or feasibility lag far behind complementarity, stay
-      // central (a variable pinned at its bound with mu ~ 0 would stall the method)
-      const double lag = std::max(rs / stat_scale, ri / scale_in);
-      double target = sigma * mu;
-      if (lag > 1e3 * mu / scale_stat) target = std::max(0.5 * mu, 1e-2 * lag * scale_stat);
-      // corrector: centring plus the second-order term of the complementarity
-      for (Stage& s : st_)
-        for (int i = 0; i < 2 * s.M; ++i) {
-          if (!s.active(i) || s.is_eq(i)) continue;
-          s.rc(i) = s.lam(i) * s.t(i) + s.dlam_aff(i) * s.dt_aff(i) - target;
-          if (s.is_soft(i)) s.rc2(i) = s.nu_s(i) * s.s(i) + s.dnu_aff(i) * s.ds_aff(i) - target;
-        }
-      solveDirection(qp, true, target);
-    }
-    const double alpha = n_comp > 0 ? std::min(1.0, cfg.fraction_to_boundary * maxStep()) : 1.0;
-    for (std::size_t k = 0; k < st_.size(); ++k) {
-      Stage& s = st_[k];
-      s.backup();
-      if (k > 0) {
-        s.x += alpha * s.dx;
-        s.pi += alpha * s.dpi;
-      }
-      s.u += alpha * s.du;
-      for (int i = 0; i < 2 * s.M; ++i) {
-        if (!s.active(i)) continue;
-        s.lam(i) += alpha * s.dlam(i);
-        if (s.is_eq(i)) continue;
-        s.t(i) += alpha * s.dt(i);
-        if (s.is_soft(i)) {
-          s.s(i) += alpha * s.ds(i);
-          s.nu_s(i) += alpha * s.dnu(i);
-        }
+      comp += s.lam(i) * s.t(i);
+      if (i < s.M)
+        m.lnet = std::max(m.lnet, std::abs(s.lam(i) - (s.active(s.M + i) ? s.lam(s.M + i) : 0.0)));
+      else if (!s.active(i - s.M))
+        m.lnet = std::max(m.lnet, s.lam(i));
+      if (s.is_soft(i)) {
+        m.rs = std::max(m.rs, std::abs(s.r_s(i)));
+        comp += s.nu_s(i) * s.s(i);
       }
     }
   }
-  // solution out
-  for (int k = 0; k <= N; ++k) {
+  m.mu = n_ineq_ > 0 ? comp / n_ineq_ : 0.0;
+  return m;
+}
+
+// The iteration count, residuals and scales of iterate `it` into `res`.
+void OcpQpIpm::recordIterate(int it, const IterateMeasures& m, const DataScales& sc,
+                             OcpQpResult& res) const {
+  res.iterations = it;
+  res.res_stationarity = m.rs;
+  res.res_equality = m.re;
+  res.res_inequality = m.ri;
+  res.mu = m.mu;
+  res.scale_stationarity = m.stat_scale;
+  res.scale_equality = sc.eq;
+  res.scale_inequality = sc.in;
+  res.scale_complementarity = sc.stat;
+}
+
+// Whether every residual is within `factor` times its tolerance times its scale.
+bool OcpQpIpm::withinTolerances(const IterateMeasures& m, const DataScales& sc,
+                                double factor) const {
+  const OcpQpSettings& cfg = settings_;
+  return m.rs <= factor * cfg.tol_stationarity * m.stat_scale &&
+         m.re <= factor * cfg.tol_equality * sc.eq && m.ri <= factor * cfg.tol_inequality * sc.in &&
+         m.mu <= factor * cfg.tol_complementarity * sc.stat;
+}
+
+// The tests that end the iteration at iterate `it`, in order: converged (kSolved; kAcceptable
+// with 1e4 times the tolerances after a restored step), a restored iterate that is not
+// (kNumericalError), infeasible or unbounded (detectInfeasibleOrUnbounded), the iteration
+// limit (kInfeasible with a certificate, else `status` is kept). True when it ends.
+bool OcpQpIpm::terminationTest(const OcpQp& qp, int it, bool restored, const IterateMeasures& m,
+                               const DataScales& sc, OcpQpStatus& status) const {
+  if (withinTolerances(m, sc, restored ? 1e4 : 1.0)) {
+    status = restored ? OcpQpStatus::kAcceptable : OcpQpStatus::kSolved;
+    return true;
+  }
+  if (restored) {
+    status = OcpQpStatus::kNumericalError;
+    return true;
+  }
+  if (detectInfeasibleOrUnbounded(qp, it, m, sc, status)) return true;
+  if (it >= settings_.max_iterations) {
+    if (infeasibilityCertificate(qp)) status = OcpQpStatus::kInfeasible;
+    return true;
+  }
+  return false;
+}
+
+// Diverging multipliers with a Farkas certificate: kInfeasible; diverging primal variables
+// (after the first iterate): kUnbounded with a ray of unbounded descent, else
+// kNumericalError. True when either ends the iteration.
+bool OcpQpIpm::detectInfeasibleOrUnbounded(const OcpQp& qp, int it, const IterateMeasures& m,
+                                           const DataScales& sc, OcpQpStatus& status) const {
+  if (m.lmax > 1e-5 * settings_.divergence * sc.stat && infeasibilityCertificate(qp)) {
+    status = OcpQpStatus::kInfeasible;
+    return true;
+  }
+  if (it > 0 && m.vmax > settings_.divergence) {
+    status = unboundedDirection(qp) ? OcpQpStatus::kUnbounded : OcpQpStatus::kNumericalError;
+    return true;
+  }
+  return false;
+}
+
+// The barrier weights W of the Newton matrix: lam / t, combined in series with nu / s on a
+// soft slot, 1 / equality_regularization on an equality.
+void OcpQpIpm::newtonWeights() {
+  for (Stage& s : st_)
+    for (int i = 0; i < 2 * s.M; ++i) {
+      if (!s.active(i)) continue;
+      if (s.is_eq(i)) {
+        s.W(i) = 1.0 / settings_.equality_regularization;
+        continue;
+      }
+      const double W1 = s.lam(i) / s.t(i);
+      if (s.is_soft(i)) {
+        const double W2 = s.nu_s(i) / s.s(i);
+        s.W(i) = W1 * W2 / (W1 + W2);
+      } else {
+        s.W(i) = W1;
+      }
+    }
+}
+
+// Predictor: the affine-scaling direction (complementarity right-hand sides lam t and nu s).
+void OcpQpIpm::predictorDirection(const OcpQp& qp) {
+  for (Stage& s : st_)
+    for (int i = 0; i < 2 * s.M; ++i) {
+      if (!s.active(i) || s.is_eq(i)) continue;
+      s.rc(i) = s.lam(i) * s.t(i);
+      s.rc2(i) = s.is_soft(i) ? s.nu_s(i) * s.s(i) : 0.0;
+    }
+  solveDirection(qp, false, 0.0);
+}
+
+// Corrector (Mehrotra): the centring target sigma mu from the predictor's complementarity
+// after its longest step (kept central while stationarity or feasibility lag far behind), and
+// the direction with centring plus the predictor's second-order term. Needs n_ineq_ > 0.
+void OcpQpIpm::correctorDirection(const OcpQp& qp, const IterateMeasures& m, const DataScales& sc) {
+  const double a_aff = maxStep();
+  double comp_aff = 0.0;
+  for (Stage& s : st_)
+    for (int i = 0; i < 2 * s.M; ++i) {
+      if (!s.active(i) || s.is_eq(i)) continue;
+      comp_aff += (s.lam(i) + a_aff * s.dlam(i)) * (s.t(i) + a_aff * s.dt(i));
+      if (s.is_soft(i)) comp_aff += (s.nu_s(i) + a_aff * s.dnu(i)) * (s.s(i) + a_aff * s.ds(i));
+      s.dt_aff(i) = s.dt(i), s.dlam_aff(i) = s.dlam(i);
+      s.ds_aff(i) = s.ds(i), s.dnu_aff(i) = s.dnu(i);
+    }
+  const double mu_aff = comp_aff / n_ineq_;
+  const double sigma = std::clamp(std::pow(mu_aff / std::max(m.mu, 1e-300), 3.0), 0.0, 1.0);
+  // safeguard: while stationarity or feasibility lag far behind complementarity, stay
+  // central (a variable pinned at its bound with mu ~ 0 would stall the method)
+  const double lag = std::max(m.rs / m.stat_scale, m.ri / sc.in);
+  double target = sigma * m.mu;
+  if (lag > 1e3 * m.mu / sc.stat) target = std::max(0.5 * m.mu, 1e-2 * lag * sc.stat);
+  // corrector: centring plus the second-order term of the complementarity
+  for (Stage& s : st_)
+    for (int i = 0; i < 2 * s.M; ++i) {
+      if (!s.active(i) || s.is_eq(i)) continue;
+      s.rc(i) = s.lam(i) * s.t(i) + s.dlam_aff(i) * s.dt_aff(i) - target;
+      if (s.is_soft(i)) s.rc2(i) = s.nu_s(i) * s.s(i) + s.dnu_aff(i) * s.ds_aff(i) - target;
+    }
+  solveDirection(qp, true, target);
+}
+
+// The step along the last direction: fraction_to_boundary of the longest step that keeps the
+// slacks and multipliers nonnegative (at most 1), after a backup of the iterate.
+void OcpQpIpm::takeStep() {
+  const double alpha =
+      n_ineq_ > 0 ? std::min(1.0, settings_.fraction_to_boundary * maxStep()) : 1.0;
+  for (std::size_t k = 0; k < st_.size(); ++k) {
+    Stage& s = st_[k];
+    s.backup();
+    if (k > 0) {
+      s.x += alpha * s.dx;
+      s.pi += alpha * s.dpi;
+    }
+    s.u += alpha * s.du;
+    for (int i = 0; i < 2 * s.M; ++i) {
+      if (!s.active(i)) continue;
+      s.lam(i) += alpha * s.dlam(i);
+      if (s.is_eq(i)) continue;
+      s.t(i) += alpha * s.dt(i);
+      if (s.is_soft(i)) {
+        s.s(i) += alpha * s.ds(i);
+        s.nu_s(i) += alpha * s.dnu(i);
+      }
+    }
+  }
+}
+
+// The iterate into `sol`: primal values, multipliers per side of every row and bound (an
+// equality's free multiplier split into its two sides) and the slacks of the soft ones.
+void OcpQpIpm::fillSolution(OcpQpSolution& sol) const {
+  for (int k = 0; k <= dims_.N; ++k) {
     const Stage& s = st_[static_cast<std::size_t>(k)];
     const auto kk = static_cast<std::size_t>(k);
     const int M = s.M;
@@ -1007,6 +1060,52 @@ OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
       sol.s_ug[kk](r) = slackOf(M + il);
     }
   }
+}
+
+OcpQpResult OcpQpIpm::solve(const OcpQp& qp, OcpQpSolution& sol) {
+  const auto t_start = std::chrono::steady_clock::now();
+  OcpQpResult res;
+  const int N = dims_.N;
+  if (qp.dims.N != N || sol.x.size() != static_cast<std::size_t>(N + 1))
+    throw std::invalid_argument("ocp qp: QP or solution of other dimensions than the solver's");
+  DataScales sc = dataScales(qp);
+  findSparsity(qp);
+  initialiseIterate(qp, sc);
+  res.status = OcpQpStatus::kMaxIterations;
+  bool restored = false;
+  for (int it = 0;; ++it) {
+    computeResiduals(qp);
+    IterateMeasures m = measureIterate();
+    if (!std::isfinite(m.rs + m.re + m.ri + m.mu)) {
+      if (it == 0 || restored) {
+        res.status = OcpQpStatus::kNumericalError;
+        break;
+      }
+      // the last step overflowed (multipliers or slacks hitting 0 or infinity at the end of
+      // the path): back to the last iterate, which is accepted if it is nearly optimal
+      for (Stage& s : st_) s.restore();
+      restored = true;
+      --it;
+      continue;
+    }
+    // stationarity relative to the size of its terms (net multipliers: the two sides of an
+    // equality row may both grow while their difference, the true multiplier, stays put)
+    m.stat_scale = std::max({sc.stat, sc.rho, m.lnet * sc.mat_c, m.pmax * sc.mat_a});
+    recordIterate(it, m, sc, res);
+    if (terminationTest(qp, it, restored, m, sc, res.status)) break;
+    newtonWeights();
+    if (!factorize(qp)) {
+      // barrier weights overflow the factorization at the very end of the path: the iterate is
+      // kept if it is nearly optimal (as after an overflowing step)
+      res.status =
+          withinTolerances(m, sc, 1e4) ? OcpQpStatus::kAcceptable : OcpQpStatus::kNumericalError;
+      break;
+    }
+    predictorDirection(qp);
+    if (n_ineq_ > 0) correctorDirection(qp, m, sc);
+    takeStep();
+  }
+  fillSolution(sol);
   res.objective = objectiveValue(qp);
   res.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

@@ -146,6 +146,40 @@ class OcpQpIpm {
   bool unboundedDirection(const OcpQp& qp) const;
   bool infeasibilityCertificate(const OcpQp& qp) const;
 
+  // the phases of solve
+  /// Scales of the data for the relative stopping tests (OcpQpResult::scale_*: stat, eq, in;
+  /// rho: 1 + the largest penalty) and the largest entries of [C D] and [A B].
+  struct DataScales {
+    double stat = 1.0, eq = 1.0, in = 1.0, rho = 1.0;
+    double mat_c = 1.0, mat_a = 1.0;
+  };
+  /// One iterate's residual norms (stationarity, dynamics, inequalities), mean
+  /// complementarity, largest primal value, multiplier, net multiplier and pi, and the scale of
+  /// its stationarity.
+  struct IterateMeasures {
+    double rs = 0.0, re = 0.0, ri = 0.0, mu = 0.0;
+    double vmax = 0.0, lmax = 0.0, lnet = 0.0, pmax = 0.0;
+    double stat_scale = 1.0;
+  };
+  DataScales dataScales(const OcpQp& qp) const;
+  void findSparsity(const OcpQp& qp);
+  void initialiseIterate(const OcpQp& qp, DataScales& sc);
+  int initialiseSlots(const OcpQp& qp, int k, DataScales& sc);
+  void initialiseSlacks(const OcpQp& qp);
+  IterateMeasures measureIterate() const;
+  void recordIterate(int it, const IterateMeasures& m, const DataScales& sc,
+                     OcpQpResult& res) const;
+  bool withinTolerances(const IterateMeasures& m, const DataScales& sc, double factor) const;
+  bool terminationTest(const OcpQp& qp, int it, bool restored, const IterateMeasures& m,
+                       const DataScales& sc, OcpQpStatus& status) const;
+  bool detectInfeasibleOrUnbounded(const OcpQp& qp, int it, const IterateMeasures& m,
+                                   const DataScales& sc, OcpQpStatus& status) const;
+  void newtonWeights();
+  void predictorDirection(const OcpQp& qp);
+  void correctorDirection(const OcpQp& qp, const IterateMeasures& m, const DataScales& sc);
+  void takeStep();
+  void fillSolution(OcpQpSolution& sol) const;
+
   OcpQpDims dims_;
   OcpQpSettings settings_;
   std::vector<Stage> st_;
