@@ -149,15 +149,16 @@ add_test(NAME install.model_component_consumer
     -DCONSUMER_EXE=model_consumer -DUNFINDABLE=PkgConfig,yaml-cpp,mujoco,CycloneDDS
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(install.model_component_consumer PROPERTIES TIMEOUT 900)
-# examples/ against the installed package: a team defined in C++ (no scenario file, and yaml-cpp
-# unfindable: the sim component needs no io), run to its goal with every constraint held
+# examples/ against the installed package: a team defined in C++ without a scenario file, and
+# the paper team stepped from a user's loop (equal to runDecentralized bit for bit), each run to
+# its goal with every constraint held
 add_test(NAME install.examples
   COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DBINARY_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_examples
     -DCONSUMER_DIR=${PROJECT_SOURCE_DIR}/examples
-    -DCONSUMER_EXE=team_in_cpp -DUNFINDABLE=yaml-cpp,mujoco,CycloneDDS
+    -DCONSUMER_EXE=team_in_cpp,step_by_step -DUNFINDABLE=mujoco,CycloneDDS
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(install.examples PROPERTIES TIMEOUT 900)
 # README.md's C++ example (its first ```cmake and ```cpp blocks) built the same way against the

@@ -242,71 +242,11 @@ AgentStepResult holdStep(DecentralizedAgent& a, int j, double t, const Eigen::Ve
 // controller sets the inputs from the measured state, then the plant integrates the
 // closed-chain dynamics at its finer step with tau_i = J_i(q_i)^T u_i recomputed every step,
 // and every constraint margin is recorded at every plant step.
-RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
-                   const SampleController& controller, RunResult res,
-                   const std::vector<char>* passive = nullptr) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  const TeamModel& team = sc.team();
-  const int N = team.agents();
-  TeamData td(team);  // the measurements' workspace
-  std::unique_ptr<Plant> plant = options.make_plant ? options.make_plant(sc) : makeRk4Plant(sc);
-  plant->reset(teamState(team, sc.q0()));
-  res.plant = plant->name();
-  Eigen::VectorXd x = plant->state();
-  // what the controllers measure: the state with zero-mean Gaussian noise on q and qd
-  const PlantSpec& ps = sc.spec().plant;
-  std::mt19937 noise_rng(ps.seed + 0x9e3779b9u);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  Eigen::VectorXd x_meas = x;
-  std::vector<VecT<double>> u(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
-  const int steps = static_cast<int>(std::lround(sc.duration() / sc.dt()));
-  const int sub = static_cast<int>(std::lround(sc.dt() / sc.plant_dt()));
-  const long log_every = std::max(1L, std::lround(options.log_period / sc.plant_dt()));
-  res.steps = steps;
-  TrajectorySample sample;
-  double held_since = -1.0;
-  // the margins of one plant state (measured on a worker, below, except the first)
-  auto record = [&](const Eigen::VectorXd& xs, double ts, const std::vector<VecT<double>>& us,
-                    const std::optional<WeldViolation>& w, bool log) {
-    ExactBelow exact;  // logged samples are exact; the others only where the run's minima can move
-    if (!log) {
-      exact.obstacle_separation = res.min_obstacle_separation;
-      exact.agent_separation = res.min_agent_separation;
-      // never below the true bound 0: a breach is then always computed exactly
-      exact.obstacle_clearance = std::max(res.min_obstacle_clearance_m, 0.0);
-      exact.agent_clearance = std::max(res.min_inter_agent_clearance_m, 0.0);
-    }
-    measure(sc, td, xs, us, ts, sample, exact, &res.constraints);
-    ++res.constraints.states_checked;
-    if (w) {
-      res.has_welds = true;
-      sample.weld_position_m = w->position_m;
-      sample.weld_angle_rad = w->angle_rad;
-      res.max_weld_position_m = std::max(res.max_weld_position_m, w->position_m);
-      res.max_weld_angle_rad = std::max(res.max_weld_angle_rad, w->angle_rad);
-    }
-    res.min_obstacle_separation = std::min(res.min_obstacle_separation, sample.obstacle_separation);
-    res.min_agent_separation = std::min(res.min_agent_separation, sample.agent_separation);
-    res.min_singularity_margin = std::min(res.min_singularity_margin, sample.singularity_margin);
-    res.min_arm_speed_margin = std::min(res.min_arm_speed_margin, sample.arm_speed_margin);
-    res.max_obstacle_function = std::max(res.max_obstacle_function, sample.obstacle_function);
-    res.max_grasp_inconsistency = std::max(res.max_grasp_inconsistency, sample.grasp_inconsistency);
-    res.min_obstacle_clearance_m =
-        std::min(res.min_obstacle_clearance_m, sample.obstacle_clearance_m);
-    res.min_inter_agent_clearance_m =
-        std::min(res.min_inter_agent_clearance_m, sample.agent_clearance_m);
-    for (const VecT<double>& ui : us)
-      res.max_abs_input = std::max(res.max_abs_input, ui.cwiseAbs().maxCoeff());
-    const VecE<double>& e = sample.e[0];
-    double pos = 0.0, ang = 0.0;
-    for (int r = 0; r < team.m(); ++r) (team.object.taskRow(r) < 3 ? pos : ang) += e(r) * e(r);
-    const bool at_goal =
-        std::sqrt(pos) < sc.converged_position() && std::sqrt(ang) < sc.converged_orientation();
-    if (at_goal && held_since < 0.0) held_since = ts;
-    if (!at_goal) held_since = -1.0;
-    if (log) res.samples.push_back(sample);
-  };
-  record(x, 0.0, u, plant->weldViolation(), true);
+}  // namespace
+
+// The state of a closed loop between its steps: what simulate() kept in locals before the loop
+// became an object. The two intervals' background tasks point into this object: it never moves.
+struct ClosedLoop::Impl {
   // One sampling interval for the worker: its inputs and the plant states of its steps. The
   // worker adds the interval's closed-loop cost (at the state of t_j, the last one measured)
   // and measures every state; intervals are measured in order (the exact-below thresholds and
@@ -333,130 +273,303 @@ RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
       }
     }
   };
+
+  Impl(const Scenario& scenario, const ClosedLoopOptions& opts)
+      : sc(scenario), options(opts), td(scenario.team()), pool(WorkerPool::instance()) {}
+  ~Impl() { waitAll(); }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
+  void reset(RunResult init);
+  bool step(const SampleController& controller, const std::vector<char>* passive);
+  void finishAll();
+  void waitAll() {  // no task outlives the intervals, also when a controller threw
+    for (Interval& i : intervals) pool.wait(i.task);
+  }
+  void finish(Interval& iv) {
+    pool.wait(iv.task);
+    if (iv.error) std::rethrow_exception(std::exchange(iv.error, nullptr));
+  }
+  // the margins of one plant state (measured on a worker, below, except the first)
+  void record(const Eigen::VectorXd& xs, double ts, const std::vector<VecT<double>>& us,
+              const std::optional<WeldViolation>& w, bool log);
+  // the interval's cost and input checks, then its states' margins (the worker's task)
+  void measureInterval(const Interval& iv);
+
+  const Scenario& sc;
+  ClosedLoopOptions options;
+  TeamData td;  // the measurements' workspace
+  WorkerPool& pool;
+  std::chrono::steady_clock::time_point wall0;
+  std::unique_ptr<Plant> plant;
+  RunResult res;
+  Eigen::VectorXd x, x_meas;
+  std::mt19937 noise_rng;
+  std::normal_distribution<double> gauss{0.0, 1.0};
+  std::vector<VecT<double>> u, u_applied;
+  int steps = 0, sub = 0, j = 0;
+  long log_every = 1;
+  TrajectorySample sample;
+  double held_since = -1.0;
+  double t_now = 0.0;
+  bool over = false;
   std::array<Interval, 2> intervals;
-  std::vector<VecT<double>> u_applied = u;  // the inputs of the previous interval (worker side)
+  Interval* previous = nullptr;
+  std::vector<char> plant_passive, passive_before;
+};
+
+void ClosedLoop::Impl::record(const Eigen::VectorXd& xs, double ts,
+                              const std::vector<VecT<double>>& us,
+                              const std::optional<WeldViolation>& w, bool log) {
+  const TeamModel& team = sc.team();
+  ExactBelow exact;  // logged samples are exact; the others only where the run's minima can move
+  if (!log) {
+    exact.obstacle_separation = res.min_obstacle_separation;
+    exact.agent_separation = res.min_agent_separation;
+    // never below the true bound 0: a breach is then always computed exactly
+    exact.obstacle_clearance = std::max(res.min_obstacle_clearance_m, 0.0);
+    exact.agent_clearance = std::max(res.min_inter_agent_clearance_m, 0.0);
+  }
+  measure(sc, td, xs, us, ts, sample, exact, &res.constraints);
+  ++res.constraints.states_checked;
+  if (w) {
+    res.has_welds = true;
+    sample.weld_position_m = w->position_m;
+    sample.weld_angle_rad = w->angle_rad;
+    res.max_weld_position_m = std::max(res.max_weld_position_m, w->position_m);
+    res.max_weld_angle_rad = std::max(res.max_weld_angle_rad, w->angle_rad);
+  }
+  res.min_obstacle_separation = std::min(res.min_obstacle_separation, sample.obstacle_separation);
+  res.min_agent_separation = std::min(res.min_agent_separation, sample.agent_separation);
+  res.min_singularity_margin = std::min(res.min_singularity_margin, sample.singularity_margin);
+  res.min_arm_speed_margin = std::min(res.min_arm_speed_margin, sample.arm_speed_margin);
+  res.max_obstacle_function = std::max(res.max_obstacle_function, sample.obstacle_function);
+  res.max_grasp_inconsistency = std::max(res.max_grasp_inconsistency, sample.grasp_inconsistency);
+  res.min_obstacle_clearance_m =
+      std::min(res.min_obstacle_clearance_m, sample.obstacle_clearance_m);
+  res.min_inter_agent_clearance_m =
+      std::min(res.min_inter_agent_clearance_m, sample.agent_clearance_m);
+  for (const VecT<double>& ui : us)
+    res.max_abs_input = std::max(res.max_abs_input, ui.cwiseAbs().maxCoeff());
+  const VecE<double>& e = sample.e[0];
+  double pos = 0.0, ang = 0.0;
+  for (int r = 0; r < team.m(); ++r) (team.object.taskRow(r) < 3 ? pos : ang) += e(r) * e(r);
+  const bool at_goal =
+      std::sqrt(pos) < sc.converged_position() && std::sqrt(ang) < sc.converged_orientation();
+  if (at_goal && held_since < 0.0) held_since = ts;
+  if (!at_goal) held_since = -1.0;
+  if (log) res.samples.push_back(sample);
+}
+
+void ClosedLoop::Impl::measureInterval(const Interval& iv) {
+  const TeamModel& team = sc.team();
+  const int N = team.agents();
+  {
+    // closed-loop cost: the paper's stage cost along the run, at the sampling instants
+    const VecE<double>& e = sample.e[0];  // the state at t_j, measured last
+    res.closed_loop_tracking_cost += sc.dt() * e.dot(sc.settingsOf(0).Q.cwiseProduct(e));
+    for (int i = 0; i < N; ++i) {
+      const VecT<double>& ui = iv.u[static_cast<std::size_t>(i)];
+      res.closed_loop_input_cost += sc.dt() * ui.dot(sc.settingsOf(i).R.cwiseProduct(ui));
+    }
+  }
+  // the set U_i: the applied inputs and their change from the previous interval's (zero
+  // before t = 0, as the plant starts), against the true bounds
+  ++res.constraints.intervals_checked;
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const AgentOcpSettings& st = sc.settingsOf(i);
+    const VecT<double>& uv = iv.u[ui];
+    for (int c = 0; c < team.m(); ++c) {
+      if (c < st.u_max.size() && ConstraintReport::breached(std::abs(uv(c)), st.u_max(c), true))
+        res.constraints.add(ConstraintKind::kInput, i + 1, 0, c, true, st.u_max(c), std::abs(uv(c)),
+                            iv.t0);
+      const double rate = std::abs(uv(c) - u_applied[ui](c)) / sc.dt();
+      // a passive robot's torque is its drives' (no agent commands it): no rate bound, also
+      // at its switch from and back to an agent's input
+      const bool commanded = (ui >= iv.passive.size() || iv.passive[ui] == 0) &&
+                             (ui >= iv.passive_before.size() || iv.passive_before[ui] == 0);
+      if (commanded && std::isfinite(st.du_max) &&
+          ConstraintReport::breached(rate, st.du_max, true))
+        res.constraints.add(ConstraintKind::kInputRate, i + 1, 0, c, true, st.du_max, rate, iv.t0);
+    }
+    u_applied[ui] = uv;
+  }
+  for (int s = 0; s < iv.n; ++s) {
+    const auto us = static_cast<std::size_t>(s);
+    record(iv.x[us], iv.t[us], iv.u, iv.weld[us], iv.log[us] != 0);
+  }
+}
+
+void ClosedLoop::Impl::reset(RunResult init) {
+  waitAll();
+  for (Interval& iv : intervals) iv.error = nullptr;
+  wall0 = std::chrono::steady_clock::now();
+  res = std::move(init);
+  const TeamModel& team = sc.team();
+  const int N = team.agents();
+  plant = options.make_plant ? options.make_plant(sc) : makeRk4Plant(sc);
+  plant->reset(teamState(team, sc.q0()));
+  res.plant = plant->name();
+  x = plant->state();
+  // what the controllers measure: the state with zero-mean Gaussian noise on q and qd
+  noise_rng.seed(sc.spec().plant.seed + 0x9e3779b9u);
+  gauss.reset();
+  x_meas = x;
+  u.assign(static_cast<std::size_t>(N), VecT<double>::Zero(team.m()));
+  steps = static_cast<int>(std::lround(sc.duration() / sc.dt()));
+  sub = static_cast<int>(std::lround(sc.dt() / sc.plant_dt()));
+  log_every = std::max(1L, std::lround(options.log_period / sc.plant_dt()));
+  res.steps = steps;
+  sample = TrajectorySample{};
+  held_since = -1.0;
+  record(x, 0.0, u, plant->weldViolation(), true);
+  u_applied = u;  // the inputs of the previous interval (worker side)
   for (Interval& iv : intervals) {
     iv.x.assign(static_cast<std::size_t>(sub), x);
     iv.t.assign(static_cast<std::size_t>(sub), 0.0);
     iv.log.assign(static_cast<std::size_t>(sub), 0);
     iv.weld.assign(static_cast<std::size_t>(sub), std::nullopt);
     iv.task.set(&Interval::run, &iv);
-    iv.body = [&, p = &iv] {
-      {
-        // closed-loop cost: the paper's stage cost along the run, at the sampling instants
-        const VecE<double>& e = sample.e[0];  // the state at t_j, measured last
-        res.closed_loop_tracking_cost += sc.dt() * e.dot(sc.settingsOf(0).Q.cwiseProduct(e));
-        for (int i = 0; i < N; ++i) {
-          const VecT<double>& ui = p->u[static_cast<std::size_t>(i)];
-          res.closed_loop_input_cost += sc.dt() * ui.dot(sc.settingsOf(i).R.cwiseProduct(ui));
-        }
-      }
-      // the set U_i: the applied inputs and their change from the previous interval's (zero
-      // before t = 0, as the plant starts), against the true bounds
-      ++res.constraints.intervals_checked;
-      for (int i = 0; i < N; ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        const AgentOcpSettings& st = sc.settingsOf(i);
-        const VecT<double>& uv = p->u[ui];
-        for (int c = 0; c < team.m(); ++c) {
-          if (c < st.u_max.size() && ConstraintReport::breached(std::abs(uv(c)), st.u_max(c), true))
-            res.constraints.add(ConstraintKind::kInput, i + 1, 0, c, true, st.u_max(c),
-                                std::abs(uv(c)), p->t0);
-          const double rate = std::abs(uv(c) - u_applied[ui](c)) / sc.dt();
-          // a passive robot's torque is its drives' (no agent commands it): no rate bound, also
-          // at its switch from and back to an agent's input
-          const bool commanded = (ui >= p->passive.size() || p->passive[ui] == 0) &&
-                                 (ui >= p->passive_before.size() || p->passive_before[ui] == 0);
-          if (commanded && std::isfinite(st.du_max) &&
-              ConstraintReport::breached(rate, st.du_max, true))
-            res.constraints.add(ConstraintKind::kInputRate, i + 1, 0, c, true, st.du_max, rate,
-                                p->t0);
-        }
-        u_applied[ui] = uv;
-      }
-      for (int s = 0; s < p->n; ++s) {
-        const auto us = static_cast<std::size_t>(s);
-        record(p->x[us], p->t[us], p->u, p->weld[us], p->log[us] != 0);
-      }
-    };
+    iv.body = [this, p = &iv] { measureInterval(*p); };
   }
-  WorkerPool& pool = WorkerPool::instance();
-  struct WaitAll {  // no task outlives the intervals, also when the controller throws
-    WorkerPool& pool;
-    std::array<Interval, 2>& iv;
-    ~WaitAll() {
-      for (Interval& i : iv) pool.wait(i.task);
+  previous = nullptr;
+  t_now = 0.0;
+  j = 0;
+  over = false;
+  plant_passive.assign(static_cast<std::size_t>(N), 0);
+  passive_before = plant_passive;
+}
+
+bool ClosedLoop::Impl::step(const SampleController& controller, const std::vector<char>* passive) {
+  if (over || j >= steps || res.plant_failed) {
+    over = true;
+    return false;
+  }
+  if (options.stop && options.stop()) {
+    res.interrupted = true;
+    res.steps = j;
+    over = true;
+    return false;
+  }
+  const TeamModel& team = sc.team();
+  const int N = team.agents();
+  const PlantSpec& ps = sc.spec().plant;
+  t_now = j * sc.dt();
+  x_meas = x;
+  if (ps.noise_q > 0.0 || ps.noise_qd > 0.0)
+    for (int i = 0; i < N; ++i) {
+      const int n = team.robots[static_cast<std::size_t>(i)].nq();
+      const int off = team.stateOffset(i);
+      for (int k = 0; k < n; ++k) {
+        x_meas(off + k) += ps.noise_q * gauss(noise_rng);
+        x_meas(off + n + k) += ps.noise_qd * gauss(noise_rng);
+      }
     }
-  } wait_all{pool, intervals};
-  auto finish = [&](Interval& iv) {
-    pool.wait(iv.task);
-    if (iv.error) std::rethrow_exception(std::exchange(iv.error, nullptr));
-  };
-  Interval* previous = nullptr;
-  double t_now = 0.0;
-  std::vector<char> plant_passive(static_cast<std::size_t>(N), 0), passive_before = plant_passive;
-  for (int j = 0; j < steps && !res.plant_failed; ++j) {
-    if (options.stop && options.stop()) {
-      res.interrupted = true;
-      res.steps = j;
+  controller(j, t_now, x_meas, u, res);
+  if (passive != nullptr)
+    for (int i = 0; i < N && i < static_cast<int>(passive->size()); ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if ((*passive)[ui] != plant_passive[ui]) {
+        plant->setPassive(i, (*passive)[ui] != 0);
+        plant_passive[ui] = (*passive)[ui];
+      }
+    }
+  Interval& iv = intervals[static_cast<std::size_t>(j % 2)];
+  finish(iv);  // (measured two intervals ago)
+  iv.passive = plant_passive;
+  iv.passive_before = passive_before;
+  passive_before = plant_passive;
+  iv.u = u;
+  iv.n = 0;
+  iv.t0 = j * sc.dt();
+  for (int s = 0; s < sub; ++s) {
+    try {
+      plant->step(u, sc.plant_dt());
+      x = plant->state();
+    } catch (const std::exception& e) {
+      res.plant_failed = true;
+      res.plant_error = e.what();
       break;
     }
-    t_now = j * sc.dt();
-    x_meas = x;
-    if (ps.noise_q > 0.0 || ps.noise_qd > 0.0)
-      for (int i = 0; i < N; ++i) {
-        const int n = team.robots[static_cast<std::size_t>(i)].nq();
-        const int off = team.stateOffset(i);
-        for (int k = 0; k < n; ++k) {
-          x_meas(off + k) += ps.noise_q * gauss(noise_rng);
-          x_meas(off + n + k) += ps.noise_qd * gauss(noise_rng);
-        }
-      }
-    controller(j, t_now, x_meas, u, res);
-    if (passive != nullptr)
-      for (int i = 0; i < N && i < static_cast<int>(passive->size()); ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        if ((*passive)[ui] != plant_passive[ui]) {
-          plant->setPassive(i, (*passive)[ui] != 0);
-          plant_passive[ui] = (*passive)[ui];
-        }
-      }
-    Interval& iv = intervals[static_cast<std::size_t>(j % 2)];
-    finish(iv);  // (measured two intervals ago)
-    iv.passive = plant_passive;
-    iv.passive_before = passive_before;
-    passive_before = plant_passive;
-    iv.u = u;
-    iv.n = 0;
-    iv.t0 = j * sc.dt();
-    for (int s = 0; s < sub; ++s) {
-      try {
-        plant->step(u, sc.plant_dt());
-        x = plant->state();
-      } catch (const std::exception& e) {
-        res.plant_failed = true;
-        res.plant_error = e.what();
-        break;
-      }
-      const auto us = static_cast<std::size_t>(s);
-      t_now = j * sc.dt() + (s + 1) * sc.plant_dt();
-      iv.x[us] = x;
-      iv.t[us] = t_now;
-      iv.log[us] = (static_cast<long>(j) * sub + s + 1) % log_every == 0 ? 1 : 0;
-      iv.weld[us] = plant->weldViolation();
-      ++iv.n;
-    }
-    if (previous != nullptr) finish(*previous);  // in order
-    pool.submit(iv.task);
-    previous = &iv;
-    if (options.progress) options.progress(static_cast<double>(j + 1) / steps);
+    const auto us = static_cast<std::size_t>(s);
+    t_now = j * sc.dt() + (s + 1) * sc.plant_dt();
+    iv.x[us] = x;
+    iv.t[us] = t_now;
+    iv.log[us] = (static_cast<long>(j) * sub + s + 1) % log_every == 0 ? 1 : 0;
+    iv.weld[us] = plant->weldViolation();
+    ++iv.n;
   }
+  if (previous != nullptr) finish(*previous);  // in order
+  pool.submit(iv.task);
+  previous = &iv;
+  ++j;
+  if (options.progress) options.progress(static_cast<double>(j) / steps);
+  return true;
+}
+
+void ClosedLoop::Impl::finishAll() {
   for (Interval& iv : intervals) finish(iv);
   res.sim_time_s = t_now;
   res.converged = held_since >= 0.0 && !res.plant_failed && !res.interrupted;
   res.time_to_converge_s = res.converged ? held_since : -1.0;
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return res;
+}
+
+ClosedLoop::ClosedLoop(const Scenario& scenario, const ClosedLoopOptions& options, RunResult init)
+    : impl_(std::make_unique<Impl>(scenario, options)) {
+  impl_->reset(std::move(init));
+}
+
+ClosedLoop::~ClosedLoop() = default;
+ClosedLoop::ClosedLoop(ClosedLoop&&) noexcept = default;
+ClosedLoop& ClosedLoop::operator=(ClosedLoop&&) noexcept = default;
+
+void ClosedLoop::reset(RunResult init) {
+  impl_->reset(std::move(init));
+}
+
+bool ClosedLoop::step(const SampleController& controller, const std::vector<char>* passive) {
+  return impl_->step(controller, passive);
+}
+
+bool ClosedLoop::done() const {
+  const Impl& m = *impl_;
+  return m.over || m.j >= m.steps || m.res.plant_failed;
+}
+
+int ClosedLoop::sample() const {
+  return impl_->j;
+}
+
+double ClosedLoop::time() const {
+  return impl_->t_now;
+}
+
+const Eigen::VectorXd& ClosedLoop::state() const {
+  return impl_->x;
+}
+
+const RunResult& ClosedLoop::result() {
+  impl_->finishAll();
+  return impl_->res;
+}
+
+RunResult ClosedLoop::run(const SampleController& controller, const std::vector<char>* passive) {
+  while (step(controller, passive)) {
+  }
+  impl_->finishAll();
+  return std::move(impl_->res);
+}
+
+namespace {
+
+// the plant loop of every controller: a ClosedLoop run to its end
+RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
+                   const SampleController& controller, RunResult res,
+                   const std::vector<char>* passive = nullptr) {
+  ClosedLoop loop(sc, options, std::move(res));
+  return loop.run(controller, passive);
 }
 
 }  // namespace

@@ -497,3 +497,66 @@ TEST(ClosedLoop, KillFaultIsValidated) {
 
 }  // namespace
 }  // namespace cotrans
+
+namespace cotrans {
+namespace {
+
+// the loop as an object: stepped by hand it gives the run simulateClosedLoop gives, result()
+// may be read midway (and the run goes on), a stop ends it, reset() starts it again from t = 0
+TEST(ClosedLoop, SteppedLoopEqualsTheWholeRunAndResets) {
+  const Scenario sc = paperScenario().edited([](ScenarioSpec& e) { e.duration = 0.5; });
+  // gravity compensation plus a push along x that the controller changes every instant
+  auto controller = [](int j, double, const Eigen::VectorXd&, std::vector<VecT<double>>& u,
+                       RunResult&) {
+    for (VecT<double>& ui : u) {
+      ui.setZero();
+      ui(0) = 0.5 * (j % 3);
+    }
+  };
+  RunResult init;
+  init.agents.resize(3);
+  const RunResult whole = simulateClosedLoop(sc, ClosedLoopOptions{}, controller, init);
+  ClosedLoop loop(sc, ClosedLoopOptions{}, init);
+  EXPECT_EQ(loop.sample(), 0);
+  EXPECT_FALSE(loop.done());
+  ASSERT_TRUE(loop.step(controller));
+  ASSERT_TRUE(loop.step(controller));
+  EXPECT_EQ(loop.sample(), 2);
+  EXPECT_NEAR(loop.time(), 0.2, 1e-12);
+  const RunResult& midway = loop.result();
+  EXPECT_EQ(midway.constraints.intervals_checked, 2);
+  EXPECT_EQ(midway.constraints.states_checked, 2 * 10 + 1);
+  int steps = 2;
+  while (loop.step(controller)) ++steps;
+  EXPECT_EQ(steps, 5);
+  EXPECT_TRUE(loop.done());
+  EXPECT_FALSE(loop.step(controller));
+  const RunResult& stepped = loop.result();
+  ASSERT_EQ(stepped.samples.size(), whole.samples.size());
+  for (std::size_t k = 0; k < whole.samples.size(); ++k) {
+    EXPECT_EQ(stepped.samples[k].q, whole.samples[k].q) << k;
+    EXPECT_EQ(stepped.samples[k].qd, whole.samples[k].qd) << k;
+  }
+  EXPECT_EQ(stepped.constraints.states_checked, whole.constraints.states_checked);
+  EXPECT_EQ(stepped.constraints.violations.size(), whole.constraints.violations.size());
+  EXPECT_EQ(stepped.min_obstacle_clearance_m, whole.min_obstacle_clearance_m);
+  EXPECT_EQ(stepped.closed_loop_input_cost, whole.closed_loop_input_cost);
+  // again from the start, stopped after one instant
+  loop.reset(init);
+  EXPECT_EQ(loop.sample(), 0);
+  EXPECT_EQ(loop.time(), 0.0);
+  ASSERT_TRUE(loop.step(controller));
+  EXPECT_EQ(loop.result().samples[10].q, whole.samples[10].q);
+  ClosedLoopOptions stop_now;
+  int asked = 0;
+  stop_now.stop = [&asked] { return ++asked > 1; };
+  ClosedLoop stopped(sc, stop_now, init);
+  EXPECT_TRUE(stopped.step(controller));
+  EXPECT_FALSE(stopped.step(controller));
+  EXPECT_TRUE(stopped.result().interrupted);
+  EXPECT_FALSE(stopped.result().converged);
+  EXPECT_EQ(stopped.result().steps, 1);
+}
+
+}  // namespace
+}  // namespace cotrans

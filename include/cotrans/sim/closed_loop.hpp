@@ -228,4 +228,46 @@ using SampleController = std::function<void(int j, double t, const Eigen::Vector
 RunResult simulateClosedLoop(const Scenario& scenario, const ClosedLoopOptions& options,
                              const SampleController& controller, RunResult init,
                              const std::vector<char>* passive = nullptr);
+
+/// The plant loop as an object a user steps from their own clock (simulateClosedLoop runs one
+/// to its end): the plant (ClosedLoopOptions::make_plant, default makeRk4Plant), the measured
+/// state with the scenario's noise, and the margin monitor that checks every hard constraint at
+/// every plant step against its true bound. Each step() is one sampling period h: the
+/// controller's inputs from the measured state at t_j, then the plant over [t_j, t_j + h]. The
+/// margins of an interval are measured on a worker while the caller goes on; result() waits for
+/// them. The scenario must outlive the loop. Example: examples/step_by_step.cpp.
+class ClosedLoop {
+ public:
+  /// At t = 0: the plant at the scenario's start, `init`'s fields (controller, solver, agents)
+  /// kept in the result.
+  explicit ClosedLoop(const Scenario& scenario, const ClosedLoopOptions& options = {},
+                      RunResult init = {});
+  ~ClosedLoop();
+  ClosedLoop(ClosedLoop&&) noexcept;
+  ClosedLoop& operator=(ClosedLoop&&) noexcept;
+
+  /// Back to t = 0 with a new plant and an empty result (but `init`'s fields).
+  void reset(RunResult init = {});
+  /// One sampling period. `passive`: as simulateClosedLoop's, read after the controller. Returns
+  /// false, doing nothing, when the run is over: the scenario's duration reached, the plant
+  /// failed (RunResult::plant_failed) or ClosedLoopOptions::stop asked to stop.
+  bool step(const SampleController& controller, const std::vector<char>* passive = nullptr);
+  /// No step left (the duration reached or the plant failed; a stop is seen by step()).
+  bool done() const;
+  /// j of the next sampling instant.
+  int sample() const;
+  /// The simulated time of the plant's state.
+  double time() const;
+  /// The plant's true state (TeamModel layout); the controllers see it with the noise.
+  const Eigen::VectorXd& state() const;
+  /// The run so far: every interval stepped is measured (its margins, its constraint checks),
+  /// and converged says whether the object is at its goal and has stayed there since.
+  const RunResult& result();
+  /// Steps to the end and returns the result.
+  RunResult run(const SampleController& controller, const std::vector<char>* passive = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 }  // namespace cotrans
