@@ -29,6 +29,20 @@ void checkControllerSpec(const SpecChecker& ck, const ControllerSpec& c) {
   if (!(c.track_tolerance > 0.0)) ck.fail("controller.track_tolerance", "positive value expected");
 }
 
+void addCarriedRobot(AgentOcpSettings& o, const RobotModel& rl, const ControllerSpec& c) {
+  if (c.carry_follower_volumes) o.num_attached_volumes += countVolumes(rl);
+  if (c.bound_follower_joints) {
+    Eigen::VectorXd lo(rl.nq()), hi(rl.nq());
+    for (int j = 0; j < rl.nq(); ++j) {
+      lo(j) = rl.joints[static_cast<std::size_t>(j)].lower;
+      hi(j) = rl.joints[static_cast<std::size_t>(j)].upper;
+    }
+    o.follower_q_lower.push_back(lo);
+    o.follower_q_upper.push_back(hi);
+  }
+  if (c.bound_follower_arm_speeds) o.follower_arm_speed_limits.push_back(rl.arm_speed_limit);
+}
+
 std::vector<AgentOcpSettings> deriveAgentSettings(const TransportProblem& problem,
                                                   const ControllerSpec& c) {
   const ProblemSpec& spec = problem.spec();
@@ -68,23 +82,8 @@ std::vector<AgentOcpSettings> deriveAgentSettings(const TransportProblem& proble
     o.num_obstacles = static_cast<int>(spec.obstacles.size());
     o.num_other_volumes = total_volumes - countVolumes(problem.team().robots[ui]);
     if (i == 0) {
-      if (c.carry_follower_volumes)
-        o.num_attached_volumes = total_volumes - countVolumes(problem.team().robots[0]);
-      if (c.bound_follower_joints)
-        for (int l = 1; l < N; ++l) {
-          const RobotModel& rl = problem.team().robots[static_cast<std::size_t>(l)];
-          Eigen::VectorXd lo(rl.nq()), hi(rl.nq());
-          for (int j = 0; j < rl.nq(); ++j) {
-            lo(j) = rl.joints[static_cast<std::size_t>(j)].lower;
-            hi(j) = rl.joints[static_cast<std::size_t>(j)].upper;
-          }
-          o.follower_q_lower.push_back(lo);
-          o.follower_q_upper.push_back(hi);
-        }
-      if (c.bound_follower_arm_speeds)
-        for (int l = 1; l < N; ++l)
-          o.follower_arm_speed_limits.push_back(
-              problem.team().robots[static_cast<std::size_t>(l)].arm_speed_limit);
+      for (int l = 1; l < N; ++l)
+        addCarriedRobot(o, problem.team().robots[static_cast<std::size_t>(l)], c);
       const bool any_follower_rows = c.bound_follower_joints || c.bound_follower_arm_speeds ||
                                      c.bound_follower_singularity || c.bound_follower_inputs;
       if (c.exact_follower_kinematics && any_follower_rows && N > 1)

@@ -22,12 +22,6 @@ std::string num(double v) {
   return b;
 }
 
-int volumesOf(const RobotModel& r) {
-  int n = 0;
-  for (const Link& l : r.links) n += static_cast<int>(l.volumes.size());
-  return n;
-}
-
 }  // namespace
 
 TeamConfiguration TeamConfiguration::initial(int agents) {
@@ -131,17 +125,7 @@ ConfiguredAgent configureAgent(const Scenario& sc, const TeamConfiguration& cfg,
   a.carried.insert(a.carried.end(), cfg.passive.begin(), cfg.passive.end());
   for (const int l : a.carried) {
     const RobotModel& rl = team.robots[static_cast<std::size_t>(l)];
-    if (ctl.carry_follower_volumes) o.num_attached_volumes += volumesOf(rl);
-    if (ctl.bound_follower_joints) {
-      Eigen::VectorXd lo(rl.nq()), hi(rl.nq());
-      for (int j = 0; j < rl.nq(); ++j) {
-        lo(j) = rl.joints[static_cast<std::size_t>(j)].lower;
-        hi(j) = rl.joints[static_cast<std::size_t>(j)].upper;
-      }
-      o.follower_q_lower.push_back(lo);
-      o.follower_q_upper.push_back(hi);
-    }
-    if (ctl.bound_follower_arm_speeds) o.follower_arm_speed_limits.push_back(rl.arm_speed_limit);
+    addCarriedRobot(o, rl, ctl);
     if (exact) {
       // the exact rows of every carried robot, a live follower with its renormalized share
       CoupledAgentModel ml = sc.agents()[static_cast<std::size_t>(l)];

@@ -51,6 +51,11 @@ struct ControllerSpec {
 /// The range and logical checks of the controller options (field paths `controller.*`).
 void checkControllerSpec(const SpecChecker& ck, const ControllerSpec& c);
 
+/// The leader's rows of one robot it carries with the object (a follower, or a dead agent's
+/// passive robot), as `c` asks: its volumes attached to the object (carry_follower_volumes), its
+/// joint limits (bound_follower_joints) and its arm-speed bound (bound_follower_arm_speeds).
+void addCarriedRobot(AgentOcpSettings& leader, const RobotModel& carried, const ControllerSpec& c);
+
 /// The OCP settings of every agent (agent 0 the leader) of the scenario's team: the problem's
 /// weights, bounds and epsilons, the options `c`, and the constraint counts (obstacles, the
 /// other agents' volumes; the leader's rows of the followers it carries).
