@@ -340,6 +340,9 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   opt.stall = ro.stall;
   opt.kill = ro.kill;
   opt.carry_margin = ro.carry_margin;
+  opt.on_event = [](const std::string& line) {
+    std::fprintf(stderr, "cotrans: %s\n", line.c_str());
+  };
   // SIGINT / SIGTERM: the loop stops at the next sampling instant and what ran is written; a
   // second signal ends the process at once (SA_RESETHAND)
   const StopSignals stop_signals;

@@ -654,8 +654,11 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       for (int i = 0; i < N; ++i) passive[static_cast<std::size_t>(i)] = cfg.isPassive(i) ? 1 : 0;
       res.transport.epoch = cfg.epoch;
       res.transport.configurations.emplace_back(t, cfg.describe());
-      std::fprintf(stderr, "cotrans: t = %.2f s: team configuration %s\n", t,
-                   cfg.describe().c_str());
+      if (options.on_event) {
+        char line[64];
+        std::snprintf(line, sizeof line, "t = %.2f s: ", t);
+        options.on_event(line + ("team configuration " + cfg.describe()));
+      }
     };
     auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
                           RunResult& res) {
@@ -676,10 +679,12 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
           ts.safe_stop = true;
           ts.safe_stop_time_s = t;
           ts.safe_stop_reason = why;
-          std::fprintf(stderr,
-                       "cotrans: t = %.2f s: safe stop: the live agents cannot carry agent %d's "
-                       "robot: %s\n",
-                       t, k + 1, why.c_str());
+          if (options.on_event) {
+            char line[64];
+            std::snprintf(line, sizeof line, "t = %.2f s: ", t);
+            options.on_event(line + ("safe stop: the live agents cannot carry agent " +
+                                     std::to_string(k + 1) + "'s robot: " + why));
+          }
         }
       }
       if (!kill.dead(k, t) && cfg.isPassive(k)) {

@@ -167,7 +167,10 @@ struct ClosedLoopOptions {
   /// least one; every constraint is checked at every plant step either way.
   double log_period = 0.01;
   std::function<void(double progress)> progress;  ///< called after every sampling instant
-  std::string solver = "ipopt";                   ///< one of availableSolvers()
+  /// Told of the run's events as one line each ("t = 8.00 s: team configuration ..." at a
+  /// failover, a safe stop); none: the library prints nothing. The CLI writes them to stderr.
+  std::function<void(const std::string& line)> on_event;
+  std::string solver = "ipopt";  ///< one of availableSolvers()
   /// Overrides `solver`: makes the solver of agent i (0 for the centralized controller).
   std::function<std::unique_ptr<NlpSolver>(int agent)> make_solver;
   /// The plant to run on (default: makeRk4Plant). The controllers see its state with the
