@@ -9,9 +9,9 @@ namespace cotrans {
 
 AgentController::AgentController(int id, const CoupledAgentModel& model,
                                  const AgentOcpSettings& settings,
-                                 std::unique_ptr<NlpSolver> solver)
+                                 std::unique_ptr<NlpSolver> solver, WorkerPool& pool)
     : id_(id),
-      ocp_(std::make_unique<AgentOcp>(model, settings)),
+      ocp_(std::make_unique<AgentOcp>(model, settings, pool)),
       solver_(std::move(solver)),
       data_(std::make_unique<CoupledAgentData>(model)) {}
 

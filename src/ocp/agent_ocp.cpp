@@ -127,8 +127,9 @@ struct AgentOcp::Prefetch {
   int hits = 0;
 };
 
-AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& settings)
-    : model_(model), settings_(settings) {
+AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& settings,
+                   WorkerPool& pool)
+    : model_(model), settings_(settings), pool_(&pool) {
   nx_ = model.nx();
   m_ = model.m();
   N_ = settings.horizon;
@@ -209,8 +210,8 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   ng_ = row_fin_ + N_ * n_fin_;
   d_ = std::make_unique<CoupledAgentData>(model_);
   if (settings.threads < 0) throw std::invalid_argument("ocp: threads must be 0 (all) or positive");
-  threads_ = std::min(settings.threads == 0 ? WorkerPool::instance().threads() : settings.threads,
-                      WorkerPool::instance().threads());
+  threads_ =
+      std::min(settings.threads == 0 ? pool_->threads() : settings.threads, pool_->threads());
   for (int t = 0; t < threads_; ++t) {
     auto wk = std::make_unique<Work>(model_);
     wk->path_ad.resize(np_);
@@ -279,13 +280,13 @@ void AgentOcp::prefetchDynamics(const Eigen::VectorXd& w, int first) {
     if (k < first) continue;
     s.x = w.segment(stateIndex(k), nx_);
     s.u = w.segment(inputIndex(k), m_);
-    WorkerPool::instance().submit(s.task);
+    pool_->submit(s.task);
   }
 }
 
 void AgentOcp::finishPrefetch() {
   if (!prefetch_) return;
-  for (const auto& s : prefetch_->stages) WorkerPool::instance().wait(s->task);
+  for (const auto& s : prefetch_->stages) pool_->wait(s->task);
 }
 
 double AgentOcp::prefetchSeconds() const {
@@ -1066,7 +1067,7 @@ void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f
       ev.fin_val[static_cast<std::size_t>(k)] = wk.fin_double;
     }
   };
-  WorkerPool::instance().parallelFor(fin0 + (n_fin_ > 0 ? N_ : 0), threads_, task);
+  pool_->parallelFor(fin0 + (n_fin_ > 0 ? N_ : 0), threads_, task);
   if (f != nullptr) {
     // summed in node order, as objective()
     *f = 0.0;
@@ -1134,7 +1135,7 @@ void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
       }
     }
   };
-  WorkerPool::instance().parallelFor(fin0 + (n_fin_ > 0 ? N_ : 0), threads_, task);
+  pool_->parallelFor(fin0 + (n_fin_ > 0 ? N_ : 0), threads_, task);
   prefetch_->hits += hits.load();
 }
 

@@ -275,7 +275,10 @@ struct ClosedLoop::Impl {
   };
 
   Impl(const Scenario& scenario, const ClosedLoopOptions& opts)
-      : sc(scenario), options(opts), td(scenario.team()), pool(WorkerPool::instance()) {}
+      : sc(scenario),
+        options(opts),
+        td(scenario.team()),
+        pool(opts.pool != nullptr ? *opts.pool : WorkerPool::instance()) {}
   ~Impl() { waitAll(); }
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
@@ -594,11 +597,13 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         "DDS run (--transport dds --pace F)");
   if (options.max_prediction_age < 0)
     throw std::invalid_argument("max_prediction_age: non-negative instants expected");
+  WorkerPool& pool = options.pool != nullptr ? *options.pool : WorkerPool::instance();
   std::vector<std::unique_ptr<DecentralizedAgent>> agents;
   for (int i = 0; i < N; ++i)
     agents.push_back(std::make_unique<DecentralizedAgent>(
         sc, i,
-        options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver())));
+        options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver()),
+        pool));
   InProcessChannel channel;
   RunResult init;
   init.controller = "decentralized";
@@ -619,7 +624,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
   // the last instant, holds the team; every agent follows a hold announced at this instant (by
   // a higher-priority agent) or the previous one
   std::vector<PlantFallback> plant_side;
-  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i);
+  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i, pool);
   std::vector<int> last_step(static_cast<std::size_t>(N), -1);
   if (options.kill.any()) {
     // the kill fault and the leader failover (docs/transport.md, "Failover")

@@ -46,8 +46,8 @@ VecJ<double> goalConfiguration(const Scenario& sc, int i) {
 }
 
 DecentralizedAgent::DecentralizedAgent(const Scenario& sc, int id,
-                                       std::unique_ptr<NlpSolver> solver)
-    : sc_(sc), id_(id) {
+                                       std::unique_ptr<NlpSolver> solver, WorkerPool& pool)
+    : sc_(sc), pool_(&pool), id_(id) {
   const TeamModel& team = sc.team();
   if (id < 0 || id >= team.agents())
     throw std::invalid_argument("agent id " + std::to_string(id + 1) + ": 1.." +
@@ -55,7 +55,7 @@ DecentralizedAgent::DecentralizedAgent(const Scenario& sc, int id,
   cfg_ = TeamConfiguration::initial(team.agents());
   conf_ = configureAgent(sc, cfg_, id);
   ctrl_ = std::make_unique<AgentController>(id, sc.agents()[static_cast<std::size_t>(id)],
-                                            sc.settingsOf(id), std::move(solver));
+                                            sc.settingsOf(id), std::move(solver), pool);
   if (id == 0 && sc.settingsOf(0).lqr_terminal_weight) {
     // the leader's equilibrium at the goal: at rest, holding its share against gravity
     const CoupledAgentModel& a = sc.agents()[0];
@@ -83,7 +83,7 @@ void DecentralizedAgent::reconfigure(const TeamConfiguration& cfg,
   conf_ = configureAgent(sc_, cfg_, id_);
   CoupledAgentModel model = sc_.agents()[static_cast<std::size_t>(id_)];
   model.c = conf_.c;
-  ctrl_ = std::make_unique<AgentController>(id_, model, conf_.settings, std::move(solver));
+  ctrl_ = std::make_unique<AgentController>(id_, model, conf_.settings, std::move(solver), *pool_);
   if (!cfg_.passive.empty() && !load_data_) load_data_ = std::make_unique<TeamData>(team);
   updateLoad(x);
   if (isLeader() && pose_ad_.empty())
@@ -301,7 +301,8 @@ AgentStepResult DecentralizedAgent::brake(const Eigen::VectorXd& x) {
   return r;
 }
 
-PlantFallback::PlantFallback(const Scenario& sc, int id) : sc_(sc), id_(id) {}
+PlantFallback::PlantFallback(const Scenario& sc, int id, WorkerPool& pool)
+    : sc_(sc), pool_(&pool), id_(id) {}
 
 void PlantFallback::followPlan(int j, VecT<double>& u) const {
   const VecT<double>* planned = keeper_.inputAt(j);
@@ -325,7 +326,8 @@ PlantFallback::Kind PlantFallback::apply(int j, const Eigen::VectorXd& x, VecT<d
   if (!stop_)
     // one real-time iteration per instant, warm-started from the last: a bounded cost whatever
     // the agents' solver (the plant's own computation must fit in its period when paced)
-    stop_ = std::make_unique<DecentralizedAgent>(sc_, id_, makeSolver("sqp-rti", sc_.solver()));
+    stop_ =
+        std::make_unique<DecentralizedAgent>(sc_, id_, makeSolver("sqp-rti", sc_.solver()), *pool_);
   DecentralizedAgent& a = *stop_;
   // its own plan aged while it was not used; the rate bound starts from the input applied
   if (last_stop_ >= 0 && j - last_stop_ > 1) a.elapse(j - last_stop_ - 1);

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <exception>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -556,6 +557,47 @@ TEST(ClosedLoop, SteppedLoopEqualsTheWholeRunAndResets) {
   EXPECT_TRUE(stopped.result().interrupted);
   EXPECT_FALSE(stopped.result().converged);
   EXPECT_EQ(stopped.result().steps, 1);
+}
+
+}  // namespace
+}  // namespace cotrans
+
+namespace cotrans {
+namespace {
+
+int threadsOfThisProcess() {
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator("/proc/self/task")) ++n;
+  return n;
+}
+
+// the worker pool is the caller's: a pool without workers runs the whole team on the calling
+// thread (no thread is started during the run), and any pool gives the same run
+TEST(ClosedLoop, OwnWorkerPoolGivesTheSameRunAndNoHiddenThreads) {
+  const Scenario sc = paperScenario().edited([](ScenarioSpec& e) { e.duration = 1.0; });
+  // first, before anything starts the shared pool (CTest runs each test in a process of its own)
+  ClosedLoopOptions o;
+  o.solver = "sqp-rti";
+  WorkerPool none(0);
+  const int before = threadsOfThisProcess();
+  int most = 0;
+  o.pool = &none;
+  o.progress = [&most](double) { most = std::max(most, threadsOfThisProcess()); };
+  const RunResult inline_run = runDecentralized(sc, o);
+  EXPECT_EQ(most, before) << "threads started during a run on a pool without workers";
+  o.progress = nullptr;
+  WorkerPool one(1);
+  o.pool = &one;
+  const RunResult own = runDecentralized(sc, o);
+  o.pool = nullptr;
+  const RunResult shared = runDecentralized(sc, o);
+  ASSERT_EQ(inline_run.samples.size(), shared.samples.size());
+  ASSERT_EQ(own.samples.size(), shared.samples.size());
+  for (std::size_t k = 0; k < shared.samples.size(); ++k) {
+    EXPECT_EQ(inline_run.samples[k].q, shared.samples[k].q) << k;
+    EXPECT_EQ(own.samples[k].q, shared.samples[k].q) << k;
+  }
+  EXPECT_TRUE(inline_run.constraints.allHeld());
 }
 
 }  // namespace

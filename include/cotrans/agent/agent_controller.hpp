@@ -39,8 +39,9 @@ struct AgentStepResult {
 /// within the bounds (agent/fallback.hpp). Every fallback is counted by the caller.
 class AgentController {
  public:
+  /// `pool`: the OCP's (AgentOcp)
   AgentController(int id, const CoupledAgentModel& model, const AgentOcpSettings& settings,
-                  std::unique_ptr<NlpSolver> solver);
+                  std::unique_ptr<NlpSolver> solver, WorkerPool& pool = WorkerPool::instance());
   int id() const { return id_; }
   AgentOcp& ocp() { return *ocp_; }
 

@@ -23,6 +23,7 @@
 #include <memory>
 #include <vector>
 
+#include "cotrans/common/parallel.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/solver/nlp.hpp"
 
@@ -157,7 +158,11 @@ struct AgentOcpInput {
 
 class AgentOcp final : public Nlp {
  public:
-  AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& settings);
+  /// `pool` runs the stage linearizations (settings.threads of its threads) and the prefetch;
+  /// pass a pool of your own (WorkerPool(0): everything on the calling thread) to start no
+  /// threads. It must outlive the OCP.
+  AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& settings,
+           WorkerPool& pool = WorkerPool::instance());
   ~AgentOcp() override;
 
   AgentOcpInput& input() { return input_; }
@@ -350,6 +355,7 @@ class AgentOcp final : public Nlp {
   /// Stage k's sensitivities from the prefetch if its key is (x, u) bit for bit.
   bool prefetched(int k, const VecX<double>& x, const VecT<double>& u, VecX<double>& phi, MatD& A,
                   MatD& B);
+  WorkerPool* pool_;
   int threads_ = 1;
   bool recovery_ = false;
   std::vector<bool> soft_path_, soft_state_;  ///< recovery: softened path rows, state entries

@@ -171,6 +171,11 @@ struct ClosedLoopOptions {
   /// failover, a safe stop); none: the library prints nothing. The CLI writes them to stderr.
   std::function<void(const std::string& line)> on_event;
   std::string solver = "ipopt";  ///< one of availableSolvers()
+  /// The threads the run uses: the agents' stage linearizations and prefetch, and the plant
+  /// loop's measurement of each interval. None: the shared WorkerPool::instance(). A pool of
+  /// your own (WorkerPool(0): everything on the calling thread) starts no other thread; it must
+  /// outlive the run. The results do not depend on it.
+  WorkerPool* pool = nullptr;
   /// Overrides `solver`: makes the solver of agent i (0 for the centralized controller).
   std::function<std::unique_ptr<NlpSolver>(int agent)> make_solver;
   /// The plant to run on (default: makeRk4Plant). The controllers see its state with the

@@ -36,7 +36,10 @@ class DecentralizedAgent {
   /// measured current state stands for every node).
   using PredictionOf = std::function<const Prediction*(int l)>;
 
-  DecentralizedAgent(const Scenario& sc, int id, std::unique_ptr<NlpSolver> solver);
+  /// `pool`: where its OCP runs its parallel and background work (AgentOcp); it must outlive
+  /// the agent.
+  DecentralizedAgent(const Scenario& sc, int id, std::unique_ptr<NlpSolver> solver,
+                     WorkerPool& pool = WorkerPool::instance());
 
   int id() const { return id_; }
   /// The team configuration the agent works in (TeamConfiguration::initial until reconfigured).
@@ -84,6 +87,7 @@ class DecentralizedAgent {
   void updateLoad(const Eigen::VectorXd& x);
 
   const Scenario& sc_;
+  WorkerPool* pool_;
   int id_;
   TeamConfiguration cfg_;
   ConfiguredAgent conf_;
@@ -122,7 +126,8 @@ void recordStep(const AgentStepResult& r, AgentRunStats& st);
 class PlantFallback {
  public:
   enum class Kind { kPlanKeeper, kStop, kBrake };
-  PlantFallback(const Scenario& sc, int id);
+  /// `pool`: that of the robot's own stop solve (a DecentralizedAgent)
+  PlantFallback(const Scenario& sc, int id, WorkerPool& pool = WorkerPool::instance());
   /// A received plan (AgentStatus::u_plan, made at instant `sample`); older ones are ignored,
   /// and so is a plan made before the instant the plant last stopped the robot: it was solved
   /// for a team that had not stopped.
@@ -143,6 +148,7 @@ class PlantFallback {
 
  private:
   const Scenario& sc_;
+  WorkerPool* pool_;
   int id_;
   PlanKeeper keeper_;
   std::unique_ptr<DecentralizedAgent> stop_;  ///< the robot's own NMPC, made at the first stop
