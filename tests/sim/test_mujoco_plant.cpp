@@ -230,8 +230,11 @@ TEST(MujocoPlant, ScenarioTimestepDividesThePlantStep) {
                                                  {0.001, 2e-3, 1e-3},
                                                  {0.005, 1e-3, 1e-3},
                                                  {0.01, 0.01, 0.01}}) {
-    sc = sc.edited([&](ScenarioSpec& e) { e.plant_dt = plant_dt; });
-    sc = sc.edited([&](ScenarioSpec& e) { e.plant.mujoco_timestep = max_step; });
+    const double step = plant_dt, longest = max_step;  // (a lambda cannot capture a binding)
+    sc = sc.edited([step, longest](ScenarioSpec& e) {
+      e.plant_dt = step;
+      e.plant.mujoco_timestep = longest;
+    });
     EXPECT_NEAR(mujocoOptions(sc).timestep, want, 1e-15) << plant_dt << " " << max_step;
   }
 }
