@@ -105,6 +105,7 @@ cotrans_layer_library(cotrans_control
   src/agent/agent_controller.cpp
   src/agent/fallback.cpp
   src/agent/plan_keeper.cpp
+  src/agent/run_stats.cpp
   src/agent/centralized_controller.cpp
   src/agent/controller_settings.cpp
   src/comm/validation.cpp)

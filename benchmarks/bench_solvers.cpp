@@ -760,12 +760,12 @@ void BM_WholeRun(benchmark::State& st, ControllerKind kind, const std::string& s
         feedback.push_back(a.feedback_ms[j]);
       }
     }
-    for (const std::string& s : a.status) ++status[s];
+    for (std::size_t k = 0; k < a.status.size(); ++k) ++status[a.statusName(k)];
     failures += a.failures;
     fallbacks += a.fallbacks;
     infeasible += a.infeasible;
     brakes += a.brakes;
-    for (const std::string& s : a.status) not_solved += s != toString(SolveStatus::kSolved);
+    for (const std::optional<SolveStatus>& s : a.status) not_solved += s != SolveStatus::kSolved;
   }
   st.counters["wall_s"] = r.wall_time_s;
   st.counters["sim_s"] = r.sim_time_s;

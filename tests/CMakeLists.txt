@@ -19,6 +19,8 @@ set(COTRANS_TEST_SOURCES
   solver/test_nlp.cpp
   solver/test_sqp_solver.cpp
   agent/test_controllers.cpp
+  agent/test_receding_plan.cpp
+  agent/test_run_stats.cpp
   agent/test_plan_keeper.cpp
   io/test_scenario_yaml.cpp
   io/test_scenario_generator.cpp

@@ -193,9 +193,7 @@ int runCheck(const std::string& path) {
     computeJacobian(a.robot, d);
     GraspKinematicsTpl<double> gk;
     computeGraspKinematics(a.robot, obj, a.grasp, d, VecJ<double>::Zero(a.nq()), gk);
-    VecT<double> e = gk.x_O - sc.spec().object.start;
-    for (int r = 0; r < obj.m(); ++r)
-      if (obj.taskRow(r) >= 3) e(r) = wrapAngle(e(r));
+    const VecT<double> e = objectTaskError(obj.task, gk.x_O, sc.spec().object.start);
     fmt::print("  object pose from its kinematics x_O = {} (|x_O - start| = {:.2e})\n", vec(gk.x_O),
                e.norm());
     const double det = std::abs(manipulabilityDeterminant(d));

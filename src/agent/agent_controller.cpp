@@ -13,15 +13,8 @@ AgentController::AgentController(int id, const CoupledAgentModel& model,
     : id_(id),
       ocp_(std::make_unique<AgentOcp>(model, settings, pool)),
       solver_(std::move(solver)),
-      data_(std::make_unique<CoupledAgentData>(model)) {}
-
-namespace {
-
-Eigen::VectorXd shifted(const AgentOcp& ocp, const Eigen::VectorXd& w) {
-  return shiftPlan(w, ocp.settings().horizon, ocp.model().nx(), ocp.model().m());
-}
-
-}  // namespace
+      data_(std::make_unique<CoupledAgentData>(model)),
+      plan_(settings.horizon, ocp_->model().nx(), ocp_->model().m()) {}
 
 VecT<double> AgentController::brakeInput() {
   // no plan left: brake about the gravity load, within the bounds
@@ -31,7 +24,7 @@ VecT<double> AgentController::brakeInput() {
   computeCoupledTerms(ocp.model(), *data_, x0.head(n), x0.tail(n));
   const AgentOcpSettings& st = ocp.settings();
   const VecT<double> u_g = gravityCompensatingInput(*data_);
-  has_plan_ = false;  // the next solve starts from the measured state
+  plan_.clear();  // the next solve starts from the measured state
   return cotrans::brakingInput(u_g, data_->grasp.v_O, ocp.input().u_prev, st.u_max,
                                st.du_max * st.dt, st.brake_gain);
 }
@@ -123,74 +116,50 @@ AgentStepResult AgentController::brake() {
 AgentStepResult AgentController::step() {
   AgentOcp& ocp = *ocp_;
   const int m = ocp.model().m();
+  const AgentOcpSettings& st = ocp.settings();
   ocp.updateInputReference();
-  NlpPoint start;
-  if (has_plan_) {
-    start.w = shifted(ocp, plan_.w);
-  } else {
-    start.w = ocp.initialGuess();
-  }
-  start.w.segment(ocp.stateIndex(0), ocp.inputIndex(0)) = ocp.input().x0;
+  const NlpPoint start = plan_.warmStart(ocp.initialGuess(), ocp.stateIndex(0), ocp.input().x0);
   AgentStepResult r;
-  r.solve = solver_->solve(ocp, start);
-  ocp.finishPrefetch();  // (a solver that evaluated nothing has not waited for it)
-  r.prefetch_time_s = ocp.prefetchSeconds();
-  r.prefetched_stages = ocp.takePrefetchHits();
-  const bool usable = usableSolve(r.solve);
-  bool recovered = false;
-  if (!usable && ocp.settings().recovery) {
-    // the hard problem has no usable solution (typically: the measured state is outside the
-    // tightened set, so every hard solve is infeasible): the same problem from the same start
-    // with the state constraints soft, whose plan moves back into the set
-    r.recovery_tried = true;
-    r.recovery = recoverySolve(*solver_, ocp, start, r.solve);
-    ocp.finishPrefetch();
-    r.prefetched_stages += ocp.takePrefetchHits();  // its start is the hard solve's
-    recovered = recoveredSolve(r.recovery);
-  }
-  if (usable || recovered) {
-    plan_ = recovered ? r.recovery.point : r.solve.point;
-    has_plan_ = true;
-    plan_age_ = 0;
-    // the solver honours bounds to its tolerance (1e-8 relative): project onto the box
-    const AgentOcpSettings& st = ocp.settings();
-    r.u = plan_.w.segment(ocp.inputIndex(0), m);
-    if (recovered) {
+  bool first = true;
+  const auto after_solve = [&] {
+    ocp.finishPrefetch();  // (a solver that evaluated nothing has not waited for it)
+    if (first) r.prefetch_time_s = ocp.prefetchSeconds();
+    r.prefetched_stages += ocp.takePrefetchHits();  // a recovery's start is the hard solve's
+    first = false;
+  };
+  r.fallback_kind = solveOrFallBack(*solver_, ocp, plan_, start, r.solve, r.recovery_tried,
+                                    r.recovery, after_solve);
+  r.fallback = r.fallback_kind != FallbackKind::kNone;
+  const VecT<double> u_plan =
+      plan_.has() ? VecT<double>(plan_.w().segment(ocp.inputIndex(0), m)) : VecT<double>::Zero(m);
+  switch (r.fallback_kind) {
+    case FallbackKind::kNone:
+      // the solver honours bounds to its tolerance (1e-8 relative): project onto the box
+      r.u = u_plan.cwiseMax(-st.u_max).cwiseMin(st.u_max);
+      break;
+    case FallbackKind::kRecovery:
       // and onto the rate bound around the applied input (hard in recovery, to tolerance)
-      r.fallback = true;
-      r.fallback_kind = FallbackKind::kRecovery;
-      r.u = withinInputSet(r.u, ocp.input().u_prev, st.u_max, st.du_max * st.dt);
-    } else {
-      r.u = r.u.cwiseMax(-st.u_max).cwiseMin(st.u_max);
-    }
-  } else {
-    r.fallback = true;
-    if (has_plan_ && plan_age_ + 1 < ocp.settings().horizon) {
-      plan_.w = shifted(ocp, plan_.w);
-      ++plan_age_;
+    case FallbackKind::kShiftedPlan:
       // within U_i around the input applied last: a no-op while the plan was applied in
       // sequence, a clip when the plant applied another input (its plan keeper)
-      const AgentOcpSettings& st = ocp.settings();
-      r.u = withinInputSet(plan_.w.segment(ocp.inputIndex(0), m), ocp.input().u_prev, st.u_max,
-                           st.du_max * st.dt);
-      r.fallback_kind = FallbackKind::kShiftedPlan;
-    } else {
+      r.u = withinInputSet(u_plan, ocp.input().u_prev, st.u_max, st.du_max * st.dt);
+      break;
+    case FallbackKind::kBrake:
       r.u = safeBrake(brakeInput());
-      r.fallback_kind = FallbackKind::kBrake;
-    }
+      break;
   }
+  const bool usable = r.fallback_kind == FallbackKind::kNone;
+  const bool recovered = r.fallback_kind == FallbackKind::kRecovery;
   // the next warm start is this plan shifted, with the measured x_0: its stages 1..N-1 are known
-  if (has_plan_ && ocp.settings().prefetch) ocp.prefetchDynamics(shifted(ocp, plan_.w), 1);
-  if (ocp.settings().role == AgentRole::kFollower && has_plan_) {
+  if (plan_.has() && st.prefetch) ocp.prefetchDynamics(plan_.shifted(), 1);
+  if (st.role == AgentRole::kFollower && plan_.has()) {
     const int n = ocp.model().nq();
     CoupledAgentData& d = *data_;
     for (int k = 1; k <= ocp.settings().horizon; ++k) {
-      const VecX<double> x = plan_.w.segment(ocp.stateIndex(k), 2 * n);
+      const VecX<double> x = plan_.w().segment(ocp.stateIndex(k), 2 * n);
       computeCoupledTerms(ocp.model(), d, x.head(n), x.tail(n));
-      VecT<double> dx = d.grasp.x_O - ocp.input().ref_x_O[static_cast<std::size_t>(k)];
-      for (int c = 0; c < m; ++c)
-        if (static_cast<int>(ocp.model().object.task[static_cast<std::size_t>(c)]) >= 3)
-          dx(c) = wrapAngle(dx(c));
+      const VecT<double> dx = objectTaskError(ocp.model().object.task, d.grasp.x_O,
+                                              ocp.input().ref_x_O[static_cast<std::size_t>(k)]);
       r.tracking_residual = std::max(
           r.tracking_residual,
           dx.norm() + (d.grasp.v_O - ocp.input().ref_v_O[static_cast<std::size_t>(k)]).norm());
@@ -203,25 +172,18 @@ AgentStepResult AgentController::step() {
 
 std::vector<VecT<double>> AgentController::plannedInputs() const {
   std::vector<VecT<double>> inputs;
-  if (!has_plan_) return inputs;
+  if (!plan_.has()) return inputs;
   const AgentOcp& ocp = *ocp_;
   const int m = ocp.model().m();
   const Eigen::VectorXd& u_max = ocp.settings().u_max;
-  for (int k = 0; k + plan_age_ < ocp.settings().horizon; ++k)
+  for (int k = 0; k + plan_.age() < ocp.settings().horizon; ++k)
     inputs.push_back(
-        VecT<double>(plan_.w.segment(ocp.inputIndex(k), m)).cwiseMax(-u_max).cwiseMin(u_max));
+        VecT<double>(plan_.w().segment(ocp.inputIndex(k), m)).cwiseMax(-u_max).cwiseMin(u_max));
   return inputs;
 }
 
 void AgentController::elapse(int instants) {
-  if (!has_plan_ || instants <= 0) return;
-  const int horizon = ocp_->settings().horizon;
-  if (plan_age_ + instants >= horizon) {
-    has_plan_ = false;  // nothing of it is left: the next solve starts from the measured state
-    return;
-  }
-  for (int k = 0; k < instants; ++k) plan_.w = shifted(*ocp_, plan_.w);
-  plan_age_ += instants;
+  plan_.elapse(instants);
 }
 
 Prediction AgentController::prediction(int sample, double stamp) {
@@ -235,7 +197,7 @@ Prediction AgentController::prediction(int sample, double stamp) {
   CoupledAgentData& d = *data_;
   for (int k = 0; k <= ocp.settings().horizon; ++k) {
     const VecX<double> x =
-        has_plan_ ? VecX<double>(plan_.w.segment(ocp.stateIndex(k), 2 * n)) : ocp.input().x0;
+        plan_.has() ? VecX<double>(plan_.w().segment(ocp.stateIndex(k), 2 * n)) : ocp.input().x0;
     p.q_hat.push_back(x.head(n));
     p.qd_hat.push_back(x.tail(n));
     if (ocp.settings().role == AgentRole::kLeader) {

@@ -8,7 +8,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "cotrans/agent/fallback.hpp"
+#include "cotrans/agent/run_stats.hpp"
 #include "cotrans/solver/nlp.hpp"
 
 namespace cotrans {
@@ -357,17 +357,12 @@ std::optional<Rejection> validateSample(const AgentStatusWire& w, const TeamShap
   COTRANS_RETURN_IF(textCheck(s.fallback, "fallback", kMaxStatusText));
   if (!shape) return std::nullopt;
   // the plant files these as they are: only the values an agent sends
-  bool known = false;
-  for (SolveStatus st : {SolveStatus::kSolved, SolveStatus::kAcceptable, SolveStatus::kInfeasible,
-                         SolveStatus::kMaxIterations, SolveStatus::kError})
-    known = known || s.solver_status == toString(st);
-  if (!known)
+  if (!solveStatusFromString(s.solver_status))
     return reject(RejectReason::kValue, "solver_status",
                   "\"" + s.solver_status + "\" is not a solver status");
-  known = s.fallback == "hold";
-  for (FallbackKind k : {FallbackKind::kNone, FallbackKind::kShiftedPlan, FallbackKind::kBrake,
-                         FallbackKind::kRecovery})
-    known = known || s.fallback == toString(k);
+  // an agent's own input: its solve, a fallback of its controller, or the team's hold
+  const std::optional<InputSource> source = inputSourceFromString(s.fallback);
+  const bool known = source && fromAgent(*source);
   if (!known)
     return reject(RejectReason::kValue, "fallback", "\"" + s.fallback + "\" is not a fallback");
   return std::nullopt;

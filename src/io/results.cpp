@@ -394,9 +394,8 @@ void writeSolvesCsv(const Scenario& sc, const RunResult& r, const std::filesyste
     for (std::size_t k = 0; k < a.solve_ms.size(); ++k) {
       f << static_cast<double>(k) * sc.dt() << ',' << i + 1 << ','
         << (a.role.empty() ? std::string("agent") : a.role) << ',' << a.solve_ms[k] << ','
-        << (k < a.iterations.size() ? a.iterations[k] : 0) << ','
-        << (k < a.status.size() ? a.status[k] : std::string()) << ','
-        << (k < a.fallback.size() ? a.fallback[k] : std::string()) << ','
+        << (k < a.iterations.size() ? a.iterations[k] : 0) << ',' << a.statusName(k) << ','
+        << (k < a.source.size() ? toString(a.source[k]) : "") << ','
         << (k < a.tracking_residual.size() ? a.tracking_residual[k] : 0.0) << ','
         << (k < a.preparation_ms.size() ? a.preparation_ms[k] : 0.0) << ','
         << (k < a.feedback_ms.size() ? a.feedback_ms[k] : 0.0) << ','

@@ -21,10 +21,6 @@ using DynDual = Dual<8>;
 
 namespace {
 
-bool isAngleRow(const std::vector<TaskComponent>& task, int r) {
-  return static_cast<int>(task[static_cast<std::size_t>(r)]) >= 3;
-}
-
 // |A v|^2 (a follower's arm rates implied by the object velocity v), row by row: no temporary
 // (heap) matrices inside a solver iteration
 template <class S>
@@ -939,9 +935,7 @@ VecE<double> AgentOcp::errorOf(const VecX<double>& x) {
   const int n = model_.nq();
   computeCoupledTerms(model_, *d_, x.head(n), x.tail(n));
   VecE<double> e(2 * m_);
-  e.head(m_) = d_->grasp.x_O - input_.x_des;
-  for (int r = 0; r < m_; ++r)
-    if (isAngleRow(model_.object.task, r)) e(r) = wrapAngle(e(r));
+  e.head(m_) = objectTaskError(model_.object.task, d_->grasp.x_O, input_.x_des);
   e.tail(m_) = d_->grasp.v_O;
   return e;
 }
@@ -955,9 +949,7 @@ double AgentOcp::stageCost(Work& wk, int k, const VecX<double>& x, const VecT<do
   const bool leader = settings_.role == AgentRole::kLeader;
   const VecT<double>& ref_x = leader ? input_.x_des : input_.ref_x_O[static_cast<std::size_t>(k)];
   VecE<double> e(2 * m_);
-  e.head(m_) = xo - ref_x;
-  for (int r = 0; r < m_; ++r)
-    if (isAngleRow(model_.object.task, r)) e(r) = wrapAngle(e(r));
+  e.head(m_) = objectTaskError(model_.object.task, xo, ref_x);
   e.tail(m_) = leader ? vo : VecT<double>(vo - input_.ref_v_O[static_cast<std::size_t>(k)]);
   double w_state = 1.0;
   const Eigen::MatrixXd& W = nodeWeight(k, w_state);
@@ -1187,9 +1179,7 @@ void AgentOcp::assembleRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen:
     const VecX<double> xN = w.segment(stateIndex(N_), nx_);
     objectState(*work_[0], xN, xo, vo, &dx, &dv);
     VecE<double> e(2 * m_);
-    e.head(m_) = xo - input_.x_des;
-    for (int r = 0; r < m_; ++r)
-      if (isAngleRow(model_.object.task, r)) e(r) = wrapAngle(e(r));
+    e.head(m_) = objectTaskError(model_.object.task, xo, input_.x_des);
     e.tail(m_) = vo;
     if (g != nullptr) (*g)(row_term_) = e.dot(P_ * e) - (slack_ ? w(slackIndex()) : 0.0);
     if (jac != nullptr) {

@@ -463,9 +463,7 @@ VecE<double> CentralizedOcp::errorOf(const VecD& X) {
   CoupledAgentData& d = impl_->coupled[0];
   computeCoupledTerms(agents_[0], d, X.head(n), X.segment(n, n));
   VecE<double> e(2 * m_);
-  e.head(m_) = d.grasp.x_O - input_.x_des;
-  for (int r = 0; r < m_; ++r)
-    if (team_.object.taskRow(r) >= 3) e(r) = wrapAngle(e(r));
+  e.head(m_) = objectTaskError(team_.object.task, d.grasp.x_O, input_.x_des);
   e.tail(m_) = d.grasp.v_O;
   return e;
 }
@@ -500,9 +498,7 @@ static ObjectTerms objectTerms(const CoupledAgentModel& a0, CoupledAgentDataTpl<
   objectStateDerivatives(a0, ad, x1, xo, vo, dx, dv);
   ObjectTerms t;
   t.e.resize(2 * m);
-  t.e.head(m) = xo - x_des;
-  for (int r = 0; r < m; ++r)
-    if (a0.object.taskRow(r) >= 3) t.e(r) = wrapAngle(t.e(r));
+  t.e.head(m) = objectTaskError(a0.object.task, xo, x_des);
   t.e.tail(m) = vo;
   t.Je.resize(2 * m, x1.size());
   t.Je.topRows(m) = dx;

@@ -18,13 +18,6 @@ std::vector<std::string> volumeLinks(const RobotModel& r) {
   return names;
 }
 
-VecT<double> taskError(const ObjectModel& obj, const VecT<double>& a, const VecT<double>& b) {
-  VecT<double> e = a - b;
-  for (int r = 0; r < obj.m(); ++r)
-    if (obj.taskRow(r) >= 3) e(r) = wrapAngle(e(r));
-  return e;
-}
-
 void shrink(double& lower, double& upper, double eps) {
   if (std::isfinite(lower)) lower += eps;
   if (std::isfinite(upper)) upper -= eps;
@@ -211,7 +204,7 @@ void checkStart(const SpecChecker& ck, const ProblemSpec& spec, const ObjectMode
     GraspKinematicsTpl<double> gk;
     computeGraspKinematics(a.robot, obj, a.grasp, d, VecJ<double>::Zero(a.nq()), gk);
     x_Oi[i] = gk.x_O;
-    const double dev = taskError(obj, gk.x_O, os.start).norm();
+    const double dev = objectTaskError(obj.task, gk.x_O, os.start).norm();
     if (!(dev <= kGraspTolerance)) {
       std::string what = "the object pose from this agent's kinematics at its start q is " +
                          SpecChecker::str(gk.x_O) + ", object.start is " +

@@ -30,14 +30,6 @@ namespace cotrans {
 
 namespace {
 
-VecT<double> objectError(const ObjectModel& obj, const VecT<double>& x_O,
-                         const VecT<double>& x_des) {
-  VecT<double> e = x_O - x_des;
-  for (int r = 0; r < obj.m(); ++r)
-    if (obj.taskRow(r) >= 3) e(r) = wrapAngle(e(r));
-  return e;
-}
-
 // Below these values a pair's separation or clearance must be computed exactly; above them
 // only a certified lower bound is needed (the run's minima so far, when the sample is not
 // logged: a pair whose lower bound is above the run's minimum cannot change it).
@@ -102,10 +94,10 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
       s.v_O = td.grasp[ui].v_O;
     } else {
       s.grasp_inconsistency =
-          std::max(s.grasp_inconsistency, objectError(team.object, x_Oi, x_O1).norm());
+          std::max(s.grasp_inconsistency, objectTaskError(team.object.task, x_Oi, x_O1).norm());
     }
     VecE<double> e(2 * team.m());
-    e.head(team.m()) = objectError(team.object, x_Oi, sc.x_des());
+    e.head(team.m()) = objectTaskError(team.object.task, x_Oi, sc.x_des());
     e.tail(team.m()) = td.grasp[ui].v_O;
     s.e[ui] = e;
     const double det_eps = sc.settingsOf(i).det_eps;
@@ -213,6 +205,14 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
     const double r2 = o.semi_axes.x() * o.semi_axes.x();
     s.obstacle_function = r2 - (p_O - o.center).squaredNorm();
   }
+}
+
+// the transport's counts of an agent's hold step (TransportStats::agent_holds): the same rule
+// the DDS plant applies to the statuses it receives
+void countHold(const SolveRecord& rec, TransportStats& ts, bool& any_hold) {
+  if (rec.source != InputSource::kHold) return;
+  ++ts.agent_holds;
+  any_hold = true;
 }
 
 }  // namespace
@@ -713,12 +713,13 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         if (cfg.isPassive(i)) {
           u[ui] = passiveWrench(i, x);
           ++ts.passive_instants;
-          recordPassive(res.agents[ui]);
+          res.agents[ui].append(plantRecord(InputSource::kPassive));
         } else if (i == k && dying) {
           // no input of the dead agent: the plant's fallback runs its robot
           ++ts.input_deadlines_missed;
           const PlantFallback::Kind kind = plant_side[ui].apply(j, x, u[ui]);
-          recordPlantInput(kind, res.agents[ui], ts);
+          res.agents[ui].append(plantRecord(inputSourceOf(kind)));
+          countPlantInput(kind, ts);
         }
       }
       bool any_hold = false;
@@ -733,15 +734,14 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         last_step[ui] = j;
         if (safe_stop) {
           const AgentStepResult r = holdStep(a, j, t, x, prediction_of, options.max_prediction_age);
-          recordStep(r, res.agents[ui]);
-          if (!r.fallback) res.agents[ui].fallback.back() = "hold";
-          ++ts.agent_holds;
-          any_hold = true;
+          const SolveRecord rec = solveRecord(r, /*hold=*/true);
+          res.agents[ui].append(rec);
+          countHold(rec, ts, any_hold);
         } else {
           // a dying leader's followers read its last plan shifted until the takeover
           const std::optional<Prediction> leader = channel.latest(cfg.leader());
           const AgentStepResult r = a.step(j, t, x, prediction_of, leader ? &*leader : nullptr);
-          recordStep(r, res.agents[ui]);
+          res.agents[ui].append(solveRecord(r));
         }
         u[ui] = a.u();
         channel.publish(a.prediction(j, t));
@@ -762,7 +762,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         const auto ui = static_cast<std::size_t>(i);
         DecentralizedAgent& a = *agents[ui];
         const AgentStepResult r = a.step(j, t, x, prediction_of, &leader_plan);
-        recordStep(r, res.agents[ui]);
+        res.agents[ui].append(solveRecord(r));
         u[ui] = a.u();
         const Prediction p = a.prediction(j, t);
         if (i == 0) leader_plan = p;
@@ -791,7 +791,8 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       if (stalled[ui]) {
         ++ts.stalled_instants;
         ++ts.input_deadlines_missed;
-        recordPlantInput(kinds[ui], res.agents[ui], ts);
+        res.agents[ui].append(plantRecord(inputSourceOf(kinds[ui])));
+        countPlantInput(kinds[ui], ts);
         braked = braked || kinds[ui] != PlantFallback::Kind::kPlanKeeper;  // stopping
         plant_input = true;
         continue;
@@ -822,14 +823,13 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
       const std::optional<Prediction> leader = channel.latest(0);
       if (own_hold || follow || (i > 0 && !leader)) {
         const AgentStepResult r = holdStep(a, j, t, x, prediction_of, options.max_prediction_age);
-        recordStep(r, res.agents[ui]);
-        if (!r.fallback) res.agents[ui].fallback.back() = "hold";
-        ++ts.agent_holds;
+        const SolveRecord rec = solveRecord(r, /*hold=*/true);
+        res.agents[ui].append(rec);
+        countHold(rec, ts, any_hold);
         held[ui] = own_hold ? 1 : 0;
-        any_hold = true;
       } else {
         const AgentStepResult r = a.step(j, t, x, prediction_of, leader ? &*leader : nullptr);
-        recordStep(r, res.agents[ui]);
+        res.agents[ui].append(solveRecord(r));
       }
       u[ui] = a.u();
       channel.publish(a.prediction(j, t));
@@ -887,21 +887,7 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
     in.x_des = sc.x_des();
     in.obstacles = sc.obstacles();
     const CentralizedStepResult r = ctrl.step();
-    AgentRunStats& st = res.agents[0];
-    st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
-    st.preparation_ms.push_back(1e3 * r.solve.preparation_time_s);
-    st.feedback_ms.push_back(1e3 * r.solve.feedback_time_s);
-    st.iterations.push_back(r.solve.iterations);
-    st.status.emplace_back(toString(r.solve.status));
-    st.fallback.emplace_back(toString(r.fallback_kind));
-    st.tracking_residual.push_back(0.0);
-    if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
-    if (r.fallback) {
-      ++st.failures;
-      ++st.fallbacks;
-      if (r.fallback_kind == FallbackKind::kBrake) ++st.brakes;
-      if (r.fallback_kind == FallbackKind::kRecovery) ++st.recoveries;
-    }
+    res.agents[0].append(solveRecord(r));
     for (int i = 0; i < N; ++i) u[static_cast<std::size_t>(i)] = r.U.segment(i * m, m);
   };
   return simulate(sc, options, controller, std::move(init));

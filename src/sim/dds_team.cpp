@@ -164,25 +164,16 @@ struct PredictionInbox {
   }
 };
 
-AgentStatus statusOf(const AgentStepResult& r, int id, int j, double t) {
+// the status an agent sends for its step (`hold`: the team's hold): its SolveRecord
+AgentStatus statusOf(const AgentStepResult& r, int id, int j, double t, bool hold = false) {
   AgentStatus s;
   s.sender = id;
   s.sample = j;
   s.stamp = t;
   s.u = r.u;
-  s.solve_ms = 1e3 * r.solve.solve_time_s;
-  s.preparation_ms = 1e3 * r.solve.preparation_time_s;
-  s.feedback_ms = 1e3 * r.solve.feedback_time_s;
-  s.iterations = r.solve.iterations;
-  s.solver_status = toString(r.solve.status);
-  s.fallback = r.fallback ? toString(r.fallback_kind) : toString(FallbackKind::kNone);
-  s.tracking_residual = r.tracking_residual;
-  s.infeasible = r.solve.status == SolveStatus::kInfeasible;
-  s.leader_plan_infeasible = r.leader_plan_infeasible;
+  writeRecord(solveRecord(r, hold), s);
   return s;
 }
-
-constexpr const char* kHold = "hold";
 
 // the transport's counts an agent reports in a status (also in a late one, not applied)
 void countStatus(const AgentStatus& s, TransportStats& ts) {
@@ -197,27 +188,12 @@ void countStatus(const AgentStatus& s, TransportStats& ts) {
   ts.missing_predictions += s.missing_predictions;
 }
 
-// the plant's record of one agent's status: the same statistics recordStep keeps in process
+// the plant's record of one agent's status: the record the agent made (AgentRunStats::append,
+// as in process; a status carries no prefetch time), its hold and its transport counts
 void recordStatus(const AgentStatus& s, AgentRunStats& st, TransportStats& ts) {
-  st.solve_ms.push_back(s.solve_ms);
-  st.preparation_ms.push_back(s.preparation_ms);
-  st.feedback_ms.push_back(s.feedback_ms);
-  st.iterations.push_back(s.iterations);
-  if (s.infeasible) ++st.infeasible;
-  const bool hold = s.fallback == kHold;
-  if (hold) {
-    ++ts.agent_holds;
-  } else if (s.fallback != toString(FallbackKind::kNone)) {
-    ++st.failures;
-    ++st.fallbacks;
-    if (s.fallback == toString(FallbackKind::kBrake)) ++st.brakes;
-    if (s.fallback == toString(FallbackKind::kRecovery)) ++st.recoveries;
-  }
-  if (s.leader_plan_infeasible) ++st.infeasible_leader_plans;
-  st.status.push_back(s.solver_status);
-  st.fallback.push_back(s.fallback);
-  st.max_tracking_residual = std::max(st.max_tracking_residual, s.tracking_residual);
-  st.tracking_residual.push_back(s.tracking_residual);
+  const SolveRecord r = recordOf(s);  // validated on arrival (comm/validation.hpp)
+  if (r.source == InputSource::kHold) ++ts.agent_holds;
+  st.append(r);
   countStatus(s, ts);
 }
 
@@ -583,8 +559,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       // with every constraint of its FHOCP (the stale or missing plan is not used)
       const VecT<double> pose = agent.objectPose(state->x);
       const AgentStepResult r = agent.step(j, t, state->x, fresh, nullptr, &pose);
-      status = statusOf(r, id, j, t);
-      if (!r.fallback) status.fallback = kHold;
+      status = statusOf(r, id, j, t, /*hold=*/true);
       status.holding = own_hold;
     } else {
       const AgentStepResult r =
@@ -876,7 +851,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         u[ui] = passiveWrench(sc, pdata[ui], i, x);
         applied[ui] = 4;
         ++res.transport.passive_instants;
-        recordPassive(res.agents[ui]);
+        res.agents[ui].append(plantRecord(InputSource::kPassive));
         continue;
       }
       const auto it = got.find(i);
@@ -885,7 +860,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         u[ui] = it->second.u;
         applied[ui] = 0;
         // (its plan is kept: above, before the fallbacks)
-        hold = hold || it->second.fallback == kHold;
+        hold = hold || res.agents[ui].source.back() == InputSource::kHold;
         continue;
       }
       ++res.transport.input_deadlines_missed;
@@ -894,7 +869,8 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
       if (!paced || j - heard[ui] > sc.settingsOf(i).horizon) lost.insert(i);
       hold = true;
       const PlantFallback::Kind k = kinds[ui];
-      recordPlantInput(k, res.agents[ui], res.transport);
+      res.agents[ui].append(plantRecord(inputSourceOf(k)));
+      countPlantInput(k, res.transport);
       applied[ui] = k == PlantFallback::Kind::kPlanKeeper ? 1
                     : k == PlantFallback::Kind::kStop     ? 2
                                                           : 3;

@@ -456,41 +456,25 @@ const char* toString(PlantFallback::Kind k) {
   return "?";
 }
 
-void recordPlantInput(PlantFallback::Kind kind, AgentRunStats& st, TransportStats& ts) {
+InputSource inputSourceOf(PlantFallback::Kind kind) {
+  switch (kind) {
+    case PlantFallback::Kind::kPlanKeeper:
+      return InputSource::kPlanKeeper;
+    case PlantFallback::Kind::kStop:
+      return InputSource::kPlantStop;
+    case PlantFallback::Kind::kBrake:
+      return InputSource::kPlantBrake;
+  }
+  return InputSource::kPlantBrake;
+}
+
+void countPlantInput(PlantFallback::Kind kind, TransportStats& ts) {
   if (kind == PlantFallback::Kind::kPlanKeeper)
     ++ts.plan_keeper_inputs;
   else if (kind == PlantFallback::Kind::kStop)
     ++ts.plant_stops;
   else
     ++ts.plant_brakes;
-  if (st.prefetch_ms.size() == st.solve_ms.size()) st.prefetch_ms.push_back(0.0);  // (in process)
-  st.solve_ms.push_back(0.0);
-  st.preparation_ms.push_back(0.0);
-  st.feedback_ms.push_back(0.0);
-  st.iterations.push_back(0);
-  st.status.emplace_back("no-input");
-  st.fallback.emplace_back(toString(kind));
-  st.tracking_residual.push_back(0.0);
-}
-
-void recordStep(const AgentStepResult& r, AgentRunStats& st) {
-  st.solve_ms.push_back(1e3 * r.solve.solve_time_s);
-  st.preparation_ms.push_back(1e3 * r.solve.preparation_time_s);
-  st.feedback_ms.push_back(1e3 * r.solve.feedback_time_s);
-  st.prefetch_ms.push_back(1e3 * r.prefetch_time_s);
-  st.iterations.push_back(r.solve.iterations);
-  if (r.solve.status == SolveStatus::kInfeasible) ++st.infeasible;
-  if (r.fallback) {
-    ++st.failures;
-    ++st.fallbacks;
-    if (r.fallback_kind == FallbackKind::kBrake) ++st.brakes;
-    if (r.fallback_kind == FallbackKind::kRecovery) ++st.recoveries;
-  }
-  if (r.leader_plan_infeasible) ++st.infeasible_leader_plans;
-  st.status.emplace_back(toString(r.solve.status));
-  st.fallback.emplace_back(toString(r.fallback_kind));
-  st.max_tracking_residual = std::max(st.max_tracking_residual, r.tracking_residual);
-  st.tracking_residual.push_back(r.tracking_residual);
 }
 
 VecT<double> passiveWrench(const Scenario& sc, RobotData& d, int i, const Eigen::VectorXd& x) {
@@ -498,17 +482,6 @@ VecT<double> passiveWrench(const Scenario& sc, RobotData& d, int i, const Eigen:
   const int n = r.nq(), off = sc.team().stateOffset(i);
   computeAgentTerms(r, d, VecJ<double>(x.segment(off, n)), VecJ<double>(x.segment(off + n, n)));
   return d.g;
-}
-
-void recordPassive(AgentRunStats& st) {
-  if (st.prefetch_ms.size() == st.solve_ms.size()) st.prefetch_ms.push_back(0.0);
-  st.solve_ms.push_back(0.0);
-  st.preparation_ms.push_back(0.0);
-  st.feedback_ms.push_back(0.0);
-  st.iterations.push_back(0);
-  st.status.emplace_back("passive");
-  st.fallback.emplace_back("passive");
-  st.tracking_residual.push_back(0.0);
 }
 
 }  // namespace cotrans

@@ -22,6 +22,13 @@ const char* toString(SolveStatus s) {
   return "unknown";
 }
 
+std::optional<SolveStatus> solveStatusFromString(std::string_view text) {
+  for (SolveStatus s : {SolveStatus::kSolved, SolveStatus::kAcceptable, SolveStatus::kInfeasible,
+                        SolveStatus::kMaxIterations, SolveStatus::kError})
+    if (text == toString(s)) return s;
+  return std::nullopt;
+}
+
 void splitViolation(const Eigen::VectorXd& w, const Eigen::VectorXd& g, const Eigen::VectorXd& w_lo,
                     const Eigen::VectorXd& w_hi, const Eigen::VectorXd& g_lo,
                     const Eigen::VectorXd& g_hi, const Eigen::VectorXd& rho_g,

@@ -338,6 +338,18 @@ TEST(Validation, AgentStatusSenderDigestCountersAndTextAreChecked) {
   StatusCase hold;
   hold.w.fields.fallback = "hold";
   EXPECT_FALSE(validateSample(hold.w, &s));
+  // an agent sends the sources of its own inputs only (agent/run_stats.hpp); the plant's are
+  // the plant's to record
+  for (const char* own : {"none", "recovery", "shifted-plan", "brake", "hold"}) {
+    StatusCase c;
+    c.w.fields.fallback = own;
+    EXPECT_FALSE(validateSample(c.w, &s)) << own;
+  }
+  for (const char* plants : {"plan-keeper", "plant-stop", "plant-brake", "passive"}) {
+    StatusCase c;
+    c.w.fields.fallback = plants;
+    expectRejected(validateSample(c.w, &s), RejectReason::kValue, "fallback");
+  }
 }
 
 TEST(Validation, AgentStatusPlanIsWholeInputsWithinTheHorizonAndFinite) {

@@ -245,7 +245,7 @@ TEST(ClosedLoop, StartOutsideTheTightenedSetRecoversInsteadOfBraking) {
   EXPECT_GT(on.samples.back().x_O(0), on.samples.front().x_O(0) + 0.05);
   EXPECT_GT(on.samples.back().obstacle_separation, sc.settingsOf(0).clearance - 1e-3);
   // once back inside the set the hard solves are usable again: the recoveries stop
-  EXPECT_EQ(on.agents[0].fallback.back(), "none");
+  EXPECT_EQ(on.agents[0].source.back(), InputSource::kSolve);
 }
 
 TEST(ClosedLoop, StopRequestEndsTheRunAtASamplingInstant) {
@@ -312,25 +312,25 @@ TEST(ClosedLoop, StalledLeaderRunsOnItsKeptPlanThenStopsAndTheTeamResumes) {
   EXPECT_EQ(ts.plant_brakes, 0) << "every stop solve usable";
   const int horizon = sc.settingsOf(0).horizon;
   EXPECT_EQ(ts.plan_keeper_inputs, horizon - 1) << "u_1..u_{N-1} of the plan made at 1.9 s";
-  const std::vector<std::string>& f = r.agents[0].fallback;
+  const std::vector<InputSource>& f = r.agents[0].source;
   ASSERT_EQ(f.size(), 40u);
   for (int j = 0; j < 40; ++j) {
     const auto uj = static_cast<std::size_t>(j);
     if (j < 20 || j >= 30)
-      EXPECT_NE(r.agents[0].status[uj], "no-input") << j;
+      EXPECT_TRUE(fromAgent(f[uj])) << j;
     else if (j < 20 + horizon - 1)
-      EXPECT_EQ(f[uj], "plan-keeper") << j;
+      EXPECT_EQ(f[uj], InputSource::kPlanKeeper) << j;
     else
-      EXPECT_EQ(f[uj], "plant-stop") << j;
+      EXPECT_EQ(f[uj], InputSource::kPlantStop) << j;
   }
   // the followers held once the leader's prediction was older than max_prediction_age
   EXPECT_GT(ts.agent_holds, 0);
   EXPECT_GT(ts.stale_predictions, 0);
   EXPECT_GT(ts.missing_predictions, 0);
   for (std::size_t i = 1; i < 3; ++i) {
-    EXPECT_EQ(r.agents[i].fallback[21], "none") << "age 2: read shifted";
-    EXPECT_EQ(r.agents[i].fallback[25], "hold") << "age 6: the team holds";
-    EXPECT_EQ(r.agents[i].fallback[39], "none") << "resumed";
+    EXPECT_EQ(r.agents[i].source[21], InputSource::kSolve) << "age 2: read shifted";
+    EXPECT_EQ(r.agents[i].source[25], InputSource::kHold) << "age 6: the team holds";
+    EXPECT_EQ(r.agents[i].source[39], InputSource::kSolve) << "resumed";
   }
   // the same run without the stall is another run, and both start alike
   Scenario sc2 = sc;
@@ -391,8 +391,10 @@ void expectFailoverAt51(const RunResult& r, int agents) {
   EXPECT_EQ(ts.configurations[1].second, live + ", passive 1");
   const AgentRunStats& dead = r.agents[0];
   ASSERT_EQ(dead.status.size(), 600u);
-  EXPECT_EQ(dead.fallback[50], "plan-keeper") << "its kept plan at the instant of its death";
-  EXPECT_EQ(dead.status[51], "passive");
+  EXPECT_EQ(dead.source[50], InputSource::kPlanKeeper)
+      << "its kept plan at the instant of its death";
+  EXPECT_EQ(dead.source[51], InputSource::kPassive);
+  EXPECT_STREQ(dead.statusName(51), "passive");
   EXPECT_EQ(ts.input_deadlines_missed, 1);
 }
 
@@ -446,9 +448,9 @@ TEST(ClosedLoop, RestartedLeaderRejoinsAsTheLowestPriorityFollower) {
   ASSERT_EQ(ts.configurations.size(), 3u);
   EXPECT_EQ(ts.configurations[2].second, "epoch 2: 2>3>1");
   EXPECT_EQ(ts.passive_instants, 150 - 51);
-  EXPECT_EQ(r.agents[0].status[149], "passive");
-  EXPECT_NE(r.agents[0].status[150], "passive");
-  EXPECT_NE(r.agents[0].status[150], "no-input");
+  EXPECT_EQ(r.agents[0].source[149], InputSource::kPassive);
+  EXPECT_TRUE(fromAgent(r.agents[0].source[150]));
+  EXPECT_TRUE(r.agents[0].status[150].has_value());
   EXPECT_TRUE(r.constraints.allHeld());
   EXPECT_TRUE(r.converged);
 }
@@ -474,7 +476,7 @@ TEST(ClosedLoop, TeamThatCannotCarryTheDeadRobotComesToASafeStop) {
   EXPECT_EQ(ts.epoch, 0);
   EXPECT_EQ(ts.passive_instants, 0);
   EXPECT_GT(ts.agent_holds, 0);
-  EXPECT_EQ(r.agents[1].fallback.back(), "hold");
+  EXPECT_EQ(r.agents[1].source.back(), InputSource::kHold);
   EXPECT_TRUE(r.constraints.allHeld());
   // at rest at the end
   EXPECT_LT(r.samples.back().v_O.norm(), 0.05);

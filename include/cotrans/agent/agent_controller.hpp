@@ -5,6 +5,7 @@
 
 #include "cotrans/agent/fallback.hpp"
 #include "cotrans/agent/messages.hpp"
+#include "cotrans/agent/receding_plan.hpp"
 #include "cotrans/ocp/agent_ocp.hpp"
 
 namespace cotrans {
@@ -79,9 +80,7 @@ class AgentController {
   std::unique_ptr<AgentOcp> ocp_;
   std::unique_ptr<NlpSolver> solver_;
   std::unique_ptr<CoupledAgentData> data_;  ///< for residuals and messages, allocated once
-  NlpPoint plan_;  ///< the plan being executed (solution or shifted fallback)
-  bool has_plan_ = false;
-  int plan_age_ = 0;  ///< sampling instants since the plan was computed
+  RecedingPlan plan_;  ///< the plan being executed (solution or shifted fallback)
   long sequence_ = 0;
 };
 

@@ -1,11 +1,13 @@
 // The centralized NMPC baseline as a controller: one solve per sampling instant for the whole
-// team, the same warm start and fallback as the agents' controllers (agent/fallback.hpp).
+// team, the same warm start and fallback as the agents' controllers (agent/receding_plan.hpp,
+// agent/fallback.hpp).
 #pragma once
 
 #include <memory>
 #include <vector>
 
 #include "cotrans/agent/fallback.hpp"
+#include "cotrans/agent/receding_plan.hpp"
 #include "cotrans/ocp/centralized_ocp.hpp"
 
 namespace cotrans {
@@ -32,14 +34,17 @@ class CentralizedController {
   VecJ<double> plannedConfiguration(int agent, int k) const;
 
  private:
+  /// Agent i's settings (the team's when none are given per agent).
+  const AgentOcpSettings& settingsOf(int i) const;
+  /// The brake of every agent (agent/fallback.hpp: brakingInput) from the measured X0.
+  Eigen::VectorXd brakingInputs();
+
   std::unique_ptr<CentralizedOcp> ocp_;
   std::unique_ptr<NlpSolver> solver_;
   std::vector<CoupledAgentModel> agents_;
   std::vector<CoupledAgentData> data_;
   std::vector<AgentOcpSettings> per_agent_;
-  NlpPoint plan_;
-  bool has_plan_ = false;
-  int plan_age_ = 0;
+  RecedingPlan plan_;
 };
 
 }  // namespace cotrans

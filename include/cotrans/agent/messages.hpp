@@ -64,7 +64,7 @@ struct AgentStatus {
   double solve_ms = 0, preparation_ms = 0, feedback_ms = 0;
   int iterations = 0;
   std::string solver_status;  ///< toString(SolveStatus)
-  std::string fallback;       ///< toString(FallbackKind)
+  std::string fallback;       ///< toString(InputSource): none, recovery, shifted-plan, brake, hold
   double tracking_residual = 0.0;
   bool infeasible = false;
   bool leader_plan_infeasible = false;

@@ -40,6 +40,22 @@ VecT<S> objectCoordinates(const ObjectModel& obj, const Vec3<S>& p_O, const Mat3
   return x;
 }
 
+/// Whether task row r is an angle (omega_x, omega_y or omega_z: its coordinate an Euler angle).
+inline bool isAngleRow(const std::vector<TaskComponent>& task, int r) {
+  return static_cast<int>(task[static_cast<std::size_t>(r)]) >= 3;
+}
+
+/// The object's task error x_O - x_ref with each angle row wrapped into [-pi, pi) (wrapAngle):
+/// the error of the paper's cost (eq. cost_function) and of the goal test, the same whatever
+/// whole turns the angles differ by.
+inline VecT<double> objectTaskError(const std::vector<TaskComponent>& task, const VecT<double>& x_O,
+                                    const VecT<double>& x_ref) {
+  VecT<double> e = x_O - x_ref;
+  for (int r = 0; r < e.size(); ++r)
+    if (isAngleRow(task, r)) e(r) = wrapAngle(e(r));
+  return e;
+}
+
 /// Selected block S A S^T of a 6x6 matrix and selected entries of a 6-vector.
 template <class S>
 MatTT<S> selectBlock(const std::vector<TaskComponent>& task, const Mat6<S>& A) {

@@ -8,10 +8,12 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "cotrans/agent/run_stats.hpp"
 #include "cotrans/comm/faults.hpp"
 #include "cotrans/comm/validation.hpp"
 #include "cotrans/sim/constraint_monitor.hpp"
@@ -43,29 +45,6 @@ struct TrajectorySample {
   double weld_position_m = 0.0, weld_angle_rad = 0.0;
 };
 
-struct AgentRunStats {
-  std::string role;  ///< "leader", "follower", or "team" (the centralized controller)
-  std::vector<double> solve_ms;
-  /// real-time iterations: the preparation and feedback parts of solve_ms (0 for other solvers)
-  std::vector<double> preparation_ms, feedback_ms;
-  /// the preparation done ahead in the background for each solve (AgentOcp::prefetchDynamics),
-  /// CPU time wherever it ran; not part of solve_ms
-  std::vector<double> prefetch_ms;
-  std::vector<int> iterations;
-  std::vector<double> tracking_residual;  ///< follower: per sampling instant
-  std::vector<std::string> status;        ///< solver status per sampling instant
-  /// fallback applied per instant: none, recovery, shifted-plan, brake, hold; the plant's, for an
-  /// instant without the agent's input: plan-keeper (its kept plan), plant-brake
-  std::vector<std::string> fallback;
-  int infeasible = 0;               ///< solves reported infeasible
-  int failures = 0;                 ///< solves not usable (any reason)
-  int fallbacks = 0;                ///< samples on the fallback input
-  int brakes = 0;                   ///< fallbacks that braked (no plan left)
-  int recoveries = 0;               ///< fallbacks that applied a recovery solve (or: recovery)
-  int infeasible_leader_plans = 0;  ///< follower: leader plans it could not follow
-  double max_tracking_residual = 0.0;
-};
-
 /// What the transport did over a run: its faults, what the agents fell back to and what the
 /// DDS QoS reported (docs/transport.md). All zero for the in-process channel.
 struct TransportStats {
@@ -78,8 +57,12 @@ struct TransportStats {
   long duplicates_ignored = 0, out_of_order_ignored = 0;
   long stale_predictions = 0;    ///< higher-priority predictions read shifted (older than j)
   long missing_predictions = 0;  ///< too old or absent: the reader held the team
-  long agent_holds = 0;          ///< agent-instants spent braking because the team held
-  long team_hold_samples = 0;    ///< sampling instants at which at least one agent held
+  /// agent-instants on the input of a hold solve (InputSource::kHold): the team held and the
+  /// agent steered the object to rest; a hold whose solve was not usable counts as its fallback
+  long agent_holds = 0;
+  /// sampling instants at which at least one agent was on a hold solve's input, or the plant
+  /// stood in for an agent (in process: a stall or a dying agent)
+  long team_hold_samples = 0;
   long plant_brakes = 0;  ///< agent-instants the plant braked a robot whose agent sent no input
   /// agent-instants without the agent's input on which the plant applied its kept plan
   long plan_keeper_inputs = 0;

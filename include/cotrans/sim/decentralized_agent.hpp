@@ -111,9 +111,6 @@ inline std::size_t shiftedNode(int k, int made, int j, std::size_t nodes) {
   return std::min(s, nodes - 1);
 }
 
-/// Appends one step's solver report to the agent's run statistics.
-void recordStep(const AgentStepResult& r, AgentRunStats& st);
-
 /// What the plant applies to agent i's robot at an instant without the agent's input (late,
 /// stalled or dead; docs/transport.md, "The plan keeper"): the agent's last received plan
 /// shifted by the instants elapsed while it lasts (kept within the input and rate bounds around
@@ -160,9 +157,6 @@ class PlantFallback {
 /// g_i (d: robot i's workspace). Logged as the input of a passive robot, and the input applied so
 /// far when its agent rejoins (docs/controllers.md, "Leader failover").
 VecT<double> passiveWrench(const Scenario& sc, RobotData& d, int i, const Eigen::VectorXd& x);
-/// A row of agent st's statistics for an instant its robot was passive (no agent computed):
-/// status and fallback "passive".
-void recordPassive(AgentRunStats& st);
 
 /// The plant's test before robots without their agent's input follow their kept plans
 /// (docs/transport.md, "The plan keeper"): on the controllers' model (RK4 at the plant step, no
@@ -221,9 +215,11 @@ bool applyPlantFallbacks(int j, const Eigen::VectorXd& x, const std::vector<char
 
 /// "plan-keeper", "plant-stop" or "plant-brake" (solves.csv's fallback column).
 const char* toString(PlantFallback::Kind k);
-/// Records an instant the plant applied `kind` to agent st's robot: a row of the agent's
-/// statistics (status "no-input") and the transport's counts (plan_keeper_inputs, plant_stops or
-/// plant_brakes).
-void recordPlantInput(PlantFallback::Kind kind, AgentRunStats& st, TransportStats& ts);
+/// The source of an input the plant applied (solves.csv's fallback column): kPlanKeeper,
+/// kPlantStop or kPlantBrake.
+InputSource inputSourceOf(PlantFallback::Kind kind);
+/// Counts an instant the plant applied `kind` to a robot in the transport's statistics
+/// (plan_keeper_inputs, plant_stops or plant_brakes).
+void countPlantInput(PlantFallback::Kind kind, TransportStats& ts);
 
 }  // namespace cotrans

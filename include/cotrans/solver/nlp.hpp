@@ -4,7 +4,9 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -121,6 +123,8 @@ struct NlpSolverSettings {
 
 enum class SolveStatus { kSolved, kAcceptable, kInfeasible, kMaxIterations, kError };
 const char* toString(SolveStatus s);
+/// The status named by toString; none for any other text.
+std::optional<SolveStatus> solveStatusFromString(std::string_view text);
 
 /// Primal and dual point of an NLP (duals of g and of the lower/upper variable bounds).
 struct NlpPoint {
