@@ -129,48 +129,55 @@ if(COTRANS_BUILD_APPS)
   add_subdirectory(apps)
 endif()
 
-# find_package(cotrans) from an installed tree, in a separate CMake project
-add_test(NAME install.find_package_consumer
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
-    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
-set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 900)
+# The installed package from outside: each test installs a tree to a scratch prefix
+# (<build>/tests/<WORK>/prefix) and configures, builds and runs a separate CMake project against
+# it (tests/install/run_consumer.cmake; SCRIPT: another script that includes it). Tier `long`.
+#   cotrans_install_test(NAME <test> WORK <dir> [DIR <consumer project>] [EXES <exe>,...]
+#                        [UNFINDABLE <package>,...] [SCRIPT <script>])
+# EXES: the consumer's executables, each must exit 0 (default consumer); UNFINDABLE: packages the
+# consumer may not find (CMAKE_DISABLE_FIND_PACKAGE_<package>).
+function(cotrans_install_test)
+  cmake_parse_arguments(PARSE_ARGV 0 _it "" "NAME;WORK;DIR;EXES;UNFINDABLE;SCRIPT" "")
+  if(_it_UNPARSED_ARGUMENTS OR NOT _it_NAME OR NOT _it_WORK)
+    message(FATAL_ERROR "cotrans_install_test: NAME and WORK expected, got '${ARGN}'")
+  endif()
+  if(NOT _it_SCRIPT)
+    set(_it_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+  endif()
+  set(_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${_it_WORK})
+  if(_it_DIR)
+    list(APPEND _args -DCONSUMER_DIR=${_it_DIR})
+  endif()
+  if(_it_EXES)
+    list(APPEND _args -DCONSUMER_EXE=${_it_EXES})
+  endif()
+  if(_it_UNFINDABLE)
+    list(APPEND _args -DUNFINDABLE=${_it_UNFINDABLE})
+  endif()
+  add_test(NAME ${_it_NAME} COMMAND ${CMAKE_COMMAND} ${_args} -P ${_it_SCRIPT})
+  set_tests_properties(${_it_NAME} PROPERTIES TIMEOUT 900)
+  cotrans_tier(long ${_it_NAME})
+endfunction()
+
+# find_package(cotrans): every component, the MuJoCo bridge too
+cotrans_install_test(NAME install.find_package_consumer WORK install_consumer
+                     DIR ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
 # find_package(cotrans COMPONENTS model): the model library alone, with Ipopt, yaml-cpp, MuJoCo
 # and Cyclone DDS unfindable
-add_test(NAME install.model_component_consumer
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_model_consumer
-    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/model_consumer
-    -DCONSUMER_EXE=model_consumer -DUNFINDABLE=PkgConfig,yaml-cpp,mujoco,CycloneDDS
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
-set_tests_properties(install.model_component_consumer PROPERTIES TIMEOUT 900)
+cotrans_install_test(NAME install.model_component_consumer WORK install_model_consumer
+                     DIR ${CMAKE_CURRENT_SOURCE_DIR}/install/model_consumer EXES model_consumer
+                     UNFINDABLE PkgConfig,yaml-cpp,mujoco,CycloneDDS)
 # examples/ against the installed package: a team defined in C++ without a scenario file, and
 # the paper team stepped from a user's loop (equal to runDecentralized bit for bit), each run to
 # its goal with every constraint held
-add_test(NAME install.examples
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_examples
-    -DCONSUMER_DIR=${PROJECT_SOURCE_DIR}/examples
-    -DCONSUMER_EXE=team_in_cpp,step_by_step -DUNFINDABLE=mujoco,CycloneDDS
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
-set_tests_properties(install.examples PROPERTIES TIMEOUT 900)
+cotrans_install_test(NAME install.examples WORK install_examples DIR ${PROJECT_SOURCE_DIR}/examples
+                     EXES team_in_cpp,step_by_step UNFINDABLE mujoco,CycloneDDS)
 # README.md's C++ example (its first ```cmake and ```cpp blocks) built the same way against the
 # installed package and run: it exits 0 only when the paper team converged with every hard
 # constraint held
-add_test(NAME install.readme_example
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme_example
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_readme_example.cmake)
-set_tests_properties(install.readme_example PROPERTIES TIMEOUT 900)
+cotrans_install_test(NAME install.readme_example WORK readme_example
+                     SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/install/run_readme_example.cmake)
 
 # issue 17: an independent participant that publishes forged samples to a running team (the
 # idlc-generated C types through Cyclone's C API only; used by tests/apps/dds_forged.sh)
@@ -181,8 +188,6 @@ if(COTRANS_WITH_DDS)
   add_executable(record_samples ${PROJECT_SOURCE_DIR}/tools/record_samples.cpp)
   target_link_libraries(record_samples PRIVATE cotrans_dds cotrans_warnings)
 endif()
-cotrans_tier(long install.find_package_consumer install.model_component_consumer
-             install.examples install.readme_example)
 
 # Sanitizers (CONTRIBUTING.md, "Sanitizers and fuzzing"): each test configures the preset into a
 # tree of its own under this build, builds cotrans_tests there with clang at -O1 (g++ took three
