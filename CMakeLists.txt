@@ -24,6 +24,7 @@ option(COTRANS_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(COTRANS_BUILD_APPS "Build the cotrans command-line tool" ON)
 option(COTRANS_WITH_MUJOCO "Build the MuJoCo bridge (cross-checks, plant)" ON)
 option(COTRANS_WITH_DDS "Build the DDS transport (Cyclone DDS): agents as processes" ON)
+option(COTRANS_WITH_IPOPT "Build the Ipopt NLP solver (the reference); OFF: sqp, sqp-rti only" ON)
 option(COTRANS_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; fuzz/run.sh)" OFF)
 if(COTRANS_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -39,9 +40,11 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(PkgConfig REQUIRED)
 find_package(yaml-cpp REQUIRED)
-pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+if(COTRANS_WITH_IPOPT)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+endif()
 # header-only, used privately by the result writers (not needed by consumers)
 find_package(nlohmann_json 3 REQUIRED)
 
@@ -55,7 +58,7 @@ target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 
 # ---- the libraries, one per group of layers (CONTRIBUTING.md, "Dependencies point one way") ----
 #   cotrans_model    common, model, problem       Eigen only (and the threads of the worker pool)
-#   cotrans_solvers  solver                       + Ipopt (private)
+#   cotrans_solvers  solver                       + Ipopt (private; COTRANS_WITH_IPOPT)
 #   cotrans_control  ocp, agent, comm (no DDS)
 #   cotrans_sim      sim (no MuJoCo, no DDS)
 #   cotrans_io       io                           + yaml-cpp, nlohmann-json (private)
@@ -93,11 +96,23 @@ target_link_libraries(cotrans_model PUBLIC Eigen3::Eigen Threads::Threads)
 
 cotrans_layer_library(cotrans_solvers
   src/solver/nlp.cpp
-  src/solver/ipopt_solver.cpp
   src/solver/ocp_qp.cpp
   src/solver/sqp_solver.cpp
   src/solver/solver_factory.cpp)
-target_link_libraries(cotrans_solvers PUBLIC cotrans_model PRIVATE PkgConfig::IPOPT)
+target_link_libraries(cotrans_solvers PUBLIC cotrans_model)
+if(COTRANS_WITH_IPOPT)
+  target_sources(cotrans_solvers PRIVATE src/solver/ipopt_solver.cpp)
+  target_link_libraries(cotrans_solvers PRIVATE PkgConfig::IPOPT)
+endif()
+# cotrans/solver/config.hpp: COTRANS_HAS_IPOPT, 1 or 0 (generated, installed with the headers)
+set(COTRANS_HAS_IPOPT 0)
+if(COTRANS_WITH_IPOPT)
+  set(COTRANS_HAS_IPOPT 1)
+endif()
+configure_file(cmake/config.hpp.in ${PROJECT_BINARY_DIR}/generated/include/cotrans/solver/config.hpp
+               @ONLY)
+target_include_directories(cotrans_solvers PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)
 
 cotrans_layer_library(cotrans_control
   src/ocp/agent_ocp.cpp
@@ -190,6 +205,11 @@ if(COTRANS_BUILD_APPS)
 endif()
 
 if(COTRANS_BUILD_TESTS)
+  if(NOT COTRANS_WITH_IPOPT)
+    # the suite checks the SQP against Ipopt and runs the CLI with its default solver, ipopt
+    message(FATAL_ERROR "COTRANS_BUILD_TESTS needs COTRANS_WITH_IPOPT (the tests compare with "
+                        "Ipopt); configure with -DCOTRANS_BUILD_TESTS=OFF")
+  endif()
   enable_testing()
   add_subdirectory(tests)
 endif()
@@ -215,11 +235,14 @@ install(TARGETS ${_targets} EXPORT cotransTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_BINARY_DIR}/generated/include/cotrans/solver/config.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cotrans/solver)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cotrans/scenarios)
 install(EXPORT cotransTargets NAMESPACE cotrans:: FILE cotransTargets.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cotrans)
 set(COTRANS_WITH_MUJOCO_CONFIG ${COTRANS_WITH_MUJOCO})
 set(COTRANS_WITH_DDS_CONFIG ${COTRANS_WITH_DDS})
+set(COTRANS_WITH_IPOPT_CONFIG ${COTRANS_WITH_IPOPT})
 configure_package_config_file(cmake/cotransConfig.cmake.in
   ${PROJECT_BINARY_DIR}/cotransConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cotrans)

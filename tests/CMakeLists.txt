@@ -18,6 +18,7 @@ set(COTRANS_TEST_SOURCES
   solver/test_ocp_qp.cpp
   solver/test_nlp.cpp
   solver/test_sqp_solver.cpp
+  solver/test_solver_factory.cpp
   agent/test_controllers.cpp
   agent/test_plan_keeper.cpp
   io/test_scenario_yaml.cpp

@@ -4,7 +4,12 @@
 
 #include <memory>
 
+#include "cotrans/solver/config.hpp"
 #include "cotrans/solver/nlp.hpp"
+
+#if !COTRANS_HAS_IPOPT
+#error "cotrans was built without Ipopt (COTRANS_WITH_IPOPT=OFF); use sqp or sqp-rti"
+#endif
 
 namespace cotrans {
 
