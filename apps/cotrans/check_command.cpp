@@ -13,6 +13,7 @@
 #include "cotrans/ocp/centralized_ocp.hpp"
 #include "cotrans/sim/decentralized_agent.hpp"
 #include "cotrans/sim/mujoco_plant.hpp"
+#include "cotrans/solver/solver_factory.hpp"
 #include "run_command.hpp"
 
 namespace cotrans::app {
@@ -42,7 +43,9 @@ const char* typeName(RobotType t) {
 void buildRunnable(const Scenario& sc, const std::string& path,
                    std::vector<std::string>& warnings) {
   const int N = sc.team().agents();
-  const std::string solver = RunOptions{}.solver;
+  // `run`'s default solver; a build without Ipopt builds them with sqp (the solver does not
+  // decide whether a controller builds)
+  const std::string solver = solverAvailable(RunOptions{}.solver) ? RunOptions{}.solver : "sqp";
   for (int i = 0; i < N; ++i) {
     const std::string ap = fmt::format("agents[{}]", i);
     try {

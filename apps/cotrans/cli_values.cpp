@@ -8,6 +8,7 @@
 #include "cotrans/io/files.hpp"
 #include "cotrans/io/scenario_limits.hpp"
 #include "cotrans/sim/scenario.hpp"
+#include "cotrans/solver/solver_factory.hpp"
 
 namespace cotrans::app {
 
@@ -97,6 +98,34 @@ void checkDuration(const std::string& option, double duration, double dt) {
     throw std::invalid_argument(fmt::format(
         "{} {:g}: at most {:g} s and {:g} sampling instants (dt = {:g} s) expected, got {:g}",
         option, duration, kMaxDuration, kMaxSamples, dt, duration / dt));
+}
+
+namespace {
+
+const char* const kWithoutIpopt =
+    "cotrans was built without Ipopt (COTRANS_WITH_IPOPT=OFF); use --solver sqp or --solver "
+    "sqp-rti";
+
+}  // namespace
+
+CLI::Validator solverName() {
+  CLI::Validator member = CLI::IsMember(availableSolvers());
+  if (solverAvailable("ipopt")) return member;
+  const std::string description = member.get_description();
+  return CLI::Validator(
+      [member = std::move(member)](std::string& s) -> std::string {
+        if (s == "ipopt") return kWithoutIpopt;
+        return member(s);
+      },
+      description);
+}
+
+void requireSolver(const std::string& option, const std::string& solver) {
+  if (solverAvailable(solver)) return;
+  if (solver == "ipopt")
+    throw std::invalid_argument(
+        fmt::format("{}: ipopt (the default) is not available: {}", option, kWithoutIpopt));
+  throw std::invalid_argument(fmt::format("{}: unknown solver '{}'", option, solver));
 }
 
 std::vector<std::string> ddsOnlyRunOptions() {

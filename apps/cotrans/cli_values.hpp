@@ -38,6 +38,14 @@ void refuseOptions(const CLI::App* app, const std::vector<std::string>& options,
 /// period `dt` and at most kMaxDuration s and kMaxSamples of them (io/scenario_limits.hpp).
 void checkDuration(const std::string& option, double duration, double dt);
 
+/// The check of a --solver value: one of availableSolvers(); in a build without Ipopt
+/// (COTRANS_WITH_IPOPT=OFF) `ipopt` is refused with that reason.
+CLI::Validator solverName();
+/// Throws std::invalid_argument naming `option` when `solver`, its value or its default, is not
+/// a solver of this build: the default `ipopt` of a build without Ipopt is refused, not replaced
+/// (docs/solvers.md).
+void requireSolver(const std::string& option, const std::string& solver);
+
 /// The options of `cotrans run` that apply to --transport dds only.
 std::vector<std::string> ddsOnlyRunOptions();
 

@@ -50,8 +50,7 @@ int main(int argc, char** argv) {
   addNumber(run, "--duration", duration, 0.1, 1e5, "simulated seconds (default: the scenario's)");
   run->add_option("--controller", ro.controller, "decentralized (the paper's) or centralized")
       ->check(CLI::IsMember({"decentralized", "centralized"}));
-  run->add_option("--solver", ro.solver, "NLP solver")
-      ->check(CLI::IsMember(cotrans::availableSolvers()));
+  run->add_option("--solver", ro.solver, "NLP solver")->check(cotrans::app::solverName());
   run->add_option("--out", ro.out_dir,
                   "output directory (default: out/<scenario>-<controller>): summary.json, "
                   "trajectory.csv, figures; must be new or empty unless --overwrite");
@@ -115,7 +114,7 @@ int main(int argc, char** argv) {
   agent_cmd->add_option("SCENARIO", agent_file, "scenario YAML file (default: the built-in)");
   addNumber(agent_cmd, "--duration", agent_duration, 0.1, 1e5, "simulated seconds");
   agent_cmd->add_option("--solver", agent_dds.solver, "NLP solver")
-      ->check(CLI::IsMember(cotrans::availableSolvers()));
+      ->check(cotrans::app::solverName());
   double agent_speed_margin = -1.0;
   addNumber(agent_cmd, "--speed-margin", agent_speed_margin, 0.0, 0.99,
             "overrides controller.speed_margin");
@@ -138,7 +137,7 @@ int main(int argc, char** argv) {
   plant_cmd->add_option("SCENARIO", plant_file, "scenario YAML file (default: the built-in)");
   addNumber(plant_cmd, "--duration", plant_duration, 0.1, 1e5, "simulated seconds");
   plant_cmd->add_option("--solver", plant_dds.solver, "the agents' NLP solver (recorded)")
-      ->check(CLI::IsMember(cotrans::availableSolvers()));
+      ->check(cotrans::app::solverName());
   plant_cmd->add_option("--out", plant_ro.out_dir, "output directory");
   plant_cmd->add_flag("--overwrite", plant_ro.overwrite,
                       "--out may hold a previous run: its outputs there are removed first");
@@ -169,7 +168,7 @@ int main(int argc, char** argv) {
   bool bench_overwrite = false;
   bench->add_flag("--overwrite", bench_overwrite, "--out may hold a previous bench.json");
   bench->add_option("--solver", bench_solver, "NLP solver of both controllers")
-      ->check(CLI::IsMember(cotrans::availableSolvers()));
+      ->check(cotrans::app::solverName());
 
   cotrans::app::GenerateCommandOptions gen;
   CLI::App* generate = app.add_subcommand(
@@ -184,6 +183,18 @@ int main(int argc, char** argv) {
   }
 
   try {
+    // a build without Ipopt keeps ipopt the default and refuses it, naming the option
+    // (docs/solvers.md, "Without Ipopt")
+    if (*agent_cmd)
+      cotrans::app::requireSolver("--solver", agent_dds.solver);
+    else if (*plant_cmd)
+      cotrans::app::requireSolver("--solver", plant_dds.solver);
+    else if (*bench)
+      cotrans::app::requireSolver("--solver", bench_solver);
+    else if (*run)
+      cotrans::app::requireSolver("--solver", ro.solver);
+    else if (app.get_subcommands().empty())
+      cotrans::app::requireSolver("cotrans run --solver", ro.solver);
     auto load = [](const std::string& file, double d, double margin = -1.0) {
       cotrans::Scenario sc =
           file.empty() ? cotrans::paperScenario() : cotrans::loadScenarioFile(file);
