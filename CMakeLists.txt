@@ -206,7 +206,8 @@ endif()
 
 if(COTRANS_BUILD_TESTS)
   if(NOT COTRANS_WITH_IPOPT)
-    # the suite checks the SQP against Ipopt and runs the CLI with its default solver, ipopt
+    # the suite checks the SQP against Ipopt and runs the CLI with its default solver, ipopt;
+    # the library without Ipopt is tested by install.solvers_without_ipopt of an Ipopt build
     message(FATAL_ERROR "COTRANS_BUILD_TESTS needs COTRANS_WITH_IPOPT (the tests compare with "
                         "Ipopt); configure with -DCOTRANS_BUILD_TESTS=OFF")
   endif()

@@ -134,16 +134,25 @@ endif()
 # (<build>/tests/<WORK>/prefix) and configures, builds and runs a separate CMake project against
 # it (tests/install/run_consumer.cmake; SCRIPT: another script that includes it). Tier `long`.
 #   cotrans_install_test(NAME <test> WORK <dir> [DIR <consumer project>] [EXES <exe>,...]
-#                        [UNFINDABLE <package>,...] [SCRIPT <script>])
+#                        [UNFINDABLE <package>,...] [SCRIPT <script>] [TIMEOUT <s>, default 900]
+#                        [TREE <dir> [TREE_UNFINDABLE <package>,...]
+#                                    [TREE_OPTIONS <-Dvar=value>...]])
 # EXES: the consumer's executables, each must exit 0 (default consumer); UNFINDABLE: packages the
-# consumer may not find (CMAKE_DISABLE_FIND_PACKAGE_<package>).
+# consumer may not find (CMAKE_DISABLE_FIND_PACKAGE_<package>); TREE: install not this build but
+# this source tree configured into <build>/tests/<TREE> with TREE_OPTIONS, this build's compilers
+# and launcher, and the TREE_UNFINDABLE packages unfindable, and built there.
 function(cotrans_install_test)
-  cmake_parse_arguments(PARSE_ARGV 0 _it "" "NAME;WORK;DIR;EXES;UNFINDABLE;SCRIPT" "")
+  cmake_parse_arguments(PARSE_ARGV 0 _it ""
+                        "NAME;WORK;DIR;EXES;UNFINDABLE;SCRIPT;TIMEOUT;TREE;TREE_UNFINDABLE"
+                        "TREE_OPTIONS")
   if(_it_UNPARSED_ARGUMENTS OR NOT _it_NAME OR NOT _it_WORK)
     message(FATAL_ERROR "cotrans_install_test: NAME and WORK expected, got '${ARGN}'")
   endif()
   if(NOT _it_SCRIPT)
     set(_it_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+  endif()
+  if(NOT _it_TIMEOUT)
+    set(_it_TIMEOUT 900)
   endif()
   set(_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${_it_WORK})
@@ -156,8 +165,23 @@ function(cotrans_install_test)
   if(_it_UNFINDABLE)
     list(APPEND _args -DUNFINDABLE=${_it_UNFINDABLE})
   endif()
+  if(_it_TREE)
+    # the build's compilers and launcher (ccache), so that the tree compiles as this one does
+    set(_opts ${_it_TREE_OPTIONS} -DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}
+              -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+    if(CMAKE_CXX_COMPILER_LAUNCHER)
+      list(APPEND _opts -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                        -DCMAKE_C_COMPILER_LAUNCHER=${CMAKE_C_COMPILER_LAUNCHER})
+    endif()
+    string(JOIN "," _opts ${_opts})
+    list(APPEND _args -DTREE_DIR=${CMAKE_CURRENT_BINARY_DIR}/${_it_TREE}
+                      "-DTREE_OPTIONS=${_opts}" "-DTREE_GENERATOR=${CMAKE_GENERATOR}")
+    if(_it_TREE_UNFINDABLE)
+      list(APPEND _args -DTREE_UNFINDABLE=${_it_TREE_UNFINDABLE})
+    endif()
+  endif()
   add_test(NAME ${_it_NAME} COMMAND ${CMAKE_COMMAND} ${_args} -P ${_it_SCRIPT})
-  set_tests_properties(${_it_NAME} PROPERTIES TIMEOUT 900)
+  set_tests_properties(${_it_NAME} PROPERTIES TIMEOUT ${_it_TIMEOUT})
   cotrans_tier(long ${_it_NAME})
 endfunction()
 
@@ -179,6 +203,22 @@ cotrans_install_test(NAME install.examples WORK install_examples DIR ${PROJECT_S
 # constraint held
 cotrans_install_test(NAME install.readme_example WORK readme_example
                      SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/install/run_readme_example.cmake)
+# the libraries without Ipopt (COTRANS_WITH_IPOPT=OFF): this source tree configured with Ipopt's
+# pkg-config unfindable and without the tests, the CLI, the benchmarks, MuJoCo and DDS into a tree
+# of its own, its five libraries built and installed; find_package(cotrans COMPONENTS solvers),
+# with pkg-config, yaml-cpp, MuJoCo and Cyclone DDS unfindable, then solves a small OCP with the
+# SQP, and makeSolver("ipopt") throws the reason (tests/install/solvers_consumer). The tree is kept:
+# 4 s when it is up to date, 822 s when it was compiled without a cache entry (2 cores shared
+# with another build; ccache then serves a new tree at the same place)
+cotrans_install_test(NAME install.solvers_without_ipopt WORK install_solvers_without_ipopt
+                     TIMEOUT 2400 DIR ${CMAKE_CURRENT_SOURCE_DIR}/install/solvers_consumer
+                     EXES solvers_consumer
+                     UNFINDABLE PkgConfig,yaml-cpp,mujoco,CycloneDDS
+                     TREE without_ipopt_tree TREE_UNFINDABLE PkgConfig
+                     TREE_OPTIONS -DCMAKE_BUILD_TYPE=Release -DCOTRANS_WITH_IPOPT=OFF
+                                  -DCOTRANS_BUILD_APPS=OFF -DCOTRANS_BUILD_TESTS=OFF
+                                  -DCOTRANS_BUILD_BENCHMARKS=OFF -DCOTRANS_WITH_MUJOCO=OFF
+                                  -DCOTRANS_WITH_DDS=OFF)
 
 # issue 17: an independent participant that publishes forged samples to a running team (the
 # idlc-generated C types through Cyclone's C API only; used by tests/apps/dds_forged.sh)
