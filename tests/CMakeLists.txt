@@ -18,6 +18,7 @@ set(COTRANS_TEST_SOURCES
   solver/test_ocp_qp.cpp
   solver/test_nlp.cpp
   solver/test_sqp_solver.cpp
+  solver/test_solver_factory.cpp
   agent/test_controllers.cpp
   agent/test_receding_plan.cpp
   agent/test_run_stats.cpp
@@ -131,48 +132,95 @@ if(COTRANS_BUILD_APPS)
   add_subdirectory(apps)
 endif()
 
-# find_package(cotrans) from an installed tree, in a separate CMake project
-add_test(NAME install.find_package_consumer
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
-    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
-set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 900)
+# The installed package from outside: each test installs a tree to a scratch prefix
+# (<build>/tests/<WORK>/prefix) and configures, builds and runs a separate CMake project against
+# it (tests/install/run_consumer.cmake; SCRIPT: another script that includes it). Tier `long`.
+#   cotrans_install_test(NAME <test> WORK <dir> [DIR <consumer project>] [EXES <exe>,...]
+#                        [UNFINDABLE <package>,...] [SCRIPT <script>] [TIMEOUT <s>, default 900]
+#                        [TREE <dir> [TREE_UNFINDABLE <package>,...]
+#                                    [TREE_OPTIONS <-Dvar=value>...]])
+# EXES: the consumer's executables, each must exit 0 (default consumer); UNFINDABLE: packages the
+# consumer may not find (CMAKE_DISABLE_FIND_PACKAGE_<package>); TREE: install not this build but
+# this source tree configured into <build>/tests/<TREE> with TREE_OPTIONS, this build's compilers
+# and launcher, and the TREE_UNFINDABLE packages unfindable, and built there.
+function(cotrans_install_test)
+  cmake_parse_arguments(PARSE_ARGV 0 _it ""
+                        "NAME;WORK;DIR;EXES;UNFINDABLE;SCRIPT;TIMEOUT;TREE;TREE_UNFINDABLE"
+                        "TREE_OPTIONS")
+  if(_it_UNPARSED_ARGUMENTS OR NOT _it_NAME OR NOT _it_WORK)
+    message(FATAL_ERROR "cotrans_install_test: NAME and WORK expected, got '${ARGN}'")
+  endif()
+  if(NOT _it_SCRIPT)
+    set(_it_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+  endif()
+  if(NOT _it_TIMEOUT)
+    set(_it_TIMEOUT 900)
+  endif()
+  set(_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${_it_WORK})
+  if(_it_DIR)
+    list(APPEND _args -DCONSUMER_DIR=${_it_DIR})
+  endif()
+  if(_it_EXES)
+    list(APPEND _args -DCONSUMER_EXE=${_it_EXES})
+  endif()
+  if(_it_UNFINDABLE)
+    list(APPEND _args -DUNFINDABLE=${_it_UNFINDABLE})
+  endif()
+  if(_it_TREE)
+    # the build's compilers and launcher (ccache), so that the tree compiles as this one does
+    set(_opts ${_it_TREE_OPTIONS} -DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}
+              -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+    if(CMAKE_CXX_COMPILER_LAUNCHER)
+      list(APPEND _opts -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                        -DCMAKE_C_COMPILER_LAUNCHER=${CMAKE_C_COMPILER_LAUNCHER})
+    endif()
+    string(JOIN "," _opts ${_opts})
+    list(APPEND _args -DTREE_DIR=${CMAKE_CURRENT_BINARY_DIR}/${_it_TREE}
+                      "-DTREE_OPTIONS=${_opts}" "-DTREE_GENERATOR=${CMAKE_GENERATOR}")
+    if(_it_TREE_UNFINDABLE)
+      list(APPEND _args -DTREE_UNFINDABLE=${_it_TREE_UNFINDABLE})
+    endif()
+  endif()
+  add_test(NAME ${_it_NAME} COMMAND ${CMAKE_COMMAND} ${_args} -P ${_it_SCRIPT})
+  set_tests_properties(${_it_NAME} PROPERTIES TIMEOUT ${_it_TIMEOUT})
+  cotrans_tier(long ${_it_NAME})
+endfunction()
+
+# find_package(cotrans): every component, the MuJoCo bridge too
+cotrans_install_test(NAME install.find_package_consumer WORK install_consumer
+                     DIR ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
 # find_package(cotrans COMPONENTS model): the model library alone, with Ipopt, yaml-cpp, MuJoCo
 # and Cyclone DDS unfindable
-add_test(NAME install.model_component_consumer
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_model_consumer
-    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/model_consumer
-    -DCONSUMER_EXE=model_consumer -DUNFINDABLE=PkgConfig,yaml-cpp,mujoco,CycloneDDS
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
-set_tests_properties(install.model_component_consumer PROPERTIES TIMEOUT 900)
+cotrans_install_test(NAME install.model_component_consumer WORK install_model_consumer
+                     DIR ${CMAKE_CURRENT_SOURCE_DIR}/install/model_consumer EXES model_consumer
+                     UNFINDABLE PkgConfig,yaml-cpp,mujoco,CycloneDDS)
 # examples/ against the installed package: a team defined in C++ without a scenario file, and
 # the paper team stepped from a user's loop (equal to runDecentralized bit for bit), each run to
 # its goal with every constraint held
-add_test(NAME install.examples
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_examples
-    -DCONSUMER_DIR=${PROJECT_SOURCE_DIR}/examples
-    -DCONSUMER_EXE=team_in_cpp,step_by_step -DUNFINDABLE=mujoco,CycloneDDS
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
-set_tests_properties(install.examples PROPERTIES TIMEOUT 900)
+cotrans_install_test(NAME install.examples WORK install_examples DIR ${PROJECT_SOURCE_DIR}/examples
+                     EXES team_in_cpp,step_by_step UNFINDABLE mujoco,CycloneDDS)
 # README.md's C++ example (its first ```cmake and ```cpp blocks) built the same way against the
 # installed package and run: it exits 0 only when the paper team converged with every hard
 # constraint held
-add_test(NAME install.readme_example
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme_example
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_readme_example.cmake)
-set_tests_properties(install.readme_example PROPERTIES TIMEOUT 900)
+cotrans_install_test(NAME install.readme_example WORK readme_example
+                     SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/install/run_readme_example.cmake)
+# the libraries without Ipopt (COTRANS_WITH_IPOPT=OFF): this source tree configured with Ipopt's
+# pkg-config unfindable and without the tests, the CLI, the benchmarks, MuJoCo and DDS into a tree
+# of its own, its five libraries built and installed; find_package(cotrans COMPONENTS solvers),
+# with pkg-config, yaml-cpp, MuJoCo and Cyclone DDS unfindable, then solves a small OCP with the
+# SQP, and makeSolver("ipopt") throws the reason (tests/install/solvers_consumer). The tree is kept:
+# 4 s when it is up to date, 822 s when it was compiled without a cache entry (2 cores shared
+# with another build; ccache then serves a new tree at the same place)
+cotrans_install_test(NAME install.solvers_without_ipopt WORK install_solvers_without_ipopt
+                     TIMEOUT 2400 DIR ${CMAKE_CURRENT_SOURCE_DIR}/install/solvers_consumer
+                     EXES solvers_consumer
+                     UNFINDABLE PkgConfig,yaml-cpp,mujoco,CycloneDDS
+                     TREE without_ipopt_tree TREE_UNFINDABLE PkgConfig
+                     TREE_OPTIONS -DCMAKE_BUILD_TYPE=Release -DCOTRANS_WITH_IPOPT=OFF
+                                  -DCOTRANS_BUILD_APPS=OFF -DCOTRANS_BUILD_TESTS=OFF
+                                  -DCOTRANS_BUILD_BENCHMARKS=OFF -DCOTRANS_WITH_MUJOCO=OFF
+                                  -DCOTRANS_WITH_DDS=OFF)
 
 # issue 17: an independent participant that publishes forged samples to a running team (the
 # idlc-generated C types through Cyclone's C API only; used by tests/apps/dds_forged.sh)
@@ -183,8 +231,6 @@ if(COTRANS_WITH_DDS)
   add_executable(record_samples ${PROJECT_SOURCE_DIR}/tools/record_samples.cpp)
   target_link_libraries(record_samples PRIVATE cotrans_dds cotrans_warnings)
 endif()
-cotrans_tier(long install.find_package_consumer install.model_component_consumer
-             install.examples install.readme_example)
 
 # Sanitizers (CONTRIBUTING.md, "Sanitizers and fuzzing"): each test configures the preset into a
 # tree of its own under this build, builds cotrans_tests there with clang at -O1 (g++ took three
