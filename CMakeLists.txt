@@ -7,8 +7,9 @@ project(cotrans VERSION 0.1.0 DESCRIPTION "Decentralized cooperative object tran
 option(COTRANS_USE_CCACHE "compile through ccache when it is found" ON)
 find_program(COTRANS_CCACHE ccache)
 if(COTRANS_USE_CCACHE AND COTRANS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${COTRANS_CCACHE})
-  set(CMAKE_C_COMPILER_LAUNCHER ${COTRANS_CCACHE})
+  # through cmake/ccache_launcher.sh: paths relative to this source tree, so that clones share
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${PROJECT_SOURCE_DIR}/cmake/ccache_launcher.sh)
+  set(CMAKE_C_COMPILER_LAUNCHER ${PROJECT_SOURCE_DIR}/cmake/ccache_launcher.sh)
 endif()
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
