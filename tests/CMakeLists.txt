@@ -30,7 +30,8 @@ set(COTRANS_TEST_SOURCES
   comm/test_faults.cpp
   comm/test_validation.cpp
   io/test_results.cpp
-  io/test_files.cpp)
+  io/test_files.cpp
+  problem/test_transport_problem.cpp)
 if(COTRANS_WITH_MUJOCO)
   list(APPEND COTRANS_TEST_SOURCES sim/test_mujoco_model.cpp sim/test_mujoco_plant.cpp)
 endif()

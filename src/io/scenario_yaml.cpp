@@ -14,6 +14,7 @@
 
 #include "cotrans/io/files.hpp"
 #include "cotrans/io/scenario_limits.hpp"
+#include "cotrans/model/constraints.hpp"
 #include "paper_scenario_yaml.hpp"
 
 namespace cotrans {
@@ -502,6 +503,125 @@ void readFloating(const Reader& rd, const Fields& f, FloatingBaseManipulatorPara
   }
 }
 
+// a frame {p, R} (both optional: the identity)
+Pose readPose(const Reader& rd, const YAML::Node& n, const std::string& path) {
+  Fields o(rd, n, path, {"p", "R"});
+  Pose pose;
+  if (o.has("p")) pose.p = rd.vec3(o.get("p"), o.path("p"));
+  if (o.has("R")) pose.R = readRotation(rd, o.get("R"), o.path("R"));
+  return pose;
+}
+
+// the link a chain joint moves: name, mass (0: massless), com, inertia, volumes
+Link readChainLink(const Reader& rd, const YAML::Node& n, const std::string& path,
+                   const std::string& default_name) {
+  Fields f(rd, n, path, {"name", "mass", "com", "inertia", "volumes"});
+  Link l;
+  l.name = f.has("name") ? rd.text(f.get("name"), f.path("name")) : default_name;
+  if (f.has("mass")) {
+    l.mass = rd.number(f.get("mass"), f.path("mass"));
+    if (!(l.mass >= 0.0))
+      rd.fail(f.get("mass"), f.path("mass"),
+              "non-negative number expected (0: a massless link), got '" + f.get("mass").Scalar() +
+                  "'");
+  }
+  if (f.has("com")) l.com = rd.vec3(f.get("com"), f.path("com"));
+  if (f.has("inertia")) l.inertia = readInertia(rd, f.get("inertia"), f.path("inertia"));
+  if (!f.has("volumes")) return l;
+  const YAML::Node vn = f.get("volumes");
+  const std::string vp = f.path("volumes");
+  if (!vn.IsSequence()) rd.fail(vn, vp, "list of ellipsoids expected, got " + kindOf(vn));
+  if (vn.size() > static_cast<std::size_t>(kMaxVolumes))
+    rd.fail(vn, vp,
+            "at most " + std::to_string(kMaxVolumes) + " volumes expected, got " +
+                std::to_string(vn.size()));
+  for (std::size_t k = 0; k < vn.size(); ++k)
+    l.volumes.push_back(readEllipsoid(rd, vn[k], vp + "[" + std::to_string(k) + "]", true));
+  return l;
+}
+
+// joint k of a chain and the link it moves
+void readChainJoint(const Reader& rd, const YAML::Node& n, const std::string& path, int k,
+                    RobotModel& r) {
+  Fields f(rd, n, path, {"name", "type", "axis", "origin", "limits", "velocity_limit", "link"});
+  Joint j;
+  j.name = f.has("name") ? rd.text(f.get("name"), f.path("name")) : "q" + std::to_string(k + 1);
+  for (std::size_t o = 0; o < r.joints.size(); ++o)
+    if (r.joints[o].name == j.name)
+      rd.fail(f.get("name"), f.path("name"),
+              "'" + j.name + "' is also the name of joints[" + std::to_string(o) + "]");
+  const std::string type = rd.text(f.need("type"), f.path("type"));
+  if (type != "revolute" && type != "prismatic")
+    rd.fail(f.get("type"), f.path("type"), "revolute or prismatic expected, got '" + type + "'");
+  j.type = type == "revolute" ? JointType::kRevolute : JointType::kPrismatic;
+  j.axis = rd.vec3(f.need("axis"), f.path("axis"));
+  if (!(std::abs(j.axis.norm() - 1.0) <= 1e-9))
+    rd.fail(f.get("axis"), f.path("axis"),
+            "unit vector expected (its norm is " + SpecChecker::str(j.axis.norm()) + ")");
+  if (f.has("origin")) j.origin = readPose(rd, f.get("origin"), f.path("origin"));
+  if (f.has("limits")) {
+    const Eigen::Vector2d l = rd.limits(f.get("limits"), f.path("limits"));
+    j.lower = l(0);
+    j.upper = l(1);
+  }
+  if (f.has("velocity_limit"))
+    j.velocity_limit = rd.positive(f.get("velocity_limit"), f.path("velocity_limit"), true);
+  r.joints.push_back(j);
+  const std::string link_name = "link" + std::to_string(k + 1);
+  if (f.has("link")) {
+    r.links.push_back(readChainLink(rd, f.get("link"), f.path("link"), link_name));
+  } else {
+    Link massless;
+    massless.name = link_name;
+    r.links.push_back(massless);
+  }
+}
+
+// the arm joints of a chain: joint names (or indices)
+std::vector<int> readArmJoints(const Reader& rd, const YAML::Node& n, const std::string& path,
+                               const RobotModel& r) {
+  if (!n.IsSequence()) rd.fail(n, path, "list of joint names expected, got " + kindOf(n));
+  std::vector<int> arm;
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const std::string p = path + "[" + std::to_string(k) + "]";
+    const std::string name = rd.text(n[k], p);
+    int idx = -1;
+    for (std::size_t o = 0; o < r.joints.size(); ++o)
+      if (r.joints[o].name == name) idx = static_cast<int>(o);
+    if (idx < 0) rd.fail(n[k], p, "the name of a joint of this chain expected, got '" + name + "'");
+    for (int a : arm)
+      if (a == idx) rd.fail(n[k], p, "joint '" + name + "' listed twice");
+    arm.push_back(idx);
+  }
+  return arm;
+}
+
+// a robot given as a serial chain (type chain); docs/scenario-format.md, "Robots"
+void readChain(const Reader& rd, const Fields& f, RobotModel& r) {
+  const YAML::Node jn = f.need("joints");
+  const std::string jp = f.path("joints");
+  if (!jn.IsSequence() || jn.size() == 0)
+    rd.fail(jn, jp, "non-empty list of joints expected, got " + kindOf(jn));
+  if (jn.size() > static_cast<std::size_t>(kMaxJoints))
+    rd.fail(jn, jp,
+            "at most " + std::to_string(kMaxJoints) + " joints expected (kMaxJoints), got " +
+                std::to_string(jn.size()));
+  for (std::size_t k = 0; k < jn.size(); ++k)
+    readChainJoint(rd, jn[k], jp + "[" + std::to_string(k) + "]", static_cast<int>(k), r);
+  r.ee = readPose(rd, f.need("ee"), f.path("ee"));
+  if (f.has("task")) r.task = readTask(rd, f.get("task"), f.path("task"));
+  if (f.has("arm_joints"))
+    r.arm_joints = readArmJoints(rd, f.get("arm_joints"), f.path("arm_joints"), r);
+  if (f.has("arm_speed_limit"))
+    r.arm_speed_limit = rd.positive(f.get("arm_speed_limit"), f.path("arm_speed_limit"), true);
+  auto gain = [&](const char* key, double& v) {
+    if (f.has(key)) v = rd.number(f.get(key), f.path(key));
+  };
+  gain("nullspace_damping", r.nullspace_damping);
+  gain("nullspace_stiffness", r.nullspace_stiffness);
+  gain("passive_damping", r.passive_damping);
+}
+
 AgentSpec readAgent(const Reader& rd, const YAML::Node& n, const std::string& path, int index,
                     int m) {
   Fields f(rd, n, path, {"name", "robot", "grasp", "load_share", "limits", "q"});
@@ -515,26 +635,30 @@ AgentSpec readAgent(const Reader& rd, const YAML::Node& n, const std::string& pa
     const YAML::Node tn = rn["type"];
     if (!tn || tn.IsNull()) rd.fail(rn, rp + ".type", "missing required field");
     const std::string type = rd.text(tn, rp + ".type");
-    const bool planar = type == "planar_mobile_manipulator";
-    if (!planar && type != "floating_base_manipulator")
-      rd.fail(
-          tn, rp + ".type",
-          "planar_mobile_manipulator or floating_base_manipulator expected, got '" + type + "'");
-    const Fields r(
-        rd, rn, rp,
-        planar ? std::vector<std::string>{"type", "h", "l1", "l2", "base_mass", "link_mass",
-                                          "link_radius", "link_volume_radius", "base_size",
-                                          "base_volume", "a1_limits", "a2_limits",
-                                          "base_speed_limit", "arm_speed_limit"}
-               : std::vector<std::string>{"type", "base_mass", "base_inertia", "base_volume",
-                                          "link_radius", "theta_limit", "arm_speed_limit",
-                                          "nullspace_damping", "nullspace_stiffness", "arm"});
-    if (planar) {
+    if (type == "planar_mobile_manipulator") {
       a.type = RobotType::kPlanarMobileManipulator;
+      const Fields r(rd, rn, rp,
+                     {"type", "h", "l1", "l2", "base_mass", "link_mass", "link_radius",
+                      "link_volume_radius", "base_size", "base_volume", "a1_limits", "a2_limits",
+                      "base_speed_limit", "arm_speed_limit"});
       readPlanar(rd, r, a.planar);
-    } else {
+    } else if (type == "floating_base_manipulator") {
       a.type = RobotType::kFloatingBaseManipulator;
+      const Fields r(
+          rd, rn, rp,
+          {"type", "base_mass", "base_inertia", "base_volume", "link_radius", "theta_limit",
+           "arm_speed_limit", "nullspace_damping", "nullspace_stiffness", "arm"});
       readFloating(rd, r, a.floating);
+    } else if (type == "chain") {
+      a.type = RobotType::kChain;
+      const Fields r(rd, rn, rp,
+                     {"type", "joints", "ee", "task", "arm_joints", "arm_speed_limit",
+                      "nullspace_damping", "nullspace_stiffness", "passive_damping"});
+      readChain(rd, r, a.chain);
+    } else {
+      rd.fail(tn, rp + ".type",
+              "planar_mobile_manipulator, floating_base_manipulator or chain expected, got '" +
+                  type + "'");
     }
   }
   if (f.has("grasp")) {
@@ -841,6 +965,110 @@ void writeEllipsoid(std::ostringstream& os, const Ellipsoid& e, const std::strin
   os << indent << "rotation: " << matrix(e.R) << "\n";
 }
 
+const char* const kTaskNames[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
+
+std::string taskList(const std::vector<TaskComponent>& task) {
+  std::string s = "[";
+  for (std::size_t k = 0; k < task.size(); ++k)
+    s += std::string(k ? ", " : "") + kTaskNames[static_cast<int>(task[k])];
+  return s + "]";
+}
+
+std::string pose(const Pose& p) {
+  return "{p: " + list(p.p) + ", R: " + matrix(p.R) + "}";
+}
+
+// a chain robot in full (its task: the object's when it gives none)
+void writeChain(std::ostringstream& os, const RobotModel& r,
+                const std::vector<TaskComponent>& object_task) {
+  os << "      type: chain\n";
+  os << "      joints:\n";
+  for (std::size_t k = 0; k < r.joints.size(); ++k) {
+    const Joint& j = r.joints[k];
+    os << "        - name: " << quoted(j.name) << "\n";
+    os << "          type: " << (j.type == JointType::kRevolute ? "revolute" : "prismatic") << "\n";
+    os << "          axis: " << list(j.axis) << "\n";
+    os << "          origin: " << pose(j.origin) << "\n";
+    os << "          limits: " << limits(j.lower, j.upper) << "\n";
+    os << "          velocity_limit: " << num(j.velocity_limit) << "\n";
+    if (k >= r.links.size()) continue;
+    const Link& l = r.links[k];
+    os << "          link:\n";
+    os << "            name: " << quoted(l.name) << "\n";
+    os << "            mass: " << num(l.mass) << "\n";
+    os << "            com: " << list(l.com) << "\n";
+    os << "            inertia: " << matrix(l.inertia) << "\n";
+    os << "            volumes:" << (l.volumes.empty() ? " []" : "") << "\n";
+    for (const Ellipsoid& e : l.volumes)
+      writeEllipsoid(os, e, "                ", "              - ");
+  }
+  os << "      ee: " << pose(r.ee) << "\n";
+  os << "      task: " << taskList(r.task.empty() ? object_task : r.task) << "\n";
+  os << "      arm_joints: [";
+  for (std::size_t k = 0; k < r.arm_joints.size(); ++k) {
+    const int a = r.arm_joints[k];
+    os << (k ? ", " : "")
+       << (a >= 0 && a < r.nq() ? quoted(r.joints[static_cast<std::size_t>(a)].name)
+                                : std::to_string(a));
+  }
+  os << "]\n";
+  os << "      arm_speed_limit: " << num(r.arm_speed_limit) << "\n";
+  os << "      nullspace_damping: " << num(r.nullspace_damping) << "\n";
+  os << "      nullspace_stiffness: " << num(r.nullspace_stiffness) << "\n";
+  os << "      passive_damping: " << num(r.passive_damping) << "\n";
+}
+
+// the robot of one agent: a preset by its parameters, a chain in full
+void writeRobot(std::ostringstream& os, const AgentSpec& a,
+                const std::vector<TaskComponent>& task) {
+  if (a.type == RobotType::kPlanarMobileManipulator) {
+    const PlanarMobileManipulatorParams& p = a.planar;
+    os << "      type: planar_mobile_manipulator\n";
+    os << "      h: " << num(p.h) << "\n";
+    os << "      l1: " << num(p.l1) << "\n";
+    os << "      l2: " << num(p.l2) << "\n";
+    os << "      base_mass: " << num(p.base_mass) << "\n";
+    os << "      link_mass: " << num(p.link_mass) << "\n";
+    os << "      link_radius: " << num(p.link_radius) << "\n";
+    os << "      base_size: " << list(p.base_size) << "\n";
+    os << "      base_volume: " << list(p.base_volume) << "\n";
+    os << "      link_volume_radius: " << num(p.link_volume_radius) << "\n";
+    os << "      a1_limits: " << limits(p.a1_lower, p.a1_upper) << "\n";
+    os << "      a2_limits: " << limits(p.a2_lower, p.a2_upper) << "\n";
+    os << "      base_speed_limit: " << num(p.base_speed_limit) << "\n";
+    os << "      arm_speed_limit: " << num(p.arm_speed_limit) << "\n";
+  } else if (a.type == RobotType::kFloatingBaseManipulator) {
+    const FloatingBaseManipulatorParams& p = a.floating;
+    os << "      type: floating_base_manipulator\n";
+    os << "      base_mass: " << num(p.base_mass) << "\n";
+    os << "      base_inertia: " << matrix(p.base_inertia) << "\n";
+    os << "      base_volume: " << list(p.base_volume) << "\n";
+    os << "      link_radius: " << num(p.link_radius) << "\n";
+    os << "      theta_limit: " << num(p.theta_limit) << "\n";
+    os << "      arm_speed_limit: " << num(p.arm_speed_limit) << "\n";
+    os << "      nullspace_damping: " << num(p.nullspace_damping) << "\n";
+    os << "      nullspace_stiffness: " << num(p.nullspace_stiffness) << "\n";
+    os << "      arm:" << (p.arm.empty() ? " []" : "") << "\n";
+    for (const ArmJointSpec& j : p.arm) {
+      os << "        - axis: " << list(j.axis) << "\n";
+      os << "          origin: {p: " << list(j.origin.p) << ", R: " << matrix(j.origin.R) << "}\n";
+      os << "          length: " << num(j.length) << "\n";
+      os << "          mass: " << num(j.mass) << "\n";
+      os << "          limits: " << limits(j.lower, j.upper) << "\n";
+    }
+  } else {
+    writeChain(os, a.chain, task);
+  }
+}
+
+// `a` with its robot written as a chain
+AgentSpec expanded(const AgentSpec& a) {
+  ProblemSpec one;
+  one.agents = {a};
+  expandRobotPresets(one);
+  return one.agents.front();
+}
+
 }  // namespace
 
 std::string evaluateScenarioNumber(const std::string& text, double& value) {
@@ -907,9 +1135,8 @@ Scenario loadScenarioFile(const std::string& path) {
   return loadScenarioString(readScenarioText(path), path);
 }
 
-std::string scenarioToYaml(const Scenario& sc) {
+std::string scenarioToYaml(const Scenario& sc, const YamlOptions& opts) {
   const ScenarioSpec& s = sc.spec();
-  static const char* task_names[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
   std::ostringstream os;
   os << "# effective scenario: every field written, defaults filled in\n";
   os << "name: " << quoted(s.name) << "\n";
@@ -926,10 +1153,7 @@ std::string scenarioToYaml(const Scenario& sc) {
   os << "  inertia: " << matrix(o.inertia) << "\n";
   os << "  volume:\n";
   writeEllipsoid(os, o.volume, "    ", "    ");
-  os << "  task: [";
-  for (std::size_t k = 0; k < o.task.size(); ++k)
-    os << (k ? ", " : "") << task_names[static_cast<int>(o.task[k])];
-  os << "]\n";
+  os << "  task: " << taskList(o.task) << "\n";
   os << "  start: " << list(o.start) << "\n";
   os << "  goal: " << list(o.goal) << "\n";
   os << "agents:\n";
@@ -937,43 +1161,7 @@ std::string scenarioToYaml(const Scenario& sc) {
     const AgentSpec& a = s.agents[i];
     os << "  - name: " << quoted(a.name) << "\n";
     os << "    robot:\n";
-    if (a.type == RobotType::kPlanarMobileManipulator) {
-      const PlanarMobileManipulatorParams& p = a.planar;
-      os << "      type: planar_mobile_manipulator\n";
-      os << "      h: " << num(p.h) << "\n";
-      os << "      l1: " << num(p.l1) << "\n";
-      os << "      l2: " << num(p.l2) << "\n";
-      os << "      base_mass: " << num(p.base_mass) << "\n";
-      os << "      link_mass: " << num(p.link_mass) << "\n";
-      os << "      link_radius: " << num(p.link_radius) << "\n";
-      os << "      base_size: " << list(p.base_size) << "\n";
-      os << "      base_volume: " << list(p.base_volume) << "\n";
-      os << "      link_volume_radius: " << num(p.link_volume_radius) << "\n";
-      os << "      a1_limits: " << limits(p.a1_lower, p.a1_upper) << "\n";
-      os << "      a2_limits: " << limits(p.a2_lower, p.a2_upper) << "\n";
-      os << "      base_speed_limit: " << num(p.base_speed_limit) << "\n";
-      os << "      arm_speed_limit: " << num(p.arm_speed_limit) << "\n";
-    } else {
-      const FloatingBaseManipulatorParams& p = a.floating;
-      os << "      type: floating_base_manipulator\n";
-      os << "      base_mass: " << num(p.base_mass) << "\n";
-      os << "      base_inertia: " << matrix(p.base_inertia) << "\n";
-      os << "      base_volume: " << list(p.base_volume) << "\n";
-      os << "      link_radius: " << num(p.link_radius) << "\n";
-      os << "      theta_limit: " << num(p.theta_limit) << "\n";
-      os << "      arm_speed_limit: " << num(p.arm_speed_limit) << "\n";
-      os << "      nullspace_damping: " << num(p.nullspace_damping) << "\n";
-      os << "      nullspace_stiffness: " << num(p.nullspace_stiffness) << "\n";
-      os << "      arm:" << (p.arm.empty() ? " []" : "") << "\n";
-      for (const ArmJointSpec& j : p.arm) {
-        os << "        - axis: " << list(j.axis) << "\n";
-        os << "          origin: {p: " << list(j.origin.p) << ", R: " << matrix(j.origin.R)
-           << "}\n";
-        os << "          length: " << num(j.length) << "\n";
-        os << "          mass: " << num(j.mass) << "\n";
-        os << "          limits: " << limits(j.lower, j.upper) << "\n";
-      }
-    }
+    writeRobot(os, opts.expand_robots ? expanded(a) : a, o.task);
     const Grasp& g = sc.team().grasps[i];  // the effective (possibly derived) grasp
     os << "    grasp:\n";
     os << "      p_EO: " << list(g.p_EO) << "\n";

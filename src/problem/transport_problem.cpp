@@ -30,16 +30,32 @@ void shrink(double& lower, double& upper, double eps) {
   if (std::isfinite(upper)) upper -= eps;
 }
 
-RobotModel buildRobot(const AgentSpec& a, double joint_eps) {
+// the robot of agent `a`: a preset through its factory (arm joint limits shrunk by joint_eps),
+// a chain as given (its arm joints' limits shrunk the same way), named after the agent, with the
+// object's task when it gives none; validated (std::invalid_argument naming the field)
+RobotModel buildRobot(const AgentSpec& a, double joint_eps,
+                      const std::vector<TaskComponent>& task) {
   if (a.type == RobotType::kPlanarMobileManipulator) {
     PlanarMobileManipulatorParams p = a.planar;
     shrink(p.a1_lower, p.a1_upper, joint_eps);
     shrink(p.a2_lower, p.a2_upper, joint_eps);
     return makePlanarMobileManipulator(a.name, p);
   }
-  FloatingBaseManipulatorParams p = a.floating;
-  for (ArmJointSpec& j : p.arm) shrink(j.lower, j.upper, joint_eps);
-  return makeFloatingBaseManipulator(a.name, p);
+  if (a.type == RobotType::kFloatingBaseManipulator) {
+    FloatingBaseManipulatorParams p = a.floating;
+    for (ArmJointSpec& j : p.arm) shrink(j.lower, j.upper, joint_eps);
+    return makeFloatingBaseManipulator(a.name, p);
+  }
+  RobotModel r = a.chain;
+  r.name = a.name;
+  if (r.task.empty()) r.task = task;
+  for (int k : r.arm_joints)
+    if (k >= 0 && k < r.nq()) {
+      Joint& j = r.joints[static_cast<std::size_t>(k)];
+      shrink(j.lower, j.upper, joint_eps);
+    }
+  r.validate();
+  return r;
 }
 
 void objectPose(const ObjectModel& obj, const VecT<double>& x_O, Eigen::Vector3d& p_O,
@@ -116,13 +132,14 @@ void buildTeam(const SpecChecker& ck, const ProblemSpec& spec, const ObjectModel
         ck.fail(ap + ".name", "'" + a.name + "' is also the name of " + agentPath(j));
     RobotModel r;
     try {
-      r = buildRobot(a, spec.joint_eps);
+      r = buildRobot(a, spec.joint_eps, obj.task);
     } catch (const std::invalid_argument& e) {
       ck.fail(ap + ".robot", e.what());
     }
     r.gravity = spec.gravity;
     if (r.task != obj.task)
-      ck.fail(ap + ".robot.type", "the robot's task space differs from object.task");
+      ck.fail(ap + (a.type == RobotType::kChain ? ".robot.task" : ".robot.type"),
+              "the robot's task space differs from object.task");
     if (a.u_max.size() != m)
       ck.fail(ap + ".limits.u_max", std::to_string(m) + " entries expected (or one scalar), got " +
                                         std::to_string(a.u_max.size()));
@@ -279,10 +296,132 @@ void checkStart(const SpecChecker& ck, const ProblemSpec& spec, const ObjectMode
     }
 }
 
+void checkPlanarRanges(const SpecChecker& ck, const std::string& rp,
+                       const PlanarMobileManipulatorParams& p) {
+  ck.range(rp + ".h", p.h, kMinLength, kMaxLength, "m");
+  ck.range(rp + ".l1", p.l1, kMinLength, kMaxLength, "m");
+  ck.range(rp + ".l2", p.l2, kMinLength, kMaxLength, "m");
+  ck.range(rp + ".base_mass", p.base_mass, kMinMass, kMaxMass, "kg");
+  ck.range(rp + ".link_mass", p.link_mass, kMinMass, kMaxMass, "kg");
+  ck.range(rp + ".link_radius", p.link_radius, kMinLength, kMaxLength, "m");
+  ck.range(rp + ".link_volume_radius", p.link_volume_radius, kMinLength, kMaxLength, "m");
+  ck.range(rp + ".base_size", Eigen::VectorXd(p.base_size), kMinLength, kMaxLength, "m");
+  ck.range(rp + ".base_volume", Eigen::VectorXd(p.base_volume), kMinLength, kMaxLength, "m");
+  ck.jointLimits(rp + ".a1_limits", p.a1_lower, p.a1_upper);
+  ck.jointLimits(rp + ".a2_limits", p.a2_lower, p.a2_upper);
+  ck.rangeOrInf(rp + ".base_speed_limit", p.base_speed_limit, kMinSpeed, kMaxSpeed);
+  ck.rangeOrInf(rp + ".arm_speed_limit", p.arm_speed_limit, kMinSpeed, kMaxSpeed);
+}
+
+void checkFloatingRanges(const SpecChecker& ck, const std::string& rp,
+                         const FloatingBaseManipulatorParams& p) {
+  const double pi = 3.14159265358979323846;
+  ck.range(rp + ".base_mass", p.base_mass, kMinMass, kMaxMass, "kg");
+  ck.inertia(rp + ".base_inertia", p.base_inertia);
+  ck.range(rp + ".base_volume", Eigen::VectorXd(p.base_volume), kMinLength, kMaxLength, "m");
+  ck.range(rp + ".link_radius", p.link_radius, kMinLength, kMaxLength, "m");
+  if (!(p.theta_limit > 0.0 && p.theta_limit < pi / 2))
+    ck.fail(rp + ".theta_limit",
+            "value in (0, pi/2) rad expected (pi/2 is the Euler-angle singularity), got " +
+                SpecChecker::str(p.theta_limit));
+  ck.rangeOrInf(rp + ".arm_speed_limit", p.arm_speed_limit, kMinSpeed, kMaxSpeed);
+  ck.range(rp + ".nullspace_damping", p.nullspace_damping, 0.0, kMaxNullspaceDamping, "1/s");
+  ck.range(rp + ".nullspace_stiffness", p.nullspace_stiffness, 0.0, kMaxNullspaceDamping, "1/s^2");
+  if (p.arm.size() > static_cast<std::size_t>(kMaxJoints - 6))
+    ck.fail(rp + ".arm", "at most " + std::to_string(kMaxJoints - 6) +
+                             " arm joints expected (kMaxJoints = " + std::to_string(kMaxJoints) +
+                             " with the 6-DOF base), got " + std::to_string(p.arm.size()));
+  for (std::size_t k = 0; k < p.arm.size(); ++k) {
+    const ArmJointSpec& j = p.arm[k];
+    const std::string jp = rp + ".arm[" + std::to_string(k) + "]";
+    if (!j.axis.allFinite() || !(j.axis.norm() > 1e-9) || j.axis.norm() > 1e9)
+      ck.fail(jp + ".axis", "finite non-zero vector expected");
+    ck.range(jp + ".origin.p", Eigen::VectorXd(j.origin.p), -kMaxLength, kMaxLength, "m");
+    ck.range(jp + ".length", j.length, kMinLength, kMaxLength, "m");
+    ck.range(jp + ".mass", j.mass, kMinMass, kMaxMass, "kg");
+    ck.jointLimits(jp + ".limits", j.lower, j.upper);
+  }
+}
+
+// the ranges of a chain's link at path `lp` (mass 0: a massless link, zero inertia)
+void checkLinkRanges(const SpecChecker& ck, const std::string& lp, const Link& l) {
+  if (l.mass != 0.0) ck.range(lp + ".mass", l.mass, kMinMass, kMaxMass, "kg (or 0: massless)");
+  ck.range(lp + ".com", Eigen::VectorXd(l.com), -kMaxLength, kMaxLength, "m");
+  if (l.mass != 0.0)
+    ck.inertia(lp + ".inertia", l.inertia);
+  else if (!l.inertia.isZero(0.0))
+    ck.fail(lp + ".inertia", "zero inertia expected for a massless link (mass 0)");
+  for (std::size_t e = 0; e < l.volumes.size(); ++e) {
+    const std::string vp = lp + ".volumes[" + std::to_string(e) + "]";
+    ck.range(vp + ".center", Eigen::VectorXd(l.volumes[e].center), -kMaxLength, kMaxLength, "m");
+    ck.range(vp + ".semi_axes", Eigen::VectorXd(l.volumes[e].semi_axes), kMinLength, kMaxLength,
+             "m");
+  }
+}
+
+// the ranges and counts of a chain description at path `rp` (agents[i].robot); its consistency
+// (unit axes, rotations, the task rows) is RobotModel::validate's
+void checkChainRanges(const SpecChecker& ck, const std::string& rp, const RobotModel& c) {
+  if (c.joints.empty() || c.joints.size() > static_cast<std::size_t>(kMaxJoints))
+    ck.fail(rp + ".joints", "between 1 and " + std::to_string(kMaxJoints) +
+                                " joints expected (kMaxJoints), got " +
+                                std::to_string(c.joints.size()));
+  if (c.links.size() != c.joints.size())
+    ck.fail(rp + ".joints", "one link per joint expected (" + std::to_string(c.joints.size()) +
+                                " joints, " + std::to_string(c.links.size()) + " links)");
+  int volumes = 0;
+  for (std::size_t k = 0; k < c.joints.size(); ++k) {
+    const Joint& j = c.joints[k];
+    const std::string jp = rp + ".joints[" + std::to_string(k) + "]";
+    ck.range(jp + ".origin.p", Eigen::VectorXd(j.origin.p), -kMaxLength, kMaxLength, "m");
+    ck.jointLimits(jp + ".limits", j.lower, j.upper);
+    ck.rangeOrInf(jp + ".velocity_limit", j.velocity_limit, kMinSpeed, kMaxSpeed);
+    checkLinkRanges(ck, jp + ".link", c.links[k]);
+    volumes += static_cast<int>(c.links[k].volumes.size());
+  }
+  if (volumes > kMaxVolumes)
+    ck.fail(rp + ".joints", "at most " + std::to_string(kMaxVolumes) +
+                                " link volumes in all expected, got " + std::to_string(volumes));
+  ck.range(rp + ".ee.p", Eigen::VectorXd(c.ee.p), -kMaxLength, kMaxLength, "m");
+  for (std::size_t k = 0; k < c.arm_joints.size(); ++k) {
+    const int a = c.arm_joints[k];
+    const std::string p = rp + ".arm_joints[" + std::to_string(k) + "]";
+    if (a < 0 || a >= c.nq())
+      ck.fail(p, "joint index in [0, " + std::to_string(c.nq()) + ") expected, got " +
+                     std::to_string(a));
+    for (std::size_t l = 0; l < k; ++l)
+      if (c.arm_joints[l] == a) ck.fail(p, "joint listed twice");
+  }
+  ck.rangeOrInf(rp + ".arm_speed_limit", c.arm_speed_limit, kMinSpeed, kMaxSpeed);
+  ck.range(rp + ".nullspace_damping", c.nullspace_damping, 0.0, kMaxNullspaceDamping, "1/s");
+  ck.range(rp + ".nullspace_stiffness", c.nullspace_stiffness, 0.0, kMaxNullspaceDamping, "1/s^2");
+  ck.range(rp + ".passive_damping", c.passive_damping, 0.0, kMaxPassiveDamping, "N m s/rad");
+}
+
 }  // namespace
 
 std::string agentPath(std::size_t i) {
   return "agents[" + std::to_string(i) + "]";
+}
+
+RobotModel robotChainOf(const AgentSpec& a) {
+  switch (a.type) {
+    case RobotType::kPlanarMobileManipulator:
+      return makePlanarMobileManipulator(a.name, a.planar);
+    case RobotType::kFloatingBaseManipulator:
+      return makeFloatingBaseManipulator(a.name, a.floating);
+    case RobotType::kChain:
+      break;
+  }
+  return a.chain;
+}
+
+void expandRobotPresets(ProblemSpec& spec) {
+  for (AgentSpec& a : spec.agents) {
+    if (a.type == RobotType::kChain) continue;
+    a.chain = robotChainOf(a);
+    a.type = RobotType::kChain;
+  }
 }
 
 int countVolumes(const RobotModel& r) {
@@ -324,51 +463,12 @@ void checkProblemRanges(const SpecChecker& ck, const ProblemSpec& spec) {
        ++i) {
     const AgentSpec& a = spec.agents[i];
     const std::string rp = agentPath(i) + ".robot";
-    if (a.type == RobotType::kPlanarMobileManipulator) {
-      const PlanarMobileManipulatorParams& p = a.planar;
-      ck.range(rp + ".h", p.h, kMinLength, kMaxLength, "m");
-      ck.range(rp + ".l1", p.l1, kMinLength, kMaxLength, "m");
-      ck.range(rp + ".l2", p.l2, kMinLength, kMaxLength, "m");
-      ck.range(rp + ".base_mass", p.base_mass, kMinMass, kMaxMass, "kg");
-      ck.range(rp + ".link_mass", p.link_mass, kMinMass, kMaxMass, "kg");
-      ck.range(rp + ".link_radius", p.link_radius, kMinLength, kMaxLength, "m");
-      ck.range(rp + ".link_volume_radius", p.link_volume_radius, kMinLength, kMaxLength, "m");
-      ck.range(rp + ".base_size", Eigen::VectorXd(p.base_size), kMinLength, kMaxLength, "m");
-      ck.range(rp + ".base_volume", Eigen::VectorXd(p.base_volume), kMinLength, kMaxLength, "m");
-      ck.jointLimits(rp + ".a1_limits", p.a1_lower, p.a1_upper);
-      ck.jointLimits(rp + ".a2_limits", p.a2_lower, p.a2_upper);
-      ck.rangeOrInf(rp + ".base_speed_limit", p.base_speed_limit, kMinSpeed, kMaxSpeed);
-      ck.rangeOrInf(rp + ".arm_speed_limit", p.arm_speed_limit, kMinSpeed, kMaxSpeed);
-    } else {
-      const FloatingBaseManipulatorParams& p = a.floating;
-      ck.range(rp + ".base_mass", p.base_mass, kMinMass, kMaxMass, "kg");
-      ck.inertia(rp + ".base_inertia", p.base_inertia);
-      ck.range(rp + ".base_volume", Eigen::VectorXd(p.base_volume), kMinLength, kMaxLength, "m");
-      ck.range(rp + ".link_radius", p.link_radius, kMinLength, kMaxLength, "m");
-      if (!(p.theta_limit > 0.0 && p.theta_limit < pi / 2))
-        ck.fail(rp + ".theta_limit",
-                "value in (0, pi/2) rad expected (pi/2 is the Euler-angle singularity), got " +
-                    SpecChecker::str(p.theta_limit));
-      ck.rangeOrInf(rp + ".arm_speed_limit", p.arm_speed_limit, kMinSpeed, kMaxSpeed);
-      ck.range(rp + ".nullspace_damping", p.nullspace_damping, 0.0, kMaxNullspaceDamping, "1/s");
-      ck.range(rp + ".nullspace_stiffness", p.nullspace_stiffness, 0.0, kMaxNullspaceDamping,
-               "1/s^2");
-      if (p.arm.size() > static_cast<std::size_t>(kMaxJoints - 6))
-        ck.fail(rp + ".arm",
-                "at most " + std::to_string(kMaxJoints - 6) +
-                    " arm joints expected (kMaxJoints = " + std::to_string(kMaxJoints) +
-                    " with the 6-DOF base), got " + std::to_string(p.arm.size()));
-      for (std::size_t k = 0; k < p.arm.size(); ++k) {
-        const ArmJointSpec& j = p.arm[k];
-        const std::string jp = rp + ".arm[" + std::to_string(k) + "]";
-        if (!j.axis.allFinite() || !(j.axis.norm() > 1e-9) || j.axis.norm() > 1e9)
-          ck.fail(jp + ".axis", "finite non-zero vector expected");
-        ck.range(jp + ".origin.p", Eigen::VectorXd(j.origin.p), -kMaxLength, kMaxLength, "m");
-        ck.range(jp + ".length", j.length, kMinLength, kMaxLength, "m");
-        ck.range(jp + ".mass", j.mass, kMinMass, kMaxMass, "kg");
-        ck.jointLimits(jp + ".limits", j.lower, j.upper);
-      }
-    }
+    if (a.type == RobotType::kPlanarMobileManipulator)
+      checkPlanarRanges(ck, rp, a.planar);
+    else if (a.type == RobotType::kFloatingBaseManipulator)
+      checkFloatingRanges(ck, rp, a.floating);
+    else
+      checkChainRanges(ck, rp, a.chain);
     const std::string ap = agentPath(i);
     if (a.grasp)
       ck.range(ap + ".grasp.p_EO", Eigen::VectorXd(a.grasp->p_EO), -kMaxLength, kMaxLength, "m");

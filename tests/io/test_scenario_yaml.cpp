@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "../robot_compare.hpp"
 #include "cotrans/model/paper_example.hpp"
 
 namespace cotrans {
@@ -125,46 +126,8 @@ ScenarioValues codedPaperScenario() {
 }
 
 // exact equality of every number: the file must reproduce the coded values bit for bit
-void expectSameEllipsoid(const Ellipsoid& a, const Ellipsoid& b, const std::string& what) {
-  EXPECT_EQ(a.center, b.center) << what;
-  EXPECT_EQ(a.semi_axes, b.semi_axes) << what;
-  EXPECT_EQ(a.R, b.R) << what;
-}
-
-void expectSameRobot(const RobotModel& a, const RobotModel& b) {
-  EXPECT_EQ(a.name, b.name);
-  ASSERT_EQ(a.joints.size(), b.joints.size()) << a.name;
-  for (std::size_t k = 0; k < a.joints.size(); ++k) {
-    const Joint &ja = a.joints[k], &jb = b.joints[k];
-    const std::string w = a.name + " joint " + ja.name;
-    EXPECT_EQ(ja.name, jb.name) << w;
-    EXPECT_EQ(ja.type, jb.type) << w;
-    EXPECT_EQ(ja.axis, jb.axis) << w;
-    EXPECT_EQ(ja.origin.p, jb.origin.p) << w;
-    EXPECT_EQ(ja.origin.R, jb.origin.R) << w;
-    EXPECT_EQ(ja.lower, jb.lower) << w;
-    EXPECT_EQ(ja.upper, jb.upper) << w;
-    EXPECT_EQ(ja.velocity_limit, jb.velocity_limit) << w;
-  }
-  ASSERT_EQ(a.links.size(), b.links.size()) << a.name;
-  for (std::size_t k = 0; k < a.links.size(); ++k) {
-    const Link &la = a.links[k], &lb = b.links[k];
-    const std::string w = a.name + " link " + la.name;
-    EXPECT_EQ(la.name, lb.name) << w;
-    EXPECT_EQ(la.mass, lb.mass) << w;
-    EXPECT_EQ(la.com, lb.com) << w;
-    EXPECT_EQ(la.inertia, lb.inertia) << w;
-    ASSERT_EQ(la.volumes.size(), lb.volumes.size()) << w;
-    for (std::size_t v = 0; v < la.volumes.size(); ++v)
-      expectSameEllipsoid(la.volumes[v], lb.volumes[v], w);
-  }
-  EXPECT_EQ(a.ee.p, b.ee.p);
-  EXPECT_EQ(a.ee.R, b.ee.R);
-  EXPECT_EQ(a.task, b.task);
-  EXPECT_EQ(a.gravity, b.gravity);
-  EXPECT_EQ(a.arm_joints, b.arm_joints);
-  EXPECT_EQ(a.arm_speed_limit, b.arm_speed_limit);
-}
+using test::expectSameEllipsoid;
+using test::expectSameRobot;
 
 void expectSameObject(const ObjectModel& a, const ObjectModel& b) {
   EXPECT_EQ(a.name, b.name);
@@ -265,7 +228,8 @@ TEST(ScenarioYaml, BuiltInPaperScenarioIsTheShippedFile) {
 }
 
 TEST(ScenarioYaml, EffectiveYamlRoundTripsEveryShippedScenario) {
-  for (const char* f : {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml", "aerial.yaml"}) {
+  for (const char* f :
+       {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml", "aerial.yaml", "chain_arms.yaml"}) {
     SCOPED_TRACE(f);
     const Scenario a = loadScenarioFile(kDir + f);
     const std::string y = scenarioToYaml(a);
@@ -350,7 +314,8 @@ TEST(ScenarioYaml, WrongTypeIsNamed) {
   expectError(n, "agents[0].q", "list of numbers expected");
   n = paperNode();
   n["agents"][1]["robot"]["type"] = "hexapod";
-  expectError(n, "agents[1].robot.type", "planar_mobile_manipulator or floating_base_manipulator");
+  expectError(n, "agents[1].robot.type",
+              "planar_mobile_manipulator, floating_base_manipulator or chain");
   n = paperNode();
   n["controller"]["terminal"] = "maybe";
   expectError(n, "controller.terminal", "hard, soft or off");
@@ -857,6 +822,127 @@ TEST(ScenarioYaml, FloatingBaseRangesAreChecked) {
   for (int k = 0; k < 7; ++k) arm.push_back(YAML::Load("{axis: [0, 0, 1], length: 0.2}"));
   n["agents"][0]["robot"]["arm"] = arm;
   expectError(n, "agents[0].robot.arm", "at most 6 arm joints");
+}
+
+// ---- robots as chains (type: chain) ----
+
+// a chain robot is written in full and read back to the same scenario and the same text
+TEST(ScenarioYaml, ChainRobotRoundTrips) {
+  const Scenario a = loadScenarioFile(kDir + "chain_arms.yaml");
+  for (const AgentSpec& ag : a.spec().agents) EXPECT_EQ(ag.type, RobotType::kChain) << ag.name;
+  const std::string y = scenarioToYaml(a);
+  EXPECT_NE(y.find("type: chain"), std::string::npos);
+  const Scenario b = loadScenarioString(y, "effective.yaml");
+  expectSameScenario(a, b);
+  EXPECT_EQ(scenarioToYaml(b), y);
+}
+
+// the presets are shortcuts of the chain description: the paper's and the aerial team written
+// as chains build the same robots (every field), grasps, start and settings
+TEST(ScenarioYaml, PresetsExpandedToChainsBuildTheSameScenario) {
+  for (const char* f : {"paper.yaml", "aerial.yaml", "four_agents.yaml"}) {
+    SCOPED_TRACE(f);
+    const Scenario a = loadScenarioFile(kDir + f);
+    const std::string y = scenarioToYaml(a, YamlOptions{.expand_robots = true});
+    EXPECT_EQ(y.find("planar_mobile_manipulator"), std::string::npos);
+    EXPECT_EQ(y.find("floating_base_manipulator"), std::string::npos);
+    const Scenario b = loadScenarioString(y, "expanded.yaml");
+    for (const AgentSpec& ag : b.spec().agents) EXPECT_EQ(ag.type, RobotType::kChain) << ag.name;
+    expectSameScenario(a, b);
+    // expanding twice changes nothing
+    EXPECT_EQ(scenarioToYaml(b, YamlOptions{.expand_robots = true}), y);
+    EXPECT_EQ(scenarioToYaml(b), y);
+  }
+}
+
+// the shipped chain example is the paper team written as chains by hand
+TEST(ScenarioYaml, ShippedChainExampleIsThePaperTeam) {
+  const Scenario paper = paperScenario();
+  const Scenario chains = loadScenarioFile(kDir + "chain_arms.yaml");
+  ASSERT_EQ(chains.team().agents(), paper.team().agents());
+  for (std::size_t i = 0; i < paper.team().robots.size(); ++i) {
+    expectSameRobot(chains.team().robots[i], paper.team().robots[i]);
+    EXPECT_EQ(chains.q0()[i], paper.q0()[i]) << i;
+  }
+}
+
+YAML::Node chainNode() {
+  return YAML::Load(scenarioToYaml(paperScenario(), YamlOptions{.expand_robots = true}));
+}
+
+TEST(ScenarioYaml, ExpandedPaperNodeLoads) {
+  EXPECT_EQ(errorOf(chainNode()), "");
+}
+
+TEST(ScenarioYaml, BadChainFieldsAreNamed) {
+  const std::string r0 = "agents[0].robot";
+  YAML::Node n = chainNode();
+  n["agents"][0]["robot"]["joints"][2]["type"] = "helical";
+  expectError(n, r0 + ".joints[2].type", "revolute or prismatic expected");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][2]["axis"] = YAML::Load("[0, 1, 1]");
+  expectError(n, r0 + ".joints[2].axis", "unit vector expected");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][1]["link"]["mass"] = -2.0;
+  expectError(n, r0 + ".joints[1].link.mass", "non-negative number expected");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][1]["link"]["inertia"] = YAML::Load("[0.1, 0.1, 0.3]");
+  expectError(n, r0 + ".joints[1].link.inertia", "triangle inequality");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][1]["link"]["inertia"] =
+      YAML::Load("[[0.1, 0.05, 0], [0, 0.1, 0], [0, 0, 0.1]]");
+  expectError(n, r0 + ".joints[1].link.inertia", "symmetric");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][0]["link"]["inertia"] = YAML::Load("[0.1, 0.1, 0.1]");
+  expectError(n, r0 + ".joints[0].link.inertia", "massless link");
+  n = chainNode();
+  n["agents"][1]["robot"].remove("ee");
+  expectError(n, "agents[1].robot.ee", "missing required field");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][3]["lenght"] = 1.0;
+  expectError(n, r0 + ".joints[3].lenght", "unknown field");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][3]["name"] = "a1";
+  expectError(n, r0 + ".joints[3].name", "also the name of joints[2]");
+  n = chainNode();
+  n["agents"][0]["robot"]["arm_joints"] = YAML::Load("[a1, a3]");
+  expectError(n, r0 + ".arm_joints[1]", "the name of a joint");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][2]["velocity_limit"] = 0.0;
+  expectError(n, r0 + ".joints[2].velocity_limit", "positive number expected");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][2]["limits"] = YAML::Load("[1, -1]");
+  expectError(n, r0 + ".joints[2].limits", "lower < upper");
+  n = chainNode();
+  n["agents"][0]["robot"]["joints"][3]["link"]["volumes"][0]["semi_axes"] =
+      YAML::Load("[0.1, 0, 0.6]");
+  expectError(n, r0 + ".joints[3].link.volumes[0].semi_axes[1]", "positive semi-axis");
+}
+
+TEST(ScenarioYaml, ChainJointCountIsBoundedByMaxJoints) {
+  YAML::Node n = chainNode();
+  YAML::Node joints = n["agents"][0]["robot"]["joints"];
+  for (int k = 0; joints.size() <= static_cast<std::size_t>(kMaxJoints); ++k) {
+    YAML::Node j = YAML::Clone(joints[3]);
+    j["name"] = "extra" + std::to_string(k);
+    joints.push_back(j);
+  }
+  expectError(n, "agents[0].robot.joints", "at most " + std::to_string(kMaxJoints) + " joints");
+}
+
+// the rows of [v; omega] a chain moves in must be in its task; a task other than the object's
+// is named too
+TEST(ScenarioYaml, ChainTaskIsCheckedAgainstItsMotionAndTheObject) {
+  YAML::Node n = chainNode();
+  n["agents"][2]["robot"]["task"] = YAML::Load("[vx, vy, vz]");
+  expectError(n, "agents[2].robot", "task: component 3 of [v; omega] is left out");
+  n = chainNode();
+  n["agents"][2]["robot"]["task"] = YAML::Load("[vx, vy, vz, wx, wy]");
+  expectError(n, "agents[2].robot.task", "differs from object.task");
+  // no task: the object's
+  n = chainNode();
+  n["agents"][2]["robot"].remove("task");
+  EXPECT_EQ(errorOf(n), "");
 }
 
 // every input in tests/data/fuzz-regressions (the fuzzers' and the issues' crashers) is rejected

@@ -21,10 +21,17 @@ Scenario loadScenarioString(const std::string& yaml, const std::string& source_n
 /// Only the parsing step: the description, with every default filled in, not yet validated.
 ScenarioSpec parseScenarioSpec(const std::string& yaml, const std::string& source_name);
 
+/// How scenarioToYaml writes a scenario.
+struct YamlOptions {
+  /// Write every preset robot (planar_mobile_manipulator, floating_base_manipulator) as the
+  /// `type: chain` description it stands for (expandRobotPresets): the same robots, as data.
+  bool expand_robots = false;
+};
+
 /// The effective scenario as YAML: every field written, defaults filled in, the derived grasps
 /// and start configurations written out, numbers in shortest round-trip form. Loading the text
 /// again gives the same scenario.
-std::string scenarioToYaml(const Scenario& scenario);
+std::string scenarioToYaml(const Scenario& scenario, const YamlOptions& options = {});
 
 /// The paper's Section 5 example with our documented choices (docs/model.md): the shipped
 /// scenarios/paper.yaml, embedded at build time.

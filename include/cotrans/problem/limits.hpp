@@ -30,7 +30,8 @@ inline constexpr double kMaxPosition = 1e3;                 ///< m (rad), poses,
 inline constexpr double kMaxJointLimit = 1e3;               ///< m, rad; finite joint limits
 inline constexpr double kMinSpeed = 1e-6, kMaxSpeed = 1e3;  ///< speed limits
 inline constexpr double kMaxNullspaceDamping = 1e3;         ///< 1/s, RobotModel::nullspace_damping
-inline constexpr double kMinInput = 1e-6, kMaxInput = 1e6;  ///< u_max (N, N m)
-inline constexpr double kMaxInputRate = 1e9;                ///< du_max (per s)
+inline constexpr double kMaxPassiveDamping = 1e4;  ///< N m s/rad, RobotModel::passive_damping
+inline constexpr double kMinInput = 1e-6, kMaxInput = 1e6;    ///< u_max (N, N m)
+inline constexpr double kMaxInputRate = 1e9;                  ///< du_max (per s)
 inline constexpr double kMinWeight = 1e-6, kMaxWeight = 1e6;  ///< cost weight entries
 }  // namespace cotrans

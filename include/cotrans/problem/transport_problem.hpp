@@ -21,7 +21,9 @@
 
 namespace cotrans {
 
-enum class RobotType { kPlanarMobileManipulator, kFloatingBaseManipulator };
+/// How a scenario describes a robot: one of the two parametric presets, or a serial chain given
+/// in full as data (docs/scenario-format.md, "Robots").
+enum class RobotType { kPlanarMobileManipulator, kFloatingBaseManipulator, kChain };
 
 /// The transported object as described in a scenario file.
 struct ObjectSpec {
@@ -41,9 +43,14 @@ struct AgentSpec {
   RobotType type = RobotType::kPlanarMobileManipulator;
   PlanarMobileManipulatorParams planar;    ///< used when type is planar
   FloatingBaseManipulatorParams floating;  ///< used when type is floating base
-  std::optional<Grasp> grasp;              ///< none: derived from q and object.start
-  double load_share = 0.0;                 ///< c_i
-  Eigen::VectorXd u_max;                   ///< |u_j| bound per task row (dim m)
+  /// Used when type is chain: the robot as data (joints, links, ee, task, arm joints, gains).
+  /// Its name and gravity are set when the problem is built (the agent's name, the problem's
+  /// gravity), an empty task is the object's, and the finite limits of its arm joints shrink
+  /// by epsilons.joint as the presets' do.
+  RobotModel chain;
+  std::optional<Grasp> grasp;  ///< none: derived from q and object.start
+  double load_share = 0.0;     ///< c_i
+  Eigen::VectorXd u_max;       ///< |u_j| bound per task row (dim m)
   double du_max = std::numeric_limits<double>::infinity();  ///< |du_j/dt| bound
   std::optional<VecJ<double>> q;  ///< start configuration; none: inverse kinematics
 };
@@ -109,6 +116,14 @@ void checkProblemRanges(const SpecChecker& ck, const ProblemSpec& spec);
 
 /// "agents[i]", the field path of agent i.
 std::string agentPath(std::size_t i);
+
+/// The robot of agent `a` as a chain description (RobotType::kChain): a preset's is the
+/// RobotModel its factory builds (makePlanarMobileManipulator, makeFloatingBaseManipulator)
+/// from the unshrunk parameters, so building either description gives the same robot.
+RobotModel robotChainOf(const AgentSpec& a);
+
+/// `spec` with every preset robot written as its chain (robotChainOf); chains stay as they are.
+void expandRobotPresets(ProblemSpec& spec);
 
 /// Number of bounding volumes on a robot's links (the order of agentVolumes).
 int countVolumes(const RobotModel& r);

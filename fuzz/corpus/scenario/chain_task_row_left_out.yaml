@@ -1,0 +1,157 @@
+# The paper's team (scenarios/paper.yaml) with its robots written out as serial chains
+# (`type: chain`, docs/scenario-format.md, "Robots"): the same joints, links, masses, inertias,
+# limits and volumes that `type: planar_mobile_manipulator` stands for, given as data. Any
+# serial chain can be described this way; `cotrans check FILE --write-scenario OUT
+# --expand-robots` writes any scenario's presets like this. The run is the paper's, bit for bit.
+# Field reference: docs/scenario-format.md.
+name: chain_arms
+dt: 0.1          # h = 0.1 s (paper)
+horizon: 5       # N = 5 stages, T_p = N h = 0.5 s (paper)
+duration: 60     # 60 s simulated (paper)
+plant_dt: 0.01   # chosen: plant RK4 step and constraint-check grid, 10 per sampling period (docs/plants.md)
+gravity: [0, 0, -9.81]
+
+object:
+  name: plate
+  mass: 0.5                 # chosen
+  size: [1, 0.05, 1]        # chosen: a 1 x 1 x 0.05 m plate; thin along the object's y axis
+  volume:
+    semi_axes: [0.75, 0.1, 0.75]  # chosen: encloses the plate
+  task: [vx, vy, vz, wx]    # x_O = [x, y, z, phi] (paper)
+  start: [0, -(1.5 + sqrt(2)/2), 0.2 + sqrt(2)/2, pi/2]  # [0, -2.2071, 0.9071, pi/2] (paper)
+  goal: [5, -(1.5 + sqrt(2)/2), 0.2 + sqrt(2)/2, pi/2]   # [5, -2.2071, 0.9071, pi/2] (paper)
+
+agents:
+  # q = [x_B, y_B, a1, a2]: two slides carry the base (a massless carriage between them), a
+  # planar 2R arm in the world y-z plane with both axes along world x; the default task is the
+  # object's [vx, vy, vz, wx]
+  - name: agent1
+    robot:
+      type: chain
+      joints:
+        - &x_B
+          name: x_B
+          type: prismatic
+          axis: [1, 0, 0]
+          link: {name: carriage}            # massless: the slides move one base body
+        - &y_B
+          name: y_B
+          type: prismatic
+          axis: [0, 1, 0]
+          link:
+            name: base
+            mass: 2                         # chosen (docs/model.md)
+            com: [0, 0, 0.1]
+            # a 0.4 x 0.6 x 0.2 m box
+            inertia: [2/12 * (0.6*0.6 + 0.2*0.2), 2/12 * (0.4*0.4 + 0.2*0.2), 2/12 * (0.4*0.4 + 0.6*0.6)]
+            volumes:
+              - {center: [0, 0, 0.1], semi_axes: [0.2, 0.3, 0.1]}
+        - name: a1
+          type: revolute
+          axis: [1, 0, 0]
+          origin: {p: [0, 0, 0.2]}          # h = 0.2 above the ground plane
+          limits: [0, pi/2]                 # eps < a11 < pi/2 - eps (paper; epsilons.joint)
+          velocity_limit: 1
+          link: &link1
+            name: link1
+            mass: 0.2                       # chosen: a rod of length 1, radius 0.05
+            com: [0, 0, 0.5]
+            inertia: [0.2 * (3 * 0.05 * 0.05 + 1 * 1) / 12, 0.2 * (3 * 0.05 * 0.05 + 1 * 1) / 12, 0.5 * 0.2 * 0.05 * 0.05]
+            volumes:
+              - {center: [0, 0, 0.5], semi_axes: [0.1, 0.1, 0.6]}
+        - &a2
+          name: a2
+          type: revolute
+          axis: [1, 0, 0]
+          origin: {p: [0, 0, 1]}            # l1 = 1 (paper)
+          limits: [-pi/2, pi/2]             # -pi/2 + eps < a12 < pi/2 - eps (paper)
+          velocity_limit: 1
+          link:
+            name: link2
+            mass: 0.2
+            com: [0, 0, 0.5]
+            inertia: [0.2 * (3 * 0.05 * 0.05 + 1 * 1) / 12, 0.2 * (3 * 0.05 * 0.05 + 1 * 1) / 12, 0.5 * 0.2 * 0.05 * 0.05]
+            volumes:
+              - {center: [0, 0, 0.5], semi_axes: [0.1, 0.1, 0.6]}
+      ee: {p: [0, 0, 1]}                    # l2 = 1 (chosen)
+      arm_joints: [a1, a2]
+      task: [vx, vy, vz]
+      arm_speed_limit: 1                    # ||alpha_dot|| <= 1 (paper)
+    grasp:
+      p_EO: [-0.5, 0, 0.5]               # dx_1 = -0.5, d = 0.5
+      R_EO: {axis: [1, 0, 0], angle: 0}  # eta_1 = 0
+    load_share: 0.3                      # c_1 (paper)
+    limits:
+      u_max: 8.5                         # |u_1j| <= 8.5 (paper)
+      du_max: 40                         # chosen: |du/dt| <= 40 per component
+    q: [0.5, 0, pi/4, pi/4]              # q_1(0) (paper)
+  - name: agent2
+    robot: &mirrored
+      type: chain
+      joints:
+        - *x_B
+        - *y_B
+        - name: a1
+          type: revolute
+          axis: [1, 0, 0]
+          origin: {p: [0, 0, 0.2]}
+          limits: [-pi/2, 0]                # -pi/2 + eps < a21 < -eps (paper)
+          velocity_limit: 1
+          link: *link1
+        - *a2
+      ee: {p: [0, 0, 1]}
+      arm_joints: [a1, a2]
+      arm_speed_limit: 1
+    grasp:
+      p_EO: [0, 0, 0.5]
+      R_EO: {axis: [1, 0, 0], angle: pi}  # eta_2 = pi
+    load_share: 0.5
+    limits: {u_max: 8.5, du_max: 40}
+    q: [0, -(3 + sqrt(2)), -pi/4, -pi/4]  # q_2(0) = [0, -4.4142, -pi/4, -pi/4] (paper)
+  - name: agent3
+    robot: *mirrored                      # erratum: agent 3 mirrors agent 2 (paper.yaml)
+    grasp:
+      p_EO: [0.5, 0, 0.5]
+      R_EO: {axis: [1, 0, 0], angle: pi}
+    load_share: 0.2
+    limits: {u_max: 8.5, du_max: 40}
+    q: [-0.5, -(3 + sqrt(2)), -pi/4, -pi/4]
+
+obstacles:
+  - center: [2.5, -(1.5 + sqrt(2)/2), 1]  # [2.5, -2.2071, 1] (paper)
+    radius: sqrt(0.2)                     # (paper)
+
+weights:
+  Q: 0.5      # Q = 0.5 I_8 (paper)
+  R: 0.5      # R = 0.5 I_4 (paper)
+  P: 0.5      # P = 0.5 I_8 (paper); replaced by the LQR cost-to-go (controller.lqr_terminal_weight)
+  track: 1000 # chosen: followers' weight on [x_O - ref; v_O - ref]
+
+epsilons:
+  terminal: 0.01   # chosen: epsilon_1 of the terminal set
+  det: 0.01        # chosen: |det(J J^T)| >= 0.01
+  joint: 0.05      # chosen: the eps of the joint limits
+  clearance: 0.1   # chosen: sigma >= 0.1 absorbs intersample and tracking errors
+
+controller:
+  terminal: off    # terminal cost only; hard is the paper's terminal set
+  terminal_penalty: 100
+  substeps: 1
+  speed_margin: 0.02   # chosen: speeds within 98% of their bounds at the nodes (intersample overshoot)
+  brake_gain: 5        # chosen: fallback u = u_g - 5 v_O (agent/fallback.hpp)
+  track_tolerance: 0.05  # chosen: a follower flags a leader plan it misses by more than this
+  gravity_compensated_cost: true
+  lqr_terminal_weight: true
+  carry_follower_volumes: true
+  bound_follower_arm_speeds: true
+  bound_follower_joints: true
+
+solver:
+  max_iterations: 200
+  tolerance: 1.0e-6
+  max_cpu_time_s: 2
+  warm_start: true   # primal-dual warm start from the shifted previous solution
+
+convergence:
+  position: 0.01     # m
+  orientation: 0.01  # rad
