@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "cotrans/agent/centralized_controller.hpp"
+#include "cotrans/io/files.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/ocp/centralized_ocp.hpp"
@@ -31,8 +32,15 @@ std::vector<WorldEllipsoid<double>> volumesAt(const RobotModel& r, const VecJ<do
 }
 
 const char* typeName(RobotType t) {
-  return t == RobotType::kPlanarMobileManipulator ? "planar_mobile_manipulator"
-                                                  : "floating_base_manipulator";
+  switch (t) {
+    case RobotType::kPlanarMobileManipulator:
+      return "planar_mobile_manipulator";
+    case RobotType::kFloatingBaseManipulator:
+      return "floating_base_manipulator";
+    case RobotType::kChain:
+      break;
+  }
+  return "chain";
 }
 
 // builds what `cotrans run` builds (the default, decentralized controller of every agent with the
@@ -155,7 +163,7 @@ void checkGoal(const Scenario& sc, std::vector<std::string>& warnings) {
 
 }  // namespace
 
-int runCheck(const std::string& path) {
+int runCheck(const std::string& path, const CheckOptions& options) {
   const Scenario sc = loadScenarioFile(path);
   const TeamModel& team = sc.team();
   const ObjectModel& obj = team.object;
@@ -163,6 +171,16 @@ int runCheck(const std::string& path) {
   std::vector<std::string> warnings;
   buildRunnable(sc, path, warnings);
   checkGoal(sc, warnings);
+  if (!options.write_scenario.empty()) {
+    // the effective scenario of a valid file (its warnings do not stop it)
+    const std::string yaml =
+        scenarioToYaml(sc, YamlOptions{.expand_robots = options.expand_robots});
+    if (options.write_scenario == "-") {
+      fmt::print("{}", yaml);
+      return 0;
+    }
+    writeFileAtomic(options.write_scenario, yaml);
+  }
   fmt::print("scenario '{}' ({}): valid{}\n", sc.name(), path,
              warnings.empty() ? std::string() : fmt::format(", {} warning(s)", warnings.size()));
   for (const std::string& w : warnings) fmt::print("  warning: {}\n", w);
@@ -246,6 +264,9 @@ int runCheck(const std::string& path) {
     fmt::print("object: separation sigma to obstacle {}: {:.4f}\n", j + 1,
                ellipsoidSeparation<double>(ov, toWorld<double>(sc.obstacles()[j])));
   fmt::print("clearance required by the OCPs: sigma >= {}\n", sc.settingsOf(0).clearance);
+  if (!options.write_scenario.empty())
+    fmt::print("wrote the effective scenario{} to {}\n",
+               options.expand_robots ? " (robots as chains)" : "", options.write_scenario);
   return 0;
 }
 

@@ -41,6 +41,13 @@ int main(int argc, char** argv) {
   CLI::App* check =
       app.add_subcommand("check", "Validate a scenario file and print what it derives");
   check->add_option("SCENARIO", check_file, "scenario YAML file")->required();
+  cotrans::app::CheckOptions check_options;
+  check->add_option("--write-scenario", check_options.write_scenario,
+                    "also write the effective scenario (every default filled in) to this file, "
+                    "- for standard output (then only the scenario is printed)");
+  CLI::Option* expand = check->add_flag(
+      "--expand-robots", check_options.expand_robots,
+      "with --write-scenario: write every preset robot as its `type: chain` description");
 
   double duration = -1.0;
   cotrans::app::RunOptions ro;
@@ -300,7 +307,11 @@ int main(int argc, char** argv) {
       plant_ro.solver = plant_dds.solver;
       return cotrans::app::runPlantCommand(sc, plant_dds, plant_ro);
     }
-    if (*check) return cotrans::app::runCheck(check_file);
+    if (*check) {
+      if (*expand && check_options.write_scenario.empty())
+        throw std::invalid_argument("--expand-robots: needs --write-scenario");
+      return cotrans::app::runCheck(check_file, check_options);
+    }
     if (*generate) return cotrans::app::runGenerate(gen);
     if (*render) return cotrans::app::renderRun(render_dir);
     if (*bench) {

@@ -96,7 +96,7 @@ add_test(NAME apps.cotrans_run_bad_solver_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --solver nosuch 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q ipopt")
 add_test(NAME apps.cotrans_run_bad_controller_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --controller nosuch; test $? -eq 2")
-foreach(_scenario paper four_agents two_obstacles paper_faithful)
+foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms)
   add_test(NAME apps.cotrans_check_${_scenario}
     COMMAND cotrans_cli check ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml)
   set_tests_properties(apps.cotrans_check_${_scenario} PROPERTIES
@@ -108,6 +108,14 @@ add_test(NAME apps.cotrans_check_bad_file_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> check ${CMAKE_CURRENT_SOURCE_DIR}/../data/bad_grasp.yaml 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'bad_grasp.yaml:[0-9]*: agents\\[1\\].grasp.p_EO: 3 numbers expected'")
 add_test(NAME apps.cotrans_check_missing_file_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> check /no/such/scenario.yaml 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q '/no/such/scenario.yaml'")
+# issue 18: `check --write-scenario --expand-robots` writes the paper scenario with its robots
+# as `type: chain`; that file runs bit for bit like paper.yaml (trajectory.csv identical)
+set(_exp_dir ${CMAKE_CURRENT_BINARY_DIR}/expanded_paper)
+add_test(NAME apps.expanded_paper_runs_bit_identically
+  COMMAND sh -c "set -e; rm -rf '${_exp_dir}'; mkdir -p '${_exp_dir}'; B='$<TARGET_FILE:cotrans_cli>'; \"$B\" check ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml --write-scenario '${_exp_dir}/chains.yaml' --expand-robots; grep -q 'type: chain' '${_exp_dir}/chains.yaml'; ! grep -q planar_mobile_manipulator '${_exp_dir}/chains.yaml'; \"$B\" run --solver sqp-rti --duration 5 --no-plots --out '${_exp_dir}/presets' || test $? -eq 1; \"$B\" run '${_exp_dir}/chains.yaml' --solver sqp-rti --duration 5 --no-plots --out '${_exp_dir}/chains' || test $? -eq 1; cmp '${_exp_dir}/presets/trajectory.csv' '${_exp_dir}/chains/trajectory.csv'")
+set_tests_properties(apps.expanded_paper_runs_bit_identically PROPERTIES TIMEOUT 300)
+add_test(NAME apps.cotrans_check_expand_robots_needs_write_scenario_exits_2
+  COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> check ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml --expand-robots 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'needs --write-scenario'")
 add_test(NAME apps.cotrans_run_bad_file_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run ${CMAKE_CURRENT_SOURCE_DIR}/../data/bad_grasp.yaml; test $? -eq 2")
 
@@ -223,8 +231,9 @@ add_test(NAME apps.paper_centralized_sqp-rti_acceptance
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
 set_tests_properties(apps.paper_centralized_sqp-rti_acceptance PROPERTIES
   FIXTURES_REQUIRED cotrans_paper_centralized_rti)
-# the other shipped scenarios with real-time iterations
-foreach(_scenario four_agents two_obstacles)
+# the other shipped scenarios with real-time iterations (chain_arms only so: it is the paper's
+# run, about 3 s)
+foreach(_scenario four_agents two_obstacles chain_arms)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/scenario_${_scenario}_sqp-rti)
   add_test(NAME apps.cotrans_run_${_scenario}_sqp-rti
     COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml --solver sqp-rti
@@ -923,9 +932,11 @@ cotrans_tier(unit
   apps.cotrans_run_stall_centralized_exits_2 apps.cotrans_run_kill_without_kill_at_exits_2
   apps.cotrans_run_kill_at_without_agent_exits_2 apps.cotrans_run_restart_before_kill_exits_2
   apps.cotrans_run_kill_bad_agent_exits_2 apps.cotrans_run_kill_centralized_exits_2)
-foreach(_scenario paper four_agents two_obstacles paper_faithful)
+foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms)
   cotrans_tier(unit apps.cotrans_check_${_scenario})
 endforeach()
+cotrans_tier(unit apps.cotrans_check_expand_robots_needs_write_scenario_exits_2)
+cotrans_tier(closed_loop apps.expanded_paper_runs_bit_identically)
 # closed_loop: short runs (under a second simulated) and the checks of what they wrote
 cotrans_tier(closed_loop
   apps.cotrans_run_writes_outputs apps.cotrans_run_outputs_exist
@@ -943,8 +954,10 @@ cotrans_tier(long
   apps.cotrans_run_paper_centralized_sqp-rti apps.paper_centralized_sqp-rti_acceptance
   apps.cotrans_run_paper_mujoco apps.cotrans_render_writes_frames_and_video)
 foreach(_scenario four_agents two_obstacles)
-  cotrans_tier(long apps.cotrans_run_${_scenario} apps.${_scenario}_acceptance
-    apps.cotrans_run_${_scenario}_sqp-rti apps.${_scenario}_sqp-rti_acceptance)
+  cotrans_tier(long apps.cotrans_run_${_scenario} apps.${_scenario}_acceptance)
+endforeach()
+foreach(_scenario four_agents two_obstacles chain_arms)
+  cotrans_tier(long apps.cotrans_run_${_scenario}_sqp-rti apps.${_scenario}_sqp-rti_acceptance)
 endforeach()
 foreach(_solver sqp sqp-rti)
   cotrans_tier(long apps.cotrans_run_paper_${_solver} apps.paper_${_solver}_acceptance
