@@ -13,7 +13,6 @@
 #include "cotrans/model/coupled.hpp"
 #include "cotrans/model/coupled_jacobian.hpp"
 #include "cotrans/model/distance.hpp"
-#include "cotrans/model/paper_example.hpp"
 #include "cotrans/model/team.hpp"
 #include "cotrans/ocp/agent_ocp.hpp"
 #include "cotrans/sim/decentralized_agent.hpp"
@@ -22,7 +21,7 @@ namespace cotrans {
 namespace {
 
 CoupledAgentModel agentModel(int which) {
-  if (which == 0) return makePaperExample().agents[0];
+  if (which == 0) return paperScenario().agents()[0];
   CoupledAgentModel a;
   a.robot = makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams());
   a.object.task = a.robot.task;
@@ -172,13 +171,14 @@ void BM_StageJacobians(benchmark::State& st) {
 BENCHMARK(BM_StageJacobians);
 
 void BM_TeamStepRK4(benchmark::State& st) {
-  const PaperExample ex = makePaperExample();
-  TeamData d(ex.team);
-  Eigen::VectorXd x = teamState(ex.team, ex.q_start);
-  const Eigen::VectorXd tau = Eigen::VectorXd::Zero(ex.team.nu());
+  const Scenario sc = paperScenario();
+  const TeamModel& team = sc.team();
+  TeamData d(team);
+  Eigen::VectorXd x = teamState(team, sc.q0());
+  const Eigen::VectorXd tau = Eigen::VectorXd::Zero(team.nu());
   for (auto _ : st) {
     Eigen::VectorXd y = x;
-    teamStepRK4(ex.team, d, y, tau, 1e-3);
+    teamStepRK4(team, d, y, tau, 1e-3);
     benchmark::DoNotOptimize(y.data());
   }
 }
@@ -217,15 +217,16 @@ BENCHMARK(BM_BrakeCheck)->Unit(benchmark::kMillisecond);
 // against the obstacle, and every pair of volumes of different agents (time per pair);
 // Arg(1): one overlapping pair (the multi-start path)
 void BM_EllipsoidDistance(benchmark::State& st) {
-  const PaperExample ex = makePaperExample();
+  const Scenario sc = paperScenario();
+  const TeamModel& team = sc.team();
   std::vector<std::pair<WorldEllipsoid<double>, WorldEllipsoid<double>>> pairs;
-  const WorldEllipsoid<double> obstacle = toWorld<double>(ex.obstacle);
+  const WorldEllipsoid<double> obstacle = toWorld<double>(sc.obstacles().at(0));
   std::vector<std::vector<WorldEllipsoid<double>>> vols;
-  for (std::size_t i = 0; i < ex.team.robots.size(); ++i) {
-    RobotData d(ex.team.robots[i]);
-    forwardKinematics(ex.team.robots[i], d, ex.q_start[i]);
+  for (std::size_t i = 0; i < team.robots.size(); ++i) {
+    RobotData d(team.robots[i]);
+    forwardKinematics(team.robots[i], d, sc.q0()[i]);
     std::array<WorldEllipsoid<double>, kMaxVolumes> v;
-    const int n = agentVolumes(ex.team.robots[i], d, v);
+    const int n = agentVolumes(team.robots[i], d, v);
     vols.emplace_back(v.begin(), v.begin() + n);
     for (int k = 0; k < n; ++k) pairs.emplace_back(v[static_cast<std::size_t>(k)], obstacle);
   }
@@ -247,14 +248,15 @@ BENCHMARK(BM_EllipsoidDistance)->Arg(0)->Arg(1);
 
 // lambda* of the separation sigma (the maximizer of F) on the same pairs (time per pair)
 void BM_EllipsoidSeparationLambda(benchmark::State& st) {
-  const PaperExample ex = makePaperExample();
-  const WorldEllipsoid<double> obstacle = toWorld<double>(ex.obstacle);
+  const Scenario sc = paperScenario();
+  const TeamModel& team = sc.team();
+  const WorldEllipsoid<double> obstacle = toWorld<double>(sc.obstacles().at(0));
   std::vector<WorldEllipsoid<double>> all;
-  for (std::size_t i = 0; i < ex.team.robots.size(); ++i) {
-    RobotData d(ex.team.robots[i]);
-    forwardKinematics(ex.team.robots[i], d, ex.q_start[i]);
+  for (std::size_t i = 0; i < team.robots.size(); ++i) {
+    RobotData d(team.robots[i]);
+    forwardKinematics(team.robots[i], d, sc.q0()[i]);
     std::array<WorldEllipsoid<double>, kMaxVolumes> v;
-    const int n = agentVolumes(ex.team.robots[i], d, v);
+    const int n = agentVolumes(team.robots[i], d, v);
     all.insert(all.end(), v.begin(), v.begin() + n);
   }
   std::vector<std::pair<WorldEllipsoid<double>, WorldEllipsoid<double>>> pairs;

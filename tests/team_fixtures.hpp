@@ -1,12 +1,54 @@
-// Teams used by several tests: the paper's example and a two-agent aerial team in 6-D.
+// Teams used by several tests: the paper's example (from the embedded scenarios/paper.yaml) and
+// a two-agent aerial team in 6-D.
 #pragma once
 
 #include <numbers>
 
-#include "cotrans/model/paper_example.hpp"
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/team.hpp"
 
 namespace cotrans::test {
+
+/// The paper's example (Section 5) as model data, taken from the embedded scenarios/paper.yaml
+/// (paperScenario()): three ground vehicles with planar 2R arms grasping a plate.
+struct PaperTeam {
+  TeamModel team;
+  std::vector<CoupledAgentModel> agents;  ///< each agent's own model (robot, object, grasp, c_i)
+  std::vector<VecJ<double>> q_start;      ///< the scenario's start configurations
+  /// the goal configurations: the start ones with the bases moved by the object's goal
+  /// translation along x (5 m), the arms as at the start
+  std::vector<VecJ<double>> q_goal;
+  VecT<double> x_O_start, x_O_goal;  ///< [x, y, z, phi]
+  Ellipsoid obstacle;                ///< sphere: centre [2.5, -2.2071, 1], radius sqrt(0.2)
+  double joint_eps = 0.0;            ///< epsilons.joint
+};
+
+/// The paper's scenario, or its gravity-free variant (gravity 0 for the robots and the object:
+/// energy tests).
+inline Scenario paperScenarioWithGravity(bool gravity) {
+  if (gravity) return paperScenario();
+  return paperScenario().edited([](ScenarioSpec& s) { s.gravity.setZero(); });
+}
+
+/// The paper's example from the embedded paper scenario; `gravity` false: the gravity-free
+/// variant.
+inline PaperTeam paperTeam(bool gravity = true) {
+  const Scenario sc = paperScenarioWithGravity(gravity);
+  PaperTeam t;
+  t.team = sc.team();
+  t.agents = sc.agents();
+  t.q_start = sc.q0();
+  t.x_O_start = sc.spec().object.start;
+  t.x_O_goal = sc.x_des();
+  for (const VecJ<double>& q : t.q_start) {
+    VecJ<double> qg = q;
+    qg(0) += t.x_O_goal(0) - t.x_O_start(0);
+    t.q_goal.push_back(qg);
+  }
+  t.obstacle = sc.obstacles().at(0);
+  t.joint_eps = sc.spec().joint_eps;
+  return t;
+}
 
 struct AerialTeam {
   TeamModel team;

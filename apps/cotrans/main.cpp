@@ -8,7 +8,6 @@
 #include "cli_values.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/mjcf.hpp"
-#include "cotrans/model/paper_example.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/scenario.hpp"
 #include "dds_commands.hpp"
@@ -326,8 +325,8 @@ int main(int argc, char** argv) {
       return cotrans::app::runBench(sc, bench_out, bench_solver, bench_overwrite);
     }
     if (*mjcf) {
-      const cotrans::PaperExample ex = cotrans::makePaperExample();
-      std::cout << cotrans::robotToMjcf(ex.team.robots[static_cast<std::size_t>(agent - 1)]);
+      const cotrans::Scenario sc = cotrans::paperScenario();
+      std::cout << cotrans::robotToMjcf(sc.team().robots[static_cast<std::size_t>(agent - 1)]);
       return 0;
     }
     if (*check_model) return cotrans::app::runModelCheck(mc);

@@ -5,9 +5,9 @@
 
 #include <fmt/core.h>
 
+#include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/model/mjcf.hpp"
-#include "cotrans/model/paper_example.hpp"
 #include "cotrans/sim/mujoco_model.hpp"
 
 namespace cotrans::app {
@@ -27,36 +27,45 @@ struct Tally {
 }  // namespace
 
 int runModelCheck(const ModelCheckOptions& options) {
-  const PaperExample ex = makePaperExample();
+  // the paper's example: the embedded scenarios/paper.yaml
+  const Scenario sc = paperScenario();
+  const TeamModel& team = sc.team();
+  const std::vector<CoupledAgentModel>& agents = sc.agents();
+  const std::vector<VecJ<double>>& q_start = sc.q0();
+  const VecT<double> x_O_start = sc.spec().object.start;
+  const VecT<double>& x_O_goal = sc.x_des();
+  // the paper's goal configurations: the bases moved by the object's translation along x
+  std::vector<VecJ<double>> q_goal = q_start;
+  for (VecJ<double>& q : q_goal) q(0) += x_O_goal(0) - x_O_start(0);
   Tally t;
-  fmt::print("Paper example: {} agents, task space x y z phi, object {} kg\n", ex.agents.size(),
-             ex.team.object.mass);
+  fmt::print("Paper example: {} agents, task space x y z phi, object {} kg\n", agents.size(),
+             team.object.mass);
 
   fmt::print("Coupled kinematics (eq. coupled kinematics): object pose from each agent\n");
-  for (std::size_t i = 0; i < ex.agents.size(); ++i) {
-    CoupledAgentData d(ex.agents[i]);
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    CoupledAgentData d(agents[i]);
     const VecJ<double> zero = VecJ<double>::Zero(4);
-    computeCoupledTerms(ex.agents[i], d, ex.q_start[i], zero);
+    computeCoupledTerms(agents[i], d, q_start[i], zero);
     const VecT<double> xs = d.grasp.x_O;
-    computeCoupledTerms(ex.agents[i], d, ex.q_goal[i], zero);
+    computeCoupledTerms(agents[i], d, q_goal[i], zero);
     const VecT<double> xg = d.grasp.x_O;
     fmt::print(
         "  agent {}: start x_O = [{:.4f} {:.4f} {:.4f} {:.4f}]  goal x_O = [{:.4f} {:.4f} "
         "{:.4f} {:.4f}]\n",
         i + 1, xs(0), xs(1), xs(2), xs(3), xg(0), xg(1), xg(2), xg(3));
     t.report(fmt::format("agent {} start/goal pose vs the paper's", i + 1),
-             std::max((xs - ex.x_O_start).norm(), (xg - ex.x_O_goal).norm()), 1e-9);
+             std::max((xs - x_O_start).norm(), (xg - x_O_goal).norm()), 1e-9);
     // inverse kinematics from the object pose recovers q_i
-    RobotData rd(ex.agents[i].robot);
+    RobotData rd(agents[i].robot);
     for (int which = 0; which < 2; ++which) {
-      const VecT<double>& x = which == 0 ? ex.x_O_start : ex.x_O_goal;
+      const VecT<double>& x = which == 0 ? x_O_start : x_O_goal;
       Eigen::Vector3d p;
       Eigen::Matrix3d R;
-      poseFromObjectCoordinates(ex.team.object, x, Eigen::Vector3d::Zero(),
+      poseFromObjectCoordinates(team.object, x, Eigen::Vector3d::Zero(),
                                 Eigen::Matrix3d::Identity(), p, R);
-      const IkResult ik = inverseKinematics(ex.agents[i].robot, ex.team.object, ex.agents[i].grasp,
-                                            p, R, jointRangeMidpoint(ex.agents[i].robot), rd);
-      const VecJ<double>& q_true = which == 0 ? ex.q_start[i] : ex.q_goal[i];
+      const IkResult ik = inverseKinematics(agents[i].robot, team.object, agents[i].grasp, p, R,
+                                            jointRangeMidpoint(agents[i].robot), rd);
+      const VecJ<double>& q_true = which == 0 ? q_start[i] : q_goal[i];
       t.report(fmt::format("agent {} IK of the {} pose recovers q_i", i + 1,
                            which == 0 ? "start" : "goal"),
                ik.converged && ik.within_limits ? (ik.q - q_true).norm() : 1.0, 1e-9);
@@ -65,7 +74,7 @@ int runModelCheck(const ModelCheckOptions& options) {
 
   fmt::print("Joint-space dynamics against MuJoCo {} ({} random states per robot)\n",
              mujocoVersion(), options.mujoco_states);
-  std::vector<RobotModel> robots = ex.team.robots;
+  std::vector<RobotModel> robots = team.robots;
   robots.push_back(makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()));
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
@@ -97,18 +106,19 @@ int runModelCheck(const ModelCheckOptions& options) {
   fmt::print("Closed-chain plant: energy over {:.1f} s, gravity off, 1 ms RK4, no inputs\n",
              options.energy_seconds);
   {
-    const PaperExample free = makePaperExample(false);
-    TeamData td(free.team);
-    Eigen::VectorXd x = teamState(free.team, free.q_start);
-    teamSetObjectVelocity(free.team, td, x, VecT<double>(Eigen::Vector4d(0.05, 0.05, -0.01, 0.03)));
-    const double e0 = teamEnergy(free.team, td, x);
-    const Eigen::VectorXd tau = Eigen::VectorXd::Zero(free.team.nu());
+    const Scenario free_sc = sc.edited([](ScenarioSpec& s) { s.gravity.setZero(); });
+    const TeamModel& free = free_sc.team();
+    TeamData td(free);
+    Eigen::VectorXd x = teamState(free, free_sc.q0());
+    teamSetObjectVelocity(free, td, x, VecT<double>(Eigen::Vector4d(0.05, 0.05, -0.01, 0.03)));
+    const double e0 = teamEnergy(free, td, x);
+    const Eigen::VectorXd tau = Eigen::VectorXd::Zero(free.nu());
     const int steps = static_cast<int>(options.energy_seconds / 1e-3 + 0.5);
     double drift = 0.0, grasp = 0.0, min_det = 1e9;
     for (int s = 0; s < steps; ++s) {
-      teamStepRK4(free.team, td, x, tau, 1e-3);
-      drift = std::max(drift, std::abs(teamEnergy(free.team, td, x) - e0) / std::abs(e0));
-      grasp = std::max(grasp, teamGraspViolation(free.team, td, x).pose);
+      teamStepRK4(free, td, x, tau, 1e-3);
+      drift = std::max(drift, std::abs(teamEnergy(free, td, x) - e0) / std::abs(e0));
+      grasp = std::max(grasp, teamGraspViolation(free, td, x).pose);
       for (const RobotData& rd : td.robot)
         min_det = std::min(min_det, std::abs(rd.J.determinant()));
     }

@@ -275,7 +275,7 @@ TEST_F(DualRandom, EigenDecompositionsMatchAutoDiff) {
 // manipulator's nx = 18 in 8 + 8 + 2, a ragged last pass) against one dynamic-size AD pass over
 // all directions. Each N instantiates the whole model again, so only the one AgentOcp uses.
 TEST(Dual, CoupledDynamicsJacobianEqualsFullAD) {
-  std::vector<CoupledAgentModel> agents = makePaperExample().agents;
+  std::vector<CoupledAgentModel> agents = test::paperTeam().agents;
   const test::AerialTeam at = test::makeAerialTeam();
   agents.push_back(at.agents[0]);
   std::mt19937 rng(5);

@@ -12,7 +12,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../robot_compare.hpp"
-#include "cotrans/model/paper_example.hpp"
 
 namespace cotrans {
 namespace {
@@ -67,9 +66,60 @@ ScenarioValues valuesOf(const Scenario& sc) {
   return v;
 }
 
+// the paper's team written in code from the paper's numbers (Section 5, exact sqrt(2) values;
+// docs/model.md), independently of paper.yaml: what the file must reproduce bit for bit
+struct CodedPaperTeam {
+  TeamModel team;
+  std::vector<CoupledAgentModel> agents;
+  std::vector<VecJ<double>> q_start;
+  VecT<double> x_O_goal;
+  Ellipsoid obstacle;
+};
+
+CodedPaperTeam codedPaperTeam() {
+  constexpr double pi = std::numbers::pi;
+  const double s2 = std::sqrt(2.0), eps = 0.05;  // eps: epsilons.joint
+  CodedPaperTeam ex;
+  ObjectModel obj;
+  obj.name = "plate";
+  obj.mass = 0.5;
+  const Eigen::Vector3d sq = Eigen::Vector3d(1.0, 0.05, 1.0).cwiseAbs2();  // a 1 x 0.05 x 1 box
+  obj.inertia =
+      (obj.mass / 12.0 * Eigen::Vector3d(sq.y() + sq.z(), sq.x() + sq.z(), sq.x() + sq.y()))
+          .asDiagonal();
+  obj.volume.semi_axes = Eigen::Vector3d(0.75, 0.1, 0.75);
+  obj.task = {TaskComponent::kVx, TaskComponent::kVy, TaskComponent::kVz, TaskComponent::kWx};
+  const double yB = -(3.0 + s2);
+  ex.q_start = {VecJ<double>(Eigen::Vector4d(0.5, 0.0, pi / 4, pi / 4)),
+                VecJ<double>(Eigen::Vector4d(0.0, yB, -pi / 4, -pi / 4)),
+                VecJ<double>(Eigen::Vector4d(-0.5, yB, -pi / 4, -pi / 4))};
+  ex.x_O_goal = VecT<double>(Eigen::Vector4d(5.0, -(1.5 + s2 / 2), 0.2 + s2 / 2, pi / 2));
+  ex.team.object = obj;
+  const double dx[3] = {-0.5, 0.0, 0.5}, eta[3] = {0.0, pi, pi}, c[3] = {0.3, 0.5, 0.2};
+  for (int i = 0; i < 3; ++i) {
+    PlanarMobileManipulatorParams p;
+    p.a1_lower = i == 0 ? eps : -pi / 2 + eps;  // agent 3 mirrors agent 2 (erratum)
+    p.a1_upper = i == 0 ? pi / 2 - eps : -eps;
+    p.a2_lower = -pi / 2 + eps;
+    p.a2_upper = pi / 2 - eps;
+    CoupledAgentModel a;
+    a.robot = makePlanarMobileManipulator("agent" + std::to_string(i + 1), p);
+    a.object = obj;
+    a.grasp.p_EO = Eigen::Vector3d(dx[i], 0.0, 0.5);
+    a.grasp.R_EO = axisAngle<double>(Eigen::Vector3d::UnitX(), eta[i]);
+    a.c = c[i];
+    ex.team.robots.push_back(a.robot);
+    ex.team.grasps.push_back(a.grasp);
+    ex.agents.push_back(a);
+  }
+  ex.obstacle.center = Eigen::Vector3d(2.5, -(1.5 + s2 / 2), 1.0);
+  ex.obstacle.semi_axes = Eigen::Vector3d::Constant(std::sqrt(0.2));
+  return ex;
+}
+
 // the paper scenario as it was built in code before scenario files existed
 ScenarioValues codedPaperScenario() {
-  const PaperExample ex = makePaperExample();
+  const CodedPaperTeam ex = codedPaperTeam();
   ScenarioValues s;
   s.name = "paper";
   s.team = ex.team;

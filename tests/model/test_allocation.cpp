@@ -113,10 +113,10 @@ namespace {
 using test::CountAllocations;
 
 TEST(Allocation, AgentModelEvaluationAndDerivativesDoNotAllocate) {
-  std::vector<CoupledAgentModel> agents = makePaperExample().agents;
+  std::vector<CoupledAgentModel> agents = test::paperTeam().agents;
   const test::AerialTeam at = test::makeAerialTeam();
   agents.insert(agents.end(), at.agents.begin(), at.agents.end());
-  const Ellipsoid obstacle = makePaperExample().obstacle;
+  const Ellipsoid obstacle = test::paperTeam().obstacle;
   for (const CoupledAgentModel& a : agents) {
     CoupledAgentData d(a);
     auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(a);
@@ -145,7 +145,7 @@ TEST(Allocation, AgentModelEvaluationAndDerivativesDoNotAllocate) {
 }
 
 TEST(Allocation, PlantStepDoesNotAllocate) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   TeamData d(ex.team);
   Eigen::VectorXd x = teamState(ex.team, ex.q_start);
   const Eigen::VectorXd tau = Eigen::VectorXd::Zero(ex.team.nu());

@@ -131,7 +131,7 @@ TEST(Constraints, SeparationLambdaMaximizesF) {
 }
 
 TEST(Constraints, PaperManipulabilityDeterminantIsSinSquaredA1) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   std::mt19937 rng(42);
   for (const RobotModel& r : ex.team.robots) {
     auto ad = std::make_unique<RobotDataTpl<AD>>(r);
@@ -147,10 +147,10 @@ TEST(Constraints, PaperManipulabilityDeterminantIsSinSquaredA1) {
 
 // every constraint function's gradient against central finite differences
 TEST(Constraints, GradientsMatchFiniteDifferences) {
-  std::vector<CoupledAgentModel> agents = makePaperExample().agents;
+  std::vector<CoupledAgentModel> agents = test::paperTeam().agents;
   const test::AerialTeam at = test::makeAerialTeam();
   agents.insert(agents.end(), at.agents.begin(), at.agents.end());
-  const Ellipsoid obstacle = makePaperExample().obstacle;
+  const Ellipsoid obstacle = test::paperTeam().obstacle;
   std::mt19937 rng(43);
   int checked = 0;
   for (const CoupledAgentModel& a : agents) {
@@ -208,7 +208,7 @@ TEST(Constraints, GradientsMatchFiniteDifferences) {
 }
 
 TEST(Constraints, PaperStartIsClearOfTheObstacleButTheStraightPathIsNot) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   auto ad = std::make_unique<RobotDataTpl<AD>>(ex.agents[0].robot);
   EXPECT_GT(objectObstacleSeparation(ex.agents[0], *ad, ex.q_start[0], ex.obstacle).value, 0.0);
   VecJ<double> mid = ex.q_start[0];

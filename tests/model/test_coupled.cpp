@@ -11,7 +11,7 @@ namespace cotrans {
 namespace {
 
 std::vector<CoupledAgentModel> allAgents() {
-  std::vector<CoupledAgentModel> agents = makePaperExample().agents;
+  std::vector<CoupledAgentModel> agents = test::paperTeam().agents;
   const test::AerialTeam at = test::makeAerialTeam();
   agents.insert(agents.end(), at.agents.begin(), at.agents.end());
   return agents;
@@ -90,7 +90,7 @@ TEST(Coupled, AgentsOwnModelsWithOneObjectMotionAreTheClosedChainDynamics) {
   };
   std::vector<Case> cases;
   {
-    const PaperExample ex = makePaperExample();
+    const test::PaperTeam ex = test::paperTeam();
     cases.push_back({ex.team, ex.agents, ex.q_start});
     const test::AerialTeam at = test::makeAerialTeam();
     cases.push_back({at.team, at.agents, at.q});
@@ -142,7 +142,7 @@ TEST(Coupled, LiveAgentsModelsWithThePassiveLoadAreTheClosedChainDynamics) {
   };
   std::vector<Case> cases;
   {
-    const PaperExample ex = makePaperExample();
+    const test::PaperTeam ex = test::paperTeam();
     cases.push_back({ex.team, ex.agents, ex.q_start});
     const test::AerialTeam at = test::makeAerialTeam();
     cases.push_back({at.team, at.agents, at.q});
@@ -307,7 +307,7 @@ TEST(Coupled, NullSpaceTorqueMovesNoEndEffector) {
 // every Runge-Kutta stage) for a prescribed object acceleration; the plant's object follows the
 // prescribed motion to integration accuracy.
 TEST(Coupled, ClosedChainPlantFollowsTheMotionTheAgentsModelsPrescribe) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   const TeamModel& team = ex.team;
   TeamData td(team);
   std::vector<std::unique_ptr<CoupledAgentData>> ds;
@@ -357,7 +357,7 @@ TEST(Coupled, ClosedChainPlantFollowsTheMotionTheAgentsModelsPrescribe) {
 }
 
 TEST(Coupled, LoadSharesMustBePositiveAndSumToOne) {
-  std::vector<CoupledAgentModel> agents = makePaperExample().agents;
+  std::vector<CoupledAgentModel> agents = test::paperTeam().agents;
   EXPECT_NO_THROW(validateLoadShares(agents));
   agents[0].c = 0.4;  // sum 1.1
   EXPECT_THROW(validateLoadShares(agents), std::invalid_argument);

@@ -22,7 +22,7 @@ VecT<double> objectPoseOf(const CoupledAgentModel& a, const VecJ<double>& q) {
 
 // Section 5: every agent's initial and goal configuration maps to the same object pose
 TEST(Grasp, PaperStartAndGoalGiveTheSameObjectPoseForAllAgents) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   const double s2 = std::sqrt(2.0);
   const Eigen::Vector4d start(0.0, -(1.5 + s2 / 2), 0.2 + s2 / 2, std::numbers::pi / 2);
   const Eigen::Vector4d goal(5.0, -(1.5 + s2 / 2), 0.2 + s2 / 2, std::numbers::pi / 2);
@@ -37,7 +37,7 @@ TEST(Grasp, PaperStartAndGoalGiveTheSameObjectPoseForAllAgents) {
 }
 
 TEST(Grasp, InverseKinematicsRecoversEveryPaperConfiguration) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   for (std::size_t i = 0; i < 3; ++i) {
     const CoupledAgentModel& a = ex.agents[i];
     RobotData d(a.robot);
@@ -58,7 +58,7 @@ TEST(Grasp, InverseKinematicsRecoversEveryPaperConfiguration) {
 // "corresponding uniquely": from many seeds inside the joint limits every solution found inside
 // the limits is the paper's
 TEST(Grasp, InverseKinematicsIsUniqueInsideThePaperJointLimits) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   std::mt19937 rng(21);
   for (std::size_t i = 0; i < 3; ++i) {
     const CoupledAgentModel& a = ex.agents[i];
@@ -82,7 +82,7 @@ TEST(Grasp, InverseKinematicsIsUniqueInsideThePaperJointLimits) {
 
 // eq. (object-end-effector jacobian): v_O = J_iO J_i qd is the time derivative of the object pose
 TEST(Grasp, ObjectVelocityIsTheDerivativeOfTheObjectPose) {
-  std::vector<CoupledAgentModel> agents = makePaperExample().agents;
+  std::vector<CoupledAgentModel> agents = test::paperTeam().agents;
   const test::AerialTeam at = test::makeAerialTeam();
   agents.insert(agents.end(), at.agents.begin(), at.agents.end());
   std::mt19937 rng(22);
@@ -117,7 +117,7 @@ TEST(Grasp, ObjectVelocityIsTheDerivativeOfTheObjectPose) {
 
 // the object-pose Jacobian of the example has the same determinant as J_i: -l1 sin(a1)
 TEST(Grasp, PaperObjectPoseJacobianDeterminantIsMinusL1SinA1) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   std::mt19937 rng(23);
   for (const CoupledAgentModel& a : ex.agents) {
     CoupledAgentDataTpl<AD> ad(a);
@@ -134,7 +134,7 @@ TEST(Grasp, PaperObjectPoseJacobianDeterminantIsMinusL1SinA1) {
 }
 
 TEST(Grasp, ObjectStateDerivativesMatchFiniteDifferences) {
-  std::vector<CoupledAgentModel> agents = makePaperExample().agents;
+  std::vector<CoupledAgentModel> agents = test::paperTeam().agents;
   const test::AerialTeam at = test::makeAerialTeam();
   agents.insert(agents.end(), at.agents.begin(), at.agents.end());
   std::mt19937 rng(24);

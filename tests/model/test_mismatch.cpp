@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cotrans/model/paper_example.hpp"
+#include "../team_fixtures.hpp"
 
 namespace cotrans {
 namespace {
@@ -28,7 +28,7 @@ std::vector<std::pair<double, double>> factors(const TeamModel& model, const Tea
 }
 
 TEST(Mismatch, ScalesEveryBodyWithMassAndNothingElse) {
-  const TeamModel team = makePaperExample().team;
+  const TeamModel team = test::paperTeam().team;
   ModelMismatch mm;
   mm.mass_scale = 1.2;
   mm.inertia_scale = 0.8;
@@ -46,7 +46,7 @@ TEST(Mismatch, ScalesEveryBodyWithMassAndNothingElse) {
 }
 
 TEST(Mismatch, SeededRangeIsReproduciblePerSeedAndStaysInsideIt) {
-  const TeamModel team = makePaperExample().team;
+  const TeamModel team = test::paperTeam().team;
   ModelMismatch mm;
   mm.range = 0.2;
   mm.seed = 11;
@@ -70,7 +70,7 @@ TEST(Mismatch, SeededRangeIsReproduciblePerSeedAndStaysInsideIt) {
 }
 
 TEST(Mismatch, RejectsNonPositiveScalesAndRangesOutsideZeroToOne) {
-  const TeamModel team = makePaperExample().team;
+  const TeamModel team = test::paperTeam().team;
   ModelMismatch mm;
   mm.mass_scale = 0.0;
   EXPECT_THROW(mismatchedTeam(team, mm), std::invalid_argument);

@@ -71,7 +71,7 @@ TEST(Object, NewtonEulerTermsInWorldCoordinates) {
 
 // in the paper's planar task space the object's gyroscopic term vanishes and M_O is constant
 TEST(Object, PlanarTaskSpaceBlocks) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   const ObjectModel& obj = ex.team.object;
   for (double phi : {0.0, 0.7, 1.5708, 2.5}) {
     const Eigen::Matrix3d R = axisAngle<double>(Eigen::Vector3d::UnitX(), phi);
@@ -83,7 +83,7 @@ TEST(Object, PlanarTaskSpaceBlocks) {
 }
 
 TEST(Object, ValidateNamesTheField) {
-  ObjectModel obj = makePaperExample().team.object;
+  ObjectModel obj = test::paperTeam().team.object;
   obj.inertia(0, 0) = -1.0;
   try {
     obj.validate();
@@ -91,7 +91,7 @@ TEST(Object, ValidateNamesTheField) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("inertia"), std::string::npos);
   }
-  obj = makePaperExample().team.object;
+  obj = test::paperTeam().team.object;
   obj.volume.semi_axes.x() = 0.0;
   EXPECT_THROW(obj.validate(), std::invalid_argument);
 }

@@ -4,15 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include "../team_fixtures.hpp"
 #include "../test_util.hpp"
-#include "cotrans/model/paper_example.hpp"
 #include "cotrans/model/robot_algorithms.hpp"
 
 namespace cotrans {
 namespace {
 
 std::vector<RobotModel> allRobots() {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   std::vector<RobotModel> rs = ex.team.robots;
   rs.push_back(makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()));
   return rs;
@@ -30,7 +30,7 @@ Eigen::VectorXd eePose(const RobotModel& r, const VecJ<double>& q, const Eigen::
 }
 
 TEST(Robot, PaperExampleJacobianDeterminantIsMinusL1SinA1) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   std::mt19937 rng(1);
   for (const RobotModel& r : ex.team.robots) {
     RobotData d(r);

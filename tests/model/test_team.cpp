@@ -36,7 +36,7 @@ EnergyRun runFree(const TeamModel& team, Eigen::VectorXd x, const VecT<double>& 
 }
 
 TEST(Team, PaperTeamConservesEnergyWithoutGravityOverTenSeconds) {
-  const PaperExample ex = makePaperExample(false);
+  const test::PaperTeam ex = test::paperTeam(false);
   // this initial object velocity moves every arm (a1 and a2 of all agents) while staying clear of
   // the kinematic singularities sin(a_i1) = 0
   const EnergyRun r = runFree(ex.team, teamState(ex.team, ex.q_start),
@@ -48,7 +48,7 @@ TEST(Team, PaperTeamConservesEnergyWithoutGravityOverTenSeconds) {
 }
 
 TEST(Team, PaperTeamConservesEnergyWithGravity) {
-  const PaperExample ex = makePaperExample(true);
+  const test::PaperTeam ex = test::paperTeam(true);
   const EnergyRun r = runFree(ex.team, teamState(ex.team, ex.q_start),
                               VecT<double>(Eigen::Vector4d(0.05, 0.0, 0.3, 0.0)), 0.25, 1e-3);
   EXPECT_GT(r.min_det, 0.1);
@@ -107,7 +107,7 @@ TEST(Team, ForwardDynamicsSatisfiesGraspAndObjectEquations) {
 }
 
 TEST(Team, ProjectionRemovesGraspDriftAndKeepsAgentOne) {
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   TeamData d(ex.team);
   Eigen::VectorXd x = teamState(ex.team, ex.q_start);
   teamSetObjectVelocity(ex.team, d, x, VecT<double>(Eigen::Vector4d(0.1, 0.0, 0.05, 0.1)));
@@ -124,10 +124,10 @@ TEST(Team, ProjectionRemovesGraspDriftAndKeepsAgentOne) {
 }
 
 TEST(Team, ValidateRejectsMismatchedTaskSpaces) {
-  PaperExample ex = makePaperExample();
+  test::PaperTeam ex = test::paperTeam();
   ex.team.robots[1] = makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams());
   EXPECT_THROW(ex.team.validate(), std::invalid_argument);
-  ex = makePaperExample();
+  ex = test::paperTeam();
   ex.team.grasps.pop_back();
   EXPECT_THROW(ex.team.validate(), std::invalid_argument);
 }
@@ -139,7 +139,7 @@ namespace cotrans {
 namespace {
 
 TEST(Team, SingularConfigurationIsReportedNotIntegratedAsNaN) {
-  const PaperExample ex = makePaperExample(false);
+  const test::PaperTeam ex = test::paperTeam(false);
   TeamData d(ex.team);
   std::vector<VecJ<double>> q = ex.q_start;
   // agent 1 with a straight arm (a1 = 0): J_1 loses rank

@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include "../team_fixtures.hpp"
 #include "../test_util.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
-#include "cotrans/model/paper_example.hpp"
 #include "cotrans/sim/scenario.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
@@ -610,7 +610,7 @@ TEST(AgentOcp, LqrTerminalWeightSolvesTheRiccatiEquation) {
   const Scenario sc = paperScenario();
   AgentOcp ocp(sc.agents()[0], sc.settingsOf(0));
   VecX<double> xg = VecX<double>::Zero(8);
-  xg.head(4) = makePaperExample().q_goal[0];
+  xg.head(4) = test::paperTeam().q_goal[0];
   ocp.input().x0 = xg;
   ocp.input().x_des = sc.x_des();
   ocp.updateInputReference();

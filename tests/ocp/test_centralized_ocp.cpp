@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include "../team_fixtures.hpp"
 #include "../test_util.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
-#include "cotrans/model/paper_example.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "stage_transition_check.hpp"
 
@@ -139,7 +139,7 @@ TEST(CentralizedOcp, LqrTerminalWeightIsACostToGoOfTheTeam) {
   const Scenario sc = paperScenario();
   const auto owner = makeOcpPtr(sc);
   CentralizedOcp& ocp = *owner;
-  const PaperExample ex = makePaperExample();
+  const test::PaperTeam ex = test::paperTeam();
   const Eigen::VectorXd Xg = teamState(sc.team(), ex.q_goal);
   ocp.input().X0 = Xg;
   ocp.updateInputReference();

@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "../team_fixtures.hpp"
 #include "../test_util.hpp"
 #include "cotrans/model/mjcf.hpp"
-#include "cotrans/model/paper_example.hpp"
 #include "cotrans/model/robot_algorithms.hpp"
 
 namespace cotrans {
@@ -52,7 +52,7 @@ RobotModel makeStressRobot() {
 }
 
 std::vector<RobotModel> robots() {
-  std::vector<RobotModel> rs = makePaperExample().team.robots;
+  std::vector<RobotModel> rs = test::paperTeam().team.robots;
   rs.push_back(makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()));
   rs.push_back(makeStressRobot());
   return rs;

@@ -23,7 +23,7 @@ struct Case {
 };
 
 std::vector<Case> cases(bool gravity = true) {
-  const PaperExample ex = makePaperExample(gravity);
+  const test::PaperTeam ex = test::paperTeam(gravity);
   test::AerialTeam aerial = test::makeAerialTeam(gravity);
   return {{"paper", ex.team, ex.q_start}, {"aerial", aerial.team, aerial.q}};
 }

@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include "../team_fixtures.hpp"
-#include "cotrans/model/paper_example.hpp"
 #include "cotrans/model/robot_algorithms.hpp"
 #include "cotrans/model/team.hpp"
 
@@ -36,7 +35,7 @@ struct Moving {
       b << -0.3, 0.3, 0.2, -0.01, 0.02, 0.03;
       u = {a, b};
     } else {
-      const PaperExample ex = makePaperExample(false);
+      const test::PaperTeam ex = test::paperTeam(false);
       team = ex.team;
       q = ex.q_start;
       v_O = Eigen::Vector4d(0.1, -0.05, 0.02, 0.1);
