@@ -8,7 +8,6 @@
 #include "cli_values.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/mjcf.hpp"
-#include "cotrans/model/paper_example.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/scenario.hpp"
 #include "dds_commands.hpp"
@@ -41,6 +40,13 @@ int main(int argc, char** argv) {
   CLI::App* check =
       app.add_subcommand("check", "Validate a scenario file and print what it derives");
   check->add_option("SCENARIO", check_file, "scenario YAML file")->required();
+  cotrans::app::CheckOptions check_options;
+  check->add_option("--write-scenario", check_options.write_scenario,
+                    "also write the effective scenario (every default filled in) to this file, "
+                    "- for standard output (then only the scenario is printed)");
+  CLI::Option* expand = check->add_flag(
+      "--expand-robots", check_options.expand_robots,
+      "with --write-scenario: write every preset robot as its `type: chain` description");
 
   double duration = -1.0;
   cotrans::app::RunOptions ro;
@@ -311,7 +317,11 @@ int main(int argc, char** argv) {
       plant_ro.solver = plant_dds.solver;
       return cotrans::app::runPlantCommand(sc, plant_dds, plant_ro);
     }
-    if (*check) return cotrans::app::runCheck(check_file);
+    if (*check) {
+      if (*expand && check_options.write_scenario.empty())
+        throw std::invalid_argument("--expand-robots: needs --write-scenario");
+      return cotrans::app::runCheck(check_file, check_options);
+    }
     if (*generate) return cotrans::app::runGenerate(gen);
     if (*render) return cotrans::app::renderRun(render_dir);
     if (*bench) {
@@ -326,8 +336,8 @@ int main(int argc, char** argv) {
       return cotrans::app::runBench(sc, bench_out, bench_solver, bench_overwrite);
     }
     if (*mjcf) {
-      const cotrans::PaperExample ex = cotrans::makePaperExample();
-      std::cout << cotrans::robotToMjcf(ex.team.robots[static_cast<std::size_t>(agent - 1)]);
+      const cotrans::Scenario sc = cotrans::paperScenario();
+      std::cout << cotrans::robotToMjcf(sc.team().robots[static_cast<std::size_t>(agent - 1)]);
       return 0;
     }
     if (*check_model) return cotrans::app::runModelCheck(mc);
