@@ -123,14 +123,16 @@ cotrans_layer_library(cotrans_control
   src/agent/run_stats.cpp
   src/agent/centralized_controller.cpp
   src/agent/controller_settings.cpp
+  src/agent/decentralized_agent.cpp
+  src/agent/team_configuration.cpp
+  src/agent/team_task.cpp
   src/comm/validation.cpp)
 target_link_libraries(cotrans_control PUBLIC cotrans_solvers)
 
 cotrans_layer_library(cotrans_sim
   src/sim/scenario.cpp
   src/sim/plant.cpp
-  src/sim/decentralized_agent.cpp
-  src/sim/team_configuration.cpp
+  src/sim/plant_fallback.cpp
   src/sim/closed_loop.cpp
   src/sim/constraint_monitor.cpp)
 target_link_libraries(cotrans_sim PUBLIC cotrans_control)

@@ -15,7 +15,7 @@
 #include "cotrans/model/distance.hpp"
 #include "cotrans/model/team.hpp"
 #include "cotrans/ocp/agent_ocp.hpp"
-#include "cotrans/sim/decentralized_agent.hpp"
+#include "cotrans/sim/plant_fallback.hpp"
 
 namespace cotrans {
 namespace {

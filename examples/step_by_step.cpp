@@ -10,18 +10,20 @@
 #include <optional>
 #include <vector>
 
+#include <cotrans/agent/decentralized_agent.hpp>
 #include <cotrans/io/scenario_yaml.hpp>
 #include <cotrans/sim/closed_loop.hpp>
-#include <cotrans/sim/decentralized_agent.hpp>
 
 int main() {
   const cotrans::Scenario scenario =
       cotrans::paperScenario().edited([](cotrans::ScenarioSpec& s) { s.duration = 20.0; });
   const int N = scenario.numAgents();
+  // what the agents know of their task, shared by the three
+  const std::shared_ptr<const cotrans::TeamTask> task = scenario.teamTask();
   std::vector<std::unique_ptr<cotrans::DecentralizedAgent>> agents;
   for (int i = 0; i < N; ++i)
     agents.push_back(std::make_unique<cotrans::DecentralizedAgent>(
-        scenario, i, cotrans::makeSolver("sqp-rti", scenario.solver())));
+        task, i, cotrans::makeSolver("sqp-rti", scenario.solver())));
 
   // the messages of this instant, by sender (the paper assumes delivery without delay)
   std::vector<std::optional<cotrans::Prediction>> sent(static_cast<std::size_t>(N));

@@ -29,7 +29,7 @@ set(COTRANS_TEST_SOURCES
   sim/test_constraint_monitor.cpp
   sim/test_plant.cpp
   sim/test_decentralized_agent.cpp
-  sim/test_team_configuration.cpp
+  agent/test_team_configuration.cpp
   comm/test_faults.cpp
   comm/test_validation.cpp
   io/test_results.cpp

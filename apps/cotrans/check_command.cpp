@@ -8,11 +8,11 @@
 #include <fmt/core.h>
 
 #include "cotrans/agent/centralized_controller.hpp"
+#include "cotrans/agent/decentralized_agent.hpp"
 #include "cotrans/io/files.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/ocp/centralized_ocp.hpp"
-#include "cotrans/sim/decentralized_agent.hpp"
 #include "cotrans/sim/mujoco_plant.hpp"
 #include "cotrans/solver/solver_factory.hpp"
 #include "run_command.hpp"
@@ -54,10 +54,11 @@ void buildRunnable(const Scenario& sc, const std::string& path,
   // `run`'s default solver; a build without Ipopt builds them with sqp (the solver does not
   // decide whether a controller builds)
   const std::string solver = solverAvailable(RunOptions{}.solver) ? RunOptions{}.solver : "sqp";
+  const std::shared_ptr<const TeamTask> task = sc.teamTask();
   for (int i = 0; i < N; ++i) {
     const std::string ap = fmt::format("agents[{}]", i);
     try {
-      const DecentralizedAgent agent(sc, i, makeSolver(solver, sc.solver()));
+      const DecentralizedAgent agent(task, i, makeSolver(solver, sc.solver()));
     } catch (const std::exception& e) {
       const std::string what = e.what();
       const bool lqr = i == 0 && sc.settingsOf(0).lqr_terminal_weight &&
@@ -84,7 +85,7 @@ void buildRunnable(const Scenario& sc, const std::string& path,
     if (sc.settingsOf(0).lqr_terminal_weight) {
       CentralizedOcp& ocp = ctrl.ocp();
       std::vector<VecJ<double>> qg;
-      for (int i = 0; i < N; ++i) qg.push_back(goalConfiguration(sc, i));
+      for (int i = 0; i < N; ++i) qg.push_back(goalConfiguration(sc.problem(), i));
       const Eigen::VectorXd Xg = teamState(sc.team(), qg);
       ocp.input().X0 = Xg;
       ocp.updateInputReference();
@@ -131,7 +132,7 @@ void checkGoal(const Scenario& sc, std::vector<std::string>& warnings) {
     const auto ui = static_cast<std::size_t>(i);
     VecJ<double> qg;
     try {
-      qg = goalConfiguration(sc, i);
+      qg = goalConfiguration(sc.problem(), i);
     } catch (const std::exception& e) {
       warnings.push_back(
           fmt::format("object.goal: agents[{}]: no goal configuration ({}); its "

@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "cotrans/common/text.hpp"
 #include "cotrans/model/constraints.hpp"
@@ -502,6 +504,21 @@ TransportProblem buildTransportProblem(const ProblemSpec& spec, const std::strin
   buildTeam(ck, spec, obj, p.team_, p.agents_, p.q0_);
   checkStart(ck, spec, obj, p.team_, p.agents_, p.q0_);
   return p;
+}
+
+VecJ<double> goalConfiguration(const TransportProblem& problem, int i) {
+  const CoupledAgentModel& a = problem.agents()[static_cast<std::size_t>(i)];
+  RobotData d(a.robot);
+  forwardKinematics(a.robot, d, problem.q0()[static_cast<std::size_t>(i)]);
+  Eigen::Vector3d p_ref = d.p_E + d.R_E * a.grasp.p_EO, p_goal;
+  Eigen::Matrix3d R_ref = d.R_E * a.grasp.R_EO, R_goal;
+  poseFromObjectCoordinates(a.object, problem.x_des(), p_ref, R_ref, p_goal, R_goal);
+  const IkResult ik = inverseKinematics(a.robot, a.object, a.grasp, p_goal, R_goal,
+                                        problem.q0()[static_cast<std::size_t>(i)], d);
+  if (!ik.converged)
+    throw std::runtime_error("agent " + std::to_string(i + 1) +
+                             ": no inverse kinematics for the goal pose");
+  return ik.q;
 }
 
 }  // namespace cotrans

@@ -17,13 +17,13 @@
 
 #include "cotrans/agent/agent_controller.hpp"
 #include "cotrans/agent/centralized_controller.hpp"
+#include "cotrans/agent/team_configuration.hpp"
 #include "cotrans/common/parallel.hpp"
 #include "cotrans/model/distance.hpp"
 #include "cotrans/model/mismatch.hpp"
 #include "cotrans/sim/constraint_monitor.hpp"
-#include "cotrans/sim/decentralized_agent.hpp"
 #include "cotrans/sim/plant.hpp"
-#include "cotrans/sim/team_configuration.hpp"
+#include "cotrans/sim/plant_fallback.hpp"
 #include "cotrans/solver/solver_factory.hpp"
 
 namespace cotrans {
@@ -599,9 +599,10 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
     throw std::invalid_argument("max_prediction_age: non-negative instants expected");
   WorkerPool& pool = options.pool != nullptr ? *options.pool : WorkerPool::instance();
   std::vector<std::unique_ptr<DecentralizedAgent>> agents;
+  const std::shared_ptr<const TeamTask> task = sc.teamTask();  // shared by the agents
   for (int i = 0; i < N; ++i)
     agents.push_back(std::make_unique<DecentralizedAgent>(
-        sc, i,
+        task, i,
         options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver()),
         pool));
   InProcessChannel channel;
@@ -674,7 +675,7 @@ RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options)
         // missing input is seen at once; over DDS the liveliness or the predictions' age)
         const TeamConfiguration next = cfg.without(k);
         std::string why;
-        if (canCarry(sc, next, x, options.carry_margin, &why)) {
+        if (canCarry(*task, next, x, options.carry_margin, &why)) {
           dying = false;
           ++ts.failovers;
           ts.failover_times_s.push_back(t);
@@ -867,7 +868,7 @@ RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
   CentralizedOcp& ocp = ctrl.ocp();
   if (sc.settingsOf(0).lqr_terminal_weight) {
     std::vector<VecJ<double>> qg;
-    for (int i = 0; i < N; ++i) qg.push_back(goalConfiguration(sc, i));
+    for (int i = 0; i < N; ++i) qg.push_back(goalConfiguration(sc.problem(), i));
     const Eigen::VectorXd Xg = teamState(team, qg);
     ocp.input().X0 = Xg;
     ocp.updateInputReference();

@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "cotrans/sim/decentralized_agent.hpp"
+#include "cotrans/sim/plant_fallback.hpp"
 
 namespace cotrans {
 
@@ -268,7 +268,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
                                 ? std::min(o.agent_deadline_s, sc.dt() / (o.pace * (N + 1)))
                                 : o.agent_deadline_s;
   const std::string who = "agent " + std::to_string(id + 1);
-  DecentralizedAgent agent(sc, id, makeSolver(o.solver, sc.solver()));
+  DecentralizedAgent agent(sc.teamTask(), id, makeSolver(o.solver, sc.solver()));
   const TeamShape shape = teamShape(sc, o.scenario_digest);
   DdsParticipant participant(o.dds);
   const DdsQos qos = topicQos(o);
@@ -425,7 +425,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
           if (l == id || it == dead_since.end() || it->second >= j) continue;
           const TeamConfiguration next = cfg.without(l);
           std::string why;
-          if (!canCarry(sc, next, state->x, o.carry_margin, &why)) {
+          if (!canCarry(agent.task(), next, state->x, o.carry_margin, &why)) {
             safe_stop = true;
             std::cerr << who << ": t = " << t
                       << " s: safe stop: the live agents cannot carry agent " << l + 1
@@ -821,7 +821,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         if (!got.count(i) && dead.count(i) && !noticed.count(i)) noticed[i] = j;
       for (const auto& [i, since] : noticed) {
         std::string why;
-        if (since < j && !canCarry(sc, pcfg.without(i), x, o.carry_margin, &why)) {
+        if (since < j && !canCarry(*sc.teamTask(), pcfg.without(i), x, o.carry_margin, &why)) {
           res.transport.safe_stop = true;
           res.transport.safe_stop_time_s = t;
           res.transport.safe_stop_reason = why;

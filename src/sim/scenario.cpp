@@ -95,4 +95,8 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
   return s;
 }
 
+std::shared_ptr<const TeamTask> Scenario::teamTask() const {
+  return std::make_shared<const TeamTask>(problem_, agent_settings_, spec_.controller);
+}
+
 }  // namespace cotrans

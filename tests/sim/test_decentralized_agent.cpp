@@ -1,5 +1,5 @@
-// One agent's sampling instant (sim/decentralized_agent.hpp): what the in-process loop and the
-// agent process share.
+// One agent's sampling instant (agent/decentralized_agent.hpp; the plant side:
+// sim/plant_fallback.hpp): what the in-process loop and the agent process share.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -8,7 +8,7 @@
 
 #include "../scenario_access.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
-#include "cotrans/sim/decentralized_agent.hpp"
+#include "cotrans/sim/plant_fallback.hpp"
 
 namespace cotrans {
 namespace {
@@ -23,20 +23,20 @@ TEST(DecentralizedAgent, OlderPredictionsAreReadShiftedWithTheLastNodeHeld) {
 
 TEST(DecentralizedAgent, BrakingFromRestHoldsTheGravityLoadWithinTheBounds) {
   const Scenario sc = paperScenario();
-  DecentralizedAgent a(sc, 1, makeSolver("sqp-rti", sc.solver()));
+  DecentralizedAgent a(sc.teamTask(), 1, makeSolver("sqp-rti", sc.solver()));
   const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   const AgentStepResult r = a.brake(x);
   EXPECT_TRUE(r.fallback);
   EXPECT_EQ(r.fallback_kind, FallbackKind::kBrake);
   EXPECT_TRUE((r.u.cwiseAbs().array() <= sc.settingsOf(1).u_max.array() + 1e-12).all());
   EXPECT_TRUE(a.u() == r.u);
-  EXPECT_THROW(DecentralizedAgent(sc, 3, makeSolver("sqp-rti", sc.solver())),
+  EXPECT_THROW(DecentralizedAgent(sc.teamTask(), 3, makeSolver("sqp-rti", sc.solver())),
                std::invalid_argument);
 }
 
 TEST(DecentralizedAgent, AFollowerWithoutTheLeadersPlanIsAnError) {
   const Scenario sc = paperScenario();
-  DecentralizedAgent a(sc, 1, makeSolver("sqp-rti", sc.solver()));
+  DecentralizedAgent a(sc.teamTask(), 1, makeSolver("sqp-rti", sc.solver()));
   const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   EXPECT_THROW(a.step(
                    0, 0.0, x, [](int) { return nullptr; }, nullptr),
@@ -47,7 +47,7 @@ TEST(DecentralizedAgent, HoldingAtRestUnderTheGravityLoadPlansToStayAtRest) {
   const Scenario sc = paperScenario();
   const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   for (int id = 0; id < 2; ++id) {
-    DecentralizedAgent a(sc, id, makeSolver("sqp", sc.solver()));
+    DecentralizedAgent a(sc.teamTask(), id, makeSolver("sqp", sc.solver()));
     // the braking input at rest ramps to the gravity load within the input-rate bound
     for (int k = 0; k < 20; ++k) a.brake(x);
     const VecT<double> pose = a.objectPose(x);

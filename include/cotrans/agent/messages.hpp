@@ -16,7 +16,7 @@
 namespace cotrans {
 
 /// The team configuration a sample was made in (docs/transport.md, "Failover";
-/// sim/team_configuration.hpp): its epoch, the live agents by priority (live[0] the leader) and
+/// agent/team_configuration.hpp): its epoch, the live agents by priority (live[0] the leader) and
 /// the passive robots, 0-based. Epoch 0 with both lists empty stands for the scenario's team
 /// (every agent live in index order), what a sender that knows no failover sends.
 struct ConfigurationTag {

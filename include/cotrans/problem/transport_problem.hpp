@@ -125,6 +125,10 @@ RobotModel robotChainOf(const AgentSpec& a);
 /// `spec` with every preset robot written as its chain (robotChainOf); chains stay as they are.
 void expandRobotPresets(ProblemSpec& spec);
 
+/// The goal configuration of agent i: inverse kinematics of the goal pose x_des seeded at its
+/// start configuration. Throws std::runtime_error when the inverse kinematics does not converge.
+VecJ<double> goalConfiguration(const TransportProblem& problem, int i);
+
 /// Number of bounding volumes on a robot's links (the order of agentVolumes).
 int countVolumes(const RobotModel& r);
 

@@ -6,7 +6,7 @@
 // or silent peers through the DDS QoS and fall back safely (the shifted last prediction while
 // fresh enough, else the team holds: each agent solves toward rest with every constraint). The
 // plant runs a robot whose input is late or missing on its agent's kept plan, then stops it
-// with that agent's own FHOCP (PlantFallback, sim/decentralized_agent.hpp); in paced mode it
+// with that agent's own FHOCP (PlantFallback, sim/plant_fallback.hpp); in paced mode it
 // does not wait for the inputs at all.
 #pragma once
 

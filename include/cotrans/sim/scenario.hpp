@@ -8,10 +8,12 @@
 // immutable Scenario. To change a built scenario, edit its spec() and build again.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "cotrans/agent/controller_settings.hpp"
+#include "cotrans/agent/team_task.hpp"
 #include "cotrans/model/mismatch.hpp"
 #include "cotrans/problem/transport_problem.hpp"
 #include "cotrans/solver/nlp.hpp"
@@ -78,6 +80,11 @@ class Scenario {
   const AgentOcpSettings& settingsOf(int i) const {
     return agent_settings_.at(static_cast<std::size_t>(i));
   }
+
+  /// What the agents need of the scenario (agent/team_task.hpp): its problem, every agent's
+  /// OCP settings and the controller options, as an immutable value for DecentralizedAgent.
+  /// Made anew at each call (a copy of the models).
+  std::shared_ptr<const TeamTask> teamTask() const;
 
   /// The same scenario with other OCP settings (one per agent, with the dimensions and counts of
   /// this scenario's): for what a scenario file does not describe (tests, tools). Throws

@@ -1,4 +1,4 @@
-#include "cotrans/sim/team_configuration.hpp"
+#include "cotrans/agent/team_configuration.hpp"
 
 #include <numeric>
 #include <stdexcept>
@@ -46,7 +46,7 @@ void expectConsistent(const Scenario& sc, const TeamConfiguration& cfg) {
   for (const int i : cfg.live) scenario_sum += sc.agents()[static_cast<std::size_t>(i)].c;
   int leaders = 0;
   for (const int i : cfg.live) {
-    const ConfiguredAgent a = configureAgent(sc, cfg, i);
+    const ConfiguredAgent a = configureAgent(*sc.teamTask(), cfg, i);
     const RobotModel& r = sc.team().robots[static_cast<std::size_t>(i)];
     share_sum += a.c;
     EXPECT_NEAR(a.c, sc.agents()[static_cast<std::size_t>(i)].c / scenario_sum, 1e-15);
@@ -82,7 +82,8 @@ void expectConsistent(const Scenario& sc, const TeamConfiguration& cfg) {
   }
   EXPECT_EQ(leaders, 1);
   EXPECT_NEAR(share_sum, 1.0, 1e-12);
-  for (const int p : cfg.passive) EXPECT_THROW(configureAgent(sc, cfg, p), std::invalid_argument);
+  for (const int p : cfg.passive)
+    EXPECT_THROW(configureAgent(*sc.teamTask(), cfg, p), std::invalid_argument);
 }
 
 TEST(TeamConfiguration, InitialIsTheScenariosTeam) {
@@ -93,7 +94,7 @@ TEST(TeamConfiguration, InitialIsTheScenariosTeam) {
     EXPECT_EQ(cfg.leader(), 0);
     expectConsistent(sc, cfg);
     for (int i = 0; i < N; ++i) {
-      const ConfiguredAgent a = configureAgent(sc, cfg, i);
+      const ConfiguredAgent a = configureAgent(*sc.teamTask(), cfg, i);
       const AgentOcpSettings& s = sc.settingsOf(i);
       // the scenario's own settings and shares, exactly
       EXPECT_EQ(a.c, sc.agents()[static_cast<std::size_t>(i)].c);
@@ -114,7 +115,7 @@ TEST(TeamConfiguration, KillingTheLeaderMakesTheNextAgentLeadWithRenormalizedSha
     EXPECT_EQ(cfg.passive, std::vector<int>{0});
     EXPECT_EQ(cfg.live.size(), static_cast<std::size_t>(N - 1));
     expectConsistent(sc, cfg);
-    const ConfiguredAgent leader = configureAgent(sc, cfg, 1);
+    const ConfiguredAgent leader = configureAgent(*sc.teamTask(), cfg, 1);
     EXPECT_EQ(leader.carried.back(), 0) << "the dead leader's robot is carried";
     // the leader's bounds on the passive robot are that robot's own
     EXPECT_EQ(leader.settings.follower_arm_speed_limits.back(),
@@ -149,7 +150,7 @@ TEST(TeamConfiguration, RestartedAgentRejoinsAsTheLowestPriorityFollower) {
     EXPECT_EQ(back.priorityOf(0), N - 1);
     expectConsistent(sc, back);
     // its share back, the shares of the whole team again
-    EXPECT_EQ(configureAgent(sc, back, 0).c, sc.agents()[0].c);
+    EXPECT_EQ(configureAgent(*sc.teamTask(), back, 0).c, sc.agents()[0].c);
   }
 }
 
@@ -174,12 +175,12 @@ TEST(TeamConfiguration, CarryTestComparesTheHoldingWrenchesWithTheInputBounds) {
   const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
   const TeamConfiguration cfg = TeamConfiguration::initial(3).without(0);
   std::string why;
-  EXPECT_TRUE(canCarry(sc, TeamConfiguration::initial(3), x, 0.2, &why)) << why;
-  EXPECT_TRUE(canCarry(sc, cfg, x, 0.2, &why)) << why;
+  EXPECT_TRUE(canCarry(*sc.teamTask(), TeamConfiguration::initial(3), x, 0.2, &why)) << why;
+  EXPECT_TRUE(canCarry(*sc.teamTask(), cfg, x, 0.2, &why)) << why;
   // agent 3 alone: 7.85 of its 8.5 to hold the plate and its arm at the start
-  EXPECT_FALSE(canCarry(sc, cfg.without(1), x, 0.2, &why));
+  EXPECT_FALSE(canCarry(*sc.teamTask(), cfg.without(1), x, 0.2, &why));
   EXPECT_NE(why.find("agent 3"), std::string::npos) << why;
-  EXPECT_TRUE(canCarry(sc, cfg.without(1), x, 0.0, &why)) << why;
+  EXPECT_TRUE(canCarry(*sc.teamTask(), cfg.without(1), x, 0.0, &why)) << why;
 }
 
 }  // namespace

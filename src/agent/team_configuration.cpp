@@ -1,4 +1,4 @@
-#include "cotrans/sim/team_configuration.hpp"
+#include "cotrans/agent/team_configuration.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -95,29 +95,30 @@ std::string TeamConfiguration::describe() const {
   return s;
 }
 
-ConfiguredAgent configureAgent(const Scenario& sc, const TeamConfiguration& cfg, int i) {
+ConfiguredAgent configureAgent(const TeamTask& task, const TeamConfiguration& cfg, int i) {
   const int priority = cfg.priorityOf(i);
   if (priority < 0)
     throw std::invalid_argument("configureAgent: agent " + str(i + 1) + " is not live (" +
                                 cfg.describe() + ")");
-  const TeamModel& team = sc.team();
-  const ControllerSpec& ctl = sc.spec().controller;
+  const TeamModel& team = task.team();
+  const ControllerSpec& ctl = task.controller();
   ConfiguredAgent a;
   a.role = priority == 0 ? AgentRole::kLeader : AgentRole::kFollower;
-  a.settings = sc.settingsOf(i);
+  a.settings = task.settingsOf(i);
   AgentOcpSettings& o = a.settings;
   o.role = a.role;
   o.num_attached_volumes = 0;
   o.follower_q_lower.clear();
   o.follower_q_upper.clear();
   o.follower_arm_speed_limits.clear();
-  const bool exact = !sc.settingsOf(0).follower_models.empty();  // the exact follower rows (opt-in)
+  const bool exact =
+      !task.settingsOf(0).follower_models.empty();  // the exact follower rows (opt-in)
   o.follower_models.clear();
   o.follower_u_max.clear();
   o.bound_follower_singularity = false;
   double sum = 0.0;
-  for (const int l : cfg.live) sum += sc.agents()[static_cast<std::size_t>(l)].c;
-  a.c = sc.agents()[static_cast<std::size_t>(i)].c / sum;
+  for (const int l : cfg.live) sum += task.agents()[static_cast<std::size_t>(l)].c;
+  a.c = task.agents()[static_cast<std::size_t>(i)].c / sum;
   // the prefetched stages would keep the load of their prefetch (AgentOcp::setLoad)
   if (!cfg.passive.empty()) o.prefetch = false;
   if (a.role != AgentRole::kLeader) return a;
@@ -128,7 +129,7 @@ ConfiguredAgent configureAgent(const Scenario& sc, const TeamConfiguration& cfg,
     addCarriedRobot(o, rl, ctl);
     if (exact) {
       // the exact rows of every carried robot, a live follower with its renormalized share
-      CoupledAgentModel ml = sc.agents()[static_cast<std::size_t>(l)];
+      CoupledAgentModel ml = task.agents()[static_cast<std::size_t>(l)];
       ml.c /= sum;
       o.follower_models.push_back(ml);
     }
@@ -138,24 +139,24 @@ ConfiguredAgent configureAgent(const Scenario& sc, const TeamConfiguration& cfg,
     // the input rows only without passive robots: a passive robot has no input to bound, and
     // the live followers' dynamics then carry the passive load, which these rows leave out
     if (ctl.bound_follower_inputs && cfg.passive.empty())
-      for (const int l : a.carried) o.follower_u_max.push_back(sc.settingsOf(l).u_max);
+      for (const int l : a.carried) o.follower_u_max.push_back(task.settingsOf(l).u_max);
   }
   return a;
 }
 
-bool canCarry(const Scenario& sc, const TeamConfiguration& cfg, const Eigen::VectorXd& x,
+bool canCarry(const TeamTask& task, const TeamConfiguration& cfg, const Eigen::VectorXd& x,
               double margin, std::string* reason) {
-  const TeamModel& team = sc.team();
+  const TeamModel& team = task.team();
   for (const int i : cfg.live) {
     const auto ui = static_cast<std::size_t>(i);
-    CoupledAgentModel a = sc.agents()[ui];
-    a.c = configureAgent(sc, cfg, i).c;
+    CoupledAgentModel a = task.agents()[ui];
+    a.c = configureAgent(task, cfg, i).c;
     CoupledAgentData d(a);
     const int n = a.nq();
     computeCoupledTerms(a, d, VecJ<double>(x.segment(team.stateOffset(i), n)),
                         VecJ<double>::Zero(n));
     const VecT<double> u_g = gravityCompensatingInput(d);
-    const Eigen::VectorXd& u_max = sc.settingsOf(i).u_max;
+    const Eigen::VectorXd& u_max = task.settingsOf(i).u_max;
     for (Eigen::Index c = 0; c < u_g.size() && c < u_max.size(); ++c)
       if (!(std::abs(u_g(c)) <= (1.0 - margin) * u_max(c))) {
         if (reason != nullptr)

@@ -3,7 +3,7 @@
 // (epoch) is the ordered list of live agents by priority, its first the leader of eq.
 // (mpc_minimazation), and the set of passive robots: the robots of dead agents, which their drives
 // hold against their own gravity (passiveTorque) and the live agents carry with the object
-// (PassiveLoad). Pure functions derive from the immutable Scenario and a configuration what each
+// (PassiveLoad). Pure functions derive from the immutable TeamTask and a configuration what each
 // live agent solves: its role, its FHOCP settings and its renormalized load share.
 #pragma once
 
@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "cotrans/agent/messages.hpp"
+#include "cotrans/agent/team_task.hpp"
 #include "cotrans/model/team.hpp"
-#include "cotrans/sim/scenario.hpp"
 
 namespace cotrans {
 
@@ -65,14 +65,14 @@ struct ConfiguredAgent {
 };
 
 /// Agent i's role, settings and share under `cfg`. Throws std::invalid_argument when i is not live.
-ConfiguredAgent configureAgent(const Scenario& sc, const TeamConfiguration& cfg, int i);
+ConfiguredAgent configureAgent(const TeamTask& task, const TeamConfiguration& cfg, int i);
 
 /// Whether the live agents can carry the load of a configuration (the failover's safe-stop test,
 /// docs/controllers.md): at the measured team state x, at rest, every live agent's holding wrench
 /// u_g,i = J_Oi^-T g~_i(q_i) with its renormalized share (the passive robots hold their own
 /// weight: they add no gravity wrench) must lie within (1 - margin) u_max,i. `reason` receives
 /// which agent and component fails.
-bool canCarry(const Scenario& sc, const TeamConfiguration& cfg, const Eigen::VectorXd& x,
+bool canCarry(const TeamTask& task, const TeamConfiguration& cfg, const Eigen::VectorXd& x,
               double margin, std::string* reason = nullptr);
 
 }  // namespace cotrans

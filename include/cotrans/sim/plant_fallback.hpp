@@ -1,115 +1,22 @@
-// One agent of the paper's decentralized scheme (Section 4) at one sampling instant t_j: builds
-// its FHOCP's data (eq. mpc_minimazation for the leader, eq. mpc_followers for the followers)
-// from the measured team state and the predictions the agent has, solves it and applies the
-// first input (eq. optimal_input). The in-process closed loop (`runDecentralized`) and the agent
-// process (`cotrans agent`, DDS) both run this class, so both compute the same numbers.
+// The plant side of a team whose agents may be late, stalled or dead (docs/transport.md, "The
+// plan keeper"): what the plant applies to a robot without its agent's input (PlantFallback: the
+// kept plan, the robot's own stop, the brake), the test that a team can be braked from where the
+// kept plans end (BrakeCheck), and the decision for the whole team (applyPlantFallbacks). Used by
+// the in-process closed loop (sim/closed_loop.hpp) and the DDS plant (sim/dds_team.hpp).
 #pragma once
 
-#include <functional>
 #include <memory>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "cotrans/agent/agent_controller.hpp"
-#include "cotrans/agent/messages.hpp"
+#include "cotrans/agent/decentralized_agent.hpp"
 #include "cotrans/agent/plan_keeper.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/plant.hpp"
 #include "cotrans/sim/scenario.hpp"
-#include "cotrans/sim/team_configuration.hpp"
 
 namespace cotrans {
-
-/// Agent volumes A_i(q) in world coordinates at joint positions q (forward kinematics into d).
-std::vector<WorldEllipsoid<double>> volumesAt(const RobotModel& r, RobotData& d,
-                                              const VecJ<double>& q);
-
-/// The goal configuration of agent i: inverse kinematics of x_des seeded at its start. Throws
-/// std::runtime_error when the inverse kinematics does not converge.
-VecJ<double> goalConfiguration(const Scenario& sc, int i);
-
-/// Agent i's NMPC in the team: priority i (0 = the leader, which plans the object's motion).
-class DecentralizedAgent {
- public:
-  /// The prediction agent l < i transmitted last, or nullptr when none arrived yet (then its
-  /// measured current state stands for every node).
-  using PredictionOf = std::function<const Prediction*(int l)>;
-
-  /// `pool`: where its OCP runs its parallel and background work (AgentOcp); it must outlive
-  /// the agent.
-  DecentralizedAgent(const Scenario& sc, int id, std::unique_ptr<NlpSolver> solver,
-                     WorkerPool& pool = WorkerPool::instance());
-
-  int id() const { return id_; }
-  /// The team configuration the agent works in (TeamConfiguration::initial until reconfigured).
-  const TeamConfiguration& configuration() const { return cfg_; }
-  bool isLeader() const { return conf_.role == AgentRole::kLeader; }
-  /// A leader failover or a rejoin (team_configuration.hpp): from the next step on the agent
-  /// solves what `cfg` gives it (configureAgent: role, settings, renormalized share), a new FHOCP
-  /// made with `solver` (the previous plan is dropped; the input applied so far is kept for the
-  /// rate bound), its model carrying the passive robots measured in x at every step. A leader's
-  /// LQR terminal weight is computed again with the new share and the load at x.
-  void reconfigure(const TeamConfiguration& cfg, std::unique_ptr<NlpSolver> solver,
-                   const Eigen::VectorXd& x);
-  /// One sampling instant: x the measured team state (TeamModel layout), `prediction_of` the
-  /// higher-priority agents' predictions (by the configuration's priorities; a passive robot's
-  /// volumes are taken at its measured state, as a lower-priority agent's). A prediction that
-  /// started at an earlier instant s < j is read shifted by j - s nodes (its last node held).
-  /// Followers track `leader_plan`'s x_O1, v_O1 read the same way (ignored by the leader). Sets u()
-  /// to the input applied next. With `hold_pose` the team holds: the leader steers the object to
-  /// rest at that pose (x_des := hold_pose) and a follower tracks it at rest (x_O1 = hold_pose,
-  /// v_O1 = 0 at every node) instead of the leader's plan, each with every constraint of its FHOCP.
-  AgentStepResult step(int j, double t, const Eigen::VectorXd& x, const PredictionOf& prediction_of,
-                       const Prediction* leader_plan, const VecT<double>* hold_pose = nullptr);
-  /// The object's pose x_O1 through the leader's kinematics at the measured team state x: the
-  /// pose every agent computes alike from the same measurement.
-  VecT<double> objectPose(const Eigen::VectorXd& x);
-  /// The braking input of the fallback (agent/fallback.hpp) from the measured state x, without
-  /// a solve: what the plant applies to the robot of an agent that sent no input. Sets u().
-  AgentStepResult brake(const Eigen::VectorXd& x);
-  /// The current plan as a message.
-  Prediction prediction(int j, double t) { return ctrl_->prediction(j, t); }
-  /// The inputs the current plan applies from this instant on (AgentController::plannedInputs),
-  /// as applied to the plant: with offset-free control less the disturbance estimate, within
-  /// the input box. Sent with every input (AgentStatus::u_plan) for the plant's plan keeper.
-  std::vector<VecT<double>> plannedInputs() const;
-  /// `instants` sampling instants passed without a step (a stall): the plan ages by as many.
-  void elapse(int instants) { ctrl_->elapse(instants); }
-  /// The input applied over the current interval (zero before the first step).
-  const VecT<double>& u() const { return u_; }
-  /// Sets the input applied so far (a process that joins a running team reads it from the
-  /// measured state): the input-rate bound and the braking start from it.
-  void setInput(const VecT<double>& u);
-
- private:
-  /// The passive load of the configuration at the measured state x into the OCP's model.
-  void updateLoad(const Eigen::VectorXd& x);
-
-  const Scenario& sc_;
-  WorkerPool* pool_;
-  int id_;
-  TeamConfiguration cfg_;
-  ConfiguredAgent conf_;
-  std::unique_ptr<TeamData> load_data_;  ///< passiveLoad's workspace (made at a failover)
-  std::unique_ptr<AgentController> ctrl_;
-  std::vector<RobotData> rdata_;  ///< every robot's kinematics workspace
-  std::vector<std::unique_ptr<CoupledAgentDataTpl<AD>>> pose_ad_;  ///< leader: followers' poses
-  VecT<double> u_;
-  // offset-free control (controller.disturbance_gain > 0, not in the paper; docs/plants.md):
-  // the estimate w^ of a constant input disturbance, the state measured last and the model
-  // input in effect since (u applied + w^)
-  VecT<double> w_hat_, u_model_;
-  VecX<double> x_last_;
-  bool has_last_ = false;
-  Eigen::MatrixXd A_stage_, B_stage_;
-};
-
-/// Node k of a prediction made at instant `made` and read at instant j >= made (held at N).
-inline std::size_t shiftedNode(int k, int made, int j, std::size_t nodes) {
-  const std::size_t s = static_cast<std::size_t>(k + std::max(0, j - made));
-  return std::min(s, nodes - 1);
-}
 
 /// What the plant applies to agent i's robot at an instant without the agent's input (late,
 /// stalled or dead; docs/transport.md, "The plan keeper"): the agent's last received plan
