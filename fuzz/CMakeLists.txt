@@ -17,6 +17,7 @@ add_library(cotrans_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/problem/spec_checker.cpp
   ${PROJECT_SOURCE_DIR}/src/problem/transport_problem.cpp
   ${PROJECT_SOURCE_DIR}/src/agent/controller_settings.cpp
+  ${PROJECT_SOURCE_DIR}/src/agent/team_task.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/scenario.cpp
   ${PROJECT_SOURCE_DIR}/src/io/scenario_yaml.cpp
   ${PROJECT_SOURCE_DIR}/src/io/files.cpp)
@@ -43,6 +44,7 @@ if(CycloneDDS_FOUND)
     ${PROJECT_SOURCE_DIR}/src/comm/dds_security.cpp
     ${PROJECT_SOURCE_DIR}/src/comm/validation.cpp
     ${PROJECT_SOURCE_DIR}/src/agent/fallback.cpp
+    ${PROJECT_SOURCE_DIR}/src/agent/run_stats.cpp
     ${PROJECT_SOURCE_DIR}/src/solver/nlp.cpp)
   target_link_libraries(cotrans_fuzz_messages_core PUBLIC cotrans_fuzz_core CycloneDDS::ddsc
                         cotrans_fuzz_idl PRIVATE cotrans_warnings)
