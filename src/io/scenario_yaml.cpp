@@ -622,45 +622,46 @@ void readChain(const Reader& rd, const Fields& f, RobotModel& r) {
   gain("passive_damping", r.passive_damping);
 }
 
+// the robot of one agent: its type, then the fields that type has
+void readRobot(const Reader& rd, const YAML::Node& rn, const std::string& rp, AgentSpec& a) {
+  if (!rn.IsMap()) rd.fail(rn, rp, "map of fields expected, got " + kindOf(rn));
+  const YAML::Node tn = rn["type"];
+  if (!tn || tn.IsNull()) rd.fail(rn, rp + ".type", "missing required field");
+  const std::string type = rd.text(tn, rp + ".type");
+  if (type == "planar_mobile_manipulator") {
+    a.type = RobotType::kPlanarMobileManipulator;
+    const Fields r(rd, rn, rp,
+                   {"type", "h", "l1", "l2", "base_mass", "link_mass", "link_radius",
+                    "link_volume_radius", "base_size", "base_volume", "a1_limits", "a2_limits",
+                    "base_speed_limit", "arm_speed_limit"});
+    readPlanar(rd, r, a.planar);
+  } else if (type == "floating_base_manipulator") {
+    a.type = RobotType::kFloatingBaseManipulator;
+    const Fields r(
+        rd, rn, rp,
+        {"type", "base_mass", "base_inertia", "base_volume", "link_radius", "theta_limit",
+         "arm_speed_limit", "nullspace_damping", "nullspace_stiffness", "arm"});
+    readFloating(rd, r, a.floating);
+  } else if (type == "chain") {
+    a.type = RobotType::kChain;
+    const Fields r(rd, rn, rp,
+                   {"type", "joints", "ee", "task", "arm_joints", "arm_speed_limit",
+                    "nullspace_damping", "nullspace_stiffness", "passive_damping"});
+    readChain(rd, r, a.chain);
+  } else {
+    rd.fail(tn, rp + ".type",
+            "planar_mobile_manipulator, floating_base_manipulator or chain expected, got '" + type +
+                "'");
+  }
+}
+
 AgentSpec readAgent(const Reader& rd, const YAML::Node& n, const std::string& path, int index,
                     int m) {
   Fields f(rd, n, path, {"name", "robot", "grasp", "load_share", "limits", "q"});
   AgentSpec a;
   a.name =
       f.has("name") ? rd.text(f.get("name"), f.path("name")) : "agent" + std::to_string(index + 1);
-  {
-    const YAML::Node rn = f.need("robot");
-    const std::string rp = f.path("robot");
-    if (!rn.IsMap()) rd.fail(rn, rp, "map of fields expected, got " + kindOf(rn));
-    const YAML::Node tn = rn["type"];
-    if (!tn || tn.IsNull()) rd.fail(rn, rp + ".type", "missing required field");
-    const std::string type = rd.text(tn, rp + ".type");
-    if (type == "planar_mobile_manipulator") {
-      a.type = RobotType::kPlanarMobileManipulator;
-      const Fields r(rd, rn, rp,
-                     {"type", "h", "l1", "l2", "base_mass", "link_mass", "link_radius",
-                      "link_volume_radius", "base_size", "base_volume", "a1_limits", "a2_limits",
-                      "base_speed_limit", "arm_speed_limit"});
-      readPlanar(rd, r, a.planar);
-    } else if (type == "floating_base_manipulator") {
-      a.type = RobotType::kFloatingBaseManipulator;
-      const Fields r(
-          rd, rn, rp,
-          {"type", "base_mass", "base_inertia", "base_volume", "link_radius", "theta_limit",
-           "arm_speed_limit", "nullspace_damping", "nullspace_stiffness", "arm"});
-      readFloating(rd, r, a.floating);
-    } else if (type == "chain") {
-      a.type = RobotType::kChain;
-      const Fields r(rd, rn, rp,
-                     {"type", "joints", "ee", "task", "arm_joints", "arm_speed_limit",
-                      "nullspace_damping", "nullspace_stiffness", "passive_damping"});
-      readChain(rd, r, a.chain);
-    } else {
-      rd.fail(tn, rp + ".type",
-              "planar_mobile_manipulator, floating_base_manipulator or chain expected, got '" +
-                  type + "'");
-    }
-  }
+  readRobot(rd, f.need("robot"), f.path("robot"), a);
   if (f.has("grasp")) {
     Fields g(rd, f.get("grasp"), f.path("grasp"), {"p_EO", "R_EO"});
     Grasp gr;
@@ -684,11 +685,8 @@ AgentSpec readAgent(const Reader& rd, const YAML::Node& n, const std::string& pa
   return a;
 }
 
-ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
-  Fields f(rd, root, "",
-           {"name", "dt", "horizon", "duration", "plant_dt", "gravity", "object", "agents",
-            "obstacles", "weights", "epsilons", "controller", "solver", "convergence", "plant"});
-  ScenarioSpec s;
+// the top-level fields of the run: name, dt, horizon, duration, plant_dt, gravity
+void readRun(const Reader& rd, const Fields& f, ScenarioSpec& s) {
   s.name = rd.text(f.need("name"), "name");
   if (const std::string p = nameProblem(s.name); !p.empty()) rd.fail(f.need("name"), "name", p);
   s.dt = rd.positive(f.need("dt"), "dt");
@@ -696,229 +694,248 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   s.duration = rd.positive(f.need("duration"), "duration");
   if (f.has("plant_dt")) s.plant_dt = rd.positive(f.get("plant_dt"), "plant_dt");
   if (f.has("gravity")) s.gravity = rd.vec3(f.get("gravity"), "gravity");
+}
 
-  {
-    Fields o(rd, f.need("object"), "object",
-             {"name", "mass", "size", "inertia", "volume", "task", "start", "goal"});
-    ObjectSpec& ob = s.object;
-    if (o.has("name")) ob.name = rd.text(o.get("name"), o.path("name"));
-    ob.mass = rd.positive(o.need("mass"), o.path("mass"));
-    if (o.has("size")) {
-      ob.size = rd.vec3(o.get("size"), o.path("size"));
-      for (int k = 0; k < 3; ++k)
-        if (!((*ob.size)(k) > 0.0))
-          rd.fail(o.get("size"), o.path("size"), "positive dimensions expected");
-    }
-    if (o.has("inertia")) {
-      ob.inertia = readInertia(rd, o.get("inertia"), o.path("inertia"));
-    } else if (ob.size) {
-      // solid box about its centre
-      const Eigen::Vector3d sq = ob.size->cwiseProduct(*ob.size);
-      ob.inertia =
-          (ob.mass / 12.0 * Eigen::Vector3d(sq.y() + sq.z(), sq.x() + sq.z(), sq.x() + sq.y()))
-              .asDiagonal();
-    } else {
-      rd.fail(o.node(), o.path("inertia"), "missing required field (give inertia or size)");
-    }
-    ob.volume = readEllipsoid(rd, o.need("volume"), o.path("volume"), false);
-    ob.task = readTask(rd, o.need("task"), o.path("task"));
-    const int m = static_cast<int>(ob.task.size());
-    ob.start = rd.list(o.need("start"), o.path("start"), m);
-    ob.goal = rd.list(o.need("goal"), o.path("goal"), m);
+void readObject(const Reader& rd, const YAML::Node& n, ObjectSpec& ob) {
+  Fields o(rd, n, "object", {"name", "mass", "size", "inertia", "volume", "task", "start", "goal"});
+  if (o.has("name")) ob.name = rd.text(o.get("name"), o.path("name"));
+  ob.mass = rd.positive(o.need("mass"), o.path("mass"));
+  if (o.has("size")) {
+    ob.size = rd.vec3(o.get("size"), o.path("size"));
+    for (int k = 0; k < 3; ++k)
+      if (!((*ob.size)(k) > 0.0))
+        rd.fail(o.get("size"), o.path("size"), "positive dimensions expected");
   }
+  if (o.has("inertia")) {
+    ob.inertia = readInertia(rd, o.get("inertia"), o.path("inertia"));
+  } else if (ob.size) {
+    // solid box about its centre
+    const Eigen::Vector3d sq = ob.size->cwiseProduct(*ob.size);
+    ob.inertia =
+        (ob.mass / 12.0 * Eigen::Vector3d(sq.y() + sq.z(), sq.x() + sq.z(), sq.x() + sq.y()))
+            .asDiagonal();
+  } else {
+    rd.fail(o.node(), o.path("inertia"), "missing required field (give inertia or size)");
+  }
+  ob.volume = readEllipsoid(rd, o.need("volume"), o.path("volume"), false);
+  ob.task = readTask(rd, o.need("task"), o.path("task"));
+  const int m = static_cast<int>(ob.task.size());
+  ob.start = rd.list(o.need("start"), o.path("start"), m);
+  ob.goal = rd.list(o.need("goal"), o.path("goal"), m);
+}
+
+// `m`: the object's task dimension (the size of every agent's u_max)
+void readAgents(const Reader& rd, const YAML::Node& ag, int m, std::vector<AgentSpec>& agents) {
+  if (!ag.IsSequence()) rd.fail(ag, "agents", "list of agents expected, got " + kindOf(ag));
+  if (ag.size() > static_cast<std::size_t>(kMaxAgents))
+    rd.fail(ag, "agents",
+            "between " + std::to_string(kMinAgents) + " and " + std::to_string(kMaxAgents) +
+                " agents expected, got " + std::to_string(ag.size()));
+  for (std::size_t i = 0; i < ag.size(); ++i)
+    agents.push_back(
+        readAgent(rd, ag[i], "agents[" + std::to_string(i) + "]", static_cast<int>(i), m));
+}
+
+void readObstacles(const Reader& rd, const YAML::Node& ob, std::vector<Ellipsoid>& obstacles) {
+  if (!ob.IsSequence()) rd.fail(ob, "obstacles", "list of obstacles expected, got " + kindOf(ob));
+  if (ob.size() > static_cast<std::size_t>(kMaxObstacles))
+    rd.fail(ob, "obstacles",
+            "at most " + std::to_string(kMaxObstacles) + " obstacles expected, got " +
+                std::to_string(ob.size()));
+  for (std::size_t j = 0; j < ob.size(); ++j)
+    obstacles.push_back(readEllipsoid(rd, ob[j], "obstacles[" + std::to_string(j) + "]", true));
+}
+
+void readWeights(const Reader& rd, const YAML::Node& n, int m, ScenarioSpec& s) {
+  Fields w(rd, n, "weights", {"Q", "R", "P", "track"});
+  s.Q = rd.scalarOrList(w.need("Q"), w.path("Q"), 2 * m);
+  s.R = rd.scalarOrList(w.need("R"), w.path("R"), m);
+  s.P = rd.scalarOrList(w.need("P"), w.path("P"), 2 * m);
+  s.track_weight = rd.scalarOrList(w.need("track"), w.path("track"), 2 * m);
+}
+
+void readEpsilons(const Reader& rd, const YAML::Node& n, ScenarioSpec& s) {
+  Fields e(rd, n, "epsilons", {"terminal", "det", "joint", "clearance"});
+  if (e.has("terminal")) s.epsilon_terminal = rd.number(e.get("terminal"), e.path("terminal"));
+  if (e.has("det")) s.det_eps = rd.number(e.get("det"), e.path("det"));
+  if (e.has("joint")) s.joint_eps = rd.number(e.get("joint"), e.path("joint"));
+  if (e.has("clearance")) s.clearance = rd.number(e.get("clearance"), e.path("clearance"));
+}
+
+TerminalMode readTerminalMode(const Reader& rd, const YAML::Node& n, const std::string& path) {
+  const std::string t = rd.text(n, path);
+  if (t == "hard") return TerminalMode::kHard;
+  if (t == "soft") return TerminalMode::kSoft;
+  if (t == "off") return TerminalMode::kOff;
+  rd.fail(n, path, "hard, soft or off expected, got '" + t + "'");
+}
+
+// the controller's numbers, then its switches (the order their errors are reported in)
+void readController(const Reader& rd, const YAML::Node& n, ControllerSpec& cs) {
+  Fields c(rd, n, "controller",
+           {"terminal",
+            "terminal_penalty",
+            "substeps",
+            "speed_margin",
+            "position_margin",
+            "det_margin",
+            "brake_gain",
+            "recovery",
+            "recovery_penalty",
+            "disturbance_gain",
+            "track_tolerance",
+            "gravity_compensated_cost",
+            "lqr_terminal_weight",
+            "carry_follower_volumes",
+            "bound_follower_arm_speeds",
+            "bound_follower_joints",
+            "bound_follower_singularity",
+            "exact_follower_kinematics",
+            "bound_follower_inputs",
+            "follower_input_margin"});
+  if (c.has("terminal")) cs.terminal = readTerminalMode(rd, c.get("terminal"), c.path("terminal"));
+  auto number = [&](const char* key, double& v) {
+    if (c.has(key)) v = rd.number(c.get(key), c.path(key));
+  };
+  number("terminal_penalty", cs.terminal_penalty);
+  if (c.has("substeps")) cs.substeps = rd.integer(c.get("substeps"), c.path("substeps"));
+  number("speed_margin", cs.speed_margin);
+  number("position_margin", cs.position_margin);
+  number("det_margin", cs.det_margin);
+  number("brake_gain", cs.brake_gain);
+  number("recovery_penalty", cs.recovery_penalty);
+  number("disturbance_gain", cs.disturbance_gain);
+  number("track_tolerance", cs.track_tolerance);
+  auto flag = [&](const char* key, bool& v) {
+    if (c.has(key)) v = rd.boolean(c.get(key), c.path(key));
+  };
+  flag("recovery", cs.recovery);
+  flag("gravity_compensated_cost", cs.gravity_compensated_cost);
+  flag("lqr_terminal_weight", cs.lqr_terminal_weight);
+  flag("carry_follower_volumes", cs.carry_follower_volumes);
+  flag("bound_follower_arm_speeds", cs.bound_follower_arm_speeds);
+  flag("bound_follower_joints", cs.bound_follower_joints);
+  flag("bound_follower_singularity", cs.bound_follower_singularity);
+  flag("exact_follower_kinematics", cs.exact_follower_kinematics);
+  flag("bound_follower_inputs", cs.bound_follower_inputs);
+  number("follower_input_margin", cs.follower_input_margin);
+}
+
+void readSolver(const Reader& rd, const YAML::Node& n, NlpSolverSettings& ss) {
+  Fields c(rd, n, "solver",
+           {"max_iterations", "tolerance", "constraint_tolerance", "max_cpu_time_s", "warm_start",
+            "print_level"});
+  if (c.has("max_iterations"))
+    ss.max_iterations = rd.integer(c.get("max_iterations"), c.path("max_iterations"));
+  if (c.has("tolerance")) ss.tolerance = rd.number(c.get("tolerance"), c.path("tolerance"));
+  if (c.has("constraint_tolerance"))
+    ss.constraint_tolerance =
+        rd.number(c.get("constraint_tolerance"), c.path("constraint_tolerance"));
+  if (c.has("max_cpu_time_s"))
+    ss.max_cpu_time_s = rd.number(c.get("max_cpu_time_s"), c.path("max_cpu_time_s"));
+  if (c.has("warm_start")) ss.warm_start = rd.boolean(c.get("warm_start"), c.path("warm_start"));
+  if (c.has("print_level"))
+    ss.print_level = rd.integer(c.get("print_level"), c.path("print_level"));
+}
+
+void readConvergence(const Reader& rd, const YAML::Node& n, ScenarioSpec& s) {
+  Fields c(rd, n, "convergence", {"position", "orientation"});
+  if (c.has("position")) s.converged_position = rd.number(c.get("position"), c.path("position"));
+  if (c.has("orientation"))
+    s.converged_orientation = rd.number(c.get("orientation"), c.path("orientation"));
+}
+
+double readNonNegative(const Reader& rd, const YAML::Node& n, const std::string& path) {
+  const double v = rd.number(n, path);
+  if (v < 0.0) rd.fail(n, path, "non-negative number expected, got '" + n.Scalar() + "'");
+  return v;
+}
+
+// plant.weld: the MuJoCo welds' solref and solimp
+void readWeld(const Reader& rd, const YAML::Node& n, const std::string& path, PlantSpec& ps) {
+  Fields w(rd, n, path, {"solref", "solimp"});
+  if (w.has("solref")) {
+    ps.weld_solref = rd.list(w.get("solref"), w.path("solref"), 2);
+    if (!(ps.weld_solref(0) > 0.0 && ps.weld_solref(1) > 0.0))
+      rd.fail(w.get("solref"), w.path("solref"),
+              "[time constant, damping ratio], both positive, expected");
+  }
+  if (w.has("solimp")) {
+    ps.weld_solimp = rd.list(w.get("solimp"), w.path("solimp"), 3);
+    const Eigen::Vector3d& v = ps.weld_solimp;
+    if (!(v(0) > 0.0 && v(0) < 1.0 && v(1) > 0.0 && v(1) < 1.0 && v(2) > 0.0))
+      rd.fail(w.get("solimp"), w.path("solimp"),
+              "[d0, dwidth, width] with d0, dwidth in (0, 1) and width > 0 expected");
+  }
+}
+
+void readMismatch(const Reader& rd, const YAML::Node& n, const std::string& path,
+                  ModelMismatch& mismatch) {
+  Fields mm(rd, n, path, {"mass_scale", "inertia_scale", "range"});
+  if (mm.has("mass_scale"))
+    mismatch.mass_scale = rd.positive(mm.get("mass_scale"), mm.path("mass_scale"));
+  if (mm.has("inertia_scale"))
+    mismatch.inertia_scale = rd.positive(mm.get("inertia_scale"), mm.path("inertia_scale"));
+  if (mm.has("range")) {
+    mismatch.range = readNonNegative(rd, mm.get("range"), mm.path("range"));
+    if (!(mismatch.range < 1.0))
+      rd.fail(mm.get("range"), mm.path("range"),
+              "value in [0, 1) expected, got '" + mm.get("range").Scalar() + "'");
+  }
+}
+
+void readPlant(const Reader& rd, const YAML::Node& n, PlantSpec& ps) {
+  Fields c(rd, n, "plant",
+           {"type", "mujoco_timestep", "weld", "joint_damping", "joint_friction", "mismatch",
+            "noise", "seed"});
+  if (c.has("type")) {
+    ps.type = rd.text(c.get("type"), c.path("type"));
+    if (ps.type != "rk4" && ps.type != "mujoco")
+      rd.fail(c.get("type"), c.path("type"), "rk4 or mujoco expected, got '" + ps.type + "'");
+  }
+  if (c.has("weld")) readWeld(rd, c.get("weld"), c.path("weld"), ps);
+  if (c.has("mujoco_timestep"))
+    ps.mujoco_timestep = rd.positive(c.get("mujoco_timestep"), c.path("mujoco_timestep"));
+  if (c.has("joint_damping"))
+    ps.joint_damping = readNonNegative(rd, c.get("joint_damping"), c.path("joint_damping"));
+  if (c.has("joint_friction")) {
+    ps.joint_friction = readNonNegative(rd, c.get("joint_friction"), c.path("joint_friction"));
+    if (ps.joint_friction > 0.0 && ps.type != "mujoco")
+      rd.fail(c.get("joint_friction"), c.path("joint_friction"),
+              "joint friction needs type mujoco (the rk4 plant has none)");
+  }
+  if (c.has("mismatch")) readMismatch(rd, c.get("mismatch"), c.path("mismatch"), ps.mismatch);
+  if (c.has("noise")) {
+    Fields nz(rd, c.get("noise"), c.path("noise"), {"q", "qd"});
+    if (nz.has("q")) ps.noise_q = readNonNegative(rd, nz.get("q"), nz.path("q"));
+    if (nz.has("qd")) ps.noise_qd = readNonNegative(rd, nz.get("qd"), nz.path("qd"));
+  }
+  if (c.has("seed")) {
+    const int seed = rd.integer(c.get("seed"), c.path("seed"));
+    if (seed < 0) rd.fail(c.get("seed"), c.path("seed"), "non-negative integer expected");
+    ps.seed = static_cast<std::uint32_t>(seed);
+  }
+  ps.mismatch.seed = ps.seed;
+}
+
+// the whole file, section by section in the order of docs/scenario-format.md: the first error
+// in this order is the one reported
+ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
+  Fields f(rd, root, "",
+           {"name", "dt", "horizon", "duration", "plant_dt", "gravity", "object", "agents",
+            "obstacles", "weights", "epsilons", "controller", "solver", "convergence", "plant"});
+  ScenarioSpec s;
+  readRun(rd, f, s);
+  readObject(rd, f.need("object"), s.object);
   const int m = static_cast<int>(s.object.task.size());
-
-  {
-    const YAML::Node ag = f.need("agents");
-    if (!ag.IsSequence()) rd.fail(ag, "agents", "list of agents expected, got " + kindOf(ag));
-    if (ag.size() > static_cast<std::size_t>(kMaxAgents))
-      rd.fail(ag, "agents",
-              "between " + std::to_string(kMinAgents) + " and " + std::to_string(kMaxAgents) +
-                  " agents expected, got " + std::to_string(ag.size()));
-    for (std::size_t i = 0; i < ag.size(); ++i)
-      s.agents.push_back(
-          readAgent(rd, ag[i], "agents[" + std::to_string(i) + "]", static_cast<int>(i), m));
-  }
-  if (f.has("obstacles")) {
-    const YAML::Node ob = f.get("obstacles");
-    if (!ob.IsSequence()) rd.fail(ob, "obstacles", "list of obstacles expected, got " + kindOf(ob));
-    if (ob.size() > static_cast<std::size_t>(kMaxObstacles))
-      rd.fail(ob, "obstacles",
-              "at most " + std::to_string(kMaxObstacles) + " obstacles expected, got " +
-                  std::to_string(ob.size()));
-    for (std::size_t j = 0; j < ob.size(); ++j)
-      s.obstacles.push_back(readEllipsoid(rd, ob[j], "obstacles[" + std::to_string(j) + "]", true));
-  }
-  {
-    Fields w(rd, f.need("weights"), "weights", {"Q", "R", "P", "track"});
-    s.Q = rd.scalarOrList(w.need("Q"), w.path("Q"), 2 * m);
-    s.R = rd.scalarOrList(w.need("R"), w.path("R"), m);
-    s.P = rd.scalarOrList(w.need("P"), w.path("P"), 2 * m);
-    s.track_weight = rd.scalarOrList(w.need("track"), w.path("track"), 2 * m);
-  }
-  if (f.has("epsilons")) {
-    Fields e(rd, f.get("epsilons"), "epsilons", {"terminal", "det", "joint", "clearance"});
-    if (e.has("terminal")) s.epsilon_terminal = rd.number(e.get("terminal"), e.path("terminal"));
-    if (e.has("det")) s.det_eps = rd.number(e.get("det"), e.path("det"));
-    if (e.has("joint")) s.joint_eps = rd.number(e.get("joint"), e.path("joint"));
-    if (e.has("clearance")) s.clearance = rd.number(e.get("clearance"), e.path("clearance"));
-  }
-  if (f.has("controller")) {
-    Fields c(rd, f.get("controller"), "controller",
-             {"terminal",
-              "terminal_penalty",
-              "substeps",
-              "speed_margin",
-              "position_margin",
-              "det_margin",
-              "brake_gain",
-              "recovery",
-              "recovery_penalty",
-              "disturbance_gain",
-              "track_tolerance",
-              "gravity_compensated_cost",
-              "lqr_terminal_weight",
-              "carry_follower_volumes",
-              "bound_follower_arm_speeds",
-              "bound_follower_joints",
-              "bound_follower_singularity",
-              "exact_follower_kinematics",
-              "bound_follower_inputs",
-              "follower_input_margin"});
-    ControllerSpec& cs = s.controller;
-    if (c.has("terminal")) {
-      const std::string t = rd.text(c.get("terminal"), c.path("terminal"));
-      if (t == "hard")
-        cs.terminal = TerminalMode::kHard;
-      else if (t == "soft")
-        cs.terminal = TerminalMode::kSoft;
-      else if (t == "off")
-        cs.terminal = TerminalMode::kOff;
-      else
-        rd.fail(c.get("terminal"), c.path("terminal"),
-                "hard, soft or off expected, got '" + t + "'");
-    }
-    if (c.has("terminal_penalty"))
-      cs.terminal_penalty = rd.number(c.get("terminal_penalty"), c.path("terminal_penalty"));
-    if (c.has("substeps")) cs.substeps = rd.integer(c.get("substeps"), c.path("substeps"));
-    if (c.has("speed_margin"))
-      cs.speed_margin = rd.number(c.get("speed_margin"), c.path("speed_margin"));
-    if (c.has("position_margin"))
-      cs.position_margin = rd.number(c.get("position_margin"), c.path("position_margin"));
-    if (c.has("det_margin")) cs.det_margin = rd.number(c.get("det_margin"), c.path("det_margin"));
-    if (c.has("brake_gain")) cs.brake_gain = rd.number(c.get("brake_gain"), c.path("brake_gain"));
-    if (c.has("recovery_penalty"))
-      cs.recovery_penalty = rd.number(c.get("recovery_penalty"), c.path("recovery_penalty"));
-    if (c.has("disturbance_gain"))
-      cs.disturbance_gain = rd.number(c.get("disturbance_gain"), c.path("disturbance_gain"));
-    if (c.has("track_tolerance"))
-      cs.track_tolerance = rd.number(c.get("track_tolerance"), c.path("track_tolerance"));
-    auto flag = [&](const char* key, bool& v) {
-      if (c.has(key)) v = rd.boolean(c.get(key), c.path(key));
-    };
-    flag("recovery", cs.recovery);
-    flag("gravity_compensated_cost", cs.gravity_compensated_cost);
-    flag("lqr_terminal_weight", cs.lqr_terminal_weight);
-    flag("carry_follower_volumes", cs.carry_follower_volumes);
-    flag("bound_follower_arm_speeds", cs.bound_follower_arm_speeds);
-    flag("bound_follower_joints", cs.bound_follower_joints);
-    flag("bound_follower_singularity", cs.bound_follower_singularity);
-    flag("exact_follower_kinematics", cs.exact_follower_kinematics);
-    flag("bound_follower_inputs", cs.bound_follower_inputs);
-    if (c.has("follower_input_margin"))
-      cs.follower_input_margin =
-          rd.number(c.get("follower_input_margin"), c.path("follower_input_margin"));
-  }
-  if (f.has("solver")) {
-    Fields c(rd, f.get("solver"), "solver",
-             {"max_iterations", "tolerance", "constraint_tolerance", "max_cpu_time_s", "warm_start",
-              "print_level"});
-    NlpSolverSettings& ss = s.solver;
-    if (c.has("max_iterations"))
-      ss.max_iterations = rd.integer(c.get("max_iterations"), c.path("max_iterations"));
-    if (c.has("tolerance")) ss.tolerance = rd.number(c.get("tolerance"), c.path("tolerance"));
-    if (c.has("constraint_tolerance"))
-      ss.constraint_tolerance =
-          rd.number(c.get("constraint_tolerance"), c.path("constraint_tolerance"));
-    if (c.has("max_cpu_time_s"))
-      ss.max_cpu_time_s = rd.number(c.get("max_cpu_time_s"), c.path("max_cpu_time_s"));
-    if (c.has("warm_start")) ss.warm_start = rd.boolean(c.get("warm_start"), c.path("warm_start"));
-    if (c.has("print_level"))
-      ss.print_level = rd.integer(c.get("print_level"), c.path("print_level"));
-  }
-  if (f.has("convergence")) {
-    Fields c(rd, f.get("convergence"), "convergence", {"position", "orientation"});
-    if (c.has("position")) s.converged_position = rd.number(c.get("position"), c.path("position"));
-    if (c.has("orientation"))
-      s.converged_orientation = rd.number(c.get("orientation"), c.path("orientation"));
-  }
-  if (f.has("plant")) {
-    Fields c(rd, f.get("plant"), "plant",
-             {"type", "mujoco_timestep", "weld", "joint_damping", "joint_friction", "mismatch",
-              "noise", "seed"});
-    PlantSpec& ps = s.plant;
-    if (c.has("type")) {
-      ps.type = rd.text(c.get("type"), c.path("type"));
-      if (ps.type != "rk4" && ps.type != "mujoco")
-        rd.fail(c.get("type"), c.path("type"), "rk4 or mujoco expected, got '" + ps.type + "'");
-    }
-    auto nonneg = [&](const YAML::Node& n, const std::string& path) {
-      const double v = rd.number(n, path);
-      if (v < 0.0) rd.fail(n, path, "non-negative number expected, got '" + n.Scalar() + "'");
-      return v;
-    };
-    if (c.has("weld")) {
-      Fields w(rd, c.get("weld"), c.path("weld"), {"solref", "solimp"});
-      if (w.has("solref")) {
-        ps.weld_solref = rd.list(w.get("solref"), w.path("solref"), 2);
-        if (!(ps.weld_solref(0) > 0.0 && ps.weld_solref(1) > 0.0))
-          rd.fail(w.get("solref"), w.path("solref"),
-                  "[time constant, damping ratio], both positive, expected");
-      }
-      if (w.has("solimp")) {
-        ps.weld_solimp = rd.list(w.get("solimp"), w.path("solimp"), 3);
-        const Eigen::Vector3d& v = ps.weld_solimp;
-        if (!(v(0) > 0.0 && v(0) < 1.0 && v(1) > 0.0 && v(1) < 1.0 && v(2) > 0.0))
-          rd.fail(w.get("solimp"), w.path("solimp"),
-                  "[d0, dwidth, width] with d0, dwidth in (0, 1) and width > 0 expected");
-      }
-    }
-    if (c.has("mujoco_timestep"))
-      ps.mujoco_timestep = rd.positive(c.get("mujoco_timestep"), c.path("mujoco_timestep"));
-    if (c.has("joint_damping"))
-      ps.joint_damping = nonneg(c.get("joint_damping"), c.path("joint_damping"));
-    if (c.has("joint_friction")) {
-      ps.joint_friction = nonneg(c.get("joint_friction"), c.path("joint_friction"));
-      if (ps.joint_friction > 0.0 && ps.type != "mujoco")
-        rd.fail(c.get("joint_friction"), c.path("joint_friction"),
-                "joint friction needs type mujoco (the rk4 plant has none)");
-    }
-    if (c.has("mismatch")) {
-      Fields mm(rd, c.get("mismatch"), c.path("mismatch"),
-                {"mass_scale", "inertia_scale", "range"});
-      if (mm.has("mass_scale"))
-        ps.mismatch.mass_scale = rd.positive(mm.get("mass_scale"), mm.path("mass_scale"));
-      if (mm.has("inertia_scale"))
-        ps.mismatch.inertia_scale = rd.positive(mm.get("inertia_scale"), mm.path("inertia_scale"));
-      if (mm.has("range")) {
-        ps.mismatch.range = nonneg(mm.get("range"), mm.path("range"));
-        if (!(ps.mismatch.range < 1.0))
-          rd.fail(mm.get("range"), mm.path("range"),
-                  "value in [0, 1) expected, got '" + mm.get("range").Scalar() + "'");
-      }
-    }
-    if (c.has("noise")) {
-      Fields nz(rd, c.get("noise"), c.path("noise"), {"q", "qd"});
-      if (nz.has("q")) ps.noise_q = nonneg(nz.get("q"), nz.path("q"));
-      if (nz.has("qd")) ps.noise_qd = nonneg(nz.get("qd"), nz.path("qd"));
-    }
-    if (c.has("seed")) {
-      const int seed = rd.integer(c.get("seed"), c.path("seed"));
-      if (seed < 0) rd.fail(c.get("seed"), c.path("seed"), "non-negative integer expected");
-      ps.seed = static_cast<std::uint32_t>(seed);
-    }
-    ps.mismatch.seed = ps.seed;
-  }
+  readAgents(rd, f.need("agents"), m, s.agents);
+  if (f.has("obstacles")) readObstacles(rd, f.get("obstacles"), s.obstacles);
+  readWeights(rd, f.need("weights"), m, s);
+  if (f.has("epsilons")) readEpsilons(rd, f.get("epsilons"), s);
+  if (f.has("controller")) readController(rd, f.get("controller"), s.controller);
+  if (f.has("solver")) readSolver(rd, f.get("solver"), s.solver);
+  if (f.has("convergence")) readConvergence(rd, f.get("convergence"), s);
+  if (f.has("plant")) readPlant(rd, f.get("plant"), s.plant);
   return s;
 }
 
