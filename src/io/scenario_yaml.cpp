@@ -7,7 +7,6 @@
 #include <fstream>
 #include <limits>
 #include <set>
-#include <sstream>
 
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
@@ -939,8 +938,10 @@ ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   return s;
 }
 
-// ---- writing ----
+// ---- writing, through yaml-cpp's emitter ----
 
+// a number in the shortest text that reads back to the same double (std::to_chars), infinities
+// as the reader's .inf and -.inf
 std::string num(double v) {
   if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   if (std::isnan(v)) return ".nan";
@@ -948,134 +949,158 @@ std::string num(double v) {
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
 }
-std::string list(const Eigen::VectorXd& v) {
-  std::string s = "[";
-  for (Eigen::Index k = 0; k < v.size(); ++k) s += (k ? ", " : "") + num(v(k));
-  return s + "]";
+
+YAML::Emitter& key(YAML::Emitter& e, const char* k) {
+  return e << YAML::Key << k << YAML::Value;
 }
-std::string matrix(const Eigen::Matrix3d& M) {
-  std::string s = "[";
-  for (int r = 0; r < 3; ++r) s += (r ? ", " : "") + list(M.row(r).transpose());
-  return s + "]";
+void number(YAML::Emitter& e, const char* k, double v) {
+  key(e, k) << num(v);
 }
-std::string quoted(const std::string& t) {
-  std::string s = "\"";
-  for (char c : t) {
-    if (c == '"' || c == '\\') s += '\\';
-    s += c;
-  }
-  return s + "\"";
+void text(YAML::Emitter& e, const char* k, const std::string& t) {
+  key(e, k) << YAML::DoubleQuoted << t;
 }
-std::string boolean(bool b) {
-  return b ? "true" : "false";
+void list(YAML::Emitter& e, const Eigen::VectorXd& v) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (Eigen::Index k = 0; k < v.size(); ++k) e << num(v(k));
+  e << YAML::EndSeq;
 }
-std::string limits(double lo, double hi) {
-  Eigen::VectorXd v(2);
-  v << lo, hi;
-  return list(v);
+void list(YAML::Emitter& e, const char* k, const Eigen::VectorXd& v) {
+  key(e, k);
+  list(e, v);
+}
+void matrix(YAML::Emitter& e, const char* k, const Eigen::Matrix3d& M) {
+  key(e, k) << YAML::Flow << YAML::BeginSeq;
+  for (int r = 0; r < 3; ++r) list(e, M.row(r).transpose());
+  e << YAML::EndSeq;
+}
+void limits(YAML::Emitter& e, const char* k, double lo, double hi) {
+  key(e, k) << YAML::Flow << YAML::BeginSeq << num(lo) << num(hi) << YAML::EndSeq;
+}
+// a block list's start: `[]` when it stays empty
+void beginList(YAML::Emitter& e, const char* k, bool empty) {
+  key(e, k) << (empty ? YAML::Flow : YAML::Block) << YAML::BeginSeq;
 }
 
-void writeEllipsoid(std::ostringstream& os, const Ellipsoid& e, const std::string& indent,
-                    const std::string& first) {
-  os << first << "center: " << list(e.center) << "\n";
-  os << indent << "semi_axes: " << list(e.semi_axes) << "\n";
-  os << indent << "rotation: " << matrix(e.R) << "\n";
+void writeEllipsoid(YAML::Emitter& e, const Ellipsoid& el) {
+  e << YAML::BeginMap;
+  list(e, "center", el.center);
+  list(e, "semi_axes", el.semi_axes);
+  matrix(e, "rotation", el.R);
+  e << YAML::EndMap;
 }
 
 const char* const kTaskNames[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
 
-std::string taskList(const std::vector<TaskComponent>& task) {
-  std::string s = "[";
-  for (std::size_t k = 0; k < task.size(); ++k)
-    s += std::string(k ? ", " : "") + kTaskNames[static_cast<int>(task[k])];
-  return s + "]";
+void taskList(YAML::Emitter& e, const char* k, const std::vector<TaskComponent>& task) {
+  key(e, k) << YAML::Flow << YAML::BeginSeq;
+  for (const TaskComponent c : task) e << kTaskNames[static_cast<int>(c)];
+  e << YAML::EndSeq;
 }
 
-std::string pose(const Pose& p) {
-  return "{p: " + list(p.p) + ", R: " + matrix(p.R) + "}";
+void pose(YAML::Emitter& e, const char* k, const Pose& p) {
+  key(e, k) << YAML::Flow << YAML::BeginMap;
+  list(e, "p", p.p);
+  matrix(e, "R", p.R);
+  e << YAML::EndMap;
+}
+
+// joint k of a chain and the link it moves
+void writeChainJoint(YAML::Emitter& e, const RobotModel& r, std::size_t k) {
+  const Joint& j = r.joints[k];
+  e << YAML::BeginMap;
+  text(e, "name", j.name);
+  key(e, "type") << (j.type == JointType::kRevolute ? "revolute" : "prismatic");
+  list(e, "axis", j.axis);
+  pose(e, "origin", j.origin);
+  limits(e, "limits", j.lower, j.upper);
+  number(e, "velocity_limit", j.velocity_limit);
+  if (k < r.links.size()) {
+    const Link& l = r.links[k];
+    key(e, "link") << YAML::BeginMap;
+    text(e, "name", l.name);
+    number(e, "mass", l.mass);
+    list(e, "com", l.com);
+    matrix(e, "inertia", l.inertia);
+    beginList(e, "volumes", l.volumes.empty());
+    for (const Ellipsoid& v : l.volumes) writeEllipsoid(e, v);
+    e << YAML::EndSeq << YAML::EndMap;
+  }
+  e << YAML::EndMap;
 }
 
 // a chain robot in full (its task: the object's when it gives none)
-void writeChain(std::ostringstream& os, const RobotModel& r,
+void writeChain(YAML::Emitter& e, const RobotModel& r,
                 const std::vector<TaskComponent>& object_task) {
-  os << "      type: chain\n";
-  os << "      joints:\n";
-  for (std::size_t k = 0; k < r.joints.size(); ++k) {
-    const Joint& j = r.joints[k];
-    os << "        - name: " << quoted(j.name) << "\n";
-    os << "          type: " << (j.type == JointType::kRevolute ? "revolute" : "prismatic") << "\n";
-    os << "          axis: " << list(j.axis) << "\n";
-    os << "          origin: " << pose(j.origin) << "\n";
-    os << "          limits: " << limits(j.lower, j.upper) << "\n";
-    os << "          velocity_limit: " << num(j.velocity_limit) << "\n";
-    if (k >= r.links.size()) continue;
-    const Link& l = r.links[k];
-    os << "          link:\n";
-    os << "            name: " << quoted(l.name) << "\n";
-    os << "            mass: " << num(l.mass) << "\n";
-    os << "            com: " << list(l.com) << "\n";
-    os << "            inertia: " << matrix(l.inertia) << "\n";
-    os << "            volumes:" << (l.volumes.empty() ? " []" : "") << "\n";
-    for (const Ellipsoid& e : l.volumes)
-      writeEllipsoid(os, e, "                ", "              - ");
+  key(e, "type") << "chain";
+  key(e, "joints") << YAML::BeginSeq;
+  for (std::size_t k = 0; k < r.joints.size(); ++k) writeChainJoint(e, r, k);
+  e << YAML::EndSeq;
+  pose(e, "ee", r.ee);
+  taskList(e, "task", r.task.empty() ? object_task : r.task);
+  key(e, "arm_joints") << YAML::Flow << YAML::BeginSeq;
+  for (const int a : r.arm_joints) {
+    if (a >= 0 && a < r.nq())
+      e << YAML::DoubleQuoted << r.joints[static_cast<std::size_t>(a)].name;
+    else
+      e << a;
   }
-  os << "      ee: " << pose(r.ee) << "\n";
-  os << "      task: " << taskList(r.task.empty() ? object_task : r.task) << "\n";
-  os << "      arm_joints: [";
-  for (std::size_t k = 0; k < r.arm_joints.size(); ++k) {
-    const int a = r.arm_joints[k];
-    os << (k ? ", " : "")
-       << (a >= 0 && a < r.nq() ? quoted(r.joints[static_cast<std::size_t>(a)].name)
-                                : std::to_string(a));
+  e << YAML::EndSeq;
+  number(e, "arm_speed_limit", r.arm_speed_limit);
+  number(e, "nullspace_damping", r.nullspace_damping);
+  number(e, "nullspace_stiffness", r.nullspace_stiffness);
+  number(e, "passive_damping", r.passive_damping);
+}
+
+void writePlanar(YAML::Emitter& e, const PlanarMobileManipulatorParams& p) {
+  key(e, "type") << "planar_mobile_manipulator";
+  number(e, "h", p.h);
+  number(e, "l1", p.l1);
+  number(e, "l2", p.l2);
+  number(e, "base_mass", p.base_mass);
+  number(e, "link_mass", p.link_mass);
+  number(e, "link_radius", p.link_radius);
+  list(e, "base_size", p.base_size);
+  list(e, "base_volume", p.base_volume);
+  number(e, "link_volume_radius", p.link_volume_radius);
+  limits(e, "a1_limits", p.a1_lower, p.a1_upper);
+  limits(e, "a2_limits", p.a2_lower, p.a2_upper);
+  number(e, "base_speed_limit", p.base_speed_limit);
+  number(e, "arm_speed_limit", p.arm_speed_limit);
+}
+
+void writeFloating(YAML::Emitter& e, const FloatingBaseManipulatorParams& p) {
+  key(e, "type") << "floating_base_manipulator";
+  number(e, "base_mass", p.base_mass);
+  matrix(e, "base_inertia", p.base_inertia);
+  list(e, "base_volume", p.base_volume);
+  number(e, "link_radius", p.link_radius);
+  number(e, "theta_limit", p.theta_limit);
+  number(e, "arm_speed_limit", p.arm_speed_limit);
+  number(e, "nullspace_damping", p.nullspace_damping);
+  number(e, "nullspace_stiffness", p.nullspace_stiffness);
+  beginList(e, "arm", p.arm.empty());
+  for (const ArmJointSpec& j : p.arm) {
+    e << YAML::BeginMap;
+    list(e, "axis", j.axis);
+    pose(e, "origin", j.origin);
+    number(e, "length", j.length);
+    number(e, "mass", j.mass);
+    limits(e, "limits", j.lower, j.upper);
+    e << YAML::EndMap;
   }
-  os << "]\n";
-  os << "      arm_speed_limit: " << num(r.arm_speed_limit) << "\n";
-  os << "      nullspace_damping: " << num(r.nullspace_damping) << "\n";
-  os << "      nullspace_stiffness: " << num(r.nullspace_stiffness) << "\n";
-  os << "      passive_damping: " << num(r.passive_damping) << "\n";
+  e << YAML::EndSeq;
 }
 
 // the robot of one agent: a preset by its parameters, a chain in full
-void writeRobot(std::ostringstream& os, const AgentSpec& a,
-                const std::vector<TaskComponent>& task) {
-  if (a.type == RobotType::kPlanarMobileManipulator) {
-    const PlanarMobileManipulatorParams& p = a.planar;
-    os << "      type: planar_mobile_manipulator\n";
-    os << "      h: " << num(p.h) << "\n";
-    os << "      l1: " << num(p.l1) << "\n";
-    os << "      l2: " << num(p.l2) << "\n";
-    os << "      base_mass: " << num(p.base_mass) << "\n";
-    os << "      link_mass: " << num(p.link_mass) << "\n";
-    os << "      link_radius: " << num(p.link_radius) << "\n";
-    os << "      base_size: " << list(p.base_size) << "\n";
-    os << "      base_volume: " << list(p.base_volume) << "\n";
-    os << "      link_volume_radius: " << num(p.link_volume_radius) << "\n";
-    os << "      a1_limits: " << limits(p.a1_lower, p.a1_upper) << "\n";
-    os << "      a2_limits: " << limits(p.a2_lower, p.a2_upper) << "\n";
-    os << "      base_speed_limit: " << num(p.base_speed_limit) << "\n";
-    os << "      arm_speed_limit: " << num(p.arm_speed_limit) << "\n";
-  } else if (a.type == RobotType::kFloatingBaseManipulator) {
-    const FloatingBaseManipulatorParams& p = a.floating;
-    os << "      type: floating_base_manipulator\n";
-    os << "      base_mass: " << num(p.base_mass) << "\n";
-    os << "      base_inertia: " << matrix(p.base_inertia) << "\n";
-    os << "      base_volume: " << list(p.base_volume) << "\n";
-    os << "      link_radius: " << num(p.link_radius) << "\n";
-    os << "      theta_limit: " << num(p.theta_limit) << "\n";
-    os << "      arm_speed_limit: " << num(p.arm_speed_limit) << "\n";
-    os << "      nullspace_damping: " << num(p.nullspace_damping) << "\n";
-    os << "      nullspace_stiffness: " << num(p.nullspace_stiffness) << "\n";
-    os << "      arm:" << (p.arm.empty() ? " []" : "") << "\n";
-    for (const ArmJointSpec& j : p.arm) {
-      os << "        - axis: " << list(j.axis) << "\n";
-      os << "          origin: {p: " << list(j.origin.p) << ", R: " << matrix(j.origin.R) << "}\n";
-      os << "          length: " << num(j.length) << "\n";
-      os << "          mass: " << num(j.mass) << "\n";
-      os << "          limits: " << limits(j.lower, j.upper) << "\n";
-    }
-  } else {
-    writeChain(os, a.chain, task);
-  }
+void writeRobot(YAML::Emitter& e, const AgentSpec& a, const std::vector<TaskComponent>& task) {
+  key(e, "robot") << YAML::BeginMap;
+  if (a.type == RobotType::kPlanarMobileManipulator)
+    writePlanar(e, a.planar);
+  else if (a.type == RobotType::kFloatingBaseManipulator)
+    writeFloating(e, a.floating);
+  else
+    writeChain(e, a.chain, task);
+  e << YAML::EndMap;
 }
 
 // `a` with its robot written as a chain
@@ -1084,6 +1109,143 @@ AgentSpec expanded(const AgentSpec& a) {
   one.agents = {a};
   expandRobotPresets(one);
   return one.agents.front();
+}
+
+void writeRun(YAML::Emitter& e, const ScenarioSpec& s) {
+  text(e, "name", s.name);
+  number(e, "dt", s.dt);
+  key(e, "horizon") << s.horizon;
+  number(e, "duration", s.duration);
+  number(e, "plant_dt", s.plant_dt);
+  list(e, "gravity", s.gravity);
+}
+
+void writeObject(YAML::Emitter& e, const ObjectSpec& o) {
+  key(e, "object") << YAML::BeginMap;
+  text(e, "name", o.name);
+  number(e, "mass", o.mass);
+  if (o.size) list(e, "size", *o.size);
+  matrix(e, "inertia", o.inertia);
+  key(e, "volume");
+  writeEllipsoid(e, o.volume);
+  taskList(e, "task", o.task);
+  list(e, "start", o.start);
+  list(e, "goal", o.goal);
+  e << YAML::EndMap;
+}
+
+// every agent with its effective (possibly derived) grasp and start configuration
+void writeAgents(YAML::Emitter& e, const Scenario& sc, const YamlOptions& opts) {
+  const ScenarioSpec& s = sc.spec();
+  key(e, "agents") << YAML::BeginSeq;
+  for (std::size_t i = 0; i < s.agents.size(); ++i) {
+    const AgentSpec& a = s.agents[i];
+    e << YAML::BeginMap;
+    text(e, "name", a.name);
+    writeRobot(e, opts.expand_robots ? expanded(a) : a, s.object.task);
+    const Grasp& g = sc.team().grasps[i];
+    key(e, "grasp") << YAML::BeginMap;
+    list(e, "p_EO", g.p_EO);
+    matrix(e, "R_EO", g.R_EO);
+    e << YAML::EndMap;
+    number(e, "load_share", a.load_share);
+    key(e, "limits") << YAML::BeginMap;
+    list(e, "u_max", a.u_max);
+    number(e, "du_max", a.du_max);
+    e << YAML::EndMap;
+    list(e, "q", sc.q0()[i]);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+}
+
+void writeObstacles(YAML::Emitter& e, const std::vector<Ellipsoid>& obstacles) {
+  beginList(e, "obstacles", obstacles.empty());
+  for (const Ellipsoid& el : obstacles) writeEllipsoid(e, el);
+  e << YAML::EndSeq;
+}
+
+void writeWeightsAndEpsilons(YAML::Emitter& e, const ScenarioSpec& s) {
+  key(e, "weights") << YAML::BeginMap;
+  list(e, "Q", s.Q);
+  list(e, "R", s.R);
+  list(e, "P", s.P);
+  list(e, "track", s.track_weight);
+  e << YAML::EndMap;
+  key(e, "epsilons") << YAML::BeginMap;
+  number(e, "terminal", s.epsilon_terminal);
+  number(e, "det", s.det_eps);
+  number(e, "joint", s.joint_eps);
+  number(e, "clearance", s.clearance);
+  e << YAML::EndMap;
+}
+
+const char* terminalName(TerminalMode t) {
+  return t == TerminalMode::kHard ? "hard" : (t == TerminalMode::kSoft ? "soft" : "off");
+}
+
+void writeController(YAML::Emitter& e, const ControllerSpec& c) {
+  key(e, "controller") << YAML::BeginMap;
+  key(e, "terminal") << terminalName(c.terminal);
+  number(e, "terminal_penalty", c.terminal_penalty);
+  key(e, "substeps") << c.substeps;
+  number(e, "speed_margin", c.speed_margin);
+  number(e, "position_margin", c.position_margin);
+  number(e, "det_margin", c.det_margin);
+  number(e, "brake_gain", c.brake_gain);
+  key(e, "recovery") << c.recovery;
+  number(e, "recovery_penalty", c.recovery_penalty);
+  number(e, "disturbance_gain", c.disturbance_gain);
+  number(e, "track_tolerance", c.track_tolerance);
+  key(e, "gravity_compensated_cost") << c.gravity_compensated_cost;
+  key(e, "lqr_terminal_weight") << c.lqr_terminal_weight;
+  key(e, "carry_follower_volumes") << c.carry_follower_volumes;
+  key(e, "bound_follower_arm_speeds") << c.bound_follower_arm_speeds;
+  key(e, "bound_follower_joints") << c.bound_follower_joints;
+  key(e, "bound_follower_singularity") << c.bound_follower_singularity;
+  key(e, "exact_follower_kinematics") << c.exact_follower_kinematics;
+  key(e, "bound_follower_inputs") << c.bound_follower_inputs;
+  number(e, "follower_input_margin", c.follower_input_margin);
+  e << YAML::EndMap;
+}
+
+void writeSolverAndConvergence(YAML::Emitter& e, const ScenarioSpec& s) {
+  const NlpSolverSettings& v = s.solver;
+  key(e, "solver") << YAML::BeginMap;
+  key(e, "max_iterations") << v.max_iterations;
+  number(e, "tolerance", v.tolerance);
+  number(e, "constraint_tolerance", v.constraint_tolerance);
+  number(e, "max_cpu_time_s", v.max_cpu_time_s);
+  key(e, "warm_start") << v.warm_start;
+  key(e, "print_level") << v.print_level;
+  e << YAML::EndMap;
+  key(e, "convergence") << YAML::BeginMap;
+  number(e, "position", s.converged_position);
+  number(e, "orientation", s.converged_orientation);
+  e << YAML::EndMap;
+}
+
+void writePlant(YAML::Emitter& e, const PlantSpec& p) {
+  key(e, "plant") << YAML::BeginMap;
+  key(e, "type") << p.type;
+  number(e, "mujoco_timestep", p.mujoco_timestep);
+  key(e, "weld") << YAML::BeginMap;
+  list(e, "solref", p.weld_solref);
+  list(e, "solimp", p.weld_solimp);
+  e << YAML::EndMap;
+  number(e, "joint_damping", p.joint_damping);
+  number(e, "joint_friction", p.joint_friction);
+  key(e, "mismatch") << YAML::BeginMap;
+  number(e, "mass_scale", p.mismatch.mass_scale);
+  number(e, "inertia_scale", p.mismatch.inertia_scale);
+  number(e, "range", p.mismatch.range);
+  e << YAML::EndMap;
+  key(e, "noise") << YAML::BeginMap;
+  number(e, "q", p.noise_q);
+  number(e, "qd", p.noise_qd);
+  e << YAML::EndMap;
+  key(e, "seed") << p.seed;
+  e << YAML::EndMap;
 }
 
 }  // namespace
@@ -1154,107 +1316,20 @@ Scenario loadScenarioFile(const std::string& path) {
 
 std::string scenarioToYaml(const Scenario& sc, const YamlOptions& opts) {
   const ScenarioSpec& s = sc.spec();
-  std::ostringstream os;
-  os << "# effective scenario: every field written, defaults filled in\n";
-  os << "name: " << quoted(s.name) << "\n";
-  os << "dt: " << num(s.dt) << "\n";
-  os << "horizon: " << s.horizon << "\n";
-  os << "duration: " << num(s.duration) << "\n";
-  os << "plant_dt: " << num(s.plant_dt) << "\n";
-  os << "gravity: " << list(s.gravity) << "\n";
-  const ObjectSpec& o = s.object;
-  os << "object:\n";
-  os << "  name: " << quoted(o.name) << "\n";
-  os << "  mass: " << num(o.mass) << "\n";
-  if (o.size) os << "  size: " << list(*o.size) << "\n";
-  os << "  inertia: " << matrix(o.inertia) << "\n";
-  os << "  volume:\n";
-  writeEllipsoid(os, o.volume, "    ", "    ");
-  os << "  task: " << taskList(o.task) << "\n";
-  os << "  start: " << list(o.start) << "\n";
-  os << "  goal: " << list(o.goal) << "\n";
-  os << "agents:\n";
-  for (std::size_t i = 0; i < s.agents.size(); ++i) {
-    const AgentSpec& a = s.agents[i];
-    os << "  - name: " << quoted(a.name) << "\n";
-    os << "    robot:\n";
-    writeRobot(os, opts.expand_robots ? expanded(a) : a, o.task);
-    const Grasp& g = sc.team().grasps[i];  // the effective (possibly derived) grasp
-    os << "    grasp:\n";
-    os << "      p_EO: " << list(g.p_EO) << "\n";
-    os << "      R_EO: " << matrix(g.R_EO) << "\n";
-    os << "    load_share: " << num(a.load_share) << "\n";
-    os << "    limits:\n";
-    os << "      u_max: " << list(a.u_max) << "\n";
-    os << "      du_max: " << num(a.du_max) << "\n";
-    os << "    q: " << list(sc.q0()[i]) << "\n";
-  }
-  os << "obstacles:" << (s.obstacles.empty() ? " []" : "") << "\n";
-  for (const Ellipsoid& e : s.obstacles) writeEllipsoid(os, e, "    ", "  - ");
-  os << "weights:\n";
-  os << "  Q: " << list(s.Q) << "\n";
-  os << "  R: " << list(s.R) << "\n";
-  os << "  P: " << list(s.P) << "\n";
-  os << "  track: " << list(s.track_weight) << "\n";
-  os << "epsilons:\n";
-  os << "  terminal: " << num(s.epsilon_terminal) << "\n";
-  os << "  det: " << num(s.det_eps) << "\n";
-  os << "  joint: " << num(s.joint_eps) << "\n";
-  os << "  clearance: " << num(s.clearance) << "\n";
-  const ControllerSpec& c = s.controller;
-  os << "controller:\n";
-  os << "  terminal: "
-     << (c.terminal == TerminalMode::kHard ? "hard"
-                                           : (c.terminal == TerminalMode::kSoft ? "soft" : "off"))
-     << "\n";
-  os << "  terminal_penalty: " << num(c.terminal_penalty) << "\n";
-  os << "  substeps: " << c.substeps << "\n";
-  os << "  speed_margin: " << num(c.speed_margin) << "\n";
-  os << "  position_margin: " << num(c.position_margin) << "\n";
-  os << "  det_margin: " << num(c.det_margin) << "\n";
-  os << "  brake_gain: " << num(c.brake_gain) << "\n";
-  os << "  recovery: " << boolean(c.recovery) << "\n";
-  os << "  recovery_penalty: " << num(c.recovery_penalty) << "\n";
-  os << "  disturbance_gain: " << num(c.disturbance_gain) << "\n";
-  os << "  track_tolerance: " << num(c.track_tolerance) << "\n";
-  os << "  gravity_compensated_cost: " << boolean(c.gravity_compensated_cost) << "\n";
-  os << "  lqr_terminal_weight: " << boolean(c.lqr_terminal_weight) << "\n";
-  os << "  carry_follower_volumes: " << boolean(c.carry_follower_volumes) << "\n";
-  os << "  bound_follower_arm_speeds: " << boolean(c.bound_follower_arm_speeds) << "\n";
-  os << "  bound_follower_joints: " << boolean(c.bound_follower_joints) << "\n";
-  os << "  bound_follower_singularity: " << boolean(c.bound_follower_singularity) << "\n";
-  os << "  exact_follower_kinematics: " << boolean(c.exact_follower_kinematics) << "\n";
-  os << "  bound_follower_inputs: " << boolean(c.bound_follower_inputs) << "\n";
-  os << "  follower_input_margin: " << num(c.follower_input_margin) << "\n";
-  const NlpSolverSettings& v = s.solver;
-  os << "solver:\n";
-  os << "  max_iterations: " << v.max_iterations << "\n";
-  os << "  tolerance: " << num(v.tolerance) << "\n";
-  os << "  constraint_tolerance: " << num(v.constraint_tolerance) << "\n";
-  os << "  max_cpu_time_s: " << num(v.max_cpu_time_s) << "\n";
-  os << "  warm_start: " << boolean(v.warm_start) << "\n";
-  os << "  print_level: " << v.print_level << "\n";
-  os << "convergence:\n";
-  os << "  position: " << num(s.converged_position) << "\n";
-  os << "  orientation: " << num(s.converged_orientation) << "\n";
-  const PlantSpec& p = s.plant;
-  os << "plant:\n";
-  os << "  type: " << p.type << "\n";
-  os << "  mujoco_timestep: " << num(p.mujoco_timestep) << "\n";
-  os << "  weld:\n";
-  os << "    solref: " << list(p.weld_solref) << "\n";
-  os << "    solimp: " << list(p.weld_solimp) << "\n";
-  os << "  joint_damping: " << num(p.joint_damping) << "\n";
-  os << "  joint_friction: " << num(p.joint_friction) << "\n";
-  os << "  mismatch:\n";
-  os << "    mass_scale: " << num(p.mismatch.mass_scale) << "\n";
-  os << "    inertia_scale: " << num(p.mismatch.inertia_scale) << "\n";
-  os << "    range: " << num(p.mismatch.range) << "\n";
-  os << "  noise:\n";
-  os << "    q: " << num(p.noise_q) << "\n";
-  os << "    qd: " << num(p.noise_qd) << "\n";
-  os << "  seed: " << p.seed << "\n";
-  return os.str();
+  YAML::Emitter e;
+  e << YAML::Comment("effective scenario: every field written, defaults filled in");
+  e << YAML::BeginMap;
+  writeRun(e, s);
+  writeObject(e, s.object);
+  writeAgents(e, sc, opts);
+  writeObstacles(e, s.obstacles);
+  writeWeightsAndEpsilons(e, s);
+  writeController(e, s.controller);
+  writeSolverAndConvergence(e, s);
+  writePlant(e, s.plant);
+  e << YAML::EndMap;
+  if (!e.good()) throw std::logic_error("scenarioToYaml: YAML emitter: " + e.GetLastError());
+  return std::string(e.c_str()) + "\n";
 }
 
 const char* paperScenarioYaml() {

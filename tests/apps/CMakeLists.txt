@@ -114,6 +114,13 @@ set(_exp_dir ${CMAKE_CURRENT_BINARY_DIR}/expanded_paper)
 add_test(NAME apps.expanded_paper_runs_bit_identically
   COMMAND sh -c "set -e; rm -rf '${_exp_dir}'; mkdir -p '${_exp_dir}'; B='$<TARGET_FILE:cotrans_cli>'; \"$B\" check ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml --write-scenario '${_exp_dir}/chains.yaml' --expand-robots; grep -q 'type: chain' '${_exp_dir}/chains.yaml'; ! grep -q planar_mobile_manipulator '${_exp_dir}/chains.yaml'; \"$B\" run --solver sqp-rti --duration 5 --no-plots --out '${_exp_dir}/presets' || test $? -eq 1; \"$B\" run '${_exp_dir}/chains.yaml' --solver sqp-rti --duration 5 --no-plots --out '${_exp_dir}/chains' || test $? -eq 1; cmp '${_exp_dir}/presets/trajectory.csv' '${_exp_dir}/chains/trajectory.csv'")
 set_tests_properties(apps.expanded_paper_runs_bit_identically PROPERTIES TIMEOUT 300)
+# issue 18: the scenario.yaml a run writes (scenarioToYaml, through yaml-cpp's emitter) checks,
+# and a run of it repeats the run bit for bit: the paper for 3 s with sqp-rti, then from its
+# scenario.yaml (which holds the 3 s), trajectory.csv and the written scenario.yaml identical
+set(_rerun_dir ${CMAKE_CURRENT_BINARY_DIR}/written_scenario_rerun)
+add_test(NAME apps.written_scenario_reruns_bit_identically
+  COMMAND sh -c "set -e; rm -rf '${_rerun_dir}'; B='$<TARGET_FILE:cotrans_cli>'; \"$B\" run --solver sqp-rti --duration 3 --no-plots --out '${_rerun_dir}/first' || test $? -eq 1; \"$B\" check '${_rerun_dir}/first/scenario.yaml'; \"$B\" run '${_rerun_dir}/first/scenario.yaml' --solver sqp-rti --no-plots --out '${_rerun_dir}/again' || test $? -eq 1; cmp '${_rerun_dir}/first/trajectory.csv' '${_rerun_dir}/again/trajectory.csv'; cmp '${_rerun_dir}/first/scenario.yaml' '${_rerun_dir}/again/scenario.yaml'")
+set_tests_properties(apps.written_scenario_reruns_bit_identically PROPERTIES TIMEOUT 300)
 add_test(NAME apps.cotrans_check_expand_robots_needs_write_scenario_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> check ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml --expand-robots 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'needs --write-scenario'")
 add_test(NAME apps.cotrans_run_bad_file_exits_2
@@ -936,7 +943,8 @@ foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms)
   cotrans_tier(unit apps.cotrans_check_${_scenario})
 endforeach()
 cotrans_tier(unit apps.cotrans_check_expand_robots_needs_write_scenario_exits_2)
-cotrans_tier(closed_loop apps.expanded_paper_runs_bit_identically)
+cotrans_tier(closed_loop apps.expanded_paper_runs_bit_identically
+  apps.written_scenario_reruns_bit_identically)
 # closed_loop: short runs (under a second simulated) and the checks of what they wrote
 cotrans_tier(closed_loop
   apps.cotrans_run_writes_outputs apps.cotrans_run_outputs_exist

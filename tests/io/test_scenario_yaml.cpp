@@ -1,6 +1,7 @@
 #include "cotrans/io/scenario_limits.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -287,6 +288,205 @@ TEST(ScenarioYaml, EffectiveYamlRoundTripsEveryShippedScenario) {
     expectSameScenario(a, b);
     EXPECT_EQ(scenarioToYaml(b), y);
   }
+}
+// every field of the description of `sa` against that of `sb`, which was read from sa's
+// effective YAML: what sa leaves to be derived (a grasp, a start configuration, a chain's task)
+// is compared with its derived value
+void expectSameRobotParams(const AgentSpec& a, const AgentSpec& b, const std::string& w) {
+  const PlanarMobileManipulatorParams &pa = a.planar, &pb = b.planar;
+  EXPECT_EQ(pa.h, pb.h) << w;
+  EXPECT_EQ(pa.l1, pb.l1) << w;
+  EXPECT_EQ(pa.l2, pb.l2) << w;
+  EXPECT_EQ(pa.base_mass, pb.base_mass) << w;
+  EXPECT_EQ(pa.link_mass, pb.link_mass) << w;
+  EXPECT_EQ(pa.link_radius, pb.link_radius) << w;
+  EXPECT_EQ(pa.base_size, pb.base_size) << w;
+  EXPECT_EQ(pa.base_volume, pb.base_volume) << w;
+  EXPECT_EQ(pa.link_volume_radius, pb.link_volume_radius) << w;
+  EXPECT_EQ(pa.a1_lower, pb.a1_lower) << w;
+  EXPECT_EQ(pa.a1_upper, pb.a1_upper) << w;
+  EXPECT_EQ(pa.a2_lower, pb.a2_lower) << w;
+  EXPECT_EQ(pa.a2_upper, pb.a2_upper) << w;
+  EXPECT_EQ(pa.base_speed_limit, pb.base_speed_limit) << w;
+  EXPECT_EQ(pa.arm_speed_limit, pb.arm_speed_limit) << w;
+  const FloatingBaseManipulatorParams &fa = a.floating, &fb = b.floating;
+  EXPECT_EQ(fa.base_mass, fb.base_mass) << w;
+  EXPECT_EQ(fa.base_inertia, fb.base_inertia) << w;
+  EXPECT_EQ(fa.base_volume, fb.base_volume) << w;
+  EXPECT_EQ(fa.link_radius, fb.link_radius) << w;
+  EXPECT_EQ(fa.theta_limit, fb.theta_limit) << w;
+  EXPECT_EQ(fa.arm_speed_limit, fb.arm_speed_limit) << w;
+  EXPECT_EQ(fa.nullspace_damping, fb.nullspace_damping) << w;
+  EXPECT_EQ(fa.nullspace_stiffness, fb.nullspace_stiffness) << w;
+  ASSERT_EQ(fa.arm.size(), fb.arm.size()) << w;
+  for (std::size_t k = 0; k < fa.arm.size(); ++k) {
+    const ArmJointSpec &ja = fa.arm[k], &jb = fb.arm[k];
+    EXPECT_EQ(ja.axis, jb.axis) << w << " arm " << k;
+    EXPECT_EQ(ja.origin.p, jb.origin.p) << w << " arm " << k;
+    EXPECT_EQ(ja.origin.R, jb.origin.R) << w << " arm " << k;
+    EXPECT_EQ(ja.length, jb.length) << w << " arm " << k;
+    EXPECT_EQ(ja.mass, jb.mass) << w << " arm " << k;
+    EXPECT_EQ(ja.lower, jb.lower) << w << " arm " << k;
+    EXPECT_EQ(ja.upper, jb.upper) << w << " arm " << k;
+  }
+}
+
+void expectSameProblemSpec(const Scenario& sa, const Scenario& sb) {
+  const ProblemSpec &a = sa.spec(), &b = sb.spec();
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.dt, b.dt);
+  EXPECT_EQ(a.horizon, b.horizon);
+  EXPECT_EQ(a.gravity, b.gravity);
+  EXPECT_EQ(a.object.name, b.object.name);
+  EXPECT_EQ(a.object.mass, b.object.mass);
+  ASSERT_EQ(a.object.size.has_value(), b.object.size.has_value());
+  if (a.object.size) {
+    EXPECT_EQ(*a.object.size, *b.object.size);
+  }
+  EXPECT_EQ(a.object.inertia, b.object.inertia);
+  expectSameEllipsoid(a.object.volume, b.object.volume, "object volume");
+  EXPECT_EQ(a.object.task, b.object.task);
+  EXPECT_EQ(a.object.start, b.object.start);
+  EXPECT_EQ(a.object.goal, b.object.goal);
+  ASSERT_EQ(a.agents.size(), b.agents.size());
+  for (std::size_t i = 0; i < a.agents.size(); ++i) {
+    const AgentSpec &aa = a.agents[i], &ab = b.agents[i];
+    const std::string w = "agent " + std::to_string(i);
+    EXPECT_EQ(aa.name, ab.name) << w;
+    EXPECT_EQ(aa.type, ab.type) << w;
+    expectSameRobotParams(aa, ab, w);
+    RobotModel chain = aa.chain;
+    if (aa.type == RobotType::kChain && chain.task.empty()) chain.task = a.object.task;
+    expectSameRobot(chain, ab.chain);
+    const Grasp ga = aa.grasp.value_or(sa.team().grasps[i]);
+    ASSERT_TRUE(ab.grasp.has_value()) << w;
+    EXPECT_EQ(ga.p_EO, ab.grasp->p_EO) << w;
+    EXPECT_EQ(ga.R_EO, ab.grasp->R_EO) << w;
+    EXPECT_EQ(aa.load_share, ab.load_share) << w;
+    ASSERT_EQ(aa.u_max.size(), ab.u_max.size()) << w;
+    EXPECT_EQ(aa.u_max, ab.u_max) << w;
+    EXPECT_EQ(aa.du_max, ab.du_max) << w;
+    ASSERT_TRUE(ab.q.has_value()) << w;
+    EXPECT_EQ(aa.q.value_or(sa.q0()[i]), *ab.q) << w;
+  }
+  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+  for (std::size_t j = 0; j < a.obstacles.size(); ++j)
+    expectSameEllipsoid(a.obstacles[j], b.obstacles[j], "obstacle " + std::to_string(j));
+  for (const auto& [wa, wb] : {std::pair{&a.Q, &b.Q}, std::pair{&a.R, &b.R}, std::pair{&a.P, &b.P},
+                               std::pair{&a.track_weight, &b.track_weight}}) {
+    ASSERT_EQ(wa->size(), wb->size());
+    EXPECT_EQ(*wa, *wb);
+  }
+  EXPECT_EQ(a.epsilon_terminal, b.epsilon_terminal);
+  EXPECT_EQ(a.det_eps, b.det_eps);
+  EXPECT_EQ(a.joint_eps, b.joint_eps);
+  EXPECT_EQ(a.clearance, b.clearance);
+  EXPECT_EQ(a.converged_position, b.converged_position);
+  EXPECT_EQ(a.converged_orientation, b.converged_orientation);
+}
+
+// the run's fields of the description (ScenarioSpec beyond ProblemSpec)
+void expectSameRunSpec(const ScenarioSpec& a, const ScenarioSpec& b) {
+  EXPECT_EQ(a.duration, b.duration);
+  EXPECT_EQ(a.plant_dt, b.plant_dt);
+  const ControllerSpec &ca = a.controller, &cb = b.controller;
+  EXPECT_EQ(ca.substeps, cb.substeps);
+  EXPECT_EQ(ca.terminal, cb.terminal);
+  EXPECT_EQ(ca.terminal_penalty, cb.terminal_penalty);
+  EXPECT_EQ(ca.speed_margin, cb.speed_margin);
+  EXPECT_EQ(ca.position_margin, cb.position_margin);
+  EXPECT_EQ(ca.det_margin, cb.det_margin);
+  EXPECT_EQ(ca.brake_gain, cb.brake_gain);
+  EXPECT_EQ(ca.recovery, cb.recovery);
+  EXPECT_EQ(ca.recovery_penalty, cb.recovery_penalty);
+  EXPECT_EQ(ca.disturbance_gain, cb.disturbance_gain);
+  EXPECT_EQ(ca.track_tolerance, cb.track_tolerance);
+  EXPECT_EQ(ca.gravity_compensated_cost, cb.gravity_compensated_cost);
+  EXPECT_EQ(ca.lqr_terminal_weight, cb.lqr_terminal_weight);
+  EXPECT_EQ(ca.carry_follower_volumes, cb.carry_follower_volumes);
+  EXPECT_EQ(ca.bound_follower_arm_speeds, cb.bound_follower_arm_speeds);
+  EXPECT_EQ(ca.bound_follower_joints, cb.bound_follower_joints);
+  EXPECT_EQ(ca.bound_follower_singularity, cb.bound_follower_singularity);
+  EXPECT_EQ(ca.exact_follower_kinematics, cb.exact_follower_kinematics);
+  EXPECT_EQ(ca.bound_follower_inputs, cb.bound_follower_inputs);
+  EXPECT_EQ(ca.follower_input_margin, cb.follower_input_margin);
+  EXPECT_EQ(a.solver.max_iterations, b.solver.max_iterations);
+  EXPECT_EQ(a.solver.tolerance, b.solver.tolerance);
+  EXPECT_EQ(a.solver.constraint_tolerance, b.solver.constraint_tolerance);
+  EXPECT_EQ(a.solver.max_cpu_time_s, b.solver.max_cpu_time_s);
+  EXPECT_EQ(a.solver.warm_start, b.solver.warm_start);
+  EXPECT_EQ(a.solver.print_level, b.solver.print_level);
+  const PlantSpec &pa = a.plant, &pb = b.plant;
+  EXPECT_EQ(pa.type, pb.type);
+  EXPECT_EQ(pa.weld_solref, pb.weld_solref);
+  EXPECT_EQ(pa.weld_solimp, pb.weld_solimp);
+  EXPECT_EQ(pa.mujoco_timestep, pb.mujoco_timestep);
+  EXPECT_EQ(pa.joint_damping, pb.joint_damping);
+  EXPECT_EQ(pa.joint_friction, pb.joint_friction);
+  EXPECT_EQ(pa.mismatch.mass_scale, pb.mismatch.mass_scale);
+  EXPECT_EQ(pa.mismatch.inertia_scale, pb.mismatch.inertia_scale);
+  EXPECT_EQ(pa.mismatch.range, pb.mismatch.range);
+  EXPECT_EQ(pa.mismatch.seed, pb.mismatch.seed);
+  EXPECT_EQ(pa.noise_q, pb.noise_q);
+  EXPECT_EQ(pa.noise_qd, pb.noise_qd);
+  EXPECT_EQ(pa.seed, pb.seed);
+}
+
+// every file in scenarios/ (also one added later) is written through the emitter, read back and
+// written again: the same text, so the same digest, and the same description field by field
+TEST(ScenarioYaml, EveryShippedScenarioIsWrittenReadAndWrittenAgainIdentically) {
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(kDir))
+    if (entry.path().extension() == ".yaml") files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  ASSERT_GE(files.size(), 6u);
+  for (const std::string& f : files) {
+    SCOPED_TRACE(f);
+    for (const bool expand : {false, true}) {
+      SCOPED_TRACE(expand ? "robots expanded" : "robots as given");
+      const YamlOptions opts{.expand_robots = expand};
+      const Scenario a = loadScenarioFile(f);
+      const std::string y = scenarioToYaml(a, opts);
+      const Scenario b = loadScenarioString(y, "effective.yaml");
+      EXPECT_EQ(scenarioToYaml(b, opts), y);
+      if (!expand) {
+        EXPECT_EQ(scenarioDigest(b), scenarioDigest(a));
+        expectSameProblemSpec(a, b);
+      }
+      expectSameRunSpec(a.spec(), b.spec());
+      expectSameScenario(a, b);
+    }
+  }
+}
+
+// names YAML would read as something else or that need quoting or escaping (quotes, a colon, a
+// comment sign, flow indicators, null, true, a tab, a newline, non-ASCII) are written by the
+// emitter so that they read back as the same strings
+TEST(ScenarioYaml, NamesThatNeedQuotingRoundTrip) {
+  const Scenario a = loadScenarioFile(kDir + "chain_arms.yaml").edited([](ScenarioSpec& s) {
+    s.name = "a \"quoted\" name: #1, {x} [y] & *z 'ü'";
+    s.object.name = "null";
+    s.agents[0].name = "true";
+    s.agents[1].name = "~";
+    s.agents[2].name = "- 1.5";
+    RobotModel& r = s.agents[1].chain;
+    r.joints[0].name = "x: y";
+    r.joints[1].name = "a\\b";
+    r.joints[2].name = "tab\there";
+    r.links[0].name = "new\nline";
+    r.links[1].name = "";
+  });
+  const std::string y = scenarioToYaml(a);
+  const Scenario b = loadScenarioString(y, "names.yaml");
+  EXPECT_EQ(b.spec().name, a.spec().name);
+  EXPECT_EQ(b.spec().object.name, "null");
+  EXPECT_EQ(b.spec().agents[0].name, "true");
+  EXPECT_EQ(b.spec().agents[1].name, "~");
+  EXPECT_EQ(b.spec().agents[2].name, "- 1.5");
+  EXPECT_EQ(b.spec().agents[1].chain.joints[2].name, "tab\there");
+  EXPECT_EQ(b.spec().agents[1].chain.links[0].name, "new\nline");
+  expectSameProblemSpec(a, b);
+  EXPECT_EQ(scenarioToYaml(b), y);
 }
 
 // ---- bad input: each class names the file and the field ----

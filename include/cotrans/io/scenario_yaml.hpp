@@ -29,8 +29,8 @@ struct YamlOptions {
 };
 
 /// The effective scenario as YAML: every field written, defaults filled in, the derived grasps
-/// and start configurations written out, numbers in shortest round-trip form. Loading the text
-/// again gives the same scenario.
+/// and start configurations written out, numbers in shortest round-trip form, through yaml-cpp's
+/// emitter. Loading the text again gives the same scenario, and writing that one the same text.
 std::string scenarioToYaml(const Scenario& scenario, const YamlOptions& options = {});
 
 /// The paper's Section 5 example with our documented choices (docs/model.md): the shipped
