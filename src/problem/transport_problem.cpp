@@ -61,7 +61,6 @@ void objectPose(const ObjectModel& obj, const VecT<double>& x_O, Eigen::Vector3d
 
 // the logical checks of the timing, weights and epsilons beyond their ranges
 void checkTimingAndWeights(const SpecChecker& ck, const ProblemSpec& spec, int m) {
-  ck.positive("dt", spec.dt);
   if (spec.horizon < 1)
     ck.fail("horizon", "at least 1 stage expected, got " + std::to_string(spec.horizon));
   if (!spec.gravity.allFinite()) ck.fail("gravity", "finite vector expected");

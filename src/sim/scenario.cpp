@@ -49,9 +49,6 @@ void checkRunRanges(const SpecChecker& ck, const ScenarioSpec& spec) {
   ck.range("plant.mismatch.inertia_scale", p.mismatch.inertia_scale, 1e-3, 1e3);
   ck.range("plant.noise.q", p.noise_q, 0.0, 10.0);
   ck.range("plant.noise.qd", p.noise_qd, 0.0, 10.0);
-  ck.positive("plant_dt", spec.plant_dt);
-  ck.positive("plant.mujoco_timestep", spec.plant.mujoco_timestep);
-  ck.positive("duration", spec.duration);
   const double ratio = spec.dt / spec.plant_dt;
   if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
     ck.fail("plant_dt",

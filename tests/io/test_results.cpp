@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -29,7 +31,10 @@ class Results : public ::testing::Test {
   static void SetUpTestSuite() {
     sc_ = new Scenario(paperScenario().edited([](ScenarioSpec& e) { e.duration = 0.3; }));
     result_ = new RunResult(runDecentralized(*sc_));
-    dir_ = new fs::path(fs::temp_directory_path() / "cotrans_test_results");
+    // one directory per process: CTest runs each test of the suite as a process of its own,
+    // in parallel, and each removes its directory when it ends
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("cotrans_test_results_" + std::to_string(::getpid())));
     fs::create_directories(*dir_);
   }
   static void TearDownTestSuite() {
