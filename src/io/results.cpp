@@ -138,10 +138,12 @@ double percentile(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(std::clamp(p * last, 0.0, last))];
 }
 
-void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
+namespace {
+
+// the run as a whole: what ran, how long, and how it ended
+void addRunHeader(Json& j, const Scenario& sc, const RunResult& r) {
   const ObjectModel& obj = sc.team().object;
   const int m = sc.team().m();
-  Json j;
   j["scenario"] = sc.name();
   j["controller"] = r.controller;
   j["solver"] = r.solver;
@@ -160,42 +162,46 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   Json comps = Json::array();
   for (int k = 0; k < m; ++k) comps.push_back(poseName(obj.task[static_cast<std::size_t>(k)]));
   j["task_components"] = comps;
+}
 
+// one agent's solves: counts, times and iterations
+Json agentJson(const AgentRunStats& a, std::size_t i) {
+  std::vector<double> its(a.iterations.begin(), a.iterations.end());
+  Json aj;
+  aj["agent"] = i + 1;
+  aj["role"] = !a.role.empty() ? a.role : (i == 0 ? "leader" : "follower");
+  aj["solves"] = a.solve_ms.size();
+  aj["solve_time_ms"] = {{"p50", percentile(a.solve_ms, 0.5)},
+                         {"p99", percentile(a.solve_ms, 0.99)},
+                         {"max", percentile(a.solve_ms, 1.0)}};
+  aj["iterations"] = {{"p50", percentile(its, 0.5)}, {"max", maxOf(a.iterations)}};
+  aj["preparation_time_ms"] = {{"p50", percentile(a.preparation_ms, 0.5)},
+                               {"p99", percentile(a.preparation_ms, 0.99)}};
+  aj["feedback_time_ms"] = {{"p50", percentile(a.feedback_ms, 0.5)},
+                            {"p99", percentile(a.feedback_ms, 0.99)}};
+  // the preparation done ahead in the background, outside solve_time_ms
+  aj["prefetch_time_ms"] = {{"p50", percentile(a.prefetch_ms, 0.5)},
+                            {"p99", percentile(a.prefetch_ms, 0.99)}};
+  aj["failures"] = a.failures;
+  aj["infeasible"] = a.infeasible;
+  aj["fallbacks"] = a.fallbacks;
+  aj["brakes"] = a.brakes;
+  aj["recoveries"] = a.recoveries;
+  aj["infeasible_leader_plans"] = a.infeasible_leader_plans;
+  aj["max_tracking_residual"] = a.max_tracking_residual;
+  return aj;
+}
+
+Json agentsJson(const RunResult& r) {
   Json agents = Json::array();
-  int infeasible = 0, fallbacks = 0, failures = 0, recoveries = 0;
-  for (std::size_t i = 0; i < r.agents.size(); ++i) {
-    const AgentRunStats& a = r.agents[i];
-    std::vector<double> its(a.iterations.begin(), a.iterations.end());
-    Json aj;
-    aj["agent"] = i + 1;
-    aj["role"] = !a.role.empty() ? a.role : (i == 0 ? "leader" : "follower");
-    aj["solves"] = a.solve_ms.size();
-    aj["solve_time_ms"] = {{"p50", percentile(a.solve_ms, 0.5)},
-                           {"p99", percentile(a.solve_ms, 0.99)},
-                           {"max", percentile(a.solve_ms, 1.0)}};
-    aj["iterations"] = {{"p50", percentile(its, 0.5)}, {"max", maxOf(a.iterations)}};
-    aj["preparation_time_ms"] = {{"p50", percentile(a.preparation_ms, 0.5)},
-                                 {"p99", percentile(a.preparation_ms, 0.99)}};
-    aj["feedback_time_ms"] = {{"p50", percentile(a.feedback_ms, 0.5)},
-                              {"p99", percentile(a.feedback_ms, 0.99)}};
-    // the preparation done ahead in the background, outside solve_time_ms
-    aj["prefetch_time_ms"] = {{"p50", percentile(a.prefetch_ms, 0.5)},
-                              {"p99", percentile(a.prefetch_ms, 0.99)}};
-    aj["failures"] = a.failures;
-    aj["infeasible"] = a.infeasible;
-    aj["fallbacks"] = a.fallbacks;
-    aj["brakes"] = a.brakes;
-    aj["recoveries"] = a.recoveries;
-    aj["infeasible_leader_plans"] = a.infeasible_leader_plans;
-    aj["max_tracking_residual"] = a.max_tracking_residual;
-    agents.push_back(aj);
-    infeasible += a.infeasible;
-    fallbacks += a.fallbacks;
-    failures += a.failures;
-    recoveries += a.recoveries;
-  }
-  j["agents"] = agents;
+  for (std::size_t i = 0; i < r.agents.size(); ++i) agents.push_back(agentJson(r.agents[i], i));
+  return agents;
+}
 
+// the object at the start and the end, and the final tracking error (null: no samples)
+void addObjectEndpoints(Json& j, const Scenario& sc, const RunResult& r) {
+  const ObjectModel& obj = sc.team().object;
+  const int m = sc.team().m();
   if (!r.samples.empty()) {
     const TrajectorySample& first = r.samples.front();
     const TrajectorySample& last = r.samples.back();
@@ -218,6 +224,10 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
     j["x_O_start"] = nullptr;
     j["x_O_final"] = nullptr;
   }
+}
+
+// convergence, the constraints and the closed-loop cost
+void addOutcome(Json& j, const Scenario& sc, const RunResult& r) {
   j["x_O_goal"] = vec(sc.x_des());
   j["converged"] = r.converged;
   j["constraints"] = constraintsJson(r.constraints);
@@ -227,7 +237,10 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
                            {"total", r.closed_loop_tracking_cost + r.closed_loop_input_cost}};
   j["converged_position_m"] = sc.converged_position();
   j["converged_orientation_rad"] = sc.converged_orientation();
+}
 
+// the run's extrema of clearances, margins and inputs
+void addExtrema(Json& j, const Scenario& sc, const RunResult& r) {
   // missing (null) only where there was nothing to measure: no obstacle, fewer than two agents
   // with volumes, no arm-speed bound; a measured value is written as it is, however large
   const MeasuredExtrema me = measuredExtrema(sc, r);
@@ -245,86 +258,100 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   j["min_arm_speed_margin"] = missingOr(!me.arm_speed, r.min_arm_speed_margin);
   j["max_obstacle_function"] = missingOr(no_obstacle, r.max_obstacle_function);
   j["max_grasp_inconsistency"] = r.max_grasp_inconsistency;
-  {
-    const TransportStats& t = r.transport;
-    Json lost = Json::array();
-    for (int a : t.lost_agents) lost.push_back(a);
-    Json by_reason = Json::object(), by_process = Json::object();
-    long rejected = 0;
-    for (int k = 0; k < kRejectReasons; ++k) {
-      by_reason[toString(static_cast<RejectReason>(k))] = t.rejected[static_cast<std::size_t>(k)];
-      rejected += t.rejected[static_cast<std::size_t>(k)];
-    }
-    for (const auto& [who, n] : t.rejected_by) by_process[who] = n;
-    Json configurations = Json::array();
-    for (const auto& [at, what] : t.configurations)
-      configurations.push_back({{"t_s", at}, {"configuration", what}});
-    char digest[24];
-    std::snprintf(digest, sizeof digest, "0x%016llx",
-                  static_cast<unsigned long long>(t.scenario_digest));
-    j["transport"] = {
-        {"transport", t.transport},
-        {"mode", t.mode.empty() ? Json(nullptr) : Json(t.mode)},
-        {"domain", t.domain >= 0 ? Json(t.domain) : Json(nullptr)},
-        {"faults",
-         {{"predictions_sent", t.predictions_sent},
-          {"dropped", t.dropped},
-          {"delayed", t.delayed},
-          {"duplicated", t.duplicated},
-          {"reordered", t.reordered},
-          {"agent_kills", t.agent_kills},
-          {"agent_restarts", t.agent_restarts},
-          {"stall", t.stall.any() ? Json{{"agent", t.stall.agent + 1},
-                                         {"at_s", t.stall.at_s},
-                                         {"for_s", t.stall.for_s},
-                                         {"factor", t.stall.factor},
-                                         {"stalled_instants", t.stalled_instants}}
-                                  : Json(nullptr)}}},
-        {"received",
-         {{"duplicates_ignored", t.duplicates_ignored},
-          {"out_of_order_ignored", t.out_of_order_ignored},
-          {"stale_predictions", t.stale_predictions},
-          {"missing_predictions", t.missing_predictions}}},
-        {"fallbacks",
-         {{"agent_holds", t.agent_holds},
-          {"team_hold_samples", t.team_hold_samples},
-          {"plan_keeper_inputs", t.plan_keeper_inputs},
-          {"plant_stops", t.plant_stops},
-          {"kept_plans_refused", t.kept_plans_refused},
-          {"plant_brakes", t.plant_brakes}}},
-        {"inputs",
-         {{"deadlines_missed", t.input_deadlines_missed},
-          {"late_inputs", t.late_inputs},
-          {"plant_overruns", t.plant_overruns}}},
-        {"failover",
-         {{"kill", t.kill.any()
-                       ? Json{{"agent", t.kill.agent + 1},
-                              {"at_s", t.kill.at_s},
-                              {"restart_at_s",
-                               t.kill.restarts() ? Json(t.kill.restart_at_s) : Json(nullptr)}}
-                       : Json(nullptr)},
-          {"failovers", t.failovers},
-          {"failover_times_s", t.failover_times_s},
-          {"rejoins", t.rejoins},
-          {"rejoin_times_s", t.rejoin_times_s},
-          {"epoch", t.epoch},
-          {"configurations", configurations},
-          {"passive_instants", t.passive_instants},
-          {"safe_stop", t.safe_stop},
-          {"safe_stop_time_s", t.safe_stop ? Json(t.safe_stop_time_s) : Json(nullptr)},
-          {"safe_stop_reason", t.safe_stop ? Json(t.safe_stop_reason) : Json(nullptr)}}},
-        {"pace", t.pace > 0.0 ? Json(t.pace) : Json(nullptr)},
-        {"qos", {{"liveliness_lost", t.liveliness_lost}, {"deadlines_missed", t.deadlines_missed}}},
-        {"lost_agents", lost},
-        {"rejected_samples",
-         {{"total", rejected}, {"by_reason", by_reason}, {"by_process", by_process}}},
-        {"scenario_digest", t.scenario_digest != 0 ? Json(digest) : Json(nullptr)}};
+}
+
+// the transport of the team's messages: faults, receptions, fallbacks, failover, QoS
+Json transportJson(const TransportStats& t) {
+  Json lost = Json::array();
+  for (int a : t.lost_agents) lost.push_back(a);
+  Json by_reason = Json::object(), by_process = Json::object();
+  long rejected = 0;
+  for (int k = 0; k < kRejectReasons; ++k) {
+    by_reason[toString(static_cast<RejectReason>(k))] = t.rejected[static_cast<std::size_t>(k)];
+    rejected += t.rejected[static_cast<std::size_t>(k)];
+  }
+  for (const auto& [who, n] : t.rejected_by) by_process[who] = n;
+  Json configurations = Json::array();
+  for (const auto& [at, what] : t.configurations)
+    configurations.push_back({{"t_s", at}, {"configuration", what}});
+  char digest[24];
+  std::snprintf(digest, sizeof digest, "0x%016llx",
+                static_cast<unsigned long long>(t.scenario_digest));
+  return {
+      {"transport", t.transport},
+      {"mode", t.mode.empty() ? Json(nullptr) : Json(t.mode)},
+      {"domain", t.domain >= 0 ? Json(t.domain) : Json(nullptr)},
+      {"faults",
+       {{"predictions_sent", t.predictions_sent},
+        {"dropped", t.dropped},
+        {"delayed", t.delayed},
+        {"duplicated", t.duplicated},
+        {"reordered", t.reordered},
+        {"agent_kills", t.agent_kills},
+        {"agent_restarts", t.agent_restarts},
+        {"stall", t.stall.any() ? Json{{"agent", t.stall.agent + 1},
+                                       {"at_s", t.stall.at_s},
+                                       {"for_s", t.stall.for_s},
+                                       {"factor", t.stall.factor},
+                                       {"stalled_instants", t.stalled_instants}}
+                                : Json(nullptr)}}},
+      {"received",
+       {{"duplicates_ignored", t.duplicates_ignored},
+        {"out_of_order_ignored", t.out_of_order_ignored},
+        {"stale_predictions", t.stale_predictions},
+        {"missing_predictions", t.missing_predictions}}},
+      {"fallbacks",
+       {{"agent_holds", t.agent_holds},
+        {"team_hold_samples", t.team_hold_samples},
+        {"plan_keeper_inputs", t.plan_keeper_inputs},
+        {"plant_stops", t.plant_stops},
+        {"kept_plans_refused", t.kept_plans_refused},
+        {"plant_brakes", t.plant_brakes}}},
+      {"inputs",
+       {{"deadlines_missed", t.input_deadlines_missed},
+        {"late_inputs", t.late_inputs},
+        {"plant_overruns", t.plant_overruns}}},
+      {"failover",
+       {{"kill", t.kill.any() ? Json{{"agent", t.kill.agent + 1},
+                                     {"at_s", t.kill.at_s},
+                                     {"restart_at_s", t.kill.restarts() ? Json(t.kill.restart_at_s)
+                                                                        : Json(nullptr)}}
+                              : Json(nullptr)},
+        {"failovers", t.failovers},
+        {"failover_times_s", t.failover_times_s},
+        {"rejoins", t.rejoins},
+        {"rejoin_times_s", t.rejoin_times_s},
+        {"epoch", t.epoch},
+        {"configurations", configurations},
+        {"passive_instants", t.passive_instants},
+        {"safe_stop", t.safe_stop},
+        {"safe_stop_time_s", t.safe_stop ? Json(t.safe_stop_time_s) : Json(nullptr)},
+        {"safe_stop_reason", t.safe_stop ? Json(t.safe_stop_reason) : Json(nullptr)}}},
+      {"pace", t.pace > 0.0 ? Json(t.pace) : Json(nullptr)},
+      {"qos", {{"liveliness_lost", t.liveliness_lost}, {"deadlines_missed", t.deadlines_missed}}},
+      {"lost_agents", lost},
+      {"rejected_samples",
+       {{"total", rejected}, {"by_reason", by_reason}, {"by_process", by_process}}},
+      {"scenario_digest", t.scenario_digest != 0 ? Json(digest) : Json(nullptr)}};
+}
+
+// the agents' solves summed over the team
+void addSolveTotals(Json& j, const RunResult& r) {
+  int infeasible = 0, fallbacks = 0, failures = 0, recoveries = 0;
+  for (const AgentRunStats& a : r.agents) {
+    infeasible += a.infeasible;
+    fallbacks += a.fallbacks;
+    failures += a.failures;
+    recoveries += a.recoveries;
   }
   j["infeasible_solves"] = infeasible;
   j["fallbacks"] = fallbacks;
   j["failures"] = failures;
   j["recoveries"] = recoveries;  // fallbacks that applied a recovery solve
+}
 
+// the obstacles and the object's volume
+void addGeometry(Json& j, const Scenario& sc) {
   Json obs = Json::array();
   for (const Ellipsoid& o : sc.obstacles()) {
     Json R = Json::array();
@@ -332,9 +359,11 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
     obs.push_back({{"center", vec(o.center)}, {"semi_axes", vec(o.semi_axes)}, {"R", R}});
   }
   j["obstacles"] = obs;
-  j["object_volume_semi_axes"] = vec(obj.volume.semi_axes);
+  j["object_volume_semi_axes"] = vec(sc.team().object.volume.semi_axes);
+}
 
-  // the plant: its settings, and how far its soft grasps are from rigid (null: rigid grasps)
+// the plant: its settings, and how far its soft grasps are from rigid (null: rigid grasps)
+void addPlant(Json& j, const Scenario& sc, const RunResult& r) {
   j["weld_violation"] = r.has_welds ? Json{{"max_position_m", r.max_weld_position_m},
                                            {"max_angle_rad", r.max_weld_angle_rad}}
                                     : Json(nullptr);
@@ -352,6 +381,22 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
                            {"range", ps.mismatch.range}}},
                          {"noise", {{"q", ps.noise_q}, {"qd", ps.noise_qd}}},
                          {"seed", ps.seed}};
+}
+
+}  // namespace
+
+void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
+  // ordered_json: the keys appear in the file in the order they are set here
+  Json j;
+  addRunHeader(j, sc, r);
+  j["agents"] = agentsJson(r);
+  addObjectEndpoints(j, sc, r);
+  addOutcome(j, sc, r);
+  addExtrema(j, sc, r);
+  j["transport"] = transportJson(r.transport);
+  addSolveTotals(j, r);
+  addGeometry(j, sc);
+  addPlant(j, sc, r);
 
   // replace: a string that is not UTF-8 (a plant's error message) cannot make the dump throw
   AtomicFile f(path);
