@@ -257,37 +257,48 @@ std::atomic<bool>& ddsStopRequested() {
   return stop;
 }
 
-int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
-  o.validate();
-  const int N = sc.team().agents();
-  const int m = sc.team().m();
-  o.stall.validate(N);
-  // paced: agent i waits at most i levels (its priority) for the predictions, each a share of the
-  // plant's deadline h / pace, so that the lowest-priority agent still has time to solve
-  const double level_wait = o.pace > 0.0
-                                ? std::min(o.agent_deadline_s, sc.dt() / (o.pace * (N + 1)))
-                                : o.agent_deadline_s;
-  const std::string who = "agent " + std::to_string(id + 1);
-  DecentralizedAgent agent(sc.teamTask(), id, makeSolver(o.solver, sc.solver()));
-  const TeamShape shape = teamShape(sc, o.scenario_digest);
-  DdsParticipant participant(o.dds);
-  const DdsQos qos = topicQos(o);
-  DdsReader<MeasuredState> states(participant, kStateTopic, qos);
-  DdsReader<Prediction> predictions(participant, kPredictionTopic, qos);
-  DdsReader<AgentStatus> peers(participant, kStatusTopic, qos);
-  DdsReader<Hello> hellos(participant, kHelloTopic, helloQos(o));
-  states.validateWith(shape, who);
-  predictions.validateWith(shape, who);
-  peers.validateWith(shape, who);
-  hellos.validateWith(shape, who);
-  DdsWriter<Prediction> prediction_out(participant, kPredictionTopic, qos);
-  DdsWriter<AgentStatus> status_out(participant, kStatusTopic, qos);
-  DdsWriter<Hello> hello_out(participant, kHelloTopic, helloQos(o));
-  HelloBook book{helloOf(sc, id, shape.digest), who, N, {}, {}};
-  hello_out.write(book.self);
+namespace {
+
+// one agent process on DDS (runDdsAgent): its links to the team, what it received, its failover
+// bookkeeping, and the steps of one sampling instant
+struct DdsAgentProcess {
+  DdsAgentProcess(const Scenario& scenario, int agent_id, const DdsTeamOptions& options,
+                  DecentralizedAgent& controller)
+      : sc(scenario),
+        id(agent_id),
+        o(options),
+        agent(controller),
+        N(sc.team().agents()),
+        m(sc.team().m()),
+        // paced: agent i waits at most i levels (its priority) for the predictions, each a
+        // share of the plant's deadline h / pace, so that the lowest-priority agent still has
+        // time to solve
+        level_wait(o.pace > 0.0 ? std::min(o.agent_deadline_s, sc.dt() / (o.pace * (N + 1)))
+                                : o.agent_deadline_s),
+        who("agent " + std::to_string(id + 1)),
+        shape(teamShape(sc, o.scenario_digest)),
+        participant(o.dds),
+        qos(topicQos(o)),
+        states(participant, kStateTopic, qos),
+        predictions(participant, kPredictionTopic, qos),
+        peers(participant, kStatusTopic, qos),
+        hellos(participant, kHelloTopic, helloQos(o)),
+        prediction_out(participant, kPredictionTopic, qos),
+        status_out(participant, kStatusTopic, qos),
+        hello_out(participant, kHelloTopic, helloQos(o)),
+        book{helloOf(sc, id, shape.digest), who, N, {}, {}},
+        outbox(o.faults, id) {
+    states.validateWith(shape, who);
+    predictions.validateWith(shape, who);
+    peers.validateWith(shape, who);
+    hellos.validateWith(shape, who);
+    hello_out.write(book.self);
+    t0 = Clock::now();
+    inbox.self = id;
+  }
+
   // what this agent dropped, reported to the plant in its statuses (the part not sent yet)
-  RejectCounts reported{};
-  auto unreported = [&] {
+  std::vector<int> unreported() {
     RejectCounts c{};
     add(c, states.rejected());
     add(c, predictions.rejected());
@@ -297,53 +308,43 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     for (std::size_t k = 0; k < c.size(); ++k) d[k] = static_cast<int>(c[k] - reported[k]);
     reported = c;
     return d;
-  };
-  FaultyOutbox<Prediction> outbox(o.faults, id);
-  const auto t0 = Clock::now();
-  auto flush = [&] {
+  }
+
+  void flush() {
     outbox.flush(secondsSince(t0), [&](const Prediction& p) { prediction_out.write(p); });
-  };
-  PredictionInbox inbox;
-  inbox.self = id;
-  std::map<int, AgentStatus> peer_status;  // the newest status of every other agent
-  // failover (docs/transport.md, "Failover"): the highest-epoch configuration seen in the other
-  // agents' samples, the instant each live agent was first noticed dead, and the safe stop
-  std::optional<TeamConfiguration> newest;
-  auto note = [&](const ConfigurationTag& tag) {
+  }
+
+  // failover: the highest-epoch configuration seen in the other agents' samples
+  void note(const ConfigurationTag& tag) {
     if (!o.failover) return;
     if (tag.epoch <= (newest ? newest->epoch : agent.configuration().epoch)) return;
     try {
       newest = configurationOf(tag, N);
     } catch (const std::invalid_argument&) {  // (validated on receipt)
     }
-  };
-  std::map<int, int> dead_since;
-  bool safe_stop = false;
-  auto takePredictions = [&] {
+  }
+
+  void takePredictions() {
     std::vector<Prediction> ps = predictions.take();
     for (const Prediction& p : ps)
       if (p.sender != id) note(p.configuration);
     inbox.add(std::move(ps));
-  };
-  auto drainPeers = [&] {
+  }
+
+  void drainPeers() {
     for (AgentStatus& s : peers.take()) {
       if (s.sender == id) continue;
       note(s.configuration);
       auto it = peer_status.find(s.sender);
       if (it == peer_status.end() || s.sample >= it->second.sample) peer_status[s.sender] = s;
     }
-  };
-  int last_sample = -1;
-  int last_solved = -1;                   // the last instant this agent solved (a stall skips some)
-  std::optional<VecT<double>> last_sent;  // the input of this agent's last status
-  bool joined = false;
-  int seen_duplicates = 0, seen_out_of_order = 0;
-  for (;;) {
-    // the newest measured state
-    std::optional<MeasuredState> state;
+  }
+
+  // the newest measured state; false: a stop was requested
+  bool waitForState(std::optional<MeasuredState>& state) {
     const auto wait0 = Clock::now();
     while (!state) {
-      if (ddsStopRequested()) return 1;
+      if (ddsStopRequested()) return false;
       // a plant on another scenario: refused (its states are dropped on their digest)
       book.add(hellos.take(), hellos);
       book.refuseMismatch(-1);
@@ -356,148 +357,154 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       if (secondsSince(wait0) > o.timeout_s) throw timeoutError(who, "measured state", o.timeout_s);
       states.waitForData(kPoll);
     }
-    const auto state_wall = Clock::now();  // (the plant's clock, paced: t = state->stamp)
-    if (state->done) {
-      // leave the last predictions in the transport before exiting
-      outbox.flush(1e300, [&](const Prediction& p) { prediction_out.write(p); });
-      unreported();
-      logRejected(who, reported);
-      return 0;
-    }
-    const int j = state->sample;
-    const double t = state->stamp;
-    last_sample = j;
-    if (o.on_state) o.on_state(t);
-    // a restarted process joins at its time (simulated): silent before, it only listens
-    if (!joined && o.join_at_s >= 0.0 && t < o.join_at_s - 1e-9) continue;
-    // the stall fault: this instant's computation does not happen in time, nothing is sent
-    if (o.stall.covers(id, t) && o.stall.factor == 1.0) continue;
-    if (!joined && o.failover && j > 0) {
-      // a process that joins a running team (a restart) learns the configuration first: the
-      // other agents' newest prediction and status (transient local) carry it
-      const auto join0 = Clock::now();
-      while (peer_status.empty() && inbox.latest.empty()) {
-        if (ddsStopRequested()) return 1;
-        if (secondsSince(join0) > o.timeout_s)
-          throw timeoutError(who, "sample of another agent to join the team by", o.timeout_s);
-        takePredictions();
-        drainPeers();
-        peers.waitForData(kPoll);
-      }
-      drainPeers();
+    return true;
+  }
+
+  // the plant is done: leave the last predictions in the transport before exiting
+  void finish() {
+    outbox.flush(1e300, [&](const Prediction& p) { prediction_out.write(p); });
+    unreported();
+    logRejected(who, reported);
+  }
+
+  // a process that joins a running team (a restart) learns the configuration first: the other
+  // agents' newest prediction and status (transient local) carry it; false: a stop was requested
+  bool learnTheConfiguration() {
+    const auto join0 = Clock::now();
+    while (peer_status.empty() && inbox.latest.empty()) {
+      if (ddsStopRequested()) return false;
+      if (secondsSince(join0) > o.timeout_s)
+        throw timeoutError(who, "sample of another agent to join the team by", o.timeout_s);
       takePredictions();
+      drainPeers();
+      peers.waitForData(kPoll);
     }
-    const bool has_u = state->u.size() == static_cast<Eigen::Index>(N) * m;
+    drainPeers();
+    takePredictions();
+    return true;
+  }
+
+  // the input this instant starts from, and the instants this agent did not solve
+  void catchUp(const MeasuredState& state, int j) {
+    const bool has_u = state.u.size() == static_cast<Eigen::Index>(N) * m;
     if (!joined) {  // a (re)started process starts from the inputs applied so far
-      if (has_u) agent.setInput(state->u.segment(static_cast<Eigen::Index>(id) * m, m));
+      if (has_u) agent.setInput(state.u.segment(static_cast<Eigen::Index>(id) * m, m));
       joined = true;
     } else if (has_u) {
       // the plant applied another input than this agent's last one (its input was late: the
       // plan keeper or the brake stood in): the input-rate bound starts from what was applied
-      const VecT<double> applied = state->u.segment(static_cast<Eigen::Index>(id) * m, m);
+      const VecT<double> applied = state.u.segment(static_cast<Eigen::Index>(id) * m, m);
       if (last_sent && applied != *last_sent) agent.setInput(applied);
     }
     // instants this agent did not solve (a stall, or states it fell behind on): its plan aged
     if (last_solved >= 0 && j - last_solved > 1) agent.elapse(j - last_solved - 1);
     last_solved = j;
-    // failover: the configuration of this instant. The highest epoch seen, and without every
-    // live agent noticed dead at an earlier instant (the next by priority leads if it led); an
-    // agent that is not live in it rejoins as the lowest-priority follower
-    auto adopt = [&] {
-      if (!o.failover) return;
-      TeamConfiguration cfg = agent.configuration();
-      bool changed = false;
-      if (newest && newest->epoch > cfg.epoch) {
-        cfg = *newest;
+  }
+
+  // failover: the configuration of this instant. The highest epoch seen, and without every
+  // live agent noticed dead at an earlier instant (the next by priority leads if it led); an
+  // agent that is not live in it rejoins as the lowest-priority follower
+  void adopt(const MeasuredState& state, int j, double t) {
+    if (!o.failover) return;
+    TeamConfiguration cfg = agent.configuration();
+    bool changed = false;
+    if (newest && newest->epoch > cfg.epoch) {
+      cfg = *newest;
+      changed = true;
+    }
+    newest.reset();
+    if (!cfg.isLive(id)) {
+      // a restarted process (or one the others took for dead): from what its drives applied
+      cfg = cfg.rejoined(id);
+      RobotData d(sc.team().robots[static_cast<std::size_t>(id)]);
+      agent.setInput(passiveWrench(sc, d, id, state.x));
+      changed = true;
+    }
+    if (!safe_stop)
+      for (const int l : std::vector<int>(cfg.live)) {
+        const auto it = dead_since.find(l);
+        if (l == id || it == dead_since.end() || it->second >= j) continue;
+        const TeamConfiguration next = cfg.without(l);
+        std::string why;
+        if (!canCarry(agent.task(), next, state.x, o.carry_margin, &why)) {
+          safe_stop = true;
+          std::cerr << who << ": t = " << t << " s: safe stop: the live agents cannot carry agent "
+                    << l + 1 << "'s robot: " << why << "\n"
+                    << std::flush;
+          break;
+        }
+        cfg = next;
         changed = true;
       }
-      newest.reset();
-      if (!cfg.isLive(id)) {
-        // a restarted process (or one the others took for dead): from what its drives applied
-        cfg = cfg.rejoined(id);
-        RobotData d(sc.team().robots[static_cast<std::size_t>(id)]);
-        agent.setInput(passiveWrench(sc, d, id, state->x));
-        changed = true;
-      }
-      if (!safe_stop)
-        for (const int l : std::vector<int>(cfg.live)) {
-          const auto it = dead_since.find(l);
-          if (l == id || it == dead_since.end() || it->second >= j) continue;
-          const TeamConfiguration next = cfg.without(l);
-          std::string why;
-          if (!canCarry(agent.task(), next, state->x, o.carry_margin, &why)) {
-            safe_stop = true;
-            std::cerr << who << ": t = " << t
-                      << " s: safe stop: the live agents cannot carry agent " << l + 1
-                      << "'s robot: " << why << "\n"
-                      << std::flush;
-            break;
-          }
-          cfg = next;
-          changed = true;
-        }
-      for (auto it = dead_since.begin(); it != dead_since.end();)
-        it = cfg.isLive(it->first) ? std::next(it) : dead_since.erase(it);
-      if (!changed) return;
-      agent.reconfigure(cfg, makeSolver(o.solver, sc.solver()), state->x);
-      std::cerr << who << ": t = " << t << " s: team configuration " << cfg.describe() << "\n"
-                << std::flush;
-    };
-    // failover: a live agent whose prediction writer lost its liveliness is dead. Not one whose
-    // predictions are merely old: unpaced, simulated time runs as fast as the agents answer, and
-    // a few instants of silence are a few ms of delivery jitter or a run of dropped samples (with
-    // that rule, --drop 0.5 made 12 false failovers in 20 s and broke the arm-speed bound; a
-    // lagging transport once made a live follower "dead" in the middle of the obstacle passage).
-    // A live but silent agent holds the team by the fallback rules until it answers again.
-    auto noticeDeaths = [&] {
-      if (!o.failover) return;
-      const TeamConfiguration& cfg = agent.configuration();
-      const std::set<int> gone = predictions.notAliveSenders();
-      for (const int l : cfg.live) {
-        if (l == id || dead_since.count(l)) continue;
-        const bool dead = gone.count(l) > 0;
-        if (dead) dead_since[l] = j;
-      }
-    };
-    // the agents of higher priority in this agent's configuration
-    auto higher = [&] {
-      std::vector<int> h;
+    for (auto it = dead_since.begin(); it != dead_since.end();)
+      it = cfg.isLive(it->first) ? std::next(it) : dead_since.erase(it);
+    if (!changed) return;
+    agent.reconfigure(cfg, makeSolver(o.solver, sc.solver()), state.x);
+    std::cerr << who << ": t = " << t << " s: team configuration " << cfg.describe() << "\n"
+              << std::flush;
+  }
+
+  // failover: a live agent whose prediction writer lost its liveliness is dead. Not one whose
+  // predictions are merely old: unpaced, simulated time runs as fast as the agents answer, and
+  // a few instants of silence are a few ms of delivery jitter or a run of dropped samples (with
+  // that rule, --drop 0.5 made 12 false failovers in 20 s and broke the arm-speed bound; a
+  // lagging transport once made a live follower "dead" in the middle of the obstacle passage).
+  // A live but silent agent holds the team by the fallback rules until it answers again.
+  void noticeDeaths(int j) {
+    if (!o.failover) return;
+    const TeamConfiguration& cfg = agent.configuration();
+    const std::set<int> gone = predictions.notAliveSenders();
+    for (const int l : cfg.live) {
+      if (l == id || dead_since.count(l)) continue;
+      const bool dead = gone.count(l) > 0;
+      if (dead) dead_since[l] = j;
+    }
+  }
+
+  // lock-step: the plant waits for every live agent's input until its liveliness is lost, so a
+  // robot without its agent's input over the last interval (the state's `applied`) had a dead
+  // agent then: noticed at that instant by every agent alike (a low-priority follower's death
+  // too, whose predictions nobody waits for)
+  void noticeLockstepDeaths(const MeasuredState& state, int j) {
+    if (o.failover && o.lockstep && state.applied.size() == static_cast<std::size_t>(N))
       for (const int l : agent.configuration().live) {
-        if (l == id) break;
-        h.push_back(l);
-      }
-      return h;
-    };
-    // the higher-priority agents' predictions of instant j, in priority order
-    const auto recv0 = Clock::now();
-    auto haveAll = [&] {
-      for (const int l : higher()) {
-        const Prediction* p = inbox.of(l);
-        if (!p || p->sample < j) {
-          if (dead_since.count(l)) continue;  // failover: dead, not waited for
-          return false;
-        }
-      }
-      return true;
-    };
-    drainPeers();
-    // lock-step: the plant waits for every live agent's input until its liveliness is lost, so a
-    // robot without its agent's input over the last interval (the state's `applied`) had a dead
-    // agent then: noticed at that instant by every agent alike (a low-priority follower's death
-    // too, whose predictions nobody waits for)
-    if (o.failover && o.lockstep && state->applied.size() == static_cast<std::size_t>(N))
-      for (const int l : agent.configuration().live) {
-        const int a = state->applied[static_cast<std::size_t>(l)];
+        const int a = state.applied[static_cast<std::size_t>(l)];
         if (l != id && a >= 1 && a <= 3 && !dead_since.count(l)) dead_since[l] = j - 1;
       }
-    adopt();
+  }
+
+  // the agents of higher priority in this agent's configuration
+  std::vector<int> higher() const {
+    std::vector<int> h;
+    for (const int l : agent.configuration().live) {
+      if (l == id) break;
+      h.push_back(l);
+    }
+    return h;
+  }
+
+  // the higher-priority agents' predictions of instant j are all here
+  bool haveAll(int j) const {
+    for (const int l : higher()) {
+      const Prediction* p = inbox.of(l);
+      if (!p || p->sample < j) {
+        if (dead_since.count(l)) continue;  // failover: dead, not waited for
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // waits for the higher-priority agents' predictions of instant j, in priority order, until
+  // its share of the deadline (lock-step: until they are all here); false: a stop was requested
+  bool waitForPredictions(const MeasuredState& state, int j, double t, Clock::time_point recv0) {
     for (int round = 0;; ++round) {
       for (;;) {
         takePredictions();
         flush();
-        noticeDeaths();
-        if (haveAll()) break;
-        if (ddsStopRequested()) return 1;
+        noticeDeaths(j);
+        if (haveAll(j)) break;
+        if (ddsStopRequested()) return false;
         const double waited = secondsSince(recv0);
         // until the first prediction of every higher-priority agent arrived (the team starts up,
         // the first solves take longest) the agent waits kStartupWait longer: there is no plan to
@@ -517,15 +524,25 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
       // a higher epoch arrived with this instant's predictions (the new leader's first plan)
       if (!(o.failover && newest && newest->epoch > agent.configuration().epoch) || round >= 2)
         break;
-      adopt();
+      adopt(state, j, t);
     }
-    int stale = 0, missing = 0;
+    return true;
+  }
+
+  // whether this agent holds the team at instant j, and why
+  struct Hold {
+    int stale = 0, missing = 0;  // the higher-priority agents' predictions
+    bool own = false;            // this agent holds the team
+    bool follow = false;         // a peer holds
+  };
+  Hold holdOf(const MeasuredState& state, int j) {
+    Hold h;
     for (const int l : higher()) {
       const Prediction* p = inbox.of(l);
       if (!p || j - p->sample > o.max_prediction_age)
-        ++missing;
+        ++h.missing;
       else if (p->sample < j)
-        ++stale;
+        ++h.stale;
     }
     // a peer whose writer lost its liveliness (a dead process) holds the team, and so does a
     // peer that holds for its own reasons at this or the previous instant
@@ -533,57 +550,65 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     if (o.failover)  // a passive robot's dead agent holds nobody
       for (auto it = dead.begin(); it != dead.end();)
         it = agent.configuration().isLive(*it) ? std::next(it) : dead.erase(it);
-    bool follow = false;
     for (const auto& [l, s] : peer_status)
-      if (s.holding && s.sample >= j - 1) follow = true;
+      if (s.holding && s.sample >= j - 1) h.follow = true;
     // a robot the plant stopped or braked over the last interval (its agent is silent, stalled
     // or dead, its plan ran out) holds the team, as in process
     bool stopped_peer = false;
-    if (state->applied.size() == static_cast<std::size_t>(N))
+    if (state.applied.size() == static_cast<std::size_t>(N))
       for (int l = 0; l < N; ++l)
-        if (l != id && (state->applied[static_cast<std::size_t>(l)] == 2 ||
-                        state->applied[static_cast<std::size_t>(l)] == 3))
+        if (l != id && (state.applied[static_cast<std::size_t>(l)] == 2 ||
+                        state.applied[static_cast<std::size_t>(l)] == 3))
           stopped_peer = true;
     // the safe stop (failover: the live agents cannot carry the dead agent's robot) holds to the
     // end, in every mode
-    const bool own_hold =
-        safe_stop || (!o.lockstep && (missing > 0 || !dead.empty() || stopped_peer));
+    h.own = safe_stop || (!o.lockstep && (h.missing > 0 || !dead.empty() || stopped_peer));
+    return h;
+  }
+
+  // this agent's solve of instant j (held, or on the leader's plan) as the status it sends
+  AgentStatus solve(const MeasuredState& state, int j, double t, const Hold& hold) {
     AgentStatus status;
-    const auto solve0 = Clock::now();
     const auto fresh = [&](int l) -> const Prediction* {
       const Prediction* p = inbox.of(l);
       return p && j - p->sample <= o.max_prediction_age ? p : nullptr;
     };
-    if (own_hold || (!o.lockstep && follow)) {
+    if (hold.own || (!o.lockstep && hold.follow)) {
       // the team holds: every agent steers the object to rest at the pose they all measure,
       // with every constraint of its FHOCP (the stale or missing plan is not used)
-      const VecT<double> pose = agent.objectPose(state->x);
-      const AgentStepResult r = agent.step(j, t, state->x, fresh, nullptr, &pose);
+      const VecT<double> pose = agent.objectPose(state.x);
+      const AgentStepResult r = agent.step(j, t, state.x, fresh, nullptr, &pose);
       status = statusOf(r, id, j, t, /*hold=*/true);
-      status.holding = own_hold;
+      status.holding = hold.own;
     } else {
       const AgentStepResult r =
-          agent.step(j, t, state->x, fresh, inbox.of(agent.configuration().leader()));
+          agent.step(j, t, state.x, fresh, inbox.of(agent.configuration().leader()));
       status = statusOf(r, id, j, t);
     }
     // the input the agent applies (with offset-free control, less its disturbance estimate: the
     // solver's r.u is the model input), as the in-process loop applies it
     status.u = agent.u();
-    status.stale_predictions = stale;
-    status.missing_predictions = missing;
+    status.stale_predictions = hold.stale;
+    status.missing_predictions = hold.missing;
     status.u_plan = agent.plannedInputs();
-    if (o.stall.covers(id, t)) {
-      // the slowed stall (factor > 1): the solve takes `factor` times its wall time, and ends
-      // with the stall at the latest (paced: its end is (T + D - t) / pace after this state)
-      const double slow = (o.stall.factor - 1.0) * secondsSince(solve0);
-      const double left = (o.stall.at_s + o.stall.for_s - t) / o.pace;
-      const auto until = std::min(Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                     std::chrono::duration<double>(slow)),
-                                  state_wall + std::chrono::duration_cast<Clock::duration>(
-                                                   std::chrono::duration<double>(left)));
-      while (Clock::now() < until && !ddsStopRequested())
-        std::this_thread::sleep_for(std::chrono::microseconds(500));
-    }
+    return status;
+  }
+
+  // the slowed stall (factor > 1): the solve takes `factor` times its wall time, and ends
+  // with the stall at the latest (paced: its end is (T + D - t) / pace after this state)
+  void slowDown(double t, Clock::time_point solve0, Clock::time_point state_wall) const {
+    const double slow = (o.stall.factor - 1.0) * secondsSince(solve0);
+    const double left = (o.stall.at_s + o.stall.for_s - t) / o.pace;
+    const auto until = std::min(Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                   std::chrono::duration<double>(slow)),
+                                state_wall + std::chrono::duration_cast<Clock::duration>(
+                                                 std::chrono::duration<double>(left)));
+    while (Clock::now() < until && !ddsStopRequested())
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+
+  // sends this instant's prediction, then the status with the transport's counts
+  void publish(AgentStatus& status, int j, double t) {
     Prediction plan = agent.prediction(j, t);
     plan.scenario_digest = shape.digest;
     plan.configuration = tagOf(agent.configuration());
@@ -604,6 +629,80 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     status.configuration = tagOf(agent.configuration());
     status_out.write(status);
     last_sent = status.u;
+  }
+
+  const Scenario& sc;
+  const int id;
+  const DdsTeamOptions& o;
+  DecentralizedAgent& agent;
+  const int N;
+  const int m;
+  const double level_wait;
+  const std::string who;
+  const TeamShape shape;
+  DdsParticipant participant;
+  const DdsQos qos;
+  DdsReader<MeasuredState> states;
+  DdsReader<Prediction> predictions;
+  DdsReader<AgentStatus> peers;
+  DdsReader<Hello> hellos;
+  DdsWriter<Prediction> prediction_out;
+  DdsWriter<AgentStatus> status_out;
+  DdsWriter<Hello> hello_out;
+  HelloBook book;
+  RejectCounts reported{};
+  FaultyOutbox<Prediction> outbox;
+  Clock::time_point t0;  // the process's start: the outbox's clock
+  PredictionInbox inbox;
+  std::map<int, AgentStatus> peer_status;  // the newest status of every other agent
+  // failover (docs/transport.md, "Failover"): the highest-epoch configuration seen in the other
+  // agents' samples, the instant each live agent was first noticed dead, and the safe stop
+  std::optional<TeamConfiguration> newest;
+  std::map<int, int> dead_since;
+  bool safe_stop = false;
+  int last_sample = -1;
+  int last_solved = -1;                   // the last instant this agent solved (a stall skips some)
+  std::optional<VecT<double>> last_sent;  // the input of this agent's last status
+  bool joined = false;
+  int seen_duplicates = 0, seen_out_of_order = 0;
+};
+
+}  // namespace
+
+int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
+  o.validate();
+  const int N = sc.team().agents();
+  o.stall.validate(N);
+  DecentralizedAgent agent(sc.teamTask(), id, makeSolver(o.solver, sc.solver()));
+  DdsAgentProcess p(sc, id, o, agent);
+  for (;;) {
+    std::optional<MeasuredState> state;
+    if (!p.waitForState(state)) return 1;
+    const auto state_wall = Clock::now();  // (the plant's clock, paced: t = state->stamp)
+    if (state->done) {
+      p.finish();
+      return 0;
+    }
+    const int j = state->sample;
+    const double t = state->stamp;
+    p.last_sample = j;
+    if (o.on_state) o.on_state(t);
+    // a restarted process joins at its time (simulated): silent before, it only listens
+    if (!p.joined && o.join_at_s >= 0.0 && t < o.join_at_s - 1e-9) continue;
+    // the stall fault: this instant's computation does not happen in time, nothing is sent
+    if (o.stall.covers(id, t) && o.stall.factor == 1.0) continue;
+    if (!p.joined && o.failover && j > 0 && !p.learnTheConfiguration()) return 1;
+    p.catchUp(*state, j);
+    const auto recv0 = Clock::now();
+    p.drainPeers();
+    p.noticeLockstepDeaths(*state, j);
+    p.adopt(*state, j, t);
+    if (!p.waitForPredictions(*state, j, t, recv0)) return 1;
+    const DdsAgentProcess::Hold hold = p.holdOf(*state, j);
+    const auto solve0 = Clock::now();
+    AgentStatus status = p.solve(*state, j, t, hold);
+    if (o.stall.covers(id, t)) p.slowDown(t, solve0, state_wall);
+    p.publish(status, j, t);
   }
 }
 
