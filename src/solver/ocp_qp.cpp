@@ -397,73 +397,121 @@ bool OcpQpIpm::factorize(const OcpQp& qp) {
   return true;
 }
 
+// Stage k's right-hand sides of the weights: geff per inequality, then the reduced gradient
+// rt, qt (with the general rows' net geff through C^T and D^T).
+void OcpQpIpm::reducedGradient(const OcpQp& qp, int k) {
+  Stage& s = st_[static_cast<std::size_t>(k)];
+  const auto kk = static_cast<std::size_t>(k);
+  const int M = s.M;
+  s.rt = s.r_u;
+  s.qt = s.r_x;
+  for (int i = 0; i < 2 * M; ++i) {
+    if (!s.active(i)) {
+      s.geff(i) = 0.0;
+      continue;
+    }
+    if (s.is_eq(i)) {
+      s.geff(i) = s.r_p(i) / settings_.equality_regularization;
+      const int je = i % M;
+      const double ge = s.geff(i);
+      if (je < s.nu)
+        s.rt(je) += ge;
+      else if (je < s.nu + s.nx)
+        s.qt(je - s.nu) += ge;
+      continue;
+    }
+    const double W1 = s.lam(i) / s.t(i);
+    const double rt = (s.rc(i) + s.lam(i) * s.r_p(i)) / s.t(i);
+    if (s.is_soft(i)) {
+      const double W2 = s.nu_s(i) / s.s(i);
+      const double c = s.r_s(i) + rt + s.rc2(i) / s.s(i);
+      s.geff(i) = rt - W1 * c / (W1 + W2);
+    } else {
+      s.geff(i) = rt;
+    }
+    const int j = i % M;
+    const double g = (i < M ? 1.0 : -1.0) * s.geff(i);
+    if (j < s.nu)
+      s.rt(j) += g;
+    else if (j < s.nu + s.nx)
+      s.qt(j - s.nu) += g;
+  }
+  if (s.ng > 0) {
+    for (int r = 0; r < s.ng; ++r) {
+      const int il = s.nu + s.nx + r, iu = M + il;
+      s.gnet(r) = s.geff(il) - s.geff(iu);
+    }
+    s.qt.noalias() += qp.C[kk].transpose() * s.gnet;
+    s.rt.noalias() += qp.D[kk].transpose() * s.gnet;
+  }
+}
+
+// Stage k of the backward vector sweep (stage k + 1 done): rbar = rt + B^T (p + P b),
+// qbar = qt + A^T (p + P b), the feedforward kk = -Rbar^-1 rbar and p = qbar + K^T rbar.
+void OcpQpIpm::backwardVectorStep(const OcpQp& qp, int k) {
+  const int N = dims_.N;
+  Stage& s = st_[static_cast<std::size_t>(k)];
+  const auto kk = static_cast<std::size_t>(k);
+  s.rb = s.rt;
+  s.qb = s.qt;
+  if (k < N) {
+    const Stage& n1 = st_[kk + 1];
+    s.Pb = n1.p;
+    s.Pb.noalias() += n1.P * s.r_dyn;
+    s.rb.noalias() += qp.B[kk].transpose() * s.Pb;
+    if (k > 0) s.qb.noalias() += qp.A[kk].transpose() * s.Pb;
+  }
+  s.kk = s.rb;
+  cholSolveInPlace(s.L, s.kk);
+  s.kk = -s.kk;
+  if (k > 0) {
+    s.p = s.qb;
+    s.p.noalias() += s.K.transpose() * s.rb;
+  }
+}
+
+// Stage k's inequality directions from its du, dx: the slots' values, then dlam, dt, ds, dnu.
+void OcpQpIpm::inequalityDirections(const OcpQp& qp, int k) {
+  Stage& s = st_[static_cast<std::size_t>(k)];
+  const auto kk = static_cast<std::size_t>(k);
+  s.gdir.noalias() = qp.C[kk] * s.dx;
+  s.gdir.noalias() += qp.D[kk] * s.du;
+  const int M = s.M;
+  for (int i = 0; i < 2 * M; ++i) {
+    if (!s.active(i)) continue;
+    const int j = i % M;
+    const double sgn = i < M ? 1.0 : -1.0;
+    const double ad = sgn * slotValue(s, j, s.du, s.dx, s.gdir);
+    s.adv(i) = ad;
+    if (s.is_eq(i)) {
+      s.dlam(i) = -(ad + s.r_p(i)) / settings_.equality_regularization;
+      s.dt(i) = s.ds(i) = s.dnu(i) = 0.0;
+      continue;
+    }
+    const double W1 = s.lam(i) / s.t(i);
+    const double rt = (s.rc(i) + s.lam(i) * s.r_p(i)) / s.t(i);
+    if (s.is_soft(i)) {
+      const double W2 = s.nu_s(i) / s.s(i);
+      const double c = s.r_s(i) + rt + s.rc2(i) / s.s(i);
+      s.ds(i) = -(c + W1 * ad) / (W1 + W2);
+      s.dnu(i) = -(s.rc2(i) + s.nu_s(i) * s.ds(i)) / s.s(i);
+    } else {
+      s.ds(i) = 0.0;
+      s.dnu(i) = 0.0;
+    }
+    s.dt(i) = ad + s.ds(i) + s.r_p(i);
+    s.dlam(i) = -(s.rc(i) + s.lam(i) * s.dt(i)) / s.t(i);
+  }
+}
+
 // Solves the Newton system for the complementarity right-hand sides rc, rc2 already set and
 // recovers every direction.
 void OcpQpIpm::solveDirection(const OcpQp& qp, bool /*corrector*/, double /*sigma_mu*/) {
   const int N = dims_.N;
-  // weights' right-hand sides: geff per inequality, then the reduced gradient
+  // backward: each stage's reduced gradient, then its step of the vector sweep
   for (int k = N; k >= 0; --k) {
-    Stage& s = st_[static_cast<std::size_t>(k)];
-    const auto kk = static_cast<std::size_t>(k);
-    const int M = s.M;
-    s.rt = s.r_u;
-    s.qt = s.r_x;
-    for (int i = 0; i < 2 * M; ++i) {
-      if (!s.active(i)) {
-        s.geff(i) = 0.0;
-        continue;
-      }
-      if (s.is_eq(i)) {
-        s.geff(i) = s.r_p(i) / settings_.equality_regularization;
-        const int je = i % M;
-        const double ge = s.geff(i);
-        if (je < s.nu)
-          s.rt(je) += ge;
-        else if (je < s.nu + s.nx)
-          s.qt(je - s.nu) += ge;
-        continue;
-      }
-      const double W1 = s.lam(i) / s.t(i);
-      const double rt = (s.rc(i) + s.lam(i) * s.r_p(i)) / s.t(i);
-      if (s.is_soft(i)) {
-        const double W2 = s.nu_s(i) / s.s(i);
-        const double c = s.r_s(i) + rt + s.rc2(i) / s.s(i);
-        s.geff(i) = rt - W1 * c / (W1 + W2);
-      } else {
-        s.geff(i) = rt;
-      }
-      const int j = i % M;
-      const double g = (i < M ? 1.0 : -1.0) * s.geff(i);
-      if (j < s.nu)
-        s.rt(j) += g;
-      else if (j < s.nu + s.nx)
-        s.qt(j - s.nu) += g;
-    }
-    if (s.ng > 0) {
-      for (int r = 0; r < s.ng; ++r) {
-        const int il = s.nu + s.nx + r, iu = M + il;
-        s.gnet(r) = s.geff(il) - s.geff(iu);
-      }
-      s.qt.noalias() += qp.C[kk].transpose() * s.gnet;
-      s.rt.noalias() += qp.D[kk].transpose() * s.gnet;
-    }
-    // backward vector sweep: rbar = rt + B^T (p + P b), qbar = qt + A^T (p + P b)
-    s.rb = s.rt;
-    s.qb = s.qt;
-    if (k < N) {
-      const Stage& n1 = st_[kk + 1];
-      s.Pb = n1.p;
-      s.Pb.noalias() += n1.P * s.r_dyn;
-      s.rb.noalias() += qp.B[kk].transpose() * s.Pb;
-      if (k > 0) s.qb.noalias() += qp.A[kk].transpose() * s.Pb;
-    }
-    s.kk = s.rb;
-    cholSolveInPlace(s.L, s.kk);
-    s.kk = -s.kk;
-    if (k > 0) {
-      s.p = s.qb;
-      s.p.noalias() += s.K.transpose() * s.rb;
-    }
+    reducedGradient(qp, k);
+    backwardVectorStep(qp, k);
   }
   // forward sweep
   st_[0].dx.setZero();
@@ -480,35 +528,7 @@ void OcpQpIpm::solveDirection(const OcpQp& qp, bool /*corrector*/, double /*sigm
       n1.dpi = n1.p;
       n1.dpi.noalias() += n1.P * n1.dx;
     }
-    // inequality directions
-    s.gdir.noalias() = qp.C[kk] * s.dx;
-    s.gdir.noalias() += qp.D[kk] * s.du;
-    const int M = s.M;
-    for (int i = 0; i < 2 * M; ++i) {
-      if (!s.active(i)) continue;
-      const int j = i % M;
-      const double sgn = i < M ? 1.0 : -1.0;
-      const double ad = sgn * slotValue(s, j, s.du, s.dx, s.gdir);
-      s.adv(i) = ad;
-      if (s.is_eq(i)) {
-        s.dlam(i) = -(ad + s.r_p(i)) / settings_.equality_regularization;
-        s.dt(i) = s.ds(i) = s.dnu(i) = 0.0;
-        continue;
-      }
-      const double W1 = s.lam(i) / s.t(i);
-      const double rt = (s.rc(i) + s.lam(i) * s.r_p(i)) / s.t(i);
-      if (s.is_soft(i)) {
-        const double W2 = s.nu_s(i) / s.s(i);
-        const double c = s.r_s(i) + rt + s.rc2(i) / s.s(i);
-        s.ds(i) = -(c + W1 * ad) / (W1 + W2);
-        s.dnu(i) = -(s.rc2(i) + s.nu_s(i) * s.ds(i)) / s.s(i);
-      } else {
-        s.ds(i) = 0.0;
-        s.dnu(i) = 0.0;
-      }
-      s.dt(i) = ad + s.ds(i) + s.r_p(i);
-      s.dlam(i) = -(s.rc(i) + s.lam(i) * s.dt(i)) / s.t(i);
-    }
+    inequalityDirections(qp, k);
   }
 }
 

@@ -141,6 +141,9 @@ class OcpQpIpm {
   void computeResiduals(const OcpQp& qp);
   bool factorize(const OcpQp& qp);
   void solveDirection(const OcpQp& qp, bool corrector, double sigma_mu);
+  void reducedGradient(const OcpQp& qp, int k);
+  void backwardVectorStep(const OcpQp& qp, int k);
+  void inequalityDirections(const OcpQp& qp, int k);
   double maxStep() const;
   double objectiveValue(const OcpQp& qp) const;
   bool unboundedDirection(const OcpQp& qp) const;
