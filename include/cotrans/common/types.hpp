@@ -62,11 +62,11 @@ using MatD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMaxJo
 using ADDer = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDer, 1>;
 using AD = Eigen::AutoDiffScalar<ADDer>;
 
-/// Number of directions one pass of the chunked forward-mode AD carries. Eigen's AutoDiffScalar
-/// with a fixed-size derivative vector of 2 (one SSE register) costs about 5x a double
-/// evaluation on the paper agent's coupled dynamics, against 40x for the 12 directions of the
-/// dynamic-size AD above; a Jacobian w.r.t. k variables then takes ceil(k / 2) passes
-/// (cotrans_bench_model, BM_CoupledDynamicsChunkedJacobian).
+/// Number of directions one pass of the chunked forward-mode AD carries: Eigen's AutoDiffScalar
+/// with a fixed-size derivative vector of 2 (one SSE register); a Jacobian w.r.t. k variables
+/// takes ceil(k / 2) passes. Its cost per pass against the dynamic-size AD above:
+/// cotrans_bench_model, BM_CoupledDynamicsChunkedJacobian (docs/solvers.md, "Chunked fixed-size
+/// AD").
 inline constexpr int kChunk = 2;
 using ADChunkDer = Eigen::Matrix<double, kChunk, 1>;
 /// Forward-mode AD scalar carrying kChunk directions (see kChunk).

@@ -16,7 +16,8 @@ namespace cotrans {
 
 /// Largest scenario file read (1 MiB; the shipped ones are a few KiB).
 inline constexpr std::uintmax_t kMaxScenarioFileBytes = std::uintmax_t{1} << 20;
-/// Largest trajectory.csv `cotrans render` reads (1 GiB; a 60 s run writes about 10 MB).
+/// Largest trajectory.csv `cotrans render` reads (1 GiB: far more than a 60 s run writes,
+/// docs/measurements.md).
 inline constexpr std::uintmax_t kMaxTrajectoryCsvBytes = std::uintmax_t{1} << 30;
 
 /// Throws std::invalid_argument "<field>: <problem>" when nameProblem(name) is not empty.

@@ -50,8 +50,8 @@ struct EllipsoidDistance {
 /// random pair of the tests (checked against a dense search over translation directions); in
 /// any case it is a lower bound of the signed distance (a conservative, i.e. at least as deep,
 /// penetration).
-/// Does not allocate. Cost (BM_EllipsoidDistance): about 0.6 us CPU per disjoint pair of the
-/// paper's example, 3-5 Newton steps; about 12 us for an overlapping pair (the multi-start).
+/// Does not allocate. An overlapping pair costs more than a disjoint one (the multi-start);
+/// the cost per pair is BM_EllipsoidDistance's (docs/measurements.md).
 EllipsoidDistance ellipsoidDistance(const WorldEllipsoid<double>& A,
                                     const WorldEllipsoid<double>& B);
 

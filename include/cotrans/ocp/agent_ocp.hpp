@@ -82,8 +82,8 @@ struct AgentOcpSettings {
   /// smaller holding wrench; false gives the paper's cost.
   bool gravity_compensated_cost = true;
   /// Leader: replace P by the LQR cost-to-go at the goal (lqrTerminalWeight); false keeps the
-  /// paper's P. With the paper's P = 0.5 I and T_p = 0.5 s the closed loop creeps: the error is
-  /// still 0.07 after 60 s (docs/controllers.md).
+  /// paper's P. With the paper's P = 0.5 I and T_p = 0.5 s the closed loop creeps toward the
+  /// goal (docs/controllers.md).
   bool lqr_terminal_weight = true;
   int num_obstacles = 0;
   int num_other_volumes = 0;  ///< volumes of all other agents (fixed count)
