@@ -155,10 +155,8 @@ void printConstraints(const ConstraintReport& c) {
   }
 }
 
-}  // namespace
-
-void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
-               const std::filesystem::path& dir) {
+// the run's outcome: the object's final pose, convergence, the margins and clearances
+void printOutcome(const Scenario& sc, const RunResult& r) {
   const TrajectorySample& last = r.samples.back();
   fmt::print(
       "scenario {}  controller {}  solver {}  plant {}  steps {}  sim {:.1f} s  wall {:.2f} s\n",
@@ -193,6 +191,10 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
   if (r.has_welds)
     fmt::print("max weld violation {:.3e} m, {:.3e} rad\n", r.max_weld_position_m,
                r.max_weld_angle_rad);
+}
+
+// each agent's (or the centralized controller's) solves
+void printAgents(const RunResult& r) {
   for (std::size_t i = 0; i < r.agents.size(); ++i) {
     const AgentRunStats& a = r.agents[i];
     // the preparation prefetched in the background is not part of the solve time: shown apart
@@ -211,62 +213,64 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
         a.failures, a.infeasible, a.fallbacks, a.brakes, a.recoveries, a.max_tracking_residual,
         a.infeasible_leader_plans);
   }
-  if (r.plant_failed) fmt::print("plant failed: {}\n", r.plant_error);
-  printConstraints(r.constraints);
-  if (r.transport.transport != "in-process") {
-    const TransportStats& t = r.transport;
-    fmt::print(
-        "transport {} ({}, domain {}): predictions sent {}, dropped {}, delayed {}, duplicated "
-        "{}, reordered {}; ignored {} duplicates, {} out of order; read shifted {}, missing {}; "
-        "agent holds {}, team held at {} instants, plant brakes {}; liveliness lost {}, "
-        "deadlines missed {}\n",
-        t.transport, t.mode, t.domain, t.predictions_sent, t.dropped, t.delayed, t.duplicated,
-        t.reordered, t.duplicates_ignored, t.out_of_order_ignored, t.stale_predictions,
-        t.missing_predictions, t.agent_holds, t.team_hold_samples, t.plant_brakes,
-        t.liveliness_lost, t.deadlines_missed);
-    for (int a : t.lost_agents) fmt::print("agent {} sent no input at the last instant\n", a);
-  }
-  {
-    const TransportStats& t = r.transport;
-    if (t.stall.any())
-      fmt::print("stall of agent {} at {:g} s for {:g} s (factor {:g}): {} instants stalled\n",
-                 t.stall.agent + 1, t.stall.at_s, t.stall.for_s, t.stall.factor,
-                 t.stalled_instants);
-    if (t.kill.any())
-      fmt::print(
-          "kill of agent {} at {:g} s{}: {} failovers{}, {} rejoins, epoch {}; passive "
-          "robot-instants {}\n",
-          t.kill.agent + 1, t.kill.at_s,
-          t.kill.restarts() ? fmt::format(", restart at {:g} s", t.kill.restart_at_s) : "",
-          t.failovers,
-          t.failover_times_s.empty() ? "" : fmt::format(" (at {:g} s)", t.failover_times_s[0]),
-          t.rejoins, t.epoch, t.passive_instants);
-    else if (t.failovers > 0 || t.rejoins > 0)  // over DDS the plant knows no kill fault
-      fmt::print(
-          "failover: {} failovers{}, {} rejoins, epoch {}; passive robot-instants {}\n",
-          t.failovers,
-          t.failover_times_s.empty() ? "" : fmt::format(" (at {:g} s)", t.failover_times_s[0]),
-          t.rejoins, t.epoch, t.passive_instants);
-    for (const auto& [at, what] : t.configurations)
-      if (at > 0.0) fmt::print("  team configuration at {:g} s: {}\n", at, what);
-    if (t.safe_stop)
-      fmt::print("safe stop at {:g} s: {}\n", t.safe_stop_time_s, t.safe_stop_reason);
-    if (t.stall.any() || t.pace > 0.0 || t.plan_keeper_inputs > 0 || t.plant_stops > 0 ||
-        t.input_deadlines_missed > 0)
-      fmt::print(
-          "inputs: deadlines missed {}, late {}; the plant applied kept plans {} times (refused "
-          "{}: not brakeable from their end), stopped robots {} times, braked {} times{}\n",
-          t.input_deadlines_missed, t.late_inputs, t.plan_keeper_inputs, t.kept_plans_refused,
-          t.plant_stops, t.plant_brakes,
-          t.pace > 0.0 ? fmt::format(" (paced at {:g}x wall-clock speed; the plant overran {} "
-                                     "periods)",
-                                     t.pace, t.plant_overruns)
-                       : "");
-  }
+}
 
+// the transport of a run over DDS: the faults, what was received, the holds, the QoS
+void printTransport(const TransportStats& t) {
+  fmt::print(
+      "transport {} ({}, domain {}): predictions sent {}, dropped {}, delayed {}, duplicated "
+      "{}, reordered {}; ignored {} duplicates, {} out of order; read shifted {}, missing {}; "
+      "agent holds {}, team held at {} instants, plant brakes {}; liveliness lost {}, "
+      "deadlines missed {}\n",
+      t.transport, t.mode, t.domain, t.predictions_sent, t.dropped, t.delayed, t.duplicated,
+      t.reordered, t.duplicates_ignored, t.out_of_order_ignored, t.stale_predictions,
+      t.missing_predictions, t.agent_holds, t.team_hold_samples, t.plant_brakes, t.liveliness_lost,
+      t.deadlines_missed);
+  for (int a : t.lost_agents) fmt::print("agent {} sent no input at the last instant\n", a);
+}
+
+// the stall and kill faults, the failovers, the safe stop and the late inputs
+void printFaults(const TransportStats& t) {
+  if (t.stall.any())
+    fmt::print("stall of agent {} at {:g} s for {:g} s (factor {:g}): {} instants stalled\n",
+               t.stall.agent + 1, t.stall.at_s, t.stall.for_s, t.stall.factor, t.stalled_instants);
+  if (t.kill.any())
+    fmt::print(
+        "kill of agent {} at {:g} s{}: {} failovers{}, {} rejoins, epoch {}; passive "
+        "robot-instants {}\n",
+        t.kill.agent + 1, t.kill.at_s,
+        t.kill.restarts() ? fmt::format(", restart at {:g} s", t.kill.restart_at_s) : "",
+        t.failovers,
+        t.failover_times_s.empty() ? "" : fmt::format(" (at {:g} s)", t.failover_times_s[0]),
+        t.rejoins, t.epoch, t.passive_instants);
+  else if (t.failovers > 0 || t.rejoins > 0)  // over DDS the plant knows no kill fault
+    fmt::print("failover: {} failovers{}, {} rejoins, epoch {}; passive robot-instants {}\n",
+               t.failovers,
+               t.failover_times_s.empty() ? "" : fmt::format(" (at {:g} s)", t.failover_times_s[0]),
+               t.rejoins, t.epoch, t.passive_instants);
+  for (const auto& [at, what] : t.configurations)
+    if (at > 0.0) fmt::print("  team configuration at {:g} s: {}\n", at, what);
+  if (t.safe_stop) fmt::print("safe stop at {:g} s: {}\n", t.safe_stop_time_s, t.safe_stop_reason);
+  if (t.stall.any() || t.pace > 0.0 || t.plan_keeper_inputs > 0 || t.plant_stops > 0 ||
+      t.input_deadlines_missed > 0)
+    fmt::print(
+        "inputs: deadlines missed {}, late {}; the plant applied kept plans {} times (refused "
+        "{}: not brakeable from their end), stopped robots {} times, braked {} times{}\n",
+        t.input_deadlines_missed, t.late_inputs, t.plan_keeper_inputs, t.kept_plans_refused,
+        t.plant_stops, t.plant_brakes,
+        t.pace > 0.0 ? fmt::format(" (paced at {:g}x wall-clock speed; the plant overran {} "
+                                   "periods)",
+                                   t.pace, t.plant_overruns)
+                     : "");
+}
+
+// writes the run's files and figures into dir: `written` lists those written, `failed` those
+// that could not be
+void writeRunFiles(const Scenario& sc, const RunResult& r, const RunOptions& ro,
+                   const fs::path& dir, std::vector<std::string>& written,
+                   std::vector<std::string>& failed) {
   // each file atomically (a temporary file, then renamed); one that fails does not keep the
   // others from being written, and the failure is an error at the end
-  std::vector<std::string> written, failed;
   auto writeOut = [&](const fs::path& path, const std::function<void(const fs::path&)>& w) {
     try {
       w(path);
@@ -290,6 +294,21 @@ void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
       std::cerr << "cotrans: " << e.what() << "; figures skipped\n";
     }
   }
+}
+
+}  // namespace
+
+void reportRun(const Scenario& sc, const RunResult& r, const RunOptions& ro,
+               const std::filesystem::path& dir) {
+  printOutcome(sc, r);
+  printAgents(r);
+  if (r.plant_failed) fmt::print("plant failed: {}\n", r.plant_error);
+  printConstraints(r.constraints);
+  if (r.transport.transport != "in-process") printTransport(r.transport);
+  printFaults(r.transport);
+
+  std::vector<std::string> written, failed;
+  writeRunFiles(sc, r, ro, dir, written, failed);
   fmt::print("output directory {}\n", dir.string());
   for (const std::string& f : written) fmt::print("  wrote {}\n", f);
   std::fflush(stdout);
