@@ -66,6 +66,12 @@ struct SqpSolver::Impl {
   bool rti_ready = false;       ///< real-time mode: the last result was usable, iterate from it
 
   void setup(Nlp& p, const SqpSettings& settings);
+  // the steps of setup
+  void mapVariables();
+  void mapRows(Nlp& p);
+  void scatterJacobian();
+  void scatterHessian(Nlp& p);
+  void sizeWorkspaces(const SqpSettings& settings);
   /// rho_g, rho_w from the Nlp and the settings (no allocation once sized)
   void updatePenalties(Nlp& p, const SqpSettings& settings);
   void linearize(Nlp& p, const SqpSettings& settings);
@@ -104,6 +110,19 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
   if (N < 1 || lay.x_start.size() != n1 || lay.x_size.size() != n1 || lay.u_start.size() != n1 ||
       lay.u_size.size() != n1 || lay.dyn_row.size() != static_cast<std::size_t>(N))
     throw std::invalid_argument("sqp: malformed OcpLayout");
+  mapVariables();
+  mapRows(p);
+  scatterJacobian();
+  scatterHessian(p);
+  sizeWorkspaces(settings);
+  p.bounds(w_lo, w_hi, g_lo, g_hi);
+  updatePenalties(p, settings);
+  prepared = false;
+}
+
+// each variable's stage, kind (0: x, 1: u) and offset in its block
+void SqpSolver::Impl::mapVariables() {
+  const int N = lay.N;
   var_stage.assign(static_cast<std::size_t>(nw), -1);
   var_kind.assign(static_cast<std::size_t>(nw), 0);
   var_off.assign(static_cast<std::size_t>(nw), 0);
@@ -124,7 +143,14 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
   for (int v = 0; v < nw; ++v)
     if (var_stage[static_cast<std::size_t>(v)] < 0)
       throw std::invalid_argument("sqp: variable " + std::to_string(v) + " is in no stage");
-  // rows
+}
+
+// each row's kind (0: initial state, 1: dynamics, 2: general) and stage: a general row in the
+// stage of the latest variable it touches (a u_{k-1} carried into stage k's QP state); the QP's
+// dimensions
+void SqpSolver::Impl::mapRows(Nlp& p) {
+  const int N = lay.N;
+  const auto n1 = static_cast<std::size_t>(N + 1);
   row_kind.assign(static_cast<std::size_t>(ng), 2);
   row_stage.assign(static_cast<std::size_t>(ng), -1);
   row_off.assign(static_cast<std::size_t>(ng), 0);
@@ -175,7 +201,10 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
       row_stage[static_cast<std::size_t>(r)] = static_cast<int>(s);
       row_off[static_cast<std::size_t>(r)] = dims.ng[s]++;
     }
-  // Jacobian scatter
+}
+
+// where each Jacobian entry goes in the QP
+void SqpSolver::Impl::scatterJacobian() {
   jac.clear();
   jac.reserve(jrows.size());
   for (std::size_t e = 0; e < jrows.size(); ++e) {
@@ -210,7 +239,10 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
     }
     jac.push_back(je);
   }
-  // Hessian scatter
+}
+
+// where each Hessian entry goes in its stage's block
+void SqpSolver::Impl::scatterHessian(Nlp& p) {
   has_hessian = p.hessianStructure(hrows, hcols);
   if (!has_hessian)
     throw std::invalid_argument("sqp: the NLP provides no Hessian (Gauss-Newton or exact)");
@@ -227,6 +259,12 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
     };
     hess.push_back({static_cast<int>(k), pos(a), pos(b)});
   }
+}
+
+// the QP, its solver and every work vector, sized once
+void SqpSolver::Impl::sizeWorkspaces(const SqpSettings& settings) {
+  const int N = lay.N;
+  const auto n1 = static_cast<std::size_t>(N + 1);
   qp = OcpQp(dims);
   ipm.setup(dims, settings.qp);
   sol = OcpQpSolution(dims);
@@ -257,9 +295,6 @@ void SqpSolver::Impl::setup(Nlp& p, const SqpSettings& settings) {
   rho_w.setZero(nw);
   nlp_rho_g.setZero(ng);
   nlp_rho_w.setZero(nw);
-  p.bounds(w_lo, w_hi, g_lo, g_hi);
-  updatePenalties(p, settings);
-  prepared = false;
 }
 
 void SqpSolver::Impl::updatePenalties(Nlp& p, const SqpSettings& settings) {
