@@ -204,6 +204,12 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
     n_fin_ = static_cast<int>(settings.follower_u_max.size()) * m_;
   }
   ng_ = row_fin_ + N_ * n_fin_;
+  allocateWorkspaces(settings, leader);
+}
+
+// the model data, one workspace per thread, the prefetch's stages, the evaluation's results, the
+// weights and the input, sized once for the rows counted by the constructor
+void AgentOcp::allocateWorkspaces(const AgentOcpSettings& settings, bool leader) {
   d_ = std::make_unique<CoupledAgentData>(model_);
   if (settings.threads < 0) throw std::invalid_argument("ocp: threads must be 0 (all) or positive");
   threads_ =

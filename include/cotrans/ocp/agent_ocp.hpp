@@ -276,6 +276,8 @@ class AgentOcp final : public Nlp {
 
  private:
   struct Work;  ///< evaluation workspace (model data for doubles and chunked-AD scalars)
+  /// The constructor's second half: every buffer sized once for the rows it counted.
+  void allocateWorkspaces(const AgentOcpSettings& settings, bool leader);
 
   /// Path rows of node k. position_rows = false: the rows that depend on q only (separations,
   /// det(J J^T), the followers' implied joint positions) are left 0, for an AD pass whose
