@@ -341,14 +341,14 @@ TEST(Validation, AgentStatusSenderDigestCountersAndTextAreChecked) {
   // an agent sends the sources of its own inputs only (agent/run_stats.hpp); the plant's are
   // the plant's to record
   for (const char* own : {"none", "recovery", "shifted-plan", "brake", "hold"}) {
-    StatusCase c;
-    c.w.fields.fallback = own;
-    EXPECT_FALSE(validateSample(c.w, &s)) << own;
+    StatusCase agents;
+    agents.w.fields.fallback = own;
+    EXPECT_FALSE(validateSample(agents.w, &s)) << own;
   }
   for (const char* plants : {"plan-keeper", "plant-stop", "plant-brake", "passive"}) {
-    StatusCase c;
-    c.w.fields.fallback = plants;
-    expectRejected(validateSample(c.w, &s), RejectReason::kValue, "fallback");
+    StatusCase plant;
+    plant.w.fields.fallback = plants;
+    expectRejected(validateSample(plant.w, &s), RejectReason::kValue, "fallback");
   }
 }
 
