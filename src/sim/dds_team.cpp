@@ -712,6 +712,8 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   const int m = sc.team().m();
   o.stall.validate(N);
   const bool paced = o.pace > 0.0;
+  // what the agents know of the task, made once (canCarry below reads it in the loop)
+  const std::shared_ptr<const TeamTask> task = sc.teamTask();
   const TeamShape shape = teamShape(sc, o.scenario_digest);
   DdsParticipant participant(o.dds);
   const DdsQos qos = topicQos(o);
@@ -920,7 +922,7 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
         if (!got.count(i) && dead.count(i) && !noticed.count(i)) noticed[i] = j;
       for (const auto& [i, since] : noticed) {
         std::string why;
-        if (since < j && !canCarry(*sc.teamTask(), pcfg.without(i), x, o.carry_margin, &why)) {
+        if (since < j && !canCarry(*task, pcfg.without(i), x, o.carry_margin, &why)) {
           res.transport.safe_stop = true;
           res.transport.safe_stop_time_s = t;
           res.transport.safe_stop_reason = why;
