@@ -187,7 +187,13 @@ int main(int argc, char** argv) {
                                                S.c.applied = {};  // (the loan's)
                                                S.x = copy(s.x);
                                                S.u = copy(s.u);
-                                               have_state = true;
+                                               // instant 3: the plant had every agent's input
+                                               // of instants 0-2, so every reader has bound each
+                                               // sender id to its real writer (trust on first
+                                               // use, docs/transport.md): forge after that, or a
+                                               // valid copy from this writer could take an id
+                                               // first from an agent still starting up
+                                               if (s.sample >= 3) have_state = true;
                                              });
     takeAll<cotrans_msg_dds__AgentStatus_>(
         status.reader, [&](const cotrans_msg_dds__AgentStatus_& a) {
