@@ -134,6 +134,7 @@ cotrans_layer_library(cotrans_sim
   src/sim/plant.cpp
   src/sim/plant_fallback.cpp
   src/sim/closed_loop.cpp
+  src/sim/team_controllers.cpp
   src/sim/constraint_monitor.cpp)
 target_link_libraries(cotrans_sim PUBLIC cotrans_control)
 

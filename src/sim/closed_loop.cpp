@@ -207,14 +207,6 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   }
 }
 
-// the transport's counts of an agent's hold step (TransportStats::agent_holds): the same rule
-// the DDS plant applies to the statuses it receives
-void countHold(const SolveRecord& rec, TransportStats& ts, bool& any_hold) {
-  if (rec.source != InputSource::kHold) return;
-  ++ts.agent_holds;
-  any_hold = true;
-}
-
 }  // namespace
 
 void checkHardConstraints(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x, double t,
@@ -224,19 +216,6 @@ void checkHardConstraints(const Scenario& sc, TeamData& td, const Eigen::VectorX
 }
 
 namespace {
-
-// The team holds (docs/transport.md): agent a steers toward rest at the object pose every agent
-// measures, with every constraint of its FHOCP, reading the higher-priority predictions at most
-// max_age instants old (older ones: their agents' current states).
-AgentStepResult holdStep(DecentralizedAgent& a, int j, double t, const Eigen::VectorXd& x,
-                         const DecentralizedAgent::PredictionOf& prediction_of, int max_age) {
-  const VecT<double> pose = a.objectPose(x);
-  const DecentralizedAgent::PredictionOf young = [&](int l) -> const Prediction* {
-    const Prediction* p = prediction_of(l);
-    return p && j - p->sample <= max_age ? p : nullptr;
-  };
-  return a.step(j, t, x, young, nullptr, &pose);
-}
 
 // The plant and the measurements shared by every controller: at each sampling instant the
 // controller sets the inputs from the measured state, then the plant integrates the
@@ -284,7 +263,7 @@ struct ClosedLoop::Impl {
   Impl& operator=(const Impl&) = delete;
 
   void reset(RunResult init);
-  bool step(const SampleController& controller, const std::vector<char>* passive);
+  bool step(TeamController& controller);
   void finishAll();
   void waitAll() {  // no task outlives the intervals, also when a controller threw
     for (Interval& i : intervals) pool.wait(i.task);
@@ -444,7 +423,7 @@ void ClosedLoop::Impl::reset(RunResult init) {
   passive_before = plant_passive;
 }
 
-bool ClosedLoop::Impl::step(const SampleController& controller, const std::vector<char>* passive) {
+bool ClosedLoop::Impl::step(TeamController& controller) {
   if (over || j >= steps || res.plant_failed) {
     over = true;
     return false;
@@ -469,7 +448,8 @@ bool ClosedLoop::Impl::step(const SampleController& controller, const std::vecto
         x_meas(off + n + k) += ps.noise_qd * gauss(noise_rng);
       }
     }
-  controller(j, t_now, x_meas, u, res);
+  controller.computeInputs(j, t_now, x_meas, u, res);
+  const std::vector<char>* passive = controller.passive();
   if (passive != nullptr)
     for (int i = 0; i < N && i < static_cast<int>(passive->size()); ++i) {
       const auto ui = static_cast<std::size_t>(i);
@@ -532,8 +512,34 @@ void ClosedLoop::reset(RunResult init) {
   impl_->reset(std::move(init));
 }
 
+namespace {
+
+// a SampleController and its passive flags as a TeamController, by reference (no copy per step)
+class FunctionRef final : public TeamController {
+ public:
+  FunctionRef(const SampleController& f, const std::vector<char>* passive)
+      : f_(f), passive_(passive) {}
+  RunResult initialResult() const override { return {}; }
+  void computeInputs(int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
+                     RunResult& res) override {
+    f_(j, t, x, u, res);
+  }
+  const std::vector<char>* passive() const override { return passive_; }
+
+ private:
+  const SampleController& f_;
+  const std::vector<char>* passive_;
+};
+
+}  // namespace
+
 bool ClosedLoop::step(const SampleController& controller, const std::vector<char>* passive) {
-  return impl_->step(controller, passive);
+  FunctionRef f(controller, passive);
+  return impl_->step(f);
+}
+
+bool ClosedLoop::step(TeamController& controller) {
+  return impl_->step(controller);
 }
 
 bool ClosedLoop::done() const {
@@ -559,23 +565,22 @@ const RunResult& ClosedLoop::result() {
 }
 
 RunResult ClosedLoop::run(const SampleController& controller, const std::vector<char>* passive) {
-  while (step(controller, passive)) {
+  FunctionRef f(controller, passive);
+  return run(f);
+}
+
+RunResult ClosedLoop::run(TeamController& controller) {
+  while (impl_->step(controller)) {
   }
   impl_->finishAll();
   return std::move(impl_->res);
 }
 
-namespace {
-
-// the plant loop of every controller: a ClosedLoop run to its end
-RunResult simulate(const Scenario& sc, const ClosedLoopOptions& options,
-                   const SampleController& controller, RunResult res,
-                   const std::vector<char>* passive = nullptr) {
-  ClosedLoop loop(sc, options, std::move(res));
-  return loop.run(controller, passive);
+RunResult simulateClosedLoop(const Scenario& sc, const ClosedLoopOptions& options,
+                             TeamController& controller) {
+  ClosedLoop loop(sc, options, controller.initialResult());
+  return loop.run(controller);
 }
-
-}  // namespace
 
 std::unique_ptr<Plant> makeRk4Plant(const Scenario& sc) {
   const PlantSpec& p = sc.spec().plant;
@@ -587,317 +592,11 @@ std::unique_ptr<Plant> makeRk4Plant(const Scenario& sc) {
   return std::make_unique<Rk4TeamPlant>(mismatchedTeam(sc.team(), p.mismatch), p.joint_damping);
 }
 
-RunResult runDecentralized(const Scenario& sc, const ClosedLoopOptions& options) {
-  const int N = sc.team().agents();
-  const StallFault& stall = options.stall;
-  stall.validate(N);
-  if (stall.any() && stall.factor != 1.0)
-    throw std::invalid_argument(
-        "--stall-factor: slowed solves miss deadlines only in wall-clock time: it needs a paced "
-        "DDS run (--transport dds --pace F)");
-  if (options.max_prediction_age < 0)
-    throw std::invalid_argument("max_prediction_age: non-negative instants expected");
-  WorkerPool& pool = options.pool != nullptr ? *options.pool : WorkerPool::instance();
-  std::vector<std::unique_ptr<DecentralizedAgent>> agents;
-  const std::shared_ptr<const TeamTask> task = sc.teamTask();  // shared by the agents
-  for (int i = 0; i < N; ++i)
-    agents.push_back(std::make_unique<DecentralizedAgent>(
-        task, i,
-        options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver()),
-        pool));
-  InProcessChannel channel;
-  RunResult init;
-  init.controller = "decentralized";
-  init.solver = options.solver;
-  init.agents.resize(static_cast<std::size_t>(N));
-  for (int i = 0; i < N; ++i)
-    init.agents[static_cast<std::size_t>(i)].role = i == 0 ? "leader" : "follower";
-  init.transport.stall = stall;
-  // the in-process channel delivers every prediction at once (Assumption 2)
-  std::vector<std::optional<Prediction>> latest(static_cast<std::size_t>(N));
-  const DecentralizedAgent::PredictionOf prediction_of = [&](int l) -> const Prediction* {
-    std::optional<Prediction>& p = latest[static_cast<std::size_t>(l)];
-    p = channel.latest(l);
-    return p ? &*p : nullptr;
-  };
-  // under the stall, the rules of a real-time DDS team (docs/transport.md, "Fallback rules"): a
-  // higher-priority prediction older than max_prediction_age, or a robot the plant braked at
-  // the last instant, holds the team; every agent follows a hold announced at this instant (by
-  // a higher-priority agent) or the previous one
-  std::vector<PlantFallback> plant_side;
-  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i, pool);
-  std::vector<int> last_step(static_cast<std::size_t>(N), -1);
-  if (options.kill.any()) {
-    // the kill fault and the leader failover (docs/transport.md, "Failover")
-    const KillFault& kill = options.kill;
-    kill.validate(N);
-    if (stall.any())
-      throw std::invalid_argument("--kill-agent: not together with --stall-agent in process");
-    if (!(options.carry_margin >= 0.0 && options.carry_margin < 1.0))
-      throw std::invalid_argument("carry_margin: a value in [0, 1) expected");
-    init.transport.kill = kill;
-    const int k = kill.agent;
-    const auto uk = static_cast<std::size_t>(k);
-    TeamConfiguration cfg = TeamConfiguration::initial(N);
-    std::vector<char> passive(static_cast<std::size_t>(N), 0);
-    std::vector<RobotData> pdata;
-    for (const RobotModel& r : sc.team().robots) pdata.emplace_back(r);
-    // the wrench equivalent of a passive robot's torque (its task-space gravity g_p): logged as
-    // its input, and the input applied so far when it rejoins
-    auto passiveWrench = [&](int i, const Eigen::VectorXd& x) -> VecT<double> {
-      return cotrans::passiveWrench(sc, pdata[static_cast<std::size_t>(i)], i, x);
-    };
-    bool dying = false;      // k died at an earlier instant and no configuration dropped it yet
-    bool safe_stop = false;  // the rest could not carry its robot: the team holds to the end
-    auto reconfigureAll = [&](const TeamConfiguration& next, const Eigen::VectorXd& x, double t,
-                              RunResult& res) {
-      cfg = next;
-      for (const int i : cfg.live)
-        agents[static_cast<std::size_t>(i)]->reconfigure(
-            cfg,
-            options.make_solver ? options.make_solver(i) : makeSolver(options.solver, sc.solver()),
-            x);
-      for (int i = 0; i < N; ++i) passive[static_cast<std::size_t>(i)] = cfg.isPassive(i) ? 1 : 0;
-      res.transport.epoch = cfg.epoch;
-      res.transport.configurations.emplace_back(t, cfg.describe());
-      if (options.on_event) {
-        char line[64];
-        std::snprintf(line, sizeof line, "t = %.2f s: ", t);
-        options.on_event(line + ("team configuration " + cfg.describe()));
-      }
-    };
-    auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
-                          RunResult& res) {
-      TransportStats& ts = res.transport;
-      if (j == 0) ts.configurations.emplace_back(0.0, cfg.describe());
-      if (dying && !safe_stop) {
-        // the next sampling instant after the death: the successor takes over (in process the
-        // missing input is seen at once; over DDS the liveliness or the predictions' age)
-        const TeamConfiguration next = cfg.without(k);
-        std::string why;
-        if (canCarry(*task, next, x, options.carry_margin, &why)) {
-          dying = false;
-          ++ts.failovers;
-          ts.failover_times_s.push_back(t);
-          reconfigureAll(next, x, t, res);
-        } else {
-          safe_stop = true;
-          ts.safe_stop = true;
-          ts.safe_stop_time_s = t;
-          ts.safe_stop_reason = why;
-          if (options.on_event) {
-            char line[64];
-            std::snprintf(line, sizeof line, "t = %.2f s: ", t);
-            options.on_event(line + ("safe stop: the live agents cannot carry agent " +
-                                     std::to_string(k + 1) + "'s robot: " + why));
-          }
-        }
-      }
-      if (!kill.dead(k, t) && cfg.isPassive(k)) {
-        // restarted: rejoins as the lowest-priority follower, from what its drives applied
-        ++ts.rejoins;
-        ++ts.agent_restarts;
-        ts.rejoin_times_s.push_back(t);
-        agents[uk]->setInput(passiveWrench(k, x));
-        u[uk] = agents[uk]->u();
-        reconfigureAll(cfg.rejoined(k), x, t, res);
-      } else if (!kill.dead(k, t) && dying) {
-        // restarted before any takeover (the safe stop): back in its old place
-        dying = false;
-      }
-      if (kill.dead(k, t) && cfg.isLive(k) && !dying) {
-        dying = true;
-        ++ts.agent_kills;
-      }
-      for (int i = 0; i < N; ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        if (cfg.isPassive(i)) {
-          u[ui] = passiveWrench(i, x);
-          ++ts.passive_instants;
-          res.agents[ui].append(plantRecord(InputSource::kPassive));
-        } else if (i == k && dying) {
-          // no input of the dead agent: the plant's fallback runs its robot
-          ++ts.input_deadlines_missed;
-          const PlantFallback::Kind kind = plant_side[ui].apply(j, x, u[ui]);
-          res.agents[ui].append(plantRecord(inputSourceOf(kind)));
-          countPlantInput(kind, ts);
-        }
-      }
-      bool any_hold = false;
-      for (const int i : cfg.live) {
-        const auto ui = static_cast<std::size_t>(i);
-        if (i == k && dying) continue;
-        DecentralizedAgent& a = *agents[ui];
-        if (last_step[ui] >= 0 && j - last_step[ui] > 1) {
-          a.elapse(j - last_step[ui] - 1);
-          a.setInput(u[ui]);
-        }
-        last_step[ui] = j;
-        if (safe_stop) {
-          const AgentStepResult r = holdStep(a, j, t, x, prediction_of, options.max_prediction_age);
-          const SolveRecord rec = solveRecord(r, /*hold=*/true);
-          res.agents[ui].append(rec);
-          countHold(rec, ts, any_hold);
-        } else {
-          // a dying leader's followers read its last plan shifted until the takeover
-          const std::optional<Prediction> leader = channel.latest(cfg.leader());
-          const AgentStepResult r = a.step(j, t, x, prediction_of, leader ? &*leader : nullptr);
-          res.agents[ui].append(solveRecord(r));
-        }
-        u[ui] = a.u();
-        channel.publish(a.prediction(j, t));
-        plant_side[ui].keep(j, a.plannedInputs());
-      }
-      if (any_hold || dying) ++ts.team_hold_samples;
-    };
-    return simulate(sc, options, controller, std::move(init), &passive);
-  }
-  std::vector<char> held_before(static_cast<std::size_t>(N), 0);
-  bool braked_before = false;
-  BrakeCheck brake_check(sc);  // whether the kept plans can be braked from (applyPlantFallbacks)
-  auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
-                        RunResult& res) {
-    if (!stall.any()) {  // the paper's scheme, exactly
-      Prediction leader_plan;
-      for (int i = 0; i < N; ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        DecentralizedAgent& a = *agents[ui];
-        const AgentStepResult r = a.step(j, t, x, prediction_of, &leader_plan);
-        res.agents[ui].append(solveRecord(r));
-        u[ui] = a.u();
-        const Prediction p = a.prediction(j, t);
-        if (i == 0) leader_plan = p;
-        channel.publish(p);
-      }
-      return;
-    }
-    std::vector<char> held(static_cast<std::size_t>(N), 0);
-    bool any_hold = false, braked = false, plant_input = false;
-    // the stalled agents' inputs are late: the plant applies their kept plans, then stops
-    // their robots, for the team (applyPlantFallbacks)
-    std::vector<char> stalled(static_cast<std::size_t>(N), 0);
-    for (int i = 0; i < N; ++i) stalled[static_cast<std::size_t>(i)] = stall.covers(i, t) ? 1 : 0;
-    std::vector<PlantFallback::Kind> kinds(static_cast<std::size_t>(N),
-                                           PlantFallback::Kind::kPlanKeeper);
-    if (applyPlantFallbacks(j, x, stalled, plant_side, u, kinds, &brake_check))
-      ++res.transport.kept_plans_refused;
-    bool stopping_now = false;  // the plant stops a stalled agent's robot at this instant
-    for (int i = 0; i < N; ++i)
-      if (stalled[static_cast<std::size_t>(i)] &&
-          kinds[static_cast<std::size_t>(i)] != PlantFallback::Kind::kPlanKeeper)
-        stopping_now = true;
-    for (int i = 0; i < N; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      TransportStats& ts = res.transport;
-      if (stalled[ui]) {
-        ++ts.stalled_instants;
-        ++ts.input_deadlines_missed;
-        res.agents[ui].append(plantRecord(inputSourceOf(kinds[ui])));
-        countPlantInput(kinds[ui], ts);
-        braked = braked || kinds[ui] != PlantFallback::Kind::kPlanKeeper;  // stopping
-        plant_input = true;
-        continue;
-      }
-      DecentralizedAgent& a = *agents[ui];
-      if (last_step[ui] >= 0 && j - last_step[ui] > 1) {
-        // back from a stall: its plan aged meanwhile, and the plant applied other inputs
-        a.elapse(j - last_step[ui] - 1);
-        a.setInput(u[ui]);
-      }
-      last_step[ui] = j;
-      int stale = 0, missing = 0;
-      for (int l = 0; l < i; ++l) {
-        const std::optional<Prediction> p = channel.latest(l);
-        if (!p || j - p->sample > options.max_prediction_age)
-          ++missing;
-        else if (p->sample < j)
-          ++stale;
-      }
-      ts.stale_predictions += stale;
-      ts.missing_predictions += missing;
-      bool follow = false;
-      for (int l = 0; l < N; ++l)
-        if (l != i && (held_before[static_cast<std::size_t>(l)] ||
-                       (l < i && held[static_cast<std::size_t>(l)])))
-          follow = true;
-      const bool own_hold = missing > 0 || braked_before || stopping_now;
-      const std::optional<Prediction> leader = channel.latest(0);
-      if (own_hold || follow || (i > 0 && !leader)) {
-        const AgentStepResult r = holdStep(a, j, t, x, prediction_of, options.max_prediction_age);
-        const SolveRecord rec = solveRecord(r, /*hold=*/true);
-        res.agents[ui].append(rec);
-        countHold(rec, ts, any_hold);
-        held[ui] = own_hold ? 1 : 0;
-      } else {
-        const AgentStepResult r = a.step(j, t, x, prediction_of, leader ? &*leader : nullptr);
-        res.agents[ui].append(solveRecord(r));
-      }
-      u[ui] = a.u();
-      channel.publish(a.prediction(j, t));
-      plant_side[ui].keep(j, a.plannedInputs());
-    }
-    if (any_hold || plant_input) ++res.transport.team_hold_samples;
-    held_before = held;
-    braked_before = braked;
-  };
-  return simulate(sc, options, controller, std::move(init));
-}
-
 RunResult simulateClosedLoop(const Scenario& sc, const ClosedLoopOptions& options,
                              const SampleController& controller, RunResult init,
                              const std::vector<char>* passive) {
-  return simulate(sc, options, controller, std::move(init), passive);
-}
-
-RunResult runCentralized(const Scenario& sc, const ClosedLoopOptions& options) {
-  if (sc.spec().controller.disturbance_gain > 0.0)
-    throw std::invalid_argument(
-        "controller.disturbance_gain: offset-free control is built for the decentralized "
-        "controller only");
-  if (options.stall.any())
-    throw std::invalid_argument(
-        "--stall-agent: the stall fault applies to the decentralized "
-        "controller's agents only");
-  const TeamModel& team = sc.team();
-  const int N = team.agents();
-  const int m = team.m();
-  CentralizedController ctrl(
-      team, sc.agents(), sc.settingsOf(0),
-      options.make_solver ? options.make_solver(0) : makeSolver(options.solver, sc.solver()),
-      sc.agentSettings());
-  CentralizedOcp& ocp = ctrl.ocp();
-  if (sc.settingsOf(0).lqr_terminal_weight) {
-    std::vector<VecJ<double>> qg;
-    for (int i = 0; i < N; ++i) qg.push_back(goalConfiguration(sc.problem(), i));
-    const Eigen::VectorXd Xg = teamState(team, qg);
-    ocp.input().X0 = Xg;
-    ocp.updateInputReference();
-    ocp.setTerminalWeight(centralizedLqrTerminalWeight(ocp, Xg, ocp.input().U_ref));
-  }
-  RunResult init;
-  init.controller = "centralized";
-  init.solver = options.solver;
-  init.agents.resize(1);
-  init.agents[0].role = "team";
-  auto controller = [&](int /*j*/, double /*t*/, const Eigen::VectorXd& x,
-                        std::vector<VecT<double>>& u, RunResult& res) {
-    CentralizedOcpInput& in = ocp.input();
-    in.X0 = x;
-    in.U_prev.resize(N * m);
-    for (int i = 0; i < N; ++i) in.U_prev.segment(i * m, m) = u[static_cast<std::size_t>(i)];
-    in.x_des = sc.x_des();
-    in.obstacles = sc.obstacles();
-    const CentralizedStepResult r = ctrl.step();
-    res.agents[0].append(solveRecord(r));
-    for (int i = 0; i < N; ++i) u[static_cast<std::size_t>(i)] = r.U.segment(i * m, m);
-  };
-  return simulate(sc, options, controller, std::move(init));
-}
-
-RunResult runClosedLoop(const Scenario& scenario, ControllerKind kind,
-                        const ClosedLoopOptions& options) {
-  return kind == ControllerKind::kCentralized ? runCentralized(scenario, options)
-                                              : runDecentralized(scenario, options);
+  ClosedLoop loop(sc, options, std::move(init));
+  return loop.run(controller, passive);
 }
 
 }  // namespace cotrans

@@ -13,6 +13,7 @@
 
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
+#include "cotrans/sim/team_controllers.hpp"
 
 namespace cotrans {
 namespace {
@@ -503,6 +504,78 @@ TEST(ClosedLoop, KillFaultIsValidated) {
 
 namespace cotrans {
 namespace {
+
+// the controllers behind runDecentralized and runCentralized as objects: a ClosedLoop stepped
+// under each (from the user's loop) gives the library's run bit for bit, the kill fault's
+// passive flags included; a function is a controller too
+TEST(ClosedLoop, TeamControllersSteppedByHandGiveTheLibrarysRuns) {
+  const Scenario sc = paperScenario().edited([](ScenarioSpec& e) { e.duration = 1.5; });
+  ClosedLoopOptions o;
+  o.solver = "sqp-rti";
+  ClosedLoopOptions killed = o;
+  killed.kill.agent = 0;  // the leader dies at 0.5 s: agent 2 takes over, agent 1 passive
+  killed.kill.at_s = 0.5;
+  for (const ClosedLoopOptions* opt : {&o, &killed}) {
+    const RunResult library = runDecentralized(sc, *opt);
+    DecentralizedTeamController team(sc, *opt);
+    EXPECT_EQ(team.passive() != nullptr, opt == &killed);
+    EXPECT_EQ(team.initialResult().controller, "decentralized");
+    EXPECT_EQ(team.initialResult().agents.at(1).role, "follower");
+    ClosedLoop loop(sc, *opt, team.initialResult());
+    int steps = 0;
+    while (loop.step(team)) ++steps;
+    EXPECT_EQ(steps, 15);
+    const RunResult& mine = loop.result();
+    ASSERT_EQ(mine.samples.size(), library.samples.size());
+    for (std::size_t k = 0; k < mine.samples.size(); ++k) {
+      ASSERT_EQ(mine.samples[k].q, library.samples[k].q) << k;
+      ASSERT_EQ(mine.samples[k].u, library.samples[k].u) << k;
+    }
+    EXPECT_EQ(mine.transport.failovers, library.transport.failovers);
+    EXPECT_EQ(mine.transport.passive_instants, library.transport.passive_instants);
+    EXPECT_EQ(mine.agents.at(0).source, library.agents.at(0).source);
+  }
+  EXPECT_EQ(runDecentralized(sc, killed).transport.failovers, 1);
+  EXPECT_GT(runDecentralized(sc, killed).transport.passive_instants, 0);
+
+  ClosedLoopOptions central;
+  central.solver = "sqp";
+  const Scenario shorter = sc.edited([](ScenarioSpec& e) { e.duration = 0.5; });
+  const std::unique_ptr<TeamController> c =
+      makeTeamController(shorter, ControllerKind::kCentralized, central);
+  EXPECT_EQ(c->initialResult().controller, "centralized");
+  EXPECT_EQ(c->passive(), nullptr);
+  const RunResult stepped = simulateClosedLoop(shorter, central, *c);
+  const RunResult whole = runCentralized(shorter, central);
+  ASSERT_EQ(stepped.samples.size(), whole.samples.size());
+  for (std::size_t k = 0; k < whole.samples.size(); ++k)
+    ASSERT_EQ(stepped.samples[k].q, whole.samples[k].q) << k;
+  ClosedLoopOptions stalled = central;  // the stall fault is the decentralized agents' only
+  stalled.stall.agent = 1;
+  stalled.stall.at_s = 0.1;
+  stalled.stall.for_s = 0.1;
+  EXPECT_THROW(CentralizedTeamController(shorter, stalled), std::invalid_argument);
+
+  // a function with its own passive flags: robot 2 passive from the start
+  std::vector<char> flags{0, 1, 0};
+  int calls = 0;
+  FunctionTeamController f(
+      [&calls](int, double, const Eigen::VectorXd&, std::vector<VecT<double>>& u, RunResult&) {
+        ++calls;
+        for (VecT<double>& ui : u) ui.setZero();
+      },
+      [] {
+        RunResult r;
+        r.controller = "mine";
+        r.agents.resize(3);
+        return r;
+      }(),
+      &flags);
+  const RunResult fr = simulateClosedLoop(shorter, ClosedLoopOptions{}, f);
+  EXPECT_EQ(calls, 5);
+  EXPECT_EQ(fr.controller, "mine");
+  EXPECT_EQ(f.passive(), &flags);
+}
 
 // the loop as an object: stepped by hand it gives the run simulateClosedLoop gives, result()
 // may be read midway (and the run goes on), a stop ends it, reset() starts it again from t = 0

@@ -220,6 +220,53 @@ RunResult simulateClosedLoop(const Scenario& scenario, const ClosedLoopOptions& 
                              const SampleController& controller, RunResult init,
                              const std::vector<char>* passive = nullptr);
 
+/// What drives a ClosedLoop: the team's inputs at each sampling instant. The paper's scheme in
+/// process (DecentralizedTeamController), the centralized baseline (CentralizedTeamController,
+/// both in sim/team_controllers.hpp), the DDS plant side (runDdsPlant: the agents' inputs off
+/// the wire) and a user's function (FunctionTeamController) are each one. A controller keeps
+/// its own state between instants; ClosedLoop owns time, the plant and the margin monitor.
+class TeamController {
+ public:
+  virtual ~TeamController() = default;
+  /// The fields a run's result starts with: the controller's name, the solver, the agents'
+  /// roles, the transport's settings.
+  virtual RunResult initialResult() const = 0;
+  /// The inputs u_i of every agent at sampling instant j (time t) from the measured team state
+  /// x. On entry u holds the inputs applied over the last interval. Solve records and transport
+  /// counts go into res.
+  virtual void computeInputs(int j, double t, const Eigen::VectorXd& x,
+                             std::vector<VecT<double>>& u, RunResult& res) = 0;
+  /// One flag per agent, read after computeInputs: the plant switches a flagged robot to its
+  /// passive torque (Plant::setPassive), and the input-rate check skips an interval in which a
+  /// robot is passive or was at the previous one (docs/transport.md, "Failover"). nullptr: no
+  /// robot is ever passive.
+  virtual const std::vector<char>* passive() const { return nullptr; }
+};
+
+/// A TeamController made of a function: `controller` sets the inputs, `init` is the result's
+/// start, `passive` (optional, owned by the caller) the flags of TeamController::passive.
+class FunctionTeamController final : public TeamController {
+ public:
+  explicit FunctionTeamController(SampleController controller, RunResult init = {},
+                                  const std::vector<char>* passive = nullptr)
+      : controller_(std::move(controller)), init_(std::move(init)), passive_(passive) {}
+  RunResult initialResult() const override { return init_; }
+  void computeInputs(int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
+                     RunResult& res) override {
+    controller_(j, t, x, u, res);
+  }
+  const std::vector<char>* passive() const override { return passive_; }
+
+ private:
+  SampleController controller_;
+  RunResult init_;
+  const std::vector<char>* passive_ = nullptr;
+};
+
+/// The plant loop run to its end under `controller`, from controller.initialResult().
+RunResult simulateClosedLoop(const Scenario& scenario, const ClosedLoopOptions& options,
+                             TeamController& controller);
+
 /// The plant loop as an object a user steps from their own clock (simulateClosedLoop runs one
 /// to its end): the plant (ClosedLoopOptions::make_plant, default makeRk4Plant), the measured
 /// state with the scenario's noise, and the margin monitor that checks every hard constraint at
@@ -243,6 +290,8 @@ class ClosedLoop {
   /// false, doing nothing, when the run is over: the scenario's duration reached, the plant
   /// failed (RunResult::plant_failed) or ClosedLoopOptions::stop asked to stop.
   bool step(const SampleController& controller, const std::vector<char>* passive = nullptr);
+  /// One sampling period under `controller` (its passive() flags read after its inputs).
+  bool step(TeamController& controller);
   /// No step left (the duration reached or the plant failed; a stop is seen by step()).
   bool done() const;
   /// j of the next sampling instant.
@@ -256,6 +305,8 @@ class ClosedLoop {
   const RunResult& result();
   /// Steps to the end and returns the result.
   RunResult run(const SampleController& controller, const std::vector<char>* passive = nullptr);
+  /// Steps to the end under `controller` and returns the result.
+  RunResult run(TeamController& controller);
 
  private:
   struct Impl;
