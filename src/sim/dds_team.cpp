@@ -706,311 +706,407 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
   }
 }
 
-RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedLoopOptions& loop) {
-  o.validate();
-  const int N = sc.team().agents();
-  const int m = sc.team().m();
-  o.stall.validate(N);
-  const bool paced = o.pace > 0.0;
-  // what the agents know of the task, made once (canCarry below reads it in the loop)
-  const std::shared_ptr<const TeamTask> task = sc.teamTask();
-  const TeamShape shape = teamShape(sc, o.scenario_digest);
-  DdsParticipant participant(o.dds);
-  const DdsQos qos = topicQos(o);
-  DdsWriter<MeasuredState> state_out(participant, kStateTopic, qos);
-  DdsReader<AgentStatus> statuses(participant, kStatusTopic, qos);
-  DdsWriter<Hello> hello_out(participant, kHelloTopic, helloQos(o));
-  DdsReader<Hello> hellos(participant, kHelloTopic, helloQos(o));
-  statuses.validateWith(shape, "plant");
-  hellos.validateWith(shape, "plant");
-  HelloBook book{helloOf(sc, -1, shape.digest), "plant", N, {}, {}};
-  hello_out.write(book.self);
-  // every agent is there, on this scenario, before the first instant
+namespace {
+
+// The plant process's side of a DDS team as the ClosedLoop's controller: at each sampling
+// instant it publishes the measured state, collects the agents' inputs (lock-step, paced or
+// real-time), applies the plant's fallbacks for the missing ones and follows the team's
+// configuration (failover). Constructed, it has met every agent on this scenario.
+class DdsPlantSide final : public TeamController {
+ public:
+  DdsPlantSide(const Scenario& sc, const DdsTeamOptions& o);
+  RunResult initialResult() const override;
+  void computeInputs(int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
+                     RunResult& res) override;
+  const std::vector<char>* passive() const override { return &passive_; }
+  /// After the run: the agents told to exit, the last reports read, the drops counted.
+  void finish(RunResult& r);
+
+ private:
+  static std::string processKey(int i) { return "agent_" + std::to_string(i + 1); }
+  void waitForTheTeam();
+  // what an agent reports it dropped
+  void tally(const AgentStatus& a, TransportStats& ts);
+  // a configuration newer than the plant's (failover): its passive robots from this instant
+  void adoptTag(const ConfigurationTag& tag, double t, RunResult& res);
+  void publishState(int j, double t, const Eigen::VectorXd& x, const std::vector<VecT<double>>& u);
+  // the inputs of instant j that arrived by its deadline, by sender
+  std::map<int, AgentStatus> collectInputs(int j, double t, RunResult& res);
+  // a death the rest cannot carry: the safe stop
+  void checkCarry(int j, double t, const Eigen::VectorXd& x, const std::map<int, AgentStatus>& got,
+                  RunResult& res);
+  // the received inputs, the passive robots' torques and the fallbacks of the missing ones
+  void applyInputs(int j, double t, const Eigen::VectorXd& x, const std::map<int, AgentStatus>& got,
+                   std::vector<VecT<double>>& u, RunResult& res);
+
+  const Scenario& sc_;
+  const DdsTeamOptions& o_;
+  const int N_, m_;
+  const bool paced_;
+  // what the agents know of the task, made once (canCarry reads it in the loop)
+  const std::shared_ptr<const TeamTask> task_;
+  const TeamShape shape_;
+  DdsParticipant participant_;
+  const DdsQos qos_;
+  DdsWriter<MeasuredState> state_out_;
+  DdsReader<AgentStatus> statuses_;
+  DdsWriter<Hello> hello_out_;
+  DdsReader<Hello> hellos_;
+  HelloBook book_;
+  // what the plant applies for an instant without an input from an agent: its kept plan, then
+  // the robot's own brake
+  std::vector<PlantFallback> plant_side_;
+  BrakeCheck brake_check_;  // whether the kept plans can be braked from (applyPlantFallbacks)
+  std::set<int> lost_;      // agents without an input at the last instant
+  // paced: the instant of each agent's newest input (applied or late): a sign of life
+  std::vector<int> heard_;
+  // whose input each robot had over the last interval (MeasuredState::applied)
+  std::vector<int> applied_;
+  bool stopped_ = false;
+  // failover (docs/transport.md, "Failover"): the plant's configuration, the highest epoch any
+  // status carried; the passive robots it makes (at the sampling instant the epoch arrives)
+  TeamConfiguration pcfg_;
+  std::vector<char> passive_;
+  std::vector<RobotData> pdata_;
+  std::map<int, int> noticed_;  // live agents without input and not alive: since which instant
+  bool rejoin_waited_ = false;  // lock-step: the instant of --rejoin-at came
+  Clock::time_point pace0_{};   // paced: the wall-clock deadline of instant 0
+  Clock::duration period_{};
+};
+
+DdsPlantSide::DdsPlantSide(const Scenario& sc, const DdsTeamOptions& o)
+    : sc_(sc),
+      o_(o),
+      N_(sc.team().agents()),
+      m_(sc.team().m()),
+      paced_(o.pace > 0.0),
+      task_(sc.teamTask()),
+      shape_(teamShape(sc, o.scenario_digest)),
+      participant_(o.dds),
+      qos_(topicQos(o)),
+      state_out_(participant_, kStateTopic, qos_),
+      statuses_(participant_, kStatusTopic, qos_),
+      hello_out_(participant_, kHelloTopic, helloQos(o)),
+      hellos_(participant_, kHelloTopic, helloQos(o)),
+      book_{helloOf(sc, -1, shape_.digest), "plant", N_, {}, {}},
+      brake_check_(sc),
+      heard_(static_cast<std::size_t>(N_), -1),
+      applied_(static_cast<std::size_t>(N_), 0),
+      pcfg_(TeamConfiguration::initial(N_)),
+      passive_(static_cast<std::size_t>(N_), 0),
+      period_(std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(paced_ ? sc.dt() / o.pace : 0.0))) {
+  statuses_.validateWith(shape_, "plant");
+  hellos_.validateWith(shape_, "plant");
+  for (int i = 0; i < N_; ++i) plant_side_.emplace_back(sc, i);
+  for (const RobotModel& r : sc.team().robots) pdata_.emplace_back(r);
+  hello_out_.write(book_.self);
+  waitForTheTeam();
+}
+
+// every agent is there, on this scenario, before the first instant
+void DdsPlantSide::waitForTheTeam() {
   const auto start = Clock::now();
   auto announced = [&] {
-    for (int i = 0; i < N; ++i)
-      if (!book.matching.count(i)) return false;
+    for (int i = 0; i < N_; ++i)
+      if (!book_.matching.count(i)) return false;
     return true;
   };
   for (;;) {
-    book.add(hellos.take(), hellos);
-    for (int i = 0; i < N; ++i) book.refuseMismatch(i);
-    if (state_out.matchedReaders() >= N && statuses.matchedWriters() >= N && announced()) break;
+    book_.add(hellos_.take(), hellos_);
+    for (int i = 0; i < N_; ++i) book_.refuseMismatch(i);
+    if (state_out_.matchedReaders() >= N_ && statuses_.matchedWriters() >= N_ && announced())
+      break;
     if (ddsStopRequested()) throw std::runtime_error("plant: stopped before the agents joined");
-    if (secondsSince(start) > o.timeout_s) {
+    if (secondsSince(start) > o_.timeout_s) {
       std::string silent;
-      for (int i = 0; i < N; ++i)
-        if (!book.matching.count(i)) silent += " " + std::to_string(i + 1);
+      for (int i = 0; i < N_; ++i)
+        if (!book_.matching.count(i)) silent.append(" ").append(std::to_string(i + 1));
       throw std::runtime_error(
-          "plant: " + std::to_string(statuses.matchedWriters()) + " of " + std::to_string(N) +
-          " agents joined within " + std::to_string(o.timeout_s) + " s" +
+          "plant: " + std::to_string(statuses_.matchedWriters()) + " of " + std::to_string(N_) +
+          " agents joined within " + std::to_string(o_.timeout_s) + " s" +
           (silent.empty() ? "" : "; not announced on this scenario:" + silent));
     }
-    hellos.waitForData(0.01);
+    hellos_.waitForData(0.01);
   }
+}
+
+RunResult DdsPlantSide::initialResult() const {
   RunResult init;
   init.controller = "decentralized";
-  init.solver = o.solver;
-  init.agents.resize(static_cast<std::size_t>(N));
-  for (int i = 0; i < N; ++i)
+  init.solver = o_.solver;
+  init.agents.resize(static_cast<std::size_t>(N_));
+  for (int i = 0; i < N_; ++i)
     init.agents[static_cast<std::size_t>(i)].role = i == 0 ? "leader" : "follower";
   init.transport.transport = "dds";
-  init.transport.mode = o.lockstep ? "lockstep" : paced ? "paced" : "real-time";
-  init.transport.pace = o.pace;
-  init.transport.stall = o.stall;
-  init.transport.domain = o.dds.domain;
-  init.transport.scenario_digest = shape.digest;
-  init.transport.rejected_by["plant"] = 0;
+  init.transport.mode = o_.lockstep ? "lockstep" : paced_ ? "paced" : "real-time";
+  init.transport.pace = o_.pace;
+  init.transport.stall = o_.stall;
+  init.transport.domain = o_.dds.domain;
+  init.transport.scenario_digest = shape_.digest;
   // summary.json's keys: "plant", "agent_1", ...
-  const auto processKey = [](int i) { return "agent_" + std::to_string(i + 1); };
-  for (int i = 0; i < N; ++i) init.transport.rejected_by[processKey(i)] = 0;
-  // what the agents report they dropped
-  auto tally = [&](const AgentStatus& a, TransportStats& ts) {
-    long n = 0;
-    for (std::size_t k = 0; k < a.rejected.size() && k < ts.rejected.size(); ++k) {
-      ts.rejected[k] += a.rejected[k];
-      n += a.rejected[k];
-    }
-    ts.rejected_by[processKey(a.sender)] += n;
-  };
-  // what the plant applies for an instant without an input from an agent: its kept plan, then
-  // the robot's own brake
-  std::vector<PlantFallback> plant_side;
-  BrakeCheck brake_check(sc);  // whether the kept plans can be braked from (applyPlantFallbacks)
-  for (int i = 0; i < N; ++i) plant_side.emplace_back(sc, i);
-  std::set<int> lost;  // agents without an input at the last instant
-  // paced: the instant of each agent's newest input (applied or late): a sign of life
-  std::vector<int> heard(static_cast<std::size_t>(N), -1);
-  // whose input each robot had over the last interval (MeasuredState::applied)
-  std::vector<int> applied(static_cast<std::size_t>(N), 0);
-  bool stopped = false;
-  // failover (docs/transport.md, "Failover"): the plant's configuration, the highest epoch any
-  // status carried; the passive robots it makes (at the sampling instant the epoch arrives)
-  TeamConfiguration pcfg = TeamConfiguration::initial(N);
-  std::vector<char> passive(static_cast<std::size_t>(N), 0);
-  std::vector<RobotData> pdata;
-  for (const RobotModel& r : sc.team().robots) pdata.emplace_back(r);
-  std::map<int, int> noticed;  // live agents without input and not alive: since which instant
-  bool rejoin_waited = false;  // lock-step: the instant of --rejoin-at came
-  auto adoptTag = [&](const ConfigurationTag& tag, double t, RunResult& res) {
-    if (!o.failover || tag.epoch <= pcfg.epoch) return;
-    TeamConfiguration next;
-    try {
-      next = configurationOf(tag, N);
-    } catch (const std::invalid_argument&) {
-      return;  // (validated on receipt)
-    }
-    TransportStats& ts = res.transport;
-    bool dropped = false, rejoined = false;
-    for (int i = 0; i < N; ++i) {
-      dropped = dropped || (next.isPassive(i) && !pcfg.isPassive(i));
-      rejoined = rejoined || (!next.isPassive(i) && pcfg.isPassive(i));
-    }
-    if (dropped) {
-      ++ts.failovers;
-      ts.failover_times_s.push_back(t);
-    }
-    if (rejoined) {
-      ++ts.rejoins;
-      ts.rejoin_times_s.push_back(t);
-    }
-    pcfg = std::move(next);
-    for (int i = 0; i < N; ++i) passive[static_cast<std::size_t>(i)] = pcfg.isPassive(i) ? 1 : 0;
-    for (auto it = noticed.begin(); it != noticed.end();)
-      it = pcfg.isLive(it->first) ? std::next(it) : noticed.erase(it);
-    ts.epoch = pcfg.epoch;
-    ts.configurations.emplace_back(t, pcfg.describe());
-    std::cerr << "plant: t = " << t << " s: team configuration " << pcfg.describe() << "\n"
-              << std::flush;
-  };
-  Clock::time_point pace0{};  // paced: the wall-clock deadline of instant 0
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(paced ? sc.dt() / o.pace : 0.0));
-  auto controller = [&](int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
-                        RunResult& res) {
-    MeasuredState s;
-    s.sample = j;
-    s.stamp = t;
-    s.x = x;
-    s.scenario_digest = shape.digest;
-    s.u.resize(static_cast<Eigen::Index>(N) * m);
-    for (int i = 0; i < N; ++i)
-      s.u.segment(static_cast<Eigen::Index>(i) * m, m) = u[static_cast<std::size_t>(i)];
-    s.applied = applied;
-    state_out.write(s);
-    book.add(hellos.take(), hellos);  // late announcements of another scenario: counted
-    std::map<int, AgentStatus> got;
-    if (o.failover && j == 0) res.transport.configurations.emplace_back(0.0, pcfg.describe());
-    // lock-step: at the first instant of --rejoin-at the passive agents' inputs are waited for
-    const bool rejoin_now =
-        o.lockstep && o.rejoin_at_s >= 0.0 && !rejoin_waited && t >= o.rejoin_at_s - 1e-9;
-    if (rejoin_now) rejoin_waited = true;
-    const auto t0 = Clock::now();
-    if (paced && j > 0 && t0 - (pace0 + (j - 1) * period) > period / 2) {
-      // the plant itself overran its period (its integration, measurements and stops did not
-      // fit): the schedule slips, so that the agents still get the period to answer in
-      ++res.transport.plant_overruns;
-      pace0 += t0 - (pace0 + (j - 1) * period);
-    }
-    const Clock::time_point deadline = pace0 + j * period;  // paced, j > 0
-    for (;;) {
-      for (AgentStatus& a : statuses.take()) {
-        tally(a, res.transport);
-        const auto ua = static_cast<std::size_t>(a.sender);
-        heard[ua] = std::max(heard[ua], a.sample);
-        adoptTag(a.configuration, t, res);
-        if (a.sample == j) {
-          got[a.sender] = std::move(a);
-        } else if (a.sample < j) {
-          // after its deadline: not applied, but its plan is newer than the kept one
-          ++res.transport.late_inputs;
-          countStatus(a, res.transport);
-          plant_side[ua].keep(a.sample, std::move(a.u_plan));
-        }
+  init.transport.rejected_by["plant"] = 0;
+  for (int i = 0; i < N_; ++i) init.transport.rejected_by[processKey(i)] = 0;
+  return init;
+}
+
+void DdsPlantSide::tally(const AgentStatus& a, TransportStats& ts) {
+  long n = 0;
+  for (std::size_t k = 0; k < a.rejected.size() && k < ts.rejected.size(); ++k) {
+    ts.rejected[k] += a.rejected[k];
+    n += a.rejected[k];
+  }
+  ts.rejected_by[processKey(a.sender)] += n;
+}
+
+void DdsPlantSide::adoptTag(const ConfigurationTag& tag, double t, RunResult& res) {
+  if (!o_.failover || tag.epoch <= pcfg_.epoch) return;
+  TeamConfiguration next;
+  try {
+    next = configurationOf(tag, N_);
+  } catch (const std::invalid_argument&) {
+    return;  // (validated on receipt)
+  }
+  TransportStats& ts = res.transport;
+  bool dropped = false, rejoined = false;
+  for (int i = 0; i < N_; ++i) {
+    dropped = dropped || (next.isPassive(i) && !pcfg_.isPassive(i));
+    rejoined = rejoined || (!next.isPassive(i) && pcfg_.isPassive(i));
+  }
+  if (dropped) {
+    ++ts.failovers;
+    ts.failover_times_s.push_back(t);
+  }
+  if (rejoined) {
+    ++ts.rejoins;
+    ts.rejoin_times_s.push_back(t);
+  }
+  pcfg_ = std::move(next);
+  for (int i = 0; i < N_; ++i) passive_[static_cast<std::size_t>(i)] = pcfg_.isPassive(i) ? 1 : 0;
+  for (auto it = noticed_.begin(); it != noticed_.end();)
+    it = pcfg_.isLive(it->first) ? std::next(it) : noticed_.erase(it);
+  ts.epoch = pcfg_.epoch;
+  ts.configurations.emplace_back(t, pcfg_.describe());
+  std::cerr << "plant: t = " << t << " s: team configuration " << pcfg_.describe() << "\n"
+            << std::flush;
+}
+
+void DdsPlantSide::publishState(int j, double t, const Eigen::VectorXd& x,
+                                const std::vector<VecT<double>>& u) {
+  MeasuredState s;
+  s.sample = j;
+  s.stamp = t;
+  s.x = x;
+  s.scenario_digest = shape_.digest;
+  s.u.resize(static_cast<Eigen::Index>(N_) * m_);
+  for (int i = 0; i < N_; ++i)
+    s.u.segment(static_cast<Eigen::Index>(i) * m_, m_) = u[static_cast<std::size_t>(i)];
+  s.applied = applied_;
+  state_out_.write(s);
+}
+
+std::map<int, AgentStatus> DdsPlantSide::collectInputs(int j, double t, RunResult& res) {
+  std::map<int, AgentStatus> got;
+  // lock-step: at the first instant of --rejoin-at the passive agents' inputs are waited for
+  const bool rejoin_now =
+      o_.lockstep && o_.rejoin_at_s >= 0.0 && !rejoin_waited_ && t >= o_.rejoin_at_s - 1e-9;
+  if (rejoin_now) rejoin_waited_ = true;
+  const auto t0 = Clock::now();
+  if (paced_ && j > 0 && t0 - (pace0_ + (j - 1) * period_) > period_ / 2) {
+    // the plant itself overran its period (its integration, measurements and stops did not
+    // fit): the schedule slips, so that the agents still get the period to answer in
+    ++res.transport.plant_overruns;
+    pace0_ += t0 - (pace0_ + (j - 1) * period_);
+  }
+  const Clock::time_point deadline = pace0_ + j * period_;  // paced, j > 0
+  for (;;) {
+    for (AgentStatus& a : statuses_.take()) {
+      tally(a, res.transport);
+      const auto ua = static_cast<std::size_t>(a.sender);
+      heard_[ua] = std::max(heard_[ua], a.sample);
+      adoptTag(a.configuration, t, res);
+      if (a.sample == j) {
+        got[a.sender] = std::move(a);
+      } else if (a.sample < j) {
+        // after its deadline: not applied, but its plan is newer than the kept one
+        ++res.transport.late_inputs;
+        countStatus(a, res.transport);
+        plant_side_[ua].keep(a.sample, std::move(a.u_plan));
       }
-      if (static_cast<int>(got.size()) == N) break;
-      if (ddsStopRequested()) {
-        stopped = true;
+    }
+    if (static_cast<int>(got.size()) == N_) break;
+    if (ddsStopRequested()) {
+      stopped_ = true;
+      break;
+    }
+    const double waited = secondsSince(t0);
+    if (o_.failover && (o_.lockstep || j == 0)) {
+      // failover: every live agent of the plant's configuration, or its death (liveliness);
+      // a passive one only when it rejoins (lock-step, at --rejoin-at)
+      const std::set<int> dead = statuses_.notAliveSenders();
+      bool all = true;
+      for (int i = 0; i < N_; ++i)
+        if (!got.count(i) && (pcfg_.isPassive(i) ? rejoin_now : !dead.count(i))) all = false;
+      if (all) break;
+    }
+    if (o_.lockstep || j == 0) {  // the first instant: the agents' first solves take longer
+      if (waited > o_.timeout_s) {
+        stopped_ = true;  // lock-step cannot go on without an agent
         break;
       }
-      const double waited = secondsSince(t0);
-      if (o.failover && (o.lockstep || j == 0)) {
-        // failover: every live agent of the plant's configuration, or its death (liveliness);
-        // a passive one only when it rejoins (lock-step, at --rejoin-at)
-        const std::set<int> dead = statuses.notAliveSenders();
-        bool all = true;
-        for (int i = 0; i < N; ++i)
-          if (!got.count(i) && (pcfg.isPassive(i) ? rejoin_now : !dead.count(i))) all = false;
-        if (all) break;
-      }
-      if (o.lockstep || j == 0) {  // the first instant: the agents' first solves take longer
-        if (waited > o.timeout_s) {
-          stopped = true;  // lock-step cannot go on without an agent
-          break;
-        }
-      } else if (paced) {
-        if (Clock::now() >= deadline) break;  // what arrived by the deadline
-      } else {
-        // wait for the live agents only: a dead one is known through its lost liveliness, and a
-        // stalled one sends nothing in the stall (its input is late by more than the period)
-        const std::set<int> dead = statuses.notAliveSenders();
-        bool all_live = true;
-        for (int i = 0; i < N; ++i)
-          if (!got.count(i) && !dead.count(i) && !o.stall.covers(i, t) && !pcfg.isPassive(i))
-            all_live = false;
-        if (all_live || waited > o.input_timeout_s) break;
-      }
-      if (paced && j > 0)
-        statuses.waitForData(
-            std::clamp(std::chrono::duration<double>(deadline - Clock::now()).count(), 0.0, kPoll));
-      else
-        statuses.waitForData(kPoll);
+    } else if (paced_) {
+      if (Clock::now() >= deadline) break;  // what arrived by the deadline
+    } else {
+      // wait for the live agents only: a dead one is known through its lost liveliness, and a
+      // stalled one sends nothing in the stall (its input is late by more than the period)
+      const std::set<int> dead = statuses_.notAliveSenders();
+      bool all_live = true;
+      for (int i = 0; i < N_; ++i)
+        if (!got.count(i) && !dead.count(i) && !o_.stall.covers(i, t) && !pcfg_.isPassive(i))
+          all_live = false;
+      if (all_live || waited > o_.input_timeout_s) break;
     }
-    if (paced) {
-      if (j == 0) pace0 = Clock::now();
-      // simulated time does not run ahead of the pace: the instant lasts until its deadline
-      std::this_thread::sleep_until(j == 0 ? pace0 : deadline);
+    if (paced_ && j > 0)
+      statuses_.waitForData(
+          std::clamp(std::chrono::duration<double>(deadline - Clock::now()).count(), 0.0, kPoll));
+    else
+      statuses_.waitForData(kPoll);
+  }
+  if (paced_) {
+    if (j == 0) pace0_ = Clock::now();
+    // simulated time does not run ahead of the pace: the instant lasts until its deadline
+    std::this_thread::sleep_until(j == 0 ? pace0_ : deadline);
+  }
+  return got;
+}
+
+void DdsPlantSide::checkCarry(int j, double t, const Eigen::VectorXd& x,
+                              const std::map<int, AgentStatus>& got, RunResult& res) {
+  if (!o_.failover || res.transport.safe_stop) return;
+  // a death the agents fail over from at the next instant: when the rest cannot carry the
+  // dead agent's robot (canCarry, the same test every agent makes on the same state), the
+  // team comes to a safe stop instead
+  const std::set<int> dead = statuses_.notAliveSenders();
+  for (const int i : pcfg_.live)
+    if (!got.count(i) && dead.count(i) && !noticed_.count(i)) noticed_[i] = j;
+  for (const auto& [i, since] : noticed_) {
+    std::string why;
+    if (since < j && !canCarry(*task_, pcfg_.without(i), x, o_.carry_margin, &why)) {
+      res.transport.safe_stop = true;
+      res.transport.safe_stop_time_s = t;
+      res.transport.safe_stop_reason = why;
+      std::cerr << "plant: t = " << t << " s: safe stop: the live agents cannot carry agent "
+                << i + 1 << "'s robot: " << why << "\n"
+                << std::flush;
+      break;
     }
-    bool hold = false;
-    lost.clear();
-    if (o.failover && !res.transport.safe_stop) {
-      // a death the agents fail over from at the next instant: when the rest cannot carry the
-      // dead agent's robot (canCarry, the same test every agent makes on the same state), the
-      // team comes to a safe stop instead
-      const std::set<int> dead = statuses.notAliveSenders();
-      for (const int i : pcfg.live)
-        if (!got.count(i) && dead.count(i) && !noticed.count(i)) noticed[i] = j;
-      for (const auto& [i, since] : noticed) {
-        std::string why;
-        if (since < j && !canCarry(*task, pcfg.without(i), x, o.carry_margin, &why)) {
-          res.transport.safe_stop = true;
-          res.transport.safe_stop_time_s = t;
-          res.transport.safe_stop_reason = why;
-          std::cerr << "plant: t = " << t << " s: safe stop: the live agents cannot carry agent "
-                    << i + 1 << "'s robot: " << why << "\n"
-                    << std::flush;
-          break;
-        }
-      }
+  }
+}
+
+void DdsPlantSide::applyInputs(int j, double t, const Eigen::VectorXd& x,
+                               const std::map<int, AgentStatus>& got,
+                               std::vector<VecT<double>>& u, RunResult& res) {
+  bool hold = false;
+  lost_.clear();
+  // no input from agent i by the deadline: its kept plan, then its robot's own stop, decided
+  // for the team (applyPlantFallbacks); a passive robot has no agent and is not missing
+  std::vector<char> missing(static_cast<std::size_t>(N_), 0);
+  for (int i = 0; i < N_; ++i)
+    missing[static_cast<std::size_t>(i)] = got.count(i) || pcfg_.isPassive(i) ? 0 : 1;
+  // the plans that arrived in time are part of the team's motion that brake_check predicts
+  for (const auto& [i, a] : got) plant_side_[static_cast<std::size_t>(i)].keep(j, a.u_plan);
+  std::vector<PlantFallback::Kind> kinds(static_cast<std::size_t>(N_),
+                                         PlantFallback::Kind::kPlanKeeper);
+  if (applyPlantFallbacks(j, x, missing, plant_side_, u, kinds, &brake_check_, passive_))
+    ++res.transport.kept_plans_refused;
+  for (int i = 0; i < N_; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (pcfg_.isPassive(i)) {
+      // a dead agent's robot, carried by the live agents: its drives' torque (logged as its
+      // wrench equivalent)
+      u[ui] = passiveWrench(sc_, pdata_[ui], i, x);
+      applied_[ui] = 4;
+      ++res.transport.passive_instants;
+      res.agents[ui].append(plantRecord(InputSource::kPassive));
+      continue;
     }
-    // no input from agent i by the deadline: its kept plan, then its robot's own stop, decided
-    // for the team (applyPlantFallbacks); a passive robot has no agent and is not missing
-    std::vector<char> missing(static_cast<std::size_t>(N), 0);
-    for (int i = 0; i < N; ++i)
-      missing[static_cast<std::size_t>(i)] = got.count(i) || pcfg.isPassive(i) ? 0 : 1;
-    // the plans that arrived in time are part of the team's motion that brake_check predicts
-    for (const auto& [i, a] : got) plant_side[static_cast<std::size_t>(i)].keep(j, a.u_plan);
-    std::vector<PlantFallback::Kind> kinds(static_cast<std::size_t>(N),
-                                           PlantFallback::Kind::kPlanKeeper);
-    if (applyPlantFallbacks(j, x, missing, plant_side, u, kinds, &brake_check, passive))
-      ++res.transport.kept_plans_refused;
-    for (int i = 0; i < N; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      if (pcfg.isPassive(i)) {
-        // a dead agent's robot, carried by the live agents: its drives' torque (logged as its
-        // wrench equivalent)
-        u[ui] = passiveWrench(sc, pdata[ui], i, x);
-        applied[ui] = 4;
-        ++res.transport.passive_instants;
-        res.agents[ui].append(plantRecord(InputSource::kPassive));
-        continue;
-      }
-      const auto it = got.find(i);
-      if (it != got.end()) {
-        recordStatus(it->second, res.agents[ui], res.transport);
-        u[ui] = it->second.u;
-        applied[ui] = 0;
-        // (its plan is kept: above, before the fallbacks)
-        hold = hold || res.agents[ui].source.back() == InputSource::kHold;
-        continue;
-      }
-      ++res.transport.input_deadlines_missed;
-      if (o.stall.covers(i, t)) ++res.transport.stalled_instants;
-      // paced, a missed deadline is not a lost agent unless it stays silent for a horizon
-      if (!paced || j - heard[ui] > sc.settingsOf(i).horizon) lost.insert(i);
-      hold = true;
-      const PlantFallback::Kind k = kinds[ui];
-      res.agents[ui].append(plantRecord(inputSourceOf(k)));
-      countPlantInput(k, res.transport);
-      applied[ui] = k == PlantFallback::Kind::kPlanKeeper ? 1
-                    : k == PlantFallback::Kind::kStop     ? 2
-                                                          : 3;
+    const auto it = got.find(i);
+    if (it != got.end()) {
+      recordStatus(it->second, res.agents[ui], res.transport);
+      u[ui] = it->second.u;
+      applied_[ui] = 0;
+      // (its plan is kept: above, before the fallbacks)
+      hold = hold || res.agents[ui].source.back() == InputSource::kHold;
+      continue;
     }
-    if (hold) ++res.transport.team_hold_samples;
-    if (stopped && !res.plant_failed) {
-      res.plant_failed = true;
-      res.plant_error = ddsStopRequested() ? "stopped (signal)"
-                                           : "lock-step: no input of instant " + std::to_string(j) +
-                                                 " within " + std::to_string(o.timeout_s) + " s";
-    }
-  };
-  RunResult r = simulateClosedLoop(sc, loop, controller, std::move(init), &passive);
-  r.transport.liveliness_lost = statuses.livelinessLost();
-  r.transport.deadlines_missed = statuses.deadlinesMissed();
-  for (int i : lost) r.transport.lost_agents.push_back(i + 1);
+    ++res.transport.input_deadlines_missed;
+    if (o_.stall.covers(i, t)) ++res.transport.stalled_instants;
+    // paced, a missed deadline is not a lost agent unless it stays silent for a horizon
+    if (!paced_ || j - heard_[ui] > sc_.settingsOf(i).horizon) lost_.insert(i);
+    hold = true;
+    const PlantFallback::Kind k = kinds[ui];
+    res.agents[ui].append(plantRecord(inputSourceOf(k)));
+    countPlantInput(k, res.transport);
+    applied_[ui] = k == PlantFallback::Kind::kPlanKeeper ? 1
+                   : k == PlantFallback::Kind::kStop     ? 2
+                                                         : 3;
+  }
+  if (hold) ++res.transport.team_hold_samples;
+}
+
+void DdsPlantSide::computeInputs(int j, double t, const Eigen::VectorXd& x,
+                                 std::vector<VecT<double>>& u, RunResult& res) {
+  publishState(j, t, x, u);
+  book_.add(hellos_.take(), hellos_);  // late announcements of another scenario: counted
+  if (o_.failover && j == 0) res.transport.configurations.emplace_back(0.0, pcfg_.describe());
+  const std::map<int, AgentStatus> got = collectInputs(j, t, res);
+  checkCarry(j, t, x, got, res);
+  applyInputs(j, t, x, got, u, res);
+  if (stopped_ && !res.plant_failed) {
+    res.plant_failed = true;
+    res.plant_error = ddsStopRequested() ? "stopped (signal)"
+                                         : "lock-step: no input of instant " + std::to_string(j) +
+                                               " within " + std::to_string(o_.timeout_s) + " s";
+  }
+}
+
+void DdsPlantSide::finish(RunResult& r) {
+  r.transport.liveliness_lost = statuses_.livelinessLost();
+  r.transport.deadlines_missed = statuses_.deadlinesMissed();
+  for (int i : lost_) r.transport.lost_agents.push_back(i + 1);
   // the run is over: the agents exit, then the plant (its writer keeps the message until read)
   MeasuredState done;
   done.sample = r.steps;
   done.stamp = r.sim_time_s;
   done.done = true;
-  done.scenario_digest = shape.digest;
-  state_out.write(done);
+  done.scenario_digest = shape_.digest;
+  state_out_.write(done);
   const auto end0 = Clock::now();
   // (a dead agent's writer stays matched until its participant's lease ends: not waited for)
-  while (statuses.matchedWriters() > static_cast<int>(statuses.notAliveSenders().size()) &&
+  while (statuses_.matchedWriters() > static_cast<int>(statuses_.notAliveSenders().size()) &&
          secondsSince(end0) < 5.0) {
-    statuses.waitForData(0.01);
-    for (const AgentStatus& a : statuses.take()) tally(a, r.transport);
+    statuses_.waitForData(0.01);
+    for (const AgentStatus& a : statuses_.take()) tally(a, r.transport);
   }
-  book.add(hellos.take(), hellos);
+  book_.add(hellos_.take(), hellos_);
   // what the plant itself dropped
-  add(r.transport.rejected, statuses.rejected());
-  add(r.transport.rejected, hellos.rejected());
-  r.transport.rejected_by["plant"] = total(statuses.rejected()) + total(hellos.rejected());
+  add(r.transport.rejected, statuses_.rejected());
+  add(r.transport.rejected, hellos_.rejected());
+  r.transport.rejected_by["plant"] = total(statuses_.rejected()) + total(hellos_.rejected());
   RejectCounts own{};
-  add(own, statuses.rejected());
-  add(own, hellos.rejected());
+  add(own, statuses_.rejected());
+  add(own, hellos_.rejected());
   logRejected("plant", own);
+}
+
+}  // namespace
+
+RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedLoopOptions& loop) {
+  o.validate();
+  o.stall.validate(sc.team().agents());
+  DdsPlantSide plant(sc, o);
+  RunResult r = simulateClosedLoop(sc, loop, plant);
+  plant.finish(r);
   return r;
 }
 
