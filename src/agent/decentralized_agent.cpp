@@ -109,55 +109,46 @@ void DecentralizedAgent::setInput(const VecT<double>& u) {
   u_model_ = u_ + w_hat_;
 }
 
-AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::VectorXd& x,
-                                         const PredictionOf& prediction_of,
-                                         const Prediction* leader_plan,
-                                         const VecT<double>* hold_pose) {
-  const TeamTask& task = *task_;
-  const TeamModel& team = task.team();
+void DecentralizedAgent::measureTeam(const Eigen::VectorXd& x) {
+  const TeamModel& team = task_->team();
   const int N = team.agents();
-  const int H = task.settingsOf(0).horizon;
-  const int i = id_;
-  const auto ui = static_cast<std::size_t>(i);
-  const bool leader = isLeader();
-  const int priority = cfg_.priorityOf(i);
-  if (priority < 0)
-    throw std::logic_error("agent " + std::to_string(i + 1) + " stepped while not live (" +
-                           cfg_.describe() + ")");
-  if (!cfg_.passive.empty()) updateLoad(x);
-  std::vector<VecJ<double>> q(static_cast<std::size_t>(N));
+  q_.resize(static_cast<std::size_t>(N));
+  volumes_.resize(static_cast<std::size_t>(N));
   for (int l = 0; l < N; ++l)
-    q[static_cast<std::size_t>(l)] =
+    q_[static_cast<std::size_t>(l)] =
         x.segment(team.stateOffset(l), team.robots[static_cast<std::size_t>(l)].nq());
-  std::vector<std::vector<WorldEllipsoid<double>>> current(static_cast<std::size_t>(N));
   for (int l = 0; l < N; ++l)
-    current[static_cast<std::size_t>(l)] =
+    volumes_[static_cast<std::size_t>(l)] =
         volumesAt(team.robots[static_cast<std::size_t>(l)], rdata_[static_cast<std::size_t>(l)],
-                  q[static_cast<std::size_t>(l)]);
-  AgentOcpInput& in = ctrl_->ocp().input();
-  const int n = team.robots[ui].nq();
-  in.x0 = x.segment(team.stateOffset(i), 2 * n);
-  in.u_prev = u_;
-  const double dgain = task.controller().disturbance_gain;
-  if (dgain > 0.0) {
-    if (has_last_) {
-      // one-step prediction error of the agent's own model, least squares in w
-      const VecX<double> x_pred = ctrl_->ocp().integrate(x_last_, u_model_);
-      ctrl_->ocp().stageJacobians(x_last_, u_model_, A_stage_, B_stage_);
-      const Eigen::VectorXd dx = Eigen::VectorXd(in.x0 - x_pred);
-      const Eigen::MatrixXd BtB = B_stage_.transpose() * B_stage_;
-      const Eigen::VectorXd dw =
-          (BtB + 1e-12 * BtB.trace() * Eigen::MatrixXd::Identity(BtB.rows(), BtB.cols()))
-              .ldlt()
-              .solve(B_stage_.transpose() * dx);
-      w_hat_ += dgain * dw;
-    }
-    x_last_ = in.x0;
-    has_last_ = true;
-    in.u_prev = u_model_;  // the OCP plans model inputs
+                  q_[static_cast<std::size_t>(l)]);
+}
+
+void DecentralizedAgent::estimateDisturbance(AgentOcpInput& in) {
+  const double dgain = task_->controller().disturbance_gain;
+  if (has_last_) {
+    // one-step prediction error of the agent's own model, least squares in w
+    const VecX<double> x_pred = ctrl_->ocp().integrate(x_last_, u_model_);
+    ctrl_->ocp().stageJacobians(x_last_, u_model_, A_stage_, B_stage_);
+    const Eigen::VectorXd dx = Eigen::VectorXd(in.x0 - x_pred);
+    const Eigen::MatrixXd BtB = B_stage_.transpose() * B_stage_;
+    const Eigen::VectorXd dw =
+        (BtB + 1e-12 * BtB.trace() * Eigen::MatrixXd::Identity(BtB.rows(), BtB.cols()))
+            .ldlt()
+            .solve(B_stage_.transpose() * dx);
+    w_hat_ += dgain * dw;
   }
-  in.x_des = hold_pose != nullptr && leader ? *hold_pose : task.x_des();
-  in.obstacles = task.obstacles();
+  x_last_ = in.x0;
+  has_last_ = true;
+  in.u_prev = u_model_;  // the OCP plans model inputs
+}
+
+void DecentralizedAgent::setOthersVolumes(AgentOcpInput& in, int j,
+                                          const PredictionOf& prediction_of) {
+  const TeamModel& team = task_->team();
+  const int N = team.agents();
+  const int H = task_->settingsOf(0).horizon;
+  const int i = id_;
+  const int priority = cfg_.priorityOf(i);
   in.others.assign(static_cast<std::size_t>(H + 1), {});
   for (int k = 0; k <= H; ++k) {
     for (int l = 0; l < N; ++l) {
@@ -169,21 +160,27 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
         const Prediction* p = prediction_of(l);
         const auto vk =
             volumesAt(team.robots[ul], rdata_[ul],
-                      p ? p->q_hat[shiftedNode(k, p->sample, j, p->q_hat.size())] : q[ul]);
+                      p ? p->q_hat[shiftedNode(k, p->sample, j, p->q_hat.size())] : q_[ul]);
         others_k.insert(others_k.end(), vk.begin(), vk.end());
       } else {  // lower priority or passive: its current state
-        others_k.insert(others_k.end(), current[ul].begin(), current[ul].end());
+        others_k.insert(others_k.end(), volumes_[ul].begin(), volumes_[ul].end());
       }
     }
   }
+}
+
+void DecentralizedAgent::setCarriedRows(AgentOcpInput& in, const Eigen::VectorXd& x) {
+  const TeamTask& task = *task_;
+  const TeamModel& team = task.team();
+  const auto ui = static_cast<std::size_t>(id_);
   const AgentOcpSettings& settings = ctrl_->ocp().settings();
-  if (leader && !settings.follower_arm_speed_limits.empty() && settings.follower_models.empty()) {
+  if (!settings.follower_arm_speed_limits.empty() && settings.follower_models.empty()) {
     in.follower_rate_maps.clear();
     for (const int l : conf_.carried) {  // live followers by priority, then passive robots
       const auto ul = static_cast<std::size_t>(l);
       const RobotModel& rl = team.robots[ul];
       RobotData& dl = rdata_[ul];
-      forwardKinematics(rl, dl, q[ul]);
+      forwardKinematics(rl, dl, q_[ul]);
       computeJacobian(rl, dl);
       GraspKinematicsTpl<double> gk;
       computeGraspKinematics(rl, team.object, team.grasps[ul], dl, VecJ<double>::Zero(rl.nq()), gk);
@@ -195,12 +192,12 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
       in.follower_rate_maps.push_back(A);
     }
   }
-  if (leader && !settings.follower_models.empty()) {
+  if (!settings.follower_models.empty()) {
     // exact follower rows: the carried robots' measured configurations seed the OCP's inverse
     // kinematics at the nodes
     in.follower_q.clear();
-    for (const int l : conf_.carried) in.follower_q.push_back(q[static_cast<std::size_t>(l)]);
-  } else if (leader && !settings.follower_q_lower.empty()) {
+    for (const int l : conf_.carried) in.follower_q.push_back(q_[static_cast<std::size_t>(l)]);
+  } else if (!settings.follower_q_lower.empty()) {
     // followers' joint positions implied by the object pose, first order about t_j
     in.follower_q.clear();
     in.follower_pose_maps.clear();
@@ -212,47 +209,82 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
       objectStateDerivatives(task.agents()[ul], *pose_ad_[ul],
                              VecX<double>(x.segment(team.stateOffset(l), 2 * nl)), xo, vo, dx, dv);
       const Eigen::MatrixXd Jq = dx.leftCols(nl);
-      in.follower_q.push_back(q[ul]);
+      in.follower_q.push_back(q_[ul]);
       in.follower_pose_maps.push_back(Jq.completeOrthogonalDecomposition().pseudoInverse());
     }
     RobotData& r0 = rdata_[ui];
-    forwardKinematics(team.robots[ui], r0, q[ui]);
+    forwardKinematics(team.robots[ui], r0, q_[ui]);
     in.x_O0 =
         objectCoordinates<double>(team.object, Vec3<double>(r0.p_E + r0.R_E * team.grasps[ui].p_EO),
                                   Mat3<double>(r0.R_E * team.grasps[ui].R_EO));
   }
-  if (leader && settings.num_attached_volumes > 0) {
+  if (settings.num_attached_volumes > 0) {
     // followers' (and passive robots') current volumes in the object frame of the leader's
     // kinematics
     RobotData& r0 = rdata_[ui];
-    forwardKinematics(team.robots[ui], r0, q[ui]);
+    forwardKinematics(team.robots[ui], r0, q_[ui]);
     const Eigen::Vector3d p_O = r0.p_E + r0.R_E * team.grasps[ui].p_EO;
     const Eigen::Matrix3d R_O = r0.R_E * team.grasps[ui].R_EO;
     in.attached.clear();
     for (const int l : conf_.carried)
-      for (const WorldEllipsoid<double>& v : current[static_cast<std::size_t>(l)]) {
+      for (const WorldEllipsoid<double>& v : volumes_[static_cast<std::size_t>(l)]) {
         WorldEllipsoid<double> a;
         a.c = R_O.transpose() * (v.c - p_O);
         a.Sigma = R_O.transpose() * v.Sigma * R_O;
         in.attached.push_back(a);
       }
   }
-  if (!leader && hold_pose != nullptr) {
+}
+
+void DecentralizedAgent::setReference(AgentOcpInput& in, int j, const Prediction* leader_plan,
+                                      const VecT<double>* hold_pose) const {
+  const int H = task_->settingsOf(0).horizon;
+  if (hold_pose != nullptr) {
     in.ref_x_O.assign(static_cast<std::size_t>(H + 1), *hold_pose);
-    in.ref_v_O.assign(static_cast<std::size_t>(H + 1), VecT<double>::Zero(team.m()));
-  } else if (!leader) {
-    if (leader_plan == nullptr)
-      throw std::invalid_argument("agent " + std::to_string(i + 1) +
-                                  ": a follower needs the leader's plan");
-    in.ref_x_O = shiftedTrajectory(leader_plan->x_O, leader_plan->sample, j);
-    in.ref_v_O = shiftedTrajectory(leader_plan->v_O, leader_plan->sample, j);
+    in.ref_v_O.assign(static_cast<std::size_t>(H + 1), VecT<double>::Zero(task_->team().m()));
+    return;
   }
+  if (leader_plan == nullptr)
+    throw std::invalid_argument("agent " + std::to_string(id_ + 1) +
+                                ": a follower needs the leader's plan");
+  in.ref_x_O = shiftedTrajectory(leader_plan->x_O, leader_plan->sample, j);
+  in.ref_v_O = shiftedTrajectory(leader_plan->v_O, leader_plan->sample, j);
+}
+
+AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::VectorXd& x,
+                                         const PredictionOf& prediction_of,
+                                         const Prediction* leader_plan,
+                                         const VecT<double>* hold_pose) {
+  const TeamTask& task = *task_;
+  const TeamModel& team = task.team();
+  const int i = id_;
+  const auto ui = static_cast<std::size_t>(i);
+  const bool leader = isLeader();
+  if (cfg_.priorityOf(i) < 0)
+    throw std::logic_error("agent " + std::to_string(i + 1) + " stepped while not live (" +
+                           cfg_.describe() + ")");
+  if (!cfg_.passive.empty()) updateLoad(x);
+  measureTeam(x);
+  AgentOcpInput& in = ctrl_->ocp().input();
+  const int n = team.robots[ui].nq();
+  in.x0 = x.segment(team.stateOffset(i), 2 * n);
+  in.u_prev = u_;
+  const double dgain = task.controller().disturbance_gain;
+  if (dgain > 0.0) estimateDisturbance(in);
+  in.x_des = hold_pose != nullptr && leader ? *hold_pose : task.x_des();
+  in.obstacles = task.obstacles();
+  setOthersVolumes(in, j, prediction_of);
+  if (leader)
+    setCarriedRows(in, x);
+  else
+    setReference(in, j, leader_plan, hold_pose);
   const VecT<double> u_applied = u_;  // the input applied over the last interval
   const AgentStepResult r = ctrl_->step();
   u_ = r.u;
   if (dgain > 0.0) {
     // the compensated input u - w stays in the set U_i: its rate from the input applied last
     // (the OCP bounds the model input's rate, and w changes between samples), then its box
+    const AgentOcpSettings& settings = ctrl_->ocp().settings();
     u_ = withinInputSet(r.u - w_hat_, u_applied, settings.u_max, settings.du_max * settings.dt);
     u_model_ = u_ + w_hat_;
   }

@@ -81,6 +81,20 @@ class DecentralizedAgent {
  private:
   /// The passive load of the configuration at the measured state x into the OCP's model.
   void updateLoad(const Eigen::VectorXd& x);
+  // the steps of step(), in order: each fills its part of the OCP's input
+  /// Every robot's measured configuration q_l and volumes at x (q_, volumes_).
+  void measureTeam(const Eigen::VectorXd& x);
+  /// Offset-free control: w^ from the one-step prediction error of the own model.
+  void estimateDisturbance(AgentOcpInput& in);
+  /// The other agents' volumes at every node: a higher-priority agent's from its transmitted
+  /// prediction (read shifted), a lower-priority or passive one's at its current state.
+  void setOthersVolumes(AgentOcpInput& in, int j, const PredictionOf& prediction_of);
+  /// Leader: its carried robots' rows (first-order rate maps and joint positions, or the exact
+  /// rows' seeds) and their volumes attached to the object.
+  void setCarriedRows(AgentOcpInput& in, const Eigen::VectorXd& x);
+  /// Follower: the reference, the leader's plan shifted to j or the hold pose at rest.
+  void setReference(AgentOcpInput& in, int j, const Prediction* leader_plan,
+                    const VecT<double>* hold_pose) const;
 
   std::shared_ptr<const TeamTask> task_;
   WorkerPool* pool_;
@@ -90,6 +104,8 @@ class DecentralizedAgent {
   std::unique_ptr<TeamData> load_data_;  ///< passiveLoad's workspace (made at a failover)
   std::unique_ptr<AgentController> ctrl_;
   std::vector<RobotData> rdata_;  ///< every robot's kinematics workspace
+  std::vector<VecJ<double>> q_;   ///< every robot's measured configuration at this step
+  std::vector<std::vector<WorldEllipsoid<double>>> volumes_;       ///< and its volumes there
   std::vector<std::unique_ptr<CoupledAgentDataTpl<AD>>> pose_ad_;  ///< leader: followers' poses
   VecT<double> u_;
   // offset-free control (controller.disturbance_gain > 0, not in the paper; docs/plants.md):
