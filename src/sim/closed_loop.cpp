@@ -51,83 +51,126 @@ double clearanceLowerBound(const WorldEllipsoid<double>& a, const WorldEllipsoid
   return (b.c - a.c).norm() - std::sqrt(a.Sigma.trace()) - std::sqrt(b.Sigma.trace());
 }
 
-// every constraint margin of the plant's current state; pairs whose certified lower bounds are
-// at or above `exact` are left at those bounds
-// `report` (optional): every hard state constraint checked against its true bound, each breach
-// recorded. The clearance thresholds in `exact` must then be >= 0, so that a group's minimum
-// is exact whenever it is negative.
-void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
-             const std::vector<VecT<double>>& u, double t, TrajectorySample& s,
-             const ExactBelow& exact = {}, ConstraintReport* report = nullptr) {
-  const TeamModel& team = sc.team();
-  const int N = team.agents();
-  auto check = [&](ConstraintKind kind, int agent, int other, int index, bool upper, double bound,
-                   double value) {
+// each hard state constraint against its true bound at time t, a breach added to the report
+// (none: not checked)
+struct BreachCheck {
+  ConstraintReport* report;
+  double t;
+  void operator()(ConstraintKind kind, int agent, int other, int index, bool upper, double bound,
+                  double value) const {
     if (report != nullptr && ConstraintReport::breached(value, bound, upper))
       report->add(kind, agent, other, index, upper, bound, value, t);
-  };
-  s.t = t;
-  s.q.resize(static_cast<std::size_t>(N));
-  s.qd.resize(static_cast<std::size_t>(N));
-  s.e.resize(static_cast<std::size_t>(N));
-  s.u = u;
-  std::vector<std::vector<WorldEllipsoid<double>>> vols(static_cast<std::size_t>(N));
-  s.singularity_margin = 1e9;
-  s.arm_speed_margin = 1e9;
-  s.grasp_inconsistency = 0.0;
-  VecT<double> x_O1;
-  for (int i = 0; i < N; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    const RobotModel& r = team.robots[ui];
-    const int n = r.nq();
-    const int off = team.stateOffset(i);
-    s.q[ui] = x.segment(off, n);
-    s.qd[ui] = x.segment(off + n, n);
-    RobotData& rd = td.robot[ui];
-    forwardKinematics(r, rd, s.q[ui]);
-    computeJacobian(r, rd);
-    computeGraspKinematics(r, team.object, team.grasps[ui], rd, s.qd[ui], td.grasp[ui]);
-    const VecT<double>& x_Oi = td.grasp[ui].x_O;
-    if (i == 0) {
-      x_O1 = x_Oi;
-      s.x_O = x_Oi;
-      s.v_O = td.grasp[ui].v_O;
-    } else {
-      s.grasp_inconsistency =
-          std::max(s.grasp_inconsistency, objectTaskError(team.object.task, x_Oi, x_O1).norm());
-    }
-    VecE<double> e(2 * team.m());
-    e.head(team.m()) = objectTaskError(team.object.task, x_Oi, sc.x_des());
-    e.tail(team.m()) = td.grasp[ui].v_O;
-    s.e[ui] = e;
-    const double det_eps = sc.settingsOf(i).det_eps;
-    const double det = std::abs((rd.J * rd.J.transpose()).determinant());
-    s.singularity_margin = std::min(s.singularity_margin, det - det_eps);
-    check(ConstraintKind::kSingularity, i + 1, 0, -1, false, det_eps, det);
-    if (!r.arm_joints.empty() && std::isfinite(r.arm_speed_limit)) {
-      double s2 = 0.0;
-      for (int a : r.arm_joints) s2 += s.qd[ui](a) * s.qd[ui](a);
-      s.arm_speed_margin = std::min(s.arm_speed_margin, r.arm_speed_limit - std::sqrt(s2));
-      check(ConstraintKind::kArmSpeed, i + 1, 0, -1, true, r.arm_speed_limit, std::sqrt(s2));
-    }
-    if (report != nullptr)
-      for (int k = 0; k < n; ++k) {
-        const Joint& jt = r.joints[static_cast<std::size_t>(k)];
-        if (std::isfinite(jt.lower))
-          check(ConstraintKind::kJointPosition, i + 1, 0, k, false, jt.lower, s.q[ui](k));
-        if (std::isfinite(jt.upper))
-          check(ConstraintKind::kJointPosition, i + 1, 0, k, true, jt.upper, s.q[ui](k));
-        if (std::isfinite(jt.velocity_limit))
-          check(ConstraintKind::kJointSpeed, i + 1, 0, k, true, jt.velocity_limit,
-                std::abs(s.qd[ui](k)));
-      }
-    if (i == 0)  // the object's pitch, where the pose has it: Euler angles are singular at pi/2
-      for (int c = 0; c < team.object.m(); ++c)
-        if (team.object.taskRow(c) == 4)
-          check(ConstraintKind::kObjectPitch, 0, 0, c, true, std::numbers::pi / 2,
-                std::abs(x_Oi(c)));
-    vols[ui] = volumesAt(r, rd, s.q[ui]);
   }
+};
+
+// agent i's part of the sample: its state, object pose and error, singularity and arm-speed
+// margins, joint limits (and the object's pitch, at i = 0); its volumes into `vols`
+void measureAgent(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x, int i,
+                  TrajectorySample& s, VecT<double>& x_O1, const BreachCheck& check,
+                  std::vector<WorldEllipsoid<double>>& vols) {
+  const TeamModel& team = sc.team();
+  const auto ui = static_cast<std::size_t>(i);
+  const RobotModel& r = team.robots[ui];
+  const int n = r.nq();
+  const int off = team.stateOffset(i);
+  s.q[ui] = x.segment(off, n);
+  s.qd[ui] = x.segment(off + n, n);
+  RobotData& rd = td.robot[ui];
+  forwardKinematics(r, rd, s.q[ui]);
+  computeJacobian(r, rd);
+  computeGraspKinematics(r, team.object, team.grasps[ui], rd, s.qd[ui], td.grasp[ui]);
+  const VecT<double>& x_Oi = td.grasp[ui].x_O;
+  if (i == 0) {
+    x_O1 = x_Oi;
+    s.x_O = x_Oi;
+    s.v_O = td.grasp[ui].v_O;
+  } else {
+    s.grasp_inconsistency =
+        std::max(s.grasp_inconsistency, objectTaskError(team.object.task, x_Oi, x_O1).norm());
+  }
+  VecE<double> e(2 * team.m());
+  e.head(team.m()) = objectTaskError(team.object.task, x_Oi, sc.x_des());
+  e.tail(team.m()) = td.grasp[ui].v_O;
+  s.e[ui] = e;
+  const double det_eps = sc.settingsOf(i).det_eps;
+  const double det = std::abs((rd.J * rd.J.transpose()).determinant());
+  s.singularity_margin = std::min(s.singularity_margin, det - det_eps);
+  check(ConstraintKind::kSingularity, i + 1, 0, -1, false, det_eps, det);
+  if (!r.arm_joints.empty() && std::isfinite(r.arm_speed_limit)) {
+    double s2 = 0.0;
+    for (int a : r.arm_joints) s2 += s.qd[ui](a) * s.qd[ui](a);
+    s.arm_speed_margin = std::min(s.arm_speed_margin, r.arm_speed_limit - std::sqrt(s2));
+    check(ConstraintKind::kArmSpeed, i + 1, 0, -1, true, r.arm_speed_limit, std::sqrt(s2));
+  }
+  if (check.report != nullptr)
+    for (int k = 0; k < n; ++k) {
+      const Joint& jt = r.joints[static_cast<std::size_t>(k)];
+      if (std::isfinite(jt.lower))
+        check(ConstraintKind::kJointPosition, i + 1, 0, k, false, jt.lower, s.q[ui](k));
+      if (std::isfinite(jt.upper))
+        check(ConstraintKind::kJointPosition, i + 1, 0, k, true, jt.upper, s.q[ui](k));
+      if (std::isfinite(jt.velocity_limit))
+        check(ConstraintKind::kJointSpeed, i + 1, 0, k, true, jt.velocity_limit,
+              std::abs(s.qd[ui](k)));
+    }
+  if (i == 0)  // the object's pitch, where the pose has it: Euler angles are singular at pi/2
+    for (int c = 0; c < team.object.m(); ++c)
+      if (team.object.taskRow(c) == 4)
+        check(ConstraintKind::kObjectPitch, 0, 0, c, true, std::numbers::pi / 2, std::abs(x_Oi(c)));
+  vols = volumesAt(r, rd, s.q[ui]);
+}
+
+// a pair of volumes with their owners: obstacle pairs (agent, 0 = the object; 1-based
+// obstacle), agent pairs (agent, other agent), both 1-based
+struct VolumePair {
+  const WorldEllipsoid<double>* first;
+  const WorldEllipsoid<double>* second;
+  int owner, other;
+};
+
+// The minimum over a group of pairs: a pair is computed exactly when its lower bound is below
+// both the threshold and the group's minimum so far, else its bound (which cannot be the
+// minimum) stands in. The pairs go in the order of their lower bounds, so that after the first
+// exact values most of the others are settled by their bounds alone.
+void minimumOverPairs(const std::vector<VolumePair>& pairs, double& sep, double& clear,
+                      double sep_exact, double clear_exact, ConstraintKind kind,
+                      const BreachCheck& check) {
+  const std::size_t n = pairs.size();
+  std::vector<double> sep_lb(n), clear_lb(n);
+  std::vector<std::size_t> by_sep(n), by_clear(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    sep_lb[k] = separationLowerBound(*pairs[k].first, *pairs[k].second);
+    clear_lb[k] = clearanceLowerBound(*pairs[k].first, *pairs[k].second);
+    by_sep[k] = by_clear[k] = k;
+  }
+  std::sort(by_sep.begin(), by_sep.end(),
+            [&](std::size_t i, std::size_t j) { return sep_lb[i] < sep_lb[j]; });
+  std::sort(by_clear.begin(), by_clear.end(),
+            [&](std::size_t i, std::size_t j) { return clear_lb[i] < clear_lb[j]; });
+  for (const std::size_t k : by_sep)
+    sep = std::min(sep, sep_lb[k] < std::min(sep, sep_exact)
+                            ? ellipsoidSeparation<double>(*pairs[k].first, *pairs[k].second)
+                            : sep_lb[k]);
+  for (const std::size_t k : by_clear)
+    clear = std::min(clear, clear_lb[k] < std::min(clear, clear_exact)
+                                ? ellipsoidSignedDistance(*pairs[k].first, *pairs[k].second)
+                                : clear_lb[k]);
+  // the minimum is exact when negative (clear_exact >= 0): only then can a pair be in breach,
+  // and then every pair that may be is computed exactly (a breached run only)
+  if (check.report != nullptr && ConstraintReport::breached(clear, 0.0, false))
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!ConstraintReport::breached(clear_lb[k], 0.0, false)) continue;
+      const double d = ellipsoidSignedDistance(*pairs[k].first, *pairs[k].second);
+      check(kind, pairs[k].owner, pairs[k].other, -1, false, 0.0, d);
+    }
+}
+
+// the clearances of the sample: the object and every agent volume against the obstacles, every
+// two agents' volumes against each other; and the paper's obstacle function c(x_O)
+void measureClearances(const Scenario& sc, const TeamData& td,
+                       const std::vector<std::vector<WorldEllipsoid<double>>>& vols,
+                       TrajectorySample& s, const ExactBelow& exact, const BreachCheck& check) {
+  const TeamModel& team = sc.team();
   s.obstacle_separation = 1e9;
   s.agent_separation = 1e9;
   Eigen::Vector3d p_O;
@@ -137,18 +180,7 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   const WorldEllipsoid<double> ov = objectVolume<double>(team.object, p_O, R_O);
   s.obstacle_clearance_m = 1e9;
   s.agent_clearance_m = 1e9;
-  // the minimum over a group of pairs: a pair is computed exactly when its lower bound is below
-  // both the threshold and the group's minimum so far, else its bound (which cannot be the
-  // minimum) stands in. The pairs go in the order of their lower bounds, so that after the first
-  // exact values most of the others are settled by their bounds alone.
-  // a pair of volumes with their owners: obstacle pairs (agent, 0 = the object; 1-based
-  // obstacle), agent pairs (agent, other agent), both 1-based
-  struct Pair {
-    const WorldEllipsoid<double>* first;
-    const WorldEllipsoid<double>* second;
-    int owner, other;
-  };
-  std::vector<Pair> obstacle_pairs, agent_pairs;
+  std::vector<VolumePair> obstacle_pairs, agent_pairs;
   std::vector<WorldEllipsoid<double>> obstacles_w;
   obstacles_w.reserve(sc.obstacles().size());
   for (const Ellipsoid& o : sc.obstacles()) obstacles_w.push_back(toWorld<double>(o));
@@ -164,47 +196,42 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
       for (const auto& va : vols[a])
         for (const auto& vb : vols[b])
           agent_pairs.push_back({&va, &vb, static_cast<int>(a) + 1, static_cast<int>(b) + 1});
-  auto group = [&](const std::vector<Pair>& pairs, double& sep, double& clear, double sep_exact,
-                   double clear_exact, ConstraintKind kind) {
-    const std::size_t n = pairs.size();
-    std::vector<double> sep_lb(n), clear_lb(n);
-    std::vector<std::size_t> by_sep(n), by_clear(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      sep_lb[k] = separationLowerBound(*pairs[k].first, *pairs[k].second);
-      clear_lb[k] = clearanceLowerBound(*pairs[k].first, *pairs[k].second);
-      by_sep[k] = by_clear[k] = k;
-    }
-    std::sort(by_sep.begin(), by_sep.end(),
-              [&](std::size_t i, std::size_t j) { return sep_lb[i] < sep_lb[j]; });
-    std::sort(by_clear.begin(), by_clear.end(),
-              [&](std::size_t i, std::size_t j) { return clear_lb[i] < clear_lb[j]; });
-    for (const std::size_t k : by_sep)
-      sep = std::min(sep, sep_lb[k] < std::min(sep, sep_exact)
-                              ? ellipsoidSeparation<double>(*pairs[k].first, *pairs[k].second)
-                              : sep_lb[k]);
-    for (const std::size_t k : by_clear)
-      clear = std::min(clear, clear_lb[k] < std::min(clear, clear_exact)
-                                  ? ellipsoidSignedDistance(*pairs[k].first, *pairs[k].second)
-                                  : clear_lb[k]);
-    // the minimum is exact when negative (clear_exact >= 0): only then can a pair be in breach,
-    // and then every pair that may be is computed exactly (a breached run only)
-    if (report != nullptr && ConstraintReport::breached(clear, 0.0, false))
-      for (std::size_t k = 0; k < n; ++k) {
-        if (!ConstraintReport::breached(clear_lb[k], 0.0, false)) continue;
-        const double d = ellipsoidSignedDistance(*pairs[k].first, *pairs[k].second);
-        check(kind, pairs[k].owner, pairs[k].other, -1, false, 0.0, d);
-      }
-  };
-  group(obstacle_pairs, s.obstacle_separation, s.obstacle_clearance_m, exact.obstacle_separation,
-        exact.obstacle_clearance, ConstraintKind::kObstacleClearance);
-  group(agent_pairs, s.agent_separation, s.agent_clearance_m, exact.agent_separation,
-        exact.agent_clearance, ConstraintKind::kAgentClearance);
+  minimumOverPairs(obstacle_pairs, s.obstacle_separation, s.obstacle_clearance_m,
+                   exact.obstacle_separation, exact.obstacle_clearance,
+                   ConstraintKind::kObstacleClearance, check);
+  minimumOverPairs(agent_pairs, s.agent_separation, s.agent_clearance_m, exact.agent_separation,
+                   exact.agent_clearance, ConstraintKind::kAgentClearance, check);
   s.obstacle_function = 0.0;
   if (!sc.obstacles().empty()) {
     const Ellipsoid& o = sc.obstacles().front();
     const double r2 = o.semi_axes.x() * o.semi_axes.x();
     s.obstacle_function = r2 - (p_O - o.center).squaredNorm();
   }
+}
+
+// every constraint margin of the plant's current state; pairs whose certified lower bounds are
+// at or above `exact` are left at those bounds
+// `report` (optional): every hard state constraint checked against its true bound, each breach
+// recorded. The clearance thresholds in `exact` must then be >= 0, so that a group's minimum
+// is exact whenever it is negative.
+void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
+             const std::vector<VecT<double>>& u, double t, TrajectorySample& s,
+             const ExactBelow& exact = {}, ConstraintReport* report = nullptr) {
+  const int N = sc.team().agents();
+  const BreachCheck check{report, t};
+  s.t = t;
+  s.q.resize(static_cast<std::size_t>(N));
+  s.qd.resize(static_cast<std::size_t>(N));
+  s.e.resize(static_cast<std::size_t>(N));
+  s.u = u;
+  std::vector<std::vector<WorldEllipsoid<double>>> vols(static_cast<std::size_t>(N));
+  s.singularity_margin = 1e9;
+  s.arm_speed_margin = 1e9;
+  s.grasp_inconsistency = 0.0;
+  VecT<double> x_O1;
+  for (int i = 0; i < N; ++i)
+    measureAgent(sc, td, x, i, s, x_O1, check, vols[static_cast<std::size_t>(i)]);
+  measureClearances(sc, td, vols, s, exact, check);
 }
 
 }  // namespace
