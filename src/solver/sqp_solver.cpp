@@ -75,6 +75,20 @@ struct SqpSolver::Impl {
   /// rho_g, rho_w from the Nlp and the settings (no allocation once sized)
   void updatePenalties(Nlp& p, const SqpSettings& settings);
   void linearize(Nlp& p, const SqpSettings& settings);
+  // linearize's steps: the constraint Jacobian's entries into the QP's stage matrices, the
+  // Hessian's into its convexified blocks, the gradient, bounds and residuals into its vectors
+  void fillStageMatrices();
+  void assembleHessianBlocks(const SqpSettings& settings);
+  void fillVectorsAndBounds();
+  // solveFull's steps
+  /// The merit penalty's floor: the largest multiplier of a hard row or bound of the QP.
+  double largestHardMultiplier() const;
+  /// sum rho s over the QP's slacks of the softened rows and bounds.
+  double softSlackPenalty() const;
+  /// Backtracking on the exact-penalty merit f + nu |hard violation| + sum rho |soft
+  /// violation| from phi0 along dw (Armijo on `slope`): the step length; w_t, g_t at the trial
+  /// taken.
+  double lineSearch(Nlp& nlp, double nu, double phi0, double slope, const SqpSettings& settings);
   void stepFromQp();
   bool rollout(Nlp& p, double defect_threshold, NlpSolveResult& res);
   double stationarity();
@@ -329,13 +343,19 @@ void SqpSolver::Impl::updatePenalties(Nlp& p, const SqpSettings& settings) {
 
 // Evaluates f, grad f, g, J, H at w and fills the QP (qp.x0 = -(x_0 - x0_measured)).
 void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
-  const int N = lay.N;
   p.bounds(w_lo, w_hi, g_lo, g_hi);
   updatePenalties(p, settings);
   p.linearization(w, 1.0, lam, f, grad, g, jv, hv);
   if (jv.size() != static_cast<Eigen::Index>(jac.size()) ||
       hv.size() != static_cast<Eigen::Index>(hess.size()) || g.size() != ng || grad.size() != nw)
     throw std::runtime_error("sqp: the NLP's evaluations changed size");
+  fillStageMatrices();
+  assembleHessianBlocks(settings);
+  fillVectorsAndBounds();
+}
+
+void SqpSolver::Impl::fillStageMatrices() {
+  const int N = lay.N;
   for (int k = 0; k <= N; ++k) {
     const auto kk = static_cast<std::size_t>(k);
     if (k < N) {
@@ -378,6 +398,10 @@ void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
     const int off = lay.x_size[kk + 1];
     for (int j = 0; j < lay.u_size[kk]; ++j) qp.B[kk](off + j, j) = 1.0;
   }
+}
+
+void SqpSolver::Impl::assembleHessianBlocks(const SqpSettings& settings) {
+  const int N = lay.N;
   // Hessian blocks, regularized (or projected) to strict convexity
   for (std::size_t e = 0; e < hess.size(); ++e) {
     const HessEntry& he = hess[e];
@@ -407,6 +431,9 @@ void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
     qp.ubx[kk].setConstant(std::numeric_limits<double>::infinity());
     if (k < N) qp.b[kk].setZero();
   }
+}
+
+void SqpSolver::Impl::fillVectorsAndBounds() {
   for (int v = 0; v < nw; ++v) {
     const auto vv = static_cast<std::size_t>(v);
     const auto k = static_cast<std::size_t>(var_stage[vv]);
@@ -709,6 +736,47 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
   solveFull(nlp, start, res);
 }
 
+double SqpSolver::Impl::largestHardMultiplier() const {
+  double lmax = 0.0;
+  for (int r = 0; r < ng; ++r)
+    if (!isSoftRow(r)) lmax = std::max(lmax, std::abs(lam_qp(r)));
+  if (any_soft_bound) {
+    for (int v = 0; v < nw; ++v)
+      if (!isSoftBound(v)) lmax = std::max({lmax, std::abs(z_lo(v)), std::abs(z_hi(v))});
+  } else {
+    lmax = std::max({lmax, z_lo.cwiseAbs().maxCoeff(), z_hi.cwiseAbs().maxCoeff()});
+  }
+  return lmax;
+}
+
+double SqpSolver::Impl::softSlackPenalty() const {
+  double s_qp = 0.0;
+  for (int k = 0; k <= lay.N; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    s_qp += qp.soft[kk].dot(sol.s_lg[kk] + sol.s_ug[kk]);
+    if (k > 0) s_qp += qp.soft_x[kk].dot(sol.s_lbx[kk] + sol.s_ubx[kk]);
+    s_qp += qp.soft_u[kk].dot(sol.s_lbu[kk] + sol.s_ubu[kk]);
+  }
+  return s_qp;
+}
+
+double SqpSolver::Impl::lineSearch(Nlp& p, double nu, double phi0, double slope,
+                                   const SqpSettings& settings) {
+  double alpha = 1.0;
+  for (;;) {
+    w_t = w + alpha * dw;
+    double ft = 0.0;
+    p.evaluate(w_t, ft, g_t);
+    double ht = 0.0, st = 0.0;
+    violation(w_t, g_t, false, &ht, &st);
+    const double phi_t = ft + nu * ht + st;
+    if (std::isfinite(phi_t) && phi_t <= phi0 + settings.armijo * alpha * slope) break;
+    if (alpha * settings.backtracking < settings.min_step) break;  // take the short step
+    alpha *= settings.backtracking;
+  }
+  return alpha;
+}
+
 void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
                           double stop_violation) {
   Impl& m = *impl_;
@@ -754,43 +822,14 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
       have_g = g_t_at_w = false;
       break;
     }
-    // merit penalty: above every multiplier of a hard row or bound
-    double lmax = 0.0;
-    for (int r = 0; r < m.ng; ++r)
-      if (!m.isSoftRow(r)) lmax = std::max(lmax, std::abs(m.lam_qp(r)));
-    if (m.any_soft_bound) {
-      for (int v = 0; v < m.nw; ++v)
-        if (!m.isSoftBound(v)) lmax = std::max({lmax, std::abs(m.z_lo(v)), std::abs(m.z_hi(v))});
-    } else {
-      lmax = std::max({lmax, m.z_lo.cwiseAbs().maxCoeff(), m.z_hi.cwiseAbs().maxCoeff()});
-    }
-    nu = std::max(nu, settings_.merit_penalty_margin * lmax);
+    nu = std::max(nu, settings_.merit_penalty_margin * m.largestHardMultiplier());
     // the exact-penalty term of the softened rows and bounds: sum rho |violation| now (s1) and
     // sum rho s of the QP's slacks, its linearization at the full step
-    double s_qp = 0.0;
-    if (m.any_soft) {
-      for (int k = 0; k <= m.lay.N; ++k) {
-        const auto kk = static_cast<std::size_t>(k);
-        s_qp += m.qp.soft[kk].dot(m.sol.s_lg[kk] + m.sol.s_ug[kk]);
-        if (k > 0) s_qp += m.qp.soft_x[kk].dot(m.sol.s_lbx[kk] + m.sol.s_ubx[kk]);
-        s_qp += m.qp.soft_u[kk].dot(m.sol.s_lbu[kk] + m.sol.s_ubu[kk]);
-      }
-    }
+    const double s_qp = m.any_soft ? m.softSlackPenalty() : 0.0;
     const double phi0 = m.f + nu * h1 + s1;
     double slope = m.grad.dot(m.dw) - nu * h1 + (s_qp - s1);
     if (!(slope < 0.0)) slope = 0.0;
-    double alpha = 1.0;
-    for (;;) {
-      m.w_t = m.w + alpha * m.dw;
-      double ft = 0.0;
-      nlp.evaluate(m.w_t, ft, m.g_t);
-      double ht = 0.0, st = 0.0;
-      m.violation(m.w_t, m.g_t, false, &ht, &st);
-      const double phi = ft + nu * ht + st;
-      if (std::isfinite(phi) && phi <= phi0 + settings_.armijo * alpha * slope) break;
-      if (alpha * settings_.backtracking < settings_.min_step) break;  // take the short step
-      alpha *= settings_.backtracking;
-    }
+    const double alpha = m.lineSearch(nlp, nu, phi0, slope, settings_);
     m.w = m.w_t;
     m.lam += alpha * (m.lam_qp - m.lam);
     have_g = false;
