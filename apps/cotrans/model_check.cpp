@@ -24,23 +24,24 @@ struct Tally {
   }
 };
 
-}  // namespace
+// the paper's goal configurations: the bases moved by the object's translation along x
+std::vector<VecJ<double>> paperGoalConfigurations(const Scenario& sc) {
+  const std::vector<VecJ<double>>& q_start = sc.q0();
+  const VecT<double> x_O_start = sc.spec().object.start;
+  const VecT<double>& x_O_goal = sc.x_des();
+  std::vector<VecJ<double>> q_goal = q_start;
+  for (VecJ<double>& q : q_goal) q(0) += x_O_goal(0) - x_O_start(0);
+  return q_goal;
+}
 
-int runModelCheck(const ModelCheckOptions& options) {
-  // the paper's example: the embedded scenarios/paper.yaml
-  const Scenario sc = paperScenario();
+// the object pose from each agent's coupled kinematics at the start and the goal, and inverse
+// kinematics from those poses back to q_i
+void checkCoupledKinematics(const Scenario& sc, const std::vector<VecJ<double>>& q_goal, Tally& t) {
   const TeamModel& team = sc.team();
   const std::vector<CoupledAgentModel>& agents = sc.agents();
   const std::vector<VecJ<double>>& q_start = sc.q0();
   const VecT<double> x_O_start = sc.spec().object.start;
   const VecT<double>& x_O_goal = sc.x_des();
-  // the paper's goal configurations: the bases moved by the object's translation along x
-  std::vector<VecJ<double>> q_goal = q_start;
-  for (VecJ<double>& q : q_goal) q(0) += x_O_goal(0) - x_O_start(0);
-  Tally t;
-  fmt::print("Paper example: {} agents, task space x y z phi, object {} kg\n", agents.size(),
-             team.object.mass);
-
   fmt::print("Coupled kinematics (eq. coupled kinematics): object pose from each agent\n");
   for (std::size_t i = 0; i < agents.size(); ++i) {
     CoupledAgentData d(agents[i]);
@@ -71,7 +72,10 @@ int runModelCheck(const ModelCheckOptions& options) {
                ik.converged && ik.within_limits ? (ik.q - q_true).norm() : 1.0, 1e-9);
     }
   }
+}
 
+// every robot's joint-space inertia and bias forces against MuJoCo's at random states
+void checkDynamicsAgainstMujoco(const TeamModel& team, const ModelCheckOptions& options, Tally& t) {
   fmt::print("Joint-space dynamics against MuJoCo {} ({} random states per robot)\n",
              mujocoVersion(), options.mujoco_states);
   std::vector<RobotModel> robots = team.robots;
@@ -102,30 +106,46 @@ int runModelCheck(const ModelCheckOptions& options) {
     t.report(fmt::format("{} (n = {}): B vs mj_fullM, N qd + g vs qfrc_bias", r.name, r.nq()),
              worst, 1e-8);
   }
+}
 
+// the closed-chain plant without gravity and inputs: its energy and grasp consistency over time
+void checkPlantEnergy(const Scenario& sc, const ModelCheckOptions& options, Tally& t) {
   fmt::print("Closed-chain plant: energy over {:.1f} s, gravity off, 1 ms RK4, no inputs\n",
              options.energy_seconds);
-  {
-    const Scenario free_sc = sc.edited([](ScenarioSpec& s) { s.gravity.setZero(); });
-    const TeamModel& free = free_sc.team();
-    TeamData td(free);
-    Eigen::VectorXd x = teamState(free, free_sc.q0());
-    teamSetObjectVelocity(free, td, x, VecT<double>(Eigen::Vector4d(0.05, 0.05, -0.01, 0.03)));
-    const double e0 = teamEnergy(free, td, x);
-    const Eigen::VectorXd tau = Eigen::VectorXd::Zero(free.nu());
-    const int steps = static_cast<int>(options.energy_seconds / 1e-3 + 0.5);
-    double drift = 0.0, grasp = 0.0, min_det = 1e9;
-    for (int s = 0; s < steps; ++s) {
-      teamStepRK4(free, td, x, tau, 1e-3);
-      drift = std::max(drift, std::abs(teamEnergy(free, td, x) - e0) / std::abs(e0));
-      grasp = std::max(grasp, teamGraspViolation(free, td, x).pose);
-      for (const RobotData& rd : td.robot)
-        min_det = std::min(min_det, std::abs(rd.J.determinant()));
-    }
-    fmt::print("  initial energy {:.6f} J, smallest |det J_i| on the way {:.3f}\n", e0, min_det);
-    t.report("relative energy drift", drift, 1e-6);
-    t.report("grasp pose inconsistency", grasp, 1e-9);
+  const Scenario free_sc = sc.edited([](ScenarioSpec& s) { s.gravity.setZero(); });
+  const TeamModel& free = free_sc.team();
+  TeamData td(free);
+  Eigen::VectorXd x = teamState(free, free_sc.q0());
+  teamSetObjectVelocity(free, td, x, VecT<double>(Eigen::Vector4d(0.05, 0.05, -0.01, 0.03)));
+  const double e0 = teamEnergy(free, td, x);
+  const Eigen::VectorXd tau = Eigen::VectorXd::Zero(free.nu());
+  const int steps = static_cast<int>(options.energy_seconds / 1e-3 + 0.5);
+  double drift = 0.0, grasp = 0.0, min_det = 1e9;
+  for (int s = 0; s < steps; ++s) {
+    teamStepRK4(free, td, x, tau, 1e-3);
+    drift = std::max(drift, std::abs(teamEnergy(free, td, x) - e0) / std::abs(e0));
+    grasp = std::max(grasp, teamGraspViolation(free, td, x).pose);
+    for (const RobotData& rd : td.robot) min_det = std::min(min_det, std::abs(rd.J.determinant()));
   }
+  fmt::print("  initial energy {:.6f} J, smallest |det J_i| on the way {:.3f}\n", e0, min_det);
+  t.report("relative energy drift", drift, 1e-6);
+  t.report("grasp pose inconsistency", grasp, 1e-9);
+}
+
+}  // namespace
+
+int runModelCheck(const ModelCheckOptions& options) {
+  // the paper's example: the embedded scenarios/paper.yaml
+  const Scenario sc = paperScenario();
+  const TeamModel& team = sc.team();
+  const std::vector<VecJ<double>> q_goal = paperGoalConfigurations(sc);
+  Tally t;
+  fmt::print("Paper example: {} agents, task space x y z phi, object {} kg\n", sc.agents().size(),
+             team.object.mass);
+
+  checkCoupledKinematics(sc, q_goal, t);
+  checkDynamicsAgainstMujoco(team, options, t);
+  checkPlantEnergy(sc, options, t);
 
   if (t.failed == 0) {
     fmt::print("\nAll model checks passed.\n");
