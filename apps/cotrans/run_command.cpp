@@ -411,13 +411,65 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return out;
 }
 
-}  // namespace
+// one body's world ellipsoid (centre c, shape S) at frame f, time t: a row of render_frames.csv
+void putEllipsoid(std::ostream& out, int f, double t, int kind, int agent, const Eigen::Vector3d& c,
+                  const Eigen::Matrix3d& S) {
+  out << f << ',' << t << ',' << kind << ',' << agent;
+  for (int k = 0; k < 3; ++k) out << ',' << c(k);
+  out << ',' << S(0, 0) << ',' << S(0, 1) << ',' << S(0, 2) << ',' << S(1, 1) << ',' << S(1, 2)
+      << ',' << S(2, 2) << '\n';
+}
 
-int renderRun(const std::string& dir_name) {
-  const fs::path dir(dir_name);
-  if (!fs::is_directory(dir))
-    throw std::invalid_argument("render: '" + dir_name + "' is not a run directory");
-  const Scenario sc = loadScenarioFile((dir / "scenario.yaml").string());
+// the fields of one sample row of the trajectory, every one parsed into v; throws, starting
+// with `where`, unless the row has as many fields as the header and each is a finite decimal
+std::vector<std::string> parseSampleRow(const std::string& line,
+                                        const std::vector<std::string>& head,
+                                        const std::string& where, std::vector<double>& v) {
+  const std::vector<std::string> fields = splitCsv(line);
+  if (fields.size() != head.size())
+    throw std::runtime_error(where + std::to_string(head.size()) + " fields expected (as in " +
+                             "the header), got " + std::to_string(fields.size()));
+  v.resize(fields.size());
+  for (std::size_t k = 0; k < fields.size(); ++k)
+    if (!parseDecimal(fields[k], v[k]))
+      throw std::runtime_error(where + "column '" + head[k] +
+                               "': a finite decimal number expected, got '" +
+                               fields[k].substr(0, 40) + "'");
+  return fields;
+}
+
+// one frame: the volumes of every agent at the joint angles of the sample row v (qcol: the
+// columns of each agent's q), the object's volume where the leader holds it, the obstacles
+void putFrame(std::ostream& out, const Scenario& sc, std::vector<RobotData>& rd,
+              const std::vector<std::vector<std::size_t>>& qcol, const std::vector<double>& v,
+              int frame, double t) {
+  const TeamModel& team = sc.team();
+  const int N = team.agents();
+  for (int i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const RobotModel& r = team.robots[ui];
+    VecJ<double> q(r.nq());
+    for (int k = 0; k < r.nq(); ++k) q(k) = v[qcol[ui][static_cast<std::size_t>(k)]];
+    forwardKinematics(r, rd[ui], q);
+    std::array<WorldEllipsoid<double>, kMaxVolumes> vols;
+    const int nv = agentVolumes(r, rd[ui], vols);
+    for (int k = 0; k < nv; ++k)
+      putEllipsoid(out, frame, t, 0, i + 1, vols[static_cast<std::size_t>(k)].c,
+                   vols[static_cast<std::size_t>(k)].Sigma);
+    if (i == 0) {
+      const Eigen::Vector3d p_O = rd[0].p_E + rd[0].R_E * team.grasps[0].p_EO;
+      const Eigen::Matrix3d R_O = rd[0].R_E * team.grasps[0].R_EO;
+      const WorldEllipsoid<double> ov = objectVolume<double>(team.object, p_O, R_O);
+      putEllipsoid(out, frame, t, 1, 0, ov.c, ov.Sigma);
+    }
+  }
+  for (const Ellipsoid& o : sc.obstacles()) putEllipsoid(out, frame, t, 2, 0, o.center, o.shape());
+}
+
+// reads the run's trajectory.csv (every row checked) and writes dir/render_frames.csv: the
+// world ellipsoids of every body at every frame (one frame per 0.2 s of simulated time), for
+// render_run.py to project: kind 0 agent volume, 1 object volume, 2 obstacle
+void writeRenderFrames(const Scenario& sc, const fs::path& dir) {
   const fs::path traj = dir / "trajectory.csv";
   // a regular file of bounded size, read line by line; every row checked (CsvReader)
   checkInputFile(traj, kMaxTrajectoryCsvBytes, "trajectory file");
@@ -440,19 +492,10 @@ int renderRun(const std::string& dir_name) {
     for (int k = 0; k < team.robots[static_cast<std::size_t>(i)].nq(); ++k)
       qcol[static_cast<std::size_t>(i)].push_back(
           column(fmt::format("q{}_{}", i + 1, k + 1)));  // fmt: GCC 12 -Wrestrict false positive
-  // world ellipsoids of every body at every frame (one frame per 0.2 s of simulated time), for
-  // render_run.py to project: kind 0 agent volume, 1 object volume, 2 obstacle
   const fs::path frames = dir / "render_frames.csv";
   AtomicFile frames_file(frames);
   std::ostream& out = frames_file.stream();
   out << "frame,t,kind,agent,cx,cy,cz,s00,s01,s02,s11,s12,s22\n";
-  auto put = [&](int f, double t, int kind, int agent, const Eigen::Vector3d& c,
-                 const Eigen::Matrix3d& S) {
-    out << f << ',' << t << ',' << kind << ',' << agent;
-    for (int k = 0; k < 3; ++k) out << ',' << c(k);
-    out << ',' << S(0, 0) << ',' << S(0, 1) << ',' << S(0, 2) << ',' << S(1, 1) << ',' << S(1, 2)
-        << ',' << S(2, 2) << '\n';
-  };
   std::vector<RobotData> rd;
   for (const RobotModel& r : team.robots) rd.emplace_back(r);
   const double frame_dt = 0.2;
@@ -464,16 +507,7 @@ int renderRun(const std::string& dir_name) {
   while (std::getline(in, line)) {
     ++line_no;
     const std::string where = traj.string() + ":" + std::to_string(line_no) + ": ";
-    const std::vector<std::string> fields = splitCsv(line);
-    if (fields.size() != head.size())
-      throw std::runtime_error(where + std::to_string(head.size()) + " fields expected (as in " +
-                               "the header), got " + std::to_string(fields.size()));
-    v.resize(fields.size());
-    for (std::size_t k = 0; k < fields.size(); ++k)
-      if (!parseDecimal(fields[k], v[k]))
-        throw std::runtime_error(where + "column '" + head[k] +
-                                 "': a finite decimal number expected, got '" +
-                                 fields[k].substr(0, 40) + "'");
+    const std::vector<std::string> fields = parseSampleRow(line, head, where, v);
     const double t = v[tcol];
     if (t < t_prev)
       throw std::runtime_error(where + "t decreases (" + fields[tcol] + " after " +
@@ -481,30 +515,16 @@ int renderRun(const std::string& dir_name) {
     t_prev = t;
     if (t + 1e-9 < next_t) continue;
     next_t = t + frame_dt;
-    for (int i = 0; i < N; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      const RobotModel& r = team.robots[ui];
-      VecJ<double> q(r.nq());
-      for (int k = 0; k < r.nq(); ++k) q(k) = v[qcol[ui][static_cast<std::size_t>(k)]];
-      forwardKinematics(r, rd[ui], q);
-      std::array<WorldEllipsoid<double>, kMaxVolumes> vols;
-      const int nv = agentVolumes(r, rd[ui], vols);
-      for (int k = 0; k < nv; ++k)
-        put(frame, t, 0, i + 1, vols[static_cast<std::size_t>(k)].c,
-            vols[static_cast<std::size_t>(k)].Sigma);
-      if (i == 0) {
-        const Eigen::Vector3d p_O = rd[0].p_E + rd[0].R_E * team.grasps[0].p_EO;
-        const Eigen::Matrix3d R_O = rd[0].R_E * team.grasps[0].R_EO;
-        const WorldEllipsoid<double> ov = objectVolume<double>(team.object, p_O, R_O);
-        put(frame, t, 1, 0, ov.c, ov.Sigma);
-      }
-    }
-    for (const Ellipsoid& o : sc.obstacles()) put(frame, t, 2, 0, o.center, o.shape());
+    putFrame(out, sc, rd, qcol, v, frame, t);
     ++frame;
   }
   if (in.bad()) throw std::runtime_error("cannot read '" + traj.string() + "'");
   if (frame == 0) throw std::runtime_error(traj.string() + ": no sample rows");
   frames_file.commit();
+}
+
+// writes render_run.py into dir and runs it on dir; 0 when it rendered the frames, else 1
+int runRenderScript(const fs::path& dir) {
   const fs::path script = dir / "render_run.py";
   writeFileAtomic(script, kRenderRunScript);
   if (!fs::exists(kPython)) {
@@ -518,6 +538,17 @@ int renderRun(const std::string& dir_name) {
   const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (rc != 0) std::cerr << "cotrans: render_run.py failed (exit " << rc << ")\n";
   return rc == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int renderRun(const std::string& dir_name) {
+  const fs::path dir(dir_name);
+  if (!fs::is_directory(dir))
+    throw std::invalid_argument("render: '" + dir_name + "' is not a run directory");
+  const Scenario sc = loadScenarioFile((dir / "scenario.yaml").string());
+  writeRenderFrames(sc, dir);
+  return runRenderScript(dir);
 }
 
 namespace {
