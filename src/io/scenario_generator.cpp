@@ -134,22 +134,16 @@ Ellipsoid drawObstacle(std::mt19937& eng, GeneratedObstacleKind kind, const Plan
   return e;
 }
 
-// one draw; false when a draw step fails (then the caller draws again)
-bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOptions& opt,
-                  std::uint32_t seed, ScenarioSpec& s, std::vector<GeneratedObstacleKind>& kinds) {
-  s = base;
-  s.name = "generated-" + std::to_string(seed);
-  s.duration = opt.duration;
-  const int n = opt.agents;  // both fixed by generateScenario
-  const int k_obs = opt.obstacles;
-  // at least one agent on each side, at most three on one side
-  const int n_north = uniformInt(eng, std::max(1, n - 3), std::min(3, n - 1));
-  const int n_south = n - n_north;
-  const bool leader_north = uniformInt(eng, 0, 1) == 0;
-  const int per_side = std::max(n_north, n_south);
+// a grasp point: on the plate's north or south edge, at x along the plate
+struct Slot {
+  bool north;
+  double x;
+};
 
-  // the plate: the shipped one (1 x 1 m, thin along its y axis) with a drawn length along x
-  ObjectSpec& ob = s.object;
+// the plate: the shipped one (1 x 1 m, thin along its y axis) with a drawn length along x (the
+// longer the more agents hold one edge: per_side); its mass, inertia and volume; returns the
+// length
+double drawPlate(std::mt19937& eng, int n, int per_side, ObjectSpec& ob) {
   const double length = per_side == 3   ? mm(uniformReal(eng, 1.2, 1.5))
                         : per_side == 2 ? mm(uniformReal(eng, 0.9, 1.3))
                                         : mm(uniformReal(eng, 0.8, 1.2));
@@ -160,21 +154,13 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
                    .asDiagonal();
   ob.volume = Ellipsoid{};
   ob.volume.semi_axes = Eigen::Vector3d(0.75 * length, 0.1, 0.75);  // encloses the plate
+  return length;
+}
 
-  // start and goal of the plate
-  const PlanePose start{0.0, mm(uniformReal(eng, -2.6, -1.8)), mm(uniformReal(eng, 0.8, 1.0)),
-                        kPi / 2 + mm(uniformReal(eng, -0.1, 0.1))};
-  const double path = k_obs >= 2 ? uniformReal(eng, 3.5, 5.0) : uniformReal(eng, 2.5, 4.5);
-  const double heading = uniformReal(eng, -0.3, 0.3);
-  const PlanePose goal{mm(path * std::cos(heading)), mm(start.y + path * std::sin(heading)),
-                       mm(std::clamp(start.z + uniformReal(eng, -0.12, 0.12), 0.78, 1.05)),
-                       kPi / 2 + mm(uniformReal(eng, -0.12, 0.12))};
-  ob.start.resize(4);
-  ob.start << start.x, start.y, start.z, start.phi;
-  ob.goal.resize(4);
-  ob.goal << goal.x, goal.y, goal.z, goal.phi;
-
-  // grasp points along each edge: evenly spread from end to end, jittered
+// grasp points along each edge: evenly spread from end to end, jittered; the leader's first (a
+// random agent of its side)
+std::vector<Slot> drawGraspSlots(std::mt19937& eng, double length, int n_north, int n_south,
+                                 bool leader_north) {
   auto spread = [&](int count) {
     std::vector<double> xs;
     if (count == 1) {
@@ -187,10 +173,6 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
     return xs;
   };
   const std::vector<double> xs_north = spread(n_north), xs_south = spread(n_south);
-  struct Slot {
-    bool north;
-    double x;
-  };
   std::vector<Slot> slots;
   for (double x : xs_north) slots.push_back({true, x});
   for (double x : xs_south) slots.push_back({false, x});
@@ -198,18 +180,26 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
   const int lead =
       leader_north ? uniformInt(eng, 0, n_north - 1) : n_north + uniformInt(eng, 0, n_south - 1);
   std::rotate(slots.begin(), slots.begin() + lead, slots.begin() + lead + 1);
+  return slots;
+}
 
-  // load shares: drawn weights, normalized, rounded, the last takes the rest (sum exactly 1)
-  std::vector<double> shares(static_cast<std::size_t>(n));
+// load shares: drawn weights, normalized, rounded, the last takes the rest (sum exactly 1);
+// false when the rest is too small
+bool drawLoadShares(std::mt19937& eng, int n, std::vector<double>& shares) {
+  shares.assign(static_cast<std::size_t>(n), 0.0);
   double wsum = 0.0;
   for (double& c : shares) wsum += (c = uniformReal(eng, 0.7, 1.3));
   double rest = 1.0;
   for (std::size_t i = 0; i + 1 < shares.size(); ++i) rest -= (shares[i] = mm(shares[i] / wsum));
   shares.back() = rest;
-  if (!(rest > 0.05)) return false;
+  return rest > 0.05;
+}
 
-  // agents: the shipped north robot (agents[0] of paper.yaml) or south robot (agents[1]), the
-  // same grasp orientation, limits and speed bounds; bases where the start pose puts them
+// agents: the shipped north robot (agents[0] of paper.yaml) or south robot (agents[1]), the
+// same grasp orientation, limits and speed bounds; bases where the start pose puts them. False
+// when a grasp is out of its robot's reach at the start
+bool placeAgents(const ScenarioSpec& base, const std::vector<Slot>& slots,
+                 const std::vector<double>& shares, const PlanePose& start, ScenarioSpec& s) {
   const AgentSpec& north_base = base.agents[0];
   const AgentSpec& south_base = base.agents[1];
   s.agents.clear();
@@ -229,9 +219,14 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
     a.q = q;
     s.agents.push_back(a);
   }
+  return true;
+}
 
-  // obstacles: the first forces a detour, the others of any kind; those that meet the plate or
-  // the arms along the path are spaced along it so that the team meets one at a time
+// obstacles: the first forces a detour, the others of any kind; those that meet the plate or
+// the arms along the path are spaced along it so that the team meets one at a time. False when
+// one finds no place in 30 tries
+bool drawObstacles(std::mt19937& eng, int k_obs, const PlanePose& start, const PlanePose& goal,
+                   ScenarioSpec& s, std::vector<GeneratedObstacleKind>& kinds) {
   s.obstacles.clear();
   kinds.clear();
   std::vector<Placed> placed;
@@ -260,6 +255,43 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
     if (!ok) return false;
   }
   return true;
+}
+
+// one draw; false when a draw step fails (then the caller draws again)
+bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOptions& opt,
+                  std::uint32_t seed, ScenarioSpec& s, std::vector<GeneratedObstacleKind>& kinds) {
+  s = base;
+  s.name = "generated-" + std::to_string(seed);
+  s.duration = opt.duration;
+  const int n = opt.agents;  // both fixed by generateScenario
+  const int k_obs = opt.obstacles;
+  // at least one agent on each side, at most three on one side
+  const int n_north = uniformInt(eng, std::max(1, n - 3), std::min(3, n - 1));
+  const int n_south = n - n_north;
+  const bool leader_north = uniformInt(eng, 0, 1) == 0;
+  const int per_side = std::max(n_north, n_south);
+
+  ObjectSpec& ob = s.object;
+  const double length = drawPlate(eng, n, per_side, ob);
+
+  // start and goal of the plate
+  const PlanePose start{0.0, mm(uniformReal(eng, -2.6, -1.8)), mm(uniformReal(eng, 0.8, 1.0)),
+                        kPi / 2 + mm(uniformReal(eng, -0.1, 0.1))};
+  const double path = k_obs >= 2 ? uniformReal(eng, 3.5, 5.0) : uniformReal(eng, 2.5, 4.5);
+  const double heading = uniformReal(eng, -0.3, 0.3);
+  const PlanePose goal{mm(path * std::cos(heading)), mm(start.y + path * std::sin(heading)),
+                       mm(std::clamp(start.z + uniformReal(eng, -0.12, 0.12), 0.78, 1.05)),
+                       kPi / 2 + mm(uniformReal(eng, -0.12, 0.12))};
+  ob.start.resize(4);
+  ob.start << start.x, start.y, start.z, start.phi;
+  ob.goal.resize(4);
+  ob.goal << goal.x, goal.y, goal.z, goal.phi;
+
+  const std::vector<Slot> slots = drawGraspSlots(eng, length, n_north, n_south, leader_north);
+  std::vector<double> shares;
+  if (!drawLoadShares(eng, n, shares)) return false;
+  if (!placeAgents(base, slots, shares, start, s)) return false;
+  return drawObstacles(eng, k_obs, start, goal, s, kinds);
 }
 
 }  // namespace
