@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -252,8 +253,11 @@ int runPlantCommand(const Scenario& sc, const DdsTeamOptions& options, const Run
   return runExitCode(r);
 }
 
-int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOptions& ro,
-                     const DdsTeamOptions& o) {
+namespace {
+
+// the checks of a team run before any process starts: the options, --kill-agent's range and
+// every process's enclave
+void checkTeamLaunch(const Scenario& sc, const TeamLaunch& launch, const DdsTeamOptions& o) {
   o.validate();
   const int N = sc.team().agents();
   if (launch.kill.agent < 0 || launch.kill.agent > N)
@@ -263,7 +267,10 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
     withSecurity(o, plantEnclave());
     for (int i = 0; i < N; ++i) withSecurity(o, agentEnclave(i));
   }
-  const fs::path dir = prepareRunDir(sc, ro);  // checked before any process starts
+}
+
+// the arguments of every child: the scenario file, the run's overrides and the DDS options
+std::vector<std::string> commonChildArgs(const TeamLaunch& launch, const DdsTeamOptions& o) {
   std::vector<std::string> common;
   if (!launch.scenario_file.empty()) common.push_back(launch.scenario_file);
   if (launch.duration > 0) common.insert(common.end(), {"--duration", number(launch.duration)});
@@ -271,146 +278,221 @@ int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOpti
     common.insert(common.end(), {"--speed-margin", number(launch.speed_margin)});
   const std::vector<std::string> dds = childArgs(o);
   common.insert(common.end(), dds.begin(), dds.end());
-  std::vector<Child> children;
-  Child plant{"plant", {"plant"}};
-  plant.args.insert(plant.args.end(), common.begin(), common.end());
-  // the directory is checked and cleaned here: the plant writes into it
-  plant.args.insert(plant.args.end(), {"--out", dir.string(), "--overwrite"});
-  if (ro.no_plots) plant.args.push_back("--no-plots");
-  children.push_back(plant);
-  // paced: the kill fault's times are simulated; the victim kills itself at the first state of
-  // t >= --kill-after (its restart, R / pace wall seconds later, runs without that option).
-  // --kill-at (failover): simulated in every mode; the victim kills itself at the first state of
-  // t >= T, its restart starts at once and joins at the first state of t >= R (--join-at)
-  const bool sim_kill = launch.kill.agent > 0 && launch.kill.kill_at_s >= 0.0;
-  const bool paced_kill = sim_kill || (o.pace > 0.0 && launch.kill.agent > 0);
-  const double kill_time = sim_kill ? launch.kill.kill_at_s : launch.kill.kill_after_s;
-  if (sim_kill && launch.kill.restart_at_s >= 0.0 && o.lockstep)
-    children.front().args.insert(children.front().args.end(),
-                                 {"--rejoin-at", number(launch.kill.restart_at_s)});
-  std::vector<std::string> restart_args;
-  for (int i = 1; i <= N; ++i) {
-    Child a{"agent " + std::to_string(i), {"agent", "--id", std::to_string(i)}};
-    a.args.insert(a.args.end(), common.begin(), common.end());
-    if (paced_kill && i == launch.kill.agent) {
-      restart_args = a.args;
-      if (sim_kill && launch.kill.restart_at_s >= 0.0)
-        restart_args.insert(restart_args.end(), {"--join-at", number(launch.kill.restart_at_s)});
-      a.args.insert(a.args.end(), {"--kill-at", number(kill_time)});
-    }
-    children.push_back(a);
-  }
-  const double restart_wall = sim_kill     ? 0.0
-                              : paced_kill ? launch.kill.restart_after_s / o.pace
-                                           : launch.kill.restart_after_s;
-  const bool will_restart =
-      sim_kill ? launch.kill.restart_at_s >= 0.0 : launch.kill.restart_after_s >= 0;
-  installStopHandlers();
-  pid_t pgid = 0;
-  for (Child& c : children) {
-    c.pid = spawn(c.args, pgid);
-    c.running = true;
-    if (pgid == 0) pgid = c.pid;
-  }
-  const double bound =
-      launch.run_timeout_s > 0 ? launch.run_timeout_s : 60.0 + 20.0 * sc.duration();
-  const auto t0 = Clock::now();
-  int kills = 0, restarts = 0;
-  bool killed = false, timed_out = false;
-  Clock::time_point killed_at{};
-  bool awaiting_restart = false;
-  int rc = 0;
-  for (;;) {
-    for (Child& c : children) poll(c);
-    Child& pl = children.front();
-    if (!pl.running) break;
-    if (ddsStopRequested()) {
-      stopAll(children, pgid, 5.0);
-      std::cerr << "cotrans: stopped by a signal; the team is shut down\n";
-      return 130;
-    }
-    if (secondsSince(t0) > bound) {
-      timed_out = true;
-      break;
-    }
-    if (launch.kill.agent > 0) {
-      Child& victim = children[static_cast<std::size_t>(launch.kill.agent)];
-      if (paced_kill && !killed && !victim.running && WIFSIGNALED(victim.status) &&
-          WTERMSIG(victim.status) == SIGKILL) {  // it killed itself at the simulated time
-        killed = true;
-        killed_at = Clock::now();
-        awaiting_restart = true;
-        ++kills;
-        std::cerr << "cotrans: killed agent " << launch.kill.agent << " (SIGKILL) at simulated "
-                  << kill_time << " s, " << secondsSince(t0) << " s wall\n";
+  return common;
+}
+
+// the team as child processes in one process group: the plant (children[0]), then agents 1..N;
+// the kill fault of --kill-agent injected while they run
+class TeamProcesses {
+ public:
+  TeamProcesses(const Scenario& sc, const TeamLaunch& launch, const DdsTeamOptions& o)
+      : sc_(sc), launch_(launch), o_(o) {}
+
+  // the plant's and every agent's arguments; the victim's with its kill time, its restart's
+  // kept aside
+  void makeChildren(const std::vector<std::string>& common, const fs::path& dir, bool no_plots) {
+    const int N = sc_.team().agents();
+    Child plant{"plant", {"plant"}};
+    plant.args.insert(plant.args.end(), common.begin(), common.end());
+    // the directory is checked and cleaned here: the plant writes into it
+    plant.args.insert(plant.args.end(), {"--out", dir.string(), "--overwrite"});
+    if (no_plots) plant.args.push_back("--no-plots");
+    children_.push_back(plant);
+    // paced: the kill fault's times are simulated; the victim kills itself at the first state of
+    // t >= --kill-after (its restart, R / pace wall seconds later, runs without that option).
+    // --kill-at (failover): simulated in every mode; the victim kills itself at the first state
+    // of t >= T, its restart starts at once and joins at the first state of t >= R (--join-at)
+    sim_kill_ = launch_.kill.agent > 0 && launch_.kill.kill_at_s >= 0.0;
+    paced_kill_ = sim_kill_ || (o_.pace > 0.0 && launch_.kill.agent > 0);
+    kill_time_ = sim_kill_ ? launch_.kill.kill_at_s : launch_.kill.kill_after_s;
+    if (sim_kill_ && launch_.kill.restart_at_s >= 0.0 && o_.lockstep)
+      children_.front().args.insert(children_.front().args.end(),
+                                    {"--rejoin-at", number(launch_.kill.restart_at_s)});
+    for (int i = 1; i <= N; ++i) {
+      Child a{"agent " + std::to_string(i), {"agent", "--id", std::to_string(i)}};
+      a.args.insert(a.args.end(), common.begin(), common.end());
+      if (paced_kill_ && i == launch_.kill.agent) {
+        restart_args_ = a.args;
+        if (sim_kill_ && launch_.kill.restart_at_s >= 0.0)
+          restart_args_.insert(restart_args_.end(),
+                               {"--join-at", number(launch_.kill.restart_at_s)});
+        a.args.insert(a.args.end(), {"--kill-at", number(kill_time_)});
       }
-      if (!paced_kill && !killed && secondsSince(t0) >= launch.kill.kill_after_s &&
-          victim.running) {
-        kill(victim.pid, SIGKILL);
-        waitpid(victim.pid, &victim.status, 0);
-        victim.running = false;
-        killed = true;
-        killed_at = Clock::now();
-        awaiting_restart = true;
-        ++kills;
-        std::cerr << "cotrans: killed agent " << launch.kill.agent << " (SIGKILL) at "
-                  << secondsSince(t0) << " s\n";
-      }
-      if (awaiting_restart && will_restart && secondsSince(killed_at) >= restart_wall) {
-        if (paced_kill) victim.args = restart_args;
-        victim.pid = spawn(victim.args, pgid);
-        victim.running = true;
-        awaiting_restart = false;
-        ++restarts;
-        std::cerr << "cotrans: restarted agent " << launch.kill.agent << " at " << secondsSince(t0)
-                  << " s\n";
-      }
+      children_.push_back(a);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    restart_wall_ = sim_kill_     ? 0.0
+                    : paced_kill_ ? launch_.kill.restart_after_s / o_.pace
+                                  : launch_.kill.restart_after_s;
+    will_restart_ =
+        sim_kill_ ? launch_.kill.restart_at_s >= 0.0 : launch_.kill.restart_after_s >= 0;
   }
-  if (timed_out) {
-    stopAll(children, pgid, 5.0);
-    std::cerr << "cotrans: the team did not finish within " << bound << " s; stopped\n";
-    return 1;
-  }
-  rc = exitCode(children.front().status);
-  // the agents leave once the plant said the run is over
-  const auto end0 = Clock::now();
-  for (;;) {
-    bool any = false;
-    for (Child& c : children) any = poll(c) || any;
-    if (!any || secondsSince(end0) > 10.0) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  stopAll(children, pgid, 2.0);
-  bool agent_failed = false;
-  for (std::size_t k = 1; k < children.size(); ++k) {
-    const int a = exitCode(children[k].status);
-    const bool victim = static_cast<int>(k) == launch.kill.agent && killed && restarts == 0;
-    if (a != 0 && !victim) {
-      std::cerr << "cotrans: " << children[k].name << " exited with " << a << "\n";
-      agent_failed = true;
+
+  // every child started, the first one leading the process group
+  void startAll() {
+    installStopHandlers();
+    for (Child& c : children_) {
+      c.pid = spawn(c.args, pgid_);
+      c.running = true;
+      if (pgid_ == 0) pgid_ = c.pid;
     }
   }
+
+  // until the plant exits, with the kill fault on the way; an exit code when the team had to be
+  // stopped (130: a signal, 1: the wall-clock bound), none when the plant finished
+  std::optional<int> superviseUntilThePlantEnds() {
+    bound_ = launch_.run_timeout_s > 0 ? launch_.run_timeout_s : 60.0 + 20.0 * sc_.duration();
+    t0_ = Clock::now();
+    bool timed_out = false;
+    for (;;) {
+      for (Child& c : children_) poll(c);
+      Child& pl = children_.front();
+      if (!pl.running) break;
+      if (ddsStopRequested()) {
+        stopAll(children_, pgid_, 5.0);
+        std::cerr << "cotrans: stopped by a signal; the team is shut down\n";
+        return 130;
+      }
+      if (secondsSince(t0_) > bound_) {
+        timed_out = true;
+        break;
+      }
+      if (launch_.kill.agent > 0) injectKillFault();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (timed_out) {
+      stopAll(children_, pgid_, 5.0);
+      std::cerr << "cotrans: the team did not finish within " << bound_ << " s; stopped\n";
+      return 1;
+    }
+    return std::nullopt;
+  }
+
+  // after the plant: its exit code, or 1 when an agent failed; the agents given 10 s to leave,
+  // the kill fault recorded in dir/summary.json
+  int finish(const fs::path& dir) {
+    const int rc = exitCode(children_.front().status);
+    waitForTheAgents();
+    const bool agent_failed = reportFailedAgents();
+    recordKillFault(dir / "summary.json");
+    if (rc == 0 && agent_failed) return 1;
+    return rc;
+  }
+
+ private:
+  // one look at the victim: its own SIGKILL noticed (paced), killed at the wall time (not
+  // paced), restarted when its restart is due
+  void injectKillFault() {
+    Child& victim = children_[static_cast<std::size_t>(launch_.kill.agent)];
+    if (paced_kill_ && !killed_ && !victim.running && WIFSIGNALED(victim.status) &&
+        WTERMSIG(victim.status) == SIGKILL) {  // it killed itself at the simulated time
+      killed_ = true;
+      killed_at_ = Clock::now();
+      awaiting_restart_ = true;
+      ++kills_;
+      std::cerr << "cotrans: killed agent " << launch_.kill.agent << " (SIGKILL) at simulated "
+                << kill_time_ << " s, " << secondsSince(t0_) << " s wall\n";
+    }
+    if (!paced_kill_ && !killed_ && secondsSince(t0_) >= launch_.kill.kill_after_s &&
+        victim.running) {
+      kill(victim.pid, SIGKILL);
+      waitpid(victim.pid, &victim.status, 0);
+      victim.running = false;
+      killed_ = true;
+      killed_at_ = Clock::now();
+      awaiting_restart_ = true;
+      ++kills_;
+      std::cerr << "cotrans: killed agent " << launch_.kill.agent << " (SIGKILL) at "
+                << secondsSince(t0_) << " s\n";
+    }
+    if (awaiting_restart_ && will_restart_ && secondsSince(killed_at_) >= restart_wall_) {
+      if (paced_kill_) victim.args = restart_args_;
+      victim.pid = spawn(victim.args, pgid_);
+      victim.running = true;
+      awaiting_restart_ = false;
+      ++restarts_;
+      std::cerr << "cotrans: restarted agent " << launch_.kill.agent << " at " << secondsSince(t0_)
+                << " s\n";
+    }
+  }
+
+  // the agents leave once the plant said the run is over; what is left after 10 s is stopped
+  void waitForTheAgents() {
+    const auto end0 = Clock::now();
+    for (;;) {
+      bool any = false;
+      for (Child& c : children_) any = poll(c) || any;
+      if (!any || secondsSince(end0) > 10.0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    stopAll(children_, pgid_, 2.0);
+  }
+
+  // every agent that exited non-zero (the victim of a kill without restart excepted) reported;
+  // true when there was one
+  bool reportFailedAgents() const {
+    bool agent_failed = false;
+    for (std::size_t k = 1; k < children_.size(); ++k) {
+      const int a = exitCode(children_[k].status);
+      const bool victim = static_cast<int>(k) == launch_.kill.agent && killed_ && restarts_ == 0;
+      if (a != 0 && !victim) {
+        std::cerr << "cotrans: " << children_[k].name << " exited with " << a << "\n";
+        agent_failed = true;
+      }
+    }
+    return agent_failed;
+  }
+
   // the injected process faults, recorded next to the transport's own counts
-  const fs::path summary = dir / "summary.json";
-  if (kills > 0 && fs::exists(summary)) {
-    nlohmann::json j;
-    std::ifstream(summary) >> j;
-    j["transport"]["faults"]["agent_kills"] = kills;
-    j["transport"]["faults"]["agent_restarts"] = restarts;
-    if (sim_kill)  // as in process: the kill fault in simulated time
-      j["transport"]["failover"]["kill"] = {
-          {"agent", launch.kill.agent},
-          {"at_s", launch.kill.kill_at_s},
-          {"restart_at_s", launch.kill.restart_at_s >= 0.0
-                               ? nlohmann::json(launch.kill.restart_at_s)
-                               : nlohmann::json(nullptr)}};
-    writeFileAtomic(summary,
-                    j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  void recordKillFault(const fs::path& summary) const {
+    if (kills_ > 0 && fs::exists(summary)) {
+      nlohmann::json j;
+      std::ifstream(summary) >> j;
+      j["transport"]["faults"]["agent_kills"] = kills_;
+      j["transport"]["faults"]["agent_restarts"] = restarts_;
+      if (sim_kill_)  // as in process: the kill fault in simulated time
+        j["transport"]["failover"]["kill"] = {
+            {"agent", launch_.kill.agent},
+            {"at_s", launch_.kill.kill_at_s},
+            {"restart_at_s", launch_.kill.restart_at_s >= 0.0
+                                 ? nlohmann::json(launch_.kill.restart_at_s)
+                                 : nlohmann::json(nullptr)}};
+      writeFileAtomic(summary,
+                      j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+    }
   }
-  if (rc == 0 && agent_failed) return 1;
-  return rc;
+
+  const Scenario& sc_;
+  const TeamLaunch& launch_;
+  const DdsTeamOptions& o_;
+  std::vector<Child> children_;
+  // the kill fault: in simulated time (--kill-at), paced (the victim kills itself), its time,
+  // the restart's arguments, wall delay and whether there is one
+  bool sim_kill_ = false, paced_kill_ = false;
+  double kill_time_ = 0.0;
+  std::vector<std::string> restart_args_;
+  double restart_wall_ = 0.0;
+  bool will_restart_ = false;
+  pid_t pgid_ = 0;
+  double bound_ = 0.0;
+  Clock::time_point t0_{};
+  int kills_ = 0, restarts_ = 0;
+  bool killed_ = false;
+  Clock::time_point killed_at_{};
+  bool awaiting_restart_ = false;
+};
+
+}  // namespace
+
+int runTeamProcesses(const Scenario& sc, const TeamLaunch& launch, const RunOptions& ro,
+                     const DdsTeamOptions& o) {
+  checkTeamLaunch(sc, launch, o);
+  const fs::path dir = prepareRunDir(sc, ro);  // checked before any process starts
+  const std::vector<std::string> common = commonChildArgs(launch, o);
+  TeamProcesses team(sc, launch, o);
+  team.makeChildren(common, dir, ro.no_plots);
+  team.startAll();
+  if (const std::optional<int> stopped = team.superviseUntilThePlantEnds()) return *stopped;
+  return team.finish(dir);
 }
 
 }  // namespace cotrans::app
