@@ -42,10 +42,12 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
 if(COTRANS_WITH_IPOPT)
-  find_package(PkgConfig REQUIRED)
   pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 endif()
+# robots from URDF (io/urdf_robot.hpp): urdfdom and its console_bridge
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 # header-only, used privately by the result writers (not needed by consumers)
 find_package(nlohmann_json 3 REQUIRED)
 
@@ -62,7 +64,7 @@ target_compile_options(cotrans_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 #   cotrans_solvers  solver                       + Ipopt (private; COTRANS_WITH_IPOPT)
 #   cotrans_control  ocp, agent, comm (no DDS)
 #   cotrans_sim      sim (no MuJoCo, no DDS)
-#   cotrans_io       io                           + yaml-cpp, nlohmann-json (private)
+#   cotrans_io       io                           + yaml-cpp, urdfdom, nlohmann-json (private)
 #   cotrans          all of the above (an interface target)
 # and the bridges cotrans_mujoco and cotrans_dds below. find_package(cotrans COMPONENTS ...)
 # finds a library with only the dependencies it needs (cmake/cotransConfig.cmake.in).
@@ -142,8 +144,9 @@ cotrans_layer_library(cotrans_io
   src/io/results.cpp
   src/io/files.cpp
   src/io/scenario_yaml.cpp
-  src/io/scenario_generator.cpp)
-target_link_libraries(cotrans_io PUBLIC cotrans_sim PRIVATE yaml-cpp
+  src/io/scenario_generator.cpp
+  src/io/urdf_robot.cpp)
+target_link_libraries(cotrans_io PUBLIC cotrans_sim PRIVATE yaml-cpp PkgConfig::URDFDOM
                       $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # the shipped scenarios/paper.yaml is the built-in paper scenario: embed it as a string literal
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper.yaml COTRANS_PAPER_YAML)

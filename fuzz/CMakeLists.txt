@@ -20,14 +20,15 @@ add_library(cotrans_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/agent/team_task.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/scenario.cpp
   ${PROJECT_SOURCE_DIR}/src/io/scenario_yaml.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/urdf_robot.cpp
   ${PROJECT_SOURCE_DIR}/src/io/files.cpp)
 target_include_directories(cotrans_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(cotrans_fuzz_core PUBLIC Eigen3::Eigen Threads::Threads yaml-cpp
-                      PRIVATE cotrans_warnings)
+                      PkgConfig::URDFDOM PRIVATE cotrans_warnings)
 target_compile_features(cotrans_fuzz_core PUBLIC cxx_std_20)
 
-foreach(_fuzzer fuzz_scenario fuzz_expression)
+foreach(_fuzzer fuzz_scenario fuzz_expression fuzz_urdf)
   add_executable(${_fuzzer} ${_fuzzer}.cpp)
   target_link_libraries(${_fuzzer} PRIVATE cotrans_fuzz_core cotrans_warnings)
   target_link_options(${_fuzzer} PRIVATE -fsanitize=fuzzer,address,undefined)

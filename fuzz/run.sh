@@ -18,7 +18,7 @@ jobs=${JOBS:-2}
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCOTRANS_BUILD_FUZZERS=ON -DCOTRANS_BUILD_TESTS=OFF -DCOTRANS_BUILD_BENCHMARKS=OFF \
   -DCOTRANS_BUILD_APPS=OFF -DCOTRANS_WITH_MUJOCO=OFF -DCOTRANS_WITH_DDS=OFF > /dev/null
-fuzzers="fuzz_scenario fuzz_expression"
+fuzzers="fuzz_scenario fuzz_expression fuzz_urdf"
 # the message decoder's target exists where Cyclone DDS is installed (fuzz/CMakeLists.txt)
 if grep -q "fuzz_messages" "$build/build.ninja"; then fuzzers="$fuzzers fuzz_messages"; fi
 cmake --build "$build" -j "$jobs" --target $fuzzers
@@ -29,12 +29,14 @@ for fuzzer in $fuzzers; do
   work=$build/corpus/$fuzzer
   artifacts=$build/artifacts/$fuzzer
   mkdir -p "$work" "$artifacts"
-  cp "$seeds"/* "$work"/
+  if [ -d "$seeds" ]; then cp "$seeds"/* "$work"/; fi
   if [ "$fuzzer" = fuzz_scenario ]; then cp "$root"/scenarios/*.yaml "$work"/; fi
+  if [ "$fuzzer" = fuzz_urdf ]; then cp "$root"/robots/*.urdf "$work"/; fi
   echo "== $fuzzer for ${seconds} s"
   if ! "$build/bin/$fuzzer" "$work" -max_total_time="$seconds" -max_len=65536 -timeout=10 \
       -rss_limit_mb=1536 -print_final_stats=1 -artifact_prefix="$artifacts/" \
-      $( [ "$fuzzer" = fuzz_messages ] || echo "-dict=$here/scenario.dict" ); then
+      $(case $fuzzer in fuzz_messages) ;; fuzz_urdf) echo "-dict=$here/urdf.dict" ;;
+        *) echo "-dict=$here/scenario.dict" ;; esac); then
     echo "$fuzzer: FAILED, see $artifacts" >&2
     status=1
   fi

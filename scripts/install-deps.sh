@@ -10,6 +10,7 @@ PACKAGES=(
   coinor-libipopt-dev                # NLP solver (reference), pkg-config: ipopt
   libmujoco-dev libqhull-dev         # independent physics engine for cross-checks
   libyaml-cpp-dev                    # scenario files
+  liburdfdom-dev                     # robots from URDF (io/urdf_robot.hpp, issue 19)
   nlohmann-json3-dev                 # summary.json
   libcli11-dev                       # command-line parsing
   libfmt-dev libspdlog-dev           # formatting, logging

@@ -25,6 +25,7 @@ set(COTRANS_TEST_SOURCES
   agent/test_plan_keeper.cpp
   io/test_scenario_yaml.cpp
   io/test_scenario_generator.cpp
+  io/test_urdf_robot.cpp
   sim/test_closed_loop.cpp
   sim/test_constraint_monitor.cpp
   sim/test_plant.cpp
@@ -128,6 +129,19 @@ add_test(NAME tests.layer_check_catches_an_upward_include
 set_tests_properties(tests.layer_check_catches_an_upward_include PROPERTIES
   PASS_REGULAR_EXPRESSION "upward.hpp \\(model\\) includes the higher layer sim")
 cotrans_tier(unit tests.layers_point_one_way tests.layer_check_catches_an_upward_include)
+# no function over 100 lines without its reason written above it (CONTRIBUTING.md, "Functions")
+find_program(COTRANS_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME tests.functions_at_most_100_lines
+  COMMAND ${COTRANS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/function_length.py 100 src apps
+          include benchmarks tools fuzz examples
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME tests.function_length_check_catches_a_long_function
+  COMMAND ${COTRANS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/function_length.py 100
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/long-function)
+set_tests_properties(tests.function_length_check_catches_a_long_function PROPERTIES
+  PASS_REGULAR_EXPRESSION "tooLong: 103 lines, over 100, no reason")
+cotrans_tier(unit tests.functions_at_most_100_lines
+  tests.function_length_check_catches_a_long_function)
 
 if(COTRANS_BUILD_APPS)
   add_subdirectory(apps)

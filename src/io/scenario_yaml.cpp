@@ -1,4 +1,5 @@
 #include "cotrans/io/scenario_yaml.hpp"
+#include "cotrans/io/urdf_robot.hpp"
 
 #include <cctype>
 #include <charconv>
@@ -221,7 +222,18 @@ std::string kindOf(const YAML::Node& n) {
 
 class Reader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+  explicit Reader(std::string source) : source_(std::move(source)) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(source_, ec))
+      dir_ = std::filesystem::path(source_).parent_path().string();
+  }
+  /// A file the scenario names: relative to the scenario file's folder (to the working
+  /// directory for a scenario that is not a file).
+  std::string resolve(const std::string& file) const {
+    const std::filesystem::path p(file);
+    if (p.is_absolute() || dir_.empty()) return file;
+    return (std::filesystem::path(dir_) / p).string();
+  }
   [[noreturn]] void fail(const YAML::Node& n, const std::string& path,
                          const std::string& what) const {
     std::string where = source_;
@@ -306,6 +318,7 @@ class Reader {
 
  private:
   std::string source_;
+  std::string dir_;  // the scenario file's folder (empty: not a file)
 };
 
 /// The fields of one map. The keys it may hold are declared up front, so a misspelt or unknown
@@ -595,6 +608,62 @@ std::vector<int> readArmJoints(const Reader& rd, const YAML::Node& n, const std:
   return arm;
 }
 
+// what a chain and a URDF robot both give beside their joints: task, arm joints, gains
+void readChainExtras(const Reader& rd, const Fields& f, RobotModel& r) {
+  if (f.has("task")) r.task = readTask(rd, f.get("task"), f.path("task"));
+  if (f.has("arm_joints"))
+    r.arm_joints = readArmJoints(rd, f.get("arm_joints"), f.path("arm_joints"), r);
+  if (f.has("arm_speed_limit"))
+    r.arm_speed_limit = rd.positive(f.get("arm_speed_limit"), f.path("arm_speed_limit"), true);
+  auto gain = [&](const char* key, double& v) {
+    if (f.has(key)) v = rd.number(f.get(key), f.path(key));
+  };
+  gain("nullspace_damping", r.nullspace_damping);
+  gain("nullspace_stiffness", r.nullspace_stiffness);
+  gain("passive_damping", r.passive_damping);
+}
+
+// a robot from a URDF file (type urdf): the chain from root_link to ee_link (io/urdf_robot.hpp)
+void readUrdf(const Reader& rd, const Fields& f, RobotModel& r) {
+  UrdfRobotOptions o;
+  const std::string file = rd.text(f.need("file"), f.path("file"));
+  if (f.has("root_link")) o.root_link = rd.text(f.get("root_link"), f.path("root_link"));
+  o.ee_link = rd.text(f.need("ee_link"), f.path("ee_link"));
+  if (f.has("ee")) o.ee = readPose(rd, f.get("ee"), f.path("ee"));
+  if (f.has("volumes")) {
+    const YAML::Node vn = f.get("volumes");
+    const std::string vp = f.path("volumes");
+    if (!vn.IsMap())
+      rd.fail(vn, vp, "map of link names to lists of ellipsoids expected, got " + kindOf(vn));
+    for (const auto& kv : vn) {
+      const std::string link = rd.text(kv.first, vp);
+      const std::string lp = vp + "." + link;
+      if (!kv.second.IsSequence())
+        rd.fail(kv.second, lp, "list of ellipsoids expected, got " + kindOf(kv.second));
+      if (kv.second.size() > static_cast<std::size_t>(kMaxVolumes))
+        rd.fail(kv.second, lp,
+                "at most " + std::to_string(kMaxVolumes) + " volumes expected, got " +
+                    std::to_string(kv.second.size()));
+      std::vector<Ellipsoid>& vs = o.volumes[link];
+      for (std::size_t k = 0; k < kv.second.size(); ++k)
+        vs.push_back(readEllipsoid(rd, kv.second[k], lp + "[" + std::to_string(k) + "]", true));
+    }
+  }
+  if (f.has("unbounded")) {
+    const YAML::Node un = f.get("unbounded");
+    if (!un.IsSequence())
+      rd.fail(un, f.path("unbounded"), "list of joint names expected, got " + kindOf(un));
+    for (std::size_t k = 0; k < un.size(); ++k)
+      o.unbounded.push_back(rd.text(un[k], f.path("unbounded") + "[" + std::to_string(k) + "]"));
+  }
+  try {
+    r = robotFromUrdfFile(rd.resolve(file), o);
+  } catch (const ScenarioError& e) {
+    rd.fail(f.get("file"), f.path("file"), e.what());
+  }
+  readChainExtras(rd, f, r);
+}
+
 // a robot given as a serial chain (type chain); docs/scenario-format.md, "Robots"
 void readChain(const Reader& rd, const Fields& f, RobotModel& r) {
   const YAML::Node jn = f.need("joints");
@@ -608,17 +677,7 @@ void readChain(const Reader& rd, const Fields& f, RobotModel& r) {
   for (std::size_t k = 0; k < jn.size(); ++k)
     readChainJoint(rd, jn[k], jp + "[" + std::to_string(k) + "]", static_cast<int>(k), r);
   r.ee = readPose(rd, f.need("ee"), f.path("ee"));
-  if (f.has("task")) r.task = readTask(rd, f.get("task"), f.path("task"));
-  if (f.has("arm_joints"))
-    r.arm_joints = readArmJoints(rd, f.get("arm_joints"), f.path("arm_joints"), r);
-  if (f.has("arm_speed_limit"))
-    r.arm_speed_limit = rd.positive(f.get("arm_speed_limit"), f.path("arm_speed_limit"), true);
-  auto gain = [&](const char* key, double& v) {
-    if (f.has(key)) v = rd.number(f.get(key), f.path(key));
-  };
-  gain("nullspace_damping", r.nullspace_damping);
-  gain("nullspace_stiffness", r.nullspace_stiffness);
-  gain("passive_damping", r.passive_damping);
+  readChainExtras(rd, f, r);
 }
 
 // the robot of one agent: its type, then the fields that type has
@@ -647,10 +706,17 @@ void readRobot(const Reader& rd, const YAML::Node& rn, const std::string& rp, Ag
                    {"type", "joints", "ee", "task", "arm_joints", "arm_speed_limit",
                     "nullspace_damping", "nullspace_stiffness", "passive_damping"});
     readChain(rd, r, a.chain);
+  } else if (type == "urdf") {
+    a.type = RobotType::kChain;  // the URDF's chain: written out as one (the effective scenario)
+    const Fields r(
+        rd, rn, rp,
+        {"type", "file", "root_link", "ee_link", "ee", "volumes", "unbounded", "task", "arm_joints",
+         "arm_speed_limit", "nullspace_damping", "nullspace_stiffness", "passive_damping"});
+    readUrdf(rd, r, a.chain);
   } else {
     rd.fail(tn, rp + ".type",
-            "planar_mobile_manipulator, floating_base_manipulator or chain expected, got '" + type +
-                "'");
+            "planar_mobile_manipulator, floating_base_manipulator, chain or urdf expected, got '" +
+                type + "'");
   }
 }
 

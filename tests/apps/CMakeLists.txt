@@ -96,7 +96,7 @@ add_test(NAME apps.cotrans_run_bad_solver_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --solver nosuch 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q ipopt")
 add_test(NAME apps.cotrans_run_bad_controller_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --controller nosuch; test $? -eq 2")
-foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms)
+foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team)
   add_test(NAME apps.cotrans_check_${_scenario}
     COMMAND cotrans_cli check ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml)
   set_tests_properties(apps.cotrans_check_${_scenario} PROPERTIES
@@ -114,6 +114,15 @@ set(_exp_dir ${CMAKE_CURRENT_BINARY_DIR}/expanded_paper)
 add_test(NAME apps.expanded_paper_runs_bit_identically
   COMMAND sh -c "set -e; rm -rf '${_exp_dir}'; mkdir -p '${_exp_dir}'; B='$<TARGET_FILE:cotrans_cli>'; \"$B\" check ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml --write-scenario '${_exp_dir}/chains.yaml' --expand-robots; grep -q 'type: chain' '${_exp_dir}/chains.yaml'; ! grep -q planar_mobile_manipulator '${_exp_dir}/chains.yaml'; \"$B\" run --solver sqp-rti --duration 5 --no-plots --out '${_exp_dir}/presets' || test $? -eq 1; \"$B\" run '${_exp_dir}/chains.yaml' --solver sqp-rti --duration 5 --no-plots --out '${_exp_dir}/chains' || test $? -eq 1; cmp '${_exp_dir}/presets/trajectory.csv' '${_exp_dir}/chains/trajectory.csv'")
 set_tests_properties(apps.expanded_paper_runs_bit_identically PROPERTIES TIMEOUT 300)
+# issue 19: the paper's team read from URDF files (scenarios/urdf_team.yaml) runs the paper's
+# run bit for bit (5 s, sqp-rti); from another folder too (the robots' files are found relative
+# to the scenario), and its effective scenario (the URDF chains written out) reruns it
+set(_urdf_dir ${CMAKE_CURRENT_BINARY_DIR}/urdf_team)
+add_test(NAME apps.urdf_team_equals_paper
+  COMMAND sh -c "set -e; rm -rf '${_urdf_dir}'; mkdir -p '${_urdf_dir}'; cd '${_urdf_dir}'; B='$<TARGET_FILE:cotrans_cli>'; \"$B\" run --solver sqp-rti --duration 5 --no-plots --out paper || test $? -eq 1; \"$B\" run ${PROJECT_SOURCE_DIR}/scenarios/urdf_team.yaml --solver sqp-rti --duration 5 --no-plots --out urdf || test $? -eq 1; cmp paper/trajectory.csv urdf/trajectory.csv; grep -q 'type: chain' urdf/scenario.yaml; \"$B\" run urdf/scenario.yaml --solver sqp-rti --no-plots --out again || test $? -eq 1; cmp paper/trajectory.csv again/trajectory.csv")
+set_tests_properties(apps.urdf_team_equals_paper PROPERTIES TIMEOUT 300)
+add_test(NAME apps.urdf_bad_ee_link_exits_2
+  COMMAND sh -c "d='${CMAKE_CURRENT_BINARY_DIR}/urdf_bad'; rm -rf \"$d\"; mkdir -p \"$d\"; sed 's|ee_link: tool|ee_link: hand|; s|\\.\\./robots/|${PROJECT_SOURCE_DIR}/robots/|' ${PROJECT_SOURCE_DIR}/scenarios/urdf_team.yaml > \"$d/bad.yaml\"; out=$($<TARGET_FILE:cotrans_cli> check \"$d/bad.yaml\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q \"bad.yaml:[0-9]*: agents\\[0\\].robot.file: .*planar_mobile_manipulator.urdf: ee_link: no link 'hand' in the URDF\"")
 # issue 18: the scenario.yaml a run writes (scenarioToYaml, through yaml-cpp's emitter) checks,
 # and a run of it repeats the run bit for bit: the paper for 3 s with sqp-rti, then from its
 # scenario.yaml (which holds the 3 s), trajectory.csv and the written scenario.yaml identical
@@ -939,12 +948,13 @@ cotrans_tier(unit
   apps.cotrans_run_stall_centralized_exits_2 apps.cotrans_run_kill_without_kill_at_exits_2
   apps.cotrans_run_kill_at_without_agent_exits_2 apps.cotrans_run_restart_before_kill_exits_2
   apps.cotrans_run_kill_bad_agent_exits_2 apps.cotrans_run_kill_centralized_exits_2)
-foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms)
+foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team)
   cotrans_tier(unit apps.cotrans_check_${_scenario})
 endforeach()
 cotrans_tier(unit apps.cotrans_check_expand_robots_needs_write_scenario_exits_2)
 cotrans_tier(closed_loop apps.expanded_paper_runs_bit_identically
-  apps.written_scenario_reruns_bit_identically)
+  apps.written_scenario_reruns_bit_identically apps.urdf_team_equals_paper)
+cotrans_tier(unit apps.urdf_bad_ee_link_exits_2)
 # closed_loop: short runs (under a second simulated) and the checks of what they wrote
 cotrans_tier(closed_loop
   apps.cotrans_run_writes_outputs apps.cotrans_run_outputs_exist

@@ -565,7 +565,7 @@ TEST(ScenarioYaml, WrongTypeIsNamed) {
   n = paperNode();
   n["agents"][1]["robot"]["type"] = "hexapod";
   expectError(n, "agents[1].robot.type",
-              "planar_mobile_manipulator, floating_base_manipulator or chain");
+              "planar_mobile_manipulator, floating_base_manipulator, chain or urdf");
   n = paperNode();
   n["controller"]["terminal"] = "maybe";
   expectError(n, "controller.terminal", "hard, soft or off");
