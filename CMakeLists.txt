@@ -42,12 +42,13 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
-find_package(PkgConfig REQUIRED)
+# robots from URDF (io/urdf_robot.hpp): urdfdom (its CMake config: urdfdom::urdfdom_model, which
+# brings console_bridge and tinyxml)
+find_package(urdfdom REQUIRED)
 if(COTRANS_WITH_IPOPT)
+  find_package(PkgConfig REQUIRED)
   pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 endif()
-# robots from URDF (io/urdf_robot.hpp): urdfdom and its console_bridge
-pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 # header-only, used privately by the result writers (not needed by consumers)
 find_package(nlohmann_json 3 REQUIRED)
 
@@ -146,7 +147,7 @@ cotrans_layer_library(cotrans_io
   src/io/scenario_yaml.cpp
   src/io/scenario_generator.cpp
   src/io/urdf_robot.cpp)
-target_link_libraries(cotrans_io PUBLIC cotrans_sim PRIVATE yaml-cpp PkgConfig::URDFDOM
+target_link_libraries(cotrans_io PUBLIC cotrans_sim PRIVATE yaml-cpp urdfdom::urdfdom_model
                       $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # the shipped scenarios/paper.yaml is the built-in paper scenario: embed it as a string literal
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper.yaml COTRANS_PAPER_YAML)

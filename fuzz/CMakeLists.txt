@@ -25,7 +25,7 @@ add_library(cotrans_fuzz_core STATIC
 target_include_directories(cotrans_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(cotrans_fuzz_core PUBLIC Eigen3::Eigen Threads::Threads yaml-cpp
-                      PkgConfig::URDFDOM PRIVATE cotrans_warnings)
+                      urdfdom::urdfdom_model PRIVATE cotrans_warnings)
 target_compile_features(cotrans_fuzz_core PUBLIC cxx_std_20)
 
 foreach(_fuzzer fuzz_scenario fuzz_expression fuzz_urdf)
