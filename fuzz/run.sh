@@ -23,6 +23,9 @@ fuzzers="fuzz_scenario fuzz_expression fuzz_urdf"
 if grep -q "fuzz_messages" "$build/build.ninja"; then fuzzers="$fuzzers fuzz_messages"; fi
 cmake --build "$build" -j "$jobs" --target $fuzzers
 
+# leaks of third-party libraries only, each with its reason (fuzz/lsan.supp)
+LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+export LSAN_OPTIONS
 status=0
 for fuzzer in $fuzzers; do
   seeds=$here/corpus/${fuzzer#fuzz_}

@@ -147,7 +147,7 @@ class ChainBuilder {
   void addJoint(const std::string& name, JointType type, const Eigen::Vector3d& axis,
                 const Pose& origin, double lower, double upper, double velocity,
                 const std::string& link_name);
-  static bool carriesSomething(const urdf::Link& link);
+  static bool carriesSomething(const urdf::Link& link, std::set<const urdf::Link*>& seen);
 
   const urdf::ModelInterface& model_;
   const UrdfRobotOptions& o_;
@@ -155,6 +155,7 @@ class ChainBuilder {
   RobotModel r_;
   std::set<std::string> used_;            // the links of options.volumes that were on the chain
   std::set<std::string> used_unbounded_;  // the joints of options.unbounded on the chain
+  std::set<const urdf::Link*> lumped_;    // every link met once (a loop is an error)
 };
 
 std::vector<urdf::LinkConstSharedPtr> ChainBuilder::path() const {
@@ -167,27 +168,32 @@ std::vector<urdf::LinkConstSharedPtr> ChainBuilder::path() const {
     if (!root) fail(source_, "root_link", "no link '" + o_.root_link + "' in the URDF");
   }
   std::vector<urdf::LinkConstSharedPtr> up;
+  std::set<const urdf::Link*> seen;
   for (urdf::LinkConstSharedPtr l = ee; l; l = l->getParent()) {
+    if (!seen.insert(l.get()).second)
+      fail(source_, "link '" + l->name + "'", "the links form a loop: a tree is expected");
     up.push_back(l);
     if (l->name == root->name) return {up.rbegin(), up.rend()};
-    if (up.size() > 10000) break;
   }
   fail(source_, "ee_link",
        "link '" + o_.ee_link + "' is not below the root link '" + root->name + "'");
 }
 
-bool ChainBuilder::carriesSomething(const urdf::Link& link) {
+bool ChainBuilder::carriesSomething(const urdf::Link& link, std::set<const urdf::Link*>& seen) {
+  if (!seen.insert(&link).second) return false;  // (a loop: reported where it is met)
   if ((link.inertial && link.inertial->mass > 0.0) || !link.collision_array.empty() ||
       link.collision)
     return true;
   for (const urdf::LinkSharedPtr& c : link.child_links)
-    if (c && carriesSomething(*c)) return true;
+    if (c && carriesSomething(*c, seen)) return true;
   return false;
 }
 
 void ChainBuilder::lumpSubtree(const urdf::Link& link, const Pose& T,
                                const urdf::Joint* next_on_path) {
   const std::string where = "link '" + link.name + "'";
+  if (!lumped_.insert(&link).second)
+    fail(source_, where, "the links form a loop: a tree is expected");
   if (!r_.links.empty()) {  // (a body fixed to the world moves nothing)
     Link& to = r_.links.back();
     if (link.inertial) {
@@ -226,7 +232,7 @@ void ChainBuilder::lumpSubtree(const urdf::Link& link, const Pose& T,
     if (!child) continue;
     if (j->type == urdf::Joint::FIXED) {
       lumpSubtree(*child, compose(T, poseOf(j->parent_to_joint_origin_transform)), nullptr);
-    } else if (carriesSomething(*child)) {
+    } else if (std::set<const urdf::Link*> seen; carriesSomething(*child, seen)) {
       fail(source_, "joint '" + j->name + "'",
            "a movable joint off the chain from the root to '" + o_.ee_link +
                "' carries a body (mass or collision): a serial chain is expected (make it fixed, "

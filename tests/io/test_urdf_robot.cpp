@@ -274,6 +274,46 @@ TEST(UrdfRobot, ErrorsNameTheFileTheLinkOrJointAndWhatIsWrong) {
   EXPECT_THROW(robotFromUrdfFile(kRoot + "robots", toEe("tool")), ScenarioError);
 }
 
+// a joint whose child is its own parent, on the path or off it (found by fuzz_urdf: urdfdom
+// accepts it): an error, not an endless walk or recursion
+TEST(UrdfRobot, LoopsAreErrors) {
+  const std::string rev = "<axis xyz=\"1 0 0\"/>" + kRevLimit;
+  const std::string on_path = link("world") + link("l1") + link("l2") + link("tool") +
+                              joint("a1", "revolute", "world", "l1", rev) +
+                              joint("a2", "revolute", "l2", "l2", rev) +
+                              joint("ee", "fixed", "l2", "tool");
+  EXPECT_NE(errorOf(robotXml(on_path), toEe("tool")).find("the links form a loop"),
+            std::string::npos)
+      << errorOf(robotXml(on_path), toEe("tool"));
+  const std::string off_path = link("world") + link("l1") + link("x") + link("tool") +
+                               joint("a1", "revolute", "world", "l1", rev) +
+                               joint("ee", "fixed", "l1", "tool") +
+                               joint("to_x", "fixed", "l1", "x") + joint("self", "fixed", "x", "x");
+  const std::string e = errorOf(robotXml(off_path), toEe("tool"));
+  EXPECT_TRUE(e.find("the links form a loop") != std::string::npos ||
+              e.find("not a valid URDF") != std::string::npos)
+      << e;
+}
+
+// every input in tests/data/fuzz-regressions-urdf (fuzz_urdf's findings) is rejected with a
+// ScenarioError naming the file, never a crash
+TEST(UrdfRobot, FuzzRegressionsAreRejectedCleanly) {
+  const std::filesystem::path dir = COTRANS_SOURCE_DIR "/tests/data/fuzz-regressions-urdf";
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string path = entry.path().string();
+    SCOPED_TRACE(path);
+    ++n;
+    try {
+      robotFromUrdfFile(path, toEe("tool"));
+      ADD_FAILURE() << "accepted";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path, 0), 0u) << e.what();
+    }
+  }
+  EXPECT_GE(n, 1);
+}
+
 // in a scenario, a URDF's error names the scenario file and field, then the URDF and its fault
 TEST(UrdfRobot, ScenarioErrorsNameTheScenarioFieldAndTheUrdf) {
   namespace fs = std::filesystem;
