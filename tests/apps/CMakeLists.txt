@@ -758,11 +758,24 @@ if(COTRANS_WITH_DDS)
   set_tests_properties(apps.dds_killed_leader_safe_stop_exits_3 PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_killed_leader_safe_stop)
   cotrans_summary_checks(cotrans_dds_killed_leader_safe_stop ${_dir}/summary.json apps.dds_killed_leader_safe_stop_held=dds_failover_safe_stop.json)
+  # issue 16: two deaths (tests/apps/dds_two_deaths.sh): the leader at 3 s (agent 2 leads), then
+  # agent 3 at 6 s: agent 2 cannot carry both passive robots, the team comes to a safe stop;
+  # every hard constraint held, both deaths recorded, the plant ends the run (exit 3: agent 3
+  # lost)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_two_deaths)
+  add_test(NAME apps.dds_two_deaths_run
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/dds_two_deaths.sh $<TARGET_FILE:cotrans_cli> ${_dir}
+            20 3 6 15)
+  set_tests_properties(apps.dds_two_deaths_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_two_deaths)
+  cotrans_summary_checks(cotrans_dds_two_deaths ${_dir}/summary.json
+    apps.dds_two_deaths_safe_stop=dds_two_deaths.json)
 
   # tiers (tests/CMakeLists.txt, cotrans_tier): the real-time runs and their checks run alone
   cotrans_tier(unit apps.dds_lockstep_with_drop_exits_2 apps.dds_agent_bad_id_exits_2
     apps.dds_lockstep_with_stall_exits_2 apps.dds_stall_factor_without_pace_exits_2)
   cotrans_tier(long apps.dds_lockstep_run apps.dds_lockstep_equals_in_process)
+  cotrans_tier(closed_loop apps.dds_two_deaths_run apps.dds_two_deaths_safe_stop)
   cotrans_tier(closed_loop apps.dds_killed_leader_lockstep_run
     apps.dds_killed_leader_lockstep_acceptance apps.dds_killed_leader_lockstep_failover
     apps.dds_killed_leader_lockstep_equals_in_process
