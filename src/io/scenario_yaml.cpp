@@ -630,6 +630,7 @@ void readUrdf(const Reader& rd, const Fields& f, RobotModel& r) {
   if (f.has("root_link")) o.root_link = rd.text(f.get("root_link"), f.path("root_link"));
   o.ee_link = rd.text(f.need("ee_link"), f.path("ee_link"));
   if (f.has("ee")) o.ee = readPose(rd, f.get("ee"), f.path("ee"));
+  if (f.has("base")) o.base = readPose(rd, f.get("base"), f.path("base"));
   if (f.has("volumes")) {
     const YAML::Node vn = f.get("volumes");
     const std::string vp = f.path("volumes");
@@ -708,10 +709,10 @@ void readRobot(const Reader& rd, const YAML::Node& rn, const std::string& rp, Ag
     readChain(rd, r, a.chain);
   } else if (type == "urdf") {
     a.type = RobotType::kChain;  // the URDF's chain: written out as one (the effective scenario)
-    const Fields r(
-        rd, rn, rp,
-        {"type", "file", "root_link", "ee_link", "ee", "volumes", "unbounded", "task", "arm_joints",
-         "arm_speed_limit", "nullspace_damping", "nullspace_stiffness", "passive_damping"});
+    const Fields r(rd, rn, rp,
+                   {"type", "file", "root_link", "ee_link", "ee", "base", "volumes", "unbounded",
+                    "task", "arm_joints", "arm_speed_limit", "nullspace_damping",
+                    "nullspace_stiffness", "passive_damping"});
     readUrdf(rd, r, a.chain);
   } else {
     rd.fail(tn, rp + ".type",

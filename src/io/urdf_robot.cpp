@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -37,7 +38,32 @@ class CollectLog final : public console_bridge::OutputHandler {
   std::string lines;
 };
 
+// Only printable ASCII, tabs and line breaks reach urdfdom: Debian's TinyXML 2.6.2 (under
+// urdfdom) reads past the end of its input on a truncated UTF-8 sequence at the end (a
+// heap-buffer-overflow that fuzz_urdf found), and a NUL would cut the text short.
+void checkText(const std::string& text, const std::string& source) {
+  int line = 1, column = 1;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const auto c = static_cast<unsigned char>(text[k]);
+    if (c >= 0x80 || (c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      throw ScenarioError(source + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                          ": byte " + hex +
+                          ": a URDF file must be ASCII text (printable characters, tabs and "
+                          "line breaks)");
+    }
+    if (c == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+}
+
 urdf::ModelInterfaceSharedPtr parse(const std::string& text, const std::string& source) {
+  checkText(text, source);
   static std::mutex m;  // one handler at a time
   std::lock_guard<std::mutex> lock(m);
   CollectLog log;
@@ -332,7 +358,7 @@ void ChainBuilder::addMovable(const urdf::Joint& j, const Pose& origin) {
 
 RobotModel ChainBuilder::build() {
   const std::vector<urdf::LinkConstSharedPtr> links = path();
-  Pose pending;  // the next joint frame (or E) in the chain's current link frame
+  Pose pending = o_.base;  // the next joint frame (or E) in the chain's current link frame
   for (std::size_t k = 0; k < links.size(); ++k) {
     const urdf::Link& link = *links[k];
     const urdf::Joint* next = k + 1 < links.size() ? links[k + 1]->parent_joint.get() : nullptr;

@@ -96,7 +96,7 @@ add_test(NAME apps.cotrans_run_bad_solver_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --solver nosuch 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q ipopt")
 add_test(NAME apps.cotrans_run_bad_controller_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --controller nosuch; test $? -eq 2")
-foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team)
+foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team urdf_arms_6d)
   add_test(NAME apps.cotrans_check_${_scenario}
     COMMAND cotrans_cli check ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml)
   set_tests_properties(apps.cotrans_check_${_scenario} PROPERTIES
@@ -121,6 +121,19 @@ set(_urdf_dir ${CMAKE_CURRENT_BINARY_DIR}/urdf_team)
 add_test(NAME apps.urdf_team_equals_paper
   COMMAND sh -c "set -e; rm -rf '${_urdf_dir}'; mkdir -p '${_urdf_dir}'; cd '${_urdf_dir}'; B='$<TARGET_FILE:cotrans_cli>'; \"$B\" run --solver sqp-rti --duration 5 --no-plots --out paper || test $? -eq 1; \"$B\" run ${PROJECT_SOURCE_DIR}/scenarios/urdf_team.yaml --solver sqp-rti --duration 5 --no-plots --out urdf || test $? -eq 1; cmp paper/trajectory.csv urdf/trajectory.csv; grep -q 'type: chain' urdf/scenario.yaml; \"$B\" run urdf/scenario.yaml --solver sqp-rti --no-plots --out again || test $? -eq 1; cmp paper/trajectory.csv again/trajectory.csv")
 set_tests_properties(apps.urdf_team_equals_paper PROPERTIES TIMEOUT 300)
+# issue 19: two six-axis arms from URDF carry a tray in 6-D (scenarios/urdf_arms_6d.yaml),
+# decentralized under sqp-rti, on our rk4 plant and on MuJoCo: converged, every constraint held
+foreach(_plant rk4 mujoco)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/urdf_arms_6d_${_plant})
+  add_test(NAME apps.urdf_arms_6d_${_plant}_run
+    COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/urdf_arms_6d.yaml --solver sqp-rti
+            --plant ${_plant} --no-plots --out ${_dir} --overwrite)
+  set_tests_properties(apps.urdf_arms_6d_${_plant}_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_urdf_arms_6d_${_plant})
+  cotrans_summary_checks(cotrans_urdf_arms_6d_${_plant} ${_dir}/summary.json
+    apps.urdf_arms_6d_${_plant}_held=urdf_arms_6d.json)
+  cotrans_tier(closed_loop apps.urdf_arms_6d_${_plant}_run apps.urdf_arms_6d_${_plant}_held)
+endforeach()
 add_test(NAME apps.urdf_bad_ee_link_exits_2
   COMMAND sh -c "d='${CMAKE_CURRENT_BINARY_DIR}/urdf_bad'; rm -rf \"$d\"; mkdir -p \"$d\"; sed 's|ee_link: tool|ee_link: hand|; s|\\.\\./robots/|${PROJECT_SOURCE_DIR}/robots/|' ${PROJECT_SOURCE_DIR}/scenarios/urdf_team.yaml > \"$d/bad.yaml\"; out=$($<TARGET_FILE:cotrans_cli> check \"$d/bad.yaml\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q \"bad.yaml:[0-9]*: agents\\[0\\].robot.file: .*planar_mobile_manipulator.urdf: ee_link: no link 'hand' in the URDF\"")
 # issue 18: the scenario.yaml a run writes (scenarioToYaml, through yaml-cpp's emitter) checks,
@@ -961,7 +974,7 @@ cotrans_tier(unit
   apps.cotrans_run_stall_centralized_exits_2 apps.cotrans_run_kill_without_kill_at_exits_2
   apps.cotrans_run_kill_at_without_agent_exits_2 apps.cotrans_run_restart_before_kill_exits_2
   apps.cotrans_run_kill_bad_agent_exits_2 apps.cotrans_run_kill_centralized_exits_2)
-foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team)
+foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team urdf_arms_6d)
   cotrans_tier(unit apps.cotrans_check_${_scenario})
 endforeach()
 cotrans_tier(unit apps.cotrans_check_expand_robots_needs_write_scenario_exits_2)

@@ -141,6 +141,29 @@ TEST(UrdfRobot, FixedJointsFoldAndTheirMassesLump) {
   EXPECT_TRUE(d.R_E.isApprox(R2, 1e-12));
 }
 
+// robot.base places the URDF's root in the world: the first joint's frame moves with it, and so
+// does the end effector, by the same rigid motion
+TEST(UrdfRobot, BasePlacesTheRootInTheWorld) {
+  const std::string xml =
+      robotXml(link("root") + link("l1", pointMass(1, "0 0 0.2")) + link("tool") +
+               joint("j", "revolute", "root", "l1",
+                     "<origin xyz=\"0 0 0.1\"/><axis xyz=\"0 0 1\"/>" + kRevLimit) +
+               joint("f", "fixed", "l1", "tool", "<origin xyz=\"0.3 0 0\"/>"));
+  UrdfRobotOptions o = toEe("tool");
+  const RobotModel at_origin = robotFromUrdf(xml, o, "b.urdf");
+  o.base.p = Eigen::Vector3d(1, -2, 0.5);
+  o.base.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const RobotModel placed = robotFromUrdf(xml, o, "b.urdf");
+  EXPECT_TRUE(placed.joints[0].origin.p.isApprox(o.base.p + o.base.R * Eigen::Vector3d(0, 0, 0.1)));
+  EXPECT_TRUE(placed.joints[0].origin.R.isApprox(o.base.R));
+  RobotData d0(at_origin), d1(placed);
+  const VecJ<double> q = (VecJ<double>(1) << 0.3).finished();
+  forwardKinematics(at_origin, d0, q);
+  forwardKinematics(placed, d1, q);
+  EXPECT_TRUE(d1.p_E.isApprox(o.base.p + o.base.R * d0.p_E, 1e-12));
+  EXPECT_TRUE(d1.R_E.isApprox(o.base.R * d0.R_E, 1e-12));
+}
+
 // planar and floating joints become their 1-DOF joints; the floating pitch keeps off pi/2
 TEST(UrdfRobot, PlanarAndFloatingJointsExpand) {
   const std::string planar =
@@ -222,6 +245,14 @@ TEST(UrdfRobot, ErrorsNameTheFileTheLinkOrJointAndWhatIsWrong) {
       errorOf("<robot name=\"r\"><link name=\"a\">", toEe("a")).find("test.urdf: not a valid URDF"),
       std::string::npos);
   EXPECT_NE(errorOf("not xml at all", toEe("a")).find("test.urdf: not a valid URDF"),
+            std::string::npos);
+  // ASCII only (TinyXML reads past the end of a truncated UTF-8 sequence): named by line and
+  // column
+  EXPECT_NE(errorOf(robotXml(arm) + "\n\xd1", toEe("tool"))
+                .find("test.urdf:2:1: byte 0xd1: a URDF file must be ASCII text"),
+            std::string::npos)
+      << errorOf(robotXml(arm) + "\n\xd1", toEe("tool"));
+  EXPECT_NE(errorOf(std::string("<robot name=\"r\">\0</robot>", 25), toEe("a")).find("byte 0x00"),
             std::string::npos);
   EXPECT_NE(errorOf(robotXml(arm), toEe("")).find("ee_link: the end-effector link must be named"),
             std::string::npos);

@@ -15,6 +15,7 @@ namespace cotrans {
 struct UrdfRobotOptions {
   std::string root_link;  ///< the chain starts here, fixed to the world; empty: the URDF's root
   std::string ee_link;    ///< the link that holds the end effector (required)
+  Pose base;              ///< the root link's frame in the world (where the robot stands)
   Pose ee;                ///< the end-effector frame E in ee_link's frame
   /// Bounding ellipsoids (link frame) that replace a link's collision primitives; a link with a
   /// mesh collision must have an entry here.
