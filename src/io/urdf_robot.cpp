@@ -62,8 +62,60 @@ void checkText(const std::string& text, const std::string& source) {
   }
 }
 
+// TinyXML parses nested elements by recursion: a hostile file nested deeply would overflow the
+// stack. A URDF nests 4 or 5 levels (robot, link, collision, geometry, box); more than
+// kMaxUrdfNesting is refused before urdfdom sees the text. Comments, declarations and CDATA are
+// skipped, and quoted attribute values inside a tag.
+constexpr int kMaxUrdfNesting = 64;
+void checkNesting(const std::string& t, const std::string& source) {
+  int depth = 0, line = 1;
+  auto skipTo = [&](std::size_t& k, const char* end) {
+    const std::size_t e = t.find(end, k);
+    for (std::size_t i = k; i < std::min(e, t.size()); ++i) line += t[i] == '\n' ? 1 : 0;
+    k = e == std::string::npos ? t.size() : e + std::char_traits<char>::length(end) - 1;
+  };
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] == '\n') ++line;
+    if (t[k] != '<') continue;
+    if (t.compare(k, 4, "<!--") == 0) {
+      skipTo(k, "-->");
+    } else if (t.compare(k, 9, "<![CDATA[") == 0) {
+      skipTo(k, "]]>");
+    } else if (t.compare(k, 2, "<?") == 0 || t.compare(k, 2, "<!") == 0) {
+      skipTo(k, ">");
+    } else if (t.compare(k, 2, "</") == 0) {
+      --depth;
+      skipTo(k, ">");
+    } else {  // an opening tag: to its '>' outside quotes; "/>" closes it at once
+      char quote = 0, last = 0;
+      std::size_t i = k + 1;
+      for (; i < t.size(); ++i) {
+        const char c = t[i];
+        if (c == '\n') ++line;
+        if (quote != 0) {
+          if (c == quote) quote = 0;
+        } else if (c == '"' || c == '\'') {
+          quote = c;
+        } else if (c == '>') {
+          break;
+        }
+        if (quote == 0 && c != ' ' && c != '\t' && c != '\n' && c != '\r') last = c;
+      }
+      if (last != '/' && ++depth > kMaxUrdfNesting)
+        throw ScenarioError(source + ":" + std::to_string(line) +
+                            ": XML elements nested more than " + std::to_string(kMaxUrdfNesting) +
+                            " deep (a URDF nests 4 or 5)");
+      k = i;
+    }
+  }
+}
+
+// at most this many links and joints in a URDF (a robot has tens): the walks stay short
+constexpr std::size_t kMaxUrdfLinks = 1000;
+
 urdf::ModelInterfaceSharedPtr parse(const std::string& text, const std::string& source) {
   checkText(text, source);
+  checkNesting(text, source);
   static std::mutex m;  // one handler at a time
   std::lock_guard<std::mutex> lock(m);
   CollectLog log;
@@ -78,6 +130,10 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& text, const std::string& 
   if (!model)
     throw ScenarioError(source + ": not a valid URDF" +
                         (log.lines.empty() ? std::string() : " (urdfdom: " + log.lines + ")"));
+  if (model->links_.size() > kMaxUrdfLinks || model->joints_.size() > kMaxUrdfLinks)
+    throw ScenarioError(source + ": " + std::to_string(model->links_.size()) + " links and " +
+                        std::to_string(model->joints_.size()) + " joints, at most " +
+                        std::to_string(kMaxUrdfLinks) + " of each are accepted");
   return model;
 }
 

@@ -254,6 +254,24 @@ TEST(UrdfRobot, ErrorsNameTheFileTheLinkOrJointAndWhatIsWrong) {
       << errorOf(robotXml(arm) + "\n\xd1", toEe("tool"));
   EXPECT_NE(errorOf(std::string("<robot name=\"r\">\0</robot>", 25), toEe("a")).find("byte 0x00"),
             std::string::npos);
+  // nesting (TinyXML recurses) and size bounds, before and after urdfdom
+  std::string deep = "<robot name=\"r\">";
+  for (int k = 0; k < 100000; ++k) deep += "<a>";
+  EXPECT_NE(errorOf(deep, toEe("a")).find("test.urdf:1: XML elements nested more than 64 deep"),
+            std::string::npos);
+  const std::string quoted = robotXml("<link name=\"a>b\"/><!-- <x><y> --><link name='c'/>");
+  EXPECT_EQ(errorOf(quoted, toEe("a>b")).find("nested"), std::string::npos);
+  std::string many = link("world");
+  for (int k = 0; k < 1001; ++k) {
+    std::string name = "l", parent = "l";
+    name += std::to_string(k);
+    parent += std::to_string(k - 1);
+    if (k == 0) parent = "world";
+    many += link(name) + joint(std::string(name).append("_j"), "fixed", parent, name);
+  }
+  EXPECT_NE(errorOf(robotXml(many), toEe("world")).find("at most 1000 of each are accepted"),
+            std::string::npos)
+      << errorOf(robotXml(many), toEe("world"));
   EXPECT_NE(errorOf(robotXml(arm), toEe("")).find("ee_link: the end-effector link must be named"),
             std::string::npos);
   EXPECT_NE(errorOf(robotXml(arm), toEe("hand")).find("ee_link: no link 'hand' in the URDF"),
