@@ -329,15 +329,7 @@ void ChainBuilder::addJoint(const std::string& name, JointType type, const Eigen
   if (static_cast<int>(r_.joints.size()) >= kMaxJoints)
     fail(source_, "joint '" + name + "'",
          "more than " + std::to_string(kMaxJoints) + " joints on the chain (kMaxJoints)");
-  Joint j;
-  j.name = name;
-  j.type = type;
-  j.axis = axis;
-  j.origin = origin;
-  j.lower = lower;
-  j.upper = upper;
-  j.velocity_limit = velocity;
-  r_.joints.push_back(j);
+  r_.joints.push_back(makeJoint(name, type, axis, origin, lower, upper, velocity));
   Link l;
   l.name = link_name;
   r_.links.push_back(l);

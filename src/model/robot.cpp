@@ -46,6 +46,8 @@ Link makeRodLink(const std::string& name, double mass, double length, double rad
   return ln;
 }
 
+}  // namespace
+
 Joint makeJoint(const std::string& name, JointType type, const Eigen::Vector3d& axis,
                 const Pose& origin, double lower, double upper, double vmax) {
   Joint j;
@@ -58,8 +60,6 @@ Joint makeJoint(const std::string& name, JointType type, const Eigen::Vector3d& 
   j.velocity_limit = vmax;
   return j;
 }
-
-}  // namespace
 
 void RobotModel::validate() const {
   const std::string& rn = name;

@@ -52,6 +52,10 @@ struct Joint {
   double velocity_limit = std::numeric_limits<double>::infinity();  ///< |qdot_k| bound
 };
 
+/// A joint of the given fields (vmax: its velocity_limit).
+Joint makeJoint(const std::string& name, JointType type, const Eigen::Vector3d& axis,
+                const Pose& origin, double lower, double upper, double vmax);
+
 /// Components of the end-effector spatial velocity [v; omega] (world frame).
 enum class TaskComponent { kVx = 0, kVy, kVz, kWx, kWy, kWz };
 
