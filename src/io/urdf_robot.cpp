@@ -155,14 +155,6 @@ Pose poseOf(const urdf::Pose& p) {
   return out;
 }
 
-// a * b: b's frame in a's parent
-Pose compose(const Pose& a, const Pose& b) {
-  Pose out;
-  out.p = a.p + a.R * b.p;
-  out.R = a.R * b.R;
-  return out;
-}
-
 bool finite(const Pose& p) {
   return p.p.allFinite() && p.R.allFinite();
 }

@@ -23,13 +23,6 @@ std::string quat(const Eigen::Matrix3d& R) {
   return num(q.w()) + " " + num(q.x()) + " " + num(q.y()) + " " + num(q.z());
 }
 
-Pose compose(const Pose& a, const Pose& b) {
-  Pose c;
-  c.p = a.p + a.R * b.p;
-  c.R = a.R * b.R;
-  return c;
-}
-
 bool hasMass(const Link& l) {
   return l.mass > 0.0;
 }

@@ -815,8 +815,7 @@ void DdsPlantSide::waitForTheTeam() {
   for (;;) {
     book_.add(hellos_.take(), hellos_);
     for (int i = 0; i < N_; ++i) book_.refuseMismatch(i);
-    if (state_out_.matchedReaders() >= N_ && statuses_.matchedWriters() >= N_ && announced())
-      break;
+    if (state_out_.matchedReaders() >= N_ && statuses_.matchedWriters() >= N_ && announced()) break;
     if (ddsStopRequested()) throw std::runtime_error("plant: stopped before the agents joined");
     if (secondsSince(start) > o_.timeout_s) {
       std::string silent;
@@ -1004,8 +1003,8 @@ void DdsPlantSide::checkCarry(int j, double t, const Eigen::VectorXd& x,
 }
 
 void DdsPlantSide::applyInputs(int j, double t, const Eigen::VectorXd& x,
-                               const std::map<int, AgentStatus>& got,
-                               std::vector<VecT<double>>& u, RunResult& res) {
+                               const std::map<int, AgentStatus>& got, std::vector<VecT<double>>& u,
+                               RunResult& res) {
   bool hold = false;
   lost_.clear();
   // no input from agent i by the deadline: its kept plan, then its robot's own stop, decided

@@ -21,6 +21,14 @@ struct Pose {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
 };
 
+/// a * b: the frame b (given in frame a) in a's parent frame.
+inline Pose compose(const Pose& a, const Pose& b) {
+  Pose c;
+  c.p = a.p + a.R * b.p;
+  c.R = a.R * b.R;
+  return c;
+}
+
 /// An ellipsoid {x : (x - c)^T (R diag(semi_axes)^-2 R^T) (x - c) <= 1}, in some body frame.
 struct Ellipsoid {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
