@@ -34,6 +34,10 @@ agents:
     load_share: 0.5
     limits:
       u_max: [300, 300, 300, 100, 100, 100]
+      # the URDF's efforts (150 N m, wrists 28 N m) replaced by none: this turn in 6-D asks the
+      # wrists for up to 47 N m, and with the wrists bounded the short horizon (0.5 s) plans
+      # motions it cannot stop in time (the arm-speed bound breaks at 2.3 s; issue 19)
+      tau_max: .inf
     q: [pi, -1.3, 1.5, -1.77, -pi/2, 0]
   - name: arm2
     robot:
@@ -46,6 +50,7 @@ agents:
     load_share: 0.5
     limits:
       u_max: [300, 300, 300, 100, 100, 100]
+      tau_max: .inf  # as arm1's
     q: [pi, -1.3, 1.5, -1.77, -pi/2, 0]
 obstacles: []
 weights: {Q: 50, R: 0.01, P: 0.5, track: 1000}  # R 0.001: arm speeds 60% over their bound

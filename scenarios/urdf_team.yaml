@@ -49,6 +49,8 @@ agents:
     limits:
       u_max: 8.5                         # |u_1j| <= 8.5 (paper)
       du_max: 40                         # chosen: |du/dt| <= 40 per component
+      tau_max: .inf                      # the paper has no torque bound: the URDF's effort
+                                         # (100 N m on a1, a2) replaced by none
     q: [0.5, 0, pi/4, pi/4]              # q_1(0) (paper)
   - name: agent2
     robot:
@@ -70,7 +72,7 @@ agents:
       p_EO: [0, 0, 0.5]
       R_EO: {axis: [1, 0, 0], angle: pi}  # eta_2 = pi
     load_share: 0.5
-    limits: {u_max: 8.5, du_max: 40}
+    limits: {u_max: 8.5, du_max: 40, tau_max: .inf}
     q: [0, -(3 + sqrt(2)), -pi/4, -pi/4]  # q_2(0) = [0, -4.4142, -pi/4, -pi/4] (paper)
   - name: agent3
     robot:
@@ -92,7 +94,7 @@ agents:
       p_EO: [0.5, 0, 0.5]
       R_EO: {axis: [1, 0, 0], angle: pi}
     load_share: 0.2
-    limits: {u_max: 8.5, du_max: 40}
+    limits: {u_max: 8.5, du_max: 40, tau_max: .inf}
     q: [-0.5, -(3 + sqrt(2)), -pi/4, -pi/4]
 
 obstacles:

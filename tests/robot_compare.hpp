@@ -30,6 +30,8 @@ inline void expectSameRobot(const RobotModel& a, const RobotModel& b) {
     EXPECT_EQ(ja.lower, jb.lower) << w;
     EXPECT_EQ(ja.upper, jb.upper) << w;
     EXPECT_EQ(ja.velocity_limit, jb.velocity_limit) << w;
+    EXPECT_EQ(ja.effort_limit, jb.effort_limit) << w;
+    EXPECT_EQ(ja.effort_rate_limit, jb.effort_rate_limit) << w;
   }
   ASSERT_EQ(a.links.size(), b.links.size()) << a.name;
   for (std::size_t k = 0; k < a.links.size(); ++k) {

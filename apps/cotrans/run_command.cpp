@@ -179,6 +179,10 @@ void printOutcome(const Scenario& sc, const RunResult& r) {
       val(me.any, r.min_singularity_margin, "no sample"),
       val(me.arm_speed, r.min_arm_speed_margin, "no arm-speed bound"), r.max_abs_input,
       val(me.obstacle, r.max_obstacle_function, "no obstacle"), r.max_grasp_inconsistency);
+  if (me.torque || me.torque_rate)
+    fmt::print("min torque margin {}; min torque-rate margin {}\n",
+               val(me.torque, r.min_torque_margin, "no torque bound"),
+               val(me.torque_rate, r.min_torque_rate_margin, "no torque-rate bound"));
   fmt::print("min obstacle clearance {}; min inter-agent clearance {}\n",
              me.obstacle ? fmt::format("{:.4f} m", r.min_obstacle_clearance_m)
                          : std::string("n/a (no obstacle)"),

@@ -128,6 +128,11 @@ MeasuredExtrema measuredExtrema(const Scenario& sc, const RunResult& r) {
   m.obstacle = m.any && !sc.obstacles().empty();
   m.agent_pair = m.any && agentsWithVolumes(sc.team()) >= 2;
   m.arm_speed = m.any && anyArmSpeedBound(sc.team());
+  for (const RobotModel& rb : sc.team().robots)
+    for (const Joint& jt : rb.joints) {
+      m.torque = m.torque || (m.any && std::isfinite(jt.effort_limit));
+      m.torque_rate = m.torque_rate || (m.any && std::isfinite(jt.effort_rate_limit));
+    }
   return m;
 }
 
@@ -256,6 +261,10 @@ void addExtrema(Json& j, const Scenario& sc, const RunResult& r) {
   j["input_bound"] = vec(sc.settingsOf(0).u_max);
   j["min_singularity_margin"] = missingOr(!measured, r.min_singularity_margin);
   j["min_arm_speed_margin"] = missingOr(!me.arm_speed, r.min_arm_speed_margin);
+  // Problem 1's joint inputs: tau_bar - |tau|, tau_dot_bar - |tau_dot| (N m or N; null: no
+  // joint has the bound)
+  j["min_torque_margin"] = missingOr(!me.torque, r.min_torque_margin);
+  j["min_torque_rate_margin"] = missingOr(!me.torque_rate, r.min_torque_rate_margin);
   j["max_obstacle_function"] = missingOr(no_obstacle, r.max_obstacle_function);
   j["max_grasp_inconsistency"] = r.max_grasp_inconsistency;
 }

@@ -555,7 +555,9 @@ Link readChainLink(const Reader& rd, const YAML::Node& n, const std::string& pat
 // joint k of a chain and the link it moves
 void readChainJoint(const Reader& rd, const YAML::Node& n, const std::string& path, int k,
                     RobotModel& r) {
-  Fields f(rd, n, path, {"name", "type", "axis", "origin", "limits", "velocity_limit", "link"});
+  Fields f(rd, n, path,
+           {"name", "type", "axis", "origin", "limits", "velocity_limit", "effort_limit",
+            "effort_rate_limit", "link"});
   Joint j;
   j.name = f.has("name") ? rd.text(f.get("name"), f.path("name")) : "q" + std::to_string(k + 1);
   for (std::size_t o = 0; o < r.joints.size(); ++o)
@@ -578,6 +580,11 @@ void readChainJoint(const Reader& rd, const YAML::Node& n, const std::string& pa
   }
   if (f.has("velocity_limit"))
     j.velocity_limit = rd.positive(f.get("velocity_limit"), f.path("velocity_limit"), true);
+  if (f.has("effort_limit"))
+    j.effort_limit = rd.positive(f.get("effort_limit"), f.path("effort_limit"), true);
+  if (f.has("effort_rate_limit"))
+    j.effort_rate_limit =
+        rd.positive(f.get("effort_rate_limit"), f.path("effort_rate_limit"), true);
   r.joints.push_back(j);
   const std::string link_name = "link" + std::to_string(k + 1);
   if (f.has("link")) {
@@ -737,9 +744,28 @@ AgentSpec readAgent(const Reader& rd, const YAML::Node& n, const std::string& pa
   }
   a.load_share = rd.number(f.need("load_share"), f.path("load_share"));
   {
-    Fields l(rd, f.need("limits"), f.path("limits"), {"u_max", "du_max"});
+    Fields l(rd, f.need("limits"), f.path("limits"), {"u_max", "du_max", "tau_max", "dtau_max"});
     a.u_max = rd.scalarOrList(l.need("u_max"), l.path("u_max"), m);
     if (l.has("du_max")) a.du_max = rd.number(l.get("du_max"), l.path("du_max"), true);
+    // one per joint or one for every joint (the joint count is checked with the robot)
+    auto joints = [&](const char* key, Eigen::VectorXd& v) {
+      if (!l.has(key)) return;
+      const YAML::Node jn = l.get(key);
+      if (jn.IsScalar()) {
+        v = Eigen::VectorXd::Constant(1, rd.positive(jn, l.path(key), true));
+        return;
+      }
+      if (!jn.IsSequence() || jn.size() == 0 || jn.size() > static_cast<std::size_t>(kMaxJoints))
+        rd.fail(jn, l.path(key),
+                "number or list of 1 to " + std::to_string(kMaxJoints) + " numbers expected");
+      v = rd.list(jn, l.path(key), static_cast<int>(jn.size()), true);
+      for (Eigen::Index k = 0; k < v.size(); ++k)
+        if (!(v(k) > 0.0))
+          rd.fail(jn[static_cast<std::size_t>(k)], l.path(key) + "[" + std::to_string(k) + "]",
+                  "positive number (or .inf) expected");
+    };
+    joints("tau_max", a.tau_max);
+    joints("dtau_max", a.dtau_max);
   }
   if (f.has("q")) {
     const Eigen::VectorXd q = rd.list(f.get("q"), f.path("q"));
@@ -1081,6 +1107,8 @@ void writeChainJoint(YAML::Emitter& e, const RobotModel& r, std::size_t k) {
   pose(e, "origin", j.origin);
   limits(e, "limits", j.lower, j.upper);
   number(e, "velocity_limit", j.velocity_limit);
+  number(e, "effort_limit", j.effort_limit);
+  number(e, "effort_rate_limit", j.effort_rate_limit);
   if (k < r.links.size()) {
     const Link& l = r.links[k];
     key(e, "link") << YAML::BeginMap;
@@ -1219,6 +1247,8 @@ void writeAgents(YAML::Emitter& e, const Scenario& sc, const YamlOptions& opts) 
     key(e, "limits") << YAML::BeginMap;
     list(e, "u_max", a.u_max);
     number(e, "du_max", a.du_max);
+    if (a.tau_max.size() > 0) list(e, "tau_max", a.tau_max);
+    if (a.dtau_max.size() > 0) list(e, "dtau_max", a.dtau_max);
     e << YAML::EndMap;
     list(e, "q", sc.q0()[i]);
     e << YAML::EndMap;

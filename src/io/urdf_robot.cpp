@@ -349,15 +349,22 @@ void ChainBuilder::addMovable(const urdf::Joint& j, const Pose& origin) {
   if (j.limits && j.limits->velocity > 0.0) velocity = j.limits->velocity;
   if (!std::isfinite(velocity) && velocity != inf)
     fail(source_, where, "limit velocity: a finite number expected");
+  // effort: Problem 1's torque bound (Joint::effort_limit); 0, as velocity 0, is no bound
+  double effort = inf;
+  if (j.limits && j.limits->effort > 0.0) effort = j.limits->effort;
+  if (!std::isfinite(effort) && effort != inf)
+    fail(source_, where, "limit effort: a finite number expected");
   switch (j.type) {
     case urdf::Joint::REVOLUTE:
     case urdf::Joint::CONTINUOUS:
       addJoint(j.name, JointType::kRevolute, axis, origin, lower, upper, velocity,
                j.child_link_name);
+      r_.joints.back().effort_limit = effort;
       return;
     case urdf::Joint::PRISMATIC:
       addJoint(j.name, JointType::kPrismatic, axis, origin, lower, upper, velocity,
                j.child_link_name);
+      r_.joints.back().effort_limit = effort;
       return;
     case urdf::Joint::PLANAR: {
       // x, y in the plane normal to the axis, then the rotation about it

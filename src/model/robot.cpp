@@ -83,6 +83,8 @@ void RobotModel::validate() const {
     if (std::isnan(j.lower) || std::isnan(j.upper) || !(j.lower < j.upper))
       fail(rn, f + ".limits", "lower < upper expected");
     if (!(j.velocity_limit > 0.0)) fail(rn, f + ".velocity_limit", "positive value expected");
+    if (!(j.effort_limit > 0.0)) fail(rn, f + ".effort_limit", "positive value expected");
+    if (!(j.effort_rate_limit > 0.0)) fail(rn, f + ".effort_rate_limit", "positive value expected");
     const Link& l = links[k];
     const std::string g = "links[" + std::to_string(k) + "] (" + l.name + ")";
     if (!(l.mass >= 0.0) || !std::isfinite(l.mass)) fail(rn, g + ".mass", "finite, >= 0");

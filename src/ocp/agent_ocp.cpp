@@ -49,6 +49,8 @@ struct AgentOcp::Eval {
   std::vector<Eigen::MatrixXd> path_jac;
   std::vector<Eigen::VectorXd> fin_val;  ///< stage k = 0..N-1: the followers' input rows
   std::vector<Eigen::MatrixXd> fin_jac;
+  std::vector<Eigen::VectorXd> trq_val;  ///< stage k = 0..N-1: the joint input rows
+  std::vector<Eigen::MatrixXd> trq_jac;
   std::vector<double> cost;  ///< node k = 0..N: stage cost, gradients, Gauss-Newton block
   std::vector<VecX<double>> gx;
   std::vector<VecT<double>> gu;
@@ -67,6 +69,9 @@ struct AgentOcp::Work {
   Eigen::Matrix<ADC, Eigen::Dynamic, 1> fin_ad;  ///< the followers' input rows of a stage
   Eigen::VectorXd fin_val, fin_double;
   Eigen::MatrixXd fin_jac;
+  Eigen::Matrix<ADC, Eigen::Dynamic, 1> trq_ad;  ///< the joint input rows of a stage
+  Eigen::VectorXd trq_val, trq_double;
+  Eigen::MatrixXd trq_jac;
   std::vector<double> sep_lambda;  ///< per separation row: the maximizer of F
   bool reuse_lambda = false;       ///< pathConstraints: take sep_lambda as given
   /// Leader with exact followers: follower f's kinematics workspaces and, per node k, its
@@ -201,9 +206,20 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
       if (um.size() != m_) throw std::invalid_argument("ocp: follower_u_max must have m entries");
     if (!(settings.follower_input_margin >= 0.0 && settings.follower_input_margin < 1.0))
       throw std::invalid_argument("ocp: follower_input_margin must be in [0, 1)");
-    n_fin_ = static_cast<int>(settings.follower_u_max.size()) * m_;
+    // per follower: its wrench u_l (m rows), then its joint torques J_l^T u_l (+ tau_bar_l) of
+    // the joints with a finite effort_limit (Problem 1's bound of the follower's own U_l)
+    for (std::size_t f = 0; f < settings.follower_u_max.size(); ++f) {
+      fin_row_.push_back(n_fin_);
+      n_fin_ += m_;
+      for (const Joint& j : settings.follower_models[f].robot.joints)
+        n_fin_ += std::isfinite(j.effort_limit) ? 1 : 0;
+    }
   }
-  ng_ = row_fin_ + N_ * n_fin_;
+  if (!(settings.torque_margin >= 0.0 && settings.torque_margin < 1.0))
+    throw std::invalid_argument("ocp: torque_margin must be in [0, 1)");
+  n_trq_ = countJointInputRows(model.robot);
+  row_trq_ = row_fin_ + N_ * n_fin_;
+  ng_ = row_trq_ + N_ * n_trq_;
   allocateWorkspaces(settings, leader);
 }
 
@@ -224,6 +240,10 @@ void AgentOcp::allocateWorkspaces(const AgentOcpSettings& settings, bool leader)
     wk->fin_val.resize(n_fin_);
     wk->fin_double.resize(n_fin_);
     wk->fin_jac.resize(n_fin_, nx_ + m_);
+    wk->trq_ad.resize(n_trq_);
+    wk->trq_val.resize(n_trq_);
+    wk->trq_double.resize(n_trq_);
+    wk->trq_jac.resize(n_trq_, nx_ + 2 * m_);
     wk->sep_lambda.assign(static_cast<std::size_t>(np_), -1.0);
     if (exact_followers_)
       for (const CoupledAgentModel& f : settings.follower_models)
@@ -249,6 +269,8 @@ void AgentOcp::allocateWorkspaces(const AgentOcpSettings& settings, bool leader)
     eval_->path_jac.assign(n, Eigen::MatrixXd::Zero(np_, nx_));
     eval_->fin_val.assign(n, Eigen::VectorXd::Zero(n_fin_));
     eval_->fin_jac.assign(n, Eigen::MatrixXd::Zero(n_fin_, nx_ + m_));
+    eval_->trq_val.assign(n, Eigen::VectorXd::Zero(n_trq_));
+    eval_->trq_jac.assign(n, Eigen::MatrixXd::Zero(n_trq_, nx_ + 2 * m_));
     eval_->cost.assign(n + 1, 0.0);
     eval_->gx.assign(n + 1, VecX<double>::Zero(nx_));
     eval_->gu.assign(n + 1, VecT<double>::Zero(m_));
@@ -383,13 +405,24 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
     g_hi(row_term_) = settings_.epsilon_terminal;
   }
   for (int k = 0; k < N_; ++k)
-    for (std::size_t f = 0; f < settings_.follower_u_max.size(); ++f)
-      for (int c = 0; c < m_; ++c) {
-        const double lim = (1.0 - settings_.follower_input_margin) * settings_.follower_u_max[f](c);
-        const int r = row_fin_ + k * n_fin_ + static_cast<int>(f) * m_ + c;
-        g_lo(r) = -lim;
-        g_hi(r) = lim;
+    for (std::size_t f = 0; f < settings_.follower_u_max.size(); ++f) {
+      int r = row_fin_ + k * n_fin_ + fin_row_[f];
+      const double s = 1.0 - settings_.follower_input_margin;
+      for (int c = 0; c < m_; ++c, ++r) {
+        g_lo(r) = -s * settings_.follower_u_max[f](c);
+        g_hi(r) = s * settings_.follower_u_max[f](c);
       }
+      for (const Joint& j : settings_.follower_models[f].robot.joints)
+        if (std::isfinite(j.effort_limit)) {
+          g_lo(r) = -s * j.effort_limit;
+          g_hi(r++) = s * j.effort_limit;
+        }
+    }
+  for (int k = 0; k < N_; ++k) {
+    const int r = row_trq_ + k * n_trq_;
+    jointInputRowBounds(model_.robot, settings_.torque_margin, k == 0, g_lo.data() + r,
+                        g_hi.data() + r);
+  }
 }
 
 void AgentOcp::jacobianStructure(std::vector<int>& rows, std::vector<int>& cols) const {
@@ -424,6 +457,12 @@ void AgentOcp::jacobianStructure(std::vector<int>& rows, std::vector<int>& cols)
   for (int k = 0; k < N_; ++k)
     for (int p = 0; p < n_fin_; ++p)
       for (int c = 0; c < nx_ + m_; ++c) add(row_fin_ + k * n_fin_ + p, stateIndex(k) + c);
+  for (int k = 0; k < N_; ++k)
+    for (int p = 0; p < n_trq_; ++p) {
+      for (int c = 0; c < nx_ + m_; ++c) add(row_trq_ + k * n_trq_ + p, stateIndex(k) + c);
+      if (k > 0)
+        for (int c = 0; c < m_; ++c) add(row_trq_ + k * n_trq_ + p, inputIndex(k - 1) + c);
+    }
 }
 
 template <class S>
@@ -621,7 +660,15 @@ void AgentOcp::followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& 
                        cf.grasp.J_Oi.transpose() * VecT<S>(cf.robot.M * a_E);
     // eq. (coupled dynamics 2): M~_l qdd_l + C~_l qd_l + g~_l = J_Ol^T u_l, J_Ol^-T = J_lO^T
     const VecT<S> ul = cf.grasp.J_iO.transpose() * VecT<S>(Mq + cf.Ctqd + cf.gt);
-    for (int c2 = 0; c2 < m_; ++c2) out(static_cast<int>(f) * m_ + c2) = ul(c2);
+    int p = fin_row_[f];
+    for (int c2 = 0; c2 < m_; ++c2) out(p++) = ul(c2);
+    if (p == (f + 1 < fin_row_.size() ? fin_row_[f + 1] : n_fin_)) continue;
+    // its joint torques, eq. (tau and u): tau_l = J_l^T u_l (+ its null-space term)
+    VecJ<S> tau = cf.robot.J.transpose() * ul;
+    if (nf > m_) tau += nullSpaceTorque(mf.robot, cf.robot, qf, qdf);
+    for (int j = 0; j < nf; ++j)
+      if (std::isfinite(mf.robot.joints[static_cast<std::size_t>(j)].effort_limit))
+        out(p++) = tau(j);
   }
 }
 
@@ -648,6 +695,48 @@ void AgentOcp::followerInputJacobian(Work& wk, const VecX<double>& x, const VecT
     const int count = std::min(kChunk, nv - first);
     for (int p = 0; p < n_fin_; ++p)
       for (int j = 0; j < count; ++j) wk.fin_jac(p, first + j) = wk.fin_ad(p).derivatives()(j);
+  }
+}
+
+VecT<double> AgentOcp::previousInput(const Eigen::VectorXd& w, int k) const {
+  return k == 0 ? input_.u_prev : VecT<double>(w.segment(inputIndex(k - 1), m_));
+}
+
+template <class S>
+void AgentOcp::torqueRows(Work& wk, const VecX<S>& x, const VecT<S>& u, const VecT<S>& u_prev,
+                          Eigen::Matrix<S, Eigen::Dynamic, 1>& out) {
+  RobotDataTpl<S>& rd = [&wk]() -> RobotDataTpl<S>& {
+    if constexpr (std::is_same_v<S, double>)
+      return wk.d.robot;
+    else
+      return wk.c.robot;
+  }();
+  out.resize(n_trq_);
+  jointInputRows(model_.robot, rd, x, u, u_prev, settings_.dt, out.data());
+}
+
+void AgentOcp::torqueJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u,
+                              const VecT<double>& u_prev) {
+  const int nv = nx_ + 2 * m_;
+  VecX<ADC> xa(nx_);
+  VecT<ADC> ua(m_), upa(m_);
+  auto seed = [](ADC& a, double v, int dir, int first) {
+    a.value() = v;
+    a.derivatives().setZero();
+    if (dir - first >= 0 && dir - first < kChunk) a.derivatives()(dir - first) = 1.0;
+  };
+  for (int first = 0; first < nv; first += kChunk) {
+    for (int i = 0; i < nx_; ++i) seed(xa(i), x(i), i, first);
+    for (int i = 0; i < m_; ++i) {
+      seed(ua(i), u(i), nx_ + i, first);
+      seed(upa(i), u_prev(i), nx_ + m_ + i, first);
+    }
+    torqueRows<ADC>(wk, xa, ua, upa, wk.trq_ad);
+    if (first == 0)
+      for (int p = 0; p < n_trq_; ++p) wk.trq_val(p) = wk.trq_ad(p).value();
+    const int count = std::min(kChunk, nv - first);
+    for (int p = 0; p < n_trq_; ++p)
+      for (int j = 0; j < count; ++j) wk.trq_jac(p, first + j) = wk.trq_ad(p).derivatives()(j);
   }
 }
 
@@ -1029,7 +1118,8 @@ void AgentOcp::checkInput() const {
 
 int AgentOcp::jacobianSize() const {
   return nx_ + N_ * nx_ * (nx_ + m_ + 1) + (rate_ ? (2 * N_ - 1) * m_ : 0) + N_ * np_ * nx_ +
-         (term_ ? nx_ + (slack_ ? 1 : 0) : 0) + N_ * n_fin_ * (nx_ + m_);
+         (term_ ? nx_ + (slack_ ? 1 : 0) : 0) + N_ * n_fin_ * (nx_ + m_) +
+         n_trq_ * (N_ * (nx_ + m_) + (N_ - 1) * m_);
 }
 
 void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
@@ -1046,6 +1136,7 @@ void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f
   // independent tasks (as evaluatePasses)
   Eval& ev = *eval_;
   const int fin0 = 2 * N_ + (f != nullptr ? N_ + 1 : 0);  // then the followers' input rows
+  const int trq0 = fin0 + (n_fin_ > 0 ? N_ : 0);          // then the joint input rows
   auto task = [&](int t, int thread) {
     Work& wk = *work_[static_cast<std::size_t>(thread)];
     if (t < N_) {
@@ -1058,14 +1149,19 @@ void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f
     } else if (t < fin0) {
       const int k = t - 2 * N_;
       ev.cost[static_cast<std::size_t>(k)] = nodeCost(wk, k, w);
-    } else {
+    } else if (t < trq0) {
       const int k = t - fin0;
       followerInputs<double>(wk, k, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_),
                              wk.fin_double);
       ev.fin_val[static_cast<std::size_t>(k)] = wk.fin_double;
+    } else {
+      const int k = t - trq0;
+      torqueRows<double>(wk, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_),
+                         previousInput(w, k), wk.trq_double);
+      ev.trq_val[static_cast<std::size_t>(k)] = wk.trq_double;
     }
   };
-  pool_->parallelFor(fin0 + (n_fin_ > 0 ? N_ : 0), threads_, task);
+  pool_->parallelFor(trq0 + (n_trq_ > 0 ? N_ : 0), threads_, task);
   if (f != nullptr) {
     // summed in node order, as objective()
     *f = 0.0;
@@ -1092,6 +1188,8 @@ void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f
   }
   for (int k = 0; k < N_; ++k)
     g.segment(row_fin_ + k * n_fin_, n_fin_) = ev.fin_val[static_cast<std::size_t>(k)];
+  for (int k = 0; k < N_; ++k)
+    g.segment(row_trq_ + k * n_trq_, n_trq_) = ev.trq_val[static_cast<std::size_t>(k)];
 }
 
 void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
@@ -1100,6 +1198,7 @@ void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
   Eval& ev = *eval_;
   std::atomic<int> hits{0};
   const int fin0 = 2 * N_ + (with_cost ? N_ + 1 : 0);  // then the followers' input rows
+  const int trq0 = fin0 + (n_fin_ > 0 ? N_ : 0);       // then the joint input rows
   auto task = [&](int t, int thread) {
     Work& wk = *work_[static_cast<std::size_t>(thread)];
     if (t < N_) {
@@ -1115,6 +1214,13 @@ void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
       pathJacobian(wk, w.segment(stateIndex(k), nx_), k);
       ev.path_val[static_cast<std::size_t>(k - 1)] = wk.path_val;
       ev.path_jac[static_cast<std::size_t>(k - 1)] = wk.path_jac;
+    } else if (t >= trq0) {
+      const int k = t - trq0;
+      const auto uk = static_cast<std::size_t>(k);
+      torqueJacobian(wk, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_),
+                     previousInput(w, k));
+      ev.trq_val[uk] = wk.trq_val;
+      ev.trq_jac[uk] = wk.trq_jac;
     } else if (t >= fin0) {
       const int k = t - fin0;
       const auto uk = static_cast<std::size_t>(k);
@@ -1133,7 +1239,7 @@ void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
       }
     }
   };
-  pool_->parallelFor(fin0 + (n_fin_ > 0 ? N_ : 0), threads_, task);
+  pool_->parallelFor(trq0 + (n_trq_ > 0 ? N_ : 0), threads_, task);
   prefetch_->hits += hits.load();
 }
 
@@ -1201,6 +1307,13 @@ void AgentOcp::assembleRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen:
     if (jac != nullptr)
       for (int p = 0; p < n_fin_; ++p)
         for (int c = 0; c < nx_ + m_; ++c) (*jac)(idx++) = ev.fin_jac[uk](p, c);
+  }
+  for (int k = 0; k < N_; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    if (g != nullptr) g->segment(row_trq_ + k * n_trq_, n_trq_) = ev.trq_val[uk];
+    if (jac != nullptr)
+      for (int p = 0; p < n_trq_; ++p)  // [x_k, u_k] then u_{k-1} (k > 0), as the structure
+        for (int c = 0; c < nx_ + m_ + (k > 0 ? m_ : 0); ++c) (*jac)(idx++) = ev.trq_jac[uk](p, c);
   }
 }
 
@@ -1359,6 +1472,11 @@ bool AgentOcp::softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) con
   // the followers' input rows say whether the followers can follow the plan, not a bound of
   // any robot (each follower bounds its own input): soft in recovery mode at every stage
   for (int r = row_fin_; r < row_fin_ + N_ * n_fin_; ++r) rho_g(r) = rho;
+  // the joint input rows: the state moved since the last input, and J(q)^T u_prev may be past
+  // the bound at the measured q, which no u_0 within the rate bounds can undo: soft in recovery
+  // mode (the hard solution whenever one exists: an exact penalty; a breach on the plant is
+  // reported)
+  for (int r = row_trq_; r < row_trq_ + N_ * n_trq_; ++r) rho_g(r) = rho;
   return true;
 }
 

@@ -123,7 +123,14 @@ CentralizedOcp::CentralizedOcp(const TeamModel& team, const std::vector<CoupledA
   row_dyn_ = nX_;
   row_rate_ = row_dyn_ + N_ * nX_;
   row_path_ = row_rate_ + (rate_ ? N_ * nU_ : 0);
-  ng_ = row_path_ + N_ * np_;
+  row_trq_ = row_path_ + N_ * np_;
+  if (!(settings.torque_margin >= 0.0 && settings.torque_margin < 1.0))
+    throw std::invalid_argument("centralized ocp: torque_margin must be in [0, 1)");
+  for (int i = 0; i < na_; ++i) {
+    trq_row_.push_back(n_trq_);
+    n_trq_ += countJointInputRows(team_.robots[static_cast<std::size_t>(i)]);
+  }
+  ng_ = row_trq_ + N_ * n_trq_;
   Q_ = settings.Q.asDiagonal();
   P_ = settings.P.asDiagonal();
   input_.X0 = VecD::Zero(nX_);
@@ -186,6 +193,8 @@ bool CentralizedOcp::softPenalties(VecD& rho_g, VecD& rho_w) const {
     for (int i = 0; i < nX_; ++i)  // joint positions and speeds
       if (soft_state_[static_cast<std::size_t>(i)]) rho_w(stateIndex(k) + i) = rho;
   }
+  // the joint input rows, as in AgentOcp::softPenalties: soft in recovery mode
+  for (int r = row_trq_; r < row_trq_ + N_ * n_trq_; ++r) rho_g(r) = rho;
   return true;
 }
 
@@ -243,6 +252,12 @@ void CentralizedOcp::bounds(VecD& w_lo, VecD& w_hi, VecD& g_lo, VecD& g_hi) cons
       g_hi.segment(r0 + impl_->pair_row[p], n).setConstant(inf);
     }
   }
+  for (int k = 0; k < N_; ++k)
+    for (int i = 0; i < na_; ++i) {
+      const int r = row_trq_ + k * n_trq_ + trq_row_[static_cast<std::size_t>(i)];
+      jointInputRowBounds(team_.robots[static_cast<std::size_t>(i)], settings_.torque_margin,
+                          k == 0, g_lo.data() + r, g_hi.data() + r);
+    }
 }
 
 void CentralizedOcp::jacobianStructure(std::vector<int>& rows, std::vector<int>& cols) const {
@@ -286,6 +301,47 @@ void CentralizedOcp::jacobianStructure(std::vector<int>& rows, std::vector<int>&
           add(r0 + impl_->pair_row[p] + q, stateIndex(k) + team_.stateOffset(b) + c);
       }
     }
+  }
+  for (int k = 0; k < N_; ++k)  // agent i's rows in [x_i,k, u_i,k, u_i,k-1 (k > 0)]
+    for (int i = 0; i < na_; ++i) {
+      const RobotModel& r = team_.robots[static_cast<std::size_t>(i)];
+      const int r0 = row_trq_ + k * n_trq_ + trq_row_[static_cast<std::size_t>(i)];
+      for (int p = 0; p < countJointInputRows(r); ++p) {
+        for (int c = 0; c < 2 * r.nq(); ++c) add(r0 + p, stateIndex(k) + team_.stateOffset(i) + c);
+        for (int c = 0; c < m_; ++c) add(r0 + p, inputIndex(k) + i * m_ + c);
+        if (k > 0)
+          for (int c = 0; c < m_; ++c) add(r0 + p, inputIndex(k - 1) + i * m_ + c);
+      }
+    }
+}
+
+void CentralizedOcp::torqueRowValues(const VecD& w, int k, int i, double* g) {
+  const auto ui = static_cast<std::size_t>(i);
+  const RobotModel& r = team_.robots[ui];
+  const VecX<double> x = w.segment(stateIndex(k) + team_.stateOffset(i), 2 * r.nq());
+  const VecT<double> u = w.segment(inputIndex(k) + i * m_, m_);
+  const VecT<double> up = k == 0 ? VecT<double>(input_.U_prev.segment(i * m_, m_))
+                                 : VecT<double>(w.segment(inputIndex(k - 1) + i * m_, m_));
+  jointInputRows(r, impl_->robot[ui], x, u, up, settings_.dt, g);
+}
+
+void CentralizedOcp::torqueRowJacobian(const VecD& w, int k, int i, std::vector<double>& v) {
+  const auto ui = static_cast<std::size_t>(i);
+  const RobotModel& r = team_.robots[ui];
+  const int n2 = 2 * r.nq();
+  const int nd = n2 + 2 * m_;  // directions [x_i,k, u_i,k, u_i,k-1]
+  VecX<AD> xa(n2);
+  VecT<AD> ua(m_), upa(m_);
+  seedAD(xa, VecX<double>(w.segment(stateIndex(k) + team_.stateOffset(i), n2)), 0, nd);
+  seedAD(ua, VecT<double>(w.segment(inputIndex(k) + i * m_, m_)), n2, nd);
+  const VecT<double> up = k == 0 ? VecT<double>(input_.U_prev.segment(i * m_, m_))
+                                 : VecT<double>(w.segment(inputIndex(k - 1) + i * m_, m_));
+  seedAD(upa, up, n2 + m_, nd);
+  std::vector<AD> rows(static_cast<std::size_t>(countJointInputRows(r)));
+  jointInputRows(r, impl_->robot_ad[ui], xa, ua, upa, settings_.dt, rows.data());
+  for (const AD& row : rows) {
+    const ADDer& der = row.derivatives();
+    for (int c = 0; c < (k > 0 ? nd : n2 + m_); ++c) v.push_back(der.size() == nd ? der(c) : 0.0);
   }
 }
 
@@ -406,6 +462,10 @@ void CentralizedOcp::constraints(const VecD& w, VecD& g) {
                         g.data() + r0 + impl_->pair_row[p]);
     }
   }
+  for (int k = 0; k < N_; ++k)
+    for (int i = 0; i < na_; ++i)
+      torqueRowValues(w, k, i,
+                      g.data() + row_trq_ + k * n_trq_ + trq_row_[static_cast<std::size_t>(i)]);
 }
 
 void CentralizedOcp::jacobianValues(const VecD& w, VecD& values) {
@@ -455,6 +515,8 @@ void CentralizedOcp::jacobianValues(const VecD& w, VecD& values) {
       }
     }
   }
+  for (int k = 0; k < N_; ++k)
+    for (int i = 0; i < na_; ++i) torqueRowJacobian(w, k, i, v);
   values = Eigen::Map<const VecD>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 

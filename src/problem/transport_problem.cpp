@@ -53,6 +53,27 @@ RobotModel buildRobot(const AgentSpec& a, double joint_eps,
   return r;
 }
 
+// the agent's joint input bounds (AgentSpec::tau_max, dtau_max: one per joint or one for
+// all) onto its robot's joints
+void applyJointInputBounds(const SpecChecker& ck, const std::string& ap, const AgentSpec& a,
+                           RobotModel& r) {
+  const int n = r.nq();
+  auto apply = [&](const Eigen::VectorXd& v, const std::string& field, double Joint::*bound) {
+    if (v.size() == 0) return;
+    const std::string path = ap + ".limits." + field;
+    if (v.size() != 1 && v.size() != n)
+      ck.fail(path, std::to_string(n) + " entries (one per joint) or one expected, got " +
+                        std::to_string(v.size()));
+    for (int k = 0; k < n; ++k) {
+      const double b = v(v.size() == 1 ? 0 : k);
+      ck.positiveOrInf(path + "[" + std::to_string(v.size() == 1 ? 0 : k) + "]", b);
+      r.joints[static_cast<std::size_t>(k)].*bound = b;
+    }
+  };
+  apply(a.tau_max, "tau_max", &Joint::effort_limit);
+  apply(a.dtau_max, "dtau_max", &Joint::effort_rate_limit);
+}
+
 void objectPose(const ObjectModel& obj, const VecT<double>& x_O, Eigen::Vector3d& p_O,
                 Eigen::Matrix3d& R_O) {
   poseFromObjectCoordinates(obj, x_O, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), p_O,
@@ -130,6 +151,7 @@ void buildTeam(const SpecChecker& ck, const ProblemSpec& spec, const ObjectModel
     } catch (const std::invalid_argument& e) {
       ck.fail(ap + ".robot", e.what());
     }
+    applyJointInputBounds(ck, ap, a, r);
     r.gravity = spec.gravity;
     if (r.task != obj.task)
       ck.fail(ap + (a.type == RobotType::kChain ? ".robot.task" : ".robot.type"),

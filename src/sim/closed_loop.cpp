@@ -63,11 +63,54 @@ struct BreachCheck {
   }
 };
 
+// What the joint input check of a plant state needs beside the applied inputs (the sample's
+// u): the previous interval's inputs and which robots were passive over this interval and the
+// previous one (a passive robot's torque is its drives': not checked; its rate not at a switch)
+struct JointInputContext {
+  const std::vector<VecT<double>>* u_prev = nullptr;
+  const std::vector<char>* passive = nullptr;
+  const std::vector<char>* passive_before = nullptr;
+};
+
+bool flagged(const std::vector<char>* v, std::size_t i) {
+  return v != nullptr && i < v->size() && (*v)[i] != 0;
+}
+
+// Problem 1's joint inputs of agent i at its measured state (after forwardKinematics and
+// computeJacobian in rd): tau = J^T u + tau_bar and tau_dot (jointInputs) against their bounds
+void measureJointInputs(const RobotModel& r, RobotData& rd, int i, double h, TrajectorySample& s,
+                        const JointInputContext& ctx, const BreachCheck& check) {
+  const auto ui = static_cast<std::size_t>(i);
+  if (ctx.u_prev == nullptr || ui >= s.u.size() || ui >= ctx.u_prev->size() ||
+      countJointInputRows(r) == 0 || flagged(ctx.passive, ui))
+    return;
+  const VecJ<double>& q = s.q[ui];
+  const VecJ<double>& qd = s.qd[ui];
+  if (r.nq() > r.m()) computeAgentTerms(r, rd, q, qd);  // the null-space torque
+  VecJ<double> tau, tau_dot;
+  jointInputs(r, rd, q, qd, s.u[ui], (*ctx.u_prev)[ui], h, tau, tau_dot);
+  const bool rate = !flagged(ctx.passive_before, ui);
+  for (int k = 0; k < r.nq(); ++k) {
+    const Joint& jt = r.joints[static_cast<std::size_t>(k)];
+    if (std::isfinite(jt.effort_limit)) {
+      s.torque_margin = std::min(s.torque_margin, jt.effort_limit - std::abs(tau(k)));
+      check(ConstraintKind::kTorque, i + 1, 0, k, true, jt.effort_limit, std::abs(tau(k)));
+    }
+    if (rate && std::isfinite(jt.effort_rate_limit)) {
+      s.torque_rate_margin =
+          std::min(s.torque_rate_margin, jt.effort_rate_limit - std::abs(tau_dot(k)));
+      check(ConstraintKind::kTorqueRate, i + 1, 0, k, true, jt.effort_rate_limit,
+            std::abs(tau_dot(k)));
+    }
+  }
+}
+
 // agent i's part of the sample: its state, object pose and error, singularity and arm-speed
-// margins, joint limits (and the object's pitch, at i = 0); its volumes into `vols`
+// margins, joint limits (and the object's pitch, at i = 0), its joint inputs; its volumes into
+// `vols`
 void measureAgent(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x, int i,
                   TrajectorySample& s, VecT<double>& x_O1, const BreachCheck& check,
-                  std::vector<WorldEllipsoid<double>>& vols) {
+                  const JointInputContext& ctx, std::vector<WorldEllipsoid<double>>& vols) {
   const TeamModel& team = sc.team();
   const auto ui = static_cast<std::size_t>(i);
   const RobotModel& r = team.robots[ui];
@@ -117,6 +160,7 @@ void measureAgent(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x, in
     for (int c = 0; c < team.object.m(); ++c)
       if (team.object.taskRow(c) == 4)
         check(ConstraintKind::kObjectPitch, 0, 0, c, true, std::numbers::pi / 2, std::abs(x_Oi(c)));
+  measureJointInputs(r, rd, i, sc.dt(), s, ctx, check);
   vols = volumesAt(r, rd, s.q[ui]);
 }
 
@@ -216,7 +260,8 @@ void measureClearances(const Scenario& sc, const TeamData& td,
 // is exact whenever it is negative.
 void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
              const std::vector<VecT<double>>& u, double t, TrajectorySample& s,
-             const ExactBelow& exact = {}, ConstraintReport* report = nullptr) {
+             const ExactBelow& exact = {}, ConstraintReport* report = nullptr,
+             const JointInputContext& ctx = {}) {
   const int N = sc.team().agents();
   const BreachCheck check{report, t};
   s.t = t;
@@ -227,10 +272,12 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   std::vector<std::vector<WorldEllipsoid<double>>> vols(static_cast<std::size_t>(N));
   s.singularity_margin = 1e9;
   s.arm_speed_margin = 1e9;
+  s.torque_margin = 1e9;
+  s.torque_rate_margin = 1e9;
   s.grasp_inconsistency = 0.0;
   VecT<double> x_O1;
   for (int i = 0; i < N; ++i)
-    measureAgent(sc, td, x, i, s, x_O1, check, vols[static_cast<std::size_t>(i)]);
+    measureAgent(sc, td, x, i, s, x_O1, check, ctx, vols[static_cast<std::size_t>(i)]);
   measureClearances(sc, td, vols, s, exact, check);
 }
 
@@ -301,7 +348,7 @@ struct ClosedLoop::Impl {
   }
   // the margins of one plant state (measured on a worker, below, except the first)
   void record(const Eigen::VectorXd& xs, double ts, const std::vector<VecT<double>>& us,
-              const std::optional<WeldViolation>& w, bool log);
+              const std::optional<WeldViolation>& w, bool log, const JointInputContext& ctx = {});
   // the interval's cost and input checks, then its states' margins (the worker's task)
   void measureInterval(const Interval& iv);
 
@@ -329,7 +376,8 @@ struct ClosedLoop::Impl {
 
 void ClosedLoop::Impl::record(const Eigen::VectorXd& xs, double ts,
                               const std::vector<VecT<double>>& us,
-                              const std::optional<WeldViolation>& w, bool log) {
+                              const std::optional<WeldViolation>& w, bool log,
+                              const JointInputContext& ctx) {
   const TeamModel& team = sc.team();
   ExactBelow exact;  // logged samples are exact; the others only where the run's minima can move
   if (!log) {
@@ -339,7 +387,7 @@ void ClosedLoop::Impl::record(const Eigen::VectorXd& xs, double ts,
     exact.obstacle_clearance = std::max(res.min_obstacle_clearance_m, 0.0);
     exact.agent_clearance = std::max(res.min_inter_agent_clearance_m, 0.0);
   }
-  measure(sc, td, xs, us, ts, sample, exact, &res.constraints);
+  measure(sc, td, xs, us, ts, sample, exact, &res.constraints, ctx);
   ++res.constraints.states_checked;
   if (w) {
     res.has_welds = true;
@@ -352,6 +400,8 @@ void ClosedLoop::Impl::record(const Eigen::VectorXd& xs, double ts,
   res.min_agent_separation = std::min(res.min_agent_separation, sample.agent_separation);
   res.min_singularity_margin = std::min(res.min_singularity_margin, sample.singularity_margin);
   res.min_arm_speed_margin = std::min(res.min_arm_speed_margin, sample.arm_speed_margin);
+  res.min_torque_margin = std::min(res.min_torque_margin, sample.torque_margin);
+  res.min_torque_rate_margin = std::min(res.min_torque_rate_margin, sample.torque_rate_margin);
   res.max_obstacle_function = std::max(res.max_obstacle_function, sample.obstacle_function);
   res.max_grasp_inconsistency = std::max(res.max_grasp_inconsistency, sample.grasp_inconsistency);
   res.min_obstacle_clearance_m =
@@ -402,12 +452,14 @@ void ClosedLoop::Impl::measureInterval(const Interval& iv) {
           ConstraintReport::breached(rate, st.du_max, true))
         res.constraints.add(ConstraintKind::kInputRate, i + 1, 0, c, true, st.du_max, rate, iv.t0);
     }
-    u_applied[ui] = uv;
   }
+  // the joint inputs at every plant state of the interval, from the previous interval's inputs
+  const JointInputContext ctx{&u_applied, &iv.passive, &iv.passive_before};
   for (int s = 0; s < iv.n; ++s) {
     const auto us = static_cast<std::size_t>(s);
-    record(iv.x[us], iv.t[us], iv.u, iv.weld[us], iv.log[us] != 0);
+    record(iv.x[us], iv.t[us], iv.u, iv.weld[us], iv.log[us] != 0, ctx);
   }
+  u_applied = iv.u;
 }
 
 void ClosedLoop::Impl::reset(RunResult init) {

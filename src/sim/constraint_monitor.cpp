@@ -25,6 +25,10 @@ const char* constraintName(ConstraintKind k) {
       return "singularity";
     case ConstraintKind::kObjectPitch:
       return "object_pitch";
+    case ConstraintKind::kTorque:
+      return "torque";
+    case ConstraintKind::kTorqueRate:
+      return "torque_rate";
   }
   return "unknown";
 }

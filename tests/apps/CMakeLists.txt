@@ -96,7 +96,8 @@ add_test(NAME apps.cotrans_run_bad_solver_exits_2
   COMMAND sh -c "out=$($<TARGET_FILE:cotrans_cli> run --duration 0.5 --solver nosuch 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q ipopt")
 add_test(NAME apps.cotrans_run_bad_controller_exits_2
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --duration 0.5 --controller nosuch; test $? -eq 2")
-foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team urdf_arms_6d)
+foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team urdf_arms_6d
+                  paper_torque)
   add_test(NAME apps.cotrans_check_${_scenario}
     COMMAND cotrans_cli check ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml)
   set_tests_properties(apps.cotrans_check_${_scenario} PROPERTIES
@@ -121,6 +122,23 @@ set(_urdf_dir ${CMAKE_CURRENT_BINARY_DIR}/urdf_team)
 add_test(NAME apps.urdf_team_equals_paper
   COMMAND sh -c "set -e; rm -rf '${_urdf_dir}'; mkdir -p '${_urdf_dir}'; cd '${_urdf_dir}'; B='$<TARGET_FILE:cotrans_cli>'; \"$B\" run --solver sqp-rti --duration 5 --no-plots --out paper || test $? -eq 1; \"$B\" run ${PROJECT_SOURCE_DIR}/scenarios/urdf_team.yaml --solver sqp-rti --duration 5 --no-plots --out urdf || test $? -eq 1; cmp paper/trajectory.csv urdf/trajectory.csv; grep -q 'type: chain' urdf/scenario.yaml; \"$B\" run urdf/scenario.yaml --solver sqp-rti --no-plots --out again || test $? -eq 1; cmp paper/trajectory.csv again/trajectory.csv")
 set_tests_properties(apps.urdf_team_equals_paper PROPERTIES TIMEOUT 300)
+# issue 19: Problem 1's joint input bounds (scenarios/paper_torque.yaml): the leader's torque and
+# torque-rate bounds are active (its margins at most the 5 % tightening: the OCP reached them)
+# and held at every plant step, converged, under the RTI and Ipopt (20 s, about 13 s to converge)
+foreach(_solver sqp-rti ipopt)
+  string(REPLACE "-" "_" _s ${_solver})
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_torque_${_s})
+  add_test(NAME apps.paper_torque_${_s}_run
+    COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/paper_torque.yaml --solver ${_solver}
+            --duration 20 --no-plots --out ${_dir} --overwrite)
+  set_tests_properties(apps.paper_torque_${_s}_run PROPERTIES TIMEOUT 900
+    FIXTURES_SETUP cotrans_paper_torque_${_s})
+  cotrans_summary_checks(cotrans_paper_torque_${_s} ${_dir}/summary.json
+    apps.paper_torque_${_s}_held=paper_torque.json)
+endforeach()
+cotrans_tier(closed_loop apps.paper_torque_sqp_rti_run apps.paper_torque_sqp_rti_held)
+cotrans_tier(long apps.paper_torque_ipopt_run apps.paper_torque_ipopt_held)
+
 # issue 19: two six-axis arms from URDF carry a tray in 6-D (scenarios/urdf_arms_6d.yaml),
 # decentralized under sqp-rti, on our rk4 plant and on MuJoCo: converged, every constraint held
 foreach(_plant rk4 mujoco)
@@ -974,7 +992,8 @@ cotrans_tier(unit
   apps.cotrans_run_stall_centralized_exits_2 apps.cotrans_run_kill_without_kill_at_exits_2
   apps.cotrans_run_kill_at_without_agent_exits_2 apps.cotrans_run_restart_before_kill_exits_2
   apps.cotrans_run_kill_bad_agent_exits_2 apps.cotrans_run_kill_centralized_exits_2)
-foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team urdf_arms_6d)
+foreach(_scenario paper four_agents two_obstacles paper_faithful chain_arms urdf_team urdf_arms_6d
+                  paper_torque)
   cotrans_tier(unit apps.cotrans_check_${_scenario})
 endforeach()
 cotrans_tier(unit apps.cotrans_check_expand_robots_needs_write_scenario_exits_2)

@@ -552,6 +552,40 @@ TEST(ScenarioYaml, UnknownFieldIsRejectedNotIgnored) {
   expectError(n, "agents[1].lod_share", "unknown field");
 }
 
+// Problem 1's joint input bounds: limits.tau_max and limits.dtau_max, one for every joint or
+// one per joint, onto the robot's joints; the effective scenario writes them back
+TEST(ScenarioYaml, JointInputBoundsReachTheRobotsAndRoundTrip) {
+  YAML::Node n = paperNode();
+  n["agents"][0]["limits"]["tau_max"] = 12.5;
+  YAML::Node per = YAML::Load("[.inf, .inf, 20, 15]");
+  n["agents"][1]["limits"]["tau_max"] = per;
+  n["agents"][1]["limits"]["dtau_max"] = 50;
+  const Scenario sc = loadScenarioString(emit(n), "torque.yaml");
+  for (const Joint& j : sc.team().robots[0].joints) {
+    EXPECT_EQ(j.effort_limit, 12.5);
+    EXPECT_TRUE(std::isinf(j.effort_rate_limit));
+  }
+  const std::vector<Joint>& j1 = sc.team().robots[1].joints;
+  EXPECT_TRUE(std::isinf(j1[0].effort_limit));
+  EXPECT_EQ(j1[2].effort_limit, 20.0);
+  EXPECT_EQ(j1[3].effort_limit, 15.0);
+  EXPECT_EQ(j1[1].effort_rate_limit, 50.0);
+  for (const Joint& j : sc.team().robots[2].joints) EXPECT_TRUE(std::isinf(j.effort_limit));
+  const Scenario again = loadScenarioString(scenarioToYaml(sc), "again.yaml");
+  for (int i = 0; i < 3; ++i)
+    test::expectSameRobot(sc.team().robots[static_cast<std::size_t>(i)],
+                          again.team().robots[static_cast<std::size_t>(i)]);
+  n = paperNode();
+  n["agents"][2]["limits"]["tau_max"] = YAML::Load("[1, 2, 3]");
+  expectError(n, "agents[2].limits.tau_max", "4 entries (one per joint) or one expected");
+  n = paperNode();
+  n["agents"][0]["limits"]["dtau_max"] = -3;
+  expectError(n, "agents[0].limits.dtau_max", "positive number");
+  n = paperNode();
+  n["agents"][0]["limits"]["dtau_max"] = YAML::Load("[1, 0, 3, 4]");
+  expectError(n, "agents[0].limits.dtau_max[1]", "positive number");
+}
+
 TEST(ScenarioYaml, WrongTypeIsNamed) {
   YAML::Node n = paperNode();
   n["horizon"] = "five";

@@ -68,6 +68,25 @@ TEST(UrdfRobot, UrdfTeamIsThePaperTeam) {
   }
 }
 
+// a joint's effort is Problem 1's torque bound (Joint::effort_limit); 0 is none, as velocity 0
+TEST(UrdfRobot, EffortBecomesTheTorqueBound) {
+  const std::string xml = robotXml(
+      link("base") + link("l1", pointMass(1.0, "0.5 0 0")) + link("l2", pointMass(1.0, "0.5 0 0")) +
+      joint("j1", "revolute", "base", "l1", "<axis xyz=\"0 0 1\"/>" + kRevLimit) +
+      joint("j2", "revolute", "l1", "l2",
+            "<origin xyz=\"1 0 0\"/><axis xyz=\"0 0 1\"/>"
+            "<limit lower=\"-1\" upper=\"1\" velocity=\"2\" effort=\"0\"/>"));
+  const RobotModel r = robotFromUrdf(xml, toEe("l2"), "test.urdf");
+  ASSERT_EQ(r.nq(), 2);
+  EXPECT_EQ(r.joints[0].effort_limit, 10.0);
+  EXPECT_TRUE(std::isinf(r.joints[1].effort_limit));
+  EXPECT_TRUE(std::isinf(r.joints[0].effort_rate_limit));  // URDF has none
+  const RobotModel arm = robotFromUrdfFile(kRoot + "robots/six_axis_arm.urdf", toEe("tool0"));
+  ASSERT_EQ(arm.nq(), 6);
+  for (int k = 0; k < 6; ++k)
+    EXPECT_EQ(arm.joints[static_cast<std::size_t>(k)].effort_limit, k < 3 ? 150.0 : 28.0) << k;
+}
+
 // fixed joints fold into the next joint's origin and into E; the masses below them (on the
 // path and off it) lump into the link they hang from, with the parallel-axis theorem; the pose
 // of E is the URDF's

@@ -18,6 +18,35 @@ std::vector<RobotModel> allRobots() {
   return rs;
 }
 
+// a prismatic lift, then five revolute joints about tilted axes with offsets: a general chain
+// with the full 6-D task
+RobotModel sixJointArm() {
+  RobotModel r;
+  r.name = "six";
+  const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(),
+                                   Eigen::Vector3d::UnitY(), Eigen::Vector3d(0, 0.6, 0.8),
+                                   Eigen::Vector3d::UnitX(), Eigen::Vector3d(0.8, 0, 0.6)};
+  for (int k = 0; k < 6; ++k) {
+    Pose o;
+    o.p = Eigen::Vector3d(0.1 * k, 0.05, 0.2);
+    o.R = Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    r.joints.push_back(makeJoint("j" + std::to_string(k),
+                                 k == 0 ? JointType::kPrismatic : JointType::kRevolute, axes[k], o,
+                                 -2.0, 2.0, 2.0));
+    Link l;
+    l.name = "l" + std::to_string(k);
+    l.mass = 1.0 + k;
+    l.com = Eigen::Vector3d(0.05, 0.0, 0.1);
+    l.inertia = 0.01 * Eigen::Matrix3d::Identity();
+    r.links.push_back(l);
+  }
+  r.ee.p = Eigen::Vector3d(0.1, 0.0, 0.1);
+  r.task = {TaskComponent::kVx, TaskComponent::kVy, TaskComponent::kVz,
+            TaskComponent::kWx, TaskComponent::kWy, TaskComponent::kWz};
+  r.validate();
+  return r;
+}
+
 // pose of E as [p_E; rotation vector of R_E R_E0^T] around a reference, for FD of the Jacobian
 Eigen::VectorXd eePose(const RobotModel& r, const VecJ<double>& q, const Eigen::Matrix3d& R0) {
   RobotData d(r);
@@ -188,6 +217,71 @@ TEST(Robot, JdotQdotMatchesFiniteDifference) {
       const double h = 1e-6;
       const Eigen::VectorXd fd = (J6qd(h) - J6qd(-h)) / (2 * h);
       EXPECT_TRUE(test::nearRelative(jdqd, fd, 1e-6)) << r.name;
+    }
+  }
+}
+
+// d/dt J6 against central differences of J6 along qd (every column, not only Jdot qd), for the
+// paper's robots, the aerial manipulator and the 6-joint arm of the chain fixture
+TEST(Robot, JacobianDotMatchesFiniteDifference) {
+  std::mt19937 rng(17);
+  std::vector<RobotModel> robots = allRobots();
+  robots.push_back(sixJointArm());
+  for (const RobotModel& r : robots) {
+    RobotData d(r);
+    for (int t = 0; t < 10; ++t) {
+      const VecJ<double> q = test::randomConfiguration(r, rng);
+      const VecJ<double> qd = test::randomVector(r.nq(), rng);
+      forwardKinematics(r, d, q);
+      computeJacobian(r, d);
+      Mat6J<double> Jdot6;
+      computeJacobianDot(r, d, qd, Jdot6);
+      auto J6at = [&](double s) {
+        RobotData e(r);
+        forwardKinematics(r, e, VecJ<double>(q + s * qd));
+        computeJacobian(r, e);
+        return Eigen::MatrixXd(e.J6);
+      };
+      const double h = 1e-6;
+      const Eigen::MatrixXd fd = (J6at(h) - J6at(-h)) / (2 * h);
+      EXPECT_LT((Eigen::MatrixXd(Jdot6) - fd).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + fd.norm()))
+          << r.name;
+      computeAgentTerms(r, d, q, qd);
+      EXPECT_TRUE(
+          test::nearRelative(Eigen::VectorXd(Jdot6 * qd), Eigen::VectorXd(d.Jdot_qdot6), 1e-10))
+          << r.name;
+    }
+  }
+}
+
+// Problem 1's joint inputs: tau = J^T u (+ tau_bar) and tau_dot, the time derivative of J^T u
+// along a motion whose input ramps from u_prev to u over h, by central differences
+TEST(Robot, JointInputsAreTheTorqueAndItsRate) {
+  std::mt19937 rng(18);
+  for (const RobotModel& r : allRobots()) {
+    RobotData d(r);
+    for (int t = 0; t < 5; ++t) {
+      const VecJ<double> q = test::randomConfiguration(r, rng);
+      const VecJ<double> qd = test::randomVector(r.nq(), rng);
+      const VecT<double> u = test::randomVector(r.m(), rng);
+      const VecT<double> u_prev = test::randomVector(r.m(), rng);
+      const double h = 0.1;
+      computeAgentTerms(r, d, q, qd);
+      VecJ<double> tau, tau_dot;
+      jointInputs(r, d, q, qd, u, u_prev, h, tau, tau_dot);
+      VecJ<double> expect = d.J.transpose() * u;
+      if (r.nq() > r.m()) expect += nullSpaceTorque(r, d, q, qd);
+      EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(tau), Eigen::VectorXd(expect), 1e-12));
+      auto JTu = [&](double s) {
+        RobotData e(r);
+        forwardKinematics(r, e, VecJ<double>(q + s * qd));
+        computeJacobian(r, e);
+        const VecT<double> us = u + (s / h) * (u - u_prev);
+        return Eigen::VectorXd(e.J.transpose() * us);
+      };
+      const double e = 1e-6;
+      const Eigen::VectorXd fd = (JTu(e) - JTu(-e)) / (2 * e);
+      EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(tau_dot), fd, 1e-6)) << r.name;
     }
   }
 }

@@ -106,12 +106,32 @@ AgentOcpSettings settingsOf(const Scenario& sc, int variant) {
                         : sc.settingsOf(0);
 }
 
+// the paper's team with Problem 1's joint input bounds on every joint (tight enough to matter)
+Scenario torqueScenario() {
+  return paperScenario().edited([](ScenarioSpec& s) {
+    for (AgentSpec& a : s.agents) {
+      a.tau_max = Eigen::VectorXd::Constant(1, 8.0);
+      a.dtau_max = Eigen::VectorXd::Constant(1, 40.0);
+    }
+  });
+}
+
+// variants 3, 4: the leader and a follower of torqueScenario() (the joint input rows of every
+// stage in x_k, u_k and u_{k-1})
 TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
-  const Scenario sc = paperScenario();
+  const Scenario paper = paperScenario();
+  const Scenario torque = torqueScenario();
   std::mt19937 rng(71);
-  for (int variant : {0, 1, 2}) {
-    const int agent = agentOf(variant);
-    AgentOcp ocp(sc.agents()[static_cast<std::size_t>(agent)], settingsOf(sc, variant));
+  for (int variant : {0, 1, 2, 3, 4}) {
+    const Scenario& sc = variant >= 3 ? torque : paper;
+    const int agent = agentOf(variant == 4 ? 1 : variant % 3);
+    AgentOcp ocp(sc.agents()[static_cast<std::size_t>(agent)],
+                 settingsOf(sc, variant == 4 ? 1 : variant % 3));
+    if (variant >= 3) {
+      EXPECT_GT(ocp.numConstraints(), AgentOcp(paper.agents()[static_cast<std::size_t>(agent)],
+                                               settingsOf(paper, variant == 4 ? 1 : 0))
+                                          .numConstraints());
+    }
     fillInput(sc, ocp, agent);
     for (int point = 0; point < 2; ++point) {
       // at rest (the initial guess) and at a perturbed point
@@ -144,6 +164,44 @@ TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
           << "variant " << variant << " point " << point << " (path rows from " << ocp.pathRow(1)
           << ", " << ocp.pathConstraintsPerNode() << " per node; " << ocp.numConstraints()
           << " rows)";
+    }
+  }
+}
+
+// The joint input rows are Problem 1's tau and tau_dot (jointInputs) at each stage, and the
+// bounds their tightened limits: at stage 0 tau(x_0, u_prev) is left unbounded (measured).
+TEST(AgentOcp, JointInputRowsAreTheTorquesOfEachStage) {
+  const Scenario sc = torqueScenario();
+  const CoupledAgentModel& model = sc.agents()[0];
+  AgentOcpSettings st = sc.settingsOf(0);
+  AgentOcp ocp(model, st);
+  fillInput(sc, ocp, 0);
+  std::mt19937 rng(3);
+  ocp.input().u_prev = test::randomVector(4, rng, 3.0);
+  const Eigen::VectorXd w = perturbedGuess(ocp, rng);
+  Eigen::VectorXd g, wl, wh, gl, gh;
+  ocp.constraints(w, g);
+  ocp.bounds(wl, wh, gl, gh);
+  const int n = model.nq(), N = st.horizon;
+  const int rows = 3 * n;  // tau, tau at the previous input, tau_dot of every joint
+  const int first = ocp.numConstraints() - N * rows;
+  RobotData d(model.robot);
+  for (int k = 0; k < N; ++k) {
+    const VecX<double> x = w.segment(ocp.stateIndex(k), 2 * n);
+    const VecT<double> u = w.segment(ocp.inputIndex(k), 4);
+    const VecT<double> up =
+        k == 0 ? ocp.input().u_prev : VecT<double>(w.segment(ocp.inputIndex(k - 1), 4));
+    forwardKinematics(model.robot, d, x.head(n));
+    computeJacobian(model.robot, d);
+    const Eigen::VectorXd tau = d.J.transpose() * u, tau_end = d.J.transpose() * up;
+    for (int j = 0; j < n; ++j) {
+      const int r = first + k * rows;
+      EXPECT_NEAR(g(r + j), tau(j), 1e-12);
+      EXPECT_NEAR(g(r + n + j), tau_end(j), 1e-12);
+      EXPECT_DOUBLE_EQ(gh(r + j), 0.95 * 8.0);
+      EXPECT_DOUBLE_EQ(gl(r + j), -0.95 * 8.0);
+      EXPECT_EQ(std::isinf(gh(r + n + j)), k == 0);
+      EXPECT_DOUBLE_EQ(gh(r + 2 * n + j), 0.95 * 40.0);
     }
   }
 }

@@ -41,10 +41,23 @@ Eigen::MatrixXd denseJacobian(CentralizedOcp& ocp, const Eigen::VectorXd& w) {
 }
 
 TEST(CentralizedOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
-  const Scenario sc = paperScenario().edited(
-      [](ScenarioSpec& e) { e.horizon = 2; });  // keeps the dense finite differences quick
+  // with Problem 1's joint input bounds on every joint of every agent: their rows in x_i,k,
+  // u_i,k and u_i,k-1
+  const Scenario sc = paperScenario().edited([](ScenarioSpec& e) {
+    e.horizon = 2;  // keeps the dense finite differences quick
+    for (AgentSpec& a : e.agents) {
+      a.tau_max = Eigen::VectorXd::Constant(1, 8.0);
+      a.dtau_max = Eigen::VectorXd::Constant(1, 40.0);
+    }
+  });
   const auto owner = makeOcpPtr(sc);
   CentralizedOcp& ocp = *owner;
+  // 3 agents, 2 stages, 4 joints each, 3 rows per joint
+  EXPECT_EQ(ocp.numConstraints() - makeOcpPtr(paperScenario().edited([](ScenarioSpec& e) {
+                                     e.horizon = 2;
+                                   }))->numConstraints(),
+            3 * 2 * 4 * 3);
+  ocp.input().U_prev.setConstant(1.5);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> uni(-0.05, 0.05);
   // at rest (the initial guess: constants and seeded values mix in the AD terms, which once

@@ -577,6 +577,61 @@ TEST(ClosedLoop, TeamControllersSteppedByHandGiveTheLibrarysRuns) {
   EXPECT_EQ(f.passive(), &flags);
 }
 
+// Problem 1's joint input bounds on the plant: an input whose torque J^T u breaks the bound is
+// recorded (torque, and torque_rate at its jump from zero), a passive robot's is not; and the
+// decentralized controller of scenarios/paper_torque.yaml keeps both bounds at every plant step
+TEST(ClosedLoop, TorqueBoundsHoldAndBindOnThePlant) {
+  const Scenario tight = paperScenario().edited([](ScenarioSpec& e) {
+    e.duration = 0.3;
+    e.agents[0].tau_max = Eigen::VectorXd::Constant(1, 1.0);
+    e.agents[0].dtau_max = Eigen::VectorXd::Constant(1, 10.0);
+  });
+  auto push = [](int, double, const Eigen::VectorXd&, std::vector<VecT<double>>& u, RunResult&) {
+    for (VecT<double>& ui : u) {
+      ui.setZero();
+      ui(2) = 5.0;  // up: the arm joints' torques J^T u are well above 1
+    }
+  };
+  RunResult init;
+  init.agents.resize(3);
+  const RunResult r = simulateClosedLoop(tight, ClosedLoopOptions{}, push, init);
+  bool torque = false, rate = false;
+  for (const ConstraintViolation& v : r.constraints.violations) {
+    if (v.kind == ConstraintKind::kTorque) {
+      torque = true;
+      EXPECT_EQ(v.agent, 1);
+      EXPECT_EQ(v.bound, 1.0);
+      EXPECT_GT(v.worst, 1.0);
+    }
+    if (v.kind == ConstraintKind::kTorqueRate) {
+      rate = true;
+      EXPECT_EQ(v.agent, 1);
+      EXPECT_NEAR(v.first_t, tight.plant_dt(), 1e-12);  // the jump at t = 0
+    }
+  }
+  EXPECT_TRUE(torque);
+  EXPECT_TRUE(rate);
+  EXPECT_LT(r.min_torque_margin, 0.0);
+  EXPECT_LT(r.min_torque_rate_margin, 0.0);
+  // robot 1 passive: its torque is its drives', not an agent's input
+  std::vector<char> passive{1, 0, 0};
+  FunctionTeamController pc(push, init, &passive);
+  const RunResult rp = simulateClosedLoop(tight, ClosedLoopOptions{}, pc);
+  for (const ConstraintViolation& v : rp.constraints.violations)
+    EXPECT_TRUE(v.kind != ConstraintKind::kTorque && v.kind != ConstraintKind::kTorqueRate);
+  EXPECT_EQ(rp.min_torque_margin, 1e9);
+
+  const Scenario sc = loadScenarioFile(COTRANS_SOURCE_DIR "/scenarios/paper_torque.yaml")
+                          .edited([](ScenarioSpec& e) { e.duration = 3.0; });
+  ClosedLoopOptions opt;
+  opt.solver = "sqp-rti";
+  const RunResult run = runDecentralized(sc, opt);
+  EXPECT_TRUE(run.constraints.allHeld());
+  EXPECT_GE(run.min_torque_margin, 0.0);
+  EXPECT_LT(run.min_torque_margin, 8.8);  // measured: the bound is there
+  EXPECT_GE(run.min_torque_rate_margin, 0.0);
+}
+
 // the loop as an object: stepped by hand it gives the run simulateClosedLoop gives, result()
 // may be read midway (and the run goes on), a stop ends it, reset() starts it again from t = 0
 TEST(ClosedLoop, SteppedLoopEqualsTheWholeRunAndResets) {

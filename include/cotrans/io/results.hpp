@@ -15,10 +15,12 @@ namespace cotrans {
 /// Which extrema of a run had something to measure; the others are missing (null in
 /// summary.json, "n/a" when printed), whatever the sentinel RunResult holds for them.
 struct MeasuredExtrema {
-  bool any = false;         ///< at least one sample was logged
-  bool obstacle = false;    ///< obstacle clearance, separation and c(x_O): an obstacle exists
-  bool agent_pair = false;  ///< inter-agent ones: two agents with volumes
-  bool arm_speed = false;   ///< arm-speed margin: some agent has an arm-speed bound
+  bool any = false;          ///< at least one sample was logged
+  bool obstacle = false;     ///< obstacle clearance, separation and c(x_O): an obstacle exists
+  bool agent_pair = false;   ///< inter-agent ones: two agents with volumes
+  bool arm_speed = false;    ///< arm-speed margin: some agent has an arm-speed bound
+  bool torque = false;       ///< torque margin: some joint has a finite effort_limit
+  bool torque_rate = false;  ///< torque-rate margin: some joint has a finite effort_rate_limit
 };
 MeasuredExtrema measuredExtrema(const Scenario& scenario, const RunResult& result);
 

@@ -58,6 +58,11 @@ struct Joint {
   double lower = -std::numeric_limits<double>::infinity();  ///< position limit
   double upper = std::numeric_limits<double>::infinity();
   double velocity_limit = std::numeric_limits<double>::infinity();  ///< |qdot_k| bound
+  /// Problem 1's joint input bounds (Section 4, the set U_i): |tau_k| <= effort_limit and
+  /// |tau_dot_k| <= effort_rate_limit, tau = J^T u + tau_bar (eq. tau and u). N or N m (a base
+  /// joint's is the force or moment on the base); infinite: no bound.
+  double effort_limit = std::numeric_limits<double>::infinity();
+  double effort_rate_limit = std::numeric_limits<double>::infinity();
 };
 
 /// A joint of the given fields (vmax: its velocity_limit).

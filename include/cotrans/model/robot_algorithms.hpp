@@ -8,6 +8,8 @@
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <limits>
 
 #include <Eigen/Cholesky>
 
@@ -99,6 +101,35 @@ void computeJacobian(const RobotModel& model, RobotDataTpl<S>& d) {
   }
   d.J.resize(model.m(), n);
   for (int r = 0; r < model.m(); ++r) d.J.row(r) = d.J6.row(model.taskRow(r));
+}
+
+/// The time derivative of the spatial Jacobian, d/dt J6 (after forwardKinematics and
+/// computeJacobian at q), at joint rates qd, so that Jdot6 qd = Jdot_qdot6. Joint k's axis a_k is
+/// fixed in its parent link, which turns at omega_{k-1} = sum_{j<k, revolute} a_j qd_j, so
+/// a_k' = omega_{k-1} x a_k; a revolute column [a_k x (p_E - p_k); a_k] has the derivative
+/// [a_k' x (p_E - p_k) + a_k x (v_E - v_k); a_k'] with v_E - v_k = omega_{k-1} x (p_E - p_k) +
+/// sum_{j>=k} J6v_j qd_j (the part of the motion between the joint and E); a prismatic column
+/// [a_k; 0] has [a_k'; 0]. O(n^2); checked against finite differences of J6 along qd.
+template <class S, class VecQd>
+void computeJacobianDot(const RobotModel& model, const RobotDataTpl<S>& d, const VecQd& qd,
+                        Mat6J<S>& Jdot6) {
+  const int n = model.nq();
+  Jdot6.setZero(6, n);
+  Vec3<S> omega = Vec3<S>::Zero();  // omega_{k-1}, the parent link's angular velocity
+  for (int k = 0; k < n; ++k) {
+    const Vec3<S> a = d.axis[k];
+    const Vec3<S> a_dot = omega.cross(a);
+    if (model.joints[static_cast<std::size_t>(k)].type == JointType::kRevolute) {
+      const Vec3<S> r = d.p_E - d.p_link[k];
+      Vec3<S> v_rel = omega.cross(r);
+      for (int j = k; j < n; ++j) v_rel += d.J6.template block<3, 1>(0, j) * S(qd(j));
+      Jdot6.template block<3, 1>(0, k) = a_dot.cross(r) + a.cross(v_rel);
+      Jdot6.template block<3, 1>(3, k) = a_dot;
+      omega += a * S(qd(k));
+    } else {
+      Jdot6.template block<3, 1>(0, k) = a_dot;
+    }
+  }
 }
 
 /// Joint-space inertia from the links' centre-of-mass Jacobians,
@@ -329,6 +360,94 @@ VecJ<S> nullSpaceTorque(const RobotModel& model, const RobotDataTpl<S>& d, const
   const VecJ<S> w = d.h - d.B * nullSpaceAcceleration<S>(model, q, qd);
   const VecT<S> f = d.M * VecT<S>(d.Binv_JT.transpose() * w);
   return w - d.J.transpose() * f;
+}
+
+/// Problem 1's joint-space inputs (Section 4, the set U_i, eq. tau and u) at (q, qd) with the
+/// task-space input u, applied one sampling period h after u_prev:
+///   tau     = J^T u + tau_bar                    (tau_bar: nullSpaceTorque when n_i > m)
+///   tau_dot = Jdot^T u + J^T (u - u_prev) / h    (the paper's Jdot^T u + J^T u_dot, with u_dot
+///                                                the input's rate over the period)
+/// The rate is the paper's, of the task-space part: the null-space term's own rate is not in
+/// it. After computeAgentTerms at (q, qd) when n_i > m, else after forwardKinematics and
+/// computeJacobian.
+template <class S, class VecQ, class VecQd, class VecU, class VecUp>
+void jointInputs(const RobotModel& model, const RobotDataTpl<S>& d, const VecQ& q, const VecQd& qd,
+                 const VecU& u, const VecUp& u_prev, double h, VecJ<S>& tau, VecJ<S>& tau_dot) {
+  const int n = model.nq();
+  tau = d.J.transpose() * u;
+  if (n > model.m()) tau += nullSpaceTorque(model, d, q, qd);
+  Mat6J<S> Jdot6;
+  computeJacobianDot(model, d, qd, Jdot6);
+  tau_dot.resize(n);
+  for (int k = 0; k < n; ++k) {
+    S v = S(0);
+    for (int r = 0; r < model.m(); ++r)
+      v += Jdot6(model.taskRow(r), k) * u(r) + d.J(r, k) * (u(r) - u_prev(r)) * S(1.0 / h);
+    tau_dot(k) = v;
+  }
+}
+
+/// The joint input rows the OCPs impose per stage (Problem 1's U_i, Section 4): at the stage's
+/// state x = [q; qd] with its input u and the previous stage's u_prev, tau(x, u) for every joint
+/// with a finite effort_limit, then tau(x, u_prev) for the same joints (the previous interval's
+/// end), then tau_dot(x, u, u_prev) for every joint with a finite effort_rate_limit
+/// (jointInputs). Computes the kinematics (and the agent terms when n_i > m) into d. Writes
+/// countJointInputRows(model) values into out.
+template <class S, class VecX_, class VecU, class VecUp>
+void jointInputRows(const RobotModel& model, RobotDataTpl<S>& d, const VecX_& x, const VecU& u,
+                    const VecUp& u_prev, double h, S* out) {
+  const int n = model.nq();
+  const VecJ<S> q = x.head(n), qd = x.tail(n);
+  if (n > model.m()) {
+    computeAgentTerms(model, d, q, qd);  // the null-space torque needs B, h, M
+  } else {
+    forwardKinematics(model, d, q);
+    computeJacobian(model, d);
+  }
+  VecJ<S> tau, tau_dot;
+  jointInputs(model, d, q, qd, u, u_prev, h, tau, tau_dot);
+  // the previous input at the same state: the same null-space term
+  const VecT<S> du = u - u_prev;
+  const VecJ<S> tau_end = tau - d.J.transpose() * du;
+  int p = 0;
+  for (int k = 0; k < n; ++k)
+    if (std::isfinite(model.joints[static_cast<std::size_t>(k)].effort_limit)) out[p++] = tau(k);
+  for (int k = 0; k < n; ++k)
+    if (std::isfinite(model.joints[static_cast<std::size_t>(k)].effort_limit))
+      out[p++] = tau_end(k);
+  for (int k = 0; k < n; ++k)
+    if (std::isfinite(model.joints[static_cast<std::size_t>(k)].effort_rate_limit))
+      out[p++] = tau_dot(k);
+}
+
+/// The number of jointInputRows of a robot: 2 per finite effort_limit, 1 per finite
+/// effort_rate_limit.
+inline int countJointInputRows(const RobotModel& model) {
+  int n = 0;
+  for (const Joint& j : model.joints)
+    n += (std::isfinite(j.effort_limit) ? 2 : 0) + (std::isfinite(j.effort_rate_limit) ? 1 : 0);
+  return n;
+}
+
+/// Bounds of the jointInputRows, tightened by (1 - margin); first_stage: the rows at x_0, where
+/// tau(x_0, u_prev) is measured, not chosen, and stays unbounded.
+inline void jointInputRowBounds(const RobotModel& model, double margin, bool first_stage,
+                                double* lo, double* hi) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double s = 1.0 - margin;
+  int p = 0;
+  for (int pass = 0; pass < 2; ++pass)
+    for (const Joint& j : model.joints)
+      if (std::isfinite(j.effort_limit)) {
+        const bool free = pass == 1 && first_stage;
+        lo[p] = free ? -inf : -s * j.effort_limit;
+        hi[p++] = free ? inf : s * j.effort_limit;
+      }
+  for (const Joint& j : model.joints)
+    if (std::isfinite(j.effort_rate_limit)) {
+      lo[p] = -s * j.effort_rate_limit;
+      hi[p++] = s * j.effort_rate_limit;
+    }
 }
 
 /// Kinetic energy 1/2 qd^T B qd (after computeMassMatrix).

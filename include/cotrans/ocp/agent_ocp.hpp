@@ -117,10 +117,17 @@ struct AgentOcpSettings {
   /// stage k < N on the wrench u_l,k follower l needs to move along the planned object motion:
   /// its coupled dynamics (eq. coupled dynamics 2) at q_l(k), qd_l(k) and the object
   /// acceleration the leader's own dynamics give at (x_k, u_k), u_l = J_lO^T (M~_l qdd_l +
-  /// C~_l qd_l + g~_l). Without them the leader plans object motions whose share a follower
-  /// cannot produce: it saturates, misses the plan and the team fights (issue 16).
+  /// C~_l qd_l + g~_l); and, for each joint of the follower with a finite effort_limit, the
+  /// torque bound (same margin) on tau_l = J_l^T u_l (+ tau_bar_l), eq. (tau and u). Without them
+  /// the leader plans object motions whose share a follower cannot produce: it saturates, misses
+  /// the plan and the team fights (issue 16).
   std::vector<Eigen::VectorXd> follower_u_max;
   double follower_input_margin = 0.0;
+  /// Relative tightening of the joint input bounds inside the OCP (Problem 1's |tau_k| <=
+  /// tau_bar and |tau_dot_k| <= tau_dot_bar, Joint::effort_limit and effort_rate_limit): bound
+  /// (1 - torque_margin). The rows hold at the nodes; the margin absorbs the change of J(q) over
+  /// an interval on the plant, as speed_margin does for the speeds.
+  double torque_margin = 0.05;
   /// Threads one linearization uses (its stages and nodes are independent tasks on
   /// WorkerPool::instance()); 0: every hardware thread. The results do not depend on it.
   int threads = 0;
@@ -321,9 +328,27 @@ class AgentOcp final : public Nlp {
   int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0, row_term_ = 0;
   bool rate_ = false, term_ = false, slack_ = false, has_arm_ = false;
   int n_sep_ = 0, n_rate_ = 0, n_qlim_ = 0;
-  int n_fdet_ = 0;   ///< leader: the followers' singularity rows
-  int n_fin_ = 0;    ///< leader: the followers' input rows of a stage (m per follower)
+  int n_fdet_ = 0;  ///< leader: the followers' singularity rows
+  /// leader: the followers' input rows of a stage (per follower: m, then one per joint with a
+  /// finite effort_limit), follower f's from fin_row_[f]
+  int n_fin_ = 0;
+  std::vector<int> fin_row_;
   int row_fin_ = 0;  ///< first follower input row (stage 0)
+  /// Problem 1's joint input rows of stage k (k = 0..N-1), in (x_k, u_k, u_{k-1}): tau(x_k,
+  /// u_k) and tau(x_k, u_{k-1}) (the interval's start and the previous interval's end; the
+  /// latter unbounded at k = 0, where x_0 is measured) for every joint with a finite
+  /// effort_limit, then tau_dot(x_k, u_k, u_{k-1}) for every joint with a finite
+  /// effort_rate_limit (jointInputRows; u_{-1} = input().u_prev).
+  int n_trq_ = 0;
+  int row_trq_ = 0;
+  template <class S>
+  void torqueRows(Work& wk, const VecX<S>& x, const VecT<S>& u, const VecT<S>& u_prev,
+                  Eigen::Matrix<S, Eigen::Dynamic, 1>& out);
+  /// Their values and Jacobian w.r.t. [x_k; u_k; u_{k-1}] (n_trq x (nx + 2m), in wk.trq_jac).
+  void torqueJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u,
+                      const VecT<double>& u_prev);
+  /// u_{k-1} of stage k at w (input().u_prev at k = 0)
+  VecT<double> previousInput(const Eigen::VectorXd& w, int k) const;
   /// Leader: the followers' input rows of stage k at (x_k, u_k) (follower_u_max).
   template <class S>
   void followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& u,

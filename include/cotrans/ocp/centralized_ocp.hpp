@@ -9,7 +9,9 @@
 //        X_k (k = 1..N): joint limits and speeds (bounds), every agent volume and the object
 //        clear of every obstacle, every pair of agents' volumes clear of each other,
 //        |det(J_i J_i^T)| >= eps and ||alpha_dot_i||^2 <= bound_i^2 for every agent,
-//        U_k: |u_ik| <= u_max, |u_ik - u_i,k-1| <= h du_max.
+//        U_k: |u_ik| <= u_max, |u_ik - u_i,k-1| <= h du_max, and each agent's joint input rows
+//        (jointInputRows: |tau_i| <= tau_bar at the interval's start and end, |tau_dot_i| <=
+//        tau_dot_bar, tightened by torque_margin) at every stage k < N.
 // The state X = [q_1; qd_1; ...; q_N; qd_N] grows with N: that is the computational burden the
 // decentralized scheme removes. The grasp constraints need no rows: X_0 is measured on the
 // constraint manifold and the closed-chain dynamics keep every shooting node on it up to the
@@ -109,6 +111,11 @@ class CentralizedOcp final : public Nlp {
   Eigen::VectorXd u_max_, rate_step_;  ///< per input component: |u| bound and h du_max
   int N_ = 0, na_ = 0, m_ = 0, nX_ = 0, nU_ = 0, np_ = 0, nw_ = 0, ng_ = 0;
   int row_dyn_ = 0, row_rate_ = 0, row_path_ = 0;
+  int row_trq_ = 0, n_trq_ = 0;  ///< the joint input rows: stage k's at row_trq_ + k n_trq_
+  std::vector<int> trq_row_;     ///< agent i's first joint input row within a stage's
+  /// agent i's joint input rows of stage k into g (values) or v (their Jacobian entries)
+  void torqueRowValues(const Eigen::VectorXd& w, int k, int i, double* g);
+  void torqueRowJacobian(const Eigen::VectorXd& w, int k, int i, std::vector<double>& v);
   bool rate_ = false;
   bool recovery_ = false;
   std::vector<bool> soft_path_, soft_state_;  ///< recovery: softened path rows, state entries

@@ -52,6 +52,11 @@ struct AgentSpec {
   double load_share = 0.0;     ///< c_i
   Eigen::VectorXd u_max;       ///< |u_j| bound per task row (dim m)
   double du_max = std::numeric_limits<double>::infinity();  ///< |du_j/dt| bound
+  /// Problem 1's joint input bounds |tau_k| <= tau_max(k), |tau_dot_k| <= dtau_max(k) (one
+  /// entry per joint, or one for every joint; infinite entries: no bound). Empty: the robot's
+  /// own (Joint::effort_limit, effort_rate_limit: a URDF's effort, a chain's fields). Given,
+  /// they replace the robot's.
+  Eigen::VectorXd tau_max, dtau_max;
   std::optional<VecJ<double>> q;  ///< start configuration; none: inverse kinematics
 };
 

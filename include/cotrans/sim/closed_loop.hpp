@@ -35,6 +35,9 @@ struct TrajectorySample {
   double agent_separation = 0;     ///< min sigma over volumes of different agents
   double singularity_margin = 0;   ///< min_i |det(J_i J_i^T)| - eps
   double arm_speed_margin = 0;     ///< min_i (bound - ||alpha_dot_i||)
+  /// min over agents and joints with a bound of tau_bar - |tau| and tau_dot_bar - |tau_dot| at
+  /// the applied input (Problem 1's U_i, jointInputs); 1e9 when no joint has the bound
+  double torque_margin = 1e9, torque_rate_margin = 1e9;
   double obstacle_function = 0;    ///< the paper's c(x_O) for the first obstacle
   double grasp_inconsistency = 0;  ///< max_i |x_Oi - x_O1|
   /// signed distances in m (ellipsoidDistance; negative: penetration depth), same pairs as
@@ -121,6 +124,7 @@ struct RunResult {
   // extrema over every plant step
   double min_obstacle_separation = 1e9, min_agent_separation = 1e9, min_singularity_margin = 1e9;
   double min_arm_speed_margin = 1e9, max_abs_input = 0.0, max_obstacle_function = -1e9;
+  double min_torque_margin = 1e9, min_torque_rate_margin = 1e9;  ///< 1e9: no such bound
   double max_grasp_inconsistency = 0.0;
   /// the plant's weld violation over every plant step (has_welds: the plant has soft grasps)
   bool has_welds = false;

@@ -21,6 +21,8 @@ enum class ConstraintKind {
   kInputRate,          ///< |u_ij(t_j) - u_ij(t_{j-1})| <= h du_max,i (the set U_i)
   kSingularity,        ///< 6): |det(J_i J_i^T)| >= eps
   kObjectPitch,        ///< 4)-5): |theta_O| < pi/2 (the object's Euler-angle singularity)
+  kTorque,             ///< |tau_ik| <= tau_bar_ik, tau_i = J_i^T u_i + tau_bar_i (the set U_i)
+  kTorqueRate,         ///< |tau_dot_ik| <= tau_dot_bar_ik (the set U_i; jointInputs)
 };
 
 const char* constraintName(ConstraintKind k);
@@ -35,7 +37,8 @@ struct ConstraintViolation {
   double bound = 0.0;  ///< the true bound
   double worst = 0.0;  ///< the value at its worst
   double worst_t = 0.0, first_t = 0.0, last_t = 0.0;  ///< s
-  long count = 0;  ///< plant states (state constraints) or sampling intervals (inputs) in breach
+  /// plant states (state constraints, the joint inputs) or sampling intervals (inputs) in breach
+  long count = 0;
   /// how far beyond the bound the worst value was (>= 0)
   double excess() const { return upper ? worst - bound : bound - worst; }
 };
