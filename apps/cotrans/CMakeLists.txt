@@ -19,8 +19,46 @@ add_custom_command(OUTPUT ${_render_header}
   DEPENDS ${_render_script} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   COMMENT "Embedding tools/render_run.py")
 
+# `cotrans view`: the viewer's template and three.js (tools/viewer/node_modules, installed by
+# scripts/install-deps.sh at the version tools/viewer/package-lock.json pins), embedded in the
+# binary; a build without node_modules embeds empty texts and `cotrans view` says so
+set(_viewer_dir ${PROJECT_SOURCE_DIR}/tools/viewer)
+set(_three_dir ${_viewer_dir}/node_modules/three)
+set(_viewer_headers)
+foreach(_asset "viewer.html|viewer_html|kViewerHtml"
+               "three.module.min.js|three_module_js|kThreeModuleJs"
+               "OrbitControls.js|three_orbit_controls_js|kOrbitControlsJs")
+  string(REPLACE "|" ";" _asset "${_asset}")
+  list(GET _asset 0 _file)
+  list(GET _asset 1 _stem)
+  list(GET _asset 2 _name)
+  if(_file STREQUAL "viewer.html")
+    set(_in ${_viewer_dir}/viewer.html)
+  elseif(_file STREQUAL "three.module.min.js")
+    set(_in ${_three_dir}/build/three.module.min.js)
+  else()
+    set(_in ${_three_dir}/examples/jsm/controls/OrbitControls.js)
+  endif()
+  if(NOT EXISTS ${_in})
+    message(STATUS "cotrans view: ${_in} not found (scripts/install-deps.sh installs it); "
+                   "cotrans view will refuse to run")
+    set(_in ${CMAKE_CURRENT_BINARY_DIR}/generated/empty.txt)
+    file(WRITE ${_in} "")
+  endif()
+  set(_out ${CMAKE_CURRENT_BINARY_DIR}/generated/${_stem}.hpp)
+  add_custom_command(OUTPUT ${_out}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${_in} -DOUTPUT=${_out} -DNAME=${_name}
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+    DEPENDS ${_in} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+    COMMENT "Embedding ${_file}")
+  list(APPEND _viewer_headers ${_out})
+endforeach()
+# three.js is one string literal of 700 kB: more than ISO C++'s minimum that -Wpedantic warns of
+set_source_files_properties(viewer_assets.cpp PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
+
 add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp check_command.cpp cli_values.cpp
-               dds_commands.cpp generate_command.cpp ${_plot_header} ${_render_header})
+               dds_commands.cpp generate_command.cpp trajectory_csv.cpp view_command.cpp viewer_assets.cpp
+               ${_plot_header} ${_render_header} ${_viewer_headers})
 set_target_properties(cotrans_cli PROPERTIES OUTPUT_NAME cotrans)
 target_include_directories(cotrans_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 find_package(nlohmann_json REQUIRED)

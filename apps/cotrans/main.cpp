@@ -14,6 +14,7 @@
 #include "generate_command.hpp"
 #include "model_check.hpp"
 #include "run_command.hpp"
+#include "view_command.hpp"
 
 namespace cotrans::app {
 namespace {
@@ -54,6 +55,12 @@ struct RunArgs {
 struct RenderArgs {
   CLI::App* cmd = nullptr;
   std::string dir;
+};
+
+struct ViewArgs {
+  CLI::App* cmd = nullptr;
+  std::string dir;
+  std::string out;
 };
 
 struct AgentArgs {
@@ -166,6 +173,14 @@ void addRenderCommand(CLI::App& app, RenderArgs& a) {
   a.cmd = app.add_subcommand(
       "render", "Render key frames (PNG) and a video (MP4, GIF) of a finished run directory");
   a.cmd->add_option("DIR", a.dir, "run directory (scenario.yaml, trajectory.csv)")->required();
+}
+
+void addViewCommand(CLI::App& app, ViewArgs& a) {
+  a.cmd = app.add_subcommand(
+      "view", "Write one self-contained HTML file that shows a finished run in 3-D in a browser");
+  a.cmd->add_option("DIR", a.dir, "run directory (scenario.yaml, trajectory.csv, summary.json)")
+      ->required();
+  a.cmd->add_option("--out", a.out, "the HTML file to write (default DIR/view.html)");
 }
 
 // the processes of the DDS team (started by `run --transport dds`, or by hand on other hosts)
@@ -390,6 +405,7 @@ struct Commands {
   CheckArgs check;
   RunArgs run;
   RenderArgs render;
+  ViewArgs view;
   AgentArgs agent;
   PlantArgs plant;
   BenchArgs bench;
@@ -403,6 +419,7 @@ void addCommands(CLI::App& app, Commands& c) {
   addCheckCommand(app, c.check);
   addRunCommand(app, c.run);
   addRenderCommand(app, c.render);
+  addViewCommand(app, c.view);
   addAgentCommand(app, c.agent);
   addPlantCommand(app, c.plant);
   addBenchCommand(app, c.bench);
@@ -441,6 +458,7 @@ int dispatch(const CLI::App& app, Commands& c) {
   if (*c.check.cmd) return runCheckSubcommand(c.check);
   if (*c.generate.cmd) return runGenerate(c.generate.options);
   if (*c.render.cmd) return renderRun(c.render.dir);
+  if (*c.view.cmd) return viewRun(c.view.dir, c.view.out);
   if (*c.bench.cmd) return runBenchSubcommand(c.bench);
   if (*c.mjcf.cmd) return printMjcf(c.mjcf);
   if (*c.check_model.cmd) return runModelCheck(c.check_model.options);

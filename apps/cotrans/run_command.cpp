@@ -27,6 +27,7 @@
 #include "cotrans/sim/mujoco_plant.hpp"
 #include "plot_run_script.hpp"
 #include "render_run_script.hpp"
+#include "trajectory_csv.hpp"
 
 namespace cotrans::app {
 
@@ -283,6 +284,8 @@ void writeRunFiles(const Scenario& sc, const RunResult& r, const RunOptions& ro,
   writeOut(dir / "summary.json", [&](const fs::path& p) { writeSummaryJson(sc, r, p); });
   writeOut(dir / "trajectory.csv", [&](const fs::path& p) { writeTrajectoryCsv(sc, r, p); });
   writeOut(dir / "solves.csv", [&](const fs::path& p) { writeSolvesCsv(sc, r, p); });
+  if (!r.plans.empty())  // in process: every agent's plan at every instant (cotrans view)
+    writeOut(dir / "plans.csv", [&](const fs::path& p) { writePlansCsv(sc, r, p); });
   if (!sc.spec().name.empty())  // the effective scenario: every default filled in
     writeOut(dir / "scenario.yaml",
              [&](const fs::path& p) { writeFileAtomic(p, scenarioToYaml(sc)); });
@@ -398,19 +401,6 @@ int runExitCode(const RunResult& r) {
 
 namespace {
 
-// column index of every name in a CSV header line
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t end = line.find(',', start);
-    out.push_back(line.substr(start, end == std::string::npos ? std::string::npos : end - start));
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
-  return out;
-}
-
 // one body's world ellipsoid (centre c, shape S) at frame f, time t: a row of render_frames.csv
 void putEllipsoid(std::ostream& out, int f, double t, int kind, int agent, const Eigen::Vector3d& c,
                   const Eigen::Matrix3d& S) {
@@ -418,24 +408,6 @@ void putEllipsoid(std::ostream& out, int f, double t, int kind, int agent, const
   for (int k = 0; k < 3; ++k) out << ',' << c(k);
   out << ',' << S(0, 0) << ',' << S(0, 1) << ',' << S(0, 2) << ',' << S(1, 1) << ',' << S(1, 2)
       << ',' << S(2, 2) << '\n';
-}
-
-// the fields of one sample row of the trajectory, every one parsed into v; throws, starting
-// with `where`, unless the row has as many fields as the header and each is a finite decimal
-std::vector<std::string> parseSampleRow(const std::string& line,
-                                        const std::vector<std::string>& head,
-                                        const std::string& where, std::vector<double>& v) {
-  const std::vector<std::string> fields = splitCsv(line);
-  if (fields.size() != head.size())
-    throw std::runtime_error(where + std::to_string(head.size()) + " fields expected (as in " +
-                             "the header), got " + std::to_string(fields.size()));
-  v.resize(fields.size());
-  for (std::size_t k = 0; k < fields.size(); ++k)
-    if (!parseDecimal(fields[k], v[k]))
-      throw std::runtime_error(where + "column '" + head[k] +
-                               "': a finite decimal number expected, got '" +
-                               fields[k].substr(0, 40) + "'");
-  return fields;
 }
 
 // one frame: the volumes of every agent at the joint angles of the sample row v (qcol: the
@@ -470,56 +442,27 @@ void putFrame(std::ostream& out, const Scenario& sc, std::vector<RobotData>& rd,
 // world ellipsoids of every body at every frame (one frame per 0.2 s of simulated time), for
 // render_run.py to project: kind 0 agent volume, 1 object volume, 2 obstacle
 void writeRenderFrames(const Scenario& sc, const fs::path& dir) {
-  const fs::path traj = dir / "trajectory.csv";
-  // a regular file of bounded size, read line by line; every row checked (CsvReader)
-  checkInputFile(traj, kMaxTrajectoryCsvBytes, "trajectory file");
-  std::ifstream in(traj, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read '" + traj.string() + "'");
-  std::string line;
-  if (!std::getline(in, line) || line.empty())
-    throw std::runtime_error(traj.string() + ":1: header line expected");
-  const std::vector<std::string> head = splitCsv(line);
-  auto column = [&](const std::string& name) {
-    const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end()) throw std::runtime_error(traj.string() + ":1: no column '" + name + "'");
-    return static_cast<std::size_t>(it - head.begin());
-  };
-  const std::size_t tcol = column("t");
-  const TeamModel& team = sc.team();
-  const int N = team.agents();
-  std::vector<std::vector<std::size_t>> qcol(static_cast<std::size_t>(N));
-  for (int i = 0; i < N; ++i)
-    for (int k = 0; k < team.robots[static_cast<std::size_t>(i)].nq(); ++k)
-      qcol[static_cast<std::size_t>(i)].push_back(
-          column(fmt::format("q{}_{}", i + 1, k + 1)));  // fmt: GCC 12 -Wrestrict false positive
+  NumericCsv traj(dir / "trajectory.csv", kMaxTrajectoryCsvBytes, "trajectory file");
+  const std::size_t tcol = traj.column("t");
+  const std::vector<std::vector<std::size_t>> qcol = jointColumns(sc.team(), traj);
   const fs::path frames = dir / "render_frames.csv";
   AtomicFile frames_file(frames);
   std::ostream& out = frames_file.stream();
   out << "frame,t,kind,agent,cx,cy,cz,s00,s01,s02,s11,s12,s22\n";
   std::vector<RobotData> rd;
-  for (const RobotModel& r : team.robots) rd.emplace_back(r);
+  for (const RobotModel& r : sc.team().robots) rd.emplace_back(r);
   const double frame_dt = 0.2;
   int frame = 0;
   double next_t = 0.0;
-  long line_no = 1;
-  double t_prev = -std::numeric_limits<double>::infinity();
   std::vector<double> v;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string where = traj.string() + ":" + std::to_string(line_no) + ": ";
-    const std::vector<std::string> fields = parseSampleRow(line, head, where, v);
+  while (traj.next(v, tcol)) {
     const double t = v[tcol];
-    if (t < t_prev)
-      throw std::runtime_error(where + "t decreases (" + fields[tcol] + " after " +
-                               fmt::format("{}", t_prev) + ")");
-    t_prev = t;
     if (t + 1e-9 < next_t) continue;
     next_t = t + frame_dt;
     putFrame(out, sc, rd, qcol, v, frame, t);
     ++frame;
   }
-  if (in.bad()) throw std::runtime_error("cannot read '" + traj.string() + "'");
-  if (frame == 0) throw std::runtime_error(traj.string() + ": no sample rows");
+  if (frame == 0) throw std::runtime_error(traj.path().string() + ": no sample rows");
   frames_file.commit();
 }
 

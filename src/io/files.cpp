@@ -44,12 +44,22 @@ bool numbered(const std::string& s, std::string_view prefix, std::string_view su
 }
 
 bool isFixedOutputName(const std::string& n) {
-  static const char* const fixed[] = {
-      "summary.json",          "trajectory.csv", "solves.csv",
-      "scenario.yaml",         "plot_run.py",    "object_states.png",
-      "obstacle_function.png", "path_top.png",   "path_side.png",
-      "clearance.png",         "margins.png",    "render_frames.csv",
-      "render_run.py",         "bench.json"};
+  static const char* const fixed[] = {"summary.json",
+                                      "trajectory.csv",
+                                      "solves.csv",
+                                      "scenario.yaml",
+                                      "plot_run.py",
+                                      "object_states.png",
+                                      "obstacle_function.png",
+                                      "path_top.png",
+                                      "path_side.png",
+                                      "clearance.png",
+                                      "margins.png",
+                                      "render_frames.csv",
+                                      "render_run.py",
+                                      "bench.json",
+                                      "plans.csv",
+                                      "view.html"};
   for (const char* f : fixed)
     if (n == f) return true;
   return numbered(n, "errors_agent", ".png") || numbered(n, "inputs_agent", ".png");

@@ -450,6 +450,27 @@ void writeSolvesCsv(const Scenario& sc, const RunResult& r, const std::filesyste
   file.commit();
 }
 
+void writePlansCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
+  AtomicFile file(path);
+  std::ostream& f = file.stream();
+  f << std::setprecision(9);
+  f << "t,agent,node,pE_x,pE_y,pE_z,pO_x,pO_y,pO_z\n";
+  const TeamModel& team = sc.team();
+  std::vector<RobotData> rd;
+  for (const RobotModel& rm : team.robots) rd.emplace_back(rm);
+  for (const PlanRecord& p : r.plans) {
+    const auto i = static_cast<std::size_t>(p.agent);
+    if (i >= rd.size()) continue;
+    for (std::size_t k = 0; k < p.q.size(); ++k) {
+      forwardKinematics(team.robots[i], rd[i], p.q[k]);
+      const Eigen::Vector3d p_O = rd[i].p_E + rd[i].R_E * team.grasps[i].p_EO;
+      f << p.t << ',' << i + 1 << ',' << k << ',' << rd[i].p_E.x() << ',' << rd[i].p_E.y() << ','
+        << rd[i].p_E.z() << ',' << p_O.x() << ',' << p_O.y() << ',' << p_O.z() << '\n';
+    }
+  }
+  file.commit();
+}
+
 void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
   const std::vector<std::string> cols = trajectoryCsvColumns(sc);
   AtomicFile file(path);

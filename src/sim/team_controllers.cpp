@@ -96,6 +96,11 @@ struct DecentralizedTeamController::Impl {
                    RunResult& res);
   void reconfigureAll(const TeamConfiguration& next, const Eigen::VectorXd& x, double t,
                       RunResult& res);
+  // sends the prediction to the team and records its plan (RunResult::plans)
+  void publish(const Prediction& p, RunResult& res) {
+    res.plans.push_back(PlanRecord{p.sender, p.stamp, p.q_hat});
+    channel.publish(p);
+  }
   // the wrench equivalent of a passive robot's torque (its task-space gravity g_p): logged as
   // its input, and the input applied so far when it rejoins
   VecT<double> passiveWrenchOf(int i, const Eigen::VectorXd& x) {
@@ -164,7 +169,7 @@ void DecentralizedTeamController::Impl::stepPaper(int j, double t, const Eigen::
     u[ui] = a.u();
     const Prediction p = a.prediction(j, t);
     if (i == 0) leader_plan = p;
-    channel.publish(p);
+    publish(p, res);
   }
 }
 
@@ -228,7 +233,7 @@ void DecentralizedTeamController::Impl::stepStalled(int j, double t, const Eigen
       res.agents[ui].append(solveRecord(r));
     }
     u[ui] = a.u();
-    channel.publish(a.prediction(j, t));
+    publish(a.prediction(j, t), res);
     plant_side[ui].keep(j, a.plannedInputs());
   }
   if (any_hold || plant_input) ++res.transport.team_hold_samples;
@@ -335,7 +340,7 @@ void DecentralizedTeamController::Impl::stepWithKill(int j, double t, const Eige
       res.agents[ui].append(solveRecord(r));
     }
     u[ui] = a.u();
-    channel.publish(a.prediction(j, t));
+    publish(a.prediction(j, t), res);
     plant_side[ui].keep(j, a.plannedInputs());
   }
   if (any_hold || dying) ++ts.team_hold_samples;
@@ -436,7 +441,7 @@ RunResult CentralizedTeamController::initialResult() const {
   return init;
 }
 
-void CentralizedTeamController::computeInputs(int /*j*/, double /*t*/, const Eigen::VectorXd& x,
+void CentralizedTeamController::computeInputs(int /*j*/, double t, const Eigen::VectorXd& x,
                                               std::vector<VecT<double>>& u, RunResult& res) {
   const Scenario& sc = impl_->sc;
   const int N = sc.team().agents();
@@ -450,6 +455,12 @@ void CentralizedTeamController::computeInputs(int /*j*/, double /*t*/, const Eig
   const CentralizedStepResult r = impl_->ctrl.step();
   res.agents[0].append(solveRecord(r));
   for (int i = 0; i < N; ++i) u[static_cast<std::size_t>(i)] = r.U.segment(i * m, m);
+  for (int i = 0; i < N; ++i) {
+    PlanRecord plan{i, t, {}};
+    for (int k = 0; k <= sc.settingsOf(0).horizon; ++k)
+      plan.q.push_back(impl_->ctrl.plannedConfiguration(i, k));
+    res.plans.push_back(std::move(plan));
+  }
 }
 
 std::unique_ptr<TeamController> makeTeamController(const Scenario& scenario, ControllerKind kind,

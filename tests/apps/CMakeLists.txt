@@ -404,6 +404,74 @@ set_tests_properties(
   apps.cotrans_run_sigINT_writes_interrupted_summary
   apps.cotrans_run_sigTERM_writes_interrupted_summary
   PROPERTIES LABELS unit)
+# cotrans view (issue 21): a short paper run, its HTML page, headless Chromium's screenshots at
+# two times checked by pixels (not blank, the object moved, the obstacle drawn), and the checks
+# failing where they must (a still object, a blank page); bad inputs exit 2 naming the file
+set(_view ${CMAKE_CURRENT_BINARY_DIR}/view)
+add_test(NAME apps.cotrans_view_run
+  COMMAND sh -c "rm -rf '${_view}/run'; ${_bin} run --solver sqp-rti --duration 3 --no-plots --out '${_view}/run' --overwrite; rc=$?; test $rc -eq 0 -o $rc -eq 1 && test -s '${_view}/run/plans.csv' && head -n 1 '${_view}/run/plans.csv' | grep -qx 't,agent,node,pE_x,pE_y,pE_z,pO_x,pO_y,pO_z'")
+set_tests_properties(apps.cotrans_view_run PROPERTIES FIXTURES_SETUP cotrans_view_run TIMEOUT 120)
+add_test(NAME apps.cotrans_view_writes_one_html_file
+  COMMAND sh -c "rm -f '${_view}/run/view.html' && ${_bin} view '${_view}/run' && test -s '${_view}/run/view.html' && grep -q 'data:text/javascript;base64,' '${_view}/run/view.html' && grep -q '\"frames\":' '${_view}/run/view.html' && grep -q '\"plans\":{' '${_view}/run/view.html' && ${_bin} view '${_view}/run' --out '${_view}/other.html' && cmp '${_view}/run/view.html' '${_view}/other.html'")
+set_tests_properties(apps.cotrans_view_writes_one_html_file PROPERTIES
+  FIXTURES_REQUIRED cotrans_view_run FIXTURES_SETUP cotrans_view_html TIMEOUT 60)
+add_test(NAME apps.cotrans_view_screenshots_pass_the_pixel_checks
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/view_screenshots.sh ${_view}/run/view.html
+          ${_view}/shots 0 3)
+set_tests_properties(apps.cotrans_view_screenshots_pass_the_pixel_checks PROPERTIES
+  FIXTURES_REQUIRED cotrans_view_html FIXTURES_SETUP cotrans_view_shots TIMEOUT 300)
+add_test(NAME apps.cotrans_view_pixel_check_fails_on_a_still_object
+  COMMAND sh -c "out=$(/usr/bin/python3 '${CMAKE_CURRENT_SOURCE_DIR}/view_pixels.py' '${_view}/shots/early.png' '${_view}/shots/early.png'); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q 'FAIL: the object did not move'")
+set_tests_properties(apps.cotrans_view_pixel_check_fails_on_a_still_object PROPERTIES
+  FIXTURES_REQUIRED cotrans_view_shots TIMEOUT 60)
+add_test(NAME apps.cotrans_view_pixel_check_fails_on_a_blank_page
+  COMMAND sh -c "mkdir -p '${_view}/blank' && printf '<html><body style=\"background:#f3f5f8\"></body></html>' > '${_view}/blank/view.html' && out=$(sh '${CMAKE_CURRENT_SOURCE_DIR}/view_screenshots.sh' '${_view}/blank/view.html' '${_view}/blank' 0 3); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q 'FAIL: .*early.png: blank' && echo \"$out\" | grep -q 'FAIL: .*no obstacle drawn'")
+set_tests_properties(apps.cotrans_view_pixel_check_fails_on_a_blank_page PROPERTIES TIMEOUT 300)
+cotrans_tier(closed_loop apps.cotrans_view_run apps.cotrans_view_writes_one_html_file
+  apps.cotrans_view_screenshots_pass_the_pixel_checks
+  apps.cotrans_view_pixel_check_fails_on_a_still_object
+  apps.cotrans_view_pixel_check_fails_on_a_blank_page)
+# bad inputs, on the unit tier's short run (${_ow}): each exits 2 naming the file (and line)
+add_test(NAME apps.cotrans_view_rejects_a_missing_directory
+  COMMAND sh -c "out=$(${_bin} view '${_view}/no/such/run' 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q \"view: '${_view}/no/such/run' is not a run directory\"")
+# each case: the file, the sed edit of the short run's copy, a piece of the message
+# (separate variables: a CMake list would not split inside the edits' [ ])
+set(_vf_trajectory_short trajectory.csv)
+set(_vs_trajectory_short "3s/,[^,]*$//")
+set(_vm_trajectory_short "trajectory.csv:3: ")
+set(_vf_trajectory_text trajectory.csv)
+set(_vs_trajectory_text "3s/^\\([^,]*\\),[^,]*/\\1,abc/")
+set(_vm_trajectory_text "trajectory.csv:3: column")
+set(_vf_trajectory_header trajectory.csv)
+set(_vs_trajectory_header "1s/,q1_1,/,qq,/")
+set(_vm_trajectory_header "trajectory.csv:1: no column 'q1_1'")
+set(_vf_plans_agent plans.csv)
+set(_vs_plans_agent "3s/^\\([^,]*\\),[^,]*/\\1,9/")
+set(_vm_plans_agent "plans.csv:3: column 'agent'")
+set(_vf_plans_nan plans.csv)
+set(_vs_plans_nan "4s/,[^,]*$/,nan/")
+set(_vm_plans_nan "plans.csv:4: column 'pO_z'")
+set(_vf_summary_json summary.json)
+set(_vs_summary_json "1s/{/[/")
+set(_vm_summary_json "summary.json: not JSON")
+foreach(_name trajectory_short trajectory_text trajectory_header plans_agent plans_nan
+        summary_json)
+  set(_file ${_vf_${_name}})
+  set(_sed "${_vs_${_name}}")
+  set(_msg "${_vm_${_name}}")
+  add_test(NAME apps.cotrans_view_rejects_bad_${_name}
+    COMMAND sh -c "d='${_view}/bad_${_name}'; rm -rf \"$d\" && mkdir -p \"$d\" && cp '${_ow}/scenario.yaml' '${_ow}/summary.json' '${_ow}/trajectory.csv' '${_ow}/plans.csv' \"$d\"/ && sed '${_sed}' '${_ow}/${_file}' > \"$d/${_file}\" && out=$(${_bin} view \"$d\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -qF \"${_file}\" && echo \"$out\" | grep -qF \"${_msg}\" && test ! -e \"$d/view.html\"")
+  set_tests_properties(apps.cotrans_view_rejects_bad_${_name} PROPERTIES
+    FIXTURES_REQUIRED cotrans_issue17_run TIMEOUT 30)
+  list(APPEND _view_bad apps.cotrans_view_rejects_bad_${_name})
+endforeach()
+add_test(NAME apps.cotrans_view_rejects_a_missing_summary
+  COMMAND sh -c "d='${_view}/no_summary'; rm -rf \"$d\" && mkdir -p \"$d\" && cp '${_ow}/scenario.yaml' '${_ow}/trajectory.csv' \"$d\"/ && out=$(${_bin} view \"$d\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q 'summary.json'")
+set_tests_properties(apps.cotrans_view_rejects_a_missing_summary PROPERTIES
+  FIXTURES_REQUIRED cotrans_issue17_run TIMEOUT 30)
+cotrans_tier(unit apps.cotrans_view_rejects_a_missing_directory
+  apps.cotrans_view_rejects_a_missing_summary ${_view_bad})
+
 # Issue 6: the team as processes on DDS. Each test its own DDS domain (20..40), so tests that
 # run in parallel do not cross; sqp-rti keeps the runs short.
 

@@ -264,8 +264,8 @@ TEST(OutputDir, OverwriteRemovesOurOutputsOnly) {
   for (const char* f :
        {"summary.json", "trajectory.csv", "solves.csv", "scenario.yaml", "plot_run.py",
         "errors_agent1.png", "inputs_agent12.png", "object_states.png", "path_top.png",
-        "margins.png", "render_frames.csv", "render_run.py", ".summary.json.tmp-123-4", "notes.txt",
-        "my_plot.png", "errors_agentX.png"})
+        "margins.png", "render_frames.csv", "render_run.py", "plans.csv", "view.html",
+        ".summary.json.tmp-123-4", "notes.txt", "my_plot.png", "errors_agentX.png"})
     touch(o / f);
   fs::create_directories(o / "render" / "frames");
   touch(o / "render" / "keyframe_0.png");
@@ -274,7 +274,7 @@ TEST(OutputDir, OverwriteRemovesOurOutputsOnly) {
   fs::create_directories(o / "data");
   touch(o / "data" / "summary.json");
   const std::vector<fs::path> removed = prepareOutputDir(o, true, "--out");
-  EXPECT_EQ(removed.size(), 18u);  // 13 files, 3 in render/, render/frames/ and render/
+  EXPECT_EQ(removed.size(), 20u);  // 15 files, 3 in render/, render/frames/ and render/
   EXPECT_EQ(names(o),
             (std::vector<std::string>{"data", "errors_agentX.png", "my_plot.png", "notes.txt"}));
   EXPECT_TRUE(fs::exists(o / "data" / "summary.json"));  // not ours: a subdirectory

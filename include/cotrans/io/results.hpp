@@ -44,6 +44,13 @@ void writeSolvesCsv(const Scenario& scenario, const RunResult& result,
 void writeTrajectoryCsv(const Scenario& scenario, const RunResult& result,
                         const std::filesystem::path& path);
 
+/// Writes plans.csv (atomically): one row per recorded plan (RunResult::plans) and horizon node
+/// k = 0..N: t (the instant the plan starts at), agent (1-based), node k, the predicted
+/// end-effector position pE_x, pE_y, pE_z and the object position it predicts through its grasp
+/// pO_x, pO_y, pO_z (forward kinematics of the planned q^_k).
+void writePlansCsv(const Scenario& scenario, const RunResult& result,
+                   const std::filesystem::path& path);
+
 /// The column names of trajectory.csv for this scenario, in order.
 std::vector<std::string> trajectoryCsvColumns(const Scenario& scenario);
 

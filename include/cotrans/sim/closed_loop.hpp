@@ -109,6 +109,15 @@ struct TransportStats {
   std::uint64_t scenario_digest = 0;  ///< dds: the team's scenario digest (0: none)
 };
 
+/// One agent's plan at one sampling instant (plans.csv, docs/outputs.md): its predicted joint
+/// positions at the horizon's nodes k = 0..N, as it transmitted them (decentralized) or as the
+/// centralized OCP planned them.
+struct PlanRecord {
+  int agent = 0;                ///< 0-based (0: the scenario's leader)
+  double t = 0.0;               ///< the sampling instant t_j the plan starts at
+  std::vector<VecJ<double>> q;  ///< q^_k, k = 0..N
+};
+
 struct RunResult {
   std::string controller = "decentralized";
   std::string solver = "ipopt";
@@ -143,6 +152,8 @@ struct RunResult {
   bool interrupted = false;
   std::string interrupted_by;  ///< what stopped it (set by the caller, e.g. "SIGINT")
   TransportStats transport;
+  /// every agent's plan at every sampling instant (in-process runs; empty over DDS)
+  std::vector<PlanRecord> plans;
 };
 
 struct ClosedLoopOptions {
