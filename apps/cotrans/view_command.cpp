@@ -96,7 +96,8 @@ json linkShapes(const RobotModel& r, int k, bool base) {
     shapes.push_back(
         {{"type", "rod"}, {"a", vec(Eigen::Vector3d::Zero())}, {"b", vec(to)}, {"r", r4(rad)}});
   if (r.joints[uk].type == JointType::kRevolute && !base)
-    shapes.push_back({{"type", "ball"}, {"c", vec(Eigen::Vector3d::Zero())}, {"r", r4(1.5 * rad)}});
+    shapes.push_back(
+        {{"type", "ball"}, {"c", vec(Eigen::Vector3d::Zero())}, {"r", r4(1.25 * rad)}});
   if (base) shapes.push_back(inertiaBox(l));
   return shapes;
 }

@@ -166,6 +166,34 @@ TEST_F(Results, SolvesCsvHasOneRowPerInstantAndAgentWithStatus) {
   EXPECT_EQ(rows, 3 * result_->steps);
 }
 
+// plans.csv: a row per agent, sampling instant and horizon node; at node 0 every agent's
+// predicted object position is where the object is (its grasps are rigid), at t = 0 the start
+TEST_F(Results, PlansCsvHasOneRowPerAgentInstantAndNode) {
+  const fs::path p = *dir_ / "plans.csv";
+  writePlansCsv(*sc_, *result_, p);
+  std::ifstream f(p);
+  std::string line;
+  ASSERT_TRUE(std::getline(f, line));
+  EXPECT_EQ(line, "t,agent,node,pE_x,pE_y,pE_z,pO_x,pO_y,pO_z");
+  const int nodes = sc_->settingsOf(0).horizon + 1;
+  int rows = 0;
+  std::vector<std::vector<double>> node0;  // the node-0 rows at t = 0
+  while (std::getline(f, line)) {
+    const std::vector<std::string> c = splitCsvLine(line);
+    ASSERT_EQ(c.size(), 9u) << line;
+    std::vector<double> v;
+    for (const std::string& x : c) v.push_back(std::stod(x));
+    EXPECT_EQ(v[1], 1 + (rows / nodes) % 3) << line;  // agents in order, nodes in order
+    EXPECT_EQ(v[2], rows % nodes) << line;
+    if (v[0] == 0.0 && v[2] == 0.0) node0.push_back(v);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 3 * result_->steps * nodes);
+  ASSERT_EQ(node0.size(), 3u);
+  for (const std::vector<double>& v : node0)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(v[6 + k], result_->samples[0].x_O(k), 1e-6);
+}
+
 TEST_F(Results, ClearanceSamplesAreSignedDistancesConsistentWithSigma) {
   for (const TrajectorySample& s : result_->samples) {
     EXPECT_EQ(s.obstacle_clearance_m > 0.0, s.obstacle_separation > 0.0);
