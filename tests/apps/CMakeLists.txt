@@ -425,7 +425,7 @@ add_test(NAME apps.cotrans_view_pixel_check_fails_on_a_still_object
 set_tests_properties(apps.cotrans_view_pixel_check_fails_on_a_still_object PROPERTIES
   FIXTURES_REQUIRED cotrans_view_shots TIMEOUT 60)
 add_test(NAME apps.cotrans_view_pixel_check_fails_on_a_blank_page
-  COMMAND sh -c "mkdir -p '${_view}/blank' && printf '<html><body style=\"background:#f3f5f8\"></body></html>' > '${_view}/blank/view.html' && out=$(sh '${CMAKE_CURRENT_SOURCE_DIR}/view_screenshots.sh' '${_view}/blank/view.html' '${_view}/blank' 0 3); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q 'FAIL: .*early.png: blank' && echo \"$out\" | grep -q 'FAIL: .*no obstacle drawn'")
+  COMMAND sh -c "mkdir -p '${_view}/blank' && printf '<html><body style=\"background:#f3f5f8\"></body></html>' > '${_view}/blank/view.html' && out=$(VIEW_DOM_CHECK=0 sh '${CMAKE_CURRENT_SOURCE_DIR}/view_screenshots.sh' '${_view}/blank/view.html' '${_view}/blank' 0 3); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q 'FAIL: .*early.png: blank' && echo \"$out\" | grep -q 'FAIL: .*no obstacle drawn'")
 set_tests_properties(apps.cotrans_view_pixel_check_fails_on_a_blank_page PROPERTIES TIMEOUT 300)
 cotrans_tier(closed_loop apps.cotrans_view_run apps.cotrans_view_writes_one_html_file
   apps.cotrans_view_screenshots_pass_the_pixel_checks
