@@ -11,6 +11,7 @@ PACKAGES=(
   libeigen3-dev                      # linear algebra, unsupported/Eigen/AutoDiff
   coinor-libipopt-dev                # NLP solver (reference), pkg-config: ipopt
   libmujoco-dev libqhull-dev         # independent physics engine for cross-checks
+  libosmesa6-dev                     # offscreen OpenGL for MuJoCo's renderer (video frames, issue 21)
   libyaml-cpp-dev                    # scenario files
   liburdfdom-dev                     # robots from URDF (io/urdf_robot.hpp, issue 19)
   nlohmann-json3-dev                 # summary.json
@@ -26,6 +27,7 @@ PACKAGES=(
   libasan8 libubsan1 libtsan2        # g++'s sanitizer runtimes (the asan and tsan presets)
   clang libclang-rt-14-dev llvm      # libFuzzer and clang's sanitizers (fuzz/), llvm-symbolizer
   chromium                           # headless screenshots of `cotrans view` pages (tests)
+  bsdutils                           # script(1): the progress line's test on a pseudo-terminal
 )
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -57,7 +57,8 @@ endforeach()
 set_source_files_properties(viewer_assets.cpp PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
 
 add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp check_command.cpp cli_values.cpp
-               dds_commands.cpp generate_command.cpp trajectory_csv.cpp view_command.cpp viewer_assets.cpp
+               dds_commands.cpp generate_command.cpp progress_line.cpp trajectory_csv.cpp view_command.cpp
+               viewer_assets.cpp
                ${_plot_header} ${_render_header} ${_viewer_headers})
 set_target_properties(cotrans_cli PROPERTIES OUTPUT_NAME cotrans)
 target_include_directories(cotrans_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

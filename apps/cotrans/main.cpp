@@ -140,6 +140,13 @@ void addRunCommand(CLI::App& app, RunArgs& a) {
                   "plant: rk4 (our closed-chain model) or mujoco (default: the scenario's)")
       ->check(CLI::IsMember({"rk4", "mujoco"}));
   run->add_flag("--video", a.ro.video, "render key frames and a video of the run at the end");
+  run->add_option("--renderer", a.ro.renderer,
+                  "--video's frames: mujoco (MuJoCo's renderer, offscreen) or matplotlib (the "
+                  "bounding ellipsoids); default mujoco")
+      ->check(CLI::IsMember({"mujoco", "matplotlib"}));
+  run->add_flag("--quiet,-q", a.ro.quiet,
+                "no progress line and no informational lines on stderr; the summary, the files "
+                "written, warnings and errors are still printed");
   addNumber(run, "--plant-dt", a.plant_dt, 1e-6, 10.0,
             "overrides the scenario's plant_dt [s]: the plant's step and the grid on which "
             "every constraint is checked (dt must stay a whole multiple of it)");
@@ -269,7 +276,7 @@ void checkRunTransportOptions(RunArgs& a) {
     refuseOptions(run, {"--plant-dt", "--plant"},
                   "not available with --transport dds (the plant process "
                   "reads the scenario file; set it there)");
-    refuseOptions(run, {"--video"}, "not available with --transport dds");
+    refuseOptions(run, {"--video", "--renderer", "--quiet"}, "not available with --transport dds");
     if (a.launch.kill.agent == 0)
       refuseOptions(run, {"--kill-after", "--restart-after", "--kill-at", "--restart-at"},
                     "needs --kill-agent");
@@ -293,6 +300,7 @@ void checkRunTransportOptions(RunArgs& a) {
       throw std::invalid_argument("--kill-agent: in process it needs --kill-at");
     if (a.launch.kill.agent == 0)
       refuseOptions(run, {"--kill-at", "--restart-at"}, "needs --kill-agent");
+    if (!a.ro.video) refuseOptions(run, {"--renderer"}, "needs --video");
   }
 }
 

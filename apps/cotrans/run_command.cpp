@@ -26,6 +26,7 @@
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/mujoco_plant.hpp"
 #include "plot_run_script.hpp"
+#include "progress_line.hpp"
 #include "render_run_script.hpp"
 #include "trajectory_csv.hpp"
 
@@ -336,7 +337,7 @@ std::filesystem::path prepareRunDir(const Scenario& sc, const RunOptions& ro) {
   const bool is_default = ro.out_dir.empty();
   const std::vector<fs::path> removed =
       prepareOutputDir(dir, ro.overwrite || is_default, is_default ? "output directory" : "--out");
-  if (!removed.empty())
+  if (!removed.empty() && !ro.quiet)
     std::cerr << "cotrans: removed " << removed.size() << " output(s) of a previous run from "
               << dir.string() << "\n";
   return dir;
@@ -362,29 +363,27 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   opt.stall = ro.stall;
   opt.kill = ro.kill;
   opt.carry_margin = ro.carry_margin;
-  opt.on_event = [](const std::string& line) {
+  // on a terminal, one line of progress (not with --quiet); the events are printed above it
+  ProgressLine progress(!ro.quiet && isatty(fileno(stderr)) != 0);
+  opt.on_event = [&progress, quiet = ro.quiet](const std::string& line) {
+    if (quiet) return;
+    progress.clear();
     std::fprintf(stderr, "cotrans: %s\n", line.c_str());
   };
   // SIGINT / SIGTERM: the loop stops at the next sampling instant and what ran is written; a
   // second signal ends the process at once (SA_RESETHAND)
   const StopSignals stop_signals;
   opt.stop = [] { return g_stop_signal != 0; };
-  const bool tty = isatty(fileno(stderr)) != 0;
-  opt.progress = [tty](double p) {
-    if (!tty) return;
-    const int w = 40;
-    const int f = static_cast<int>(p * w);
-    std::fprintf(stderr, "\r[%s%s] %3.0f%%", std::string(static_cast<std::size_t>(f), '#').c_str(),
-                 std::string(static_cast<std::size_t>(w - f), ' ').c_str(), 100 * p);
-    if (p >= 1.0) std::fprintf(stderr, "\n");
-  };
+  if (progress.enabled())
+    opt.on_progress = [&progress](const RunProgress& p) { progress.update(p); };
   RunResult r = runClosedLoop(sc, kind, opt);
+  progress.finish();
   const int sig = g_stop_signal;
   if (r.interrupted) {
-    if (tty) std::fprintf(stderr, "\n");
     r.interrupted_by = signalName(sig);
-    std::cerr << "cotrans: stopped by " << r.interrupted_by
-              << "; writing the outputs of the run so far\n";
+    if (!ro.quiet)
+      std::cerr << "cotrans: stopped by " << r.interrupted_by
+                << "; writing the outputs of the run so far\n";
   }
   reportRun(sc, r, ro, dir);
   if (sig != 0) return 128 + sig;

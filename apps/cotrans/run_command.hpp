@@ -15,6 +15,11 @@ struct RunOptions {
   std::string out_dir;                       ///< empty: out/<scenario>-<controller>
   bool no_plots = false;                     ///< skip the figures
   bool video = false;                        ///< render the run (cotrans render) at the end
+  std::string renderer = "mujoco";           ///< --video's frames: mujoco | matplotlib
+  /// --quiet: no progress line and no informational lines on stderr (the run's events, the
+  /// outputs of a previous run removed, the stop by a signal); the summary, the list of files
+  /// written, warnings and errors stay
+  bool quiet = false;
   /// out_dir may hold files: a previous run's outputs there are removed before the run
   /// (prepareOutputDir). The default directory out/<scenario>-<controller> is always reused so.
   bool overwrite = false;

@@ -292,6 +292,8 @@ struct ClosedLoop::Impl {
   void reset(RunResult init);
   bool step(TeamController& controller);
   void finishAll();
+  // tells options.on_progress of the instant just done (the object's error at x)
+  void reportProgress();
   void waitAll() {  // no task outlives the intervals, also when a controller threw
     for (Interval& i : intervals) pool.wait(i.task);
   }
@@ -325,6 +327,7 @@ struct ClosedLoop::Impl {
   std::array<Interval, 2> intervals;
   Interval* previous = nullptr;
   std::vector<char> plant_passive, passive_before;
+  std::optional<RobotData> progress_rd;  // reportProgress's workspace (agent 1)
 };
 
 void ClosedLoop::Impl::record(const Eigen::VectorXd& xs, double ts,
@@ -515,7 +518,31 @@ bool ClosedLoop::Impl::step(TeamController& controller) {
   previous = &iv;
   ++j;
   if (options.progress) options.progress(static_cast<double>(j) / steps);
+  if (options.on_progress) reportProgress();
   return true;
+}
+
+void ClosedLoop::Impl::reportProgress() {
+  const TeamModel& team = sc.team();
+  const RobotModel& r = team.robots[0];
+  if (!progress_rd) progress_rd.emplace(r);
+  RobotData& rd = *progress_rd;
+  forwardKinematics(r, rd, x.segment(team.stateOffset(0), r.nq()));
+  const Eigen::Vector3d p_O = rd.p_E + rd.R_E * team.grasps[0].p_EO;
+  const Eigen::Matrix3d R_O = rd.R_E * team.grasps[0].R_EO;
+  const VecT<double> e = objectTaskError(
+      team.object.task, objectCoordinates<double>(team.object, p_O, R_O), sc.x_des());
+  RunProgress p;
+  p.step = j;
+  p.steps = steps;
+  p.t = t_now;
+  p.duration = steps * sc.dt();
+  p.fraction = steps > 0 ? static_cast<double>(j) / steps : 1.0;
+  double pos = 0.0, ang = 0.0;
+  for (int c = 0; c < team.m(); ++c) (team.object.taskRow(c) < 3 ? pos : ang) += e(c) * e(c);
+  p.position_error_m = std::sqrt(pos);
+  p.orientation_error_rad = std::sqrt(ang);
+  options.on_progress(p);
 }
 
 void ClosedLoop::Impl::finishAll() {

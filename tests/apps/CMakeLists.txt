@@ -393,6 +393,12 @@ foreach(_sig INT TERM)
   set_tests_properties(apps.cotrans_run_sig${_sig}_writes_interrupted_summary PROPERTIES
     TIMEOUT 120)
 endforeach()
+# the progress line (issue 21): on a pseudo-terminal (util-linux's script) with the time, the
+# percentage, the ETA and the object's error; none with --quiet or with stderr a file
+add_test(NAME apps.cotrans_run_progress_line_on_a_terminal_only
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_progress.sh ${_bin} ${_issue17}/progress)
+set_tests_properties(apps.cotrans_run_progress_line_on_a_terminal_only PROPERTIES TIMEOUT 120)
+cotrans_tier(closed_loop apps.cotrans_run_progress_line_on_a_terminal_only)
 set_tests_properties(
   apps.cotrans_check_refuses_name_dotdot apps.cotrans_check_refuses_name_abs
   apps.cotrans_check_refuses_name_newline apps.cotrans_run_refuses_name_dotdot

@@ -675,5 +675,44 @@ TEST(ClosedLoop, OwnWorkerPoolGivesTheSameRunAndNoHiddenThreads) {
   EXPECT_TRUE(inline_run.constraints.allHeld());
 }
 
+// on_progress: after every sampling instant, the time reached and the object's error there
+// (agent 1's e, split into position and orientation rows), the same as the logged sample at
+// that time; a run told of its progress is the same run
+TEST(ClosedLoop, OnProgressReportsTheTimeAndTheObjectErrorWithoutChangingTheRun) {
+  const Scenario sc = paperScenario().edited([](ScenarioSpec& e) { e.duration = 1.0; });
+  ClosedLoopOptions o;
+  o.solver = "sqp-rti";
+  std::vector<RunProgress> seen;
+  o.on_progress = [&seen](const RunProgress& p) { seen.push_back(p); };
+  const RunResult told = runDecentralized(sc, o);
+  o.on_progress = nullptr;
+  const RunResult plain = runDecentralized(sc, o);
+  ASSERT_EQ(seen.size(), 10u);
+  const TeamModel& team = sc.team();
+  for (std::size_t k = 0; k < seen.size(); ++k) {
+    const RunProgress& p = seen[k];
+    EXPECT_EQ(p.step, static_cast<int>(k) + 1);
+    EXPECT_EQ(p.steps, 10);
+    EXPECT_NEAR(p.duration, 1.0, 1e-12);
+    EXPECT_NEAR(p.t, 0.1 * static_cast<double>(k + 1), 1e-9);
+    EXPECT_NEAR(p.fraction, 0.1 * static_cast<double>(k + 1), 1e-12);
+    // the logged sample at p.t (every plant step is logged: log_period = plant_dt)
+    const auto it =
+        std::find_if(told.samples.begin(), told.samples.end(),
+                     [&](const TrajectorySample& s) { return std::abs(s.t - p.t) < 1e-9; });
+    ASSERT_NE(it, told.samples.end()) << p.t;
+    double pos = 0.0, ang = 0.0;
+    for (int c = 0; c < team.m(); ++c)
+      (team.object.taskRow(c) < 3 ? pos : ang) += it->e[0](c) * it->e[0](c);
+    EXPECT_NEAR(p.position_error_m, std::sqrt(pos), 1e-12) << p.t;
+    EXPECT_NEAR(p.orientation_error_rad, std::sqrt(ang), 1e-12) << p.t;
+  }
+  EXPECT_GT(seen.front().position_error_m, seen.back().position_error_m);  // towards the goal
+  EXPECT_GT(seen.back().orientation_error_rad, 0.0);
+  ASSERT_EQ(told.samples.size(), plain.samples.size());
+  for (std::size_t k = 0; k < plain.samples.size(); ++k)
+    EXPECT_EQ(told.samples[k].q, plain.samples[k].q) << k;
+}
+
 }  // namespace
 }  // namespace cotrans

@@ -156,11 +156,28 @@ struct RunResult {
   std::vector<PlanRecord> plans;
 };
 
+/// What ClosedLoopOptions::on_progress is told after every sampling instant: how far the run
+/// got and the object's error to its goal at the plant state reached (the true state, not the
+/// measured one; through agent 1's kinematics, the rows of TrajectorySample::e[0]).
+struct RunProgress {
+  int step = 0;                        ///< sampling instants done
+  int steps = 0;                       ///< the run's sampling instants
+  double t = 0.0;                      ///< simulated time reached, s
+  double duration = 0.0;               ///< the run's simulated duration, s
+  double fraction = 0.0;               ///< step / steps, in [0, 1]
+  double position_error_m = 0.0;       ///< norm of the position rows of x_O - x_des
+  double orientation_error_rad = 0.0;  ///< norm of its orientation rows (0 without any)
+};
+
 struct ClosedLoopOptions {
   /// Time between logged samples (trajectory.csv), rounded to a whole number of plant steps, at
   /// least one; every constraint is checked at every plant step either way.
   double log_period = 0.01;
   std::function<void(double progress)> progress;  ///< called after every sampling instant
+  /// Called after every sampling instant (after `progress`) with the time reached and the
+  /// object's error there; computed only when set, on a workspace of its own: the run's results
+  /// do not depend on it.
+  std::function<void(const RunProgress&)> on_progress;
   /// Told of the run's events as one line each ("t = 8.00 s: team configuration ..." at a
   /// failover, a safe stop); none: the library prints nothing. The CLI writes them to stderr.
   std::function<void(const std::string& line)> on_event;
