@@ -11,7 +11,7 @@ PACKAGES=(
   libeigen3-dev                      # linear algebra, unsupported/Eigen/AutoDiff
   coinor-libipopt-dev                # NLP solver (reference), pkg-config: ipopt
   libmujoco-dev libqhull-dev         # independent physics engine for cross-checks
-  libosmesa6-dev                     # offscreen OpenGL for MuJoCo's renderer (video frames, issue 21)
+  libosmesa6-dev zlib1g-dev          # MuJoCo's renderer offscreen (OSMesa), its PNG frames (zlib)
   libyaml-cpp-dev                    # scenario files
   liburdfdom-dev                     # robots from URDF (io/urdf_robot.hpp, issue 19)
   nlohmann-json3-dev                 # summary.json

@@ -57,13 +57,28 @@ endforeach()
 set_source_files_properties(viewer_assets.cpp PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
 
 add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp check_command.cpp cli_values.cpp
-               dds_commands.cpp generate_command.cpp progress_line.cpp trajectory_csv.cpp view_command.cpp
-               viewer_assets.cpp
+               dds_commands.cpp generate_command.cpp mujoco_render.cpp progress_line.cpp
+               trajectory_csv.cpp view_command.cpp viewer_assets.cpp
                ${_plot_header} ${_render_header} ${_viewer_headers})
 set_target_properties(cotrans_cli PROPERTIES OUTPUT_NAME cotrans)
 target_include_directories(cotrans_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 find_package(nlohmann_json REQUIRED)
 target_link_libraries(cotrans_cli PRIVATE cotrans cotrans_mujoco cotrans_dds CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
                       cotrans_warnings)
+# `cotrans render --renderer mujoco`: MuJoCo's renderer offscreen on OSMesa (Debian
+# libosmesa6-dev; MuJoCo loads OpenGL through OSMesaGetProcAddress of the current context) and a
+# PNG encoder on zlib; without OSMesa the renderer says so and the matplotlib one draws the frames
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+target_link_libraries(cotrans_cli PRIVATE ZLIB::ZLIB)
+if(OSMESA_FOUND)
+  target_link_libraries(cotrans_cli PRIVATE PkgConfig::OSMESA mujoco::mujoco)
+  target_compile_definitions(cotrans_cli PRIVATE COTRANS_HAS_OSMESA=1)
+else()
+  message(STATUS "cotrans render: OSMesa (libosmesa6-dev) not found; --renderer mujoco falls back "
+                 "to matplotlib")
+  target_compile_definitions(cotrans_cli PRIVATE COTRANS_HAS_OSMESA=0)
+endif()
 install(TARGETS cotrans_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(PROGRAMS ${_plot_script} ${_render_script} DESTINATION ${CMAKE_INSTALL_DATADIR}/cotrans/tools)

@@ -55,6 +55,7 @@ struct RunArgs {
 struct RenderArgs {
   CLI::App* cmd = nullptr;
   std::string dir;
+  std::string renderer = "mujoco";
 };
 
 struct ViewArgs {
@@ -180,6 +181,11 @@ void addRenderCommand(CLI::App& app, RenderArgs& a) {
   a.cmd = app.add_subcommand(
       "render", "Render key frames (PNG) and a video (MP4, GIF) of a finished run directory");
   a.cmd->add_option("DIR", a.dir, "run directory (scenario.yaml, trajectory.csv)")->required();
+  a.cmd
+      ->add_option("--renderer", a.renderer,
+                   "mujoco (MuJoCo's renderer offscreen: the links, the object, the obstacles; "
+                   "the default) or matplotlib (the bounding ellipsoids, top and side views)")
+      ->check(CLI::IsMember({"mujoco", "matplotlib"}));
 }
 
 void addViewCommand(CLI::App& app, ViewArgs& a) {
@@ -465,7 +471,7 @@ int dispatch(const CLI::App& app, Commands& c) {
   if (*c.plant.cmd) return runPlantSubcommand(c.plant);
   if (*c.check.cmd) return runCheckSubcommand(c.check);
   if (*c.generate.cmd) return runGenerate(c.generate.options);
-  if (*c.render.cmd) return renderRun(c.render.dir);
+  if (*c.render.cmd) return renderRun(c.render.dir, c.render.renderer);
   if (*c.view.cmd) return viewRun(c.view.dir, c.view.out);
   if (*c.bench.cmd) return runBenchSubcommand(c.bench);
   if (*c.mjcf.cmd) return printMjcf(c.mjcf);

@@ -25,6 +25,7 @@
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/mujoco_plant.hpp"
+#include "mujoco_render.hpp"
 #include "plot_run_script.hpp"
 #include "progress_line.hpp"
 #include "render_run_script.hpp"
@@ -387,7 +388,7 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   }
   reportRun(sc, r, ro, dir);
   if (sig != 0) return 128 + sig;
-  if (ro.video && renderRun(dir.string()) != 0)
+  if (ro.video && renderRun(dir.string(), ro.renderer) != 0)
     std::cerr << "cotrans: the video of the run could not be made\n";
   return runExitCode(r);
 }
@@ -484,11 +485,27 @@ int runRenderScript(const fs::path& dir) {
 
 }  // namespace
 
-int renderRun(const std::string& dir_name) {
+int renderRun(const std::string& dir_name, const std::string& renderer) {
   const fs::path dir(dir_name);
   if (!fs::is_directory(dir))
     throw std::invalid_argument("render: '" + dir_name + "' is not a run directory");
+  if (renderer != "mujoco" && renderer != "matplotlib")
+    throw std::invalid_argument("render: unknown renderer '" + renderer + "'");
   const Scenario sc = loadScenarioFile((dir / "scenario.yaml").string());
+  if (renderer == "mujoco") {
+    try {
+      const MujocoRenderOutput out = renderRunMujoco(sc, dir);
+      for (const std::string& f : out.written) fmt::print("{}\n", f);
+      std::fflush(stdout);
+      if (out.videos) return 0;
+      std::cerr
+          << "cotrans: ffmpeg not found (apt-get install ffmpeg); key frames only, no video\n";
+      return 1;
+    } catch (const RendererUnavailable& e) {
+      std::cerr << "cotrans: MuJoCo's renderer is not available here (" << e.what()
+                << "); drawing the frames with matplotlib instead (--renderer matplotlib)\n";
+    }
+  }
   writeRenderFrames(sc, dir);
   return runRenderScript(dir);
 }

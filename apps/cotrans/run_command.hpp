@@ -48,9 +48,11 @@ int runExitCode(const RunResult& result);
 int runScenario(const Scenario& scenario, const RunOptions& options = {});
 
 /// `cotrans render DIR`: key frames (PNG) and a video (MP4 and GIF, through ffmpeg) of a
-/// finished run directory, drawn from its scenario.yaml and trajectory.csv (docs/plants.md).
-/// Returns 0 when the frames and the videos were written.
-int renderRun(const std::string& dir);
+/// finished run directory, drawn from its scenario.yaml and trajectory.csv (docs/outputs.md).
+/// renderer "mujoco": MuJoCo's own renderer offscreen (renderRunMujoco); when it cannot run
+/// here, says why on stderr and draws with "matplotlib" (tools/render_run.py: the bounding
+/// ellipsoids in two views). Returns 0 when the frames and the videos were written.
+int renderRun(const std::string& dir, const std::string& renderer = "mujoco");
 /// Prints the run's summary and writes summary.json, trajectory.csv, solves.csv, the effective
 /// scenario and (unless ro.no_plots) the figures into dir.
 void reportRun(const Scenario& scenario, const RunResult& result, const RunOptions& ro,

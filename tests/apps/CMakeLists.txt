@@ -478,6 +478,32 @@ set_tests_properties(apps.cotrans_view_rejects_a_missing_summary PROPERTIES
 cotrans_tier(unit apps.cotrans_view_rejects_a_missing_directory
   apps.cotrans_view_rejects_a_missing_summary ${_view_bad})
 
+# cotrans render --renderer mujoco (issue 21): MuJoCo's renderer offscreen (OSMesa) on a short
+# paper run; the first and the last key frame checked by pixels (not blank, the obstacle, the
+# object and agent 1 drawn, the object moved), the check failing on a blank frame, and the
+# matplotlib renderer still there on request
+set(_mjr ${CMAKE_CURRENT_BINARY_DIR}/render_mujoco)
+add_test(NAME apps.cotrans_render_mujoco_run
+  COMMAND sh -c "rm -rf '${_mjr}/run'; ${_bin} run --solver sqp-rti --duration 3 --no-plots --quiet --out '${_mjr}/run'; rc=$?; test $rc -eq 0 -o $rc -eq 1")
+set_tests_properties(apps.cotrans_render_mujoco_run PROPERTIES FIXTURES_SETUP cotrans_render_mujoco_run TIMEOUT 120)
+add_test(NAME apps.cotrans_render_mujoco_draws_the_bodies
+  COMMAND sh -c "d='${_mjr}/run'; rm -rf \"$d/render\"; out=$(${_bin} render \"$d\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 0 && ! echo \"$out\" | grep -q 'not available' && test ! -e \"$d/render_frames.csv\" && test -s \"$d/render/run.mp4\" && test -s \"$d/render/run.gif\" && test ! -e \"$d/render/frames\" && /usr/bin/python3 '${CMAKE_CURRENT_SOURCE_DIR}/render_pixels.py' \"$d/render/keyframe_0.png\" \"$d/render/keyframe_4.png\"")
+set_tests_properties(apps.cotrans_render_mujoco_draws_the_bodies PROPERTIES
+  FIXTURES_REQUIRED cotrans_render_mujoco_run FIXTURES_SETUP cotrans_render_mujoco_frames TIMEOUT 300)
+add_test(NAME apps.cotrans_render_pixel_check_fails_on_a_blank_frame
+  COMMAND sh -c "mkdir -p '${_mjr}' && /usr/bin/python3 -c \"import struct,zlib;w,h=80,60;c=lambda k,b:struct.pack('>I',len(b))+k+b+struct.pack('>I',zlib.crc32(k+b));open('${_mjr}/blank.png','wb').write(b'\\x89PNG\\r\\n\\x1a\\n'+c(b'IHDR',struct.pack('>IIBBBBB',w,h,8,2,0,0,0))+c(b'IDAT',zlib.compress(b''.join(b'\\x00'+b'\\x40'*3*w for _ in range(h))))+c(b'IEND',b''))\" && out=$(/usr/bin/python3 '${CMAKE_CURRENT_SOURCE_DIR}/render_pixels.py' '${_mjr}/blank.png' '${_mjr}/run/render/keyframe_4.png'); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q 'FAIL: .*blank.png: blank' && echo \"$out\" | grep -q 'FAIL: .*blank.png: no obstacle drawn' && ! echo \"$out\" | grep -q 'FAIL: .*keyframe_4.png'")
+set_tests_properties(apps.cotrans_render_pixel_check_fails_on_a_blank_frame PROPERTIES
+  FIXTURES_REQUIRED cotrans_render_mujoco_frames TIMEOUT 120)
+add_test(NAME apps.cotrans_render_matplotlib_on_request
+  COMMAND sh -c "d='${_mjr}/mpl'; rm -rf \"$d\" && mkdir -p \"$d\" && cp '${_mjr}/run/scenario.yaml' '${_mjr}/run/summary.json' '${_mjr}/run/trajectory.csv' \"$d\"/ && ${_bin} render \"$d\" --renderer matplotlib && test -s \"$d/render_frames.csv\" && test -s \"$d/render/keyframe_0.png\" && test -s \"$d/render/run.mp4\"")
+set_tests_properties(apps.cotrans_render_matplotlib_on_request PROPERTIES
+  FIXTURES_REQUIRED cotrans_render_mujoco_run TIMEOUT 600)
+add_test(NAME apps.cotrans_render_unknown_renderer_exits_2
+  COMMAND sh -c "${_bin} render . --renderer povray; test $? -eq 2")
+cotrans_tier(closed_loop apps.cotrans_render_mujoco_run apps.cotrans_render_mujoco_draws_the_bodies
+  apps.cotrans_render_pixel_check_fails_on_a_blank_frame apps.cotrans_render_matplotlib_on_request)
+cotrans_tier(unit apps.cotrans_render_unknown_renderer_exits_2)
+
 # Issue 6: the team as processes on DDS. Each test its own DDS domain (20..40), so tests that
 # run in parallel do not cross; sqp-rti keeps the runs short.
 
