@@ -348,7 +348,7 @@ mjvCamera workspaceCamera(PosedTeam& team, const RunFrames& f) {
   const Eigen::Vector3d mid = 0.5 * (lo + hi);
   for (int c = 0; c < 3; ++c) cam.lookat[c] = mid(c);
   const double extent = std::max((hi - lo).head<2>().norm(), 0.5);
-  cam.distance = 0.6 * extent / std::tan(0.5 * m->vis.global.fovy * std::numbers::pi / 180.0);
+  cam.distance = 0.5 * extent / std::tan(0.5 * m->vis.global.fovy * std::numbers::pi / 180.0);
   cam.azimuth = -60.0;
   cam.elevation = -40.0;
   return cam;
