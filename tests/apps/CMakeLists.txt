@@ -502,7 +502,12 @@ add_test(NAME apps.cotrans_render_unknown_renderer_exits_2
   COMMAND sh -c "${_bin} render . --renderer povray; test $? -eq 2")
 cotrans_tier(closed_loop apps.cotrans_render_mujoco_run apps.cotrans_render_mujoco_draws_the_bodies
   apps.cotrans_render_pixel_check_fails_on_a_blank_frame apps.cotrans_render_matplotlib_on_request)
-cotrans_tier(unit apps.cotrans_render_unknown_renderer_exits_2)
+add_test(NAME apps.cotrans_run_renderer_without_video_exits_2
+  COMMAND sh -c "out=$(${_bin} run --renderer matplotlib --duration 1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q -- '--renderer: needs --video'")
+add_test(NAME apps.cotrans_run_quiet_over_dds_exits_2
+  COMMAND sh -c "out=$(${_bin} run --transport dds --quiet --duration 1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q -- '--quiet: not available with --transport dds'")
+cotrans_tier(unit apps.cotrans_render_unknown_renderer_exits_2
+  apps.cotrans_run_renderer_without_video_exits_2 apps.cotrans_run_quiet_over_dds_exits_2)
 
 # Issue 6: the team as processes on DDS. Each test its own DDS domain (20..40), so tests that
 # run in parallel do not cross; sqp-rti keeps the runs short.
