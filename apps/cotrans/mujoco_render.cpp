@@ -195,8 +195,9 @@ void addInertiaBox(mjvScene& scn, const Link& l, const Eigen::Vector3d& p, const
   addGeom(scn, mjGEOM_BOX, half, p + R * l.com, R * P, rgba);
 }
 
-// every robot's links at the joint angles of rd: a rod from each joint to the next (or the end
-// effector), a ball at each revolute joint, the inertia box of the first body with mass
+// every robot's links at the joint angles of rd: a rod from each joint from the base on to the
+// next (or the end effector), a ball at each revolute joint, the inertia box of the base (the
+// first body with mass)
 void addRobots(mjvScene& scn, const Scenario& sc, const std::vector<RobotData>& rd) {
   const TeamModel& team = sc.team();
   for (int i = 0; i < team.agents(); ++i) {
@@ -211,8 +212,11 @@ void addRobots(mjvScene& scn, const Scenario& sc, const std::vector<RobotData>& 
       const Eigen::Vector3d a = rd[ui].p_link[uk];
       const Eigen::Vector3d b =
           k + 1 < r.nq() ? Eigen::Vector3d(rd[ui].p_link[uk + 1]) : Eigen::Vector3d(rd[ui].p_E);
-      addRod(scn, a, b, rad, col);
       const bool base = !base_drawn && l.mass > 0.0;
+      // the massless links before the base are the base's virtual joints (slides, a floating
+      // base's six): nothing drawn
+      if (!base_drawn && !base) continue;
+      addRod(scn, a, b, rad, col);
       if (r.joints[uk].type == JointType::kRevolute && !base)
         addGeom(scn, mjGEOM_SPHERE, Eigen::Vector3d::Constant(1.25 * rad), a,
                 Eigen::Matrix3d::Identity(), {0.25f, 0.25f, 0.28f, 1.f});
