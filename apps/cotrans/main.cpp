@@ -14,6 +14,7 @@
 #include "generate_command.hpp"
 #include "model_check.hpp"
 #include "run_command.hpp"
+#include "view_command.hpp"
 
 namespace cotrans::app {
 namespace {
@@ -54,6 +55,13 @@ struct RunArgs {
 struct RenderArgs {
   CLI::App* cmd = nullptr;
   std::string dir;
+  std::string renderer = "mujoco";
+};
+
+struct ViewArgs {
+  CLI::App* cmd = nullptr;
+  std::string dir;
+  std::string out;
 };
 
 struct AgentArgs {
@@ -133,6 +141,13 @@ void addRunCommand(CLI::App& app, RunArgs& a) {
                   "plant: rk4 (our closed-chain model) or mujoco (default: the scenario's)")
       ->check(CLI::IsMember({"rk4", "mujoco"}));
   run->add_flag("--video", a.ro.video, "render key frames and a video of the run at the end");
+  run->add_option("--renderer", a.ro.renderer,
+                  "--video's frames: mujoco (MuJoCo's renderer, offscreen) or matplotlib (the "
+                  "bounding ellipsoids); default mujoco")
+      ->check(CLI::IsMember({"mujoco", "matplotlib"}));
+  run->add_flag("--quiet,-q", a.ro.quiet,
+                "no progress line and no informational lines on stderr; the summary, the files "
+                "written, warnings and errors are still printed");
   addNumber(run, "--plant-dt", a.plant_dt, 1e-6, 10.0,
             "overrides the scenario's plant_dt [s]: the plant's step and the grid on which "
             "every constraint is checked (dt must stay a whole multiple of it)");
@@ -166,6 +181,19 @@ void addRenderCommand(CLI::App& app, RenderArgs& a) {
   a.cmd = app.add_subcommand(
       "render", "Render key frames (PNG) and a video (MP4, GIF) of a finished run directory");
   a.cmd->add_option("DIR", a.dir, "run directory (scenario.yaml, trajectory.csv)")->required();
+  a.cmd
+      ->add_option("--renderer", a.renderer,
+                   "mujoco (MuJoCo's renderer offscreen: the links, the object, the obstacles; "
+                   "the default) or matplotlib (the bounding ellipsoids, top and side views)")
+      ->check(CLI::IsMember({"mujoco", "matplotlib"}));
+}
+
+void addViewCommand(CLI::App& app, ViewArgs& a) {
+  a.cmd = app.add_subcommand(
+      "view", "Write one self-contained HTML file that shows a finished run in 3-D in a browser");
+  a.cmd->add_option("DIR", a.dir, "run directory (scenario.yaml, trajectory.csv, summary.json)")
+      ->required();
+  a.cmd->add_option("--out", a.out, "the HTML file to write (default DIR/view.html)");
 }
 
 // the processes of the DDS team (started by `run --transport dds`, or by hand on other hosts)
@@ -254,7 +282,7 @@ void checkRunTransportOptions(RunArgs& a) {
     refuseOptions(run, {"--plant-dt", "--plant"},
                   "not available with --transport dds (the plant process "
                   "reads the scenario file; set it there)");
-    refuseOptions(run, {"--video"}, "not available with --transport dds");
+    refuseOptions(run, {"--video", "--renderer", "--quiet"}, "not available with --transport dds");
     if (a.launch.kill.agent == 0)
       refuseOptions(run, {"--kill-after", "--restart-after", "--kill-at", "--restart-at"},
                     "needs --kill-agent");
@@ -278,6 +306,7 @@ void checkRunTransportOptions(RunArgs& a) {
       throw std::invalid_argument("--kill-agent: in process it needs --kill-at");
     if (a.launch.kill.agent == 0)
       refuseOptions(run, {"--kill-at", "--restart-at"}, "needs --kill-agent");
+    if (!a.ro.video) refuseOptions(run, {"--renderer"}, "needs --video");
   }
 }
 
@@ -390,6 +419,7 @@ struct Commands {
   CheckArgs check;
   RunArgs run;
   RenderArgs render;
+  ViewArgs view;
   AgentArgs agent;
   PlantArgs plant;
   BenchArgs bench;
@@ -403,6 +433,7 @@ void addCommands(CLI::App& app, Commands& c) {
   addCheckCommand(app, c.check);
   addRunCommand(app, c.run);
   addRenderCommand(app, c.render);
+  addViewCommand(app, c.view);
   addAgentCommand(app, c.agent);
   addPlantCommand(app, c.plant);
   addBenchCommand(app, c.bench);
@@ -440,7 +471,8 @@ int dispatch(const CLI::App& app, Commands& c) {
   if (*c.plant.cmd) return runPlantSubcommand(c.plant);
   if (*c.check.cmd) return runCheckSubcommand(c.check);
   if (*c.generate.cmd) return runGenerate(c.generate.options);
-  if (*c.render.cmd) return renderRun(c.render.dir);
+  if (*c.render.cmd) return renderRun(c.render.dir, c.render.renderer);
+  if (*c.view.cmd) return viewRun(c.view.dir, c.view.out);
   if (*c.bench.cmd) return runBenchSubcommand(c.bench);
   if (*c.mjcf.cmd) return printMjcf(c.mjcf);
   if (*c.check_model.cmd) return runModelCheck(c.check_model.options);

@@ -25,8 +25,11 @@
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/mujoco_plant.hpp"
+#include "mujoco_render.hpp"
 #include "plot_run_script.hpp"
+#include "progress_line.hpp"
 #include "render_run_script.hpp"
+#include "trajectory_csv.hpp"
 
 namespace cotrans::app {
 
@@ -287,6 +290,8 @@ void writeRunFiles(const Scenario& sc, const RunResult& r, const RunOptions& ro,
   writeOut(dir / "summary.json", [&](const fs::path& p) { writeSummaryJson(sc, r, p); });
   writeOut(dir / "trajectory.csv", [&](const fs::path& p) { writeTrajectoryCsv(sc, r, p); });
   writeOut(dir / "solves.csv", [&](const fs::path& p) { writeSolvesCsv(sc, r, p); });
+  if (!r.plans.empty())  // in process: every agent's plan at every instant (cotrans view)
+    writeOut(dir / "plans.csv", [&](const fs::path& p) { writePlansCsv(sc, r, p); });
   if (!sc.spec().name.empty())  // the effective scenario: every default filled in
     writeOut(dir / "scenario.yaml",
              [&](const fs::path& p) { writeFileAtomic(p, scenarioToYaml(sc)); });
@@ -337,7 +342,7 @@ std::filesystem::path prepareRunDir(const Scenario& sc, const RunOptions& ro) {
   const bool is_default = ro.out_dir.empty();
   const std::vector<fs::path> removed =
       prepareOutputDir(dir, ro.overwrite || is_default, is_default ? "output directory" : "--out");
-  if (!removed.empty())
+  if (!removed.empty() && !ro.quiet)
     std::cerr << "cotrans: removed " << removed.size() << " output(s) of a previous run from "
               << dir.string() << "\n";
   return dir;
@@ -363,33 +368,31 @@ int runScenario(const Scenario& sc, const RunOptions& ro) {
   opt.stall = ro.stall;
   opt.kill = ro.kill;
   opt.carry_margin = ro.carry_margin;
-  opt.on_event = [](const std::string& line) {
+  // on a terminal, one line of progress (not with --quiet); the events are printed above it
+  ProgressLine progress(!ro.quiet && isatty(fileno(stderr)) != 0);
+  opt.on_event = [&progress, quiet = ro.quiet](const std::string& line) {
+    if (quiet) return;
+    progress.clear();
     std::fprintf(stderr, "cotrans: %s\n", line.c_str());
   };
   // SIGINT / SIGTERM: the loop stops at the next sampling instant and what ran is written; a
   // second signal ends the process at once (SA_RESETHAND)
   const StopSignals stop_signals;
   opt.stop = [] { return g_stop_signal != 0; };
-  const bool tty = isatty(fileno(stderr)) != 0;
-  opt.progress = [tty](double p) {
-    if (!tty) return;
-    const int w = 40;
-    const int f = static_cast<int>(p * w);
-    std::fprintf(stderr, "\r[%s%s] %3.0f%%", std::string(static_cast<std::size_t>(f), '#').c_str(),
-                 std::string(static_cast<std::size_t>(w - f), ' ').c_str(), 100 * p);
-    if (p >= 1.0) std::fprintf(stderr, "\n");
-  };
+  if (progress.enabled())
+    opt.on_progress = [&progress](const RunProgress& p) { progress.update(p); };
   RunResult r = runClosedLoop(sc, kind, opt);
+  progress.finish();
   const int sig = g_stop_signal;
   if (r.interrupted) {
-    if (tty) std::fprintf(stderr, "\n");
     r.interrupted_by = signalName(sig);
-    std::cerr << "cotrans: stopped by " << r.interrupted_by
-              << "; writing the outputs of the run so far\n";
+    if (!ro.quiet)
+      std::cerr << "cotrans: stopped by " << r.interrupted_by
+                << "; writing the outputs of the run so far\n";
   }
   reportRun(sc, r, ro, dir);
   if (sig != 0) return 128 + sig;
-  if (ro.video && renderRun(dir.string()) != 0)
+  if (ro.video && renderRun(dir.string(), ro.renderer) != 0)
     std::cerr << "cotrans: the video of the run could not be made\n";
   return runExitCode(r);
 }
@@ -402,19 +405,6 @@ int runExitCode(const RunResult& r) {
 
 namespace {
 
-// column index of every name in a CSV header line
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t end = line.find(',', start);
-    out.push_back(line.substr(start, end == std::string::npos ? std::string::npos : end - start));
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
-  return out;
-}
-
 // one body's world ellipsoid (centre c, shape S) at frame f, time t: a row of render_frames.csv
 void putEllipsoid(std::ostream& out, int f, double t, int kind, int agent, const Eigen::Vector3d& c,
                   const Eigen::Matrix3d& S) {
@@ -422,24 +412,6 @@ void putEllipsoid(std::ostream& out, int f, double t, int kind, int agent, const
   for (int k = 0; k < 3; ++k) out << ',' << c(k);
   out << ',' << S(0, 0) << ',' << S(0, 1) << ',' << S(0, 2) << ',' << S(1, 1) << ',' << S(1, 2)
       << ',' << S(2, 2) << '\n';
-}
-
-// the fields of one sample row of the trajectory, every one parsed into v; throws, starting
-// with `where`, unless the row has as many fields as the header and each is a finite decimal
-std::vector<std::string> parseSampleRow(const std::string& line,
-                                        const std::vector<std::string>& head,
-                                        const std::string& where, std::vector<double>& v) {
-  const std::vector<std::string> fields = splitCsv(line);
-  if (fields.size() != head.size())
-    throw std::runtime_error(where + std::to_string(head.size()) + " fields expected (as in " +
-                             "the header), got " + std::to_string(fields.size()));
-  v.resize(fields.size());
-  for (std::size_t k = 0; k < fields.size(); ++k)
-    if (!parseDecimal(fields[k], v[k]))
-      throw std::runtime_error(where + "column '" + head[k] +
-                               "': a finite decimal number expected, got '" +
-                               fields[k].substr(0, 40) + "'");
-  return fields;
 }
 
 // one frame: the volumes of every agent at the joint angles of the sample row v (qcol: the
@@ -474,56 +446,27 @@ void putFrame(std::ostream& out, const Scenario& sc, std::vector<RobotData>& rd,
 // world ellipsoids of every body at every frame (one frame per 0.2 s of simulated time), for
 // render_run.py to project: kind 0 agent volume, 1 object volume, 2 obstacle
 void writeRenderFrames(const Scenario& sc, const fs::path& dir) {
-  const fs::path traj = dir / "trajectory.csv";
-  // a regular file of bounded size, read line by line; every row checked (CsvReader)
-  checkInputFile(traj, kMaxTrajectoryCsvBytes, "trajectory file");
-  std::ifstream in(traj, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read '" + traj.string() + "'");
-  std::string line;
-  if (!std::getline(in, line) || line.empty())
-    throw std::runtime_error(traj.string() + ":1: header line expected");
-  const std::vector<std::string> head = splitCsv(line);
-  auto column = [&](const std::string& name) {
-    const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end()) throw std::runtime_error(traj.string() + ":1: no column '" + name + "'");
-    return static_cast<std::size_t>(it - head.begin());
-  };
-  const std::size_t tcol = column("t");
-  const TeamModel& team = sc.team();
-  const int N = team.agents();
-  std::vector<std::vector<std::size_t>> qcol(static_cast<std::size_t>(N));
-  for (int i = 0; i < N; ++i)
-    for (int k = 0; k < team.robots[static_cast<std::size_t>(i)].nq(); ++k)
-      qcol[static_cast<std::size_t>(i)].push_back(
-          column(fmt::format("q{}_{}", i + 1, k + 1)));  // fmt: GCC 12 -Wrestrict false positive
+  NumericCsv traj(dir / "trajectory.csv", kMaxTrajectoryCsvBytes, "trajectory file");
+  const std::size_t tcol = traj.column("t");
+  const std::vector<std::vector<std::size_t>> qcol = jointColumns(sc.team(), traj);
   const fs::path frames = dir / "render_frames.csv";
   AtomicFile frames_file(frames);
   std::ostream& out = frames_file.stream();
   out << "frame,t,kind,agent,cx,cy,cz,s00,s01,s02,s11,s12,s22\n";
   std::vector<RobotData> rd;
-  for (const RobotModel& r : team.robots) rd.emplace_back(r);
+  for (const RobotModel& r : sc.team().robots) rd.emplace_back(r);
   const double frame_dt = 0.2;
   int frame = 0;
   double next_t = 0.0;
-  long line_no = 1;
-  double t_prev = -std::numeric_limits<double>::infinity();
   std::vector<double> v;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string where = traj.string() + ":" + std::to_string(line_no) + ": ";
-    const std::vector<std::string> fields = parseSampleRow(line, head, where, v);
+  while (traj.next(v, tcol)) {
     const double t = v[tcol];
-    if (t < t_prev)
-      throw std::runtime_error(where + "t decreases (" + fields[tcol] + " after " +
-                               fmt::format("{}", t_prev) + ")");
-    t_prev = t;
     if (t + 1e-9 < next_t) continue;
     next_t = t + frame_dt;
     putFrame(out, sc, rd, qcol, v, frame, t);
     ++frame;
   }
-  if (in.bad()) throw std::runtime_error("cannot read '" + traj.string() + "'");
-  if (frame == 0) throw std::runtime_error(traj.string() + ": no sample rows");
+  if (frame == 0) throw std::runtime_error(traj.path().string() + ": no sample rows");
   frames_file.commit();
 }
 
@@ -546,11 +489,27 @@ int runRenderScript(const fs::path& dir) {
 
 }  // namespace
 
-int renderRun(const std::string& dir_name) {
+int renderRun(const std::string& dir_name, const std::string& renderer) {
   const fs::path dir(dir_name);
   if (!fs::is_directory(dir))
     throw std::invalid_argument("render: '" + dir_name + "' is not a run directory");
+  if (renderer != "mujoco" && renderer != "matplotlib")
+    throw std::invalid_argument("render: unknown renderer '" + renderer + "'");
   const Scenario sc = loadScenarioFile((dir / "scenario.yaml").string());
+  if (renderer == "mujoco") {
+    try {
+      const MujocoRenderOutput out = renderRunMujoco(sc, dir);
+      for (const std::string& f : out.written) fmt::print("{}\n", f);
+      std::fflush(stdout);
+      if (out.videos) return 0;
+      std::cerr
+          << "cotrans: ffmpeg not found (apt-get install ffmpeg); key frames only, no video\n";
+      return 1;
+    } catch (const RendererUnavailable& e) {
+      std::cerr << "cotrans: MuJoCo's renderer is not available here (" << e.what()
+                << "); drawing the frames with matplotlib instead (--renderer matplotlib)\n";
+    }
+  }
   writeRenderFrames(sc, dir);
   return runRenderScript(dir);
 }

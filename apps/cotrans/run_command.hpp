@@ -15,6 +15,11 @@ struct RunOptions {
   std::string out_dir;                       ///< empty: out/<scenario>-<controller>
   bool no_plots = false;                     ///< skip the figures
   bool video = false;                        ///< render the run (cotrans render) at the end
+  std::string renderer = "mujoco";           ///< --video's frames: mujoco | matplotlib
+  /// --quiet: no progress line and no informational lines on stderr (the run's events, the
+  /// outputs of a previous run removed, the stop by a signal); the summary, the list of files
+  /// written, warnings and errors stay
+  bool quiet = false;
   /// out_dir may hold files: a previous run's outputs there are removed before the run
   /// (prepareOutputDir). The default directory out/<scenario>-<controller> is always reused so.
   bool overwrite = false;
@@ -43,9 +48,11 @@ int runExitCode(const RunResult& result);
 int runScenario(const Scenario& scenario, const RunOptions& options = {});
 
 /// `cotrans render DIR`: key frames (PNG) and a video (MP4 and GIF, through ffmpeg) of a
-/// finished run directory, drawn from its scenario.yaml and trajectory.csv (docs/plants.md).
-/// Returns 0 when the frames and the videos were written.
-int renderRun(const std::string& dir);
+/// finished run directory, drawn from its scenario.yaml and trajectory.csv (docs/outputs.md).
+/// renderer "mujoco": MuJoCo's own renderer offscreen (renderRunMujoco); when it cannot run
+/// here, says why on stderr and draws with "matplotlib" (tools/render_run.py: the bounding
+/// ellipsoids in two views). Returns 0 when the frames and the videos were written.
+int renderRun(const std::string& dir, const std::string& renderer = "mujoco");
 /// Prints the run's summary and writes summary.json, trajectory.csv, solves.csv, the effective
 /// scenario and (unless ro.no_plots) the figures into dir.
 void reportRun(const Scenario& scenario, const RunResult& result, const RunOptions& ro,
