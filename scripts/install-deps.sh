@@ -17,6 +17,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev          # unit tests
   libbenchmark-dev                   # benchmarks
   python3-matplotlib python3-numpy   # figures (run with /usr/bin/python3)
+  pybind11-dev python3-pytest        # Python bindings (python/, docs/python.md) and their tests
   ffmpeg                             # videos of runs (cotrans render, run --video)
   cyclonedds-dev cyclonedds-tools    # DDS transport (libddsc, idlc), issue 6
   iproute2                           # ip netns for the two-host transport test
