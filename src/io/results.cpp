@@ -385,8 +385,8 @@ void addPlant(Json& j, const Scenario& sc, const RunResult& r) {
 
 }  // namespace
 
-void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
-  // ordered_json: the keys appear in the file in the order they are set here
+std::string summaryJson(const Scenario& sc, const RunResult& r) {
+  // ordered_json: the keys appear in the text in the order they are set here
   Json j;
   addRunHeader(j, sc, r);
   j["agents"] = agentsJson(r);
@@ -397,10 +397,13 @@ void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesys
   addSolveTotals(j, r);
   addGeometry(j, sc);
   addPlant(j, sc, r);
-
   // replace: a string that is not UTF-8 (a plant's error message) cannot make the dump throw
+  return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
+}
+
+void writeSummaryJson(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
   AtomicFile f(path);
-  f.stream() << j.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
+  f.stream() << summaryJson(sc, r);
   f.commit();
 }
 
@@ -450,32 +453,17 @@ void writeSolvesCsv(const Scenario& sc, const RunResult& r, const std::filesyste
   file.commit();
 }
 
-void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
-  const std::vector<std::string> cols = trajectoryCsvColumns(sc);
-  AtomicFile file(path);
-  std::ostream& f = file.stream();
-  for (std::size_t k = 0; k < cols.size(); ++k) f << (k ? "," : "") << cols[k];
-  f << "\n";
+Eigen::MatrixXd trajectoryTable(const Scenario& sc, const RunResult& r) {
+  const Eigen::Index cols = static_cast<Eigen::Index>(trajectoryCsvColumns(sc).size());
+  Eigen::MatrixXd table(static_cast<Eigen::Index>(r.samples.size()), cols);
   const int N = sc.team().agents();
   std::vector<RobotData> rd;
   for (const RobotModel& rm : sc.team().robots) rd.emplace_back(rm);
-  // no-pair sentinels are written as they are: the column stays numeric. std::to_chars with 12
-  // significant digits is what the stream's precision 12 prints (%.12g), without its locale
-  // machinery: a row is built in `line` and written at once.
-  std::string line;
-  auto num = [&line](double v) {
-    char buf[32];
-    const std::to_chars_result res =
-        std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 12);
-    line.append(buf, res.ptr);
-  };
-  auto put = [&](double v) {
-    line.push_back(',');
-    num(v);
-  };
-  for (const TrajectorySample& s : r.samples) {
-    line.clear();
-    num(s.t);
+  for (std::size_t row = 0; row < r.samples.size(); ++row) {
+    const TrajectorySample& s = r.samples[row];
+    Eigen::Index c = 0;
+    auto put = [&](double v) { table(static_cast<Eigen::Index>(row), c++) = v; };
+    put(s.t);
     for (Eigen::Index k = 0; k < s.x_O.size(); ++k) put(s.x_O(k));
     for (Eigen::Index k = 0; k < s.v_O.size(); ++k) put(s.v_O(k));
     for (int i = 0; i < N; ++i) {
@@ -494,6 +482,31 @@ void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::files
           s.obstacle_function, s.grasp_inconsistency, s.obstacle_clearance_m, s.agent_clearance_m,
           s.weld_position_m, s.weld_angle_rad})
       put(v);
+    if (c != cols) throw std::logic_error("trajectoryTable: row width differs from the header");
+  }
+  return table;
+}
+
+void writeTrajectoryCsv(const Scenario& sc, const RunResult& r, const std::filesystem::path& path) {
+  const std::vector<std::string> cols = trajectoryCsvColumns(sc);
+  const Eigen::MatrixXd table = trajectoryTable(sc, r);
+  AtomicFile file(path);
+  std::ostream& f = file.stream();
+  for (std::size_t k = 0; k < cols.size(); ++k) f << (k ? "," : "") << cols[k];
+  f << "\n";
+  // no-pair sentinels are written as they are: the column stays numeric. std::to_chars with 12
+  // significant digits is what the stream's precision 12 prints (%.12g), without its locale
+  // machinery: a row is built in `line` and written at once.
+  std::string line;
+  for (Eigen::Index row = 0; row < table.rows(); ++row) {
+    line.clear();
+    for (Eigen::Index c = 0; c < table.cols(); ++c) {
+      if (c > 0) line.push_back(',');
+      char buf[32];
+      const std::to_chars_result res =
+          std::to_chars(buf, buf + sizeof(buf), table(row, c), std::chars_format::general, 12);
+      line.append(buf, res.ptr);
+    }
     line.push_back('\n');
     f.write(line.data(), static_cast<std::streamsize>(line.size()));
   }

@@ -30,6 +30,9 @@ MeasuredExtrema measuredExtrema(const Scenario& scenario, const RunResult& resul
 /// cannot be written.
 void writeSummaryJson(const Scenario& scenario, const RunResult& result,
                       const std::filesystem::path& path);
+/// The text writeSummaryJson writes (2-space indented JSON, keys in file order, a final
+/// newline): for callers that want the summary without a file (the Python bindings).
+std::string summaryJson(const Scenario& scenario, const RunResult& result);
 
 /// Writes trajectory.csv (atomically, as summary.json): a header line, then one row per logged
 /// sample (comma-separated, no index column; numpy.genfromtxt(names=True) and pandas.read_csv read
@@ -46,6 +49,9 @@ void writeTrajectoryCsv(const Scenario& scenario, const RunResult& result,
 
 /// The column names of trajectory.csv for this scenario, in order.
 std::vector<std::string> trajectoryCsvColumns(const Scenario& scenario);
+/// The values of trajectory.csv: one row per logged sample, one column per
+/// trajectoryCsvColumns entry (writeTrajectoryCsv prints this table with 12 significant digits).
+Eigen::MatrixXd trajectoryTable(const Scenario& scenario, const RunResult& result);
 
 /// Nearest-rank percentile of v, p in [0, 1] (0 for an empty vector).
 double percentile(std::vector<double> v, double p);
