@@ -1,0 +1,9 @@
+#include "bindings.hpp"
+
+PYBIND11_MODULE(_cotrans, m) {
+  m.doc() = "cotrans: decentralized cooperative object transportation with NMPC (C++ core)";
+  cotrans::python::bindErrors(m);
+  cotrans::python::bindRobot(m);
+  cotrans::python::bindScenario(m);
+  cotrans::python::bindRun(m);
+}
