@@ -11,7 +11,8 @@ find_package(pybind11 2.6 REQUIRED CONFIG)
 
 set(COTRANS_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
     "where the package cotrans/ is installed, relative to the install prefix")
-set(COTRANS_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python)
+set(COTRANS_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python CACHE INTERNAL
+    "the package in the build tree (PYTHONPATH for the tests)")
 
 # NO_EXTRAS: no link-time optimisation (the libraries are not built for it; a serial LTO link
 # takes a minute)

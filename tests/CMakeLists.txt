@@ -133,7 +133,7 @@ cotrans_tier(unit tests.layers_point_one_way tests.layer_check_catches_an_upward
 find_program(COTRANS_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME tests.functions_at_most_100_lines
   COMMAND ${COTRANS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/function_length.py 100 src apps
-          include benchmarks tools fuzz examples
+          include benchmarks tools fuzz examples python
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME tests.function_length_check_catches_a_long_function
   COMMAND ${COTRANS_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/function_length.py 100
@@ -145,6 +145,10 @@ cotrans_tier(unit tests.functions_at_most_100_lines
 
 if(COTRANS_BUILD_APPS)
   add_subdirectory(apps)
+endif()
+
+if(COTRANS_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # The installed package from outside: each test installs a tree to a scratch prefix
@@ -234,6 +238,7 @@ cotrans_install_test(NAME install.solvers_without_ipopt WORK install_solvers_wit
                      TREE without_ipopt_tree TREE_UNFINDABLE PkgConfig
                      TREE_OPTIONS -DCMAKE_BUILD_TYPE=Release -DCOTRANS_WITH_IPOPT=OFF
                                   -DCOTRANS_BUILD_APPS=OFF -DCOTRANS_BUILD_TESTS=OFF
+                                  -DCOTRANS_BUILD_PYTHON=OFF
                                   -DCOTRANS_BUILD_BENCHMARKS=OFF -DCOTRANS_WITH_MUJOCO=OFF
                                   -DCOTRANS_WITH_DDS=OFF)
 

@@ -76,6 +76,12 @@ Scenario withOverrides(const Scenario& sc, const RunArgs& a) {
   });
 }
 
+// the CLI's --plant values (the scenario reader checks plant.type the same way)
+void checkPlant(const std::optional<std::string>& plant) {
+  if (plant && *plant != "rk4" && *plant != "mujoco")
+    throw py::value_error("plant: rk4 or mujoco expected, got '" + *plant + "'");
+}
+
 ControllerKind controllerKind(const std::string& c) {
   if (c == "decentralized") return ControllerKind::kDecentralized;
   if (c == "centralized") return ControllerKind::kCentralized;
@@ -136,6 +142,7 @@ struct PythonHooks {
 
 std::unique_ptr<PyRun> runScenario(const Scenario& base, const RunArgs& a,
                                    const py::object& progress) {
+  checkPlant(a.plant);
   auto run = std::make_unique<PyRun>();
   run->scenario = withOverrides(base, a);
   const ControllerKind kind = controllerKind(a.controller);

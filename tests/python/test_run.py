@@ -1,0 +1,162 @@
+"""Closed-loop runs from Python: the summary is the CLI's summary.json, the trajectory its
+trajectory.csv, for the same run; the options are the CLI's; the GIL is released."""
+import csv
+import json
+import os
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import cotrans
+
+# fields that measure the machine, not the run
+TIMING = {"wall_time_s", "solve_time_ms", "preparation_time_ms", "feedback_time_ms",
+          "prefetch_time_ms"}
+
+
+def without_timing(v):
+    if isinstance(v, dict):
+        return {k: without_timing(x) for k, x in v.items() if k not in TIMING}
+    if isinstance(v, list):
+        return [without_timing(x) for x in v]
+    return v
+
+
+@pytest.fixture(scope="module")
+def cli_run(cli, tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli") / "run"
+    proc = subprocess.run([cli, "run", "--solver", "sqp-rti", "--duration", "3", "--no-plots",
+                           "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode in (0, 1), proc.stderr  # 1: not converged in 3 s (no violation)
+    return out, proc.returncode
+
+
+def test_summary_is_the_clis_summary_json(paper_run, cli_run):
+    out, rc = cli_run
+    with open(out / "summary.json") as f:
+        cli = json.load(f)
+    py = paper_run.summary
+    assert list(py.keys()) == list(cli.keys())  # the same fields in the same order
+    assert without_timing(py) == without_timing(cli)
+    assert py["converged"] is False and py["constraints"]["all_held"] is True
+    assert py["solver"] == "sqp-rti" and py["controller"] == "decentralized"
+    assert py["steps"] == 30 and py["sim_time_s"] == pytest.approx(3.0)
+    assert paper_run.exit_code == rc == 1
+    assert paper_run.constraints_held and not paper_run.converged
+
+
+def test_trajectory_is_the_clis_trajectory_csv(paper_run, cli_run):
+    out, _ = cli_run
+    with open(out / "trajectory.csv") as f:
+        header = next(csv.reader(f))
+    cli = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
+    tr = paper_run.trajectory
+    assert tr.columns == header
+    assert tr.table.shape == cli.shape == (301, len(header))
+    np.testing.assert_allclose(tr.table, cli, rtol=1e-11, atol=1e-12)  # the CSV's 12 digits
+
+
+def test_trajectory_arrays_have_the_csv_columns(paper_run):
+    tr = paper_run.trajectory
+    n = len(tr)
+    assert tr.t.shape == (n,) and tr.t[0] == 0.0 and tr.t[-1] == pytest.approx(3.0)
+    assert tr.x_O.shape == tr.v_O.shape == (n, 4)
+    assert len(tr.q) == len(tr.qd) == len(tr.u) == len(tr.e) == 3
+    for i in range(3):
+        assert tr.q[i].shape == tr.qd[i].shape == tr.u[i].shape == (n, 4)
+        assert tr.e[i].shape == (n, 8) and tr.p_E[i].shape == tr.p_B[i].shape == (n, 3)
+        a = str(i + 1)
+        np.testing.assert_array_equal(tr.q[i][:, 3], tr.column("q" + a + "_4"))
+        np.testing.assert_array_equal(tr.u[i][:, 0], tr.column("u" + a + "_fx"))
+        np.testing.assert_array_equal(tr.e[i][:, 7], tr.column("e" + a + "_wx"))
+    np.testing.assert_allclose(tr.x_O[0], paper_run.summary["x_O_start"], atol=1e-12)
+    np.testing.assert_allclose(tr.x_O[-1], paper_run.summary["x_O_final"], atol=1e-12)
+    assert tr.margins["singularity_margin"].min() >= paper_run.summary["min_singularity_margin"]
+    assert np.all(np.abs(np.hstack(tr.u)) <= 8.5 + 1e-9)
+    # the plate moved toward the goal (x from 0 to 5)
+    assert tr.x_O[-1, 0] > tr.x_O[0, 0] + 0.01
+    with pytest.raises(KeyError, match="nope"):
+        tr.column("nope")
+
+
+def test_write_gives_the_clis_files(paper_run, tmp_path):
+    paper_run.write(tmp_path)
+    with open(tmp_path / "summary.json") as f:
+        assert json.load(f) == paper_run.summary
+    again = cotrans.load_scenario(tmp_path / "scenario.yaml")
+    assert again.duration == 3.0
+
+
+def test_bad_options_are_value_errors():
+    sc = cotrans.paper_scenario()
+    with pytest.raises(ValueError, match="controller"):
+        cotrans.run(sc, controller="telepathic", duration=0.2)
+    with pytest.raises(ValueError, match="solver.*sqp-rti"):
+        cotrans.run(sc, solver="newton", duration=0.2)
+    with pytest.raises(ValueError, match="duration"):
+        cotrans.run(sc, duration=-1.0)
+    with pytest.raises(ValueError, match="plant"):
+        cotrans.run(sc, plant="lego", duration=0.2)
+    with pytest.raises(ValueError, match="kill-agent"):
+        cotrans.run(sc, kill_agent=7, kill_at=1.0, duration=0.2)
+
+
+def test_centralized_and_mujoco_runs():
+    sc = cotrans.paper_scenario()
+    r = cotrans.run(sc, controller="centralized", solver="sqp-rti", duration=0.5)
+    assert r.summary["controller"] == "centralized" and len(r.summary["agents"]) == 1
+    m = cotrans.run(sc, solver="sqp-rti", plant="mujoco", duration=0.5)
+    assert m.summary["plant"] == "mujoco" and m.summary["weld_violation"] is not None
+    assert m.constraints_held
+
+
+def test_progress_is_reported_and_its_exception_stops_the_run():
+    seen = []
+    r = cotrans.run(cotrans.paper_scenario(), solver="sqp-rti", duration=0.5,
+                    progress=seen.append)
+    assert len(seen) == 5 and seen[-1] == pytest.approx(1.0) and r.summary["steps"] == 5
+
+    def fail(p):
+        if p > 0.3:
+            raise RuntimeError("enough at %.1f" % p)
+
+    with pytest.raises(RuntimeError, match="enough at 0.4"):
+        cotrans.run(cotrans.paper_scenario(), solver="sqp-rti", duration=1.0, progress=fail)
+
+
+def test_the_gil_is_released_while_the_loop_runs():
+    result = {}
+    t = threading.Thread(target=lambda: result.setdefault(
+        "run", cotrans.run(cotrans.paper_scenario(), solver="sqp-rti", duration=2.0)))
+    ticks = 0
+    t.start()
+    start = time.monotonic()
+    while t.is_alive():
+        ticks += 1  # Python runs here only while the run has the GIL released
+    elapsed = time.monotonic() - start
+    t.join()
+    assert result["run"].summary["steps"] == 20
+    assert elapsed > 0.05 and ticks > 10000, (elapsed, ticks)
+
+
+def test_ctrl_c_stops_the_run_with_keyboard_interrupt():
+    code = ("import sys, cotrans\n"
+            "def tell(p):\n"
+            "    if p < 0.01: print('running', flush=True)\n"
+            "try:\n"
+            "    cotrans.run(cotrans.paper_scenario(), solver='sqp-rti', progress=tell)\n"
+            "except KeyboardInterrupt:\n"
+            "    print('interrupted', flush=True)\n"
+            "    sys.exit(7)\n")
+    proc = subprocess.Popen([os.environ.get("COTRANS_PYTHON", "/usr/bin/python3"), "-c", code],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "running"
+    start = time.monotonic()
+    proc.send_signal(2)  # SIGINT
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 7, err
+    assert "interrupted" in out
+    assert time.monotonic() - start < 10  # at the next sampling instant, not after 60 s
