@@ -128,3 +128,22 @@ def test_urdf_robot_is_the_paper_robot(source_dir, paper):
         cotrans.robot_from_urdf(urdf, "no_such_link")
     with pytest.raises(ValueError, match="task"):
         cotrans.robot_from_urdf(urdf, "tool", unbounded=["x_B", "y_B"], task=["vq"])
+
+
+def test_six_axis_urdf_arm_is_the_scenarios_arm(source_dir):
+    # scenarios/urdf_arms_6d.yaml's arm1: robots/six_axis_arm.urdf at base p = [-0.75, 0, 0]
+    sc = cotrans.load_scenario(os.path.join(source_dir, "scenarios", "urdf_arms_6d.yaml"))
+    ref = sc.robots[0]
+    r = cotrans.robot_from_urdf(os.path.join(source_dir, "robots", "six_axis_arm.urdf"), "tool0",
+                                base_p=[-0.75, 0, 0])
+    assert (r.nq, r.m, ref.nq, ref.m) == (6, 6, 6, 6)
+    q = sc.q0[0]
+    qd = np.array([0.1, -0.2, 0.3, 0.0, 0.1, -0.1])
+    np.testing.assert_allclose(r.forward_kinematics(q)["p_E"], ref.forward_kinematics(q)["p_E"],
+                               atol=1e-12)
+    np.testing.assert_allclose(r.jacobian(q), ref.jacobian(q), atol=1e-12)
+    t, t_ref = r.agent_terms(q, qd), ref.agent_terms(q, qd)
+    for k in ("B", "M", "Cv", "g"):
+        np.testing.assert_allclose(t[k], t_ref[k], rtol=1e-10, atol=1e-10)
+    # the base is fixed at [-0.75, 0, 0]: the first link frame sits above it
+    np.testing.assert_allclose(r.forward_kinematics(q)["p_links"][0][:2], [-0.75, 0], atol=1e-12)
