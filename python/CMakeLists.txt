@@ -22,6 +22,7 @@ pybind11_add_module(_cotrans MODULE NO_EXTRAS
   src/robot_bindings.cpp
   src/run_bindings.cpp)
 target_link_libraries(_cotrans PRIVATE cotrans yaml-cpp cotrans_warnings)
+target_compile_definitions(_cotrans PRIVATE COTRANS_VERSION="${PROJECT_VERSION}")
 if(COTRANS_WITH_MUJOCO)
   target_link_libraries(_cotrans PRIVATE cotrans_mujoco)
   target_compile_definitions(_cotrans PRIVATE COTRANS_PYTHON_WITH_MUJOCO)

@@ -225,8 +225,8 @@ cotrans_install_test(NAME install.examples WORK install_examples DIR ${PROJECT_S
 cotrans_install_test(NAME install.readme_example WORK readme_example
                      SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/install/run_readme_example.cmake)
 # the libraries without Ipopt (COTRANS_WITH_IPOPT=OFF): this source tree configured with Ipopt's
-# pkg-config unfindable and without the tests, the CLI, the benchmarks, MuJoCo and DDS into a tree
-# of its own, its five libraries built and installed; find_package(cotrans COMPONENTS solvers),
+# pkg-config unfindable and without the tests, the CLI, the benchmarks, the Python bindings, MuJoCo
+# and DDS into a tree of its own, its five libraries built and installed; find_package(cotrans COMPONENTS solvers),
 # with pkg-config, yaml-cpp, MuJoCo and Cyclone DDS unfindable, then solves a small OCP with the
 # SQP, and makeSolver("ipopt") throws the reason (tests/install/solvers_consumer). The tree is kept:
 # 4 s when it is up to date, 822 s when it was compiled without a cache entry (2 cores shared

@@ -31,6 +31,8 @@ from ._cotrans import (  # noqa: F401  (re-exported)
 )
 from . import _cotrans
 
+__version__ = _cotrans.__version__
+
 __all__ = [
     "Robot", "Run", "RunOptions", "Scenario", "ScenarioError", "Trajectory",
     "available_solvers", "dict_to_yaml", "load_scenario", "load_scenario_string",

@@ -2,6 +2,7 @@
 
 PYBIND11_MODULE(_cotrans, m) {
   m.doc() = "cotrans: decentralized cooperative object transportation with NMPC (C++ core)";
+  m.attr("__version__") = COTRANS_VERSION;
   cotrans::python::bindErrors(m);
   cotrans::python::bindRobot(m);
   cotrans::python::bindScenario(m);

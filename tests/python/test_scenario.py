@@ -85,3 +85,8 @@ def test_urdf_scenario_from_a_dict_with_base_dir(source_dir):
     assert d["agents"][0]["robot"]["file"] == "../robots/planar_mobile_manipulator.urdf"
     sc = cotrans.scenario_from_dict(d, base_dir=os.path.dirname(path))
     assert sc.to_yaml() == cotrans.load_scenario(path).to_yaml()
+
+
+def test_version_is_the_projects(source_dir):
+    with open(os.path.join(source_dir, "CMakeLists.txt")) as f:
+        assert "project(cotrans VERSION " + cotrans.__version__ + " " in f.read()
