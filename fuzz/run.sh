@@ -17,7 +17,8 @@ jobs=${JOBS:-2}
 # (re)configured every time: cheap once configured, and it picks up new targets
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCOTRANS_BUILD_FUZZERS=ON -DCOTRANS_BUILD_TESTS=OFF -DCOTRANS_BUILD_BENCHMARKS=OFF \
-  -DCOTRANS_BUILD_APPS=OFF -DCOTRANS_WITH_MUJOCO=OFF -DCOTRANS_WITH_DDS=OFF > /dev/null
+  -DCOTRANS_BUILD_APPS=OFF -DCOTRANS_BUILD_PYTHON=OFF -DCOTRANS_WITH_MUJOCO=OFF \
+  -DCOTRANS_WITH_DDS=OFF > /dev/null
 fuzzers="fuzz_scenario fuzz_expression fuzz_urdf"
 # the message decoder's target exists where Cyclone DDS is installed (fuzz/CMakeLists.txt)
 if grep -q "fuzz_messages" "$build/build.ninja"; then fuzzers="$fuzzers fuzz_messages"; fi

@@ -37,10 +37,12 @@ launcher=""
 if [ -n "${CCACHE_LAUNCHER:-}" ]; then
   launcher="-DCMAKE_CXX_COMPILER_LAUNCHER=$CCACHE_LAUNCHER -DCMAKE_C_COMPILER_LAUNCHER=$CCACHE_LAUNCHER"
 fi
-# only the library and cotrans_tests: no CLI, no benchmarks (the presets' flags, another tree)
+# only the library and cotrans_tests: no CLI, no benchmarks, no Python module (its tests would
+# find no module: ctest -L unit below runs every unit test of the tree; the presets' flags)
 # shellcheck disable=SC2086
 (cd "$src" && cmake --preset "$preset" -B "$build" -G Ninja -DCOTRANS_BUILD_APPS=OFF \
-  -DCOTRANS_BUILD_BENCHMARKS=OFF -DCOTRANS_SANITIZER_TESTS=OFF ${only:+"$only"} $launcher) > "$build.configure.log" 2>&1 ||
+  -DCOTRANS_BUILD_BENCHMARKS=OFF -DCOTRANS_BUILD_PYTHON=OFF -DCOTRANS_SANITIZER_TESTS=OFF \
+  ${only:+"$only"} $launcher) > "$build.configure.log" 2>&1 ||
   { cat "$build.configure.log"; exit 1; }
 cmake --build "$build" -j "$jobs" --target cotrans_tests
 t1=$(date +%s)
