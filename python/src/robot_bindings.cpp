@@ -1,6 +1,9 @@
 // A robot's model as Python sees it: RobotModel's fields, and its kinematics and dynamics
 // (model/robot_algorithms.hpp) evaluated at given joint positions and velocities. Every
 // evaluation checks the sizes of its arguments (the library's vectors have fixed maxima).
+#include <filesystem>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -149,6 +152,22 @@ Eigen::VectorXd jointField(const RobotModel& r, F f) {
   return v;
 }
 
+py::list linkVolumes(const RobotModel& r) {
+  py::list links;
+  for (const Link& l : r.links) {
+    py::list vs;
+    for (const Ellipsoid& e : l.volumes) {
+      py::dict d;
+      d["center"] = Eigen::Vector3d(e.center);
+      d["semi_axes"] = Eigen::Vector3d(e.semi_axes);
+      d["R"] = Eigen::Matrix3d(e.R);
+      vs.append(d);
+    }
+    links.append(vs);
+  }
+  return links;
+}
+
 void bindRobotFields(py::class_<RobotModel>& c) {
   c.def_readonly("name", &RobotModel::name)
       .def_property_readonly("nq", &RobotModel::nq, "number of joints n_i")
@@ -173,6 +192,8 @@ void bindRobotFields(py::class_<RobotModel>& c) {
                                for (const Link& l : r.links) n.push_back(l.name);
                                return n;
                              })
+      .def_property_readonly("volumes", &linkVolumes,
+                             "each link's bounding ellipsoids (link frame): center, semi_axes, R")
       .def_property_readonly("link_masses", [](const RobotModel& r) {
         Eigen::VectorXd v(r.nq());
         for (int k = 0; k < r.nq(); ++k) v(k) = r.links[static_cast<std::size_t>(k)].mass;
@@ -272,20 +293,55 @@ Pose poseOf(const Eigen::Vector3d& p, const Eigen::Matrix3d& R) {
   return pose;
 }
 
+// one ellipsoid of a dict {center, semi_axes[, R]} (link frame), ValueError naming `where`
+Ellipsoid ellipsoidOf(const py::handle& h, const std::string& where) {
+  if (!py::isinstance<py::dict>(h))
+    throw py::value_error(where + ": a dict {center, semi_axes[, R]} expected");
+  const py::dict d = h.cast<py::dict>();
+  for (const auto& kv : d) {
+    const std::string key = py::str(kv.first);
+    if (key != "center" && key != "semi_axes" && key != "R")
+      throw py::value_error(where + "." + key + ": unknown field (center, semi_axes, R)");
+  }
+  Ellipsoid e;
+  if (!d.contains("center") || !d.contains("semi_axes"))
+    throw py::value_error(where + ": center and semi_axes expected");
+  e.center = d["center"].cast<Eigen::Vector3d>();
+  e.semi_axes = d["semi_axes"].cast<Eigen::Vector3d>();
+  if (d.contains("R")) e.R = d["R"].cast<Eigen::Matrix3d>();
+  if (!(e.semi_axes.array() > 0.0).all())
+    throw py::value_error(where + ".semi_axes: positive values expected");
+  return e;
+}
+
+// UrdfRobotOptions::volumes of {link: [ellipsoid dict, ...]}
+std::map<std::string, std::vector<Ellipsoid>> volumesOf(const py::dict& volumes) {
+  std::map<std::string, std::vector<Ellipsoid>> out;
+  for (const auto& kv : volumes) {
+    const std::string link = py::str(kv.first);
+    const py::list list = kv.second.cast<py::list>();
+    for (std::size_t k = 0; k < list.size(); ++k)
+      out[link].push_back(ellipsoidOf(list[k], "volumes." + link + "[" + std::to_string(k) + "]"));
+  }
+  return out;
+}
+
 // robotFromUrdfFile with the caller's task (default all six rows) and name, validated
 RobotModel urdfRobot(const std::string& path, const std::string& ee_link,
                      const std::string& root_link, const Eigen::Vector3d& base_p,
                      const Eigen::Matrix3d& base_R, const Eigen::Vector3d& ee_p,
                      const Eigen::Matrix3d& ee_R, const std::vector<std::string>& unbounded,
-                     const std::vector<std::string>& task, const std::string& name) {
+                     const std::vector<std::string>& task, const std::string& name,
+                     const py::dict& volumes) {
   UrdfRobotOptions o;
+  o.volumes = volumesOf(volumes);
   o.ee_link = ee_link;
   o.root_link = root_link;
   o.base = poseOf(base_p, base_R);
   o.ee = poseOf(ee_p, ee_R);
   o.unbounded = unbounded;
   RobotModel r = robotFromUrdfFile(path, o);
-  if (!name.empty()) r.name = name;
+  r.name = name.empty() ? std::filesystem::path(path).stem().string() : name;
   r.task.clear();
   for (const std::string& t : task) {
     int k = 0;
@@ -314,7 +370,7 @@ void bindRobot(py::module_& m) {
         py::arg("ee_R") = Eigen::Matrix3d::Identity().eval(),
         py::arg("unbounded") = std::vector<std::string>(),
         py::arg("task") = std::vector<std::string>{"vx", "vy", "vz", "wx", "wy", "wz"},
-        py::arg("name") = std::string(),
+        py::arg("name") = std::string(), py::arg("volumes") = py::dict(),
         "the chain from root_link to ee_link of a URDF file (io/urdf_robot.hpp); ValueError "
         "names the file and the link or joint at fault");
 }

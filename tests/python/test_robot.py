@@ -147,3 +147,41 @@ def test_six_axis_urdf_arm_is_the_scenarios_arm(source_dir):
         np.testing.assert_allclose(t[k], t_ref[k], rtol=1e-10, atol=1e-10)
     # the base is fixed at [-0.75, 0, 0]: the first link frame sits above it
     np.testing.assert_allclose(r.forward_kinematics(q)["p_links"][0][:2], [-0.75, 0], atol=1e-12)
+
+
+MESH_URDF = """<?xml version="1.0"?>
+<robot name="m">
+  <link name="root"/>
+  <link name="l1">
+    <inertial><origin xyz="0 0 0.2"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <collision><geometry><mesh filename="l1.stl"/></geometry></collision>
+  </link>
+  <link name="tool"/>
+  <joint name="j" type="revolute"><parent link="root"/><child link="l1"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="2" effort="10"/></joint>
+  <joint name="f" type="fixed"><parent link="l1"/><child link="tool"/>
+    <origin xyz="0.3 0 0"/></joint>
+</robot>
+"""
+
+
+def test_urdf_meshes_need_volumes(tmp_path):
+    path = tmp_path / "m.urdf"
+    path.write_text(MESH_URDF)
+    task = ["vx", "vy", "wz"]  # a revolute joint about z with the tool 0.3 m out
+    with pytest.raises(ValueError, match="l1.*mesh|mesh.*l1"):
+        cotrans.robot_from_urdf(str(path), "tool", task=task)
+    vol = {"l1": [{"center": [0, 0, 0.2], "semi_axes": [0.05, 0.05, 0.25]}]}
+    r = cotrans.robot_from_urdf(str(path), "tool", task=task, volumes=vol)
+    assert (r.name, r.nq, r.task) == ("m", 1, task)
+    np.testing.assert_allclose(r.volumes[0][0]["semi_axes"], [0.05, 0.05, 0.25])
+    # the tool 0.3 m out along the link's x, at q = pi/2 along world y, 0.1 m up
+    np.testing.assert_allclose(r.forward_kinematics([math.pi / 2])["p_E"], [0, 0.3, 0.1],
+                               atol=1e-12)
+    with pytest.raises(ValueError, match=r"volumes\.l1\[0\]\.size: unknown field"):
+        cotrans.robot_from_urdf(str(path), "tool", task=task,
+                                volumes={"l1": [{"center": [0, 0, 0], "size": 1}]})
+    with pytest.raises(ValueError, match="task: component 0 of \\[v; omega\\] is left out"):
+        cotrans.robot_from_urdf(str(path), "tool", task=["wz"], volumes=vol)
