@@ -2,6 +2,7 @@
 // options, the same plant factory, the summary as summary.json's text and the trajectory as
 // trajectory.csv's table. The GIL is released while the loop runs; Ctrl-C stops it at the next
 // sampling instant (KeyboardInterrupt after the loop has ended cleanly).
+#include <chrono>
 #include <exception>
 #include <memory>
 #include <optional>
@@ -113,25 +114,35 @@ std::unique_ptr<Plant> scenarioPlant(const Scenario& sc) {
 }
 
 // Python's side of a run while the GIL is released: progress, Ctrl-C and an exception of the
-// progress callback stop the loop at the next sampling instant
+// progress callback stop the loop at the next sampling instant. Signals reach Python's main
+// thread only, so only a run there takes the GIL back to look for them, and at most every
+// kSignalPeriod: a run in another thread, or beside busy Python threads, does not wait for the
+// GIL at every sampling instant. All of it runs on the loop's (the caller's) thread.
 struct PythonHooks {
+  static constexpr std::chrono::milliseconds kSignalPeriod{50};
   py::object progress;  // None or a callable of the fraction done
-  bool signalled = false;
+  bool main_thread = false;
+  std::chrono::steady_clock::time_point next_check{};
   std::optional<py::error_already_set> error;
 
+  /// Called with the GIL held, before the run.
+  explicit PythonHooks(py::object progress_callback) : progress(std::move(progress_callback)) {
+    const py::object main = py::module_::import("threading").attr("main_thread")();
+    main_thread = main.attr("ident").cast<unsigned long>() == PyThread_get_thread_ident();
+  }
   bool stop() {
-    py::gil_scoped_acquire gil;
     if (error) return true;
-    if (PyErr_CheckSignals() != 0) {
-      error.emplace();  // KeyboardInterrupt (or what a signal handler raised)
-      signalled = true;
-    }
+    if (!main_thread) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (now < next_check) return false;
+    next_check = now + kSignalPeriod;
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) error.emplace();  // KeyboardInterrupt, or a handler's error
     return error.has_value();
   }
   void report(double p) {
-    if (progress.is_none()) return;
+    if (progress.is_none() || error) return;
     py::gil_scoped_acquire gil;
-    if (error) return;
     try {
       progress(p);
     } catch (py::error_already_set& e) {
@@ -147,8 +158,7 @@ std::unique_ptr<PyRun> runScenario(const Scenario& base, const RunArgs& a,
   run->scenario = withOverrides(base, a);
   const ControllerKind kind = controllerKind(a.controller);
   checkArgs(run->scenario, a);
-  PythonHooks hooks;
-  hooks.progress = progress;
+  PythonHooks hooks(progress);
   ClosedLoopOptions opt;
   opt.solver = a.solver;
   opt.make_plant = scenarioPlant;

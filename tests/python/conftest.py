@@ -27,5 +27,6 @@ def cli():
 
 @pytest.fixture(scope="session")
 def paper_run():
-    """The paper scenario, decentralized, sqp-rti, 3 s of simulated time."""
-    return cotrans.run(cotrans.paper_scenario(), solver="sqp-rti", duration=3.0)
+    """The paper scenario, decentralized, sqp-rti, 15 s of simulated time (about half a second
+    of wall time): it converges at about 13 s."""
+    return cotrans.run(cotrans.paper_scenario(), solver="sqp-rti", duration=15.0)

@@ -28,9 +28,9 @@ def without_timing(v):
 @pytest.fixture(scope="module")
 def cli_run(cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("cli") / "run"
-    proc = subprocess.run([cli, "run", "--solver", "sqp-rti", "--duration", "3", "--no-plots",
+    proc = subprocess.run([cli, "run", "--solver", "sqp-rti", "--duration", "15", "--no-plots",
                            "--out", str(out)], capture_output=True, text=True, timeout=300)
-    assert proc.returncode in (0, 1), proc.stderr  # 1: not converged in 3 s (no violation)
+    assert proc.returncode == 0, proc.stderr  # converged, every hard constraint held
     return out, proc.returncode
 
 
@@ -41,11 +41,13 @@ def test_summary_is_the_clis_summary_json(paper_run, cli_run):
     py = paper_run.summary
     assert list(py.keys()) == list(cli.keys())  # the same fields in the same order
     assert without_timing(py) == without_timing(cli)
-    assert py["converged"] is False and py["constraints"]["all_held"] is True
+    assert py["converged"] is True and py["constraints"]["all_held"] is True
+    assert py["constraints"]["violations"] == [] and py["constraints"]["states_checked"] > 1500
+    assert 5.0 < py["time_to_converge_s"] < 15.0
     assert py["solver"] == "sqp-rti" and py["controller"] == "decentralized"
-    assert py["steps"] == 30 and py["sim_time_s"] == pytest.approx(3.0)
-    assert paper_run.exit_code == rc == 1
-    assert paper_run.constraints_held and not paper_run.converged
+    assert py["steps"] == 150 and py["sim_time_s"] == pytest.approx(15.0)
+    assert paper_run.exit_code == rc == 0
+    assert paper_run.constraints_held and paper_run.converged
 
 
 def test_trajectory_is_the_clis_trajectory_csv(paper_run, cli_run):
@@ -55,14 +57,14 @@ def test_trajectory_is_the_clis_trajectory_csv(paper_run, cli_run):
     cli = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
     tr = paper_run.trajectory
     assert tr.columns == header
-    assert tr.table.shape == cli.shape == (301, len(header))
+    assert tr.table.shape == cli.shape == (1501, len(header))
     np.testing.assert_allclose(tr.table, cli, rtol=1e-11, atol=1e-12)  # the CSV's 12 digits
 
 
 def test_trajectory_arrays_have_the_csv_columns(paper_run):
     tr = paper_run.trajectory
     n = len(tr)
-    assert tr.t.shape == (n,) and tr.t[0] == 0.0 and tr.t[-1] == pytest.approx(3.0)
+    assert tr.t.shape == (n,) and tr.t[0] == 0.0 and tr.t[-1] == pytest.approx(15.0)
     assert tr.x_O.shape == tr.v_O.shape == (n, 4)
     assert len(tr.q) == len(tr.qd) == len(tr.u) == len(tr.e) == 3
     for i in range(3):
@@ -76,8 +78,10 @@ def test_trajectory_arrays_have_the_csv_columns(paper_run):
     np.testing.assert_allclose(tr.x_O[-1], paper_run.summary["x_O_final"], atol=1e-12)
     assert tr.margins["singularity_margin"].min() >= paper_run.summary["min_singularity_margin"]
     assert np.all(np.abs(np.hstack(tr.u)) <= 8.5 + 1e-9)
-    # the plate moved toward the goal (x from 0 to 5)
-    assert tr.x_O[-1, 0] > tr.x_O[0, 0] + 0.01
+    # the plate went from x = 0 to the goal x = 5, within the convergence radius
+    assert tr.x_O[0, 0] == pytest.approx(0.0, abs=1e-12)
+    goal = np.array(paper_run.summary["x_O_goal"])
+    assert np.linalg.norm(tr.x_O[-1, :3] - goal[:3]) < paper_run.summary["converged_position_m"]
     with pytest.raises(KeyError, match="nope"):
         tr.column("nope")
 
@@ -87,7 +91,7 @@ def test_write_gives_the_clis_files(paper_run, tmp_path):
     with open(tmp_path / "summary.json") as f:
         assert json.load(f) == paper_run.summary
     again = cotrans.load_scenario(tmp_path / "scenario.yaml")
-    assert again.duration == 3.0
+    assert again.duration == 15.0
 
 
 def test_bad_options_are_value_errors():
@@ -128,18 +132,25 @@ def test_progress_is_reported_and_its_exception_stops_the_run():
 
 
 def test_the_gil_is_released_while_the_loop_runs():
+    # a run in another thread while this one keeps stepping: with the GIL held by the run, this
+    # loop would stand still for the whole run (its longest gap: the run's wall time)
     result = {}
-    t = threading.Thread(target=lambda: result.setdefault(
-        "run", cotrans.run(cotrans.paper_scenario(), solver="sqp-rti", duration=2.0)))
-    ticks = 0
+
+    def work():
+        result["run"] = cotrans.run(cotrans.paper_scenario(), solver="sqp-rti", duration=20.0)
+
+    t = threading.Thread(target=work)
+    last = time.monotonic()
+    longest = 0.0
     t.start()
-    start = time.monotonic()
-    while t.is_alive():
-        ticks += 1  # Python runs here only while the run has the GIL released
-    elapsed = time.monotonic() - start
+    while "run" not in result:
+        now = time.monotonic()
+        longest = max(longest, now - last)
+        last = now
     t.join()
-    assert result["run"].summary["steps"] == 20
-    assert elapsed > 0.05 and ticks > 10000, (elapsed, ticks)
+    assert result["run"].summary["steps"] == 200
+    wall = result["run"].summary["wall_time_s"]
+    assert wall > 0.1 and longest < 0.5 * wall, (longest, wall)
 
 
 def test_ctrl_c_stops_the_run_with_keyboard_interrupt():
