@@ -90,3 +90,14 @@ def test_urdf_scenario_from_a_dict_with_base_dir(source_dir):
 def test_version_is_the_projects(source_dir):
     with open(os.path.join(source_dir, "CMakeLists.txt")) as f:
         assert "project(cotrans VERSION " + cotrans.__version__ + " " in f.read()
+
+
+SCENARIOS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scenarios")
+
+
+@pytest.mark.parametrize("name", sorted(f for f in os.listdir(SCENARIOS) if f.endswith(".yaml")))
+def test_every_shipped_scenario_survives_the_dict_round_trip(source_dir, name):
+    sc = cotrans.load_scenario(os.path.join(source_dir, "scenarios", name))
+    d = sc.to_dict()
+    assert d["name"] == sc.name and len(d["agents"]) == sc.num_agents
+    assert cotrans.scenario_from_dict(d).to_yaml() == sc.to_yaml()
