@@ -171,3 +171,22 @@ def test_ctrl_c_stops_the_run_with_keyboard_interrupt():
     assert proc.returncode == 7, err
     assert "interrupted" in out
     assert time.monotonic() - start < 10  # at the next sampling instant, not after 60 s
+
+
+def test_trajectory_of_a_six_dimensional_team(source_dir):
+    # scenarios/aerial.yaml: two 9-joint aerial manipulators, a 6-D task
+    sc = cotrans.load_scenario(os.path.join(source_dir, "scenarios", "aerial.yaml"))
+    tr = cotrans.run(sc, solver="sqp-rti", duration=0.3).trajectory
+    assert len(tr) == 31
+    for i, robot in enumerate(sc.robots):
+        a = str(i + 1)
+        assert robot.nq == 9
+        assert tr.q[i].shape == tr.qd[i].shape == (31, 9)
+        assert tr.u[i].shape == (31, 6) and tr.e[i].shape == (31, 12)
+        np.testing.assert_array_equal(tr.qd[i][:, 8], tr.column("qd" + a + "_9"))
+        np.testing.assert_array_equal(tr.u[i][:, 5], tr.column("u" + a + "_mz"))
+        np.testing.assert_array_equal(tr.e[i][:, 0], tr.column("e" + a + "_x"))
+        np.testing.assert_array_equal(tr.e[i][:, 11], tr.column("e" + a + "_wz"))
+        # the logged end effector is forward kinematics of the logged q
+        np.testing.assert_allclose(tr.p_E[i][-1], robot.forward_kinematics(tr.q[i][-1])["p_E"],
+                                   atol=1e-12)
