@@ -190,3 +190,17 @@ def test_trajectory_of_a_six_dimensional_team(source_dir):
         # the logged end effector is forward kinematics of the logged q
         np.testing.assert_allclose(tr.p_E[i][-1], robot.forward_kinematics(tr.q[i][-1])["p_E"],
                                    atol=1e-12)
+
+
+def test_killed_leader_fails_over_as_with_the_cli():
+    # `cotrans run --kill-agent 1 --kill-at 2`: agent 2 takes the leader's problem over
+    r = cotrans.run(cotrans.paper_scenario(), solver="sqp-rti", duration=4.0, kill_agent=1,
+                    kill_at=2.0)
+    f = r.summary["transport"]["failover"]
+    assert f["kill"] == {"agent": 1, "at_s": 2.0, "restart_at_s": None}
+    assert f["failovers"] == 1 and f["epoch"] == 1
+    assert len(r.events) == 1 and "2>3, passive 1" in r.events[0]
+    assert r.constraints_held
+    with pytest.raises(ValueError, match="decentralized"):
+        cotrans.run(cotrans.paper_scenario(), controller="centralized", duration=1.0,
+                    kill_agent=1, kill_at=0.5)
