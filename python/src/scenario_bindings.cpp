@@ -183,6 +183,13 @@ void bindScenario(py::module_& m) {
           "to_dict", [](const Scenario& s) { return yamlToDict(scenarioToYaml(s)); },
           "the effective scenario as a dict (scenario_from_dict gives the same scenario back)")
       .def("digest", &scenarioDigest, "64-bit FNV-1a hash of to_yaml()")
+      // pickled as its effective YAML (URDF robots as their chains): multiprocessing, copy
+      .def(py::pickle(
+          [](const Scenario& s) { return py::make_tuple(scenarioToYaml(s), s.source()); },
+          [](const py::tuple& t) {
+            if (t.size() != 2) throw py::value_error("Scenario: a pickled (yaml, source) expected");
+            return loadScenarioString(t[0].cast<std::string>(), t[1].cast<std::string>());
+          }))
       .def("__repr__", [](const Scenario& s) {
         return "<cotrans.Scenario '" + s.name() + "': " + std::to_string(s.numAgents()) +
                " agents, " + std::to_string(s.duration()) + " s>";

@@ -101,3 +101,12 @@ def test_every_shipped_scenario_survives_the_dict_round_trip(source_dir, name):
     d = sc.to_dict()
     assert d["name"] == sc.name and len(d["agents"]) == sc.num_agents
     assert cotrans.scenario_from_dict(d).to_yaml() == sc.to_yaml()
+
+
+def test_scenarios_pickle_and_copy(source_dir):
+    import copy
+    import pickle
+    sc = cotrans.load_scenario(os.path.join(source_dir, "scenarios", "urdf_team.yaml"))
+    again = pickle.loads(pickle.dumps(sc))
+    assert again.to_yaml() == sc.to_yaml() and again.name == "urdf_team"
+    assert copy.deepcopy(sc).digest() == sc.digest()
