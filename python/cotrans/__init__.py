@@ -13,8 +13,15 @@ a Python face (docs/python.md):
 """
 import json
 import os
+import sys
 
-import numpy as np
+_HINT = (" (cotrans is built for Debian's /usr/bin/python3 with python3-numpy; this is "
+         + sys.executable + ", Python " + sys.version.split()[0] + ": docs/python.md)")
+try:
+    import numpy as np  # noqa: F401  (the module's arrays are numpy arrays)
+    from . import _cotrans
+except ImportError as e:
+    raise ImportError(str(e) + _HINT) from e
 
 from ._cotrans import (  # noqa: F401  (re-exported)
     Robot,
@@ -29,7 +36,6 @@ from ._cotrans import (  # noqa: F401  (re-exported)
     robot_from_urdf,
     yaml_to_dict,
 )
-from . import _cotrans
 
 __version__ = _cotrans.__version__
 
