@@ -124,6 +124,22 @@ ObjectModel buildObject(const SpecChecker& ck, const ProblemSpec& spec) {
   return obj;
 }
 
+// the grasp of an agent that gives q but no grasp: the object's start pose in its end-effector
+// frame, range-checked as a given grasp's p_EO (checkProblemRanges), since the effective scenario
+// writes it out
+Grasp derivedGrasp(const SpecChecker& ck, const std::string& ap, const RobotModel& r, RobotData& d,
+                   const VecJ<double>& q, const Eigen::Vector3d& p_O, const Eigen::Matrix3d& R_O) {
+  forwardKinematics(r, d, q);
+  Grasp g;
+  g.R_EO = d.R_E.transpose() * R_O;
+  g.p_EO = d.R_E.transpose() * (p_O - d.p_E);
+  if (!(g.p_EO.cwiseAbs().maxCoeff() <= kMaxLength))
+    ck.fail(ap + ".q", "the grasp derived from q and object.start puts the object " +
+                           SpecChecker::str(g.p_EO.norm()) +
+                           " m from the end effector (at most 100 m along each axis)");
+  return g;
+}
+
 // the team: robots, grasps, start configurations (by inverse kinematics where not given), load
 // shares
 void buildTeam(const SpecChecker& ck, const ProblemSpec& spec, const ObjectModel& obj,
@@ -192,9 +208,7 @@ void buildTeam(const SpecChecker& ck, const ProblemSpec& spec, const ObjectModel
       if (!g.p_EO.allFinite()) ck.fail(ap + ".grasp.p_EO", "finite vector expected");
     } else {
       if (!a.q) ck.fail(ap, "give q, grasp or both (the grasp is derived from q)");
-      forwardKinematics(r, d, q);
-      g.R_EO = d.R_E.transpose() * R_O;
-      g.p_EO = d.R_E.transpose() * (p_O - d.p_E);
+      g = derivedGrasp(ck, ap, r, d, q, p_O, R_O);
     }
     if (!a.q) {
       const IkResult ik = inverseKinematics(r, obj, g, p_O, R_O, jointRangeMidpoint(r), d);

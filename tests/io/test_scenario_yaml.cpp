@@ -586,6 +586,15 @@ TEST(ScenarioYaml, JointInputBoundsReachTheRobotsAndRoundTrip) {
   expectError(n, "agents[0].limits.dtau_max[1]", "positive number");
 }
 
+// a grasp derived from q and object.start is range-checked as a given one (fuzz_scenario: the
+// effective scenario, which writes the derived grasp out, did not load again)
+TEST(ScenarioYaml, DerivedGraspOutOfRangeIsRejected) {
+  YAML::Node n = paperNode();
+  n["agents"][0].remove("grasp");
+  n["object"]["start"][1] = 400.0;
+  expectError(n, "agents[0].q", "the grasp derived from q and object.start");
+}
+
 TEST(ScenarioYaml, WrongTypeIsNamed) {
   YAML::Node n = paperNode();
   n["horizon"] = "five";
