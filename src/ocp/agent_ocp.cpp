@@ -34,6 +34,15 @@ S squaredRate(const Eigen::MatrixXd& A, const VecT<S>& v) {
   return r2;
 }
 
+// of a pair of workspaces, the one in doubles (S = double) or in chunked-AD scalars
+template <class S, class D, class C>
+auto& byScalar(D& in_doubles, C& in_ad) {
+  if constexpr (std::is_same_v<S, double>)
+    return in_doubles;
+  else
+    return in_ad;
+}
+
 int countVolumes(const RobotModel& r) {
   int n = 0;
   for (const Link& l : r.links) n += static_cast<int>(l.volumes.size());
@@ -574,12 +583,7 @@ int AgentOcp::followerRows(Work& wk, int k, const RobotDataTpl<S>& rd,
   for (int f = 0; f < nfol; ++f) {
     const CoupledAgentModel& mf = settings_.follower_models[static_cast<std::size_t>(f)];
     Work::Follower& fw = wk.followers[static_cast<std::size_t>(f)];
-    RobotDataTpl<S>& rf = [&fw]() -> RobotDataTpl<S>& {
-      if constexpr (std::is_same_v<S, double>)
-        return fw.d;
-      else
-        return fw.c;
-    }();
+    RobotDataTpl<S>& rf = byScalar<S>(fw.d, fw.c);
     VecJ<S> qf;
     followerConfiguration(wk, k, f, p_O, R_O, gk.x_O, qf);
     forwardKinematics(mf.robot, rf, qf);
@@ -615,12 +619,7 @@ template <class S>
 void AgentOcp::followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& u,
                               Eigen::Matrix<S, Eigen::Dynamic, 1>& out) {
   const int n = model_.nq();
-  CoupledAgentDataTpl<S>& d = [&wk]() -> CoupledAgentDataTpl<S>& {
-    if constexpr (std::is_same_v<S, double>)
-      return wk.d;
-    else
-      return wk.c;
-  }();
+  CoupledAgentDataTpl<S>& d = byScalar<S>(wk.d, wk.c);
   out.resize(n_fin_);
   // the object's planned acceleration: the leader's own dynamics at (x_k, u_k)
   coupledDynamics(model_, d, x, u);
@@ -635,12 +634,7 @@ void AgentOcp::followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& 
   for (std::size_t f = 0; f < settings_.follower_u_max.size(); ++f) {
     const CoupledAgentModel& mf = settings_.follower_models[f];
     Work::Follower& fw = wk.followers[f];
-    CoupledAgentDataTpl<S>& cf = [&fw]() -> CoupledAgentDataTpl<S>& {
-      if constexpr (std::is_same_v<S, double>)
-        return fw.cd;
-      else
-        return fw.cc;
-    }();
+    CoupledAgentDataTpl<S>& cf = byScalar<S>(fw.cd, fw.cc);
     const int nf = mf.nq();
     // the follower's configuration at node k and its minimum-norm joint rates for v_O
     VecJ<S> qf;
@@ -705,12 +699,7 @@ VecT<double> AgentOcp::previousInput(const Eigen::VectorXd& w, int k) const {
 template <class S>
 void AgentOcp::torqueRows(Work& wk, const VecX<S>& x, const VecT<S>& u, const VecT<S>& u_prev,
                           Eigen::Matrix<S, Eigen::Dynamic, 1>& out) {
-  RobotDataTpl<S>& rd = [&wk]() -> RobotDataTpl<S>& {
-    if constexpr (std::is_same_v<S, double>)
-      return wk.d.robot;
-    else
-      return wk.c.robot;
-  }();
+  RobotDataTpl<S>& rd = byScalar<S>(wk.d.robot, wk.c.robot);
   out.resize(n_trq_);
   jointInputRows(model_.robot, rd, x, u, u_prev, settings_.dt, out.data());
 }
@@ -744,12 +733,7 @@ template <class S>
 void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
                                Eigen::Matrix<S, Eigen::Dynamic, 1>& out, bool position_rows) {
   const int n = model_.nq();
-  RobotDataTpl<S>& rd = [&wk]() -> RobotDataTpl<S>& {
-    if constexpr (std::is_same_v<S, double>)
-      return wk.d.robot;
-    else
-      return wk.c.robot;
-  }();
+  RobotDataTpl<S>& rd = byScalar<S>(wk.d.robot, wk.c.robot);
   out.resize(np_);
   if (!position_rows) {
     // a pass whose directions are all velocities: only the followers' arm rates and the own

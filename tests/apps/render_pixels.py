@@ -12,7 +12,7 @@ import sys
 from collections import Counter
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from view_pixels import read_png  # noqa: E402
+from view_pixels import read_png, report  # noqa: E402
 
 MIN_COLOURS = 500  # distinct colours in a frame (shading, a textured floor)
 MIN_DRAWN = 0.2  # fraction of pixels off the black background
@@ -74,15 +74,7 @@ def main(argv):
         for what, key in (("obstacle", "obstacle"), ("object", "object"), ("agent 1", "agent")):
             if m[key] < MIN_PX:
                 failures.append(f"{path}: no {what} drawn ({m[key]} px)")
-    a, b = shots[0]["centroid"], shots[1]["centroid"]
-    if a and b:
-        move = ((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5
-        print(f"the object's centroid moved {move:.1f} px")
-        if move < MIN_MOVE:
-            failures.append(f"the object did not move ({move:.1f} px, at least {MIN_MOVE})")
-    for f in failures:
-        print("FAIL: " + f)
-    return 1 if failures else 0
+    return report(shots, failures, MIN_MOVE)
 
 
 if __name__ == "__main__":

@@ -66,6 +66,20 @@ def read_png(path):
     return w, h, rows
 
 
+def report(shots, failures, min_move):
+    """The object's move between the first two shots (at least min_move pixels), then every
+    failure; the exit code (shared with render_pixels.py)."""
+    a, b = shots[0]["centroid"], shots[1]["centroid"]
+    if a and b:
+        move = ((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5
+        print(f"the object's centroid moved {move:.1f} px")
+        if move < min_move:
+            failures.append(f"the object did not move ({move:.1f} px, at least {min_move})")
+    for f in failures:
+        print("FAIL: " + f)
+    return 1 if failures else 0
+
+
 def is_object(p):  # orange: red high, green half, blue low
     r, g, b = p
     return r > 150 and 0.3 * r < g < 0.75 * r and b < 0.25 * r
@@ -111,15 +125,7 @@ def main(argv):
             failures.append(f"{path}: no object drawn ({m['object']} orange pixels)")
         if m["obstacle"] < MIN_OBSTACLE:
             failures.append(f"{path}: no obstacle drawn ({m['obstacle']} magenta pixels)")
-    a, b = shots[0]["centroid"], shots[1]["centroid"]
-    if a and b:
-        move = ((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) ** 0.5
-        print(f"the object's centroid moved {move:.1f} px")
-        if move < MIN_MOVE:
-            failures.append(f"the object did not move ({move:.1f} px, at least {MIN_MOVE})")
-    for f in failures:
-        print("FAIL: " + f)
-    return 1 if failures else 0
+    return report(shots, failures, MIN_MOVE)
 
 
 if __name__ == "__main__":
