@@ -130,7 +130,8 @@ cotrans_layer_library(cotrans_control
   src/agent/decentralized_agent.cpp
   src/agent/team_configuration.cpp
   src/agent/team_task.cpp
-  src/comm/validation.cpp)
+  src/comm/validation.cpp
+  src/comm/wire_size.cpp)
 target_link_libraries(cotrans_control PUBLIC cotrans_solvers)
 
 cotrans_layer_library(cotrans_sim
@@ -139,7 +140,8 @@ cotrans_layer_library(cotrans_sim
   src/sim/plant_fallback.cpp
   src/sim/closed_loop.cpp
   src/sim/team_controllers.cpp
-  src/sim/constraint_monitor.cpp)
+  src/sim/constraint_monitor.cpp
+  src/sim/cost_unit.cpp)
 target_link_libraries(cotrans_sim PUBLIC cotrans_control)
 
 cotrans_layer_library(cotrans_io

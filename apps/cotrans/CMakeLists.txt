@@ -19,6 +19,14 @@ add_custom_command(OUTPUT ${_render_header}
   DEPENDS ${_render_script} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   COMMENT "Embedding tools/render_run.py")
 
+set(_scaling_script ${PROJECT_SOURCE_DIR}/tools/plot_scaling.py)
+set(_scaling_header ${CMAKE_CURRENT_BINARY_DIR}/generated/plot_scaling_script.hpp)
+add_custom_command(OUTPUT ${_scaling_header}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${_scaling_script} -DOUTPUT=${_scaling_header}
+          -DNAME=kPlotScalingScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${_scaling_script} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding tools/plot_scaling.py")
+
 # `cotrans view`: the viewer's template and three.js (tools/viewer/node_modules, installed by
 # scripts/install-deps.sh at the version tools/viewer/package-lock.json pins), embedded in the
 # binary; a build without node_modules embeds empty texts and `cotrans view` says so
@@ -58,8 +66,8 @@ set_source_files_properties(viewer_assets.cpp PROPERTIES COMPILE_OPTIONS -Wno-ov
 
 add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp check_command.cpp cli_values.cpp
                dds_commands.cpp generate_command.cpp mujoco_render.cpp progress_line.cpp
-               trajectory_csv.cpp view_command.cpp viewer_assets.cpp
-               ${_plot_header} ${_render_header} ${_viewer_headers})
+               trajectory_csv.cpp view_command.cpp viewer_assets.cpp scaling_command.cpp
+               ${_plot_header} ${_render_header} ${_scaling_header} ${_viewer_headers})
 set_target_properties(cotrans_cli PROPERTIES OUTPUT_NAME cotrans)
 target_include_directories(cotrans_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 find_package(nlohmann_json REQUIRED)

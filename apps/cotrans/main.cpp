@@ -14,6 +14,7 @@
 #include "generate_command.hpp"
 #include "model_check.hpp"
 #include "run_command.hpp"
+#include "scaling_command.hpp"
 #include "view_command.hpp"
 
 namespace cotrans::app {
@@ -88,6 +89,9 @@ struct BenchArgs {
   std::string file, out, solver = "ipopt";
   double duration = -1.0;
   bool overwrite = false;
+  // --scaling: the scaling study (scaling_command.hpp)
+  bool scaling = false, no_plots = false, quiet = false;
+  ScalingOptions study;
 };
 
 struct GenerateArgs {
@@ -249,7 +253,20 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
                     "output directory (default: out/<scenario>-bench); must be new or empty "
                     "unless --overwrite");
   a.cmd->add_flag("--overwrite", a.overwrite, "--out may hold a previous bench.json");
-  a.cmd->add_option("--solver", a.solver, "NLP solver of both controllers")->check(solverName());
+  a.cmd->add_option("--solver", a.solver,
+                    "NLP solver of both controllers (default ipopt; with --scaling sqp-rti)")
+      ->check(solverName());
+  a.cmd->add_flag("--scaling", a.scaling,
+                  "the scaling study (docs/scaling.md): generated teams of --sizes agents, "
+                  "decentralized against centralized; writes scaling.csv, scaling.json, "
+                  "scaling.png (default --out out/scaling-bench, --duration 20)");
+  a.cmd->add_option("--sizes", a.study.sizes, "with --scaling: team sizes (default 2,3,4,6,8,12,16)")
+      ->delimiter(',');
+  a.cmd->add_option("--controllers", a.study.controllers,
+                    "with --scaling: decentralized, centralized or both (default both)")
+      ->delimiter(',');
+  a.cmd->add_flag("--no-plots", a.no_plots, "with --scaling: no scaling.png");
+  a.cmd->add_flag("--quiet", a.quiet, "with --scaling: no heading line");
 }
 
 void addGenerateCommand(CLI::App& app, GenerateArgs& a) {
@@ -395,7 +412,25 @@ int runCheckSubcommand(const CheckArgs& a) {
   return runCheck(a.file, a.options);
 }
 
+// `bench --scaling`: its options, and none of the one-scenario bench's
+int runScalingSubcommand(const BenchArgs& a) {
+  if (!a.file.empty())
+    throw std::invalid_argument("--scaling generates its teams: no SCENARIO expected, got '" +
+                                a.file + "'");
+  ScalingOptions o = a.study;
+  if (a.cmd->count("--solver") > 0) o.solver = a.solver;
+  if (a.duration > 0) o.duration = a.duration;
+  o.out = a.out;
+  o.overwrite = a.overwrite;
+  o.plots = !a.no_plots;
+  o.quiet = a.quiet;
+  return runScaling(o);
+}
+
 int runBenchSubcommand(const BenchArgs& a) {
+  if (a.scaling) return runScalingSubcommand(a);
+  for (const char* opt : {"--sizes", "--controllers", "--no-plots", "--quiet"})
+    if (a.cmd->count(opt) > 0) throw std::invalid_argument(std::string(opt) + ": needs --scaling");
   Scenario sc = a.file.empty() ? paperScenario() : loadScenarioFile(a.file);
   if (a.duration > 0) {
     checkDuration("--duration", a.duration, sc.dt());

@@ -89,11 +89,13 @@ std::string shellQuote(const std::string& s) {
   return q + "'";
 }
 
-// writes plot_run.py into dir and runs it; returns the figures it reports (one path a line on
-// its stdout). Missing python or matplotlib is reported on stderr, not an error.
-std::vector<std::string> makeFigures(const fs::path& dir, std::vector<std::string>& written) {
-  const fs::path script = dir / "plot_run.py";
-  writeFileAtomic(script, kPlotRunScript);
+}  // namespace
+
+std::vector<std::string> runPlotScript(const fs::path& dir, const std::string& name,
+                                       std::string_view content,
+                                       std::vector<std::string>& written) {
+  const fs::path script = dir / name;
+  writeFileAtomic(script, content);
   written.push_back(script.string());
   std::vector<std::string> figures;
   if (!fs::exists(kPython)) {
@@ -124,8 +126,15 @@ std::vector<std::string> makeFigures(const fs::path& dir, std::vector<std::strin
     std::cerr << "cotrans: matplotlib is not available to " << kPython
               << " (apt-get install python3-matplotlib); figures skipped\n";
   else if (rc != 0)
-    std::cerr << "cotrans: plot_run.py failed (exit " << rc << "); figures may be missing\n";
+    std::cerr << "cotrans: " << name << " failed (exit " << rc << "); figures may be missing\n";
   return figures;
+}
+
+namespace {
+
+// writes plot_run.py into dir and runs it (runPlotScript)
+std::vector<std::string> makeFigures(const fs::path& dir, std::vector<std::string>& written) {
+  return runPlotScript(dir, "plot_run.py", kPlotRunScript, written);
 }
 
 void printConstraints(const ConstraintReport& c) {
@@ -208,12 +217,20 @@ void printAgents(const RunResult& r) {
     std::vector<double> prefetch;
     for (double v : a.prefetch_ms)
       if (v > 0.0) prefetch.push_back(v);
+    // the machine-independent cost (sim/cost_unit.hpp)
+    const std::string evals =
+        a.model_evaluation_s > 0.0
+            ? fmt::format(" = {:.0f} model evaluations of {:.2f} us",
+                          1e-3 * percentile(a.solve_ms, 0.5) / a.model_evaluation_s,
+                          1e6 * a.model_evaluation_s)
+            : std::string();
     fmt::print(
-        "{} {} ({}): solve ms p50 {:.2f} p99 {:.2f} max {:.2f}{}; failures {} infeasible {} "
+        "{} {} ({}): solve ms p50 {:.2f}{} p99 {:.2f} max {:.2f}{}; failures {} infeasible {} "
         "fallbacks {} (brakes {}, recoveries {}); tracking residual {:.2e}, leader plans it could "
         "not follow {}\n",
         r.controller == "centralized" ? "controller" : "agent", i + 1, a.role,
-        percentile(a.solve_ms, 0.5), percentile(a.solve_ms, 0.99), percentile(a.solve_ms, 1.0),
+        percentile(a.solve_ms, 0.5), evals, percentile(a.solve_ms, 0.99),
+        percentile(a.solve_ms, 1.0),
         prefetch.empty() ? std::string()
                          : fmt::format(" (+ prefetched in the background: p50 {:.2f} ms)",
                                        percentile(prefetch, 0.5)),

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "cotrans/sim/closed_loop.hpp"
 #include "cotrans/sim/scenario.hpp"
@@ -39,6 +41,14 @@ inline constexpr int kExitConstraintViolated = 4;  ///< a hard constraint was vi
 /// The exit code of a finished run: 4 whenever a hard constraint was violated (whatever the
 /// convergence), else 3 when an agent stayed missing, else 0 converged or 1.
 int runExitCode(const RunResult& result);
+
+/// Writes the Python script `content` as dir/name and runs it with Debian's python3 on dir;
+/// returns the figures it reports (one path a line on its stdout) and adds the script to
+/// `written`. Missing python or matplotlib (the script's exit 3) is reported on stderr, not an
+/// error.
+std::vector<std::string> runPlotScript(const std::filesystem::path& dir, const std::string& name,
+                                       std::string_view content,
+                                       std::vector<std::string>& written);
 
 /// Runs the scenario in closed loop, prints the summary and writes summary.json, trajectory.csv
 /// and the figures into the output directory (checked and prepared before the run). SIGINT and

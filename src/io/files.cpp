@@ -59,7 +59,11 @@ bool isFixedOutputName(const std::string& n) {
                                       "render_run.py",
                                       "bench.json",
                                       "plans.csv",
-                                      "view.html"};
+                                      "view.html",
+                                      "scaling.csv",
+                                      "scaling.json",
+                                      "scaling.png",
+                                      "plot_scaling.py"};
   for (const char* f : fixed)
     if (n == f) return true;
   return numbered(n, "errors_agent", ".png") || numbered(n, "inputs_agent", ".png");

@@ -13,6 +13,7 @@
 
 #include "cotrans/io/files.hpp"
 #include "cotrans/model/robot_algorithms.hpp"
+#include "cotrans/sim/cost_unit.hpp"
 
 namespace cotrans {
 
@@ -158,6 +159,8 @@ void addRunHeader(Json& j, const Scenario& sc, const RunResult& r) {
   j["plant_dt_s"] = sc.plant_dt();
   j["sim_time_s"] = r.sim_time_s;
   j["wall_time_s"] = r.wall_time_s;
+  const MachineInfo machine = machineInfo();  // beside every absolute time: what it ran on
+  j["machine"] = {{"cpu", machine.cpu}, {"cores", machine.cores}};
   j["plant_failed"] = r.plant_failed;
   // stopped early by a signal: the summary of what ran until then
   j["interrupted"] = r.interrupted;
@@ -167,6 +170,31 @@ void addRunHeader(Json& j, const Scenario& sc, const RunResult& r) {
   Json comps = Json::array();
   for (int k = 0; k < m; ++k) comps.push_back(poseName(obj.task[static_cast<std::size_t>(k)]));
   j["task_components"] = comps;
+}
+
+// times in ms (one per solve) in the cost unit unit_s (sim/cost_unit.hpp): model evaluations;
+// null when the unit was not measured
+Json inEvaluations(const std::vector<double>& ms, double unit_s, bool with_max) {
+  if (!(unit_s > 0.0)) return nullptr;
+  const double k = 1e-3 / unit_s;
+  Json j = {{"p50", k * percentile(ms, 0.5)}, {"p99", k * percentile(ms, 0.99)}};
+  if (with_max) j["max"] = k * percentile(ms, 1.0);
+  return j;
+}
+
+// the solves' cost in model evaluations: the solve, its parts, the prefetched preparation
+// apart, and each solve with its prefetch
+void addCostInEvaluations(Json& aj, const AgentRunStats& a) {
+  const double unit = a.model_evaluation_s;
+  aj["model_evaluation_us"] = unit > 0.0 ? Json(1e6 * unit) : Json(nullptr);
+  aj["solve_cost_evaluations"] = inEvaluations(a.solve_ms, unit, true);
+  aj["preparation_cost_evaluations"] = inEvaluations(a.preparation_ms, unit, false);
+  aj["feedback_cost_evaluations"] = inEvaluations(a.feedback_ms, unit, false);
+  aj["prefetch_cost_evaluations"] = inEvaluations(a.prefetch_ms, unit, false);
+  std::vector<double> with = a.solve_ms;
+  for (std::size_t k = 0; k < with.size() && k < a.prefetch_ms.size(); ++k)
+    with[k] += a.prefetch_ms[k];
+  aj["solve_with_prefetch_cost_evaluations"] = inEvaluations(with, unit, true);
 }
 
 // one agent's solves: counts, times and iterations
@@ -187,6 +215,7 @@ Json agentJson(const AgentRunStats& a, std::size_t i) {
   // the preparation done ahead in the background, outside solve_time_ms
   aj["prefetch_time_ms"] = {{"p50", percentile(a.prefetch_ms, 0.5)},
                             {"p99", percentile(a.prefetch_ms, 0.99)}};
+  addCostInEvaluations(aj, a);
   aj["failures"] = a.failures;
   aj["infeasible"] = a.infeasible;
   aj["fallbacks"] = a.fallbacks;
@@ -290,6 +319,9 @@ Json transportJson(const TransportStats& t) {
       {"transport", t.transport},
       {"mode", t.mode.empty() ? Json(nullptr) : Json(t.mode)},
       {"domain", t.domain >= 0 ? Json(t.domain) : Json(nullptr)},
+      // in process: what a DDS team would have put on the wire (comm/wire_size.hpp)
+      {"prediction_bytes",
+       t.transport == "in-process" ? Json(t.prediction_bytes) : Json(nullptr)},
       {"faults",
        {{"predictions_sent", t.predictions_sent},
         {"dropped", t.dropped},

@@ -140,6 +140,18 @@ struct Slot {
   double x;
 };
 
+// the shipped plate (1 x 1 m, thin along its y axis) with another length along x and mass: its
+// size, inertia (a uniform box) and volume
+void setPlate(double length, double mass, ObjectSpec& ob) {
+  ob.mass = mass;
+  ob.size = Eigen::Vector3d(length, 0.05, 1.0);
+  const Eigen::Vector3d sq = ob.size->cwiseProduct(*ob.size);
+  ob.inertia = (ob.mass / 12.0 * Eigen::Vector3d(sq.y() + sq.z(), sq.x() + sq.z(), sq.x() + sq.y()))
+                   .asDiagonal();
+  ob.volume = Ellipsoid{};
+  ob.volume.semi_axes = Eigen::Vector3d(0.75 * length, 0.1, 0.75);  // encloses the plate
+}
+
 // the plate: the shipped one (1 x 1 m, thin along its y axis) with a drawn length along x (the
 // longer the more agents hold one edge: per_side); its mass, inertia and volume; returns the
 // length
@@ -147,13 +159,7 @@ double drawPlate(std::mt19937& eng, int n, int per_side, ObjectSpec& ob) {
   const double length = per_side == 3   ? mm(uniformReal(eng, 1.2, 1.5))
                         : per_side == 2 ? mm(uniformReal(eng, 0.9, 1.3))
                                         : mm(uniformReal(eng, 0.8, 1.2));
-  ob.mass = mm(uniformReal(eng, 0.4, 0.3 + 0.15 * n));
-  ob.size = Eigen::Vector3d(length, 0.05, 1.0);
-  const Eigen::Vector3d sq = ob.size->cwiseProduct(*ob.size);
-  ob.inertia = (ob.mass / 12.0 * Eigen::Vector3d(sq.y() + sq.z(), sq.x() + sq.z(), sq.x() + sq.y()))
-                   .asDiagonal();
-  ob.volume = Ellipsoid{};
-  ob.volume.semi_axes = Eigen::Vector3d(0.75 * length, 0.1, 0.75);  // encloses the plate
+  setPlate(length, mm(uniformReal(eng, 0.4, 0.3 + 0.15 * n)), ob);
   return length;
 }
 
@@ -430,6 +436,40 @@ ScenarioSpec generateScenario(std::uint32_t seed, const GeneratorOptions& opt,
   }
   throw ScenarioError(src + ": seed " + std::to_string(seed) + ": no draw passed the checks in " +
                       std::to_string(opt.max_attempts) + " attempts (last: " + last + ")");
+}
+
+ScenarioSpec scalingScenario(int agents, double duration) {
+  const std::string src = "scaling team";
+  if (agents < kMinAgents || agents > kMaxAgents)
+    throw ScenarioError(src + ": agents: " + std::to_string(kMinAgents) + " to " +
+                        std::to_string(kMaxAgents) + " expected, got " + std::to_string(agents));
+  if (!(std::isfinite(duration) && duration >= 0.1 && duration <= 1e5))
+    throw ScenarioError(src + ": duration: a value in [0.1, 1e5] s expected, got " + fmt(duration));
+  ScenarioSpec s = parseScenarioSpec(paperScenarioYaml(), "scenarios/paper.yaml");
+  const ScenarioSpec base = s;
+  s.name = "scaling-" + std::to_string(agents);
+  s.duration = duration;
+  s.obstacles.clear();
+  const int n_north = (agents + 1) / 2, n_south = agents / 2;
+  const double length = std::max(1.0, kScalingSpacing * n_north);
+  setPlate(length, mm(kScalingMassPerAgent * agents), s.object);
+  const PlanePose start{0.0, -(1.5 + std::sqrt(0.5)), 0.2 + std::sqrt(0.5), kPi / 2};
+  const PlanePose goal{3.0, start.y + 0.5, start.z, kPi / 2};
+  s.object.start.resize(4);
+  s.object.start << start.x, start.y, start.z, start.phi;
+  s.object.goal.resize(4);
+  s.object.goal << goal.x, goal.y, goal.z, goal.phi;
+  // grasp points kScalingSpacing apart along each edge, centred; the leader: north1
+  std::vector<Slot> slots;
+  for (int k = 0; k < n_north; ++k)
+    slots.push_back({true, mm(kScalingSpacing * (k - 0.5 * (n_north - 1)))});
+  for (int k = 0; k < n_south; ++k)
+    slots.push_back({false, mm(kScalingSpacing * (k - 0.5 * (n_south - 1)))});
+  std::vector<double> shares(static_cast<std::size_t>(agents), mm(1.0 / agents));
+  shares.back() = 1.0 - mm(1.0 / agents) * (agents - 1);
+  if (!placeAgents(base, slots, shares, start, s))
+    throw ScenarioError(src + ": a grasp is out of its robot's reach");  // not for these poses
+  return s;
 }
 
 }  // namespace cotrans

@@ -22,6 +22,7 @@
 #include "cotrans/model/distance.hpp"
 #include "cotrans/model/mismatch.hpp"
 #include "cotrans/sim/constraint_monitor.hpp"
+#include "cotrans/sim/cost_unit.hpp"
 #include "cotrans/sim/plant.hpp"
 #include "cotrans/sim/plant_fallback.hpp"
 #include "cotrans/solver/solver_factory.hpp"
@@ -29,6 +30,20 @@
 namespace cotrans {
 
 namespace {
+
+// the cost unit of each agent's solves (sim/cost_unit.hpp): one entry per agent, or (the
+// centralized controller's one entry) the mean over the team's robots
+void assignCostUnit(const Scenario& sc, RunResult& res) {
+  if (res.agents.empty()) return;
+  const std::vector<double> unit = agentEvaluationSeconds(sc);
+  if (res.agents.size() == unit.size()) {
+    for (std::size_t i = 0; i < unit.size(); ++i) res.agents[i].model_evaluation_s = unit[i];
+    return;
+  }
+  double mean = 0.0;
+  for (double v : unit) mean += v / static_cast<double>(unit.size());
+  for (AgentRunStats& a : res.agents) a.model_evaluation_s = mean;
+}
 
 // Below these values a pair's separation or clearance must be computed exactly; above them
 // only a certified lower bound is needed (the run's minima so far, when the sample is not
@@ -468,8 +483,9 @@ void ClosedLoop::Impl::measureInterval(const Interval& iv) {
 void ClosedLoop::Impl::reset(RunResult init) {
   waitAll();
   for (Interval& iv : intervals) iv.error = nullptr;
-  wall0 = std::chrono::steady_clock::now();
   res = std::move(init);
+  if (options.measure_cost_unit) assignCostUnit(sc, res);
+  wall0 = std::chrono::steady_clock::now();
   const TeamModel& team = sc.team();
   const int N = team.agents();
   plant = options.make_plant ? options.make_plant(sc) : makeRk4Plant(sc);

@@ -10,6 +10,7 @@
 
 #include "cotrans/agent/centralized_controller.hpp"
 #include "cotrans/agent/messages.hpp"
+#include "cotrans/comm/wire_size.hpp"
 #include "cotrans/agent/team_configuration.hpp"
 #include "cotrans/common/parallel.hpp"
 #include "cotrans/sim/plant_fallback.hpp"
@@ -99,6 +100,8 @@ struct DecentralizedTeamController::Impl {
   // sends the prediction to the team and records its plan (RunResult::plans)
   void publish(const Prediction& p, RunResult& res) {
     res.plans.push_back(PlanRecord{p.sender, p.stamp, p.q_hat});
+    ++res.transport.predictions_sent;
+    res.transport.prediction_bytes += static_cast<long>(wireSize(p));
     channel.publish(p);
   }
   // the wrench equivalent of a passive robot's torque (its task-space gravity g_p): logged as

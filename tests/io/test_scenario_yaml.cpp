@@ -682,7 +682,7 @@ TEST(ScenarioYaml, AgentCountOutsideTwoToEightIsRejected) {
   YAML::Node one;
   one.push_back(n["agents"][0]);
   n["agents"] = one;
-  expectError(n, "agents", "between 2 and 8 agents expected, got 1");
+  expectError(n, "agents", "between 2 and 16 agents expected, got 1");
   n = paperNode();
   YAML::Node nine;
   for (int i = 0; i < 9; ++i) {

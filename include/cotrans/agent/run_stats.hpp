@@ -99,6 +99,10 @@ struct AgentRunStats {
   int recoveries = 0;               ///< fallbacks that applied a recovery solve (or: recovery)
   int infeasible_leader_plans = 0;  ///< follower: leader plans it could not follow
   double max_tracking_residual = 0.0;
+  /// The cost unit of this agent's solves (sim/cost_unit.hpp): one computeAgentTerms of its
+  /// robot in doubles, measured in the run's process, s; for the centralized controller the
+  /// mean over the team's robots. 0: not measured.
+  double model_evaluation_s = 0.0;
 
   /// Appends one instant: every per-instant series and the counts.
   void append(const SolveRecord& r);

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cotrans/problem/limits.hpp"
 #include "cotrans/sim/scenario.hpp"
 
 namespace cotrans {
@@ -75,5 +76,18 @@ const char* obstacleKindName(GeneratedObstacleKind kind);
 /// throws ScenarioError on options out of range. The spec's name is `generated-<seed>`.
 ScenarioSpec generateScenario(std::uint32_t seed, const GeneratorOptions& options = {},
                               GenerationReport* report = nullptr);
+
+/// Grasp spacing along each edge of the scaling study's plate, m, and its mass per agent, kg.
+inline constexpr double kScalingSpacing = 0.7;
+inline constexpr double kScalingMassPerAgent = 0.2;
+
+/// The scaling study's team of `agents` (kMinAgents..kMaxAgents; docs/scaling.md): the paper's
+/// robots around a plate sized for them, ceil(N/2) north of it and floor(N/2) south, grasping
+/// its edges kScalingSpacing apart (centred; the plate max(1, kScalingSpacing ceil(N/2)) m long,
+/// kScalingMassPerAgent N kg), equal load shares, the paper's start pose and a goal 3 m along x
+/// and 0.5 m north, no obstacles; every other value the shipped scenarios/paper.yaml's. Agent 1
+/// (the leader) is north1. The same N gives the same scenario everywhere. Throws ScenarioError
+/// for N or a duration out of range.
+ScenarioSpec scalingScenario(int agents, double duration = 20.0);
 
 }  // namespace cotrans

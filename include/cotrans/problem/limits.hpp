@@ -7,7 +7,7 @@ namespace cotrans {
 
 /// The team sizes a problem may have.
 inline constexpr int kMinAgents = 2;
-inline constexpr int kMaxAgents = 8;
+inline constexpr int kMaxAgents = 16;
 /// Tolerance on the disagreement of the agents' object poses at the start.
 inline constexpr double kGraspTolerance = 1e-6;
 

@@ -56,6 +56,9 @@ struct TransportStats {
   int domain = -1;                       ///< dds: the DDS domain id
   // injected faults (on the predictions), summed over the agents
   long predictions_sent = 0, dropped = 0, delayed = 0, duplicated = 0, reordered = 0;
+  /// in process: the predictions the agents sent (predictions_sent) and their size on a DDS wire
+  /// (wireSize, comm/wire_size.hpp), bytes; not counted over DDS
+  long prediction_bytes = 0;
   // what the receivers saw and did
   long duplicates_ignored = 0, out_of_order_ignored = 0;
   long stale_predictions = 0;    ///< higher-priority predictions read shifted (older than j)
@@ -214,6 +217,9 @@ struct ClosedLoopOptions {
   /// A higher-priority prediction at most this many instants old is read shifted; older, the
   /// reader holds the team (DdsTeamOptions::max_prediction_age).
   int max_prediction_age = 3;
+  /// Measure the cost unit of every agent (AgentRunStats::model_evaluation_s; sim/cost_unit.hpp)
+  /// when the loop starts, before its wall clock starts: a few ms per agent.
+  bool measure_cost_unit = true;
 };
 
 /// Every hard state constraint at the team state x against its true bound, as a run checks each
