@@ -1,5 +1,7 @@
 // Cost of one evaluation of the model terms the controllers and the plant call, for the paper's
-// example agent (n = 4, m = 4) and the aerial manipulator (n = 9, m = 6).
+// example agent (n = 4, m = 4) and the aerial manipulator (n = 9, m = 6). The counter
+// "evaluations" is each in model evaluations (in_evaluations.hpp): BM_AgentTerms is 1 by
+// definition, up to the noise of two measurements.
 #include <array>
 #include <memory>
 #include <utility>
@@ -16,6 +18,7 @@
 #include "cotrans/model/team.hpp"
 #include "cotrans/ocp/agent_ocp.hpp"
 #include "cotrans/sim/plant_fallback.hpp"
+#include "in_evaluations.hpp"
 
 namespace cotrans {
 namespace {
@@ -39,6 +42,7 @@ void BM_AgentTerms(benchmark::State& st) {
   const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
   RobotData d(a.robot);
   const VecX<double> x = state(a);
+  const InEvaluations ev(st, a.robot);
   for (auto _ : st) {
     computeAgentTerms(a.robot, d, x.head(a.nq()), x.tail(a.nq()));
     benchmark::DoNotOptimize(d.M.data());
@@ -51,6 +55,7 @@ void BM_CoupledDynamics(benchmark::State& st) {
   CoupledAgentData d(a);
   const VecX<double> x = state(a);
   const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
+  const InEvaluations ev(st, a.robot);
   for (auto _ : st) {
     coupledDynamics(a, d, x, u);
     benchmark::DoNotOptimize(d.xdot.data());
@@ -68,6 +73,7 @@ void runJacobian(benchmark::State& st, Fn&& fn) {
   const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
   VecX<double> f;
   MatD A, B;
+  const InEvaluations ev(st, a.robot);
   for (auto _ : st) {
     fn(a, *c, x, u, f, A, B);
     benchmark::DoNotOptimize(A.data());
@@ -94,6 +100,7 @@ void runOnAD(benchmark::State& st, Fn&& fn) {
   VecT<AD> ua(a.m());
   seedAD(xa, x, 0, total);
   seedAD(ua, u, a.nx(), total);
+  const InEvaluations ev(st, a.robot);
   for (auto _ : st) {
     fn(a, *ad, xa, ua);
     benchmark::DoNotOptimize(ad->xdot.data());
@@ -137,6 +144,7 @@ void BM_CoupledDynamicsChunkedJacobian(benchmark::State& st) {
   const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
   VecX<double> f;
   MatD fx, fu;
+  const InEvaluations ev(st, a.robot);
   for (auto _ : st) {
     ocp.dynamicsJacobian(x, u, f, fx, fu);
     benchmark::DoNotOptimize(fx.data());
@@ -163,6 +171,7 @@ void BM_StageJacobians(benchmark::State& st) {
   const VecX<double> x = state(a);
   const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
   Eigen::MatrixXd A, B;
+  const InEvaluations ev(st, a.robot);
   for (auto _ : st) {
     ocp.stageJacobians(x, u, A, B);
     benchmark::DoNotOptimize(A.data());
@@ -176,6 +185,7 @@ void BM_TeamStepRK4(benchmark::State& st) {
   TeamData d(team);
   Eigen::VectorXd x = teamState(team, sc.q0());
   const Eigen::VectorXd tau = Eigen::VectorXd::Zero(team.nu());
+  const InEvaluations ev(st, team.robots[0]);  // the team's three robots are alike
   for (auto _ : st) {
     Eigen::VectorXd y = x;
     teamStepRK4(team, d, y, tau, 1e-3);

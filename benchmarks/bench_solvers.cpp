@@ -24,7 +24,9 @@
 // feedback_* (the two phases, over the calls that took the real-time path) and rti_full_solves
 // (calls that ran the full SQP: not ready, or rescue of an unusable iterate); speedup_vs_ipopt =
 // Ipopt's median measured earlier in the same process on the same instants / this median; status
-// counts st_<status> and unusable (usableSolve false: the closed loop would fall back).
+// counts st_<status> and unusable (usableSolve false: the closed loop would fall back);
+// median_evals, p99_evals, prep_median_evals, feedback_median_evals: the same in model
+// evaluations (one computeAgentTerms of the paper's robot in doubles, in_evaluations.hpp).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,6 +51,7 @@
 #include "cotrans/sim/scenario.hpp"
 #include "cotrans/solver/ipopt_solver.hpp"
 #include "cotrans/solver/sqp_solver.hpp"
+#include "in_evaluations.hpp"
 
 #ifndef COTRANS_SCENARIO_DIR
 #define COTRANS_SCENARIO_DIR "scenarios"
@@ -262,6 +265,12 @@ struct Recorder {
   void report(benchmark::State& st, const std::string& solver, const std::string& key) {
     const double med = quantile(total_us, 0.5);
     st.counters["median_us"] = med;
+    // in model evaluations of the paper's robot, every problem's (in_evaluations.hpp), on the
+    // wall clock as the times: a solve's work runs on the pool's threads too
+    const double unit_us = 1e6 * evaluationUnit(paperScenario().team().robots[0],
+                                                EvaluationCostSettings::Clock::kWall);
+    st.counters["median_evals"] = med / unit_us;
+    st.counters["p99_evals"] = quantile(total_us, 0.99) / unit_us;
     st.counters["p99_us"] = quantile(total_us, 0.99);
     st.counters["max_us"] =
         total_us.empty() ? 0.0 : *std::max_element(total_us.begin(), total_us.end());
@@ -280,6 +289,8 @@ struct Recorder {
         st.counters["prep_median_us"] = quantile(prep_us, 0.5);
         st.counters["prep_p99_us"] = quantile(prep_us, 0.99);
         st.counters["feedback_median_us"] = quantile(feedback_us, 0.5);
+        st.counters["prep_median_evals"] = quantile(prep_us, 0.5) / unit_us;
+        st.counters["feedback_median_evals"] = quantile(feedback_us, 0.5) / unit_us;
         st.counters["feedback_p99_us"] = quantile(feedback_us, 0.99);
       }
     }

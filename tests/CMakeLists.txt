@@ -28,6 +28,7 @@ set(COTRANS_TEST_SOURCES
   io/test_urdf_robot.cpp
   sim/test_closed_loop.cpp
   sim/test_constraint_monitor.cpp
+  sim/test_cost_unit.cpp
   sim/test_plant.cpp
   sim/test_decentralized_agent.cpp
   agent/test_team_configuration.cpp

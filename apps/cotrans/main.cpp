@@ -253,17 +253,21 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
                     "output directory (default: out/<scenario>-bench); must be new or empty "
                     "unless --overwrite");
   a.cmd->add_flag("--overwrite", a.overwrite, "--out may hold a previous bench.json");
-  a.cmd->add_option("--solver", a.solver,
-                    "NLP solver of both controllers (default ipopt; with --scaling sqp-rti)")
+  a.cmd
+      ->add_option("--solver", a.solver,
+                   "NLP solver of both controllers (default ipopt; with --scaling sqp-rti)")
       ->check(solverName());
   a.cmd->add_flag("--scaling", a.scaling,
                   "the scaling study (docs/scaling.md): generated teams of --sizes agents, "
                   "decentralized against centralized; writes scaling.csv, scaling.json, "
                   "scaling.png (default --out out/scaling-bench, --duration 20)");
-  a.cmd->add_option("--sizes", a.study.sizes, "with --scaling: team sizes (default 2,3,4,6,8,12,16)")
+  a.cmd
+      ->add_option("--sizes", a.study.sizes, "with --scaling: team sizes (default 2,3,4,6,8,12,16)")
       ->delimiter(',');
-  a.cmd->add_option("--controllers", a.study.controllers,
-                    "with --scaling: decentralized, centralized or both (default both)")
+  a.cmd
+      ->add_option(
+          "--controllers", a.study.controllers,
+          "with --scaling: the controllers, comma-separated (default decentralized,centralized)")
       ->delimiter(',');
   a.cmd->add_flag("--no-plots", a.no_plots, "with --scaling: no scaling.png");
   a.cmd->add_flag("--quiet", a.quiet, "with --scaling: no heading line");

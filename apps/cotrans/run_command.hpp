@@ -47,8 +47,7 @@ int runExitCode(const RunResult& result);
 /// `written`. Missing python or matplotlib (the script's exit 3) is reported on stderr, not an
 /// error.
 std::vector<std::string> runPlotScript(const std::filesystem::path& dir, const std::string& name,
-                                       std::string_view content,
-                                       std::vector<std::string>& written);
+                                       std::string_view content, std::vector<std::string>& written);
 
 /// Runs the scenario in closed loop, prints the summary and writes summary.json, trajectory.csv
 /// and the figures into the output directory (checked and prepared before the run). SIGINT and

@@ -54,8 +54,8 @@ void checkOptions(const ScalingOptions& o) {
   if (std::find(solvers.begin(), solvers.end(), o.solver) == solvers.end())
     throw std::invalid_argument("--solver: unknown solver '" + o.solver + "'");
   if (!(std::isfinite(o.duration) && o.duration >= 0.1 && o.duration <= kMaxDuration))
-    throw std::invalid_argument("--duration: a value in [0.1, " + fmt::format("{:g}", kMaxDuration) +
-                                "] s expected");
+    throw std::invalid_argument("--duration: a value in [0.1, " +
+                                fmt::format("{:g}", kMaxDuration) + "] s expected");
 }
 
 // one run's row of scaling.csv (and entry of scaling.json)
@@ -146,9 +146,8 @@ std::string csvRow(const Row& w, const std::string& solver) {
     << csvNumber(w.leader_p50) << ',' << csvNumber(w.follower_p50) << ','
     << csvNumber(w.prefetch_p50) << ',' << csvNumber(w.team_p50) << ',' << csvNumber(w.team_p99)
     << ',' << csvNumber(w.evals(w.team_p50)) << ',' << csvNumber(w.messages) << ','
-    << csvNumber(w.bytes) << ',' << csvNumber(w.agent_clearance) << ','
-    << csvNumber(w.singularity) << ',' << csvNumber(w.arm_speed) << ',' << w.fallbacks << ','
-    << w.failures << '\n';
+    << csvNumber(w.bytes) << ',' << csvNumber(w.agent_clearance) << ',' << csvNumber(w.singularity)
+    << ',' << csvNumber(w.arm_speed) << ',' << w.fallbacks << ',' << w.failures << '\n';
   return o.str();
 }
 
@@ -240,7 +239,8 @@ int runScaling(const ScalingOptions& o) {
   std::vector<std::string> written;
   writeFileAtomic(dir / "scaling.csv", csv);
   written.push_back((dir / "scaling.csv").string());
-  writeFileAtomic(dir / "scaling.json", j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n");
+  writeFileAtomic(dir / "scaling.json",
+                  j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n");
   written.push_back((dir / "scaling.json").string());
   std::vector<std::string> figures;
   if (o.plots) figures = runPlotScript(dir, "plot_scaling.py", kPlotScalingScript, written);

@@ -320,8 +320,7 @@ Json transportJson(const TransportStats& t) {
       {"mode", t.mode.empty() ? Json(nullptr) : Json(t.mode)},
       {"domain", t.domain >= 0 ? Json(t.domain) : Json(nullptr)},
       // in process: what a DDS team would have put on the wire (comm/wire_size.hpp)
-      {"prediction_bytes",
-       t.transport == "in-process" ? Json(t.prediction_bytes) : Json(nullptr)},
+      {"prediction_bytes", t.transport == "in-process" ? Json(t.prediction_bytes) : Json(nullptr)},
       {"faults",
        {{"predictions_sent", t.predictions_sent},
         {"dropped", t.dropped},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <fstream>
 #include <thread>
 
@@ -9,15 +10,14 @@
 
 namespace cotrans {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
+double clockSeconds(EvaluationCostSettings::Clock clock) {
+  if (clock == EvaluationCostSettings::Clock::kThreadCpu) {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
-
-}  // namespace
 
 double agentTermsEvaluationSeconds(const RobotModel& robot, const VecJ<double>& q,
                                    const VecJ<double>& qd, const EvaluationCostSettings& s) {
@@ -29,21 +29,22 @@ double agentTermsEvaluationSeconds(const RobotModel& robot, const VecJ<double>& 
       sink = sink + d.M(0, 0);
     }
   };
+  auto now = [&] { return clockSeconds(s.clock); };
   // warm-up, and the batch size: doubled until a batch lasts batch_s
   long count = 1;
-  const Clock::time_point w0 = Clock::now();
-  while (seconds(w0, Clock::now()) < s.warmup_s) evaluate(1);
+  const double w0 = now();
+  while (now() - w0 < s.warmup_s) evaluate(1);
   for (;;) {
-    const Clock::time_point t0 = Clock::now();
+    const double t0 = now();
     evaluate(count);
-    if (seconds(t0, Clock::now()) >= s.batch_s || count >= (1L << 24)) break;
+    if (now() - t0 >= s.batch_s || count >= (1L << 24)) break;
     count *= 2;
   }
   std::vector<double> per(static_cast<std::size_t>(std::max(1, s.batches)));
   for (double& v : per) {
-    const Clock::time_point t0 = Clock::now();
+    const double t0 = now();
     evaluate(count);
-    v = seconds(t0, Clock::now()) / static_cast<double>(count);
+    v = (now() - t0) / static_cast<double>(count);
   }
   std::nth_element(per.begin(), per.begin() + static_cast<long>(per.size() / 2), per.end());
   return per[per.size() / 2];

@@ -10,8 +10,8 @@
 
 #include "cotrans/agent/centralized_controller.hpp"
 #include "cotrans/agent/messages.hpp"
-#include "cotrans/comm/wire_size.hpp"
 #include "cotrans/agent/team_configuration.hpp"
+#include "cotrans/comm/wire_size.hpp"
 #include "cotrans/common/parallel.hpp"
 #include "cotrans/sim/plant_fallback.hpp"
 #include "cotrans/solver/solver_factory.hpp"

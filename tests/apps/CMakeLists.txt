@@ -373,6 +373,11 @@ set_tests_properties(apps.cotrans_check_refuses_special_files PROPERTIES TIMEOUT
 add_test(NAME apps.cotrans_cli_values_checked
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_values.sh ${_bin} ${_issue17}/cli_values
           ${_issue17}/dt_half.yaml)
+# issue 20: the scaling study, small (docs/scaling.md); bad options exit 2
+add_test(NAME apps.bench_scaling_small
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bench_scaling.sh ${_bin}
+          ${CMAKE_CURRENT_BINARY_DIR}/issue20/bench_scaling)
+cotrans_tier(closed_loop apps.bench_scaling_small)
 # --out: a file, a non-empty directory without --overwrite, an output name taken by a directory:
 # exit 2 before the run, nothing touched
 add_test(NAME apps.cotrans_run_out_checked_before_the_run

@@ -16,6 +16,7 @@
 #include <variant>
 
 #include "cotrans/comm/dds.hpp"
+#include "cotrans/comm/wire_size.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/sim/dds_team.hpp"
 
@@ -252,6 +253,33 @@ TEST(Dds, LateJoinerGetsTheNewestSampleThroughTransientLocal) {
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got.front().sample, 5);
   EXPECT_TRUE(got.front().x == Eigen::VectorXd::Constant(3, 5));
+}
+
+// wireSize (comm/wire_size.hpp), which in-process runs count, is the size Cyclone serializes:
+// a leader's and a follower's prediction, odd node sizes (alignment after 4-byte lengths), and a
+// configuration after a failover
+TEST(Dds, WireSizeIsTheSerializedSize) {
+  DdsParticipant p(config(44));
+  DdsQos q;
+  DdsWriter<Prediction> w(p, "cotrans/prediction_size", q);
+  DdsReader<Prediction> r(p, "cotrans/prediction_size", q);
+  waitMatched(w, r);
+  std::vector<Prediction> cases(4, samplePrediction());
+  cases[1].x_O.clear();  // a follower's
+  cases[1].v_O.clear();
+  cases[2].q_hat.assign(5, VecJ<double>::Constant(3, 0.5));  // 15 values, 3 joints
+  cases[2].qd_hat.assign(5, VecJ<double>::Constant(3, -0.5));
+  cases[2].x_O.assign(5, VecT<double>::Constant(1, 2.0));
+  cases[2].v_O.assign(5, VecT<double>::Constant(1, 0.0));
+  cases[3].configuration = ConfigurationTag{2, {1, 2}, {0}};
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    SCOPED_TRACE("case " + std::to_string(c));
+    w.write(cases[c]);
+    const auto bytes = receiveBytes(r);
+    ASSERT_EQ(bytes.size(), 1u);
+    EXPECT_EQ(bytes.front().size(), wireSize(cases[c]));
+  }
+  EXPECT_GT(wireSize(cases[0]), wireSize(cases[1]));  // the leader's carries x_O1 and v_O1
 }
 
 TEST(Dds, CapturedPredictionDecodesByteByByteAgainstTheRos2Msg) {

@@ -194,5 +194,46 @@ TEST(ScenarioGenerator, ImpossibleMarginsGiveUpWithAnError) {
   }
 }
 
+TEST(ScalingScenario, EveryTeamSizeIsValidReachableAndClear) {
+  GeneratorOptions strict;  // the generator's own acceptance margins
+  for (int n = kMinAgents; n <= kMaxAgents; ++n) {
+    SCOPED_TRACE("agents " + std::to_string(n));
+    const ScenarioSpec s = scalingScenario(n, 7.0);
+    EXPECT_EQ(s.name, "scaling-" + std::to_string(n));
+    ASSERT_EQ(static_cast<int>(s.agents.size()), n);
+    EXPECT_DOUBLE_EQ(s.duration, 7.0);
+    EXPECT_TRUE(s.obstacles.empty());
+    // reachable at the goal by inverse kinematics within the joint limits, clear of each other
+    // and far from singular at the start and the goal, and buildScenario accepts it
+    EXPECT_EQ(checkGeneratedScenario(s, strict), "");
+    double shares = 0.0;
+    int north = 0;
+    for (const AgentSpec& a : s.agents) {
+      shares += a.load_share;
+      north += a.name.rfind("north", 0) == 0 ? 1 : 0;
+    }
+    EXPECT_NEAR(shares, 1.0, 1e-12);
+    EXPECT_EQ(north, (n + 1) / 2);
+    EXPECT_EQ(s.agents.front().name, "north1");  // the leader
+    EXPECT_NEAR(s.object.mass, kScalingMassPerAgent * n, 1e-9);
+    // the same N, the same scenario
+    EXPECT_EQ(yamlOf(s), yamlOf(scalingScenario(n, 7.0)));
+  }
+}
+
+TEST(ScalingScenario, SizesAndDurationsOutOfRangeThrow) {
+  EXPECT_THROW(scalingScenario(kMinAgents - 1), ScenarioError);
+  EXPECT_THROW(scalingScenario(kMaxAgents + 1), ScenarioError);
+  EXPECT_THROW(scalingScenario(4, 0.0), ScenarioError);
+  EXPECT_THROW(scalingScenario(4, std::nan("")), ScenarioError);
+  try {
+    scalingScenario(17);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("agents: 2 to 16 expected, got 17"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace cotrans

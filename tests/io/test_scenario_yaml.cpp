@@ -677,21 +677,21 @@ TEST(ScenarioYaml, OverlappingAgentsAreRejected) {
   expectError(n, "agents[2]", "overlaps agents[1]");
 }
 
-TEST(ScenarioYaml, AgentCountOutsideTwoToEightIsRejected) {
+TEST(ScenarioYaml, AgentCountOutsideTwoToSixteenIsRejected) {
   YAML::Node n = paperNode();
   YAML::Node one;
   one.push_back(n["agents"][0]);
   n["agents"] = one;
   expectError(n, "agents", "between 2 and 16 agents expected, got 1");
   n = paperNode();
-  YAML::Node nine;
-  for (int i = 0; i < 9; ++i) {
+  YAML::Node many;
+  for (int i = 0; i < kMaxAgents + 1; ++i) {
     YAML::Node a = YAML::Clone(paperNode()["agents"][static_cast<std::size_t>(i % 3)]);
     a["name"] = std::to_string(i) + "th";
-    nine.push_back(a);
+    many.push_back(a);
   }
-  n["agents"] = nine;
-  expectError(n, "agents", "got 9");
+  n["agents"] = many;
+  expectError(n, "agents", "got 17");
 }
 
 TEST(ScenarioYaml, TimingIsChecked) {

@@ -14,7 +14,9 @@ import cotrans
 
 # fields that measure the machine, not the run
 TIMING = {"wall_time_s", "solve_time_ms", "preparation_time_ms", "feedback_time_ms",
-          "prefetch_time_ms"}
+          "prefetch_time_ms", "model_evaluation_us", "solve_cost_evaluations",
+          "preparation_cost_evaluations", "feedback_cost_evaluations",
+          "prefetch_cost_evaluations", "solve_with_prefetch_cost_evaluations"}
 
 
 def without_timing(v):

@@ -15,15 +15,25 @@
 namespace cotrans {
 
 struct EvaluationCostSettings {
+  /// What is timed: wall-clock time (to divide wall times by, as summary.json's solve times),
+  /// or the calling thread's CPU time (to divide CPU times by: less sensitive to other load on
+  /// the machine, as the benchmarks' counters).
+  enum class Clock { kWall, kThreadCpu };
+  Clock clock = Clock::kWall;
   int batches = 9;         ///< timed batches; the result is their median
   double batch_s = 1e-3;   ///< each batch runs at least this long (its size is calibrated once)
   double warmup_s = 2e-4;  ///< untimed evaluations first (caches, branch predictors, clocks)
 };
 
-/// The wall time in seconds of one computeAgentTerms(robot, d, q, qd) in doubles: the median over
-/// settings.batches batches of the mean time per evaluation in the batch. q, qd: nq values.
+/// The time in seconds (settings.clock) of one computeAgentTerms(robot, d, q, qd) in doubles:
+/// the median over settings.batches batches of the mean time per evaluation in the batch. q, qd:
+/// nq values.
 double agentTermsEvaluationSeconds(const RobotModel& robot, const VecJ<double>& q,
                                    const VecJ<double>& qd, const EvaluationCostSettings& s = {});
+
+/// Seconds on the clock (a steady wall clock, or this thread's CPU time) since an arbitrary
+/// origin.
+double clockSeconds(EvaluationCostSettings::Clock clock);
 
 /// The unit of each agent of the scenario: its robot at its start configuration q0 with every
 /// joint moving at 0.1 (rad/s or m/s; the cost does not depend on the values, only on the
