@@ -74,7 +74,11 @@ struct SqpSolver::Impl {
   void sizeWorkspaces(const SqpSettings& settings);
   /// rho_g, rho_w from the Nlp and the settings (no allocation once sized)
   void updatePenalties(Nlp& p, const SqpSettings& settings);
-  void linearize(Nlp& p, const SqpSettings& settings);
+  /// false when a value, gradient, row, Jacobian or Hessian entry, or a bound is NaN (or a value
+  /// is infinite): a numerical failure of the NLP's model there, which the caller reports as
+  /// SolveStatus::kError (no QP is built from it)
+  bool linearize(Nlp& p, const SqpSettings& settings);
+  bool linearization_finite = true;  ///< of the last prepare()
   // linearize's steps: the constraint Jacobian's entries into the QP's stage matrices, the
   // Hessian's into its convexified blocks, the gradient, bounds and residuals into its vectors
   void fillStageMatrices();
@@ -98,6 +102,9 @@ struct SqpSolver::Impl {
   /// The violations a result reports at (wv, gv): constraint (every row and bound), hard, soft
   /// and inequality (hard bounds and inequality rows).
   void report(const Eigen::VectorXd& wv, const Eigen::VectorXd& gv, NlpSolveResult& res) const;
+  /// A real-time feedback without a step (the prepared linearization was not finite): status
+  /// kError, the prepared point reported
+  void finishWithoutStep(Nlp& p, NlpSolveResult& res);
   /// A real-time result is usable: dynamics defects within rti_violation_tolerance, bounds and
   /// inequality rows within rti_inequality_tolerance.
   static bool rtiUsable(const NlpSolveResult& r, const SqpSettings& s) {
@@ -342,16 +349,21 @@ void SqpSolver::Impl::updatePenalties(Nlp& p, const SqpSettings& settings) {
 }
 
 // Evaluates f, grad f, g, J, H at w and fills the QP (qp.x0 = -(x_0 - x0_measured)).
-void SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
+bool SqpSolver::Impl::linearize(Nlp& p, const SqpSettings& settings) {
   p.bounds(w_lo, w_hi, g_lo, g_hi);
   updatePenalties(p, settings);
   p.linearization(w, 1.0, lam, f, grad, g, jv, hv);
   if (jv.size() != static_cast<Eigen::Index>(jac.size()) ||
       hv.size() != static_cast<Eigen::Index>(hess.size()) || g.size() != ng || grad.size() != nw)
     throw std::runtime_error("sqp: the NLP's evaluations changed size");
+  // bounds may be infinite, never NaN; everything evaluated must be finite
+  if (!std::isfinite(f) || !grad.allFinite() || !g.allFinite() || !jv.allFinite() ||
+      !hv.allFinite() || w_lo.hasNaN() || w_hi.hasNaN() || g_lo.hasNaN() || g_hi.hasNaN())
+    return false;
   fillStageMatrices();
   assembleHessianBlocks(settings);
   fillVectorsAndBounds();
+  return true;
 }
 
 void SqpSolver::Impl::fillStageMatrices() {
@@ -608,6 +620,22 @@ double SqpSolver::Impl::violation(const Eigen::VectorXd& wv, const Eigen::Vector
   return mx;
 }
 
+void SqpSolver::Impl::finishWithoutStep(Nlp& p, NlpSolveResult& res) {
+  res.status = SolveStatus::kError;
+  res.iterations = 1;
+  res.qp_iterations = 0;
+  res.rollout_stages = 0;
+  res.preparation_time_s = res.solve_time_s = 0.0;
+  res.stationarity = std::numeric_limits<double>::quiet_NaN();
+  p.evaluate(w, res.objective, g_t);
+  report(w, g_t, res);
+  res.point.w = w;
+  res.point.lambda_g = lam;
+  res.point.z_lo = z_lo;
+  res.point.z_hi = z_hi;
+  prepared = false;
+}
+
 SqpSolver::SqpSolver(const SqpSettings& settings)
     : settings_(settings), impl_(std::make_unique<Impl>()) {}
 SqpSolver::~SqpSolver() = default;
@@ -645,7 +673,7 @@ void SqpSolver::prepare(Nlp& nlp, const NlpPoint& guess) {
     m.lam = guess.lambda_g;
   else
     m.lam.setZero();
-  m.linearize(nlp, settings_);
+  m.linearization_finite = m.linearize(nlp, settings_);
   m.prepared = true;
 }
 
@@ -668,6 +696,12 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   const int nx0 = m.dims.nx[0];
   if (x0.size() != nx0) throw std::invalid_argument("sqp: measured state of wrong size");
   for (int i = 0; i < nx0; ++i) m.qp.x0(i) = x0(i) - m.w(m.lay.x_start[0] + i);
+  if (!m.linearization_finite) {
+    // the model gave NaN at the prepared point: no QP, an error the caller falls back on
+    m.finishWithoutStep(nlp, res);
+    res.feedback_time_s = seconds(t0, Clock::now());
+    return;
+  }
   m.ipm.settings() = settings_.qp_real_time;
   const OcpQpResult qr = m.ipm.solve(m.qp, m.sol);
   res.preparation_time_s = 0.0;
@@ -800,7 +834,12 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
   bool g_t_at_w = false;  // m.g_t is g(w) (the accepted line search trial)
   m.ipm.settings() = settings_.qp;
   for (int it = 0; it < settings_.max_iterations; ++it) {
-    m.linearize(nlp, settings_);
+    if (!m.linearize(nlp, settings_)) {  // NaN from the model at w: a numerical failure
+      res.status = SolveStatus::kError;
+      res.iterations = it + 1;
+      have_g = true;
+      break;
+    }
     have_g = true;
     const OcpQpResult qr = m.ipm.solve(m.qp, m.sol);
     res.qp_iterations += qr.iterations;

@@ -364,6 +364,38 @@ TEST(SqpSolver, RealTimeIterationIsPreparationThenFeedbackAndRepeatedItConverges
   EXPECT_LT((p.w - ref.point.w).cwiseAbs().maxCoeff(), 1e-7);
 }
 
+// A model that returns NaN (here: an obstacle row at a NaN centre; in the closed loop a robot
+// driven far out of its workspace) is a failed solve, SolveStatus::kError, which the
+// controllers fall back on; it used to escape as the QP's std::invalid_argument ("ocp qp: NaN
+// bound") and end the whole run. Full SQP, the real-time path and prepare/feedback alike; and
+// the solver works again once the model is finite.
+TEST(SqpSolver, NonFiniteModelValuesAreASolveErrorNotAnException) {
+  PointMassOcp ocp = wellConditionedOcp();
+  SqpSettings full_settings;
+  full_settings.project_hessian = true;
+  SqpSolver full(full_settings), rti(realTimeSettings());
+  NlpPoint start;
+  start.w = ocp.guess();
+  const NlpSolveResult init = rti.solve(ocp, start);
+  ASSERT_TRUE(init.ok());
+  ocp.obs(0) = std::numeric_limits<double>::quiet_NaN();
+  for (SqpSolver* s : {&full, &rti}) {
+    NlpSolveResult r;
+    EXPECT_NO_THROW(r = s->solve(ocp, init.point));
+    EXPECT_EQ(r.status, SolveStatus::kError);
+    EXPECT_FALSE(r.ok());
+    EXPECT_EQ(r.point.w.size(), init.point.w.size());
+  }
+  NlpSolveResult fb;
+  rti.prepare(ocp, init.point);
+  EXPECT_NO_THROW(fb = rti.feedback(ocp, ocp.x0));
+  EXPECT_EQ(fb.status, SolveStatus::kError);
+  EXPECT_EQ(fb.qp_iterations, 0);
+  ocp.obs << 10.0, 10.0;
+  EXPECT_TRUE(rti.solve(ocp, init.point).ok());
+  EXPECT_TRUE(full.solve(ocp, init.point).ok());
+}
+
 // A real-time iterate that violates the constraints by more than rti_violation_tolerance (here:
 // the quadratic drag's dynamics defects after a jump of the measured velocity) is not reported
 // as usable: without the rescue the call says so; with it the same call iterates on until the
