@@ -1085,6 +1085,20 @@ if(COTRANS_OPEN_ISSUE_TESTS)
   endforeach()
 endif()
 
+# issue 19: two mobile bases with six-axis arms (tests/data/urdf_mobile_arms_6d.yaml): valid,
+# and (open) every constraint held on the way to its goal
+add_test(NAME apps.urdf_mobile_arms_6d_check
+  COMMAND $<TARGET_FILE:cotrans_cli> check ${PROJECT_SOURCE_DIR}/tests/data/urdf_mobile_arms_6d.yaml)
+cotrans_tier(unit apps.urdf_mobile_arms_6d_check)
+if(COTRANS_OPEN_ISSUE_TESTS)
+  add_test(NAME apps.urdf_mobile_arms_6d_sqp_rti_holds_every_constraint
+    COMMAND $<TARGET_FILE:cotrans_cli> run ${PROJECT_SOURCE_DIR}/tests/data/urdf_mobile_arms_6d.yaml
+            --solver sqp-rti --no-plots --overwrite
+            --out ${CMAKE_CURRENT_BINARY_DIR}/urdf_mobile_arms_6d_sqp_rti)
+  set_tests_properties(apps.urdf_mobile_arms_6d_sqp_rti_holds_every_constraint PROPERTIES
+    LABELS long TIMEOUT 900)
+endif()
+
 include(${CMAKE_CURRENT_SOURCE_DIR}/generated.cmake)
 
 # ---- tiers of the tests above (tests/CMakeLists.txt, cotrans_tier; CONTRIBUTING.md) ----

@@ -2,11 +2,16 @@
 
 #include <mujoco/mujoco.h>
 
+#include <filesystem>
+#include <map>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "../team_fixtures.hpp"
 #include "../test_util.hpp"
 #include "cotrans/model/mjcf.hpp"
+#include "cotrans/io/urdf_robot.hpp"
 #include "cotrans/model/robot_algorithms.hpp"
 
 namespace cotrans {
@@ -51,10 +56,41 @@ RobotModel makeStressRobot() {
   return r;
 }
 
+// every shipped URDF robot (robots/*.urdf) and its end-effector link; shippedUrdfRobots fails
+// the tests below when a file of robots/ is missing here
+const std::map<std::string, std::string>& shippedUrdfEeLinks() {
+  static const std::map<std::string, std::string> ee = {
+      {"planar_mobile_manipulator.urdf", "tool"},
+      {"planar_mobile_manipulator_south.urdf", "tool"},
+      {"six_axis_arm.urdf", "tool0"},
+      {"mobile_six_axis_arm.urdf", "tool0"}};
+  return ee;
+}
+
+std::vector<RobotModel> shippedUrdfRobots() {
+  std::vector<RobotModel> rs;
+  for (const auto& entry : std::filesystem::directory_iterator(COTRANS_SOURCE_DIR "/robots")) {
+    if (entry.path().extension() != ".urdf") continue;
+    const std::string file = entry.path().filename().string();
+    const auto it = shippedUrdfEeLinks().find(file);
+    if (it == shippedUrdfEeLinks().end()) {
+      ADD_FAILURE() << "robots/" << file << ": not in shippedUrdfEeLinks()";
+      continue;
+    }
+    UrdfRobotOptions o;
+    o.ee_link = it->second;
+    rs.push_back(robotFromUrdfFile(entry.path().string(), o));
+  }
+  EXPECT_EQ(rs.size(), shippedUrdfEeLinks().size());
+  return rs;
+}
+
+// the presets, a stress chain, and every shipped URDF robot
 std::vector<RobotModel> robots() {
   std::vector<RobotModel> rs = test::paperTeam().team.robots;
   rs.push_back(makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()));
   rs.push_back(makeStressRobot());
+  for (RobotModel& r : shippedUrdfRobots()) rs.push_back(std::move(r));
   return rs;
 }
 
