@@ -8,8 +8,11 @@
 # AN OPEN CASE OF ISSUE 19, not a shipped scenario: `cotrans check` accepts it and the team
 # holds the start, and a 0.2 m move converges at 3.1 s with every constraint held, but under
 # sqp-rti this goal (and a 0.3 rad turn alone, or a 1 m move alone) breaks the arm-speed bound
-# (2 rad/s; up to 8.8) and exits 4. apps.urdf_mobile_arms_6d_* with
-# -DCOTRANS_OPEN_ISSUE_TESTS=ON.
+# (2 rad/s; up to 8.8) and exits 4: from t = 0 the follower's SQP ends at its 50 iterations and
+# the leader's real-time iterate is not usable, so the team brakes by 0.8 s. Under Ipopt the
+# leader's first 13 solves end at 200 iterations (the brake), the arm-speed bound breaks too.
+# Without the leader's follower rows (carry_follower_volumes, bound_follower_*) both solvers
+# diverge. apps.urdf_mobile_arms_6d_* with -DCOTRANS_OPEN_ISSUE_TESTS=ON.
 name: urdf_mobile_arms_6d
 dt: 0.1
 horizon: 5
