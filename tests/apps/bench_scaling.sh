@@ -3,25 +3,13 @@
 # row per team size and controller, numbers that agree with each other, and a figure; bad
 # options exit 2 naming the option. Usage: bench_scaling.sh COTRANS WORK_DIR
 set -u
+. "$(dirname "$0")/expect_2.sh"  # expect_2 NAME-IN-MESSAGE ARGS...
 BIN=$1
 WORK=$2
 rm -rf "$WORK"
 mkdir -p "$WORK"
 cd "$WORK" || exit 1
 FAIL=0
-expect_2() {
-  want=$1
-  shift
-  out=$("$BIN" "$@" 2>&1)
-  rc=$?
-  if [ $rc -ne 2 ]; then
-    echo "FAIL (exit $rc, 2 expected): cotrans $*"; echo "$out"; FAIL=1
-  elif ! printf '%s\n' "$out" | grep -q -F -e "$want"; then
-    echo "FAIL (message does not name '$want'): cotrans $*"; echo "$out"; FAIL=1
-  else
-    echo "ok: cotrans $* -> $(printf '%s\n' "$out" | head -1)"
-  fi
-}
 expect_2 "--sizes" bench --scaling --sizes 1
 expect_2 "--sizes" bench --scaling --sizes 2,17
 expect_2 "--sizes" bench --scaling --sizes 3,3

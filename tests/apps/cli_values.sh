@@ -2,6 +2,7 @@
 # Command-line values are checked like file values: each bad value below exits 2 and the
 # message names the option; nothing is run. Usage: cli_values.sh COTRANS WORK_DIR DT_HALF_YAML [dds]
 set -u
+. "$(dirname "$0")/expect_2.sh"  # expect_2 NAME-IN-MESSAGE ARGS...
 BIN=$1
 WORK=$2
 DT_HALF=$3
@@ -10,20 +11,6 @@ rm -rf "$WORK"
 mkdir -p "$WORK"
 cd "$WORK" || exit 1
 FAIL=0
-# expect_2 NAME-IN-MESSAGE ARGS...: exit 2, and the message names it
-expect_2() {
-  want=$1
-  shift
-  out=$("$BIN" "$@" 2>&1)
-  rc=$?
-  if [ $rc -ne 2 ]; then
-    echo "FAIL (exit $rc, 2 expected): cotrans $*"; echo "$out"; FAIL=1
-  elif ! printf '%s\n' "$out" | grep -q -F -e "$want"; then
-    echo "FAIL (message does not name '$want'): cotrans $*"; echo "$out"; FAIL=1
-  else
-    echo "ok: cotrans $* -> $(printf '%s\n' "$out" | head -1)"
-  fi
-}
 if [ "$MODE" = dds ]; then
   # options that apply to another mode, refused before any process starts
   expect_2 --kill-after run --transport dds --kill-after 5 --domain 51
