@@ -1,31 +1,24 @@
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 
-# tools/plot_run.py, embedded in the binary: `cotrans run` writes it next to its outputs and runs
-# it, so the figures work from the build tree and from an installed binary alike
-set(_plot_script ${PROJECT_SOURCE_DIR}/tools/plot_run.py)
-set(_plot_header ${CMAKE_CURRENT_BINARY_DIR}/generated/plot_run_script.hpp)
-add_custom_command(OUTPUT ${_plot_header}
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${_plot_script} -DOUTPUT=${_plot_header} -DNAME=kPlotRunScript
-          -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-  DEPENDS ${_plot_script} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-  COMMENT "Embedding tools/plot_run.py")
-
-set(_render_script ${PROJECT_SOURCE_DIR}/tools/render_run.py)
-set(_render_header ${CMAKE_CURRENT_BINARY_DIR}/generated/render_run_script.hpp)
-add_custom_command(OUTPUT ${_render_header}
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${_render_script} -DOUTPUT=${_render_header}
-          -DNAME=kRenderRunScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-  DEPENDS ${_render_script} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-  COMMENT "Embedding tools/render_run.py")
-
-set(_scaling_script ${PROJECT_SOURCE_DIR}/tools/plot_scaling.py)
-set(_scaling_header ${CMAKE_CURRENT_BINARY_DIR}/generated/plot_scaling_script.hpp)
-add_custom_command(OUTPUT ${_scaling_header}
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${_scaling_script} -DOUTPUT=${_scaling_header}
-          -DNAME=kPlotScalingScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-  DEPENDS ${_scaling_script} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-  COMMENT "Embedding tools/plot_scaling.py")
+# cotrans_embed_script(<tools/ script> <header stem> <C++ name>): the script as a string
+# constant in generated/<stem>.hpp, so that it works from the build tree and from an installed
+# binary alike; sets _<stem>_header
+function(cotrans_embed_script script stem name)
+  set(_in ${PROJECT_SOURCE_DIR}/tools/${script})
+  set(_out ${CMAKE_CURRENT_BINARY_DIR}/generated/${stem}.hpp)
+  add_custom_command(OUTPUT ${_out}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${_in} -DOUTPUT=${_out} -DNAME=${name}
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+    DEPENDS ${_in} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+    COMMENT "Embedding tools/${script}")
+  set(_${stem}_header ${_out} PARENT_SCOPE)
+endfunction()
+# `cotrans run` writes plot_run.py next to its outputs and runs it; `cotrans render`
+# render_run.py; `cotrans bench --scaling` plot_scaling.py
+cotrans_embed_script(plot_run.py plot_run_script kPlotRunScript)
+cotrans_embed_script(render_run.py render_run_script kRenderRunScript)
+cotrans_embed_script(plot_scaling.py plot_scaling_script kPlotScalingScript)
 
 # `cotrans view`: the viewer's template and three.js (tools/viewer/node_modules, installed by
 # scripts/install-deps.sh at the version tools/viewer/package-lock.json pins), embedded in the
@@ -67,7 +60,8 @@ set_source_files_properties(viewer_assets.cpp PROPERTIES COMPILE_OPTIONS -Wno-ov
 add_executable(cotrans_cli main.cpp model_check.cpp run_command.cpp check_command.cpp cli_values.cpp
                dds_commands.cpp generate_command.cpp mujoco_render.cpp progress_line.cpp
                trajectory_csv.cpp view_command.cpp viewer_assets.cpp scaling_command.cpp
-               ${_plot_header} ${_render_header} ${_scaling_header} ${_viewer_headers})
+               ${_plot_run_script_header} ${_render_run_script_header}
+               ${_plot_scaling_script_header} ${_viewer_headers})
 set_target_properties(cotrans_cli PROPERTIES OUTPUT_NAME cotrans)
 target_include_directories(cotrans_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 find_package(nlohmann_json REQUIRED)

@@ -105,6 +105,13 @@ struct SqpSolver::Impl {
   /// A real-time feedback without a step (the prepared linearization was not finite): status
   /// kError, the prepared point reported
   void finishWithoutStep(Nlp& p, NlpSolveResult& res);
+  /// The current primal-dual point into res.point.
+  void storePoint(NlpSolveResult& res) const {
+    res.point.w = w;
+    res.point.lambda_g = lam;
+    res.point.z_lo = z_lo;
+    res.point.z_hi = z_hi;
+  }
   /// A real-time result is usable: dynamics defects within rti_violation_tolerance, bounds and
   /// inequality rows within rti_inequality_tolerance.
   static bool rtiUsable(const NlpSolveResult& r, const SqpSettings& s) {
@@ -629,10 +636,7 @@ void SqpSolver::Impl::finishWithoutStep(Nlp& p, NlpSolveResult& res) {
   res.stationarity = std::numeric_limits<double>::quiet_NaN();
   p.evaluate(w, res.objective, g_t);
   report(w, g_t, res);
-  res.point.w = w;
-  res.point.lambda_g = lam;
-  res.point.z_lo = z_lo;
-  res.point.z_hi = z_hi;
+  storePoint(res);
   prepared = false;
 }
 
@@ -724,10 +728,7 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   m.report(m.w, m.g_t, res);
   res.violation_tolerance = settings_.rti_violation_tolerance;
   res.inequality_tolerance = settings_.rti_inequality_tolerance;
-  res.point.w = m.w;
-  res.point.lambda_g = m.lam;
-  res.point.z_lo = m.z_lo;
-  res.point.z_hi = m.z_hi;
+  m.storePoint(res);
   m.prepared = false;
 }
 
@@ -890,10 +891,7 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
   // real-time mode: the first solve, and the first after an unusable one, converge fully
   m.rti_ready = res.ok() && res.constraint_violation <= res.violation_tolerance &&
                 res.inequality_violation <= res.inequality_tolerance;
-  res.point.w = m.w;
-  res.point.lambda_g = m.lam;
-  res.point.z_lo = m.z_lo;
-  res.point.z_hi = m.z_hi;
+  m.storePoint(res);
   res.solve_time_s = seconds(t0, Clock::now());
 }
 
