@@ -34,6 +34,7 @@ from ._cotrans import (  # noqa: F401  (re-exported)
     paper_scenario,
     paper_scenario_yaml,
     robot_from_urdf,
+    scaling_scenario,
     yaml_to_dict,
 )
 
@@ -42,8 +43,8 @@ __version__ = _cotrans.__version__
 __all__ = [
     "Robot", "Run", "RunOptions", "Scenario", "ScenarioError", "Trajectory",
     "available_solvers", "dict_to_yaml", "load_scenario", "load_scenario_string",
-    "paper_scenario", "paper_scenario_yaml", "robot_from_urdf", "run", "scenario_from_dict",
-    "yaml_to_dict",
+    "paper_scenario", "paper_scenario_yaml", "robot_from_urdf", "run", "scaling_scenario",
+    "scenario_from_dict", "yaml_to_dict",
 ]
 
 # the per-sample margins of trajectory.csv (docs/outputs.md)

@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "bindings.hpp"
+#include "cotrans/io/scenario_generator.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/problem/spec_checker.hpp"
 
@@ -203,6 +204,15 @@ void bindScenario(py::module_& m) {
   m.def("dict_to_yaml", &dictToYaml, py::arg("d"),
         "the YAML text scenario_from_dict reads (its line numbers are those of errors)");
   m.def("yaml_to_dict", &yamlToDict, py::arg("yaml"));
+  m.def(
+      "scaling_scenario",
+      [](int agents, double duration) {
+        const ScenarioSpec s = scalingScenario(agents, duration);
+        return buildScenario(s, "scaling team");
+      },
+      py::arg("agents"), py::arg("duration") = 20.0,
+      "the scaling study's team of `agents` (2..16) of the paper's robots around a plate sized "
+      "for them (docs/scaling.md); ValueError out of range");
 }
 
 }  // namespace cotrans::python

@@ -110,3 +110,25 @@ def test_scenarios_pickle_and_copy(source_dir):
     again = pickle.loads(pickle.dumps(sc))
     assert again.to_yaml() == sc.to_yaml() and again.name == "urdf_team"
     assert copy.deepcopy(sc).digest() == sc.digest()
+
+
+def test_scaling_scenarios_for_every_team_size():
+    # docs/scaling.md: 2 to 16 agents around a plate sized for them; out of range: ValueError
+    for n in (2, 5, 16):
+        sc = cotrans.scaling_scenario(n, duration=3.0)
+        assert sc.name == f"scaling-{n}" and sc.num_agents == n and sc.duration == 3.0
+        assert cotrans.scaling_scenario(n, 3.0).to_yaml() == sc.to_yaml()  # deterministic
+    for bad in (1, 17):
+        with pytest.raises(ValueError, match="agents: 2 to 16 expected"):
+            cotrans.scaling_scenario(bad)
+
+
+def test_a_run_reports_its_cost_in_model_evaluations():
+    r = cotrans.run(cotrans.scaling_scenario(2, duration=0.5), solver="sqp-rti")
+    for a in r.summary["agents"]:
+        unit = a["model_evaluation_us"]
+        assert unit > 0
+        assert a["solve_cost_evaluations"]["p50"] == pytest.approx(
+            1e3 * a["solve_time_ms"]["p50"] / unit)
+    assert r.summary["machine"]["cores"] > 0
+    assert r.summary["transport"]["prediction_bytes"] > 0
