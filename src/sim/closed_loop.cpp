@@ -29,10 +29,8 @@
 
 namespace cotrans {
 
-namespace {
+namespace {}  // namespace
 
-// the cost unit of each agent's solves (sim/cost_unit.hpp): one entry per agent, or (the
-// centralized controller's one entry) the mean over the team's robots
 void assignCostUnit(const Scenario& sc, RunResult& res) {
   if (res.agents.empty()) return;
   const std::vector<double> unit = agentEvaluationSeconds(sc);
@@ -44,6 +42,8 @@ void assignCostUnit(const Scenario& sc, RunResult& res) {
   for (double v : unit) mean += v / static_cast<double>(unit.size());
   for (AgentRunStats& a : res.agents) a.model_evaluation_s = mean;
 }
+
+namespace {
 
 // Below these values a pair's separation or clearance must be computed exactly; above them
 // only a certified lower bound is needed (the run's minima so far, when the sample is not

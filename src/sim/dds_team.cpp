@@ -1104,8 +1104,11 @@ RunResult runDdsPlant(const Scenario& sc, const DdsTeamOptions& o, const ClosedL
   o.validate();
   o.stall.validate(sc.team().agents());
   DdsPlantSide plant(sc, o);
-  RunResult r = simulateClosedLoop(sc, loop, plant);
+  ClosedLoopOptions measured_after = loop;
+  measured_after.measure_cost_unit = false;  // below, with the agents gone
+  RunResult r = simulateClosedLoop(sc, measured_after, plant);
   plant.finish(r);
+  if (loop.measure_cost_unit) assignCostUnit(sc, r);
   return r;
 }
 

@@ -229,6 +229,12 @@ struct ClosedLoopOptions {
 void checkHardConstraints(const Scenario& scenario, TeamData& td, const Eigen::VectorXd& x,
                           double t, ConstraintReport& report);
 
+/// The cost unit of every agent's solves (sim/cost_unit.hpp) into res.agents[i].model_evaluation_s:
+/// one entry per agent, or (the centralized controller's one entry) the mean over the team's
+/// robots. The closed loop calls it before its wall clock starts (measure_cost_unit); the DDS
+/// plant after its agents have exited, so that their start-up does not share the cores with it.
+void assignCostUnit(const Scenario& scenario, RunResult& res);
+
 /// Our closed-chain plant for the scenario: Rk4TeamPlant on the team with the scenario's
 /// mismatch and joint damping. Throws std::invalid_argument when the plant section asks for
 /// what it cannot model (joint friction, or type mujoco: see sim/mujoco_plant.hpp).
