@@ -272,15 +272,7 @@ void checkStart(const SpecChecker& ck, const ProblemSpec& spec, const ObjectMode
       ck.fail(ap + ".q",
               "the start configuration is singular: |det(J J^T)| = " + SpecChecker::str(det) +
                   " <= epsilons.det = " + SpecChecker::str(spec.det_eps));
-    Eigen::Vector3d p_goal;
-    Eigen::Matrix3d R_goal;
-    objectPose(obj, os.goal, p_goal, R_goal);
-    const IkResult ik = inverseKinematics(a.robot, obj, a.grasp, p_goal, R_goal, q0[i], d);
-    if (!ik.converged || !ik.within_limits)
-      ck.fail("object.goal", ap + " (" + a.robot.name +
-                                 ") cannot reach the goal inside its joint limits (residual " +
-                                 SpecChecker::str(ik.residual) + ")");
-    forwardKinematics(a.robot, d, q0[i]);
+    if (const auto r = goalReachable(a, q0[i], os.goal, ap)) ck.fail("object.goal", r->detail);
     std::array<WorldEllipsoid<double>, kMaxVolumes> v;
     const int nv = agentVolumes(a.robot, d, v);
     vols[i].assign(v.begin(), v.begin() + nv);
@@ -539,6 +531,98 @@ TransportProblem buildTransportProblem(const ProblemSpec& spec, const std::strin
   buildTeam(ck, spec, obj, p.team_, p.agents_, p.q0_);
   checkStart(ck, spec, obj, p.team_, p.agents_, p.q0_);
   return p;
+}
+
+const char* toString(GoalFault f) {
+  switch (f) {
+    case GoalFault::kSize:
+      return "size";
+    case GoalFault::kNonFinite:
+      return "non_finite";
+    case GoalFault::kRange:
+      return "range";
+    case GoalFault::kPitch:
+      return "pitch";
+    case GoalFault::kObstacle:
+      return "obstacle";
+    case GoalFault::kUnreachable:
+      return "unreachable";
+  }
+  return "?";
+}
+
+std::optional<GoalRefusal> goalReachable(const CoupledAgentModel& a, const VecJ<double>& q0,
+                                         const VecT<double>& x_des, const std::string& ap) {
+  RobotData d(a.robot);
+  Eigen::Vector3d p_goal;
+  Eigen::Matrix3d R_goal;
+  objectPose(a.object, x_des, p_goal, R_goal);
+  const IkResult ik = inverseKinematics(a.robot, a.object, a.grasp, p_goal, R_goal, q0, d);
+  if (ik.converged && ik.within_limits) return std::nullopt;
+  return GoalRefusal{GoalFault::kUnreachable,
+                     ap + " (" + a.robot.name +
+                         ") cannot reach the goal inside its joint limits (residual " +
+                         SpecChecker::str(ik.residual) + ")"};
+}
+
+namespace {
+
+// the goal pose's own hard constraints: the Euler pitch off its singularity, the object's volume
+// clear of the obstacles
+std::optional<GoalRefusal> goalPoseConstraints(const TransportProblem& problem,
+                                               const VecT<double>& x) {
+  const ObjectModel& obj = problem.team().object;
+  for (int c = 0; c < obj.m(); ++c)
+    if (obj.taskRow(c) == 4 && !(std::abs(x(c)) < 0.5 * 3.14159265358979323846))
+      return GoalRefusal{GoalFault::kPitch, "x_des[" + std::to_string(c) +
+                                                "] (pitch) = " + SpecChecker::str(x(c)) +
+                                                ": |pitch| < pi/2 expected (Euler angles are "
+                                                "singular there)"};
+  Eigen::Vector3d p_O;
+  Eigen::Matrix3d R_O;
+  objectPose(obj, x, p_O, R_O);
+  const WorldEllipsoid<double> ov = objectVolume<double>(obj, p_O, R_O);
+  const double clearance = problem.spec().clearance;
+  for (std::size_t j = 0; j < problem.obstacles().size(); ++j) {
+    const double sigma = ellipsoidSeparation<double>(ov, toWorld<double>(problem.obstacles()[j]));
+    if (!(sigma > clearance))
+      return GoalRefusal{
+          GoalFault::kObstacle,
+          "at the goal the object (" + obj.name + ") is inside obstacles[" + std::to_string(j) +
+              "] or within epsilons.clearance of it (sigma = " + SpecChecker::str(sigma) +
+              ", at least " + SpecChecker::str(clearance) + " expected)"};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<GoalRefusal> checkGoal(const TransportProblem& problem,
+                                     const std::vector<double>& x_des) {
+  const int m = problem.team().m();
+  if (x_des.size() != static_cast<std::size_t>(m))
+    return GoalRefusal{GoalFault::kSize, std::to_string(x_des.size()) + " values, " +
+                                             std::to_string(m) +
+                                             " expected (the task dimension m)"};
+  VecT<double> x(m);
+  for (int c = 0; c < m; ++c) {
+    const double v = x_des[static_cast<std::size_t>(c)];
+    if (!std::isfinite(v))
+      return GoalRefusal{GoalFault::kNonFinite, "x_des[" + std::to_string(c) + "] is not finite"};
+    if (!(std::abs(v) <= kMaxPosition))
+      return GoalRefusal{GoalFault::kRange, "x_des[" + std::to_string(c) +
+                                                "] = " + SpecChecker::str(v) + " outside [-" +
+                                                SpecChecker::str(kMaxPosition) + ", " +
+                                                SpecChecker::str(kMaxPosition) + "] (m, rad)"};
+    x(c) = v;
+  }
+  if (auto r = goalPoseConstraints(problem, x)) return r;
+  for (int i = 0; i < problem.numAgents(); ++i)
+    if (auto r = goalReachable(problem.agents()[static_cast<std::size_t>(i)],
+                               problem.q0()[static_cast<std::size_t>(i)], x,
+                               agentPath(static_cast<std::size_t>(i))))
+      return r;
+  return std::nullopt;
 }
 
 VecJ<double> goalConfiguration(const TransportProblem& problem, int i) {

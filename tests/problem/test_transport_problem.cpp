@@ -1,6 +1,10 @@
 #include "cotrans/problem/transport_problem.hpp"
 
+#include <cmath>
+#include <limits>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -102,6 +106,34 @@ TEST(TransportProblem, ChainRangesNameTheField) {
   s = base;
   s.agents[2].chain.joints[2].axis = Eigen::Vector3d(0, 1, 1);
   expectError(s, "agents[2].robot", "robot 'agent3': joints[2] (a1).axis: unit vector expected");
+}
+
+// a goal sent to the running team (checkGoal): the loader's checks of object.goal (size, range,
+// reachable inside the joint limits) and the goal pose's hard constraints, each with its reason
+TEST(TransportProblem, CheckGoalGivesEachReasonAndAcceptsTheMovedPaperGoal) {
+  const TransportProblem p = buildTransportProblem(paperSpec(), "paper");
+  const double z = 0.2 + std::sqrt(0.5), y = -(1.5 + std::sqrt(0.5)), pi2 = std::acos(0.0);
+  EXPECT_FALSE(checkGoal(p, {4.0, y, z, pi2}).has_value()) << "the paper's goal at x = 4 m";
+  EXPECT_FALSE(checkGoal(p, {p.x_des().begin(), p.x_des().end()}).has_value());
+  const auto fault = [&](const std::vector<double>& x) {
+    const std::optional<GoalRefusal> r = checkGoal(p, x);
+    return r ? std::string(toString(r->fault)) : std::string("valid");
+  };
+  EXPECT_EQ(fault({4.0, y, z}), "size");
+  EXPECT_EQ(fault({4.0, y, z, pi2, 0.0}), "size");
+  EXPECT_EQ(fault({std::nan(""), y, z, pi2}), "non_finite");
+  EXPECT_EQ(fault({4.0, std::numeric_limits<double>::infinity(), z, pi2}), "non_finite");
+  EXPECT_EQ(fault({4e3, y, z, pi2}), "range");
+  EXPECT_EQ(fault({2.5, y, 1.0, pi2}), "obstacle") << "the obstacle's centre";
+  EXPECT_EQ(fault({4.0, y, 5.0, pi2}), "unreachable") << "5 m up: beyond the arms";
+  // the loader's own check of object.goal is the same function: the same words
+  ProblemSpec spec = paperSpec();
+  spec.object.goal(2) = 5.0;
+  expectError(spec, "object.goal", "cannot reach the goal inside its joint limits");
+  const std::optional<GoalRefusal> r = checkGoal(p, {5.0, y, 5.0, pi2});
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NE(errorOf(spec).find(r->detail), std::string::npos)
+      << errorOf(spec) << " / " << r->detail;
 }
 
 }  // namespace

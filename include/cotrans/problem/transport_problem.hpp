@@ -134,6 +134,31 @@ void expandRobotPresets(ProblemSpec& spec);
 /// start configuration. Throws std::runtime_error when the inverse kinematics does not converge.
 VecJ<double> goalConfiguration(const TransportProblem& problem, int i);
 
+/// Why an object goal is refused (checkGoal).
+enum class GoalFault { kSize, kNonFinite, kRange, kPitch, kObstacle, kUnreachable };
+/// "size", "non_finite", "range", "pitch", "obstacle", "unreachable"
+const char* toString(GoalFault f);
+
+struct GoalRefusal {
+  GoalFault fault = GoalFault::kSize;
+  std::string detail;  ///< what is wrong, with the values
+};
+
+/// Whether agent `a`, starting at q0, reaches the object goal pose x_des inside its joint
+/// limits (inverse kinematics seeded at q0); `ap` names it ("agents[1]"). The check
+/// buildTransportProblem applies to object.goal.
+std::optional<GoalRefusal> goalReachable(const CoupledAgentModel& a, const VecJ<double>& q0,
+                                         const VecT<double>& x_des, const std::string& ap);
+
+/// The checks of a new object goal x_des for a built problem (a goal sent while the team runs,
+/// docs/transport.md, "ROS 2 out of the box"): the task dimension m and finite values, each in
+/// object.goal's range (|x| <= kMaxPosition), the pose's hard constraints (an Euler pitch row
+/// inside (-pi/2, pi/2); the object's volume at the goal clear of every obstacle by more than
+/// epsilons.clearance), and every agent reaching it inside its joint limits (goalReachable, as
+/// the scenario's own goal). nullopt: valid.
+std::optional<GoalRefusal> checkGoal(const TransportProblem& problem,
+                                     const std::vector<double>& x_des);
+
 /// Number of bounding volumes on a robot's links (the order of agentVolumes).
 int countVolumes(const RobotModel& r);
 
