@@ -195,6 +195,13 @@ if(COTRANS_WITH_DDS)
   else()
     message(STATUS "Cyclone DDS security plugins not found in libddsc0debian: --security leaves them to the loader's search path")
   endif()
+  # the shipped config/cyclonedds-ros2.xml is the configuration of --ros2: embed it as a literal
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/config/cyclonedds-ros2.xml COTRANS_ROS2_XML)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+               ${CMAKE_CURRENT_SOURCE_DIR}/config/cyclonedds-ros2.xml)
+  configure_file(cmake/cyclonedds_ros2_xml.hpp.in
+                 ${PROJECT_BINARY_DIR}/generated/cyclonedds_ros2_xml.hpp @ONLY)
+  target_include_directories(cotrans_dds PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
   target_include_directories(cotrans_dds PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -252,6 +259,9 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/generated/include/cotrans/solver/config.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cotrans/solver)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cotrans/scenarios)
+if(COTRANS_WITH_DDS)
+  install(FILES config/cyclonedds-ros2.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/cotrans/config)
+endif()
 install(EXPORT cotransTargets NAMESPACE cotrans:: FILE cotransTargets.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cotrans)
 set(COTRANS_WITH_MUJOCO_CONFIG ${COTRANS_WITH_MUJOCO})

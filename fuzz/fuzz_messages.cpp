@@ -1,11 +1,12 @@
 // libFuzzer target: the CDR decoding and validation of every message type the DDS processes
 // receive (decodeSample, comm/dds.hpp: Cyclone's bounds-checking stream normalizer and
-// deserializer, then validateSample). The first input byte picks the type (Prediction,
-// MeasuredState, AgentStatus, Hello) and the receiver (the paper team's shape, or capacities
-// only); the rest is the serialized sample as the wire carries it (a 4-byte encapsulation
-// header, then the XCDR1 payload). A rejection is the expected answer to bad input; a crash, a
-// sanitizer report or an accepted sample that breaks the shape it was checked against is a
-// finding. Build and run: fuzz/run.sh (docs/scenario-format.md, "Fuzzing").
+// deserializer, then validateSample). The first input byte picks the type (bits 0-1: Prediction,
+// MeasuredState, AgentStatus, Hello; bit 3 set: Goal, the topic any ROS 2 node may write) and the
+// receiver (bit 2: the paper team's shape, or capacities only); the rest is the serialized sample
+// as the wire carries it (a 4-byte encapsulation header, then the XCDR1 payload). A rejection is
+// the expected answer to bad input; a crash, a sanitizer report or an accepted sample that breaks
+// the shape it was checked against is a finding. Build and run: fuzz/run.sh
+// (docs/scenario-format.md, "Fuzzing").
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -67,7 +68,7 @@ int checkConfiguration(const cotrans::ConfigurationTag& c, int sender, int agent
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
-  const int type = data[0] & 3;
+  const int type = (data[0] & 8) != 0 ? 4 : data[0] & 3;
   const bool shaped = (data[0] & 4) != 0;
   const cotrans::TeamShape* shape = shaped ? &paperShape() : nullptr;
   const std::span<const std::uint8_t> bytes(data + 1, size - 1);
@@ -92,6 +93,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       // the final `done` message may leave x empty (validateSample)
       if (shaped)
         check((m.done && m.x.size() == 0) || (m.x.size() == 24 && finite(m.x)), "measured state x");
+      if (shaped)
+        check((m.done && m.x_des.size() == 0) || (m.x_des.size() == 4 && finite(m.x_des)),
+              "measured state x_des");
       if (shaped) check(m.applied.empty() || m.applied.size() == 3, "measured state applied");
       for (int k : m.applied) check(k >= 0 && k <= 4, "measured state applied entry");
       break;
@@ -106,9 +110,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         check(u.size() == a.u.size() && finite(u), "status u_plan input");
       break;
     }
-    default: {
+    case 3: {
       cotrans::Hello h;
       (void)cotrans::decodeSample(bytes, shape, h);
+      break;
+    }
+    default: {
+      cotrans::Goal g;
+      if (cotrans::decodeSample(bytes, shape, g)) return 0;
+      // only the capacity on the wire: the plant judges the values (checkGoal)
+      check(g.x_des.size() <= 6, "goal capacity");
       break;
     }
   }

@@ -12,7 +12,8 @@
 #       permissions.xml permissions.p7s
 #
 # Enclaves: cotrans/plant, cotrans/agent_1 .. cotrans/agent_N, and cotrans/monitor (subscribes
-# to every team topic and publishes nothing: the `ros2 topic echo` of a secure team).
+# to every team topic and publishes only goals: the `ros2 topic echo` of a secure team, and the
+# `ros2 topic pub /cotrans/goal` of its operator; docs/transport.md, "ROS 2 out of the box").
 #
 # Usage: make-dds-security.sh [--agents N] [--domains MIN-MAX] [--days D] [--org NAME] KEYSTORE
 #   --agents N       agents of the team (default 3, the paper's)
@@ -188,13 +189,14 @@ EOF
   sign "$dir/permissions.xml" "$dir/permissions.p7s"
 }
 
-# the plant writes the measured state and reads the agents' status (their inputs); every process
-# announces its scenario digest on hello and reads the others' (docs/transport.md)
-make_enclave plant "state hello" "status hello"
+# the plant writes the measured state and reads the agents' status (their inputs) and the goals
+# sent to the team; every process announces its scenario digest on hello and reads the others'
+# (docs/transport.md)
+make_enclave plant "state hello" "status hello goal"
 for i in $(seq 1 "$agents"); do
   make_enclave "agent_$i" "prediction status hello" "state prediction status hello"
 done
-make_enclave monitor "" "state prediction status hello"
+make_enclave monitor "goal" "state prediction status hello"
 
 echo "make-dds-security: keystore $ks (enclaves cotrans/plant, cotrans/agent_1..agent_$agents," \
   "cotrans/monitor; domains $dmin-$dmax; valid $days days)"

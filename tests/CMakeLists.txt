@@ -71,6 +71,21 @@ if(COTRANS_WITH_DDS)
     target_compile_definitions(dds_intruder PRIVATE
       COTRANS_DDS_SECURITY_PLUGIN_DIR="${COTRANS_DDS_SECURITY_PLUGIN_DIR}")
   endif()
+  # a stand-in for a stock ROS 2 node (tests/ros2/ros2_node.c, the apps.dds_ros2_* tests): its
+  # types from its own IDL, written from ros2/cotrans/msg by ROS 2's rules (msg_to_idl.py)
+  file(GLOB _ros2_msgs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ros2/cotrans/msg/*.msg)
+  find_program(COTRANS_MSG_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  set(_ros2_idl ${CMAKE_CURRENT_BINARY_DIR}/ros2_idl/cotrans_ros2.idl)
+  add_custom_command(OUTPUT ${_ros2_idl}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/ros2_idl
+    COMMAND ${COTRANS_MSG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ros2/msg_to_idl.py ${_ros2_idl}
+            ${_ros2_msgs}
+    DEPENDS ${_ros2_msgs} ${CMAKE_CURRENT_SOURCE_DIR}/ros2/msg_to_idl.py)
+  # ROS 2's types are final (rmw_cyclonedds writes plain CDR: no XCDR2 headers)
+  idlc_generate(TARGET cotrans_ros2_idl FILES ${_ros2_idl} DEFAULT_EXTENSIBILITY final)
+  add_executable(ros2_node ros2/ros2_node.c)
+  target_link_libraries(ros2_node PRIVATE CycloneDDS::ddsc cotrans_ros2_idl m)
+  target_compile_options(ros2_node PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
 endif()
 
 # ---- test tiers (CONTRIBUTING.md, "Test tiers") ----

@@ -129,12 +129,14 @@ void requireSolver(const std::string& option, const std::string& solver) {
 }
 
 std::vector<std::string> ddsOnlyRunOptions() {
-  return {"--domain",         "--interface",          "--peer",    "--lockstep",
-          "--agent-deadline", "--max-prediction-age", "--timeout", "--input-timeout",
-          "--lease",          "--deadline",           "--seed",    "--drop",
-          "--delay-ms",       "--duplicate",          "--reorder", "--kill-after",
-          "--restart-after",  "--run-timeout",        "--pace",    "--stall-factor",
-          "--failover"};
+  return {"--domain",     "--interface",      "--peer",
+          "--lockstep",   "--agent-deadline", "--max-prediction-age",
+          "--timeout",    "--input-timeout",  "--lease",
+          "--deadline",   "--seed",           "--drop",
+          "--delay-ms",   "--duplicate",      "--reorder",
+          "--kill-after", "--restart-after",  "--run-timeout",
+          "--pace",       "--stall-factor",   "--failover",
+          "--ros2"};
 }
 
 }  // namespace cotrans::app

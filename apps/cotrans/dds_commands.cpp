@@ -44,10 +44,13 @@ std::string number(double v) {
 
 // the options a child gets: everything that shapes the run, as on the command line
 std::vector<std::string> childArgs(const DdsTeamOptions& o) {
-  std::vector<std::string> a = {"--domain",    std::to_string(o.dds.domain),
-                                "--interface", o.dds.interface,
-                                "--solver",    o.solver};
-  for (const std::string& p : o.dds.peers) a.insert(a.end(), {"--peer", p});
+  std::vector<std::string> a = {"--domain", std::to_string(o.dds.domain), "--solver", o.solver};
+  if (o.dds.ros2) {
+    a.push_back("--ros2");
+  } else {
+    a.insert(a.end(), {"--interface", o.dds.interface});
+    for (const std::string& p : o.dds.peers) a.insert(a.end(), {"--peer", p});
+  }
   if (!o.security_keystore.empty()) a.insert(a.end(), {"--security", o.security_keystore});
   if (o.lockstep) a.push_back("--lockstep");
   a.insert(a.end(), {"--agent-deadline",
@@ -157,6 +160,9 @@ void addDdsOptions(CLI::App* app, DdsTeamOptions& o) {
   app->add_option("--interface", o.dds.interface,
                   "network interface (name or address) DDS uses (default lo)");
   app->add_option("--peer", o.dds.peers, "unicast discovery peer address (repeatable)");
+  app->add_flag("--ros2", o.dds.ros2,
+                "ROS 2 out of the box: the shipped config/cyclonedds-ros2.xml (default interface, "
+                "multicast and same-host unicast discovery) instead of --interface and --peer");
   app->add_flag("--lockstep", o.lockstep,
                 "deterministic: agents wait for the predictions of the same instant");
   addNumber(app, "--agent-deadline", o.agent_deadline_s, 1e-4, 60.0,

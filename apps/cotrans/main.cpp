@@ -461,6 +461,14 @@ void checkParsedOptions(const CLI::App& app, const Commands& c) {
         {c.plant.cmd, &c.plant.dds.stall}})
     if (*cmd && st->agent < 0)
       refuseOptions(cmd, {"--stall-at", "--stall-for", "--stall-factor"}, "needs --stall-agent");
+  // --ros2 is the shipped configuration's interfaces and discovery: not together with others
+  for (const auto& [cmd, dds] : {std::pair<CLI::App*, const DdsTeamOptions*>{c.run.cmd, &c.run.dds},
+                                 {c.agent.cmd, &c.agent.dds},
+                                 {c.plant.cmd, &c.plant.dds}})
+    if (*cmd && dds->dds.ros2)
+      refuseOptions(cmd, {"--interface", "--peer"},
+                    "not with --ros2 (config/cyclonedds-ros2.xml chooses the interface and the "
+                    "discovery)");
 }
 
 // runs the parsed subcommand

@@ -6,5 +6,5 @@ project(cotrans)
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME} "msg/Prediction.msg" "msg/MeasuredState.msg" "msg/AgentStatus.msg"
-  "msg/Hello.msg")
+  "msg/Hello.msg" "msg/Goal.msg")
 ament_package()

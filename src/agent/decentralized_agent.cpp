@@ -58,8 +58,17 @@ DecentralizedAgent::DecentralizedAgent(std::shared_ptr<const TeamTask> shared_ta
     for (const CoupledAgentModel& a : task.agents())
       pose_ad_.push_back(std::make_unique<CoupledAgentDataTpl<AD>>(a));
   u_ = VecT<double>::Zero(team.m());
+  goal_ = task.x_des();
   w_hat_ = VecT<double>::Zero(team.m());
   u_model_ = u_;
+}
+
+void DecentralizedAgent::setGoal(const VecT<double>& x_des) {
+  if (x_des.size() != task_->team().m())
+    throw std::invalid_argument("agent " + std::to_string(id_ + 1) + ": a goal of " +
+                                std::to_string(x_des.size()) + " coordinates, " +
+                                std::to_string(task_->team().m()) + " expected");
+  goal_ = x_des;
 }
 
 void DecentralizedAgent::reconfigure(const TeamConfiguration& cfg,
@@ -271,7 +280,7 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
   in.u_prev = u_;
   const double dgain = task.controller().disturbance_gain;
   if (dgain > 0.0) estimateDisturbance(in);
-  in.x_des = hold_pose != nullptr && leader ? *hold_pose : task.x_des();
+  in.x_des = hold_pose != nullptr && leader ? *hold_pose : goal_;
   in.obstacles = task.obstacles();
   setOthersVolumes(in, j, prediction_of);
   if (leader)

@@ -18,6 +18,7 @@ namespace {
 // bounds a reader without a scenario still enforces (dynamic vectors, strings)
 constexpr std::size_t kMaxStateEntries = 4096;
 constexpr std::size_t kMaxInputEntries = 1024;
+constexpr std::size_t kMaxGoalEntries = kMaxTask;  // a goal pose: at most the task's dimension
 constexpr std::size_t kMaxNodes = 10001;
 constexpr std::size_t kMaxStatusText = 32;
 constexpr std::size_t kMaxHelloText = 4096;
@@ -138,6 +139,7 @@ int TeamShape::stateSize() const {
 }
 
 std::string senderName(int sender, int agents) {
+  if (sender == kAnySender) return "a node (the topic names no sender)";
   if (sender == -1) return "the plant";
   if (sender >= 0 && (agents < 0 || sender < agents)) return "agent " + std::to_string(sender + 1);
   return "sender " + std::to_string(sender) + " (no agent)";
@@ -270,7 +272,13 @@ std::optional<Rejection> validateSample(const MeasuredStateWire& w, const TeamSh
     if (!w.applied.empty())
       COTRANS_RETURN_IF(sizeIs(w.applied.size(), static_cast<std::size_t>(shape->agents()),
                                "applied", "one per agent, or none"));
+    if (!(w.done && w.x_des.empty()))
+      COTRANS_RETURN_IF(sizeIs(w.x_des.size(), static_cast<std::size_t>(shape->m), "x_des",
+                               "the task dimension m"));
   } else {
+    if (w.x_des.size() > kMaxGoalEntries)
+      return reject(RejectReason::kSize, "x_des",
+                    format("{} entries, at most {}", w.x_des.size(), kMaxGoalEntries));
     if (w.x.size() > kMaxStateEntries)
       return reject(RejectReason::kSize, "x",
                     format("{} entries, at most {}", w.x.size(), kMaxStateEntries));
@@ -284,6 +292,7 @@ std::optional<Rejection> validateSample(const MeasuredStateWire& w, const TeamSh
   COTRANS_RETURN_IF(finiteCheck(w.stamp, "stamp"));
   COTRANS_RETURN_IF(finiteCheck(w.x, "x"));
   COTRANS_RETURN_IF(finiteCheck(w.u, "u"));
+  COTRANS_RETURN_IF(finiteCheck(w.x_des, "x_des"));
   COTRANS_RETURN_IF(nonNegative(w.sample, "sample"));
   for (std::size_t k = 0; k < w.applied.size(); ++k)
     if (w.applied[k] < 0 || w.applied[k] > 4)
@@ -379,6 +388,21 @@ std::optional<Rejection> validateSample(const Hello& w, const TeamShape* shape) 
   return std::nullopt;
 }
 
+std::optional<Rejection> validateSample(const GoalWire& w, const TeamShape* /*shape*/) {
+  // only what the conversion needs: the plant judges each goal itself (checkGoal) and logs
+  // every refusal with the goal's id
+  if (w.x_des.size() > kMaxGoalEntries)
+    return reject(RejectReason::kSize, "x_des",
+                  format("{} entries, at most {}", w.x_des.size(), kMaxGoalEntries));
+  return std::nullopt;
+}
+
+Goal toMessage(const GoalWire& w) {
+  if (auto r = validateSample(w, nullptr))
+    throw std::invalid_argument("Goal: " + r->field + ": " + r->detail);
+  return Goal{w.id, std::vector<double>(w.x_des.begin(), w.x_des.end())};
+}
+
 Prediction toMessage(const PredictionWire& w) {
   if (auto r = validateSample(w, nullptr))
     throw std::invalid_argument("Prediction: " + r->field + ": " + r->detail);
@@ -416,6 +440,9 @@ MeasuredState toMessage(const MeasuredStateWire& w) {
   s.applied.assign(w.applied.begin(), w.applied.end());
   s.done = w.done;
   s.scenario_digest = w.scenario_digest;
+  s.x_des =
+      Eigen::Map<const Eigen::VectorXd>(w.x_des.data(), static_cast<Eigen::Index>(w.x_des.size()));
+  s.goal_id = w.goal_id;
   return s;
 }
 

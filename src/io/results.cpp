@@ -233,7 +233,8 @@ void addObjectEndpoints(Json& j, const Scenario& sc, const RunResult& r) {
 
 // convergence, the constraints and the closed-loop cost
 void addOutcome(Json& j, const Scenario& sc, const RunResult& r) {
-  j["x_O_goal"] = vec(sc.x_des());
+  // the goal in effect at the end: the scenario's, or the last one applied over DDS
+  j["x_O_goal"] = r.transport.goal.empty() ? vec(sc.x_des()) : Json(r.transport.goal);
   j["converged"] = r.converged;
   j["constraints"] = constraintsJson(r.constraints);
   j["time_to_converge_s"] = r.converged ? num(r.time_to_converge_s) : Json(nullptr);
@@ -267,6 +268,21 @@ void addExtrema(Json& j, const Scenario& sc, const RunResult& r) {
   j["min_torque_rate_margin"] = missingOr(!me.torque_rate, r.min_torque_rate_margin);
   j["max_obstacle_function"] = missingOr(no_obstacle, r.max_obstacle_function);
   j["max_grasp_inconsistency"] = r.max_grasp_inconsistency;
+}
+
+// the goals sent to the running team (dds: rt/cotrans/goal) and the one in effect at the end
+Json goalsJson(const TransportStats& t) {
+  Json rejected = Json::object();
+  for (const auto& [reason, n] : t.goals_rejected) rejected[reason] = n;
+  Json last = nullptr;
+  if (!t.goal.empty())
+    last = {{"id", t.goal_id},
+            {"x_des", t.goal},
+            {"t_s", t.goal_time_s >= 0.0 ? Json(t.goal_time_s) : Json(nullptr)}};
+  return {{"received", t.goals_received},
+          {"applied", t.goals_applied},
+          {"rejected", rejected},
+          {"final", last}};
 }
 
 // the transport of the team's messages: faults, receptions, fallbacks, failover, QoS
@@ -341,7 +357,8 @@ Json transportJson(const TransportStats& t) {
       {"lost_agents", lost},
       {"rejected_samples",
        {{"total", rejected}, {"by_reason", by_reason}, {"by_process", by_process}}},
-      {"scenario_digest", t.scenario_digest != 0 ? Json(digest) : Json(nullptr)}};
+      {"scenario_digest", t.scenario_digest != 0 ? Json(digest) : Json(nullptr)},
+      {"goals", goalsJson(t)}};
 }
 
 // the agents' solves summed over the team

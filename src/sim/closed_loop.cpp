@@ -110,7 +110,8 @@ void measureJointInputs(const RobotModel& r, RobotData& rd, int i, double h, Tra
 // `vols`
 void measureAgent(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x, int i,
                   TrajectorySample& s, VecT<double>& x_O1, const BreachCheck& check,
-                  const JointInputContext& ctx, std::vector<WorldEllipsoid<double>>& vols) {
+                  const JointInputContext& ctx, std::vector<WorldEllipsoid<double>>& vols,
+                  const VecT<double>& goal) {
   const TeamModel& team = sc.team();
   const auto ui = static_cast<std::size_t>(i);
   const RobotModel& r = team.robots[ui];
@@ -132,7 +133,7 @@ void measureAgent(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x, in
         std::max(s.grasp_inconsistency, objectTaskError(team.object.task, x_Oi, x_O1).norm());
   }
   VecE<double> e(2 * team.m());
-  e.head(team.m()) = objectTaskError(team.object.task, x_Oi, sc.x_des());
+  e.head(team.m()) = objectTaskError(team.object.task, x_Oi, goal);
   e.tail(team.m()) = td.grasp[ui].v_O;
   s.e[ui] = e;
   const double det_eps = sc.settingsOf(i).det_eps;
@@ -261,7 +262,7 @@ void measureClearances(const Scenario& sc, const TeamData& td,
 void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
              const std::vector<VecT<double>>& u, double t, TrajectorySample& s,
              const ExactBelow& exact = {}, ConstraintReport* report = nullptr,
-             const JointInputContext& ctx = {}) {
+             const JointInputContext& ctx = {}, const VecT<double>* goal = nullptr) {
   const int N = sc.team().agents();
   const BreachCheck check{report, t};
   s.t = t;
@@ -277,7 +278,8 @@ void measure(const Scenario& sc, TeamData& td, const Eigen::VectorXd& x,
   s.grasp_inconsistency = 0.0;
   VecT<double> x_O1;
   for (int i = 0; i < N; ++i)
-    measureAgent(sc, td, x, i, s, x_O1, check, ctx, vols[static_cast<std::size_t>(i)]);
+    measureAgent(sc, td, x, i, s, x_O1, check, ctx, vols[static_cast<std::size_t>(i)],
+                 goal != nullptr ? *goal : sc.x_des());
   measureClearances(sc, td, vols, s, exact, check);
 }
 
@@ -313,7 +315,8 @@ struct ClosedLoop::Impl {
     /// per agent: its robot passive over this interval, and over the previous one
     std::vector<char> passive, passive_before;
     int n = 0;
-    double t0 = 0.0;  ///< t_j, the sampling instant the inputs were applied at
+    double t0 = 0.0;    ///< t_j, the sampling instant the inputs were applied at
+    VecT<double> goal;  ///< the object goal in effect over the interval (TeamController::goal)
     BackgroundTask task;
     std::function<void()> body;
     std::exception_ptr error;
@@ -350,7 +353,8 @@ struct ClosedLoop::Impl {
   }
   // the margins of one plant state (measured on a worker, below, except the first)
   void record(const Eigen::VectorXd& xs, double ts, const std::vector<VecT<double>>& us,
-              const std::optional<WeldViolation>& w, bool log, const JointInputContext& ctx = {});
+              const std::optional<WeldViolation>& w, bool log, const JointInputContext& ctx = {},
+              const VecT<double>* x_des = nullptr);
   // the interval's cost and input checks, then its states' margins (the worker's task)
   void measureInterval(const Interval& iv);
 
@@ -375,12 +379,13 @@ struct ClosedLoop::Impl {
   Interval* previous = nullptr;
   std::vector<char> plant_passive, passive_before;
   std::optional<RobotData> progress_rd;  // reportProgress's workspace (agent 1)
+  VecT<double> goal;                     // the object goal in effect (TeamController::goal)
 };
 
 void ClosedLoop::Impl::record(const Eigen::VectorXd& xs, double ts,
                               const std::vector<VecT<double>>& us,
                               const std::optional<WeldViolation>& w, bool log,
-                              const JointInputContext& ctx) {
+                              const JointInputContext& ctx, const VecT<double>* x_des) {
   const TeamModel& team = sc.team();
   ExactBelow exact;  // logged samples are exact; the others only where the run's minima can move
   if (!log) {
@@ -390,7 +395,7 @@ void ClosedLoop::Impl::record(const Eigen::VectorXd& xs, double ts,
     exact.obstacle_clearance = std::max(res.min_obstacle_clearance_m, 0.0);
     exact.agent_clearance = std::max(res.min_inter_agent_clearance_m, 0.0);
   }
-  measure(sc, td, xs, us, ts, sample, exact, &res.constraints, ctx);
+  measure(sc, td, xs, us, ts, sample, exact, &res.constraints, ctx, x_des);
   ++res.constraints.states_checked;
   if (w) {
     res.has_welds = true;
@@ -460,7 +465,7 @@ void ClosedLoop::Impl::measureInterval(const Interval& iv) {
   const JointInputContext ctx{&u_applied, &iv.passive, &iv.passive_before};
   for (int s = 0; s < iv.n; ++s) {
     const auto us = static_cast<std::size_t>(s);
-    record(iv.x[us], iv.t[us], iv.u, iv.weld[us], iv.log[us] != 0, ctx);
+    record(iv.x[us], iv.t[us], iv.u, iv.weld[us], iv.log[us] != 0, ctx, &iv.goal);
   }
   u_applied = iv.u;
 }
@@ -487,6 +492,7 @@ void ClosedLoop::Impl::reset(RunResult init) {
   res.steps = steps;
   sample = TrajectorySample{};
   held_since = -1.0;
+  goal = sc.x_des();
   record(x, 0.0, u, plant->weldViolation(), true);
   u_applied = u;  // the inputs of the previous interval (worker side)
   for (Interval& iv : intervals) {
@@ -531,6 +537,7 @@ bool ClosedLoop::Impl::step(TeamController& controller) {
       }
     }
   controller.computeInputs(j, t_now, x_meas, u, res);
+  if (const VecT<double>* g = controller.goal()) goal = *g;
   const std::vector<char>* passive = controller.passive();
   if (passive != nullptr)
     for (int i = 0; i < N && i < static_cast<int>(passive->size()); ++i) {
@@ -546,6 +553,7 @@ bool ClosedLoop::Impl::step(TeamController& controller) {
   iv.passive_before = passive_before;
   passive_before = plant_passive;
   iv.u = u;
+  iv.goal = goal;
   iv.n = 0;
   iv.t0 = j * sc.dt();
   for (int s = 0; s < sub; ++s) {
@@ -582,8 +590,8 @@ void ClosedLoop::Impl::reportProgress() {
   forwardKinematics(r, rd, x.segment(team.stateOffset(0), r.nq()));
   const Eigen::Vector3d p_O = rd.p_E + rd.R_E * team.grasps[0].p_EO;
   const Eigen::Matrix3d R_O = rd.R_E * team.grasps[0].R_EO;
-  const VecT<double> e = objectTaskError(
-      team.object.task, objectCoordinates<double>(team.object, p_O, R_O), sc.x_des());
+  const VecT<double> e =
+      objectTaskError(team.object.task, objectCoordinates<double>(team.object, p_O, R_O), goal);
   RunProgress p;
   p.step = j;
   p.steps = steps;

@@ -29,6 +29,7 @@ constexpr const char* kStateTopic = "cotrans/state";
 constexpr const char* kPredictionTopic = "cotrans/prediction";
 constexpr const char* kStatusTopic = "cotrans/status";
 constexpr const char* kHelloTopic = "cotrans/hello";
+constexpr const char* kGoalTopic = "cotrans/goal";  // any node may write it (ROS 2's default QoS)
 // a peer that announced only another scenario for this long is refused for good [s]
 constexpr double kMismatchGrace = 1.0;
 constexpr double kPoll = 0.002;       // the longest a process sleeps in one wait [s]
@@ -401,6 +402,18 @@ struct DdsAgentProcess {
     last_solved = j;
   }
 
+  // the object goal in effect from this instant (the plant's, MeasuredState::x_des): every agent
+  // steers to it, in whatever role it has now or takes later
+  void followGoal(const MeasuredState& state, double t) {
+    if (state.x_des.size() != m) return;
+    if (state.goal_id != goal_id || agent.goal() != state.x_des) {
+      agent.setGoal(state.x_des);
+      if (goal_id != state.goal_id)
+        std::cerr << who << ": t = " << t << " s: goal " << state.goal_id << "\n" << std::flush;
+      goal_id = state.goal_id;
+    }
+  }
+
   // failover: the configuration of this instant. The highest epoch seen, and without every
   // live agent noticed dead at an earlier instant (the next by priority leads if it led); an
   // agent that is not live in it rejoins as the lowest-priority follower
@@ -665,6 +678,7 @@ struct DdsAgentProcess {
   std::optional<VecT<double>> last_sent;  // the input of this agent's last status
   bool joined = false;
   int seen_duplicates = 0, seen_out_of_order = 0;
+  std::int64_t goal_id = 0;  // the goal this agent steers to (0: the scenario's)
 };
 
 }  // namespace
@@ -693,6 +707,7 @@ int runDdsAgent(const Scenario& sc, int id, const DdsTeamOptions& o) {
     if (o.stall.covers(id, t) && o.stall.factor == 1.0) continue;
     if (!p.joined && o.failover && j > 0 && !p.learnTheConfiguration()) return 1;
     p.catchUp(*state, j);
+    p.followGoal(*state, t);
     const auto recv0 = Clock::now();
     p.drainPeers();
     p.noticeLockstepDeaths(*state, j);
@@ -719,6 +734,7 @@ class DdsPlantSide final : public TeamController {
   void computeInputs(int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
                      RunResult& res) override;
   const std::vector<char>* passive() const override { return &passive_; }
+  const VecT<double>* goal() const override { return &goal_; }
   /// After the run: the agents told to exit, the last reports read, the drops counted.
   void finish(RunResult& r);
 
@@ -730,6 +746,8 @@ class DdsPlantSide final : public TeamController {
   // a configuration newer than the plant's (failover): its passive robots from this instant
   void adoptTag(const ConfigurationTag& tag, double t, RunResult& res);
   void publishState(int j, double t, const Eigen::VectorXd& x, const std::vector<VecT<double>>& u);
+  // the goals that arrived: each checked (checkGoal), the last valid one in effect from now on
+  void takeGoals(double t, RunResult& res);
   // the inputs of instant j that arrived by its deadline, by sender
   std::map<int, AgentStatus> collectInputs(int j, double t, RunResult& res);
   // a death the rest cannot carry: the safe stop
@@ -752,7 +770,10 @@ class DdsPlantSide final : public TeamController {
   DdsReader<AgentStatus> statuses_;
   DdsWriter<Hello> hello_out_;
   DdsReader<Hello> hellos_;
+  DdsReader<Goal> goals_;
   HelloBook book_;
+  VecT<double> goal_;         // the object goal in effect (the scenario's until one is applied)
+  std::int64_t goal_id_ = 0;  // its Goal's id (0: the scenario's)
   // what the plant applies for an instant without an input from an agent: its kept plan, then
   // the robot's own brake
   std::vector<PlantFallback> plant_side_;
@@ -788,7 +809,9 @@ DdsPlantSide::DdsPlantSide(const Scenario& sc, const DdsTeamOptions& o)
       statuses_(participant_, kStatusTopic, qos_),
       hello_out_(participant_, kHelloTopic, helloQos(o)),
       hellos_(participant_, kHelloTopic, helloQos(o)),
+      goals_(participant_, kGoalTopic, ros2DefaultQos()),
       book_{helloOf(sc, -1, shape_.digest), "plant", N_, {}, {}},
+      goal_(sc.x_des()),
       brake_check_(sc),
       heard_(static_cast<std::size_t>(N_), -1),
       applied_(static_cast<std::size_t>(N_), 0),
@@ -798,6 +821,7 @@ DdsPlantSide::DdsPlantSide(const Scenario& sc, const DdsTeamOptions& o)
           std::chrono::duration<double>(paced_ ? sc.dt() / o.pace : 0.0))) {
   statuses_.validateWith(shape_, "plant");
   hellos_.validateWith(shape_, "plant");
+  goals_.validateWith(shape_, "plant");
   for (int i = 0; i < N_; ++i) plant_side_.emplace_back(sc, i);
   for (const RobotModel& r : sc.team().robots) pdata_.emplace_back(r);
   hello_out_.write(book_.self);
@@ -901,7 +925,33 @@ void DdsPlantSide::publishState(int j, double t, const Eigen::VectorXd& x,
   for (int i = 0; i < N_; ++i)
     s.u.segment(static_cast<Eigen::Index>(i) * m_, m_) = u[static_cast<std::size_t>(i)];
   s.applied = applied_;
+  s.x_des = goal_;
+  s.goal_id = goal_id_;
   state_out_.write(s);
+}
+
+void DdsPlantSide::takeGoals(double t, RunResult& res) {
+  TransportStats& ts = res.transport;
+  for (Goal& g : goals_.take()) {
+    ++ts.goals_received;
+    if (const std::optional<GoalRefusal> r = checkGoal(sc_.problem(), g.x_des)) {
+      ++ts.goals_rejected[toString(r->fault)];
+      std::cerr << "plant: t = " << t << " s: goal " << g.id << " refused (" << toString(r->fault)
+                << "): " << r->detail << "\n"
+                << std::flush;
+      continue;
+    }
+    goal_ = Eigen::Map<const Eigen::VectorXd>(g.x_des.data(),
+                                              static_cast<Eigen::Index>(g.x_des.size()));
+    goal_id_ = g.id;
+    ++ts.goals_applied;
+    ts.goal_time_s = t;
+    std::cerr << "plant: t = " << t << " s: goal " << g.id << " in effect: x_des = ["
+              << goal_.transpose() << "]\n"
+              << std::flush;
+  }
+  ts.goal_id = goal_id_;
+  ts.goal.assign(goal_.data(), goal_.data() + goal_.size());
 }
 
 std::map<int, AgentStatus> DdsPlantSide::collectInputs(int j, double t, RunResult& res) {
@@ -1055,6 +1105,7 @@ void DdsPlantSide::applyInputs(int j, double t, const Eigen::VectorXd& x,
 
 void DdsPlantSide::computeInputs(int j, double t, const Eigen::VectorXd& x,
                                  std::vector<VecT<double>>& u, RunResult& res) {
+  takeGoals(t, res);
   publishState(j, t, x, u);
   book_.add(hellos_.take(), hellos_);  // late announcements of another scenario: counted
   if (o_.failover && j == 0) res.transport.configurations.emplace_back(0.0, pcfg_.describe());
@@ -1088,13 +1139,22 @@ void DdsPlantSide::finish(RunResult& r) {
     for (const AgentStatus& a : statuses_.take()) tally(a, r.transport);
   }
   book_.add(hellos_.take(), hellos_);
-  // what the plant itself dropped
+  // what the plant itself dropped; a goal that did not pass the wire's checks is a refused goal
+  // (goals that arrive after the last instant are not taken)
+  for (int k = 0; k < kRejectReasons; ++k)
+    if (const long n = goals_.rejected()[static_cast<std::size_t>(k)]; n > 0) {
+      r.transport.goals_received += n;
+      r.transport.goals_rejected[toString(static_cast<RejectReason>(k))] += n;
+    }
   add(r.transport.rejected, statuses_.rejected());
   add(r.transport.rejected, hellos_.rejected());
-  r.transport.rejected_by["plant"] = total(statuses_.rejected()) + total(hellos_.rejected());
+  add(r.transport.rejected, goals_.rejected());
+  r.transport.rejected_by["plant"] =
+      total(statuses_.rejected()) + total(hellos_.rejected()) + total(goals_.rejected());
   RejectCounts own{};
   add(own, statuses_.rejected());
   add(own, hellos_.rejected());
+  add(own, goals_.rejected());
   logRejected("plant", own);
 }
 

@@ -738,6 +738,29 @@ if(COTRANS_WITH_DDS)
   set_tests_properties(apps.dds_scenario_mismatch_refused PROPERTIES TIMEOUT 300
     LABELS realtime_dds RUN_SERIAL TRUE)
 
+  # Issue 21: ROS 2 out of the box (docs/transport.md), domains 49-51: a stand-in for a stock
+  # ROS 2 node (tests/ros2/ros2_node.c) with the shipped configuration sees every topic of a
+  # --ros2 team and sends it goals, on this host and in a loopback-only network namespace; a
+  # team without --ros2 it does not see
+  set(_ros2 sh ${CMAKE_CURRENT_SOURCE_DIR}/dds_ros2.sh)
+  set(_ros2_args $<TARGET_FILE:cotrans_cli> $<TARGET_FILE:ros2_node>
+      ${PROJECT_SOURCE_DIR}/config/cyclonedds-ros2.xml)
+  add_test(NAME apps.dds_ros2_node_sees_the_team_and_sends_goals
+    COMMAND ${_ros2} goals ${_ros2_args} ${CMAKE_CURRENT_BINARY_DIR}/dds_ros2_goals 49)
+  add_test(NAME apps.dds_ros2_node_sees_nothing_without_the_switch
+    COMMAND ${_ros2} plain ${_ros2_args} ${CMAKE_CURRENT_BINARY_DIR}/dds_ros2_plain 50)
+  add_test(NAME apps.dds_ros2_loopback_only_namespace
+    COMMAND ${_ros2} loopback ${_ros2_args} ${CMAKE_CURRENT_BINARY_DIR}/dds_ros2_loopback 51)
+  set_tests_properties(apps.dds_ros2_node_sees_the_team_and_sends_goals
+    apps.dds_ros2_node_sees_nothing_without_the_switch apps.dds_ros2_loopback_only_namespace
+    PROPERTIES TIMEOUT 300 LABELS realtime_dds RUN_SERIAL TRUE)
+  # --ros2 is refused where it means nothing or conflicts: exit 2
+  add_test(NAME apps.dds_ros2_refused_in_process
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --ros2 --duration 0.1; test $? -eq 2")
+  add_test(NAME apps.dds_ros2_refused_with_interface_or_peer
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run --transport dds --ros2 --interface lo --domain 49; test $? -eq 2 && $<TARGET_FILE:cotrans_cli> plant --ros2 --peer 127.0.0.1 --domain 49; test $? -eq 2 && $<TARGET_FILE:cotrans_cli> agent --id 1 --ros2 --interface lo --domain 49; test $? -eq 2")
+  cotrans_tier(unit apps.dds_ros2_refused_in_process apps.dds_ros2_refused_with_interface_or_peer)
+
   # Issue 17: DDS Security (docs/transport.md, "Secure mode"), domains 71-74. The team's
   # keystore and a foreign one (another CA, another organization), both made by the script.
   set(_ks ${CMAKE_CURRENT_BINARY_DIR}/dds_security_keystores)

@@ -88,7 +88,7 @@ struct PredictionCopy {
 };
 struct StateCopy {
   cotrans_msg_dds__MeasuredState_ c{};
-  std::vector<double> x, u;
+  std::vector<double> x, u, x_des;
 };
 struct StatusCopy {
   cotrans_msg_dds__AgentStatus_ c{};
@@ -185,8 +185,10 @@ int main(int argc, char** argv) {
                                                if (s.done || s.x._length == 0) return;
                                                S.c = s;
                                                S.c.applied = {};  // (the loan's)
+                                               S.c.x_des = {};
                                                S.x = copy(s.x);
                                                S.u = copy(s.u);
+                                               S.x_des = copy(s.x_des);
                                                // instant 3: the plant had every agent's input
                                                // of instants 0-2, so every reader has bound each
                                                // sender id to its real writer (trust on first
@@ -281,8 +283,8 @@ int main(int argc, char** argv) {
     // --- measured states (every agent reads them) ---
     {
       auto c = S.c;
-      std::vector<double> x = S.x, u = S.u, empty, three = {0.1, 0.2, 0.3};
-      c.x = seq(empty), c.u = seq(u);
+      std::vector<double> x = S.x, u = S.u, x_des = S.x_des, empty, three = {0.1, 0.2, 0.3};
+      c.x = seq(empty), c.u = seq(u), c.x_des = seq(x_des);
       publish(state.writer, c, "state with an empty x");
       c.x = seq(three);
       publish(state.writer, c, "state of length 3");

@@ -304,6 +304,8 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   s.applied = {0, 3};
   s.done = true;
   s.scenario_digest = 42;
+  s.x_des = Eigen::VectorXd::LinSpaced(4, 0.5, 2.0);
+  s.goal_id = -0x123456789ll;
   ws.write(s);
   AgentStatus a;
   a.sender = 1;
@@ -334,6 +336,9 @@ TEST(Dds, CapturedStateAndStatusDecodeAgainstTheirRos2Msgs) {
   EXPECT_EQ(std::get<std::vector<double>>(vs["u"]), std::vector<double>(2, 4.25));
   EXPECT_EQ(std::get<std::vector<double>>(vs["applied"]), (std::vector<double>{0, 3}));
   EXPECT_TRUE(std::get<bool>(vs["done"]));
+  EXPECT_EQ(static_cast<std::uint64_t>(std::get<long long>(vs["scenario_digest"])), 42u);
+  EXPECT_EQ(std::get<std::vector<double>>(vs["x_des"]), (std::vector<double>{0.5, 1.0, 1.5, 2.0}));
+  EXPECT_EQ(std::get<long long>(vs["goal_id"]), -0x123456789ll);
   auto va = CdrDecoder(ab.front()).decode(msgFields("AgentStatus.msg"));
   EXPECT_EQ(std::get<long long>(va["sender"]), 1);
   EXPECT_EQ(std::get<std::vector<double>>(va["u"]), std::vector<double>(3, -2.5));
@@ -631,6 +636,65 @@ TEST(Dds, DecodeSampleReadsTheWireBytesAndRejectsBrokenOnes) {
   EXPECT_EQ(decodeSample<AgentStatus>(b, &shape, a).has_value(), true);
   (void)decodeSample<Hello>(b, &shape, h);
   (void)decodeSample<MeasuredState>(b, &shape, s);
+}
+
+// --ros2: the participant's configuration is exactly the shipped file, and Cyclone takes it
+TEST(Dds, Ros2ConfigIsExactlyTheShippedFile) {
+  std::ifstream f(COTRANS_SOURCE_DIR "/config/cyclonedds-ros2.xml", std::ios::binary);
+  ASSERT_TRUE(f) << "config/cyclonedds-ros2.xml";
+  const std::string shipped((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  DdsConfig c = config(50);
+  c.ros2 = true;
+  c.interface = "10.0.0.1";  // (ignored with ros2)
+  EXPECT_EQ(ddsConfigXml(c), shipped);
+  EXPECT_NE(shipped.find("<SharedMemory>"), std::string::npos);
+  DdsParticipant p(c);
+  DdsWriter<Goal> w(p, "test/ros2/goal", ros2DefaultQos());
+  DdsReader<Goal> r(p, "test/ros2/goal", ros2DefaultQos());
+  waitMatched(w, r);
+  w.write(Goal{7, {1.0, 2.0}});
+  const std::vector<Goal> got = receive(r, 1);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got.front().id, 7);
+  EXPECT_EQ(got.front().x_des, (std::vector<double>{1.0, 2.0}));
+}
+
+// a default ROS 2 subscriber (RELIABLE, VOLATILE, KEEP_LAST 10, no deadline, infinite lease)
+// matches the team's writers (TRANSIENT_LOCAL, a deadline, a 0.5 s lease), and the plant's goal
+// reader (ROS 2's default QoS) matches a default ROS 2 publisher; the goal decodes from the wire
+TEST(Dds, Ros2DefaultQosMatchesTheTeamsWritersAndTheGoalReader) {
+  // two participants (a topic's QoS is one per participant): the team's and the ROS 2 node's
+  DdsParticipant p(config(50)), node(config(50));
+  DdsQos team;
+  team.deadline_s = 1.0;
+  DdsWriter<MeasuredState> ws(p, "test/ros2/state", team);
+  DdsReader<MeasuredState> rs(node, "test/ros2/state", ros2DefaultQos());
+  waitMatched(ws, rs);
+  EXPECT_EQ(ws.matchedReaders(), 1);
+  DdsQos publisher = ros2DefaultQos();
+  publisher.xcdr2_too = false;
+  DdsWriter<Goal> wg(node, "test/ros2/goal2", publisher);
+  DdsReader<Goal> rg(p, "test/ros2/goal2", ros2DefaultQos());
+  waitMatched(wg, rg);
+  EXPECT_EQ(rg.matchedWriters(), 1);
+  wg.write(Goal{3, {4.0, -2.0, 0.9, 1.5}});
+  const auto bytes = receiveBytes(rg);
+  ASSERT_EQ(bytes.size(), 1u);
+  auto v = CdrDecoder(bytes.front()).decode(msgFields("Goal.msg"));
+  EXPECT_EQ(std::get<long long>(v["id"]), 3);
+  EXPECT_EQ(std::get<std::vector<double>>(v["x_des"]), (std::vector<double>{4.0, -2.0, 0.9, 1.5}));
+  TeamShape shape = sampleShape();
+  shape.m = 4;
+  Goal g;
+  EXPECT_FALSE(decodeSample<Goal>(bytes.front(), &shape, g));
+  EXPECT_EQ(g.x_des.size(), 4u);
+  // more values than any task has: a size error on the wire (the rest is checkGoal's)
+  wg.write(Goal{5, std::vector<double>(7, 1.0)});
+  const auto big = receiveBytes(rg);
+  ASSERT_EQ(big.size(), 1u);
+  const auto r = decodeSample<Goal>(big.front(), &shape, g);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->reason, RejectReason::kSize);
 }
 
 }  // namespace

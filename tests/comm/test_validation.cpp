@@ -180,10 +180,10 @@ TEST(Validation, PredictionNegativeIndicesAreValueErrors) {
 }
 
 struct StateCase {
-  std::vector<double> x, u;
+  std::vector<double> x, u, x_des;
   std::vector<std::int32_t> applied;
   MeasuredStateWire w;
-  StateCase() : x(36, 0.5), u(9, 1.0), applied{0, 1, 2} {
+  StateCase() : x(36, 0.5), u(9, 1.0), x_des(3, 0.25), applied{0, 1, 2} {
     w.sample = 4;
     w.stamp = 0.4;
     w.scenario_digest = shape().digest;
@@ -192,6 +192,7 @@ struct StateCase {
   void bind() {
     w.x = x;
     w.u = u;
+    w.x_des = x_des;
     w.applied = applied;
   }
 };
@@ -213,10 +214,19 @@ TEST(Validation, MeasuredStateOfTheTeamsSizePassesAndAnEmptyOrShortXDoesNot) {
   u.u.pop_back();
   u.bind();
   expectRejected(validateSample(u.w, &s), RejectReason::kSize, "u");
-  // the plant's final message: done with x and u empty
+  // the goal in effect: m values, finite
+  StateCase goal;
+  goal.x_des.pop_back();
+  goal.bind();
+  expectRejected(validateSample(goal.w, &s), RejectReason::kSize, "x_des");
+  goal.x_des.push_back(std::numeric_limits<double>::infinity());
+  goal.bind();
+  expectRejected(validateSample(goal.w, &s), RejectReason::kNonFinite, "x_des");
+  // the plant's final message: done with x, u and x_des empty
   StateCase done;
   done.x.clear();
   done.u.clear();
+  done.x_des.clear();
   done.w.done = true;
   done.bind();
   EXPECT_FALSE(validateSample(done.w, &s));

@@ -77,6 +77,14 @@ class DecentralizedAgent {
   /// Sets the input applied so far (a process that joins a running team reads it from the
   /// measured state): the input-rate bound and the braking start from it.
   void setInput(const VecT<double>& u);
+  /// The object goal x_des (dim m) from the next step on: the leader's cost and terminal error
+  /// (eq. mpc_minimazation), in every role this agent takes later (a failover keeps it). The
+  /// scenario's goal until set; copied into inline storage, no allocation. A leader's LQR
+  /// terminal weight stays the one computed at the scenario's goal. Throws
+  /// std::invalid_argument on another dimension.
+  void setGoal(const VecT<double>& x_des);
+  /// The object goal in effect.
+  const VecT<double>& goal() const { return goal_; }
 
  private:
   /// The passive load of the configuration at the measured state x into the OCP's model.
@@ -108,6 +116,7 @@ class DecentralizedAgent {
   std::vector<std::vector<WorldEllipsoid<double>>> volumes_;       ///< and its volumes there
   std::vector<std::unique_ptr<CoupledAgentDataTpl<AD>>> pose_ad_;  ///< leader: followers' poses
   VecT<double> u_;
+  VecT<double> goal_;  ///< the object goal x_des in effect (setGoal)
   // offset-free control (controller.disturbance_gain > 0, not in the paper; docs/plants.md):
   // the estimate w^ of a constant input disturbance, the state measured last and the model
   // input in effect since (u applied + w^)

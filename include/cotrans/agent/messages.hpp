@@ -49,6 +49,10 @@ struct MeasuredState {
   std::vector<int> applied;
   bool done = false;                  ///< the run is over: the agents exit
   std::uint64_t scenario_digest = 0;  ///< DDS: the plant's scenario
+  /// The object goal x_des in effect from this instant on (dim m; the scenario's goal until a
+  /// Goal was applied; empty in the final message): every agent's goal from this instant.
+  Eigen::VectorXd x_des;
+  std::int64_t goal_id = 0;  ///< the id of the Goal that set x_des (0: the scenario's goal)
 };
 
 /// An agent's input for instant j and its solver's report, sent to the plant process.
@@ -87,6 +91,14 @@ struct Hello {
   std::uint64_t scenario_digest = 0;
   std::string scenario;  ///< the scenario's name
   std::string source;    ///< where it was loaded from
+};
+
+/// A new object goal for the running team from any node (DDS topic rt/cotrans/goal;
+/// docs/transport.md, "ROS 2 out of the box"): the plant checks it and, when it is valid, every
+/// agent steers the object to it from the next sampling instant on.
+struct Goal {
+  std::int64_t id = 0;        ///< the sender's id of the goal
+  std::vector<double> x_des;  ///< the goal pose in the task's coordinates (valid: dim m)
 };
 
 /// Where agents publish and read predictions. Implementations: in-process (here), DDS (later).

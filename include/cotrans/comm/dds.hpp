@@ -1,6 +1,6 @@
 // The DDS transport (Cyclone DDS, library cotrans_dds): a thin C++ layer over Cyclone's C API
-// for the message types of idl/cotrans.idl (Prediction, MeasuredState, AgentStatus, Hello). The
-// wire follows ROS 2's conventions (topics rt/..., types cotrans::msg::dds_::*_, XCDR1 little-
+// for the message types of idl/cotrans.idl (Prediction, MeasuredState, AgentStatus, Hello, Goal).
+// The wire follows ROS 2's conventions (topics rt/..., types cotrans::msg::dds_::*_, XCDR1 little-
 // endian CDR, final); docs/transport.md documents the topics, the QoS and the wire layout. It
 // carries the paper's transmitted predictions (Section 4) where Assumption 2 does not hold.
 #pragma once
@@ -25,8 +25,15 @@ struct DdsQos {
   bool transient_local = true;  ///< TRANSIENT_LOCAL: a late joiner gets the last `depth` samples
   int depth = 32;               ///< KEEP_LAST history depth (writer and reader)
   double deadline_s = 0.0;      ///< DEADLINE period (0: none): a silent writer is reported
-  double lease_s = 0.5;         ///< LIVELINESS AUTOMATIC lease: a dead writer is reported
+  double lease_s = 0.5;         ///< LIVELINESS AUTOMATIC lease (<= 0: infinite, ROS 2's default)
+  /// DATA_REPRESENTATION: XCDR1 only (false), or XCDR1 and XCDR2 (a reader then accepts a writer
+  /// of either; a writer uses XCDR1)
+  bool xcdr2_too = false;
 };
+
+/// ROS 2's default QoS (rmw_qos_profile_default) as a DdsQos: RELIABLE, VOLATILE, KEEP_LAST 10,
+/// no deadline, AUTOMATIC liveliness with an infinite lease; XCDR1 and XCDR2 accepted.
+DdsQos ros2DefaultQos();
 
 /// The Cyclone DDS configuration of a participant (XML, applied to its domain).
 struct DdsConfig {
@@ -34,10 +41,15 @@ struct DdsConfig {
   std::string interface = "lo";                    ///< network interface (an address or a name)
   std::vector<std::string> peers = {"127.0.0.1"};  ///< unicast discovery peers
   bool multicast = false;                          ///< multicast discovery (off: peers only)
+  /// `--ros2`: the shipped config/cyclonedds-ros2.xml instead (interface, multicast and peers
+  /// above ignored): Cyclone's default interface, multicast discovery where the interface has it,
+  /// and unicast discovery on this host, so that a stock ROS 2 node sees the team
+  bool ros2 = false;
   DdsSecurity security;  ///< DDS Security files of the participant (default: off)
 };
 
-/// The XML Cyclone reads for `c` (shared memory off, the given interface, unicast peers).
+/// The XML Cyclone reads for `c` (shared memory off, the given interface, unicast peers; with
+/// `ros2` exactly the text of config/cyclonedds-ros2.xml).
 std::string ddsConfigXml(const DdsConfig& c);
 
 /// A domain participant; owns the domain it creates with its configuration.
@@ -121,7 +133,7 @@ class DdsReader {
   SenderBinding binding_;
 };
 
-/// Decodes one serialized sample of T (Prediction, MeasuredState, AgentStatus, Hello) from
+/// Decodes one serialized sample of T (Prediction, MeasuredState, AgentStatus, Hello, Goal) from
 /// bytes as the wire carries them (a 4-byte encapsulation header, CDR_LE or CDR_BE, then the
 /// XCDR1 payload; what takeSerialized returns) with Cyclone's own stream normalizer (the bounds
 /// checks a received sample passes), then validates it as DdsReader::take does (shape ==

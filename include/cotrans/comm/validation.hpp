@@ -75,6 +75,14 @@ struct MeasuredStateWire {
   std::span<const std::int32_t> applied;
   bool done = false;
   std::uint64_t scenario_digest = 0;
+  std::span<const double> x_des;
+  std::int64_t goal_id = 0;
+};
+
+/// A decoded Goal_ (the goal topic any node may write).
+struct GoalWire {
+  std::int64_t id = 0;
+  std::span<const double> x_des;
 };
 
 /// AgentStatus_: every scalar and string in `fields` (its u, u_plan, rejected and the
@@ -110,12 +118,17 @@ std::optional<Rejection> validateSample(const AgentStatusWire& w, const TeamShap
 /// A Hello's digest is not checked here (a mismatch is what the receiver looks for): its
 /// sender (-1 the plant, else an agent) and its text.
 std::optional<Rejection> validateSample(const Hello& w, const TeamShape* shape);
+/// A Goal: at most kMaxTask entries (the conversion's capacity), with or without a shape. What
+/// the goal means (m finite values, its range, reachability, the obstacles) the plant checks
+/// next and logs for every goal (checkGoal, problem layer).
+std::optional<Rejection> validateSample(const GoalWire& w, const TeamShape* shape);
 
 /// The message of a wire value that passed validateSample (with or without a shape); throws
 /// std::invalid_argument when it does not fit the message's capacities.
 Prediction toMessage(const PredictionWire& w);
 MeasuredState toMessage(const MeasuredStateWire& w);
 AgentStatus toMessage(const AgentStatusWire& w);
+Goal toMessage(const GoalWire& w);
 
 /// Which writer speaks for each sender id (the plant: -1). The first writer whose valid sample
 /// claimed the id holds it; when every writer that held it is gone (lost its liveliness or
@@ -156,7 +169,10 @@ class RejectLog {
   RejectCounts counts_{};
 };
 
-/// "agent 2" for sender 1, "the plant" for -1, "sender 7 (no agent)" when out of range.
+/// The sender of a topic whose samples name none (the goal topic: any node may write it).
+inline constexpr int kAnySender = -1000000;
+/// "agent 2" for sender 1, "the plant" for -1, "sender 7 (no agent)" when out of range, "a node
+/// (...)" for kAnySender.
 std::string senderName(int sender, int agents);
 
 }  // namespace cotrans

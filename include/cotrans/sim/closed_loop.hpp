@@ -110,6 +110,14 @@ struct TransportStats {
   /// the same per process ("plant", "agent_1", ...): the total it dropped
   std::map<std::string, long> rejected_by;
   std::uint64_t scenario_digest = 0;  ///< dds: the team's scenario digest (0: none)
+  /// dds: the goals that reached the plant on rt/cotrans/goal (docs/transport.md, "ROS 2 out of
+  /// the box"): every sample received, those applied, the refused ones by reason (checkGoal's
+  /// GoalFault, or the wire's RejectReason), and the goal in effect at the end
+  long goals_received = 0, goals_applied = 0;
+  std::map<std::string, long> goals_rejected;
+  std::int64_t goal_id = 0;   ///< the id of the goal in effect at the end (0: the scenario's)
+  std::vector<double> goal;   ///< its x_des (dds; empty in process)
+  double goal_time_s = -1.0;  ///< the sampling instant the last applied goal took effect at
 };
 
 /// One agent's plan at one sampling instant (plans.csv, docs/outputs.md): its predicted joint
@@ -273,6 +281,11 @@ class TeamController {
   /// robot is passive or was at the previous one (docs/transport.md, "Failover"). nullptr: no
   /// robot is ever passive.
   virtual const std::vector<char>* passive() const { return nullptr; }
+  /// The object goal in effect from this sampling instant on, read after computeInputs: the
+  /// error e, the convergence and the closed-loop cost are measured against it from this
+  /// interval on (a goal sent while the team runs: docs/transport.md, "ROS 2 out of the box").
+  /// nullptr: the goal stays as it was (the scenario's x_des at the start).
+  virtual const VecT<double>* goal() const { return nullptr; }
 };
 
 /// A TeamController made of a function: `controller` sets the inputs, `init` is the result's
