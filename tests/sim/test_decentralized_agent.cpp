@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../alloc_counter.hpp"
 #include "../scenario_access.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/sim/plant_fallback.hpp"
@@ -32,6 +33,30 @@ TEST(DecentralizedAgent, BrakingFromRestHoldsTheGravityLoadWithinTheBounds) {
   EXPECT_TRUE(a.u() == r.u);
   EXPECT_THROW(DecentralizedAgent(sc.teamTask(), 3, makeSolver("sqp-rti", sc.solver())),
                std::invalid_argument);
+}
+
+// a goal sent while the team runs (docs/transport.md, "ROS 2 out of the box"): the leader steers
+// to it from its next step, set without a heap allocation; another dimension is an error
+TEST(DecentralizedAgent, SetGoalIsTheLeadersNextGoalWithoutAllocating) {
+  const Scenario sc = paperScenario();
+  DecentralizedAgent a(sc.teamTask(), 0, makeSolver("sqp-rti", sc.solver()));
+  EXPECT_TRUE(a.goal() == sc.x_des());
+  VecT<double> g = sc.x_des();
+  g(0) = 4.0;
+  {
+    test::CountAllocations guard;
+    a.setGoal(g);
+    EXPECT_EQ(guard.count(), 0);
+  }
+  EXPECT_TRUE(a.goal() == g);
+  EXPECT_THROW(a.setGoal(VecT<double>::Zero(3)), std::invalid_argument);
+  const Eigen::VectorXd x = teamState(sc.team(), sc.q0());
+  (void)a.step(
+      0, 0.0, x, [](int) { return nullptr; }, nullptr);
+  const Prediction p = a.prediction(0, 0.0);
+  ASSERT_FALSE(p.x_O.empty());
+  // the plan heads for x = 4 m: the object's predicted x grows from the start
+  EXPECT_GT(p.x_O.back()(0), p.x_O.front()(0));
 }
 
 TEST(DecentralizedAgent, AFollowerWithoutTheLeadersPlanIsAnError) {
