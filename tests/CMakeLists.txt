@@ -86,6 +86,10 @@ if(COTRANS_WITH_DDS)
   add_executable(ros2_node ros2/ros2_node.c)
   target_link_libraries(ros2_node PRIVATE CycloneDDS::ddsc cotrans_ros2_idl m)
   target_compile_options(ros2_node PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
+  if(COTRANS_DDS_SECURITY_PLUGIN_DIR)
+    target_compile_definitions(ros2_node PRIVATE
+      COTRANS_DDS_SECURITY_PLUGIN_DIR="${COTRANS_DDS_SECURITY_PLUGIN_DIR}")
+  endif()
 endif()
 
 # ---- test tiers (CONTRIBUTING.md, "Test tiers") ----

@@ -813,6 +813,12 @@ if(COTRANS_WITH_DDS)
   set_tests_properties(apps.dds_security_plain_team_falls_to_the_intruder PROPERTIES TIMEOUT 300)
   set_tests_properties(apps.dds_security_foreign_certificate_exits_2 PROPERTIES TIMEOUT 120
     FIXTURES_REQUIRED cotrans_dds_keystores)
+  # issue 21 with DDS Security (domain 53): a --ros2 secure team, the ROS 2 stand-in in the
+  # team's monitor enclave (SROS2's environment) reads every topic and its goals reach the plant
+  add_test(NAME apps.dds_ros2_secure_monitor_sends_goals
+    COMMAND ${_ros2} secure ${_ros2_args} ${CMAKE_CURRENT_BINARY_DIR}/dds_ros2_secure 53 ${_ks}/team)
+  set_tests_properties(apps.dds_ros2_secure_monitor_sends_goals PROPERTIES TIMEOUT 300
+    LABELS realtime_dds RUN_SERIAL TRUE FIXTURES_REQUIRED cotrans_dds_keystores)
   set_tests_properties(apps.dds_security_plain_reference_run
     apps.dds_security_secure_run_with_intruders apps.dds_security_equals_plain
     apps.dds_security_plain_team_falls_to_the_intruder apps.dds_security_foreign_certificate_exits_2

@@ -2,13 +2,16 @@
 # ROS 2 out of the box (docs/transport.md): tests/ros2/ros2_node.c, a stand-in for a stock ROS 2
 # node (its own types from the .msg files, ROS 2's default QoS, configured only through
 # CYCLONEDDS_URI = the shipped config/cyclonedds-ros2.xml), on the team's domain.
-# Usage: dds_ros2.sh MODE COTRANS NODE CONFIG OUT_DIR DOMAIN
+# Usage: dds_ros2.sh MODE COTRANS NODE CONFIG OUT_DIR DOMAIN [KEYSTORE]
 #   goals     the team with --ros2 on this host; the node echoes every topic and sends three
 #             bad goals (each refused, its reason in summary.json) and a good one (the paper's
 #             goal moved to x = 4 m); the team converges to it with every constraint held
 #   loopback  the same inside a new network namespace with only loopback (unshare -n, no
 #             multicast-capable interface); fails, never skips, if the namespace cannot be made
 #   plain     the team without --ros2: the node sees nothing, and says so
+#   secure    goals with DDS Security: the team with --ros2 --security KEYSTORE, the node in the
+#             keystore's cotrans/monitor enclave through SROS2's environment (it may publish
+#             only goals)
 set -u
 MODE=$1
 BIN=$2
@@ -16,6 +19,7 @@ NODE=$3
 CONFIG=$4
 OUT=$5
 DOMAIN=$6
+KEYSTORE=${7:-}
 if [ "$MODE" = loopback ]; then
   # a new network namespace: only lo, brought up; no other interface, so no multicast at all
   unshare -n sh -c '
@@ -53,13 +57,22 @@ if [ "$MODE" = plain ]; then
   [ "$NRC" -eq 0 ] || { echo "FAIL: the node exited $NRC"; exit 1; }
   exit 0
 fi
-[ "$MODE" = goals ] || { echo "dds_ros2.sh: unknown mode $MODE"; exit 2; }
+SECURITY=""
+if [ "$MODE" = secure ]; then
+  [ -d "$KEYSTORE/enclaves/cotrans/monitor" ] || { echo "FAIL: no keystore $KEYSTORE"; exit 1; }
+  export ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE="$KEYSTORE"
+  export ROS_SECURITY_ENCLAVE_OVERRIDE=/cotrans/monitor
+  SECURITY="--security $KEYSTORE"
+elif [ "$MODE" != goals ]; then
+  echo "dds_ros2.sh: unknown mode $MODE"
+  exit 2
+fi
 CYCLONEDDS_URI="file://$CONFIG" "$NODE" "$DOMAIN" 240 goals $SIZES $GOOD $IN_OBSTACLE \
   >"$OUT/node.log" 2>&1 &
 NODE_PID=$!
 sleep 1
-"$BIN" run --transport dds --ros2 --domain "$DOMAIN" --lockstep --solver sqp-rti --duration 20 \
-  --no-plots --overwrite --out "$OUT/run" >"$OUT/team.log" 2>&1
+"$BIN" run --transport dds --ros2 $SECURITY --domain "$DOMAIN" --lockstep --solver sqp-rti \
+  --duration 20 --no-plots --overwrite --out "$OUT/run" >"$OUT/team.log" 2>&1
 RC=$?
 wait "$NODE_PID"
 NRC=$?

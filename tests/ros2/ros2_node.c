@@ -20,7 +20,11 @@
  *   echo:    exit 0 iff each of the four topics delivered a sample and all decoded to the sizes
  *   nothing: exit 0 iff no sample arrived and no writer matched within SECONDS ("saw nothing")
  *   goals:   as echo, and the last state before the end carries goal 4 (goal_id, x_des)
- * It ends at the plant's final state (done) or after SECONDS; 2 on bad arguments. */
+ * It ends at the plant's final state (done) or after SECONDS; 2 on bad arguments.
+ *
+ * SROS2's environment turns on DDS Security as rmw_cyclonedds does: ROS_SECURITY_ENABLE=true,
+ * ROS_SECURITY_KEYSTORE=KS and ROS_SECURITY_ENCLAVE_OVERRIDE=/cotrans/monitor give the
+ * participant the dds.sec.* properties of the enclave KS/enclaves/cotrans/monitor. */
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -31,6 +35,10 @@
 #include <dds/dds.h>
 
 #include "cotrans_ros2.h"
+
+#ifndef COTRANS_DDS_SECURITY_PLUGIN_DIR
+#define COTRANS_DDS_SECURITY_PLUGIN_DIR ""
+#endif
 
 enum { kState, kPrediction, kStatus, kHello, kTopics };
 static const char* const kNames[kTopics] = {"rt/cotrans/state", "rt/cotrans/prediction",
@@ -71,6 +79,52 @@ static dds_qos_t* ros2Qos(void) {
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_INFINITY);
+  return q;
+}
+
+static void setSecurityFile(dds_qos_t* q, const char* prop, const char* dir, const char* file) {
+  char v[4096];
+  snprintf(v, sizeof v, "file:%s/%s", dir, file);
+  dds_qset_prop(q, prop, v);
+}
+
+/* plugin `what` (auth, access, crypto): library `lib`, entry points init_/finalize_`fn` */
+static void setSecurityPlugin(dds_qos_t* q, const char* what, const char* lib, const char* fn) {
+  char prop[128], v[4096];
+  snprintf(prop, sizeof prop, "dds.sec.%s.library.path", what);
+  if (COTRANS_DDS_SECURITY_PLUGIN_DIR[0])
+    snprintf(v, sizeof v, "%s/lib%s.so", COTRANS_DDS_SECURITY_PLUGIN_DIR, lib);
+  else
+    snprintf(v, sizeof v, "%s", lib);
+  dds_qset_prop(q, prop, v);
+  snprintf(prop, sizeof prop, "dds.sec.%s.library.init", what);
+  snprintf(v, sizeof v, "init_%s", fn);
+  dds_qset_prop(q, prop, v);
+  snprintf(prop, sizeof prop, "dds.sec.%s.library.finalize", what);
+  snprintf(v, sizeof v, "finalize_%s", fn);
+  dds_qset_prop(q, prop, v);
+}
+
+/* SROS2's environment as rmw_cyclonedds reads it: NULL (a plain participant) unless
+ * ROS_SECURITY_ENABLE=true */
+static dds_qos_t* sros2Qos(void) {
+  const char* on = getenv("ROS_SECURITY_ENABLE");
+  const char* ks = getenv("ROS_SECURITY_KEYSTORE");
+  const char* enclave = getenv("ROS_SECURITY_ENCLAVE_OVERRIDE");
+  if (on == NULL || strcmp(on, "true") != 0 || ks == NULL || enclave == NULL) return NULL;
+  char dir[4096];
+  snprintf(dir, sizeof dir, "%s/enclaves%s", ks, enclave);
+  dds_qos_t* q = dds_create_qos();
+  setSecurityFile(q, "dds.sec.auth.identity_ca", dir, "identity_ca.cert.pem");
+  setSecurityFile(q, "dds.sec.auth.identity_certificate", dir, "cert.pem");
+  setSecurityFile(q, "dds.sec.auth.private_key", dir, "key.pem");
+  setSecurityFile(q, "dds.sec.access.permissions_ca", dir, "permissions_ca.cert.pem");
+  setSecurityFile(q, "dds.sec.access.governance", dir, "governance.p7s");
+  setSecurityFile(q, "dds.sec.access.permissions", dir, "permissions.p7s");
+  setSecurityPlugin(q, "auth", "dds_security_auth", "authentication");
+  setSecurityPlugin(q, "access", "dds_security_ac", "access_control");
+  setSecurityPlugin(q, "crypto", "dds_security_crypto", "crypto");
+  printf("ros2_node: DDS Security, enclave %s\n", dir);
   return q;
 }
 
@@ -221,8 +275,10 @@ int main(int argc, char** argv) {
   }
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
-  /* Cyclone's defaults: CYCLONEDDS_URI is the only configuration */
-  const dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  /* Cyclone's defaults: CYCLONEDDS_URI is the only configuration (and SROS2's environment) */
+  dds_qos_t* pq = sros2Qos();
+  const dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, pq, NULL);
+  if (pq) dds_delete_qos(pq);
   if (pp < 0) {
     fprintf(stderr, "ros2_node: participant: %s\n", dds_strretcode(pp));
     return 2;
