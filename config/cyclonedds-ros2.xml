@@ -6,8 +6,8 @@
        RMW_IMPLEMENTATION=rmw_cyclonedds_cpp  ROS_DOMAIN_ID=<the team's domain>
      Cyclone's default interface selection (the first multicast-capable interface, else
      loopback), multicast discovery where the interface has it, and unicast discovery of the
-     participants on this host (Peer localhost, participant indices 0..60), so that a machine
-     with only loopback works too. Shared memory (iceoryx) off. -->
+     participants on this host (Peer localhost, participant indices 0..60), which needs no
+     multicast. Works on a machine with only loopback too. Shared memory (iceoryx) off. -->
 <CycloneDDS>
   <Domain Id="any">
     <General>
