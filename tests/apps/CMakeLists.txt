@@ -751,8 +751,11 @@ if(COTRANS_WITH_DDS)
     COMMAND ${_ros2} plain ${_ros2_args} ${CMAKE_CURRENT_BINARY_DIR}/dds_ros2_plain 50)
   add_test(NAME apps.dds_ros2_loopback_only_namespace
     COMMAND ${_ros2} loopback ${_ros2_args} ${CMAKE_CURRENT_BINARY_DIR}/dds_ros2_loopback 51)
+  add_test(NAME apps.dds_ros2_failover_successor_keeps_the_goal
+    COMMAND ${_ros2} failover ${_ros2_args} ${CMAKE_CURRENT_BINARY_DIR}/dds_ros2_failover 54)
   set_tests_properties(apps.dds_ros2_node_sees_the_team_and_sends_goals
     apps.dds_ros2_node_sees_nothing_without_the_switch apps.dds_ros2_loopback_only_namespace
+    apps.dds_ros2_failover_successor_keeps_the_goal
     PROPERTIES TIMEOUT 300 LABELS realtime_dds RUN_SERIAL TRUE)
   # --ros2 is refused where it means nothing or conflicts: exit 2
   add_test(NAME apps.dds_ros2_refused_in_process

@@ -9,6 +9,8 @@
 #   loopback  the same inside a new network namespace with only loopback (unshare -n, no
 #             multicast-capable interface); fails, never skips, if the namespace cannot be made
 #   plain     the team without --ros2: the node sees nothing, and says so
+#   failover  goals with the leader killed at t = 5 s (--kill-agent 1 --kill-at 5): agent 2, the
+#             successor, steers to the goal in effect (goal 4) and the team converges to it
 #   secure    goals with DDS Security: the team with --ros2 --security KEYSTORE, the node in the
 #             keystore's cotrans/monitor enclave through SROS2's environment (it may publish
 #             only goals)
@@ -58,7 +60,11 @@ if [ "$MODE" = plain ]; then
   exit 0
 fi
 SECURITY=""
-if [ "$MODE" = secure ]; then
+DURATION=20
+if [ "$MODE" = failover ]; then
+  SECURITY="--kill-agent 1 --kill-at 5"  # (the run's extra options)
+  DURATION=25
+elif [ "$MODE" = secure ]; then
   [ -d "$KEYSTORE/enclaves/cotrans/monitor" ] || { echo "FAIL: no keystore $KEYSTORE"; exit 1; }
   export ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE="$KEYSTORE"
   export ROS_SECURITY_ENCLAVE_OVERRIDE=/cotrans/monitor
@@ -72,7 +78,7 @@ CYCLONEDDS_URI="file://$CONFIG" "$NODE" "$DOMAIN" 240 goals $SIZES $GOOD $IN_OBS
 NODE_PID=$!
 sleep 1
 "$BIN" run --transport dds --ros2 $SECURITY --domain "$DOMAIN" --lockstep --solver sqp-rti \
-  --duration 20 --no-plots --overwrite --out "$OUT/run" >"$OUT/team.log" 2>&1
+  --duration $DURATION --no-plots --overwrite --out "$OUT/run" >"$OUT/team.log" 2>&1
 RC=$?
 wait "$NODE_PID"
 NRC=$?
@@ -82,9 +88,15 @@ echo "team exited $RC, node $NRC"
 fail=0
 [ "$RC" -eq 0 ] || { tail -30 "$OUT/team.log"; echo "FAIL: the team exited $RC (0: converged)"; fail=1; }
 [ "$NRC" -eq 0 ] || { echo "FAIL: the node exited $NRC"; fail=1; }
-/usr/bin/python3 - "$OUT/run/summary.json" <<'PY' || fail=1
+/usr/bin/python3 - "$OUT/run/summary.json" "$MODE" <<'PY' || fail=1
 import json, sys
 s = json.load(open(sys.argv[1]))
+if sys.argv[2] == "failover":
+    f = s["transport"]["failover"]
+    print("summary.json transport.failover: failovers", f["failovers"], "at", f["failover_times_s"])
+    if f["failovers"] != 1:
+        print("FAIL: no failover")
+        sys.exit(1)
 g = s["transport"]["goals"]
 print("summary.json transport.goals:", json.dumps(g))
 want = {"size": 1, "non_finite": 1, "obstacle": 1}
