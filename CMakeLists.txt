@@ -177,6 +177,13 @@ if(COTRANS_WITH_MUJOCO)
 endif()
 
 # ---- DDS transport: the messages of idl/cotrans.idl over Cyclone DDS ----
+# the shipped config/cyclonedds-ros2.xml is the configuration of --ros2: embed it as a literal
+# (src/comm/dds.cpp; generated whatever COTRANS_WITH_DDS says: the fuzz build compiles dds.cpp)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/config/cyclonedds-ros2.xml COTRANS_ROS2_XML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/config/cyclonedds-ros2.xml)
+configure_file(cmake/cyclonedds_ros2_xml.hpp.in
+               ${PROJECT_BINARY_DIR}/generated/cyclonedds_ros2_xml.hpp @ONLY)
 if(COTRANS_WITH_DDS)
   find_package(CycloneDDS REQUIRED)
   idlc_generate(TARGET cotrans_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/cotrans.idl
@@ -195,12 +202,6 @@ if(COTRANS_WITH_DDS)
   else()
     message(STATUS "Cyclone DDS security plugins not found in libddsc0debian: --security leaves them to the loader's search path")
   endif()
-  # the shipped config/cyclonedds-ros2.xml is the configuration of --ros2: embed it as a literal
-  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/config/cyclonedds-ros2.xml COTRANS_ROS2_XML)
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-               ${CMAKE_CURRENT_SOURCE_DIR}/config/cyclonedds-ros2.xml)
-  configure_file(cmake/cyclonedds_ros2_xml.hpp.in
-                 ${PROJECT_BINARY_DIR}/generated/cyclonedds_ros2_xml.hpp @ONLY)
   target_include_directories(cotrans_dds PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
   target_include_directories(cotrans_dds PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

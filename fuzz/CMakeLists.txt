@@ -49,6 +49,8 @@ if(CycloneDDS_FOUND)
     ${PROJECT_SOURCE_DIR}/src/solver/nlp.cpp)
   target_link_libraries(cotrans_fuzz_messages_core PUBLIC cotrans_fuzz_core CycloneDDS::ddsc
                         cotrans_fuzz_idl PRIVATE cotrans_warnings)
+  # (the embedded config/cyclonedds-ros2.xml of --ros2)
+  target_include_directories(cotrans_fuzz_messages_core PRIVATE ${PROJECT_BINARY_DIR}/generated)
   add_executable(fuzz_messages fuzz_messages.cpp)
   target_link_libraries(fuzz_messages PRIVATE cotrans_fuzz_messages_core cotrans_warnings)
   target_link_options(fuzz_messages PRIVATE -fsanitize=fuzzer,address,undefined)

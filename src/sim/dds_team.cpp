@@ -946,8 +946,9 @@ void DdsPlantSide::takeGoals(double t, RunResult& res) {
     goal_id_ = g.id;
     ++ts.goals_applied;
     ts.goal_time_s = t;
+    const Eigen::IOFormat list(Eigen::StreamPrecision, Eigen::DontAlignCols, ", ", ", ");
     std::cerr << "plant: t = " << t << " s: goal " << g.id << " in effect: x_des = ["
-              << goal_.transpose() << "]\n"
+              << goal_.transpose().format(list) << "]\n"
               << std::flush;
   }
   ts.goal_id = goal_id_;
