@@ -41,6 +41,44 @@ TEST(ClosedLoop, PaperScenarioFirstSecondIsWellFormed) {
   EXPECT_LT(last.e[0].head(4).norm(), r.samples.front().e[0].head(4).norm());
 }
 
+// TeamController::goal (a goal sent while the team runs, docs/transport.md): from the instant a
+// controller gives a goal, the run's error is measured against it; the same goal as the
+// scenario's changes no bit
+TEST(ClosedLoop, ControllersGoalIsWhatTheRunIsMeasuredAgainst) {
+  Scenario sc = paperScenario();
+  sc = sc.edited([&](ScenarioSpec& e) { e.duration = 0.5; });
+  ClosedLoopOptions o;
+  o.solver = "sqp-rti";
+  struct WithGoal final : TeamController {
+    WithGoal(const Scenario& s, const ClosedLoopOptions& opts, VecT<double> g)
+        : inner(s, opts), goal_(std::move(g)) {}
+    RunResult initialResult() const override { return inner.initialResult(); }
+    void computeInputs(int j, double t, const Eigen::VectorXd& x, std::vector<VecT<double>>& u,
+                       RunResult& res) override {
+      inner.computeInputs(j, t, x, u, res);
+    }
+    const VecT<double>* goal() const override { return &goal_; }
+    DecentralizedTeamController inner;
+    VecT<double> goal_;
+  };
+  DecentralizedTeamController plain(sc, o);
+  const RunResult a = simulateClosedLoop(sc, o, plain);
+  WithGoal same(sc, o, sc.x_des());
+  const RunResult b = simulateClosedLoop(sc, o, same);
+  // the goal 1 m nearer the start along x
+  const VecT<double> moved = sc.x_des() - VecT<double>::Unit(sc.team().m(), 0);
+  WithGoal other(sc, o, moved);
+  const RunResult c = simulateClosedLoop(sc, o, other);
+  ASSERT_EQ(a.samples.size(), c.samples.size());
+  EXPECT_EQ(a.closed_loop_tracking_cost, b.closed_loop_tracking_cost);
+  EXPECT_EQ(a.samples.back().e[0], b.samples.back().e[0]);
+  // the same motion (the agents steer to the scenario's goal), measured against the nearer goal
+  EXPECT_EQ(a.samples.back().x_O, c.samples.back().x_O);
+  EXPECT_NEAR(c.samples.back().e[0](0) - a.samples.back().e[0](0), 1.0, 1e-12);
+  EXPECT_EQ(c.samples.front().e[0], a.samples.front().e[0]) << "t = 0: the scenario's goal";
+  EXPECT_LT(c.closed_loop_tracking_cost, a.closed_loop_tracking_cost);
+}
+
 // the controllers see the state with seeded noise: the same seed gives the same run, another
 // seed another one, and no noise none of either
 TEST(ClosedLoop, MeasurementNoiseIsReproduciblePerSeed) {
