@@ -94,6 +94,7 @@ cotrans_layer_library(cotrans_model
   src/model/distance.cpp
   src/model/mjcf.cpp
   src/model/mismatch.cpp
+  src/model/agent_terms_derivatives.cpp
   src/problem/spec_checker.cpp
   src/problem/transport_problem.cpp)
 target_link_libraries(cotrans_model PUBLIC Eigen3::Eigen Threads::Threads)

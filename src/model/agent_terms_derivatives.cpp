@@ -1,0 +1,302 @@
+#include "cotrans/model/agent_terms_derivatives.hpp"
+
+#include <algorithm>
+#include <cstddef>
+
+namespace cotrans {
+namespace {
+
+using Vec3d = Eigen::Vector3d;
+
+Vec3d ang(const Spatial& s) {
+  return s.head<3>();
+}
+Vec3d lin(const Spatial& s) {
+  return s.tail<3>();
+}
+Spatial spatial(const Vec3d& angular, const Vec3d& linear) {
+  Spatial s;
+  s << angular, linear;
+  return s;
+}
+
+/// a x b of two motions
+Spatial crossMotion(const Spatial& a, const Spatial& b) {
+  return spatial(ang(a).cross(ang(b)), ang(a).cross(lin(b)) + lin(a).cross(ang(b)));
+}
+/// a x* f of a motion and a force
+Spatial crossForce(const Spatial& a, const Spatial& f) {
+  return spatial(ang(a).cross(ang(f)) + lin(a).cross(lin(f)), ang(a).cross(lin(f)));
+}
+/// I x: the momentum of the motion x
+Spatial times(const SpatialInertia& I, const Spatial& x) {
+  return spatial(I.Jo * ang(x) + I.h.cross(lin(x)), I.m * lin(x) - I.h.cross(ang(x)));
+}
+/// (dI/dq_j) x for a body moved by the twist S_j: S_j x* (I x) - I (S_j x x)
+Spatial movedTimes(const Spatial& Sj, const SpatialInertia& I, const Spatial& x) {
+  return crossForce(Sj, times(I, x)) - times(I, crossMotion(Sj, x));
+}
+SpatialInertia plus(const SpatialInertia& a, const SpatialInertia& b) {
+  SpatialInertia c;
+  c.m = a.m + b.m;
+  c.h = a.h + b.h;
+  c.Jo = a.Jo + b.Jo;
+  return c;
+}
+
+/// the reference point o (the centre of mass), the subspaces S_k and the link inertias about o
+void spatialGeometry(const RobotModel& model, const RobotData& d, AgentTermsDerivatives::Work& w) {
+  const int n = model.nq();
+  double mass = 0.0;
+  w.o.setZero();
+  for (int k = 0; k < n; ++k) {
+    const double m = model.links[static_cast<std::size_t>(k)].mass;
+    mass += m;
+    w.o += m * d.p_com[k];
+  }
+  if (mass > 0.0) w.o /= mass;
+  for (int k = 0; k < n; ++k) {
+    const Link& ln = model.links[static_cast<std::size_t>(k)];
+    if (model.joints[static_cast<std::size_t>(k)].type == JointType::kRevolute)
+      w.S[k] = spatial(d.axis[k], (d.p_link[k] - w.o).cross(d.axis[k]));
+    else
+      w.S[k] = spatial(Vec3d::Zero(), d.axis[k]);
+    const Vec3d c = d.p_com[k] - w.o;
+    SpatialInertia& I = w.I[k];
+    I.m = ln.mass;
+    I.h = ln.mass * c;
+    I.Jo = d.R_link[k] * ln.inertia * d.R_link[k].transpose() +
+           ln.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  }
+}
+
+/// the recursive Newton-Euler algorithm in world axes about o at qdd = 0: v_k, c_k, the forces of
+/// h and of g_q and their suffix sums F_k, Fg_k, and the composite inertias
+void spatialRnea(const RobotModel& model, const VecJ<double>& qd, AgentTermsDerivatives::Work& w) {
+  const int n = model.nq();
+  w.a0 = spatial(Vec3d::Zero(), -model.gravity);
+  Spatial v = Spatial::Zero(), c = Spatial::Zero();
+  for (int k = 0; k < n; ++k) {
+    v += w.S[k] * qd(k);
+    c += crossMotion(v, w.S[k]) * qd(k);
+    w.v[k] = v;
+    w.c[k] = c;
+  }
+  for (int k = n - 1; k >= 0; --k) {
+    const SpatialInertia& I = w.I[k];
+    w.f[k] = times(I, w.a0 + w.c[k]) + crossForce(w.v[k], times(I, w.v[k]));
+    const Spatial fg = times(I, w.a0);
+    const bool last = k == n - 1;
+    w.F[k] = last ? w.f[k] : Spatial(w.f[k] + w.F[k + 1]);
+    w.Fg[k] = last ? fg : Spatial(fg + w.Fg[k + 1]);
+    w.Ic[k] = last ? I : plus(I, w.Ic[k + 1]);
+  }
+}
+
+/// suffix sums of w.df over k >= j into w.df (so w.df[k] = dF_k for k >= j), then
+/// out(i, j) = S_i . dF_{max(i, j)} + [i >= j] (S_j x S_i) . F_i (F: the undifferentiated forces;
+/// null for derivatives with respect to qd, where S does not move)
+void projectForces(int n, int j, AgentTermsDerivatives::Work& w,
+                   const std::array<Spatial, kMaxJoints>* F, MatJJ<double>& out) {
+  for (int k = n - 2; k >= j; --k) w.df[k] += w.df[k + 1];
+  for (int i = 0; i < n; ++i) {
+    double t = w.S[i].dot(w.df[std::max(i, j)]);
+    if (F != nullptr && i >= j) t += crossMotion(w.S[j], w.S[i]).dot((*F)[i]);
+    out(i, j) = t;
+  }
+}
+
+/// d h/dq and d g_q/dq, column j: bodies k >= j move by the twist S_j, with
+///   dv_k = S_j x (v_k - v_{j-1}),  dc_k = S_j x (c_k - c_{j-1}) - (S_j x v_{j-1}) x (v_k -
+///   v_{j-1}), df_k = dI_k a_k + I_k dc_k + dv_k x* I_k v_k + v_k x* (dI_k v_k + I_k dv_k)
+void rneaDerivativesQ(const RobotModel& model, AgentTermsDerivatives::Work& w,
+                      AgentTermsDerivatives& out) {
+  const int n = model.nq();
+  for (int j = 0; j < n; ++j) {
+    const Spatial& Sj = w.S[j];
+    const Spatial vp = j > 0 ? w.v[j - 1] : Spatial::Zero();
+    const Spatial cp = j > 0 ? w.c[j - 1] : Spatial::Zero();
+    const Spatial Sv = crossMotion(Sj, vp);
+    for (int k = j; k < n; ++k) {
+      const SpatialInertia& I = w.I[k];
+      const Spatial dv = crossMotion(Sj, w.v[k] - vp);
+      const Spatial dc = crossMotion(Sj, w.c[k] - cp) - crossMotion(Sv, w.v[k] - vp);
+      w.df[k] = movedTimes(Sj, I, w.a0 + w.c[k]) + times(I, dc) + crossForce(dv, times(I, w.v[k])) +
+                crossForce(w.v[k], movedTimes(Sj, I, w.v[k]) + times(I, dv));
+    }
+    projectForces(n, j, w, &w.F, out.dh_dq);
+    for (int k = j; k < n; ++k) w.df[k] = movedTimes(Sj, w.I[k], w.a0);
+    projectForces(n, j, w, &w.Fg, out.dg_q_dq);
+  }
+}
+
+/// d h/dqd, column j: for k >= j, dv_k = S_j, dc_k = S_j x (v_k - 2 v_{j-1}),
+/// df_k = I_k dc_k + S_j x* I_k v_k + v_k x* I_k S_j
+void rneaDerivativesQd(const RobotModel& model, AgentTermsDerivatives::Work& w,
+                       AgentTermsDerivatives& out) {
+  const int n = model.nq();
+  for (int j = 0; j < n; ++j) {
+    const Spatial& Sj = w.S[j];
+    const Spatial vp = j > 0 ? w.v[j - 1] : Spatial::Zero();
+    for (int k = j; k < n; ++k) {
+      const SpatialInertia& I = w.I[k];
+      w.df[k] = times(I, crossMotion(Sj, w.v[k] - 2.0 * vp)) + crossForce(Sj, times(I, w.v[k])) +
+                crossForce(w.v[k], times(I, Sj));
+    }
+    projectForces(n, j, w, nullptr, out.dh_dqd);
+  }
+}
+
+/// dB/dq_j from B_ik = S_i^T I^C_k S_k (i <= k): zero for j <= i, S_i . (S_j x* I^C_k S_k) for
+/// i < j <= k, S_i . (S_j x* I^C_j S_k - I^C_j (S_j x S_k)) for k < j
+void massMatrixDerivatives(const RobotModel& model, AgentTermsDerivatives::Work& w,
+                           AgentTermsDerivatives& out) {
+  const int n = model.nq();
+  std::array<Spatial, kMaxJoints> IcS;
+  for (int k = 0; k < n; ++k) IcS[k] = times(w.Ic[k], w.S[k]);
+  for (int j = 0; j < n; ++j) {
+    MatJJ<double>& dB = out.dB_dq[static_cast<std::size_t>(j)];
+    dB.setZero(n, n);
+    const Spatial& Sj = w.S[j];
+    for (int k = 0; k < n; ++k) {
+      const Spatial y = k >= j ? crossForce(Sj, IcS[k])
+                               : Spatial(crossForce(Sj, times(w.Ic[j], w.S[k])) -
+                                         times(w.Ic[j], crossMotion(Sj, w.S[k])));
+      for (int i = 0; i < std::min(j, k + 1); ++i) {
+        const double b = w.S[i].dot(y);
+        dB(i, k) = b;
+        dB(k, i) = b;
+      }
+    }
+  }
+}
+
+/// dJ/dq_j: J6's column k is [nu_k + omega_k x r_E; omega_k] with S_k = [omega_k; nu_k], moved
+/// by dS_k = S_j x S_k (k >= j), and dr_E = nu_j + omega_j x r_E
+void jacobianDerivatives(const RobotModel& model, const RobotData& d,
+                         AgentTermsDerivatives::Work& w, AgentTermsDerivatives& out) {
+  const int n = model.nq();
+  const int m = model.m();
+  const Vec3d r = d.p_E - w.o;
+  for (int j = 0; j < n; ++j) {
+    const Spatial& Sj = w.S[j];
+    const Vec3d dr = lin(Sj) + ang(Sj).cross(r);
+    MatTJ<double>& dJ = out.dJ_dq[static_cast<std::size_t>(j)];
+    dJ.resize(m, n);
+    for (int k = 0; k < n; ++k) {
+      const Spatial dS = k >= j ? crossMotion(Sj, w.S[k]) : Spatial(Spatial::Zero());
+      Vec6<double> col;
+      col << lin(dS) + ang(dS).cross(r) + ang(w.S[k]).cross(dr), ang(dS);
+      for (int t = 0; t < m; ++t) dJ(t, k) = col(model.taskRow(t));
+    }
+  }
+}
+
+/// the task rows of the derivative of Jdot qd = [c' + alpha x r + omega x (v_o + omega x r);
+/// alpha] (the classical acceleration of E; [alpha; c'] = c_{n-1}, [omega; v_o] = v_{n-1}) along
+/// dv, dc, dr, into the contiguous column col (m entries)
+void jdotQdotDirection(const RobotModel& model, const AgentTermsDerivatives::Work& w,
+                       const Vec3d& r, const Spatial& dv, const Spatial& dc, const Vec3d& dr,
+                       double* col) {
+  const int n = model.nq();
+  const Spatial& v = w.v[n - 1];
+  const Spatial& c = w.c[n - 1];
+  const Vec3d om = ang(v), dom = ang(dv);
+  const Vec3d vE = lin(v) + om.cross(r);
+  const Vec3d dvE = lin(dv) + dom.cross(r) + om.cross(dr);
+  Vec6<double> x;
+  x << lin(dc) + ang(dc).cross(r) + ang(c).cross(dr) + dom.cross(vE) + om.cross(dvE), ang(dc);
+  for (int t = 0; t < model.m(); ++t) col[t] = x(model.taskRow(t));
+}
+
+void jdotQdotDerivatives(const RobotModel& model, const RobotData& d,
+                         const AgentTermsDerivatives::Work& w, AgentTermsDerivatives& out) {
+  const int n = model.nq();
+  const Vec3d r = d.p_E - w.o;
+  const Spatial& vn = w.v[n - 1];
+  const Spatial& cn = w.c[n - 1];
+  for (int j = 0; j < n; ++j) {
+    const Spatial& Sj = w.S[j];
+    const Spatial vp = j > 0 ? w.v[j - 1] : Spatial::Zero();
+    const Spatial cp = j > 0 ? w.c[j - 1] : Spatial::Zero();
+    const Spatial dv = crossMotion(Sj, vn - vp);
+    const Spatial dc = crossMotion(Sj, cn - cp) - crossMotion(crossMotion(Sj, vp), vn - vp);
+    const Vec3d dr = lin(Sj) + ang(Sj).cross(r);
+    jdotQdotDirection(model, w, r, dv, dc, dr, &out.dJdot_qdot_dq(0, j));
+    jdotQdotDirection(model, w, r, Sj, crossMotion(Sj, vn - 2.0 * vp), Vec3d::Zero(),
+                      &out.dJdot_qdot_dqd(0, j));
+  }
+}
+
+/// the task-space terms of eq. (manipulator task space dynamics) by matrix calculus
+/// (computeAgentTermsDerivatives' comment)
+void taskSpaceDerivatives(const RobotModel& model, const RobotData& d,
+                          AgentTermsDerivatives::Work& w, AgentTermsDerivatives& out) {
+  const int n = model.nq();
+  const MatJT<double>& A = d.Binv_JT;
+  const MatTT<double>& M = d.M;
+  const VecJ<double> N = d.h - d.g_q;
+  w.llt_B.compute(d.B);
+  w.Binv_N = w.llt_B.solve(N);
+  w.Binv_g = w.llt_B.solve(d.g_q);
+  const VecT<double> u = A.transpose() * N - d.Jdot_qdot;
+  const VecT<double> ug = A.transpose() * d.g_q;
+  for (int j = 0; j < n; ++j) {
+    const auto js = static_cast<std::size_t>(j);
+    const MatTJ<double>& dJ = out.dJ_dq[js];
+    const MatJJ<double>& dB = out.dB_dq[js];
+    w.dB_A.noalias() = dB * A;
+    w.dLambda_inv.noalias() = dJ * A;
+    w.dLambda_inv += w.dLambda_inv.transpose().eval();
+    w.dLambda_inv.noalias() -= A.transpose() * w.dB_A;
+    MatTT<double>& dM = out.dM_dq[js];
+    dM.noalias() = -M * (w.dLambda_inv * M);
+    const VecJ<double> dN = out.dh_dq.col(j) - out.dg_q_dq.col(j);
+    const VecT<double> dAtN = dJ * w.Binv_N - A.transpose() * (dB * w.Binv_N);
+    const VecT<double> dAtg = dJ * w.Binv_g - A.transpose() * (dB * w.Binv_g);
+    const VecT<double> ec = dAtN + A.transpose() * dN - out.dJdot_qdot_dq.col(j);
+    const VecT<double> eg = dAtg + A.transpose() * out.dg_q_dq.col(j);
+    out.dCv_dq.col(j) = dM * u + M * ec;
+    out.dg_dq.col(j) = dM * ug + M * eg;
+    out.dCv_dqd.col(j) = M * (A.transpose() * out.dh_dqd.col(j) - out.dJdot_qdot_dqd.col(j));
+  }
+}
+
+}  // namespace
+
+void AgentTermsDerivatives::resize(int n, int m) {
+  dg_q_dq.setZero(n, n);
+  dh_dq.setZero(n, n);
+  dh_dqd.setZero(n, n);
+  for (int j = 0; j < kMaxJoints; ++j) {
+    const auto js = static_cast<std::size_t>(j);
+    dB_dq[js].setZero(n, n);
+    dJ_dq[js].setZero(m, n);
+    dM_dq[js].setZero(m, m);
+  }
+  dJdot_qdot_dq.setZero(m, n);
+  dJdot_qdot_dqd.setZero(m, n);
+  dCv_dq.setZero(m, n);
+  dCv_dqd.setZero(m, n);
+  dg_dq.setZero(m, n);
+  w.Binv_N.setZero(n);
+  w.Binv_g.setZero(n);
+  w.dB_A.setZero(n, m);
+  w.dLambda_inv.setZero(m, m);
+}
+
+void computeAgentTermsDerivatives(const RobotModel& model, const RobotData& d,
+                                  const VecJ<double>& /*q*/, const VecJ<double>& qd,
+                                  AgentTermsDerivatives& out) {
+  AgentTermsDerivatives::Work& w = out.w;
+  spatialGeometry(model, d, w);
+  spatialRnea(model, qd, w);
+  rneaDerivativesQ(model, w, out);
+  rneaDerivativesQd(model, w, out);
+  massMatrixDerivatives(model, w, out);
+  jacobianDerivatives(model, d, w, out);
+  jdotQdotDerivatives(model, d, w, out);
+  taskSpaceDerivatives(model, d, w, out);
+}
+
+}  // namespace cotrans
