@@ -11,6 +11,7 @@
 
 #include "cotrans/common/math.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
+#include "cotrans/model/agent_terms_derivatives.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/model/coupled.hpp"
 #include "cotrans/model/coupled_jacobian.hpp"
@@ -114,6 +115,42 @@ void BM_AgentTermsAD(benchmark::State& st) {
   });
 }
 BENCHMARK(BM_AgentTermsAD);
+// The agent terms and their first derivatives with respect to the 2n directions of [q; qd]:
+// in closed form (computeAgentTerms in doubles, then computeAgentTermsDerivatives:
+// model/agent_terms_derivatives.hpp) against forward-mode AD, computeAgentTerms in Dual<8> in
+// ceil(2n / 8) passes, the scalar and the passes AgentOcp uses (the paper agent: one pass of 8
+// directions; the aerial manipulator: three passes for 18). Arg 0: paper agent, 1: aerial.
+void BM_AgentTermsDerivatives(benchmark::State& st) {
+  const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
+  const int n = a.nq();
+  RobotData d(a.robot);
+  AgentTermsDerivatives out(a.robot);
+  const VecX<double> x = state(a);
+  const VecJ<double> q = x.head(n), qd = x.tail(n);
+  const InEvaluations ev(st, a.robot);
+  for (auto _ : st) {
+    computeAgentTerms(a.robot, d, q, qd);
+    computeAgentTermsDerivatives(a.robot, d, q, qd, out);
+    benchmark::DoNotOptimize(out.dCv_dq.data());
+  }
+}
+BENCHMARK(BM_AgentTermsDerivatives)->Arg(0)->Arg(1);
+void BM_AgentTermsDual8(benchmark::State& st) {
+  const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
+  const int n = a.nq();
+  auto d = std::make_unique<RobotDataTpl<Dual<8>>>(a.robot);
+  const VecX<double> x = state(a);
+  VecX<Dual<8>> xs(2 * n);
+  const InEvaluations ev(st, a.robot);
+  for (auto _ : st) {
+    for (int first = 0; first < 2 * n; first += 8) {
+      seedPass<8>(xs, x, first);
+      computeAgentTerms(a.robot, *d, xs.head(n), xs.tail(n));
+      benchmark::DoNotOptimize(d->M.data());
+    }
+  }
+}
+BENCHMARK(BM_AgentTermsDual8)->Arg(0)->Arg(1);
 void BM_CoupledTermsAD(benchmark::State& st) {
   runOnAD(st, [](const CoupledAgentModel& a, CoupledAgentDataTpl<AD>& d, const VecX<AD>& x,
                  const VecT<AD>&) { computeCoupledTerms(a, d, x.head(a.nq()), x.tail(a.nq())); });
