@@ -32,10 +32,6 @@ Spatial crossForce(const Spatial& a, const Spatial& f) {
 Spatial times(const SpatialInertia& I, const Spatial& x) {
   return spatial(I.Jo * ang(x) + I.h.cross(lin(x)), I.m * lin(x) - I.h.cross(ang(x)));
 }
-/// (dI/dq_j) x for a body moved by the twist S_j: S_j x* (I x) - I (S_j x x)
-Spatial movedTimes(const Spatial& Sj, const SpatialInertia& I, const Spatial& x) {
-  return crossForce(Sj, times(I, x)) - times(I, crossMotion(Sj, x));
-}
 SpatialInertia plus(const SpatialInertia& a, const SpatialInertia& b) {
   SpatialInertia c;
   c.m = a.m + b.m;
@@ -84,7 +80,9 @@ void spatialRnea(const RobotModel& model, const VecJ<double>& qd, AgentTermsDeri
   }
   for (int k = n - 1; k >= 0; --k) {
     const SpatialInertia& I = w.I[k];
-    w.f[k] = times(I, w.a0 + w.c[k]) + crossForce(w.v[k], times(I, w.v[k]));
+    w.Iv[k] = times(I, w.v[k]);
+    w.Ia[k] = times(I, w.a0 + w.c[k]);
+    w.f[k] = w.Ia[k] + crossForce(w.v[k], w.Iv[k]);
     const Spatial fg = times(I, w.a0);
     const bool last = k == n - 1;
     w.F[k] = last ? w.f[k] : Spatial(w.f[k] + w.F[k + 1]);
@@ -108,7 +106,12 @@ void projectForces(int n, int j, AgentTermsDerivatives::Work& w,
 
 /// d h/dq and d g_q/dq, column j: bodies k >= j move by the twist S_j, with
 ///   dv_k = S_j x (v_k - v_{j-1}),  dc_k = S_j x (c_k - c_{j-1}) - (S_j x v_{j-1}) x (v_k -
-///   v_{j-1}), df_k = dI_k a_k + I_k dc_k + dv_k x* I_k v_k + v_k x* (dI_k v_k + I_k dv_k)
+///   v_{j-1}), df_k = dI_k a_k + I_k dc_k + dv_k x* I_k v_k + v_k x* (dI_k v_k + I_k dv_k),
+/// dI_k x = S_j x* I_k x - I_k (S_j x x). Collected as a rigid motion of f_k and a correction,
+///   df_k = S_j x* I_k a_k + dv_k x* I_k v_k + I_k e_k + v_k x* (S_j x* I_k v_k - I_k (S_j x
+///   v_{j-1})), e_k = dc_k - S_j x a_k = -S_j x (a0 + c_{j-1}) - (S_j x v_{j-1}) x (v_k - v_{j-1}),
+/// two inertia products per (j, k). Gravity alone (qd = 0) sums in closed form over the
+/// composite bodies: dFg_i = S_j x* I^C_i a0 - I^C_i (S_j x a0) for i >= j.
 void rneaDerivativesQ(const RobotModel& model, AgentTermsDerivatives::Work& w,
                       AgentTermsDerivatives& out) {
   const int n = model.nq();
@@ -117,16 +120,26 @@ void rneaDerivativesQ(const RobotModel& model, AgentTermsDerivatives::Work& w,
     const Spatial vp = j > 0 ? w.v[j - 1] : Spatial::Zero();
     const Spatial cp = j > 0 ? w.c[j - 1] : Spatial::Zero();
     const Spatial Sv = crossMotion(Sj, vp);
+    const Spatial Sa = crossMotion(Sj, w.a0 + cp);
     for (int k = j; k < n; ++k) {
       const SpatialInertia& I = w.I[k];
-      const Spatial dv = crossMotion(Sj, w.v[k] - vp);
-      const Spatial dc = crossMotion(Sj, w.c[k] - cp) - crossMotion(Sv, w.v[k] - vp);
-      w.df[k] = movedTimes(Sj, I, w.a0 + w.c[k]) + times(I, dc) + crossForce(dv, times(I, w.v[k])) +
-                crossForce(w.v[k], movedTimes(Sj, I, w.v[k]) + times(I, dv));
+      const Spatial dv_rel = w.v[k] - vp;
+      const Spatial dv = crossMotion(Sj, dv_rel);
+      const Spatial e = -(Sa + crossMotion(Sv, dv_rel));
+      w.df[k] = crossForce(Sj, w.Ia[k]) + crossForce(dv, w.Iv[k]) + times(I, e) +
+                crossForce(w.v[k], crossForce(Sj, w.Iv[k]) - times(I, Sv));
     }
     projectForces(n, j, w, &w.F, out.dh_dq);
-    for (int k = j; k < n; ++k) w.df[k] = movedTimes(Sj, w.I[k], w.a0);
-    projectForces(n, j, w, &w.Fg, out.dg_q_dq);
+    const Spatial Sg = crossMotion(Sj, w.a0);
+    const Spatial dFg_j = crossForce(Sj, w.Fg[j]) - times(w.Ic[j], Sg);
+    for (int i = 0; i < n; ++i) {
+      if (i < j) {
+        out.dg_q_dq(i, j) = w.S[i].dot(dFg_j);
+      } else {
+        const Spatial dFg = crossForce(Sj, w.Fg[i]) - times(w.Ic[i], Sg);
+        out.dg_q_dq(i, j) = w.S[i].dot(dFg) + crossMotion(Sj, w.S[i]).dot(w.Fg[i]);
+      }
+    }
   }
 }
 
@@ -140,7 +153,7 @@ void rneaDerivativesQd(const RobotModel& model, AgentTermsDerivatives::Work& w,
     const Spatial vp = j > 0 ? w.v[j - 1] : Spatial::Zero();
     for (int k = j; k < n; ++k) {
       const SpatialInertia& I = w.I[k];
-      w.df[k] = times(I, crossMotion(Sj, w.v[k] - 2.0 * vp)) + crossForce(Sj, times(I, w.v[k])) +
+      w.df[k] = times(I, crossMotion(Sj, w.v[k] - 2.0 * vp)) + crossForce(Sj, w.Iv[k]) +
                 crossForce(w.v[k], times(I, Sj));
     }
     projectForces(n, j, w, nullptr, out.dh_dqd);
@@ -239,26 +252,31 @@ void taskSpaceDerivatives(const RobotModel& model, const RobotData& d,
   w.llt_B.compute(d.B);
   w.Binv_N = w.llt_B.solve(N);
   w.Binv_g = w.llt_B.solve(d.g_q);
-  const VecT<double> u = A.transpose() * N - d.Jdot_qdot;
-  const VecT<double> ug = A.transpose() * d.g_q;
+  const VecT<double> u = A.transpose().lazyProduct(N) - d.Jdot_qdot;
+  const VecT<double> ug = A.transpose().lazyProduct(d.g_q);
   for (int j = 0; j < n; ++j) {
     const auto js = static_cast<std::size_t>(j);
     const MatTJ<double>& dJ = out.dJ_dq[js];
     const MatJJ<double>& dB = out.dB_dq[js];
-    w.dB_A.noalias() = dB * A;
-    w.dLambda_inv.noalias() = dJ * A;
+    w.dB_A.noalias() = dB.lazyProduct(A);
+    w.dLambda_inv.noalias() = dJ.lazyProduct(A);
     w.dLambda_inv += w.dLambda_inv.transpose().eval();
-    w.dLambda_inv.noalias() -= A.transpose() * w.dB_A;
+    w.dLambda_inv.noalias() -= A.transpose().lazyProduct(w.dB_A);
+    w.dLambda_inv_M.noalias() = w.dLambda_inv.lazyProduct(M);
     MatTT<double>& dM = out.dM_dq[js];
-    dM.noalias() = -M * (w.dLambda_inv * M);
+    dM.noalias() = -M.lazyProduct(w.dLambda_inv_M);
     const VecJ<double> dN = out.dh_dq.col(j) - out.dg_q_dq.col(j);
-    const VecT<double> dAtN = dJ * w.Binv_N - A.transpose() * (dB * w.Binv_N);
-    const VecT<double> dAtg = dJ * w.Binv_g - A.transpose() * (dB * w.Binv_g);
-    const VecT<double> ec = dAtN + A.transpose() * dN - out.dJdot_qdot_dq.col(j);
-    const VecT<double> eg = dAtg + A.transpose() * out.dg_q_dq.col(j);
-    out.dCv_dq.col(j) = dM * u + M * ec;
-    out.dg_dq.col(j) = dM * ug + M * eg;
-    out.dCv_dqd.col(j) = M * (A.transpose() * out.dh_dqd.col(j) - out.dJdot_qdot_dqd.col(j));
+    const VecJ<double> dB_y = dB.lazyProduct(w.Binv_N);
+    const VecJ<double> dB_z = dB.lazyProduct(w.Binv_g);
+    const VecT<double> ec =
+        dJ.lazyProduct(w.Binv_N) - A.transpose().lazyProduct(dB_y - dN) - out.dJdot_qdot_dq.col(j);
+    const VecT<double> eg =
+        dJ.lazyProduct(w.Binv_g) - A.transpose().lazyProduct(dB_z - out.dg_q_dq.col(j));
+    out.dCv_dq.col(j) = dM.lazyProduct(u) + M.lazyProduct(ec);
+    out.dg_dq.col(j) = dM.lazyProduct(ug) + M.lazyProduct(eg);
+    const VecT<double> eqd =
+        A.transpose().lazyProduct(out.dh_dqd.col(j)) - out.dJdot_qdot_dqd.col(j);
+    out.dCv_dqd.col(j) = M.lazyProduct(eqd);
   }
 }
 
@@ -283,6 +301,7 @@ void AgentTermsDerivatives::resize(int n, int m) {
   w.Binv_g.setZero(n);
   w.dB_A.setZero(n, m);
   w.dLambda_inv.setZero(m, m);
+  w.dLambda_inv_M.setZero(m, m);
 }
 
 void computeAgentTermsDerivatives(const RobotModel& model, const RobotData& d,

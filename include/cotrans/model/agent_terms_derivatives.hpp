@@ -72,6 +72,8 @@ struct AgentTermsDerivatives {
     std::array<Spatial, kMaxJoints> v;          ///< body velocities v_k
     std::array<Spatial, kMaxJoints> c;          ///< velocity-product accelerations (no gravity)
     std::array<Spatial, kMaxJoints> f;          ///< body forces of h (gravity included)
+    std::array<Spatial, kMaxJoints> Iv;         ///< momenta I_k v_k
+    std::array<Spatial, kMaxJoints> Ia;         ///< I_k a_k (a_k = a0 + c_k)
     std::array<Spatial, kMaxJoints> F;          ///< F_k = sum_{l>=k} f_l (tau_k = S_k^T F_k = h_k)
     std::array<Spatial, kMaxJoints> Fg;         ///< the same for g_q (qd = 0)
     std::array<Spatial, kMaxJoints> df;         ///< one direction's df_k
@@ -80,6 +82,7 @@ struct AgentTermsDerivatives {
     VecJ<double> Binv_N, Binv_g;  ///< B^-1 (h - g_q), B^-1 g_q
     MatJT<double> dB_A;           ///< dB/dq_j B^-1 J^T
     MatTT<double> dLambda_inv;    ///< d(J B^-1 J^T)/dq_j
+    MatTT<double> dLambda_inv_M;  ///< d(J B^-1 J^T)/dq_j M_i
   } w;
 };
 
