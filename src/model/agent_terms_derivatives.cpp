@@ -8,31 +8,39 @@ namespace {
 
 using Vec3d = Eigen::Vector3d;
 
-Vec3d ang(const Spatial& s) {
+// the spatial helpers are small and called O(n^2) times: inline them (GCC kept them out of line)
+#if defined(__GNUC__)
+#define COTRANS_SPATIAL_INLINE __attribute__((always_inline)) inline
+#else
+#define COTRANS_SPATIAL_INLINE inline
+#endif
+
+COTRANS_SPATIAL_INLINE Vec3d ang(const Spatial& s) {
   return s.head<3>();
 }
-Vec3d lin(const Spatial& s) {
+COTRANS_SPATIAL_INLINE Vec3d lin(const Spatial& s) {
   return s.tail<3>();
 }
-Spatial spatial(const Vec3d& angular, const Vec3d& linear) {
+COTRANS_SPATIAL_INLINE Spatial spatial(const Vec3d& angular, const Vec3d& linear) {
   Spatial s;
-  s << angular, linear;
+  s.head<3>() = angular;
+  s.tail<3>() = linear;
   return s;
 }
 
 /// a x b of two motions
-Spatial crossMotion(const Spatial& a, const Spatial& b) {
+COTRANS_SPATIAL_INLINE Spatial crossMotion(const Spatial& a, const Spatial& b) {
   return spatial(ang(a).cross(ang(b)), ang(a).cross(lin(b)) + lin(a).cross(ang(b)));
 }
 /// a x* f of a motion and a force
-Spatial crossForce(const Spatial& a, const Spatial& f) {
+COTRANS_SPATIAL_INLINE Spatial crossForce(const Spatial& a, const Spatial& f) {
   return spatial(ang(a).cross(ang(f)) + lin(a).cross(lin(f)), ang(a).cross(lin(f)));
 }
 /// I x: the momentum of the motion x
-Spatial times(const SpatialInertia& I, const Spatial& x) {
+COTRANS_SPATIAL_INLINE Spatial times(const SpatialInertia& I, const Spatial& x) {
   return spatial(I.Jo * ang(x) + I.h.cross(lin(x)), I.m * lin(x) - I.h.cross(ang(x)));
 }
-SpatialInertia plus(const SpatialInertia& a, const SpatialInertia& b) {
+COTRANS_SPATIAL_INLINE SpatialInertia plus(const SpatialInertia& a, const SpatialInertia& b) {
   SpatialInertia c;
   c.m = a.m + b.m;
   c.h = a.h + b.h;
