@@ -1,6 +1,7 @@
 #include "cotrans/model/agent_terms_derivatives.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 namespace cotrans {
@@ -249,42 +250,121 @@ void jdotQdotDerivatives(const RobotModel& model, const RobotData& d,
   }
 }
 
+// small dense kernels on the fixed-capacity types (column-major): Eigen's products of
+// dynamic-size blocks this small spend most of their time choosing a kernel
+
+/// C = A B
+template <class MA, class MB, class MC>
+void mul(const MA& A, const MB& B, MC& C) {
+  const Eigen::Index r = A.rows(), k = A.cols(), c = B.cols();
+  C.resize(r, c);
+  for (Eigen::Index j = 0; j < c; ++j) {
+    double* cj = &C(0, j);
+    for (Eigen::Index i = 0; i < r; ++i) cj[i] = 0.0;
+    for (Eigen::Index l = 0; l < k; ++l) {
+      const double b = B(l, j);
+      const double* al = &A(0, l);
+      for (Eigen::Index i = 0; i < r; ++i) cj[i] += al[i] * b;
+    }
+  }
+}
+/// y = A x (y has A.rows() entries at y[0], y[1], ...)
+template <class MA>
+void mulVec(const MA& A, const double* x, double* y) {
+  const Eigen::Index r = A.rows(), k = A.cols();
+  for (Eigen::Index i = 0; i < r; ++i) y[i] = 0.0;
+  for (Eigen::Index l = 0; l < k; ++l) {
+    const double* al = &A(0, l);
+    for (Eigen::Index i = 0; i < r; ++i) y[i] += al[i] * x[l];
+  }
+}
+/// A.col(i) . x
+template <class MA>
+double colDot(const MA& A, Eigen::Index i, const double* x) {
+  const double* ai = &A(0, i);
+  double s = 0.0;
+  for (Eigen::Index l = 0; l < A.rows(); ++l) s += ai[l] * x[l];
+  return s;
+}
+
+/// B = L L^T (B symmetric positive definite, computeAgentTerms factorized it too)
+void cholesky(const MatJJ<double>& B, MatJJ<double>& L) {
+  const Eigen::Index n = B.rows();
+  L.setZero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double s = B(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) s -= L(j, k) * L(j, k);
+    L(j, j) = std::sqrt(s);
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double t = B(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) t -= L(i, k) * L(j, k);
+      L(i, j) = t / L(j, j);
+    }
+  }
+}
+/// x = (L L^T)^-1 b
+void choleskySolve(const MatJJ<double>& L, const VecJ<double>& b, VecJ<double>& x) {
+  const Eigen::Index n = L.rows();
+  x = b;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index k = 0; k < i; ++k) x(i) -= L(i, k) * x(k);
+    x(i) /= L(i, i);
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    for (Eigen::Index k = i + 1; k < n; ++k) x(i) -= L(k, i) * x(k);
+    x(i) /= L(i, i);
+  }
+}
+
+/// column j of d(C_i v_i)/dq or d g_i/dq: dM u + P y - Jbar^T (dB y - dx) - extra
+void taskVectorDerivative(const AgentTermsDerivatives::Work& w, const MatTT<double>& dM,
+                          const MatJJ<double>& dB, const VecT<double>& u, const VecJ<double>& y,
+                          const double* dx, const double* extra, VecJ<double>& t, double* out) {
+  const Eigen::Index n = dB.rows(), m = dM.rows();
+  mulVec(dB, y.data(), t.data());
+  for (Eigen::Index l = 0; l < n; ++l) t(l) -= dx[l];
+  for (Eigen::Index r = 0; r < m; ++r) {
+    double s = -colDot(w.G, r, t.data()) - (extra != nullptr ? extra[r] : 0.0);
+    for (Eigen::Index l = 0; l < m; ++l) s += dM(r, l) * u(l);
+    for (Eigen::Index l = 0; l < n; ++l) s += w.P(r, l) * y(l);
+    out[r] = s;
+  }
+}
+
 /// the task-space terms of eq. (manipulator task space dynamics) by matrix calculus
-/// (computeAgentTermsDerivatives' comment)
+/// (computeAgentTermsDerivatives' comment), with Jbar = B^-1 J^T M_i
 void taskSpaceDerivatives(const RobotModel& model, const RobotData& d,
                           AgentTermsDerivatives::Work& w, AgentTermsDerivatives& out) {
   const int n = model.nq();
-  const MatJT<double>& A = d.Binv_JT;
+  const int m = model.m();
   const MatTT<double>& M = d.M;
-  const VecJ<double> N = d.h - d.g_q;
-  w.llt_B.compute(d.B);
-  w.Binv_N = w.llt_B.solve(N);
-  w.Binv_g = w.llt_B.solve(d.g_q);
-  const VecT<double> u = A.transpose().lazyProduct(N) - d.Jdot_qdot;
-  const VecT<double> ug = A.transpose().lazyProduct(d.g_q);
+  cholesky(d.B, w.L);
+  choleskySolve(w.L, VecJ<double>(d.h - d.g_q), w.Binv_N);
+  choleskySolve(w.L, d.g_q, w.Binv_g);
+  mul(d.Binv_JT, M, w.G);
+  const VecT<double> u = d.Binv_JT.transpose() * (d.h - d.g_q) - d.Jdot_qdot;
+  const VecT<double> ug = d.Binv_JT.transpose() * d.g_q;
+  w.t.resize(n);
+  VecJ<double> dN(n);
   for (int j = 0; j < n; ++j) {
     const auto js = static_cast<std::size_t>(j);
-    const MatTJ<double>& dJ = out.dJ_dq[js];
     const MatJJ<double>& dB = out.dB_dq[js];
-    w.dB_A.noalias() = dB.lazyProduct(A);
-    w.dLambda_inv.noalias() = dJ.lazyProduct(A);
-    w.dLambda_inv += w.dLambda_inv.transpose().eval();
-    w.dLambda_inv.noalias() -= A.transpose().lazyProduct(w.dB_A);
-    w.dLambda_inv_M.noalias() = w.dLambda_inv.lazyProduct(M);
+    mul(M, out.dJ_dq[js], w.P);
+    mul(w.P, w.G, w.K);
+    mul(dB, w.G, w.H);
     MatTT<double>& dM = out.dM_dq[js];
-    dM.noalias() = -M.lazyProduct(w.dLambda_inv_M);
-    const VecJ<double> dN = out.dh_dq.col(j) - out.dg_q_dq.col(j);
-    const VecJ<double> dB_y = dB.lazyProduct(w.Binv_N);
-    const VecJ<double> dB_z = dB.lazyProduct(w.Binv_g);
-    const VecT<double> ec =
-        dJ.lazyProduct(w.Binv_N) - A.transpose().lazyProduct(dB_y - dN) - out.dJdot_qdot_dq.col(j);
-    const VecT<double> eg =
-        dJ.lazyProduct(w.Binv_g) - A.transpose().lazyProduct(dB_z - out.dg_q_dq.col(j));
-    out.dCv_dq.col(j) = dM.lazyProduct(u) + M.lazyProduct(ec);
-    out.dg_dq.col(j) = dM.lazyProduct(ug) + M.lazyProduct(eg);
-    const VecT<double> eqd =
-        A.transpose().lazyProduct(out.dh_dqd.col(j)) - out.dJdot_qdot_dqd.col(j);
-    out.dCv_dqd.col(j) = M.lazyProduct(eqd);
+    dM.resize(m, m);
+    for (int c = 0; c < m; ++c)
+      for (int r = 0; r < m; ++r) dM(r, c) = colDot(w.G, r, &w.H(0, c)) - w.K(r, c) - w.K(c, r);
+    for (int l = 0; l < n; ++l) dN(l) = out.dh_dq(l, j) - out.dg_q_dq(l, j);
+    VecT<double> Mdjd(m);
+    mulVec(M, &out.dJdot_qdot_dq(0, j), Mdjd.data());
+    taskVectorDerivative(w, dM, dB, u, w.Binv_N, dN.data(), Mdjd.data(), w.t, &out.dCv_dq(0, j));
+    taskVectorDerivative(w, dM, dB, ug, w.Binv_g, &out.dg_q_dq(0, j), nullptr, w.t,
+                         &out.dg_dq(0, j));
+    // qd: d(C_i v_i)/dqd_j = Jbar^T dh/dqd_j - M d(Jdot qd)/dqd_j
+    mulVec(M, &out.dJdot_qdot_dqd(0, j), Mdjd.data());
+    for (int r = 0; r < m; ++r) out.dCv_dqd(r, j) = colDot(w.G, r, &out.dh_dqd(0, j)) - Mdjd(r);
   }
 }
 
@@ -307,9 +387,12 @@ void AgentTermsDerivatives::resize(int n, int m) {
   dg_dq.setZero(m, n);
   w.Binv_N.setZero(n);
   w.Binv_g.setZero(n);
-  w.dB_A.setZero(n, m);
-  w.dLambda_inv.setZero(m, m);
-  w.dLambda_inv_M.setZero(m, m);
+  w.L.setZero(n, n);
+  w.G.setZero(n, m);
+  w.P.setZero(m, n);
+  w.K.setZero(m, m);
+  w.H.setZero(n, m);
+  w.t.setZero(n);
 }
 
 void computeAgentTermsDerivatives(const RobotModel& model, const RobotData& d,

@@ -24,7 +24,6 @@
 
 #include <array>
 
-#include <Eigen/Cholesky>
 
 #include "cotrans/common/types.hpp"
 #include "cotrans/model/robot.hpp"
@@ -78,11 +77,13 @@ struct AgentTermsDerivatives {
     std::array<Spatial, kMaxJoints> Fg;         ///< the same for g_q (qd = 0)
     std::array<Spatial, kMaxJoints> df;         ///< one direction's df_k
     Spatial a0 = Spatial::Zero();               ///< base acceleration [0; -gravity]
-    Eigen::LLT<MatJJ<double>> llt_B;
-    VecJ<double> Binv_N, Binv_g;  ///< B^-1 (h - g_q), B^-1 g_q
-    MatJT<double> dB_A;           ///< dB/dq_j B^-1 J^T
-    MatTT<double> dLambda_inv;    ///< d(J B^-1 J^T)/dq_j
-    MatTT<double> dLambda_inv_M;  ///< d(J B^-1 J^T)/dq_j M_i
+    MatJJ<double> L;                            ///< Cholesky factor of B (B = L L^T)
+    VecJ<double> Binv_N, Binv_g;                ///< B^-1 (h - g_q), B^-1 g_q
+    MatJT<double> G;  ///< B^-1 J^T M_i (the dynamically consistent inverse Jbar)
+    MatTJ<double> P;  ///< M_i dJ/dq_j
+    MatTT<double> K;  ///< M_i dJ/dq_j Jbar
+    MatJT<double> H;  ///< dB/dq_j Jbar
+    VecJ<double> t;   ///< a joint-space temporary
   } w;
 };
 
@@ -94,8 +95,10 @@ struct AgentTermsDerivatives {
 ///                differentiated with dp_E/dq_j = nu_j + omega_j x r_E;
 ///   B:           dB_ik/dq_j = S_i^T (S_j x* I^C_k S_k) for i < j <= k, S_i^T (S_j x* I^C_j S_k -
 ///                I^C_j (S_j x S_k)) for i <= k < j, 0 for j <= i <= k (and symmetric);
-///   M_i:         dM = -M d(Lambda^-1) M, d(Lambda^-1) = dJ A + A^T dJ^T - A^T dB A, A = B^-1 J^T;
-///   C_i v_i:     d(M (A^T N qd - Jdot qd)) with dA^T x = dJ B^-1 x - A^T dB B^-1 x;
+///   M_i:         dM = -M d(Lambda^-1) M, d(Lambda^-1) = dJ A + A^T dJ^T - A^T dB A, A = B^-1 J^T,
+///                so dM = -(K + K^T) + Jbar^T dB Jbar with Jbar = A M, K = M dJ Jbar;
+///   C_i v_i:     d(M (A^T N qd - Jdot qd)) with dA^T x = dJ B^-1 x - A^T dB B^-1 x:
+///                dM u + M dJ B^-1 N qd - Jbar^T (dB B^-1 N qd - d(N qd)) - M d(Jdot qd);
 ///   g_i:         d(M A^T g_q) likewise.
 void computeAgentTermsDerivatives(const RobotModel& model, const RobotData& d,
                                   const VecJ<double>& q, const VecJ<double>& qd,
