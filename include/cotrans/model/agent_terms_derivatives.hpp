@@ -24,7 +24,6 @@
 
 #include <array>
 
-
 #include "cotrans/common/types.hpp"
 #include "cotrans/model/robot.hpp"
 #include "cotrans/model/robot_algorithms.hpp"
