@@ -251,31 +251,30 @@ void jdotQdotDerivatives(const RobotModel& model, const RobotData& d,
 }
 
 // small dense kernels on the fixed-capacity types (column-major): Eigen's products of
-// dynamic-size blocks this small spend most of their time choosing a kernel
+// dynamic-size blocks this small spend most of their time choosing a kernel. Each entry is its
+// own dot product in a register: accumulating a column in memory instead chains every step
+// through a store and a load
 
 /// C = A B
 template <class MA, class MB, class MC>
 void mul(const MA& A, const MB& B, MC& C) {
   const Eigen::Index r = A.rows(), k = A.cols(), c = B.cols();
   C.resize(r, c);
-  for (Eigen::Index j = 0; j < c; ++j) {
-    double* cj = &C(0, j);
-    for (Eigen::Index i = 0; i < r; ++i) cj[i] = 0.0;
-    for (Eigen::Index l = 0; l < k; ++l) {
-      const double b = B(l, j);
-      const double* al = &A(0, l);
-      for (Eigen::Index i = 0; i < r; ++i) cj[i] += al[i] * b;
+  for (Eigen::Index j = 0; j < c; ++j)
+    for (Eigen::Index i = 0; i < r; ++i) {
+      double s = 0.0;
+      for (Eigen::Index l = 0; l < k; ++l) s += A(i, l) * B(l, j);
+      C(i, j) = s;
     }
-  }
 }
 /// y = A x (y has A.rows() entries at y[0], y[1], ...)
 template <class MA>
 void mulVec(const MA& A, const double* x, double* y) {
   const Eigen::Index r = A.rows(), k = A.cols();
-  for (Eigen::Index i = 0; i < r; ++i) y[i] = 0.0;
-  for (Eigen::Index l = 0; l < k; ++l) {
-    const double* al = &A(0, l);
-    for (Eigen::Index i = 0; i < r; ++i) y[i] += al[i] * x[l];
+  for (Eigen::Index i = 0; i < r; ++i) {
+    double s = 0.0;
+    for (Eigen::Index l = 0; l < k; ++l) s += A(i, l) * x[l];
+    y[i] = s;
   }
 }
 /// A.col(i) . x
