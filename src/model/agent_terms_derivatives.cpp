@@ -113,14 +113,17 @@ void projectForces(int n, int j, AgentTermsDerivatives::Work& w,
   }
 }
 
-/// d h/dq and d g_q/dq, column j: bodies k >= j move by the twist S_j, with
-///   dv_k = S_j x (v_k - v_{j-1}),  dc_k = S_j x (c_k - c_{j-1}) - (S_j x v_{j-1}) x (v_k -
-///   v_{j-1}), df_k = dI_k a_k + I_k dc_k + dv_k x* I_k v_k + v_k x* (dI_k v_k + I_k dv_k),
-/// dI_k x = S_j x* I_k x - I_k (S_j x x). Collected as a rigid motion of f_k and a correction,
-///   df_k = S_j x* I_k a_k + dv_k x* I_k v_k + I_k e_k + v_k x* (S_j x* I_k v_k - I_k (S_j x
-///   v_{j-1})), e_k = dc_k - S_j x a_k = -S_j x (a0 + c_{j-1}) - (S_j x v_{j-1}) x (v_k - v_{j-1}),
-/// two inertia products per (j, k). Gravity alone (qd = 0) sums in closed form over the
-/// composite bodies: dFg_i = S_j x* I^C_i a0 - I^C_i (S_j x a0) for i >= j.
+/// d h/dq and d g_q/dq, column j: bodies k >= j move by the twist S_j (v_p = v_{j-1}, c_p =
+/// c_{j-1}), with
+///   dv_k = S_j x (v_k - v_p),
+///   dc_k = S_j x (c_k - c_p) - (S_j x v_p) x (v_k - v_p),
+///   df_k = dI_k a_k + I_k dc_k + dv_k x* I_k v_k + v_k x* (dI_k v_k + I_k dv_k),
+///   dI_k x = S_j x* I_k x - I_k (S_j x x).
+/// Collected as a rigid motion of f_k and a correction, with two inertia products per (j, k):
+///   df_k = S_j x* I_k a_k + dv_k x* I_k v_k + I_k e_k + v_k x* (S_j x* I_k v_k - I_k (S_j x v_p)),
+///   e_k = dc_k - S_j x a_k = -S_j x (a0 + c_p) - (S_j x v_p) x (v_k - v_p).
+/// Gravity alone (qd = 0) sums in closed form over the composite bodies:
+///   dFg_i = S_j x* I^C_i a0 - I^C_i (S_j x a0) for i >= j.
 void rneaDerivativesQ(const RobotModel& model, AgentTermsDerivatives::Work& w,
                       AgentTermsDerivatives& out) {
   const int n = model.nq();
