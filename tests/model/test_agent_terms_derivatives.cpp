@@ -165,7 +165,7 @@ void expectIndependentOfQd(const RobotModel& robot, const AgentTermsDerivatives&
 
 // 1e-10 in scale (nearInScale): both sides are exact first derivatives computed in double by
 // different sequences of operations, so they differ by rounding only (the largest seen is
-// printed: about 1e-12 in scale); an error in a formula shows as 1e-3 or more at these random
+// printed: a few 1e-12 in scale); an error in a formula shows as 1e-3 or more at these random
 // states.
 constexpr double kTolAgainstDual = 1e-10;
 
@@ -176,7 +176,8 @@ void checkAgainstDual(const RobotModel& robot, unsigned seed) {
   Worst worst;
   for (int t = 0; t < 6; ++t) {
     const VecJ<double> q = test::randomConfiguration(robot, rng);
-    const VecJ<double> qd = test::randomVector(robot.nq(), rng, 1.5);
+    VecJ<double> qd = test::randomVector(robot.nq(), rng, 1.5);
+    if (t == 0) qd.setZero();  // at rest too (CONTRIBUTING, "Derivatives": where AD once failed)
     computeAgentTerms(robot, d, q, qd);
     computeAgentTermsDerivatives(robot, d, q, qd, got);
     dualDerivatives(robot, q, qd, ref, zero_qd);
@@ -276,6 +277,7 @@ TEST(AgentTermsDerivatives, AgreeWithCentralFiniteDifferences) {
     for (int t = 0; t < 2; ++t) {
       VecX<double> x(2 * n);
       x << test::randomConfiguration(robot, rng), test::randomVector(n, rng, 1.5);
+      if (t == 0) x.tail(n).setZero();  // at rest, then moving
       computeAgentTerms(robot, d, VecJ<double>(x.head(n)), VecJ<double>(x.tail(n)));
       computeAgentTermsDerivatives(robot, d, x.head(n), x.tail(n), out);
       const std::function<Eigen::VectorXd(const VecX<double>&)> f =
