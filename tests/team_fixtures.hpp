@@ -3,6 +3,7 @@
 #pragma once
 
 #include <numbers>
+#include <string>
 
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/team.hpp"
@@ -96,6 +97,36 @@ inline AerialTeam makeAerialTeam(bool gravity = true) {
   }
   t.team.validate();
   return t;
+}
+
+/// A general 6-joint chain with the full 6-D task: a prismatic joint at index `prismatic` (0: a
+/// lift at the base; in mid-chain it moves with revolute parents and has Coriolis terms of its
+/// own), five revolute joints about tilted axes with offsets. Named "six" for prismatic 0, else
+/// "six_p<prismatic>".
+inline RobotModel sixJointArm(int prismatic = 0) {
+  RobotModel r;
+  r.name = prismatic == 0 ? std::string("six") : "six_p" + std::to_string(prismatic);
+  const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(),
+                                   Eigen::Vector3d::UnitY(), Eigen::Vector3d(0, 0.6, 0.8),
+                                   Eigen::Vector3d::UnitX(), Eigen::Vector3d(0.8, 0, 0.6)};
+  for (int k = 0; k < 6; ++k) {
+    Pose o;
+    o.p = Eigen::Vector3d(0.1 * k, 0.05, 0.2);
+    o.R = Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const JointType type = k == prismatic ? JointType::kPrismatic : JointType::kRevolute;
+    r.joints.push_back(makeJoint("j" + std::to_string(k), type, axes[k], o, -2.0, 2.0, 2.0));
+    Link l;
+    l.name = "l" + std::to_string(k);
+    l.mass = 1.0 + k;
+    l.com = Eigen::Vector3d(0.05, 0.0, 0.1);
+    l.inertia = 0.01 * Eigen::Matrix3d::Identity();
+    r.links.push_back(l);
+  }
+  r.ee.p = Eigen::Vector3d(0.1, 0.0, 0.1);
+  r.task = {TaskComponent::kVx, TaskComponent::kVy, TaskComponent::kVz,
+            TaskComponent::kWx, TaskComponent::kWy, TaskComponent::kWz};
+  r.validate();
+  return r;
 }
 
 }  // namespace cotrans::test

@@ -627,13 +627,24 @@ double SqpSolver::Impl::violation(const Eigen::VectorXd& wv, const Eigen::Vector
   return mx;
 }
 
-void SqpSolver::Impl::finishWithoutStep(Nlp& p, NlpSolveResult& res) {
-  res.status = SolveStatus::kError;
-  res.iterations = 1;
+namespace {
+
+// a solve's counters before it iterates: the status, the iterations so far, no QP iterations or
+// rollout, no preparation or feedback time, the stationarity not known
+void startResult(NlpSolveResult& res, SolveStatus status, int iterations) {
+  res.status = status;
+  res.iterations = iterations;
   res.qp_iterations = 0;
   res.rollout_stages = 0;
-  res.preparation_time_s = res.solve_time_s = 0.0;
+  res.preparation_time_s = res.feedback_time_s = 0.0;
   res.stationarity = std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+void SqpSolver::Impl::finishWithoutStep(Nlp& p, NlpSolveResult& res) {
+  startResult(res, SolveStatus::kError, 1);
+  res.solve_time_s = 0.0;
   p.evaluate(w, res.objective, g_t);
   report(w, g_t, res);
   storePoint(res);
@@ -824,12 +835,7 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
     m.lam = start.lambda_g;
   else
     m.lam.setZero();
-  res.status = SolveStatus::kMaxIterations;
-  res.iterations = 0;
-  res.qp_iterations = 0;
-  res.rollout_stages = 0;
-  res.preparation_time_s = res.feedback_time_s = 0.0;
-  res.stationarity = std::numeric_limits<double>::quiet_NaN();
+  startResult(res, SolveStatus::kMaxIterations, 0);
   double nu = 0.0;
   bool have_g = false;    // m.g is g(w) (a linearization at w, no step since)
   bool g_t_at_w = false;  // m.g_t is g(w) (the accepted line search trial)

@@ -23,35 +23,9 @@ namespace {
 
 using D8 = Dual<8>;
 
-// The 6-joint chain of test_robot.cpp (sixJointArm: tilted axes, offsets, full 6-D task) with its
-// prismatic joint at index `prismatic` (0 there; also in mid-chain here, where it moves with
-// revolute parents and has Coriolis terms of its own)
-RobotModel sixJointArm(int prismatic) {
-  RobotModel r;
-  r.name = "six_p";
-  r.name += std::to_string(prismatic);
-  const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(),
-                                   Eigen::Vector3d::UnitY(), Eigen::Vector3d(0, 0.6, 0.8),
-                                   Eigen::Vector3d::UnitX(), Eigen::Vector3d(0.8, 0, 0.6)};
-  for (int k = 0; k < 6; ++k) {
-    Pose o;
-    o.p = Eigen::Vector3d(0.1 * k, 0.05, 0.2);
-    o.R = Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    const JointType type = k == prismatic ? JointType::kPrismatic : JointType::kRevolute;
-    r.joints.push_back(makeJoint("j" + std::to_string(k), type, axes[k], o, -2.0, 2.0, 2.0));
-    Link l;
-    l.name = "l" + std::to_string(k);
-    l.mass = 1.0 + k;
-    l.com = Eigen::Vector3d(0.05, 0.0, 0.1);
-    l.inertia = 0.01 * Eigen::Matrix3d::Identity();
-    r.links.push_back(l);
-  }
-  r.ee.p = Eigen::Vector3d(0.1, 0.0, 0.1);
-  r.task = {TaskComponent::kVx, TaskComponent::kVy, TaskComponent::kVz,
-            TaskComponent::kWx, TaskComponent::kWy, TaskComponent::kWz};
-  r.validate();
-  return r;
-}
+// tests/team_fixtures.hpp's 6-joint chain, with the prismatic joint at the base (0) and in
+// mid-chain (3), where it moves with revolute parents and has Coriolis terms of its own
+using test::sixJointArm;
 
 std::vector<RobotModel> testRobots() {
   return {test::paperTeam().team.robots[0],

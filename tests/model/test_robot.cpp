@@ -18,34 +18,7 @@ std::vector<RobotModel> allRobots() {
   return rs;
 }
 
-// a prismatic lift, then five revolute joints about tilted axes with offsets: a general chain
-// with the full 6-D task
-RobotModel sixJointArm() {
-  RobotModel r;
-  r.name = "six";
-  const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(),
-                                   Eigen::Vector3d::UnitY(), Eigen::Vector3d(0, 0.6, 0.8),
-                                   Eigen::Vector3d::UnitX(), Eigen::Vector3d(0.8, 0, 0.6)};
-  for (int k = 0; k < 6; ++k) {
-    Pose o;
-    o.p = Eigen::Vector3d(0.1 * k, 0.05, 0.2);
-    o.R = Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    r.joints.push_back(makeJoint("j" + std::to_string(k),
-                                 k == 0 ? JointType::kPrismatic : JointType::kRevolute, axes[k], o,
-                                 -2.0, 2.0, 2.0));
-    Link l;
-    l.name = "l" + std::to_string(k);
-    l.mass = 1.0 + k;
-    l.com = Eigen::Vector3d(0.05, 0.0, 0.1);
-    l.inertia = 0.01 * Eigen::Matrix3d::Identity();
-    r.links.push_back(l);
-  }
-  r.ee.p = Eigen::Vector3d(0.1, 0.0, 0.1);
-  r.task = {TaskComponent::kVx, TaskComponent::kVy, TaskComponent::kVz,
-            TaskComponent::kWx, TaskComponent::kWy, TaskComponent::kWz};
-  r.validate();
-  return r;
-}
+using test::sixJointArm;  // tests/team_fixtures.hpp: a prismatic lift, then five revolute joints
 
 // pose of E as [p_E; rotation vector of R_E R_E0^T] around a reference, for FD of the Jacobian
 Eigen::VectorXd eePose(const RobotModel& r, const VecJ<double>& q, const Eigen::Matrix3d& R0) {
