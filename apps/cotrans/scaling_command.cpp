@@ -73,11 +73,7 @@ struct Row {
   double evals(double ms) const { return std::isfinite(unit_us) ? 1e3 * ms / unit_us : kNaN; }
 };
 
-double finiteOr(double v, double none) {
-  return v < 1e8 ? v : none;  // the run's 1e9: no such pair or bound
-}
-
-Row rowOf(int n, const RunResult& r) {
+Row rowOf(int n, const Scenario& sc, const RunResult& r) {
   Row w;
   w.agents = n;
   w.controller = r.controller;
@@ -117,9 +113,11 @@ Row rowOf(int n, const RunResult& r) {
     w.messages = static_cast<double>(r.transport.predictions_sent) / w.samples;
     w.bytes = static_cast<double>(r.transport.prediction_bytes) / w.samples;
   }
-  w.agent_clearance = finiteOr(r.min_inter_agent_clearance_m, kNaN);
-  w.singularity = finiteOr(r.min_singularity_margin, kNaN);
-  w.arm_speed = finiteOr(r.min_arm_speed_margin, kNaN);
+  // an extremum with nothing to measure is missing (NaN: an empty cell, null), never its sentinel
+  const MeasuredExtrema me = measuredExtrema(sc, r);
+  w.agent_clearance = me.agent_pair ? r.min_inter_agent_clearance_m : kNaN;
+  w.singularity = me.any ? r.min_singularity_margin : kNaN;
+  w.arm_speed = me.arm_speed ? r.min_arm_speed_margin : kNaN;
   return w;
 }
 
@@ -217,7 +215,7 @@ int runScaling(const ScalingOptions& o) {
       const RunResult r = runClosedLoop(
           sc, c == "centralized" ? ControllerKind::kCentralized : ControllerKind::kDecentralized,
           opt);
-      const Row w = rowOf(n, r);
+      const Row w = rowOf(n, sc, r);
       csv += csvRow(w, o.solver);
       runs.push_back(rowJson(w));
       all_held = all_held && w.held;

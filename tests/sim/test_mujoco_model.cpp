@@ -10,8 +10,8 @@
 
 #include "../team_fixtures.hpp"
 #include "../test_util.hpp"
-#include "cotrans/model/mjcf.hpp"
 #include "cotrans/io/urdf_robot.hpp"
+#include "cotrans/model/mjcf.hpp"
 #include "cotrans/model/robot_algorithms.hpp"
 
 namespace cotrans {
