@@ -91,6 +91,24 @@ Eigen::Matrix3d adjugate(const Eigen::Matrix3d& X) {
   return A;
 }
 
+// Forward kinematics at q with every joint direction seeded: ad's poses then carry d/dq.
+void seededForwardKinematics(const RobotModel& robot, RobotDataTpl<AD>& ad, const VecJ<double>& q) {
+  const int n = robot.nq();
+  VecJ<AD> qa(n);
+  seedAD(qa, q, 0, n);
+  forwardKinematics(robot, ad, qa);
+}
+
+// The robot's bounding volumes in world axes at q, with their derivatives in q.
+std::array<WorldEllipsoid<AD>, kMaxVolumes> seededAgentVolumes(const RobotModel& robot,
+                                                               RobotDataTpl<AD>& ad,
+                                                               const VecJ<double>& q) {
+  seededForwardKinematics(robot, ad, q);
+  std::array<WorldEllipsoid<AD>, kMaxVolumes> vols;
+  agentVolumes(robot, ad, vols);
+  return vols;
+}
+
 }  // namespace
 
 double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
@@ -133,11 +151,7 @@ double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d
 ValueGradient agentObstacleSeparation(const RobotModel& robot, RobotDataTpl<AD>& ad,
                                       const VecJ<double>& q, int k, const Ellipsoid& obstacle) {
   const int n = robot.nq();
-  VecJ<AD> qa(n);
-  seedAD(qa, q, 0, n);
-  forwardKinematics(robot, ad, qa);
-  std::array<WorldEllipsoid<AD>, kMaxVolumes> vols;
-  agentVolumes(robot, ad, vols);
+  const std::array<WorldEllipsoid<AD>, kMaxVolumes> vols = seededAgentVolumes(robot, ad, q);
   return fromAD(ellipsoidSeparation<AD>(vols[static_cast<std::size_t>(k)], toWorld<AD>(obstacle)),
                 n);
 }
@@ -145,9 +159,7 @@ ValueGradient agentObstacleSeparation(const RobotModel& robot, RobotDataTpl<AD>&
 ValueGradient objectObstacleSeparation(const CoupledAgentModel& model, RobotDataTpl<AD>& ad,
                                        const VecJ<double>& q, const Ellipsoid& obstacle) {
   const int n = model.nq();
-  VecJ<AD> qa(n);
-  seedAD(qa, q, 0, n);
-  forwardKinematics(model.robot, ad, qa);
+  seededForwardKinematics(model.robot, ad, q);
   const Vec3<AD> p_O = ad.p_E + ad.R_E * model.grasp.p_EO.cast<AD>();
   const Mat3<AD> R_O = ad.R_E * model.grasp.R_EO.cast<AD>();
   const WorldEllipsoid<AD> vol = objectVolume<AD>(model.object, p_O, R_O);
@@ -158,11 +170,7 @@ ValueGradient agentAgentSeparation(const RobotModel& robot, RobotDataTpl<AD>& ad
                                    const VecJ<double>& q, int k,
                                    const WorldEllipsoid<double>& other) {
   const int n = robot.nq();
-  VecJ<AD> qa(n);
-  seedAD(qa, q, 0, n);
-  forwardKinematics(robot, ad, qa);
-  std::array<WorldEllipsoid<AD>, kMaxVolumes> vols;
-  agentVolumes(robot, ad, vols);
+  const std::array<WorldEllipsoid<AD>, kMaxVolumes> vols = seededAgentVolumes(robot, ad, q);
   WorldEllipsoid<AD> o;
   o.c = other.c.cast<AD>();
   o.Sigma = other.Sigma.cast<AD>();
@@ -172,9 +180,7 @@ ValueGradient agentAgentSeparation(const RobotModel& robot, RobotDataTpl<AD>& ad
 ValueGradient manipulabilityDeterminantGradient(const RobotModel& robot, RobotDataTpl<AD>& ad,
                                                 const VecJ<double>& q) {
   const int n = robot.nq();
-  VecJ<AD> qa(n);
-  seedAD(qa, q, 0, n);
-  forwardKinematics(robot, ad, qa);
+  seededForwardKinematics(robot, ad, q);
   computeJacobian(robot, ad);
   return fromAD(manipulabilityDeterminant(ad), n);
 }
@@ -182,9 +188,7 @@ ValueGradient manipulabilityDeterminantGradient(const RobotModel& robot, RobotDa
 ValueGradient objectPitch(const CoupledAgentModel& model, RobotDataTpl<AD>& ad,
                           const VecJ<double>& q) {
   const int n = model.nq();
-  VecJ<AD> qa(n);
-  seedAD(qa, q, 0, n);
-  forwardKinematics(model.robot, ad, qa);
+  seededForwardKinematics(model.robot, ad, q);
   const Mat3<AD> R_O = ad.R_E * model.grasp.R_EO.cast<AD>();
   return fromAD(eulerXYZFromRotation<AD>(R_O)(1), n);
 }
