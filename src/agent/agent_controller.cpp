@@ -105,11 +105,29 @@ VecT<double> AgentController::filteredBrake(const VecT<double>& u_b) {
   return u;
 }
 
+void AgentController::predictBrake() {
+  AgentOcp& ocp = *ocp_;
+  const int n = ocp.model().nq(), N = ocp.settings().horizon;
+  const double h = ocp.settings().dt;
+  brake_states_.resize(static_cast<std::size_t>(N + 1));
+  const VecX<double>& x0 = ocp.input().x0;
+  for (int k = 0; k <= N; ++k) {
+    // qd_k = (1 - k/N) qd_0, q_k = q_0 + (k - k^2/(2N)) h qd_0: the integral of that speed
+    const double fv = 1.0 - static_cast<double>(k) / N;
+    const double fq = (k - 0.5 * k * k / static_cast<double>(N)) * h;
+    VecX<double> x(2 * n);
+    x.head(n) = x0.head(n) + fq * x0.tail(n);
+    x.tail(n) = fv * x0.tail(n);
+    brake_states_[static_cast<std::size_t>(k)] = std::move(x);
+  }
+}
+
 AgentStepResult AgentController::brake() {
   AgentStepResult r;
   r.fallback = true;
   r.fallback_kind = FallbackKind::kBrake;
   r.u = brakeInput();
+  predictBrake();
   return r;
 }
 
@@ -148,6 +166,10 @@ AgentStepResult AgentController::step() {
       r.u = safeBrake(brakeInput());
       break;
   }
+  if (r.fallback_kind == FallbackKind::kBrake)
+    predictBrake();
+  else
+    brake_states_.clear();
   const bool usable = r.fallback_kind == FallbackKind::kNone;
   const bool recovered = r.fallback_kind == FallbackKind::kRecovery;
   // the next warm start is this plan shifted, with the measured x_0: its stages 1..N-1 are known
@@ -184,6 +206,7 @@ std::vector<VecT<double>> AgentController::plannedInputs() const {
 
 void AgentController::elapse(int instants) {
   plan_.elapse(instants);
+  if (instants > 0) brake_states_.clear();  // a stale braking motion: x_0 held, as without one
 }
 
 Prediction AgentController::prediction(int sample, double stamp) {
@@ -196,8 +219,9 @@ Prediction AgentController::prediction(int sample, double stamp) {
   p.stamp = stamp;
   CoupledAgentData& d = *data_;
   for (int k = 0; k <= ocp.settings().horizon; ++k) {
-    const VecX<double> x =
-        plan_.has() ? VecX<double>(plan_.w().segment(ocp.stateIndex(k), 2 * n)) : ocp.input().x0;
+    const VecX<double> x = plan_.has() ? VecX<double>(plan_.w().segment(ocp.stateIndex(k), 2 * n))
+                           : brake_states_.empty() ? ocp.input().x0
+                                                   : brake_states_[static_cast<std::size_t>(k)];
     p.q_hat.push_back(x.head(n));
     p.qd_hat.push_back(x.tail(n));
     if (ocp.settings().role == AgentRole::kLeader) {

@@ -194,6 +194,53 @@ TEST(Fallback, TeamWhoseSolvesAllFailBrakesToRestWithinTheBounds) {
     EXPECT_LT(x.segment(team.stateOffset(i) + 4, 4).norm(), 0.02) << "agent " << i + 1;
 }
 
+// A braking agent transmits the motion it brakes along (issue 16): from the measured state, its
+// speed falling linearly to rest at the end of the horizon, the positions integrating it. Before,
+// it transmitted x_0 at every node with the present velocity: a leader's followers then tracked
+// that velocity, and the team drifted at it while the leader braked.
+TEST(Fallback, BrakingLeaderTransmitsAStopAtTheEndOfItsHorizon) {
+  const Scenario sc = paperScenario();
+  const TeamModel& team = sc.team();
+  int calls = 0;
+  AgentController leader(0, sc.agents()[0], sc.settingsOf(0),
+                         std::make_unique<FailingSolver>(&calls));
+  TeamData td(team);
+  Eigen::VectorXd x = teamState(team, sc.q0());
+  VecT<double> v0(4);
+  v0 << 0.3, -0.1, 0.05, 0.0;
+  teamSetObjectVelocity(team, td, x, v0);
+  AgentOcp& ocp = leader.ocp();
+  ocp.input().x0 = x.segment(0, 8);
+  ocp.updateInputReference();
+  ocp.input().u_prev = ocp.input().u_ref;
+  const AgentStepResult r = leader.step();
+  ASSERT_EQ(r.fallback_kind, FallbackKind::kBrake);
+  const Prediction p = leader.prediction(0, 0.0);
+  const int H = sc.settingsOf(0).horizon;
+  const double h = sc.dt();
+  ASSERT_EQ(static_cast<int>(p.v_O.size()), H + 1);
+  ASSERT_EQ(static_cast<int>(p.qd_hat.size()), H + 1);
+  EXPECT_LT((p.q_hat[0] - x.segment(0, 4)).norm(), 1e-15);
+  EXPECT_LT((p.qd_hat[0] - x.segment(4, 4)).norm(), 1e-15);
+  EXPECT_LT((p.v_O[0] - v0).norm(), 1e-12);
+  EXPECT_LT(p.qd_hat[static_cast<std::size_t>(H)].norm(), 1e-15);  // at rest at t_N
+  EXPECT_LT(p.v_O[static_cast<std::size_t>(H)].norm(), 1e-15);
+  for (int k = 0; k < H; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const double fv = 1.0 - static_cast<double>(k + 1) / H;
+    EXPECT_NEAR(p.v_O[kk + 1].norm(), fv * v0.norm(), 1e-3) << "node " << k + 1;
+    // the object's nodes integrate its velocity (trapezoid, exact for the linear decay of qd;
+    // x_O(q) is nonlinear: second order in the step)
+    const VecT<double> dx = p.x_O[kk + 1] - p.x_O[kk];
+    const VecT<double> mid = 0.5 * h * (p.v_O[kk] + p.v_O[kk + 1]);
+    EXPECT_LT((dx - mid).norm(), 2e-3) << "node " << k + 1;
+  }
+  // after a stall (elapse) the braking motion is stale: x_0 is held, as without one
+  leader.elapse(1);
+  const Prediction held = leader.prediction(1, 0.1);
+  EXPECT_LT((held.qd_hat[static_cast<std::size_t>(H)] - x.segment(4, 4)).norm(), 1e-15);
+}
+
 // The centralized controller falls back in the same way.
 TEST(Fallback, CentralizedControllerBrakesWhenItsSolveFails) {
   const Scenario sc = paperScenario();

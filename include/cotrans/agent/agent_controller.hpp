@@ -2,6 +2,7 @@
 #pragma once
 
 #include <memory>
+#include <vector>
 
 #include "cotrans/agent/fallback.hpp"
 #include "cotrans/agent/messages.hpp"
@@ -75,12 +76,22 @@ class AgentController {
   /// linearized row is violated by it or the filter does not reduce the worst violation.
   VecT<double> safeBrake(const VecT<double>& u_b);
   VecT<double> filteredBrake(const VecT<double>& u_b);  ///< safeBrake's work (may throw)
+  /// The braking motion the agent predicts, and transmits, while it has no plan (issue 16):
+  /// from the measured x_0, its joint speeds falling linearly to rest at t_N (qd_k = (1 - k/N)
+  /// qd_0) and its positions their integral, the stop its brake aims at. A kinematic
+  /// prediction, not a rollout of the brake law: near a singularity the agent's task-space
+  /// model is ill-conditioned, and a rollout there predicted motions its followers could not
+  /// track (measured on tests/data/north_lower.yaml). Before, a braking leader transmitted x_0
+  /// at every node with its present velocity: its followers then tracked that velocity.
+  void predictBrake();
 
   int id_;
   std::unique_ptr<AgentOcp> ocp_;
   std::unique_ptr<NlpSolver> solver_;
   std::unique_ptr<CoupledAgentData> data_;  ///< for residuals and messages, allocated once
   RecedingPlan plan_;  ///< the plan being executed (solution or shifted fallback)
+  /// predictBrake's nodes x_0..x_N (empty: no braking motion predicted since the last plan)
+  std::vector<VecX<double>> brake_states_;
   long sequence_ = 0;
 };
 
