@@ -136,7 +136,9 @@ controller:
   terminal: off    # terminal cost only; hard is the paper's terminal set
   terminal_penalty: 100
   substeps: 1
-  speed_margin: 0.02   # chosen: speeds within 98% of their bounds at the nodes (intersample overshoot)
+  speed_margin: 0.05     # chosen: speeds within 95% of their bounds at the nodes (intersample overshoot, team mismatch)
+  position_margin: 0.01  # chosen: joint limits 0.01 rad inside, at the nodes (docs/controllers.md, "Margins")
+  det_margin: 0.05       # chosen: abs(det(J J^T)) >= 1.05 epsilons.det at the nodes
   brake_gain: 5        # chosen: fallback u = u_g - 5 v_O (agent/fallback.hpp)
   track_tolerance: 0.05  # chosen: a follower flags a leader plan it misses by more than this
   gravity_compensated_cost: true

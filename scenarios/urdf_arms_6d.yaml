@@ -58,6 +58,8 @@ epsilons: {terminal: 0.01, det: 1e-6, joint: 0.05, clearance: 0.02}
 controller:
   terminal: off
   speed_margin: 0.05
+  position_margin: 0.01  # chosen: joint limits 0.01 rad inside, at the nodes (docs/controllers.md, "Margins")
+  det_margin: 0.05       # chosen: abs(det(J J^T)) >= 1.05 epsilons.det at the nodes
   carry_follower_volumes: true
   bound_follower_arm_speeds: true
   bound_follower_joints: true

@@ -3,9 +3,9 @@
 # and run under sqp-rti, sqp and ipopt. Each run must write summary.json, hold every hard
 # constraint (never exit 4; constraints.all_held and the summary's margins) and exit with one of
 # COTRANS_GENERATED_EXIT (default 0: converged; the generator claims every scenario feasible).
-# Opt-in while issue 16 is open: on this build 11 of the 30 seeds break a hard constraint or do
-# not converge under sqp-rti or sqp (docs/generated-scenarios.md has the table), and ipopt's
-# runs take up to 45 min each on 2 cores. Configure with -DCOTRANS_GENERATED_TIER=ON to run it.
+# Opt-in while issue 16 is open: with the shipped margins 9 of the 30 seeds break a hard
+# constraint and 2 do not converge under sqp-rti (docs/generated-scenarios.md has the table),
+# and ipopt's runs take up to 45 min each on 2 cores. Configure with -DCOTRANS_GENERATED_TIER=ON to run it.
 option(COTRANS_GENERATED_TIER "register the long tier of generated scenarios (fails today)" OFF)
 set(COTRANS_GENERATED_SEEDS 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25
     26 27 28 29 30 CACHE STRING "seeds of the generated long-tier scenarios")

@@ -141,7 +141,9 @@ ScenarioValues codedPaperScenario() {
   o.du_max = 40.0;
   o.det_eps = 0.01;
   o.clearance = 0.1;
-  o.speed_margin = 0.02;
+  o.speed_margin = 0.05;
+  o.position_margin = 0.01;
+  o.det_margin = 0.05;
   o.brake_gain = 5.0;
   o.track_tolerance = 0.05;
   o.terminal = TerminalMode::kOff;
@@ -213,6 +215,8 @@ void expectSameSettings(const AgentOcpSettings& a, const AgentOcpSettings& b,
   EXPECT_EQ(a.num_attached_volumes, b.num_attached_volumes) << w;
   EXPECT_EQ(a.follower_arm_speed_limits, b.follower_arm_speed_limits) << w;
   EXPECT_EQ(a.speed_margin, b.speed_margin) << w;
+  EXPECT_EQ(a.position_margin, b.position_margin) << w;
+  EXPECT_EQ(a.det_margin, b.det_margin) << w;
   EXPECT_EQ(a.brake_gain, b.brake_gain) << w;
   EXPECT_EQ(a.recovery, b.recovery) << w;
   EXPECT_EQ(a.recovery_penalty, b.recovery_penalty) << w;
