@@ -41,6 +41,8 @@ inline void expectSameRobot(const RobotModel& a, const RobotModel& b) {
     EXPECT_EQ(la.mass, lb.mass) << w;
     EXPECT_EQ(la.com, lb.com) << w;
     EXPECT_EQ(la.inertia, lb.inertia) << w;
+    EXPECT_EQ(la.buoyancy_volume, lb.buoyancy_volume) << w;
+    EXPECT_EQ(la.buoyancy_center, lb.buoyancy_center) << w;
     ASSERT_EQ(la.volumes.size(), lb.volumes.size()) << w;
     for (std::size_t v = 0; v < la.volumes.size(); ++v)
       expectSameEllipsoid(la.volumes[v], lb.volumes[v], w);
@@ -49,6 +51,7 @@ inline void expectSameRobot(const RobotModel& a, const RobotModel& b) {
   EXPECT_EQ(a.ee.R, b.ee.R) << a.name;
   EXPECT_EQ(a.task, b.task) << a.name;
   EXPECT_EQ(a.gravity, b.gravity) << a.name;
+  EXPECT_EQ(a.fluid_density, b.fluid_density) << a.name;
   EXPECT_EQ(a.arm_joints, b.arm_joints) << a.name;
   EXPECT_EQ(a.arm_speed_limit, b.arm_speed_limit) << a.name;
   EXPECT_EQ(a.nullspace_damping, b.nullspace_damping) << a.name;

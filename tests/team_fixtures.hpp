@@ -105,7 +105,12 @@ inline AerialTeam makeAerialTeam(bool gravity = true) {
 /// "six_p<prismatic>".
 inline RobotModel sixJointArm(int prismatic = 0) {
   RobotModel r;
-  r.name = prismatic == 0 ? std::string("six") : "six_p" + std::to_string(prismatic);
+  // names appended piecewise: GCC 12 warns falsely (-Wrestrict) on "j" + std::to_string(k)
+  r.name = "six";
+  if (prismatic != 0) {
+    r.name += "_p";
+    r.name += std::to_string(prismatic);
+  }
   const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(),
                                    Eigen::Vector3d::UnitY(), Eigen::Vector3d(0, 0.6, 0.8),
                                    Eigen::Vector3d::UnitX(), Eigen::Vector3d(0.8, 0, 0.6)};
@@ -114,9 +119,12 @@ inline RobotModel sixJointArm(int prismatic = 0) {
     o.p = Eigen::Vector3d(0.1 * k, 0.05, 0.2);
     o.R = Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d::UnitX()).toRotationMatrix();
     const JointType type = k == prismatic ? JointType::kPrismatic : JointType::kRevolute;
-    r.joints.push_back(makeJoint("j" + std::to_string(k), type, axes[k], o, -2.0, 2.0, 2.0));
+    std::string jn = "j";
+    jn += std::to_string(k);
+    r.joints.push_back(makeJoint(jn, type, axes[k], o, -2.0, 2.0, 2.0));
     Link l;
-    l.name = "l" + std::to_string(k);
+    l.name = "l";
+    l.name += std::to_string(k);
     l.mass = 1.0 + k;
     l.com = Eigen::Vector3d(0.05, 0.0, 0.1);
     l.inertia = 0.01 * Eigen::Matrix3d::Identity();
@@ -125,6 +133,35 @@ inline RobotModel sixJointArm(int prismatic = 0) {
   r.ee.p = Eigen::Vector3d(0.1, 0.0, 0.1);
   r.task = {TaskComponent::kVx, TaskComponent::kVy, TaskComponent::kVz,
             TaskComponent::kWx, TaskComponent::kWy, TaskComponent::kWz};
+  r.validate();
+  return r;
+}
+
+/// An underwater vehicle-manipulator: the floating-base preset with the default arm, in
+/// seawater (rho = 1025 kg/m^3), its base and arm links nearly neutrally buoyant and each centre
+/// of buoyancy off its centre of mass (the base's 5 cm above it and a little aside, so every
+/// component of the buoyancy's moment is exercised). Named "underwater".
+inline RobotModel underwaterManipulator() {
+  FloatingBaseManipulatorParams p = defaultAerialManipulatorParams();
+  p.base_buoyancy_volume = 0.0038;
+  p.base_buoyancy_center = Eigen::Vector3d(0.01, -0.02, 0.05);
+  for (ArmJointSpec& a : p.arm) a.buoyancy_volume = 0.9 * a.mass / 1025.0;
+  RobotModel r = makeFloatingBaseManipulator("underwater", p);
+  r.fluid_density = 1025.0;
+  return r;
+}
+
+/// `r` with every link that has mass given a displaced volume (of 0.7 times its mass in water)
+/// and a centre of buoyancy away from its centre of mass, in water; named r.name + "_buoyant".
+inline RobotModel withBuoyancy(RobotModel r) {
+  r.name += "_buoyant";
+  r.fluid_density = 1000.0;
+  for (std::size_t k = 0; k < r.links.size(); ++k) {
+    Link& l = r.links[k];
+    if (l.mass == 0.0) continue;
+    l.buoyancy_volume = 0.7 * l.mass / 1000.0;
+    l.buoyancy_center = l.com + Eigen::Vector3d(0.03, -0.02 * static_cast<double>(k), 0.05);
+  }
   r.validate();
   return r;
 }

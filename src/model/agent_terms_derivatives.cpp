@@ -72,6 +72,13 @@ void spatialGeometry(const RobotModel& model, const RobotData& d, AgentTermsDeri
     I.h = ln.mass * c;
     I.Jo = d.R_link[k] * ln.inertia * d.R_link[k].transpose() +
            ln.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    // buoyancy: mass -rho V at the centre of buoyancy (its rotational inertia never enters, as
+    // the gravity terms only apply it to accelerations with no angular part)
+    const double mb = model.buoyantMass(k);
+    SpatialInertia& Ib = w.Ib[k];
+    Ib.m = -mb;
+    Ib.h = -mb * (d.p_link[k] + d.R_link[k] * ln.buoyancy_center - w.o);
+    Ib.Jo.setZero();
   }
 }
 
@@ -91,12 +98,15 @@ void spatialRnea(const RobotModel& model, const VecJ<double>& qd, AgentTermsDeri
     const SpatialInertia& I = w.I[k];
     w.Iv[k] = times(I, w.v[k]);
     w.Ia[k] = times(I, w.a0 + w.c[k]);
-    w.f[k] = w.Ia[k] + crossForce(w.v[k], w.Iv[k]);
-    const Spatial fg = times(I, w.a0);
+    w.fb[k] = times(w.Ib[k], w.a0);
+    w.f[k] = w.Ia[k] + crossForce(w.v[k], w.Iv[k]) + w.fb[k];
+    const Spatial fg = times(I, w.a0) + w.fb[k];
     const bool last = k == n - 1;
     w.F[k] = last ? w.f[k] : Spatial(w.f[k] + w.F[k + 1]);
     w.Fg[k] = last ? fg : Spatial(fg + w.Fg[k + 1]);
     w.Ic[k] = last ? I : plus(I, w.Ic[k + 1]);
+    const SpatialInertia Ig = plus(I, w.Ib[k]);
+    w.Igc[k] = last ? Ig : plus(Ig, w.Igc[k + 1]);
   }
 }
 
@@ -133,22 +143,24 @@ void rneaDerivativesQ(const RobotModel& model, AgentTermsDerivatives::Work& w,
     const Spatial cp = j > 0 ? w.c[j - 1] : Spatial::Zero();
     const Spatial Sv = crossMotion(Sj, vp);
     const Spatial Sa = crossMotion(Sj, w.a0 + cp);
+    const Spatial Sg = crossMotion(Sj, w.a0);
     for (int k = j; k < n; ++k) {
       const SpatialInertia& I = w.I[k];
       const Spatial dv_rel = w.v[k] - vp;
       const Spatial dv = crossMotion(Sj, dv_rel);
       const Spatial e = -(Sa + crossMotion(Sv, dv_rel));
       w.df[k] = crossForce(Sj, w.Ia[k]) + crossForce(dv, w.Iv[k]) + times(I, e) +
-                crossForce(w.v[k], crossForce(Sj, w.Iv[k]) - times(I, Sv));
+                crossForce(w.v[k], crossForce(Sj, w.Iv[k]) - times(I, Sv)) +
+                crossForce(Sj, w.fb[k]) - times(w.Ib[k], Sg);
     }
     projectForces(n, j, w, &w.F, out.dh_dq);
-    const Spatial Sg = crossMotion(Sj, w.a0);
-    const Spatial dFg_j = crossForce(Sj, w.Fg[j]) - times(w.Ic[j], Sg);
+    // weight and buoyancy: the composites of I_k + Ib_k
+    const Spatial dFg_j = crossForce(Sj, w.Fg[j]) - times(w.Igc[j], Sg);
     for (int i = 0; i < n; ++i) {
       if (i < j) {
         out.dg_q_dq(i, j) = w.S[i].dot(dFg_j);
       } else {
-        const Spatial dFg = crossForce(Sj, w.Fg[i]) - times(w.Ic[i], Sg);
+        const Spatial dFg = crossForce(Sj, w.Fg[i]) - times(w.Igc[i], Sg);
         out.dg_q_dq(i, j) = w.S[i].dot(dFg) + crossMotion(Sj, w.S[i]).dot(w.Fg[i]);
       }
     }

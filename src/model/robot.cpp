@@ -74,6 +74,8 @@ void RobotModel::validate() const {
       if (task[a] == task[b]) fail(rn, "task", "component listed twice");
   if (!ee.p.allFinite() || !isRotation(ee.R)) fail(rn, "ee", "finite position and rotation");
   if (!gravity.allFinite()) fail(rn, "gravity", "finite vector expected");
+  if (!(fluid_density >= 0.0) || !std::isfinite(fluid_density))
+    fail(rn, "fluid_density", "finite, >= 0");
   for (std::size_t k = 0; k < joints.size(); ++k) {
     const Joint& j = joints[k];
     const std::string f = "joints[" + std::to_string(k) + "] (" + j.name + ")";
@@ -97,6 +99,9 @@ void RobotModel::validate() const {
     if (ev(0) + ev(1) < ev(2) - 1e-9) fail(rn, g + ".inertia", "triangle inequality violated");
     if (l.mass == 0.0 && !l.inertia.isZero(0.0))
       fail(rn, g + ".inertia", "a massless link must have zero inertia");
+    if (!(l.buoyancy_volume >= 0.0) || !std::isfinite(l.buoyancy_volume))
+      fail(rn, g + ".buoyancy_volume", "finite, >= 0");
+    if (!l.buoyancy_center.allFinite()) fail(rn, g + ".buoyancy_center", "finite vector expected");
     for (std::size_t e = 0; e < l.volumes.size(); ++e) {
       const Ellipsoid& el = l.volumes[e];
       if (!(el.semi_axes.minCoeff() > 0.0) || !el.center.allFinite() || !isRotation(el.R))
@@ -247,6 +252,8 @@ RobotModel makeFloatingBaseManipulator(const std::string& name,
   Ellipsoid bv;
   bv.semi_axes = p.base_volume;
   base.volumes.push_back(bv);
+  base.buoyancy_volume = p.base_buoyancy_volume;
+  base.buoyancy_center = p.base_buoyancy_center;
   for (std::size_t k = 0; k < p.arm.size(); ++k) {
     const ArmJointSpec& a = p.arm[k];
     const std::string jn = "alpha" + std::to_string(k + 1);
@@ -254,6 +261,8 @@ RobotModel makeFloatingBaseManipulator(const std::string& name,
         makeJoint(jn, JointType::kRevolute, a.axis, a.origin, a.lower, a.upper, p.arm_speed_limit));
     r.links.push_back(makeRodLink("arm_link" + std::to_string(k + 1), a.mass, a.length,
                                   p.link_radius, p.link_radius + 0.03));
+    r.links.back().buoyancy_volume = a.buoyancy_volume;
+    r.links.back().buoyancy_center = r.links.back().com;
     r.arm_joints.push_back(static_cast<int>(6 + k));
   }
   r.ee.p = Eigen::Vector3d(0, 0, p.arm.empty() ? 0.0 : p.arm.back().length);

@@ -29,8 +29,11 @@ using test::sixJointArm;
 
 std::vector<RobotModel> testRobots() {
   return {test::paperTeam().team.robots[0],
-          makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()), sixJointArm(0),
-          sixJointArm(3)};
+          makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()),
+          sixJointArm(0),
+          sixJointArm(3),
+          test::underwaterManipulator(),
+          test::withBuoyancy(sixJointArm(3))};
 }
 
 double der(const D8& s, int t) {
@@ -174,6 +177,13 @@ TEST(AgentTermsDerivatives, MatchDual8OnASixJointArmWithAPrismaticJoint) {
   const std::vector<RobotModel> rs = testRobots();
   checkAgainstDual(rs[2], 13);
   checkAgainstDual(rs[3], 14);
+}
+
+// buoyancy (docs/model.md, "Buoyancy"): a negative point mass at the centre of buoyancy in g_q
+TEST(AgentTermsDerivatives, MatchDual8WithBuoyancy) {
+  const std::vector<RobotModel> rs = testRobots();
+  checkAgainstDual(rs[4], 15);
+  checkAgainstDual(rs[5], 16);
 }
 
 // the spatial recursion the derivatives differentiate gives computeAgentTerms' own values:

@@ -15,6 +15,7 @@ std::vector<RobotModel> allRobots() {
   const test::PaperTeam ex = test::paperTeam();
   std::vector<RobotModel> rs = ex.team.robots;
   rs.push_back(makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()));
+  rs.push_back(test::underwaterManipulator());
   return rs;
 }
 
@@ -297,6 +298,64 @@ TEST(Robot, ValidateNamesTheBadField) {
   RobotModel t = makePlanarMobileManipulator("bad", {});
   t.links[3].mass = -1.0;
   EXPECT_THROW(t.validate(), std::invalid_argument);
+  RobotModel u = test::underwaterManipulator();
+  u.links[6].buoyancy_volume = -0.1;
+  try {
+    u.validate();
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("links[6] (arm_link1).buoyancy_volume"), std::string::npos)
+        << e.what();
+  }
+  RobotModel w = test::underwaterManipulator();
+  w.fluid_density = std::nan("");
+  EXPECT_THROW(w.validate(), std::invalid_argument);
+}
+
+// buoyancy (docs/model.md, "Buoyancy"): g_q with buoyancy is the gradient of the potential
+// energy of weight and buoyancy, by central finite differences
+TEST(Robot, GravityWithBuoyancyIsTheGradientOfThePotentialEnergy) {
+  std::mt19937 rng(7);
+  for (const RobotModel& r : {test::underwaterManipulator(), test::withBuoyancy(sixJointArm(3))}) {
+    RobotData d(r);
+    for (int t = 0; t < 20; ++t) {
+      const VecJ<double> q = test::randomConfiguration(r, rng);
+      computeAgentTerms(r, d, q, VecJ<double>(VecJ<double>::Zero(r.nq())));
+      const VecJ<double> g_q = d.g_q;
+      VecJ<double> fd(r.nq());
+      const double eps = 1e-6;
+      for (int k = 0; k < r.nq(); ++k) {
+        VecJ<double> qp = q, qm = q;
+        qp(k) += eps;
+        qm(k) -= eps;
+        forwardKinematics(r, d, qp);
+        const double ep = potentialEnergy(r, d);
+        forwardKinematics(r, d, qm);
+        fd(k) = (ep - potentialEnergy(r, d)) / (2.0 * eps);
+      }
+      EXPECT_LT((fd - g_q).cwiseAbs().maxCoeff(), 1e-6) << r.name;
+    }
+  }
+}
+
+// a link whose buoyant mass equals its mass, at its centre of mass, weighs nothing in the
+// fluid; the buoyancy of a centre above the centre of mass rights a tilted vehicle
+TEST(Robot, NeutralBuoyancyCancelsGravityAndAHighCentreRights) {
+  FloatingBaseManipulatorParams p;  // no arm: the base alone
+  p.base_buoyancy_volume = p.base_mass / 1025.0;
+  RobotModel r = makeFloatingBaseManipulator("rov", p);
+  r.fluid_density = 1025.0;
+  RobotData d(r);
+  VecJ<double> q = VecJ<double>::Zero(r.nq());
+  q(3) = 0.3;  // rolled
+  const VecJ<double> zero = VecJ<double>::Zero(r.nq());
+  computeAgentTerms(r, d, q, zero);
+  EXPECT_LT(d.g_q.cwiseAbs().maxCoeff(), 1e-12);
+  r.links.back().buoyancy_center = Eigen::Vector3d(0, 0, 0.05);
+  computeAgentTerms(r, d, q, zero);
+  EXPECT_LT(d.g_q.head<3>().cwiseAbs().maxCoeff(), 1e-12);  // no net force
+  // the restoring moment about the roll axis: g_q = dV/dphi > 0 pulls phi back (tau = -g_q)
+  EXPECT_NEAR(d.g_q(3), p.base_mass * 9.81 * 0.05 * std::sin(0.3), 1e-9);
 }
 
 }  // namespace

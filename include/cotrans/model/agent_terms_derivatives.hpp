@@ -83,12 +83,20 @@ struct AgentTermsDerivatives {
     MatTT<double> K;  ///< M_i dJ/dq_j Jbar
     MatJT<double> H;  ///< dB/dq_j Jbar
     VecJ<double> t;   ///< a joint-space temporary
+
+    /// buoyancy of link k as a negative point mass -rho V at its centre of buoyancy (gravity
+    /// terms only: no inertia), the composites of I_k + Ib_k over links k..n-1, and the
+    /// buoyancy forces fb_k = Ib_k a0
+    std::array<SpatialInertia, kMaxJoints> Ib;
+    std::array<SpatialInertia, kMaxJoints> Igc;
+    std::array<Spatial, kMaxJoints> fb;
   } w;
 };
 
 /// The derivatives at (q, qd) of every term computeAgentTerms writes, after computeAgentTerms(
 /// model, d, q, qd) in doubles (d is read only). No heap allocation.
-///   h, g_q:      the RNEA derivatives (header comment), at qdd = 0;
+///   h, g_q:      the RNEA derivatives (header comment), at qdd = 0; buoyancy enters as a
+///                negative point mass at the centre of buoyancy that feels gravity only;
 ///   J, Jdot qd:  J's columns [nu_k + omega_k x r_E; omega_k] (r_E = p_E - o) and the classical
 ///                acceleration of E, a'_o + alpha x r_E + omega x (v_o + omega x r_E),
 ///                differentiated with dp_E/dq_j = nu_j + omega_j x r_E;

@@ -45,6 +45,11 @@ struct Link {
   Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< centre of mass in link frame
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM, link-frame axes
   std::vector<Ellipsoid> volumes;                     ///< bounding ellipsoids (the set A_i)
+  /// Buoyancy (docs/model.md, "Buoyancy"): the fluid volume V the link displaces (m^3, 0: none)
+  /// and its centre of buoyancy (the centroid of that volume, link frame). In a fluid of density
+  /// rho (RobotModel::fluid_density) the link feels the force -rho V gravity at this point.
+  double buoyancy_volume = 0.0;
+  Eigen::Vector3d buoyancy_center = Eigen::Vector3d::Zero();
 };
 
 enum class JointType { kPrismatic, kRevolute };
@@ -84,6 +89,14 @@ struct RobotModel {
   /// identically zero in the chain's Jacobian (checked by validate()).
   std::vector<TaskComponent> task;
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);
+  /// Density rho of the fluid the robot moves in (kg/m^3; 0: none, as in air, where buoyancy is
+  /// negligible). With the links' buoyancy volumes it gives each link the buoyant mass rho V, a
+  /// negative mass at the centre of buoyancy in the gravity terms g_q and g_i (docs/model.md).
+  double fluid_density = 0.0;
+  /// rho V of link k: the mass of the fluid it displaces (kg).
+  double buoyantMass(int k) const {
+    return fluid_density * links[static_cast<std::size_t>(k)].buoyancy_volume;
+  }
   /// Joints whose speeds share the norm bound ||alpha_dot|| <= arm_speed_limit (the arm).
   std::vector<int> arm_joints;
   double arm_speed_limit = std::numeric_limits<double>::infinity();
@@ -144,12 +157,17 @@ struct ArmJointSpec {
   Pose origin;          ///< in the previous link's frame (the base for the first joint)
   double length = 0.3;  ///< link length along its z axis (for mass distribution and volume)
   double mass = 0.5;
+  double buoyancy_volume = 0.0;  ///< displaced volume (m^3), centred at the middle of the link
   double lower = -3.1, upper = 3.1;
 };
 struct FloatingBaseManipulatorParams {
   double base_mass = 4.0;
   Eigen::Matrix3d base_inertia = Eigen::Vector3d(0.08, 0.08, 0.12).asDiagonal();
   Eigen::Vector3d base_volume = Eigen::Vector3d(0.35, 0.35, 0.15);
+  /// The base's displaced volume (m^3) and centre of buoyancy (base frame, whose origin is the
+  /// base's centre of mass): above the centre of mass, the buoyancy rights the vehicle.
+  double base_buoyancy_volume = 0.0;
+  Eigen::Vector3d base_buoyancy_center = Eigen::Vector3d::Zero();
   std::vector<ArmJointSpec> arm;
   double link_radius = 0.04;
   double theta_limit = 1.4;  ///< |theta_B| bound (below pi/2: representation singularity)

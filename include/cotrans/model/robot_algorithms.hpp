@@ -189,7 +189,10 @@ void rneaForwardPass(const RobotModel& model, RobotDataTpl<S>& d, const VecQd& q
 }
 
 /// Inverse dynamics tau = B(q) qdd + N(q, qd) qd + gravity_scale * g_q(q) by the recursive
-/// Newton-Euler algorithm (after forwardKinematics); result in d.tau.
+/// Newton-Euler algorithm (after forwardKinematics); result in d.tau. g_q includes the links'
+/// buoyancy (RobotModel::fluid_density, Link::buoyancy_volume): each link's weight m_l gravity
+/// at its centre of mass and its buoyancy -rho V_l gravity at its centre of buoyancy b_l,
+///   g_q = -sum_l (Jv_l(c_l)^T m_l - Jv_l(b_l)^T rho V_l) gravity     (docs/model.md, "Buoyancy").
 template <class S, class VecQd, class VecQdd>
 void rnea(const RobotModel& model, RobotDataTpl<S>& d, const VecQd& qd, const VecQdd& qdd,
           double gravity_scale = 1.0) {
@@ -207,6 +210,14 @@ void rnea(const RobotModel& model, RobotDataTpl<S>& d, const VecQd& qd, const Ve
     d.f[k] = F + f_c;
     d.n[k] = N + n_c + rc.cross(F);
     if (k < n - 1) d.n[k] += (p_c - d.p_link[k]).cross(f_c);
+    const double mb = gravity_scale * model.buoyantMass(k);
+    if (mb != 0.0) {
+      // buoyancy -rho V gravity at the centre of buoyancy: the joints carry rho V gravity less
+      const Vec3<S> Fb = (mb * model.gravity).template cast<S>();
+      const Vec3<S> rb = d.R_link[k] * ln.buoyancy_center.template cast<S>();
+      d.f[k] += Fb;
+      d.n[k] += rb.cross(Fb);
+    }
     d.tau(k) = model.joints[static_cast<std::size_t>(k)].type == JointType::kRevolute
                    ? d.axis[k].dot(d.n[k])
                    : d.axis[k].dot(d.f[k]);
@@ -456,13 +467,19 @@ S kineticEnergy(const RobotDataTpl<S>& d, const VecQd& qd) {
   return S(0.5) * qd.dot(d.B * qd);
 }
 
-/// Potential energy -sum_l m_l gravity . p_WCl (after forwardKinematics).
+/// Potential energy -sum_l (m_l gravity . p_WCl - rho V_l gravity . p_WBl) of weight and
+/// buoyancy (B_l the centre of buoyancy; after forwardKinematics): g_q is its gradient.
 template <class S>
 S potentialEnergy(const RobotModel& model, const RobotDataTpl<S>& d) {
   S e = S(0);
-  for (int l = 0; l < model.nq(); ++l)
-    e -= S(model.links[static_cast<std::size_t>(l)].mass) *
-         model.gravity.template cast<S>().dot(d.p_com[l]);
+  const Vec3<S> g = model.gravity.template cast<S>();
+  for (int l = 0; l < model.nq(); ++l) {
+    const Link& ln = model.links[static_cast<std::size_t>(l)];
+    e -= S(ln.mass) * g.dot(d.p_com[l]);
+    const double mb = model.buoyantMass(l);
+    if (mb != 0.0)
+      e += S(mb) * g.dot(d.p_link[l] + d.R_link[l] * ln.buoyancy_center.template cast<S>());
+  }
   return e;
 }
 
