@@ -46,6 +46,11 @@ std::string bodyTree(const RobotModel& robot, const MjcfOptions& options, Pose& 
         throw std::invalid_argument("robot '" + robot.name + "': massless link '" +
                                     robot.links[static_cast<std::size_t>(j)].name +
                                     "' has volumes; MuJoCo merges it into the next body");
+    for (int j = k; j < k1; ++j)
+      if (robot.links[static_cast<std::size_t>(j)].buoyancy_volume > 0.0)
+        throw std::invalid_argument("robot '" + robot.name + "': massless link '" +
+                                    robot.links[static_cast<std::size_t>(j)].name +
+                                    "' has buoyancy; MuJoCo merges it into the next body");
     const Pose body = compose(C_prev, robot.joints[static_cast<std::size_t>(k)].origin);
     const Link& link = robot.links[static_cast<std::size_t>(k1)];
     os << std::string(static_cast<std::size_t>(2 * depth + 4), ' ') << "<body name=\""
@@ -76,6 +81,10 @@ std::string bodyTree(const RobotModel& robot, const MjcfOptions& options, Pose& 
            << "\" contype=\"0\" conaffinity=\"0\" group=\"1\" rgba=\"0.3 0.5 0.8 0.4\"/>\n";
       }
     }
+    if (link.buoyancy_volume > 0.0)
+      os << ind << "<site name=\"" << options.prefix << link.name << kMjcfBuoyancySuffix
+         << "\" pos=\"" << vec(C.p + C.R * link.buoyancy_center)
+         << "\" size=\"0.01\" group=\"3\"/>\n";
     if (k1 == n - 1) {
       const Pose ee = compose(C, robot.ee);
       ee_in_last = ee;

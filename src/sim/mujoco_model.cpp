@@ -9,6 +9,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include "cotrans/model/mjcf.hpp"
+
 namespace cotrans {
 
 std::string mujocoVersion() {
@@ -68,6 +70,29 @@ void MujocoModel::jointSpaceTerms(const Eigen::VectorXd& q, const Eigen::VectorX
   M = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
       dense.data(), m_->nv, m_->nv);
   bias = Eigen::Map<Eigen::VectorXd>(d_->qfrc_bias, m_->nv);
+}
+
+MujocoBuoyancy::MujocoBuoyancy(const mjModel* m, const RobotModel& robot,
+                               const std::string& prefix) {
+  for (int k = 0; k < robot.nq(); ++k) {
+    const Link& l = robot.links[static_cast<std::size_t>(k)];
+    if (!(l.buoyancy_volume > 0.0)) continue;
+    const std::string name = prefix + l.name + kMjcfBuoyancySuffix;
+    const int id = mj_name2id(m, mjOBJ_SITE, name.c_str());
+    if (id < 0) throw std::runtime_error("MuJoCo model: no buoyancy site named '" + name + "'");
+    if (robot.buoyantMass(k) == 0.0) continue;
+    site_.push_back(id);
+    body_.push_back(m->site_bodyid[id]);
+    force_.push_back(-robot.buoyantMass(k) * robot.gravity);
+  }
+}
+
+void MujocoBuoyancy::addTo(const mjModel* m, mjData* d, double* qfrc) const {
+  mjtNum torque[3] = {0, 0, 0};
+  for (std::size_t s = 0; s < site_.size(); ++s) {
+    mjtNum force[3] = {force_[s](0), force_[s](1), force_[s](2)};
+    mj_applyFT(m, d, force, torque, d->site_xpos + 3 * site_[s], body_[s], qfrc);
+  }
 }
 
 }  // namespace cotrans

@@ -51,6 +51,7 @@ MujocoPlant::MujocoPlant(const TeamModel& team, const std::vector<Ellipsoid>& ob
     rdata_.emplace_back(r);
     act_id_.push_back(aa);
     site_.push_back(idOf(m, mjOBJ_SITE, pre + "ee"));
+    buoyancy_.emplace_back(m, r, pre);
     body_.push_back(idOf(m, mjOBJ_BODY, pre + r.links.back().name));
     const Pose ee = endEffectorInLastBody(r);
     const Grasp& g = team_.grasps[static_cast<std::size_t>(i)];
@@ -131,6 +132,9 @@ void MujocoPlant::step(const std::vector<VecT<double>>& u, double dt) {
                                 std::to_string(h));
   for (long s = 0; s < substeps; ++s) {
     mj_step1(m, d);  // positions and velocities of this state: kinematics, Jacobians
+    // the fluid's buoyancy on every buoyant link (MujocoBuoyancy), at this substep's poses
+    mju_zero(d->qfrc_applied, m->nv);
+    for (const MujocoBuoyancy& b : buoyancy_) b.addTo(m, d, d->qfrc_applied);
     for (int i = 0; i < N; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       const RobotModel& r = team_.robots[ui];

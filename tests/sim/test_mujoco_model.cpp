@@ -91,7 +91,16 @@ std::vector<RobotModel> robots() {
   rs.push_back(makeFloatingBaseManipulator("aerial", defaultAerialManipulatorParams()));
   rs.push_back(makeStressRobot());
   for (RobotModel& r : shippedUrdfRobots()) rs.push_back(std::move(r));
+  rs.push_back(test::underwaterManipulator());
+  rs.push_back(test::withBuoyancy(makeStressRobot()));
   return rs;
+}
+
+// the generalized forces of the robot's buoyancy in MuJoCo at the kinematics in mj's data
+Eigen::VectorXd mujocoBuoyancy(MujocoModel& mj, const RobotModel& r) {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(mj.nv());
+  MujocoBuoyancy(mj.model(), r, "").addTo(mj.model(), mj.data(), f.data());
+  return f;
 }
 
 // foundation acceptance: B and N qd + g agree with MuJoCo's mj_fullM and qfrc_bias at 100 random
@@ -109,6 +118,8 @@ TEST(MujocoModel, MassMatrixAndBiasAgreeWithOurDynamics) {
       Eigen::MatrixXd M;
       Eigen::VectorXd bias;
       mj.jointSpaceTerms(q, qd, M, bias);
+      // buoyancy is an applied force in MuJoCo, part of g_q and h in ours
+      bias -= mujocoBuoyancy(mj, r);
       EXPECT_LT((M - Eigen::MatrixXd(d.B)).cwiseAbs().maxCoeff(), 1e-8) << r.name;
       EXPECT_LT((bias - Eigen::VectorXd(d.h)).cwiseAbs().maxCoeff(), 1e-8) << r.name;
     }
@@ -150,6 +161,10 @@ TEST(MujocoModel, ForwardDynamicsUnderJointTorquesAgrees) {
         mj.data()->qvel[k] = qd(k);
         mj.data()->ctrl[k] = tau(k);
       }
+      mj_kinematics(mj.model(), mj.data());
+      mj_comPos(mj.model(), mj.data());
+      const Eigen::VectorXd buoyancy = mujocoBuoyancy(mj, r);
+      for (int k = 0; k < r.nq(); ++k) mj.data()->qfrc_applied[k] = buoyancy(k);
       mj_forward(mj.model(), mj.data());
       computeAgentTerms(r, d, q, qd);
       const VecJ<double> qdd = d.B.llt().solve(tau - d.h);
@@ -165,6 +180,19 @@ TEST(MujocoModel, GeneratorRejectsAChainEndingInAMasslessLink) {
   r.links.back().mass = 0.0;
   r.links.back().inertia.setZero();
   EXPECT_THROW(robotToMjcf(r), std::invalid_argument);
+}
+
+// the buoyancy cross-check above is not vacuous: the robots with buoyancy have sites and forces
+TEST(MujocoModel, BuoyantRobotsHaveACentreOfBuoyancySiteOnEveryBuoyantLink) {
+  const RobotModel r = test::underwaterManipulator();
+  MujocoModel mj(robotToMjcf(r));
+  EXPECT_FALSE(MujocoBuoyancy(mj.model(), r, "").empty());
+  EXPECT_GE(mj_name2id(mj.model(), mjOBJ_SITE, "base_cob"), 0);
+  mj_forward(mj.model(), mj.data());
+  // the net buoyancy on the base's vertical slide: rho g times the displaced volume of all links
+  double V = 0.0;
+  for (const Link& l : r.links) V += l.buoyancy_volume;
+  EXPECT_NEAR(mujocoBuoyancy(mj, r)(2), 1025.0 * 9.81 * V, 1e-9);
 }
 
 TEST(MujocoModel, BadXmlReportsMujocosMessage) {

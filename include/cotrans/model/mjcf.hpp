@@ -27,8 +27,15 @@ struct MjcfOptions {
   double joint_frictionloss = 0.0;  ///< dry friction on every joint (N m, N)
 };
 
-/// The <body> tree of one robot (joints, inertials, volume geoms, an end-effector site), to be
-/// placed inside <worldbody>. Throws std::invalid_argument if the chain ends in massless links.
+/// Suffix of the site at a link's centre of buoyancy (prefix + link name + suffix), present for
+/// every link with a buoyancy volume: MuJoCo 2.2.2 has no per-body buoyancy of its own (its
+/// fluid model infers volumes from the inertia), so the plant applies rho V gravity there
+/// (sim/mujoco_model.hpp, MujocoBuoyancy).
+inline constexpr const char* kMjcfBuoyancySuffix = "_cob";
+
+/// The <body> tree of one robot (joints, inertials, volume geoms, an end-effector site, a site at
+/// each centre of buoyancy), to be placed inside <worldbody>. Throws std::invalid_argument if the
+/// chain ends in massless links or a massless link has volumes or buoyancy.
 std::string robotBodyMjcf(const RobotModel& robot, const MjcfOptions& options);
 
 /// A complete MJCF document with one robot and a motor on each joint.

@@ -4,8 +4,11 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
+
+#include "cotrans/model/robot.hpp"
 
 struct mjModel_;
 struct mjData_;
@@ -39,6 +42,26 @@ class MujocoModel {
  private:
   mjModel_* m_ = nullptr;
   mjData_* d_ = nullptr;
+};
+
+/// The buoyancy of one robot's links in a MuJoCo model generated from it (model/mjcf.hpp), which
+/// MuJoCo 2.2.2 cannot express itself: the force -rho V_l gravity at each centre of buoyancy
+/// site (docs/model.md, "Buoyancy"), mapped to generalized forces through the site's body.
+/// Built once; addTo does not allocate on the heap.
+class MujocoBuoyancy {
+ public:
+  /// The sites of `robot`'s buoyant links, named with `prefix` (teamAgentPrefix(i) in a team,
+  /// empty for robotToMjcf); the forces rho V_l gravity with the robot's fluid_density and
+  /// gravity. Throws std::runtime_error when a site is missing.
+  MujocoBuoyancy(const mjModel_* m, const RobotModel& robot, const std::string& prefix);
+  /// Adds the generalized forces of every buoyancy force to qfrc (dim nv), at the kinematics in
+  /// d (after mj_kinematics and mj_comPos: mj_step1 or mj_forward).
+  void addTo(const mjModel_* m, mjData_* d, double* qfrc) const;
+  bool empty() const { return site_.empty(); }
+
+ private:
+  std::vector<int> site_, body_;
+  std::vector<Eigen::Vector3d> force_;
 };
 
 }  // namespace cotrans

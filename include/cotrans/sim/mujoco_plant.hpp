@@ -58,6 +58,7 @@ class MujocoPlant final : public Plant {
   WeldViolation weld_;
   /// over-actuated robots: their kinematics and dynamics terms for the null-space controller
   std::vector<RobotData> rdata_;
+  std::vector<MujocoBuoyancy> buoyancy_;  ///< per agent: its links' buoyancy (qfrc_applied)
   std::vector<char> passive_;  ///< per agent: its robot applies its passive torque (setPassive)
 };
 
