@@ -464,11 +464,30 @@ void readPlanar(const Reader& rd, const Fields& f, PlanarMobileManipulatorParams
     p.arm_speed_limit = rd.positive(f.get("arm_speed_limit"), f.path("arm_speed_limit"), true);
 }
 
+// a displaced volume (m^3): a finite number >= 0
+double buoyancyVolume(const Reader& rd, const YAML::Node& n, const std::string& path) {
+  const double v = rd.number(n, path);
+  if (!(v >= 0.0) || !std::isfinite(v))
+    rd.fail(n, path, "finite non-negative volume (m^3) expected, got '" + n.Scalar() + "'");
+  return v;
+}
+
+// buoyancy {volume, center} of a link (docs/scenario-format.md, "Fluid")
+void readBuoyancy(const Reader& rd, const YAML::Node& n, const std::string& path, double& volume,
+                  Eigen::Vector3d& center) {
+  Fields b(rd, n, path, {"volume", "center"});
+  volume = buoyancyVolume(rd, b.need("volume"), b.path("volume"));
+  if (b.has("center")) center = rd.vec3(b.get("center"), b.path("center"));
+}
+
 void readFloating(const Reader& rd, const Fields& f, FloatingBaseManipulatorParams& p) {
   if (f.has("base_mass")) p.base_mass = rd.positive(f.get("base_mass"), f.path("base_mass"));
   if (f.has("base_inertia"))
     p.base_inertia = readInertia(rd, f.get("base_inertia"), f.path("base_inertia"));
   if (f.has("base_volume")) p.base_volume = rd.vec3(f.get("base_volume"), f.path("base_volume"));
+  if (f.has("base_buoyancy"))
+    readBuoyancy(rd, f.get("base_buoyancy"), f.path("base_buoyancy"), p.base_buoyancy_volume,
+                 p.base_buoyancy_center);
   if (f.has("link_radius"))
     p.link_radius = rd.positive(f.get("link_radius"), f.path("link_radius"));
   if (f.has("theta_limit"))
@@ -496,7 +515,7 @@ void readFloating(const Reader& rd, const Fields& f, FloatingBaseManipulatorPara
   p.arm.clear();
   for (std::size_t k = 0; k < arm.size(); ++k) {
     Fields j(rd, arm[k], ap + "[" + std::to_string(k) + "]",
-             {"axis", "origin", "length", "mass", "limits"});
+             {"axis", "origin", "length", "mass", "limits", "buoyancy_volume"});
     ArmJointSpec s;
     if (j.has("axis")) s.axis = rd.vec3(j.get("axis"), j.path("axis"));
     if (j.has("origin")) {
@@ -506,6 +525,8 @@ void readFloating(const Reader& rd, const Fields& f, FloatingBaseManipulatorPara
     }
     if (j.has("length")) s.length = rd.positive(j.get("length"), j.path("length"));
     if (j.has("mass")) s.mass = rd.positive(j.get("mass"), j.path("mass"));
+    if (j.has("buoyancy_volume"))
+      s.buoyancy_volume = buoyancyVolume(rd, j.get("buoyancy_volume"), j.path("buoyancy_volume"));
     if (j.has("limits")) {
       const Eigen::Vector2d l = rd.limits(j.get("limits"), j.path("limits"));
       s.lower = l(0);
@@ -527,7 +548,7 @@ Pose readPose(const Reader& rd, const YAML::Node& n, const std::string& path) {
 // the link a chain joint moves: name, mass (0: massless), com, inertia, volumes
 Link readChainLink(const Reader& rd, const YAML::Node& n, const std::string& path,
                    const std::string& default_name) {
-  Fields f(rd, n, path, {"name", "mass", "com", "inertia", "volumes"});
+  Fields f(rd, n, path, {"name", "mass", "com", "inertia", "volumes", "buoyancy"});
   Link l;
   l.name = f.has("name") ? rd.text(f.get("name"), f.path("name")) : default_name;
   if (f.has("mass")) {
@@ -539,6 +560,8 @@ Link readChainLink(const Reader& rd, const YAML::Node& n, const std::string& pat
   }
   if (f.has("com")) l.com = rd.vec3(f.get("com"), f.path("com"));
   if (f.has("inertia")) l.inertia = readInertia(rd, f.get("inertia"), f.path("inertia"));
+  if (f.has("buoyancy"))
+    readBuoyancy(rd, f.get("buoyancy"), f.path("buoyancy"), l.buoyancy_volume, l.buoyancy_center);
   if (!f.has("volumes")) return l;
   const YAML::Node vn = f.get("volumes");
   const std::string vp = f.path("volumes");
@@ -705,8 +728,8 @@ void readRobot(const Reader& rd, const YAML::Node& rn, const std::string& rp, Ag
     a.type = RobotType::kFloatingBaseManipulator;
     const Fields r(
         rd, rn, rp,
-        {"type", "base_mass", "base_inertia", "base_volume", "link_radius", "theta_limit",
-         "arm_speed_limit", "nullspace_damping", "nullspace_stiffness", "arm"});
+        {"type", "base_mass", "base_inertia", "base_volume", "base_buoyancy", "link_radius",
+         "theta_limit", "arm_speed_limit", "nullspace_damping", "nullspace_stiffness", "arm"});
     readFloating(rd, r, a.floating);
   } else if (type == "chain") {
     a.type = RobotType::kChain;
@@ -786,6 +809,11 @@ void readRun(const Reader& rd, const Fields& f, ScenarioSpec& s) {
   s.duration = rd.positive(f.need("duration"), "duration");
   if (f.has("plant_dt")) s.plant_dt = rd.positive(f.get("plant_dt"), "plant_dt");
   if (f.has("gravity")) s.gravity = rd.vec3(f.get("gravity"), "gravity");
+  if (f.has("fluid")) {
+    // the fluid the robots move in (docs/scenario-format.md, "Fluid"): its density rho
+    Fields fl(rd, f.get("fluid"), "fluid", {"density"});
+    s.fluid_density = rd.positive(fl.need("density"), fl.path("density"));
+  }
 }
 
 void readObject(const Reader& rd, const YAML::Node& n, ObjectSpec& ob) {
@@ -1014,7 +1042,7 @@ void readPlant(const Reader& rd, const YAML::Node& n, PlantSpec& ps) {
 // in this order is the one reported
 ScenarioSpec readSpec(const Reader& rd, const YAML::Node& root) {
   Fields f(rd, root, "",
-           {"name", "dt", "horizon", "duration", "plant_dt", "gravity", "object", "agents",
+           {"name", "dt", "horizon", "duration", "plant_dt", "gravity", "fluid", "object", "agents",
             "obstacles", "weights", "epsilons", "controller", "solver", "convergence", "plant"});
   ScenarioSpec s;
   readRun(rd, f, s);
@@ -1097,6 +1125,14 @@ void pose(YAML::Emitter& e, const char* k, const Pose& p) {
   e << YAML::EndMap;
 }
 
+// buoyancy {volume, center} of a link
+void writeBuoyancy(YAML::Emitter& e, const char* k, double volume, const Eigen::Vector3d& center) {
+  key(e, k) << YAML::BeginMap;
+  number(e, "volume", volume);
+  list(e, "center", center);
+  e << YAML::EndMap;
+}
+
 // joint k of a chain and the link it moves
 void writeChainJoint(YAML::Emitter& e, const RobotModel& r, std::size_t k) {
   const Joint& j = r.joints[k];
@@ -1118,7 +1154,9 @@ void writeChainJoint(YAML::Emitter& e, const RobotModel& r, std::size_t k) {
     matrix(e, "inertia", l.inertia);
     beginList(e, "volumes", l.volumes.empty());
     for (const Ellipsoid& v : l.volumes) writeEllipsoid(e, v);
-    e << YAML::EndSeq << YAML::EndMap;
+    e << YAML::EndSeq;
+    if (l.buoyancy_volume > 0.0) writeBuoyancy(e, "buoyancy", l.buoyancy_volume, l.buoyancy_center);
+    e << YAML::EndMap;
   }
   e << YAML::EndMap;
 }
@@ -1168,6 +1206,8 @@ void writeFloating(YAML::Emitter& e, const FloatingBaseManipulatorParams& p) {
   number(e, "base_mass", p.base_mass);
   matrix(e, "base_inertia", p.base_inertia);
   list(e, "base_volume", p.base_volume);
+  if (p.base_buoyancy_volume > 0.0)
+    writeBuoyancy(e, "base_buoyancy", p.base_buoyancy_volume, p.base_buoyancy_center);
   number(e, "link_radius", p.link_radius);
   number(e, "theta_limit", p.theta_limit);
   number(e, "arm_speed_limit", p.arm_speed_limit);
@@ -1181,6 +1221,7 @@ void writeFloating(YAML::Emitter& e, const FloatingBaseManipulatorParams& p) {
     number(e, "length", j.length);
     number(e, "mass", j.mass);
     limits(e, "limits", j.lower, j.upper);
+    if (j.buoyancy_volume > 0.0) number(e, "buoyancy_volume", j.buoyancy_volume);
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;
@@ -1213,6 +1254,11 @@ void writeRun(YAML::Emitter& e, const ScenarioSpec& s) {
   number(e, "duration", s.duration);
   number(e, "plant_dt", s.plant_dt);
   list(e, "gravity", s.gravity);
+  if (s.fluid_density > 0.0) {
+    key(e, "fluid") << YAML::BeginMap;
+    number(e, "density", s.fluid_density);
+    e << YAML::EndMap;
+  }
 }
 
 void writeObject(YAML::Emitter& e, const ObjectSpec& o) {

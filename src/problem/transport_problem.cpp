@@ -169,6 +169,7 @@ void buildTeam(const SpecChecker& ck, const ProblemSpec& spec, const ObjectModel
     }
     applyJointInputBounds(ck, ap, a, r);
     r.gravity = spec.gravity;
+    r.fluid_density = spec.fluid_density;
     if (r.task != obj.task)
       ck.fail(ap + (a.type == RobotType::kChain ? ".robot.task" : ".robot.type"),
               "the robot's task space differs from object.task");
@@ -362,7 +363,11 @@ void checkFloatingRanges(const SpecChecker& ck, const std::string& rp,
     ck.range(jp + ".length", j.length, kMinLength, kMaxLength, "m");
     ck.range(jp + ".mass", j.mass, kMinMass, kMaxMass, "kg");
     ck.jointLimits(jp + ".limits", j.lower, j.upper);
+    ck.range(jp + ".buoyancy_volume", j.buoyancy_volume, 0.0, kMaxBuoyancyVolume, "m^3");
   }
+  ck.range(rp + ".base_buoyancy.volume", p.base_buoyancy_volume, 0.0, kMaxBuoyancyVolume, "m^3");
+  ck.range(rp + ".base_buoyancy.center", Eigen::VectorXd(p.base_buoyancy_center), -kMaxLength,
+           kMaxLength, "m");
 }
 
 // the ranges of a chain's link at path `lp` (mass 0: a massless link, zero inertia)
@@ -373,6 +378,11 @@ void checkLinkRanges(const SpecChecker& ck, const std::string& lp, const Link& l
     ck.inertia(lp + ".inertia", l.inertia);
   else if (!l.inertia.isZero(0.0))
     ck.fail(lp + ".inertia", "zero inertia expected for a massless link (mass 0)");
+  ck.range(lp + ".buoyancy.volume", l.buoyancy_volume, 0.0, kMaxBuoyancyVolume, "m^3");
+  ck.range(lp + ".buoyancy.center", Eigen::VectorXd(l.buoyancy_center), -kMaxLength, kMaxLength,
+           "m");
+  if (l.mass == 0.0 && l.buoyancy_volume > 0.0)
+    ck.fail(lp + ".buoyancy", "a massless link displaces no fluid (give the next link's body it)");
   for (std::size_t e = 0; e < l.volumes.size(); ++e) {
     const std::string vp = lp + ".volumes[" + std::to_string(e) + "]";
     ck.range(vp + ".center", Eigen::VectorXd(l.volumes[e].center), -kMaxLength, kMaxLength, "m");
@@ -459,6 +469,7 @@ void checkProblemRanges(const SpecChecker& ck, const ProblemSpec& spec) {
     ck.fail("horizon", "at least 1 and at most " + std::to_string(kMaxHorizon) +
                            " stages expected, got " + std::to_string(spec.horizon));
   ck.range("gravity", Eigen::VectorXd(spec.gravity), -kMaxGravity, kMaxGravity, "m/s^2");
+  ck.range("fluid.density", spec.fluid_density, 0.0, kMaxFluidDensity, "kg/m^3");
 
   const ObjectSpec& os = spec.object;
   ck.range("object.mass", os.mass, kMinMass, kMaxMass, "kg");

@@ -283,8 +283,8 @@ TEST(ScenarioYaml, BuiltInPaperScenarioIsTheShippedFile) {
 }
 
 TEST(ScenarioYaml, EffectiveYamlRoundTripsEveryShippedScenario) {
-  for (const char* f :
-       {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml", "aerial.yaml", "chain_arms.yaml"}) {
+  for (const char* f : {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml", "aerial.yaml",
+                        "chain_arms.yaml", "underwater_pair.yaml"}) {
     SCOPED_TRACE(f);
     const Scenario a = loadScenarioFile(kDir + f);
     const std::string y = scenarioToYaml(a);
@@ -317,6 +317,8 @@ void expectSameRobotParams(const AgentSpec& a, const AgentSpec& b, const std::st
   EXPECT_EQ(fa.base_mass, fb.base_mass) << w;
   EXPECT_EQ(fa.base_inertia, fb.base_inertia) << w;
   EXPECT_EQ(fa.base_volume, fb.base_volume) << w;
+  EXPECT_EQ(fa.base_buoyancy_volume, fb.base_buoyancy_volume) << w;
+  EXPECT_EQ(fa.base_buoyancy_center, fb.base_buoyancy_center) << w;
   EXPECT_EQ(fa.link_radius, fb.link_radius) << w;
   EXPECT_EQ(fa.theta_limit, fb.theta_limit) << w;
   EXPECT_EQ(fa.arm_speed_limit, fb.arm_speed_limit) << w;
@@ -330,6 +332,7 @@ void expectSameRobotParams(const AgentSpec& a, const AgentSpec& b, const std::st
     EXPECT_EQ(ja.origin.R, jb.origin.R) << w << " arm " << k;
     EXPECT_EQ(ja.length, jb.length) << w << " arm " << k;
     EXPECT_EQ(ja.mass, jb.mass) << w << " arm " << k;
+    EXPECT_EQ(ja.buoyancy_volume, jb.buoyancy_volume) << w << " arm " << k;
     EXPECT_EQ(ja.lower, jb.lower) << w << " arm " << k;
     EXPECT_EQ(ja.upper, jb.upper) << w << " arm " << k;
   }
@@ -341,6 +344,7 @@ void expectSameProblemSpec(const Scenario& sa, const Scenario& sb) {
   EXPECT_EQ(a.dt, b.dt);
   EXPECT_EQ(a.horizon, b.horizon);
   EXPECT_EQ(a.gravity, b.gravity);
+  EXPECT_EQ(a.fluid_density, b.fluid_density);
   EXPECT_EQ(a.object.name, b.object.name);
   EXPECT_EQ(a.object.mass, b.object.mass);
   ASSERT_EQ(a.object.size.has_value(), b.object.size.has_value());
@@ -1121,6 +1125,36 @@ TEST(ScenarioYaml, FloatingBaseRangesAreChecked) {
   expectError(n, "agents[0].robot.arm", "at most 6 arm joints");
 }
 
+// buoyancy (docs/scenario-format.md, "fluid.density", "base_buoyancy"): the fluid reaches every
+// robot, the volumes their links; bad values are named
+TEST(ScenarioYaml, FluidAndBuoyancyReachTheRobotsAndBadValuesAreNamed) {
+  const Scenario sc = loadScenarioFile(kDir + "underwater_pair.yaml");
+  for (const RobotModel& r : sc.team().robots) {
+    EXPECT_EQ(r.fluid_density, 1025.0) << r.name;
+    EXPECT_EQ(r.links[5].buoyancy_volume, 0.0316) << r.name;
+    EXPECT_EQ(r.links[5].buoyancy_center, Eigen::Vector3d(0, 0, 0.1)) << r.name;
+    EXPECT_EQ(r.links[7].buoyancy_volume, 0.00117) << r.name;
+  }
+  YAML::Node n = aerialNode();
+  n["fluid"] = YAML::Load("{density: 1e9}");
+  expectError(n, "fluid.density", "kg/m^3");
+  n = aerialNode();
+  n["fluid"] = YAML::Load("{density: -1}");
+  expectError(n, "fluid.density", "");
+  n = aerialNode();
+  n["fluid"] = YAML::Load("{rho: 1000}");
+  expectError(n, "fluid.rho", "unknown field");
+  n = aerialNode();
+  n["agents"][0]["robot"]["base_buoyancy"] = YAML::Load("{volume: -0.1}");
+  expectError(n, "agents[0].robot.base_buoyancy.volume", "non-negative");
+  n = aerialNode();
+  n["agents"][1]["robot"]["base_buoyancy"] = YAML::Load("{volume: 100}");
+  expectError(n, "agents[1].robot.base_buoyancy.volume", "m^3");
+  n = aerialNode();
+  n["agents"][0]["robot"]["base_buoyancy"] = YAML::Load("{volume: 0.01, center: [0, .nan, 0]}");
+  expectError(n, "agents[0].robot.base_buoyancy.center[1]", "NaN");
+}
+
 // ---- robots as chains (type: chain) ----
 
 // a chain robot is written in full and read back to the same scenario and the same text
@@ -1137,7 +1171,7 @@ TEST(ScenarioYaml, ChainRobotRoundTrips) {
 // the presets are shortcuts of the chain description: the paper's and the aerial team written
 // as chains build the same robots (every field), grasps, start and settings
 TEST(ScenarioYaml, PresetsExpandedToChainsBuildTheSameScenario) {
-  for (const char* f : {"paper.yaml", "aerial.yaml", "four_agents.yaml"}) {
+  for (const char* f : {"paper.yaml", "aerial.yaml", "four_agents.yaml", "underwater_pair.yaml"}) {
     SCOPED_TRACE(f);
     const Scenario a = loadScenarioFile(kDir + f);
     const std::string y = scenarioToYaml(a, YamlOptions{.expand_robots = true});

@@ -34,4 +34,9 @@ inline constexpr double kMaxPassiveDamping = 1e4;  ///< N m s/rad, RobotModel::p
 inline constexpr double kMinInput = 1e-6, kMaxInput = 1e6;    ///< u_max (N, N m)
 inline constexpr double kMaxInputRate = 1e9;                  ///< du_max (per s)
 inline constexpr double kMinWeight = 1e-6, kMaxWeight = 1e6;  ///< cost weight entries
+
+/// Buoyancy (docs/model.md, "Buoyancy"): fluid.density (mercury: 13 534 kg/m^3) and the volume
+/// one link displaces.
+inline constexpr double kMaxFluidDensity = 2e4;     ///< kg/m^3
+inline constexpr double kMaxBuoyancyVolume = 10.0;  ///< m^3
 }  // namespace cotrans

@@ -66,6 +66,10 @@ struct ProblemSpec {
   double dt = 0.1;  ///< sampling period h
   int horizon = 5;  ///< N stages (T_p = N h)
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);
+  /// Density rho of the fluid the team moves in (kg/m^3; 0: none), the robots'
+  /// RobotModel::fluid_density: with their links' buoyancy volumes, the buoyancy of eq.
+  /// (buoyancy) in docs/model.md. The object feels none (it is not part of the paper's model).
+  double fluid_density = 0.0;
   ObjectSpec object;
   std::vector<AgentSpec> agents;
   std::vector<Ellipsoid> obstacles;
