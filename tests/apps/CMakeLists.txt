@@ -1061,6 +1061,12 @@ bad_check(theta_limit ${_aerial} "      arm: default_aerial"
 bad_check(base_inertia ${_aerial} "      arm: default_aerial"
   "      arm: default_aerial\\n      base_inertia: [0, 0, 0]"
   "bad_base_inertia.yaml: agents\\[0\\].robot.base_inertia: positive definite")
+bad_check(fluid_density ${_aerial} "gravity: [0, 0, -9.81]"
+  "gravity: [0, 0, -9.81]\nfluid: {density: 1e9}"
+  "bad_fluid_density.yaml: fluid.density: value in")
+bad_check(buoyancy_volume ${_aerial} "      arm: default_aerial"
+  "      arm: default_aerial\n      base_buoyancy: {volume: -0.1}"
+  "bad_buoyancy_volume.yaml:[0-9]+: agents\\[0\\].robot.base_buoyancy.volume: finite non-negative")
 bad_check(start_in_obstacle ${_paper} "  - center: [2.5, -(1.5 + sqrt(2)/2), 1]"
   "  - center: [0, -(1.5 + sqrt(2)/2), 1]"
   "bad_start_in_obstacle.yaml: obstacles\\[0\\]: the object \\(plate\\) starts inside")
@@ -1104,6 +1110,57 @@ foreach(_variant sqp-rti ipopt mujoco centralized)
   cotrans_summary_checks(cotrans_run_aerial_${_variant} ${_dir}/summary.json apps.aerial_${_variant}_acceptance=acceptance_aerial.json)
   cotrans_tier(long apps.cotrans_run_aerial_${_variant} apps.aerial_${_variant}_acceptance)
 endforeach()
+# the underwater pair with buoyancy (issue 19; scenarios/underwater_pair.yaml): valid; 12 s
+# simulated, decentralized under sqp-rti and ipopt, on the MuJoCo plant (which applies the
+# buoyancy at each centre of buoyancy, sim/mujoco_model.hpp) and centralized: each converges
+# with every hard constraint held. The sqp-rti run is the closed-loop tier's (a few seconds).
+set(_underwater ${PROJECT_SOURCE_DIR}/scenarios/underwater_pair.yaml)
+add_test(NAME apps.cotrans_check_underwater_pair
+  COMMAND cotrans_cli check ${_underwater})
+set_tests_properties(apps.cotrans_check_underwater_pair PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "scenario 'underwater_pair' .*: valid")
+foreach(_variant sqp-rti ipopt mujoco centralized)
+  set(_args --solver sqp-rti)
+  if(_variant STREQUAL "ipopt")
+    set(_args --solver ipopt)
+  elseif(_variant STREQUAL "mujoco")
+    set(_args --solver sqp-rti --plant mujoco)
+  elseif(_variant STREQUAL "centralized")
+    set(_args --solver sqp-rti --controller centralized)
+  endif()
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/run_underwater_${_variant})
+  add_test(NAME apps.cotrans_run_underwater_${_variant}
+    COMMAND cotrans_cli run ${_underwater} ${_args} --no-plots --overwrite --out ${_dir})
+  set_tests_properties(apps.cotrans_run_underwater_${_variant} PROPERTIES TIMEOUT 900
+    FIXTURES_SETUP cotrans_run_underwater_${_variant})
+  cotrans_summary_checks(cotrans_run_underwater_${_variant} ${_dir}/summary.json
+    apps.underwater_${_variant}_acceptance=acceptance_underwater.json)
+  if(_variant STREQUAL "sqp-rti")
+    cotrans_tier(closed_loop apps.cotrans_run_underwater_${_variant}
+      apps.underwater_${_variant}_acceptance)
+  else()
+    cotrans_tier(long apps.cotrans_run_underwater_${_variant}
+      apps.underwater_${_variant}_acceptance)
+  endif()
+endforeach()
+# the underwater pair as processes on DDS in lock-step (domain 26) = the in-process sqp-rti run
+if(COTRANS_WITH_DDS)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_underwater_lockstep)
+  add_test(NAME apps.dds_underwater_lockstep_run
+    COMMAND cotrans_cli run ${_underwater} --transport dds --solver sqp-rti --no-plots --lockstep
+            --domain 26 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_underwater_lockstep_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_underwater_lockstep)
+  add_test(NAME apps.dds_underwater_lockstep_equals_in_process
+    COMMAND ${CMAKE_COMMAND}
+            -DREFERENCE=${CMAKE_CURRENT_BINARY_DIR}/run_underwater_sqp-rti/summary.json
+            -DCANDIDATE=${_dir}/summary.json
+            "-DPATHS=closed_loop_cost.total;time_to_converge_s;final_error.position_m;final_error.orientation_rad;x_O_final.0;x_O_final.1;x_O_final.2;min_inter_agent_clearance_m;min_singularity_margin;min_arm_speed_margin;max_abs_input;max_grasp_inconsistency;steps"
+            -DREL_TOL=1e-9 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
+  set_tests_properties(apps.dds_underwater_lockstep_equals_in_process PROPERTIES
+    FIXTURES_REQUIRED "cotrans_dds_underwater_lockstep;cotrans_run_underwater_sqp-rti")
+  cotrans_tier(long apps.dds_underwater_lockstep_run apps.dds_underwater_lockstep_equals_in_process)
+endif()
 # tests of open issues that fail today, registered with -DCOTRANS_OPEN_ISSUE_TESTS=ON
 option(COTRANS_OPEN_ISSUE_TESTS "register the tests of open issues that fail today" OFF)
 if(COTRANS_OPEN_ISSUE_TESTS)
