@@ -1155,7 +1155,8 @@ void writeChainJoint(YAML::Emitter& e, const RobotModel& r, std::size_t k) {
     beginList(e, "volumes", l.volumes.empty());
     for (const Ellipsoid& v : l.volumes) writeEllipsoid(e, v);
     e << YAML::EndSeq;
-    if (l.buoyancy_volume > 0.0) writeBuoyancy(e, "buoyancy", l.buoyancy_volume, l.buoyancy_center);
+    if (l.buoyancy_volume != 0.0 || !l.buoyancy_center.isZero(0.0))
+      writeBuoyancy(e, "buoyancy", l.buoyancy_volume, l.buoyancy_center);
     e << YAML::EndMap;
   }
   e << YAML::EndMap;
@@ -1206,7 +1207,7 @@ void writeFloating(YAML::Emitter& e, const FloatingBaseManipulatorParams& p) {
   number(e, "base_mass", p.base_mass);
   matrix(e, "base_inertia", p.base_inertia);
   list(e, "base_volume", p.base_volume);
-  if (p.base_buoyancy_volume > 0.0)
+  if (p.base_buoyancy_volume != 0.0 || !p.base_buoyancy_center.isZero(0.0))
     writeBuoyancy(e, "base_buoyancy", p.base_buoyancy_volume, p.base_buoyancy_center);
   number(e, "link_radius", p.link_radius);
   number(e, "theta_limit", p.theta_limit);
@@ -1221,7 +1222,7 @@ void writeFloating(YAML::Emitter& e, const FloatingBaseManipulatorParams& p) {
     number(e, "length", j.length);
     number(e, "mass", j.mass);
     limits(e, "limits", j.lower, j.upper);
-    if (j.buoyancy_volume > 0.0) number(e, "buoyancy_volume", j.buoyancy_volume);
+    if (j.buoyancy_volume != 0.0) number(e, "buoyancy_volume", j.buoyancy_volume);
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;

@@ -261,8 +261,10 @@ RobotModel makeFloatingBaseManipulator(const std::string& name,
         makeJoint(jn, JointType::kRevolute, a.axis, a.origin, a.lower, a.upper, p.arm_speed_limit));
     r.links.push_back(makeRodLink("arm_link" + std::to_string(k + 1), a.mass, a.length,
                                   p.link_radius, p.link_radius + 0.03));
-    r.links.back().buoyancy_volume = a.buoyancy_volume;
-    r.links.back().buoyancy_center = r.links.back().com;
+    if (a.buoyancy_volume > 0.0) {  // centred on the rod
+      r.links.back().buoyancy_volume = a.buoyancy_volume;
+      r.links.back().buoyancy_center = r.links.back().com;
+    }
     r.arm_joints.push_back(static_cast<int>(6 + k));
   }
   r.ee.p = Eigen::Vector3d(0, 0, p.arm.empty() ? 0.0 : p.arm.back().length);
