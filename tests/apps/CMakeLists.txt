@@ -1143,7 +1143,8 @@ foreach(_variant sqp-rti ipopt mujoco centralized)
       apps.underwater_${_variant}_acceptance)
   endif()
 endforeach()
-# the underwater pair as processes on DDS in lock-step (domain 26) = the in-process sqp-rti run
+# the underwater pair as processes on DDS in lock-step (domain 26) = the in-process sqp-rti run;
+# closed_loop as that run is (a fixture of another tier would count twice in check_tiers)
 if(COTRANS_WITH_DDS)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_underwater_lockstep)
   add_test(NAME apps.dds_underwater_lockstep_run
@@ -1159,7 +1160,8 @@ if(COTRANS_WITH_DDS)
             -DREL_TOL=1e-9 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
   set_tests_properties(apps.dds_underwater_lockstep_equals_in_process PROPERTIES
     FIXTURES_REQUIRED "cotrans_dds_underwater_lockstep;cotrans_run_underwater_sqp-rti")
-  cotrans_tier(long apps.dds_underwater_lockstep_run apps.dds_underwater_lockstep_equals_in_process)
+  cotrans_tier(closed_loop apps.dds_underwater_lockstep_run
+    apps.dds_underwater_lockstep_equals_in_process)
 endif()
 # tests of open issues that fail today, registered with -DCOTRANS_OPEN_ISSUE_TESTS=ON
 option(COTRANS_OPEN_ISSUE_TESTS "register the tests of open issues that fail today" OFF)
