@@ -95,6 +95,7 @@ cotrans_layer_library(cotrans_model
   src/model/mjcf.cpp
   src/model/mismatch.cpp
   src/model/agent_terms_derivatives.cpp
+  src/model/coupled_jacobian.cpp
   src/problem/spec_checker.cpp
   src/problem/transport_problem.cpp)
 target_link_libraries(cotrans_model PUBLIC Eigen3::Eigen Threads::Threads)

@@ -3,6 +3,7 @@
 // "evaluations" is each in model evaluations (in_evaluations.hpp): BM_AgentTerms is 1 by
 // definition, up to the noise of two measurements.
 #include <array>
+#include <ctime>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -201,6 +202,58 @@ void BM_CoupledDynamicsJacobianBy(benchmark::State& st) {
 }
 BENCHMARK(BM_CoupledDynamicsJacobianBy<ADC>)->Arg(0)->Arg(1);
 BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<8>>)->Arg(0)->Arg(1);
+// The same Jacobian with the agent terms' derivatives in closed form (issue 20;
+// coupledDynamicsJacobianAnalytic: computeAgentTerms and computeAgentTermsDerivatives once in
+// doubles, the object and grasp part in Dual<8>), what AgentOcp uses by default. Compare with
+// BM_CoupledDynamicsJacobianBy<Dual<8>> of the same run, or read the ratio off
+// BM_CoupledJacobianDual8OverAnalytic.
+void BM_CoupledDynamicsJacobianAnalytic(benchmark::State& st) {
+  const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
+  auto w = std::make_unique<CoupledJacobianWork>(a);
+  const VecX<double> x = state(a);
+  const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
+  VecX<double> f;
+  MatD A, B;
+  const InEvaluations ev(st, a.robot);
+  for (auto _ : st) {
+    coupledDynamicsJacobianAnalytic(a, *w, x, u, f, A, B);
+    benchmark::DoNotOptimize(A.data());
+  }
+}
+BENCHMARK(BM_CoupledDynamicsJacobianAnalytic)->Arg(0)->Arg(1);
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+// Both Jacobians alternately in one loop, each timed on this thread's CPU clock, so that the
+// ratio of the two sees the same machine state: counter "ratio" = Dual<8> time / analytic time
+// (above 1: the analytic path is faster), "dual8_ns" and "analytic_ns" per Jacobian.
+void BM_CoupledJacobianDual8OverAnalytic(benchmark::State& st) {
+  const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
+  auto c = std::make_unique<CoupledAgentDataTpl<Dual<8>>>(a);
+  auto w = std::make_unique<CoupledJacobianWork>(a);
+  const VecX<double> x = state(a);
+  const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
+  VecX<double> f;
+  MatD A, B;
+  double t_dual = 0.0, t_analytic = 0.0;
+  for (auto _ : st) {
+    const double t0 = threadCpuSeconds();
+    coupledDynamicsJacobian(a, *c, x, u, f, A, B);
+    benchmark::DoNotOptimize(A.data());
+    const double t1 = threadCpuSeconds();
+    coupledDynamicsJacobianAnalytic(a, *w, x, u, f, A, B);
+    benchmark::DoNotOptimize(A.data());
+    t_dual += t1 - t0;
+    t_analytic += threadCpuSeconds() - t1;
+  }
+  const auto iters = static_cast<double>(st.iterations());
+  st.counters["dual8_ns"] = 1e9 * t_dual / iters;
+  st.counters["analytic_ns"] = 1e9 * t_analytic / iters;
+  st.counters["ratio"] = t_analytic > 0.0 ? t_dual / t_analytic : 0.0;
+}
+BENCHMARK(BM_CoupledJacobianDual8OverAnalytic)->Arg(0)->Arg(1);
 // one stage's Phi, dPhi/dx and dPhi/du (RK4, four Jacobians of f~)
 void BM_StageJacobians(benchmark::State& st) {
   const CoupledAgentModel a = agentModel(0);

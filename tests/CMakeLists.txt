@@ -14,6 +14,7 @@ set(COTRANS_TEST_SOURCES
   model/test_object.cpp
   model/test_mismatch.cpp
   model/test_agent_terms_derivatives.cpp
+  model/test_coupled_jacobian.cpp
   ocp/test_agent_ocp.cpp
   ocp/test_centralized_ocp.cpp
   solver/test_ocp_qp.cpp

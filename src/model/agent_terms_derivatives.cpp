@@ -382,6 +382,28 @@ void taskSpaceDerivatives(const RobotModel& model, const RobotData& d,
   }
 }
 
+/// d(B^-1 J^T)/dq_j = B^-1 (dJ_j^T - dB_j B^-1 J^T), column by column (after
+/// taskSpaceDerivatives factorized B into w.L)
+void binvJtDerivatives(const RobotModel& model, const RobotData& d, AgentTermsDerivatives::Work& w,
+                       AgentTermsDerivatives& out) {
+  const int n = model.nq();
+  const int m = model.m();
+  VecJ<double> x(n);
+  for (int j = 0; j < n; ++j) {
+    const auto js = static_cast<std::size_t>(j);
+    const MatJJ<double>& dB = out.dB_dq[js];
+    const MatTJ<double>& dJ = out.dJ_dq[js];
+    MatJT<double>& dX = out.dBinv_JT_dq[js];
+    dX.resize(n, m);
+    for (int c = 0; c < m; ++c) {
+      mulVec(dB, &d.Binv_JT(0, c), w.t.data());
+      for (int l = 0; l < n; ++l) w.t(l) = dJ(c, l) - w.t(l);
+      choleskySolve(w.L, w.t, x);
+      dX.col(c) = x;
+    }
+  }
+}
+
 }  // namespace
 
 void AgentTermsDerivatives::resize(int n, int m) {
@@ -393,6 +415,7 @@ void AgentTermsDerivatives::resize(int n, int m) {
     dB_dq[js].setZero(n, n);
     dJ_dq[js].setZero(m, n);
     dM_dq[js].setZero(m, m);
+    dBinv_JT_dq[js].setZero(n, m);
   }
   dJdot_qdot_dq.setZero(m, n);
   dJdot_qdot_dqd.setZero(m, n);
@@ -421,6 +444,7 @@ void computeAgentTermsDerivatives(const RobotModel& model, const RobotData& d,
   jacobianDerivatives(model, d, w, out);
   jdotQdotDerivatives(model, d, w, out);
   taskSpaceDerivatives(model, d, w, out);
+  binvJtDerivatives(model, d, w, out);
 }
 
 }  // namespace cotrans

@@ -67,10 +67,11 @@ struct AgentOcp::Eval {
 };
 
 struct AgentOcp::Work {
-  explicit Work(const CoupledAgentModel& m) : d(m), c(m), dual(m) {}
+  explicit Work(const CoupledAgentModel& m) : d(m), c(m), dual(m), jac(m) {}
   CoupledAgentData d;                 ///< doubles
   CoupledAgentDataTpl<ADC> c;         ///< chunked-AD scalars (path rows, object state)
-  CoupledAgentDataTpl<DynDual> dual;  ///< the dynamics' Jacobians
+  CoupledAgentDataTpl<DynDual> dual;  ///< the dynamics' Jacobians by AD
+  CoupledJacobianWork jac;            ///< the same with the analytic agent-term derivatives
   Eigen::Matrix<ADC, Eigen::Dynamic, 1> path_ad;
   Eigen::VectorXd path_val;
   Eigen::MatrixXd path_jac;
@@ -890,9 +891,13 @@ Eigen::MatrixXd lqrTerminalWeight(AgentOcp& ocp, const VecX<double>& x_goal,
 
 void AgentOcp::dynamicsJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u,
                                 VecX<double>& f, MatD& fx, MatD& fu) {
-  // f~ and d f~/dx in ceil(nx / 8) passes of Dual<8> (one for the paper agent), d f~/du =
-  // [0; M^ J_Oi^T] in closed form (f~ is affine in u)
-  coupledDynamicsJacobian(model_, wk.dual, x, u, f, fx, fu);
+  // f~ and d f~/dx in ceil(nx / 8) passes of Dual<8> (one for the paper agent): of the object
+  // and grasp part only, on the agent terms and their closed-form derivatives, or (the AD path)
+  // of the whole of coupledDynamics; d f~/du = [0; M^ J_Oi^T] in closed form (f~ is affine in u)
+  if (settings_.analytic_agent_derivatives)
+    coupledDynamicsJacobianAnalytic(model_, wk.jac, x, u, f, fx, fu);
+  else
+    coupledDynamicsJacobian(model_, wk.dual, x, u, f, fx, fu);
 }
 
 void AgentOcp::dynamicsJacobian(const VecX<double>& x, const VecT<double>& u, VecX<double>& f,

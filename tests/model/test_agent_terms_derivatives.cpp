@@ -52,6 +52,7 @@ void storeDirection(const RobotDataTpl<D8>& a, int n, int m, int dir, int t,
     (in_q ? ref.dh_dq : ref.dh_dqd)(r, j) = der(a.h(r), t);
     z.dg_q_dq(r, j) = der(a.g_q(r), t);
     for (int c = 0; c < n; ++c) z.dB_dq[js](r, c) = der(a.B(r, c), t);
+    for (int c = 0; c < m; ++c) z.dBinv_JT_dq[js](r, c) = der(a.Binv_JT(r, c), t);
   }
   for (int r = 0; r < m; ++r) {
     (in_q ? ref.dJdot_qdot_dq : ref.dJdot_qdot_dqd)(r, j) = der(a.Jdot_qdot(r), t);
@@ -125,6 +126,7 @@ void expectNear(const RobotModel& robot, const AgentTermsDerivatives& got,
     check(got.dB_dq[js], ref.dB_dq[js], "dB/dq_j");
     check(got.dJ_dq[js], ref.dJ_dq[js], "dJ/dq_j");
     check(got.dM_dq[js], ref.dM_dq[js], "dM/dq_j");
+    check(got.dBinv_JT_dq[js], ref.dBinv_JT_dq[js], "d(B^-1 J^T)/dq_j");
   }
 }
 
@@ -137,6 +139,7 @@ void expectIndependentOfQd(const RobotModel& robot, const AgentTermsDerivatives&
     EXPECT_EQ(z.dB_dq[js].cwiseAbs().maxCoeff(), 0.0) << robot.name;
     EXPECT_EQ(z.dJ_dq[js].cwiseAbs().maxCoeff(), 0.0) << robot.name;
     EXPECT_EQ(z.dM_dq[js].cwiseAbs().maxCoeff(), 0.0) << robot.name;
+    EXPECT_EQ(z.dBinv_JT_dq[js].cwiseAbs().maxCoeff(), 0.0) << robot.name;
   }
 }
 

@@ -12,6 +12,7 @@
 #include "../team_fixtures.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/model/coupled.hpp"
+#include "cotrans/model/coupled_jacobian.hpp"
 #include "cotrans/model/distance.hpp"
 
 // GCC sees std::allocator's inlined call to (our replaced) operator new next to our free() and
@@ -121,6 +122,7 @@ TEST(Allocation, AgentModelEvaluationAndDerivativesDoNotAllocate) {
     CoupledAgentData d(a);
     auto ad = std::make_unique<CoupledAgentDataTpl<AD>>(a);
     auto rad = std::make_unique<RobotDataTpl<AD>>(a.robot);
+    auto jac = std::make_unique<CoupledJacobianWork>(a);
     VecX<double> x = VecX<double>::Constant(a.nx(), 0.2);
     x(a.nq() == 4 ? 2 : 7) = 0.7;
     const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
@@ -131,6 +133,7 @@ TEST(Allocation, AgentModelEvaluationAndDerivativesDoNotAllocate) {
     CountAllocations guard;
     coupledDynamics(a, d, x, u);
     coupledDynamicsDerivatives(a, *ad, x, u, f, A, Bu);
+    coupledDynamicsJacobianAnalytic(a, *jac, x, u, f, A, Bu);
     objectStateDerivatives(a, *ad, x, xo, vo, dx, dv);
     const ValueGradient s1 = agentObstacleSeparation(a.robot, *rad, q, 0, obstacle);
     const ValueGradient s2 = objectObstacleSeparation(a, *rad, q, obstacle);

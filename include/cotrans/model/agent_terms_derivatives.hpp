@@ -16,10 +16,12 @@
 // I^C_k the composite inertia of bodies k..n-1) as in the paper's CRBA derivative; the task-space
 // terms by matrix calculus (d(X^-1) = -X^-1 dX X^-1).
 //
-// The OCPs still take their derivatives by forward-mode AD (model/coupled_jacobian.hpp); these
-// are not wired in yet. Tested against computeAgentTerms in Dual<8> and against central finite
-// differences (tests/model/test_agent_terms_derivatives.cpp); docs/model.md, "Analytic
-// derivatives of the agent terms".
+// The OCPs' Jacobians of f~_i take the agent terms' derivatives from here
+// (coupledDynamicsJacobianAnalytic, model/coupled_jacobian.hpp; the object and grasp part stays
+// in Dual<8>). Tested against computeAgentTerms in Dual<8> and against central finite
+// differences (tests/model/test_agent_terms_derivatives.cpp), and in f~_i's Jacobian against
+// coupledDynamicsJacobian<Dual<8>> (tests/model/test_coupled_jacobian.cpp); docs/model.md,
+// "Analytic derivatives of the agent terms".
 #pragma once
 
 #include <array>
@@ -49,17 +51,18 @@ struct AgentTermsDerivatives {
   explicit AgentTermsDerivatives(const RobotModel& model) { resize(model.nq(), model.m()); }
   void resize(int n, int m);
 
-  MatJJ<double> dg_q_dq;                        ///< d g_q / dq (n x n)
-  MatJJ<double> dh_dq;                          ///< d h / dq (n x n), h = N qd + g_q
-  MatJJ<double> dh_dqd;                         ///< d h / dqd (n x n)
-  std::array<MatJJ<double>, kMaxJoints> dB_dq;  ///< [j]: dB / dq_j (n x n)
-  std::array<MatTJ<double>, kMaxJoints> dJ_dq;  ///< [j]: dJ / dq_j (task rows, m x n)
-  MatTJ<double> dJdot_qdot_dq;                  ///< d(Jdot qd) / dq (m x n)
-  MatTJ<double> dJdot_qdot_dqd;                 ///< d(Jdot qd) / dqd (m x n)
-  std::array<MatTT<double>, kMaxJoints> dM_dq;  ///< [j]: dM_i / dq_j (m x m)
-  MatTJ<double> dCv_dq;                         ///< d(C_i v_i) / dq (m x n)
-  MatTJ<double> dCv_dqd;                        ///< d(C_i v_i) / dqd (m x n)
-  MatTJ<double> dg_dq;                          ///< d g_i / dq (m x n)
+  MatJJ<double> dg_q_dq;                              ///< d g_q / dq (n x n)
+  MatJJ<double> dh_dq;                                ///< d h / dq (n x n), h = N qd + g_q
+  MatJJ<double> dh_dqd;                               ///< d h / dqd (n x n)
+  std::array<MatJJ<double>, kMaxJoints> dB_dq;        ///< [j]: dB / dq_j (n x n)
+  std::array<MatTJ<double>, kMaxJoints> dJ_dq;        ///< [j]: dJ / dq_j (task rows, m x n)
+  MatTJ<double> dJdot_qdot_dq;                        ///< d(Jdot qd) / dq (m x n)
+  MatTJ<double> dJdot_qdot_dqd;                       ///< d(Jdot qd) / dqd (m x n)
+  std::array<MatTT<double>, kMaxJoints> dM_dq;        ///< [j]: dM_i / dq_j (m x m)
+  MatTJ<double> dCv_dq;                               ///< d(C_i v_i) / dq (m x n)
+  MatTJ<double> dCv_dqd;                              ///< d(C_i v_i) / dqd (m x n)
+  MatTJ<double> dg_dq;                                ///< d g_i / dq (m x n)
+  std::array<MatJT<double>, kMaxJoints> dBinv_JT_dq;  ///< [j]: d(B^-1 J^T) / dq_j (n x m)
 
   /// Workspace of one evaluation (world axes about o); read by the tests for the values.
   struct Work {
@@ -106,7 +109,9 @@ struct AgentTermsDerivatives {
 ///                so dM = -(K + K^T) + Jbar^T dB Jbar with Jbar = A M, K = M dJ Jbar;
 ///   C_i v_i:     d(M (A^T N qd - Jdot qd)) with dA^T x = dJ B^-1 x - A^T dB B^-1 x:
 ///                dM u + M dJ B^-1 N qd - Jbar^T (dB B^-1 N qd - d(N qd)) - M d(Jdot qd);
-///   g_i:         d(M A^T g_q) likewise.
+///   g_i:         d(M A^T g_q) likewise;
+///   B^-1 J^T:    B^-1 (dJ^T - dB B^-1 J^T) (the null-space controller's Jbar = B^-1 J^T M_i,
+///                nullSpaceControlled, coupled.hpp).
 void computeAgentTermsDerivatives(const RobotModel& model, const RobotData& d,
                                   const VecJ<double>& q, const VecJ<double>& qd,
                                   AgentTermsDerivatives& out);

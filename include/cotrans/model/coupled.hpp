@@ -70,11 +70,13 @@ VecT<S> gravityCompensatingInput(const CoupledAgentDataTpl<S>& d) {
   return d.grasp.J_Oi.transpose().lu().solve(d.gt);
 }
 
-/// M~_i, C~_i qd, g~_i at (q, qd) together with every robot and grasp term they use.
-template <class S, class VecQ, class VecQd>
-void computeCoupledTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, const VecQ& q,
-                         const VecQd& qd) {
-  computeAgentTerms(model.robot, d.robot, q, qd);
+/// The object and grasp part of computeCoupledTerms: M~_i, C~_i qd, g~_i of eq. (coupled
+/// dynamics 2) at qd from the agent terms already in d.robot (computeAgentTerms at (q, qd), or
+/// the agent terms with analytic derivatives: coupledDynamicsJacobianAnalytic,
+/// coupled_jacobian.hpp). Reads R_E, p_E, J, Jdot qd, M_i, C_i v_i, g_i of d.robot.
+template <class S, class VecQd>
+void computeCoupledTermsFromAgentTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d,
+                                       const VecQd& qd) {
   computeGraspKinematics(model.robot, model.object, model.grasp, d.robot, qd, d.grasp);
   const RobotDataTpl<S>& r = d.robot;
   const GraspKinematicsTpl<S>& k = d.grasp;
@@ -89,6 +91,14 @@ void computeCoupledTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>&
            c * d.CvO;
   d.gt = c * d.g_O + JOiT * r.g;
   if (!model.load.empty()) d.gt += c * model.load.b_L.template cast<S>();
+}
+
+/// M~_i, C~_i qd, g~_i at (q, qd) together with every robot and grasp term they use.
+template <class S, class VecQ, class VecQd>
+void computeCoupledTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, const VecQ& q,
+                         const VecQd& qd) {
+  computeAgentTerms(model.robot, d.robot, q, qd);
+  computeCoupledTermsFromAgentTerms(model, d, qd);
 }
 
 /// Over-actuated agents (n_i > m): eq. (coupled dynamics 2) fixes only the task part J_i qdd of
@@ -113,13 +123,12 @@ void nullSpaceControlled(const CoupledAgentModel& model, CoupledAgentDataTpl<S>&
   d.xdot.tail(n) = r.Binv_JT * VecT<S>(r.M * task) - aN;
 }
 
-/// f~_i(x_i, u_i) of eq. (main_system) into d.xdot; x = [q; qd] (dim 2 n_i), u dim m; for an
-/// over-actuated agent with its null-space controller (nullSpaceControlled).
+/// The rest of coupledDynamics after computeCoupledTerms at x: M^_i and f~_i(x_i, u_i) of eq.
+/// (main_system) into d.xdot, with the null-space controller when n_i > m.
 template <class S, class VecXi, class VecU>
-void coupledDynamics(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, const VecXi& x,
-                     const VecU& u) {
+void coupledDynamicsFromTerms(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d,
+                              const VecXi& x, const VecU& u) {
   const int n = model.nq();
-  computeCoupledTerms(model, d, x.head(n), x.tail(n));
   // M^ = M~^T (M~ M~^T)^-1 through a QR factorization of M~^T = Q R, M^ = Q R^-T: the same
   // matrix without squaring the condition number of M~
   const Eigen::HouseholderQR<MatJT<S>> qr(d.Mt.transpose());
@@ -135,6 +144,16 @@ void coupledDynamics(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, 
   d.xdot.head(n) = x.tail(n).template cast<S>();
   d.xdot.tail(n) = d.Mhat * rhs;
   if (n > m) nullSpaceControlled(model, d, x);
+}
+
+/// f~_i(x_i, u_i) of eq. (main_system) into d.xdot; x = [q; qd] (dim 2 n_i), u dim m; for an
+/// over-actuated agent with its null-space controller (nullSpaceControlled).
+template <class S, class VecXi, class VecU>
+void coupledDynamics(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& d, const VecXi& x,
+                     const VecU& u) {
+  const int n = model.nq();
+  computeCoupledTerms(model, d, x.head(n), x.tail(n));
+  coupledDynamicsFromTerms(model, d, x, u);
 }
 
 /// Throws std::invalid_argument unless every load share satisfies 0 < c_i <= 1 and they sum to 1

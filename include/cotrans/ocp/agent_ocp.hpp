@@ -131,6 +131,11 @@ struct AgentOcpSettings {
   /// Threads one linearization uses (its stages and nodes are independent tasks on
   /// WorkerPool::instance()); 0: every hardware thread. The results do not depend on it.
   int threads = 0;
+  /// The dynamics' Jacobians take the agent terms' derivatives in closed form
+  /// (coupledDynamicsJacobianAnalytic, model/coupled_jacobian.hpp: computeAgentTermsDerivatives
+  /// once in doubles, the object and grasp part in Dual<8>); false: forward-mode AD of the whole
+  /// of coupledDynamics in Dual<8> (coupledDynamicsJacobian). The same Jacobians up to rounding.
+  bool analytic_agent_derivatives = true;
   /// The controller prefetches the next warm start's stage sensitivities in the background
   /// (AgentOcp::prefetchDynamics) after each solve. The results do not depend on it.
   bool prefetch = true;
