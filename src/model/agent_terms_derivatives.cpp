@@ -444,7 +444,9 @@ void computeAgentTermsDerivatives(const RobotModel& model, const RobotData& d,
   jacobianDerivatives(model, d, w, out);
   jdotQdotDerivatives(model, d, w, out);
   taskSpaceDerivatives(model, d, w, out);
-  binvJtDerivatives(model, d, w, out);
+  // only the null-space controller (n_i > m) reads B^-1 J^T: 2 n^3 m flops, about as much as
+  // all the rest at n = m
+  if (model.nq() > model.m()) binvJtDerivatives(model, d, w, out);
 }
 
 }  // namespace cotrans

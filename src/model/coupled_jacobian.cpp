@@ -45,8 +45,11 @@ void agentTermsAsDual(const RobotModel& model, const RobotData& d, const AgentTe
               [&](int s, int r, int c) { return s < n ? dd.dM_dq[js(s)](r, c) : 0.0; });
   seedTerm<N>(out.g, d.g, first, count,
               [&](int s, int r, int) { return s < n ? dd.dg_dq(r, s) : 0.0; });
-  seedTerm<N>(out.Binv_JT, d.Binv_JT, first, count,
-              [&](int s, int r, int c) { return s < n ? dd.dBinv_JT_dq[js(s)](r, c) : 0.0; });
+  // read by the null-space controller only (computeAgentTermsDerivatives leaves its
+  // derivatives zero for n = m)
+  if (n > model.m())
+    seedTerm<N>(out.Binv_JT, d.Binv_JT, first, count,
+                [&](int s, int r, int c) { return s < n ? dd.dBinv_JT_dq[js(s)](r, c) : 0.0; });
   // depend on q and qd
   seedTerm<N>(out.Jdot_qdot, d.Jdot_qdot, first, count, [&](int s, int r, int) {
     return s < n ? dd.dJdot_qdot_dq(r, s) : dd.dJdot_qdot_dqd(r, s - n);

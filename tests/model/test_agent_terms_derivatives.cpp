@@ -126,7 +126,8 @@ void expectNear(const RobotModel& robot, const AgentTermsDerivatives& got,
     check(got.dB_dq[js], ref.dB_dq[js], "dB/dq_j");
     check(got.dJ_dq[js], ref.dJ_dq[js], "dJ/dq_j");
     check(got.dM_dq[js], ref.dM_dq[js], "dM/dq_j");
-    check(got.dBinv_JT_dq[js], ref.dBinv_JT_dq[js], "d(B^-1 J^T)/dq_j");
+    if (robot.nq() > robot.m())  // n = m: not computed (no null-space controller)
+      check(got.dBinv_JT_dq[js], ref.dBinv_JT_dq[js], "d(B^-1 J^T)/dq_j");
   }
 }
 

@@ -155,7 +155,7 @@ TEST(CoupledJacobian, AgentTermsAsDualEqualTheDualAgentTerms) {
       check(got->M, ref->M, "M_i");
       check(got->Cv, ref->Cv, "C_i v_i");
       check(got->g, ref->g, "g_i");
-      check(got->Binv_JT, ref->Binv_JT, "B^-1 J^T");
+      if (n > a.m()) check(got->Binv_JT, ref->Binv_JT, "B^-1 J^T");  // n = m: not built
     }
   }
 }

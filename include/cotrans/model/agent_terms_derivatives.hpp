@@ -111,7 +111,7 @@ struct AgentTermsDerivatives {
 ///                dM u + M dJ B^-1 N qd - Jbar^T (dB B^-1 N qd - d(N qd)) - M d(Jdot qd);
 ///   g_i:         d(M A^T g_q) likewise;
 ///   B^-1 J^T:    B^-1 (dJ^T - dB B^-1 J^T) (the null-space controller's Jbar = B^-1 J^T M_i,
-///                nullSpaceControlled, coupled.hpp).
+///                nullSpaceControlled, coupled.hpp): for n_i > m only, left zero for n_i = m.
 void computeAgentTermsDerivatives(const RobotModel& model, const RobotData& d,
                                   const VecJ<double>& q, const VecJ<double>& qd,
                                   AgentTermsDerivatives& out);

@@ -97,8 +97,8 @@ struct CoupledJacobianWork {
 
 /// The agent terms of one Dual<N> pass from their values `d` and analytic derivatives `dd`: the
 /// terms the coupled part reads (computeCoupledTermsFromAgentTerms, nullSpaceControlled,
-/// coupledInputJacobian): R_E, p_E, J, Jdot qd, M_i, C_i v_i, g_i and B^-1 J^T. Direction t of
-/// the pass is state entry first + t of x = [q; qd] (none past 2 n). R_E and p_E move with
+/// coupledInputJacobian): R_E, p_E, J, Jdot qd, M_i, C_i v_i, g_i and (n_i > m) B^-1 J^T. Direction
+/// t of the pass is state entry first + t of x = [q; qd] (none past 2 n). R_E and p_E move with
 /// dR_E/dq_j = [omega_j]x R_E, dp_E/dq_j = v_j (J6's column j = [v_j; omega_j]). The other
 /// fields of `out` are left as they are.
 template <int N>
