@@ -52,8 +52,10 @@ std::vector<CoupledAgentModel> testAgents() {
   std::vector<CoupledAgentModel> agents = test::paperTeam().agents;
   const test::AerialTeam at = test::makeAerialTeam();
   agents.insert(agents.end(), at.agents.begin(), at.agents.end());
-  agents.push_back(sixJointAgent(0));
-  agents.push_back(sixJointAgent(3));
+  // the indices from memory, not as constants: GCC 12 propagates a constant into
+  // test::sixJointArm and then warns (falsely) -Wrestrict on its "six_p" + std::to_string
+  const std::vector<int> prismatic_at = {0, 3};
+  for (const int p : prismatic_at) agents.push_back(sixJointAgent(p));
   std::mt19937 rng(21);
   agents.push_back(withPassiveLoad(agents[0], rng));
   agents.push_back(withPassiveLoad(at.agents[1], rng));
