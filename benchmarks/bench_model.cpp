@@ -163,9 +163,11 @@ void BM_CoupledDynamicsAD(benchmark::State& st) {
 }
 BENCHMARK(BM_CoupledDynamicsAD);
 
-// What the agent OCP uses since the chunked AD: f~ and d f~/dx in ceil(2n / kChunk) passes of
-// fixed-size AD scalars, d f~/du in closed form. Compare with BM_CoupledDynamicsAD (one pass of
-// 12 dynamic-size directions, the same Jacobian) and BM_CoupledDynamics/0 (doubles).
+// What the agent OCP uses (AgentOcp::dynamicsJacobian): by default the agent terms'
+// derivatives in closed form and the object and grasp part in passes of fixed-size dual
+// numbers (coupledDynamicsJacobianAnalytic), d f~/du in closed form. Compare with
+// BM_CoupledDynamicsAD (one pass of 12 dynamic-size directions, the same Jacobian) and
+// BM_CoupledDynamics/0 (doubles).
 AgentOcpSettings benchOcpSettings(const CoupledAgentModel& a) {
   AgentOcpSettings st;
   st.Q = Eigen::VectorXd::Constant(2 * a.m(), 0.5);
