@@ -59,6 +59,14 @@ std::vector<CoupledAgentModel> testAgents() {
   std::mt19937 rng(21);
   agents.push_back(withPassiveLoad(agents[0], rng));
   agents.push_back(withPassiveLoad(at.agents[1], rng));
+  // with buoyancy (docs/model.md, "Buoyancy"): the underwater vehicle-manipulator, and a paper
+  // agent whose links displace water
+  CoupledAgentModel uw = at.agents[0];
+  uw.robot = test::underwaterManipulator();
+  agents.push_back(uw);
+  CoupledAgentModel wet = agents[0];
+  wet.robot = test::withBuoyancy(wet.robot);
+  agents.push_back(wet);
   return agents;
 }
 
