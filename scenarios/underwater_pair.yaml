@@ -81,6 +81,8 @@ epsilons:
 controller:
   terminal: off
   speed_margin: 0.05
+  position_margin: 0.01  # chosen: joint limits 0.01 rad inside, at the nodes (docs/controllers.md, "Margins")
+  det_margin: 0.05       # chosen: abs(det(J J^T)) >= 1.05 epsilons.det at the nodes
 
 convergence:
   position: 0.02
