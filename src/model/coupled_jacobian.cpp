@@ -66,27 +66,16 @@ void coupledDynamicsJacobianAnalytic(const CoupledAgentModel& model, CoupledJaco
                                      MatD& fx, MatD& fu) {
   constexpr int N = 8;
   const int n = model.nq();
-  const int nx = 2 * n;
-  const int m = model.m();
   const VecJ<double> q = x.head(n), qd = x.tail(n);
   computeAgentTerms(model.robot, w.robot, q, qd);
   computeAgentTermsDerivatives(model.robot, w.robot, q, qd, w.terms);
   CoupledAgentDataTpl<D8>& c = w.dual;
-  VecX<D8> xa(nx);
-  VecT<D8> ua(m);
-  for (int j = 0; j < m; ++j) ua(j) = D8(u(j));
-  fx.resize(nx, nx);
-  for (int first = 0; first < nx; first += N) {
-    seedPass<N>(xa, x, first);
-    agentTermsAsDual<N>(model.robot, w.robot, w.terms, first, c.robot);
-    computeCoupledTermsFromAgentTerms(model, c, xa.tail(n));
-    coupledDynamicsFromTerms(model, c, xa, ua);
-    const int count = std::min(N, nx - first);
-    for (int i = 0; i < nx; ++i)
-      for (int j = 0; j < count; ++j) fx(i, first + j) = c.xdot(i).derivatives()(j);
-  }
-  f.resize(nx);
-  for (int i = 0; i < nx; ++i) f(i) = c.xdot(i).value();
+  forwardModeJacobian(model, c, x, u, f, fx,
+                      [&](const VecX<D8>& xa, const VecT<D8>& ua, int first) {
+                        agentTermsAsDual<N>(model.robot, w.robot, w.terms, first, c.robot);
+                        computeCoupledTermsFromAgentTerms(model, c, xa.tail(n));
+                        coupledDynamicsFromTerms(model, c, xa, ua);
+                      });
   coupledInputJacobian(model, c, fu);
 }
 

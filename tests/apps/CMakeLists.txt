@@ -1093,23 +1093,35 @@ set_tests_properties(apps.cotrans_check_aerial PROPERTIES LABELS unit
 # 6-D task leaves free: the null-space controller of docs/model.md, "Over-actuated agents").
 # 10 s simulated, decentralized under sqp-rti and ipopt, on the MuJoCo plant, and centralized:
 # each converges with every hard constraint held.
-foreach(_variant sqp-rti ipopt mujoco centralized)
-  set(_args --solver sqp-rti)
-  if(_variant STREQUAL "ipopt")
-    set(_args --solver ipopt)
-  elseif(_variant STREQUAL "mujoco")
-    set(_args --solver sqp-rti --plant mujoco)
-  elseif(_variant STREQUAL "centralized")
-    set(_args --solver sqp-rti --controller centralized)
-  endif()
-  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/run_aerial_${_variant})
-  add_test(NAME apps.cotrans_run_aerial_${_variant}
-    COMMAND cotrans_cli run ${_aerial} ${_args} --no-plots --overwrite --out ${_dir})
-  set_tests_properties(apps.cotrans_run_aerial_${_variant} PROPERTIES TIMEOUT 900
-    FIXTURES_SETUP cotrans_run_aerial_${_variant})
-  cotrans_summary_checks(cotrans_run_aerial_${_variant} ${_dir}/summary.json apps.aerial_${_variant}_acceptance=acceptance_aerial.json)
-  cotrans_tier(long apps.cotrans_run_aerial_${_variant} apps.aerial_${_variant}_acceptance)
-endforeach()
+# cotrans_solver_variants(NAME FILE GOLDEN RTI_TIER): runs FILE decentralized under sqp-rti
+# (apps.cotrans_run_NAME_sqp-rti, in RTI_TIER) and ipopt, on the MuJoCo plant (sqp-rti) and
+# centralized (sqp-rti), the last three in the long tier, each with its summary checked against
+# tests/golden/GOLDEN (apps.NAME_<variant>_acceptance)
+function(cotrans_solver_variants name file golden rti_tier)
+  foreach(_variant sqp-rti ipopt mujoco centralized)
+    set(_args --solver sqp-rti)
+    if(_variant STREQUAL "ipopt")
+      set(_args --solver ipopt)
+    elseif(_variant STREQUAL "mujoco")
+      set(_args --solver sqp-rti --plant mujoco)
+    elseif(_variant STREQUAL "centralized")
+      set(_args --solver sqp-rti --controller centralized)
+    endif()
+    set(_dir ${CMAKE_CURRENT_BINARY_DIR}/run_${name}_${_variant})
+    add_test(NAME apps.cotrans_run_${name}_${_variant}
+      COMMAND cotrans_cli run ${file} ${_args} --no-plots --overwrite --out ${_dir})
+    set_tests_properties(apps.cotrans_run_${name}_${_variant} PROPERTIES TIMEOUT 900
+      FIXTURES_SETUP cotrans_run_${name}_${_variant})
+    cotrans_summary_checks(cotrans_run_${name}_${_variant} ${_dir}/summary.json
+      apps.${name}_${_variant}_acceptance=${golden})
+    set(_tier long)
+    if(_variant STREQUAL "sqp-rti")
+      set(_tier ${rti_tier})
+    endif()
+    cotrans_tier(${_tier} apps.cotrans_run_${name}_${_variant} apps.${name}_${_variant}_acceptance)
+  endforeach()
+endfunction()
+cotrans_solver_variants(aerial ${_aerial} acceptance_aerial.json long)
 # the underwater pair with buoyancy (issue 19; scenarios/underwater_pair.yaml): valid; 12 s
 # simulated, decentralized under sqp-rti and ipopt, on the MuJoCo plant (which applies the
 # buoyancy at each centre of buoyancy, sim/mujoco_model.hpp) and centralized: each converges
@@ -1119,30 +1131,7 @@ add_test(NAME apps.cotrans_check_underwater_pair
   COMMAND cotrans_cli check ${_underwater})
 set_tests_properties(apps.cotrans_check_underwater_pair PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "scenario 'underwater_pair' .*: valid")
-foreach(_variant sqp-rti ipopt mujoco centralized)
-  set(_args --solver sqp-rti)
-  if(_variant STREQUAL "ipopt")
-    set(_args --solver ipopt)
-  elseif(_variant STREQUAL "mujoco")
-    set(_args --solver sqp-rti --plant mujoco)
-  elseif(_variant STREQUAL "centralized")
-    set(_args --solver sqp-rti --controller centralized)
-  endif()
-  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/run_underwater_${_variant})
-  add_test(NAME apps.cotrans_run_underwater_${_variant}
-    COMMAND cotrans_cli run ${_underwater} ${_args} --no-plots --overwrite --out ${_dir})
-  set_tests_properties(apps.cotrans_run_underwater_${_variant} PROPERTIES TIMEOUT 900
-    FIXTURES_SETUP cotrans_run_underwater_${_variant})
-  cotrans_summary_checks(cotrans_run_underwater_${_variant} ${_dir}/summary.json
-    apps.underwater_${_variant}_acceptance=acceptance_underwater.json)
-  if(_variant STREQUAL "sqp-rti")
-    cotrans_tier(closed_loop apps.cotrans_run_underwater_${_variant}
-      apps.underwater_${_variant}_acceptance)
-  else()
-    cotrans_tier(long apps.cotrans_run_underwater_${_variant}
-      apps.underwater_${_variant}_acceptance)
-  endif()
-endforeach()
+cotrans_solver_variants(underwater ${_underwater} acceptance_underwater.json closed_loop)
 # the underwater pair as processes on DDS in lock-step (domain 26) = the in-process sqp-rti run;
 # closed_loop as that run is (a fixture of another tier would count twice in check_tiers)
 if(COTRANS_WITH_DDS)

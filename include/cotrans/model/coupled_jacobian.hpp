@@ -55,6 +55,32 @@ void coupledInputJacobian(const CoupledAgentModel& model, const CoupledAgentData
   }
 }
 
+/// f = f~_i(x, u) and fx = d f~/d x by forward-mode passes of the N directions of S:
+/// `evaluate(xa, ua, first)` computes c.xdot at the state xa seeded in the directions first ..
+/// first + N - 1 (seedPass) and the unseeded input ua.
+template <class S, class Evaluate>
+void forwardModeJacobian(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& c,
+                         const VecX<double>& x, const VecT<double>& u, VecX<double>& f, MatD& fx,
+                         Evaluate&& evaluate) {
+  constexpr int N = kDirectionsOf<S>;
+  static_assert(N > 0, "forwardModeJacobian: fixed-size derivatives expected");
+  const int nx = 2 * model.nq();
+  const int m = model.m();
+  VecX<S> xa(nx);
+  VecT<S> ua(m);
+  for (int j = 0; j < m; ++j) ua(j) = S(u(j));
+  fx.resize(nx, nx);
+  for (int first = 0; first < nx; first += N) {
+    seedPass<N>(xa, x, first);
+    evaluate(xa, ua, first);
+    const int count = std::min(N, nx - first);
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < count; ++j) fx(i, first + j) = c.xdot(i).derivatives()(j);
+  }
+  f.resize(nx);
+  for (int i = 0; i < nx; ++i) f(i) = c.xdot(i).value();
+}
+
 /// f~_i(x, u) and its exact Jacobians: fx = d f~/d x by forward-mode AD in ceil(2 n_i / N)
 /// passes of the N directions of the scalar S (Dual<N>, or the chunked ADC), fu = d f~/d u =
 /// [0; M^_i J_Oi^T] in closed form (f~ is affine in u_i; n_i > m: nullSpaceControlled). `c` is a
@@ -63,24 +89,10 @@ template <class S>
 void coupledDynamicsJacobian(const CoupledAgentModel& model, CoupledAgentDataTpl<S>& c,
                              const VecX<double>& x, const VecT<double>& u, VecX<double>& f,
                              MatD& fx, MatD& fu) {
-  constexpr int N = kDirectionsOf<S>;
-  static_assert(N > 0, "coupledDynamicsJacobian: fixed-size derivatives expected");
-  const int n = model.nq();
-  const int nx = 2 * n;
-  const int m = model.m();
-  VecX<S> xa(nx);
-  VecT<S> ua(m);
-  for (int j = 0; j < m; ++j) ua(j) = S(u(j));
-  fx.resize(nx, nx);
-  for (int first = 0; first < nx; first += N) {
-    seedPass<N>(xa, x, first);
-    coupledDynamics(model, c, xa, ua);
-    const int count = std::min(N, nx - first);
-    for (int i = 0; i < nx; ++i)
-      for (int j = 0; j < count; ++j) fx(i, first + j) = c.xdot(i).derivatives()(j);
-  }
-  f.resize(nx);
-  for (int i = 0; i < nx; ++i) f(i) = c.xdot(i).value();
+  forwardModeJacobian(model, c, x, u, f, fx,
+                      [&](const VecX<S>& xa, const VecT<S>& ua, int /*first*/) {
+                        coupledDynamics(model, c, xa, ua);
+                      });
   coupledInputJacobian(model, c, fu);
 }
 
