@@ -3,7 +3,6 @@
 // "evaluations" is each in model evaluations (in_evaluations.hpp): BM_AgentTerms is 1 by
 // definition, up to the noise of two measurements.
 #include <array>
-#include <ctime>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -65,12 +64,12 @@ void BM_CoupledDynamics(benchmark::State& st) {
 }
 BENCHMARK(BM_CoupledDynamics)->Arg(0)->Arg(1);
 
-// f~ and its Jacobians (f, A = d f~/dx, B = d f~/du) by `fn` with a workspace of scalar S, on
-// the agent of Arg 0
-template <class S, class Fn>
+// f~ and its Jacobians (f, A = d f~/dx, B = d f~/du) by `fn` with a workspace W built from the
+// agent of Arg 0 (CoupledAgentDataTpl<S> for AD of scalar S, CoupledJacobianWork)
+template <class W, class Fn>
 void runJacobian(benchmark::State& st, Fn&& fn) {
   const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
-  auto c = std::make_unique<CoupledAgentDataTpl<S>>(a);
+  auto c = std::make_unique<W>(a);
   const VecX<double> x = state(a);
   const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
   VecX<double> f;
@@ -83,8 +82,10 @@ void runJacobian(benchmark::State& st, Fn&& fn) {
 }
 
 void BM_CoupledDynamicsDerivatives(benchmark::State& st) {
-  runJacobian<AD>(st, [](const auto& a, auto& c, const auto& x, const auto& u, auto& f, auto& A,
-                         auto& B) { coupledDynamicsDerivatives(a, c, x, u, f, A, B); });
+  runJacobian<CoupledAgentDataTpl<AD>>(
+      st, [](const auto& a, auto& c, const auto& x, const auto& u, auto& f, auto& A, auto& B) {
+        coupledDynamicsDerivatives(a, c, x, u, f, A, B);
+      });
 }
 BENCHMARK(BM_CoupledDynamicsDerivatives)->Arg(0)->Arg(1);
 
@@ -199,8 +200,10 @@ BENCHMARK(BM_CoupledDynamicsChunkedJacobian);
 // while the choice was made (docs/solvers.md).
 template <class S>
 void BM_CoupledDynamicsJacobianBy(benchmark::State& st) {
-  runJacobian<S>(st, [](const auto& a, auto& c, const auto& x, const auto& u, auto& f, auto& A,
-                        auto& B) { coupledDynamicsJacobian(a, c, x, u, f, A, B); });
+  runJacobian<CoupledAgentDataTpl<S>>(
+      st, [](const auto& a, auto& c, const auto& x, const auto& u, auto& f, auto& A, auto& B) {
+        coupledDynamicsJacobian(a, c, x, u, f, A, B);
+      });
 }
 BENCHMARK(BM_CoupledDynamicsJacobianBy<ADC>)->Arg(0)->Arg(1);
 BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<8>>)->Arg(0)->Arg(1);
@@ -210,23 +213,14 @@ BENCHMARK(BM_CoupledDynamicsJacobianBy<Dual<8>>)->Arg(0)->Arg(1);
 // BM_CoupledDynamicsJacobianBy<Dual<8>> of the same run, or read the ratio off
 // BM_CoupledJacobianDual8OverAnalytic.
 void BM_CoupledDynamicsJacobianAnalytic(benchmark::State& st) {
-  const CoupledAgentModel a = agentModel(static_cast<int>(st.range(0)));
-  auto w = std::make_unique<CoupledJacobianWork>(a);
-  const VecX<double> x = state(a);
-  const VecT<double> u = VecT<double>::Constant(a.m(), 1.0);
-  VecX<double> f;
-  MatD A, B;
-  const InEvaluations ev(st, a.robot);
-  for (auto _ : st) {
-    coupledDynamicsJacobianAnalytic(a, *w, x, u, f, A, B);
-    benchmark::DoNotOptimize(A.data());
-  }
+  runJacobian<CoupledJacobianWork>(
+      st, [](const auto& a, auto& w, const auto& x, const auto& u, auto& f, auto& A, auto& B) {
+        coupledDynamicsJacobianAnalytic(a, w, x, u, f, A, B);
+      });
 }
 BENCHMARK(BM_CoupledDynamicsJacobianAnalytic)->Arg(0)->Arg(1);
 double threadCpuSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  return clockSeconds(EvaluationCostSettings::Clock::kThreadCpu);
 }
 // Both Jacobians alternately in one loop, each timed on this thread's CPU clock, so that the
 // ratio of the two sees the same machine state: counter "ratio" = Dual<8> time / analytic time

@@ -14,7 +14,10 @@ AgentController::AgentController(int id, const CoupledAgentModel& model,
       ocp_(std::make_unique<AgentOcp>(model, settings, pool)),
       solver_(std::move(solver)),
       data_(std::make_unique<CoupledAgentData>(model)),
-      plan_(settings.horizon, ocp_->model().nx(), ocp_->model().m()) {}
+      plan_(settings.horizon, ocp_->model().nx(), ocp_->model().m()) {
+  // predictBrake's nodes: inline vectors, so braking allocates nothing after this
+  brake_states_.reserve(static_cast<std::size_t>(settings.horizon + 1));
+}
 
 VecT<double> AgentController::brakeInput() {
   // no plan left: brake about the gravity load, within the bounds
