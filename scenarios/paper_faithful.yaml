@@ -90,6 +90,7 @@ controller:
   gravity_compensated_cost: false
   lqr_terminal_weight: false
   carry_follower_volumes: false
+  carry_lower_priority_volumes: false  # the paper: lower-priority agents held at q_l(t_j)
   bound_follower_arm_speeds: false
   bound_follower_joints: false
 

@@ -158,7 +158,27 @@ void DecentralizedAgent::setOthersVolumes(AgentOcpInput& in, int j,
   const int H = task_->settingsOf(0).horizon;
   const int i = id_;
   const int priority = cfg_.priorityOf(i);
+  const bool carry = task_->controller().carry_lower_priority_volumes;
   in.others.assign(static_cast<std::size_t>(H + 1), {});
+  in.carried_others.clear();
+  if (carry) {
+    // lower-priority and passive agents' volumes at t_j in this agent's object frame
+    RobotData& ri = rdata_[static_cast<std::size_t>(i)];
+    const auto ui = static_cast<std::size_t>(i);
+    forwardKinematics(team.robots[ui], ri, q_[ui]);
+    const Eigen::Vector3d p_O = ri.p_E + ri.R_E * team.grasps[ui].p_EO;
+    const Eigen::Matrix3d R_O = ri.R_E * team.grasps[ui].R_EO;
+    for (int l = 0; l < N; ++l) {
+      const int pl = cfg_.priorityOf(l);
+      if (l == i || (pl >= 0 && pl < priority)) continue;
+      for (const WorldEllipsoid<double>& v : volumes_[static_cast<std::size_t>(l)]) {
+        WorldEllipsoid<double> a;
+        a.c = R_O.transpose() * (v.c - p_O);
+        a.Sigma = R_O.transpose() * v.Sigma * R_O;
+        in.carried_others.push_back(a);
+      }
+    }
+  }
   for (int k = 0; k <= H; ++k) {
     for (int l = 0; l < N; ++l) {
       if (l == i) continue;
@@ -171,7 +191,7 @@ void DecentralizedAgent::setOthersVolumes(AgentOcpInput& in, int j,
             volumesAt(team.robots[ul], rdata_[ul],
                       p ? p->q_hat[shiftedNode(k, p->sample, j, p->q_hat.size())] : q_[ul]);
         others_k.insert(others_k.end(), vk.begin(), vk.end());
-      } else {  // lower priority or passive: its current state
+      } else if (!carry) {  // lower priority or passive: its current state (the paper's rule)
         others_k.insert(others_k.end(), volumes_[ul].begin(), volumes_[ul].end());
       }
     }

@@ -907,6 +907,7 @@ void readController(const Reader& rd, const YAML::Node& n, ControllerSpec& cs) {
             "gravity_compensated_cost",
             "lqr_terminal_weight",
             "carry_follower_volumes",
+            "carry_lower_priority_volumes",
             "bound_follower_arm_speeds",
             "bound_follower_joints",
             "bound_follower_singularity",
@@ -933,6 +934,7 @@ void readController(const Reader& rd, const YAML::Node& n, ControllerSpec& cs) {
   flag("gravity_compensated_cost", cs.gravity_compensated_cost);
   flag("lqr_terminal_weight", cs.lqr_terminal_weight);
   flag("carry_follower_volumes", cs.carry_follower_volumes);
+  flag("carry_lower_priority_volumes", cs.carry_lower_priority_volumes);
   flag("bound_follower_arm_speeds", cs.bound_follower_arm_speeds);
   flag("bound_follower_joints", cs.bound_follower_joints);
   flag("bound_follower_singularity", cs.bound_follower_singularity);
@@ -1344,6 +1346,7 @@ void writeController(YAML::Emitter& e, const ControllerSpec& c) {
   key(e, "gravity_compensated_cost") << c.gravity_compensated_cost;
   key(e, "lqr_terminal_weight") << c.lqr_terminal_weight;
   key(e, "carry_follower_volumes") << c.carry_follower_volumes;
+  key(e, "carry_lower_priority_volumes") << c.carry_lower_priority_volumes;
   key(e, "bound_follower_arm_speeds") << c.bound_follower_arm_speeds;
   key(e, "bound_follower_joints") << c.bound_follower_joints;
   key(e, "bound_follower_singularity") << c.bound_follower_singularity;

@@ -771,18 +771,23 @@ void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
       out(p) = sep(vols[static_cast<std::size_t>(v)], toWorld<S>(o));
       ++p;
     }
+  const Vec3<S> p_O = rd.p_E + rd.R_E * model_.grasp.p_EO.template cast<S>();
+  const Mat3<S> R_O = rd.R_E * model_.grasp.R_EO.template cast<S>();
+  // a volume given in the object frame, at the planned object pose of this node
+  auto carried = [&](const WorldEllipsoid<double>& a) {
+    WorldEllipsoid<S> aw;
+    aw.c = p_O + R_O * a.c.template cast<S>();
+    aw.Sigma = R_O * a.Sigma.template cast<S>() * R_O.transpose();
+    return aw;
+  };
   if (settings_.role == AgentRole::kLeader) {
-    const Vec3<S> p_O = rd.p_E + rd.R_E * model_.grasp.p_EO.template cast<S>();
-    const Mat3<S> R_O = rd.R_E * model_.grasp.R_EO.template cast<S>();
     const WorldEllipsoid<S> ov = objectVolume<S>(model_.object, p_O, R_O);
     for (const Ellipsoid& o : input_.obstacles) {
       out(p) = sep(ov, toWorld<S>(o));
       ++p;
     }
     for (const WorldEllipsoid<double>& a : input_.attached) {
-      WorldEllipsoid<S> aw;
-      aw.c = p_O + R_O * a.c.template cast<S>();
-      aw.Sigma = R_O * a.Sigma.template cast<S>() * R_O.transpose();
+      const WorldEllipsoid<S> aw = carried(a);
       for (const Ellipsoid& o : input_.obstacles) {
         out(p) = sep(aw, toWorld<S>(o));
         ++p;
@@ -796,6 +801,11 @@ void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
       es.c = e.c.template cast<S>();
       es.Sigma = e.Sigma.template cast<S>();
       out(p) = sep(vols[static_cast<std::size_t>(v)], es);
+      ++p;
+    }
+  for (int v = 0; v < nvol; ++v)
+    for (const WorldEllipsoid<double>& e : input_.carried_others) {
+      out(p) = sep(vols[static_cast<std::size_t>(v)], carried(e));
       ++p;
     }
   if (n_rate_ > 0 || n_qlim_ > 0 || n_fdet_ > 0) {
@@ -1094,6 +1104,11 @@ void AgentOcp::objectiveGradient(const Eigen::VectorXd& w, Eigen::VectorXd& grad
 void AgentOcp::checkInput() const {
   if (static_cast<int>(input_.obstacles.size()) != settings_.num_obstacles ||
       static_cast<int>(input_.others.size()) != N_ + 1 ||
+      std::any_of(input_.others.begin(), input_.others.end(),
+                  [&](const std::vector<WorldEllipsoid<double>>& o) {
+                    return static_cast<int>(o.size() + input_.carried_others.size()) !=
+                           settings_.num_other_volumes;
+                  }) ||
       (settings_.role == AgentRole::kLeader &&
        (static_cast<int>(input_.attached.size()) != settings_.num_attached_volumes ||
         (!exact_followers_ && static_cast<int>(input_.follower_rate_maps.size()) != n_rate_) ||

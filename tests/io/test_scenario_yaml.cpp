@@ -412,6 +412,7 @@ void expectSameRunSpec(const ScenarioSpec& a, const ScenarioSpec& b) {
   EXPECT_EQ(ca.gravity_compensated_cost, cb.gravity_compensated_cost);
   EXPECT_EQ(ca.lqr_terminal_weight, cb.lqr_terminal_weight);
   EXPECT_EQ(ca.carry_follower_volumes, cb.carry_follower_volumes);
+  EXPECT_EQ(ca.carry_lower_priority_volumes, cb.carry_lower_priority_volumes);
   EXPECT_EQ(ca.bound_follower_arm_speeds, cb.bound_follower_arm_speeds);
   EXPECT_EQ(ca.bound_follower_joints, cb.bound_follower_joints);
   EXPECT_EQ(ca.bound_follower_singularity, cb.bound_follower_singularity);

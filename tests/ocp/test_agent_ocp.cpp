@@ -19,9 +19,19 @@
 namespace cotrans {
 namespace {
 
-// fills an OCP's input from the paper scenario's start: other agents at their start volumes
+// fills an OCP's input from the paper scenario's start: other agents at their start volumes,
+// those of lower priority (l > agent) carried with the object (AgentOcpInput::carried_others)
 void fillInput(const Scenario& sc, AgentOcp& ocp, int agent) {
   AgentOcpInput& in = ocp.input();
+  // the object's start pose (R_O = R_x(phi))
+  const Eigen::Vector3d p_O(0.0, sc.x_des()(1), sc.x_des()(2));
+  const Eigen::Matrix3d R_O = axisAngle<double>(Eigen::Vector3d::UnitX(), sc.x_des()(3));
+  auto inObjectFrame = [&](const WorldEllipsoid<double>& v) {
+    WorldEllipsoid<double> a;
+    a.c = R_O.transpose() * (v.c - p_O);
+    a.Sigma = R_O.transpose() * v.Sigma * R_O;
+    return a;
+  };
   const int n = sc.agents()[static_cast<std::size_t>(agent)].nq();
   in.x0 = VecX<double>::Zero(2 * n);
   in.x0.head(n) = sc.q0()[static_cast<std::size_t>(agent)];
@@ -29,6 +39,8 @@ void fillInput(const Scenario& sc, AgentOcp& ocp, int agent) {
   in.x_des = sc.x_des();
   in.obstacles = sc.obstacles();
   in.others.assign(static_cast<std::size_t>(ocp.settings().horizon + 1), {});
+  in.carried_others.clear();
+  in.attached.clear();
   for (int l = 0; l < sc.team().agents(); ++l) {
     if (l == agent) continue;
     RobotData d(sc.team().robots[static_cast<std::size_t>(l)]);
@@ -36,18 +48,14 @@ void fillInput(const Scenario& sc, AgentOcp& ocp, int agent) {
                       sc.q0()[static_cast<std::size_t>(l)]);
     std::array<WorldEllipsoid<double>, kMaxVolumes> v;
     const int nv = agentVolumes(sc.team().robots[static_cast<std::size_t>(l)], d, v);
-    for (auto& k : in.others) k.insert(k.end(), v.begin(), v.begin() + nv);
-  }
-  in.attached.clear();
-  if (ocp.settings().role == AgentRole::kLeader) {
-    // the other agents' start volumes relative to the object's start pose (R_O = R_x(pi/2))
-    const Eigen::Vector3d p_O(0.0, sc.x_des()(1), sc.x_des()(2));
-    const Eigen::Matrix3d R_O = axisAngle<double>(Eigen::Vector3d::UnitX(), sc.x_des()(3));
-    for (const auto& v : in.others[0]) {
-      WorldEllipsoid<double> a;
-      a.c = R_O.transpose() * (v.c - p_O);
-      a.Sigma = R_O.transpose() * v.Sigma * R_O;
-      in.attached.push_back(a);
+    for (int j = 0; j < nv; ++j) {
+      const WorldEllipsoid<double>& vj = v[static_cast<std::size_t>(j)];
+      if (l > agent)
+        in.carried_others.push_back(inObjectFrame(vj));
+      else
+        for (auto& k : in.others) k.push_back(vj);
+      // the leader's followers, relative to the object's start pose
+      if (ocp.settings().role == AgentRole::kLeader) in.attached.push_back(inObjectFrame(vj));
     }
   }
   in.follower_rate_maps.clear();
@@ -166,6 +174,36 @@ TEST(AgentOcp, ObjectiveGradientAndConstraintJacobianMatchFiniteDifferences) {
           << " rows)";
     }
   }
+}
+
+// AgentOcpInput::carried_others ride with the planned object pose: when a node's configuration
+// translates the agent and its object together, its separation from a carried volume stays the
+// same, while that from a volume fixed in the world (a higher-priority agent's prediction)
+// changes.
+TEST(AgentOcp, CarriedVolumesOfLowerPriorityAgentsMoveWithThePlannedObject) {
+  const Scenario sc = paperScenario();
+  AgentOcp ocp(sc.agents()[1], sc.settingsOf(1));  // follower 2: agent 1 fixed, agent 3 carried
+  fillInput(sc, ocp, 1);
+  const int nvol = countVolumes(sc.team().robots[1]);
+  const int n_obs = static_cast<int>(sc.obstacles().size());
+  const int n_fixed = static_cast<int>(ocp.input().others[1].size());
+  const int n_carried = static_cast<int>(ocp.input().carried_others.size());
+  ASSERT_GT(n_fixed, 0);
+  ASSERT_GT(n_carried, 0);
+  const int fixed0 = ocp.pathRow(1) + nvol * n_obs;
+  const int carried0 = fixed0 + nvol * n_fixed;
+  Eigen::VectorXd w = ocp.initialGuess(), g0, g1;
+  ocp.constraints(w, g0);
+  w(ocp.stateIndex(1)) += 0.3;  // node 1: the base 0.3 m along x, the arm as it is
+  ocp.constraints(w, g1);
+  for (int r = carried0; r < carried0 + nvol * n_carried; ++r) EXPECT_NEAR(g1(r), g0(r), 1e-9);
+  double moved = 0.0;
+  for (int r = fixed0; r < carried0; ++r) moved = std::max(moved, std::abs(g1(r) - g0(r)));
+  EXPECT_GT(moved, 1e-3);
+  // a count other than num_other_volumes is refused
+  ocp.input().carried_others.clear();
+  for (auto& k : ocp.input().others) k.clear();
+  EXPECT_THROW(ocp.constraints(w, g1), std::invalid_argument);  // the count is checked
 }
 
 // The joint input rows are Problem 1's tau and tau_dot (jointInputs) at each stage, and the

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cotrans/io/scenario_generator.hpp"
 #include "cotrans/io/scenario_yaml.hpp"
 #include "cotrans/model/constraints.hpp"
 #include "cotrans/sim/team_controllers.hpp"
@@ -39,6 +40,27 @@ TEST(ClosedLoop, PaperScenarioFirstSecondIsWellFormed) {
   const TrajectorySample& last = r.samples.back();
   EXPECT_GT(last.x_O(0), r.samples.front().x_O(0) + 0.01);
   EXPECT_LT(last.e[0].head(4).norm(), r.samples.front().e[0].head(4).norm());
+}
+
+// Generated seed 20 without its obstacles: five agents, three along the north edge 0.6 m
+// apart, the leader in front. The rear north follower (agent 2) avoids agent 3, of lower
+// priority, next to it. Held where agent 3 is at t_j (the paper's rule), every node had to keep
+// its clearance to that spot, and agent 2 fell behind the leader's plan by 0.66; carried with
+// the object (carry_lower_priority_volumes, docs/controllers.md), it keeps up.
+TEST(ClosedLoop, LowerPriorityAgentsCarriedWithTheObjectDoNotHoldBackTheAgentBehind) {
+  ScenarioSpec spec = generateScenario(20);
+  spec.obstacles.clear();
+  spec.duration = 1.5;
+  double residual[2] = {0.0, 0.0};
+  for (const bool carry : {true, false}) {
+    spec.controller.carry_lower_priority_volumes = carry;
+    const RunResult r = runDecentralized(buildScenario(spec, "generated seed 20"));
+    ASSERT_FALSE(r.plant_failed) << r.plant_error;
+    ASSERT_EQ(r.agents.size(), 5u);
+    residual[carry ? 0 : 1] = r.agents[1].max_tracking_residual;
+  }
+  EXPECT_LT(residual[0], 0.05);  // track_tolerance
+  EXPECT_GT(residual[1], 0.3);
 }
 
 // TeamController::goal (a goal sent while the team runs, docs/transport.md): from the instant a

@@ -31,7 +31,11 @@ struct ControllerSpec {
   double track_tolerance = 0.05;  ///< follower: residual above which a leader plan is infeasible
   bool gravity_compensated_cost = true;
   bool lqr_terminal_weight = true;
-  bool carry_follower_volumes = true;     ///< leader: num_attached_volumes = followers' volumes
+  bool carry_follower_volumes = true;  ///< leader: num_attached_volumes = followers' volumes
+  /// every agent: the lower-priority and passive agents' volumes carried with its planned object
+  /// pose over the horizon (AgentOcpInput::carried_others); false: held where they are at t_j
+  /// (the paper's eq. mpc_constrained_set_1 followers)
+  bool carry_lower_priority_volumes = true;
   bool bound_follower_arm_speeds = true;  ///< leader: follower_arm_speed_limits
   bool bound_follower_joints = true;      ///< leader: follower_q_lower/upper
   /// leader: the followers' singularity margins |det(J_l J_l^T)| >= det (needs the exact

@@ -149,8 +149,19 @@ struct AgentOcpInput {
   VecT<double> x_des;   ///< leader: goal pose of the object
   std::vector<VecT<double>> ref_x_O, ref_v_O;  ///< follower: leader's object trajectory, k=0..N
   std::vector<Ellipsoid> obstacles;
-  /// others[k][j]: other agents' volumes at node k (k = 0..N)
+  /// others[k][j]: other agents' volumes at node k (k = 0..N), in the world frame: the
+  /// higher-priority agents' transmitted predictions (eq. mpc_constrained_set_1 followers all s),
+  /// and with the paper's rule (ControllerSpec::carry_lower_priority_volumes false) the
+  /// lower-priority agents' volumes at t_j held fixed (eq. mpc_constrained_set_1 followers).
   std::vector<std::vector<WorldEllipsoid<double>>> others;
+  /// Other agents' volumes at t_j in the object frame of this agent's kinematics (centre and
+  /// shape relative to its object pose x_O(q_i(t_j))), carried with its planned object pose at
+  /// every node: the lower-priority and passive agents, which grasp the same object. Held fixed
+  /// in the world (the paper's q_l(t_j)), they stop an agent behind another in the direction of
+  /// motion: every node must keep its clearance to where the other was at t_j, a speed limit
+  /// the leader's plan does not know (docs/controllers.md). Not in the paper.
+  /// others[k].size() + carried_others.size() = AgentOcpSettings::num_other_volumes.
+  std::vector<WorldEllipsoid<double>> carried_others;
   /// Leader: the followers' volumes at t_j in the object frame (centre and shape relative to
   /// the object pose at t_j). The paper's X_1 ignores the followers' bodies, so its leader can
   /// plan an object path that drives a follower into an obstacle (Assumption 3 then fails);
