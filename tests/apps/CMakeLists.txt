@@ -1152,6 +1152,36 @@ if(COTRANS_WITH_DDS)
   cotrans_tier(closed_loop apps.dds_underwater_lockstep_run
     apps.dds_underwater_lockstep_equals_in_process)
 endif()
+# three aerial manipulators past three spheres at three heights (issue 19;
+# scenarios/aerial_team.yaml): valid; 12 s simulated, decentralized under sqp-rti and ipopt, on
+# the MuJoCo plant and centralized: each converges with every hard constraint held. The sqp-rti
+# run is the closed-loop tier's (a few seconds).
+set(_aerial_team ${PROJECT_SOURCE_DIR}/scenarios/aerial_team.yaml)
+add_test(NAME apps.cotrans_check_aerial_team
+  COMMAND cotrans_cli check ${_aerial_team})
+set_tests_properties(apps.cotrans_check_aerial_team PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "scenario 'aerial_team' .*: valid"
+  FAIL_REGULAR_EXPRESSION "warning")
+cotrans_solver_variants(aerial_team ${_aerial_team} acceptance_aerial_team.json closed_loop)
+# the aerial team as processes on DDS in lock-step (domain 41) = the in-process sqp-rti run
+if(COTRANS_WITH_DDS)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_aerial_team_lockstep)
+  add_test(NAME apps.dds_aerial_team_lockstep_run
+    COMMAND cotrans_cli run ${_aerial_team} --transport dds --solver sqp-rti --no-plots --lockstep
+            --domain 41 --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_aerial_team_lockstep_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_aerial_team_lockstep)
+  add_test(NAME apps.dds_aerial_team_lockstep_equals_in_process
+    COMMAND ${CMAKE_COMMAND}
+            -DREFERENCE=${CMAKE_CURRENT_BINARY_DIR}/run_aerial_team_sqp-rti/summary.json
+            -DCANDIDATE=${_dir}/summary.json
+            "-DPATHS=closed_loop_cost.total;time_to_converge_s;final_error.position_m;final_error.orientation_rad;x_O_final.0;x_O_final.1;x_O_final.2;min_obstacle_clearance_m;min_inter_agent_clearance_m;min_singularity_margin;min_arm_speed_margin;max_abs_input;max_grasp_inconsistency;steps"
+            -DREL_TOL=1e-9 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
+  set_tests_properties(apps.dds_aerial_team_lockstep_equals_in_process PROPERTIES
+    FIXTURES_REQUIRED "cotrans_dds_aerial_team_lockstep;cotrans_run_aerial_team_sqp-rti")
+  cotrans_tier(closed_loop apps.dds_aerial_team_lockstep_run
+    apps.dds_aerial_team_lockstep_equals_in_process)
+endif()
 # tests of open issues that fail today, registered with -DCOTRANS_OPEN_ISSUE_TESTS=ON
 option(COTRANS_OPEN_ISSUE_TESTS "register the tests of open issues that fail today" OFF)
 if(COTRANS_OPEN_ISSUE_TESTS)

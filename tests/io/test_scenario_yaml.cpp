@@ -284,7 +284,7 @@ TEST(ScenarioYaml, BuiltInPaperScenarioIsTheShippedFile) {
 
 TEST(ScenarioYaml, EffectiveYamlRoundTripsEveryShippedScenario) {
   for (const char* f : {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml", "aerial.yaml",
-                        "chain_arms.yaml", "underwater_pair.yaml"}) {
+                        "chain_arms.yaml", "underwater_pair.yaml", "aerial_team.yaml"}) {
     SCOPED_TRACE(f);
     const Scenario a = loadScenarioFile(kDir + f);
     const std::string y = scenarioToYaml(a);
@@ -1172,7 +1172,8 @@ TEST(ScenarioYaml, ChainRobotRoundTrips) {
 // the presets are shortcuts of the chain description: the paper's and the aerial team written
 // as chains build the same robots (every field), grasps, start and settings
 TEST(ScenarioYaml, PresetsExpandedToChainsBuildTheSameScenario) {
-  for (const char* f : {"paper.yaml", "aerial.yaml", "four_agents.yaml", "underwater_pair.yaml"}) {
+  for (const char* f : {"paper.yaml", "aerial.yaml", "four_agents.yaml", "underwater_pair.yaml",
+                        "aerial_team.yaml"}) {
     SCOPED_TRACE(f);
     const Scenario a = loadScenarioFile(kDir + f);
     const std::string y = scenarioToYaml(a, YamlOptions{.expand_robots = true});
