@@ -11,10 +11,11 @@
 # against its bound 1 at t = 0.2 s and the run diverged (exit 4); with 3 kg every constraint
 # held (arm-speed margin 0.019). The leader bounds the arm rates its object velocity implies
 # through each follower's minimum-norm inverse of its grasp Jacobian (docs/controllers.md),
-# which ignores how the base's and the arm's inertias share the motion; that this is why a
-# heavy base breaks the bound is our reading, not measured. The weights, epsilons and margins
-# are aerial.yaml's. Not from the paper; every value is chosen. docs/scenario-format.md,
-# "Shipped scenarios", has the runs.
+# which ignores how the base's and the arm's inertias share the motion: at t = 0.2 s of the
+# 4 kg run that inverse gives aerial2's arm 0.16 rad/s for the plant's end-effector twist, the
+# plant's arm moves at 1.15 (an open-issue test, apps.aerial_team_4kg_bases_*). The weights,
+# epsilons and margins are aerial.yaml's. Not from the paper; every value is chosen.
+# docs/scenario-format.md, "Shipped scenarios", has the runs.
 name: aerial_team
 dt: 0.1
 horizon: 5
