@@ -1163,12 +1163,12 @@ set_tests_properties(apps.cotrans_check_aerial_team PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "scenario 'aerial_team' .*: valid"
   FAIL_REGULAR_EXPRESSION "warning")
 cotrans_solver_variants(aerial_team ${_aerial_team} acceptance_aerial_team.json closed_loop)
-# the aerial team as processes on DDS in lock-step (domain 41) = the in-process sqp-rti run
+# the aerial team as processes on DDS in lock-step (domain 20) = the in-process sqp-rti run
 if(COTRANS_WITH_DDS)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_aerial_team_lockstep)
   add_test(NAME apps.dds_aerial_team_lockstep_run
     COMMAND cotrans_cli run ${_aerial_team} --transport dds --solver sqp-rti --no-plots --lockstep
-            --domain 41 --out ${_dir} --overwrite)
+            --domain 20 --out ${_dir} --overwrite)
   set_tests_properties(apps.dds_aerial_team_lockstep_run PROPERTIES TIMEOUT 600
     FIXTURES_SETUP cotrans_dds_aerial_team_lockstep)
   add_test(NAME apps.dds_aerial_team_lockstep_equals_in_process
