@@ -300,6 +300,18 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
   return drawObstacles(eng, k_obs, start, goal, s, kinds);
 }
 
+// The controller options of a generated team (docs/generated-scenarios.md, "Controller"): the
+// shipped paper.yaml's, with the leader's exact follower rows (the followers' configurations at
+// every planned object pose, their singularity rows and the inputs they need) and a singularity
+// margin of 30 %. Measured over seeds 1 to 30 under sqp-rti: 8 runs broke a hard constraint with
+// paper.yaml's options, 1 with these.
+void generatedController(ControllerSpec& c) {
+  c.exact_follower_kinematics = true;
+  c.bound_follower_singularity = true;
+  c.bound_follower_inputs = true;
+  c.det_margin = 0.3;
+}
+
 }  // namespace
 
 std::string checkGeneratedScenario(const ScenarioSpec& spec, const GeneratorOptions& opt) {
@@ -412,7 +424,8 @@ ScenarioSpec generateScenario(std::uint32_t seed, const GeneratorOptions& opt,
     if (!(std::isfinite(m) && m >= 0.0))
       throw ScenarioError(src + ": margins: finite non-negative values expected");
 
-  const ScenarioSpec base = parseScenarioSpec(paperScenarioYaml(), "scenarios/paper.yaml");
+  ScenarioSpec base = parseScenarioSpec(paperScenarioYaml(), "scenarios/paper.yaml");
+  generatedController(base.controller);
   std::mt19937 eng(seed);
   // team size and obstacle count once per seed: drawing them again with every retry would
   // favour what passes the checks more often (fewer obstacles)

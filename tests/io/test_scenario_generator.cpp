@@ -53,6 +53,23 @@ TEST(ScenarioGenerator, SameSeedGivesTheSameScenario) {
   }
 }
 
+// the controller is paper.yaml's with the leader's exact follower rows and det_margin 0.3
+// (docs/generated-scenarios.md, "Controller"), written into the file
+TEST(ScenarioGenerator, ControllerIsThePapersWithTheExactFollowerRows) {
+  const ScenarioSpec paper = parseScenarioSpec(paperScenarioYaml(), "paper");
+  const ScenarioSpec g = generateScenario(5);
+  EXPECT_TRUE(g.controller.exact_follower_kinematics);
+  EXPECT_TRUE(g.controller.bound_follower_singularity);
+  EXPECT_TRUE(g.controller.bound_follower_inputs);
+  EXPECT_EQ(g.controller.det_margin, 0.3);
+  EXPECT_EQ(g.controller.speed_margin, paper.controller.speed_margin);
+  EXPECT_EQ(g.controller.position_margin, paper.controller.position_margin);
+  EXPECT_TRUE(g.controller.carry_lower_priority_volumes);
+  const std::string y = yamlOf(g);
+  EXPECT_NE(y.find("exact_follower_kinematics: true"), std::string::npos);
+  EXPECT_NE(y.find("det_margin: 0.3"), std::string::npos);
+}
+
 TEST(ScenarioGenerator, DifferentSeedsGiveDifferentScenarios) {
   std::set<std::string> texts;
   for (std::uint32_t seed = 1; seed <= 12; ++seed) texts.insert(yamlOf(generateScenario(seed)));

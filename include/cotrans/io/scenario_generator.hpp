@@ -4,7 +4,8 @@
 // plate: agents north and south of it, grasping its north and south edges at points spread
 // along x, a random start and goal pose of the plate (x, y displacement; small z and phi
 // changes), and 0 to 3 ellipsoidal obstacles placed near the straight path. Every other value
-// (weights, epsilons, controller, solver) is the shipped scenarios/paper.yaml's.
+// (weights, epsilons, controller, solver) is the shipped scenarios/paper.yaml's, but for the
+// leader's exact follower rows and det_margin 0.3 (docs/generated-scenarios.md, "Controller").
 //
 // Every draw comes from a std::mt19937 seeded with the seed, through our own uniform from the
 // engine's integers (std::mt19937's sequence is fixed by the standard; the standard
