@@ -1132,26 +1132,31 @@ add_test(NAME apps.cotrans_check_underwater_pair
 set_tests_properties(apps.cotrans_check_underwater_pair PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "scenario 'underwater_pair' .*: valid")
 cotrans_solver_variants(underwater ${_underwater} acceptance_underwater.json closed_loop)
-# the underwater pair as processes on DDS in lock-step (domain 26) = the in-process sqp-rti run;
-# closed_loop as that run is (a fixture of another tier would count twice in check_tiers)
-if(COTRANS_WITH_DDS)
-  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_underwater_lockstep)
-  add_test(NAME apps.dds_underwater_lockstep_run
-    COMMAND cotrans_cli run ${_underwater} --transport dds --solver sqp-rti --no-plots --lockstep
-            --domain 26 --out ${_dir} --overwrite)
-  set_tests_properties(apps.dds_underwater_lockstep_run PROPERTIES TIMEOUT 600
-    FIXTURES_SETUP cotrans_dds_underwater_lockstep)
-  add_test(NAME apps.dds_underwater_lockstep_equals_in_process
+# A scenario's team as processes on DDS in lock-step on `domain`, equal to its in-process sqp-rti
+# run of cotrans_solver_variants(<name> ...) on the summary's PATHS; closed_loop as that run is (a
+# fixture of another tier would count twice in check_tiers).
+function(cotrans_dds_lockstep name scenario domain paths)
+  if(NOT COTRANS_WITH_DDS)
+    return()
+  endif()
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_${name}_lockstep)
+  add_test(NAME apps.dds_${name}_lockstep_run
+    COMMAND cotrans_cli run ${scenario} --transport dds --solver sqp-rti --no-plots --lockstep
+            --domain ${domain} --out ${_dir} --overwrite)
+  set_tests_properties(apps.dds_${name}_lockstep_run PROPERTIES TIMEOUT 600
+    FIXTURES_SETUP cotrans_dds_${name}_lockstep)
+  add_test(NAME apps.dds_${name}_lockstep_equals_in_process
     COMMAND ${CMAKE_COMMAND}
-            -DREFERENCE=${CMAKE_CURRENT_BINARY_DIR}/run_underwater_sqp-rti/summary.json
-            -DCANDIDATE=${_dir}/summary.json
-            "-DPATHS=closed_loop_cost.total;time_to_converge_s;final_error.position_m;final_error.orientation_rad;x_O_final.0;x_O_final.1;x_O_final.2;min_inter_agent_clearance_m;min_singularity_margin;min_arm_speed_margin;max_abs_input;max_grasp_inconsistency;steps"
+            -DREFERENCE=${CMAKE_CURRENT_BINARY_DIR}/run_${name}_sqp-rti/summary.json
+            -DCANDIDATE=${_dir}/summary.json "-DPATHS=${paths}"
             -DREL_TOL=1e-9 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
-  set_tests_properties(apps.dds_underwater_lockstep_equals_in_process PROPERTIES
-    FIXTURES_REQUIRED "cotrans_dds_underwater_lockstep;cotrans_run_underwater_sqp-rti")
-  cotrans_tier(closed_loop apps.dds_underwater_lockstep_run
-    apps.dds_underwater_lockstep_equals_in_process)
-endif()
+  set_tests_properties(apps.dds_${name}_lockstep_equals_in_process PROPERTIES
+    FIXTURES_REQUIRED "cotrans_dds_${name}_lockstep;cotrans_run_${name}_sqp-rti")
+  cotrans_tier(closed_loop apps.dds_${name}_lockstep_run apps.dds_${name}_lockstep_equals_in_process)
+endfunction()
+set(_lockstep_paths "closed_loop_cost.total;time_to_converge_s;final_error.position_m;final_error.orientation_rad;x_O_final.0;x_O_final.1;x_O_final.2;min_inter_agent_clearance_m;min_singularity_margin;min_arm_speed_margin;max_abs_input;max_grasp_inconsistency;steps")
+# the underwater pair (no obstacle) on domain 26
+cotrans_dds_lockstep(underwater ${_underwater} 26 "${_lockstep_paths}")
 # three aerial manipulators past three spheres at three heights (issue 19;
 # scenarios/aerial_team.yaml): valid; 12 s simulated, decentralized under sqp-rti and ipopt, on
 # the MuJoCo plant and centralized: each converges with every hard constraint held. The sqp-rti
@@ -1163,25 +1168,8 @@ set_tests_properties(apps.cotrans_check_aerial_team PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "scenario 'aerial_team' .*: valid"
   FAIL_REGULAR_EXPRESSION "warning")
 cotrans_solver_variants(aerial_team ${_aerial_team} acceptance_aerial_team.json closed_loop)
-# the aerial team as processes on DDS in lock-step (domain 20) = the in-process sqp-rti run
-if(COTRANS_WITH_DDS)
-  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/dds_aerial_team_lockstep)
-  add_test(NAME apps.dds_aerial_team_lockstep_run
-    COMMAND cotrans_cli run ${_aerial_team} --transport dds --solver sqp-rti --no-plots --lockstep
-            --domain 20 --out ${_dir} --overwrite)
-  set_tests_properties(apps.dds_aerial_team_lockstep_run PROPERTIES TIMEOUT 600
-    FIXTURES_SETUP cotrans_dds_aerial_team_lockstep)
-  add_test(NAME apps.dds_aerial_team_lockstep_equals_in_process
-    COMMAND ${CMAKE_COMMAND}
-            -DREFERENCE=${CMAKE_CURRENT_BINARY_DIR}/run_aerial_team_sqp-rti/summary.json
-            -DCANDIDATE=${_dir}/summary.json
-            "-DPATHS=closed_loop_cost.total;time_to_converge_s;final_error.position_m;final_error.orientation_rad;x_O_final.0;x_O_final.1;x_O_final.2;min_obstacle_clearance_m;min_inter_agent_clearance_m;min_singularity_margin;min_arm_speed_margin;max_abs_input;max_grasp_inconsistency;steps"
-            -DREL_TOL=1e-9 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
-  set_tests_properties(apps.dds_aerial_team_lockstep_equals_in_process PROPERTIES
-    FIXTURES_REQUIRED "cotrans_dds_aerial_team_lockstep;cotrans_run_aerial_team_sqp-rti")
-  cotrans_tier(closed_loop apps.dds_aerial_team_lockstep_run
-    apps.dds_aerial_team_lockstep_equals_in_process)
-endif()
+# the aerial team on domain 20
+cotrans_dds_lockstep(aerial_team ${_aerial_team} 20 "${_lockstep_paths};min_obstacle_clearance_m")
 # tests of open issues that fail today, registered with -DCOTRANS_OPEN_ISSUE_TESTS=ON
 option(COTRANS_OPEN_ISSUE_TESTS "register the tests of open issues that fail today" OFF)
 if(COTRANS_OPEN_ISSUE_TESTS)
