@@ -29,6 +29,28 @@ void checkControllerSpec(const SpecChecker& ck, const ControllerSpec& c) {
   if (!(c.track_tolerance > 0.0)) ck.fail("controller.track_tolerance", "positive value expected");
 }
 
+void checkControllerForTeam(const SpecChecker& ck, const TransportProblem& problem,
+                            const ControllerSpec& c) {
+  if (!c.exact_follower_kinematics) {
+    if (c.bound_follower_singularity)
+      ck.fail("controller.bound_follower_singularity",
+              "needs controller.exact_follower_kinematics: true");
+    if (c.bound_follower_inputs)
+      ck.fail("controller.bound_follower_inputs",
+              "needs controller.exact_follower_kinematics: true");
+    return;
+  }
+  const int m = problem.team().m();
+  const std::vector<CoupledAgentModel>& agents = problem.agents();
+  for (std::size_t i = 0; i < agents.size() && agents.size() > 1; ++i)
+    if (agents[i].nq() != m)
+      ck.fail("controller.exact_follower_kinematics",
+              "the exact follower rows need n_i = m for every agent, and agents[" +
+                  std::to_string(i) + "] ('" + agents[i].robot.name + "') has " +
+                  std::to_string(agents[i].nq()) + " joints for a task of " + std::to_string(m) +
+                  " coordinates (docs/controllers.md, \"Exact follower rows\")");
+}
+
 void addCarriedRobot(AgentOcpSettings& o, const RobotModel& rl, const ControllerSpec& c) {
   if (c.carry_follower_volumes) o.num_attached_volumes += countVolumes(rl);
   if (c.bound_follower_joints) {

@@ -87,6 +87,7 @@ Scenario buildScenario(const ScenarioSpec& spec, const std::string& source) {
   s.spec_ = spec;
   s.problem_ = buildTransportProblem(spec, source);
   checkControllerSpec(ck, spec.controller);
+  checkControllerForTeam(ck, s.problem_, spec.controller);
   checkRunRanges(ck, spec);
   s.agent_settings_ = deriveAgentSettings(s.problem_, spec.controller);
   return s;

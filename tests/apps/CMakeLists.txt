@@ -1045,6 +1045,13 @@ bad_check(follower_input_margin ${_paper} "  bound_follower_joints: true"
 bad_check(exact_follower_flag ${_paper} "  bound_follower_joints: true"
   "  bound_follower_joints: true\\n  exact_follower_kinematics: maybe"
   "bad_exact_follower_flag.yaml:[0-9]+: controller.exact_follower_kinematics: ")
+# the follower input and singularity rows need the exact follower rows; those need n_i = m
+bad_check(follower_inputs_without_exact_rows ${_paper} "  bound_follower_joints: true"
+  "  bound_follower_joints: true\\n  bound_follower_inputs: true"
+  "bad_follower_inputs_without_exact_rows.yaml: controller.bound_follower_inputs: needs controller.exact_follower_kinematics: true")
+bad_check(exact_rows_of_redundant_agents ${_aerial} "  terminal: off"
+  "  terminal: off\\n  exact_follower_kinematics: true"
+  "bad_exact_rows_of_redundant_agents.yaml: controller.exact_follower_kinematics: the exact follower rows need n_i = m for every agent, and agents\\[0\\] \\('aerial1'\\) has 9 joints for a task of 6")
 # the exact follower rows (opt-in) are valid and `check` builds the leader's FHOCP with them
 add_test(NAME apps.cotrans_check_exact_follower_rows
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:cotrans_cli> -DBASE=${_paper}

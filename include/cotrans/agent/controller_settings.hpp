@@ -55,6 +55,16 @@ struct ControllerSpec {
 /// The range and logical checks of the controller options (field paths `controller.*`).
 void checkControllerSpec(const SpecChecker& ck, const ControllerSpec& c);
 
+/// The controller options that depend on the team (field paths `controller.*`): the exact
+/// follower rows need every agent (any of them may be carried, after a failover too) to have as
+/// many joints as the task has coordinates, n_i = m: the rows take a follower's configuration at
+/// a planned object pose from one inverse-kinematics solution (seeded by its measured
+/// configuration), and a redundant follower's own controller may take any other of the family
+/// that reaches the pose, so the rows would bound a configuration it does not take;
+/// bound_follower_singularity and bound_follower_inputs need the exact rows.
+void checkControllerForTeam(const SpecChecker& ck, const TransportProblem& problem,
+                            const ControllerSpec& c);
+
 /// The leader's rows of one robot it carries with the object (a follower, or a dead agent's
 /// passive robot), as `c` asks: its volumes attached to the object (carry_follower_volumes), its
 /// joint limits (bound_follower_joints) and its arm-speed bound (bound_follower_arm_speeds).
