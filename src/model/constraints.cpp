@@ -30,6 +30,15 @@ bool newtonStepOnFprime(double phi, double dphi, double ddphi, double& lam, doub
   if (dF == 0.0) return true;
   (dF > 0.0 ? lo : hi) = lam;
   double next = ddF < 0.0 ? lam - dF / ddF : 0.5 * (lo + hi);
+  // A Newton step below the tolerance: lam is the root to rounding. (Without this test a step
+  // that rounds onto the end of the bracket that lam just became was replaced by bisection,
+  // which threw the converged iterate back to the middle of a bracket whose far end had not
+  // moved since the first iterations: about 30 more iterations to converge to it again, on
+  // about a third of the pairs of a closed loop.)
+  if (ddF < 0.0 && std::abs(next - lam) <= 1e-15) {
+    if (next > lo && next < hi) lam = next;
+    return true;
+  }
   if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
   const double step = std::abs(next - lam);
   lam = next;
