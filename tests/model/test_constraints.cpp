@@ -130,6 +130,120 @@ TEST(Constraints, SeparationLambdaMaximizesF) {
   }
 }
 
+// The reference for ellipsoidSeparation in AD scalars: F at the fixed maximizer through the
+// factorization of S(lambda) in the AD scalars themselves (the implementation before the
+// contraction with y = S^-1 d).
+template <class S>
+S separationByAdFactorization(const WorldEllipsoid<S>& A, const WorldEllipsoid<S>& B, double lam) {
+  const Vec3<S> d = B.c - A.c;
+  const Mat3<S> Sl = S(lam) * A.Sigma + S(1.0 - lam) * B.Sigma;
+  const S F = S(lam * (1.0 - lam)) * d.dot(Sl.llt().solve(d));
+  return sqrt(F) - S(1);
+}
+
+// A world ellipsoid moving along `dirs` directions: c(t) = c + sum_j t_j dc_j, Sigma(t) =
+// R(t) Sigma R(t)^T with R(t) = exp(sum_j t_j [w_j]x) (to first order), in AD scalars.
+template <class S>
+WorldEllipsoid<S> movingEllipsoid(const WorldEllipsoid<double>& e, const Eigen::MatrixXd& dc,
+                                  const Eigen::MatrixXd& w) {
+  WorldEllipsoid<S> out;
+  const int dirs = static_cast<int>(dc.cols());
+  for (int r = 0; r < 3; ++r) {
+    out.c(r).value() = e.c(r);
+    out.c(r).derivatives() = dc.row(r).transpose();
+  }
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      out.Sigma(r, c).value() = e.Sigma(r, c);
+      out.Sigma(r, c).derivatives().setZero(dirs);
+    }
+  for (int j = 0; j < dirs; ++j) {
+    const Eigen::Matrix3d W = skew<double>(Eigen::Vector3d(w.col(j)));
+    const Eigen::Matrix3d dS = W * e.Sigma - e.Sigma * W;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) out.Sigma(r, c).derivatives()(j) = dS(r, c);
+  }
+  return out;
+}
+
+WorldEllipsoid<double> movedBy(const WorldEllipsoid<double>& e, const Eigen::MatrixXd& dc,
+                               const Eigen::MatrixXd& w, int j, double h) {
+  WorldEllipsoid<double> out;
+  out.c = e.c + h * dc.col(j);
+  const double wn = w.col(j).norm();
+  const Eigen::Matrix3d R =
+      wn > 0.0 ? Eigen::AngleAxisd(h * wn, Eigen::Vector3d(w.col(j) / wn)).toRotationMatrix()
+               : Eigen::Matrix3d::Identity();
+  out.Sigma = R * e.Sigma * R.transpose();
+  return out;
+}
+
+TEST(Constraints, SeparationDerivativesByContractionMatchTheAdFactorization) {
+  std::mt19937 rng(44);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto randomEllipsoid = [&](double spread) {
+    WorldEllipsoid<double> e;
+    e.c = spread * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Matrix3d R =
+        Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    const Eigen::Vector3d s(0.1 + 0.5 * std::abs(u(rng)), 0.1 + 0.5 * std::abs(u(rng)),
+                            0.1 + 0.5 * std::abs(u(rng)));
+    e.Sigma = R * Eigen::Matrix3d(s.cwiseAbs2().asDiagonal()) * R.transpose();
+    return e;
+  };
+  int checked = 0;
+  for (int t = 0; t < 200; ++t) {
+    const WorldEllipsoid<double> A = randomEllipsoid(0.2), B = randomEllipsoid(2.5);
+    Eigen::MatrixXd dca(3, kChunk), wa(3, kChunk), dcb(3, kChunk), wb(3, kChunk);
+    for (int j = 0; j < kChunk; ++j) {
+      dca.col(j) = Eigen::Vector3d(u(rng), u(rng), u(rng));
+      wa.col(j) = Eigen::Vector3d(u(rng), u(rng), u(rng));
+      // B fixed on every fourth pair (an obstacle), else moving too (another agent's volume)
+      const double sb = t % 4 == 0 ? 0.0 : 1.0;
+      dcb.col(j) = sb * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      wb.col(j) = sb * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    }
+    const WorldEllipsoid<ADC> Aa = movingEllipsoid<ADC>(A, dca, wa);
+    const WorldEllipsoid<ADC> Ba = movingEllipsoid<ADC>(B, dcb, wb);
+    double lam = -1.0;
+    const ADC s = ellipsoidSeparation<ADC>(Aa, Ba, lam);
+    const ADC ref = separationByAdFactorization<ADC>(Aa, Ba, lam);
+    EXPECT_NEAR(s.value(), ellipsoidSeparation<double>(A, B), 1e-13 * (1.0 + std::abs(s.value())));
+    EXPECT_NEAR(s.value(), ref.value(), 1e-13 * (1.0 + std::abs(s.value())));
+    for (int j = 0; j < kChunk; ++j) {
+      const double scale = 1.0 + std::abs(ref.derivatives()(j));
+      EXPECT_NEAR(s.derivatives()(j), ref.derivatives()(j), 1e-10 * scale) << "pair " << t;
+      // central differences of the separation in doubles along direction j
+      const double h = 1e-6;
+      const double fd =
+          (ellipsoidSeparation<double>(movedBy(A, dca, wa, j, h), movedBy(B, dcb, wb, j, h)) -
+           ellipsoidSeparation<double>(movedBy(A, dca, wa, j, -h), movedBy(B, dcb, wb, j, -h))) /
+          (2.0 * h);
+      EXPECT_NEAR(s.derivatives()(j), fd, 1e-6 * scale) << "pair " << t;
+      ++checked;
+    }
+    // dynamic AD with a constant (derivative-free) second ellipsoid, as toWorld<AD> gives
+    WorldEllipsoid<AD> Ad, Bc;
+    for (int r = 0; r < 3; ++r) {
+      Ad.c(r) = AD(Aa.c(r).value(), Eigen::VectorXd(Aa.c(r).derivatives()));
+      Bc.c(r) = AD(B.c(r));
+      for (int c = 0; c < 3; ++c) {
+        Ad.Sigma(r, c) = AD(Aa.Sigma(r, c).value(), Eigen::VectorXd(Aa.Sigma(r, c).derivatives()));
+        Bc.Sigma(r, c) = AD(B.Sigma(r, c));
+      }
+    }
+    double lam_d = -1.0;
+    const AD sd = ellipsoidSeparation<AD>(Ad, Bc, lam_d);
+    const AD refd = separationByAdFactorization<AD>(Ad, Bc, lam_d);
+    ASSERT_EQ(sd.derivatives().size(), kChunk);
+    EXPECT_NEAR(sd.value(), refd.value(), 1e-13 * (1.0 + std::abs(sd.value())));
+    for (int j = 0; j < kChunk; ++j)
+      EXPECT_NEAR(sd.derivatives()(j), refd.derivatives()(j),
+                  1e-10 * (1.0 + std::abs(refd.derivatives()(j))));
+  }
+  EXPECT_EQ(checked, 200 * kChunk);
+}
+
 TEST(Constraints, PaperManipulabilityDeterminantIsSinSquaredA1) {
   const test::PaperTeam ex = test::paperTeam();
   std::mt19937 rng(42);
