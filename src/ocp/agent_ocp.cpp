@@ -980,6 +980,29 @@ void AgentOcp::pathJacobian(Work& wk, const VecX<double>& x, int k) {
   wk.reuse_lambda = false;
 }
 
+namespace {
+
+// The columns c >= first (velocity directions) of d x_O / dx and d v_O / dx in closed form:
+// x_O depends on q only, and v_O = J_iO(q) J(q) qd is linear in qd, so d x_O / d qd = 0 and
+// d v_O / d qd = J_iO J, from the values of the AD pass (equal to its AD derivatives up to the
+// order of summation).
+template <class GK, class RD>
+void objectVelocityColumns(const GK& gk, const RD& r, int first, MatD& dx, MatD& dv) {
+  const int m = static_cast<int>(gk.v_O.size());
+  const int n = static_cast<int>(r.J.cols());
+  for (int c = first; c < 2 * n; ++c) {
+    const int j = c - n;
+    for (int i = 0; i < m; ++i) {
+      double v = 0.0;
+      for (int k = 0; k < m; ++k) v += gk.J_iO(i, k).value() * r.J(k, j).value();
+      dx(i, c) = 0.0;
+      dv(i, c) = v;
+    }
+  }
+}
+
+}  // namespace
+
 void AgentOcp::objectState(Work& wk, const VecX<double>& x, VecT<double>& xo, VecT<double>& vo,
                            MatD* dx, MatD* dv) {
   const int n = model_.nq();
@@ -997,7 +1020,9 @@ void AgentOcp::objectState(Work& wk, const VecX<double>& x, VecT<double>& xo, Ve
   VecX<ADC> xa(nx_);
   dx->resize(m_, nx_);
   dv->resize(m_, nx_);
-  for (int first = 0; first < nx_; first += kChunk) {
+  // AD passes over the directions of q only (and the qd directions sharing their last pass)
+  const int covered = std::min(nx_, (n + kChunk - 1) / kChunk * kChunk);
+  for (int first = 0; first < covered; first += kChunk) {
     seedChunk(xa, x, first);
     forwardKinematics(model_.robot, r, xa.head(n));
     computeJacobian(model_.robot, r);
@@ -1009,6 +1034,7 @@ void AgentOcp::objectState(Work& wk, const VecX<double>& x, VecT<double>& xo, Ve
         (*dv)(i, first + j) = gk.v_O(i).derivatives()(j);
       }
   }
+  objectVelocityColumns(gk, r, covered, *dx, *dv);
   xo.resize(m_);
   vo.resize(m_);
   for (int i = 0; i < m_; ++i) {
