@@ -12,9 +12,7 @@
 // optimal lambda held fixed, so the AD evaluation at lambda* is exact.
 #pragma once
 
-#include <algorithm>
 #include <array>
-#include <type_traits>
 #include <vector>
 
 #include "cotrans/model/coupled.hpp"
@@ -70,51 +68,6 @@ WorldEllipsoid<S> toWorld(const Ellipsoid& e) {
 double ellipsoidSeparationLambda(const Eigen::Vector3d& d, const Eigen::Matrix3d& Sa,
                                  const Eigen::Matrix3d& Sb);
 
-/// ellipsoidSeparation in AD scalars: F = lambda (1 - lambda) d^T Sl^-1 d at the fixed maximizer
-/// (envelope theorem), Sl = lambda Sa + (1 - lambda) Sb, with y = Sl^-1 d in doubles and the
-/// derivatives dF = lambda (1 - lambda) (2 y^T dd - y^T dSl y), the inputs' derivatives contracted
-/// with y: the same F and derivatives as the factorization of Sl in AD scalars, up to rounding,
-/// at a fraction of its cost.
-template <class S>
-S ellipsoidSeparationContracted(const WorldEllipsoid<S>& A, const WorldEllipsoid<S>& B,
-                                const Vec3<S>& d, double& lambda) {
-  using std::sqrt;
-  Eigen::Vector3d dv;
-  Eigen::Matrix3d Sa, Sb;
-  for (int r = 0; r < 3; ++r) {
-    dv(r) = d(r).value();
-    for (int c = 0; c < 3; ++c) {
-      Sa(r, c) = A.Sigma(r, c).value();
-      Sb(r, c) = B.Sigma(r, c).value();
-    }
-  }
-  if (lambda < 0.0) lambda = ellipsoidSeparationLambda(dv, Sa, Sb);
-  const double lam = lambda;
-  const Eigen::Matrix3d Sl = lam * Sa + (1.0 - lam) * Sb;
-  const Eigen::Vector3d y = Sl.llt().solve(dv);
-  // the derivatives, of the size of the inputs' (a constant input's may be empty)
-  Eigen::Index nd = d(0).derivatives().size();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-      nd = std::max({nd, A.Sigma(r, c).derivatives().size(), B.Sigma(r, c).derivatives().size()});
-  typename S::DerType g;
-  g.setZero(nd);
-  auto add = [&g, nd](double w, const S& s) {
-    if (s.derivatives().size() == nd) g += w * s.derivatives();
-  };
-  for (int r = 0; r < 3; ++r) {
-    add(2.0 * y(r), d(r));
-    for (int c = 0; c < 3; ++c) {
-      const double yy = y(r) * y(c);
-      add(-lam * yy, A.Sigma(r, c));
-      add(-(1.0 - lam) * yy, B.Sigma(r, c));
-    }
-  }
-  const double l1 = lam * (1.0 - lam);
-  S F(l1 * dv.dot(y), l1 * g);
-  return sqrt(F) - S(1);
-}
-
 /// sigma = sqrt(F*) - 1 > 0 iff the ellipsoids are disjoint. `lambda`: the maximizer of F;
 /// computed and returned when negative on entry, else taken as given (by a caller that computed
 /// it for the same values, e.g. the previous pass of a chunked AD Jacobian). Derivatives follow
@@ -123,15 +76,22 @@ template <class S>
 S ellipsoidSeparation(const WorldEllipsoid<S>& A, const WorldEllipsoid<S>& B, double& lambda) {
   using std::sqrt;
   const Vec3<S> d = B.c - A.c;
-  if constexpr (!std::is_same_v<S, double>) {
-    return ellipsoidSeparationContracted<S>(A, B, d, lambda);
-  } else {
-    if (lambda < 0.0) lambda = ellipsoidSeparationLambda(d, A.Sigma, B.Sigma);
-    const double lam = lambda;
-    const Mat3<S> Sl = S(lam) * A.Sigma + S(1.0 - lam) * B.Sigma;
-    const S F = S(lam * (1.0 - lam)) * d.dot(Sl.llt().solve(d));
-    return sqrt(F) - S(1);
+  if (lambda < 0.0) {
+    Eigen::Vector3d dv;
+    Eigen::Matrix3d Sa, Sb;
+    for (int r = 0; r < 3; ++r) {
+      dv(r) = value(d(r));
+      for (int c = 0; c < 3; ++c) {
+        Sa(r, c) = value(A.Sigma(r, c));
+        Sb(r, c) = value(B.Sigma(r, c));
+      }
+    }
+    lambda = ellipsoidSeparationLambda(dv, Sa, Sb);
   }
+  const double lam = lambda;
+  const Mat3<S> Sl = S(lam) * A.Sigma + S(1.0 - lam) * B.Sigma;
+  const S F = S(lam * (1.0 - lam)) * d.dot(Sl.llt().solve(d));
+  return sqrt(F) - S(1);
 }
 
 /// sigma = sqrt(F*) - 1 > 0 iff the ellipsoids are disjoint.
