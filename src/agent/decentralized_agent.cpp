@@ -12,6 +12,18 @@ namespace cotrans {
 
 namespace {
 
+// appends volumes given in the world to `out` in the object frame (p_O, R_O)
+void appendInObjectFrame(const std::vector<WorldEllipsoid<double>>& volumes,
+                         const Eigen::Vector3d& p_O, const Eigen::Matrix3d& R_O,
+                         std::vector<WorldEllipsoid<double>>& out) {
+  for (const WorldEllipsoid<double>& v : volumes) {
+    WorldEllipsoid<double> a;
+    a.c = R_O.transpose() * (v.c - p_O);
+    a.Sigma = R_O.transpose() * v.Sigma * R_O;
+    out.push_back(a);
+  }
+}
+
 // nodes 0..H of a transmitted trajectory read at instant j (shifted when it is older)
 std::vector<VecT<double>> shiftedTrajectory(const std::vector<VecT<double>>& v, int made, int j) {
   std::vector<VecT<double>> s(v.size());
@@ -130,6 +142,11 @@ void DecentralizedAgent::measureTeam(const Eigen::VectorXd& x) {
     volumes_[static_cast<std::size_t>(l)] =
         volumesAt(team.robots[static_cast<std::size_t>(l)], rdata_[static_cast<std::size_t>(l)],
                   q_[static_cast<std::size_t>(l)]);
+  // volumesAt ran forwardKinematics on this agent's workspace at its q
+  const auto ui = static_cast<std::size_t>(id_);
+  const RobotData& ri = rdata_[ui];
+  p_O_ = ri.p_E + ri.R_E * team.grasps[ui].p_EO;
+  R_O_ = ri.R_E * team.grasps[ui].R_EO;
 }
 
 void DecentralizedAgent::estimateDisturbance(AgentOcpInput& in) {
@@ -161,24 +178,12 @@ void DecentralizedAgent::setOthersVolumes(AgentOcpInput& in, int j,
   const bool carry = task_->controller().carry_lower_priority_volumes;
   in.others.assign(static_cast<std::size_t>(H + 1), {});
   in.carried_others.clear();
-  if (carry) {
-    // lower-priority and passive agents' volumes at t_j in this agent's object frame
-    RobotData& ri = rdata_[static_cast<std::size_t>(i)];
-    const auto ui = static_cast<std::size_t>(i);
-    forwardKinematics(team.robots[ui], ri, q_[ui]);
-    const Eigen::Vector3d p_O = ri.p_E + ri.R_E * team.grasps[ui].p_EO;
-    const Eigen::Matrix3d R_O = ri.R_E * team.grasps[ui].R_EO;
+  if (carry)  // lower-priority and passive agents' volumes at t_j in this agent's object frame
     for (int l = 0; l < N; ++l) {
       const int pl = cfg_.priorityOf(l);
-      if (l == i || (pl >= 0 && pl < priority)) continue;
-      for (const WorldEllipsoid<double>& v : volumes_[static_cast<std::size_t>(l)]) {
-        WorldEllipsoid<double> a;
-        a.c = R_O.transpose() * (v.c - p_O);
-        a.Sigma = R_O.transpose() * v.Sigma * R_O;
-        in.carried_others.push_back(a);
-      }
+      if (l != i && !(pl >= 0 && pl < priority))
+        appendInObjectFrame(volumes_[static_cast<std::size_t>(l)], p_O_, R_O_, in.carried_others);
     }
-  }
   for (int k = 0; k <= H; ++k) {
     for (int l = 0; l < N; ++l) {
       if (l == i) continue;
@@ -201,7 +206,6 @@ void DecentralizedAgent::setOthersVolumes(AgentOcpInput& in, int j,
 void DecentralizedAgent::setCarriedRows(AgentOcpInput& in, const Eigen::VectorXd& x) {
   const TeamTask& task = *task_;
   const TeamModel& team = task.team();
-  const auto ui = static_cast<std::size_t>(id_);
   const AgentOcpSettings& settings = ctrl_->ocp().settings();
   if (!settings.follower_arm_speed_limits.empty() && settings.follower_models.empty()) {
     in.follower_rate_maps.clear();
@@ -241,27 +245,14 @@ void DecentralizedAgent::setCarriedRows(AgentOcpInput& in, const Eigen::VectorXd
       in.follower_q.push_back(q_[ul]);
       in.follower_pose_maps.push_back(Jq.completeOrthogonalDecomposition().pseudoInverse());
     }
-    RobotData& r0 = rdata_[ui];
-    forwardKinematics(team.robots[ui], r0, q_[ui]);
-    in.x_O0 =
-        objectCoordinates<double>(team.object, Vec3<double>(r0.p_E + r0.R_E * team.grasps[ui].p_EO),
-                                  Mat3<double>(r0.R_E * team.grasps[ui].R_EO));
+    in.x_O0 = objectCoordinates<double>(team.object, Vec3<double>(p_O_), Mat3<double>(R_O_));
   }
   if (settings.num_attached_volumes > 0) {
     // followers' (and passive robots') current volumes in the object frame of the leader's
     // kinematics
-    RobotData& r0 = rdata_[ui];
-    forwardKinematics(team.robots[ui], r0, q_[ui]);
-    const Eigen::Vector3d p_O = r0.p_E + r0.R_E * team.grasps[ui].p_EO;
-    const Eigen::Matrix3d R_O = r0.R_E * team.grasps[ui].R_EO;
     in.attached.clear();
     for (const int l : conf_.carried)
-      for (const WorldEllipsoid<double>& v : volumes_[static_cast<std::size_t>(l)]) {
-        WorldEllipsoid<double> a;
-        a.c = R_O.transpose() * (v.c - p_O);
-        a.Sigma = R_O.transpose() * v.Sigma * R_O;
-        in.attached.push_back(a);
-      }
+      appendInObjectFrame(volumes_[static_cast<std::size_t>(l)], p_O_, R_O_, in.attached);
   }
 }
 

@@ -90,12 +90,14 @@ class DecentralizedAgent {
   /// The passive load of the configuration at the measured state x into the OCP's model.
   void updateLoad(const Eigen::VectorXd& x);
   // the steps of step(), in order: each fills its part of the OCP's input
-  /// Every robot's measured configuration q_l and volumes at x (q_, volumes_).
+  /// Every robot's measured configuration q_l and volumes at x (q_, volumes_), and the object
+  /// pose of this agent's kinematics (p_O_, R_O_).
   void measureTeam(const Eigen::VectorXd& x);
   /// Offset-free control: w^ from the one-step prediction error of the own model.
   void estimateDisturbance(AgentOcpInput& in);
   /// The other agents' volumes at every node: a higher-priority agent's from its transmitted
-  /// prediction (read shifted), a lower-priority or passive one's at its current state.
+  /// prediction (read shifted), a lower-priority or passive one's at its current state, carried
+  /// with the planned object pose (AgentOcpInput::carried_others) or, with the paper's rule, held.
   void setOthersVolumes(AgentOcpInput& in, int j, const PredictionOf& prediction_of);
   /// Leader: its carried robots' rows (first-order rate maps and joint positions, or the exact
   /// rows' seeds) and their volumes attached to the object.
@@ -113,7 +115,9 @@ class DecentralizedAgent {
   std::unique_ptr<AgentController> ctrl_;
   std::vector<RobotData> rdata_;  ///< every robot's kinematics workspace
   std::vector<VecJ<double>> q_;   ///< every robot's measured configuration at this step
-  std::vector<std::vector<WorldEllipsoid<double>>> volumes_;       ///< and its volumes there
+  std::vector<std::vector<WorldEllipsoid<double>>> volumes_;  ///< and its volumes there
+  Eigen::Vector3d p_O_;  ///< the object pose of this agent's kinematics at this step (measureTeam)
+  Eigen::Matrix3d R_O_;
   std::vector<std::unique_ptr<CoupledAgentDataTpl<AD>>> pose_ad_;  ///< leader: followers' poses
   VecT<double> u_;
   VecT<double> goal_;  ///< the object goal x_des in effect (setGoal)
