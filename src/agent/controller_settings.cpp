@@ -27,6 +27,9 @@ void checkControllerSpec(const SpecChecker& ck, const ControllerSpec& c) {
   if (!(c.disturbance_gain >= 0.0 && c.disturbance_gain <= 1.0))
     ck.fail("controller.disturbance_gain", "value in [0, 1] expected");
   if (!(c.track_tolerance > 0.0)) ck.fail("controller.track_tolerance", "positive value expected");
+  if (c.bound_follower_input_rates && !c.bound_follower_inputs)
+    ck.fail("controller.bound_follower_input_rates",
+            "needs controller.bound_follower_inputs: true");
 }
 
 void checkControllerForTeam(const SpecChecker& ck, const TransportProblem& problem,
@@ -37,6 +40,9 @@ void checkControllerForTeam(const SpecChecker& ck, const TransportProblem& probl
               "needs controller.exact_follower_kinematics: true");
     if (c.bound_follower_inputs)
       ck.fail("controller.bound_follower_inputs",
+              "needs controller.exact_follower_kinematics: true");
+    if (c.bound_follower_input_rates)
+      ck.fail("controller.bound_follower_input_rates",
               "needs controller.exact_follower_kinematics: true");
     return;
   }
@@ -112,9 +118,16 @@ std::vector<AgentOcpSettings> deriveAgentSettings(const TransportProblem& proble
         o.follower_models.assign(problem.agents().begin() + 1, problem.agents().end());
       o.bound_follower_singularity =
           c.bound_follower_singularity && c.exact_follower_kinematics && N > 1;
-      if (c.bound_follower_inputs && c.exact_follower_kinematics)
-        for (int l = 1; l < N; ++l)
-          o.follower_u_max.push_back(spec.agents[static_cast<std::size_t>(l)].u_max);
+      if (c.bound_follower_inputs && c.exact_follower_kinematics) {
+        bool rates = false;  // the wrench-rate rows when some follower's rate is bounded
+        for (int l = 1; l < N; ++l) {
+          const auto ul = static_cast<std::size_t>(l);
+          o.follower_u_max.push_back(spec.agents[ul].u_max);
+          o.follower_du_max.push_back(spec.agents[ul].du_max);
+          rates = rates || std::isfinite(spec.agents[ul].du_max);
+        }
+        if (!rates || !c.bound_follower_input_rates) o.follower_du_max.clear();
+      }
       o.follower_input_margin = c.follower_input_margin;
     }
     out.push_back(o);

@@ -130,6 +130,15 @@ void DecentralizedAgent::setInput(const VecT<double>& u) {
   u_model_ = u_ + w_hat_;
 }
 
+void DecentralizedAgent::setTeamInputs(const std::vector<VecT<double>>& u) {
+  if (!u.empty() && static_cast<int>(u.size()) != task_->numAgents())
+    throw std::invalid_argument("agent " + std::to_string(id_ + 1) + ": " +
+                                std::to_string(u.size()) + " team inputs for " +
+                                std::to_string(task_->numAgents()) + " agents");
+  team_u_.resize(u.size());
+  for (std::size_t i = 0; i < u.size(); ++i) team_u_[i] = u[i];
+}
+
 void DecentralizedAgent::measureTeam(const Eigen::VectorXd& x) {
   const TeamModel& team = task_->team();
   const int N = team.agents();
@@ -225,6 +234,11 @@ void DecentralizedAgent::setCarriedRows(AgentOcpInput& in, const Eigen::VectorXd
       in.follower_rate_maps.push_back(A);
     }
   }
+  // the inputs the followers applied, which their wrench-rate rows start from (or estimated)
+  in.follower_u_prev.clear();
+  if (!settings.follower_du_max.empty() && !team_u_.empty())
+    for (const int l : conf_.carried)
+      in.follower_u_prev.push_back(team_u_[static_cast<std::size_t>(l)]);
   if (!settings.follower_models.empty()) {
     // exact follower rows: the carried robots' measured configurations seed the OCP's inverse
     // kinematics at the nodes
@@ -298,6 +312,7 @@ AgentStepResult DecentralizedAgent::step(int j, double /*t*/, const Eigen::Vecto
     setCarriedRows(in, x);
   else
     setReference(in, j, leader_plan, hold_pose);
+  team_u_.clear();                    // setTeamInputs holds for one step
   const VecT<double> u_applied = u_;  // the input applied over the last interval
   const AgentStepResult r = ctrl_->step();
   u_ = r.u;

@@ -138,8 +138,15 @@ ConfiguredAgent configureAgent(const TeamTask& task, const TeamConfiguration& cf
     o.bound_follower_singularity = ctl.bound_follower_singularity;
     // the input rows only without passive robots: a passive robot has no input to bound, and
     // the live followers' dynamics then carry the passive load, which these rows leave out
-    if (ctl.bound_follower_inputs && cfg.passive.empty())
-      for (const int l : a.carried) o.follower_u_max.push_back(task.settingsOf(l).u_max);
+    if (ctl.bound_follower_inputs && cfg.passive.empty()) {
+      bool rates = false;  // the wrench-rate rows when some follower's rate is bounded
+      for (const int l : a.carried) {
+        o.follower_u_max.push_back(task.settingsOf(l).u_max);
+        o.follower_du_max.push_back(task.settingsOf(l).du_max);
+        rates = rates || std::isfinite(task.settingsOf(l).du_max);
+      }
+      if (!rates || !ctl.bound_follower_input_rates) o.follower_du_max.clear();
+    }
   }
   return a;
 }

@@ -913,7 +913,8 @@ void readController(const Reader& rd, const YAML::Node& n, ControllerSpec& cs) {
             "bound_follower_singularity",
             "exact_follower_kinematics",
             "bound_follower_inputs",
-            "follower_input_margin"});
+            "follower_input_margin",
+            "bound_follower_input_rates"});
   if (c.has("terminal")) cs.terminal = readTerminalMode(rd, c.get("terminal"), c.path("terminal"));
   auto number = [&](const char* key, double& v) {
     if (c.has(key)) v = rd.number(c.get(key), c.path(key));
@@ -941,6 +942,7 @@ void readController(const Reader& rd, const YAML::Node& n, ControllerSpec& cs) {
   flag("exact_follower_kinematics", cs.exact_follower_kinematics);
   flag("bound_follower_inputs", cs.bound_follower_inputs);
   number("follower_input_margin", cs.follower_input_margin);
+  flag("bound_follower_input_rates", cs.bound_follower_input_rates);
 }
 
 void readSolver(const Reader& rd, const YAML::Node& n, NlpSolverSettings& ss) {
@@ -1353,6 +1355,7 @@ void writeController(YAML::Emitter& e, const ControllerSpec& c) {
   key(e, "exact_follower_kinematics") << c.exact_follower_kinematics;
   key(e, "bound_follower_inputs") << c.bound_follower_inputs;
   number(e, "follower_input_margin", c.follower_input_margin);
+  key(e, "bound_follower_input_rates") << c.bound_follower_input_rates;
   e << YAML::EndMap;
 }
 

@@ -209,6 +209,18 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
   row_path_ = row_rate_ + (rate_ ? N_ * m_ : 0);
   row_term_ = row_path_ + N_ * np_;
   row_fin_ = row_term_ + (term_ ? 1 : 0);
+  countFollowerInputRows(settings, leader);
+  if (!(settings.torque_margin >= 0.0 && settings.torque_margin < 1.0))
+    throw std::invalid_argument("ocp: torque_margin must be in [0, 1)");
+  n_trq_ = countJointInputRows(model.robot);
+  row_trq_ = row_fin_ + N_ * n_fin_;
+  ng_ = row_trq_ + N_ * n_trq_;
+  allocateWorkspaces(settings, leader);
+}
+
+// the leader's rows of its followers' inputs (follower_u_max, follower_du_max): n_fin_ per stage,
+// fin_row_, fin_rates_ and fin_cols_
+void AgentOcp::countFollowerInputRows(const AgentOcpSettings& settings, bool leader) {
   if (leader && !settings.follower_u_max.empty()) {
     if (!exact_followers_ || settings.follower_u_max.size() != settings.follower_models.size())
       throw std::invalid_argument("ocp: follower_u_max needs one follower model per follower");
@@ -218,19 +230,23 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
       throw std::invalid_argument("ocp: follower_input_margin must be in [0, 1)");
     // per follower: its wrench u_l (m rows), then its joint torques J_l^T u_l (+ tau_bar_l) of
     // the joints with a finite effort_limit (Problem 1's bound of the follower's own U_l)
+    // and, with follower_du_max, the m rows of its wrench's rate
+    fin_rates_ = !settings.follower_du_max.empty();
+    if (fin_rates_ && settings.follower_du_max.size() != settings.follower_u_max.size())
+      throw std::invalid_argument("ocp: follower_du_max needs one entry per follower_u_max");
+    for (const double du : settings.follower_du_max)
+      if (!(du > 0.0)) throw std::invalid_argument("ocp: follower_du_max must be positive");
     for (std::size_t f = 0; f < settings.follower_u_max.size(); ++f) {
       fin_row_.push_back(n_fin_);
       n_fin_ += m_;
       for (const Joint& j : settings.follower_models[f].robot.joints)
         n_fin_ += std::isfinite(j.effort_limit) ? 1 : 0;
+      if (fin_rates_) n_fin_ += m_;
     }
+  } else if (!settings.follower_du_max.empty()) {
+    throw std::invalid_argument("ocp: follower_du_max needs follower_u_max");
   }
-  if (!(settings.torque_margin >= 0.0 && settings.torque_margin < 1.0))
-    throw std::invalid_argument("ocp: torque_margin must be in [0, 1)");
-  n_trq_ = countJointInputRows(model.robot);
-  row_trq_ = row_fin_ + N_ * n_fin_;
-  ng_ = row_trq_ + N_ * n_trq_;
-  allocateWorkspaces(settings, leader);
+  fin_cols_ = nx_ + m_ + (fin_rates_ ? m_ : 0);
 }
 
 // the model data, one workspace per thread, the prefetch's stages, the evaluation's results, the
@@ -249,7 +265,7 @@ void AgentOcp::allocateWorkspaces(const AgentOcpSettings& settings, bool leader)
     wk->fin_ad.resize(n_fin_);
     wk->fin_val.resize(n_fin_);
     wk->fin_double.resize(n_fin_);
-    wk->fin_jac.resize(n_fin_, nx_ + m_);
+    wk->fin_jac.resize(n_fin_, fin_cols_);
     wk->trq_ad.resize(n_trq_);
     wk->trq_val.resize(n_trq_);
     wk->trq_double.resize(n_trq_);
@@ -278,7 +294,7 @@ void AgentOcp::allocateWorkspaces(const AgentOcpSettings& settings, bool leader)
     eval_->path_val.assign(n, Eigen::VectorXd::Zero(np_));
     eval_->path_jac.assign(n, Eigen::MatrixXd::Zero(np_, nx_));
     eval_->fin_val.assign(n, Eigen::VectorXd::Zero(n_fin_));
-    eval_->fin_jac.assign(n, Eigen::MatrixXd::Zero(n_fin_, nx_ + m_));
+    eval_->fin_jac.assign(n, Eigen::MatrixXd::Zero(n_fin_, fin_cols_));
     eval_->trq_val.assign(n, Eigen::VectorXd::Zero(n_trq_));
     eval_->trq_jac.assign(n, Eigen::MatrixXd::Zero(n_trq_, nx_ + 2 * m_));
     eval_->cost.assign(n + 1, 0.0);
@@ -427,6 +443,12 @@ void AgentOcp::bounds(Eigen::VectorXd& w_lo, Eigen::VectorXd& w_hi, Eigen::Vecto
           g_lo(r) = -s * j.effort_limit;
           g_hi(r++) = s * j.effort_limit;
         }
+      if (!fin_rates_) continue;
+      const double du = s * settings_.dt * settings_.follower_du_max[f];
+      for (int c = 0; c < m_; ++c, ++r) {
+        g_lo(r) = -du;
+        g_hi(r) = du;
+      }
     }
   for (int k = 0; k < N_; ++k) {
     const int r = row_trq_ + k * n_trq_;
@@ -465,8 +487,11 @@ void AgentOcp::jacobianStructure(std::vector<int>& rows, std::vector<int>& cols)
     if (slack_) add(row_term_, slackIndex());
   }
   for (int k = 0; k < N_; ++k)
-    for (int p = 0; p < n_fin_; ++p)
+    for (int p = 0; p < n_fin_; ++p) {
       for (int c = 0; c < nx_ + m_; ++c) add(row_fin_ + k * n_fin_ + p, stateIndex(k) + c);
+      if (fin_rates_ && k > 0)
+        for (int c = 0; c < m_; ++c) add(row_fin_ + k * n_fin_ + p, inputIndex(k - 1) + c);
+    }
   for (int k = 0; k < N_; ++k)
     for (int p = 0; p < n_trq_; ++p) {
       for (int c = 0; c < nx_ + m_; ++c) add(row_trq_ + k * n_trq_ + p, stateIndex(k) + c);
@@ -618,16 +643,21 @@ int AgentOcp::followerRows(Work& wk, int k, const RobotDataTpl<S>& rd,
 
 template <class S>
 void AgentOcp::followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& u,
-                              Eigen::Matrix<S, Eigen::Dynamic, 1>& out) {
+                              const VecT<S>& u_prev, Eigen::Matrix<S, Eigen::Dynamic, 1>& out) {
   const int n = model_.nq();
   CoupledAgentDataTpl<S>& d = byScalar<S>(wk.d, wk.c);
   out.resize(n_fin_);
-  // the object's planned acceleration: the leader's own dynamics at (x_k, u_k)
-  coupledDynamics(model_, d, x, u);
-  const VecJ<S> qdd = d.xdot.tail(n);
   const RobotDataTpl<S>& r = d.robot;
   const GraspKinematicsTpl<S>& gk = d.grasp;
-  const VecT<S> a_O = gk.J_iO * VecT<S>(r.J * qdd + r.Jdot_qdot) + gk.Jdot_iO_v;
+  // the object's planned acceleration: the leader's own dynamics at (x_k, u_k); with the rate
+  // rows also at (x_k, u_{k-1}), the same terms
+  coupledDynamics(model_, d, x, u);
+  const VecT<S> a_O = gk.J_iO * VecT<S>(r.J * VecJ<S>(d.xdot.tail(n)) + r.Jdot_qdot) + gk.Jdot_iO_v;
+  VecT<S> a_O_prev = a_O;
+  if (fin_rates_) {
+    coupledDynamicsFromTerms(model_, d, x, u_prev);
+    a_O_prev = gk.J_iO * VecT<S>(r.J * VecJ<S>(d.xdot.tail(n)) + r.Jdot_qdot) + gk.Jdot_iO_v;
+  }
   const VecT<S> v_O = gk.v_O;
   const VecT<S> x_O = gk.x_O;
   const Vec3<S> p_O = gk.p_O;
@@ -649,42 +679,69 @@ void AgentOcp::followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& 
     computeCoupledTerms(mf, cf, qf, qdf);
     // J_l qdd_l from the object's acceleration: a_O = J_lO (J_l qdd_l + Jdot_l qd_l) +
     // Jdot_lO v_l; M~_l qdd_l depends on qdd_l through J_l qdd_l only
-    const VecT<S> a_E = cf.grasp.J_Oi * VecT<S>(a_O - cf.grasp.Jdot_iO_v) - cf.robot.Jdot_qdot;
+    // J_Ol^-T M~_l qdd_l for a change da_O of the object's acceleration (linear in it)
     const S c = S(mf.c);
+    auto inertial = [&](const VecT<S>& da_O) {
+      const VecT<S> da_E = cf.grasp.J_Oi * da_O;
+      return VecT<S>(cf.grasp.J_iO.transpose() *
+                     VecT<S>(c * cf.M_O * VecT<S>(cf.grasp.J_iO * da_E) +
+                             cf.grasp.J_Oi.transpose() * VecT<S>(cf.robot.M * da_E)));
+    };
+    const VecT<S> a_E = cf.grasp.J_Oi * VecT<S>(a_O - cf.grasp.Jdot_iO_v) - cf.robot.Jdot_qdot;
     const VecT<S> Mq = c * cf.M_O * VecT<S>(cf.grasp.J_iO * a_E) +
                        cf.grasp.J_Oi.transpose() * VecT<S>(cf.robot.M * a_E);
     // eq. (coupled dynamics 2): M~_l qdd_l + C~_l qd_l + g~_l = J_Ol^T u_l, J_Ol^-T = J_lO^T
     const VecT<S> ul = cf.grasp.J_iO.transpose() * VecT<S>(Mq + cf.Ctqd + cf.gt);
     int p = fin_row_[f];
     for (int c2 = 0; c2 < m_; ++c2) out(p++) = ul(c2);
-    if (p == (f + 1 < fin_row_.size() ? fin_row_[f + 1] : n_fin_)) continue;
     // its joint torques, eq. (tau and u): tau_l = J_l^T u_l (+ its null-space term)
-    VecJ<S> tau = cf.robot.J.transpose() * ul;
-    if (nf > m_) tau += nullSpaceTorque(mf.robot, cf.robot, qf, qdf);
-    for (int j = 0; j < nf; ++j)
-      if (std::isfinite(mf.robot.joints[static_cast<std::size_t>(j)].effort_limit))
-        out(p++) = tau(j);
+    bool torques = false;
+    for (const Joint& j : mf.robot.joints) torques = torques || std::isfinite(j.effort_limit);
+    if (torques) {
+      VecJ<S> tau = cf.robot.J.transpose() * ul;
+      if (nf > m_) tau += nullSpaceTorque(mf.robot, cf.robot, qf, qdf);
+      for (int j = 0; j < nf; ++j)
+        if (std::isfinite(mf.robot.joints[static_cast<std::size_t>(j)].effort_limit))
+          out(p++) = tau(j);
+    }
+    if (!fin_rates_) continue;
+    // its wrench's change over the stage from the leader's input change, u_l(x_k, u_k) -
+    // u_l(x_k, u_{k-1}), the same state terms cancelling
+    VecT<S> dul = inertial(VecT<S>(a_O - a_O_prev));
+    if (k == 0 && !input_.follower_u_prev.empty()) {
+      // stage 0 from the input the follower applied, less the part of its gap to the wrench
+      // the leader's previous input needs that exceeds the bound: exact while the team's inputs
+      // agree, and never infeasible at u_0 = u_prev (a follower that fell behind the plan)
+      const double b =
+          (1.0 - settings_.follower_input_margin) * settings_.dt * settings_.follower_du_max[f];
+      for (int c2 = 0; c2 < m_; ++c2) {
+        const double u_applied = input_.follower_u_prev[f](c2);
+        const double gap = value(S(ul(c2) - dul(c2))) - u_applied;
+        const double excess = gap - std::clamp(gap, -b, b);
+        dul(c2) = ul(c2) - S(u_applied + excess);
+      }
+    }
+    for (int c2 = 0; c2 < m_; ++c2) out(p++) = dul(c2);
   }
 }
 
 void AgentOcp::followerInputJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u,
-                                     int k) {
-  const int nv = nx_ + m_;
+                                     const VecT<double>& u_prev, int k) {
+  const int nv = fin_cols_;
   VecX<ADC> xa(nx_);
-  VecT<ADC> ua(m_);
+  VecT<ADC> ua(m_), upa(m_);
+  auto seed = [](ADC& a, double v, int dir, int first) {
+    a.value() = v;
+    a.derivatives().setZero();
+    if (dir - first >= 0 && dir - first < kChunk) a.derivatives()(dir - first) = 1.0;
+  };
   for (int first = 0; first < nv; first += kChunk) {
-    for (int i = 0; i < nx_; ++i) {
-      xa(i).value() = x(i);
-      xa(i).derivatives().setZero();
-      if (i - first >= 0 && i - first < kChunk) xa(i).derivatives()(i - first) = 1.0;
-    }
+    for (int i = 0; i < nx_; ++i) seed(xa(i), x(i), i, first);
     for (int i = 0; i < m_; ++i) {
-      ua(i).value() = u(i);
-      ua(i).derivatives().setZero();
-      const int j = nx_ + i - first;
-      if (j >= 0 && j < kChunk) ua(i).derivatives()(j) = 1.0;
+      seed(ua(i), u(i), nx_ + i, first);
+      seed(upa(i), u_prev(i), fin_rates_ ? nx_ + m_ + i : -kChunk - 1, first);
     }
-    followerInputs<ADC>(wk, k, xa, ua, wk.fin_ad);
+    followerInputs<ADC>(wk, k, xa, ua, upa, wk.fin_ad);
     if (first == 0)
       for (int p = 0; p < n_fin_; ++p) wk.fin_val(p) = wk.fin_ad(p).value();
     const int count = std::min(kChunk, nv - first);
@@ -1140,6 +1197,10 @@ void AgentOcp::checkInput() const {
         (!exact_followers_ && static_cast<int>(input_.follower_rate_maps.size()) != n_rate_) ||
         (n_qlim_ > 0 && !exact_followers_ &&
          input_.follower_pose_maps.size() != settings_.follower_q_lower.size()) ||
+        (!input_.follower_u_prev.empty() &&
+         (!fin_rates_ || input_.follower_u_prev.size() != settings_.follower_u_max.size() ||
+          std::any_of(input_.follower_u_prev.begin(), input_.follower_u_prev.end(),
+                      [&](const VecT<double>& u) { return u.size() != m_; }))) ||
         ((n_qlim_ > 0 || exact_followers_) &&
          input_.follower_q.size() != (exact_followers_ ? settings_.follower_models.size()
                                                        : settings_.follower_q_lower.size())))))
@@ -1149,7 +1210,7 @@ void AgentOcp::checkInput() const {
 int AgentOcp::jacobianSize() const {
   return nx_ + N_ * nx_ * (nx_ + m_ + 1) + (rate_ ? (2 * N_ - 1) * m_ : 0) + N_ * np_ * nx_ +
          (term_ ? nx_ + (slack_ ? 1 : 0) : 0) + N_ * n_fin_ * (nx_ + m_) +
-         n_trq_ * (N_ * (nx_ + m_) + (N_ - 1) * m_);
+         (fin_rates_ ? (N_ - 1) * n_fin_ * m_ : 0) + n_trq_ * (N_ * (nx_ + m_) + (N_ - 1) * m_);
 }
 
 void AgentOcp::constraints(const Eigen::VectorXd& w, Eigen::VectorXd& g) {
@@ -1182,7 +1243,7 @@ void AgentOcp::valuePass(const Eigen::VectorXd& w, Eigen::VectorXd& g, double* f
     } else if (t < trq0) {
       const int k = t - fin0;
       followerInputs<double>(wk, k, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_),
-                             wk.fin_double);
+                             previousInput(w, k), wk.fin_double);
       ev.fin_val[static_cast<std::size_t>(k)] = wk.fin_double;
     } else {
       const int k = t - trq0;
@@ -1254,7 +1315,8 @@ void AgentOcp::evaluatePasses(const Eigen::VectorXd& w, bool with_cost) {
     } else if (t >= fin0) {
       const int k = t - fin0;
       const auto uk = static_cast<std::size_t>(k);
-      followerInputJacobian(wk, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_), k);
+      followerInputJacobian(wk, w.segment(stateIndex(k), nx_), w.segment(inputIndex(k), m_),
+                            previousInput(w, k), k);
       ev.fin_val[uk] = wk.fin_val;
       ev.fin_jac[uk] = wk.fin_jac;
     } else {
@@ -1335,8 +1397,9 @@ void AgentOcp::assembleRows(const Eigen::VectorXd& w, Eigen::VectorXd* g, Eigen:
     const auto uk = static_cast<std::size_t>(k);
     if (g != nullptr) g->segment(row_fin_ + k * n_fin_, n_fin_) = ev.fin_val[uk];
     if (jac != nullptr)
-      for (int p = 0; p < n_fin_; ++p)
-        for (int c = 0; c < nx_ + m_; ++c) (*jac)(idx++) = ev.fin_jac[uk](p, c);
+      for (int p = 0; p < n_fin_; ++p)  // [x_k, u_k] then u_{k-1} (rate rows, k > 0)
+        for (int c = 0; c < nx_ + m_ + (fin_rates_ && k > 0 ? m_ : 0); ++c)
+          (*jac)(idx++) = ev.fin_jac[uk](p, c);
   }
   for (int k = 0; k < N_; ++k) {
     const auto uk = static_cast<std::size_t>(k);

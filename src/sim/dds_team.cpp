@@ -388,6 +388,13 @@ struct DdsAgentProcess {
   // the input this instant starts from, and the instants this agent did not solve
   void catchUp(const MeasuredState& state, int j) {
     const bool has_u = state.u.size() == static_cast<Eigen::Index>(N) * m;
+    if (has_u && agent.isLeader()) {
+      // the inputs the team applied: the leader's wrench-rate rows of its followers start there
+      std::vector<VecT<double>> team_u;
+      for (int l = 0; l < N; ++l)
+        team_u.push_back(state.u.segment(static_cast<Eigen::Index>(l) * m, m));
+      agent.setTeamInputs(team_u);
+    }
     if (!joined) {  // a (re)started process starts from the inputs applied so far
       if (has_u) agent.setInput(state.u.segment(static_cast<Eigen::Index>(id) * m, m));
       joined = true;

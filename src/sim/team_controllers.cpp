@@ -167,6 +167,7 @@ void DecentralizedTeamController::Impl::stepPaper(int j, double t, const Eigen::
   for (int i = 0; i < N; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     DecentralizedAgent& a = *agents[ui];
+    if (i == 0) a.setTeamInputs(u);  // u: the inputs applied over the last interval, so far
     const AgentStepResult r = a.step(j, t, x, prediction_of, &leader_plan);
     res.agents[ui].append(solveRecord(r));
     u[ui] = a.u();
@@ -179,6 +180,7 @@ void DecentralizedTeamController::Impl::stepPaper(int j, double t, const Eigen::
 void DecentralizedTeamController::Impl::stepStalled(int j, double t, const Eigen::VectorXd& x,
                                                     std::vector<VecT<double>>& u, RunResult& res) {
   const StallFault& stall = options.stall;
+  const std::vector<VecT<double>> u_before = u;  // the inputs applied over the last interval
   std::vector<char> held(static_cast<std::size_t>(N), 0);
   bool any_hold = false, braked = false, plant_input = false;
   // the stalled agents' inputs are late: the plant applies their kept plans, then stops
@@ -232,6 +234,7 @@ void DecentralizedTeamController::Impl::stepStalled(int j, double t, const Eigen
       countHold(rec, ts, any_hold);
       held[ui] = own_hold ? 1 : 0;
     } else {
+      if (a.isLeader()) a.setTeamInputs(u_before);
       const AgentStepResult r = a.step(j, t, x, prediction_of, leader ? &*leader : nullptr);
       res.agents[ui].append(solveRecord(r));
     }
@@ -308,6 +311,7 @@ void DecentralizedTeamController::Impl::stepWithKill(int j, double t, const Eige
                                                      std::vector<VecT<double>>& u, RunResult& res) {
   TransportStats& ts = res.transport;
   const int k = options.kill.agent;
+  const std::vector<VecT<double>> u_before = u;  // the inputs applied over the last interval
   if (j == 0) ts.configurations.emplace_back(0.0, cfg.describe());
   if (dying && !safe_stop) takeOverFromTheDead(x, t, res);
   rejoinOrDie(t, x, u, res);
@@ -339,6 +343,7 @@ void DecentralizedTeamController::Impl::stepWithKill(int j, double t, const Eige
     } else {
       // a dying leader's followers read its last plan shifted until the takeover
       const std::optional<Prediction> leader = channel.latest(cfg.leader());
+      if (a.isLeader()) a.setTeamInputs(u_before);
       const AgentStepResult r = a.step(j, t, x, prediction_of, leader ? &*leader : nullptr);
       res.agents[ui].append(solveRecord(r));
     }

@@ -93,13 +93,17 @@ Eigen::VectorXd perturbedGuess(AgentOcp& ocp, std::mt19937& rng) {
 
 // The leader with the exact follower rows (AgentOcpSettings::follower_models): the followers'
 // configurations by inverse kinematics at each node, their singularity rows and the input rows
-// of the wrenches they need along the plan.
+// of the wrenches they need along the plan and of their change over each stage.
 AgentOcpSettings exactFollowerLeader(const Scenario& sc) {
   AgentOcpSettings st = sc.settingsOf(0);
   st.follower_models.assign(sc.agents().begin() + 1, sc.agents().end());
   st.bound_follower_singularity = true;
   st.follower_u_max.clear();
-  for (int l = 1; l < sc.team().agents(); ++l) st.follower_u_max.push_back(sc.settingsOf(l).u_max);
+  st.follower_du_max.clear();
+  for (int l = 1; l < sc.team().agents(); ++l) {
+    st.follower_u_max.push_back(sc.settingsOf(l).u_max);
+    st.follower_du_max.push_back(sc.settingsOf(l).du_max);
+  }
   st.follower_input_margin = 0.05;
   return st;
 }
@@ -450,7 +454,8 @@ TEST(AgentOcp, ChunkedDynamicsJacobianEqualsFullAD) {
 // team at rest): node k's implied joint rows are the follower's configuration, its singularity
 // row is det(J_l J_l^T) there, and stage 0's input rows are the wrench u_l whose coupled
 // dynamics (eq. coupled dynamics 2) give the follower the object acceleration the leader's own
-// dynamics give it under u_0.
+// dynamics give it under u_0; its rate rows are that wrench minus the one for the leader's
+// previous input.
 TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
   const Scenario sc = paperScenario();
   const AgentOcpSettings st = exactFollowerLeader(sc);
@@ -460,6 +465,8 @@ TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
   Eigen::VectorXd w = ocp.initialGuess();
   const VecT<double> u0 = (VecT<double>(m) << 1.5, -0.7, 6.0, 0.4).finished();
   w.segment(ocp.inputIndex(0), m) = u0;
+  const VecT<double> u_prev = (VecT<double>(m) << 0.5, 0.3, 5.0, -0.2).finished();
+  ocp.input().u_prev = u_prev;
   Eigen::VectorXd g, wl, wh, gl, gh;
   ocp.constraints(w, g);
   ocp.bounds(wl, wh, gl, gh);
@@ -499,19 +506,29 @@ TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
                         d.grasp.Jdot_iO_v);
   };
   const VecT<double> a1 = objectAcceleration(sc.agents()[0], ocp.input().x0, u0);
-  ASSERT_GT(a1.norm(), 0.1);                             // the check below means something
-  const int row_fin = ocp.numConstraints() - N * F * m;  // the input rows come last
+  const VecT<double> a1_prev = objectAcceleration(sc.agents()[0], ocp.input().x0, u_prev);
+  ASSERT_GT(a1.norm(), 0.1);  // the checks below mean something
+  ASSERT_GT((a1 - a1_prev).norm(), 0.1);
+  // the input rows come last: per follower m wrench rows, then m rate rows
+  const int row_fin = ocp.numConstraints() - N * F * 2 * m;
   for (int f = 0; f < F; ++f) {
     const CoupledAgentModel& mf = sc.agents()[static_cast<std::size_t>(f + 1)];
     VecX<double> xf = VecX<double>::Zero(mf.nx());
     xf.head(mf.nq()) = sc.q0()[static_cast<std::size_t>(f + 1)];
-    const VecT<double> ul = g.segment(row_fin + f * m, m);
-    const VecT<double> af = objectAcceleration(mf, xf, ul);
-    EXPECT_LT((af - a1).cwiseAbs().maxCoeff(), 1e-9) << "follower " << f + 2;
+    const int r = row_fin + f * 2 * m;
+    const VecT<double> ul = g.segment(r, m);
+    const VecT<double> dul = g.segment(r + m, m);
+    EXPECT_LT((objectAcceleration(mf, xf, ul) - a1).cwiseAbs().maxCoeff(), 1e-9)
+        << "follower " << f + 2;
+    EXPECT_LT((objectAcceleration(mf, xf, VecT<double>(ul - dul)) - a1_prev).cwiseAbs().maxCoeff(),
+              1e-9)
+        << "follower " << f + 2;
+    const auto uf = static_cast<std::size_t>(f);
     for (int c = 0; c < m; ++c) {
-      EXPECT_NEAR(gh(row_fin + f * m + c), 0.95 * st.follower_u_max[static_cast<std::size_t>(f)](c),
-                  1e-12);
-      EXPECT_NEAR(gl(row_fin + f * m + c), -gh(row_fin + f * m + c), 1e-12);
+      EXPECT_NEAR(gh(r + c), 0.95 * st.follower_u_max[uf](c), 1e-12);
+      EXPECT_NEAR(gl(r + c), -gh(r + c), 1e-12);
+      EXPECT_NEAR(gh(r + m + c), 0.95 * st.dt * st.follower_du_max[uf], 1e-12);
+      EXPECT_NEAR(gl(r + m + c), -gh(r + m + c), 1e-12);
     }
   }
 }

@@ -50,6 +50,11 @@ struct ControllerSpec {
   /// follower_input_margin (relative)
   bool bound_follower_inputs = false;
   double follower_input_margin = 0.05;
+  /// leader, with bound_follower_inputs: also the followers' input-rate bounds on the change of
+  /// those wrenches over each stage (AgentOcpSettings::follower_du_max), same margin. Opt-in:
+  /// over the 30 generated scenarios it fixed one breach and caused others
+  /// (docs/generated-scenarios.md)
+  bool bound_follower_input_rates = false;
 };
 
 /// The range and logical checks of the controller options (field paths `controller.*`).

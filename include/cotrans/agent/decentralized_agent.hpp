@@ -77,6 +77,11 @@ class DecentralizedAgent {
   /// Sets the input applied so far (a process that joins a running team reads it from the
   /// measured state): the input-rate bound and the braking start from it.
   void setInput(const VecT<double>& u);
+  /// The inputs every agent applied in the previous interval (u[i] of agent i; the plant's
+  /// measured state carries them): a leader's wrench-rate rows of its followers start from
+  /// theirs (AgentOcpInput::follower_u_prev). Not set (or cleared by an empty vector): those
+  /// rows estimate them. Used by the next step only.
+  void setTeamInputs(const std::vector<VecT<double>>& u);
   /// The object goal x_des (dim m) from the next step on: the leader's cost and terminal error
   /// (eq. mpc_minimazation), in every role this agent takes later (a failover keeps it). The
   /// scenario's goal until set; copied into inline storage, no allocation. A leader's LQR
@@ -120,7 +125,8 @@ class DecentralizedAgent {
   Eigen::Matrix3d R_O_;
   std::vector<std::unique_ptr<CoupledAgentDataTpl<AD>>> pose_ad_;  ///< leader: followers' poses
   VecT<double> u_;
-  VecT<double> goal_;  ///< the object goal x_des in effect (setGoal)
+  std::vector<VecT<double>> team_u_;  ///< setTeamInputs: every agent's previous input
+  VecT<double> goal_;                 ///< the object goal x_des in effect (setGoal)
   // offset-free control (controller.disturbance_gain > 0, not in the paper; docs/plants.md):
   // the estimate w^ of a constant input disturbance, the state measured last and the model
   // input in effect since (u applied + w^)

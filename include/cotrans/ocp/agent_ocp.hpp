@@ -123,6 +123,15 @@ struct AgentOcpSettings {
   /// the plan and the team fights (issue 16).
   std::vector<Eigen::VectorXd> follower_u_max;
   double follower_input_margin = 0.0;
+  /// Leader with follower_u_max: the followers' input-rate bounds du_max_l (one per follower;
+  /// empty: no rows), each imposed with the same margin at every stage k < N on the change of
+  /// the wrench u_l,k that the leader's own input change makes, |u_l(x_k, u_k) - u_l(x_k,
+  /// u_{k-1})| <= h du_max_l (1 - follower_input_margin), u_{-1} = input().u_prev: the object
+  /// acceleration of the plan may not change faster than a follower's share of it can. Without
+  /// them the leader's plan swerved faster than its followers' rate bounds let them follow;
+  /// the team's inputs then disagreed and the plant broke the followers' arm-speed bound their
+  /// own plans held (generated seed 24, docs/generated-scenarios.md).
+  std::vector<double> follower_du_max;
   /// Relative tightening of the joint input bounds inside the OCP (Problem 1's |tau_k| <=
   /// tau_bar and |tau_dot_k| <= tau_dot_bar, Joint::effort_limit and effort_rate_limit): bound
   /// (1 - torque_margin). The rows hold at the nodes; the margin absorbs the change of J(q) over
@@ -177,6 +186,11 @@ struct AgentOcpInput {
   std::vector<VecJ<double>> follower_q;
   std::vector<Eigen::MatrixXd> follower_pose_maps;
   VecT<double> x_O0;
+  /// Leader with follower_du_max: the inputs its followers applied in the previous interval
+  /// (one per follower of follower_u_max), which the wrench-rate rows of stage 0 start from:
+  /// |u_l(x_0, u_0) - follower_u_prev_l| <= h du_max_l (1 - margin). Empty: estimated as the
+  /// wrench u_l(x_0, u_prev) each would need for the leader's previous input.
+  std::vector<VecT<double>> follower_u_prev;
 };
 
 class AgentOcp final : public Nlp {
@@ -301,6 +315,8 @@ class AgentOcp final : public Nlp {
   struct Work;  ///< evaluation workspace (model data for doubles and chunked-AD scalars)
   /// The constructor's second half: every buffer sized once for the rows it counted.
   void allocateWorkspaces(const AgentOcpSettings& settings, bool leader);
+  /// The constructor's count of the leader's follower input rows (checks their settings).
+  void countFollowerInputRows(const AgentOcpSettings& settings, bool leader);
 
   /// Path rows of node k. position_rows = false: the rows that depend on q only (separations,
   /// det(J J^T), the followers' implied joint positions) are left 0, for an AD pass whose
@@ -346,8 +362,11 @@ class AgentOcp final : public Nlp {
   int n_sep_ = 0, n_rate_ = 0, n_qlim_ = 0;
   int n_fdet_ = 0;  ///< leader: the followers' singularity rows
   /// leader: the followers' input rows of a stage (per follower: m, then one per joint with a
-  /// finite effort_limit), follower f's from fin_row_[f]
+  /// finite effort_limit, then m wrench-rate rows with follower_du_max), follower f's from
+  /// fin_row_[f]
   int n_fin_ = 0;
+  bool fin_rates_ = false;  ///< the followers' wrench-rate rows: the fin rows read u_{k-1} too
+  int fin_cols_ = 0;        ///< columns of a stage's fin Jacobian: [x_k; u_k] (; u_{k-1})
   std::vector<int> fin_row_;
   int row_fin_ = 0;  ///< first follower input row (stage 0)
   /// Problem 1's joint input rows of stage k (k = 0..N-1), in (x_k, u_k, u_{k-1}): tau(x_k,
@@ -365,12 +384,15 @@ class AgentOcp final : public Nlp {
                       const VecT<double>& u_prev);
   /// u_{k-1} of stage k at w (input().u_prev at k = 0)
   VecT<double> previousInput(const Eigen::VectorXd& w, int k) const;
-  /// Leader: the followers' input rows of stage k at (x_k, u_k) (follower_u_max).
+  /// Leader: the followers' input rows of stage k at (x_k, u_k) (follower_u_max) and, with
+  /// follower_du_max, their wrench-rate rows (u_prev = u_{k-1}).
   template <class S>
-  void followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& u,
+  void followerInputs(Work& wk, int k, const VecX<S>& x, const VecT<S>& u, const VecT<S>& u_prev,
                       Eigen::Matrix<S, Eigen::Dynamic, 1>& out);
-  /// Their values and Jacobian w.r.t. [x_k; u_k] (n_fin x (nx + m), in wk.fin_jac).
-  void followerInputJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u, int k);
+  /// Their values and Jacobian w.r.t. [x_k; u_k] (; u_{k-1} with the rate rows) (n_fin x
+  /// fin_cols_, in wk.fin_jac).
+  void followerInputJacobian(Work& wk, const VecX<double>& x, const VecT<double>& u,
+                             const VecT<double>& u_prev, int k);
   bool exact_followers_ = false;  ///< leader: settings.follower_models given
   /// Leader, exact followers: follower f's configuration q_f(k) at the object pose the leader's
   /// kinematics give at its state x (the value of x), and q_S = q_f(k) + dq_f/dx_O (x_O(x) -
