@@ -1,0 +1,78 @@
+# A heterogeneous team (issue 19): two aerial manipulators (6-DOF floating base + the default
+# 3-joint arm, n = 9, 2 kg bases as in aerial_team.yaml) and one ground mobile manipulator
+# (robots/mobile_six_axis_arm.urdf: a planar base, x, y and yaw, on a 44 kg chassis with the
+# six-axis arm on top, n = 9) carry a 1 kg tray in full 6-D (task [vx, vy, vz, wx, wy, wz], the
+# task every member supports): 0.3 m along x, 0.15 m along y, 0.08 m up, a roll of 0.1 rad and a
+# yaw of 0.3 rad, past one sphere. aerial1 (the leader) grasps the tray's +x end from above,
+# ground its -x end from the side (its start posture that of tests/data/urdf_mobile_arms_6d.yaml),
+# aerial2 its -y side from above; the aerial arms in aerial_team.yaml's posture (0, 0.6, 0.9), each
+# base placed so that its end effector is there (grasps derived from q). The sphere lies beside
+# the tray's path on the +y side: the closest approach is at t = 0.69 s (0.007 m, the separation
+# at its bound 0.02), 0.03 m at the goal.
+# Who leads matters: with ground as the leader (the same file, agents reordered) the followers
+# could not follow 120 and 115 of the 150 leader plans and aerial2's arm speed reached 3.87
+# against 1 at t = 2.1 s (exit 4). With aerial1 leading, the goal is limited by the ground
+# robot's arm speed (min margin 0.32 of 2 rad/s: its heavy chassis barely moves, the arm takes
+# the motion): a goal of (0.4, 0.2, 1.1, 0.1, 0, 0.4) broke it (2.35 at t = 0.95 s, exit 4).
+# The weights, epsilons and margins are urdf_arms_6d.yaml's. Not from the paper; every value is
+# chosen. docs/scenario-format.md, "Shipped scenarios", has the runs.
+name: mixed_team
+dt: 0.1
+horizon: 5
+duration: 15
+plant_dt: 0.01
+gravity: [0, 0, -9.81]
+
+object:
+  name: tray
+  mass: 1.0
+  size: [0.5, 0.3, 0.02]
+  volume:
+    semi_axes: [0.3, 0.2, 0.05]
+  task: [vx, vy, vz, wx, wy, wz]
+  start: [0, 0, 0.969, 0, 0, 0]
+  goal: [0.3, 0.15, 1.05, 0.1, 0, 0.3]   # roll 0.1 rad, yaw 0.3 rad (x-y-z Euler angles)
+
+agents:
+  - name: aerial1
+    robot: &aerial
+      type: floating_base_manipulator
+      arm: default_aerial
+      base_mass: 2       # chosen, as in aerial_team.yaml
+    load_share: 0.3
+    limits:
+      u_max: [150, 150, 150, 60, 60, 60]
+    q: [0.845, 0, 1.538, 0, 0, pi, 0, 0.6, 0.9]         # end effector above the tray's +x end
+  - name: ground
+    robot:
+      type: urdf
+      file: ../robots/mobile_six_axis_arm.urdf   # relative to this file's folder
+      ee_link: tool0
+      arm_joints: [shoulder_pan, shoulder_lift, elbow, wrist_1, wrist_2, wrist_3]
+      arm_speed_limit: 2   # rad/s, the norm of the arm's six joint speeds
+      nullspace_damping: 4
+      nullspace_stiffness: 4
+    load_share: 0.5
+    limits:
+      u_max: [300, 300, 300, 100, 100, 100]
+      tau_max: .inf  # as in urdf_arms_6d.yaml: the wrists' URDF efforts are too low for a turn
+    q: [-0.75, 0, 0, pi, -1.3, 1.5, -1.77, -pi/2, 0]  # tool at the tray's -x end
+  - name: aerial2
+    robot: *aerial
+    load_share: 0.2
+    limits:
+      u_max: [150, 150, 150, 60, 60, 60]
+    q: [0, -0.645, 1.538, 0, 0, pi/2, 0, 0.6, 0.9]      # end effector above the tray's -y side
+
+obstacles:
+  - center: [0, 0.4, 1.0]   # beside the tray's path, +y side
+    radius: 0.15
+
+weights: {Q: 50, R: 0.01, P: 0.5, track: 1000}
+epsilons: {terminal: 0.01, det: 1e-6, joint: 0.05, clearance: 0.02}
+controller:
+  terminal: off
+  speed_margin: 0.05
+  position_margin: 0.01  # chosen: joint limits 0.01 rad inside, at the nodes (docs/controllers.md, "Margins")
+  det_margin: 0.05       # chosen: abs(det(J J^T)) >= 1.05 epsilons.det at the nodes
+convergence: {position: 0.02, orientation: 0.02}
