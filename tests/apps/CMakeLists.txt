@@ -1180,6 +1180,20 @@ set_tests_properties(apps.cotrans_check_aerial_team PROPERTIES LABELS unit
 cotrans_solver_variants(aerial_team ${_aerial_team} acceptance_aerial_team.json closed_loop)
 # the aerial team on domain 20
 cotrans_dds_lockstep(aerial_team ${_aerial_team} 20 "${_lockstep_paths};min_obstacle_clearance_m")
+# a heterogeneous team, two aerial manipulators and a ground mobile manipulator from URDF, past
+# one sphere (issue 19; scenarios/mixed_team.yaml): valid without a warning; 15 s simulated,
+# decentralized under sqp-rti and ipopt, on the MuJoCo plant and centralized: each converges with
+# every hard constraint held. The sqp-rti run is the closed-loop tier's (about 1.3 s).
+set(_mixed_team ${PROJECT_SOURCE_DIR}/scenarios/mixed_team.yaml)
+add_test(NAME apps.cotrans_check_mixed_team
+  COMMAND cotrans_cli check ${_mixed_team})
+set_tests_properties(apps.cotrans_check_mixed_team PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "scenario 'mixed_team' .*: valid"
+  FAIL_REGULAR_EXPRESSION "warning")
+cotrans_solver_variants(mixed_team ${_mixed_team} acceptance_mixed_team.json closed_loop)
+# the mixed team on domain 60 (20-40: the apps' other teams, 41-47 and 50: tests/comm, 49-51,
+# 53 and 71-74: ROS 2 and security)
+cotrans_dds_lockstep(mixed_team ${_mixed_team} 60 "${_lockstep_paths};min_obstacle_clearance_m")
 # tests of open issues that fail today, registered with -DCOTRANS_OPEN_ISSUE_TESTS=ON
 option(COTRANS_OPEN_ISSUE_TESTS "register the tests of open issues that fail today" OFF)
 if(COTRANS_OPEN_ISSUE_TESTS)

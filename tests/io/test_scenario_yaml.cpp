@@ -283,8 +283,9 @@ TEST(ScenarioYaml, BuiltInPaperScenarioIsTheShippedFile) {
 }
 
 TEST(ScenarioYaml, EffectiveYamlRoundTripsEveryShippedScenario) {
-  for (const char* f : {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml", "aerial.yaml",
-                        "chain_arms.yaml", "underwater_pair.yaml", "aerial_team.yaml"}) {
+  for (const char* f :
+       {"paper.yaml", "four_agents.yaml", "two_obstacles.yaml", "aerial.yaml", "chain_arms.yaml",
+        "underwater_pair.yaml", "aerial_team.yaml", "mixed_team.yaml"}) {
     SCOPED_TRACE(f);
     const Scenario a = loadScenarioFile(kDir + f);
     const std::string y = scenarioToYaml(a);
@@ -1173,7 +1174,7 @@ TEST(ScenarioYaml, ChainRobotRoundTrips) {
 // as chains build the same robots (every field), grasps, start and settings
 TEST(ScenarioYaml, PresetsExpandedToChainsBuildTheSameScenario) {
   for (const char* f : {"paper.yaml", "aerial.yaml", "four_agents.yaml", "underwater_pair.yaml",
-                        "aerial_team.yaml"}) {
+                        "aerial_team.yaml", "mixed_team.yaml"}) {
     SCOPED_TRACE(f);
     const Scenario a = loadScenarioFile(kDir + f);
     const std::string y = scenarioToYaml(a, YamlOptions{.expand_robots = true});
