@@ -7,19 +7,27 @@
 # ground its -x end from the side (its start posture that of tests/data/urdf_mobile_arms_6d.yaml),
 # aerial2 its -y side from above; the aerial arms in aerial_team.yaml's posture (0, 0.6, 0.9), each
 # base placed so that its end effector is there (grasps derived from q). The sphere lies beside
-# the tray's path on the +y side: the closest approach is at t = 0.69 s (0.007 m, the separation
-# at its bound 0.02), 0.03 m at the goal.
+# the tray's path on the +y side: the closest approach is at t = 0.72 s (0.007 m, the separation
+# at its bound 0.02), 0.031 m at the goal.
 # Who leads matters: with ground as the leader (the same file, agents reordered) the followers
-# could not follow 120 and 115 of the 150 leader plans and aerial2's arm speed reached 3.87
-# against 1 at t = 2.1 s (exit 4). With aerial1 leading, the goal is limited by the ground
-# robot's arm speed (min margin 0.32 of 2 rad/s: its heavy chassis barely moves, the arm takes
-# the motion): a goal of (0.4, 0.2, 1.1, 0.1, 0, 0.4) broke it (2.35 at t = 0.95 s, exit 4).
+# could not follow 235 and 214 of the 250 leader plans and aerial2's arm speed broke its bound 1
+# from t = 1.95 s on (up to 5.79; exit 4). With aerial1 leading, the goal is limited by the ground
+# robot's arm speed (min margin 0.317 of 2 rad/s: its heavy chassis barely moves, the arm takes
+# the motion): a goal of (0.4, 0.2, 1.1, 0.1, 0, 0.4) broke it (2.36 at t = 0.95 s, exit 4).
+# The aerial agents' null-space controllers have no posture term (nullspace_stiffness 0,
+# damping only): with the default 1 the team converged at 3.2 s, but after the goal the posture
+# term drove aerial1's pitch2 joint away from its posture (0.9) into its tightened limit 1.94 at
+# 23.9 s and the tray sagged (0.108 m off at 40 s, exit 1): projected into the null space
+# through the inertia-weighted inverse, the posture stiffness has a negative eigenvalue there.
+# ground keeps urdf_mobile_arms_6d.yaml's 4: with 0 as well the decentralized runs hold the goal
+# to 1e-7 for 40 s, but the centralized controller stalls 0.013 m off (docs/scenario-format.md,
+# "Shipped scenarios").
 # The weights, epsilons and margins are urdf_arms_6d.yaml's. Not from the paper; every value is
 # chosen. docs/scenario-format.md, "Shipped scenarios", has the runs.
 name: mixed_team
 dt: 0.1
 horizon: 5
-duration: 15
+duration: 25
 plant_dt: 0.01
 gravity: [0, 0, -9.81]
 
@@ -39,6 +47,7 @@ agents:
       type: floating_base_manipulator
       arm: default_aerial
       base_mass: 2       # chosen, as in aerial_team.yaml
+      nullspace_stiffness: 0  # no posture term: with the default 1 the arm drifts (above)
     load_share: 0.3
     limits:
       u_max: [150, 150, 150, 60, 60, 60]
@@ -51,7 +60,7 @@ agents:
       arm_joints: [shoulder_pan, shoulder_lift, elbow, wrist_1, wrist_2, wrist_3]
       arm_speed_limit: 2   # rad/s, the norm of the arm's six joint speeds
       nullspace_damping: 4
-      nullspace_stiffness: 4
+      nullspace_stiffness: 4  # as in urdf_mobile_arms_6d.yaml
     load_share: 0.5
     limits:
       u_max: [300, 300, 300, 100, 100, 100]
