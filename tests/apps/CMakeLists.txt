@@ -1214,6 +1214,14 @@ if(COTRANS_OPEN_ISSUE_TESTS)
     COMMAND sh -c "sed 's/base_mass: 2 /base_mass: 4 /' '${PROJECT_SOURCE_DIR}/scenarios/aerial_team.yaml' > '${_heavy}.yaml' && grep -q 'base_mass: 4 ' '${_heavy}.yaml' || exit 1; $<TARGET_FILE:cotrans_cli> run '${_heavy}.yaml' --solver sqp-rti --no-plots --overwrite --out '${_heavy}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0")
   set_tests_properties(apps.aerial_team_4kg_bases_holds_every_constraint PROPERTIES
     LABELS long TIMEOUT 900)
+  # issue 19: scenarios/aerial_team.yaml run for 40 s must still hold its goal; today the
+  # null-space posture term drives aerial2's first pitch joint away from its posture into its
+  # tightened limit 1.94 at 25.9 s and the box falls 0.19 m (exit 1): its self-motion stiffness
+  # has a negative eigenvalue (docs/scenario-format.md, mixed_team.yaml)
+  set(_long_aerial ${CMAKE_CURRENT_BINARY_DIR}/aerial_team_40s)
+  add_test(NAME apps.aerial_team_40s_holds_the_goal
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run '${PROJECT_SOURCE_DIR}/scenarios/aerial_team.yaml' --solver sqp-rti --duration 40 --no-plots --overwrite --out '${_long_aerial}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0")
+  set_tests_properties(apps.aerial_team_40s_holds_the_goal PROPERTIES LABELS long TIMEOUT 900)
 endif()
 
 # issue 19: two mobile bases with six-axis arms (tests/data/urdf_mobile_arms_6d.yaml): valid,
