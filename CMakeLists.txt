@@ -264,6 +264,8 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/generated/include/cotrans/solver/config.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cotrans/solver)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cotrans/scenarios)
+# the URDF files the scenarios name as ../robots/...
+install(DIRECTORY robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cotrans/robots)
 if(COTRANS_WITH_DDS)
   install(FILES config/cyclonedds-ros2.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/cotrans/config)
 endif()

@@ -1,0 +1,26 @@
+# Installs the build into PREFIX and runs `cotrans check` on every installed scenario that names
+# a URDF file: each must be valid where it is installed (its robots found under ../robots).
+file(REMOVE_RECURSE ${PREFIX})
+execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${PREFIX}
+                RESULT_VARIABLE rc OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "cmake --install failed: ${rc}")
+endif()
+file(GLOB scenarios ${PREFIX}/share/cotrans/scenarios/*.yaml)
+set(checked 0)
+foreach(f ${scenarios})
+  file(READ ${f} text)
+  if(NOT text MATCHES "\\.urdf")
+    continue()
+  endif()
+  execute_process(COMMAND ${CLI} check ${f} RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "cotrans check ${f}: exit ${rc}\n${out}${err}")
+  endif()
+  math(EXPR checked "${checked} + 1")
+endforeach()
+if(checked LESS 3)
+  message(FATAL_ERROR "only ${checked} installed scenarios name URDF files")
+endif()
+message(STATUS "${checked} installed URDF scenarios valid")
