@@ -243,11 +243,13 @@ cotrans_install_test(NAME install.examples WORK install_examples DIR ${PROJECT_S
                      EXES team_in_cpp,step_by_step UNFINDABLE mujoco,CycloneDDS)
 # the shipped scenarios as installed, checked where they are: those that name URDF files find
 # them (../robots, installed beside scenarios/)
-add_test(NAME install.scenarios_find_their_robots
-  COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR} -DCLI=$<TARGET_FILE:cotrans_cli>
-          -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_scenarios
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_installed_scenarios.cmake)
-cotrans_tier(long install.scenarios_find_their_robots)
+if(COTRANS_BUILD_APPS)
+  add_test(NAME install.scenarios_find_their_robots
+    COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR} -DCLI=$<TARGET_FILE:cotrans_cli>
+            -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_scenarios
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_installed_scenarios.cmake)
+  cotrans_tier(long install.scenarios_find_their_robots)
+endif()
 # README.md's C++ example (its first ```cmake and ```cpp blocks) built the same way against the
 # installed package and run: it exits 0 only when the paper team converged with every hard
 # constraint held
