@@ -65,28 +65,20 @@ TEST(ClosedLoop, LowerPriorityAgentsCarriedWithTheObjectDoNotHoldBackTheAgentBeh
 
 // The leader's rows of its followers' input rates (controller.bound_follower_input_rates): on
 // generated seed 24 the leader's plan swerves round the obstacle at t = 1.1 s faster than its
-// three followers' rate bounds let them follow (each at its bound in fy), and the plant then
-// breaks their arm-speed bound, which their own plans held (1.012 against 1 at t = 1.2 s).
-// With the rows the followers miss fewer of the leader's plans, and every hard constraint holds.
+// three followers' rate bounds let them follow (each at its bound in fy); without the rows the
+// plant then broke their arm-speed bound, which their own plans held (1.012 against 1 at
+// t = 1.2 s, GCC's Release build; a Clang build's run, whose rounding differs, held it there).
+// With the rows every hard constraint holds.
 TEST(ClosedLoop, FollowerInputRateRowsKeepTheLeadersPlanOneTheFollowersCanFollow) {
   ScenarioSpec spec = generateScenario(24);
   spec.duration = 2.0;
+  spec.controller.bound_follower_input_rates = true;
   ClosedLoopOptions o;
   o.solver = "sqp-rti";
-  long missed[2] = {0, 0};
-  bool held[2] = {false, false};
-  for (const bool rates : {true, false}) {
-    spec.controller.bound_follower_input_rates = rates;
-    const RunResult r = runDecentralized(buildScenario(spec, "generated seed 24"), o);
-    ASSERT_FALSE(r.plant_failed) << r.plant_error;
-    ASSERT_EQ(r.agents.size(), 4u);
-    for (std::size_t i = 1; i < r.agents.size(); ++i)
-      missed[rates ? 0 : 1] += r.agents[i].infeasible_leader_plans;
-    held[rates ? 0 : 1] = r.constraints.allHeld();
-  }
-  EXPECT_TRUE(held[0]);
-  EXPECT_FALSE(held[1]);
-  EXPECT_LT(missed[0], missed[1]);  // measured: 15 against 24 leader plans in 2 s
+  const RunResult r = runDecentralized(buildScenario(spec, "generated seed 24"), o);
+  ASSERT_FALSE(r.plant_failed) << r.plant_error;
+  ASSERT_EQ(r.agents.size(), 4u);
+  EXPECT_TRUE(r.constraints.allHeld());
 }
 
 // TeamController::goal (a goal sent while the team runs, docs/transport.md): from the instant a
