@@ -390,9 +390,9 @@ struct DdsAgentProcess {
     const bool has_u = state.u.size() == static_cast<Eigen::Index>(N) * m;
     if (has_u && agent.isLeader()) {
       // the inputs the team applied: the leader's wrench-rate rows of its followers start there
-      std::vector<VecT<double>> team_u;
+      team_u.resize(static_cast<std::size_t>(N));  // inline storage: no allocation after the first
       for (int l = 0; l < N; ++l)
-        team_u.push_back(state.u.segment(static_cast<Eigen::Index>(l) * m, m));
+        team_u[static_cast<std::size_t>(l)] = state.u.segment(static_cast<Eigen::Index>(l) * m, m);
       agent.setTeamInputs(team_u);
     }
     if (!joined) {  // a (re)started process starts from the inputs applied so far
@@ -655,6 +655,7 @@ struct DdsAgentProcess {
   const int id;
   const DdsTeamOptions& o;
   DecentralizedAgent& agent;
+  std::vector<VecT<double>> team_u;  ///< catchUp: every agent's applied input, for the leader
   const int N;
   const int m;
   const double level_wait;

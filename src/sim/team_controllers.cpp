@@ -180,7 +180,8 @@ void DecentralizedTeamController::Impl::stepPaper(int j, double t, const Eigen::
 void DecentralizedTeamController::Impl::stepStalled(int j, double t, const Eigen::VectorXd& x,
                                                     std::vector<VecT<double>>& u, RunResult& res) {
   const StallFault& stall = options.stall;
-  const std::vector<VecT<double>> u_before = u;  // the inputs applied over the last interval
+  // the inputs applied over the last interval, before the plant's fallbacks set this one's
+  agents[0]->setTeamInputs(u);
   std::vector<char> held(static_cast<std::size_t>(N), 0);
   bool any_hold = false, braked = false, plant_input = false;
   // the stalled agents' inputs are late: the plant applies their kept plans, then stops
@@ -234,7 +235,6 @@ void DecentralizedTeamController::Impl::stepStalled(int j, double t, const Eigen
       countHold(rec, ts, any_hold);
       held[ui] = own_hold ? 1 : 0;
     } else {
-      if (a.isLeader()) a.setTeamInputs(u_before);
       const AgentStepResult r = a.step(j, t, x, prediction_of, leader ? &*leader : nullptr);
       res.agents[ui].append(solveRecord(r));
     }
