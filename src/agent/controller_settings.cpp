@@ -30,6 +30,8 @@ void checkControllerSpec(const SpecChecker& ck, const ControllerSpec& c) {
   if (c.bound_follower_input_rates && !c.bound_follower_inputs)
     ck.fail("controller.bound_follower_input_rates",
             "needs controller.bound_follower_inputs: true");
+  if (c.soft_follower_inputs && !c.bound_follower_inputs)
+    ck.fail("controller.soft_follower_inputs", "needs controller.bound_follower_inputs: true");
 }
 
 void checkControllerForTeam(const SpecChecker& ck, const TransportProblem& problem,
@@ -129,6 +131,7 @@ std::vector<AgentOcpSettings> deriveAgentSettings(const TransportProblem& proble
         if (!rates || !c.bound_follower_input_rates) o.follower_du_max.clear();
       }
       o.follower_input_margin = c.follower_input_margin;
+      o.soft_follower_inputs = c.soft_follower_inputs;
     }
     out.push_back(o);
   }

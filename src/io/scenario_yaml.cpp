@@ -914,7 +914,8 @@ void readController(const Reader& rd, const YAML::Node& n, ControllerSpec& cs) {
             "exact_follower_kinematics",
             "bound_follower_inputs",
             "follower_input_margin",
-            "bound_follower_input_rates"});
+            "bound_follower_input_rates",
+            "soft_follower_inputs"});
   if (c.has("terminal")) cs.terminal = readTerminalMode(rd, c.get("terminal"), c.path("terminal"));
   auto number = [&](const char* key, double& v) {
     if (c.has(key)) v = rd.number(c.get(key), c.path(key));
@@ -943,6 +944,7 @@ void readController(const Reader& rd, const YAML::Node& n, ControllerSpec& cs) {
   flag("bound_follower_inputs", cs.bound_follower_inputs);
   number("follower_input_margin", cs.follower_input_margin);
   flag("bound_follower_input_rates", cs.bound_follower_input_rates);
+  flag("soft_follower_inputs", cs.soft_follower_inputs);
 }
 
 void readSolver(const Reader& rd, const YAML::Node& n, NlpSolverSettings& ss) {
@@ -1356,6 +1358,7 @@ void writeController(YAML::Emitter& e, const ControllerSpec& c) {
   key(e, "bound_follower_inputs") << c.bound_follower_inputs;
   number(e, "follower_input_margin", c.follower_input_margin);
   key(e, "bound_follower_input_rates") << c.bound_follower_input_rates;
+  key(e, "soft_follower_inputs") << c.soft_follower_inputs;
   e << YAML::EndMap;
 }
 

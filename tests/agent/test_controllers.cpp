@@ -75,6 +75,32 @@ TEST(Fallback, BrakingInputOpposesTheVelocityWithinTheBounds) {
 // The brake's safety filter: the nearest input to u_b within the rows C du <= d and the box,
 // against closed-form answers: one half-plane (the projection onto it), two (their corner), a
 // row the box cuts off (as close as the box allows, and reported violated), and none violated.
+// a solve is usable by its hard rows: softened rows (the leader's followers' input rows with
+// soft_follower_inputs) may be violated; a solver that sets only constraint_violation is judged
+// by it
+TEST(Fallback, UsableSolveJudgesTheHardRowsAndLeavesTheSoftOnesOut) {
+  NlpSolveResult r;
+  r.status = SolveStatus::kSolved;
+  r.violation_tolerance = 1e-6;
+  EXPECT_TRUE(usableSolve(r));
+  r.constraint_violation = 1e-3;  // no soft rows, hard_violation left unset
+  EXPECT_FALSE(usableSolve(r));
+  r.soft_violation = 1e-3;  // the violation is the soft rows'
+  r.hard_violation = 1e-9;
+  EXPECT_TRUE(usableSolve(r));
+  r.hard_violation = 1e-5;  // and a hard row's too
+  EXPECT_FALSE(usableSolve(r));
+  r.hard_violation = 1e-9;
+  r.inequality_violation = 1.0;  // a hard inequality beyond its tolerance
+  r.inequality_tolerance = 1e-2;
+  EXPECT_FALSE(usableSolve(r));
+  r.inequality_violation = 0.0;
+  r.status = SolveStatus::kInfeasible;
+  EXPECT_FALSE(usableSolve(r));
+  r.status = SolveStatus::kMaxIterations;
+  EXPECT_TRUE(usableSolve(r));
+}
+
 TEST(Fallback, NearestSafeInputProjectsOntoTheRowsWithinTheBox) {
   VecT<double> u_b(2), lo(2), hi(2);
   u_b << 1.0, 2.0;

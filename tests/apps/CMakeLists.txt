@@ -1052,6 +1052,9 @@ bad_check(follower_inputs_without_exact_rows ${_paper} "  bound_follower_joints:
 bad_check(follower_input_rates_without_inputs ${_paper} "  bound_follower_joints: true"
   "  bound_follower_joints: true\\n  bound_follower_input_rates: true"
   "bad_follower_input_rates_without_inputs.yaml: controller.bound_follower_input_rates: needs controller.bound_follower_inputs: true")
+bad_check(soft_follower_inputs_without_inputs ${_paper} "  bound_follower_joints: true"
+  "  bound_follower_joints: true\\n  soft_follower_inputs: true"
+  "bad_soft_follower_inputs_without_inputs.yaml: controller.soft_follower_inputs: needs controller.bound_follower_inputs: true")
 bad_check(exact_rows_of_redundant_agents ${_aerial} "  terminal: off"
   "  terminal: off\\n  exact_follower_kinematics: true"
   "bad_exact_rows_of_redundant_agents.yaml: controller.exact_follower_kinematics: the exact follower rows need n_i = m for every agent, and agents\\[0\\] \\('aerial1'\\) has 9 joints for a task of 6")
@@ -1059,7 +1062,7 @@ bad_check(exact_rows_of_redundant_agents ${_aerial} "  terminal: off"
 add_test(NAME apps.cotrans_check_exact_follower_rows
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:cotrans_cli> -DBASE=${_paper}
           "-DFIND=  bound_follower_joints: true"
-          "-DREPLACE=  bound_follower_joints: true\\n  exact_follower_kinematics: true\\n  bound_follower_singularity: true\\n  bound_follower_inputs: true\\n  bound_follower_input_rates: true"
+          "-DREPLACE=  bound_follower_joints: true\\n  exact_follower_kinematics: true\\n  bound_follower_singularity: true\\n  bound_follower_inputs: true\\n  bound_follower_input_rates: true\\n  soft_follower_inputs: true"
           -DOUT=${_bad_dir}/exact_follower_rows.yaml -DEXIT=0 "-DEXPECT=: valid"
           -DDEEP= -DDEEP_COUNT=0 -DPAD_BYTES=0 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_scenario.cmake)
 set_tests_properties(apps.cotrans_check_exact_follower_rows PROPERTIES LABELS unit)

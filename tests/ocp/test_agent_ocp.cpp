@@ -711,6 +711,70 @@ TEST(AgentOcp, RecoveryModeGivesTheHardSolutionWhenThatIsFeasible) {
   }
 }
 
+// soft_follower_inputs: the leader's rows of its followers' inputs and input rates soft in every
+// solve (an exact L1 penalty on those rows alone); the hard solution when that is feasible, and a
+// usable plan with those rows violated when it is not (a follower that cannot hold its share)
+TEST(AgentOcp, SoftFollowerInputRowsGiveTheHardPlanWhenFeasibleAndAPlanWhenNot) {
+  const Scenario sc = paperScenario();
+  AgentOcpSettings st = exactFollowerLeader(sc);
+  const int N = st.horizon, m = sc.team().m(), F = sc.team().agents() - 1;
+  Eigen::VectorXd rho_g, rho_w;
+  {
+    AgentOcp hard(sc.agents()[0], st);
+    EXPECT_FALSE(hard.softPenalties(rho_g, rho_w));
+  }
+  st.soft_follower_inputs = true;
+  AgentOcp ocp(sc.agents()[0], st);
+  // held against gravity (u_prev = u_ref): the hard problem is feasible from the paper's start
+  auto start = [&](AgentOcp& o) {
+    fillInput(sc, o, 0);
+    o.input().u_prev = o.input().u_ref;
+  };
+  start(ocp);
+  ASSERT_TRUE(ocp.softPenalties(rho_g, rho_w));
+  ASSERT_EQ(rho_g.size(), ocp.numConstraints());
+  ASSERT_EQ(rho_w.size(), ocp.numVariables());
+  EXPECT_EQ(rho_w.cwiseAbs().maxCoeff(), 0.0);
+  // the input rows come last (the paper's robots have no effort limits): m wrench and m rate
+  // rows per follower and stage, each soft with the recovery penalty, every other row hard
+  const int row_fin = ocp.numConstraints() - N * F * 2 * m;
+  EXPECT_EQ(rho_g.head(row_fin).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(rho_g.tail(N * F * 2 * m).minCoeff(), ocp.recoveryPenalty());
+  EXPECT_EQ(rho_g.tail(N * F * 2 * m).maxCoeff(), ocp.recoveryPenalty());
+
+  NlpPoint w0;
+  w0.w = ocp.initialGuess();
+  SqpSettings ss;
+  ss.max_iterations = 300;
+  SqpSolver sqp(ss);
+  AgentOcp hard(sc.agents()[0], exactFollowerLeader(sc));
+  start(hard);
+  const NlpSolveResult rh = sqp.solve(hard, w0);
+  ASSERT_EQ(rh.status, SolveStatus::kSolved);
+  const NlpSolveResult rs = sqp.solve(ocp, w0);
+  ASSERT_EQ(rs.status, SolveStatus::kSolved);
+  EXPECT_LT(rs.soft_violation, 1e-8);
+  EXPECT_LT((rs.point.w - rh.point.w).cwiseAbs().maxCoeff(), 1e-6);
+
+  // followers too weak to hold their share against gravity (|f_z| <= 1 N): no hard plan exists
+  for (Eigen::VectorXd& um : st.follower_u_max) um(2) = 1.0;
+  AgentOcp weak_hard(sc.agents()[0], [&] {
+    AgentOcpSettings h = st;
+    h.soft_follower_inputs = false;
+    return h;
+  }());
+  start(weak_hard);
+  const NlpSolveResult rwh = sqp.solve(weak_hard, w0);
+  EXPECT_TRUE(!rwh.ok() || rwh.constraint_violation > 1e-6) << toString(rwh.status);
+  AgentOcp weak(sc.agents()[0], st);
+  start(weak);
+  const NlpSolveResult rw = sqp.solve(weak, w0);
+  EXPECT_TRUE(rw.ok()) << toString(rw.status) << ", hard violation " << rw.hard_violation;
+  EXPECT_LT(rw.hard_violation, 1e-6);
+  EXPECT_GT(rw.soft_violation, 0.1);  // the followers' f_z rows
+  EXPECT_GT(rw.constraint_violation, 0.1);
+}
+
 }  // namespace
 }  // namespace cotrans
 

@@ -55,6 +55,11 @@ struct ControllerSpec {
   /// over the 30 generated scenarios it fixed one breach and caused others
   /// (docs/generated-scenarios.md)
   bool bound_follower_input_rates = false;
+  /// leader, with bound_follower_inputs: those rows (and the rate rows) soft in every solve, an
+  /// exact L1 penalty (AgentOcpSettings::soft_follower_inputs): the leader still plans when a
+  /// follower has fallen behind, instead of failing and braking. Opt-in
+  /// (docs/generated-scenarios.md)
+  bool soft_follower_inputs = false;
 };
 
 /// The range and logical checks of the controller options (field paths `controller.*`).

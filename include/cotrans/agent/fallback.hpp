@@ -31,13 +31,16 @@ namespace cotrans {
 enum class FallbackKind { kNone, kShiftedPlan, kBrake, kRecovery };
 
 /// A solve's point is applied when the solver reports solved, acceptable or the iteration limit
-/// and the point violates no constraint or bound by more than the solver's violation_tolerance
-/// (1e-6 for Ipopt and the full SQP; SqpSettings::rti_violation_tolerance for a real-time
-/// iterate, which does not converge per sample) and no bound or inequality row by more than
-/// its inequality_tolerance (a real-time iterate: SqpSettings::rti_inequality_tolerance).
+/// and the point violates no hard constraint or bound by more than the solver's
+/// violation_tolerance (1e-6 for Ipopt and the full SQP; SqpSettings::rti_violation_tolerance for
+/// a real-time iterate, which does not converge per sample) and no hard bound or inequality row
+/// by more than its inequality_tolerance (a real-time iterate:
+/// SqpSettings::rti_inequality_tolerance). Rows the OCP softens in every solve
+/// (AgentOcpSettings::soft_follower_inputs) may be violated; without soft rows hard_violation is
+/// constraint_violation (which a solver that knows no soft rows may be alone to set).
 inline bool usableSolve(const NlpSolveResult& r) {
-  return (r.ok() || r.status == SolveStatus::kMaxIterations) &&
-         r.constraint_violation <= r.violation_tolerance &&
+  const double hard = r.soft_violation > 0.0 ? r.hard_violation : r.constraint_violation;
+  return (r.ok() || r.status == SolveStatus::kMaxIterations) && hard <= r.violation_tolerance &&
          r.inequality_violation <= r.inequality_tolerance;
 }
 /// A recovery solve's point (soft rows and bounds, Nlp::softPenalties) is applied when the

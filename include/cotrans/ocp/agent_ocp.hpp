@@ -132,6 +132,13 @@ struct AgentOcpSettings {
   /// the team's inputs then disagreed and the plant broke the followers' arm-speed bound their
   /// own plans held (generated seed 24, docs/generated-scenarios.md).
   std::vector<double> follower_du_max;
+  /// Leader: the rows of follower_u_max and follower_du_max soft in every solve, not only in
+  /// recovery mode, with the exact L1 penalty recoveryPenalty() per unit of violation. They bound
+  /// no robot (each follower bounds its own input in its own OCP) and say only whether the
+  /// followers can follow the plan: the solution is the hard one whenever that exists (an exact
+  /// penalty), and when a follower has fallen behind (its applied input far from what the plan
+  /// needs of it) the leader still plans instead of failing and braking. false: hard rows.
+  bool soft_follower_inputs = false;
   /// Relative tightening of the joint input bounds inside the OCP (Problem 1's |tau_k| <=
   /// tau_bar and |tau_dot_k| <= tau_dot_bar, Joint::effort_limit and effort_rate_limit): bound
   /// (1 - torque_margin). The rows hold at the nodes; the margin absorbs the change of J(q) over
@@ -259,8 +266,9 @@ class AgentOcp final : public Nlp {
   /// follower_u_max, are soft at every stage: they bound no robot, each follower bounds its own
   /// input, and say only whether the followers can follow): softening those let a recovery
   /// plan trade the arm-speed bound for clearance and breach the true arm-speed limit on the plant
-  /// (ClosedLoop.StartOutsideTheTightenedSetRecoversInsteadOfBraking). Otherwise (the default)
-  /// false: every row and bound hard.
+  /// (ClosedLoop.StartOutsideTheTightenedSetRecoversInsteadOfBraking). Outside recovery mode,
+  /// with AgentOcpSettings::soft_follower_inputs: the followers' input rows alone, soft at every
+  /// stage. Otherwise (the default) false: every row and bound hard.
   bool softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) const override;
   /// Recovery mode on (choosing the soft constraints from input(): set x0, u_prev and the rest
   /// first) or off.
