@@ -302,13 +302,16 @@ bool drawScenario(std::mt19937& eng, const ScenarioSpec& base, const GeneratorOp
 
 // The controller options of a generated team (docs/generated-scenarios.md, "Controller"): the
 // shipped paper.yaml's, with the leader's exact follower rows (the followers' configurations at
-// every planned object pose, their singularity rows and the inputs they need) and a singularity
-// margin of 30 %. Measured over seeds 1 to 30 under sqp-rti: 8 runs broke a hard constraint with
-// paper.yaml's options, 1 with these.
+// every planned object pose, their singularity rows, the inputs they need and those inputs'
+// rates, the input rows soft with an exact penalty) and a singularity margin of 30 %. Measured
+// over seeds 1 to 30: with paper.yaml's options 8 runs broke a hard constraint under sqp-rti;
+// with these 1 under sqp-rti and 1 under sqp (25 converged under each).
 void generatedController(ControllerSpec& c) {
   c.exact_follower_kinematics = true;
   c.bound_follower_singularity = true;
   c.bound_follower_inputs = true;
+  c.bound_follower_input_rates = true;
+  c.soft_follower_inputs = true;
   c.det_margin = 0.3;
 }
 

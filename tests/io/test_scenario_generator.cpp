@@ -61,6 +61,8 @@ TEST(ScenarioGenerator, ControllerIsThePapersWithTheExactFollowerRows) {
   EXPECT_TRUE(g.controller.exact_follower_kinematics);
   EXPECT_TRUE(g.controller.bound_follower_singularity);
   EXPECT_TRUE(g.controller.bound_follower_inputs);
+  EXPECT_TRUE(g.controller.bound_follower_input_rates);
+  EXPECT_TRUE(g.controller.soft_follower_inputs);
   EXPECT_EQ(g.controller.det_margin, 0.3);
   EXPECT_EQ(g.controller.speed_margin, paper.controller.speed_margin);
   EXPECT_EQ(g.controller.position_margin, paper.controller.position_margin);
@@ -68,6 +70,7 @@ TEST(ScenarioGenerator, ControllerIsThePapersWithTheExactFollowerRows) {
   const std::string y = yamlOf(g);
   EXPECT_NE(y.find("exact_follower_kinematics: true"), std::string::npos);
   EXPECT_NE(y.find("det_margin: 0.3"), std::string::npos);
+  EXPECT_NE(y.find("soft_follower_inputs: true"), std::string::npos);
 }
 
 TEST(ScenarioGenerator, DifferentSeedsGiveDifferentScenarios) {

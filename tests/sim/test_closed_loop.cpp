@@ -46,9 +46,14 @@ TEST(ClosedLoop, PaperScenarioFirstSecondIsWellFormed) {
 // apart, the leader in front. The rear north follower (agent 2) avoids agent 3, of lower
 // priority, next to it. Held where agent 3 is at t_j (the paper's rule), every node had to keep
 // its clearance to that spot, and agent 2 fell behind the leader's plan by 0.66; carried with
-// the object (carry_lower_priority_volumes, docs/controllers.md), it keeps up.
+// the object (carry_lower_priority_volumes, docs/controllers.md), it keeps up. Measured with the
+// leader's follower input rows hard and without their rates (as generated before the soft rows):
+// with the rate rows the leader's plan there is slow enough for agent 2 to keep up either way
+// (residual 0.019 held at t_j).
 TEST(ClosedLoop, LowerPriorityAgentsCarriedWithTheObjectDoNotHoldBackTheAgentBehind) {
   ScenarioSpec spec = generateScenario(20);
+  spec.controller.bound_follower_input_rates = false;
+  spec.controller.soft_follower_inputs = false;
   spec.obstacles.clear();
   spec.duration = 1.5;
   double residual[2] = {0.0, 0.0};
@@ -73,6 +78,7 @@ TEST(ClosedLoop, FollowerInputRateRowsKeepTheLeadersPlanOneTheFollowersCanFollow
   ScenarioSpec spec = generateScenario(24);
   spec.duration = 2.0;
   spec.controller.bound_follower_input_rates = true;
+  spec.controller.soft_follower_inputs = false;  // the rows hard (as generated: soft)
   ClosedLoopOptions o;
   o.solver = "sqp-rti";
   const RunResult r = runDecentralized(buildScenario(spec, "generated seed 24"), o);
