@@ -124,7 +124,7 @@ void requireSolver(const std::string& option, const std::string& solver) {
   if (solverAvailable(solver)) return;
   if (solver == "ipopt")
     throw std::invalid_argument(
-        fmt::format("{}: ipopt (the default) is not available: {}", option, kWithoutIpopt));
+        fmt::format("{}: ipopt is not available: {}", option, kWithoutIpopt));
   throw std::invalid_argument(fmt::format("{}: unknown solver '{}'", option, solver));
 }
 

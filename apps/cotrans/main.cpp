@@ -86,7 +86,7 @@ struct PlantArgs {
 
 struct BenchArgs {
   CLI::App* cmd = nullptr;
-  std::string file, out, solver = "ipopt";
+  std::string file, out, solver = "sqp-rti";
   double duration = -1.0;
   bool overwrite = false;
   // --scaling: the scaling study (scaling_command.hpp)
@@ -206,6 +206,7 @@ void addAgentCommand(CLI::App& app, AgentArgs& a) {
   addInteger(a.cmd, "--id", a.id, 1, kMaxAgents, "agent index (1 = the leader)")->required();
   a.cmd->add_option("SCENARIO", a.file, "scenario YAML file (default: the built-in)");
   addNumber(a.cmd, "--duration", a.duration, 0.1, 1e5, "simulated seconds");
+  a.dds.solver = RunOptions{}.solver;  // the CLI's default solver (docs/solvers.md)
   a.cmd->add_option("--solver", a.dds.solver, "NLP solver")->check(solverName());
   addNumber(a.cmd, "--speed-margin", a.speed_margin, 0.0, 0.99,
             "overrides controller.speed_margin");
@@ -225,6 +226,7 @@ void addPlantCommand(CLI::App& app, PlantArgs& a) {
       "plant", "Run the plant as a process on DDS: publishes the measured states, writes the run");
   a.cmd->add_option("SCENARIO", a.file, "scenario YAML file (default: the built-in)");
   addNumber(a.cmd, "--duration", a.duration, 0.1, 1e5, "simulated seconds");
+  a.dds.solver = RunOptions{}.solver;
   a.cmd->add_option("--solver", a.dds.solver, "the agents' NLP solver (recorded)")
       ->check(solverName());
   a.cmd->add_option("--out", a.ro.out_dir, "output directory");
@@ -253,9 +255,7 @@ void addBenchCommand(CLI::App& app, BenchArgs& a) {
                     "output directory (default: out/<scenario>-bench); must be new or empty "
                     "unless --overwrite");
   a.cmd->add_flag("--overwrite", a.overwrite, "--out may hold a previous bench.json");
-  a.cmd
-      ->add_option("--solver", a.solver,
-                   "NLP solver of both controllers (default ipopt; with --scaling sqp-rti)")
+  a.cmd->add_option("--solver", a.solver, "NLP solver of both controllers (default sqp-rti)")
       ->check(solverName());
   a.cmd->add_flag("--scaling", a.scaling,
                   "the scaling study (docs/scaling.md): generated teams of --sizes agents, "
@@ -481,8 +481,8 @@ void addCommands(CLI::App& app, Commands& c) {
 
 // the checks of the parsed options that come before any scenario is read
 void checkParsedOptions(const CLI::App& app, const Commands& c) {
-  // a build without Ipopt keeps ipopt the default and refuses it, naming the option
-  // (docs/solvers.md, "Without Ipopt")
+  // a build without Ipopt refuses --solver ipopt, naming the option (docs/solvers.md, "Without
+  // Ipopt"); the default, sqp-rti, is in every build
   if (*c.agent.cmd)
     requireSolver("--solver", c.agent.dds.solver);
   else if (*c.plant.cmd)

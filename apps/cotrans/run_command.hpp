@@ -13,7 +13,7 @@ namespace cotrans::app {
 /// Options of `cotrans run` besides the scenario.
 struct RunOptions {
   std::string controller = "decentralized";  ///< decentralized | centralized
-  std::string solver = "ipopt";              ///< one of availableSolvers()
+  std::string solver = "sqp-rti";            ///< one of availableSolvers()
   std::string out_dir;                       ///< empty: out/<scenario>-<controller>
   bool no_plots = false;                     ///< skip the figures
   bool video = false;                        ///< render the run (cotrans render) at the end
@@ -77,6 +77,6 @@ std::filesystem::path prepareRunDir(const Scenario& scenario, const RunOptions& 
 /// after the other; prints and writes (DIR/bench.json) their wall times, compute per sample and
 /// the ratios. Returns 0 if both converged.
 int runBench(const Scenario& scenario, const std::string& out_dir,
-             const std::string& solver = "ipopt", bool overwrite = false);
+             const std::string& solver = "sqp-rti", bool overwrite = false);
 
 }  // namespace cotrans::app

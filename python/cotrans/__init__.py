@@ -208,7 +208,7 @@ class Run:
             self.constraints_held)
 
 
-def run(scenario, controller="decentralized", solver="ipopt", plant=None, duration=None,
+def run(scenario, controller="decentralized", solver="sqp-rti", plant=None, duration=None,
         plant_dt=None, speed_margin=None, carry_margin=0.2, kill_agent=0, kill_at=0.0,
         restart_at=None, stall_agent=0, stall_at=0.0, stall_for=0.0, progress=None):
     """Runs the scenario in closed loop in this process, as `cotrans run` does.

@@ -39,7 +39,7 @@ struct PyRun {
 /// The options of `cotrans run` (in process).
 struct RunArgs {
   std::string controller = "decentralized";
-  std::string solver = "ipopt";
+  std::string solver = "sqp-rti";
   std::optional<std::string> plant;
   std::optional<double> duration, plant_dt, speed_margin;
   double carry_margin = 0.2;

@@ -15,9 +15,9 @@ function(cotrans_summary_checks fixture summary)
   endforeach()
 endfunction()
 
-# The main job: `cotrans` with no argument runs the paper scenario (decentralized) into
-# out/paper-decentralized of its working directory; the acceptance criteria of issue 3 and the
-# golden regression of its summary are checked on what it wrote.
+# The main job: `cotrans` with no argument runs the paper scenario (decentralized, the default
+# solver sqp-rti) into out/paper-decentralized of its working directory; the acceptance criteria
+# of issue 3 are checked on what it wrote (the golden regression on the Ipopt run below).
 set(_main_dir ${CMAKE_CURRENT_BINARY_DIR}/main_job)
 add_test(NAME apps.cotrans_default_runs_main_job
   COMMAND sh -c "rm -rf '${_main_dir}' && mkdir -p '${_main_dir}' && cd '${_main_dir}' && $<TARGET_FILE:cotrans_cli>")
@@ -27,18 +27,32 @@ add_test(NAME apps.paper_decentralized_acceptance
   COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_main_dir}/out/paper-decentralized/summary.json
           -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+set_tests_properties(apps.paper_decentralized_acceptance PROPERTIES
+  FIXTURES_REQUIRED cotrans_main_job)
+# the main job under Ipopt (the reference; the main job's default solver is sqp-rti since
+# 2026-12-25): its golden values, and the reference of the SQP's closed-loop cost below
+set(_ipopt_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_ipopt)
+add_test(NAME apps.cotrans_run_paper_ipopt
+  COMMAND cotrans_cli run --solver ipopt --no-plots --out ${_ipopt_dir} --overwrite)
+set_tests_properties(apps.cotrans_run_paper_ipopt PROPERTIES TIMEOUT 1200
+  FIXTURES_SETUP cotrans_paper_ipopt)
 add_test(NAME apps.paper_decentralized_golden
-  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_main_dir}/out/paper-decentralized/summary.json
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_ipopt_dir}/summary.json
           -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/paper_decentralized.json
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-set_tests_properties(apps.paper_decentralized_acceptance apps.paper_decentralized_golden
-  PROPERTIES FIXTURES_REQUIRED cotrans_main_job)
+add_test(NAME apps.paper_ipopt_acceptance
+  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_ipopt_dir}/summary.json
+          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+set_tests_properties(apps.paper_decentralized_golden apps.paper_ipopt_acceptance PROPERTIES
+  FIXTURES_REQUIRED cotrans_paper_ipopt)
 
 # the centralized baseline on the paper scenario, and the other shipped scenarios
 # (decentralized), each checked against the acceptance criteria
 set(_cen_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_centralized)
 add_test(NAME apps.cotrans_run_paper_centralized
-  COMMAND cotrans_cli run --controller centralized --no-plots --out ${_cen_dir} --overwrite)
+  COMMAND cotrans_cli run --controller centralized --solver ipopt --no-plots --out ${_cen_dir}
+          --overwrite)
 set_tests_properties(apps.cotrans_run_paper_centralized PROPERTIES TIMEOUT 3000
   FIXTURES_SETUP cotrans_paper_centralized)
 add_test(NAME apps.paper_centralized_acceptance
@@ -50,7 +64,8 @@ set_tests_properties(apps.paper_centralized_acceptance PROPERTIES
 foreach(_scenario four_agents two_obstacles)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/scenario_${_scenario})
   add_test(NAME apps.cotrans_run_${_scenario}
-    COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml --no-plots --out ${_dir} --overwrite)
+    COMMAND cotrans_cli run ${PROJECT_SOURCE_DIR}/scenarios/${_scenario}.yaml --solver ipopt
+            --no-plots --out ${_dir} --overwrite)
   set_tests_properties(apps.cotrans_run_${_scenario} PROPERTIES TIMEOUT 1800
     FIXTURES_SETUP cotrans_run_${_scenario})
   cotrans_summary_checks(cotrans_run_${_scenario} ${_dir}/summary.json apps.${_scenario}_acceptance=acceptance.json)
@@ -74,6 +89,11 @@ set_tests_properties(apps.cotrans_run_writes_outputs PROPERTIES TIMEOUT 300
 add_test(NAME apps.cotrans_run_outputs_exist
   COMMAND ${CMAKE_COMMAND} -DDIR=${_run_dir} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_run_outputs.cmake)
 set_tests_properties(apps.cotrans_run_outputs_exist PROPERTIES FIXTURES_REQUIRED cotrans_run_outputs)
+# the main job's default solver is sqp-rti (docs/solvers.md, "Why sqp-rti is the default")
+add_test(NAME apps.cotrans_run_default_solver_is_sqp_rti
+  COMMAND sh -c "grep -q '\"solver\": \"sqp-rti\"' '${_run_dir}/summary.json'")
+set_tests_properties(apps.cotrans_run_default_solver_is_sqp_rti PROPERTIES
+  FIXTURES_REQUIRED cotrans_run_outputs)
 # the effective scenario the run wrote is a valid scenario file that reruns
 add_test(NAME apps.cotrans_effective_scenario_reruns
   COMMAND sh -c "$<TARGET_FILE:cotrans_cli> check '${_run_dir}/scenario.yaml' && $<TARGET_FILE:cotrans_cli> run '${_run_dir}/scenario.yaml' --duration 0.3 --no-plots --out '${_run_dir}/rerun' --overwrite; rc=$?; test $rc -eq 0 -o $rc -eq 1")
@@ -215,11 +235,11 @@ add_test(NAME apps.killed_leader_failover
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
 set_tests_properties(apps.killed_leader_acceptance apps.killed_leader_failover PROPERTIES
   FIXTURES_REQUIRED cotrans_killed_leader)
-# the same with the default solver (Ipopt): a 60 s run of about 20 s wall time, in `long`
+# the same with Ipopt: a 60 s run of about 20 s wall time, in `long`
 set(_kill_ipopt_dir ${CMAKE_CURRENT_BINARY_DIR}/killed_leader_ipopt)
 add_test(NAME apps.cotrans_run_killed_leader_ipopt
-  COMMAND cotrans_cli run --kill-agent 1 --kill-at 5 --no-plots --out ${_kill_ipopt_dir}
-          --overwrite)
+  COMMAND cotrans_cli run --solver ipopt --kill-agent 1 --kill-at 5 --no-plots
+          --out ${_kill_ipopt_dir} --overwrite)
 set_tests_properties(apps.cotrans_run_killed_leader_ipopt PROPERTIES TIMEOUT 900
   FIXTURES_SETUP cotrans_killed_leader_ipopt)
 add_test(NAME apps.killed_leader_ipopt_acceptance
@@ -245,7 +265,7 @@ add_test(NAME apps.cotrans_run_kill_centralized_exits_2
 
 # The structure-exploiting solvers (issue 4): the paper scenario with full SQP and with
 # real-time iterations meets every acceptance criterion, and its closed-loop cost is within 2%
-# of Ipopt's run (the main job above).
+# of Ipopt's run (apps.cotrans_run_paper_ipopt above).
 foreach(_solver sqp sqp-rti)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_${_solver})
   add_test(NAME apps.cotrans_run_paper_${_solver}
@@ -257,14 +277,14 @@ foreach(_solver sqp sqp-rti)
             -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
   add_test(NAME apps.paper_${_solver}_cost_within_2_percent_of_ipopt
-    COMMAND ${CMAKE_COMMAND} -DREFERENCE=${_main_dir}/out/paper-decentralized/summary.json
+    COMMAND ${CMAKE_COMMAND} -DREFERENCE=${_ipopt_dir}/summary.json
             -DCANDIDATE=${_dir}/summary.json
             "-DPATHS=closed_loop_cost.total;closed_loop_cost.tracking;closed_loop_cost.input"
             -DREL_TOL=0.02 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_summaries.cmake)
   set_tests_properties(apps.paper_${_solver}_acceptance PROPERTIES
     FIXTURES_REQUIRED cotrans_paper_${_solver})
   set_tests_properties(apps.paper_${_solver}_cost_within_2_percent_of_ipopt PROPERTIES
-    FIXTURES_REQUIRED "cotrans_paper_${_solver};cotrans_main_job")
+    FIXTURES_REQUIRED "cotrans_paper_${_solver};cotrans_paper_ipopt")
 endforeach()
 # the centralized baseline with real-time iterations
 set(_dir ${CMAKE_CURRENT_BINARY_DIR}/paper_centralized_sqp-rti)
@@ -1269,7 +1289,7 @@ cotrans_tier(unit apps.urdf_bad_ee_link_exits_2)
 # closed_loop: short runs (under a second simulated) and the checks of what they wrote
 cotrans_tier(closed_loop
   apps.cotrans_run_writes_outputs apps.cotrans_run_outputs_exist
-  apps.cotrans_effective_scenario_reruns apps.cotrans_run_plant_dt_override
+  apps.cotrans_run_default_solver_is_sqp_rti apps.cotrans_effective_scenario_reruns apps.cotrans_run_plant_dt_override
   apps.cotrans_run_plant_dt_in_summary apps.cotrans_run_video_renders_at_the_end
   apps.cotrans_run_stalled_leader apps.stalled_leader_acceptance apps.stalled_leader_kept_plan
   apps.cotrans_run_killed_leader apps.killed_leader_acceptance apps.killed_leader_failover)
@@ -1278,7 +1298,8 @@ cotrans_tier(long
   apps.cotrans_run_killed_leader_ipopt apps.killed_leader_ipopt_acceptance
   apps.killed_leader_ipopt_failover
   apps.cotrans_default_runs_main_job apps.paper_decentralized_acceptance
-  apps.paper_decentralized_golden apps.cotrans_run_paper_centralized
+  apps.cotrans_run_paper_ipopt apps.paper_decentralized_golden apps.paper_ipopt_acceptance
+  apps.cotrans_run_paper_centralized
   apps.paper_centralized_acceptance
   apps.cotrans_run_paper_centralized_sqp-rti apps.paper_centralized_sqp-rti_acceptance
   apps.cotrans_run_paper_mujoco apps.cotrans_render_writes_frames_and_video)
