@@ -110,6 +110,12 @@ def test_bad_options_are_value_errors():
         cotrans.run(sc, kill_agent=7, kill_at=1.0, duration=0.2)
 
 
+def test_default_solver_is_the_clis():
+    # cotrans.run's default solver is `cotrans run`'s, sqp-rti (docs/solvers.md)
+    r = cotrans.run(cotrans.paper_scenario(), duration=0.3)
+    assert r.summary["solver"] == "sqp-rti"
+
+
 def test_centralized_and_mujoco_runs():
     sc = cotrans.paper_scenario()
     r = cotrans.run(sc, controller="centralized", solver="sqp-rti", duration=0.5)
