@@ -3,6 +3,8 @@
 #include <memory>
 
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include "../team_fixtures.hpp"
 #include "../test_util.hpp"
@@ -258,12 +260,16 @@ TEST(Coupled, NullSpaceControllerOfTheModelIsThePlants) {
       coupledDynamics(a, d, xi, u);
       qdd_model.push_back(d.xdot.tail(n));
       // the null-space part is the controller's: (I - Jbar J) qdd = -(I - Jbar J) a_N,
-      // a_N = K_N qd + K_P (q - q_ref) on the arm joints
+      // a_N = K_N qd + K_P P_J e, e = q - q_ref on the arm joints, P_J = I - J^T (J J^T)^-1 J
       const Eigen::MatrixXd Jbar = d.robot.Binv_JT * d.robot.M;
       const Eigen::MatrixXd Ndc = Eigen::MatrixXd::Identity(n, n) - Jbar * d.robot.J;
-      Eigen::VectorXd aN = a.robot.nullspace_damping * xi.tail(n);
+      const Eigen::MatrixXd Jr = d.robot.J;
+      const Eigen::MatrixXd PJ =
+          Eigen::MatrixXd::Identity(n, n) - Jr.transpose() * (Jr * Jr.transpose()).inverse() * Jr;
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
       for (int k : a.robot.arm_joints)
-        aN(k) += a.robot.nullspace_stiffness * (xi(k) - a.robot.nullspace_posture(k));
+        e(k) = a.robot.nullspace_stiffness * (xi(k) - a.robot.nullspace_posture(k));
+      const Eigen::VectorXd aN = a.robot.nullspace_damping * xi.tail(n) + PJ * e;
       EXPECT_GT((Ndc * aN).norm(), 1e-3);
       EXPECT_TRUE(test::nearRelative(Eigen::VectorXd(Ndc * qdd_model.back()),
                                      Eigen::VectorXd(-Ndc * aN), 1e-9));
@@ -279,6 +285,52 @@ TEST(Coupled, NullSpaceControllerOfTheModelIsThePlants) {
           << "agent " << i << ": plant " << xdot.segment(off + n, n).transpose() << " model "
           << qdd_model[static_cast<std::size_t>(i)].transpose();
     }
+  }
+}
+
+// With the end effector held (J qdd = 0) and at rest, the null-space controller's posture term
+// is a restoring stiffness: the linearized self-motion z'' = -K z (z: coordinates on a basis Z of
+// the null space of J, in B's metric) has K symmetric positive semi-definite, K_P Z^T S^T S Z,
+// positive definite for the aerial preset (its 3 arm joints span its 3-D self-motion). The
+// unprojected posture term a_N = K_P e gave K = (Z^T B Z)^-1 Z^T B S^T S Z, with an eigenvalue of
+// -0.084 K_P at aerial_team.yaml's start: the arm drifted into a joint limit after the goal.
+TEST(Coupled, NullSpacePostureStiffnessRestoresThePostureWithTheEndEffectorHeld) {
+  const test::AerialTeam at = test::makeAerialTeam();
+  for (std::size_t i = 0; i < at.agents.size(); ++i) {
+    SCOPED_TRACE(i);
+    RobotModel robot = at.agents[i].robot;
+    const int n = robot.nq();
+    robot.nullspace_posture = at.q[i];
+    const VecJ<double> qd = VecJ<double>::Zero(n);
+    RobotData rd(robot);
+    // qdd with the end effector held: B qdd = tau_bar - h + J^T lambda, J qdd = 0
+    const auto heldQdd = [&](const VecJ<double>& q) {
+      computeAgentTerms(robot, rd, q, qd);
+      const Eigen::MatrixXd B = rd.B, J = rd.J;
+      const Eigen::VectorXd a =
+          B.llt().solve(Eigen::VectorXd(nullSpaceTorque(robot, rd, q, qd) - rd.h));
+      const Eigen::MatrixXd BiJt = B.llt().solve(J.transpose());
+      const Eigen::VectorXd lambda = -(J * BiJt).ldlt().solve(J * a);
+      return Eigen::VectorXd(a + BiJt * lambda);
+    };
+    const VecJ<double> q0 = at.q[i];
+    computeAgentTerms(robot, rd, q0, qd);
+    const Eigen::MatrixXd B = rd.B, J = rd.J;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
+    const Eigen::MatrixXd Z = svd.matrixV().rightCols(n - robot.m());
+    const Eigen::MatrixXd A = Z.transpose() * B * Z;
+    const Eigen::VectorXd zdd0 = A.llt().solve(Z.transpose() * B * heldQdd(q0));
+    EXPECT_LT(zdd0.norm(), 1e-9);  // the posture is an equilibrium
+    const double eps = 1e-6;
+    Eigen::MatrixXd K(n - robot.m(), n - robot.m());
+    for (int k = 0; k < K.cols(); ++k) {
+      const VecJ<double> q = q0 + eps * Z.col(k);
+      K.col(k) = -(A.llt().solve(Z.transpose() * B * heldQdd(q)) - zdd0) / eps;
+    }
+    EXPECT_LT((K - K.transpose()).norm(), 1e-4 * K.norm());
+    const Eigen::VectorXd lambda =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (K + K.transpose())).eigenvalues();
+    EXPECT_GT(lambda.minCoeff(), 1e-3) << lambda.transpose();
   }
 }
 

@@ -117,7 +117,7 @@ void nullSpaceControlled(const CoupledAgentModel& model, CoupledAgentDataTpl<S>&
                          const VecXi& x) {
   const int n = model.nq();
   const RobotDataTpl<S>& r = d.robot;
-  const VecJ<S> aN = nullSpaceAcceleration<S>(model.robot, x.head(n), x.tail(n));
+  const VecJ<S> aN = nullSpaceAcceleration<S>(model.robot, r.J, x.head(n), x.tail(n));
   const VecJ<S> qdd_star = d.xdot.tail(n);
   const VecT<S> task = r.J * VecJ<S>(qdd_star + aN);
   d.xdot.tail(n) = r.Binv_JT * VecT<S>(r.M * task) - aN;

@@ -345,15 +345,27 @@ VecJ<S> jointTorque(const RobotDataTpl<S>& d, const VecU& u) {
   return d.J.transpose() * u.template cast<S>();
 }
 
-/// The null-space acceleration a_N = K_N qd + K_P (q - q_ref) of the robot's null-space
-/// controller (RobotModel::nullspace_damping, nullspace_stiffness, nullspace_posture; the
-/// posture term on the arm joints only).
+/// The null-space acceleration a_N = K_N qd + K_P P_J e of the robot's null-space controller
+/// (RobotModel::nullspace_damping, nullspace_stiffness, nullspace_posture): e = q - q_ref on the
+/// arm joints only (0 elsewhere), P_J = I - J^T (J J^T)^-1 J the orthogonal projector onto the
+/// null space of the task Jacobian J (after computeJacobian). Projected so, the posture term
+/// acts in the null space through the symmetric stiffness K_P Z^T S^T S Z (Z a basis of that
+/// null space, S the arm rows): with the end effector held, it pulls the arm towards its posture.
+/// Unprojected (a_N = K_N qd + K_P e), the controller's inertia-weighted projection made that
+/// stiffness (Z^T B Z)^-1 Z^T B S^T S Z, which for the floating-base preset has a negative
+/// eigenvalue (-0.084 K_P at aerial_team.yaml's start): the arm drifted away from its posture
+/// into a joint limit (docs/model.md, "Over-actuated agents").
 template <class S, class VecQ, class VecQd>
-VecJ<S> nullSpaceAcceleration(const RobotModel& model, const VecQ& q, const VecQd& qd) {
+VecJ<S> nullSpaceAcceleration(const RobotModel& model, const MatTJ<S>& J, const VecQ& q,
+                              const VecQd& qd) {
   VecJ<S> a = S(model.nullspace_damping) * qd.template cast<S>();
-  if (model.nullspace_posture.size() == model.nq() && model.nullspace_stiffness != 0.0)
-    for (int k : model.arm_joints)
-      a(k) += S(model.nullspace_stiffness) * (S(q(k)) - S(model.nullspace_posture(k)));
+  if (model.nullspace_posture.size() != model.nq() || model.nullspace_stiffness == 0.0) return a;
+  VecJ<S> e = VecJ<S>::Zero(model.nq());
+  for (int k : model.arm_joints)
+    e(k) = S(model.nullspace_stiffness) * (S(q(k)) - S(model.nullspace_posture(k)));
+  const MatTT<S> JJt = J * J.transpose();
+  const VecT<S> y = JJt.llt().solve(VecT<S>(J * e));
+  a += e - J.transpose() * y;
   return a;
 }
 
@@ -368,7 +380,7 @@ VecJ<S> nullSpaceTorque(const RobotModel& model, const RobotDataTpl<S>& d, const
                         const VecQd& qd) {
   const int n = model.nq();
   if (n <= model.m()) return VecJ<S>::Zero(n);
-  const VecJ<S> w = d.h - d.B * nullSpaceAcceleration<S>(model, q, qd);
+  const VecJ<S> w = d.h - d.B * nullSpaceAcceleration<S>(model, d.J, q, qd);
   const VecT<S> f = d.M * VecT<S>(d.Binv_JT.transpose() * w);
   return w - d.J.transpose() * f;
 }
