@@ -8,7 +8,11 @@
 name: aerial
 dt: 0.1
 horizon: 5
-duration: 10
+# duration: measured with the null-space posture term projected (docs/model.md): after the goal
+# the posture term returns each arm to its start posture, a slow self-motion during which the box
+# is off by up to 0.017 m (sqp-rti, at 6 s) and 0.0105 m (centralized, at 9.5 s); below 0.01 from
+# 9 s (sqp-rti) and 10.5 s (centralized) on, 0.0003 and 0.0016 m at 20 s
+duration: 20
 plant_dt: 0.01
 gravity: [0, 0, -9.81]
 

@@ -1124,8 +1124,9 @@ set_tests_properties(apps.cotrans_check_aerial PROPERTIES LABELS unit
 # the floating-base team runs (issue 17: every floating-base leader used to fail building its
 # terminal weight, then the runs diverged within 0.8 s because nothing held the 3 joints the
 # 6-D task leaves free: the null-space controller of docs/model.md, "Over-actuated agents").
-# 10 s simulated, decentralized under sqp-rti and ipopt, on the MuJoCo plant, and centralized:
-# each converges with every hard constraint held.
+# 20 s simulated (the arms' return to their posture after the goal moves the box by up to
+# 0.017 m until about 12 s; scenarios/aerial.yaml), decentralized under sqp-rti and ipopt, on the
+# MuJoCo plant, and centralized: each converges with every hard constraint held.
 # cotrans_solver_variants(NAME FILE GOLDEN RTI_TIER): runs FILE decentralized under sqp-rti
 # (apps.cotrans_run_NAME_sqp-rti, in RTI_TIER) and ipopt, on the MuJoCo plant (sqp-rti) and
 # centralized (sqp-rti), the last three in the long tier, each with its summary checked against
