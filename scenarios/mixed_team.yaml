@@ -12,16 +12,16 @@
 # Who leads matters: with ground as the leader (the same file, agents reordered) the followers
 # could not follow 235 and 214 of the 250 leader plans and aerial2's arm speed broke its bound 1
 # from t = 1.95 s on (up to 5.79; exit 4). With aerial1 leading, the goal is limited by the ground
-# robot's arm speed (min margin 0.317 of 2 rad/s: its heavy chassis barely moves, the arm takes
+# robot's arm speed (min margin 0.311 of 2 rad/s: its heavy chassis barely moves, the arm takes
 # the motion): a goal of (0.4, 0.2, 1.1, 0.1, 0, 0.4) broke it (2.36 at t = 0.95 s, exit 4).
-# The aerial agents' null-space controllers have no posture term (nullspace_stiffness 0,
-# damping only): with the default 1 the team converged at 3.2 s, but after the goal the posture
-# term drove aerial1's pitch2 joint away from its posture (0.9) into its tightened limit 1.94 at
-# 23.9 s and the tray sagged (0.108 m off at 40 s, exit 1): projected into the null space
-# through the inertia-weighted inverse, the posture stiffness has a negative eigenvalue there.
-# ground keeps urdf_mobile_arms_6d.yaml's 4: with 0 as well the decentralized runs hold the goal
-# to 1e-7 for 40 s, but the centralized controller stalls 0.013 m off (docs/scenario-format.md,
-# "Shipped scenarios").
+# The null-space controllers (docs/model.md, "Over-actuated agents"): the aerial agents keep the
+# preset's gains (damping 2, stiffness 1), ground urdf_mobile_arms_6d.yaml's 4 and 4. With the
+# posture term projected onto the null space of J the team holds its goal for 40 s (sqp-rti and
+# Ipopt, every hard constraint held, 4e-5 m off at 40 s); after the first approach at about 3 s
+# the arms' return to their postures moves the tray (0.019 m, 0.032 rad at 5 s) and the runs
+# converge at 9.0 s (sqp-rti; 8.6 s Ipopt, 2.9 s centralized). Unprojected, the posture term
+# drove aerial1's pitch2 joint away from its posture into its tightened limit 1.94 at 23.9 s
+# (exit 1 in a 40 s run), and this file set the aerial agents' stiffness to 0.
 # The weights, epsilons and margins are urdf_arms_6d.yaml's. Not from the paper; every value is
 # chosen. docs/scenario-format.md, "Shipped scenarios", has the runs.
 name: mixed_team
@@ -47,7 +47,6 @@ agents:
       type: floating_base_manipulator
       arm: default_aerial
       base_mass: 2       # chosen, as in aerial_team.yaml
-      nullspace_stiffness: 0  # no posture term: with the default 1 the arm drifts (above)
     load_share: 0.3
     limits:
       u_max: [150, 150, 150, 60, 60, 60]

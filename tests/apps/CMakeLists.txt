@@ -1205,9 +1205,10 @@ cotrans_solver_variants(aerial_team ${_aerial_team} acceptance_aerial_team.json 
 # the aerial team on domain 20
 cotrans_dds_lockstep(aerial_team ${_aerial_team} 20 "${_lockstep_paths};min_obstacle_clearance_m")
 # a heterogeneous team, two aerial manipulators and a ground mobile manipulator from URDF, past
-# one sphere (issue 19; scenarios/mixed_team.yaml): valid without a warning; 25 s simulated,
-# decentralized under sqp-rti and ipopt, on the MuJoCo plant and centralized: each converges with
-# every hard constraint held. The sqp-rti run is the closed-loop tier's (about 2 s).
+# one sphere (issue 19; scenarios/mixed_team.yaml; every null-space controller with its posture
+# term): valid without a warning; 25 s simulated, decentralized under sqp-rti and ipopt, on the
+# MuJoCo plant and centralized: each converges with every hard constraint held. The sqp-rti run
+# is the closed-loop tier's (about 2 s).
 set(_mixed_team ${PROJECT_SOURCE_DIR}/scenarios/mixed_team.yaml)
 add_test(NAME apps.cotrans_check_mixed_team
   COMMAND cotrans_cli check ${_mixed_team})
