@@ -1219,6 +1219,19 @@ cotrans_solver_variants(mixed_team ${_mixed_team} acceptance_mixed_team.json clo
 # the mixed team on domain 60 (20-40: the apps' other teams, 41-47 and 50: tests/comm, 49-51,
 # 53 and 71-74: ROS 2 and security)
 cotrans_dds_lockstep(mixed_team ${_mixed_team} 60 "${_lockstep_paths};min_obstacle_clearance_m")
+# issue 19: the aerial and mixed teams run for 40 s hold their goals (exit 0: converged, every
+# hard constraint held). With the null-space posture term unprojected, its self-motion stiffness
+# had a negative eigenvalue and drove aerial_team.yaml's aerial2's first pitch joint into its
+# tightened limit 1.94 at 25.9 s (the box 0.19 m down, exit 1), and mixed_team.yaml's aerial1's
+# pitch2 at 23.9 s with the aerial agents' default stiffness (docs/model.md, "Over-actuated
+# agents"). About 9 s each (sqp-rti).
+foreach(_team aerial_team mixed_team)
+  set(_long_run ${CMAKE_CURRENT_BINARY_DIR}/${_team}_40s)
+  add_test(NAME apps.${_team}_40s_holds_the_goal
+    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run '${PROJECT_SOURCE_DIR}/scenarios/${_team}.yaml' --solver sqp-rti --duration 40 --no-plots --overwrite --out '${_long_run}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0")
+  set_tests_properties(apps.${_team}_40s_holds_the_goal PROPERTIES TIMEOUT 900)
+  cotrans_tier(long apps.${_team}_40s_holds_the_goal)
+endforeach()
 # tests of open issues that fail today, registered with -DCOTRANS_OPEN_ISSUE_TESTS=ON
 option(COTRANS_OPEN_ISSUE_TESTS "register the tests of open issues that fail today" OFF)
 if(COTRANS_OPEN_ISSUE_TESTS)
@@ -1239,14 +1252,6 @@ if(COTRANS_OPEN_ISSUE_TESTS)
     COMMAND sh -c "sed 's/base_mass: 2 /base_mass: 4 /' '${PROJECT_SOURCE_DIR}/scenarios/aerial_team.yaml' > '${_heavy}.yaml' && grep -q 'base_mass: 4 ' '${_heavy}.yaml' || exit 1; $<TARGET_FILE:cotrans_cli> run '${_heavy}.yaml' --solver sqp-rti --no-plots --overwrite --out '${_heavy}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0")
   set_tests_properties(apps.aerial_team_4kg_bases_holds_every_constraint PROPERTIES
     LABELS long TIMEOUT 900)
-  # issue 19: scenarios/aerial_team.yaml run for 40 s must still hold its goal; today the
-  # null-space posture term drives aerial2's first pitch joint away from its posture into its
-  # tightened limit 1.94 at 25.9 s and the box falls 0.19 m (exit 1): its self-motion stiffness
-  # has a negative eigenvalue (docs/scenario-format.md, mixed_team.yaml)
-  set(_long_aerial ${CMAKE_CURRENT_BINARY_DIR}/aerial_team_40s)
-  add_test(NAME apps.aerial_team_40s_holds_the_goal
-    COMMAND sh -c "$<TARGET_FILE:cotrans_cli> run '${PROJECT_SOURCE_DIR}/scenarios/aerial_team.yaml' --solver sqp-rti --duration 40 --no-plots --overwrite --out '${_long_aerial}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0")
-  set_tests_properties(apps.aerial_team_40s_holds_the_goal PROPERTIES LABELS long TIMEOUT 900)
 endif()
 
 # issue 19: two mobile bases with six-axis arms (tests/data/urdf_mobile_arms_6d.yaml): valid,
