@@ -1244,9 +1244,10 @@ if(COTRANS_OPEN_ISSUE_TESTS)
       LABELS long TIMEOUT 3000)
   endforeach()
   # issue 19: scenarios/aerial_team.yaml with the preset's 4 kg bases must converge with every
-  # hard constraint held; today a follower's arm speed reaches 1.15 against 1 at t = 0.2 s and the
-  # run diverges (exit 4): the leader's rows of its followers' arm rates use the minimum-norm
-  # inverse, 0.16 rad/s there (docs/scenario-format.md, "Shipped scenarios")
+  # hard constraint held; today a follower's arm speed reaches 1.146 against 1 at t = 0.2 s (exit
+  # 4; the team converges at 3.5 s since the posture term is projected, before it diverged): the
+  # leader's rows of its followers' arm rates use the minimum-norm inverse, 0.16 rad/s there
+  # (docs/scenario-format.md, "Shipped scenarios")
   set(_heavy ${CMAKE_CURRENT_BINARY_DIR}/aerial_team_4kg)
   add_test(NAME apps.aerial_team_4kg_bases_holds_every_constraint
     COMMAND sh -c "sed 's/base_mass: 2 /base_mass: 4 /' '${PROJECT_SOURCE_DIR}/scenarios/aerial_team.yaml' > '${_heavy}.yaml' && grep -q 'base_mass: 4 ' '${_heavy}.yaml' || exit 1; $<TARGET_FILE:cotrans_cli> run '${_heavy}.yaml' --solver sqp-rti --no-plots --overwrite --out '${_heavy}'; rc=$?; echo \"exit $rc\"; test $rc -eq 0")
