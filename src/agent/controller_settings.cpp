@@ -11,6 +11,7 @@ void checkControllerSpec(const SpecChecker& ck, const ControllerSpec& c) {
                                        "] expected, got " + std::to_string(c.substeps));
   ck.range("controller.brake_gain", c.brake_gain, 0.0, 1e3, "1/s");
   ck.range("controller.recovery_penalty", c.recovery_penalty, 1e-6, 1e9);
+  ck.range("controller.follower_input_penalty", c.follower_input_penalty, 1e-6, 1e9);
   ck.range("controller.track_tolerance", c.track_tolerance, 1e-9, kMaxPosition);
   if (!(c.terminal_penalty >= 0.0) || !std::isfinite(c.terminal_penalty))
     ck.fail("controller.terminal_penalty", "finite non-negative value expected");
@@ -105,6 +106,7 @@ std::vector<AgentOcpSettings> deriveAgentSettings(const TransportProblem& proble
     o.brake_gain = c.brake_gain;
     o.recovery = c.recovery;
     o.recovery_penalty = c.recovery_penalty;
+    o.follower_input_penalty = c.follower_input_penalty;
     o.track_tolerance = c.track_tolerance;
     o.track_weight = spec.track_weight;
     o.gravity_compensated_cost = c.gravity_compensated_cost;

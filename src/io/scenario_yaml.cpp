@@ -915,7 +915,8 @@ void readController(const Reader& rd, const YAML::Node& n, ControllerSpec& cs) {
             "bound_follower_inputs",
             "follower_input_margin",
             "bound_follower_input_rates",
-            "soft_follower_inputs"});
+            "soft_follower_inputs",
+            "follower_input_penalty"});
   if (c.has("terminal")) cs.terminal = readTerminalMode(rd, c.get("terminal"), c.path("terminal"));
   auto number = [&](const char* key, double& v) {
     if (c.has(key)) v = rd.number(c.get(key), c.path(key));
@@ -945,6 +946,7 @@ void readController(const Reader& rd, const YAML::Node& n, ControllerSpec& cs) {
   number("follower_input_margin", cs.follower_input_margin);
   flag("bound_follower_input_rates", cs.bound_follower_input_rates);
   flag("soft_follower_inputs", cs.soft_follower_inputs);
+  number("follower_input_penalty", cs.follower_input_penalty);
 }
 
 void readSolver(const Reader& rd, const YAML::Node& n, NlpSolverSettings& ss) {
@@ -1359,6 +1361,7 @@ void writeController(YAML::Emitter& e, const ControllerSpec& c) {
   number(e, "follower_input_margin", c.follower_input_margin);
   key(e, "bound_follower_input_rates") << c.bound_follower_input_rates;
   key(e, "soft_follower_inputs") << c.soft_follower_inputs;
+  number(e, "follower_input_penalty", c.follower_input_penalty);
   e << YAML::EndMap;
 }
 

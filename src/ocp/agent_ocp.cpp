@@ -162,6 +162,8 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
     throw std::invalid_argument("ocp: det_margin must be finite and non-negative");
   if (!(settings.recovery_penalty > 0.0 && std::isfinite(settings.recovery_penalty)))
     throw std::invalid_argument("ocp: recovery_penalty must be finite and positive");
+  if (!(settings.follower_input_penalty > 0.0 && std::isfinite(settings.follower_input_penalty)))
+    throw std::invalid_argument("ocp: follower_input_penalty must be finite and positive");
   const int nvol = countVolumes(model.robot);
   has_arm_ = std::isfinite(model.robot.arm_speed_limit) && !model.robot.arm_joints.empty();
   const bool leader = settings.role == AgentRole::kLeader;
@@ -1502,13 +1504,23 @@ bool AgentOcp::stageTransition(int k, const Eigen::VectorXd& w, Eigen::VectorXd&
   return true;
 }
 
-double AgentOcp::recoveryPenalty() const {
+// the cost's scale the penalties are relative to: max(1, largest diagonal weight of Q or
+// track_weight, R)
+double AgentOcp::penaltyScale() const {
   double scale = 1.0;
   const Eigen::VectorXd& W =
       settings_.role == AgentRole::kLeader ? settings_.Q : settings_.track_weight;
   if (W.size() > 0) scale = std::max(scale, W.maxCoeff());
   if (settings_.R.size() > 0) scale = std::max(scale, settings_.R.maxCoeff());
-  return settings_.recovery_penalty * scale;
+  return scale;
+}
+
+double AgentOcp::recoveryPenalty() const {
+  return settings_.recovery_penalty * penaltyScale();
+}
+
+double AgentOcp::followerInputPenalty() const {
+  return settings_.follower_input_penalty * penaltyScale();
 }
 
 void AgentOcp::setRecovery(bool on) {
@@ -1558,7 +1570,8 @@ bool AgentOcp::softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) con
   rho_g.setZero(ng_);
   rho_w.setZero(nw_);
   if (!recovery_) {  // the followers' input rows alone (soft_follower_inputs)
-    for (int r = row_fin_; r < row_fin_ + N_ * n_fin_; ++r) rho_g(r) = rho;
+    const double rho_fin = followerInputPenalty();
+    for (int r = row_fin_; r < row_fin_ + N_ * n_fin_; ++r) rho_g(r) = rho_fin;
     return true;
   }
   for (int k = 1; k <= N_; ++k) {

@@ -712,7 +712,8 @@ TEST(AgentOcp, RecoveryModeGivesTheHardSolutionWhenThatIsFeasible) {
 }
 
 // soft_follower_inputs: the leader's rows of its followers' inputs and input rates soft in every
-// solve (an exact L1 penalty on those rows alone); the hard solution when that is feasible, and a
+// solve (an exact L1 penalty on those rows alone, follower_input_penalty); the hard solution when
+// that is feasible, and a
 // usable plan with those rows violated when it is not (a follower that cannot hold its share)
 TEST(AgentOcp, SoftFollowerInputRowsGiveTheHardPlanWhenFeasibleAndAPlanWhenNot) {
   const Scenario sc = paperScenario();
@@ -739,8 +740,16 @@ TEST(AgentOcp, SoftFollowerInputRowsGiveTheHardPlanWhenFeasibleAndAPlanWhenNot) 
   // rows per follower and stage, each soft with the recovery penalty, every other row hard
   const int row_fin = ocp.numConstraints() - N * F * 2 * m;
   EXPECT_EQ(rho_g.head(row_fin).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(rho_g.tail(N * F * 2 * m).minCoeff(), ocp.followerInputPenalty());
+  EXPECT_EQ(rho_g.tail(N * F * 2 * m).maxCoeff(), ocp.followerInputPenalty());
+  EXPECT_DOUBLE_EQ(ocp.followerInputPenalty(),
+                   ocp.recoveryPenalty() * st.follower_input_penalty / st.recovery_penalty);
+  EXPECT_LT(ocp.followerInputPenalty(), ocp.recoveryPenalty());  // 100 against 1e3 relative
+  // in recovery mode they keep the recovery penalty
+  ocp.setRecovery(true);
+  ASSERT_TRUE(ocp.softPenalties(rho_g, rho_w));
   EXPECT_EQ(rho_g.tail(N * F * 2 * m).minCoeff(), ocp.recoveryPenalty());
-  EXPECT_EQ(rho_g.tail(N * F * 2 * m).maxCoeff(), ocp.recoveryPenalty());
+  ocp.setRecovery(false);
 
   NlpPoint w0;
   w0.w = ocp.initialGuess();

@@ -60,6 +60,8 @@ struct ControllerSpec {
   /// follower has fallen behind, instead of failing and braking. Opt-in
   /// (docs/generated-scenarios.md)
   bool soft_follower_inputs = false;
+  /// their L1 penalty relative to the cost's scale (AgentOcpSettings::follower_input_penalty)
+  double follower_input_penalty = 100.0;
 };
 
 /// The range and logical checks of the controller options (field paths `controller.*`).

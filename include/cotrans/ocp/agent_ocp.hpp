@@ -139,6 +139,12 @@ struct AgentOcpSettings {
   /// penalty), and when a follower has fallen behind (its applied input far from what the plan
   /// needs of it) the leader still plans instead of failing and braking. false: hard rows.
   bool soft_follower_inputs = false;
+  /// L1 penalty of those soft rows outside recovery mode, relative to the cost's scale as
+  /// recovery_penalty (rho = follower_input_penalty max(1, Q, R)). Lower than recovery_penalty:
+  /// with 1e3 the leader's QPs of generated seed 1 failed numerically once a follower fell behind
+  /// and its brake broke its singularity bound; with 100 every hard constraint held on all 30
+  /// generated seeds (docs/generated-scenarios.md).
+  double follower_input_penalty = 100.0;
   /// Relative tightening of the joint input bounds inside the OCP (Problem 1's |tau_k| <=
   /// tau_bar and |tau_dot_k| <= tau_dot_bar, Joint::effort_limit and effort_rate_limit): bound
   /// (1 - torque_margin). The rows hold at the nodes; the margin absorbs the change of J(q) over
@@ -276,6 +282,8 @@ class AgentOcp final : public Nlp {
   bool recovery() const { return recovery_; }
   /// rho of the softened rows and bounds in recovery mode (see AgentOcpSettings).
   double recoveryPenalty() const;
+  /// rho of the followers' input rows soft outside recovery mode (soft_follower_inputs).
+  double followerInputPenalty() const;
 
   int stateIndex(int k) const { return k * (nx_ + m_); }
   int inputIndex(int k) const { return k * (nx_ + m_) + nx_; }
@@ -430,6 +438,7 @@ class AgentOcp final : public Nlp {
                   MatD& B);
   WorkerPool* pool_;
   int threads_ = 1;
+  double penaltyScale() const;
   bool recovery_ = false;
   std::vector<bool> soft_path_, soft_state_;  ///< recovery: softened path rows, state entries
 };
