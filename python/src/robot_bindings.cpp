@@ -194,11 +194,41 @@ void bindRobotFields(py::class_<RobotModel>& c) {
                              })
       .def_property_readonly("volumes", &linkVolumes,
                              "each link's bounding ellipsoids (link frame): center, semi_axes, R")
-      .def_property_readonly("link_masses", [](const RobotModel& r) {
-        Eigen::VectorXd v(r.nq());
-        for (int k = 0; k < r.nq(); ++k) v(k) = r.links[static_cast<std::size_t>(k)].mass;
-        return v;
-      });
+      .def_property_readonly("link_masses",
+                             [](const RobotModel& r) {
+                               Eigen::VectorXd v(r.nq());
+                               for (int k = 0; k < r.nq(); ++k)
+                                 v(k) = r.links[static_cast<std::size_t>(k)].mass;
+                               return v;
+                             })
+      .def_readonly("fluid_density", &RobotModel::fluid_density,
+                    "density rho of the fluid the robot moves in [kg/m^3] (0: none)")
+      .def_property_readonly(
+          "link_buoyancy_volumes",
+          [](const RobotModel& r) {
+            Eigen::VectorXd v(r.nq());
+            for (int k = 0; k < r.nq(); ++k)
+              v(k) = r.links[static_cast<std::size_t>(k)].buoyancy_volume;
+            return v;
+          },
+          "each link's displaced volume V_k [m^3] (0: none)")
+      .def_property_readonly(
+          "link_buoyancy_centers",
+          [](const RobotModel& r) {
+            Eigen::MatrixXd c(r.nq(), 3);
+            for (int k = 0; k < r.nq(); ++k)
+              c.row(k) = r.links[static_cast<std::size_t>(k)].buoyancy_center.transpose();
+            return c;
+          },
+          "each link's centre of buoyancy (link frame), nq x 3")
+      .def_property_readonly(
+          "buoyant_masses",
+          [](const RobotModel& r) {
+            Eigen::VectorXd v(r.nq());
+            for (int k = 0; k < r.nq(); ++k) v(k) = r.buoyantMass(k);
+            return v;
+          },
+          "rho V_k of each link: the negative mass at its centre of buoyancy in g_q (kg)");
 }
 
 void bindRobotLimits(py::class_<RobotModel>& c) {

@@ -185,3 +185,28 @@ def test_urdf_meshes_need_volumes(tmp_path):
                                 volumes={"l1": [{"center": [0, 0, 0], "size": 1}]})
     with pytest.raises(ValueError, match="task: component 0 of \\[v; omega\\] is left out"):
         cotrans.robot_from_urdf(str(path), "tool", task=["wz"], volumes=vol)
+
+
+def test_buoyancy_of_an_underwater_robot():
+    # scenarios/underwater_pair.yaml: seawater, a 30 kg ROV displacing 0.0316 m^3 with its centre
+    # of buoyancy 0.1 m above its centre of mass, and three arm links with their own volumes
+    root = os.path.join(os.path.dirname(__file__), "..", "..")
+    sc = cotrans.load_scenario(os.path.join(root, "scenarios", "underwater_pair.yaml"))
+    r = sc.robots[0]
+    assert r.fluid_density == 1025.0
+    V = r.link_buoyancy_volumes
+    assert V.shape == (r.nq,)
+    assert math.isclose(V.sum(), 0.0316 + 0.00088 + 0.00117 + 0.00088, rel_tol=1e-12)
+    np.testing.assert_allclose(r.buoyant_masses, 1025.0 * V, rtol=1e-15)
+    C = r.link_buoyancy_centers
+    assert C.shape == (r.nq, 3)
+    base = int(np.argmax(V))  # the base body carries the hull's volume
+    np.testing.assert_allclose(C[base], [0, 0, 0.1], atol=1e-15)
+    # held still, the vertical base joint carries the weight in water: sum (m_k - rho V_k) g
+    z = r.joint_types.index("prismatic") + 2
+    tau = r.inverse_dynamics(sc.q0[0], np.zeros(r.nq), np.zeros(r.nq))
+    wet = (r.link_masses - r.buoyant_masses).sum() * 9.81
+    assert math.isclose(tau[z], wet, rel_tol=1e-9), (tau[z], wet)
+    # in air (the paper's robots) nothing is buoyant
+    p = cotrans.paper_scenario().robots[0]
+    assert p.fluid_density == 0.0 and not p.buoyant_masses.any()
