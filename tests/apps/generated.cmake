@@ -3,9 +3,8 @@
 # and run under sqp-rti, sqp and ipopt. Each run must write summary.json, hold every hard
 # constraint (never exit 4; constraints.all_held and the summary's margins) and exit with one of
 # COTRANS_GENERATED_EXIT (default 0: converged; the generator claims every scenario feasible).
-# Opt-in while issue 16 is open: with the shipped margins 9 of the 30 seeds break a hard
-# constraint and 2 do not converge under sqp-rti (docs/generated-scenarios.md has the table),
-# and ipopt's runs take up to 45 min each on 2 cores. Configure with -DCOTRANS_GENERATED_TIER=ON to run it.
+# Opt-in while issue 16 is open: not every seed converges (4 of 30 under sqp-rti and sqp), and
+# ipopt's runs take up to 45 min each on 2 cores (docs/generated-scenarios.md has the tables). Configure with -DCOTRANS_GENERATED_TIER=ON to run it.
 option(COTRANS_GENERATED_TIER "register the long tier of generated scenarios (fails today)" OFF)
 set(COTRANS_GENERATED_SEEDS 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25
     26 27 28 29 30 CACHE STRING "seeds of the generated long-tier scenarios")
@@ -35,6 +34,29 @@ foreach(_seed IN LISTS _tier_seeds)
       FIXTURES_REQUIRED cotrans_generated_${_seed})
   endforeach()
 endforeach()
+
+# Every hard constraint held on the generated scenarios under sqp-rti, the default solver: seeds 1
+# to 30 (the same fixed seeds) in the long tier, each run required to hold every constraint and
+# to exit 0 (converged) or 1 (not converged: seeds 1, 17, 20 and 29 stop short of their goals,
+# docs/generated-scenarios.md). Always registered; the opt-in tier above asks for convergence
+# under every solver.
+option(COTRANS_GENERATED_HELD_TIER "register the generated scenarios' every-constraint-held runs"
+       ON)
+if(COTRANS_GENERATED_HELD_TIER AND NOT COTRANS_GENERATED_TIER)
+  foreach(_seed IN LISTS COTRANS_GENERATED_SEEDS)
+    set(_file ${_gen_dir}/held-${_seed}.yaml)
+    add_test(NAME apps.generated_held_${_seed}_generate
+      COMMAND sh -c "mkdir -p '${_gen_dir}' && $<TARGET_FILE:cotrans_cli> generate --seed ${_seed} --out '${_file}'")
+    set_tests_properties(apps.generated_held_${_seed}_generate PROPERTIES LABELS long TIMEOUT 60
+      FIXTURES_SETUP cotrans_generated_held_${_seed})
+    add_test(NAME apps.generated_held_${_seed}_sqp-rti
+      COMMAND ${CMAKE_COMMAND} -DCOTRANS=$<TARGET_FILE:cotrans_cli> -DSCENARIO=${_file}
+              -DSOLVER=sqp-rti -DOUT=${_gen_dir}/held-run-${_seed} "-DALLOWED=0;1" -DU_MAX=8.5
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/run_generated.cmake)
+    set_tests_properties(apps.generated_held_${_seed}_sqp-rti PROPERTIES LABELS long TIMEOUT 600
+      FIXTURES_REQUIRED cotrans_generated_held_${_seed})
+  endforeach()
+endif()
 
 # the command itself (fast): the same seed writes the same file, the file is a valid scenario,
 # bad options exit 2
