@@ -13,50 +13,42 @@ set(COTRANS_GENERATED_EXIT "0" CACHE STRING
 set(COTRANS_GENERATED_SOLVERS "sqp-rti;sqp;ipopt" CACHE STRING
     "solvers each generated long-tier scenario runs under")
 set(_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
-if(NOT COTRANS_GENERATED_TIER)
-  set(_tier_seeds "")
-else()
-  set(_tier_seeds ${COTRANS_GENERATED_SEEDS})
-endif()
-foreach(_seed IN LISTS _tier_seeds)
-  set(_file ${_gen_dir}/generated-${_seed}.yaml)
-  add_test(NAME apps.generated_${_seed}_generate
-    COMMAND sh -c "mkdir -p '${_gen_dir}' && $<TARGET_FILE:cotrans_cli> generate --seed ${_seed} --out '${_file}' && $<TARGET_FILE:cotrans_cli> check '${_file}' > /dev/null")
-  set_tests_properties(apps.generated_${_seed}_generate PROPERTIES LABELS long TIMEOUT 60
-    FIXTURES_SETUP cotrans_generated_${_seed})
-  foreach(_solver IN LISTS COTRANS_GENERATED_SOLVERS)
-    add_test(NAME apps.generated_${_seed}_${_solver}
+# cotrans_generated_runs(PREFIX SEED ALLOWED TIMEOUT SOLVER...): apps.PREFIX_SEED_generate (a
+# fixture: `cotrans generate --seed SEED`, then `cotrans check`) and apps.PREFIX_SEED_SOLVER for
+# each SOLVER (tests/apps/run_generated.cmake: every hard constraint held, the exit code one of
+# ALLOWED), all labelled long
+function(cotrans_generated_runs prefix seed allowed timeout)
+  set(_file ${_gen_dir}/${prefix}-${seed}.yaml)
+  add_test(NAME apps.${prefix}_${seed}_generate
+    COMMAND sh -c "mkdir -p '${_gen_dir}' && $<TARGET_FILE:cotrans_cli> generate --seed ${seed} --out '${_file}' && $<TARGET_FILE:cotrans_cli> check '${_file}' > /dev/null")
+  set_tests_properties(apps.${prefix}_${seed}_generate PROPERTIES LABELS long TIMEOUT 60
+    FIXTURES_SETUP cotrans_${prefix}_${seed})
+  foreach(_solver IN LISTS ARGN)
+    add_test(NAME apps.${prefix}_${seed}_${_solver}
       COMMAND ${CMAKE_COMMAND} -DCOTRANS=$<TARGET_FILE:cotrans_cli> -DSCENARIO=${_file}
-              -DSOLVER=${_solver} -DOUT=${_gen_dir}/run-${_seed}-${_solver}
-              "-DALLOWED=${COTRANS_GENERATED_EXIT}" -DU_MAX=8.5
+              -DSOLVER=${_solver} -DOUT=${_gen_dir}/${prefix}-run-${seed}-${_solver}
+              "-DALLOWED=${allowed}" -DU_MAX=8.5
               -P ${CMAKE_CURRENT_SOURCE_DIR}/run_generated.cmake)
-    set_tests_properties(apps.generated_${_seed}_${_solver} PROPERTIES LABELS long TIMEOUT 900
-      FIXTURES_REQUIRED cotrans_generated_${_seed})
+    set_tests_properties(apps.${prefix}_${seed}_${_solver} PROPERTIES LABELS long
+      TIMEOUT ${timeout} FIXTURES_REQUIRED cotrans_${prefix}_${seed})
   endforeach()
-endforeach()
+endfunction()
 
 # Every hard constraint held on the generated scenarios under sqp-rti, the default solver: seeds 1
 # to 30 (the same fixed seeds) in the long tier, each run required to hold every constraint and
 # to exit 0 (converged) or 1 (not converged: seeds 1, 17, 20 and 29 stop short of their goals,
-# docs/generated-scenarios.md). Always registered; the opt-in tier above asks for convergence
-# under every solver.
+# docs/generated-scenarios.md). Registered by default; the opt-in tier asks for convergence
+# under every solver and replaces it.
 option(COTRANS_GENERATED_HELD_TIER "register the generated scenarios' every-constraint-held runs"
        ON)
-if(COTRANS_GENERATED_HELD_TIER AND NOT COTRANS_GENERATED_TIER)
-  foreach(_seed IN LISTS COTRANS_GENERATED_SEEDS)
-    set(_file ${_gen_dir}/held-${_seed}.yaml)
-    add_test(NAME apps.generated_held_${_seed}_generate
-      COMMAND sh -c "mkdir -p '${_gen_dir}' && $<TARGET_FILE:cotrans_cli> generate --seed ${_seed} --out '${_file}'")
-    set_tests_properties(apps.generated_held_${_seed}_generate PROPERTIES LABELS long TIMEOUT 60
-      FIXTURES_SETUP cotrans_generated_held_${_seed})
-    add_test(NAME apps.generated_held_${_seed}_sqp-rti
-      COMMAND ${CMAKE_COMMAND} -DCOTRANS=$<TARGET_FILE:cotrans_cli> -DSCENARIO=${_file}
-              -DSOLVER=sqp-rti -DOUT=${_gen_dir}/held-run-${_seed} "-DALLOWED=0;1" -DU_MAX=8.5
-              -P ${CMAKE_CURRENT_SOURCE_DIR}/run_generated.cmake)
-    set_tests_properties(apps.generated_held_${_seed}_sqp-rti PROPERTIES LABELS long TIMEOUT 600
-      FIXTURES_REQUIRED cotrans_generated_held_${_seed})
-  endforeach()
-endif()
+foreach(_seed IN LISTS COTRANS_GENERATED_SEEDS)
+  if(COTRANS_GENERATED_TIER)
+    cotrans_generated_runs(generated ${_seed} "${COTRANS_GENERATED_EXIT}" 900
+                           ${COTRANS_GENERATED_SOLVERS})
+  elseif(COTRANS_GENERATED_HELD_TIER)
+    cotrans_generated_runs(generated_held ${_seed} "0;1" 600 sqp-rti)
+  endif()
+endforeach()
 
 # the command itself (fast): the same seed writes the same file, the file is a valid scenario,
 # bad options exit 2
