@@ -215,10 +215,10 @@ void bindRobotFields(py::class_<RobotModel>& c) {
       .def_property_readonly(
           "link_buoyancy_centers",
           [](const RobotModel& r) {
-            Eigen::MatrixXd c(r.nq(), 3);
+            Eigen::MatrixXd centers(r.nq(), 3);
             for (int k = 0; k < r.nq(); ++k)
-              c.row(k) = r.links[static_cast<std::size_t>(k)].buoyancy_center.transpose();
-            return c;
+              centers.row(k) = r.links[static_cast<std::size_t>(k)].buoyancy_center.transpose();
+            return centers;
           },
           "each link's centre of buoyancy (link frame), nq x 3")
       .def_property_readonly(
