@@ -36,16 +36,9 @@ add_test(NAME apps.cotrans_run_paper_ipopt
   COMMAND cotrans_cli run --solver ipopt --no-plots --out ${_ipopt_dir} --overwrite)
 set_tests_properties(apps.cotrans_run_paper_ipopt PROPERTIES TIMEOUT 1200
   FIXTURES_SETUP cotrans_paper_ipopt)
-add_test(NAME apps.paper_decentralized_golden
-  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_ipopt_dir}/summary.json
-          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/paper_decentralized.json
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-add_test(NAME apps.paper_ipopt_acceptance
-  COMMAND ${CMAKE_COMMAND} -DSUMMARY=${_ipopt_dir}/summary.json
-          -DEXPECT=${PROJECT_SOURCE_DIR}/tests/golden/acceptance.json
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
-set_tests_properties(apps.paper_decentralized_golden apps.paper_ipopt_acceptance PROPERTIES
-  FIXTURES_REQUIRED cotrans_paper_ipopt)
+cotrans_summary_checks(cotrans_paper_ipopt ${_ipopt_dir}/summary.json
+  apps.paper_decentralized_golden=paper_decentralized.json
+  apps.paper_ipopt_acceptance=acceptance.json)
 
 # the centralized baseline on the paper scenario, and the other shipped scenarios
 # (decentralized), each checked against the acceptance criteria
