@@ -107,6 +107,7 @@ std::vector<AgentOcpSettings> deriveAgentSettings(const TransportProblem& proble
     o.recovery = c.recovery;
     o.recovery_penalty = c.recovery_penalty;
     o.follower_input_penalty = c.follower_input_penalty;
+    o.soft_follower_inputs = c.soft_follower_inputs;  // used by whichever agent leads
     o.track_tolerance = c.track_tolerance;
     o.track_weight = spec.track_weight;
     o.gravity_compensated_cost = c.gravity_compensated_cost;
@@ -133,7 +134,6 @@ std::vector<AgentOcpSettings> deriveAgentSettings(const TransportProblem& proble
         if (!rates || !c.bound_follower_input_rates) o.follower_du_max.clear();
       }
       o.follower_input_margin = c.follower_input_margin;
-      o.soft_follower_inputs = c.soft_follower_inputs;
     }
     out.push_back(o);
   }

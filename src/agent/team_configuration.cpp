@@ -146,7 +146,6 @@ ConfiguredAgent configureAgent(const TeamTask& task, const TeamConfiguration& cf
         rates = rates || std::isfinite(task.settingsOf(l).du_max);
       }
       if (!rates || !ctl.bound_follower_input_rates) o.follower_du_max.clear();
-      o.soft_follower_inputs = ctl.soft_follower_inputs;
     }
   }
   return a;

@@ -1566,7 +1566,6 @@ void AgentOcp::setRecovery(bool on) {
 bool AgentOcp::softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) const {
   const bool soft_fin = settings_.soft_follower_inputs && n_fin_ > 0;
   if (!recovery_ && !soft_fin) return false;
-  const double rho = recoveryPenalty();
   rho_g.setZero(ng_);
   rho_w.setZero(nw_);
   if (!recovery_) {  // the followers' input rows alone (soft_follower_inputs)
@@ -1574,6 +1573,7 @@ bool AgentOcp::softPenalties(Eigen::VectorXd& rho_g, Eigen::VectorXd& rho_w) con
     for (int r = row_fin_; r < row_fin_ + N_ * n_fin_; ++r) rho_g(r) = rho_fin;
     return true;
   }
+  const double rho = recoveryPenalty();
   for (int k = 1; k <= N_; ++k) {
     for (int p = 0; p < np_; ++p)
       if (soft_path_[static_cast<std::size_t>(p)]) rho_g(pathRow(k) + p) = rho;
