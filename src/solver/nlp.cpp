@@ -211,19 +211,34 @@ NlpPoint ElasticNlp::lift(const NlpPoint& b) {
     e.w(c) = std::max(0.0, b.w(v) - wh(v));
     e.w(c + 1) = std::max(0.0, wl(v) - b.w(v));
   }
+  // duals only where the base point has them: zeros would warm-start Ipopt from multipliers
+  // far from any KKT point. The elastic variables' bound duals follow from their stationarity,
+  // rho - lambda - z_p = 0 and rho + lambda - z_n = 0 (a row r: g_r - p + n), so a warm start
+  // begins where the penalty already balances the row's multiplier; kept positive for the
+  // interior point.
   const bool duals = b.lambda_g.size() == m_ && b.z_lo.size() == n_ && b.z_hi.size() == n_;
+  if (!duals) return e;
   e.lambda_g.setZero(nc);
   e.z_lo.setZero(nv);
   e.z_hi.setZero(nv);
-  if (duals) {
-    e.lambda_g.head(m_) = b.lambda_g;
-    e.z_lo.head(n_) = b.z_lo;
-    e.z_hi.head(n_) = b.z_hi;
-    for (std::size_t j = 0; j < soft_vars_.size(); ++j) {
-      const int v = soft_vars_[j];
-      e.lambda_g(m_ + static_cast<int>(j)) = b.z_hi(v) - b.z_lo(v);
-      e.z_lo(v) = e.z_hi(v) = 0.0;
-    }
+  e.lambda_g.head(m_) = b.lambda_g;
+  e.z_lo.head(n_) = b.z_lo;
+  e.z_hi.head(n_) = b.z_hi;
+  const auto elasticDuals = [&e](int c, double rho, double lambda) {
+    const double floor = 1e-3 * rho;
+    e.z_lo(c) = std::max(rho - lambda, floor);
+    e.z_lo(c + 1) = std::max(rho + lambda, floor);
+  };
+  for (int i = 0; i < nr; ++i) {
+    const int r = soft_rows_[static_cast<std::size_t>(i)];
+    elasticDuals(n_ + 2 * i, rho_g_(r), b.lambda_g(r));
+  }
+  for (std::size_t j = 0; j < soft_vars_.size(); ++j) {
+    const int v = soft_vars_[j], c = n_ + 2 * (nr + static_cast<int>(j));
+    const double lambda = b.z_hi(v) - b.z_lo(v);
+    e.lambda_g(m_ + static_cast<int>(j)) = lambda;
+    e.z_lo(v) = e.z_hi(v) = 0.0;
+    elasticDuals(c, rho_w_(v), lambda);
   }
   return e;
 }

@@ -97,6 +97,37 @@ TEST(ElasticNlp, AddsTwoSlacksPerSoftRowAndBoundWithTheirPenalties) {
   EXPECT_EQ(back.w, wb);
 }
 
+// lift's duals: none from a base point without them (a cold start stays cold); from one with
+// them, the base multipliers kept, a softened bound's moved to its row, and the elastic
+// variables' bound duals from stationarity, rho - lambda (p) and rho + lambda (n), floored at
+// 1e-3 rho to stay interior.
+TEST(ElasticNlp, LiftGivesTheElasticDualsFromStationarity) {
+  Small base;
+  ElasticNlp e(base);
+  NlpPoint b;
+  b.w = Eigen::Vector3d(0.2, 0.1, 0.9);
+  const NlpPoint cold = e.lift(b);
+  EXPECT_EQ(cold.lambda_g.size(), 0);
+  EXPECT_EQ(cold.z_lo.size(), 0);
+  EXPECT_EQ(cold.z_hi.size(), 0);
+  b.lambda_g = Eigen::Vector2d(-2.5, 0.7);  // row 0 active at its lower bound
+  b.z_lo = Eigen::Vector3d(0.0, 0.0, 0.0);
+  b.z_hi = Eigen::Vector3d(0.0, 0.3, 9.0);  // w2 at its upper bound, with a dual above rho
+  const NlpPoint w = e.lift(b);
+  ASSERT_EQ(w.lambda_g.size(), 3);
+  ASSERT_EQ(w.z_lo.size(), 7);
+  EXPECT_EQ(w.lambda_g(0), -2.5);
+  EXPECT_EQ(w.lambda_g(1), 0.7);
+  EXPECT_EQ(w.lambda_g(2), 9.0);  // the bound's dual on its row
+  EXPECT_EQ(w.z_hi(1), 0.3);      // a hard bound's dual kept
+  EXPECT_EQ(w.z_hi(2), 0.0);      // the softened bound has none left
+  EXPECT_NEAR(w.z_lo(3), 7.0 + 2.5, 1e-15);   // p of row 0: rho - lambda
+  EXPECT_NEAR(w.z_lo(4), 7.0 - 2.5, 1e-15);   // n of row 0: rho + lambda
+  EXPECT_NEAR(w.z_lo(5), 5.0 * 1e-3, 1e-15);  // p of w2's bound: rho - 9 < 0, floored
+  EXPECT_NEAR(w.z_lo(6), 5.0 + 9.0, 1e-15);
+  for (int c = 3; c < 7; ++c) EXPECT_EQ(w.z_hi(c), 0.0);
+}
+
 TEST(ElasticNlp, DerivativesMatchFiniteDifferences) {
   Small base;
   ElasticNlp e(base);

@@ -573,6 +573,39 @@ TEST(SqpSolver, MatchesIpoptOnSoftRowsAndBoundsDeclaredByTheNlp) {
   }
 }
 
+// Ipopt warm-started on the elastic NLP from its own solution (the receding horizon's next
+// solve from the shifted plan is a nearby point): ElasticNlp::lift gives the elastic variables'
+// bound duals from their stationarity (rho -/+ lambda), so the warm solve starts at the KKT
+// point and ends within a few iterations. With those duals at 0 (Ipopt then pushes them to
+// 1e-6) every leader solve of a generated scenario ran into the iteration limit.
+TEST(IpoptSolver, WarmStartOnSoftRowsBeginsAtTheElasticKktPoint) {
+  PointMassOcp ocp(8, false);
+  ocp.x0 << 0.0, 0.0, 1.2, 0.0;
+  ocp.v_max = 0.6;
+  ocp.eps = 0.01;
+  ocp.soft_g = Eigen::VectorXd::Zero(ocp.numConstraints());
+  ocp.soft_w = Eigen::VectorXd::Zero(ocp.numVariables());
+  for (int k = 1; k <= 8; ++k) {
+    ocp.soft_g(ocp.obstacleRow(k)) = 300.0;
+    ocp.soft_w.segment(ocp.xi(k) + 2, 2).setConstant(200.0);
+  }
+  ocp.soft_g(ocp.numConstraints() - 1) = 50.0;  // the terminal row
+  NlpSolverSettings st;
+  st.max_iterations = 200;
+  st.warm_start = true;
+  IpoptSolver ipopt(st);
+  NlpPoint start;
+  start.w = ocp.guess();
+  const NlpSolveResult cold = ipopt.solve(ocp, start);
+  ASSERT_EQ(cold.status, SolveStatus::kSolved);
+  ASSERT_EQ(cold.point.lambda_g.size(), ocp.numConstraints());
+  EXPECT_GT(cold.soft_violation, 0.05);  // soft rows active and violated: both dual cases
+  const NlpSolveResult warm = ipopt.solve(ocp, cold.point);
+  ASSERT_EQ(warm.status, SolveStatus::kSolved);
+  EXPECT_LE(warm.iterations, 6) << "cold " << cold.iterations;
+  EXPECT_LT((warm.point.w - cold.point.w).cwiseAbs().maxCoeff(), 1e-5);
+}
+
 class CrossStageRow final : public Nlp {
  public:
   int numVariables() const override { return 5; }  // x0, u0, x1, u1, x2
