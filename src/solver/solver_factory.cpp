@@ -36,7 +36,7 @@ std::unique_ptr<NlpSolver> makeSolver(const std::string& name, const NlpSolverSe
   if (name == "sqp" || name == "sqp-rti") {
     SqpSettings q;
     q.mode = name == "sqp" ? SqpMode::kFull : SqpMode::kRealTime;
-    q.max_iterations = std::min(s.max_iterations, 50);
+    q.max_iterations = s.max_iterations;
     return std::make_unique<SqpSolver>(q);
   }
   throw std::invalid_argument("unknown solver '" + name + "'");

@@ -113,9 +113,13 @@ struct SqpSolver::Impl {
     res.point.z_hi = z_hi;
   }
   /// A real-time result is usable: dynamics defects within rti_violation_tolerance, bounds and
-  /// inequality rows within rti_inequality_tolerance.
+  /// inequality rows within rti_inequality_tolerance. Rows and bounds the NLP softens
+  /// (Nlp::softPenalties) are left out, as in usableSolve: judged with them, an iterate whose
+  /// soft follower input rows were violated was never usable, and every such sample ran a
+  /// rescue to the iteration limit (generated seed 26: 50 iterations, then a plan whose first
+  /// input took the leader's arm speed to 1.005 against 1).
   static bool rtiUsable(const NlpSolveResult& r, const SqpSettings& s) {
-    return r.ok() && r.constraint_violation <= s.rti_violation_tolerance &&
+    return r.ok() && r.hard_violation <= s.rti_violation_tolerance &&
            r.inequality_violation <= s.rti_inequality_tolerance;
   }
   /// Largest violation of bounds and rows (softened ones excluded when soft_rows is false),
@@ -635,6 +639,7 @@ void startResult(NlpSolveResult& res, SolveStatus status, int iterations) {
   res.status = status;
   res.iterations = iterations;
   res.qp_iterations = 0;
+  res.qp_retries = 0;
   res.rollout_stages = 0;
   res.preparation_time_s = res.feedback_time_s = 0.0;
   res.stationarity = std::numeric_limits<double>::quiet_NaN();
@@ -722,6 +727,7 @@ void SqpSolver::feedback(Nlp& nlp, const Eigen::VectorXd& x0, NlpSolveResult& re
   res.preparation_time_s = 0.0;
   res.solve_time_s = 0.0;
   res.qp_iterations = qr.iterations;
+  res.qp_retries = 0;
   res.iterations = 1;
   res.rollout_stages = 0;
   res.status = fromQp(qr.status);
@@ -758,7 +764,7 @@ void SqpSolver::solve(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res) {
     // not usable: the states simulated again with the QP's inputs, from the first stage with a
     // defect above the tolerance (or, when only an inequality is beyond its tolerance, from the
     // first with any defect: the rows are then judged on a trajectory of the model)
-    const double defect_threshold = res.constraint_violation > settings_.rti_violation_tolerance
+    const double defect_threshold = res.hard_violation > settings_.rti_violation_tolerance
                                         ? settings_.rti_violation_tolerance
                                         : 0.0;
     if (!m.rti_ready && res.ok() && settings_.rti_rollout &&
@@ -848,7 +854,14 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
       break;
     }
     have_g = true;
-    const OcpQpResult qr = m.ipm.solve(m.qp, m.sol);
+    OcpQpResult qr = m.ipm.solve(m.qp, m.sol);
+    if (qr.status == OcpQpStatus::kNumericalError && settings_.retry_failed_qp) {
+      res.qp_iterations += qr.iterations;
+      ++res.qp_retries;
+      m.ipm.settings() = settings_.qp_retry;
+      qr = m.ipm.solve(m.qp, m.sol);
+      m.ipm.settings() = settings_.qp;
+    }
     res.qp_iterations += qr.iterations;
     res.iterations = it + 1;
     if (!qr.ok() && qr.status != OcpQpStatus::kMaxIterations) {
@@ -880,9 +893,10 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
     m.lam += alpha * (m.lam_qp - m.lam);
     have_g = false;
     g_t_at_w = true;
-    // a real-time rescue: the first usable iterate is enough (g_t holds g(w))
+    // a real-time rescue: the first usable iterate is enough (g_t holds g(w)); softened rows
+    // and bounds left out (rtiUsable)
     if (stop_violation >= 0.0 &&
-        m.violation(m.w, m.g_t, true, nullptr, nullptr) <= stop_violation &&
+        m.violation(m.w, m.g_t, false, nullptr, nullptr) <= stop_violation &&
         m.inequalityViolation(m.w, m.g_t) <= settings_.rti_inequality_tolerance) {
       res.status = SolveStatus::kSolved;
       break;
@@ -895,7 +909,7 @@ void SqpSolver::solveFull(Nlp& nlp, const NlpPoint& start, NlpSolveResult& res,
   res.inequality_tolerance = stop_violation >= 0.0 ? settings_.rti_inequality_tolerance
                                                    : std::numeric_limits<double>::infinity();
   // real-time mode: the first solve, and the first after an unusable one, converge fully
-  m.rti_ready = res.ok() && res.constraint_violation <= res.violation_tolerance &&
+  m.rti_ready = res.ok() && res.hard_violation <= res.violation_tolerance &&
                 res.inequality_violation <= res.inequality_tolerance;
   m.storePoint(res);
   res.solve_time_s = seconds(t0, Clock::now());

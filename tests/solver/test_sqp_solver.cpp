@@ -435,6 +435,33 @@ TEST(SqpSolver, RealTimeRescueIteratesUntilTheIterateIsUsable) {
   RecordProperty("iterations_converged", std::to_string(c.iterations));
 }
 
+// A real-time iterate is judged on its hard rows and bounds: softened ones (Nlp::softPenalties)
+// that stay violated in every solution (the measured speed 1.2 above a soft bound 0.6 that x_1
+// cannot reach) do not make it unusable. Judged with them, every real-time sample ran a rescue
+// to the iteration limit.
+TEST(SqpSolver, RealTimeIterateWithViolatedSoftRowsIsUsableWithoutARescue) {
+  PointMassOcp ocp(8, false);
+  ocp.x0 << 0.0, 0.0, 1.2, 0.0;
+  ocp.v_max = 0.6;
+  ocp.eps = 100.0;
+  ocp.obs << 10.0, 10.0;
+  ocp.soft_g = Eigen::VectorXd::Zero(ocp.numConstraints());
+  ocp.soft_w = Eigen::VectorXd::Zero(ocp.numVariables());
+  for (int k = 1; k <= 8; ++k) ocp.soft_w.segment(ocp.xi(k) + 2, 2).setConstant(20.0);
+  SqpSolver rti(realTimeSettings());
+  NlpPoint start;
+  start.w = ocp.guess();
+  const NlpSolveResult first = rti.solve(ocp, start);  // converges fully
+  ASSERT_EQ(first.status, SolveStatus::kSolved);
+  ASSERT_GT(first.soft_violation, 0.05);
+  const NlpSolveResult next = rti.solve(ocp, first.point);
+  EXPECT_TRUE(next.ok());
+  EXPECT_EQ(next.iterations, 1);  // one real-time iteration, no rescue
+  EXPECT_GT(next.soft_violation, 0.05);
+  EXPECT_LE(next.hard_violation, next.violation_tolerance);
+  EXPECT_EQ(next.violation_tolerance, realTimeSettings().rti_violation_tolerance);
+}
+
 // The repair before a rescue: an iterate that is not usable because of dynamics defects gets its
 // states simulated again from the QP's inputs, from the first stage whose defect is above the
 // tolerance; its inputs stay those of the real-time iteration and every row is evaluated again.
@@ -604,6 +631,39 @@ TEST(IpoptSolver, WarmStartOnSoftRowsBeginsAtTheElasticKktPoint) {
   ASSERT_EQ(warm.status, SolveStatus::kSolved);
   EXPECT_LE(warm.iterations, 6) << "cold " << cold.iterations;
   EXPECT_LT((warm.point.w - cold.point.w).cwiseAbs().maxCoeff(), 1e-5);
+}
+
+// A QP that ends in a numerical error is solved once more with SqpSettings::qp_retry. Here
+// every QP of the first attempt is made to fail: tolerances of 0 cannot be met, so the interior
+// point runs to the end of its central path, where the factorization overflows. With the retry
+// the SQP converges to the solution of the default settings and counts the retries; without it,
+// it reports the error.
+TEST(SqpSolver, RetriesAQpThatEndsInANumericalErrorWithItsRetrySettings) {
+  PointMassOcp ocp(8);
+  NlpPoint start;
+  start.w = ocp.guess();
+  SqpSettings reference;
+  reference.project_hessian = true;
+  SqpSolver ref(reference);
+  const NlpSolveResult r = ref.solve(ocp, start);
+  ASSERT_EQ(r.status, SolveStatus::kSolved);
+  EXPECT_EQ(r.qp_retries, 0);
+  SqpSettings failing = reference;
+  failing.qp.tol_stationarity = failing.qp.tol_complementarity = 0.0;
+  failing.qp.tol_equality = failing.qp.tol_inequality = 0.0;
+  failing.qp.max_iterations = 10000;
+  SqpSolver retried(failing);
+  const NlpSolveResult a = retried.solve(ocp, start);
+  ASSERT_EQ(a.status, SolveStatus::kSolved);
+  // most first attempts fail (26 of 28 iterations here), every retry solves
+  EXPECT_GT(a.qp_retries, a.iterations / 2);
+  EXPECT_LE(a.qp_retries, a.iterations);
+  EXPECT_LT((a.point.w - r.point.w).cwiseAbs().maxCoeff(), 1e-5);
+  failing.retry_failed_qp = false;
+  SqpSolver plain(failing);
+  const NlpSolveResult b = plain.solve(ocp, start);
+  EXPECT_EQ(b.status, SolveStatus::kError);
+  EXPECT_EQ(b.qp_retries, 0);
 }
 
 class CrossStageRow final : public Nlp {

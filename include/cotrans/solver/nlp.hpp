@@ -141,6 +141,8 @@ struct NlpSolveResult {
   /// at the shifted guess) and after it (the QP); both are inside solve_time_s.
   double preparation_time_s = 0.0, feedback_time_s = 0.0;
   int qp_iterations = 0;  ///< structure-exploiting solvers: interior point iterations in all
+  /// The SQP: QPs solved a second time with SqpSettings::qp_retry after a numerical error.
+  int qp_retries = 0;
   /// Real-time SQP: the stages whose successor states were simulated again from the QP's
   /// inputs (SqpSettings::rti_rollout; 0: none).
   int rollout_stages = 0;

@@ -95,6 +95,20 @@ struct SqpSettings {
     q.tol_complementarity = 1e-9;
     return q;
   }();
+  /// A QP of the full SQP (or of a real-time rescue) that ends in a numerical error is solved
+  /// once more with these settings before the SQP gives up: near-degenerate active sets at the
+  /// end of the central path overflow the Riccati factorization before residuals of 1e-10 are
+  /// met, while the step the SQP needs is long known (generated seed 1's leader under `sqp`:
+  /// numerical errors from t = 2.0 s, then infeasible, braking into its singularity; with the
+  /// retry every QP solves). Counted in NlpSolveResult::qp_retries. Its default: qp_real_time's
+  /// tolerances.
+  OcpQpSettings qp_retry = [] {
+    OcpQpSettings q;
+    q.tol_stationarity = 1e-8;
+    q.tol_complementarity = 1e-9;
+    return q;
+  }();
+  bool retry_failed_qp = true;
 };
 
 class SqpSolver final : public NlpSolver {
