@@ -196,6 +196,14 @@ AgentOcp::AgentOcp(const CoupledAgentModel& model, const AgentOcpSettings& setti
       if (f.m() != model.m())
         throw std::invalid_argument("ocp: a follower model of another task dimension");
   }
+  if (exact_followers_ && settings.num_attached_volumes > 0) {
+    // the followers' volumes at their own configurations (exactFollowerVolumeRows)
+    int nv = 0;
+    for (const CoupledAgentModel& f : settings.follower_models) nv += countVolumes(f.robot);
+    if (nv != settings.num_attached_volumes)
+      throw std::invalid_argument(
+          "ocp: num_attached_volumes must be the follower models' volumes with follower_models");
+  }
   if (leader && settings.bound_follower_singularity && !exact_followers_)
     throw std::invalid_argument("ocp: bound_follower_singularity needs follower_models");
   n_fdet_ = leader && settings.bound_follower_singularity
@@ -570,6 +578,34 @@ void AgentOcp::followerConfiguration(Work& wk, int k, int f, const Vec3<S>& p_O,
   }
 }
 
+// The followers' (and passive robots') volumes against the obstacles at node k, each follower at
+// its configuration for the planned object pose (followerConfiguration), in the order of
+// input_.attached: carried robot, its volumes, obstacles. Rows p.. of out; returns the next row.
+template <class S>
+int AgentOcp::exactFollowerVolumeRows(Work& wk, int k, const RobotDataTpl<S>& rd,
+                                      const Vec3<S>& p_O, const Mat3<S>& R_O,
+                                      Eigen::Matrix<S, Eigen::Dynamic, 1>& out, int p) {
+  GraspKinematicsTpl<S> gk;  // the planned object coordinates (positions only)
+  computeGraspKinematics(model_.robot, model_.object, model_.grasp, rd, VecJ<S>::Zero(model_.nq()),
+                         gk);
+  for (std::size_t f = 0; f < settings_.follower_models.size(); ++f) {
+    const CoupledAgentModel& mf = settings_.follower_models[f];
+    RobotDataTpl<S>& rf = byScalar<S>(wk.followers[f].d, wk.followers[f].c);
+    VecJ<S> qf;
+    followerConfiguration(wk, k, static_cast<int>(f), p_O, R_O, gk.x_O, qf);
+    forwardKinematics(mf.robot, rf, qf);
+    std::array<WorldEllipsoid<S>, kMaxVolumes> vols;
+    const int nv = agentVolumes(mf.robot, rf, vols);
+    for (int v = 0; v < nv; ++v)
+      for (const Ellipsoid& o : input_.obstacles) {
+        double& lam = wk.sep_lambda[static_cast<std::size_t>(p)];
+        if (!wk.reuse_lambda) lam = -1.0;
+        out(p++) = ellipsoidSeparation<S>(vols[static_cast<std::size_t>(v)], toWorld<S>(o), lam);
+      }
+  }
+  return p;
+}
+
 template <class S>
 int AgentOcp::followerRows(Work& wk, int k, const RobotDataTpl<S>& rd,
                            const GraspKinematicsTpl<S>& gk,
@@ -845,11 +881,15 @@ void AgentOcp::pathConstraints(Work& wk, const VecX<S>& x, int k,
       out(p) = sep(ov, toWorld<S>(o));
       ++p;
     }
-    for (const WorldEllipsoid<double>& a : input_.attached) {
-      const WorldEllipsoid<S> aw = carried(a);
-      for (const Ellipsoid& o : input_.obstacles) {
-        out(p) = sep(aw, toWorld<S>(o));
-        ++p;
+    if (exact_followers_ && settings_.num_attached_volumes > 0) {
+      p = exactFollowerVolumeRows(wk, k, rd, p_O, R_O, out, p);
+    } else {
+      for (const WorldEllipsoid<double>& a : input_.attached) {
+        const WorldEllipsoid<S> aw = carried(a);
+        for (const Ellipsoid& o : input_.obstacles) {
+          out(p) = sep(aw, toWorld<S>(o));
+          ++p;
+        }
       }
     }
   }

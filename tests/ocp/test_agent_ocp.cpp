@@ -533,6 +533,74 @@ TEST(AgentOcp, ExactFollowerRowsAreTheFollowersOwnKinematicsAndDynamics) {
   }
 }
 
+// With the exact follower rows, the leader's rows of its followers' volumes against the
+// obstacles place each follower at its own configuration for the planned object pose (inverse
+// kinematics from its measured one), the follower's own obstacle rows: not its volumes frozen in
+// the object frame at the start, which a follower whose arm folds as the object moves leaves
+// behind (generated seed 29 under sqp: follower 3 could not follow the leader's plans past an
+// obstacle, and follower 2 was carried to an arm speed of 1.24 against 1).
+TEST(AgentOcp, ExactFollowerVolumesAreTheFollowersOwnAtThePlannedPose) {
+  const Scenario sc = paperScenario();
+  const AgentOcpSettings st = exactFollowerLeader(sc);
+  ASSERT_GT(st.num_attached_volumes, 0);
+  AgentOcp ocp(sc.agents()[0], st);
+  fillInput(sc, ocp, 0);
+  AgentOcpSettings frozen_st = st;  // the same leader without the exact rows
+  frozen_st.follower_models.clear();
+  frozen_st.bound_follower_singularity = false;
+  frozen_st.follower_u_max.clear();
+  frozen_st.follower_du_max.clear();
+  AgentOcp frozen(sc.agents()[0], frozen_st);
+  fillInput(sc, frozen, 0);
+  const CoupledAgentModel& a0 = sc.agents()[0];
+  const int n = a0.nq(), F = sc.team().agents() - 1;
+  Eigen::VectorXd w = ocp.initialGuess();
+  VecJ<double> q1 = sc.q0()[0];
+  q1(0) += 0.3;   // the base forward
+  q1(2) += 0.15;  // the arm turned: the object pose moves and tilts
+  w.segment(ocp.stateIndex(1), n) = q1;
+  Eigen::VectorXd g, gf;
+  ocp.constraints(w, g);
+  frozen.constraints(w, gf);
+  // the planned object pose at node 1
+  CoupledAgentData cd(a0);
+  computeCoupledTerms(a0, cd, q1, VecJ<double>::Zero(n));
+  const Eigen::Vector3d p_O = cd.grasp.p_O;
+  const Eigen::Matrix3d R_O = cd.grasp.R_O;
+  const std::vector<Ellipsoid>& obs = sc.obstacles();
+  ASSERT_FALSE(obs.empty());
+  // node 1's rows: the leader's volumes, the object, then the carried robots' volumes
+  RobotData d0(a0.robot);
+  forwardKinematics(a0.robot, d0, q1);
+  std::array<WorldEllipsoid<double>, kMaxVolumes> v0;
+  const int nv0 = agentVolumes(a0.robot, d0, v0);
+  int r = ocp.pathRow(1) + (nv0 + 1) * static_cast<int>(obs.size());
+  double largest_change = 0.0;
+  for (int f = 0; f < F; ++f) {
+    const CoupledAgentModel& mf = sc.agents()[static_cast<std::size_t>(f + 1)];
+    RobotData df(mf.robot);
+    const IkResult ik = inverseKinematics(mf.robot, mf.object, mf.grasp, p_O, R_O,
+                                          sc.q0()[static_cast<std::size_t>(f + 1)], df);
+    ASSERT_TRUE(ik.converged) << "follower " << f + 2;
+    forwardKinematics(mf.robot, df, ik.q);
+    std::array<WorldEllipsoid<double>, kMaxVolumes> vf;
+    const int nvf = agentVolumes(mf.robot, df, vf);
+    for (int v = 0; v < nvf; ++v)
+      for (const Ellipsoid& o : obs) {
+        const double expected =
+            ellipsoidSeparation<double>(vf[static_cast<std::size_t>(v)], toWorld<double>(o));
+        EXPECT_NEAR(g(r), expected, 1e-9) << "follower " << f + 2 << " volume " << v;
+        largest_change = std::max(largest_change, std::abs(gf(r) - g(r)));
+        ++r;
+      }
+  }
+  EXPECT_GT(largest_change, 1e-2);  // the frozen volumes are elsewhere
+  // every other row is the frozen leader's (same layout up to the carried volumes)
+  for (int rr = ocp.pathRow(1); rr < ocp.pathRow(1) + (nv0 + 1) * static_cast<int>(obs.size());
+       ++rr)
+    EXPECT_NEAR(g(rr), gf(rr), 1e-12);
+}
+
 TEST(AgentOcp, LeaderSolvesFromThePaperStart) {
   const Scenario sc = paperScenario();
   AgentOcp ocp(sc.agents()[0], sc.settingsOf(0));

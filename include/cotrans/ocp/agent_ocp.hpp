@@ -419,6 +419,12 @@ class AgentOcp final : public Nlp {
   template <class S>
   int followerRows(Work& wk, int k, const RobotDataTpl<S>& rd, const GraspKinematicsTpl<S>& gk,
                    Eigen::Matrix<S, Eigen::Dynamic, 1>& out, bool position_rows);
+  /// Leader with the exact follower rows and carried follower volumes: each follower's
+  /// volumes against the obstacles at its configuration for the planned object pose (rows from
+  /// p; returns the row after them), instead of its volumes frozen in the object frame.
+  template <class S>
+  int exactFollowerVolumeRows(Work& wk, int k, const RobotDataTpl<S>& rd, const Vec3<S>& p_O,
+                              const Mat3<S>& R_O, Eigen::Matrix<S, Eigen::Dynamic, 1>& out, int p);
   template <class S>
   void followerConfiguration(Work& wk, int k, int f, const Vec3<S>& p_O, const Mat3<S>& R_O,
                              const VecT<S>& x_O, VecJ<S>& q_S);
