@@ -118,9 +118,9 @@ TEST(ElasticNlp, LiftGivesTheElasticDualsFromStationarity) {
   ASSERT_EQ(w.z_lo.size(), 7);
   EXPECT_EQ(w.lambda_g(0), -2.5);
   EXPECT_EQ(w.lambda_g(1), 0.7);
-  EXPECT_EQ(w.lambda_g(2), 9.0);  // the bound's dual on its row
-  EXPECT_EQ(w.z_hi(1), 0.3);      // a hard bound's dual kept
-  EXPECT_EQ(w.z_hi(2), 0.0);      // the softened bound has none left
+  EXPECT_EQ(w.lambda_g(2), 9.0);              // the bound's dual on its row
+  EXPECT_EQ(w.z_hi(1), 0.3);                  // a hard bound's dual kept
+  EXPECT_EQ(w.z_hi(2), 0.0);                  // the softened bound has none left
   EXPECT_NEAR(w.z_lo(3), 7.0 + 2.5, 1e-15);   // p of row 0: rho - lambda
   EXPECT_NEAR(w.z_lo(4), 7.0 - 2.5, 1e-15);   // n of row 0: rho + lambda
   EXPECT_NEAR(w.z_lo(5), 5.0 * 1e-3, 1e-15);  // p of w2's bound: rho - 9 < 0, floored
